@@ -1,0 +1,1 @@
+"""pads_cli: the ``pads`` command, study files and the study database."""

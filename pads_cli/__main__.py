@@ -1,0 +1,3 @@
+from pads_cli.main import main
+
+main()

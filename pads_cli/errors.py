@@ -1,0 +1,25 @@
+"""User errors: one line on stderr, exit status 2, no traceback, nothing written."""
+
+from __future__ import annotations
+
+import click
+
+EXIT_USER_ERROR = 2
+
+
+class UserError(click.ClickException):
+    """Bad input from the user (a study file, an option, a missing file)."""
+
+    exit_code = EXIT_USER_ERROR
+
+    def show(self, file=None) -> None:
+        click.echo(f"pads: error: {self.format_message()}", err=True)
+
+
+class StudyError(UserError):
+    """An error located in a study file: ``file[:line]: key.path: message``."""
+
+    def __init__(self, file: str, message: str, path: str = "", line: int | None = None):
+        where = f"{file}:{line}" if line else file
+        super().__init__(f"{where}: {path}: {message}" if path else f"{where}: {message}")
+        self.file, self.path, self.line, self.detail = file, path, line, message

@@ -1,0 +1,55 @@
+"""The ``pads`` command: a click group whose subcommands are imported only when used, so
+``pads --help`` and ``pads budget`` start fast."""
+
+from __future__ import annotations
+
+import importlib
+
+import click
+
+from pads_models import __version__
+
+# name -> (module, attribute, one-line help shown by `pads --help` without importing it)
+COMMANDS = {
+    "budget": ("pads_cli.commands.budget", "budget",
+               "Error-budget rollup of Sec. 3.1 (Tables 3-1 to 3-4), what-ifs and sweeps."),
+    "runs": ("pads_cli.commands.runs", "runs", "List and show runs in the study database."),
+}
+
+
+class LazyGroup(click.Group):
+    def list_commands(self, ctx):
+        return list(COMMANDS)
+
+    def get_command(self, ctx, name):
+        if name not in COMMANDS:
+            return None
+        module, attr, _ = COMMANDS[name]
+        return getattr(importlib.import_module(module), attr)
+
+    def format_commands(self, ctx, formatter):
+        with formatter.section("Commands"):
+            formatter.write_dl([(name, text) for name, (_, _, text) in COMMANDS.items()])
+
+
+@click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"],
+                                              "max_content_width": 100})
+@click.version_option(__version__, prog_name="pads")
+def cli():
+    """pads: mission analysis for precision spacecraft attitude determination.
+
+    Reproduces and extends the NASA/TRW Precision Attitude Determination System (PADS)
+    report: error budgets, star availability, gimbal servo design and closed-loop
+    simulation, driven by declarative YAML study files.  Every run is saved in the study
+    database (./pads-results, --db PATH or $PADS_DB).
+
+    \b
+    Examples:
+      pads budget                              # Tables 3-1 to 3-4 from the built-in baseline
+      pads budget --set update_interval="10 min"
+      pads runs list
+    """
+
+
+def main():
+    cli(prog_name="pads")

@@ -1,0 +1,37 @@
+"""Options shared by the study commands, and saving a run into the study database."""
+
+from __future__ import annotations
+
+import sys
+from typing import Callable
+
+import click
+
+from .store import RunWriter, resolve_db
+
+
+def study_options(formats: tuple[str, ...]):
+    """--set, --format, --db and --no-save, in that order in --help."""
+    def decorate(f):
+        f = click.option("--no-save", is_flag=True,
+                         help="Do not save the run in the study database.")(f)
+        f = click.option("--db", metavar="PATH", envvar="PADS_DB", show_envvar=True,
+                         help="Study database folder [default: ./pads-results].")(f)
+        f = click.option("--format", "fmt", type=click.Choice(formats), default=formats[0],
+                         show_default=True, help="Output format (json: one object on stdout).")(f)
+        f = click.option("--set", "overrides", multiple=True, metavar="NAME=VALUE",
+                         help="Override a parameter or a dotted key path of the study "
+                              "(repeatable); recorded with the run.")(f)
+        return f
+    return decorate
+
+
+def save_run(db: str | None, no_save: bool, kind: str, study, write: Callable[[RunWriter], None],
+             seed: int | None = None) -> str | None:
+    """Write a run completely or not at all; returns its id (None with --no-save)."""
+    if no_save:
+        return None
+    with RunWriter(resolve_db(db), kind, study, ["pads", *sys.argv[1:]], seed) as run:
+        write(run)
+        run.commit()
+    return run.run_id

@@ -1,0 +1,241 @@
+"""The ``pads-budget/1`` study schema (Sec. 3.1 error budget) and its conversion to the
+library's ``pads_models.budget.Budget``.
+
+Node kinds: a group (``children``), a direct leaf (``sigma``) or a parameterised leaf
+(``model`` plus that model's parameters; one class per entry of ``SOURCE_MODELS``, generated
+so the library's registry is the single statement of each model's parameters).  Bare numbers
+for ``sigma`` and ``allocation`` are in the study's ``output_unit``.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from typing import Annotated, Literal, Union
+
+from pydantic import (BeforeValidator, Discriminator, Field, Tag, ValidationInfo, create_model,
+                      field_validator, model_validator)
+from pydantic_core import PydanticCustomError
+
+from pads_models.budget import (REQUIRED, SOURCE_MODELS, Budget, BudgetNode, Printed,
+                                evaluate_source)
+from pads_models.units import UNITS, UnitError, parse_quantity
+
+from .common import Identifier, NonNegative, Quantity, StrictModel, StudyHeader
+
+AngleUnit = Literal[tuple(u for u in UNITS["angle"])]  # type: ignore[valid-type]
+
+
+def _sigma(value, info: ValidationInfo):
+    """A 1-sigma angle: a bare number is in the study's output unit."""
+    unit = (info.context or {}).get("unit", "arcsec")
+    if isinstance(value, bool):
+        raise ValueError(f"expected a 1-sigma angle, got {value!r}")
+    try:
+        rad = parse_quantity(value, "angle") if isinstance(value, str) else \
+            float(value) * UNITS["angle"][unit]
+    except (UnitError, TypeError, ValueError):
+        raise ValueError(f"expected a 1-sigma angle (a number in {unit}, or e.g. '0.5 arcsec'),"
+                         f" got {value!r}") from None
+    if rad < 0:
+        raise ValueError(f"expected a non-negative sigma, got {value!r}")
+    return rad
+
+
+Sigma = Annotated[float, BeforeValidator(_sigma)]
+
+
+def _printed(value, info: ValidationInfo):
+    """A number as printed in the source document, with the tolerance of its digits."""
+    from pads_cli.studyfile import decimals_of
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"expected a number as printed in the source, got {value!r}")
+    if value < 0:
+        raise ValueError(f"expected a non-negative printed value, got {value!r}")
+    return Printed(float(value), 0.5 * 10.0 ** -decimals_of(value))
+
+
+PrintedValue = Annotated[Printed, BeforeValidator(_printed)]
+
+
+def _divisor(value):
+    if isinstance(value, str):
+        m = re.fullmatch(r"\s*sqrt\(\s*([0-9.]+)\s*\)\s*", value)
+        if not m:
+            raise ValueError(f"expected a number or 'sqrt(N)', got {value!r}")
+        value = math.sqrt(float(m.group(1)))
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
+        raise ValueError(f"expected a positive number or 'sqrt(N)', got {value!r}")
+    return float(value)
+
+
+Divisor = Annotated[float, BeforeValidator(_divisor)]
+
+
+class Reported(StrictModel):
+    """Values printed in the source document (output unit; var in unit^2)."""
+
+    sigma: PrintedValue | None = None
+    var: PrintedValue | None = None
+
+
+class ReportedTotal(StrictModel):
+    sigma: PrintedValue | None = None
+    allocation: PrintedValue | None = None
+
+
+class NodeBase(StrictModel):
+    id: Identifier
+    name: str
+    allocation: Sigma | None = None
+    type: Literal["bias", "random", "periodic", "drift"] | None = None
+    source: str = ""
+    note: str = ""
+    reported: Reported | None = None
+
+
+class Group(NodeBase):
+    children: list[Node] = Field(min_length=1)
+    combine: Literal["rss", "linear"] | None = None
+
+
+class DirectLeaf(NodeBase):
+    sigma: Sigma
+
+
+class OffsetTerm(StrictModel):
+    gain: float
+    offset: Quantity("voltage", minimum=0)
+
+
+_PARAM_TYPES = {
+    "number": NonNegative, "count": Annotated[int, Field(ge=1)], "flag": bool,
+    "offset_terms": Annotated[list[OffsetTerm], Field(min_length=1)],
+}
+
+
+def _param_type(param):
+    if param.kind == "choice":
+        return Literal[param.choices]
+    if param.kind in _PARAM_TYPES:
+        return _PARAM_TYPES[param.kind]
+    return Quantity(param.kind, minimum=None if param.kind == "magnitude" else 0)
+
+
+def _leaf_class(spec):
+    fields = {"model": (Literal[spec.name], ...), "divisor": (Divisor, 1.0)}
+    for name, param in spec.params.items():
+        typ = _param_type(param)
+        fields[name] = (typ, ...) if param.default is REQUIRED else (typ | None, None)
+
+    def check_alternatives(self):
+        if spec.alternatives:
+            given = [g for g in spec.alternatives if all(getattr(self, k) is not None for k in g)]
+            partial = [k for g in spec.alternatives for k in g if getattr(self, k) is not None]
+            if len(given) != 1 or sum(map(len, given)) != len(partial):
+                options = " or ".join("+".join(f"'{k}'" for k in g) for g in spec.alternatives)
+                raise ValueError(f"model '{spec.name}' needs exactly one of {options}")
+        return self
+
+    return create_model(f"Leaf_{spec.name}", __base__=NodeBase, __doc__=spec.doc,
+                        __validators__={"alternatives": model_validator(mode="after")(
+                            check_alternatives)}, **fields)
+
+
+LEAF_CLASSES = {name: _leaf_class(spec) for name, spec in SOURCE_MODELS.items()}
+
+
+def _node_tag(value):
+    if not isinstance(value, dict):
+        return "direct"
+    present = [k for k in ("children", "sigma", "model") if k in value]
+    return "group" if present == ["children"] else "direct" if present == ["sigma"] \
+        else value["model"] if present == ["model"] else None
+
+
+def _check_node_form(value):
+    if not isinstance(value, dict):
+        raise PydanticCustomError("node", "expected a mapping with id, name and one of "
+                                          "'children', 'sigma' or 'model'")
+    present = [k for k in ("children", "sigma", "model") if k in value]
+    if len(present) != 1:
+        raise PydanticCustomError(
+            "node", "a node needs exactly one of 'children', 'sigma' or 'model' (found "
+            + (", ".join(f"'{k}'" for k in present) or "none") + ")")
+    if present == ["model"] and value["model"] not in SOURCE_MODELS:
+        raise PydanticCustomError(
+            "node", f"unknown model {value['model']!r} (models: {', '.join(SOURCE_MODELS)})")
+    return value
+
+
+Node = Annotated[
+    Union[tuple(Annotated[cls, Tag(tag)] for tag, cls in
+                [("group", Group), ("direct", DirectLeaf), *LEAF_CLASSES.items()])],
+    Discriminator(_node_tag), BeforeValidator(_check_node_form)]
+Group.model_rebuild()
+
+
+class BudgetStudy(StudyHeader):
+    """A ``pads-budget/1`` study file."""
+
+    output_unit: AngleUnit = "arcsec"
+    sigma_level: Literal[1] = 1
+    combine: Literal["rss", "linear"] = "rss"
+    requirement: Quantity("angle", positive=True) | None = None
+    elements: list[Node] = Field(min_length=1)
+    reported_total: ReportedTotal | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _unit_context(cls, data, info: ValidationInfo):
+        if isinstance(data, dict) and info.context is not None:
+            unit = data.get("output_unit", "arcsec")
+            info.context["unit"] = unit if unit in UNITS["angle"] else "arcsec"
+        return data
+
+    @field_validator("elements")
+    @classmethod
+    def _unique_ids(cls, elements):
+        seen = set()
+
+        def visit(node):
+            if node.id in seen or node.id == "total":
+                raise ValueError(f"duplicate node id '{node.id}'" if node.id in seen
+                                 else "'total' is reserved for the budget total")
+            seen.add(node.id)
+            for child in getattr(node, "children", ()):
+                visit(child)
+
+        for node in elements:
+            visit(node)
+        return elements
+
+
+def to_budget(study: BudgetStudy) -> Budget:
+    """The library object of a validated study (every leaf evaluated to its sigma)."""
+
+    def convert_node(node, inherited: str) -> BudgetNode:
+        rep = node.reported or Reported()
+        common = dict(id=node.id, name=node.name, allocation_rad=node.allocation,
+                      reported_sigma=rep.sigma, reported_var=rep.var, source=node.source,
+                      note=node.note)
+        if isinstance(node, Group):
+            rule = node.combine or inherited
+            return BudgetNode(children=tuple(convert_node(c, rule) for c in node.children),
+                              combine=rule, basis=rule.upper(), **common)
+        if isinstance(node, DirectLeaf):
+            return BudgetNode(sigma_rad=node.sigma, basis="given", **common)
+        spec = SOURCE_MODELS[node.model]
+        params = {k: getattr(node, k) for k in spec.params if getattr(node, k) is not None}
+        if "terms" in params:
+            params["terms"] = [{"gain": t.gain, "offset": t.offset} for t in params["terms"]]
+        sigma, basis = evaluate_source(node.model, params, node.divisor)
+        return BudgetNode(sigma_rad=sigma, basis=f"{node.model}: {basis}", **common)
+
+    total = study.reported_total or ReportedTotal()
+    return Budget(title=study.title, elements=tuple(convert_node(e, study.combine)
+                                                     for e in study.elements),
+                  requirement_rad=study.requirement, combine=study.combine,
+                  unit=study.output_unit, reported_total_sigma=total.sigma,
+                  reported_total_allocation=total.allocation)
+

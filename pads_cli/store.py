@@ -1,0 +1,207 @@
+"""The study database: one folder per run, visible only once complete.
+
+Layout (``DB`` is ``--db``, ``$PADS_DB`` or ``./pads-results``)::
+
+    DB/runs/<run_id>/manifest.json      run id, kind, study, resolved study + sha256, versions,
+                                        times, status, files with sizes and sha256
+    DB/runs/<run_id>/<table>.parquet    result tables (pyarrow; schema metadata carries versions)
+    DB/runs/<run_id>/<name>.png|.mcap   plots and time series
+    DB/.tmp/<run_id>/                   a run being written; renamed into runs/ when complete
+
+A run is written into ``.tmp`` and renamed in one ``os.rename``: a killed process leaves only
+an invisible temporary folder, and concurrent writers never share a folder.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import secrets
+import shutil
+import sys
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+
+from pads_models import __version__
+
+from .errors import UserError
+
+DB_FORMAT = "pads-db/1"
+MANIFEST_FORMAT = "pads-run/1"
+TABLE_FORMAT = "pads-table/1"
+DEFAULT_DB = "pads-results"
+
+
+def resolve_db(db: str | None) -> Path:
+    """``--db`` if given, else ``$PADS_DB``, else ``./pads-results``."""
+    return Path(db or os.environ.get("PADS_DB") or DEFAULT_DB)
+
+
+def utc_now() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="milliseconds").replace("+00:00", "Z")
+
+
+def _fsync_dir(path: Path) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _sha256_file(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+class RunWriter:
+    """Collects a run's files in a temporary folder; ``commit`` makes the run visible."""
+
+    def __init__(self, db: Path, kind: str, study, command: list[str], seed: int | None = None):
+        self.db, self.kind, self.study = db, kind, study
+        self.started = utc_now()
+        self.seed = seed
+        self.command = command
+        self.run_id = self._new_id()
+        self.tmp = db / ".tmp" / f"{self.run_id}.{os.getpid()}"
+        try:
+            self.tmp.mkdir(parents=True)
+        except OSError as exc:
+            raise UserError(f"{db}: cannot write the study database: "
+                            f"{exc.strerror or exc}") from None
+        self.summary: dict = {}
+        self.files: list[str] = []
+
+    def _new_id(self) -> str:
+        stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%S")
+        return f"{stamp}-{self.kind}-{secrets.token_hex(4)}"
+
+    def path(self, name: str) -> Path:
+        """Where to write a file of this run (inside the temporary folder)."""
+        self.files.append(name)
+        return self.tmp / name
+
+    def write_table(self, name: str, columns: dict[str, list], metadata: dict | None = None):
+        """Write a Parquet table from equal-length columns."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+        table = pa.table(columns)
+        meta = {"pads_format": TABLE_FORMAT, "pads_version": __version__, "run_id": self.run_id,
+                **(metadata or {})}
+        table = table.replace_schema_metadata({k: json.dumps(v) for k, v in meta.items()})
+        pq.write_table(table, self.path(f"{name}.parquet"))
+
+    def write_json(self, name: str, obj) -> None:
+        self.path(name).write_text(json.dumps(obj, indent=2, default=str) + "\n")
+
+    def manifest(self, status: str) -> dict:
+        study = self.study
+        return {
+            "format": MANIFEST_FORMAT, "db_format": DB_FORMAT, "run_id": self.run_id,
+            "kind": self.kind, "study": study.name, "title": getattr(study.model, "title", ""),
+            "study_file": str(Path(study.file).resolve()), "schema": study.schema,
+            "study_sha256": study.sha256, "overrides": list(study.overrides),
+            "resolved_study": study.document, "seed": self.seed,
+            "package_version": __version__, "python": sys.version.split()[0],
+            "command": self.command, "started": self.started, "finished": utc_now(),
+            "status": status, "summary": self.summary,
+            "files": [{"name": f, "bytes": (self.tmp / f).stat().st_size,
+                       "sha256": _sha256_file(self.tmp / f)} for f in self.files],
+        }
+
+    def commit(self, status: str = "complete") -> Path:
+        """Write the manifest, flush everything to disk and rename into ``runs/``."""
+        manifest_path = self.tmp / "manifest.json"
+        manifest_path.write_text(json.dumps(self.manifest(status), indent=2, default=str) + "\n")
+        for f in self.files + ["manifest.json"]:
+            with open(self.tmp / f, "rb") as fh:
+                os.fsync(fh.fileno())
+        _fsync_dir(self.tmp)
+        runs = self.db / "runs"
+        runs.mkdir(parents=True, exist_ok=True)
+        while True:
+            final = runs / self.run_id
+            try:
+                os.rename(self.tmp, final)
+                break
+            except OSError:
+                if not final.exists():
+                    raise
+                self.run_id = self._new_id()      # a concurrent run took this id
+                manifest_path.write_text(json.dumps(self.manifest(status), indent=2,
+                                                    default=str) + "\n")
+        _fsync_dir(runs)
+        return final
+
+    def abort(self) -> None:
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        if exc_type is not None:
+            self.abort()
+        return False
+
+
+@dataclass(frozen=True)
+class RunEntry:
+    """One run of the database as listed: its manifest, or why it could not be read."""
+
+    run_id: str
+    path: Path
+    manifest: dict | None
+    problem: str = ""
+
+    @property
+    def status(self) -> str:
+        return "damaged" if self.manifest is None else self.manifest.get("status", "?")
+
+    def row(self) -> dict:
+        m = self.manifest or {}
+        return {"run_id": self.run_id, "kind": m.get("kind"), "study": m.get("study"),
+                "status": self.status, "started": m.get("started"),
+                "finished": m.get("finished"), "overrides": m.get("overrides", []),
+                "summary": m.get("summary", {}), "problem": self.problem,
+                "path": str(self.path)}
+
+
+def read_manifest(run_dir: Path) -> RunEntry:
+    try:
+        manifest = json.loads((run_dir / "manifest.json").read_text())
+        if not isinstance(manifest, dict) or manifest.get("run_id") != run_dir.name:
+            raise ValueError("manifest does not describe this run")
+    except (OSError, ValueError) as exc:
+        return RunEntry(run_dir.name, run_dir, None, f"unreadable manifest: {exc}")
+    return RunEntry(run_dir.name, run_dir, manifest)
+
+
+def list_runs(db: Path) -> list[RunEntry]:
+    """Every visible run, newest first."""
+    runs = db / "runs"
+    if not runs.is_dir():
+        return []
+    entries = [read_manifest(p) for p in runs.iterdir() if p.is_dir()]
+    return sorted(entries, key=lambda e: ((e.manifest or {}).get("started", ""), e.run_id),
+                  reverse=True)
+
+
+def find_run(db: Path, run_id: str) -> RunEntry:
+    """A run by its id or a unique prefix of it."""
+    runs = db / "runs"
+    exact = runs / run_id
+    if exact.is_dir():
+        return read_manifest(exact)
+    matches = sorted(p for p in runs.glob(f"{run_id}*") if p.is_dir()) if runs.is_dir() else []
+    if len(matches) == 1:
+        return read_manifest(matches[0])
+    if not matches:
+        raise UserError(f"{db}: no run '{run_id}'")
+    raise UserError(f"{db}: '{run_id}' matches {len(matches)} runs; give more of the id")
+

@@ -1,0 +1,477 @@
+"""Study files: read, merge a ``base:``, apply ``--set`` overrides, resolve ``$parameter``
+references and validate into frozen pydantic objects.
+
+A study file is YAML with a ``schema: pads-<kind>/<version>`` line.  Every problem becomes a
+``StudyError`` naming the file, the line, the key path and what was expected.  The *resolved
+study* (after base merge and overrides, with ``$`` references kept) is what a run records; its
+sha256 identifies it.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import hashlib
+import importlib
+import json
+import re
+import typing
+from dataclasses import dataclass, field
+from decimal import Decimal, InvalidOperation
+from pathlib import Path
+
+import yaml
+from pydantic import BaseModel, ValidationError
+
+from .errors import StudyError
+
+SCHEMA_CLASSES = {                       # kind -> {version: "module:Class"}, imported lazily
+    "budget": {1: "pads_cli.schemas.budget:BudgetStudy"},
+}
+COMMAND_FOR_KIND = {"budget": "pads budget", "availability": "pads availability",
+                    "servo": "pads servo-design", "simulation": "pads simulate"}
+_SCHEMA = re.compile(r"^pads-([a-z]+)/(\d+)$")
+_REF = re.compile(r"^\$([A-Za-z_][A-Za-z0-9_]*)$")
+MAX_BASE_DEPTH = 8
+
+
+class SourceFloat(float):
+    """A float that remembers how it was written ("0.60"), for printed-precision checks."""
+
+    text: str
+
+    def __new__(cls, value, text: str):
+        obj = super().__new__(cls, value)
+        obj.text = text
+        return obj
+
+    def __deepcopy__(self, memo):
+        return self
+
+
+def decimals_of(value: float) -> int:
+    """Decimals as written in the file (0.60 -> 2), or of the shortest repr otherwise."""
+    text = getattr(value, "text", repr(value))
+    try:
+        exponent = Decimal(text.replace("_", "")).as_tuple().exponent
+    except InvalidOperation:
+        return 0
+    return max(-exponent, 0) if isinstance(exponent, int) else 0
+
+
+class _Loader(yaml.SafeLoader):
+    """Safe loader that refuses duplicate keys and keeps the text of floats."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key '{key}'", key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+    def construct_yaml_float(self, node):
+        return SourceFloat(super().construct_yaml_float(node), self.construct_scalar(node))
+
+
+_Loader.add_constructor("tag:yaml.org,2002:float", _Loader.construct_yaml_float)
+
+
+def _line_map(node, path=(), out=None) -> dict[tuple, int]:
+    """Key path -> 1-based line of every node of a composed YAML document."""
+    out = {} if out is None else out
+    out[path] = node.start_mark.line + 1
+    if isinstance(node, yaml.MappingNode):
+        for key_node, value_node in node.value:
+            key = key_node.value
+            _line_map(value_node, path + (key,), out)
+            out[path + (key,)] = key_node.start_mark.line + 1
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            _line_map(item, path + (i,), out)
+    return out
+
+
+def parse_yaml_text(text: str, file: str) -> tuple[object, dict[tuple, int]]:
+    """Parse one YAML document; returns (data, line map)."""
+    loader = _Loader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None, {}
+        return loader.construct_document(node), _line_map(node)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        problem = exc.problem or exc.context or "malformed YAML"
+        if exc.context and exc.context_mark and exc.problem:
+            problem += f" ({exc.context} at line {exc.context_mark.line + 1})"
+        raise StudyError(file, f"malformed YAML: {problem}",
+                         line=mark.line + 1 if mark else None) from None
+    except yaml.YAMLError as exc:
+        raise StudyError(file, f"malformed YAML: {exc}") from None
+    finally:
+        loader.dispose()
+
+
+def read_text_file(path: Path, what: str = "study file") -> str:
+    """Read a UTF-8 text file, turning every failure into a one-line StudyError."""
+    file = str(path)
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise StudyError(file, f"no such {what}") from None
+    except IsADirectoryError:
+        raise StudyError(file, f"is a directory, expected a {what}") from None
+    except PermissionError:
+        raise StudyError(file, "cannot read: permission denied") from None
+    except OSError as exc:
+        raise StudyError(file, f"cannot read: {exc.strerror or exc}") from None
+    if b"\x00" in data:
+        raise StudyError(file, f"binary content, expected a YAML {what}")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise StudyError(file, f"not UTF-8 text (byte {exc.start}), expected a YAML {what}") \
+            from None
+    if not text.strip():
+        raise StudyError(file, f"empty {what}")
+    return text
+
+
+def path_text(path: tuple) -> str:
+    """('elements', 2, 'rate') -> 'elements[2].rate'."""
+    out = ""
+    for item in path:
+        out += f"[{item}]" if isinstance(item, int) else (f".{item}" if out else str(item))
+    return out
+
+
+def canonical_json(doc: object) -> str:
+    return json.dumps(doc, sort_keys=True, separators=(",", ":"), ensure_ascii=False,
+                      default=str)
+
+
+def sha256_of(doc: object) -> str:
+    return hashlib.sha256(canonical_json(doc).encode()).hexdigest()
+
+
+def schema_class(kind: str, version: int) -> type[BaseModel]:
+    module, _, name = SCHEMA_CLASSES[kind][version].partition(":")
+    return getattr(importlib.import_module(module), name)
+
+
+# --------------------------------------------------------------------------- the study
+
+
+@dataclass(frozen=True)
+class Study:
+    """A validated study: ``model`` is the typed object, ``document`` the resolved study."""
+
+    file: str
+    kind: str
+    version: int
+    document: dict
+    model: BaseModel
+    overrides: tuple[str, ...] = ()
+    lines: dict = field(default_factory=dict, repr=False, compare=False)
+    merged: dict = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def name(self) -> str:
+        return Path(self.file).stem
+
+    @property
+    def schema(self) -> str:
+        return f"pads-{self.kind}/{self.version}"
+
+    @property
+    def sha256(self) -> str:
+        return sha256_of(self.document)
+
+    def with_overrides(self, overrides: list[str] | tuple[str, ...]) -> Study:
+        """The same study with more ``NAME=VALUE`` overrides (re-validated)."""
+        return _resolve(self.file, self.kind, self.version, self.merged, self.lines,
+                        tuple(self.overrides) + tuple(overrides))
+
+
+def _read_document(path: Path, depth: int = 0) -> tuple[dict, dict]:
+    """Read a study document, merging its ``base:`` chain; returns (document, line map)."""
+    file = str(path)
+    doc, lines = parse_yaml_text(read_text_file(path), file)
+    if doc is None:
+        raise StudyError(file, "empty study file")
+    if not isinstance(doc, dict):
+        raise StudyError(file, f"expected a mapping of keys at the top level, got a "
+                               f"{type(doc).__name__}", line=1)
+    if "base" not in doc:
+        return doc, lines
+    base_name = doc.pop("base")
+    if not isinstance(base_name, str):
+        raise StudyError(file, "expected the path of a study file", "base", lines.get(("base",)))
+    if depth >= MAX_BASE_DEPTH:
+        raise StudyError(file, f"more than {MAX_BASE_DEPTH} nested bases (a cycle?)", "base")
+    base, _ = _read_document(path.parent / base_name, depth + 1)
+    if base.get("schema") != doc.get("schema"):
+        raise StudyError(file, f"base '{base_name}' is a {base.get('schema')} study, this file "
+                               f"is {doc.get('schema')}", "base", lines.get(("base",)))
+    merged = copy.deepcopy(base)
+    replacements = doc.pop("replace", [])
+    for key, value in doc.items():
+        if isinstance(value, dict) and isinstance(merged.get(key), dict):
+            merged[key] = {**merged[key], **value}
+        else:
+            merged[key] = value
+    if not isinstance(replacements, list):
+        raise StudyError(file, "expected a list of nodes with ids", "replace")
+    for i, node in enumerate(replacements):
+        node_id = node.get("id") if isinstance(node, dict) else None
+        found = _find_by_id(merged, node_id) if node_id else []
+        if len(found) != 1:
+            raise StudyError(file, f"no single node with id '{node_id}' in base '{base_name}'",
+                             f"replace[{i}].id", lines.get(("replace", i)))
+        container, key = found[0]
+        container[key] = node
+    return merged, lines
+
+
+def _find_by_id(obj, node_id, out=None) -> list[tuple[object, object]]:
+    """Every (container, key) whose value is a mapping with ``id == node_id``."""
+    out = [] if out is None else out
+    items = obj.items() if isinstance(obj, dict) else enumerate(obj) if isinstance(obj, list) \
+        else ()
+    for key, value in items:
+        if isinstance(value, dict) and value.get("id") == node_id:
+            out.append((obj, key))
+        _find_by_id(value, node_id, out)
+    return out
+
+
+def load_study(path: str | Path, kind: str, overrides: tuple[str, ...] | list[str] = ()) -> Study:
+    """Load, merge, override, resolve and validate a study of the expected ``kind``."""
+    path = Path(path)
+    file = str(path)
+    doc, lines = _read_document(path)
+    schema = doc.get("schema")
+    if schema is None:
+        raise StudyError(file, f"missing 'schema:' line (expected 'pads-{kind}/1')")
+    match = _SCHEMA.match(schema) if isinstance(schema, str) else None
+    if not match:
+        raise StudyError(file, f"expected 'pads-<kind>/<version>' such as 'pads-{kind}/1', "
+                               f"got {schema!r}", "schema", lines.get(("schema",)))
+    found_kind, version = match.group(1), int(match.group(2))
+    if found_kind != kind:
+        hint = f" (run it with `{COMMAND_FOR_KIND[found_kind]}`)" \
+            if found_kind in COMMAND_FOR_KIND else ""
+        raise StudyError(file, f"this is a pads-{found_kind}/{version} study; "
+                               f"`{COMMAND_FOR_KIND.get(kind, kind)}` takes pads-{kind}/1{hint}",
+                         "schema", lines.get(("schema",)))
+    if version not in SCHEMA_CLASSES[kind]:
+        known = ", ".join(f"pads-{kind}/{v}" for v in SCHEMA_CLASSES[kind])
+        raise StudyError(file, f"unsupported version {schema!r} (this pads reads {known})",
+                         "schema", lines.get(("schema",)))
+    return _resolve(file, kind, version, doc, lines, tuple(overrides))
+
+
+def _resolve(file, kind, version, merged, lines, overrides) -> Study:
+    doc = copy.deepcopy(merged)
+    set_paths = {}
+    for text in overrides:
+        set_paths[apply_override(doc, text, file)] = text
+    refs: dict[tuple, str] = {}
+    resolved = resolve_references(doc, file, lines, refs)
+    for path, param in refs.items():
+        set_paths.setdefault(path, set_paths.get(("parameters", param), f"${param}"))
+    cls = schema_class(kind, version)
+    try:
+        model = cls.model_validate(resolved, context={"file": file})
+    except ValidationError as exc:
+        raise validation_study_error(exc, resolved, file, lines, cls, set_paths) from None
+    return Study(file, kind, version, doc, model, tuple(overrides), lines, merged)
+
+
+# --------------------------------------------------------------------------- overrides
+
+
+def parse_override(text: str, file: str) -> tuple[str, object]:
+    """'NAME=VALUE' -> (NAME, VALUE parsed as YAML, or the raw string if it is not YAML);
+    an empty VALUE or ``null`` gives None."""
+    name, sep, raw = text.partition("=")
+    name = name.strip()
+    if not sep or not name:
+        raise StudyError(file, f"--set expects NAME=VALUE, got {text!r}")
+    try:
+        value, _ = parse_yaml_text(raw, file)
+    except StudyError:
+        value = raw
+    return name, value
+
+
+def apply_override(doc: dict, text: str, file: str) -> tuple:
+    """Apply one ``--set``: a parameter name, or a dotted key path whose segments are keys,
+    list indices or node ids (``gra_bias.rate`` finds the node with id ``gra_bias``).  The
+    value ``null`` removes a key, so its default applies.  Returns the key path that was set."""
+    name, value = parse_override(text, file)
+    where = f"--set {name}"
+    params = doc.get("parameters")
+    if isinstance(params, dict) and name in params:
+        params[name] = value
+        return ("parameters", name)
+    segments = name.split(".")
+    container, path = doc, ()
+    if segments[0] not in doc and len(segments) > 1:
+        found = _find_by_id(doc, segments[0])
+        if len(found) == 1:
+            parent, key = found[0]
+            container, path = parent[key], _path_to(doc, parent[key])
+            segments = segments[1:]
+    for i, seg in enumerate(segments):
+        last = i == len(segments) - 1
+        if isinstance(container, dict):
+            if last:
+                if value is None:
+                    container.pop(seg, None)
+                else:
+                    container[seg] = value
+                return path + (seg,)
+            if seg not in container:
+                raise _unknown_segment(file, where, seg, path, container, params)
+            container, path = container[seg], path + (seg,)
+        elif isinstance(container, list):
+            index = _list_index(container, seg)
+            if index is None:
+                raise StudyError(file, f"no item '{seg}' in the list at '{path_text(path)}'",
+                                 where)
+            if last:
+                container[index] = value
+                return path + (index,)
+            container, path = container[index], path + (index,)
+        else:
+            raise StudyError(file, f"'{path_text(path)}' is a value, not a mapping", where)
+    return path
+
+
+def _path_to(doc, target, path=()) -> tuple:
+    if doc is target:
+        return path
+    items = doc.items() if isinstance(doc, dict) else enumerate(doc) if isinstance(doc, list) \
+        else ()
+    for key, value in items:
+        found = _path_to(value, target, path + (key,))
+        if found is not None:
+            return found
+    return None
+
+
+def _list_index(items: list, seg: str) -> int | None:
+    if seg.isdigit():
+        return int(seg) if int(seg) < len(items) else None
+    ids = [i for i, item in enumerate(items) if isinstance(item, dict) and item.get("id") == seg]
+    return ids[0] if len(ids) == 1 else None
+
+
+def _unknown_segment(file, where, seg, path, container, params) -> StudyError:
+    choices = list(container)
+    if not path and isinstance(params, dict):
+        choices += list(params)
+    close = difflib.get_close_matches(seg, choices, n=1)
+    hint = f" (did you mean '{close[0]}'?)" if close else ""
+    scope = f"at '{path_text(path)}'" if path else "among the parameters or top-level keys"
+    return StudyError(file, f"no key '{seg}' {scope}{hint}", where)
+
+
+# --------------------------------------------------------------------------- references
+
+
+def resolve_references(doc: dict, file: str, lines: dict,
+                       used: dict | None = None) -> dict:
+    """Replace every ``"$name"`` value outside ``parameters:`` by that parameter's value;
+    ``used`` collects {key path: parameter name} of the substitutions."""
+    params = doc.get("parameters") or {}
+    used = {} if used is None else used
+    if not isinstance(params, dict):
+        raise StudyError(file, "expected a mapping of name: quantity", "parameters",
+                         lines.get(("parameters",)))
+
+    def visit(obj, path):
+        if isinstance(obj, dict):
+            return {k: (v if path == () and k == "parameters" else visit(v, path + (k,)))
+                    for k, v in obj.items()}
+        if isinstance(obj, list):
+            return [visit(v, path + (i,)) for i, v in enumerate(obj)]
+        if isinstance(obj, str) and (m := _REF.match(obj)):
+            if m.group(1) not in params:
+                known = ", ".join(params) or "none defined"
+                raise StudyError(file, f"unknown parameter '${m.group(1)}' (parameters: {known})",
+                                 path_text(path), lines.get(path))
+            used[path] = m.group(1)
+            return copy.deepcopy(params[m.group(1)])
+        return obj
+
+    return visit(doc, ())
+
+
+# --------------------------------------------------------------------------- validation errors
+
+
+def _data_path(loc: tuple, data) -> tuple:
+    """Map a pydantic error location onto the document: drop union tags and validator names
+    (segments that are not keys of the data), keep a final missing key."""
+    path, node = (), data
+    for i, item in enumerate(loc):
+        if isinstance(node, dict) and item in node:
+            path, node = path + (item,), node[item]
+        elif isinstance(node, list) and isinstance(item, int) and item < len(node):
+            path, node = path + (item,), node[item]
+        elif i == len(loc) - 1 and isinstance(item, (str, int)):
+            path = path + (item,)
+    return path
+
+
+def _field_names(cls: type, seen: set | None = None) -> set[str]:
+    """Every field name of every pydantic model reachable from ``cls`` (for suggestions)."""
+    seen = set() if seen is None else seen
+    names: set[str] = set()
+
+    def visit(tp):
+        if isinstance(tp, type) and issubclass(tp, BaseModel):
+            if tp in seen:
+                return
+            seen.add(tp)
+            for name, info in tp.model_fields.items():
+                names.add(info.alias or name)
+                visit(info.annotation)
+        for arg in typing.get_args(tp):
+            visit(arg)
+
+    visit(cls)
+    return names
+
+
+def validation_study_error(exc: ValidationError, data, file, lines, cls, set_paths) -> StudyError:
+    """The first pydantic error as a one-line StudyError."""
+    err = exc.errors(include_url=False)[0]
+    path = _data_path(tuple(err["loc"]), data)
+    kind, msg, got = err["type"], err["msg"], err.get("input")
+    if kind == "missing":
+        message = f"missing required key '{path[-1]}'"
+    elif kind == "extra_forbidden":
+        close = difflib.get_close_matches(str(path[-1]), sorted(_field_names(cls)), n=1)
+        message = f"unknown key '{path[-1]}'" + (f" (did you mean '{close[0]}'?)" if close else "")
+    else:
+        message = re.sub(r"^(Value error|Assertion failed), ", "", msg)
+        message = message.replace("Input should be", "expected")
+        if kind not in ("value_error", "assertion_error") and not isinstance(got, (dict, list)):
+            message += f", got {got!r}"
+    for set_path, origin in set_paths.items():
+        if path[:len(set_path)] == set_path:
+            message += f" (from {origin})" if origin.startswith("$") else \
+                f" (from --set {origin})"
+            break
+    line = None
+    for n in range(len(path), 0, -1):
+        if path[:n] in lines:
+            line = lines[path[:n]]
+            break
+    return StudyError(file, message, path_text(path), line)

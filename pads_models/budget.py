@@ -1,0 +1,487 @@
+"""Error-budget rollup of Section 3.1 (Tables 3-1 to 3-4): system -> assembly -> source.
+
+A budget is a tree of ``BudgetNode``; leaves carry a 1-sigma contribution (radians), either
+given directly or computed by one of ``SOURCE_MODELS`` from hardware figures.  ``rollup``
+combines children by RSS (the report's rule) or linear sum, compares each node with its
+allocation and, optionally, with the value the report printed.  Angles are radians inside;
+``unit_rad`` of a budget is only the unit its numbers are shown and compared in.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Iterator
+
+from . import error_models, inductosyn, star_sensor
+from .units import convert
+
+REQUIRED = object()
+
+
+# --------------------------------------------------------------------------- source models
+
+@dataclass(frozen=True)
+class Param:
+    """One parameter of a source model: ``kind`` is a units kind (see ``units.UNITS``) or one
+    of ``number``, ``count``, ``flag``, ``choice``, ``offset_terms``."""
+
+    kind: str
+    doc: str
+    default: object = REQUIRED
+    choices: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class SourceModel:
+    """A parameterised budget leaf: ``evaluate(params)`` -> (sigma_rad, basis text).
+
+    ``alternatives`` lists groups of parameters of which exactly one group must be given."""
+
+    name: str
+    doc: str
+    params: dict[str, Param]
+    evaluate: Callable[[dict], tuple[float, str]]
+    alternatives: tuple[tuple[str, ...], ...] = ()
+
+
+def _show(value_si: float, kind: str, unit: str) -> str:
+    return f"{convert(value_si, kind, unit):.6g} {unit}"
+
+
+def _rotation(p: dict) -> tuple[float, str]:
+    if p.get("rotation") is not None:
+        return p["rotation"], _show(p["rotation"], "angle", "deg")
+    angle = error_models.swept_angle_rad(p["rate"], p["interval"])
+    return angle, (f"{_show(p['rate'], 'rate', 'deg/s')} x {_show(p['interval'], 'time', 's')}"
+                   f" = {_show(angle, 'angle', 'deg')}")
+
+
+def _bias(p):
+    sigma = error_models.bias_over_interval_rad(p["rate"], p["interval"], p["at"])
+    return sigma, (f"{_show(p['rate'], 'rate', 'deg/hr')} x {_show(p['interval'], 'time', 's')}"
+                   f" ({p['at']} of interval)")
+
+
+def _random_walk(p):
+    if p.get("arw") is not None:
+        arw, given = p["arw"], _show(p["arw"], "arw", "deg/sqrt(hr)")
+    else:
+        arw = p["sigma_ref"] / math.sqrt(p["interval_ref"])
+        given = (f"{_show(p['sigma_ref'], 'angle', 'arcsec')} in "
+                 f"{_show(p['interval_ref'], 'time', 's')}")
+    sigma = error_models.random_walk_over_interval_rad(arw, p["interval"])
+    return sigma, f"{given} x sqrt({_show(p['interval'], 'time', 's')})"
+
+
+def _scale_factor(p):
+    rotation, text = _rotation(p)
+    return (error_models.scale_factor_error_rad(p["ratio"], rotation),
+            f"{p['ratio'] * 1e6:.6g} ppm x ({text})")
+
+
+def _misalignment(p):
+    rotation, text = _rotation(p)
+    return (error_models.misalignment_error_rad(p["angle"], rotation),
+            f"{_show(p['angle'], 'angle', 'arcsec')} (rad) x ({text})")
+
+
+def _quant_lsb(p):
+    return (error_models.quantization_lsb_rad(p["lsb"]),
+            f"1 LSB of {_show(p['lsb'], 'angle', 'arcsec')}")
+
+
+def _quant_uniform(p):
+    return (error_models.quantization_uniform_rad(p["lsb"]),
+            f"{_show(p['lsb'], 'angle', 'arcsec')} / sqrt(12)")
+
+
+def _nea(p):
+    phot = star_sensor.Photometry(
+        ifov_rad=p["ifov"], ref_magnitude=p["ref_magnitude"],
+        ref_irradiance_W_per_m2=p["ref_irradiance"], aperture_m2=p["aperture"],
+        responsivity_A_per_W=p["responsivity"], transmission=p["transmission"],
+        sample_time_s=p["sample_time"], scan_frequency_Hz=p["scan_frequency"],
+        bandwidth_Hz=p["bandwidth"], background_e_per_s=p["background_e_per_s"],
+        excess_noise_factor=p["excess_noise_factor"])
+    chain = star_sensor.nea_chain(p["magnitude"], phot)
+    return chain.nea_rad, (
+        f"m={p['magnitude']:.3g}: I={chain.photocurrent_A:.3g} A, "
+        f"N={chain.electrons_per_sample:.0f} e-/sample, "
+        f"{_show(chain.scan_error_rad, 'angle', 'arcsec')}/scan, n={chain.samples_per_measurement:g}")
+
+
+def _voltage_offsets(p):
+    total_V = math.sqrt(sum((t["gain"] * t["offset"]) ** 2 for t in p["terms"]))
+    return total_V / p["scale_factor"], (
+        f"RSS(gain x offset) = {total_V * 1e3:.4g} mV / "
+        f"{_show(p['scale_factor'], 'voltage_per_angle', 'mV/arcsec')}")
+
+
+def _phase_error(p):
+    sigma = inductosyn.phase_error_rad(p["phase"], p["speed"], p["relative"])
+    return sigma, (f"{_show(p['phase'], 'angle', 'deg')} el / {p['speed']}"
+                   + (" / 2 (relative)" if p["relative"] else ""))
+
+
+def _gain_imbalance(p):
+    return (inductosyn.gain_imbalance_peak_rad(p["ratio"], p["speed"]),
+            f"peak of atan((1+{p['ratio']:.4g}) tan phi) - phi, / {p['speed']}")
+
+
+_INTERVAL = Param("time", "update interval over which the error grows")
+_ROTATION = {
+    "rotation": Param("angle", "angle turned over the interval", None),
+    "rate": Param("rate", "limit-cycle (or body) rate; rotation = |rate| x interval", None),
+    "interval": Param("time", "update interval", None),
+}
+_PHOT = star_sensor.Photometry()
+
+SOURCE_MODELS: dict[str, SourceModel] = {m.name: m for m in [
+    SourceModel("bias_over_interval", "rate error integrated linearly over the interval "
+                "(Table 3-4: 0.002 deg/hr x 5 min = 0.6 arcsec)",
+                {"rate": Param("rate", "1-sigma rate error"), "interval": _INTERVAL,
+                 "at": Param("choice", "end (report), rms or mean of the ramp", "end",
+                             tuple(error_models.AT_FACTORS))}, _bias),
+    SourceModel("random_walk_over_interval", "angle random walk, N sqrt(T)",
+                {"arw": Param("arw", "angle random walk coefficient", None),
+                 "sigma_ref": Param("angle", "1-sigma angle after interval_ref", None),
+                 "interval_ref": Param("time", "reference interval of sigma_ref", None),
+                 "interval": _INTERVAL}, _random_walk,
+                alternatives=(("arw",), ("sigma_ref", "interval_ref"))),
+    SourceModel("scale_factor", "scale-factor error x rotation (Table 3-4: 100 ppm x 1.5 deg)",
+                {"ratio": Param("ratio", "1-sigma scale-factor error"), **_ROTATION},
+                _scale_factor, alternatives=(("rotation",), ("rate", "interval"))),
+    SourceModel("misalignment", "input-axis misalignment x cross-axis rotation (Table 3-4)",
+                {"angle": Param("angle", "1-sigma misalignment"), **_ROTATION},
+                _misalignment, alternatives=(("rotation",), ("rate", "interval"))),
+    SourceModel("quantization_lsb", "one whole LSB (the report's gyro pulse weight)",
+                {"lsb": Param("angle", "least significant bit")}, _quant_lsb),
+    SourceModel("quantization_uniform", "uniform quantization, LSB / sqrt(12)",
+                {"lsb": Param("angle", "least significant bit")}, _quant_uniform),
+    SourceModel("nea_photon", "photon-noise NEA of Sec. 4.1.1 (1.24 arcsec at +3.5 Mv)",
+                {"magnitude": Param("magnitude", "instrument magnitude of the star", 3.5),
+                 "ifov": Param("angle", "instantaneous field of view", _PHOT.ifov_rad),
+                 "ref_magnitude": Param("magnitude", "magnitude of ref_irradiance", 3.5),
+                 "ref_irradiance": Param("irradiance", "S-20-weighted irradiance at "
+                                         "ref_magnitude", _PHOT.ref_irradiance_W_per_m2),
+                 "aperture": Param("area", "collecting aperture", _PHOT.aperture_m2),
+                 "responsivity": Param("responsivity", "peak S-20 response",
+                                       _PHOT.responsivity_A_per_W),
+                 "transmission": Param("ratio", "optics transmission", _PHOT.transmission),
+                 "sample_time": Param("time", "axis sample time", _PHOT.sample_time_s),
+                 "scan_frequency": Param("frequency", "scan (sweep) frequency",
+                                         _PHOT.scan_frequency_Hz),
+                 "bandwidth": Param("frequency", "tracking bandwidth B", _PHOT.bandwidth_Hz),
+                 "background_e_per_s": Param("number", "background photoelectron rate", 0.0),
+                 "excess_noise_factor": Param("number", "multiplier variance factor", 1.0)},
+                _nea),
+    SourceModel("voltage_offsets", "RSS of gain x voltage offset over the sensor scale factor "
+                "(Sec. 4.1.1 null shift: 0.072 arcsec)",
+                {"terms": Param("offset_terms", "list of {gain, offset}"),
+                 "scale_factor": Param("voltage_per_angle", "sensor output scale factor")},
+                _voltage_offsets),
+    SourceModel("phase_error", "Inductosyn electrical phase error / speed (Sec. 4.2.1)",
+                {"phase": Param("angle", "electrical phase error"),
+                 "speed": Param("count", "Inductosyn speed (poles pairs per turn)", 256),
+                 "relative": Param("flag", "error in the A-B relative phase", False)},
+                _phase_error),
+    SourceModel("gain_imbalance", "sine/cosine channel gain mismatch, peak error (Sec. 4.2.1)",
+                {"ratio": Param("ratio", "relative gain mismatch"),
+                 "speed": Param("count", "Inductosyn speed", 256)}, _gain_imbalance),
+]}
+
+
+def evaluate_source(model: str, params: dict, divisor: float = 1.0) -> tuple[float, str]:
+    """1-sigma contribution (rad) and its basis text for a parameterised leaf.  ``params``
+    are SI values keyed as in ``SOURCE_MODELS[model].params``; missing ones take defaults.
+    ``divisor`` turns a peak or worst-case figure into 1 sigma (3, sqrt 3, sqrt 2, ...)."""
+    spec = SOURCE_MODELS[model]
+    full = {name: params.get(name, p.default) for name, p in spec.params.items()}
+    missing = [name for name, value in full.items() if value is REQUIRED]
+    if missing:
+        raise ValueError(f"{model}: missing parameter(s) {', '.join(missing)}")
+    sigma, basis = spec.evaluate(full)
+    if divisor != 1.0:
+        basis += f" / {divisor:.4g}"
+    return sigma / divisor, basis
+
+
+# --------------------------------------------------------------------------- the tree
+
+@dataclass(frozen=True)
+class Printed:
+    """A value printed in the source document, with the tolerance its printed digits imply
+    (half a unit in the last printed decimal), in the budget's display unit."""
+
+    value: float
+    tolerance: float
+
+    def agrees(self, computed: float) -> bool:
+        return abs(computed - self.value) <= self.tolerance * (1 + 1e-9)
+
+
+@dataclass(frozen=True)
+class BudgetNode:
+    """A group (``children``) or a leaf (``sigma_rad``).  ``reported_sigma`` and
+    ``reported_var`` are the report's printed values in the budget's display unit."""
+
+    id: str
+    name: str
+    sigma_rad: float | None = None
+    children: tuple[BudgetNode, ...] = ()
+    combine: str = "rss"
+    allocation_rad: float | None = None
+    reported_sigma: Printed | None = None
+    reported_var: Printed | None = None
+    basis: str = ""
+    source: str = ""
+    note: str = ""
+
+    @property
+    def is_leaf(self) -> bool:
+        return not self.children
+
+
+@dataclass(frozen=True)
+class Budget:
+    title: str
+    elements: tuple[BudgetNode, ...]
+    requirement_rad: float | None = None
+    combine: str = "rss"
+    unit: str = "arcsec"
+    reported_total_sigma: Printed | None = None
+    reported_total_allocation: Printed | None = None
+
+    @property
+    def unit_rad(self) -> float:
+        return 1.0 / convert(1.0, "angle", self.unit)
+
+    def root(self) -> BudgetNode:
+        return BudgetNode("total", "Total", children=self.elements, combine=self.combine,
+                          reported_sigma=self.reported_total_sigma)
+
+    def walk(self) -> Iterator[tuple[int, BudgetNode]]:
+        """Depth-first (depth, node) over the elements, the root excluded."""
+        def visit(node, depth):
+            yield depth, node
+            for child in node.children:
+                yield from visit(child, depth + 1)
+        for element in self.elements:
+            yield from visit(element, 0)
+
+
+def combine_sigmas(sigmas: list[float], rule: str) -> float:
+    """RSS (independent, zero-mean errors: the report's rule) or linear (worst-case) sum."""
+    if rule == "linear":
+        return math.fsum(sigmas)
+    return math.sqrt(math.fsum(s * s for s in sigmas))
+
+
+# --------------------------------------------------------------------------- rollup
+
+@dataclass(frozen=True)
+class NodeResult:
+    """One node of a rolled-up budget.  Angles in radians; ``var_share`` is this node's share
+    of the total variance; ``report_diffs`` lists disagreements with the printed values."""
+
+    id: str
+    name: str
+    depth: int
+    parent: str | None
+    is_leaf: bool
+    sigma_rad: float               # what this node contributes to its parent
+    computed_sigma_rad: float      # what the physics gives (equal unless as-reported)
+    allocation_rad: float | None
+    children_allocation_rad: float | None
+    var_share: float
+    over_allocation: bool
+    suballocation_exceeded: bool
+    report_diffs: tuple[str, ...]
+    has_report: bool
+    basis: str
+    source: str
+    note: str
+    children: tuple[str, ...] = ()
+
+    @property
+    def margin_rad(self) -> float | None:
+        """Linear margin, allocation - sigma."""
+        return None if self.allocation_rad is None else self.allocation_rad - self.sigma_rad
+
+    @property
+    def headroom_rad(self) -> float | None:
+        """Quadrature (RSS) headroom sqrt(alloc^2 - sigma^2): the largest independent new error
+        that still fits; negative when over allocation."""
+        if self.allocation_rad is None:
+            return None
+        d = self.allocation_rad**2 - self.sigma_rad**2
+        return math.copysign(math.sqrt(abs(d)), d)
+
+
+@dataclass(frozen=True)
+class Rollup:
+    budget: Budget
+    as_reported: bool
+    total: NodeResult
+    nodes: tuple[NodeResult, ...]           # depth-first, the total excluded
+
+    def node(self, node_id: str) -> NodeResult:
+        if node_id == "total":
+            return self.total
+        return next(n for n in self.nodes if n.id == node_id)
+
+    @property
+    def requirement_met(self) -> bool | None:
+        req = self.budget.requirement_rad
+        return None if req is None else self.total.sigma_rad <= req
+
+    @property
+    def unallocated_reserve_rad(self) -> float | None:
+        """sqrt(requirement^2 - RSS of the element allocations^2) (0.45 arcsec for PADS)."""
+        req, alloc = self.budget.requirement_rad, self.total.children_allocation_rad
+        if req is None or alloc is None:
+            return None
+        d = req**2 - alloc**2
+        return math.copysign(math.sqrt(abs(d)), d)
+
+    def leaves(self) -> list[NodeResult]:
+        return [n for n in self.nodes if n.is_leaf]
+
+    def top_contributors(self, n: int) -> list[tuple[NodeResult, float]]:
+        """The ``n`` leaves with the largest variance share, each with the total the budget
+        would have without it (RSS budgets)."""
+        total_var = self.total.sigma_rad**2
+        ranked = sorted(self.leaves(), key=lambda r: r.var_share, reverse=True)[:n]
+        return [(r, math.sqrt(max(total_var * (1 - r.var_share), 0.0))) for r in ranked]
+
+
+def _leaf_sigma(node: BudgetNode) -> float:
+    if node.sigma_rad is None:
+        raise ValueError(f"leaf '{node.id}' has no sigma")
+    return node.sigma_rad
+
+
+def rollup(budget: Budget, as_reported: bool = False, check_report: bool = True) -> Rollup:
+    """Roll the tree up.  With ``as_reported`` a node that carries a printed sigma contributes
+    that value (reproducing the document exactly).  The report check compares the physics
+    (computed) value with the printed one; turn it off when the inputs no longer are the
+    report's (what-ifs)."""
+    unit = budget.unit_rad
+    results: dict[str, dict] = {}
+    order: list[str] = []
+
+    def visit(node: BudgetNode, depth: int, parent: str | None) -> tuple[float, float]:
+        if node.id != "total":
+            order.append(node.id)
+        if node.is_leaf:
+            computed = used = _leaf_sigma(node)
+        else:
+            pairs = [visit(child, depth + 1, node.id) for child in node.children]
+            used = combine_sigmas([p[0] for p in pairs], node.combine)
+            computed = combine_sigmas([p[1] for p in pairs], node.combine)
+        diffs = []
+        value = computed / unit
+        if check_report and node.reported_sigma and not node.reported_sigma.agrees(value):
+            diffs.append(f"sigma {node.reported_sigma.value:g} vs computed {value:.4g}")
+        if check_report and node.reported_var and not node.reported_var.agrees(value**2):
+            diffs.append(f"var {node.reported_var.value:g} vs computed {value**2:.4g}")
+        if as_reported and node.reported_sigma is not None:
+            used = node.reported_sigma.value * unit
+        child_allocs = [c.allocation_rad for c in node.children]
+        results[node.id] = dict(
+            id=node.id, name=node.name, depth=depth, parent=parent, is_leaf=node.is_leaf,
+            sigma_rad=used, computed_sigma_rad=computed, allocation_rad=node.allocation_rad,
+            children_allocation_rad=(combine_sigmas(child_allocs, node.combine)
+                                     if child_allocs and None not in child_allocs else None),
+            report_diffs=tuple(diffs), basis=node.basis,
+            has_report=node.reported_sigma is not None or node.reported_var is not None,
+            source=node.source, note=node.note,
+            children=tuple(c.id for c in node.children))
+        return used, computed
+
+    total_sigma, _ = visit(budget.root(), -1, None)
+    total_var = total_sigma**2
+
+    def finish(r: dict) -> NodeResult:
+        alloc, sub = r["allocation_rad"], r["children_allocation_rad"]
+        if r["id"] == "total":
+            alloc = budget.requirement_rad
+        return NodeResult(**{**r, "allocation_rad": alloc}, var_share=(
+            r["sigma_rad"] ** 2 / total_var if total_var > 0 else 0.0),
+            over_allocation=alloc is not None and r["sigma_rad"] > alloc * (1 + 1e-12),
+            suballocation_exceeded=(alloc is not None and sub is not None
+                                    and sub > alloc * (1 + 1e-12)))
+
+    total = finish(results["total"])
+    alloc_diff = budget.reported_total_allocation
+    if check_report and alloc_diff is not None and total.children_allocation_rad is not None \
+            and not alloc_diff.agrees(total.children_allocation_rad / unit):
+        total = NodeResult(**{**total.__dict__, "report_diffs": total.report_diffs + (
+            f"allocation {alloc_diff.value:g} vs computed "
+            f"{total.children_allocation_rad / unit:.4g}",)})
+    return Rollup(budget, as_reported, total, tuple(finish(results[i]) for i in order))
+
+
+# --------------------------------------------------------------------------- what-ifs
+
+@dataclass(frozen=True)
+class Crossing:
+    """Where a node's sigma crosses a limit along a swept parameter."""
+
+    node_id: str
+    limit: str                     # "allocation" or "requirement"
+    at: float                      # parameter value (the sweep's own unit)
+    direction: str                 # "rises above" or "falls below"
+
+
+@dataclass(frozen=True)
+class Sweep:
+    parameter: str
+    unit: str
+    values: tuple[float, ...]
+    rollups: tuple[Rollup, ...]
+    crossings: tuple[Crossing, ...] = field(default=())
+
+
+def sweep(make_budget: Callable[[float], Budget], parameter: str, unit: str,
+          values: list[float], node_ids: list[str] | None = None,
+          as_reported: bool = False) -> Sweep:
+    """Roll the budget up at each parameter value and locate, by bisection between grid
+    points, where the total crosses the requirement and each node its allocation."""
+    rollups = [rollup(make_budget(v), as_reported) for v in values]
+    ids = node_ids if node_ids is not None else ["total"] + [e.id for e in rollups[0].budget.elements]
+    crossings = []
+    for node_id in ids:
+        def excess(r: Rollup) -> float | None:
+            n = r.node(node_id)
+            return None if n.allocation_rad is None else n.sigma_rad - n.allocation_rad
+        limit = "requirement" if node_id == "total" else "allocation"
+        for (x0, r0), (x1, r1) in zip(zip(values, rollups), zip(values[1:], rollups[1:])):
+            e0, e1 = excess(r0), excess(r1)
+            if e0 is None or e1 is None or (e0 > 0) == (e1 > 0):
+                continue
+            lo, hi = x0, x1
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                if (excess(rollup(make_budget(mid), as_reported)) > 0) == (e0 > 0):
+                    lo = mid
+                else:
+                    hi = mid
+            crossings.append(Crossing(node_id, limit, 0.5 * (lo + hi),
+                                      "rises above" if e1 > 0 else "falls below"))
+    return Sweep(parameter, unit, tuple(values), tuple(rollups), tuple(crossings))
+
+
+def elasticity(make_budget: Callable[[float], Budget], value: float, node_id: str = "total",
+               rel_step: float = 1e-4) -> float:
+    """d ln(sigma) / d ln(parameter) at ``value`` by central difference (0.286 for the PADS
+    total against the update interval)."""
+    up = rollup(make_budget(value * (1 + rel_step))).node(node_id).sigma_rad
+    down = rollup(make_budget(value * (1 - rel_step))).node(node_id).sigma_rad
+    return (math.log(up) - math.log(down)) / (math.log1p(rel_step) - math.log1p(-rel_step))
+
+
+__all__ = ["Budget", "BudgetNode", "Crossing", "NodeResult", "Param", "Printed",
+           "Rollup", "SOURCE_MODELS", "SourceModel", "Sweep", "combine_sigmas", "elasticity",
+           "evaluate_source", "rollup", "sweep"]

@@ -1,0 +1,167 @@
+# PADS error budget: reproduces NASA/TRW PADS report Tables 3-1 to 3-4 (Section 3.1).
+#
+# Direct sigmas where the report gives no derivation (most STA and SEA rows) or where its
+# printed value is the specification rather than the physics (NEA 1.2: Sec. 4.1.1 derives 1.24;
+# SEA resolution 0.08: 0.3/sqrt(12) = 0.087).  Every GRA row is computed from the hardware
+# figures, so `--set update_interval="10 min"` and `--set limit_cycle_rate=...` move it.
+# `reported:` holds the printed values; the report check compares them with the computed ones.
+schema: pads-budget/1
+title: PADS error summary (inertial attitude determination)
+description: >
+  Error budget of the Precision Attitude Determination System at geosynchronous altitude,
+  1 sigma per axis, five-minute update, 0.005 deg/s limit cycle (Tables 3-1 to 3-4).
+output_unit: arcsec          # bare numbers below and every printed number are in arcsec
+sigma_level: 1               # inputs and outputs are 1 sigma, per axis
+combine: rss                 # the report RSSes every level
+requirement: 0.001 deg       # Table 3-1 note: 3.6 arcsec = 0.001 degree (1 sigma, per axis)
+
+parameters:                  # referenced as $name; override with --set name=value
+  update_interval: 5 min          # Table 3-4 note (1): five-minute update
+  limit_cycle_rate: 0.005 deg/s   # Table 3-4 note (1): limit-cycle rate
+
+elements:
+  - id: sta
+    name: Star Tracker
+    source: Table 3-1, Table 3-2
+    allocation: 2.4
+    reported: {sigma: 1.73, var: 2.99}
+    children:
+      - id: ssu_bias
+        name: SSU Bias Stability
+        children:
+          - id: ssu_electronic_bias
+            name: Electronic Bias
+            sigma: 0.14
+            type: bias
+            reported: {sigma: 0.14, var: 0.02}
+            note: Sec. 4.1.1 null-shift analysis gives 0.072 arcsec; the budget carries about 2x
+          - id: ssu_thermomech
+            name: Thermo-mechanical stability
+            sigma: 0.46
+            type: bias
+            reported: {sigma: 0.46, var: 0.21}
+      - id: ssu_nea
+        name: SSU Noise Equivalent Angle
+        sigma: 1.2
+        type: random
+        reported: {sigma: 1.2, var: 1.44}
+        note: specification value; the Sec. 4.1.1 photon-noise chain gives 1.24 (pads_photon_nea.yaml)
+      - id: sgu_alignment
+        name: SGU Alignment Uncertainty
+        children:
+          - {id: sgu_runout, name: Runout, sigma: 0.5, type: bias, reported: {sigma: 0.5, var: 0.25}}
+          - {id: sgu_perpendicularity, name: Perpendicularity, sigma: 0.5, type: bias,
+             reported: {sigma: 0.5, var: 0.25}}
+      - id: sgu_thermomech
+        name: SGU Thermo-mechanical Stability
+        children:
+          - {id: sgu_stress_relaxation, name: Stress Relaxation, sigma: 0.2, type: drift,
+             reported: {sigma: 0.2, var: 0.04}}
+          - {id: sgu_thermal_shifts, name: Thermal Shifts, sigma: 0.2, type: drift,
+             reported: {sigma: 0.2, var: 0.04}}
+      - id: inductosyn_mech
+        name: Inductosyn (Mechanical)
+        children:
+          - {id: inductosyn_1x, name: theta (1-speed), sigma: 0.7, type: periodic,
+             reported: {sigma: 0.7, var: 0.49}}
+          - {id: inductosyn_256x, name: 256 theta, sigma: 0.5, type: periodic,
+             reported: {sigma: 0.5, var: 0.25}}
+
+  - id: sea
+    name: Sensor Electronics
+    source: Table 3-1, Table 3-3
+    allocation: 1.0
+    reported: {sigma: 0.6, var: 0.36}
+    children:
+      - id: sea_bias_drift
+        name: Bias Drift
+        children:
+          - {id: sea_zero_crossing, name: Zero-crossing offset, sigma: 0.13, type: bias,
+             reported: {sigma: 0.13, var: 0.017}}
+          - {id: sea_logic_phase, name: Logic Phase Stability, sigma: 0.4, type: bias,
+             reported: {sigma: 0.4, var: 0.16}}
+      - id: sea_harmonic_256
+        name: Harmonic (256 theta)
+        children:
+          - {id: sea_excitation_harmonics, name: Excitation Harmonics, sigma: 0.27,
+             type: periodic, reported: {sigma: 0.27, var: 0.073}}
+      - id: sea_harmonic_512
+        name: Second Harmonic (512 theta)
+        children:
+          - {id: sea_cross_coupling, name: Cross-coupling, sigma: 0.27, type: periodic,
+             reported: {sigma: 0.27, var: 0.073}}
+          - {id: sea_gain_unbalance, name: Gain Unbalance, sigma: 0.13, type: periodic,
+             reported: {sigma: 0.13, var: 0.017},
+             note: "gain_imbalance(3.65e-4, 256) gives 0.147 peak, 0.104 rms"}
+          - {id: sea_a_phi, name: A-phi Converter, sigma: 0.13, type: periodic,
+             reported: {sigma: 0.13, var: 0.017},
+             note: "phase_error(0.03 deg el, 256) / 3 gives 0.141"}
+      - id: sea_resolution
+        name: Resolution (0.3 arcsec LSB)
+        sigma: 0.08
+        type: random
+        reported: {sigma: 0.08, var: 0.006}
+        note: the report's value; quantization_uniform(lsb 0.3 arcsec) gives 0.087
+
+  - id: gra
+    name: Gyro Reference
+    source: Table 3-1, Table 3-4
+    allocation: 2.0
+    reported: {sigma: 1.25, var: 1.56}      # Table 3-1; Table 3-4's own total is 1.24
+    children:
+      - id: gra_bias
+        name: Drift Bias Compensation
+        model: bias_over_interval
+        rate: 0.002 deg/hr                  # footnote (2): error in the Kalman filter estimate
+        interval: $update_interval
+        type: drift
+        reported: {sigma: 0.6, var: 0.36}
+      - id: gra_random_drift
+        name: Random Drift
+        model: bias_over_interval           # the report integrates it linearly (0.003 x 300 s)
+        rate: 0.003 deg/hr
+        interval: $update_interval
+        type: random
+        reported: {sigma: 0.9, var: 0.81}
+        note: random_walk_over_interval is the sqrt(T) alternative (same 0.9 at 5 min)
+      - id: gra_scale_factor
+        name: Scale Factor Stability
+        model: scale_factor
+        ratio: 100 ppm
+        rate: $limit_cycle_rate             # swept angle = rate x interval = 1.5 deg
+        interval: $update_interval
+        type: bias
+        reported: {sigma: 0.54, var: 0.29}
+      - id: gra_ia_alignment
+        name: IA Alignment Stability
+        model: misalignment
+        angle: 10 arcsec
+        rate: $limit_cycle_rate
+        interval: $update_interval
+        type: bias
+        reported: {sigma: 0.27, var: 0.07}
+        note: 10 arcsec x 1.5 deg = 0.262; the report's 0.27 is as if 10 arcsec = 50 urad
+      - id: gra_pulse_weight
+        name: Gyro Pulse Weight
+        model: quantization_lsb             # the report takes one whole pulse, not lsb/sqrt(12)
+        lsb: 0.1 arcsec
+        type: random
+        reported: {sigma: 0.1, var: 0.01}
+
+  - id: rba
+    name: Reference Block
+    source: Table 3-1; Sec. 2.3.4 stability 0.5 arcsec after warm-up
+    allocation: 1.0
+    sigma: 0.5
+    type: bias
+    reported: {sigma: 0.5, var: 0.25}
+
+  - id: computation
+    name: Computation
+    source: Table 3-1; Sec. 2.3.6 software accuracy better than 0.5 arcsec
+    allocation: 1.0
+    sigma: 0.5
+    type: random
+    reported: {sigma: 0.5, var: 0.25}
+
+reported_total: {sigma: 2.33, allocation: 3.6}   # Table 3-1 "Total RSS" row

@@ -1,0 +1,126 @@
+"""``pads budget`` as users run it: formats, modes, what-ifs, exit codes, saved runs."""
+
+import csv
+import io
+import json
+
+import pyarrow.parquet as pq
+import pytest
+
+from .conftest import BASELINE
+
+
+def test_default_runs_the_baseline_and_saves_it(pads):
+    result = pads("budget")
+    assert result.exit_code == 0, result.stderr
+    out = result.stdout
+    assert "PADS error summary" in out and "Total RSS" in out
+    assert "2.32" in out and "3.57" in out
+    assert "Requirement 3.60 arcsec (0.001 deg): met" in out
+    assert "saved run" in result.stderr
+    [run] = pads.runs()
+    manifest = json.loads((run / "manifest.json").read_text())
+    assert manifest["kind"] == "budget" and manifest["status"] == "complete"
+    assert manifest["study"] == "pads_baseline" and manifest["schema"] == "pads-budget/1"
+    assert len(manifest["study_sha256"]) == 64
+    assert manifest["resolved_study"]["parameters"]["update_interval"] == "5 min"
+    tree = pq.read_table(run / "tree.parquet").to_pylist()
+    assert {r["node_id"] for r in tree} >= {"total", "sta", "sea", "gra", "rba", "computation"}
+    total = next(r for r in tree if r["node_id"] == "total")
+    assert total["sigma_arcsec"] == pytest.approx(2.3225, abs=5e-4)
+    names = {f["name"] for f in manifest["files"]}
+    assert names == {"tree.parquet", "result.json"}
+
+
+def test_json_contract(pads):
+    doc = pads.json("budget")
+    assert {"title", "unit", "requirement_arcsec", "total", "elements"} <= set(doc)
+    assert doc["unit"] == "arcsec"
+    assert doc["requirement_arcsec"] == pytest.approx(3.6)
+    assert doc["total"]["sigma_arcsec"] == pytest.approx(2.3225, abs=5e-4)
+    assert doc["total"]["allocation_arcsec"] == pytest.approx(3.5721, abs=5e-4)
+    assert [e["id"] for e in doc["elements"]] == ["sta", "sea", "gra", "rba", "computation"]
+    sta = doc["elements"][0]
+    assert {"id", "name", "sigma_arcsec", "allocation_arcsec", "children"} <= set(sta)
+    assert sta["sigma_arcsec"] == pytest.approx(1.73, abs=0.005)
+    assert sta["children"][1]["id"] == "ssu_nea"
+    assert doc["run_id"] == pads.runs()[0].name
+    assert [d["id"] for d in doc["report_check"]["diffs"]] == ["total", "gra", "gra_ia_alignment"]
+
+
+def test_as_reported(pads):
+    doc = pads.json("budget", "--as-reported")
+    assert doc["mode"] == "as-reported"
+    assert round(doc["total"]["sigma_arcsec"], 2) == 2.33
+    gra = next(e for e in doc["elements"] if e["id"] == "gra")
+    assert gra["sigma_arcsec"] == pytest.approx(1.25)
+    assert gra["computed_sigma_arcsec"] == pytest.approx(1.241, abs=5e-4)
+
+
+def test_set_moves_the_gyro_rows_and_is_recorded(pads):
+    doc = pads.json("budget", "--set", "update_interval=10 min")
+    gra = next(e for e in doc["elements"] if e["id"] == "gra")
+    assert gra["sigma_arcsec"] == pytest.approx(2.476, abs=1e-3)
+    assert gra["over_allocation"] is True
+    assert doc["total"]["sigma_arcsec"] == pytest.approx(3.160, abs=1e-3)
+    assert doc["report_check"] == {"enabled": False, "diffs": []}
+    manifest = json.loads((pads.runs()[0] / "manifest.json").read_text())
+    assert manifest["overrides"] == ["update_interval=10 min"]
+    assert manifest["resolved_study"]["parameters"]["update_interval"] == "10 min"
+
+
+def test_set_by_node_id_path(pads):
+    doc = pads.json("budget", "--set", "gra_bias.rate=0.004 deg/hr")
+    gra = next(e for e in doc["elements"] if e["id"] == "gra")
+    assert gra["children"][0]["sigma_arcsec"] == pytest.approx(1.2)
+
+
+def test_sweep_output_and_plot(pads):
+    doc = pads.json("budget", "--sweep", "update_interval=1 min:20 min:20")
+    sweep = doc["sweep"]
+    assert sweep["values"][0] == 1 and sweep["values"][-1] == 20 and len(sweep["values"]) == 20
+    assert {c["id"]: round(c["at"], 2) for c in sweep["crossings"]} == {"gra": 8.07,
+                                                                         "total": 12.19}
+    run = pads.runs()[0]
+    assert (run / "sweep.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert pq.read_table(run / "sweep.parquet").num_rows == 20 * 6
+    text = pads("budget", "--no-save", "--sweep", "update_interval=1 min:20 min:20").stdout
+    assert "Gyro Reference rises above its allocation (2.00) at update_interval = 8.074 min" in text
+
+
+def test_markdown_and_csv(pads):
+    md = pads("budget", "--format", "markdown", "--no-save").stdout
+    assert md.startswith("## PADS error summary")
+    assert "| Star Tracker | 2.40 | 1.73 |" in md
+    rows = list(csv.DictReader(io.StringIO(pads("budget", "--format", "csv", "--no-save").stdout)))
+    by_id = {r["id"]: r for r in rows}
+    assert float(by_id["total"]["sigma_arcsec"]) == pytest.approx(2.3225, abs=5e-4)
+    assert by_id["gra_bias"]["parent"] == "gra"
+    assert pads.runs() == []
+
+
+def test_check_and_strict_exit_codes(pads):
+    assert pads("budget", "--check", "--no-save").exit_code == 3      # the three known DIFFs
+    assert pads("budget", "--strict", "--no-save").exit_code == 0
+    assert pads("budget", "--strict", "--no-save", "--set", "update_interval=10 min").exit_code == 1
+    assert pads("budget", "--strict", "--no-save", "--set", "update_interval=13 min").exit_code == 1
+
+
+def test_top_contributors(pads):
+    doc = pads.json("budget", "--top", "2", "--no-save")
+    assert [c["id"] for c in doc["top_contributors"]] == ["ssu_nea", "gra_random_drift"]
+    assert doc["top_contributors"][0]["total_without_arcsec"] == pytest.approx(1.99, abs=0.005)
+
+
+def test_explicit_baseline_path_equals_default(pads):
+    a = pads.json("budget", "--no-save")
+    b = pads.json("budget", str(BASELINE), "--no-save")
+    assert a["total"] == b["total"]
+
+
+def test_help_has_examples(pads):
+    for args in (["--help"], ["budget", "--help"], ["runs", "--help"], ["runs", "list", "--help"],
+                 ["runs", "show", "--help"]):
+        result = pads(*args, db=False)
+        assert result.exit_code == 0
+        assert "Examples:" in result.stdout, args
