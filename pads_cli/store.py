@@ -59,6 +59,62 @@ def _sha256_file(path: Path) -> str:
     return digest.hexdigest()
 
 
+def arrow_column(values):
+    """A pyarrow array from a list (None becomes null) or a 1-D numeric numpy array, built
+    from buffers: ``pa.array`` imports pandas on first use, 0.2 s of a 0.5 s `pads budget`."""
+    import numpy as np
+    if isinstance(values, np.ndarray):
+        if values.ndim != 1 or values.dtype.kind not in "biuf":
+            raise TypeError(f"cannot store a {values.ndim}-D {values.dtype} array as a column")
+        return _from_numpy(values, None)
+    items = list(values)
+    mask = np.array([v is not None for v in items], dtype=bool)
+    present = [v for v in items if v is not None]
+    if present and all(isinstance(v, str) for v in present):
+        return _strings(items, mask)
+    if present and all(isinstance(v, (bool, np.bool_)) for v in present):
+        dtype, fill = bool, False
+    elif present and all(isinstance(v, (int, np.integer)) and not isinstance(v, bool)
+                         for v in present):
+        dtype, fill = np.int64, 0
+    elif all(isinstance(v, (int, float, np.number)) for v in present):
+        dtype, fill = np.float64, np.nan
+    else:
+        raise TypeError(f"cannot store a column mixing {sorted({type(v).__name__ for v in present})}")
+    return _from_numpy(np.array([fill if v is None else v for v in items], dtype=dtype), mask)
+
+
+def _validity(mask):
+    import numpy as np
+    import pyarrow as pa
+    if mask is None or mask.all():
+        return None, 0
+    return pa.py_buffer(np.packbits(mask, bitorder="little")), int((~mask).sum())
+
+
+def _from_numpy(data, mask):
+    import numpy as np
+    import pyarrow as pa
+    valid, nulls = _validity(mask)
+    if data.dtype.kind == "b":
+        arrow_type, buffer = pa.bool_(), pa.py_buffer(np.packbits(data, bitorder="little"))
+    else:
+        data = np.ascontiguousarray(data)
+        arrow_type, buffer = pa.from_numpy_dtype(data.dtype), pa.py_buffer(data)
+    return pa.Array.from_buffers(arrow_type, len(data), [valid, buffer], null_count=nulls)
+
+
+def _strings(items, mask):
+    import numpy as np
+    import pyarrow as pa
+    encoded = [(v or "").encode() for v in items]
+    offsets = np.cumsum([0] + [len(b) for b in encoded], dtype=np.int64)
+    valid, nulls = _validity(mask)
+    return pa.Array.from_buffers(pa.large_string(), len(items),
+                                 [valid, pa.py_buffer(offsets), pa.py_buffer(b"".join(encoded))],
+                                 null_count=nulls)
+
+
 class RunWriter:
     """Collects a run's files in a temporary folder; ``commit`` makes the run visible."""
 
@@ -87,10 +143,11 @@ class RunWriter:
         return self.tmp / name
 
     def write_table(self, name: str, columns: dict[str, list], metadata: dict | None = None):
-        """Write a Parquet table from equal-length columns."""
+        """Write a Parquet table from equal-length columns (lists or numpy arrays)."""
         import pyarrow as pa
         import pyarrow.parquet as pq
-        table = pa.table(columns)
+        table = pa.Table.from_arrays([arrow_column(v) for v in columns.values()],
+                                     names=list(columns))
         meta = {"pads_format": TABLE_FORMAT, "pads_version": __version__, "run_id": self.run_id,
                 **(metadata or {})}
         table = table.replace_schema_metadata({k: json.dumps(v) for k, v in meta.items()})

@@ -386,8 +386,8 @@ def rollup(budget: Budget, as_reported: bool = False, check_report: bool = True)
             diffs.append(f"sigma {node.reported_sigma.value:g} vs computed {value:.4g}")
         if check_report and node.reported_var and not node.reported_var.agrees(value**2):
             diffs.append(f"var {node.reported_var.value:g} vs computed {value**2:.4g}")
-        if as_reported and node.reported_sigma is not None:
-            used = node.reported_sigma.value * unit
+        if as_reported and node.reported_sigma is not None and node.id != "total":
+            used = node.reported_sigma.value * unit     # the total stays a rollup of its parts
         child_allocs = [c.allocation_rad for c in node.children]
         results[node.id] = dict(
             id=node.id, name=node.name, depth=depth, parent=parent, is_leaf=node.is_leaf,

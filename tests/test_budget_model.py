@@ -74,6 +74,7 @@ def test_report_check_flags_exactly_the_three_known_discrepancies(baseline):
 def test_as_reported_reproduces_the_printed_numbers(baseline):
     r = roll(baseline, as_reported=True)
     assert round(r.total.sigma_rad * AS, 2) == 2.33
+    assert (r.total.sigma_rad * AS) ** 2 == pytest.approx(5.415, abs=5e-4)   # RSS of 1.73 ...
     assert sig(r, "gra") == pytest.approx(1.25)
     assert sig(r, "gra_ia_alignment") == pytest.approx(0.27)
     assert (sig(r, "sta"), sig(r, "sea")) == (pytest.approx(1.73), pytest.approx(0.6))

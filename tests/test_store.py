@@ -121,3 +121,27 @@ def test_pads_db_environment_variable(tmp_path, monkeypatch):
     proc = run_process("budget")
     assert proc.returncode == 0
     assert len(list((tmp_path / "envdb" / "runs").iterdir())) == 1
+
+
+@pytest.mark.parametrize("values", [
+    [1.5, None, 3.0], [1, 2, 3], [True, False, None], ["a", None, "ccc", ""], [None, None], [],
+    [0.1] * 17,
+])
+def test_arrow_columns_match_pyarrow(values):
+    import pyarrow as pa
+    from pads_cli.store import arrow_column
+    got = arrow_column(values)
+    assert got.to_pylist() == values
+    if any(v is not None for v in values):
+        assert got.cast(pa.array(values).type).equals(pa.array(values))
+
+
+def test_arrow_columns_from_numpy():
+    import numpy as np
+    from pads_cli.store import arrow_column
+    for arr in (np.arange(5.0), np.arange(5, dtype=np.int32), np.array([True, False, True])):
+        assert arrow_column(arr).to_pylist() == arr.tolist()
+    with pytest.raises(TypeError):
+        arrow_column(np.zeros((2, 2)))
+    with pytest.raises(TypeError):
+        arrow_column([1, "a"])
