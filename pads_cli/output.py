@@ -32,7 +32,8 @@ def text_table(headers: list[str], rows: list[list[str]], align: str) -> str:
     widths = [max([len(h)] + [len(r[i]) for r in rows]) for i, h in enumerate(headers)]
 
     def line(cells):
-        out = [c.ljust(w) if a == "l" else c.rjust(w) for c, w, a in zip(cells, widths, align)]
+        out = [c.ljust(w) if a == "l" else c.rjust(w)
+               for c, w, a in zip(cells, widths, align, strict=True)]
         return "  ".join(out).rstrip()
 
     return "\n".join([line(headers)] + [line(r) for r in rows])

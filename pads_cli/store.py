@@ -80,7 +80,8 @@ def arrow_column(values):
     elif all(isinstance(v, (int, float, np.number)) for v in present):
         dtype, fill = np.float64, np.nan
     else:
-        raise TypeError(f"cannot store a column mixing {sorted({type(v).__name__ for v in present})}")
+        kinds = sorted({type(v).__name__ for v in present})
+        raise TypeError(f"cannot store a column mixing {kinds}")
     return _from_numpy(np.array([fill if v is None else v for v in items], dtype=dtype), mask)
 
 

@@ -108,7 +108,8 @@ def _nea(p):
     return chain.nea_rad, (
         f"m={p['magnitude']:.3g}: I={chain.photocurrent_A:.3g} A, "
         f"N={chain.electrons_per_sample:.0f} e-/sample, "
-        f"{_show(chain.scan_error_rad, 'angle', 'arcsec')}/scan, n={chain.samples_per_measurement:g}")
+        f"{_show(chain.scan_error_rad, 'angle', 'arcsec')}/scan, "
+        f"n={chain.samples_per_measurement:g}")
 
 
 def _voltage_offsets(p):
@@ -444,27 +445,31 @@ class Sweep:
     crossings: tuple[Crossing, ...] = field(default=())
 
 
+def _excess_rad(r: Rollup, node_id: str) -> float | None:
+    """sigma - limit of a node (the requirement for the total), None without a limit."""
+    n = r.node(node_id)
+    return None if n.allocation_rad is None else n.sigma_rad - n.allocation_rad
+
+
 def sweep(make_budget: Callable[[float], Budget], parameter: str, unit: str,
           values: list[float], node_ids: list[str] | None = None,
-          as_reported: bool = False) -> Sweep:
+          as_reported: bool = False, bisections: int = 50) -> Sweep:
     """Roll the budget up at each parameter value and locate, by bisection between grid
     points, where the total crosses the requirement and each node its allocation."""
     rollups = [rollup(make_budget(v), as_reported) for v in values]
-    ids = node_ids if node_ids is not None else ["total"] + [e.id for e in rollups[0].budget.elements]
+    ids = node_ids or ["total"] + [e.id for e in rollups[0].budget.elements]
     crossings = []
     for node_id in ids:
-        def excess(r: Rollup) -> float | None:
-            n = r.node(node_id)
-            return None if n.allocation_rad is None else n.sigma_rad - n.allocation_rad
         limit = "requirement" if node_id == "total" else "allocation"
-        for (x0, r0), (x1, r1) in zip(zip(values, rollups), zip(values[1:], rollups[1:])):
-            e0, e1 = excess(r0), excess(r1)
+        excess = [_excess_rad(r, node_id) for r in rollups]
+        for i in range(len(values) - 1):
+            e0, e1 = excess[i], excess[i + 1]
             if e0 is None or e1 is None or (e0 > 0) == (e1 > 0):
                 continue
-            lo, hi = x0, x1
-            for _ in range(60):
+            lo, hi = values[i], values[i + 1]
+            for _ in range(bisections):
                 mid = 0.5 * (lo + hi)
-                if (excess(rollup(make_budget(mid), as_reported)) > 0) == (e0 > 0):
+                if (_excess_rad(rollup(make_budget(mid), as_reported), node_id) > 0) == (e0 > 0):
                     lo = mid
                 else:
                     hi = mid

@@ -124,3 +124,11 @@ def test_help_has_examples(pads):
         result = pads(*args, db=False)
         assert result.exit_code == 0
         assert "Examples:" in result.stdout, args
+
+
+def test_sweep_over_a_dotted_key_path(pads):
+    doc = pads.json("budget", "--no-save", "--sweep", "gra_bias.rate=0.001 deg/hr:0.009 deg/hr:5")
+    assert doc["sweep"]["values"] == pytest.approx([0.001, 0.003, 0.005, 0.007, 0.009])
+    gra = doc["sweep"]["sigma_arcsec"]["gra"]
+    assert gra == sorted(gra)
+    assert [c["id"] for c in doc["sweep"]["crossings"]] == ["gra"]

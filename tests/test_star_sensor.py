@@ -22,7 +22,8 @@ def test_nea_chain_reproduces_section_4_1_1():
                                     (3.439, 1.206), (4.0, 1.561), (5.0, 2.475)])
 def test_nea_scales_as_10_to_the_0_2_dm(m, nea):
     assert star_sensor.nea_rad(m) * AS == pytest.approx(nea, abs=1e-3)
-    assert star_sensor.nea_rad(m) / star_sensor.nea_rad(3.5) == pytest.approx(10 ** (0.2 * (m - 3.5)))
+    ratio = star_sensor.nea_rad(m) / star_sensor.nea_rad(3.5)
+    assert ratio == pytest.approx(10 ** (0.2 * (m - 3.5)))
 
 
 def test_background_and_excess_noise_only_add_noise():

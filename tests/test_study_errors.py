@@ -171,3 +171,17 @@ def test_json_format_errors_keep_stdout_empty(pads, tmp_path):
 
 def test_baseline_is_valid():
     assert BASELINE.exists()
+
+
+def test_unreadable_file(pads, tmp_path, monkeypatch):
+    """Permission errors (root reads everything, so the failure is injected)."""
+    path = write(tmp_path, GOOD)
+    real = type(path).read_bytes
+
+    def deny(self):
+        if self == path:
+            raise PermissionError(13, "Permission denied")
+        return real(self)
+
+    monkeypatch.setattr(type(path), "read_bytes", deny)
+    assert_user_error(pads, pads("budget", str(path)), str(path), "permission denied")

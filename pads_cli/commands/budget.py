@@ -231,7 +231,7 @@ def tree_columns(r: Rollup) -> dict[str, list]:
 def sweep_columns(s: Sweep) -> dict[str, list]:
     ids = ["total"] + [e.id for e in s.rollups[0].budget.elements]
     rows = [(v, i, ro.node(i).sigma_rad * ARCSEC_PER_RAD)
-            for v, ro in zip(s.values, s.rollups) for i in ids]
+            for v, ro in zip(s.values, s.rollups, strict=True) for i in ids]
     return {"value": [r[0] for r in rows], "node_id": [r[1] for r in rows],
             "sigma_arcsec": [r[2] for r in rows]}
 
@@ -324,7 +324,7 @@ def render_sweep(s: Sweep, markdown: bool) -> str:
     headers = [f"{s.parameter} ({s.unit})", "total"] + [e.id for e in elements]
     rows = [[f"{v:.6g}", f"{ro.total.sigma_rad / u:.3f}"]
             + [f"{ro.node(e.id).sigma_rad / u:.3f}" for e in elements]
-            for v, ro in zip(s.values, s.rollups)]
+            for v, ro in zip(s.values, s.rollups, strict=True)]
     out = [f"Sweep of {s.parameter}:", (markdown_table if markdown else text_table)(
         headers, rows, "r" * len(headers))]
     if s.crossings:
