@@ -1,0 +1,83 @@
+"""Two-axis gimballed tracker geometry (report Sec. 5.2, Figures 5-7 and 5-8).
+
+Tracker base axes T: x2 = boresight at zero gimbal angles, x1 = outer gimbal axis (fixed in the
+base), x3 completes the right-handed set.  The outer gimbal (+/-45 deg) turns about x1; the
+inner gimbal (+/-15 deg) about n = R1(eps_O) x3.  For a star direction u in tracker axes:
+
+    eps_O = atan(u3 / u2)                                   (Figure 5-8)
+    eps_I = atan(-u1 / (u2 cos eps_O + u3 sin eps_O))
+
+and the boresight at (eps_O, eps_I) is b = (-sin eps_I, cos eps_I cos eps_O, cos eps_I sin eps_O).
+The measurement is the pair of gimbal-angle sines, y = [sin eps_I, sin eps_O] =
+[-u1, u3 / sqrt(1 - u1^2)] (ad-spec.md Sec. 4.5).  Angles in radians, batch axes first.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+OUTER_LIMIT_RAD = np.radians(45.0)
+INNER_LIMIT_RAD = np.radians(15.0)
+
+
+def gimbal_angles(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(eps_O, eps_I) that put the tracker-axis direction u on the boresight."""
+    u = np.asarray(u, dtype=float)
+    eps_o = np.arctan2(u[..., 2], u[..., 1])
+    eps_i = np.arctan2(-u[..., 0], u[..., 1] * np.cos(eps_o) + u[..., 2] * np.sin(eps_o))
+    return eps_o, eps_i
+
+
+def boresight(eps_o: np.ndarray, eps_i: np.ndarray) -> np.ndarray:
+    """Boresight b in tracker axes at the given gimbal angles."""
+    eps_o, eps_i = np.asarray(eps_o, dtype=float), np.asarray(eps_i, dtype=float)
+    ci = np.cos(eps_i)
+    return np.stack([-np.sin(eps_i), ci * np.cos(eps_o), ci * np.sin(eps_o)], -1)
+
+
+def sensor_axes(eps_o: np.ndarray, eps_i: np.ndarray) -> np.ndarray:
+    """SSU axes (x1', b, n) as rows, in tracker axes, shape (..., 3, 3)."""
+    eps_o, eps_i = np.asarray(eps_o, dtype=float), np.asarray(eps_i, dtype=float)
+    so, co, si, ci = np.sin(eps_o), np.cos(eps_o), np.sin(eps_i), np.cos(eps_i)
+    z = np.zeros(np.broadcast(eps_o, eps_i).shape)
+    x1 = np.stack([ci + z, si * co, si * so], -1)
+    b = np.stack([-si + z, ci * co, ci * so], -1)
+    n = np.stack([z, -so + z, co + z], -1)
+    return np.stack([x1, b, n], -2)
+
+
+def within_gimbal_limits(u: np.ndarray, outer_limit_rad: float = OUTER_LIMIT_RAD,
+                         inner_limit_rad: float = INNER_LIMIT_RAD) -> np.ndarray:
+    """True where the direction is reachable: u2 > 0 and both gimbal angles within their
+    stops (the availability test of Sec. 5.2.1)."""
+    u = np.asarray(u, dtype=float)
+    eps_o, eps_i = gimbal_angles(u)
+    return (u[..., 1] > 0) & (np.abs(eps_o) <= outer_limit_rad) & \
+        (np.abs(eps_i) <= inner_limit_rad)
+
+
+def measurement(u: np.ndarray) -> np.ndarray:
+    """y = [sin eps_I, sin eps_O] = [-u1, u3 / sqrt(1 - u1^2)] for a unit vector u."""
+    u = np.asarray(u, dtype=float)
+    r = np.sqrt(1.0 - u[..., 0] ** 2)
+    return np.stack([-u[..., 0], u[..., 2] / r], -1)
+
+
+def observed_direction(eps_o: np.ndarray, eps_i: np.ndarray, d1: np.ndarray,
+                       d3: np.ndarray) -> np.ndarray:
+    """Line of sight from read gimbal angles and the SSU star offsets d1 (along x1') and d3
+    (along n), taken as direction cosines (ad-spec.md Sec. 4.6)."""
+    axes = sensor_axes(eps_o, eps_i)
+    d1, d3 = np.asarray(d1, dtype=float), np.asarray(d3, dtype=float)
+    s2 = np.sqrt(1.0 - d1**2 - d3**2)
+    return d1[..., None] * axes[..., 0, :] + s2[..., None] * axes[..., 1, :] + \
+        d3[..., None] * axes[..., 2, :]
+
+
+def measurement_jacobian(u: np.ndarray) -> np.ndarray:
+    """dy/du at a unit vector u, shape (..., 2, 3)."""
+    u = np.asarray(u, dtype=float)
+    r = np.sqrt(1.0 - u[..., 0] ** 2)
+    z = np.zeros(u.shape[:-1])
+    return np.stack([np.stack([-1.0 + z, z, z], -1),
+                     np.stack([u[..., 0] * u[..., 2] / r**3, z, 1.0 / r], -1)], -2)
