@@ -66,6 +66,13 @@ def esp_multiply(p2: np.ndarray, p1: np.ndarray) -> np.ndarray:
                      -x2*x1 - y2*y1 - z2*z1 + w2*w1], -1)
 
 
+def esp_right_matrix(p1: np.ndarray) -> np.ndarray:
+    """M(p1) with p2 (x) p1 = M(p1) @ p2 (linear in the left factor), shape (..., 4, 4)."""
+    x, y, z, w = (np.asarray(p1, dtype=float)[..., i] for i in range(4))
+    return np.stack([np.stack([w, -z, y, x], -1), np.stack([z, w, -x, y], -1),
+                     np.stack([-y, x, w, z], -1), np.stack([-x, -y, -z, w], -1)], -2)
+
+
 def esp_conjugate(p: np.ndarray) -> np.ndarray:
     """The inverse attitude: A(conj(p)) = A(p)^T."""
     p = np.asarray(p, dtype=float)
@@ -95,7 +102,7 @@ def rotation_vector_from_esp(p: np.ndarray) -> np.ndarray:
 
 def esp_normalize(p: np.ndarray) -> np.ndarray:
     p = np.asarray(p, dtype=float)
-    return p / np.linalg.norm(p, axis=-1, keepdims=True)
+    return p / np.sqrt(np.einsum("...i,...i->...", p, p))[..., None]
 
 
 def omega_matrix(w: np.ndarray) -> np.ndarray:

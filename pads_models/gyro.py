@@ -1,0 +1,98 @@
+"""Gyro Reference Assembly truth model (report Sec. 2.3.3; simulation values of Table 3-6).
+
+Single-degree-of-freedom, pulse-rebalanced rate-integrating gyros: each senses the rotation about
+its true input axis, with scale-factor error, a drift bias, a drift-rate ramp and white rate noise,
+and puts out whole pulses of 0.1 arcsec; the remainder is carried (pulse rebalance), so
+quantization does not accumulate.  Pulses are accumulated over the 200 ms Level-1 cycle.
+
+Sensed angle over step k of gyro i (ad-spec.md Sec. 2.3):
+
+    dTheta_i = (1 + kappa_i) g_true_i . dtheta_true + (beta_i + betadot_i t) dT + N w_k sqrt(dT)
+
+with dtheta_true the body rotation vector of the step (coning terms, below 1e-10 rad per step at
+these rates, are neglected) and w_k standard normal.  "0.02 deg/hr with 1 second smoothing" means
+the 1-s average of the rate noise has that sigma: the angle random walk is N = sigma sqrt(1 s).
+Arrays: (n_runs, n_steps, n_gyros); angles in rad, rates in rad/s.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .units import RAD_PER_ARCSEC
+
+PULSE_WEIGHT_RAD = 0.1 * RAD_PER_ARCSEC        # Sec. 2.3.3.2: 0.1 arcsec per pulse
+LEVEL1_CYCLE_S = 0.2                           # Sec. 2.3.6: pulses read every 200 ms
+MAX_RATE_RAD_PER_S = np.radians(1.5)           # Sec. 2.3.3.2: maximum rate 1.5 deg/s
+
+
+def arw_from_smoothed_noise(sigma_rad_per_s: float, smoothing_s: float) -> float:
+    """Angle random walk (rad/sqrt(s)) of white rate noise whose average over ``smoothing_s``
+    has standard deviation ``sigma_rad_per_s``: N = sigma sqrt(tau)."""
+    return sigma_rad_per_s * np.sqrt(smoothing_s)
+
+
+@dataclass(frozen=True)
+class GyroErrors:
+    """Realised (per-run) gyro errors.  Shapes: (n_runs, n_gyros), axes (n_runs, n_gyros, 3)."""
+
+    bias_rad_per_s: np.ndarray
+    ramp_rad_per_s2: np.ndarray
+    scale_factor: np.ndarray
+    true_axes: np.ndarray
+    arw_rad_per_sqrt_s: float
+
+
+def misaligned_axes(nominal_axes: np.ndarray, angle_rad: np.ndarray,
+                    direction_rad: np.ndarray) -> np.ndarray:
+    """Tilt each nominal input axis by ``angle`` toward a perpendicular direction at
+    ``direction`` (rad) around it.  nominal (n_gyros, 3); angle, direction (..., n_gyros)."""
+    g = np.asarray(nominal_axes, dtype=float)
+    helper = np.where(np.abs(g[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    e1 = np.cross(g, helper)
+    e1 /= np.linalg.norm(e1, axis=-1, keepdims=True)
+    e2 = np.cross(g, e1)
+    perp = np.cos(direction_rad)[..., None] * e1 + np.sin(direction_rad)[..., None] * e2
+    return np.cos(angle_rad)[..., None] * g + np.sin(angle_rad)[..., None] * perp
+
+
+def sensed_increments(dtheta_true_rad: np.ndarray, t_s: np.ndarray, dt_s: float,
+                      errors: GyroErrors, normals: np.ndarray) -> np.ndarray:
+    """Continuous sensed angle of each gyro over each step, (n_runs, n_steps, n_gyros).
+
+    dtheta_true_rad (n_runs, n_steps, 3): body rotation vectors of the steps (PADS axes);
+    t_s (n_steps,): step start times from the run start; normals: standard normal draws."""
+    along = np.einsum("rgj,rkj->rkg", errors.true_axes, dtheta_true_rad)
+    drift = (errors.bias_rad_per_s[:, None, :]
+             + errors.ramp_rad_per_s2[:, None, :] * (t_s[None, :, None] + 0.5 * dt_s)) * dt_s
+    noise = errors.arw_rad_per_sqrt_s * np.sqrt(dt_s) * normals
+    return (1.0 + errors.scale_factor[:, None, :]) * along + drift + noise
+
+
+class PulseCounter:
+    """Pulse rebalance: whole pulses out, the remainder carried to the next cycle."""
+
+    def __init__(self, n_runs: int, n_gyros: int, pulse_weight_rad: float = PULSE_WEIGHT_RAD):
+        self.q = pulse_weight_rad
+        self.residual_rad = np.zeros((n_runs, n_gyros))
+
+    def pulses(self, increments_rad: np.ndarray) -> np.ndarray:
+        """Pulse counts per step (n_runs, n_steps, n_gyros) for the sensed increments."""
+        total = self.residual_rad[:, None, :] + np.cumsum(increments_rad, axis=1)
+        count = np.floor(total / self.q)
+        self.residual_rad = total[:, -1, :] - self.q * count[:, -1, :]
+        return np.diff(count, axis=1, prepend=0.0)
+
+
+def allan_deviation(rate: np.ndarray, dt_s: float, taus_s: np.ndarray) -> np.ndarray:
+    """Overlapping Allan deviation of a rate record sampled every ``dt_s`` (IEEE Std 952):
+    white rate noise gives N / sqrt(tau), a rate ramp R gives R tau / sqrt(2)."""
+    angle = np.concatenate([[0.0], np.cumsum(rate) * dt_s])
+    out = []
+    for tau in taus_s:
+        m = int(round(tau / dt_s))
+        d = angle[2 * m:] - 2 * angle[m:-m] + angle[:-2 * m]
+        out.append(np.sqrt(np.mean(d**2) / (2 * (m * dt_s) ** 2)))
+    return np.array(out)

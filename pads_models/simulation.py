@@ -1,0 +1,414 @@
+"""Closed-loop PADS simulation (report Sec. 3.2, Figure 3-2, Tables 3-6 and 3-7).
+
+Truth (vehicle attitude, gyros, tracker) and flight software (gyro reference, tracker reference,
+Kalman filter) run together, vectorised over a batch of Monte Carlo runs and, inside each update
+interval, over the 200 ms Level-1 steps:
+
+* Level 1 (every step): gyro pulses -> rates -> attitude, transition matrix (gyro_reference).
+* Level 2 (once per update, ``selection_lead`` before it): availability sort inside the gimbal
+  limits with the estimated attitude and the environment's exclusion rules; the star farthest
+  from the previous one (the brightest for the first sighting, [L]); the tracker slews at its
+  slew rate and acquires, so a star is a candidate only if it is reached in time.
+* Level 3 (every update interval, 5 min nominal, the first at one interval): measurement of the
+  tracked star, residual, covariance propagation, gain, Joseph update, state correction.
+
+Each run draws from its own ``numpy.random.Generator`` (seeded from ``SeedSequence(seed)
+.spawn(n)``) in a fixed order, so a run's numbers do not depend on the batch it is computed in.
+A run whose filter diverges (covariance not positive definite, NaN, or an innovation far outside
+its covariance) is marked failed with its reason; the others go on.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from . import gyro as gyro_model
+from . import gyro_reference, kalman, star_sensor, star_tracker, tracker_geometry
+from .rotations import (dcm_from_esp, esp_conjugate, esp_from_rotation_vector, esp_multiply,
+                        rotation_vector_from_esp)
+from .units import RAD_PER_ARCSEC, RAD_PER_DEG
+from .vehicle import triangle_wave
+
+SPEED_OF_LIGHT_M_PER_S = 299_792_458.0
+DEG_PER_HR = RAD_PER_DEG / 3600.0
+
+
+@dataclass(frozen=True)
+class GyroConfig:
+    """Gyro Reference Assembly truth, in datasheet terms (Sec. 2.3.3, Table 3-6)."""
+
+    axes: tuple = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    pulse_weight_rad: float = gyro_model.PULSE_WEIGHT_RAD
+    noise_rad_per_s: float = 0.02 * DEG_PER_HR          # 1 sigma of the 1-s average rate
+    smoothing_s: float = 1.0
+    bias_rad_per_s: float = 0.05 * DEG_PER_HR           # truth bias (the filter starts at 0)
+    ramp_rad_per_s2: float = 0.0                        # drift-rate ramp
+    scale_factor: float = 0.0                           # uncompensated, constant (Table 3-7)
+    misalignment_rad: float = 0.0                       # uncompensated, constant (Table 3-7)
+
+
+@dataclass(frozen=True)
+class TrackerConfig:
+    """Star Tracker / Sensor Electronics truth and tracker operation (Sec. 2.3.1, Table 3-6)."""
+
+    C_tracker_from_pads: tuple = ((1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.0, -1.0))
+    outer_limit_rad: float = tracker_geometry.OUTER_LIMIT_RAD
+    inner_limit_rad: float = tracker_geometry.INNER_LIMIT_RAD
+    slew_rate_rad_per_s: float = 4.0 * RAD_PER_DEG
+    acquisition_s: float = 5.0
+    selection_lead_s: float = 30.0
+    selection_margin_rad: float = 0.25 * RAD_PER_DEG
+    sensor_bias_rad: float = 1.4 * RAD_PER_ARCSEC
+    sensor_noise_rad: float = 1.3 * RAD_PER_ARCSEC
+    sensor_noise_model: str = "fixed"                   # or "photon" (Sec. 4.1.1 NEA(m))
+    perpendicularity_rad: float = 0.5 * RAD_PER_ARCSEC
+    runout_rad: float = 0.35 * RAD_PER_ARCSEC
+    harmonics_rad: tuple = (0.7 * RAD_PER_ARCSEC, 0.64 * RAD_PER_ARCSEC, 0.48 * RAD_PER_ARCSEC)
+    readout_noise_rad: float = 0.15 * RAD_PER_ARCSEC
+    encoder_bits: int = 22
+    track_error_rad: float = 0.0
+    misalignment_rad: tuple = (0.0, 0.0, 0.0)           # truth tracker misalignment (uncalibrated)
+
+
+@dataclass(frozen=True)
+class FilterConfig:
+    """Kalman filter tuning (Table 3-6, with the unit readings of ad-spec.md Sec. 5.5)."""
+
+    q_attitude_rad2: float = 4 * 1.5e-12                # 1.5e-12 in half-angle units, per 300 s
+    q_bias_rad2_per_s2: float = 1e-16                   # per 300 s ([L])
+    q_reference_interval_s: float = 300.0
+    q_scale_with_interval: bool = True
+    r_rad: float = 1.0 * RAD_PER_ARCSEC
+    r_geometric: bool = False            # scale R's outer row by (cos eps_O / cos eps_I)^2
+    p0_attitude_rad: float = 0.114 * RAD_PER_DEG
+    p0_bias_rad_per_s: float = 0.05 * DEG_PER_HR
+    joseph: bool = True
+    nis_limit: float = 1e4                              # an innovation this far out = diverged
+
+
+@dataclass(frozen=True)
+class SimulationConfig:
+    duration_s: float = 7200.0
+    level1_s: float = gyro_model.LEVEL1_CYCLE_S
+    update_interval_s: float = 300.0
+    initial_attitude_error_rad: tuple = (0.057 * RAD_PER_DEG, 0.059 * RAD_PER_DEG,
+                                         0.062 * RAD_PER_DEG)
+    signs: str = "random"                               # or "positive" (ad-spec.md's choice)
+    limit_cycle_rate_rad_per_s: float = 0.005 * RAD_PER_DEG
+    limit_cycle_amplitude_rad: float = 0.1 * RAD_PER_DEG
+    decimation_s: float = 10.0
+    gyro: GyroConfig = field(default_factory=GyroConfig)
+    tracker: TrackerConfig = field(default_factory=TrackerConfig)
+    filter: FilterConfig = field(default_factory=FilterConfig)
+
+    @property
+    def steps_per_update(self) -> int:
+        return int(round(self.update_interval_s / self.level1_s))
+
+    @property
+    def n_updates(self) -> int:
+        return int(self.duration_s // self.update_interval_s + 1e-9)
+
+    @property
+    def decimation_steps(self) -> int:
+        return max(1, int(round(self.decimation_s / self.level1_s)))
+
+
+@dataclass(frozen=True)
+class Environment:
+    """What every run shares: the orbit, the catalog and the exclusion rules.
+
+    t_s (n_steps + 1,) Level-1 times; p_lvlh (n_steps + 1, 4) earth-pointing attitude;
+    velocity_m_per_s (n_updates, 3) observer velocity w.r.t. the barycentre at each update
+    (aberration); star_eci (n_stars, 3) catalogue directions; star_magnitude (n_stars,)
+    instrument magnitudes; usable (n_updates, n_stars): star passes the non-gimbal rules
+    (Sun, Earth, Moon, magnitude) at each selection time."""
+
+    t_s: np.ndarray
+    p_lvlh: np.ndarray
+    velocity_m_per_s: np.ndarray
+    star_eci: np.ndarray
+    star_magnitude: np.ndarray
+    usable: np.ndarray
+    star_ids: tuple = ()
+
+
+# --------------------------------------------------------------------------- dispersions
+
+
+def _signs(rng: np.random.Generator, n: int, mode: str) -> np.ndarray:
+    return np.ones(n) if mode == "positive" else rng.choice([-1.0, 1.0], size=n)
+
+
+@dataclass(frozen=True)
+class Dispersions:
+    """Everything drawn once per run (recorded with the run)."""
+
+    initial_attitude_error_rad: np.ndarray    # (n_runs, 3)
+    gyro: gyro_model.GyroErrors
+    tracker: star_tracker.TrackerErrors
+    limit_cycle_phase: np.ndarray             # (n_runs, 3)
+
+    def table(self) -> dict[str, np.ndarray]:
+        g, t = self.gyro, self.tracker
+        out = {}
+        for i, axis in enumerate("xyz"):
+            out[f"initial_attitude_error_{axis}_arcsec"] = \
+                self.initial_attitude_error_rad[:, i] / RAD_PER_ARCSEC
+        for i in range(g.bias_rad_per_s.shape[1]):
+            out[f"gyro{i + 1}_bias_deg_per_hr"] = g.bias_rad_per_s[:, i] / DEG_PER_HR
+            out[f"gyro{i + 1}_scale_factor_ppm"] = g.scale_factor[:, i] * 1e6
+        for i, axis in enumerate(("x1", "n")):
+            out[f"sensor_bias_{axis}_arcsec"] = t.sensor_bias_rad[:, i] / RAD_PER_ARCSEC
+        out["perpendicularity_arcsec"] = t.perpendicularity_rad / RAD_PER_ARCSEC
+        return out
+
+
+def draw_dispersions(config: SimulationConfig, rngs: list[np.random.Generator]) -> Dispersions:
+    """Per-run constant errors: the magnitudes of Table 3-6 with random signs and phases
+    (``signs="positive"`` reproduces the single run of ad-spec.md)."""
+    g, t = config.gyro, config.tracker
+    axes = np.asarray(g.axes, dtype=float)
+    n_g = len(axes)
+    rows = []
+    for rng in rngs:                          # fixed draw order per run
+        rows.append(dict(
+            att=_signs(rng, 3, config.signs) * np.asarray(config.initial_attitude_error_rad),
+            bias=_signs(rng, n_g, config.signs) * g.bias_rad_per_s,
+            ramp=_signs(rng, n_g, config.signs) * g.ramp_rad_per_s2,
+            sf=_signs(rng, n_g, config.signs) * g.scale_factor,
+            mis_dir=rng.uniform(0, 2 * np.pi, n_g),
+            sb=_signs(rng, 2, config.signs) * t.sensor_bias_rad,
+            perp=_signs(rng, 1, config.signs)[0] * t.perpendicularity_rad,
+            ro_phase=rng.uniform(0, 2 * np.pi, 2),
+            h_phase=rng.uniform(0, 2 * np.pi, (2, 3)),
+            lc=rng.uniform(0, 1, 3)))
+    stack = {k: np.array([r[k] for r in rows]) for k in rows[0]}
+    n = len(rngs)
+    G = gyro_reference.geometry_matrix(axes)
+    gyro_errors = gyro_model.GyroErrors(
+        bias_rad_per_s=np.einsum("ij,rj->ri", np.linalg.pinv(G), stack["bias"]),
+        ramp_rad_per_s2=stack["ramp"], scale_factor=stack["sf"],
+        true_axes=gyro_model.misaligned_axes(axes, np.full((n, n_g), g.misalignment_rad),
+                                             stack["mis_dir"]),
+        arw_rad_per_sqrt_s=gyro_model.arw_from_smoothed_noise(g.noise_rad_per_s, g.smoothing_s))
+    tracker_errors = star_tracker.TrackerErrors(
+        sensor_bias_rad=stack["sb"], sensor_noise_rad=t.sensor_noise_rad,
+        perpendicularity_rad=stack["perp"], runout_rad=np.full((n, 2), t.runout_rad),
+        runout_phase_rad=stack["ro_phase"], harmonic_rad=np.asarray(t.harmonics_rad),
+        harmonic_phase_rad=stack["h_phase"], readout_noise_rad=t.readout_noise_rad,
+        encoder_lsb_rad=2 * np.pi / 2**t.encoder_bits if t.encoder_bits else 0.0,
+        track_error_rad=t.track_error_rad)
+    return Dispersions(stack["att"], gyro_errors, tracker_errors, stack["lc"])
+
+
+# --------------------------------------------------------------------------- results
+
+
+UPDATE_FIELDS = ("t_s", "error_pre_rad", "error_post_rad", "sigma_rad", "bias_error_rad_per_s",
+                 "residual", "nis", "nees", "star", "eps_o_rad", "eps_i_rad", "measured")
+STEP_FIELDS = ("t_s", "error_rad", "p_true", "p_hat", "omega_true_rad_per_s",
+               "omega_hat_rad_per_s", "eps_o_rad", "eps_i_rad")
+
+
+@dataclass
+class BatchResult:
+    """Arrays of a batch: per update (n_runs, n_updates, ...), decimated steps
+    (n_runs, n_dec, ...), per run (n_runs,)."""
+
+    updates: dict[str, np.ndarray]
+    steps: dict[str, np.ndarray]
+    failed_at_s: np.ndarray
+    failure: list[str]
+    dispersions: Dispersions
+
+
+def _rotation_error(p_true: np.ndarray, p_hat: np.ndarray) -> np.ndarray:
+    """dtheta with A_true = (I - [dtheta x]) A_hat, in PADS axes (rad)."""
+    return rotation_vector_from_esp(esp_multiply(p_true, esp_conjugate(p_hat)))
+
+
+def _aberrate(star_eci: np.ndarray, velocity_m_per_s: np.ndarray) -> np.ndarray:
+    """a' = (a + beta) / |a + beta| (Sec. 5.2.2): toward the observer's velocity."""
+    v = star_eci + velocity_m_per_s / SPEED_OF_LIGHT_M_PER_S
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def simulate_batch(config: SimulationConfig, env: Environment,
+                   seeds: list[np.random.SeedSequence], progress=None) -> BatchResult:
+    """Run a batch of Monte Carlo runs through the whole duration."""
+    rngs = [np.random.Generator(np.random.PCG64(s)) for s in seeds]
+    n_runs = len(rngs)
+    disp = draw_dispersions(config, rngs)
+    g, t, f = config.gyro, config.tracker, config.filter
+    dt, n_per, n_upd = config.level1_s, config.steps_per_update, config.n_updates
+    dec = config.decimation_steps
+    n_g = len(g.axes)
+    C_tb = np.asarray(t.C_tracker_from_pads, dtype=float)
+    C_tb_true = (np.eye(3) - _skew3(np.asarray(t.misalignment_rad))) @ C_tb
+    G = gyro_reference.geometry_matrix(np.asarray(g.axes, dtype=float))
+    scale = config.update_interval_s / f.q_reference_interval_s if f.q_scale_with_interval else 1
+    Q = np.diag([f.q_attitude_rad2 * scale] * 3 + [f.q_bias_rad2_per_s2 * scale] * 3)
+    R = np.eye(2) * f.r_rad**2
+    phot = star_sensor.Photometry()
+
+    # initial state
+    phase = disp.limit_cycle_phase
+    lc0 = triangle_wave(env.t_s[:1], config.limit_cycle_rate_rad_per_s,
+                        config.limit_cycle_amplitude_rad, phase)[:, 0]
+    p_true0 = esp_multiply(esp_from_rotation_vector(lc0), env.p_lvlh[0][None])
+    p_hat = esp_multiply(esp_from_rotation_vector(-disp.initial_attitude_error_rad), p_true0)
+    b_hat = np.zeros((n_runs, 3))
+    b_true = np.einsum("ij,rj->ri", G, disp.gyro.bias_rad_per_s)
+    P = np.tile(np.diag([f.p0_attitude_rad**2] * 3 + [f.p0_bias_rad_per_s**2] * 3), (n_runs, 1, 1))
+    counter = gyro_model.PulseCounter(n_runs, n_g, g.pulse_weight_rad)
+    prev_star = np.full(n_runs, -1)
+    prev_eps = np.zeros((n_runs, 2))
+    alive = np.ones(n_runs, bool)
+    failed_at = np.full(n_runs, np.nan)
+    failure = [""] * n_runs
+
+    U = {k: [] for k in UPDATE_FIELDS}
+    S = {k: [] for k in STEP_FIELDS}
+    lead_steps = int(round(t.selection_lead_s / dt))
+    for u in range(n_upd):
+        k0 = u * n_per
+        times = env.t_s[k0:k0 + n_per + 1]
+        # ---- truth over the interval
+        lc = triangle_wave(times, config.limit_cycle_rate_rad_per_s,
+                           config.limit_cycle_amplitude_rad, phase)
+        p_true = esp_multiply(esp_from_rotation_vector(lc), env.p_lvlh[None, k0:k0 + n_per + 1])
+        dtheta = rotation_vector_from_esp(esp_multiply(p_true[:, 1:],
+                                                       esp_conjugate(p_true[:, :-1])))
+        # ---- gyros (Level 1 input)
+        normals = np.stack([rng.standard_normal((n_per, n_g)) for rng in rngs])
+        inc = gyro_model.sensed_increments(dtheta, times[:-1], dt, disp.gyro, normals)
+        pulses = counter.pulses(inc)
+        # ---- Level 1 flight software
+        interval = gyro_reference.propagate_interval(p_hat, b_hat, pulses, G, g.pulse_weight_rad,
+                                                     dt)
+        # ---- Level 2: star selection before the update, with the attitude estimate
+        j_sel = max(0, n_per - lead_steps)
+        star = _select_star(interval.p[:, j_sel], env, u, C_tb, t, prev_star, prev_eps,
+                                     lead_s=(n_per - j_sel) * dt)
+        meas_normals = np.stack([rng.standard_normal(6) for rng in rngs])
+        measured = star >= 0
+        # ---- Level 3: measurement and update at the end of the interval
+        p_minus = interval.p[:, -1]
+        err_pre = _rotation_error(p_true[:, -1], p_minus)
+        phi = kalman.transition(interval.phi_tt, interval.phi_tb)
+        P = kalman.propagate_covariance(P, phi, Q)
+        a = env.star_eci[np.maximum(star, 0)]
+        v = env.velocity_m_per_s[u]
+        u_true = np.einsum("ij,rjk,rk->ri", C_tb_true, dcm_from_esp(p_true[:, -1]),
+                           _aberrate(a, v))
+        errors = disp.tracker
+        if t.sensor_noise_model == "photon":
+            nea = np.array([star_sensor.nea_rad(m, phot) for m in env.star_magnitude])
+            errors = _with_noise(errors, nea[np.maximum(star, 0)])
+        obs = star_tracker.observe(u_true, errors, meas_normals)
+        u_hat = np.einsum("ij,rjk,rk->ri", C_tb, dcm_from_esp(p_minus), _aberrate(a, v))
+        y_obs = tracker_geometry.measurement(tracker_geometry.observed_direction(
+            obs.eps_o_read_rad, obs.eps_i_read_rad, obs.d1, obs.d3))
+        residual = y_obs - tracker_geometry.measurement(u_hat)
+        H = kalman.measurement_matrix(u_hat, C_tb)
+        if f.r_geometric:
+            eps_o_hat, eps_i_hat = tracker_geometry.gimbal_angles(u_hat)
+            R_run = np.zeros((n_runs, 2, 2))
+            R_run[:, 0, 0] = f.r_rad**2
+            R_run[:, 1, 1] = (f.r_rad * np.cos(eps_o_hat) / np.cos(eps_i_hat)) ** 2
+        else:
+            R_run = np.broadcast_to(R, (n_runs, 2, 2))
+        P_safe = np.where(alive[:, None, None], P, np.eye(6))
+        upd = kalman.update(P_safe, H, R_run, np.where(alive[:, None], residual, 0.0), f.joseph)
+        do = measured & alive
+        P = np.where(do[:, None, None], upd.P, P)
+        dx = np.where(do[:, None], upd.dx, 0.0)
+        p_hat, b_hat = kalman.correct(p_minus, b_hat, dx)
+        err_post = _rotation_error(p_true[:, -1], p_hat)
+        bias_err = b_true - b_hat
+        nees = kalman.nees(err_post, np.where(alive[:, None, None], P, np.eye(6))[:, :3, :3])
+        # ---- divergence
+        bad = alive & ~(kalman.positive_definite(P) & np.all(np.isfinite(p_hat), -1)
+                        & (~do | (upd.nis < f.nis_limit)))
+        for r in np.flatnonzero(bad):
+            failed_at[r] = times[-1]
+            failure[r] = ("covariance not positive definite" if not kalman.positive_definite(
+                P[r:r + 1])[0] else "innovation far outside its covariance "
+                f"(NIS {upd.nis[r]:.3g})" if do[r] and upd.nis[r] >= f.nis_limit else "NaN state")
+        alive &= ~bad
+        nan = ~alive
+        for key, value in (("t_s", np.full(n_runs, times[-1])), ("error_pre_rad", err_pre),
+                           ("error_post_rad", err_post),
+                           ("sigma_rad", np.sqrt(np.abs(np.diagonal(P, 0, -2, -1)[:, :3]))),
+                           ("bias_error_rad_per_s", bias_err),
+                           ("residual", np.where(do[:, None], residual, np.nan)),
+                           ("nis", np.where(do, upd.nis, np.nan)), ("nees", nees),
+                           ("star", np.where(do, star, -1)),
+                           ("eps_o_rad", obs.eps_o_rad), ("eps_i_rad", obs.eps_i_rad),
+                           ("measured", do)):
+            if value.dtype.kind == "f":
+                value = np.where(nan.reshape((-1,) + (1,) * (value.ndim - 1)), np.nan, value)
+            U[key].append(value)
+        prev_before = prev_star
+        prev_star = np.where(do, star, prev_star)
+        prev_eps = np.where(do[:, None], np.stack([obs.eps_o_rad, obs.eps_i_rad], -1), prev_eps)
+        # ---- decimated time series of the interval (the updated state at its end)
+        sel = np.arange(0, n_per, dec)
+        p_hat_steps = interval.p[:, sel]
+        S["t_s"].append(np.broadcast_to(times[sel], (n_runs, len(sel))))
+        S["error_rad"].append(_rotation_error(p_true[:, sel], p_hat_steps))
+        S["p_true"].append(p_true[:, sel])
+        S["p_hat"].append(p_hat_steps)
+        S["omega_true_rad_per_s"].append(dtheta[:, sel] / dt)
+        S["omega_hat_rad_per_s"].append(interval.omega_rad_per_s[:, sel])
+        tracked = np.where(sel[None, :] < j_sel, prev_before[:, None], star[:, None])
+        u_tracked = np.einsum("ij,rtjk,rtk->rti", C_tb_true, dcm_from_esp(p_true[:, sel]),
+                              env.star_eci[np.maximum(tracked, 0)])
+        eps_o_t, eps_i_t = tracker_geometry.gimbal_angles(u_tracked)
+        S["eps_o_rad"].append(np.where(tracked >= 0, eps_o_t, np.nan))
+        S["eps_i_rad"].append(np.where(tracked >= 0, eps_i_t, np.nan))
+        # reset dead runs to a harmless state so the batch stays finite
+        p_hat = np.where(alive[:, None], p_hat, p_true[:, -1])
+        b_hat = np.where(alive[:, None], b_hat, 0.0)
+        P = np.where(alive[:, None, None], P, np.eye(6))
+        if progress is not None:
+            progress(1)
+    updates = {k: np.stack(v, axis=1) for k, v in U.items()}
+    steps = {k: np.concatenate(v, axis=1) for k, v in S.items()}
+    return BatchResult(updates, steps, failed_at, failure, disp)
+
+
+def _skew3(v: np.ndarray) -> np.ndarray:
+    return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+
+
+def _with_noise(errors: star_tracker.TrackerErrors, noise_rad: np.ndarray):
+    """The tracker errors with a per-run sensor noise (photon NEA of the tracked star)."""
+    return replace(errors, sensor_noise_rad=noise_rad)
+
+
+def _select_star(p_hat: np.ndarray, env: Environment, u: int, C_tb: np.ndarray,
+                 t: TrackerConfig, prev_star: np.ndarray, prev_eps: np.ndarray,
+                 lead_s: float) -> np.ndarray:
+    """Level-2 selection (Sec. 5.2.1): among the stars inside the gimbal limits (less a margin
+    for the field's drift until the update), passing the exclusion rules and reachable by a
+    slew plus acquisition within ``lead_s``, the one farthest from the previous star.
+    Returns the star index per run (-1: none)."""
+    u_all = np.einsum("ij,rjk,sk->rsi", C_tb, dcm_from_esp(p_hat), env.star_eci)
+    eps_o, eps_i = tracker_geometry.gimbal_angles(u_all)
+    margin = t.selection_margin_rad
+    ok = (u_all[..., 1] > 0) & (np.abs(eps_o) <= t.outer_limit_rad - margin) & \
+        (np.abs(eps_i) <= t.inner_limit_rad - margin) & env.usable[u][None, :]
+    slew_s = np.maximum(np.abs(eps_o - prev_eps[:, :1]), np.abs(eps_i - prev_eps[:, 1:])) \
+        / t.slew_rate_rad_per_s
+    ok &= slew_s + t.acquisition_s <= lead_s
+    first = prev_star < 0
+    prev_dir = env.star_eci[np.maximum(prev_star, 0)]
+    closeness = np.einsum("rk,sk->rs", prev_dir, env.star_eci)
+    score = np.where(first[:, None], env.star_magnitude[None, :], closeness)
+    score = np.where(ok, score, np.inf)
+    star = np.argmin(score, axis=1)
+    return np.where(np.isfinite(score[np.arange(len(star)), star]), star, -1)

@@ -1,0 +1,101 @@
+"""The closed-loop simulation core (Sec. 3.2) on a synthetic geosynchronous environment."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from pads_models import simulation as sim
+from pads_models.units import RAD_PER_ARCSEC as AS
+from pads_models.units import RAD_PER_DEG
+
+from .sim_env import geo_environment
+
+DEG_PER_HR = RAD_PER_DEG / 3600
+
+
+def matched(config: sim.SimulationConfig) -> sim.SimulationConfig:
+    """Truth errors exactly those the filter models: gyro white noise equal to Q (0.0291
+    deg/hr with 1 s smoothing for 6e-12 rad^2 per 300 s), SSU noise equal to R, no bias or
+    readout errors, constant gyro bias (Q_b = 0) and the geometric R."""
+    t = replace(config.tracker, sensor_bias_rad=0.0, sensor_noise_rad=1 * AS,
+                perpendicularity_rad=0.0, runout_rad=0.0, harmonics_rad=(0.0, 0.0, 0.0),
+                readout_noise_rad=0.0, encoder_bits=0)
+    g = replace(config.gyro, noise_rad_per_s=np.sqrt(6e-12 / 300))
+    f = replace(config.filter, r_geometric=True, q_bias_rad2_per_s2=0.0)
+    return replace(config, tracker=t, gyro=g, filter=f)
+
+
+def test_filter_is_consistent_when_the_models_match():
+    """NEES (3 dof) and NIS (2 dof) averaged over runs after convergence sit at their
+    chi-square means; bounds are the 99 % interval of the mean of n_runs samples (one per run,
+    each the run's own time average, which is why the runs count, not the updates)."""
+    config = matched(sim.SimulationConfig(duration_s=3 * 3600))
+    res = sim.simulate_batch(config, geo_environment(config), np.random.SeedSequence(3).spawn(60))
+    nees = res.updates["nees"][:, 6:].mean(axis=1)
+    nis = np.nanmean(res.updates["nis"][:, 6:], axis=1)
+    for per_run, dof in ((nees, 3), (nis, 2)):
+        n_samples = res.updates["nees"][:, 6:].shape[1]
+        lo, hi = stats.chi2.ppf([0.005, 0.995], dof * n_samples * len(per_run)) / (
+            n_samples * len(per_run))
+        slack = 0.15 * dof                    # samples within a run are correlated
+        assert lo - slack < per_run.mean() < hi + slack, (dof, per_run.mean())
+
+
+@pytest.fixture(scope="module")
+def baseline():
+    config = sim.SimulationConfig()
+    return config, sim.simulate_batch(config, geo_environment(config),
+                                      np.random.SeedSequence(11).spawn(24))
+
+
+def test_baseline_reproduces_the_section_3_2_behaviour(baseline):
+    config, res = baseline
+    rss = np.linalg.norm(res.updates["error_post_rad"], axis=-1) / AS
+    t = res.updates["t_s"][0]
+    assert t[0] == 300 and t[1] == 600                   # sightings at 5 and 10 minutes
+    # C1: to the ~10 arcsec region with the first two sightings (ensemble median)
+    assert np.median(rss[:, 1]) < 30
+    # C3: the error grows again over 10-20 min while the bias estimate converges
+    pre = np.linalg.norm(res.updates["error_pre_rad"], axis=-1) / AS
+    assert np.median(pre[:, 2]) > 1.3 * np.median(rss[:, 1])
+    # C13 and the accuracy goal: below 0.001 deg per axis within 30-60 min
+    late = rss[:, t >= 3600]
+    assert np.median(late) < np.sqrt(3) * 3.6
+    # bias estimated to about 0.002 deg/hr per axis (1 sigma)
+    bias = res.updates["bias_error_rad_per_s"][:, -1] / DEG_PER_HR
+    assert np.sqrt(np.mean(bias**2)) < 0.003
+    # C2: covariance of the right size (unmodelled SSU bias makes it optimistic: the report
+    # calls R "slightly optimistic")
+    sigma = np.linalg.norm(res.updates["sigma_rad"], axis=-1) / AS
+    assert 0.3 < np.median(sigma[:, t >= 3600]) / np.median(late) < 1.5
+    assert not any(res.failure)
+
+
+def test_bias_uncertainty_of_0_05_deg_per_hr_gives_15_arcsec_in_5_min():
+    """C4 of Sec. 3.2, exactly: 0.05 arcsec/s x 300 s."""
+    assert 0.05 * DEG_PER_HR * 300 / AS == pytest.approx(15.0)
+
+
+def test_same_runs_same_bits_whatever_the_batch():
+    config = sim.SimulationConfig(duration_s=1800)
+    env = geo_environment(config)
+    seeds = np.random.SeedSequence(5).spawn(4)
+    whole = sim.simulate_batch(config, env, seeds)
+    halves = [sim.simulate_batch(config, env, seeds[:2]), sim.simulate_batch(config, env,
+                                                                              seeds[2:])]
+    for key, value in whole.updates.items():
+        split = np.concatenate([h.updates[key] for h in halves])
+        assert np.array_equal(value, split, equal_nan=True), key
+    assert np.array_equal(whole.steps["error_rad"],
+                          np.concatenate([h.steps["error_rad"] for h in halves]))
+
+
+def test_a_run_without_stars_records_no_measurement():
+    config = sim.SimulationConfig(duration_s=900)
+    env = geo_environment(config)
+    env = replace(env, usable=np.zeros_like(env.usable))
+    res = sim.simulate_batch(config, env, np.random.SeedSequence(1).spawn(2))
+    assert not res.updates["measured"].any()
+    assert (res.updates["star"] == -1).all()
