@@ -48,17 +48,30 @@ UNITS: dict[str, dict[str, float]] = {
     "inertia": {"kg*m^2": 1.0, "kg m^2": 1.0, "ft-lb-s^2": FT_LB_IN_N_M,
                 "slug*ft^2": FT_LB_IN_N_M},
     "magnitude": {"mag": 1.0, "Mv": 1.0, "": 1.0},
+    "angular_frequency": {"rad/s": 1.0, "1/s": 1.0, "Hz": 2 * math.pi, "kHz": 2e3 * math.pi},
+    "torque_per_rate": {"N*m*s/rad": 1.0, "N*m/(rad/s)": 1.0, "ft-lb/(rad/s)": FT_LB_IN_N_M,
+                        "ft-lb-s/rad": FT_LB_IN_N_M, "ft-lb-s": FT_LB_IN_N_M},
+    "torque_per_angle": {"N*m/rad": 1.0, "ft-lb/rad": FT_LB_IN_N_M},
+    "torque_per_voltage": {"N*m/V": 1.0, "ft-lb/V": FT_LB_IN_N_M, "in-oz/V": 0.00706155},
+    "voltage_per_rate": {"V/(rad/s)": 1.0, "V-s/rad": 1.0, "V/(deg/s)": 1 / _DEG},
+    "voltage_gain": {"V/V": 1.0, "": 1.0},
 }
 
 KIND_SI = {"angle": "rad", "time": "s", "rate": "rad/s", "angular_acceleration": "rad/s^2",
            "drift_ramp": "rad/s^2", "arw": "rad/sqrt(s)", "ratio": "", "frequency": "Hz",
            "length": "m", "area": "m^2", "irradiance": "W/m^2", "responsivity": "A/W",
            "voltage": "V", "voltage_per_angle": "V/rad", "torque": "N*m", "inertia": "kg*m^2",
-           "magnitude": "mag"}
+           "magnitude": "mag",
+           "angular_frequency": "rad/s", "torque_per_rate": "N*m*s/rad",
+           "torque_per_angle": "N*m/rad", "torque_per_voltage": "N*m/V",
+           "voltage_per_rate": "V/(rad/s)", "voltage_gain": "V/V"}
 
 KIND_NAMES = {"arw": "angle random walk", "drift_ramp": "drift-rate ramp",
               "angular_acceleration": "angular acceleration", "voltage_per_angle":
-              "voltage per angle", "magnitude": "stellar magnitude"}
+              "voltage per angle", "magnitude": "stellar magnitude",
+              "angular_frequency": "angular frequency", "torque_per_rate": "rate gain",
+              "torque_per_angle": "torque per angle", "torque_per_voltage": "motor constant",
+              "voltage_per_rate": "voltage per rate", "voltage_gain": "voltage gain"}
 
 _NUMBER = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"
 _QUANTITY = re.compile(rf"^\s*({_NUMBER})(?:\s*/\s*({_NUMBER})(?![\w(]))?\s*(.*?)\s*$")
