@@ -13,6 +13,8 @@ from pads_models import __version__
 COMMANDS = {
     "budget": ("pads_cli.commands.budget", "budget",
                "Error-budget rollup of Sec. 3.1 (Tables 3-1 to 3-4), what-ifs and sweeps."),
+    "servo-design": ("pads_cli.commands.servo", "servo_design",
+                     "Gimbal servo of Sec. 3.3: Tables 3-8/3-9, anomalies, bending, synthesis."),
     "runs": ("pads_cli.commands.runs", "runs", "List and show runs in the study database."),
 }
 

@@ -27,6 +27,8 @@ from .errors import StudyError
 
 SCHEMA_CLASSES = {                       # kind -> {version: "module:Class"}, imported lazily
     "budget": {1: "pads_cli.schemas.budget:BudgetStudy"},
+    "availability": {1: "pads_cli.schemas.availability:AvailabilityStudy"},
+    "servo": {1: "pads_cli.schemas.servo:ServoStudy"},
 }
 COMMAND_FOR_KIND = {"budget": "pads budget", "availability": "pads availability",
                     "servo": "pads servo-design", "simulation": "pads simulate"}

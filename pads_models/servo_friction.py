@@ -73,8 +73,8 @@ def _discrete(num: Poly, den: Poly, dt: float, order: int):
     from scipy.signal import tf2ss
 
     a, b, c, d = tf2ss(num, den)
-    n = a.shape[0]
-    ad, bd = np.eye(order), np.zeros(order)
+    n = len(den) - 1                       # a static gain has no state
+    ad, bd = np.zeros((order, order)), np.zeros(order)
     cd = np.zeros(order)
     if n:
         block = np.zeros((n + 1, n + 1))
