@@ -20,6 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from .units import RAD_PER_ARCSEC
 
@@ -58,32 +59,48 @@ def misaligned_axes(nominal_axes: np.ndarray, angle_rad: np.ndarray,
     return np.cos(angle_rad)[..., None] * g + np.sin(angle_rad)[..., None] * perp
 
 
-def sensed_increments(dtheta_true_rad: np.ndarray, t_s: np.ndarray, dt_s: float,
-                      errors: GyroErrors, normals: np.ndarray) -> np.ndarray:
-    """Continuous sensed angle of each gyro over each step, (n_runs, n_steps, n_gyros).
-
-    dtheta_true_rad (n_runs, n_steps, 3): body rotation vectors of the steps (PADS axes);
-    t_s (n_steps,): step start times from the run start; normals: standard normal draws."""
-    along = np.einsum("rgj,rkj->rkg", errors.true_axes, dtheta_true_rad)
-    drift = (errors.bias_rad_per_s[:, None, :]
-             + errors.ramp_rad_per_s2[:, None, :] * (t_s[None, :, None] + 0.5 * dt_s)) * dt_s
-    noise = errors.arw_rad_per_sqrt_s * np.sqrt(dt_s) * normals
-    return (1.0 + errors.scale_factor[:, None, :]) * along + drift + noise
+@njit(cache=True)
+def _pulse_kernel(dtheta, t_s, dt, q, axes, scale_factor, bias, ramp, noise_step, normals,
+                  residual, pulses):
+    """Sensed angle of every gyro and step; whole pulses out, the remainder carried."""
+    n_runs, n, n_g = normals.shape[0], normals.shape[1], normals.shape[2]
+    for r in range(n_runs):
+        for g in range(n_g):
+            acc = residual[r, g]
+            for k in range(n):
+                along = (axes[r, g, 0] * dtheta[r, k, 0] + axes[r, g, 1] * dtheta[r, k, 1]
+                         + axes[r, g, 2] * dtheta[r, k, 2])
+                acc += ((1.0 + scale_factor[r, g]) * along
+                        + (bias[r, g] + ramp[r, g] * (t_s[k] + 0.5 * dt)) * dt
+                        + noise_step * normals[r, k, g])
+                count = np.floor(acc / q)
+                acc -= count * q
+                pulses[r, k, g] = count
+            residual[r, g] = acc
 
 
 class PulseCounter:
-    """Pulse rebalance: whole pulses out, the remainder carried to the next cycle."""
+    """The gyros of a batch of runs: sensed angles to pulse counts, remainders carried from
+    one update interval to the next."""
 
-    def __init__(self, n_runs: int, n_gyros: int, pulse_weight_rad: float = PULSE_WEIGHT_RAD):
+    def __init__(self, errors: GyroErrors, pulse_weight_rad: float = PULSE_WEIGHT_RAD):
+        self.errors = errors
         self.q = pulse_weight_rad
-        self.residual_rad = np.zeros((n_runs, n_gyros))
+        self.residual_rad = np.zeros(errors.bias_rad_per_s.shape)
 
-    def pulses(self, increments_rad: np.ndarray) -> np.ndarray:
-        """Pulse counts per step (n_runs, n_steps, n_gyros) for the sensed increments."""
-        total = self.residual_rad[:, None, :] + np.cumsum(increments_rad, axis=1)
-        count = np.floor(total / self.q)
-        self.residual_rad = total[:, -1, :] - self.q * count[:, -1, :]
-        return np.diff(count, axis=1, prepend=0.0)
+    def pulses(self, dtheta_true_rad: np.ndarray, t_s: np.ndarray, dt_s: float,
+               normals: np.ndarray) -> np.ndarray:
+        """Pulse counts (n_runs, n_steps, n_gyros) for the body rotation vectors of the steps
+        dtheta_true_rad (n_runs, n_steps, 3) starting at t_s (n_steps,) from the run start;
+        ``normals`` are the standard normal draws of the rate noise."""
+        e = self.errors
+        out = np.empty(normals.shape)
+        _pulse_kernel(np.ascontiguousarray(dtheta_true_rad, dtype=float),
+                      np.ascontiguousarray(t_s, dtype=float), dt_s, self.q,
+                      np.ascontiguousarray(e.true_axes), e.scale_factor, e.bias_rad_per_s,
+                      e.ramp_rad_per_s2, e.arw_rad_per_sqrt_s * np.sqrt(dt_s),
+                      np.ascontiguousarray(normals), self.residual_rad, out)
+        return out
 
 
 def allan_deviation(rate: np.ndarray, dt_s: float, taus_s: np.ndarray) -> np.ndarray:

@@ -5,10 +5,8 @@ geometry matrix and compensate the bias estimate, w^ = G w~ - b^; advance the Eu
 parameters in closed form, p_{k+1} = R(w^ dT) p_k with R = C0 I + S0 Omega(theta); normalise;
 and accumulate the state transition matrix for the Kalman filter (Sec. 5.3.2).
 
-The steps of one update interval are computed at once, vectorised over runs and time: the
-product R_{n-1} ... R_0 p_0 is an associative scan (``propagate``), and the transition matrix
-accumulated step by step (Phi_tt <- Phi_tt,k Phi_tt; Phi_tb <- Phi_tt,k Phi_tb + Phi_tb,k with
-Phi_tt,k = A(p_{k+1}) A(p_k)^T) telescopes to the closed sums of ``transition_matrix``.
+The attitude recursion is sequential, so it runs as a compiled loop over runs and steps
+(numba); everything around it is vectorised over runs and the steps of an update interval.
 """
 
 from __future__ import annotations
@@ -16,8 +14,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
-from .rotations import dcm_from_esp, esp_multiply, esp_normalize, esp_right_matrix
+from .rotations import dcm_from_esp
 
 
 def geometry_matrix(axes: np.ndarray, scale_factor: np.ndarray | None = None) -> np.ndarray:
@@ -33,85 +32,91 @@ def rate_estimate(pulses: np.ndarray, G: np.ndarray, bias_rad_per_s: np.ndarray,
                   pulse_weight_rad: float, dt_s: float) -> np.ndarray:
     """w^ = G (q dN / dT) - b^, shape (n_runs, n_steps, 3)."""
     measured = pulses * (pulse_weight_rad / dt_s)
-    return np.einsum("ij,rkj->rki", G, measured) - bias_rad_per_s[:, None, :]
+    return measured @ G.T - bias_rad_per_s[:, None, :]
 
 
-def step_quaternions(theta_rad: np.ndarray) -> np.ndarray:
-    """dq with R(theta) p = dq (x) p: (S0 theta, C0), S0 = sin(|theta|/2)/|theta| (series for
-    small angles), C0 = cos(|theta|/2)."""
-    angle = np.linalg.norm(theta_rad, axis=-1, keepdims=True)
-    small = angle < 1e-6
-    s0 = np.where(small, 0.5 - angle**2 / 48.0, np.sin(0.5 * angle) / np.where(small, 1, angle))
-    return np.concatenate([s0 * theta_rad, np.cos(0.5 * angle)], -1)
+@njit(cache=True, inline="always")
+def _accumulate_row(sums, r, i, c1, c2, c3, w1, w2, w3, h):
+    """sums[r, i] += c (I - h [w x]) for the row vector c."""
+    sums[r, i, 0] += c1 - h * (c2 * w3 - c3 * w2)
+    sums[r, i, 1] += c2 - h * (c3 * w1 - c1 * w3)
+    sums[r, i, 2] += c3 - h * (c1 * w2 - c2 * w1)
 
 
-def propagate(p0: np.ndarray, dq: np.ndarray) -> np.ndarray:
-    """p_k = dq_{k-1} (x) ... (x) dq_0 (x) p_0 for k = 0..n, shape (n_runs, n + 1, 4), each
-    normalised.  A two-level scan: cumulative products inside blocks of ~sqrt(n) steps, then
-    across blocks, so the Python loop runs ~2 sqrt(n) times whatever the number of runs."""
-    n_runs, n, _ = dq.shape
-    block = max(1, int(np.ceil(np.sqrt(n))))
-    n_blocks = -(-n // block)
-    x = np.zeros((n_runs, n_blocks * block, 4))
-    x[..., 3] = 1.0
-    x[:, :n] = dq
-    x = x.reshape(n_runs, n_blocks, block, 4)
-    for j in range(1, block):
-        x[:, :, j] = esp_multiply(x[:, :, j], x[:, :, j - 1])
-    starts = np.empty((n_runs, n_blocks, 4))
-    acc = np.asarray(p0, dtype=float)
-    for b in range(n_blocks):
-        starts[:, b] = acc
-        acc = esp_multiply(x[:, b, -1], acc)
-    p = x @ np.swapaxes(esp_right_matrix(starts), -1, -2)      # x (x) start, per block
-    p = p.reshape(n_runs, n_blocks * block, 4)[:, :n]
-    return esp_normalize(np.concatenate([np.asarray(p0, dtype=float)[:, None], p], axis=1))
+@njit(cache=True)
+def _propagate_kernel(p0, omega, dt, p_out, sums):
+    """For each run and step: theta = w dT; p_{k+1} = normalise(R(theta) p_k) with the closed
+    form R = C0 I + S0 Omega(theta) written as dq (x) p, dq = (S0 theta, C0); and
+    sums[r] = sum_k A(p_{k+1})^T (I - dT/2 [w_k x])."""
+    n_runs, n = omega.shape[0], omega.shape[1]
+    h = 0.5 * dt
+    for r in range(n_runs):
+        x, y, z, w = p0[r, 0], p0[r, 1], p0[r, 2], p0[r, 3]
+        p_out[r, 0, 0], p_out[r, 0, 1], p_out[r, 0, 2], p_out[r, 0, 3] = x, y, z, w
+        for i in range(3):
+            for j in range(3):
+                sums[r, i, j] = 0.0
+        for k in range(n):
+            w1, w2, w3 = omega[r, k, 0], omega[r, k, 1], omega[r, k, 2]
+            t1, t2, t3 = w1 * dt, w2 * dt, w3 * dt
+            a2 = t1 * t1 + t2 * t2 + t3 * t3
+            if a2 < 1e-6:          # series in |theta|^2, exact to rounding below 1e-3 rad
+                s0 = 0.5 - a2 / 48.0 + a2 * a2 / 3840.0
+                c0 = 1.0 - a2 / 8.0 + a2 * a2 / 384.0
+            else:
+                a = np.sqrt(a2)
+                s0, c0 = np.sin(0.5 * a) / a, np.cos(0.5 * a)
+            qx, qy, qz = s0 * t1, s0 * t2, s0 * t3
+            nx = c0 * x + qz * y - qy * z + qx * w
+            ny = -qz * x + c0 * y + qx * z + qy * w
+            nz = qy * x - qx * y + c0 * z + qz * w
+            nw = -qx * x - qy * y - qz * z + c0 * w
+            norm = 1.0 / np.sqrt(nx * nx + ny * ny + nz * nz + nw * nw)
+            x, y, z, w = nx * norm, ny * norm, nz * norm, nw * norm
+            p_out[r, k + 1, 0], p_out[r, k + 1, 1] = x, y
+            p_out[r, k + 1, 2], p_out[r, k + 1, 3] = z, w
+            # rows of A(p)^T (the columns of A) times (I - dT/2 [w x])
+            a00 = x * x - y * y - z * z + w * w
+            a11 = -x * x + y * y - z * z + w * w
+            a22 = -x * x - y * y + z * z + w * w
+            a01, a10 = 2.0 * (x * y + z * w), 2.0 * (x * y - z * w)
+            a02, a20 = 2.0 * (x * z - y * w), 2.0 * (x * z + y * w)
+            a12, a21 = 2.0 * (y * z + x * w), 2.0 * (y * z - x * w)
+            _accumulate_row(sums, r, 0, a00, a10, a20, w1, w2, w3, h)
+            _accumulate_row(sums, r, 1, a01, a11, a21, w1, w2, w3, h)
+            _accumulate_row(sums, r, 2, a02, a12, a22, w1, w2, w3, h)
+
+
+def propagate(p0: np.ndarray, omega_rad_per_s: np.ndarray,
+              dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Every Level-1 step: the attitude p (n_runs, n + 1, 4), starting at p0, and the step
+    sums sum_k A(p_{k+1})^T (I - dT/2 [w_k x]) (n_runs, 3, 3)."""
+    omega = np.ascontiguousarray(omega_rad_per_s, dtype=float)
+    p = np.empty((omega.shape[0], omega.shape[1] + 1, 4))
+    sums = np.empty((omega.shape[0], 3, 3))
+    _propagate_kernel(np.ascontiguousarray(p0, dtype=float), omega, dt_s, p, sums)
+    return p, sums
 
 
 @dataclass(frozen=True)
 class Interval:
     """The Level-1 output of one update interval."""
 
-    p: np.ndarray            # (n_runs, n + 1, 4) estimated attitude at every step
+    p: np.ndarray                 # (n_runs, n + 1, 4) estimated attitude at every step
     omega_rad_per_s: np.ndarray   # (n_runs, n, 3) rate estimate of every step
-    phi_tt: np.ndarray       # (n_runs, 3, 3) attitude block of the accumulated transition
-    phi_tb: np.ndarray       # (n_runs, 3, 3) attitude-from-bias block
-
-
-def dcm_sum(p: np.ndarray) -> np.ndarray:
-    """sum_k A(p_k) over axis 1, from the second moments S = sum_k p_k p_k^T (A is quadratic in
-    p): sum A = (S44 - S11 - S22 - S33) I + 2 S_ee - 2 [s x], s = sum_k chi_k e_k."""
-    S = np.swapaxes(p, -1, -2) @ p                                   # (n_runs, 4, 4)
-    trace_e = S[:, 0, 0] + S[:, 1, 1] + S[:, 2, 2]
-    s = S[:, :3, 3]
-    out = 2.0 * S[:, :3, :3] + (S[:, 3, 3] - trace_e)[:, None, None] * np.eye(3)
-    out[:, 0, 1] += 2 * s[:, 2]
-    out[:, 1, 0] -= 2 * s[:, 2]
-    out[:, 0, 2] -= 2 * s[:, 1]
-    out[:, 2, 0] += 2 * s[:, 1]
-    out[:, 1, 2] += 2 * s[:, 0]
-    out[:, 2, 1] -= 2 * s[:, 0]
-    return out
-
-
-def transition_matrix(p: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
-    """Accumulated transition of the attitude/bias error state (rotation-vector attitude
-    error, A_true = (I - [dtheta x]) A^; dtheta' = -[w^ x] dtheta - db) over the steps of p:
-
-        Phi_tt = A_n A_0^T,   Phi_tb = sum_k A_n A_{k+1}^T (-dT (I - dT/2 [w^_k x]))
-
-    Per step, A_{k+1}^T (I - dT/2 [w^ x]) = A_{k+1/2}^T to second order in w^ dT (the half-step
-    attitude is the normalised chord midpoint), so the sum is formed from second moments."""
-    A_first, A_last = dcm_from_esp(p[:, 0]), dcm_from_esp(p[:, -1])
-    mid = esp_normalize(p[:, 1:] + p[:, :-1])
-    return (A_last @ np.swapaxes(A_first, -1, -2),
-            -dt_s * A_last @ np.swapaxes(dcm_sum(mid), -1, -2))
+    phi_tt: np.ndarray            # (n_runs, 3, 3) attitude block of the accumulated transition
+    phi_tb: np.ndarray            # (n_runs, 3, 3) attitude-from-bias block
 
 
 def propagate_interval(p0: np.ndarray, bias_rad_per_s: np.ndarray, pulses: np.ndarray,
                        G: np.ndarray, pulse_weight_rad: float, dt_s: float) -> Interval:
-    """All Level-1 steps of one update interval for a batch of runs."""
+    """All Level-1 steps of one update interval for a batch of runs.  The transition is the
+    step-by-step recursion of Sec. 5.3.2 for the rotation-vector error state,
+    Phi_tt <- Phi_tt,k Phi_tt and Phi_tb <- Phi_tt,k Phi_tb + Phi_tb,k with
+    Phi_tt,k = A(p_{k+1}) A(p_k)^T and Phi_tb,k = -dT (I - dT/2 [w^_k x]), which telescopes to
+
+        Phi_tt = A_n A_0^T,   Phi_tb = -dT A_n sum_k A_{k+1}^T (I - dT/2 [w^_k x])."""
     omega = rate_estimate(pulses, G, bias_rad_per_s, pulse_weight_rad, dt_s)
-    p = propagate(p0, step_quaternions(omega * dt_s))
-    phi_tt, phi_tb = transition_matrix(p, dt_s)
-    return Interval(p, omega, phi_tt, phi_tb)
+    p, sums = propagate(p0, omega, dt_s)
+    A_first, A_last = dcm_from_esp(p[:, 0]), dcm_from_esp(p[:, -1])
+    return Interval(p, omega, A_last @ np.swapaxes(A_first, -1, -2), -dt_s * A_last @ sums)

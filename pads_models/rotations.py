@@ -58,12 +58,15 @@ def esp_from_dcm(A: np.ndarray) -> np.ndarray:
 
 def esp_multiply(p2: np.ndarray, p1: np.ndarray) -> np.ndarray:
     """p2 (x) p1 with A(p2 (x) p1) = A(p2) A(p1): rotate by p1, then by p2 (Wertz product)."""
-    x2, y2, z2, w2 = (np.asarray(p2, dtype=float)[..., i] for i in range(4))
-    x1, y1, z1, w1 = (np.asarray(p1, dtype=float)[..., i] for i in range(4))
-    return np.stack([w2*x1 + z2*y1 - y2*z1 + x2*w1,
-                     -z2*x1 + w2*y1 + x2*z1 + y2*w1,
-                     y2*x1 - x2*y1 + w2*z1 + z2*w1,
-                     -x2*x1 - y2*y1 - z2*z1 + w2*w1], -1)
+    p2, p1 = np.asarray(p2, dtype=float), np.asarray(p1, dtype=float)
+    x2, y2, z2, w2 = p2[..., 0], p2[..., 1], p2[..., 2], p2[..., 3]
+    x1, y1, z1, w1 = p1[..., 0], p1[..., 1], p1[..., 2], p1[..., 3]
+    out = np.empty(np.broadcast_shapes(p2.shape, p1.shape))
+    out[..., 0] = w2 * x1 + z2 * y1 - y2 * z1 + x2 * w1
+    out[..., 1] = -z2 * x1 + w2 * y1 + x2 * z1 + y2 * w1
+    out[..., 2] = y2 * x1 - x2 * y1 + w2 * z1 + z2 * w1
+    out[..., 3] = -x2 * x1 - y2 * y1 - z2 * z1 + w2 * w1
+    return out
 
 
 def esp_right_matrix(p1: np.ndarray) -> np.ndarray:
@@ -91,13 +94,19 @@ def esp_from_rotation_vector(theta_rad: np.ndarray) -> np.ndarray:
 
 
 def rotation_vector_from_esp(p: np.ndarray) -> np.ndarray:
-    """Inverse of ``esp_from_rotation_vector`` (angle in [0, pi])."""
+    """Inverse of ``esp_from_rotation_vector`` (angle in [0, pi]).  Below 1e-3 rad of half
+    angle the series 2 v / chi (1 - t^2/3 + t^4/5), t = |v| / chi, is exact to rounding."""
     p = np.asarray(p, dtype=float)
     p = np.where(p[..., 3:4] < 0, -p, p)
-    s = np.linalg.norm(p[..., :3], axis=-1, keepdims=True)
-    angle = 2.0 * np.arctan2(s, p[..., 3:4])
-    scale = np.where(s < 1e-12, 2.0, angle / np.where(s < 1e-12, 1.0, s))
-    return p[..., :3] * scale
+    v, w = p[..., :3], p[..., 3:4]
+    s2 = np.einsum("...i,...i->...", v, v)[..., None]
+    t2 = s2 / (w * w)
+    if np.all(t2 < 1e-6):
+        return v * (2.0 / w) * (1.0 - t2 / 3.0 + t2 * t2 / 5.0)
+    s = np.sqrt(s2)
+    angle = 2.0 * np.arctan2(s, w)
+    scale = np.where(s < 1e-12, 2.0 / w, angle / np.where(s < 1e-12, 1.0, s))
+    return v * scale
 
 
 def esp_normalize(p: np.ndarray) -> np.ndarray:

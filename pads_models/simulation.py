@@ -25,11 +25,10 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from . import gyro as gyro_model
-from . import gyro_reference, kalman, star_sensor, star_tracker, tracker_geometry
+from . import gyro_reference, kalman, star_sensor, star_tracker, tracker_geometry, vehicle
 from .rotations import (dcm_from_esp, esp_conjugate, esp_from_rotation_vector, esp_multiply,
                         rotation_vector_from_esp)
 from .units import RAD_PER_ARCSEC, RAD_PER_DEG
-from .vehicle import triangle_wave
 
 SPEED_OF_LIGHT_M_PER_S = 299_792_458.0
 DEG_PER_HR = RAD_PER_DEG / 3600.0
@@ -256,14 +255,13 @@ def simulate_batch(config: SimulationConfig, env: Environment,
 
     # initial state
     phase = disp.limit_cycle_phase
-    lc0 = triangle_wave(env.t_s[:1], config.limit_cycle_rate_rad_per_s,
-                        config.limit_cycle_amplitude_rad, phase)[:, 0]
-    p_true0 = esp_multiply(esp_from_rotation_vector(lc0), env.p_lvlh[0][None])
+    lc = (config.limit_cycle_rate_rad_per_s, config.limit_cycle_amplitude_rad, phase)
+    p_true0 = vehicle.truth(env.t_s[:1], env.p_lvlh[:1], *lc)[0][:, 0]
     p_hat = esp_multiply(esp_from_rotation_vector(-disp.initial_attitude_error_rad), p_true0)
     b_hat = np.zeros((n_runs, 3))
     b_true = np.einsum("ij,rj->ri", G, disp.gyro.bias_rad_per_s)
     P = np.tile(np.diag([f.p0_attitude_rad**2] * 3 + [f.p0_bias_rad_per_s**2] * 3), (n_runs, 1, 1))
-    counter = gyro_model.PulseCounter(n_runs, n_g, g.pulse_weight_rad)
+    counter = gyro_model.PulseCounter(disp.gyro, g.pulse_weight_rad)
     prev_star = np.full(n_runs, -1)
     prev_eps = np.zeros((n_runs, 2))
     alive = np.ones(n_runs, bool)
@@ -277,15 +275,10 @@ def simulate_batch(config: SimulationConfig, env: Environment,
         k0 = u * n_per
         times = env.t_s[k0:k0 + n_per + 1]
         # ---- truth over the interval
-        lc = triangle_wave(times, config.limit_cycle_rate_rad_per_s,
-                           config.limit_cycle_amplitude_rad, phase)
-        p_true = esp_multiply(esp_from_rotation_vector(lc), env.p_lvlh[None, k0:k0 + n_per + 1])
-        dtheta = rotation_vector_from_esp(esp_multiply(p_true[:, 1:],
-                                                       esp_conjugate(p_true[:, :-1])))
+        p_true, dtheta = vehicle.truth(times, env.p_lvlh[k0:k0 + n_per + 1], *lc)
         # ---- gyros (Level 1 input)
         normals = np.stack([rng.standard_normal((n_per, n_g)) for rng in rngs])
-        inc = gyro_model.sensed_increments(dtheta, times[:-1], dt, disp.gyro, normals)
-        pulses = counter.pulses(inc)
+        pulses = counter.pulses(dtheta, times[:-1], dt, normals)
         # ---- Level 1 flight software
         interval = gyro_reference.propagate_interval(p_hat, b_hat, pulses, G, g.pulse_weight_rad,
                                                      dt)

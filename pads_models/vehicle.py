@@ -8,33 +8,70 @@ default profile is a thruster limit cycle: on each axis the rate is +/-rate, rev
 axis and run (ad-spec.md Sec. 7.1, [L]).
 
 The body (PADS) attitude is A_true(t) = A(dq(theta_lc(t))) C_lvlh_from_eci(t): the limit-cycle
-angles are small rotations of the body from LVLH.
+angles are small rotations of the body from LVLH.  The gyros sense the body rotation vector of
+each 200 ms step (coning terms within a step, below 1e-10 rad here, are neglected).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .rotations import esp_from_dcm, esp_from_rotation_vector, esp_multiply
+from numba import njit
 
 
-def triangle_wave(t_s: np.ndarray, rate_rad_per_s: float, amplitude_rad: float,
-                  phase: np.ndarray) -> np.ndarray:
-    """Limit-cycle angles (n_runs, n_t, 3): +/-amplitude triangle waves of slope +/-rate.
-    ``phase`` (n_runs, 3) in [0, 1) is the fraction of the period at t = 0."""
-    t, phase = np.asarray(t_s, dtype=float), np.asarray(phase, dtype=float)
-    if rate_rad_per_s == 0 or amplitude_rad == 0:
-        return np.zeros(phase.shape[:-1] + t.shape + (3,))
-    period = 4.0 * amplitude_rad / rate_rad_per_s
-    x = np.mod(t[None, :, None] / period + phase[:, None, :], 1.0)
-    return amplitude_rad * (4.0 * np.abs(x - 0.5) - 1.0)
+@njit(cache=True)
+def _truth_kernel(t_s, p_lvlh, rate, amplitude, phase, p_out, dtheta_out):
+    n_runs, n_t = phase.shape[0], t_s.shape[0]
+    period = 4.0 * amplitude / rate if rate > 0.0 and amplitude > 0.0 else 0.0
+    for r in range(n_runs):
+        for k in range(n_t):
+            th = np.zeros(3)
+            if period > 0.0:
+                for i in range(3):
+                    x = t_s[k] / period + phase[r, i]
+                    x -= np.floor(x)
+                    th[i] = amplitude * (4.0 * abs(x - 0.5) - 1.0)
+            a2 = th[0] * th[0] + th[1] * th[1] + th[2] * th[2]
+            s0 = 0.5 - a2 / 48.0 + a2 * a2 / 3840.0     # dq(theta), |theta| << 1e-2 rad
+            c0 = 1.0 - a2 / 8.0 + a2 * a2 / 384.0
+            qx, qy, qz, qw = s0 * th[0], s0 * th[1], s0 * th[2], c0
+            x1, y1, z1, w1 = p_lvlh[k, 0], p_lvlh[k, 1], p_lvlh[k, 2], p_lvlh[k, 3]
+            p_out[r, k, 0] = qw * x1 + qz * y1 - qy * z1 + qx * w1
+            p_out[r, k, 1] = -qz * x1 + qw * y1 + qx * z1 + qy * w1
+            p_out[r, k, 2] = qy * x1 - qx * y1 + qw * z1 + qz * w1
+            p_out[r, k, 3] = -qx * x1 - qy * y1 - qz * z1 + qw * w1
+            if k > 0:
+                # increment p_k (x) conj(p_{k-1}) and its rotation vector
+                bx, by, bz = -p_out[r, k - 1, 0], -p_out[r, k - 1, 1], -p_out[r, k - 1, 2]
+                bw = p_out[r, k - 1, 3]
+                ax, ay, az, aw = p_out[r, k, 0], p_out[r, k, 1], p_out[r, k, 2], p_out[r, k, 3]
+                ix = aw * bx + az * by - ay * bz + ax * bw
+                iy = -az * bx + aw * by + ax * bz + ay * bw
+                iz = ay * bx - ax * by + aw * bz + az * bw
+                iw = -ax * bx - ay * by - az * bz + aw * bw
+                sgn = 1.0 if iw >= 0.0 else -1.0
+                sv = np.sqrt(ix * ix + iy * iy + iz * iz)
+                scale = 2.0 / abs(iw) if sv < 1e-12 else 2.0 * np.arctan2(sv, abs(iw)) / sv
+                dtheta_out[r, k - 1, 0] = sgn * ix * scale
+                dtheta_out[r, k - 1, 1] = sgn * iy * scale
+                dtheta_out[r, k - 1, 2] = sgn * iz * scale
 
 
-def attitude(C_lvlh_from_eci: np.ndarray, limit_cycle_rad: np.ndarray) -> np.ndarray:
-    """True body attitude p (n_runs, n_t, 4) from the LVLH frame (n_t, 3, 3) and the
-    limit-cycle rotation vectors (n_runs, n_t, 3)."""
-    p_lvlh = esp_from_dcm(C_lvlh_from_eci)
-    return esp_multiply(esp_from_rotation_vector(limit_cycle_rad), p_lvlh[None])
+def truth(t_s: np.ndarray, p_lvlh: np.ndarray, rate_rad_per_s: float, amplitude_rad: float,
+          phase: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """True attitude p (n_runs, n_t, 4) at the times t_s (n_t,), from the LVLH attitude
+    p_lvlh (n_t, 4) and the limit cycle: on each axis a +/-amplitude triangle wave of slope
+    +/-rate, ``phase`` (n_runs, 3) the fraction of its period at t = 0.  Also the body rotation
+    vector of each step, dtheta (n_runs, n_t - 1, 3), with A(p_{k+1}) = exp(-[dtheta x]) A(p_k)."""
+    t_s = np.ascontiguousarray(t_s, dtype=float)
+    phase = np.ascontiguousarray(phase, dtype=float)
+    if amplitude_rad > 1e-2:
+        raise ValueError("the limit-cycle model assumes amplitudes below 0.01 rad (0.57 deg)")
+    p = np.empty((phase.shape[0], len(t_s), 4))
+    dtheta = np.empty((phase.shape[0], max(len(t_s) - 1, 0), 3))
+    _truth_kernel(t_s, np.ascontiguousarray(p_lvlh, dtype=float), rate_rad_per_s,
+                  amplitude_rad, phase, p, dtheta)
+    return p, dtheta
 
 
 def lvlh_from_eci(r_m: np.ndarray, v_m_per_s: np.ndarray) -> np.ndarray:

@@ -22,11 +22,10 @@ def test_allan_deviation_matches_the_specified_white_noise_and_ramp():
     dt, n = 0.2, 5 * 3600 * 5                       # five hours of 200 ms cycles
     arw = gyro.arw_from_smoothed_noise(0.02 * DEG_PER_HR, 1.0)
     ramp = 3e-5 * DEG_PER_HR / 3600 * 1e3          # large enough to see within five hours
-    errors = static_errors(arw=arw, ramp=ramp)
-    inc = gyro.sensed_increments(np.zeros((1, n, 3)), np.arange(n) * dt, dt, errors,
-                                 RNG.standard_normal((1, n, 3)))
-    counter = gyro.PulseCounter(1, 3)
-    rate = counter.pulses(inc)[0, :, 0] * gyro.PULSE_WEIGHT_RAD / dt
+    counter = gyro.PulseCounter(static_errors(arw=arw, ramp=ramp))
+    pulses = counter.pulses(np.zeros((1, n, 3)), np.arange(n) * dt, dt,
+                            RNG.standard_normal((1, n, 3)))
+    rate = pulses[0, :, 0] * gyro.PULSE_WEIGHT_RAD / dt
     taus = np.array([20.0, 50.0, 100.0])
     adev = gyro.allan_deviation(rate, dt, taus)
     quantization = np.sqrt(3) * (gyro.PULSE_WEIGHT_RAD / np.sqrt(12)) / taus   # sqrt(3) Q / tau
@@ -45,26 +44,25 @@ def test_white_noise_gives_the_notes_figure_over_five_minutes():
 
 
 def test_pulse_rebalance_carries_the_remainder():
-    """Quantization never accumulates: total pulses x q stays within one pulse of the angle."""
-    counter = gyro.PulseCounter(2, 3)
+    """Quantization never accumulates: total pulses x q stays within one pulse of the angle,
+    across update intervals; scale factor and misalignment act on the sensed angle."""
+    axes = gyro.misaligned_axes(np.eye(3), np.full(3, 1e-3), np.zeros(3))
+    errors = gyro.GyroErrors(np.zeros((2, 3)), np.zeros((2, 3)), np.full((2, 3), 1e-4),
+                             np.tile(axes, (2, 1, 1)), 0.0)
+    counter = gyro.PulseCounter(errors)
     total = np.zeros((2, 3))
     count = np.zeros((2, 3))
     for _ in range(20):
-        inc = RNG.uniform(0, 3e-6, (2, 300, 3))
-        total += inc.sum(axis=1)
-        count += counter.pulses(inc).sum(axis=1)
+        dtheta = RNG.uniform(0, 3e-6, (2, 300, 3))
+        total += (1 + 1e-4) * np.einsum("gj,rkj->rg", axes, dtheta)
+        count += counter.pulses(dtheta, np.zeros(300), 0.2, np.zeros((2, 300, 3))).sum(axis=1)
         assert np.all(np.abs(total - count * gyro.PULSE_WEIGHT_RAD) < gyro.PULSE_WEIGHT_RAD)
 
 
-def test_scale_factor_and_misalignment():
+def test_misaligned_axes():
     axes = gyro.misaligned_axes(np.eye(3), np.full(3, 1e-3), np.zeros(3))
     assert np.allclose(np.linalg.norm(axes, axis=-1), 1.0)
-    assert np.allclose(np.degrees(np.arccos(np.sum(axes * np.eye(3), -1))), np.degrees(1e-3))
-    errors = gyro.GyroErrors(np.zeros((1, 3)), np.zeros((1, 3)), np.full((1, 3), 1e-4),
-                             np.eye(3)[None], 0.0)
-    inc = gyro.sensed_increments(np.full((1, 1, 3), 1e-3), np.zeros(1), 0.2, errors,
-                                 np.zeros((1, 1, 3)))
-    assert inc[0, 0] == pytest.approx(np.full(3, 1e-3 * (1 + 1e-4)))
+    assert np.allclose(np.arccos(np.sum(axes * np.eye(3), -1)), 1e-3)
 
 
 def test_geometry_matrix_inverts_known_axes_and_scale_factors():
@@ -77,11 +75,12 @@ def test_geometry_matrix_inverts_known_axes_and_scale_factors():
     assert gyro_reference.geometry_matrix(four) @ (four @ w) == pytest.approx(w)
 
 
-def test_vectorised_propagation_equals_the_step_by_step_algorithm():
+def test_propagation_equals_the_closed_form_transition_step_by_step():
     n_runs, n = 3, 1500
     omega = RNG.normal(size=(n_runs, n, 3)) * 1e-3 + [0, -7.29e-5, 0]
+    omega[0, 10] = [0.3, -0.2, 0.1]             # one large step takes the sin/cos branch
     p0 = esp_normalize(RNG.normal(size=(n_runs, 4)))
-    p = gyro_reference.propagate(p0, gyro_reference.step_quaternions(omega * 0.2))
+    p, _ = gyro_reference.propagate(p0, omega, 0.2)
     seq = [p0]
     for k in range(n):
         seq.append(esp_normalize(np.einsum("rij,rj->ri", esp_transition(omega[:, k] * 0.2),
@@ -92,14 +91,16 @@ def test_vectorised_propagation_equals_the_step_by_step_algorithm():
 def test_transition_matrix_equals_the_step_by_step_accumulation():
     n_runs, n = 2, 1500
     omega = RNG.normal(size=(n_runs, n, 3)) * 1e-4 + [0, -7.29e-5, 0]
-    p = gyro_reference.propagate(esp_normalize(RNG.normal(size=(n_runs, 4))),
-                                 gyro_reference.step_quaternions(omega * 0.2))
-    A = dcm_from_esp(p)
+    p0 = esp_normalize(RNG.normal(size=(n_runs, 4)))
+    q = gyro.PULSE_WEIGHT_RAD
+    pulses = omega * 0.2 / q                  # so that the rate estimate equals omega
+    interval = gyro_reference.propagate_interval(p0, np.zeros((n_runs, 3)), pulses, np.eye(3),
+                                                 q, 0.2)
+    A = dcm_from_esp(interval.p)
     phi_tt, phi_tb = np.tile(np.eye(3), (n_runs, 1, 1)), np.zeros((n_runs, 3, 3))
     for k in range(n):
         step = A[:, k + 1] @ np.swapaxes(A[:, k], -1, -2)
         phi_tb = step @ phi_tb - 0.2 * (np.eye(3) - 0.1 * skew(omega[:, k]))
         phi_tt = step @ phi_tt
-    got_tt, got_tb = gyro_reference.transition_matrix(p, 0.2)
-    assert np.abs(got_tt - phi_tt).max() < 1e-12
-    assert np.abs(got_tb - phi_tb).max() < 1e-9 * 300
+    assert np.abs(interval.phi_tt - phi_tt).max() < 1e-12
+    assert np.abs(interval.phi_tb - phi_tb).max() < 1e-12 * 300
