@@ -103,6 +103,7 @@ def run_analyses(study, chosen: list[str], gimbals: list[str]) -> dict:
                     t.inertia, [(c.rate_gain, c.lead_time_constant) for c in t.cases],
                     t.natural_frequencies, t.coulomb_friction, t.limit_cycle_rate, loop, sim,
                     t.damping_ratio)
+                out["base_rate_rad_s"] = t.limit_cycle_rate
                 out["comparison"] = servo.compare_designs(
                     t.inertia, t.cases[0].rate_gain, t.natural_frequencies, t.coulomb_friction,
                     t.limit_cycle_rate, loop, t.damping_ratio)
@@ -328,7 +329,7 @@ def write_outputs(run, r: dict) -> None:
         run.write_table("transients", {"KT_ft_lb_s_per_rad": kts, "wn_rad_s": wns,
                                        "time_s": np.concatenate(times),
                                        "error_arcsec": np.concatenate(errs)})
-        plot_transients(r["tables"], run.path("figure_3_9.png"))
+        plot_transients(r["tables"], r["base_rate_rad_s"], run.path("figure_3_9.png"))
     if "leakage" in r:
         lk = r["leakage"]
         run.write_table("leakage", {
@@ -364,24 +365,28 @@ def _pyplot():
     return plt
 
 
-def plot_transients(tables, path) -> None:
-    """Figure 3-9: friction-reversal error against time, one curve per natural frequency."""
+def plot_transients(tables, base_rate_rad_s: float, path) -> None:
+    """Figure 3-9: friction-reversal error against time, one curve per natural frequency,
+    scaled by the formula (e_max, and the locked time e_max/wD) so that the curves overlay."""
     plt = _pyplot()
     fig, axes = plt.subplots(1, len(tables), figsize=(6 * len(tables), 4.5), dpi=110,
                              squeeze=False)
     for ax, t in zip(axes[0], tables, strict=True):
         for row, e in zip(t.rows, t.run.error_rad, strict=True):
-            ok = np.isfinite(e) & (t.run.time_s > 0)
-            label = f"wn = {row.natural_frequency_rad_s:g} rad/s ({_label(row.limit_cycle)})"
-            ax.semilogx(t.run.time_s[ok], e[ok] * ARCSEC_PER_RAD, label=label)
-        ax.set_ylim(-1.6 * max(_a(r.transient_formula_rad) for r in t.rows[1:]),
-                    1.2 * _a(t.rows[0].transient_formula_rad))
+            ok = np.isfinite(e)
+            e_max = row.transient_formula_rad
+            label = (f"wn = {row.natural_frequency_rad_s:g} rad/s: e_max {_a(e_max):.0f}, "
+                     f"sim {_a(row.transient_sim_rad):.0f} arcsec ({_label(row.limit_cycle)})")
+            ax.plot(t.run.time_s[ok] * base_rate_rad_s / e_max, e[ok] / e_max, label=label,
+                    lw=1.2)
+        ax.set_xlim(0, 4)
+        ax.set_ylim(-1.5, 1.5)
         ax.set_title(f"KT = {t.rate_gain_N_m_s / FT_LB:g} ft-lb/(rad/s)")
-        ax.set_xlabel("time after the rate reversal (s)")
-        ax.set_ylabel("tracking error (arcsec)")
-        ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=7)
-    fig.suptitle("Figure 3-9: transient after a friction reversal (wD = 0.04 deg/s)")
+        ax.set_xlabel("time after the rate reversal / locked time e_max/wD")
+        ax.set_ylabel("error / e_max (formula)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="lower right")
+    fig.suptitle("Figure 3-9: transient after a friction reversal, scaled by the formula")
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
@@ -395,16 +400,22 @@ def _label(lc) -> str:
 def plot_leakage(lk, path) -> None:
     """Figure 3-11: the transient with differentiator leakage."""
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(8, 4.5), dpi=110)
+    fig, (ax, diff) = plt.subplots(2, 1, figsize=(8, 7), dpi=110, sharex=True)
     labels = ["no leakage"] + [f"KL = {kl / FT_LB:g} ft-lb/rad" for kl in lk.leakages_N_m_per_rad]
-    for e, label in zip(lk.run.error_rad, labels, strict=True):
+    reference = lk.run.error_rad[0]
+    for i, (e, label) in enumerate(zip(lk.run.error_rad, labels, strict=True)):
         ok = np.isfinite(e)
         ax.plot(lk.run.time_s[ok], e[ok] * ARCSEC_PER_RAD, label=label, lw=1.2)
-    ax.set_xlabel("time after the rate reversal (s)")
+        if i:
+            diff.plot(lk.run.time_s[ok], (e[ok] - reference[ok]) * ARCSEC_PER_RAD, label=label,
+                      lw=1.2, color=f"C{i}")
     ax.set_ylabel("tracking error (arcsec)")
     ax.set_title("Figure 3-11: response with gimbal position leakage in the rate loop")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    diff.set_ylabel("change from no leakage (arcsec)")
+    diff.set_xlabel("time after the rate reversal (s)")
+    for a in (ax, diff):
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
@@ -414,12 +425,14 @@ def plot_gain_phase(model, results, path) -> None:
     """Figure 3-13: gain-phase plot of the gimbal rate loop with bending."""
     from pads_models.servo_bending import gain_phase, rate_loop
     plt = _pyplot()
-    omega = np.logspace(1, 5, 4000)
+    resonances = [model.zero_rad_s, model.inner_pole_rad_s, model.outer_pole_rad_s]
+    omega = np.sort(np.concatenate([np.logspace(1, 5, 3000)] + [
+        w * (1 + np.linspace(-30, 30, 1201) * model.damping_ratio) for w in resonances]))
     fig, ax = plt.subplots(figsize=(8, 6), dpi=110)
     for b in results:
         gain, phase = gain_phase(rate_loop(model, b.case), omega)
         ax.plot(phase, gain, lw=1.2, label=f"{b.case.id} ({b.verdict})")
-    ax.plot([-180], [0], "k+", ms=14, mew=2)
+    ax.plot([-180, -540], [0, 0], "k+", ms=14, mew=2)
     ax.axhline(0, color="grey", lw=0.6)
     ax.set_xlabel("phase (deg)")
     ax.set_ylabel("gain (dB)")
