@@ -54,6 +54,7 @@ class Simulation:
     window_s: float = 3.0                     # limit cycles are judged over the last window
     limit_cycle_threshold_rad: float = 0.5 * RAD_PER_ARCSEC
     divergence_rad: float = 5000.0 * RAD_PER_ARCSEC
+    max_duration_s: float = 120.0             # refuse runs longer than this (slow loops)
 
 
 @dataclass(frozen=True)
@@ -263,7 +264,8 @@ def friction_tables(inertia_kg_m2: float, tables: list[tuple[float, float | None
                 for wn in natural_frequencies_rad_s] for kt, kr in tables]
     flat = [g for row in designs for g in row]
     run = simulate([reversal_case(g, inertia_kg_m2, coulomb_N_m, base_rate_rad_s, model, sim)
-                    for g in flat], sim.time_step_s, sim.sample_s, sim.divergence_rad)
+                    for g in flat], sim.time_step_s, sim.sample_s, sim.divergence_rad,
+                   sim.max_duration_s)
     out = []
     for t, ((kt, _), row) in enumerate(zip(tables, designs, strict=True)):
         rows = []

@@ -42,7 +42,8 @@ def leakage_study(gains: Gains, inertia_kg_m2: float, coulomb_N_m: float,
     cases = [replace(reversal_case(gains, inertia_kg_m2, coulomb_N_m, base_rate_rad_s, model,
                                    sim, kl), duration_s=duration_s)
              for kl in [0.0, *leakages_N_m_per_rad]]
-    run = simulate(cases, sim.time_step_s, sim.sample_s, sim.divergence_rad)
+    run = simulate(cases, sim.time_step_s, sim.sample_s, sim.divergence_rad,
+                   sim.max_duration_s)
     e = run.error_rad
     diff = [float(abs(e[i] - e[0]).max()) for i in range(1, len(cases))]
     return LeakageStudy(tuple(leakages_N_m_per_rad),

@@ -93,8 +93,13 @@ def _order(tf):
     return len(tf[1]) - 1
 
 
+class RunTooLong(ValueError):
+    """A case would run longer than the allowed duration."""
+
+
 def simulate(cases: list[FrictionCase], time_step_s: float = 1e-5, sample_s: float = 1e-3,
-             divergence_rad: float = 5000.0 / 206264.806) -> FrictionRun:
+             divergence_rad: float = 5000.0 / 206264.806,
+             max_duration_s: float = math.inf) -> FrictionRun:
     """Integrate every case from its steady state before t = 0 (a case diverges when its
     error passes ``divergence_rad`` beyond its initial step).
 
@@ -102,7 +107,12 @@ def simulate(cases: list[FrictionCase], time_step_s: float = 1e-5, sample_s: flo
     ``base_rate_before``, the integrator holding the friction and rate-feedback torques;
     at t = 0 the spacecraft rate becomes ``base_rate`` (and the error steps by
     ``initial_error``).  In the Inductosyn mode the gimbal starts at rest relative to the
-    spacecraft with ``phi_cmd`` as a step command."""
+    spacecraft with ``phi_cmd`` as a step command.  Raises RunTooLong past
+    ``max_duration_s``."""
+    longest = max(c.duration_s for c in cases)
+    if longest > max_duration_s:
+        raise RunTooLong(f"a friction run needs {longest:.0f} s of simulated time, more than "
+                         f"the {max_duration_s:g} s allowed")
     n = len(cases)
     every = max(1, round(sample_s / time_step_s))
     steps = np.array([round(c.duration_s / time_step_s) for c in cases], dtype=np.int64)

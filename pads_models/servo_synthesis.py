@@ -470,7 +470,8 @@ def verify(design: Design, model: LoopModel, filters: tuple[FilterSection, ...],
                      initial_error_rad=scenarios.track_step_rad,
                      duration_s=scenarios.track_step_rad / c.track_rate_limit_rad_s + settle),
     ]
-    run = simulate(cases, sim.time_step_s, sim.sample_s, sim.divergence_rad)
+    run = simulate(cases, sim.time_step_s, sim.sample_s, sim.divergence_rad,
+                   sim.max_duration_s)
     rates = np.abs(np.nan_to_num(run.relative_rate_rad_s))
     final = [float(e[np.isfinite(e)][-1]) for e in run.error_rad]
     return Verification(

@@ -157,6 +157,10 @@ def test_user_tables(pads, tmp_path):
     ("simulation.window=10 s", ["simulation.window", "shorter than min_duration"]),
     ("synthesis.limits.colour=red", ["synthesis.limits.colour", "unknown key"]),
     ("synthesis.rate_filters.0.kind=chebyshev", ["synthesis.rate_filters[0].kind"]),
+    ("simulation.time_step=1e-9 s", ["simulation.time_step", "at least 1e-06"]),
+    ("loop.sensor_lags=0", ["an ideal lead needs at least one sensor lag"]),
+    ("tables.natural_frequencies=[0.01 rad/s]", ["simulation.max_duration",
+                                                 "more than the 120 s allowed"]),
 ])
 def test_bad_overrides(pads, override, fragments):
     assert_user_error(pads, pads("servo-design", "--set", override), str(STUDY.name),
@@ -205,7 +209,7 @@ def test_missing_gimbal(pads, tmp_path):
     path = tmp_path / "one.yaml"
     path.write_text(STUDY.read_text().replace("    outer: {inertia: 0.098 ft-lb-s^2}\n", ""))
     assert_user_error(pads, pads("servo-design", str(path), "--analysis", "synthesis",
-                                 "--gimbal", "outer"), "synthesis.gimbals", "no 'outer' gimbal")
+                                 "--gimbal", "outer"), "synthesis.gimbals", "no outer gimbal")
 
 
 def test_help_stays_light():

@@ -57,10 +57,15 @@ def servo_design(study_file, analyses, gimbal, overrides, fmt, db, no_save):
     chosen = [a for a in ANALYSES if not analyses or a in analyses]
     gimbals = [g for g in GIMBALS[gimbal] if g in study.model.synthesis.gimbals]
     if "synthesis" in chosen and not gimbals:
-        raise StudyError(study.file, f"no '{gimbal}' gimbal in the study (gimbals: "
-                                     f"{', '.join(study.model.synthesis.gimbals)})",
+        raise StudyError(study.file, f"no {' or '.join(GIMBALS[gimbal])} gimbal in the study "
+                                     f"(gimbals: {', '.join(study.model.synthesis.gimbals)})",
                          "synthesis.gimbals")
-    results = run_analyses(study, chosen, gimbals)
+    from pads_models.servo_friction import RunTooLong
+    try:
+        results = run_analyses(study, chosen, gimbals)
+    except RunTooLong as exc:
+        raise StudyError(study.file, f"{exc}: raise it, or check for a very slow loop",
+                         "simulation.max_duration") from None
     doc = servo_document(study, chosen, results)
 
     def write(run):

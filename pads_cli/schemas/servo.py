@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal
 
-from pydantic import AfterValidator, BeforeValidator, Field, field_validator
+from pydantic import AfterValidator, BeforeValidator, Field, field_validator, model_validator
 
 from pads_models.servo import LoopModel, Simulation
 from pads_models.servo_bending import BendingCase, BendingModel, FilterSection
@@ -62,16 +62,17 @@ class Loop(StrictModel):
 
 
 class SimulationSettings(StrictModel):
-    time_step: Quantity("time", positive=True, maximum=1e-3) = 2e-5
+    time_step: Quantity("time", minimum=1e-6, maximum=1e-3) = 2e-5
     sample: Quantity("time", positive=True) = 1e-3
     min_duration: Quantity("time", positive=True) = 8.0
     window: Quantity("time", positive=True) = 3.0
     limit_cycle_threshold: Quantity("angle", positive=True) = Simulation.limit_cycle_threshold_rad
     divergence: Quantity("angle", positive=True) = Simulation.divergence_rad
+    max_duration: Quantity("time", positive=True) = Simulation.max_duration_s
 
     def settings(self) -> Simulation:
         return Simulation(self.time_step, self.sample, self.min_duration, self.window,
-                          self.limit_cycle_threshold, self.divergence)
+                          self.limit_cycle_threshold, self.divergence, self.max_duration)
 
     @field_validator("window")
     @classmethod
@@ -257,3 +258,11 @@ class ServoStudy(StudyHeader):
     anomalies: Anomalies
     bending: Bending
     synthesis: Synthesis
+
+    @model_validator(mode="after")
+    def _lead_is_proper(self):
+        if self.loop.sensor_lags == 0 and (math.isinf(self.loop.lead_ratio)
+                                           or math.isinf(self.synthesis.lead_ratio)):
+            raise ValueError("an ideal lead needs at least one sensor lag (loop.sensor_lags) "
+                             "to be realisable; give a lead ratio")
+        return self
