@@ -1,0 +1,397 @@
+"""Star availability for the gimballed tracker on an earth-pointing vehicle (report Sec. 3.2
+and Figure 3-1; the Sec. 2.2 requirement of three stars mutually separated by more than
+15 deg; the Sec. 5.2.1 availability sort; the Sec. 2.1 sun shade and structure clearance).
+
+A star is *available* at an epoch when it passes every rule:
+
+* magnitude: brighter than the limit (+3.5, an S-20 instrument magnitude; Sec. 2.2);
+* field of regard: reachable within the gimbal stops, outer +/-45 deg and inner +/-15 deg
+  (``tracker_geometry.within_gimbal_limits``, Figure 5-8);
+* sun: farther than the sun-shade exclusion angle from the Sun (45 deg, Sec. 2.1);
+* earth: above the Earth's limb raised by an atmosphere margin (a tangent height);
+* moon: farther than a Moon exclusion angle from the Moon;
+* structure: farther than the structure clearance (15 deg, Sec. 2.1) from every
+  spacecraft-structure zone, each a cone fixed to the tracker base.
+
+Sun, Earth and Moon are seen from the spacecraft.  The vehicle holds the local-vertical /
+local-horizontal attitude (``astro.lvlh_from_eci``) and the tracker base is A_TB from it.
+
+Arrays are batch-first: epochs x stars.  Epochs are processed in chunks sized so that no
+intermediate array exceeds ``CHUNK_ELEMENTS`` numbers, whatever the span or catalogue.
+Per chunk, two matrix products give u1 and u2 of every star in tracker axes; only stars with
+u2 >= cos(outer) cos(inner) and |u1| <= sin(inner) (necessary conditions: on the boresight of
+gimbal angles (eps_O, eps_I), u1 = -sin eps_I and u2 = cos eps_I cos eps_O) go on to the exact
+gimbal test and the other rules.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from . import astro
+from .tracker_geometry import within_gimbal_limits
+
+CHUNK_ELEMENTS = 1 << 21          # epochs x stars per chunk (16 MB of float64)
+EPHEMERIS_STEP_S = 10800.0        # Sun and Moon evaluated every 3 h and interpolated
+"""Linear interpolation of the geocentric positions over 3 h errs by < 0.2 arcsec (Sun) and
+< 30 arcsec (Moon): negligible against exclusion angles of degrees."""
+SKY_RULES = ("sun", "earth", "moon", "structure")
+MAX_EPOCHS = 20_000_000
+
+
+@dataclass(frozen=True)
+class StructureZone:
+    """A spacecraft-structure keep-out cone fixed to the tracker base: axis in tracker-base
+    axes (x2 = zero-gimbal boresight), angular radius as seen from the tracker."""
+
+    name: str
+    direction_tracker: tuple[float, float, float]
+    radius_rad: float
+
+
+MOUNTING_HALF_SPACE = StructureZone("spacecraft body behind the mounting plane",
+                                    (0.0, -1.0, 0.0), math.pi / 2)
+"""Default structure: the vehicle fills the half-space behind the tracker's mounting plane
+(normal to the zero-gimbal boresight).  With the 15 deg clearance a star must be 15 deg above
+that plane; the report's clear +/-15 x +/-45 deg field never comes closer than 43 deg."""
+
+
+@dataclass(frozen=True)
+class Rules:
+    """The availability rules; angles in radians, heights in metres."""
+
+    outer_limit_rad: float = math.radians(45.0)
+    inner_limit_rad: float = math.radians(15.0)
+    sun_exclusion_rad: float = math.radians(45.0)
+    moon_exclusion_rad: float = math.radians(15.0)
+    earth_limb_height_m: float = 100e3
+    structure_margin_rad: float = math.radians(15.0)
+    structure: tuple[StructureZone, ...] = (MOUNTING_HALF_SPACE,)
+    separation_rad: float = math.radians(15.0)
+
+
+def span_times(duration_s: float, step_s: float) -> np.ndarray:
+    """Epoch offsets k step for 0 <= k step < duration (at least one epoch)."""
+    n = max(1, math.ceil(duration_s / step_s - 1e-9))
+    if n > MAX_EPOCHS:
+        raise ValueError(f"the span has {n} epochs; at most {MAX_EPOCHS} (use a longer step)")
+    return np.arange(n) * step_s
+
+
+@dataclass
+class Availability:
+    """The result over a span.  Star arrays are over the ``kept`` stars (those brighter than
+    the magnitude limit), in catalogue order; counts are numbers of epochs."""
+
+    t_s: np.ndarray                       # (n_t,) seconds from the epoch
+    step_s: float
+    n_available: np.ndarray               # (n_t,) stars available
+    separated: np.ndarray                 # (n_t,) >= 3 available, mutually > separation
+    kept: np.ndarray                      # (n_k,) catalogue indices of the kept stars
+    n_catalog: int
+    in_field: np.ndarray                  # (n_k,) epochs inside the field of regard
+    available: np.ndarray                 # (n_k,) epochs available
+    removed: dict[str, np.ndarray]        # rule -> (n_k,) in-field epochs the rule fails
+    sole: dict[str, np.ndarray]           # rule -> (n_k,) in-field epochs only it fails
+    epochs_affected: dict[str, int]       # rule -> epochs where it removes >= 1 star
+    pairs: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
+    """(epoch index, kept-star index) of every available star-epoch, if requested."""
+
+    @property
+    def n_epochs(self) -> int:
+        return len(self.t_s)
+
+    def histogram(self) -> dict[int, float]:
+        """P(N): fraction of epochs with exactly N stars available (N present only)."""
+        counts = np.bincount(self.n_available)
+        return {int(n): float(c) / self.n_epochs for n, c in enumerate(counts) if c}
+
+    @property
+    def mean_available(self) -> float:
+        return float(self.n_available.mean())
+
+    @property
+    def min_available(self) -> int:
+        return int(self.n_available.min())
+
+    @property
+    def max_available(self) -> int:
+        return int(self.n_available.max())
+
+    @property
+    def fraction_separated(self) -> float:
+        return float(self.separated.mean())
+
+    @property
+    def longest_gap_s(self) -> float:
+        """Longest run of consecutive epochs without three separated stars, times the step
+        (0 when the requirement holds at every epoch)."""
+        return longest_run(~self.separated) * self.step_s
+
+
+def longest_run(flags: np.ndarray) -> int:
+    """Length of the longest run of True."""
+    flags = np.asarray(flags, dtype=bool)
+    if not flags.any():
+        return 0
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], flags.view(np.int8), [0]])))
+    return int((edges[1::2] - edges[::2]).max())
+
+
+# --------------------------------------------------------------------------- separation
+
+
+def separated_triple(avail: np.ndarray, sep: np.ndarray) -> np.ndarray:
+    """For each row of ``avail`` (n, m) bool: is there a triple of available stars that are
+    pairwise separated (``sep`` (m, m) bool, symmetric, False on the diagonal)?  A greedy
+    pass (first available star, then the first one separated from it, then a third
+    separated from both) settles most rows; rows it fails with >= 3 stars are decided
+    exactly (a triangle in the separation graph), once per distinct row."""
+    n = len(avail)
+    if avail.shape[1] < 3:
+        return np.zeros(n, bool)
+    rows = np.arange(n)
+    first = avail.argmax(1)
+    has = avail[rows, first]
+    second_set = avail & sep[first]
+    second = second_set.argmax(1)
+    has &= second_set[rows, second]
+    found = has & (second_set & sep[second]).any(1)
+    doubtful = np.flatnonzero(~found & (avail.sum(1) >= 3))
+    if doubtful.size:
+        patterns, inverse = np.unique(avail[doubtful], axis=0, return_inverse=True)
+        exact = np.array([_has_triangle(sep[np.ix_(p, p)]) for p in patterns])
+        found[doubtful] = exact[inverse.ravel()]
+    return found
+
+
+def _has_triangle(adj: np.ndarray) -> bool:
+    a = adj.astype(np.int32)
+    return bool(((a @ a) * a).any())
+
+
+def separation_graph(u: np.ndarray, separation_rad: float) -> np.ndarray:
+    """(m, m) bool: pairs of unit vectors more than ``separation_rad`` apart."""
+    return u @ u.T < math.cos(separation_rad)
+
+
+# --------------------------------------------------------------------------- the analysis
+
+
+class _Ephemeris:
+    """Geocentric Sun and Moon positions on a 3-hour grid over the span, interpolated."""
+
+    def __init__(self, epoch: astro.Epoch, t_end_s: float, need_moon: bool):
+        n = math.ceil(t_end_s / EPHEMERIS_STEP_S) + 2
+        self.grid_s = (np.arange(n) - 0.5) * EPHEMERIS_STEP_S
+        jd = epoch.jd_tt_at(self.grid_s)
+        self.sun = astro.sun_position_eci_m(jd)
+        self.moon = astro.moon_position_eci_m(jd) if need_moon else None
+
+    @staticmethod
+    def _interp(t_s, grid_s, table):
+        return np.stack([np.interp(t_s, grid_s, table[:, k]) for k in range(3)], -1)
+
+    def sun_at(self, t_s):
+        return self._interp(t_s, self.grid_s, self.sun)
+
+    def moon_at(self, t_s):
+        return self._interp(t_s, self.grid_s, self.moon)
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def _rowdot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.einsum("ij,ij->i", a, b)
+
+
+def _near_boresight(boresight: np.ndarray, stars: np.ndarray, cone_rad: float) -> np.ndarray:
+    """Indices of the stars within ``cone_rad`` of at least one of the zero-gimbal boresight
+    directions ``boresight`` (n, 3) of a chunk, or a few more: those within ``cone_rad`` plus
+    the chunk's spread of the boresight around its mean direction (exact as a necessary
+    condition by the triangle inequality; a fixed boresight, as in GEO, keeps only the stars
+    of one cap)."""
+    mean = boresight.sum(0)
+    norm = np.linalg.norm(mean)
+    if norm < 1e-9:
+        return np.arange(len(stars))
+    mean /= norm
+    spread = math.acos(min(1.0, max(-1.0, float((boresight @ mean).min()))))
+    reach = cone_rad + spread + 1e-9
+    if reach >= math.pi:
+        return np.arange(len(stars))
+    return np.flatnonzero(stars @ mean >= math.cos(reach))
+
+
+def analyse(orbit, a_tb: np.ndarray, stars_eci: np.ndarray, magnitudes: np.ndarray,
+            mag_limit: float, rules: Rules, t_s: np.ndarray, keep_pairs: bool = False,
+            progress: Callable[[int], None] | None = None) -> Availability:
+    """Availability of catalogue stars (unit vectors ``stars_eci`` (n_s, 3), GCRS) over the
+    epochs ``t_s`` of ``orbit`` (anything with ``epoch`` and ``state_eci``) with tracker
+    mount ``a_tb`` (PADS -> tracker base).  ``progress`` is called with the number of epochs
+    done after each chunk; ``keep_pairs`` keeps the available star-epochs for catalogue
+    selection."""
+    t_s = np.asarray(t_s, dtype=float)
+    step_s = float(t_s[1] - t_s[0]) if len(t_s) > 1 else 0.0
+    kept = np.flatnonzero(np.asarray(magnitudes) <= mag_limit)
+    stars = np.ascontiguousarray(np.asarray(stars_eci, dtype=float)[kept])
+    n_t, n_k = len(t_s), len(kept)
+    ephem = _Ephemeris(orbit.epoch, float(t_s[-1]), rules.moon_exclusion_rad > 0)
+    cos_cone = math.cos(rules.outer_limit_rad) * math.cos(rules.inner_limit_rad)
+    cone_rad = math.acos(cos_cone)
+    sin_inner = math.sin(rules.inner_limit_rad)
+    zones = [(np.asarray(z.direction_tracker, float) / np.linalg.norm(z.direction_tracker),
+              math.cos(min(z.radius_rad + rules.structure_margin_rad, math.pi)))
+             for z in rules.structure]
+    n_available = np.zeros(n_t, np.int16)
+    separated = np.zeros(n_t, bool)
+    in_field = np.zeros(n_k, np.int64)
+    available = np.zeros(n_k, np.int64)
+    removed = {r: np.zeros(n_k, np.int64) for r in SKY_RULES}
+    sole = {r: np.zeros(n_k, np.int64) for r in SKY_RULES}
+    affected = dict.fromkeys(SKY_RULES, 0)
+    kept_pairs: list[tuple[np.ndarray, np.ndarray]] = []
+    chunk = max(16, CHUNK_ELEMENTS // max(n_k, 1))
+    for start in range(0, n_t, chunk):
+        t = t_s[start:start + chunk]
+        n = len(t)
+        r, v = orbit.state_eci(t)
+        body = astro.lvlh_from_eci(r, v)                            # (n, 3, 3) ECI -> PADS
+        axes = [np.ascontiguousarray(np.einsum("j,njk->nk", a_tb[k], body)) for k in range(3)]
+        near = _near_boresight(axes[1], stars, cone_rad)           # tracker axes in ECI
+        s_near = stars[near]
+        u1, u2, u3 = (x @ s_near.T for x in axes)                  # (n, m) tracker axes
+        ti, ni = np.nonzero((u2 >= cos_cone - 1e-12) & (np.abs(u1) <= sin_inner + 1e-12))
+        inside = within_gimbal_limits(np.stack([u1[ti, ni], u2[ti, ni], u3[ti, ni]], -1),
+                                      rules.outer_limit_rad, rules.inner_limit_rad)
+        field_ = np.zeros(u1.shape, bool)
+        field_[ti[inside], ni[inside]] = True
+        fails = {}
+        if rules.sun_exclusion_rad > 0:
+            sun = _unit(ephem.sun_at(t) - r) @ s_near.T
+            fails["sun"] = field_ & (sun > math.cos(rules.sun_exclusion_rad))
+        limb = astro.earth_angular_radius_rad(r, rules.earth_limb_height_m)
+        nadir = -_unit(r) @ s_near.T
+        fails["earth"] = field_ & (nadir > np.cos(limb)[:, None])
+        if rules.moon_exclusion_rad > 0:
+            moon = _unit(ephem.moon_at(t) - r) @ s_near.T
+            fails["moon"] = field_ & (moon > math.cos(rules.moon_exclusion_rad))
+        if zones:
+            fails["structure"] = field_ & np.any(
+                [u1 * d[0] + u2 * d[1] + u3 * d[2] > cos_r for d, cos_r in zones], axis=0)
+        n_fail = np.sum(list(fails.values()), axis=0, dtype=np.int8)
+        ok = field_ & (n_fail == 0)
+        in_field[near] += field_.sum(0)
+        available[near] += ok.sum(0)
+        for rule, mask in fails.items():
+            removed[rule][near] += mask.sum(0)
+            sole[rule][near] += (mask & (n_fail == 1)).sum(0)
+            affected[rule] += int(mask.any(1).sum())
+        n_available[start:start + n] = ok.sum(1)
+        separated[start:start + n] = separated_triple(
+            ok, separation_graph(s_near, rules.separation_rad))
+        if keep_pairs:
+            ta, na = np.nonzero(ok)
+            kept_pairs.append(((ta + start).astype(np.int32), near[na].astype(np.int32)))
+        if progress:
+            progress(n)
+    pairs = None
+    if keep_pairs:
+        pairs = (np.concatenate([p[0] for p in kept_pairs]),
+                 np.concatenate([p[1] for p in kept_pairs]))
+    return Availability(t_s, step_s, n_available, separated, kept, len(magnitudes), in_field,
+                        available, removed, sole, affected, pairs)
+
+
+# --------------------------------------------------------------------------- selection
+
+
+@dataclass
+class Selection:
+    """An on-board catalogue chosen from the kept stars of an Availability."""
+
+    stars: np.ndarray                  # kept-star indices, in the order chosen
+    n_available: np.ndarray            # (n_t,) selected stars available
+    separated: np.ndarray              # (n_t,) requirement met with the selection alone
+    step_s: float
+
+    @property
+    def coverage(self) -> float:
+        return float(self.separated.mean())
+
+    @property
+    def longest_gap_s(self) -> float:
+        return longest_run(~self.separated) * self.step_s
+
+
+def select_catalog(result: Availability, stars_eci: np.ndarray, magnitudes: np.ndarray,
+                   separation_rad: float, max_stars: int, target_available: int) -> Selection:
+    """Greedy choice of at most ``max_stars`` stars keeping three mutually separated stars
+    available.  Each step adds the star that, in this order of priority, (1) completes a
+    separated triple at the most uncovered epochs, (2) forms a first separated pair at the
+    most epochs that have none, (3) raises the count of selected stars available at the most
+    epochs below ``target_available``, (4) is the brightest.  It stops when no star improves
+    (1)-(3).  ``stars_eci`` and ``magnitudes`` are over the whole catalogue; the result
+    indexes the kept stars.  Epochs with the same available stars are counted once, with
+    their number as weight.  Needs ``analyse(..., keep_pairs=True)``."""
+    if result.pairs is None:
+        raise ValueError("select_catalog needs analyse(..., keep_pairs=True)")
+    epoch_index, star_index = result.pairs
+    cand, col = np.unique(star_index, return_inverse=True)      # stars ever available
+    avail = np.zeros((result.n_epochs, cand.size), bool)
+    avail[epoch_index, col] = True
+    patterns, inverse, weight = np.unique(avail, axis=0, return_inverse=True,
+                                          return_counts=True)
+    inverse, weight = inverse.ravel(), weight.astype(float)
+    catalog_index = result.kept[cand]
+    sep = separation_graph(np.asarray(stars_eci, float)[catalog_index], separation_rad)
+    mags = np.asarray(magnitudes, float)[catalog_index]
+    n_u, n_c = patterns.shape
+    block = max(1, CHUNK_ELEMENTS // max(n_c, 1))
+    covered = np.zeros(n_u, bool)
+    has_pair = np.zeros(n_u, bool)
+    count = np.zeros(n_u, np.int64)
+    makes_pair = np.zeros((n_u, n_c), bool)    # a selected available star is separated
+    closes = np.zeros((n_u, n_c), bool)        # a selected available separated pair is
+    chosen: list[int] = []                     # separated from the candidate
+
+    def gain(rows, extra=None):
+        """Weighted count over ``rows`` of epochs where each candidate is available (and
+        ``extra`` holds)."""
+        total = np.zeros(n_c)
+        for b in range(0, rows.size, block):
+            r = rows[b:b + block]
+            m = patterns[r] & extra[r] if extra is not None else patterns[r]
+            total += weight[r] @ m
+        return total
+
+    while len(chosen) < min(max_stars, n_c):
+        tri = gain(np.flatnonzero(~covered), closes)
+        pair = gain(np.flatnonzero(~has_pair), makes_pair)
+        level = gain(np.flatnonzero(count < target_available))
+        tri[chosen] = pair[chosen] = level[chosen] = -1.0
+        best = int(np.lexsort((mags, -level, -pair, -tri))[0])
+        if max(tri[best], pair[best], level[best]) <= 0:
+            break
+        a_s = patterns[:, best]
+        covered |= a_s & closes[:, best]
+        has_pair |= a_s & makes_pair[:, best]
+        partners = [c for c in chosen if sep[best, c]]
+        for b in range(0, n_u, block):
+            rows = slice(b, b + block)
+            here = a_s[rows, None] & sep[best][None, :]
+            if partners:
+                via = patterns[rows][:, partners].astype(np.float32) @ \
+                    sep[partners].astype(np.float32)
+                closes[rows] |= here & (via > 0)
+            makes_pair[rows] |= here
+        count += a_s
+        chosen.append(best)
+    return Selection(cand[np.array(chosen, dtype=np.int64)], count[inverse].astype(np.int16),
+                     covered[inverse], result.step_s)
