@@ -6,7 +6,7 @@ One gimbal axis on a limit-cycling spacecraft (servo-spec sections 1.1, 3.2)::
     phi = theta - theta_B                 gimbal angle relative to the spacecraft (Inductosyn)
     theta_B' = base rate (the limit-cycle rate, reversed at t = 0)
     T_f = -Tc sgn(phi')  while slipping;  |T_f| <= Ts and phi' = 0 while stuck (Karnopp)
-    T_m = clip( clip(-K v, P) - clip(K KI integral(v), I_lim) - KT r , T_lim )
+    T_m = clip( clip( clip(-K v, P) - clip(K KI integral(v), I_lim), PI) - KT r, T_lim )
     v = E(s) e      error channel: sensor lags and the lead network (any proper filter)
     r = R(s) (phi' + (KL/KT) phi)         derived gimbal rate through its filters, with leakage
 
@@ -45,6 +45,7 @@ class FrictionCase:
     leakage_N_m_per_rad: float = 0.0               # KL (differentiator leakage, Sec. 3.3.2)
     proportional_limit_N_m: float = math.inf
     integrator_limit_N_m: float = math.inf
+    pi_limit_N_m: float = math.inf                 # on the PI output (P + I)
     torque_limit_N_m: float = math.inf
     base_rate_before_rad_s: float = 0.0            # spacecraft rate before t = 0
     base_rate_rad_s: float = 0.0                   # ... and after (the reversal)
@@ -123,7 +124,7 @@ def simulate(cases: list[FrictionCase], time_step_s: float = 1e-5, sample_s: flo
     ra, rb, rc = np.zeros((n, mr, mr)), np.zeros((n, mr)), np.zeros((n, mr))
     ed, rd = np.zeros(n), np.zeros(n)
     xr0 = np.zeros((n, mr))
-    par = np.zeros((n, 13))
+    par = np.zeros((n, 14))
     state0 = np.zeros((n, 4))                        # theta, theta', phi, integrator torque
     relative = np.zeros(n, dtype=np.bool_)
     for i, c in enumerate(cases):
@@ -134,7 +135,8 @@ def simulate(cases: list[FrictionCase], time_step_s: float = 1e-5, sample_s: flo
         ts = c.coulomb_N_m if c.breakaway_N_m is None else c.breakaway_N_m
         par[i] = [c.inertia_kg_m2, c.coulomb_N_m, ts, c.position_gain_N_m_per_rad,
                   c.integral_gain_per_s, kt, c.leakage_N_m_per_rad / kt if kt else 0.0,
-                  c.proportional_limit_N_m, c.integrator_limit_N_m, c.torque_limit_N_m,
+                  c.proportional_limit_N_m, c.integrator_limit_N_m, c.pi_limit_N_m,
+                  c.torque_limit_N_m,
                   c.base_rate_rad_s, c.relative_command_rad or 0.0,
                   divergence_rad + abs(c.initial_error_rad) + abs(c.relative_command_rad or 0.0)]
         if relative[i]:
@@ -170,7 +172,8 @@ def _integrate(dt, steps, every, par, relative, state0, ea, eb, ec, ed,
     xe_new = np.zeros(me)
     xr_new = np.zeros(mr)
     for i in range(n):
-        inertia, tc, ts, k, ki, kt, kl_kt, p_lim, i_lim, t_lim, base, cmd, divergence = par[i]
+        (inertia, tc, ts, k, ki, kt, kl_kt, p_lim, i_lim, pi_lim, t_lim, base, cmd,
+         divergence) = par[i]
         theta, omega, phi, z = state0[i]
         xe = np.zeros(me)
         xr = xr0[i].copy()
@@ -201,7 +204,7 @@ def _integrate(dt, steps, every, par, relative, state0, ea, eb, ec, ed,
                     acc += ra[i, a, b] * xr[b]
                 xr_new[a] = acc
             xr[:] = xr_new
-            tm = _clip(_clip(-k * v, p_lim) + z - kt * r, t_lim)
+            tm = _clip(_clip(_clip(-k * v, p_lim) + z, pi_lim) - kt * r, t_lim)
             z = _clip(z - k * ki * v * dt, i_lim)
             if step % every == 0:
                 j = step // every

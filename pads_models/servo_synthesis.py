@@ -7,6 +7,7 @@ confidence in brackets) in the ten gains and limiter levels of Figure 3-14::
     (2) Ks Kp KpA1 / KT = wn                          angle-to-rate gain K/KT = wn      [H/M]
     (3) KT KpA2 = BWT I / (KA Km)                     rate-loop torque gain BWT I        [H]
     (4) KpA1 L2 / KT = RL1                            saturated P path: 1 deg/s          [L-M]
+        or (L2 KpA1 - RL1 KT) KpA2 KA Km = Tc         L2 on the PI output (a parameter)
     (5) L1 KpA1 KpA2 = 1.1 Tc / (KA Km)               saturated integrator: 110 % friction [M-H]
     (6) KR = 1/BWT                                    lead cancels the rate-loop pole    [M/H]
     (7) Kp2 = 0.1 BWT KT                              Inductosyn loop at BWT/10          [M]
@@ -51,7 +52,9 @@ OBJECTIVES = {
 }
 EQUATIONS = {
     1: ("KIp/Kp = wn", "H"), 2: ("Ks Kp KpA1/KT = wn", "H (meaning), M (placement of KT)"),
-    3: ("KT KpA2 = BWT I/(KA Km)", "H"), 4: ("KpA1 L2/KT = RL1", "L-M"),
+    3: ("KT KpA2 = BWT I/(KA Km)", "H"),
+    4: ("KpA1 L2/KT = RL1 (read as a limit on the PI output: "
+        "(L2 KpA1 - RL1 KT) KpA2 KA Km = Tc)", "L-M"),
     5: ("L1 KpA1 KpA2 = 1.1 Tc/(KA Km)", "M-H"), 6: ("KR = 1/BWT", "M (symbol), H (relation)"),
     7: ("Kp2 = 0.1 BWT KT", "M"), 8: ("(L3 - RL2 KT) KpA2 KA Km = Tc", "M-H"),
 }
@@ -73,6 +76,8 @@ class Constants:
     natural_frequency_rad_s: float = 20.0                    # wn
     coulomb_N_m: float = 0.2 * 1.3558179483314004            # Tc
     limit_cycle_rate_rad_s: float = math.radians(0.04)       # wD (tach floor, transient)
+    rate_limit_reading: str = "proportional_path"            # equation (4): L2 limits the
+    #                                      proportional path, or "pi_output" (the PI sum)
 
 
 @dataclass(frozen=True)
@@ -157,7 +162,10 @@ def equation_residuals(v: dict, c: Constants, wn, bwt) -> dict[int, object]:
         1: v["KIp"] / (v["Kp"] * wn) - 1.0,
         2: c.sensor_scale_V_per_rad * v["Kp"] * v["KpA1"] / (v["KT"] * wn) - 1.0,
         3: v["KT"] * v["KpA2"] * ka_km / (bwt * c.inertia_kg_m2) - 1.0,
-        4: v["KpA1"] * v["L2"] / (v["KT"] * c.track_rate_limit_rad_s) - 1.0,
+        4: v["KpA1"] * v["L2"] / (v["KT"] * c.track_rate_limit_rad_s) - 1.0
+        if c.rate_limit_reading == "proportional_path" else
+        (v["L2"] * v["KpA1"] - c.track_rate_limit_rad_s * v["KT"]) * v["KpA2"] * ka_km
+        / c.coulomb_N_m - 1.0,
         5: v["L1"] * v["KpA1"] * v["KpA2"] * ka_km / (1.1 * c.coulomb_N_m) - 1.0,
         6: v["KR"] * bwt - 1.0,
         7: v["Kp2"] / (0.1 * bwt * v["KT"]) - 1.0,
@@ -348,7 +356,9 @@ class _Problem:
         kp = wn * kt / (c.sensor_scale_V_per_rad * kpa1)
         x = {"Kp": kp, "KIp": wn * kp, "KpA1": kpa1, "KpA2": kpa2, "KT": kt, "KR": 1.0 / bwt,
              "L1": 1.1 * c.coulomb_N_m / (kpa1 * kpa2 * ka_km),
-             "L2": c.track_rate_limit_rad_s * kt / kpa1,
+             "L2": kt * (c.track_rate_limit_rad_s + (
+                 0.0 if c.rate_limit_reading == "proportional_path"
+                 else c.coulomb_N_m / (bwt * c.inertia_kg_m2))) / kpa1,
              "L3": kt * (c.slew_rate_limit_rad_s + c.coulomb_N_m / (bwt * c.inertia_kg_m2)),
              "Kp2": 0.1 * bwt * kt, "wn": wn, "BWT": bwt,
              "wc": _crossover(wn, bwt, self.model, self.filters)}
@@ -434,7 +444,7 @@ class Verification:
     slew_final_error_rad: float
     slew_dead_band_rad: float                # Tc/(Kp2 KpA2 KA Km): proportional mode stalls
     track_peak_rate_rad_s: float             # star-error step in track mode
-    track_predicted_rate_rad_s: float        # RL1 + (L1 torque - Tc)/KT (both paths limited)
+    track_predicted_rate_rad_s: float        # (saturated PI torque - Tc)/KT
     track_final_error_rad: float
 
 
@@ -447,6 +457,7 @@ def verify(design: Design, model: LoopModel, filters: tuple[FilterSection, ...],
     g = design.torque_per_volt_N_m
     kt = design.rate_gain_N_m_s
     wn, wd = design.natural_frequency_rad_s, c.limit_cycle_rate_rad_s
+    pi_output = c.rate_limit_reading == "pi_output"
     gains = Gains(design.position_gain_N_m_per_rad, v["KIp"] / v["Kp"], v["KR"], kt)
     rate = filter_polynomials(filters)
     common = dict(inertia_kg_m2=c.inertia_kg_m2, coulomb_N_m=c.coulomb_N_m,
@@ -456,8 +467,12 @@ def verify(design: Design, model: LoopModel, filters: tuple[FilterSection, ...],
     track = dict(common, position_gain_N_m_per_rad=gains.position_gain_N_m_per_rad,
                  integral_gain_per_s=gains.integral_gain_per_s,
                  error_filter=error_filter(gains, model),
-                 proportional_limit_N_m=g * v["KpA1"] * v["L2"],
                  integrator_limit_N_m=g * v["KpA1"] * v["L1"])
+    if pi_output:
+        track["pi_limit_N_m"] = g * v["KpA1"] * v["L2"]
+    else:
+        track["proportional_limit_N_m"] = g * v["KpA1"] * v["L2"]
+    saturated = g * v["KpA1"] * (v["L2"] if pi_output else v["L1"] + v["L2"])
     settle = sim.min_duration_s
     cases = [
         FrictionCase(**track, base_rate_before_rad_s=-wd, base_rate_rad_s=wd,
@@ -478,5 +493,5 @@ def verify(design: Design, model: LoopModel, filters: tuple[FilterSection, ...],
         first_peak_rad(run.error_rad[0]), design.transient_rad, classify(run, 0, sim).kind,
         float(rates[1].max()), abs(final[1]), c.coulomb_N_m / (g * v["Kp2"]),
         float(rates[2].max()),
-        c.track_rate_limit_rad_s + (g * v["KpA1"] * v["L1"] - c.coulomb_N_m) / kt,
+        (saturated - c.coulomb_N_m) / kt,
         abs(final[2]))

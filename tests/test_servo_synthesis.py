@@ -144,3 +144,18 @@ def test_residuals_are_relative_and_nonzero_off_the_equations(design):
     bad = dict(design.values, KT=design.values["KT"] * 1.01)
     res = equation_residuals(bad, design.constants, 20.0, 60.0)
     assert np.count_nonzero(np.abs(list(res.values())) > 1e-3) == 5   # (2), (3), (4), (7), (8)
+
+
+def test_equation_4_read_as_a_limit_on_the_pi_output():
+    """The alternative reading of (4): L2 limits the PI sum, so the track-mode rate limit at
+    maximum friction is exactly RL1; the design still meets every equation."""
+    for gimbal, inertia in INERTIA.items():
+        c = Constants(inertia * FT, rate_limit_reading="pi_output")
+        d = synthesize(c, Limits(), "dynamic_range", IDEAL, FILTERS)
+        assert max(abs(r) for r in d.residuals.values()) < 1e-8, gimbal
+        g = d.torque_per_volt_N_m
+        assert (g * d.values["KpA1"] * d.values["L2"] - c.coulomb_N_m) / d.rate_gain_N_m_s == \
+            pytest.approx(c.track_rate_limit_rad_s, rel=1e-9)
+        v = verify(d, IDEAL, FILTERS, Limits(), Scenarios(), Simulation())
+        assert v.track_predicted_rate_rad_s == pytest.approx(c.track_rate_limit_rad_s)
+        assert v.track_peak_rate_rad_s == pytest.approx(c.track_rate_limit_rad_s, rel=0.02)

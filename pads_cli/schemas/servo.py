@@ -225,6 +225,7 @@ class Verification(StrictModel):
 class Synthesis(StrictModel):
     objective: Literal[tuple(OBJECTIVES)] = "dynamic_range"  # type: ignore[valid-type]
     lead_ratio: LeadRatio = math.inf
+    rate_limit_reading: Literal["proportional_path", "pi_output"] = "proportional_path"
     amplifier_gain: Quantity("voltage_gain", positive=True)
     motor_constant: Quantity("torque_per_voltage", positive=True)
     rate_loop_bandwidth: Quantity("angular_frequency", positive=True)
@@ -243,7 +244,8 @@ class Synthesis(StrictModel):
         return Constants(self.gimbals[gimbal].inertia, self.amplifier_gain,
                          self.motor_constant, self.rate_loop_bandwidth, self.track_rate_limit,
                          self.slew_rate_limit, self.sensor_scale, self.natural_frequency,
-                         self.coulomb_friction, self.limit_cycle_rate)
+                         self.coulomb_friction, self.limit_cycle_rate,
+                         self.rate_limit_reading)
 
     def filters(self) -> tuple[FilterSection, ...]:
         return tuple(f.section() for f in self.rate_filters)

@@ -113,6 +113,9 @@ bending:                          # Figure 3-12 two-inertia model, Figure 3-13
 synthesis:                        # Sec. 3.3.3: the eight constraint equations as an NLP
   objective: $objective
   lead_ratio: ideal               # [M] the notes' synthesis check (PM 43.7 deg at wn = 20)
+  rate_limit_reading: proportional_path   # [L-M] equation (4): L2 limits the proportional
+                                  # path (KpA1 L2/KT = RL1); pi_output: L2 limits the PI sum,
+                                  # (L2 KpA1 - RL1 KT) KpA2 KA Km = Tc
   amplifier_gain: 4 V/V           # KA
   motor_constant: 0.0312 ft-lb/V  # Km
   rate_loop_bandwidth: 60 rad/s   # BWT
