@@ -15,6 +15,8 @@ COMMANDS = {
                "Error-budget rollup of Sec. 3.1 (Tables 3-1 to 3-4), what-ifs and sweeps."),
     "servo-design": ("pads_cli.commands.servo", "servo_design",
                      "Gimbal servo of Sec. 3.3: Tables 3-8/3-9, anomalies, bending, synthesis."),
+    "availability": ("pads_cli.commands.availability", "availability",
+                     "Star availability for any orbit (Sec. 3.2, Figure 3-1), catalog choice."),
     "runs": ("pads_cli.commands.runs", "runs", "List and show runs in the study database."),
 }
 

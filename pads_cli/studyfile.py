@@ -79,6 +79,8 @@ class _Loader(yaml.SafeLoader):
 
 
 _Loader.add_constructor("tag:yaml.org,2002:float", _Loader.construct_yaml_float)
+# dates stay text for the schema to read (an impossible date is then a located StudyError)
+_Loader.add_constructor("tag:yaml.org,2002:timestamp", yaml.SafeLoader.construct_scalar)
 
 
 def _line_map(node, path=(), out=None) -> dict[tuple, int]:
@@ -459,14 +461,15 @@ def validation_study_error(exc: ValidationError, data, file, lines, cls, set_pat
     if kind == "missing":
         message = f"missing required key '{path[-1]}'"
     elif kind == "extra_forbidden":
-        close = difflib.get_close_matches(str(path[-1]), sorted(_field_names(cls)), n=1)
+        close = difflib.get_close_matches(str(path[-1]), sorted(_field_names(cls) -
+                                                                {str(path[-1])}), n=1)
         message = f"unknown key '{path[-1]}'" + (f" (did you mean '{close[0]}'?)" if close else "")
     else:
         message = re.sub(r"^(Value error|Assertion failed), ", "", msg)
         message = message.replace("Input should be", "expected")
         if kind not in ("value_error", "assertion_error") and not isinstance(got, (dict, list)):
             message += f", got {got!r}"
-    for set_path, origin in set_paths.items():
+    for set_path, origin in sorted(set_paths.items(), key=lambda item: -len(item[0])):
         if path[:len(set_path)] == set_path:
             message += f" (from {origin})" if origin.startswith("$") else \
                 f" (from --set {origin})"

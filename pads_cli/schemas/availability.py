@@ -1,0 +1,289 @@
+"""The ``pads-availability/1`` study schema (Sec. 3.2 star availability, Figure 3-1) and its
+conversion to the library's parameters.
+
+Every rule of ``pads_models.availability.Rules`` is a key here with the library's default,
+which is the report's value where the report gives one (gimbal stops, sun shade, structure
+clearance, separation) and a documented assumption otherwise (Moon, atmosphere margin).
+``studies/availability/baseline.yaml`` writes every default out.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Annotated, Literal, Union
+
+import numpy as np
+from pydantic import (BeforeValidator, Discriminator, Field, Tag,
+                      model_validator)
+from pydantic_core import PydanticCustomError
+
+from pads_models import astro
+from pads_models.availability import MOUNTING_HALF_SPACE, Rules, StructureZone
+from pads_models.catalog import INSTRUMENT_COLOR_COEFFICIENT
+from pads_models.units import RAD_PER_DEG, UnitError, parse_quantity
+
+from .common import Quantity, StrictModel, StudyHeader
+
+DEFAULT_RULES = Rules()
+ORBIT_TYPES = ("geo", "leo-sso", "equatorial", "kepler", "tle")
+DEFAULT_START = "2000-01-01T12:00:00Z"      # J2000.0; the report gives no date
+
+
+def _utc(value):
+    """A UTC date, normalised to ISO text with a Z."""
+    if not isinstance(value, str):
+        raise ValueError(f"expected a UTC date such as 2026-03-20T00:00:00Z, got {value!r}")
+    return astro.parse_utc(value).utc       # its ValueError is the message
+
+
+UtcDate = Annotated[str, BeforeValidator(_utc)]
+
+
+def _ranged(kind: str, low: float, high: float, what: str, unit: str, factor: float,
+            high_open: bool = False):
+    """A quantity of ``kind`` in [low, high] (or [low, high)), with a message in ``unit``."""
+    def parse(value):
+        try:
+            si = parse_quantity(value, kind)
+        except UnitError as exc:
+            raise ValueError(str(exc)) from None
+        if si < low or si > high or (high_open and si >= high):
+            bracket = ")" if high_open else "]"
+            raise ValueError(f"expected {what} in [{low / factor:g}, {high / factor:g}"
+                             f"{bracket} {unit}, got {value!r}")
+        return si
+    return Annotated[float, BeforeValidator(parse)]
+
+
+def _at_least(kind: str, low: float, what: str, unit: str, factor: float):
+    def parse(value):
+        try:
+            si = parse_quantity(value, kind)
+        except UnitError as exc:
+            raise ValueError(str(exc)) from None
+        if not si >= low:
+            raise ValueError(f"expected {what} of at least {low / factor:g} {unit}, "
+                             f"got {value!r}")
+        return si
+    return Annotated[float, BeforeValidator(parse)]
+
+
+GimbalLimit = _ranged("angle", 0.0, math.pi / 2, "a gimbal limit", "deg", RAD_PER_DEG)
+ConeAngle = _ranged("angle", 0.0, math.pi, "an angle", "deg", RAD_PER_DEG)
+Altitude = _at_least("length", astro.MIN_ALTITUDE_M, "an altitude", "km", 1e3)
+Angle = Quantity("angle")
+LocalTime = _ranged("time", 0.0, 86400.0, "a local time", "hr", 3600.0, high_open=True)
+
+
+def _eccentricity(value):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < 1:
+        raise ValueError(f"expected an eccentricity in [0, 1), got {value!r}")
+    return float(value)
+
+
+Eccentricity = Annotated[float, BeforeValidator(_eccentricity)]
+Vector3 = tuple[float, float, float]
+
+
+# --------------------------------------------------------------------------- orbits
+
+
+class GeoOrbit(StrictModel):
+    """Geosynchronous equatorial (Sec. 3.2): fixed over a longitude."""
+
+    type: Literal["geo"]
+    longitude: Angle = 0.0
+
+
+class SunSynchronousOrbit(StrictModel):
+    """Circular sun-synchronous orbit (Sec. 2.2 envelope: 200 to 2500 nmi)."""
+
+    type: Literal["leo-sso"]
+    altitude: Altitude
+    ltan: LocalTime = 10.5 * 3600.0      # local time of the ascending node
+    arg_latitude: Angle = 0.0            # position past the node at the start
+    j2: bool = True
+
+    @model_validator(mode="after")
+    def _reachable(self):
+        astro.sun_synchronous_inclination_rad(self.altitude)    # its ValueError is the message
+        return self
+
+
+class EquatorialOrbit(StrictModel):
+    """Circular orbit in the Earth's equator."""
+
+    type: Literal["equatorial"]
+    altitude: Altitude
+    arg_latitude: Angle = 0.0
+    j2: bool = True
+
+
+class KeplerOrbitSpec(StrictModel):
+    """Mean Keplerian elements in GCRS (J2000) axes, with J2 secular drift."""
+
+    type: Literal["kepler"]
+    a: Quantity("length", positive=True)
+    e: Eccentricity = 0.0
+    i: Angle
+    raan: Angle = 0.0
+    argp: Angle = 0.0
+    mean_anomaly: Angle = 0.0
+    epoch: UtcDate | None = None        # of the elements; default: the span start
+    j2: bool = True
+
+    @model_validator(mode="after")
+    def _perigee(self):
+        perigee_m = self.a * (1 - self.e) - astro.R_EARTH_M
+        if perigee_m < astro.MIN_ALTITUDE_M:
+            raise ValueError(f"perigee altitude a (1 - e) - R_E = {perigee_m / 1e3:.1f} km is "
+                             f"below {astro.MIN_ALTITUDE_M / 1e3:g} km")
+        return self
+
+
+class TleOrbitSpec(StrictModel):
+    """A two-line element set propagated with SGP4."""
+
+    type: Literal["tle"]
+    file: str                           # relative to the study file
+    max_age: Quantity("time", positive=True) = 30 * 86400.0   # span within this of the TLE epoch
+
+
+def _orbit_tag(value):
+    return value.get("type") if isinstance(value, dict) else getattr(value, "type", None)
+
+
+def _check_orbit(value):
+    if not isinstance(value, dict) or "type" not in value:
+        raise PydanticCustomError("orbit", "expected a mapping with 'type: "
+                                           + " | ".join(ORBIT_TYPES) + "'")
+    if value["type"] not in ORBIT_TYPES:
+        raise PydanticCustomError("orbit", f"unknown orbit type {value['type']!r} (expected "
+                                           f"{', '.join(ORBIT_TYPES)})")
+    return value
+
+
+Orbit = Annotated[
+    Union[Annotated[GeoOrbit, Tag("geo")], Annotated[SunSynchronousOrbit, Tag("leo-sso")],
+          Annotated[EquatorialOrbit, Tag("equatorial")], Annotated[KeplerOrbitSpec, Tag("kepler")],
+          Annotated[TleOrbitSpec, Tag("tle")]],
+    Discriminator(_orbit_tag), BeforeValidator(_check_orbit)]
+
+
+# --------------------------------------------------------------------------- the rest
+
+
+class Span(StrictModel):
+    start: UtcDate = DEFAULT_START
+    duration: Quantity("time", positive=True) = 86400.0
+    step: Quantity("time", positive=True) = 60.0
+
+
+class CatalogSpec(StrictModel):
+    source: str = "bright"              # bright | table-3-5 | a catalog file
+    magnitude: Literal["instrument", "V"] = "instrument"
+    mag_limit: Quantity("magnitude") = 3.5
+    color_coefficient: float = INSTRUMENT_COLOR_COEFFICIENT
+    instrument_offset: Quantity("magnitude") = 0.0
+
+
+class TrackerSpec(StrictModel):
+    outer_limit: GimbalLimit = DEFAULT_RULES.outer_limit_rad
+    inner_limit: GimbalLimit = DEFAULT_RULES.inner_limit_rad
+    boresight: Vector3 = (0.0, -1.0, 0.0)     # PADS axes, at zero gimbal angles
+    outer_axis: Vector3 = (1.0, 0.0, 0.0)     # PADS axes
+
+    @model_validator(mode="after")
+    def _mount(self):
+        astro.tracker_mount(self.boresight, self.outer_axis)   # its ValueError is the message
+        return self
+
+
+class StructureZoneSpec(StrictModel):
+    name: str
+    direction: Vector3                        # tracker-base axes
+    radius: ConeAngle
+
+    @model_validator(mode="after")
+    def _direction(self):
+        if not any(self.direction):
+            raise ValueError("expected a non-zero direction")
+        return self
+
+
+_DEFAULT_ZONE = StructureZoneSpec.model_construct(name=MOUNTING_HALF_SPACE.name,
+                                                 direction=MOUNTING_HALF_SPACE.direction_tracker,
+                                                 radius=MOUNTING_HALF_SPACE.radius_rad)
+
+
+class Exclusions(StrictModel):
+    sun: ConeAngle = DEFAULT_RULES.sun_exclusion_rad
+    moon: ConeAngle = DEFAULT_RULES.moon_exclusion_rad
+    earth_limb_height: Quantity("length", minimum=0) = DEFAULT_RULES.earth_limb_height_m
+    structure_margin: ConeAngle = DEFAULT_RULES.structure_margin_rad
+    structure: list[StructureZoneSpec] = Field(default_factory=lambda: [_DEFAULT_ZONE])
+
+
+class Requirement(StrictModel):
+    separation: ConeAngle = DEFAULT_RULES.separation_rad
+
+
+class SelectionSpec(StrictModel):
+    max_stars: Annotated[int, Field(ge=3)] = 50
+    target_available: Annotated[int, Field(ge=1)] = 6
+
+
+class AvailabilityStudy(StudyHeader):
+    """A ``pads-availability/1`` study file."""
+
+    orbit: Orbit = GeoOrbit(type="geo")
+    span: Span = Span()
+    catalog: CatalogSpec = CatalogSpec()
+    tracker: TrackerSpec = TrackerSpec()
+    exclusions: Exclusions = Exclusions()
+    requirement: Requirement = Requirement()
+    selection: SelectionSpec = SelectionSpec()
+
+
+# --------------------------------------------------------------------------- conversion
+
+
+@dataclass(frozen=True)
+class Setup:
+    """What a validated study asks for, in library terms (files not yet read)."""
+
+    epoch: astro.Epoch
+    duration_s: float
+    step_s: float
+    a_tb: np.ndarray
+    rules: Rules
+
+
+def to_setup(study: AvailabilityStudy) -> Setup:
+    t, x = study.tracker, study.exclusions
+    rules = Rules(outer_limit_rad=t.outer_limit, inner_limit_rad=t.inner_limit,
+                  sun_exclusion_rad=x.sun, moon_exclusion_rad=x.moon,
+                  earth_limb_height_m=x.earth_limb_height,
+                  structure_margin_rad=x.structure_margin,
+                  structure=tuple(StructureZone(z.name, z.direction, z.radius)
+                                  for z in x.structure),
+                  separation_rad=study.requirement.separation)
+    return Setup(astro.parse_utc(study.span.start), study.span.duration, study.span.step,
+                 astro.tracker_mount(t.boresight, t.outer_axis), rules)
+
+
+def make_orbit(spec, epoch: astro.Epoch, tle_text: str | None = None):
+    """The library orbit of an orbit spec (``tle_text``: the TLE file's text)."""
+    if isinstance(spec, GeoOrbit):
+        return astro.geo(epoch, spec.longitude)
+    if isinstance(spec, SunSynchronousOrbit):
+        return astro.sun_synchronous(epoch, spec.altitude, spec.ltan / 3600.0,
+                                     spec.arg_latitude, spec.j2)
+    if isinstance(spec, EquatorialOrbit):
+        return astro.equatorial(epoch, spec.altitude, spec.arg_latitude, spec.j2)
+    if isinstance(spec, KeplerOrbitSpec):
+        return astro.kepler(epoch, spec.a, spec.e, spec.i, spec.raan, spec.argp,
+                            spec.mean_anomaly,
+                            astro.parse_utc(spec.epoch) if spec.epoch else None, spec.j2)
+    return astro.tle(epoch, tle_text)

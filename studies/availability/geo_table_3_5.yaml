@@ -1,0 +1,23 @@
+# Figure 3-1 reconstructed: the report's Section 3.2 set-up with the Table 3-5 catalogue.
+#
+# Figure 3-1 is a geometric availability ("boresight nominally directed north, m_v = 3.5,
+# FOV +/-15 x +/-45 deg"): its caption names no Sun or Moon rule, so both are off here.  The
+# Table 3-5 positions are mean places of about 1966.0, so the span starts then and the
+# geostationary orbit lies in the equator the table was computed for; one sidereal day
+# covers every geometry once.  Result: N from 6 to 12, mean 9.10, three stars mutually
+# > 15 deg apart 100 % of the time (docs/availability.md compares it with the notes).
+schema: pads-availability/1
+base: baseline.yaml
+title: Figure 3-1, star availability in geosynchronous orbit (Table 3-5 catalogue)
+
+span:
+  start: 1966-01-01T00:00:00Z
+  duration: 86164.0905 s     # one sidereal day
+  step: 60 s
+
+catalog:
+  source: table-3-5          # mag_inst as printed: the instrument magnitude
+
+exclusions:
+  sun: 0 deg
+  moon: 0 deg
