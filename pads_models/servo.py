@@ -223,8 +223,7 @@ def classify(run: FrictionRun, i: int, sim: Simulation) -> LimitCycle:
     amplitude = float(np.ptp(e[window]) / 2.0)
     sticks = np.nonzero(np.diff(run.stuck[i][window].astype(np.int8)) == 1)[0]
     if len(sticks) >= 2 and amplitude >= sim.limit_cycle_threshold_rad:
-        period = float(np.mean(np.diff(run.time_s[window][sticks + 1]))) \
-            if len(sticks) > 1 else None
+        period = float(np.mean(np.diff(run.time_s[window][sticks + 1])))
         return LimitCycle("limit_cycle", amplitude, period)
     return LimitCycle("none", None, None)
 

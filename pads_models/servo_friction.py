@@ -14,8 +14,8 @@ In the Inductosyn (slew) mode the error is ``phi - phi_cmd`` instead of ``theta`
 blocks are discretised exactly (zero-order hold); the gimbal uses semi-implicit Euler and
 sticks whenever its relative rate would cross zero while the motor torque is below the
 breakaway level.  Cases are independent and integrated side by side (batch axis first) by
-one compiled loop: a numpy step over the cases axis costs ~70 us, and a default run needs
-~2e6 steps (benchmarks/RESULTS-servo.md).
+one compiled loop: a numpy step over the cases axis costs ~58 us, and the default tables
+need 1.7e6 steps (benchmarks/RESULTS-servo.md).
 """
 
 from __future__ import annotations

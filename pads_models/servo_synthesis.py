@@ -32,7 +32,7 @@ reduced by a deletion filter to an irreducible set of conflicting constraints.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -118,7 +118,6 @@ class Design:
     residuals: dict[int, float]              # relative residual of each equation
     active: tuple[str, ...]                  # inequalities at their bound
     iterations: int
-    inequality_values: dict[str, float] = field(default_factory=dict)
 
     @property
     def rate_gain_N_m_s(self) -> float:
@@ -419,7 +418,7 @@ def synthesize(constants: Constants, limits: Limits = Limits(), objective: str =
     h = dict(zip(problem.h_names, (float(a) for a in hv), strict=True))
     active = tuple(n for n, a in h.items() if a > -1e-7 and n != BRANCH)
     return Design(constants, objective, stats["return_status"], values, wn, bwt, residuals,
-                  active, int(stats["iter_count"]), h)
+                  active, int(stats["iter_count"]))
 
 
 # --------------------------------------------------------------------------- verification
