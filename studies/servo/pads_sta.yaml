@@ -16,8 +16,8 @@ parameters:                       # referenced as $name; override with --set nam
   coulomb_friction: 0.2 ft-lb     # Tc, maximum Coulomb friction [H] (Tables 3-8/3-9 notes)
   limit_cycle_rate: 0.04 deg/s    # wD, spacecraft limit-cycle rate [H]
   lead_ratio: 1.5                 # [L] finite lead ratio of (KR s+1)/(KR s/a+1): sets the
-                                  # limit-cycle amplitude (1.47 gives the report's 29 arcsec
-                                  # in the notes' model; 1.5 gives 27 here)
+                                  # limit-cycle amplitude (28.6 arcsec here, the report's 29;
+                                  # 1.47 gives 32.3, 1.8 gives 6.6; the pattern is unchanged)
   objective: dynamic_range        # synthesis objective (dynamic_range, friction_transient,
                                   # phase_margin)
 
