@@ -314,8 +314,9 @@ def parse_override(text: str, file: str) -> tuple[str, object]:
 
 def apply_override(doc: dict, text: str, file: str) -> tuple:
     """Apply one ``--set``: a parameter name, or a dotted key path whose segments are keys,
-    list indices or node ids (``gra_bias.rate`` finds the node with id ``gra_bias``).  The
-    value ``null`` removes a key, so its default applies.  Returns the key path that was set."""
+    list indices or node ids (``gra_bias.rate`` finds the node with id ``gra_bias``); a
+    missing top-level section is created (the schema then judges its keys).  The value
+    ``null`` removes a key, so its default applies.  Returns the key path that was set."""
     name, value = parse_override(text, file)
     where = f"--set {name}"
     params = doc.get("parameters")
@@ -330,6 +331,8 @@ def apply_override(doc: dict, text: str, file: str) -> tuple:
             parent, key = found[0]
             container, path = parent[key], _path_to(doc, parent[key])
             segments = segments[1:]
+        elif not found:                  # a section the study leaves at its defaults
+            doc[segments[0]] = {}
     for i, seg in enumerate(segments):
         last = i == len(segments) - 1
         if isinstance(container, dict):
@@ -470,7 +473,8 @@ def validation_study_error(exc: ValidationError, data, file, lines, cls, set_pat
         if kind not in ("value_error", "assertion_error") and not isinstance(got, (dict, list)):
             message += f", got {got!r}"
     for set_path, origin in sorted(set_paths.items(), key=lambda item: -len(item[0])):
-        if path[:len(set_path)] == set_path:
+        common = min(len(path), len(set_path))          # inside what was set, or above it
+        if common and path[:common] == set_path[:common]:
             message += f" (from {origin})" if origin.startswith("$") else \
                 f" (from --set {origin})"
             break

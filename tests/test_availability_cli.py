@@ -78,6 +78,21 @@ def test_options_are_recorded_as_overrides(pads):
     assert manifest["resolved_study"]["orbit"] == {"type": "leo-sso", "altitude": "800.0 km"}
 
 
+def test_set_after_options_and_into_default_sections(pads, tmp_path):
+    """--set applies after the options (so it can refine the orbit an option chose) and
+    can set a key of a section the study leaves at its defaults."""
+    doc = pads.json("availability", "--orbit", "leo-sso", "--altitude-km", "800", "--set",
+                    "orbit.ltan=6 hr", *SHORT)
+    assert doc["orbit"]["ltan_hours"] == 6.0
+    bare = write(tmp_path, "schema: pads-availability/1\n")
+    doc = pads.json("availability", str(bare), "--set", "exclusions.moon=30 deg", *SHORT)
+    assert doc["rules"][4]["limit"] == "30 deg"
+    typo = pads("availability", str(bare), "--set", "exclusionz.sun=1", *SHORT)
+    assert typo.exit_code == 2
+    assert "unknown key 'exclusionz' (did you mean 'exclusions'?) (from --set " \
+        "exclusionz.sun=1)" in typo.stderr
+
+
 def test_sso_and_equatorial_and_kepler(pads):
     sso = pads.json("availability", str(STUDIES / "sso_800km.yaml"), "--duration", "2 hr")
     assert sso["orbit"]["ltan_hours"] == 10.5 and sso["n_epochs"] == 720

@@ -72,9 +72,9 @@ def availability(study_file, orbit, altitude_km, tle_file, catalog_source, mag_l
     """
     from ..schemas.availability import make_orbit, to_setup
 
-    study = load_study(study_file or shown(BASELINE), "availability", overrides)
+    study = load_study(study_file or shown(BASELINE), "availability")
     study = _apply_options(study, orbit, altitude_km, tle_file, catalog_source, mag_limit,
-                           mag_system, start, duration, step, select)
+                           mag_system, start, duration, step, select, overrides)
     if catalog_out is not None and select is None:
         raise UserError("--catalog-out needs --select-catalog")
     if catalog_out is not None and not Path(catalog_out).resolve().parent.is_dir():
@@ -134,8 +134,9 @@ def _number(option: str, text: str) -> float:
 
 
 def _apply_options(study: Study, orbit, altitude_km, tle_file, catalog_source, mag_limit,
-                   mag_system, start, duration, step, select) -> Study:
-    """The command-line options as overrides of the study (recorded with the run).  An error
+                   mag_system, start, duration, step, select, overrides) -> Study:
+    """The command-line options as overrides of the study, then the --set overrides (so
+    ``--orbit leo-sso --set orbit.ltan=...`` works); all are recorded with the run.  An error
     in a value that came from an option names the option."""
     from ..schemas.availability import ORBIT_TYPES
 
@@ -185,10 +186,10 @@ def _apply_options(study: Study, orbit, altitude_km, tle_file, catalog_source, m
             raise UserError(f"--select-catalog: expected a whole number of at least 3, "
                             f"got {select!r}")
         pairs.append((f"--select-catalog {select}", f"selection.max_stars={int(count)}"))
-    if not pairs:
+    if not pairs and not overrides:
         return study
     try:
-        return study.with_overrides([text for _, text in pairs])
+        return study.with_overrides([text for _, text in pairs] + list(overrides))
     except StudyError as exc:
         for option, text in pairs:
             suffix = f" (from --set {text})"
