@@ -128,6 +128,15 @@ def test_rules_against_direct_evaluation(case, monkeypatch):
     assert removed >= in_field.sum() - result.available.sum()
 
 
+def test_progress_reports_every_chunk(table, monkeypatch):
+    monkeypatch.setattr(av, "CHUNK_ELEMENTS", 24 * 100)         # 100 epochs a chunk
+    done = []
+    stars = catalog.directions_eci(table, astro.parse_utc("2026-01-01").jd_tt)
+    av.analyse(astro.geo(astro.parse_utc("2026-01-01")), astro.A_TB_GEO_NORTH, stars,
+               table.mag_inst, 3.5, av.Rules(), av.span_times(86400, 60), progress=done.append)
+    assert sum(done) == 1440 and len(done) == 15
+
+
 def test_magnitude_rule_and_rule_accounting(table):
     epoch = astro.parse_utc("1966-01-01T00:00:00Z")
     stars = catalog.directions_eci(table, epoch.jd_tt)
