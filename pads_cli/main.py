@@ -17,6 +17,8 @@ COMMANDS = {
                      "Gimbal servo of Sec. 3.3: Tables 3-8/3-9, anomalies, bending, synthesis."),
     "availability": ("pads_cli.commands.availability", "availability",
                      "Star availability for any orbit (Sec. 3.2, Figure 3-1), catalog choice."),
+    "simulate": ("pads_cli.commands.simulate", "simulate",
+                 "Closed-loop simulation with Monte Carlo (Sec. 3.2, Figure 3-2, Table 3-7)."),
     "runs": ("pads_cli.commands.runs", "runs", "List and show runs in the study database."),
 }
 

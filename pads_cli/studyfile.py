@@ -27,6 +27,7 @@ from .errors import StudyError
 
 SCHEMA_CLASSES = {                       # kind -> {version: "module:Class"}, imported lazily
     "budget": {1: "pads_cli.schemas.budget:BudgetStudy"},
+    "simulation": {1: "pads_cli.schemas.simulation:SimulationStudy"},
     "availability": {1: "pads_cli.schemas.availability:AvailabilityStudy"},
     "servo": {1: "pads_cli.schemas.servo:ServoStudy"},
 }

@@ -69,13 +69,6 @@ def esp_multiply(p2: np.ndarray, p1: np.ndarray) -> np.ndarray:
     return out
 
 
-def esp_right_matrix(p1: np.ndarray) -> np.ndarray:
-    """M(p1) with p2 (x) p1 = M(p1) @ p2 (linear in the left factor), shape (..., 4, 4)."""
-    x, y, z, w = (np.asarray(p1, dtype=float)[..., i] for i in range(4))
-    return np.stack([np.stack([w, -z, y, x], -1), np.stack([z, w, -x, y], -1),
-                     np.stack([-y, x, w, z], -1), np.stack([-x, -y, -z, w], -1)], -2)
-
-
 def esp_conjugate(p: np.ndarray) -> np.ndarray:
     """The inverse attitude: A(conj(p)) = A(p)^T."""
     p = np.asarray(p, dtype=float)

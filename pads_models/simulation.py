@@ -405,3 +405,47 @@ def _select_star(p_hat: np.ndarray, env: Environment, u: int, C_tb: np.ndarray,
     score = np.where(ok, score, np.inf)
     star = np.argmin(score, axis=1)
     return np.where(np.isfinite(score[np.arange(len(star)), star]), star, -1)
+
+
+# --------------------------------------------------------------------------- environment
+
+
+def selection_times_s(config: SimulationConfig) -> np.ndarray:
+    """When Level 2 selects the star of each update: selection_lead before it (not before 0)."""
+    t_updates = (np.arange(config.n_updates) + 1) * config.update_interval_s
+    return np.maximum(t_updates - config.tracker.selection_lead_s, 0.0)
+
+
+def build_environment(orbit, stars_eci: np.ndarray, magnitudes: np.ndarray, mag_limit: float,
+                      rules, config: SimulationConfig, aberration: str = "earth_and_orbit",
+                      star_ids: tuple = ()) -> tuple[Environment, object]:
+    """The shared environment of a study: the earth-pointing attitude at every Level-1 step,
+    the observer's velocity at each update (Earth about the barycentre, from pyerfa, plus the
+    orbital velocity; ``aberration`` may drop either), and which stars pass the availability
+    rules (magnitude, field of regard with the nominal attitude, Sun, Earth, Moon, structure)
+    at each selection time.  Also returns the availability result at those times."""
+    from . import astro
+    from .availability import analyse
+    from .rotations import esp_from_dcm
+
+    n_steps = config.n_updates * config.steps_per_update
+    t_s = np.arange(n_steps + 1) * config.level1_s
+    r, v = orbit.state_eci(t_s)
+    p_lvlh = esp_from_dcm(astro.lvlh_from_eci(r, v))
+    t_updates = (np.arange(config.n_updates) + 1) * config.update_interval_s
+    k_updates = np.rint(t_updates / config.level1_s).astype(int)
+    velocity = np.zeros((config.n_updates, 3))
+    if aberration in ("earth_and_orbit", "orbit"):
+        velocity += v[k_updates]
+    if aberration == "earth_and_orbit":
+        velocity += astro.earth_velocity_bary_m_per_s(orbit.epoch.jd_tt_at(t_updates))
+    t_sel = selection_times_s(config)
+    a_tb = np.asarray(config.tracker.C_tracker_from_pads, dtype=float)
+    result = analyse(orbit, a_tb, stars_eci, magnitudes, mag_limit, rules, t_sel,
+                     keep_pairs=True)
+    usable = np.zeros((config.n_updates, len(stars_eci)), bool)
+    epoch_index, kept_index = result.pairs
+    usable[epoch_index, result.kept[kept_index]] = True
+    env = Environment(t_s, p_lvlh, velocity, np.asarray(stars_eci, dtype=float),
+                      np.asarray(magnitudes, dtype=float), usable, tuple(star_ids))
+    return env, result

@@ -7,9 +7,10 @@ default profile is a thruster limit cycle: on each axis the rate is +/-rate, rev
 +/-amplitude dead band (a triangle wave in angle, period 4 amplitude / rate), with a phase per
 axis and run (ad-spec.md Sec. 7.1, [L]).
 
-The body (PADS) attitude is A_true(t) = A(dq(theta_lc(t))) C_lvlh_from_eci(t): the limit-cycle
-angles are small rotations of the body from LVLH.  The gyros sense the body rotation vector of
-each 200 ms step (coning terms within a step, below 1e-10 rad here, are neglected).
+The body (PADS) attitude is A_true(t) = A(dq(theta_lc(t))) C_lvlh_from_eci(t), with the LVLH
+frame of ``astro.lvlh_from_eci``: the limit-cycle angles are small rotations of the body.  The
+gyros sense the body rotation vector of each 200 ms step (coning terms within a step, below
+1e-10 rad here, are neglected).
 """
 
 from __future__ import annotations
@@ -72,13 +73,3 @@ def truth(t_s: np.ndarray, p_lvlh: np.ndarray, rate_rad_per_s: float, amplitude_
     _truth_kernel(t_s, np.ascontiguousarray(p_lvlh, dtype=float), rate_rad_per_s,
                   amplitude_rad, phase, p, dtheta)
     return p, dtheta
-
-
-def lvlh_from_eci(r_m: np.ndarray, v_m_per_s: np.ndarray) -> np.ndarray:
-    """C_lvlh_from_eci (n_t, 3, 3): rows x = completes the triad (along velocity for a circular
-    orbit), y = -orbit normal, z = nadir (Sec. 3.2 earth pointing; ad-spec.md Sec. 7.1)."""
-    z = -r_m / np.linalg.norm(r_m, axis=-1, keepdims=True)
-    h = np.cross(r_m, v_m_per_s)
-    y = -h / np.linalg.norm(h, axis=-1, keepdims=True)
-    x = np.cross(y, z)
-    return np.stack([x, y, z], -2)

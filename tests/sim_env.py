@@ -4,8 +4,8 @@ equatorial orbit in closed form, Earth velocity fixed, the Table 3-5 positions a
 import numpy as np
 
 from pads_models import simulation as sim
+from pads_models.astro import lvlh_from_eci
 from pads_models.rotations import esp_from_dcm, unit_vector
-from pads_models.vehicle import lvlh_from_eci
 
 TABLE_3_5 = np.array([
     (78.54330, 45.96600, 0.658), (310.06800, 45.14770, 1.349), (89.26005, 44.94430, 1.931),

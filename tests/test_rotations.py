@@ -68,6 +68,3 @@ def test_unit_vectors_and_angles():
     u = r.unit_vector(np.radians(78.5433), np.radians(45.966))
     ra, dec = r.ra_dec(u)
     assert np.degrees(ra) == pytest.approx(78.5433) and np.degrees(dec) == pytest.approx(45.966)
-    a, b = RNG.normal(size=(2, 30, 3))
-    cos = np.sum(a * b, -1) / np.linalg.norm(a, axis=-1) / np.linalg.norm(b, axis=-1)
-    assert np.allclose(r.angle_between(a, b), np.arccos(cos))

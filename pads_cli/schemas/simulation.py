@@ -1,0 +1,222 @@
+"""The ``pads-simulation/1`` study schema (Sec. 3.2 closed-loop simulation; Tables 3-6, 3-7).
+
+Every value of Table 3-6 is a key with the report's value as default, and every reading the
+notes mark [L] is a named key (signs of the constant errors, the limit-cycle profile, the
+selection lead and margin, the Q unit reading and its scaling with the update interval, the
+cumulative measure).  ``to_config`` builds the library's ``SimulationConfig``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+from pydantic import Field, field_validator, model_validator
+
+from pads_models import simulation as sim
+from pads_models.performance import MetricsConfig
+
+from . import availability
+from .common import Quantity, StrictModel, StudyHeader
+
+Angle = Quantity("angle", minimum=0)
+Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+
+
+class RunSpec(StrictModel):
+    """Monte Carlo set-up and scheduling (Sec. 2.3.6 levels; Sec. 3.2 update at 5 min)."""
+
+    duration: Quantity("time", positive=True) = 7200.0
+    runs: Annotated[int, Field(ge=1)] = 20
+    seed: Annotated[int, Field(ge=0)] = 1
+    workers: Annotated[int, Field(ge=1, le=256)] = 1
+    chunk_runs: Annotated[int, Field(ge=1, le=10000)] = 50
+    level1_period: Quantity("time", positive=True) = 0.2
+    update_interval: Quantity("time", positive=True) = 300.0
+    decimation: Quantity("time", positive=True) = 10.0
+    timeseries_runs: Annotated[int, Field(ge=0)] = 5
+    signs: Literal["random", "positive"] = "random"
+
+    @model_validator(mode="after")
+    def _schedule(self):
+        ratio = self.update_interval / self.level1_period
+        if self.update_interval < self.level1_period:
+            raise ValueError(f"update_interval ({self.update_interval:g} s) is shorter than the "
+                             f"Level-1 cycle ({self.level1_period:g} s)")
+        if abs(ratio - round(ratio)) > 1e-6:
+            raise ValueError(f"update_interval ({self.update_interval:g} s) must be a whole "
+                             f"number of Level-1 cycles ({self.level1_period:g} s)")
+        if self.duration < self.update_interval:
+            raise ValueError(f"duration ({self.duration:g} s) is shorter than one update "
+                             f"interval ({self.update_interval:g} s)")
+        return self
+
+
+class VehicleSpec(StrictModel):
+    """Earth-pointing vehicle with a limit cycle (Table 3-4 note; Sec. 2.2 envelope)."""
+
+    limit_cycle_rate: Quantity("rate", minimum=0, maximum=math.radians(0.03)) = \
+        math.radians(0.005)
+    limit_cycle_amplitude: Quantity("angle", minimum=0, maximum=math.radians(0.5)) = \
+        math.radians(0.1)
+    initial_attitude_error: Annotated[list[Angle], Field(min_length=3, max_length=3)] = \
+        [math.radians(0.057), math.radians(0.059), math.radians(0.062)]
+
+
+class GyroSpec(StrictModel):
+    """Gyro Reference Assembly truth in datasheet terms (Sec. 2.3.3, Table 3-6)."""
+
+    axes: Annotated[list[Vector3], Field(min_length=3, max_length=16)] = \
+        [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    pulse_weight: Quantity("angle", positive=True) = 0.1 / 206264.80624709636
+    noise: Quantity("rate", minimum=0) = math.radians(0.02) / 3600
+    smoothing: Quantity("time", positive=True) = 1.0
+    bias: Quantity("rate", minimum=0) = math.radians(0.05) / 3600
+    ramp: Quantity("drift_ramp", minimum=0) = 0.0
+    scale_factor: Quantity("ratio", minimum=0) = 0.0
+    misalignment: Angle = 0.0
+
+    @field_validator("axes")
+    @classmethod
+    def _axes(cls, axes):
+        import numpy as np
+        a = np.asarray(axes, dtype=float)
+        if np.any(np.linalg.norm(a, axis=1) == 0):
+            raise ValueError("every gyro input axis needs a non-zero direction")
+        a = a / np.linalg.norm(a, axis=1, keepdims=True)
+        if np.linalg.matrix_rank(a, tol=1e-6) < 3:
+            raise ValueError("the gyro input axes must span three dimensions")
+        return a.tolist()
+
+
+class InductosynSpec(StrictModel):
+    """Inductosyn readout errors (Table 3-6): harmonic amplitudes, noise, encoder word."""
+
+    one_speed: Angle = 0.7 / 206264.80624709636
+    speed_256: Angle = 0.64 / 206264.80624709636
+    speed_512: Angle = 0.48 / 206264.80624709636
+    noise: Angle = 0.15 / 206264.80624709636
+    encoder_bits: Annotated[int, Field(ge=0, le=40)] = 22
+
+
+class TrackerSpec(availability.TrackerSpec):
+    """Star Tracker Assembly truth and operation (Sec. 2.3.1, Table 3-6), on the gimbal
+    field and mount of the availability study."""
+
+    slew_rate: Quantity("rate", positive=True) = math.radians(4.0)
+    acquisition_time: Quantity("time", minimum=0) = 5.0
+    selection_lead: Quantity("time", positive=True) = 30.0
+    selection_margin: Angle = math.radians(0.25)
+    sensor_bias: Angle = 1.4 / 206264.80624709636
+    sensor_noise: Angle = 1.3 / 206264.80624709636
+    noise_model: Literal["fixed", "photon"] = "fixed"
+    perpendicularity: Angle = 0.5 / 206264.80624709636
+    runout: Angle = 0.35 / 206264.80624709636
+    track_error: Angle = 0.0
+    misalignment: Annotated[list[Quantity("angle")], Field(min_length=3, max_length=3)] = \
+        [0.0, 0.0, 0.0]
+    inductosyn: InductosynSpec = InductosynSpec()
+
+    @model_validator(mode="after")
+    def _margin(self):
+        if self.selection_margin >= self.inner_limit:
+            raise ValueError("selection_margin must be smaller than inner_limit")
+        return self
+
+
+class FilterSpec(StrictModel):
+    """Kalman filter tuning (Table 3-6 and the unit readings of ad-spec.md Sec. 5.5)."""
+
+    q_attitude: Annotated[float, Field(ge=0)] = 1.5e-12
+    q_attitude_units: Literal["half_angle", "rad2"] = "half_angle"
+    q_bias: Annotated[float, Field(ge=0)] = 1e-16
+    q_reference_interval: Quantity("time", positive=True) = 300.0
+    q_scale_with_interval: bool = True
+    r: Quantity("angle", positive=True) = 1.0 / 206264.80624709636
+    r_geometric: bool = False
+    p0_attitude: Quantity("angle", positive=True) = math.radians(0.114)
+    p0_bias: Quantity("rate", positive=True) = math.radians(0.05) / 3600
+    joseph: bool = True
+    nis_limit: Annotated[float, Field(gt=0)] = 1e4
+
+
+class CumulativeSpec(StrictModel):
+    power: Annotated[float, Field(ge=0)] = 1.0
+    start: Quantity("time", minimum=0) = 0.0
+    form: Literal["mean", "rms"] = "mean"
+
+
+class MetricsSpec(StrictModel):
+    threshold: Quantity("angle", positive=True) = 10 / 206264.80624709636
+    steady_state_window: Quantity("time", positive=True) = 3600.0
+    convergence_updates: Annotated[int, Field(ge=0)] = 6
+    cumulative: CumulativeSpec = CumulativeSpec()
+
+
+def simulation_config(run: RunSpec, vehicle: VehicleSpec, gyro: GyroSpec, tracker: TrackerSpec,
+                      filt: FilterSpec) -> sim.SimulationConfig:
+    """The library configuration of the validated sections."""
+    from pads_models.astro import tracker_mount
+    ind = tracker.inductosyn
+    q_att = filt.q_attitude * (4.0 if filt.q_attitude_units == "half_angle" else 1.0)
+    return sim.SimulationConfig(
+        duration_s=run.duration, level1_s=run.level1_period,
+        update_interval_s=run.update_interval, decimation_s=run.decimation, signs=run.signs,
+        initial_attitude_error_rad=tuple(vehicle.initial_attitude_error),
+        limit_cycle_rate_rad_per_s=vehicle.limit_cycle_rate,
+        limit_cycle_amplitude_rad=vehicle.limit_cycle_amplitude,
+        gyro=sim.GyroConfig(axes=tuple(map(tuple, gyro.axes)),
+                            pulse_weight_rad=gyro.pulse_weight, noise_rad_per_s=gyro.noise,
+                            smoothing_s=gyro.smoothing, bias_rad_per_s=gyro.bias,
+                            ramp_rad_per_s2=gyro.ramp, scale_factor=gyro.scale_factor,
+                            misalignment_rad=gyro.misalignment),
+        tracker=sim.TrackerConfig(
+            C_tracker_from_pads=tuple(map(tuple, tracker_mount(tracker.boresight,
+                                                               tracker.outer_axis))),
+            outer_limit_rad=tracker.outer_limit, inner_limit_rad=tracker.inner_limit,
+            slew_rate_rad_per_s=tracker.slew_rate, acquisition_s=tracker.acquisition_time,
+            selection_lead_s=tracker.selection_lead,
+            selection_margin_rad=tracker.selection_margin,
+            sensor_bias_rad=tracker.sensor_bias, sensor_noise_rad=tracker.sensor_noise,
+            sensor_noise_model=tracker.noise_model,
+            perpendicularity_rad=tracker.perpendicularity, runout_rad=tracker.runout,
+            harmonics_rad=(ind.one_speed, ind.speed_256, ind.speed_512),
+            readout_noise_rad=ind.noise, encoder_bits=ind.encoder_bits,
+            track_error_rad=tracker.track_error, misalignment_rad=tuple(tracker.misalignment)),
+        filter=sim.FilterConfig(
+            q_attitude_rad2=q_att, q_bias_rad2_per_s2=filt.q_bias,
+            q_reference_interval_s=filt.q_reference_interval,
+            q_scale_with_interval=filt.q_scale_with_interval, r_rad=filt.r,
+            r_geometric=filt.r_geometric, p0_attitude_rad=filt.p0_attitude,
+            p0_bias_rad_per_s=filt.p0_bias, joseph=filt.joseph, nis_limit=filt.nis_limit))
+
+
+def metrics_config(m: MetricsSpec) -> MetricsConfig:
+    return MetricsConfig(threshold_rad=m.threshold, steady_state_window_s=m.steady_state_window,
+                         cumulative_power=m.cumulative.power,
+                         cumulative_start_s=m.cumulative.start,
+                         cumulative_form=m.cumulative.form,
+                         convergence_updates=m.convergence_updates)
+
+
+class EnvironmentSpec(StrictModel):
+    """Orbit, date, catalogue and exclusion rules, as in a ``pads-availability/1`` study.
+    The report's simulation: geosynchronous, Table 3-5 as both truth and on-board catalogue."""
+
+    orbit: availability.Orbit = availability.GeoOrbit(type="geo")
+    start: availability.UtcDate = availability.DEFAULT_START
+    catalog: availability.CatalogSpec = availability.CatalogSpec(source="table-3-5")
+    exclusions: availability.Exclusions = availability.Exclusions()
+    aberration: Literal["earth_and_orbit", "orbit", "none"] = "earth_and_orbit"
+
+
+class SimulationStudy(StudyHeader):
+    """A ``pads-simulation/1`` study file."""
+
+    run: RunSpec = RunSpec()
+    environment: EnvironmentSpec = EnvironmentSpec()
+    vehicle: VehicleSpec = VehicleSpec()
+    gyro: GyroSpec = GyroSpec()
+    tracker: TrackerSpec = TrackerSpec()
+    filter: FilterSpec = FilterSpec()
+    metrics: MetricsSpec = MetricsSpec()

@@ -1,0 +1,128 @@
+"""Performance measures of the closed-loop simulation (report Sec. 3.2, Figures 3-2 to 3-7).
+
+From a batch's arrays: the RSS attitude error after each update, the time to reach a threshold
+(10 arcsec), the steady-state RSS error (mean over a final window, the last hour by default),
+the final bias-estimate error, attitude NEES and NIS with their chi-square bounds, and the
+report's "weighted cumulative performance measure".  The report never defines that measure
+(ad-spec.md Sec. 7.7, [L]); the default here is the time-weighted running mean
+
+    J_n(t) = int_{t_s}^{t} tau^n e(tau) d tau / int_{t_s}^{t} tau^n d tau,   n = 1, t_s = 0,
+
+of the three-axis RSS error e(t), whose weight tau^n favours the later, converged part of a
+run as Figure 3-2's curve does; ``power``, ``start_s`` and ``form`` ("mean" of e, or "rms":
+the square root of the weighted mean of e^2) are parameters.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from .units import RAD_PER_ARCSEC, RAD_PER_DEG
+
+DEG_PER_HR = RAD_PER_DEG / 3600.0
+
+
+@dataclass(frozen=True)
+class MetricsConfig:
+    threshold_rad: float = 10 * RAD_PER_ARCSEC
+    steady_state_window_s: float = 3600.0
+    cumulative_power: float = 1.0
+    cumulative_start_s: float = 0.0
+    cumulative_form: str = "mean"
+    convergence_updates: int = 6        # NEES/NIS averaged after this many updates
+
+
+def cumulative_measure(t_s: np.ndarray, e: np.ndarray, power: float = 1.0, start_s: float = 0.0,
+                       form: str = "mean") -> np.ndarray:
+    """J_n(t) (trapezoidal) for errors e (n_runs, n_t) at times t_s (n_t,); NaN before the
+    start, and e itself at the start (the limit of J as t -> t_s)."""
+    w = np.where(t_s >= start_s, np.maximum(t_s, 0.0) ** power, 0.0)
+    x = e if form == "mean" else e**2
+    dt = np.diff(t_s)
+    num = np.concatenate([np.zeros(x.shape[:-1] + (1,)),
+                          np.cumsum(0.5 * (w[1:] * x[..., 1:] + w[:-1] * x[..., :-1]) * dt, -1)],
+                         -1)
+    den = np.concatenate([[0.0], np.cumsum(0.5 * (w[1:] + w[:-1]) * dt)])
+    safe = np.where(den > 0, den, 1.0)
+    j = np.where(den > 0, num / safe, np.where(t_s >= start_s, x, np.nan))   # J(t_s) = e(t_s)
+    return j if form == "mean" else np.sqrt(j)
+
+
+def chi2_bounds(dof: int, n_samples: int, probability: float = 0.95) -> tuple[float, float]:
+    """Two-sided bounds of the mean of n_samples independent chi-square(dof) values, by the
+    Wilson-Hilferty cube-root approximation (relative error below 1e-3 from 30 degrees of
+    freedom; the mean of n samples has dof x n)."""
+    from statistics import NormalDist
+    k = dof * n_samples
+    z = NormalDist().inv_cdf(0.5 + probability / 2)
+    c = 2.0 / (9.0 * k)
+    return (k * (1 - c - z * math.sqrt(c)) ** 3 / n_samples,
+            k * (1 - c + z * math.sqrt(c)) ** 3 / n_samples)
+
+
+def run_metrics(updates: dict, steps: dict, config: MetricsConfig = MetricsConfig()) -> dict:
+    """Per-run metrics (arrays of n_runs) from a batch's update and decimated-step arrays."""
+    rss = np.linalg.norm(updates["error_post_rad"], axis=-1)
+    t_upd = updates["t_s"]
+    reached = rss <= config.threshold_rad
+    first = np.where(reached.any(axis=1), np.argmax(reached, axis=1), -1)
+    t_reach = np.where(first >= 0, t_upd[np.arange(len(first)), np.maximum(first, 0)], np.nan)
+    e = np.linalg.norm(steps["error_rad"], axis=-1)
+    t = steps["t_s"][0]
+    window = t >= t[-1] - config.steady_state_window_s
+    j = cumulative_measure(t, e, config.cumulative_power, config.cumulative_start_s,
+                           config.cumulative_form)
+    bias = updates["bias_error_rad_per_s"][:, -1]
+    late = slice(config.convergence_updates, None)
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)        # runs with no late update
+        return {
+            "time_to_threshold_s": t_reach,
+            "steady_state_rss_rad": e[:, window].mean(axis=1),
+            "final_rss_rad": rss[:, -1],
+            "final_bias_error_rad_per_s": np.sqrt(np.mean(bias**2, axis=-1)),
+            "cumulative_measure_rad": j[:, -1],
+            "nees_mean": np.nanmean(updates["nees"][:, late], axis=1),
+            "nis_mean": np.nanmean(updates["nis"][:, late], axis=1),
+            "n_measurements": updates["measured"].sum(axis=1),
+        }
+
+
+def summary(updates: dict, steps: dict, per_run: dict, ok: np.ndarray,
+            config: MetricsConfig = MetricsConfig()) -> dict:
+    """Batch metrics (means over the runs that did not fail) in the report's units."""
+    good = ok & np.isfinite(per_run["steady_state_rss_rad"])
+    n_ok = int(good.sum())
+    rss = np.linalg.norm(updates["error_post_rad"][good], axis=-1) / RAD_PER_ARCSEC
+    late = slice(config.convergence_updates, None)
+    n_nees = int(np.isfinite(updates["nees"][good][:, late]).sum())
+    n_nis = int(np.isfinite(updates["nis"][good][:, late]).sum())
+
+    def mean(x):
+        x = x[good]
+        return float(np.nanmean(x)) if n_ok and np.isfinite(x).any() else None
+
+    return {
+        "runs_ok": n_ok,
+        "update_times_s": updates["t_s"][0].tolist(),
+        "rss_after_update_arcsec": (rss.mean(axis=0).tolist() if n_ok else []),
+        "rss_after_update_p90_arcsec": (np.percentile(rss, 90, axis=0).tolist() if n_ok else []),
+        "steady_state_rss_arcsec": _scaled(mean(per_run["steady_state_rss_rad"]),
+                                           RAD_PER_ARCSEC),
+        "time_to_10arcsec_s": mean(per_run["time_to_threshold_s"]),
+        "final_bias_error_deg_per_hr": _scaled(mean(per_run["final_bias_error_rad_per_s"]),
+                                               DEG_PER_HR),
+        "cumulative_measure": _scaled(mean(per_run["cumulative_measure_rad"]), RAD_PER_ARCSEC),
+        "nees_mean": mean(per_run["nees_mean"]),
+        "nees_bounds_95": chi2_bounds(3, n_nees) if n_nees else None,
+        "nis_mean": mean(per_run["nis_mean"]),
+        "nis_bounds_95": chi2_bounds(2, n_nis) if n_nis else None,
+    }
+
+
+def _scaled(value: float | None, unit: float) -> float | None:
+    return None if value is None else value / unit

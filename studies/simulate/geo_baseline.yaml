@@ -1,0 +1,80 @@
+# PADS closed-loop simulation, the nominal case of Sec. 3.2 (Table 3-6): geosynchronous
+# equatorial orbit, tracker boresight north at zero gimbal angles, Table 3-5 stars as both
+# truth and on-board catalogue, first sighting at 5 min and one every 5 min, 2 hours.
+# Every value below is the library default, written out so the file documents the set-up.
+# The readings the report leaves open ([L] in shared/spec/ad-spec.md) are marked "assumption".
+schema: pads-simulation/1
+title: PADS baseline, geosynchronous (Table 3-6)
+
+parameters:
+  update_interval: 5 min          # Sec. 3.2: first sighting at 5 min, then every 5 min
+
+run:
+  duration: 2 hr
+  runs: 20
+  seed: 1
+  workers: 1
+  chunk_runs: 50                  # fixed blocks of runs: same bits for any number of workers
+  level1_period: 0.2 s            # Sec. 2.3.6 Level 1 (gyro processing, attitude, STM)
+  update_interval: $update_interval
+  decimation: 10 s                # time-series sampling for the plots and the MCAP file
+  timeseries_runs: 5              # runs written to timeseries.mcap
+  signs: random                   # assumption: signs of the Table 3-6 constant errors
+
+environment:
+  orbit: {type: geo, longitude: 0 deg}
+  start: 2000-03-20T00:00:00Z     # assumption: the report gives no date (sets the Sun, aberration)
+  catalog: {source: table-3-5, magnitude: instrument, mag_limit: 3.5}
+  exclusions: {sun: 45 deg, moon: 15 deg, earth_limb_height: 100 km, structure_margin: 15 deg}
+  aberration: earth_and_orbit     # Sec. 5.2.2 aberration correction (truth and flight software)
+
+vehicle:
+  limit_cycle_rate: 0.005 deg/s   # Table 3-4 note (1)
+  limit_cycle_amplitude: 0.1 deg  # assumption: dead band of the limit cycle
+  initial_attitude_error: [0.057 deg, 0.059 deg, 0.062 deg]   # Table 3-6 (roll, pitch, yaw)
+
+gyro:
+  pulse_weight: 0.1 arcsec        # Sec. 2.3.3.2
+  noise: 0.02 deg/hr              # Table 3-6, white rate noise with 1 s smoothing
+  smoothing: 1 s
+  bias: 0.05 deg/hr               # Table 3-6 initial drift bias uncertainty (filter starts at 0)
+  ramp: 0 deg/hr^2
+  scale_factor: 0 ppm             # Table 3-6
+  misalignment: 0 arcsec          # Table 3-6
+
+tracker:
+  outer_limit: 45 deg
+  inner_limit: 15 deg
+  boresight: [0, -1, 0]           # PADS axes: north in GEO (x east, y south, z nadir)
+  outer_axis: [1, 0, 0]
+  slew_rate: 4 deg/s              # Sec. 2.2: > 4 deg/s
+  acquisition_time: 5 s           # assumption: search of the 0.5 deg field
+  selection_lead: 30 s            # assumption: Level 2 selects this long before the update
+  selection_margin: 0.25 deg      # assumption: kept from the gimbal stops
+  sensor_bias: 1.4 arcsec         # Table 3-6, each axis
+  sensor_noise: 1.3 arcsec        # Table 3-6, each axis
+  noise_model: fixed              # or photon: the Sec. 4.1.1 NEA of the tracked star
+  perpendicularity: 0.5 arcsec    # Table 3-6
+  runout: 0.35 arcsec             # Table 3-6, each axis
+  inductosyn: {one_speed: 0.7 arcsec, speed_256: 0.64 arcsec, speed_512: 0.48 arcsec,
+               noise: 0.15 arcsec, encoder_bits: 22}
+  track_error: 0 arcsec
+  misalignment: [0 arcsec, 0 arcsec, 0 arcsec]
+
+filter:
+  q_attitude: 1.5e-12             # Table 3-6 "corresponds to gyro noise of 0.03 deg/hr"
+  q_attitude_units: half_angle    # assumption [M]: Euler-parameter units, per 300 s (x4 in rad^2)
+  q_bias: 1.0e-16                 # Table 3-6, (rad/s)^2 per 300 s (assumption [L])
+  q_reference_interval: 5 min
+  q_scale_with_interval: true     # assumption [M]: Q grows with the update interval
+  r: 1 arcsec                     # Table 3-6 measurement noise covariance
+  r_geometric: false              # the report's R in sine units on both rows
+  p0_attitude: 0.114 deg          # Table 3-6 initial error covariance
+  p0_bias: 0.05 deg/hr
+  joseph: true
+
+metrics:
+  threshold: 10 arcsec
+  steady_state_window: 1 hr
+  convergence_updates: 6
+  cumulative: {power: 1, start: 0 s, form: mean}   # assumption: the report never defines it

@@ -1,0 +1,5 @@
+# Table 3-7 case: gyro misalignment 10 arcsec (constant)
+schema: pads-simulation/1
+base: ../geo_baseline.yaml
+title: "Table 3-7: gyro misalignment 10 arcsec (constant)"
+gyro: {misalignment: 10 arcsec}

@@ -1,0 +1,5 @@
+# Table 3-7 case: gimbal orthogonality 5 arcsec
+schema: pads-simulation/1
+base: ../geo_baseline.yaml
+title: "Table 3-7: gimbal orthogonality 5 arcsec"
+tracker: {perpendicularity: 5 arcsec}

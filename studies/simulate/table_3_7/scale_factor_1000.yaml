@@ -1,0 +1,5 @@
+# Table 3-7 case: gyro scale factor 1000 ppm (constant)
+schema: pads-simulation/1
+base: ../geo_baseline.yaml
+title: "Table 3-7: gyro scale factor 1000 ppm (constant)"
+gyro: {scale_factor: 1000 ppm}

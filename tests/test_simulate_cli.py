@@ -1,0 +1,112 @@
+"""``pads simulate`` as users run it: the JSON contract, the stored tables and time series,
+reproducibility across workers, and bad input."""
+
+import hashlib
+import json
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from .conftest import ROOT
+from .test_study_errors import assert_user_error
+
+BASELINE = ROOT / "studies" / "simulate" / "geo_baseline.yaml"
+
+
+def test_json_contract_and_stored_results(pads):
+    doc = pads.json("simulate", "--runs", "6", "--duration", "1h")
+    assert doc["runs"] == 6
+    m = doc["metrics"]
+    for key in ("rss_after_update_arcsec", "steady_state_rss_arcsec", "time_to_10arcsec_s",
+                "final_bias_error_deg_per_hr", "nees_mean", "cumulative_measure"):
+        assert key in m
+    assert len(m["rss_after_update_arcsec"]) == 12
+    assert m["rss_after_update_arcsec"][-1] < 10
+    [run] = pads.runs()
+    assert run.name == doc["run_id"]
+    manifest = json.loads((run / "manifest.json").read_text())
+    assert manifest["kind"] == "simulation" and manifest["seed"] == 1
+    assert manifest["overrides"] == ["run.runs=6", "run.duration=1h"]
+    files = {f["name"] for f in manifest["files"]}
+    assert files == {"updates.parquet", "runs.parquet", "timeseries.mcap", "figure_3_2.png",
+                     "result.json"}
+    updates = pq.read_table(run / "updates.parquet").to_pandas()
+    assert len(updates) == 6 * 12
+    assert {"error_rss_arcsec", "sqrt_trace_arcsec", "bias_error_x_deg_per_hr", "residual_1_arcsec",
+            "star_id", "nis"} <= set(updates.columns)
+    runs = pq.read_table(run / "runs.parquet").to_pandas()
+    assert runs["spawn_key"].tolist() == list(range(6))
+    assert (runs["status"] == "ok").all()
+    assert {"gyro1_bias_deg_per_hr", "sensor_bias_x1_arcsec",
+            "initial_attitude_error_x_arcsec"} <= set(runs.columns)
+    assert np.allclose(np.abs(runs["gyro1_bias_deg_per_hr"]), 0.05)
+    assert (run / "figure_3_2.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_mcap_is_readable_with_json_schemas(pads):
+    from mcap.reader import make_reader
+    doc = pads.json("simulate", "--runs", "3", "--duration", "30 min", "--set",
+                    "run.timeseries_runs=2")
+    with open(pads.db / "runs" / doc["run_id"] / "timeseries.mcap", "rb") as fh:
+        reader = make_reader(fh)
+        summary = reader.get_summary()
+        topics = {c.topic for c in summary.channels.values()}
+        assert topics == {f"/run_000{i}/{k}" for i in range(2)
+                          for k in ("attitude", "rates", "gimbals", "updates")}
+        assert all(s.encoding == "jsonschema" for s in summary.schemas.values())
+        messages = [json.loads(m.data) for _, _, m in reader.iter_messages(
+            topics=["/run_0000/updates"])]
+    assert [m["t_s"] for m in messages] == [300.0 * k for k in range(1, 7)]
+    assert all(len(m["sigma_arcsec"]) == 3 for m in messages)
+
+
+def _table_digest(pads, run_id, name):
+    table = pq.read_table(pads.db / "runs" / run_id / f"{name}.parquet")
+    return hashlib.sha256(table.to_pandas().to_csv().encode()).hexdigest()
+
+
+def test_same_seed_same_bits_with_any_number_of_workers(pads):
+    args = ["--runs", "8", "--duration", "30 min", "--set", "run.chunk_runs=3"]
+    one = pads.json("simulate", *args, "--workers", "1")
+    two = pads.json("simulate", *args, "--workers", "2")
+    for table in ("updates", "runs"):
+        assert _table_digest(pads, one["run_id"], table) == _table_digest(pads, two["run_id"],
+                                                                          table)
+    other = pads.json("simulate", *args, "--seed", "2")
+    assert _table_digest(pads, one["run_id"], "updates") != _table_digest(pads, other["run_id"],
+                                                                          "updates")
+
+
+def test_table_output(pads):
+    result = pads("simulate", "--runs", "2", "--duration", "30 min", "--no-save")
+    assert result.exit_code == 0, result.stderr
+    assert "Steady-state RSS error" in result.stdout and "NEES" in result.stdout
+
+
+@pytest.mark.parametrize("args, fragments", [
+    (["--duration", "0 s"], ["--duration 0 s", "expected a positive time"]),
+    (["--duration", "-2h"], ["--duration -2h", "positive"]),
+    (["--runs", "0"], ["--runs 0", "greater than or equal to 1"]),
+    (["--set", "run.update_interval=0.1 s"], ["shorter than the Level-1 cycle"]),
+    (["--set", "run.update_interval=0.3 s"], ["whole number of Level-1 cycles"]),
+    (["--set", "run.duration=1 min"], ["shorter than one update interval"]),
+    (["--set", "tracker.inner_limit=120 deg"], ["tracker.inner_limit", "gimbal limit"]),
+    (["--set", "tracker.sensor_noise=5 deg/s"], ["tracker.sensor_noise", "expected an angle"]),
+    (["--set", "filter.q_attitude=-1"], ["filter.q_attitude"]),
+    (["--set", "gyro.axes=[[1,0,0],[0,1,0],[1,1,0]]"], ["span three dimensions"]),
+    (["--set", "tracker.outer_limit=0.5 deg", "--set", "tracker.inner_limit=0.5 deg",
+      "--set", "tracker.selection_margin=0.1 deg"],
+     ["no star is available to select at t = 4.5 min", "update at 5 min",
+      "0 are inside the gimbal field"]),
+    (["--runs", "100000000"], ["the batch needs about", "GiB"]),
+    (["--set", "environment.orbit.type=mars"], ["unknown orbit type 'mars'"]),
+])
+def test_bad_input(pads, args, fragments):
+    assert_user_error(pads, pads("simulate", *args), *fragments)
+
+
+def test_wrong_kind_of_study(pads):
+    assert_user_error(pads, pads("simulate", str(ROOT / "studies" / "budget" /
+                                                 "pads_baseline.yaml")),
+                      "pads-budget/1 study", "pads budget")
