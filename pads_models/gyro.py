@@ -44,6 +44,7 @@ class GyroErrors:
     scale_factor: np.ndarray
     true_axes: np.ndarray
     arw_rad_per_sqrt_s: float
+    rrw_rad_per_s_per_sqrt_s: float = 0.0       # rate random walk of the bias
 
 
 def misaligned_axes(nominal_axes: np.ndarray, angle_rad: np.ndarray,
@@ -61,22 +62,27 @@ def misaligned_axes(nominal_axes: np.ndarray, angle_rad: np.ndarray,
 
 @njit(cache=True)
 def _pulse_kernel(dtheta, t_s, dt, q, axes, scale_factor, bias, ramp, noise_step, normals,
-                  residual, pulses):
-    """Sensed angle of every gyro and step; whole pulses out, the remainder carried."""
+                  walk_step, walk_normals, walk, residual, pulses):
+    """Sensed angle of every gyro and step; whole pulses out, the remainder carried.  The
+    bias random walk ``walk`` advances by walk_step x walk_normals each step."""
     n_runs, n, n_g = normals.shape[0], normals.shape[1], normals.shape[2]
     for r in range(n_runs):
         for g in range(n_g):
             acc = residual[r, g]
+            drift = walk[r, g]
             for k in range(n):
                 along = (axes[r, g, 0] * dtheta[r, k, 0] + axes[r, g, 1] * dtheta[r, k, 1]
                          + axes[r, g, 2] * dtheta[r, k, 2])
                 acc += ((1.0 + scale_factor[r, g]) * along
-                        + (bias[r, g] + ramp[r, g] * (t_s[k] + 0.5 * dt)) * dt
+                        + (bias[r, g] + drift + ramp[r, g] * (t_s[k] + 0.5 * dt)) * dt
                         + noise_step * normals[r, k, g])
+                if walk_step > 0.0:
+                    drift += walk_step * walk_normals[r, k, g]
                 count = np.floor(acc / q)
                 acc -= count * q
                 pulses[r, k, g] = count
             residual[r, g] = acc
+            walk[r, g] = drift
 
 
 class PulseCounter:
@@ -87,25 +93,33 @@ class PulseCounter:
         self.errors = errors
         self.q = pulse_weight_rad
         self.residual_rad = np.zeros(errors.bias_rad_per_s.shape)
+        self.walk_rad_per_s = np.zeros(errors.bias_rad_per_s.shape)
 
     def pulses(self, dtheta_true_rad: np.ndarray, t_s: np.ndarray, dt_s: float,
-               normals: np.ndarray) -> np.ndarray:
+               normals: np.ndarray, walk_normals: np.ndarray | None = None) -> np.ndarray:
         """Pulse counts (n_runs, n_steps, n_gyros) for the body rotation vectors of the steps
         dtheta_true_rad (n_runs, n_steps, 3) starting at t_s (n_steps,) from the run start;
-        ``normals`` are the standard normal draws of the rate noise."""
+        ``normals`` are the standard normal draws of the rate noise, ``walk_normals`` those of
+        the bias random walk (needed when it is not zero)."""
         e = self.errors
+        walk_step = e.rrw_rad_per_s_per_sqrt_s * np.sqrt(dt_s)
+        if walk_step > 0 and walk_normals is None:
+            raise ValueError("a rate random walk needs its normal draws")
         out = np.empty(normals.shape)
         _pulse_kernel(np.ascontiguousarray(dtheta_true_rad, dtype=float),
                       np.ascontiguousarray(t_s, dtype=float), dt_s, self.q,
                       np.ascontiguousarray(e.true_axes), e.scale_factor, e.bias_rad_per_s,
                       e.ramp_rad_per_s2, e.arw_rad_per_sqrt_s * np.sqrt(dt_s),
-                      np.ascontiguousarray(normals), self.residual_rad, out)
+                      np.ascontiguousarray(normals), walk_step,
+                      np.ascontiguousarray(normals if walk_normals is None else walk_normals),
+                      self.walk_rad_per_s, self.residual_rad, out)
         return out
 
 
 def allan_deviation(rate: np.ndarray, dt_s: float, taus_s: np.ndarray) -> np.ndarray:
     """Overlapping Allan deviation of a rate record sampled every ``dt_s`` (IEEE Std 952):
-    white rate noise gives N / sqrt(tau), a rate ramp R gives R tau / sqrt(2)."""
+    white rate noise gives N / sqrt(tau), a rate random walk K gives K sqrt(tau / 3), a rate
+    ramp R gives R tau / sqrt(2)."""
     angle = np.concatenate([[0.0], np.cumsum(rate) * dt_s])
     out = []
     for tau in taus_s:

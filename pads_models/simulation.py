@@ -36,14 +36,16 @@ DEG_PER_HR = RAD_PER_DEG / 3600.0
 
 @dataclass(frozen=True)
 class GyroConfig:
-    """Gyro Reference Assembly truth, in datasheet terms (Sec. 2.3.3, Table 3-6)."""
+    """Gyro Reference Assembly truth, in datasheet terms (Sec. 2.3.3, Table 3-6): white rate
+    noise as angle random walk (0.02 deg/hr with 1 s smoothing), bias, ramp, rate random walk,
+    scale factor, misalignment, pulse weight."""
 
     axes: tuple = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
     pulse_weight_rad: float = gyro_model.PULSE_WEIGHT_RAD
-    noise_rad_per_s: float = 0.02 * DEG_PER_HR          # 1 sigma of the 1-s average rate
-    smoothing_s: float = 1.0
+    arw_rad_per_sqrt_s: float = gyro_model.arw_from_smoothed_noise(0.02 * DEG_PER_HR, 1.0)
     bias_rad_per_s: float = 0.05 * DEG_PER_HR           # truth bias (the filter starts at 0)
     ramp_rad_per_s2: float = 0.0                        # drift-rate ramp
+    rrw_rad_per_s_per_sqrt_s: float = 0.0               # rate random walk (bias instability)
     scale_factor: float = 0.0                           # uncompensated, constant (Table 3-7)
     misalignment_rad: float = 0.0                       # uncompensated, constant (Table 3-7)
 
@@ -67,7 +69,8 @@ class TrackerConfig:
     harmonics_rad: tuple = (0.7 * RAD_PER_ARCSEC, 0.64 * RAD_PER_ARCSEC, 0.48 * RAD_PER_ARCSEC)
     readout_noise_rad: float = 0.15 * RAD_PER_ARCSEC
     encoder_bits: int = 22
-    track_error_rad: float = 0.0
+    track_error_rad: float = 2.0 * RAD_PER_ARCSEC       # servo tracking error ([L])
+    linear_range_rad: float = 0.25 * RAD_PER_DEG        # SSU linear region (Sec. 2.3.1.2)
     misalignment_rad: tuple = (0.0, 0.0, 0.0)           # truth tracker misalignment (uncalibrated)
 
 
@@ -192,7 +195,8 @@ def draw_dispersions(config: SimulationConfig, rngs: list[np.random.Generator]) 
         ramp_rad_per_s2=stack["ramp"], scale_factor=stack["sf"],
         true_axes=gyro_model.misaligned_axes(axes, np.full((n, n_g), g.misalignment_rad),
                                              stack["mis_dir"]),
-        arw_rad_per_sqrt_s=gyro_model.arw_from_smoothed_noise(g.noise_rad_per_s, g.smoothing_s))
+        arw_rad_per_sqrt_s=g.arw_rad_per_sqrt_s,
+        rrw_rad_per_s_per_sqrt_s=g.rrw_rad_per_s_per_sqrt_s)
     tracker_errors = star_tracker.TrackerErrors(
         sensor_bias_rad=stack["sb"], sensor_noise_rad=t.sensor_noise_rad,
         perpendicularity_rad=stack["perp"], runout_rad=np.full((n, 2), t.runout_rad),
@@ -278,7 +282,9 @@ def simulate_batch(config: SimulationConfig, env: Environment,
         p_true, dtheta = vehicle.truth(times, env.p_lvlh[k0:k0 + n_per + 1], *lc)
         # ---- gyros (Level 1 input)
         normals = np.stack([rng.standard_normal((n_per, n_g)) for rng in rngs])
-        pulses = counter.pulses(dtheta, times[:-1], dt, normals)
+        walk = (np.stack([rng.standard_normal((n_per, n_g)) for rng in rngs])
+                if g.rrw_rad_per_s_per_sqrt_s > 0 else None)
+        pulses = counter.pulses(dtheta, times[:-1], dt, normals, walk)
         # ---- Level 1 flight software
         interval = gyro_reference.propagate_interval(p_hat, b_hat, pulses, G, g.pulse_weight_rad,
                                                      dt)
@@ -302,6 +308,7 @@ def simulate_batch(config: SimulationConfig, env: Environment,
             nea = np.array([star_sensor.nea_rad(m, phot) for m in env.star_magnitude])
             errors = _with_noise(errors, nea[np.maximum(star, 0)])
         obs = star_tracker.observe(u_true, errors, meas_normals)
+        tracked = (np.abs(obs.d1) <= t.linear_range_rad) & (np.abs(obs.d3) <= t.linear_range_rad)
         u_hat = np.einsum("ij,rjk,rk->ri", C_tb, dcm_from_esp(p_minus), _aberrate(a, v))
         y_obs = tracker_geometry.measurement(tracker_geometry.observed_direction(
             obs.eps_o_read_rad, obs.eps_i_read_rad, obs.d1, obs.d3))
@@ -316,7 +323,7 @@ def simulate_batch(config: SimulationConfig, env: Environment,
             R_run = np.broadcast_to(R, (n_runs, 2, 2))
         P_safe = np.where(alive[:, None, None], P, np.eye(6))
         upd = kalman.update(P_safe, H, R_run, np.where(alive[:, None], residual, 0.0), f.joseph)
-        do = measured & alive
+        do = measured & tracked & alive
         P = np.where(do[:, None, None], upd.P, P)
         dx = np.where(do[:, None], upd.dx, 0.0)
         p_hat, b_hat = kalman.correct(p_minus, b_hat, dx)
@@ -342,7 +349,7 @@ def simulate_batch(config: SimulationConfig, env: Environment,
                            ("star", np.where(do, star, -1)),
                            ("eps_o_rad", obs.eps_o_rad), ("eps_i_rad", obs.eps_i_rad),
                            ("measured", do)):
-            if value.dtype.kind == "f":
+            if value.dtype.kind == "f" and key != "t_s":
                 value = np.where(nan.reshape((-1,) + (1,) * (value.ndim - 1)), np.nan, value)
             U[key].append(value)
         prev_before = prev_star

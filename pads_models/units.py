@@ -34,6 +34,8 @@ UNITS: dict[str, dict[str, float]] = {
     "arw": {"rad/sqrt(s)": 1.0, "deg/sqrt(hr)": _DEG / math.sqrt(_HR),
             "deg/sqrt(h)": _DEG / math.sqrt(_HR), "arcsec/sqrt(s)": _ARCSEC,
             "arcsec/sqrt(hr)": _ARCSEC / math.sqrt(_HR), "urad/sqrt(s)": 1e-6},
+    "rrw": {"rad/s/sqrt(s)": 1.0, "deg/hr/sqrt(hr)": _DEG / _HR / math.sqrt(_HR),
+            "arcsec/s/sqrt(s)": _ARCSEC},
     "ratio": {"": 1.0, "ppm": 1e-6, "%": 1e-2, "percent": 1e-2, "ppb": 1e-9},
     "frequency": {"Hz": 1.0, "kHz": 1e3, "MHz": 1e6},
     "length": {"m": 1.0, "km": 1e3, "cm": 1e-2, "mm": 1e-3, "nmi": 1852.0, "in": 0.0254,
@@ -58,7 +60,8 @@ UNITS: dict[str, dict[str, float]] = {
 }
 
 KIND_SI = {"angle": "rad", "time": "s", "rate": "rad/s", "angular_acceleration": "rad/s^2",
-           "drift_ramp": "rad/s^2", "arw": "rad/sqrt(s)", "ratio": "", "frequency": "Hz",
+           "drift_ramp": "rad/s^2", "arw": "rad/sqrt(s)", "rrw": "rad/s/sqrt(s)", "ratio": "",
+           "frequency": "Hz",
            "length": "m", "area": "m^2", "irradiance": "W/m^2", "responsivity": "A/W",
            "voltage": "V", "voltage_per_angle": "V/rad", "torque": "N*m", "inertia": "kg*m^2",
            "magnitude": "mag",
@@ -66,7 +69,8 @@ KIND_SI = {"angle": "rad", "time": "s", "rate": "rad/s", "angular_acceleration":
            "torque_per_angle": "N*m/rad", "torque_per_voltage": "N*m/V",
            "voltage_per_rate": "V/(rad/s)", "voltage_gain": "V/V"}
 
-KIND_NAMES = {"arw": "angle random walk", "drift_ramp": "drift-rate ramp",
+KIND_NAMES = {"arw": "angle random walk", "rrw": "rate random walk",
+              "drift_ramp": "drift-rate ramp",
               "angular_acceleration": "angular acceleration", "voltage_per_angle":
               "voltage per angle", "magnitude": "stellar magnitude",
               "angular_frequency": "angular frequency", "torque_per_rate": "rate gain",

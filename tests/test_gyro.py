@@ -104,3 +104,20 @@ def test_transition_matrix_equals_the_step_by_step_accumulation():
         phi_tt = step @ phi_tt
     assert np.abs(interval.phi_tt - phi_tt).max() < 1e-12
     assert np.abs(interval.phi_tb - phi_tb).max() < 1e-12 * 300
+
+
+def test_allan_deviation_of_a_rate_random_walk():
+    """Bias instability as a rate random walk K: sigma_A(tau) = K sqrt(tau / 3)."""
+    dt, n = 0.2, 6 * 3600 * 5
+    rrw = 1e-3 * DEG_PER_HR / 60                     # 0.001 deg/hr/sqrt(hr) x 60: visible
+    errors = gyro.GyroErrors(np.zeros((1, 3)), np.zeros((1, 3)), np.zeros((1, 3)),
+                             np.eye(3)[None], 0.0, rrw)
+    counter = gyro.PulseCounter(errors)
+    pulses = counter.pulses(np.zeros((1, n, 3)), np.arange(n) * dt, dt, np.zeros((1, n, 3)),
+                            RNG.standard_normal((1, n, 3)))
+    rate = pulses[0, :, :] * gyro.PULSE_WEIGHT_RAD / dt
+    taus = np.array([1000.0, 2000.0])
+    adev = np.mean([gyro.allan_deviation(rate[:, i], dt, taus) for i in range(3)], axis=0)
+    assert adev == pytest.approx(rrw * np.sqrt(taus / 3), rel=0.35)
+    with pytest.raises(ValueError, match="normal draws"):
+        counter.pulses(np.zeros((1, 5, 3)), np.arange(5) * dt, dt, np.zeros((1, 5, 3)))

@@ -110,3 +110,38 @@ def test_wrong_kind_of_study(pads):
     assert_user_error(pads, pads("simulate", str(ROOT / "studies" / "budget" /
                                                  "pads_baseline.yaml")),
                       "pads-budget/1 study", "pads budget")
+
+
+def test_a_diverging_run_is_recorded_and_the_batch_goes_on(pads):
+    """An absurd NIS limit marks every run failed at its first update, as data."""
+    doc = pads.json("simulate", "--runs", "3", "--duration", "15 min", "--set",
+                    "filter.nis_limit=1e-9")
+    assert doc["failed"] == 3
+    assert all("innovation far outside its covariance" in f["reason"] for f in doc["failures"])
+    assert all(f["t_s"] == 300 for f in doc["failures"])
+    runs = pq.read_table(pads.db / "runs" / doc["run_id"] / "runs.parquet").to_pandas()
+    assert (runs["status"] == "failed").all()
+
+
+def test_photon_noise_model_uses_the_star_magnitude(pads):
+    """Table 3-5 stars are brighter than +3.5, so their photon NEA (0.34 to 1.2 arcsec,
+    Sec. 4.1.1) is below the fixed 1.3 arcsec: smaller innovations for the same R."""
+    fixed = pads.json("simulate", "--runs", "10", "--no-save")
+    photon = pads.json("simulate", "--runs", "10", "--no-save", "--set",
+                       "tracker.noise_model=photon")
+    assert photon["metrics"]["nis_mean"] < 0.85 * fixed["metrics"]["nis_mean"]
+    steady = "steady_state_rss_arcsec"
+    assert photon["metrics"][steady] < fixed["metrics"][steady]
+
+
+def test_a_sun_synchronous_orbit_with_the_bright_catalog(pads):
+    doc = pads.json("simulate", "--runs", "3", "--duration", "1h", "--no-save",
+                    "--set", "environment.orbit={type: leo-sso, altitude: 800 km}",
+                    "--set", "environment.catalog.source=bright")
+    assert doc["orbit"] == "leo-sso" and doc["failed"] == 0
+    assert doc["metrics"]["rss_after_update_arcsec"][-1] < 15
+
+
+def test_gyro_noise_given_twice_is_refused(pads):
+    assert_user_error(pads, pads("simulate", "--set", "gyro.arw=0.001 deg/sqrt(hr)"),
+                      "gyro", "not both")

@@ -21,8 +21,8 @@ def matched(config: sim.SimulationConfig) -> sim.SimulationConfig:
     readout errors, constant gyro bias (Q_b = 0) and the geometric R."""
     t = replace(config.tracker, sensor_bias_rad=0.0, sensor_noise_rad=1 * AS,
                 perpendicularity_rad=0.0, runout_rad=0.0, harmonics_rad=(0.0, 0.0, 0.0),
-                readout_noise_rad=0.0, encoder_bits=0)
-    g = replace(config.gyro, noise_rad_per_s=np.sqrt(6e-12 / 300))
+                readout_noise_rad=0.0, encoder_bits=0, track_error_rad=0.0)
+    g = replace(config.gyro, arw_rad_per_sqrt_s=np.sqrt(6e-12 / 300))
     f = replace(config.filter, r_geometric=True, q_bias_rad2_per_s2=0.0)
     return replace(config, tracker=t, gyro=g, filter=f)
 

@@ -71,10 +71,25 @@ class GyroSpec(StrictModel):
     pulse_weight: Quantity("angle", positive=True) = 0.1 / 206264.80624709636
     noise: Quantity("rate", minimum=0) = math.radians(0.02) / 3600
     smoothing: Quantity("time", positive=True) = 1.0
+    arw: Quantity("arw", minimum=0) | None = None       # instead of noise + smoothing
     bias: Quantity("rate", minimum=0) = math.radians(0.05) / 3600
     ramp: Quantity("drift_ramp", minimum=0) = 0.0
+    rate_random_walk: Quantity("rrw", minimum=0) = 0.0  # bias instability as a random walk
     scale_factor: Quantity("ratio", minimum=0) = 0.0
     misalignment: Angle = 0.0
+
+    @model_validator(mode="after")
+    def _noise(self):
+        if self.arw is not None and {"noise", "smoothing"} & self.model_fields_set:
+            raise ValueError("give the gyro white noise as arw, or as noise with smoothing, "
+                             "not both")
+        return self
+
+    @property
+    def arw_rad_per_sqrt_s(self) -> float:
+        from pads_models.gyro import arw_from_smoothed_noise
+        return self.arw if self.arw is not None else arw_from_smoothed_noise(self.noise,
+                                                                             self.smoothing)
 
     @field_validator("axes")
     @classmethod
@@ -112,7 +127,8 @@ class TrackerSpec(availability.TrackerSpec):
     noise_model: Literal["fixed", "photon"] = "fixed"
     perpendicularity: Angle = 0.5 / 206264.80624709636
     runout: Angle = 0.35 / 206264.80624709636
-    track_error: Angle = 0.0
+    track_error: Angle = 2.0 / 206264.80624709636   # servo tracking error, 1 sigma per axis
+    linear_range: Quantity("angle", positive=True) = math.radians(0.25)   # SSU +/-0.25 deg
     misalignment: Annotated[list[Quantity("angle")], Field(min_length=3, max_length=3)] = \
         [0.0, 0.0, 0.0]
     inductosyn: InductosynSpec = InductosynSpec()
@@ -166,9 +182,11 @@ def simulation_config(run: RunSpec, vehicle: VehicleSpec, gyro: GyroSpec, tracke
         limit_cycle_rate_rad_per_s=vehicle.limit_cycle_rate,
         limit_cycle_amplitude_rad=vehicle.limit_cycle_amplitude,
         gyro=sim.GyroConfig(axes=tuple(map(tuple, gyro.axes)),
-                            pulse_weight_rad=gyro.pulse_weight, noise_rad_per_s=gyro.noise,
-                            smoothing_s=gyro.smoothing, bias_rad_per_s=gyro.bias,
-                            ramp_rad_per_s2=gyro.ramp, scale_factor=gyro.scale_factor,
+                            pulse_weight_rad=gyro.pulse_weight,
+                            arw_rad_per_sqrt_s=gyro.arw_rad_per_sqrt_s,
+                            bias_rad_per_s=gyro.bias, ramp_rad_per_s2=gyro.ramp,
+                            rrw_rad_per_s_per_sqrt_s=gyro.rate_random_walk,
+                            scale_factor=gyro.scale_factor,
                             misalignment_rad=gyro.misalignment),
         tracker=sim.TrackerConfig(
             C_tracker_from_pads=tuple(map(tuple, tracker_mount(tracker.boresight,
@@ -182,7 +200,8 @@ def simulation_config(run: RunSpec, vehicle: VehicleSpec, gyro: GyroSpec, tracke
             perpendicularity_rad=tracker.perpendicularity, runout_rad=tracker.runout,
             harmonics_rad=(ind.one_speed, ind.speed_256, ind.speed_512),
             readout_noise_rad=ind.noise, encoder_bits=ind.encoder_bits,
-            track_error_rad=tracker.track_error, misalignment_rad=tuple(tracker.misalignment)),
+            track_error_rad=tracker.track_error, linear_range_rad=tracker.linear_range,
+            misalignment_rad=tuple(tracker.misalignment)),
         filter=sim.FilterConfig(
             q_attitude_rad2=q_att, q_bias_rad2_per_s2=filt.q_bias,
             q_reference_interval_s=filt.q_reference_interval,

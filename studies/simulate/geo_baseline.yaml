@@ -36,9 +36,10 @@ vehicle:
 gyro:
   pulse_weight: 0.1 arcsec        # Sec. 2.3.3.2
   noise: 0.02 deg/hr              # Table 3-6, white rate noise with 1 s smoothing
-  smoothing: 1 s
+  smoothing: 1 s                  # (or arw: ... deg/sqrt(hr) instead of noise and smoothing)
   bias: 0.05 deg/hr               # Table 3-6 initial drift bias uncertainty (filter starts at 0)
   ramp: 0 deg/hr^2
+  rate_random_walk: 0 deg/hr/sqrt(hr)   # bias instability, not in Table 3-6
   scale_factor: 0 ppm             # Table 3-6
   misalignment: 0 arcsec          # Table 3-6
 
@@ -58,7 +59,8 @@ tracker:
   runout: 0.35 arcsec             # Table 3-6, each axis
   inductosyn: {one_speed: 0.7 arcsec, speed_256: 0.64 arcsec, speed_512: 0.48 arcsec,
                noise: 0.15 arcsec, encoder_bits: 22}
-  track_error: 0 arcsec
+  track_error: 2 arcsec           # assumption: servo tracking error seen by the SSU, 1 sigma
+  linear_range: 0.25 deg          # Sec. 2.3.1.2: SSU linear region (an offset beyond: no measurement)
   misalignment: [0 arcsec, 0 arcsec, 0 arcsec]
 
 filter:
