@@ -138,14 +138,6 @@ def rot_z(angle_rad: np.ndarray) -> np.ndarray:
                      np.stack([z, z, o], -1)], -2)
 
 
-def rot_x(angle_rad: np.ndarray) -> np.ndarray:
-    """Frame rotation about x (ERFA's R1)."""
-    a = np.asarray(angle_rad, dtype=float)
-    c, s, z, o = np.cos(a), np.sin(a), np.zeros_like(a), np.ones_like(a)
-    return np.stack([np.stack([o, z, z], -1), np.stack([z, c, s], -1),
-                     np.stack([z, -s, c], -1)], -2)
-
-
 def precession_matrix(jd_tt: np.ndarray) -> np.ndarray:
     """GCRS -> mean equator and equinox of date (IAU 2006, with frame bias), (..., 3, 3)."""
     return erfa.pmat06(np.asarray(jd_tt, dtype=float), 0.0)
@@ -332,7 +324,7 @@ class KeplerOrbit:
         return r @ self.frame_from_gcrs, v @ self.frame_from_gcrs
 
 
-def circular_altitude_check(altitude_m: float) -> None:
+def _check_altitude(altitude_m: float) -> None:
     if not altitude_m >= MIN_ALTITUDE_M:
         raise ValueError(f"expected an altitude of at least {MIN_ALTITUDE_M / 1e3:g} km, "
                          f"got {altitude_m / 1e3:g} km")
@@ -342,7 +334,7 @@ def sun_synchronous_inclination_rad(altitude_m: float, e: float = 0.0) -> float:
     """Inclination whose J2 nodal drift follows the mean Sun (0.9856 deg/day):
     cos i = -(2/3) dOmega/dt a^(7/2) (1 - e^2)^2 / (J2 R^2 sqrt(mu)).  Raises ValueError
     above the highest sun-synchronous altitude (about 5 970 km, where i = 180 deg)."""
-    circular_altitude_check(altitude_m)
+    _check_altitude(altitude_m)
     a = R_EARTH_M + altitude_m
     cos_i = -(2.0 / 3.0) * SUN_MEAN_MOTION_RAD_PER_S * a**3.5 * (1 - e * e) ** 2 / (
         J2_EARTH * R_EARTH_M**2 * math.sqrt(GM_EARTH_M3_PER_S2))
@@ -377,7 +369,7 @@ def equatorial(epoch: Epoch, altitude_m: float, arg_latitude_rad: float = 0.0,
                j2: bool = True) -> KeplerOrbit:
     """Circular prograde orbit in the Earth's true equator of the epoch; at the epoch the
     satellite is ``arg_latitude_rad`` east of the equinox."""
-    circular_altitude_check(altitude_m)
+    _check_altitude(altitude_m)
     return KeplerOrbit(epoch, R_EARTH_M + altitude_m, 0.0, 0.0, 0.0, 0.0, arg_latitude_rad,
                        j2, precession_nutation_matrix(epoch.jd_tt), "equatorial")
 

@@ -295,7 +295,7 @@ def catalog_csv_text(cat: StarCatalog, title: str, note: str = "") -> str:
     out.write(f"# frame: {cat.frame}\n")
     if cat.frame == "mean":
         out.write(f"# equinox: {cat.equinox}\n")
-    out.write(f"# epoch: J{astro.julian_year(cat.epoch_jd):.6g}\n")
+    out.write(f"# epoch: J{astro.julian_year(cat.epoch_jd):.9g}\n")
     mas = RAD_PER_ARCSEC / 1000
     columns = [("id", cat.ids, None), ("name", cat.names, None), ("hip", cat.hip, None),
                ("hr", cat.hr, None), ("ra_deg", cat.ra_rad / RAD_PER_DEG, 8),
