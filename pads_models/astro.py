@@ -39,7 +39,6 @@ EARTH_ROTATION_RAD_PER_S = 7.2921158553e-5  # sidereal rate (IERS), relative to 
 SUN_MEAN_MOTION_RAD_PER_S = 2 * math.pi / (365.2421897 * 86400.0)  # tropical year
 AU_M = erfa.DAU                            # 149 597 870 700 m
 DAY_S = erfa.DAYSEC
-JD_J2000 = erfa.DJ00
 GEO_RADIUS_M = (GM_EARTH_M3_PER_S2 / EARTH_ROTATION_RAD_PER_S**2) ** (1 / 3)  # 42 164.17 km
 MIN_ALTITUDE_M = 100e3                     # below this an orbit decays within hours
 

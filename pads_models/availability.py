@@ -207,10 +207,6 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v, axis=-1, keepdims=True)
 
 
-def _rowdot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.einsum("ij,ij->i", a, b)
-
-
 def _near_boresight(boresight: np.ndarray, stars: np.ndarray, cone_rad: float) -> np.ndarray:
     """Indices of the stars within ``cone_rad`` of at least one of the zero-gimbal boresight
     directions ``boresight`` (n, 3) of a chunk, or a few more: those within ``cone_rad`` plus
