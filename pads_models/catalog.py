@@ -37,6 +37,7 @@ import erfa
 import numpy as np
 
 from . import astro
+from .rotations import ra_dec
 from .units import RAD_PER_ARCSEC, RAD_PER_DEG
 
 CATALOG_DIR = Path(__file__).resolve().parents[1] / "catalogs"
@@ -346,7 +347,7 @@ def mean_place(cat: StarCatalog, jd_tt: float) -> tuple[np.ndarray, np.ndarray]:
     """(RA, Dec) in radians, mean equator and equinox of ``jd_tt``: proper motion to the
     date, then IAU 2006 precession (barycentric, no aberration: a catalogue mean place)."""
     u = directions_eci(cat, jd_tt) @ astro.precession_matrix(jd_tt).T
-    return _ra_dec(u)
+    return ra_dec(u)
 
 
 def apparent_place(cat: StarCatalog, jd_tt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -361,8 +362,5 @@ def apparent_place(cat: StarCatalog, jd_tt: float) -> tuple[np.ndarray, np.ndarr
     u = erfa.ldsun(u, sun_to_earth_au / sun_dist_au, sun_dist_au)
     beta = vel_au_per_day * (astro.AU_M / astro.DAY_S) / erfa.CMPS
     u = erfa.ab(u, beta, sun_dist_au, math.sqrt(1 - beta @ beta))
-    return _ra_dec(u @ astro.precession_nutation_matrix(jd_tt).T)
+    return ra_dec(u @ astro.precession_nutation_matrix(jd_tt).T)
 
-
-def _ra_dec(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    return np.mod(np.arctan2(u[:, 1], u[:, 0]), 2 * math.pi), np.arcsin(np.clip(u[:, 2], -1, 1))

@@ -9,11 +9,12 @@ from pathlib import Path
 
 import click
 
+from .. import environment
 from ..errors import StudyError, UserError
 from ..options import save_run, study_options
 from ..output import emit_json, saved_note, text_table
 from ..paths import STUDIES, shown
-from ..studyfile import Study, load_study, read_text_file
+from ..studyfile import Study, load_study
 
 BASELINE = STUDIES / "availability" / "baseline.yaml"
 ORBITS_WITH_ALTITUDE = ("leo-sso", "equatorial")
@@ -81,16 +82,16 @@ def availability(study_file, orbit, altitude_km, tle_file, catalog_source, mag_l
         raise UserError(f"--catalog-out {catalog_out}: no such folder")
     model = study.model
     setup = to_setup(model)
-    cat, cat_file = _load_catalog(study)
-    mags = _magnitudes(cat, model.catalog, cat_file)
-    tle_text = _read_tle(study) if model.orbit.type == "tle" else None
+    cat, cat_file = environment.load_catalog(study, model.catalog)
+    mags = environment.magnitudes(cat, model.catalog, cat_file)
+    tle_text = environment.read_tle(study, model.orbit) if model.orbit.type == "tle" else None
     try:
         orbit_obj = make_orbit(model.orbit, setup.epoch, tle_text)
     except ValueError as exc:
         where = study.model.orbit.file if model.orbit.type == "tle" else "orbit"
         raise UserError(f"{where}: {exc}") from None
     if model.orbit.type == "tle":
-        _check_tle_age(model.orbit, orbit_obj, setup)
+        environment.check_tle_age(model.orbit, orbit_obj, setup.epoch, setup.duration_s)
     result, selection = _run(study, setup, orbit_obj, cat, mags, select is not None)
     doc = _document(study, setup, orbit_obj, cat, cat_file, mags, result, selection)
     selected_text = _selected_catalog_text(study, setup, cat, result, selection) if selection \
@@ -196,49 +197,6 @@ def _apply_options(study: Study, orbit, altitude_km, tle_file, catalog_source, m
             if exc.detail.endswith(suffix):
                 raise UserError(f"{option}: {exc.detail[:-len(suffix)]}") from None
         raise
-
-
-def _resolve(study: Study, path_text: str) -> Path:
-    path = Path(path_text)
-    return path if path.is_absolute() else Path(study.file).parent / path
-
-
-def _load_catalog(study: Study):
-    from pads_models import catalog
-    source = study.model.catalog.source
-    path = catalog.BUILTIN[source] if source in catalog.BUILTIN else _resolve(study, source)
-    try:
-        return catalog.load_catalog(path), shown(path)
-    except catalog.CatalogError as exc:
-        raise UserError(f"{exc} (catalog.source = {source!r})") from None
-
-
-def _magnitudes(cat, spec, cat_file: str):
-    import numpy as np
-    mags = cat.magnitudes(spec.magnitude, spec.color_coefficient, spec.instrument_offset)
-    if np.isnan(mags).all():
-        need = "v_mag" if spec.magnitude == "V" else "mag_inst, or v_mag and bv,"
-        raise UserError(f"{cat_file}: no {spec.magnitude} magnitudes: the catalog has no "
-                        f"{need} values (catalog.magnitude = {spec.magnitude!r})")
-    return mags
-
-
-def _read_tle(study: Study) -> str:
-    path = _resolve(study, study.model.orbit.file)
-    return read_text_file(path, "TLE file")
-
-
-def _check_tle_age(spec, orbit_obj, setup) -> None:
-    """An element set describes its orbit near its epoch only (SGP4's errors grow by a few
-    km a day): the span must lie within ``orbit.max_age`` of it."""
-    import erfa
-    start_days = setup.epoch.jd_utc - orbit_obj.tle_epoch_jd_utc
-    worst = max(abs(start_days), abs(start_days + setup.duration_s / 86400.0))
-    if worst * 86400.0 > spec.max_age:
-        y, m, d, _ = erfa.jd2cal(orbit_obj.tle_epoch_jd_utc, 0.0)
-        raise UserError(f"{spec.file}: the span reaches {worst:.1f} days from the element "
-                        f"set's epoch ({y:04d}-{m:02d}-{d:02d}); orbit.max_age is "
-                        f"{spec.max_age / 86400.0:g} days (use --start near the epoch)")
 
 
 # --------------------------------------------------------------------------- the run

@@ -94,11 +94,11 @@ class Plan:
     def __init__(self, study: Study):
         import numpy as np
 
-        from pads_models import astro, availability, catalog
+        from pads_models import astro, catalog
         from pads_models import simulation as sim
 
         from .. import environment
-        from ..schemas.availability import make_orbit
+        from ..schemas.availability import make_orbit, make_rules
         from ..schemas.simulation import metrics_config, simulation_config
 
         m = study.model
@@ -118,13 +118,7 @@ class Plan:
         cat, self.catalog_file = environment.load_catalog(study, env_spec.catalog)
         mags = environment.magnitudes(cat, env_spec.catalog, self.catalog_file)
         self.catalog = cat
-        x = env_spec.exclusions
-        rules = availability.Rules(
-            outer_limit_rad=m.tracker.outer_limit, inner_limit_rad=m.tracker.inner_limit,
-            sun_exclusion_rad=x.sun, moon_exclusion_rad=x.moon,
-            earth_limb_height_m=x.earth_limb_height, structure_margin_rad=x.structure_margin,
-            structure=tuple(availability.StructureZone(z.name, z.direction, z.radius)
-                            for z in x.structure))
+        rules = make_rules(m.tracker, env_spec.exclusions)
         stars = catalog.directions_eci(cat, self.epoch.jd_tt)
         check_memory(self.config, m.run)
         try:

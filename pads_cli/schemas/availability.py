@@ -260,17 +260,23 @@ class Setup:
     rules: Rules
 
 
+def make_rules(tracker: TrackerSpec, exclusions: Exclusions,
+               separation_rad: float = DEFAULT_RULES.separation_rad) -> Rules:
+    """The library rules of a study's tracker field and exclusions."""
+    return Rules(outer_limit_rad=tracker.outer_limit, inner_limit_rad=tracker.inner_limit,
+                 sun_exclusion_rad=exclusions.sun, moon_exclusion_rad=exclusions.moon,
+                 earth_limb_height_m=exclusions.earth_limb_height,
+                 structure_margin_rad=exclusions.structure_margin,
+                 structure=tuple(StructureZone(z.name, z.direction, z.radius)
+                                 for z in exclusions.structure),
+                 separation_rad=separation_rad)
+
+
 def to_setup(study: AvailabilityStudy) -> Setup:
-    t, x = study.tracker, study.exclusions
-    rules = Rules(outer_limit_rad=t.outer_limit, inner_limit_rad=t.inner_limit,
-                  sun_exclusion_rad=x.sun, moon_exclusion_rad=x.moon,
-                  earth_limb_height_m=x.earth_limb_height,
-                  structure_margin_rad=x.structure_margin,
-                  structure=tuple(StructureZone(z.name, z.direction, z.radius)
-                                  for z in x.structure),
-                  separation_rad=study.requirement.separation)
+    t = study.tracker
     return Setup(astro.parse_utc(study.span.start), study.span.duration, study.span.step,
-                 astro.tracker_mount(t.boresight, t.outer_axis), rules)
+                 astro.tracker_mount(t.boresight, t.outer_axis),
+                 make_rules(t, study.exclusions, study.requirement.separation))
 
 
 def make_orbit(spec, epoch: astro.Epoch, tle_text: str | None = None):
