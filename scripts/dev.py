@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Set up and run pads from a fresh checkout that has only python3.
 
-    python3 scripts/dev.py run [PADS ARGS...]    create .venv, install, run the main job
+    python3 scripts/dev.py run [PADS ARGS...]    create .venv, install, run the main job: the
+                                                 report's analyses on the built-in studies
+                                                 (or `pads PADS ARGS...`)
     python3 scripts/dev.py test [PYTEST ARGS...] create .venv, install, run the test suite
 
 The virtual environment is (re)installed only when pyproject.toml or constraints.txt change.
@@ -20,7 +22,8 @@ ROOT = Path(__file__).resolve().parents[1]
 VENV = ROOT / ".venv"
 BIN = VENV / ("Scripts" if os.name == "nt" else "bin")
 STAMP = VENV / ".pads-installed"
-MAIN_JOB = ["budget"]
+MAIN_JOB = [["budget"], ["availability", "--catalog", "table-3-5"], ["servo-design"],
+            ["simulate"]]
 
 
 def _fingerprint() -> str:
@@ -48,11 +51,15 @@ def main(argv: list[str]) -> int:
         print(__doc__, file=sys.stderr)
         return 2
     ensure_venv()
-    if argv[0] == "run":
-        command = [str(BIN / "pads")] + (argv[1:] or MAIN_JOB)
-    else:
-        command = [str(BIN / "python"), "-m", "pytest"] + argv[1:]
-    return subprocess.run(command, cwd=ROOT).returncode
+    if argv[0] == "test":
+        return subprocess.run([str(BIN / "python"), "-m", "pytest"] + argv[1:],
+                              cwd=ROOT).returncode
+    for args in [argv[1:]] if argv[1:] else MAIN_JOB:
+        print(f"\n$ pads {' '.join(args)}", file=sys.stderr, flush=True)
+        code = subprocess.run([str(BIN / "pads")] + args, cwd=ROOT).returncode
+        if code:
+            return code
+    return 0
 
 
 if __name__ == "__main__":
