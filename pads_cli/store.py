@@ -126,12 +126,15 @@ class RunWriter:
         self.command = command
         self.run_id = self._new_id()
         self.tmp = db / ".tmp" / f"{self.run_id}.{os.getpid()}"
+        check_db_format(db)
         try:
             self.tmp.mkdir(parents=True)
+            mark_db(db)
         except OSError as exc:
             raise UserError(f"{db}: cannot write the study database: "
                             f"{exc.strerror or exc}") from None
         self.summary: dict = {}
+        self.extra: dict = {}
         self.files: list[str] = []
 
     def _new_id(self) -> str:
@@ -149,7 +152,7 @@ class RunWriter:
         import pyarrow.parquet as pq
         table = pa.Table.from_arrays([arrow_column(v) for v in columns.values()],
                                      names=list(columns))
-        meta = {"pads_format": TABLE_FORMAT, "pads_version": __version__, "run_id": self.run_id,
+        meta = {"pads_format": TABLE_FORMAT, "pads_version": __version__, "kind": self.kind,
                 **(metadata or {})}
         table = table.replace_schema_metadata({k: json.dumps(v) for k, v in meta.items()})
         pq.write_table(table, self.path(f"{name}.parquet"))
@@ -158,22 +161,25 @@ class RunWriter:
         self.path(name).write_text(json.dumps(obj, indent=2, default=str) + "\n")
 
     def manifest(self, status: str) -> dict:
+        """The run's manifest: small, so that listing ten thousand runs stays fast (the
+        resolved study itself is ``study.json``, listed among the files)."""
         study = self.study
         return {
             "format": MANIFEST_FORMAT, "db_format": DB_FORMAT, "run_id": self.run_id,
             "kind": self.kind, "study": study.name, "title": getattr(study.model, "title", ""),
             "study_file": str(Path(study.file).resolve()), "schema": study.schema,
             "study_sha256": study.sha256, "overrides": list(study.overrides),
-            "resolved_study": study.document, "seed": self.seed,
-            "package_version": __version__, "python": sys.version.split()[0],
-            "command": self.command, "started": self.started, "finished": utc_now(),
-            "status": status, "summary": self.summary,
+            "seed": self.seed, "package_version": __version__,
+            "python": sys.version.split()[0], "command": self.command,
+            "started": self.started, "finished": utc_now(), "status": status,
+            "summary": self.summary, **self.extra,
             "files": [{"name": f, "bytes": (self.tmp / f).stat().st_size,
                        "sha256": _sha256_file(self.tmp / f)} for f in self.files],
         }
 
     def commit(self, status: str = "complete") -> Path:
         """Write the manifest, flush everything to disk and rename into ``runs/``."""
+        self.write_json("study.json", self.study.document)
         manifest_path = self.tmp / "manifest.json"
         manifest_path.write_text(json.dumps(self.manifest(status), indent=2, default=str) + "\n")
         for f in self.files + ["manifest.json"]:
@@ -210,56 +216,155 @@ class RunWriter:
 
 @dataclass(frozen=True)
 class RunEntry:
-    """One run of the database as listed: its manifest, or why it could not be read."""
+    """One run of the database as listed: its manifest, or why it cannot be used.
+    ``status`` is the manifest's (``complete``), or ``damaged`` (unreadable manifest, a file
+    missing, truncated or not valid Parquet) or ``unsupported`` (written by a newer pads)."""
 
     run_id: str
     path: Path
     manifest: dict | None
     problem: str = ""
+    state: str = ""
 
     @property
     def status(self) -> str:
+        if self.state:
+            return self.state
         return "damaged" if self.manifest is None else self.manifest.get("status", "?")
+
+    @property
+    def usable(self) -> bool:
+        return self.manifest is not None and not self.state
 
     def row(self) -> dict:
         m = self.manifest or {}
         return {"run_id": self.run_id, "kind": m.get("kind"), "study": m.get("study"),
                 "status": self.status, "started": m.get("started"),
                 "finished": m.get("finished"), "overrides": m.get("overrides", []),
-                "summary": m.get("summary", {}), "problem": self.problem,
-                "path": str(self.path)}
+                "sweep": m.get("sweep"), "summary": m.get("summary", {}),
+                "problem": self.problem, "path": str(self.path)}
+
+    def study_document(self) -> dict:
+        """The resolved study the run recorded."""
+        if self.manifest and "resolved_study" in self.manifest:       # format 0
+            return self.manifest["resolved_study"]
+        return json.loads((self.path / "study.json").read_text())
 
 
-def read_manifest(run_dir: Path) -> RunEntry:
+def format_version(text: str | None, family: str) -> int:
+    """'pads-run/1' -> 1; a manifest without a format is version 0 (before versioning)."""
+    if text is None:
+        return 0
+    name, _, version = str(text).partition("/")
+    if name != family or not version.isdigit():
+        raise ValueError(f"unknown format {text!r}")
+    return int(version)
+
+
+def _migrate_0_to_1(manifest: dict) -> dict:
+    """Format 0 (no ``format`` key; resolved study inside the manifest, read from there)."""
+    return {**manifest, "format": MANIFEST_FORMAT, "db_format": DB_FORMAT}
+
+
+MANIFEST_VERSION = format_version(MANIFEST_FORMAT, "pads-run")
+MIGRATIONS = {0: _migrate_0_to_1}
+PARQUET_MAGIC = b"PAR1"
+
+
+def _file_problem(run_dir: Path, entry: dict) -> str:
+    """Why a listed file is not what the manifest says (size, Parquet framing), or ''."""
+    path = run_dir / entry["name"]
+    try:
+        size = path.stat().st_size
+    except OSError:
+        return f"{entry['name']} is missing"
+    if size != entry["bytes"]:
+        return f"{entry['name']} has {size} bytes, the manifest says {entry['bytes']}"
+    if path.suffix == ".parquet":
+        with open(path, "rb") as fh:
+            head = fh.read(4)
+            fh.seek(max(size - 4, 0))
+            tail = fh.read(4)
+        if head != PARQUET_MAGIC or tail != PARQUET_MAGIC:
+            return f"{entry['name']} is not a valid Parquet file"
+    return ""
+
+
+def read_manifest(run_dir: Path, verify: bool = False) -> RunEntry:
+    """A run's manifest, migrated to this version, with its files checked: sizes and the
+    Parquet framing always, the sha256 of every byte with ``verify``."""
     try:
         manifest = json.loads((run_dir / "manifest.json").read_text())
         if not isinstance(manifest, dict) or manifest.get("run_id") != run_dir.name:
             raise ValueError("manifest does not describe this run")
+        version = format_version(manifest.get("format"), "pads-run")
     except (OSError, ValueError) as exc:
         return RunEntry(run_dir.name, run_dir, None, f"unreadable manifest: {exc}")
+    if version > MANIFEST_VERSION:
+        return RunEntry(run_dir.name, run_dir, manifest,
+                        f"written by a newer pads ({manifest['format']}); this pads "
+                        f"{__version__} reads {MANIFEST_FORMAT} and older", "unsupported")
+    while version < MANIFEST_VERSION:
+        manifest = MIGRATIONS[version](manifest)
+        version += 1
+    for entry in manifest.get("files", []):
+        problem = _file_problem(run_dir, entry)
+        if not problem and verify and _sha256_file(run_dir / entry["name"]) != entry["sha256"]:
+            problem = f"{entry['name']} does not match its sha256"
+        if problem:
+            return RunEntry(run_dir.name, run_dir, manifest, problem, "damaged")
     return RunEntry(run_dir.name, run_dir, manifest)
 
 
-def list_runs(db: Path) -> list[RunEntry]:
+def check_db_format(db: Path) -> None:
+    """Refuse a database written by a newer pads (``DB/pads-db.json``)."""
+    marker = db / "pads-db.json"
+    try:
+        found = json.loads(marker.read_text()).get("format")
+    except FileNotFoundError:
+        return
+    except (OSError, ValueError) as exc:
+        raise UserError(f"{marker}: unreadable database marker: {exc}") from None
+    try:
+        newer = format_version(found, "pads-db") > format_version(DB_FORMAT, "pads-db")
+    except ValueError as exc:
+        raise UserError(f"{marker}: {exc}") from None
+    if newer:
+        raise UserError(f"{db}: the study database was written by a newer pads ({found}); this "
+                        f"pads {__version__} reads {DB_FORMAT}: upgrade pads to use it")
+
+
+def mark_db(db: Path) -> None:
+    """Write the database marker once (atomically)."""
+    marker = db / "pads-db.json"
+    if marker.exists():
+        return
+    tmp = db / f".pads-db.json.{os.getpid()}.{secrets.token_hex(4)}"
+    tmp.write_text(json.dumps({"format": DB_FORMAT}) + "\n")
+    os.replace(tmp, marker)
+
+
+def list_runs(db: Path, verify: bool = False) -> list[RunEntry]:
     """Every visible run, newest first."""
+    check_db_format(db)
     runs = db / "runs"
     if not runs.is_dir():
         return []
-    entries = [read_manifest(p) for p in runs.iterdir() if p.is_dir()]
+    entries = [read_manifest(p, verify) for p in runs.iterdir() if p.is_dir()]
     return sorted(entries, key=lambda e: ((e.manifest or {}).get("started", ""), e.run_id),
                   reverse=True)
 
 
-def find_run(db: Path, run_id: str) -> RunEntry:
+def find_run(db: Path, run_id: str, verify: bool = False) -> RunEntry:
     """A run by its id or a unique prefix of it."""
+    check_db_format(db)
     runs = db / "runs"
     exact = runs / run_id
     if exact.is_dir():
-        return read_manifest(exact)
+        return read_manifest(exact, verify)
     matches = sorted(p for p in runs.glob(f"{run_id}*") if p.is_dir()) if runs.is_dir() else []
     if len(matches) == 1:
-        return read_manifest(matches[0])
+        return read_manifest(matches[0], verify)
     if not matches:
         raise UserError(f"{db}: no run '{run_id}'")
     raise UserError(f"{db}: '{run_id}' matches {len(matches)} runs; give more of the id")
-

@@ -19,6 +19,7 @@ TLE = STUDIES / "iss_2008.tle"
 SHORT = ("--duration", "2 hr", "--step", "120 s")
 
 
+
 def test_json_contract(pads):
     doc = pads.json("availability", "--orbit", "geo", "--catalog", "table-3-5")
     for key, kind in [("orbit", dict), ("n_epochs", int), ("histogram", dict),
@@ -74,8 +75,8 @@ def test_options_are_recorded_as_overrides(pads):
     assert doc["n_epochs"] == 60
     assert doc["overrides"] == ["orbit={type: leo-sso}", "orbit.altitude=800.0 km",
                                 "span.duration=2 hr", "span.step=120 s"]
-    manifest = json.loads((pads.runs()[0] / "manifest.json").read_text())
-    assert manifest["resolved_study"]["orbit"] == {"type": "leo-sso", "altitude": "800.0 km"}
+    resolved = json.loads((pads.runs()[0] / "study.json").read_text())
+    assert resolved["orbit"] == {"type": "leo-sso", "altitude": "800.0 km"}
 
 
 def test_set_after_options_and_into_default_sections(pads, tmp_path):

@@ -10,6 +10,7 @@ import pytest
 from .conftest import BASELINE
 
 
+
 def test_default_runs_the_baseline_and_saves_it(pads):
     result = pads("budget")
     assert result.exit_code == 0, result.stderr
@@ -23,13 +24,14 @@ def test_default_runs_the_baseline_and_saves_it(pads):
     assert manifest["kind"] == "budget" and manifest["status"] == "complete"
     assert manifest["study"] == "pads_baseline" and manifest["schema"] == "pads-budget/1"
     assert len(manifest["study_sha256"]) == 64
-    assert manifest["resolved_study"]["parameters"]["update_interval"] == "5 min"
+    resolved = json.loads((run / "study.json").read_text())
+    assert resolved["parameters"]["update_interval"] == "5 min"
     tree = pq.read_table(run / "tree.parquet").to_pylist()
     assert {r["node_id"] for r in tree} >= {"total", "sta", "sea", "gra", "rba", "computation"}
     total = next(r for r in tree if r["node_id"] == "total")
     assert total["sigma_arcsec"] == pytest.approx(2.3225, abs=5e-4)
     names = {f["name"] for f in manifest["files"]}
-    assert names == {"tree.parquet", "result.json"}
+    assert names == {"tree.parquet", "result.json", "study.json"}
 
 
 def test_json_contract(pads):
@@ -66,7 +68,8 @@ def test_set_moves_the_gyro_rows_and_is_recorded(pads):
     assert doc["report_check"] == {"enabled": False, "diffs": []}
     manifest = json.loads((pads.runs()[0] / "manifest.json").read_text())
     assert manifest["overrides"] == ["update_interval=10 min"]
-    assert manifest["resolved_study"]["parameters"]["update_interval"] == "10 min"
+    resolved = json.loads((pads.runs()[0] / "study.json").read_text())
+    assert resolved["parameters"]["update_interval"] == "10 min"
 
 
 def test_set_by_node_id_path(pads):

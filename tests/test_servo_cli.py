@@ -65,7 +65,7 @@ def test_saved_run_has_tables_and_figures(full):
     names = {f["name"] for f in manifest["files"]}
     assert names == {"tables.parquet", "transients.parquet", "figure_3_9.png",
                      "leakage.parquet", "figure_3_11.png", "bending.parquet",
-                     "figure_3_13.png", "synthesis.parquet", "result.json"}
+                     "figure_3_13.png", "synthesis.parquet", "result.json", "study.json"}
     for png in ("figure_3_9.png", "figure_3_11.png", "figure_3_13.png"):
         assert (run / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     tables = pq.read_table(run / "tables.parquet").to_pylist()

@@ -30,7 +30,7 @@ def test_json_contract_and_stored_results(pads):
     assert manifest["overrides"] == ["run.runs=6", "run.duration=1h"]
     files = {f["name"] for f in manifest["files"]}
     assert files == {"updates.parquet", "runs.parquet", "timeseries.mcap", "figure_3_2.png",
-                     "result.json"}
+                     "result.json", "study.json"}
     updates = pq.read_table(run / "updates.parquet").to_pandas()
     assert len(updates) == 6 * 12
     assert {"error_rss_arcsec", "sqrt_trace_arcsec", "bias_error_x_deg_per_hr", "residual_1_arcsec",

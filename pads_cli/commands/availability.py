@@ -9,9 +9,9 @@ from pathlib import Path
 
 import click
 
-from .. import environment
+from .. import environment, runner
 from ..errors import StudyError, UserError
-from ..options import save_run, study_options
+from ..options import study_options
 from ..output import emit_json, saved_note, text_table
 from ..paths import STUDIES, shown
 from ..studyfile import Study, load_study
@@ -71,8 +71,6 @@ def availability(study_file, orbit, altitude_km, tle_file, catalog_source, mag_l
     without, each star's availability and what each rule removes.  STUDY.yaml is a
     pads-availability/1 file; without it, studies/availability/baseline.yaml.
     """
-    from ..schemas.availability import make_orbit, to_setup
-
     study = load_study(study_file or shown(BASELINE), "availability")
     study = _apply_options(study, orbit, altitude_km, tle_file, catalog_source, mag_limit,
                            mag_system, start, duration, step, select, overrides)
@@ -80,6 +78,25 @@ def availability(study_file, orbit, altitude_km, tle_file, catalog_source, mag_l
         raise UserError("--catalog-out needs --select-catalog")
     if catalog_out is not None and not Path(catalog_out).resolve().parent.is_dir():
         raise UserError(f"--catalog-out {catalog_out}: no such folder")
+    outcome = compute(study, select is not None)
+    if catalog_out is not None:
+        try:
+            Path(catalog_out).write_text(outcome.details["selected_text"])
+        except OSError as exc:
+            raise UserError(f"--catalog-out {catalog_out}: cannot write: "
+                            f"{exc.strerror or exc}") from None
+    run_id = runner.save(outcome, study, db, no_save)
+    if fmt == "json":
+        emit_json({**outcome.doc, "run_id": run_id})
+    else:
+        click.echo(render_text(outcome.doc, catalog_out, run_id is not None))
+    saved_note(run_id)
+
+
+def compute(study: Study, select: bool = False) -> runner.Outcome:
+    """Availability over the span of a validated study (and an on-board catalogue)."""
+    from ..schemas.availability import make_orbit, to_setup
+
     model = study.model
     setup = to_setup(model)
     cat, cat_file = environment.load_catalog(study, model.catalog)
@@ -92,33 +109,22 @@ def availability(study_file, orbit, altitude_km, tle_file, catalog_source, mag_l
         raise UserError(f"{where}: {exc}") from None
     if model.orbit.type == "tle":
         environment.check_tle_age(model.orbit, orbit_obj, setup.epoch, setup.duration_s)
-    result, selection = _run(study, setup, orbit_obj, cat, mags, select is not None)
+    result, selection = _run(study, setup, orbit_obj, cat, mags, select)
     doc = _document(study, setup, orbit_obj, cat, cat_file, mags, result, selection)
     selected_text = _selected_catalog_text(study, setup, cat, result, selection) if selection \
         else None
 
     def write(run):
-        run.summary = {k: doc[k] for k in ("n_epochs", "mean_available", "min_available",
-                                            "fraction_ge3_separated", "longest_gap_s")}
-        run.summary.update(orbit=doc["orbit"]["type"], catalog=doc["catalog"]["source"])
         _write_tables(run, doc, result, selection, cat, mags)
         _plot(result, selection, doc, run.path("availability.png"))
         if selected_text:
             run.path("selected_catalog.csv").write_text(selected_text)
-        run.write_json("result.json", doc)
 
-    if catalog_out is not None:
-        try:
-            Path(catalog_out).write_text(selected_text)
-        except OSError as exc:
-            raise UserError(f"--catalog-out {catalog_out}: cannot write: "
-                            f"{exc.strerror or exc}") from None
-    run_id = save_run(db, no_save, "availability", study, write)
-    if fmt == "json":
-        emit_json({**doc, "run_id": run_id})
-    else:
-        click.echo(render_text(doc, catalog_out, run_id is not None))
-    saved_note(run_id)
+    summary = {k: doc[k] for k in ("n_epochs", "mean_available", "min_available",
+                                    "fraction_ge3_separated", "longest_gap_s")}
+    summary.update(orbit=doc["orbit"]["type"], catalog=doc["catalog"]["source"])
+    return runner.Outcome(doc, write, lambda run_id: render_text(doc, None, run_id is not None),
+                          summary=summary, details={"selected_text": selected_text})
 
 
 # --------------------------------------------------------------------------- options

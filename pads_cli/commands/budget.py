@@ -10,8 +10,9 @@ import click
 from pads_models.budget import NodeResult, Rollup, Sweep, elasticity, rollup, sweep
 from pads_models.units import ARCSEC_PER_RAD, UNITS, UnitError, split_quantity, unit_kind
 
+from .. import runner
 from ..errors import UserError
-from ..options import save_run, study_options
+from ..options import study_options
 from ..output import csv_text, emit_json, markdown_table, saved_note, text_table
 from ..paths import STUDIES, shown
 from ..schemas.budget import to_budget
@@ -58,24 +59,9 @@ def budget(study_file, as_reported, sweep_spec, top, check, strict, overrides, f
     check is off while --set overrides are active).  Units: arcsec, 1 sigma per axis.
     """
     study = load_study(study_file or shown(BASELINE), "budget", overrides)
-    result = rollup(to_budget(study.model), as_reported, check_report=not study.overrides)
-    swept = run_sweep(study, sweep_spec, as_reported) if sweep_spec else None
-    doc = budget_document(study, result, top, parameter_elasticities(study), swept)
-
-    def write(run):
-        run.summary = {"total_sigma_arcsec": doc["total"]["sigma_arcsec"],
-                       "requirement_arcsec": doc["requirement_arcsec"],
-                       "requirement_met": doc["total"]["requirement_met"],
-                       "report_diffs": len(doc["report_check"]["diffs"]),
-                       "mode": doc["mode"]}
-        run.write_table("tree", tree_columns(result), {"mode": doc["mode"]})
-        if swept:
-            run.write_table("sweep", sweep_columns(swept), {"parameter": swept.parameter,
-                                                            "unit": swept.unit})
-            plot_sweep(swept, run.path("sweep.png"))
-        run.write_json("result.json", doc)
-
-    run_id = save_run(db, no_save, "budget", study, write)
+    outcome = compute(study, as_reported, sweep_spec, top)
+    run_id = runner.save(outcome, study, db, no_save)
+    result, swept, doc = outcome.details["rollup"], outcome.details["sweep"], outcome.doc
     if fmt == "json":
         emit_json({**doc, "run_id": run_id})
     elif fmt == "csv":
@@ -88,6 +74,28 @@ def budget(study_file, as_reported, sweep_spec, top, check, strict, overrides, f
     if strict and (doc["total"]["requirement_met"] is False
                    or any(n.over_allocation for n in result.nodes)):
         sys.exit(EXIT_EXCEEDED)
+
+
+def compute(study: Study, as_reported: bool = False, sweep_spec: str | None = None,
+            top: int = 6) -> runner.Outcome:
+    """Roll up a validated budget study (and sweep it if asked)."""
+    result = rollup(to_budget(study.model), as_reported, check_report=not study.overrides)
+    swept = run_sweep(study, sweep_spec, as_reported) if sweep_spec else None
+    doc = budget_document(study, result, top, parameter_elasticities(study), swept)
+
+    def write(run):
+        run.write_table("tree", tree_columns(result), {"mode": doc["mode"]})
+        if swept:
+            run.write_table("sweep", sweep_columns(swept), {"parameter": swept.parameter,
+                                                            "unit": swept.unit})
+            plot_sweep(swept, run.path("sweep.png"))
+
+    summary = {"total_sigma_arcsec": doc["total"]["sigma_arcsec"],
+               "requirement_arcsec": doc["requirement_arcsec"],
+               "requirement_met": doc["total"]["requirement_met"],
+               "report_diffs": len(doc["report_check"]["diffs"]), "mode": doc["mode"]}
+    return runner.Outcome(doc, write, lambda run_id: render_text(doc, result, swept, False),
+                          summary=summary, details={"rollup": result, "sweep": swept})
 
 
 # --------------------------------------------------------------------------- what-ifs

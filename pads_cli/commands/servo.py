@@ -16,8 +16,9 @@ import numpy as np
 
 from pads_models.units import ARCSEC_PER_RAD, FT_LB_IN_N_M, RAD_PER_DEG
 
+from .. import runner
 from ..errors import StudyError
-from ..options import save_run, study_options
+from ..options import study_options
 from ..output import emit_json, saved_note, text_table
 from ..paths import STUDIES, shown
 from ..studyfile import load_study
@@ -54,6 +55,17 @@ def servo_design(study_file, analyses, gimbal, overrides, fmt, db, no_save):
     printed gains are in the report's units (ft-lb, V).
     """
     study = load_study(study_file or shown(DEFAULT_STUDY), "servo", overrides)
+    outcome = compute(study, analyses, gimbal)
+    run_id = runner.save(outcome, study, db, no_save)
+    if fmt == "json":
+        emit_json({**outcome.doc, "run_id": run_id})
+    else:
+        click.echo(outcome.render(run_id))
+    saved_note(run_id)
+
+
+def compute(study, analyses: tuple[str, ...] = (), gimbal: str = "both") -> runner.Outcome:
+    """Run the chosen analyses (all by default) of a validated servo study."""
     chosen = [a for a in ANALYSES if not analyses or a in analyses]
     gimbals = [g for g in GIMBALS[gimbal] if g in study.model.synthesis.gimbals]
     if "synthesis" in chosen and not gimbals:
@@ -67,18 +79,8 @@ def servo_design(study_file, analyses, gimbal, overrides, fmt, db, no_save):
         raise StudyError(study.file, f"{exc}: raise it, or check for a very slow loop",
                          "simulation.max_duration") from None
     doc = servo_document(study, chosen, results)
-
-    def write(run):
-        run.summary = summary(doc)
-        write_outputs(run, results)
-        run.write_json("result.json", doc)
-
-    run_id = save_run(db, no_save, "servo", study, write)
-    if fmt == "json":
-        emit_json({**doc, "run_id": run_id})
-    else:
-        click.echo(render_text(doc))
-    saved_note(run_id)
+    return runner.Outcome(doc, lambda run: write_outputs(run, results),
+                          lambda run_id: render_text(doc), summary=summary(doc))
 
 
 # --------------------------------------------------------------------------- running

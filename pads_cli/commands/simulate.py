@@ -8,8 +8,9 @@ import sys
 
 import click
 
+from .. import runner
 from ..errors import StudyError, UserError
-from ..options import save_run, study_options
+from ..options import study_options
 from ..output import emit_json, saved_note, text_table
 from ..paths import STUDIES, shown
 from ..studyfile import Study, load_study
@@ -49,24 +50,26 @@ def simulate(study_file, runs, seed, duration, workers, overrides, fmt, db, no_s
     options = {"--runs": ("run.runs", runs), "--seed": ("run.seed", seed),
                "--duration": ("run.duration", duration), "--workers": ("run.workers", workers)}
     study = _load(study_file or shown(BASELINE), list(overrides), options)
+    outcome = compute(study)
+    run_id = runner.save(outcome, study, db, no_save)
+    if fmt == "json":
+        emit_json({**outcome.doc, "run_id": run_id})
+    else:
+        click.echo(outcome.render(run_id))
+    saved_note(run_id)
+
+
+def compute(study: Study) -> runner.Outcome:
+    """Run the Monte Carlo batch of a validated simulation study."""
     plan = Plan(study)
     result = execute(plan)
     doc = document(study, plan, result)
-
-    def write(run):
-        run.summary = {k: doc["metrics"][k] for k in ("steady_state_rss_arcsec",
-                                                      "time_to_10arcsec_s",
-                                                      "final_bias_error_deg_per_hr")}
-        run.summary["runs"] = doc["runs"]
-        run.summary["failed"] = doc["failed"]
-        write_outputs(run, study, plan, result, doc)
-
-    run_id = save_run(db, no_save, "simulation", study, write, seed=study.model.run.seed)
-    if fmt == "json":
-        emit_json({**doc, "run_id": run_id})
-    else:
-        click.echo(render_text(doc))
-    saved_note(run_id)
+    summary = {k: doc["metrics"][k] for k in ("steady_state_rss_arcsec", "time_to_10arcsec_s",
+                                              "final_bias_error_deg_per_hr")}
+    summary.update(runs=doc["runs"], failed=doc["failed"])
+    return runner.Outcome(doc, lambda run: write_outputs(run, study, plan, result, doc),
+                          lambda run_id: render_text(doc), seed=study.model.run.seed,
+                          summary=summary)
 
 
 def _load(path: str, overrides: list[str], options: dict) -> Study:
@@ -353,7 +356,6 @@ def write_outputs(run, study: Study, plan: Plan, result: dict, doc: dict) -> Non
         write_mcap(run.path("timeseries.mcap"), _unix_ns(plan.epoch), keep,
                    series, {k: v[keep] for k, v in u.items()}, doc["title"])
     plot_figure_3_2(result, doc, run.path("figure_3_2.png"))
-    run.write_json("result.json", doc)
 
 
 def _unix_ns(epoch) -> int:
