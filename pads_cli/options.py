@@ -26,6 +26,13 @@ def study_options(formats: tuple[str, ...]):
     return decorate
 
 
+def execution_options(f):
+    """--workers (and, for clusters, --executor and --scheduler): how to run, never what."""
+    f = click.option("--workers", type=click.IntRange(1, 256), default=1, show_default=True,
+                     help="Local worker processes (results are identical for any number).")(f)
+    return f
+
+
 def save_run(db: str | None, no_save: bool, kind: str, study, write: Callable[[RunWriter], None],
              seed: int | None = None) -> str | None:
     """Write a run completely or not at all; returns its id (None with --no-save)."""

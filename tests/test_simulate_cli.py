@@ -145,3 +145,12 @@ def test_a_sun_synchronous_orbit_with_the_bright_catalog(pads):
 def test_gyro_noise_given_twice_is_refused(pads):
     assert_user_error(pads, pads("simulate", "--set", "gyro.arw=0.001 deg/sqrt(hr)"),
                       "gyro", "not both")
+
+
+def test_workers_do_not_change_the_study_or_its_sha(pads):
+    one = pads.json("simulate", "--runs", "2", "--duration", "15 min", "--workers", "1")
+    two = pads.json("simulate", "--runs", "2", "--duration", "15 min", "--workers", "2")
+    m1, m2 = (json.loads((pads.db / "runs" / d["run_id"] / "manifest.json").read_text())
+              for d in (one, two))
+    assert m1["study_sha256"] == m2["study_sha256"]
+    assert (m1["execution"]["workers"], m2["execution"]["workers"]) == (1, 2)

@@ -10,7 +10,8 @@ import click
 
 from .. import runner
 from ..errors import StudyError, UserError
-from ..options import study_options
+from ..executors import IN_PROCESS, Execution
+from ..options import execution_options, study_options
 from ..output import emit_json, saved_note, text_table
 from ..paths import STUDIES, shown
 from ..studyfile import Study, load_study
@@ -34,7 +35,7 @@ Examples:
 @click.option("--runs", type=int, help="Monte Carlo runs [study: run.runs].")
 @click.option("--seed", type=int, help="Seed of SeedSequence(seed).spawn(runs) [run.seed].")
 @click.option("--duration", metavar="TIME", help="Simulated time, e.g. 2h [run.duration].")
-@click.option("--workers", type=int, help="Local worker processes [run.workers].")
+@execution_options
 @study_options(("table", "json"))
 def simulate(study_file, runs, seed, duration, workers, overrides, fmt, db, no_save):
     """Closed-loop simulation of PADS (Sec. 3.2): truth (orbit, earth-pointing vehicle with
@@ -48,10 +49,11 @@ def simulate(study_file, runs, seed, duration, workers, overrides, fmt, db, no_s
     Figure 3-2 plot.  The same seed gives the same bits with any number of workers.
     """
     options = {"--runs": ("run.runs", runs), "--seed": ("run.seed", seed),
-               "--duration": ("run.duration", duration), "--workers": ("run.workers", workers)}
+               "--duration": ("run.duration", duration)}
     study = _load(study_file or shown(BASELINE), list(overrides), options)
-    outcome = compute(study)
-    run_id = runner.save(outcome, study, db, no_save)
+    execution = Execution(workers=workers)
+    outcome = compute(study, execution)
+    run_id = runner.save(outcome, study, db, no_save, {"execution": execution.record()})
     if fmt == "json":
         emit_json({**outcome.doc, "run_id": run_id})
     else:
@@ -59,9 +61,9 @@ def simulate(study_file, runs, seed, duration, workers, overrides, fmt, db, no_s
     saved_note(run_id)
 
 
-def compute(study: Study) -> runner.Outcome:
+def compute(study: Study, execution: Execution = IN_PROCESS) -> runner.Outcome:
     """Run the Monte Carlo batch of a validated simulation study."""
-    plan = Plan(study)
+    plan = Plan(study, execution)
     result = execute(plan)
     doc = document(study, plan, result)
     summary = {k: doc["metrics"][k] for k in ("steady_state_rss_arcsec", "time_to_10arcsec_s",
@@ -94,7 +96,7 @@ class Plan:
     """Everything a validated study needs before running: library config, environment,
     seeds and chunks."""
 
-    def __init__(self, study: Study):
+    def __init__(self, study: Study, execution: Execution = IN_PROCESS):
         import numpy as np
 
         from pads_models import astro, catalog
@@ -123,7 +125,7 @@ class Plan:
         self.catalog = cat
         rules = make_rules(m.tracker, env_spec.exclusions)
         stars = catalog.directions_eci(cat, self.epoch.jd_tt)
-        check_memory(self.config, m.run)
+        check_memory(self.config, m.run, execution.workers)
         try:
             self.env, self.availability = sim.build_environment(
                 self.orbit, stars, mags, env_spec.catalog.mag_limit, rules, self.config,
@@ -133,7 +135,7 @@ class Plan:
         self.no_star_check(self.orbit, stars, mags, env_spec.catalog.mag_limit, rules)
         run = m.run
         self.seeds = np.random.SeedSequence(run.seed).spawn(run.runs)
-        self.workers = run.workers
+        self.execution = execution
         self.keep = set(range(min(run.timeseries_runs, run.runs)))
         self.chunks = [(self.config, self.env, self.seeds[i:i + run.chunk_runs], i,
                         sorted(k - i for k in self.keep if i <= k < i + run.chunk_runs))
@@ -168,13 +170,13 @@ def _utc_plus(epoch, t_s: float) -> str:
     return f"{y:04d}-{mo:02d}-{d:02d}T{int(h):02d}:{int(h * 60) % 60:02d}Z"
 
 
-def check_memory(config, run) -> None:
+def check_memory(config, run, workers: int) -> None:
     """Refuse, up front and with the estimate, a batch whose results would not fit."""
     n_dec = int(config.n_updates * config.steps_per_update / config.decimation_steps) + 1
     per_run = (config.n_updates * 32 + n_dec * 4) * 8
     series = min(run.timeseries_runs, run.runs) * n_dec * 24 * 8
     chunk = min(run.chunk_runs, run.runs) * (config.steps_per_update + 1) * 48 * 8
-    need = run.runs * per_run + series + run.workers * chunk + (
+    need = run.runs * per_run + series + workers * chunk + (
         config.n_updates * config.steps_per_update + 1) * 8 * 8
     available = _available_memory_bytes()
     if available is not None and need > 0.8 * available:
@@ -219,7 +221,7 @@ def execute(plan: Plan) -> dict:
         bar = click.progressbar(length=len(plan.chunks), label="simulating", file=sys.stderr)
         bar.__enter__()
     try:
-        parts = map_chunks(run_chunk, plan.chunks, plan.workers, bar.update if bar else None)
+        parts = map_chunks(run_chunk, plan.chunks, plan.execution, bar.update if bar else None)
     finally:
         if bar:
             bar.__exit__(None, None, None)

@@ -29,7 +29,6 @@ class RunSpec(StrictModel):
     duration: Quantity("time", positive=True) = 7200.0
     runs: Annotated[int, Field(ge=1)] = 20
     seed: Annotated[int, Field(ge=0)] = 1
-    workers: Annotated[int, Field(ge=1, le=256)] = 1
     chunk_runs: Annotated[int, Field(ge=1, le=10000)] = 50
     level1_period: Quantity("time", positive=True) = 0.2
     update_interval: Quantity("time", positive=True) = 300.0

@@ -13,8 +13,7 @@ run:
   duration: 2 hr
   runs: 20
   seed: 1
-  workers: 1
-  chunk_runs: 50                  # fixed blocks of runs: same bits for any number of workers
+  chunk_runs: 50                  # fixed blocks of runs: same bits for any --workers
   level1_period: 0.2 s            # Sec. 2.3.6 Level 1 (gyro processing, attitude, STM)
   update_interval: $update_interval
   decimation: 10 s                # time-series sampling for the plots and the MCAP file
