@@ -11,7 +11,7 @@ import pytest
 
 from pads_cli.store import list_runs
 
-from .conftest import run_process
+from .conftest import ROOT, run_process
 
 KILL_IN_COMMIT = """
 import os, signal, sys
@@ -145,3 +145,106 @@ def test_arrow_columns_from_numpy():
         arrow_column(np.zeros((2, 2)))
     with pytest.raises(TypeError):
         arrow_column([1, "a"])
+
+
+def test_list_filters(pads):
+    pads("budget")
+    pads("budget", str(ROOT / "studies" / "budget" / "pads_photon_nea.yaml"))
+    pads("availability", "--catalog", "table-3-5", "--duration", "1 hr")
+    assert {r["kind"] for r in pads.json("runs", "list", "--kind", "budget")["runs"]} == {"budget"}
+    assert len(pads.json("runs", "list", "--study", "pads_photon_nea")["runs"]) == 1
+    assert len(pads.json("runs", "list", "--since", "2000-01-01")["runs"]) == 3
+    assert pads.json("runs", "list", "--until", "2000-01-01")["runs"] == []
+    assert len(pads.json("runs", "list", "--status", "complete")["runs"]) == 3
+    result = pads("runs", "list", "--since", "yesterday")
+    assert result.exit_code == 2 and "expected a date" in result.stderr
+
+
+def test_rm_and_gc(pads):
+    pads("budget")
+    pads("budget")
+    first, second = (r["run_id"] for r in pads.json("runs", "list")["runs"])
+    result = pads("runs", "rm", first, "--yes")
+    assert result.exit_code == 0
+    assert [r["run_id"] for r in pads.json("runs", "list")["runs"]] == [second]
+    assert pads("runs", "rm", "nope", "--yes").exit_code == 2
+    leftover = pads.db / ".tmp" / "20260101T000000-budget-dead.123"
+    leftover.mkdir(parents=True)
+    assert pads("runs", "gc").exit_code == 0
+    assert leftover.exists()                       # too recent: could still be writing
+    assert pads("runs", "gc", "--older-than", "0").exit_code == 0
+    assert not leftover.exists()
+
+
+def test_truncated_and_corrupted_files_are_listed_as_damaged(pads):
+    pads("budget")
+    pads("budget")
+    pads("budget")
+    a, b, c = (pads.db / "runs" / r["run_id"] for r in pads.json("runs", "list")["runs"])
+    tree = a / "tree.parquet"
+    tree.write_bytes(tree.read_bytes()[:-20])                   # truncated
+    data = bytearray((b / "tree.parquet").read_bytes())
+    data[-3] ^= 0xFF                                            # footer magic broken
+    (b / "tree.parquet").write_bytes(bytes(data))
+    data = bytearray((c / "tree.parquet").read_bytes())
+    data[len(data) // 2] ^= 0xFF                                # same size, inner byte
+    (c / "tree.parquet").write_bytes(bytes(data))
+    listing = {r["run_id"]: r for r in pads.json("runs", "list")["runs"]}
+    assert listing[a.name]["status"] == "damaged" and "bytes" in listing[a.name]["problem"]
+    assert listing[b.name]["status"] == "damaged" and "not a valid Parquet" in \
+        listing[b.name]["problem"]
+    assert listing[c.name]["status"] == "complete"              # only sha256 sees this one
+    verified = {r["run_id"]: r for r in pads.json("runs", "list", "--verify")["runs"]}
+    assert verified[c.name]["status"] == "damaged" and "sha256" in verified[c.name]["problem"]
+
+
+def test_a_database_from_a_newer_pads_is_refused(pads):
+    pads("budget")
+    (pads.db / "pads-db.json").write_text('{"format": "pads-db/9"}')
+    result = pads("runs", "list")
+    assert result.exit_code == 2 and "newer pads (pads-db/9)" in result.stderr
+    result = pads("budget")
+    assert result.exit_code == 2 and "newer pads" in result.stderr
+
+
+def test_a_run_from_a_newer_pads_is_unsupported_and_an_older_one_migrated(pads):
+    pads("budget")
+    pads("budget")
+    new, old = pads.runs()
+    m = json.loads((new / "manifest.json").read_text())
+    (new / "manifest.json").write_text(json.dumps({**m, "format": "pads-run/7"}))
+    m = json.loads((old / "manifest.json").read_text())
+    resolved = json.loads((old / "study.json").read_text())
+    legacy = {k: v for k, v in m.items() if k not in ("format", "db_format")}
+    legacy["resolved_study"] = resolved                         # format 0 kept it inline
+    legacy["files"] = [f for f in legacy["files"] if f["name"] != "study.json"]
+    (old / "study.json").unlink()
+    (old / "manifest.json").write_text(json.dumps(legacy))
+    rows = {r["run_id"]: r for r in pads.json("runs", "list")["runs"]}
+    assert rows[new.name]["status"] == "unsupported"
+    assert "newer pads (pads-run/7)" in rows[new.name]["problem"]
+    assert rows[old.name]["status"] == "complete"
+    from pads_cli.store import read_manifest
+    entry = read_manifest(old)
+    assert entry.manifest["format"] == "pads-run/1"
+    assert entry.study_document()["parameters"]["update_interval"] == "5 min"
+
+
+@pytest.mark.parametrize("delay_s", [0.3, 0.9, 1.6, 2.4])
+def test_sigkill_during_a_simulation_leaves_nothing_visible(tmp_path, delay_s):
+    """Killed at any point (loading, simulating, writing Parquet or MCAP, committing): no
+    visible entry, or a complete one whose MCAP the mcap library reads."""
+    from mcap.reader import make_reader
+    db = tmp_path / "db"
+    proc = subprocess.Popen([sys.executable, "-m", "pads_cli", "simulate", "--db", str(db),
+                             "--runs", "100", "--set", "run.timeseries_runs=20"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    time.sleep(delay_s)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert_intact(db)
+    for entry in list_runs(db):
+        with open(entry.path / "timeseries.mcap", "rb") as fh:
+            assert make_reader(fh).get_summary().statistics.message_count > 0
+    listed = run_process("runs", "list", "--db", str(db))
+    assert listed.returncode == 0

@@ -1,9 +1,14 @@
-"""``pads runs``: list and show the runs of the study database."""
+"""``pads runs``: list, show, remove and clean up the runs of the study database."""
 
 from __future__ import annotations
 
+import shutil
+import time
+from datetime import datetime, timezone
+
 import click
 
+from ..errors import UserError
 from ..output import emit_json, text_table
 from ..store import find_run, list_runs, resolve_db
 
@@ -11,33 +16,69 @@ DB_OPTION = click.option("--db", metavar="PATH", envvar="PADS_DB", show_envvar=T
                          help="Study database folder [default: ./pads-results].")
 FORMAT_OPTION = click.option("--format", "fmt", type=click.Choice(("table", "json")),
                              default="table", show_default=True)
+KINDS = ("budget", "availability", "servo", "simulation")
+STATUSES = ("complete", "damaged", "unsupported")
 
 
-@click.group(epilog="\b\nExamples:\n  pads runs list\n  pads runs list --format json\n"
-                    "  pads runs show 20261214T0301")
+@click.group(epilog="\b\nExamples:\n  pads runs list\n  pads runs list --kind simulation "
+                    "--since 2026-12-01\n  pads runs show 20261214T0301\n  pads runs rm "
+                    "20261214T030150-budget-1a2b3c4d\n  pads runs gc")
 def runs():
     """The study database: every saved run, newest first."""
 
 
+def _date(value: str | None, option: str) -> str | None:
+    """An ISO date or time, normalised to the manifests' UTC text for comparison."""
+    if value is None:
+        return None
+    try:
+        stamp = datetime.fromisoformat(value.replace("Z", "+00:00"))
+    except ValueError:
+        raise UserError(f"{option} {value}: expected a date such as 2026-12-01 or "
+                        "2026-12-01T12:00:00Z") from None
+    if stamp.tzinfo is None:
+        stamp = stamp.replace(tzinfo=timezone.utc)
+    return stamp.astimezone(timezone.utc).isoformat(timespec="milliseconds").replace(
+        "+00:00", "Z")
+
+
 @runs.command("list", epilog="\b\nExamples:\n  pads runs list\n  pads runs list --kind budget"
-                             " --format json")
-@click.option("--kind", help="Only runs of this kind (budget, availability, servo, simulation).")
+                             " --format json\n  pads runs list --study geo_baseline --status "
+                             "complete\n  pads runs list --since 2026-12-01 --until 2026-12-15"
+                             "\n  pads runs list --verify")
+@click.option("--kind", type=click.Choice(KINDS), help="Only runs of this kind.")
+@click.option("--study", help="Only runs of this study (its file name without .yaml).")
+@click.option("--status", type=click.Choice(STATUSES), help="Only runs in this state.")
+@click.option("--since", metavar="DATE", help="Only runs started at or after DATE (UTC).")
+@click.option("--until", metavar="DATE", help="Only runs started before DATE (UTC).")
+@click.option("--sweep", "sweep_id", metavar="ID", help="Only the runs of this sweep.")
+@click.option("--verify", is_flag=True, help="Check every file against its sha256 (slower).")
 @DB_OPTION
 @FORMAT_OPTION
-def list_command(kind, db, fmt):
-    """List runs, newest first (damaged entries are listed as such)."""
-    entries = [e for e in list_runs(resolve_db(db))
-               if kind is None or (e.manifest or {}).get("kind") == kind]
+def list_command(kind, study, status, since, until, sweep_id, verify, db, fmt):
+    """List runs, newest first.  A run whose manifest or files are unreadable, truncated or
+    not valid Parquet is listed as damaged; one written by a newer pads as unsupported."""
+    since, until = _date(since, "--since"), _date(until, "--until")
+    rows = []
+    for entry in list_runs(resolve_db(db), verify):
+        row = entry.row()
+        if (kind and row["kind"] != kind) or (study and row["study"] != study) or \
+                (status and row["status"] != status) or \
+                (since and (row["started"] or "") < since) or \
+                (until and (row["started"] or "") >= until) or \
+                (sweep_id and (row["sweep"] or {}).get("id") != sweep_id):
+            continue
+        rows.append(row)
     if fmt == "json":
-        emit_json({"db": str(resolve_db(db)), "runs": [e.row() for e in entries]})
+        emit_json({"db": str(resolve_db(db)), "runs": rows})
         return
-    if not entries:
+    if not rows:
         click.echo(f"no runs in {resolve_db(db)}")
         return
-    rows = [[r["run_id"], r["kind"] or "", r["study"] or "", r["status"], r["started"] or "",
-             " ".join(r["overrides"]) or r["problem"]] for r in (e.row() for e in entries)]
-    click.echo(text_table(["run_id", "kind", "study", "status", "started", "overrides"], rows,
-                          "llllll"))
+    table = [[r["run_id"], r["kind"] or "", r["study"] or "", r["status"], r["started"] or "",
+              r["problem"] or " ".join(r["overrides"])] for r in rows]
+    click.echo(text_table(["run_id", "kind", "study", "status", "started",
+                           "overrides / problem"], table, "llllll"))
 
 
 @runs.command("show", epilog="\b\nExamples:\n  pads runs show 20261214T030150-budget-1a2b3c4d\n"
@@ -46,8 +87,9 @@ def list_command(kind, db, fmt):
 @DB_OPTION
 @FORMAT_OPTION
 def show_command(run_id, db, fmt):
-    """Show one run's manifest (RUN_ID may be a unique prefix)."""
-    entry = find_run(resolve_db(db), run_id)
+    """Show one run's manifest (RUN_ID may be a unique prefix); every file is checked
+    against its sha256."""
+    entry = find_run(resolve_db(db), run_id, verify=True)
     if fmt == "json":
         emit_json({"run_id": entry.run_id, "status": entry.status, "problem": entry.problem,
                    "manifest": entry.manifest})
@@ -56,13 +98,59 @@ def show_command(run_id, db, fmt):
     if m is None:
         click.echo(f"{entry.run_id}: damaged ({entry.problem})")
         return
+    if entry.problem:
+        click.echo(f"status           {entry.status}: {entry.problem}")
     for key in ("run_id", "kind", "study", "title", "status", "started", "finished",
                 "study_file", "schema", "study_sha256", "package_version", "seed"):
         click.echo(f"{key:16} {m.get(key)}")
     click.echo(f"{'overrides':16} {' '.join(m.get('overrides', [])) or '-'}")
+    if m.get("sweep"):
+        click.echo(f"{'sweep':16} {m['sweep']['id']} case {m['sweep']['case']}")
     click.echo(f"{'command':16} {' '.join(m.get('command', []))}")
     for key, value in (m.get("summary") or {}).items():
         click.echo(f"  {key:30} {value}")
     click.echo("files:")
     for f in m.get("files", []):
         click.echo(f"  {f['name']:30} {f['bytes']:>10} bytes  sha256 {f['sha256'][:16]}")
+
+
+@runs.command("rm", epilog="\b\nExamples:\n  pads runs rm 20261214T030150-budget-1a2b3c4d\n"
+                           "  pads runs rm 20261214T0301 20261214T0302 --yes")
+@click.argument("run_ids", nargs=-1, required=True, metavar="RUN_ID...")
+@click.option("--yes", is_flag=True, help="Do not ask for confirmation.")
+@DB_OPTION
+def rm_command(run_ids, yes, db):
+    """Remove runs (each RUN_ID may be a unique prefix).  A run is first renamed out of
+    sight, then deleted, so a half-removed run is never listed."""
+    database = resolve_db(db)
+    entries = [find_run(database, r) for r in run_ids]
+    if not yes and not click.confirm(f"remove {len(entries)} run(s) from {database}?",
+                                     err=True):
+        raise UserError("nothing removed")
+    trash = database / ".tmp"
+    trash.mkdir(parents=True, exist_ok=True)
+    for entry in entries:
+        doomed = trash / f"rm-{entry.run_id}-{time.time_ns()}"
+        entry.path.rename(doomed)
+        shutil.rmtree(doomed, ignore_errors=True)
+        click.echo(f"removed {entry.run_id}", err=True)
+
+
+@runs.command("gc", epilog="\b\nExamples:\n  pads runs gc\n  pads runs gc --older-than 0")
+@click.option("--older-than", "older_s", type=click.FloatRange(0), default=3600.0,
+              show_default=True, help="Only folders untouched for this many seconds (a run "
+                                      "still being written is left alone).")
+@DB_OPTION
+def gc_command(older_s, db):
+    """Remove the temporary folders that killed or interrupted runs left behind."""
+    tmp = resolve_db(db) / ".tmp"
+    if not tmp.is_dir():
+        click.echo("nothing to remove", err=True)
+        return
+    now = time.time()
+    removed = 0
+    for path in tmp.iterdir():
+        if now - path.stat().st_mtime >= older_s:
+            shutil.rmtree(path, ignore_errors=True) if path.is_dir() else path.unlink()
+            removed += 1
+    click.echo(f"removed {removed} temporary folder(s) from {tmp}", err=True)
