@@ -19,7 +19,13 @@ COMMANDS = {
                      "Star availability for any orbit (Sec. 3.2, Figure 3-1), catalog choice."),
     "simulate": ("pads_cli.commands.simulate", "simulate",
                  "Closed-loop simulation with Monte Carlo (Sec. 3.2, Figure 3-2, Table 3-7)."),
-    "runs": ("pads_cli.commands.runs", "runs", "List and show runs in the study database."),
+    "runs": ("pads_cli.commands.runs", "runs",
+             "List, show, remove and clean up runs in the study database."),
+    "compare": ("pads_cli.commands.compare", "compare",
+                "Runs side by side: results, study differences, overlay plot."),
+    "plot": ("pads_cli.commands.plot", "plot", "Regenerate a run's figures."),
+    "query": ("pads_cli.commands.query", "query",
+              "SQL over the study database's runs and tables (DuckDB, read-only)."),
 }
 
 

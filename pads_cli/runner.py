@@ -29,11 +29,14 @@ class Outcome:
     seed: int | None = None
     summary: dict = field(default_factory=dict)
     details: dict = field(default_factory=dict)     # kind-specific objects for other formats
+    options: dict = field(default_factory=dict)     # the compute() options, recorded
 
 
 def compute(study: Study, **options) -> Outcome:
     """Compute a validated study with its command's defaults (or ``options``)."""
-    return importlib.import_module(COMPUTE[study.kind]).compute(study, **options)
+    outcome = importlib.import_module(COMPUTE[study.kind]).compute(study, **options)
+    outcome.options = {k: v for k, v in options.items() if k != "execution"}
+    return outcome
 
 
 def save(outcome: Outcome, study: Study, db: str | None, no_save: bool,
@@ -42,7 +45,7 @@ def save(outcome: Outcome, study: Study, db: str | None, no_save: bool,
     manifest (e.g. the sweep a run belongs to)."""
     def write(run):
         run.summary = dict(outcome.summary)
-        run.extra = dict(extra or {})
+        run.extra = {"options": outcome.options, **(extra or {})}
         outcome.write(run)
         run.write_json("result.json", outcome.doc)
     return save_run(db, no_save, study.kind, study, write, seed=outcome.seed)

@@ -279,6 +279,16 @@ def load_study(path: str | Path, kind: str, overrides: tuple[str, ...] | list[st
     return _resolve(file, kind, version, doc, lines, tuple(overrides))
 
 
+def study_from_document(document: dict, file: str, overrides: tuple[str, ...] = ()) -> Study:
+    """A study from a recorded resolved document (as a run stores it), re-validated; ``file``
+    is where it was read from (relative paths resolve against its folder).  The recorded
+    overrides are already in the document; applying them again changes nothing."""
+    match = _SCHEMA.match(str(document.get("schema", "")))
+    if not match or match.group(1) not in SCHEMA_CLASSES:
+        raise StudyError(file, f"recorded study has no known schema ({document.get('schema')!r})")
+    return _resolve(file, match.group(1), int(match.group(2)), document, {}, tuple(overrides))
+
+
 def _resolve(file, kind, version, merged, lines, overrides) -> Study:
     doc = copy.deepcopy(merged)
     set_paths = {}

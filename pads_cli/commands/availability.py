@@ -78,7 +78,7 @@ def availability(study_file, orbit, altitude_km, tle_file, catalog_source, mag_l
         raise UserError("--catalog-out needs --select-catalog")
     if catalog_out is not None and not Path(catalog_out).resolve().parent.is_dir():
         raise UserError(f"--catalog-out {catalog_out}: no such folder")
-    outcome = compute(study, select is not None)
+    outcome = runner.compute(study, select=select is not None)
     if catalog_out is not None:
         try:
             Path(catalog_out).write_text(outcome.details["selected_text"])

@@ -59,7 +59,7 @@ def budget(study_file, as_reported, sweep_spec, top, check, strict, overrides, f
     check is off while --set overrides are active).  Units: arcsec, 1 sigma per axis.
     """
     study = load_study(study_file or shown(BASELINE), "budget", overrides)
-    outcome = compute(study, as_reported, sweep_spec, top)
+    outcome = runner.compute(study, as_reported=as_reported, sweep_spec=sweep_spec, top=top)
     run_id = runner.save(outcome, study, db, no_save)
     result, swept, doc = outcome.details["rollup"], outcome.details["sweep"], outcome.doc
     if fmt == "json":

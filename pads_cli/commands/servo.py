@@ -55,7 +55,7 @@ def servo_design(study_file, analyses, gimbal, overrides, fmt, db, no_save):
     printed gains are in the report's units (ft-lb, V).
     """
     study = load_study(study_file or shown(DEFAULT_STUDY), "servo", overrides)
-    outcome = compute(study, analyses, gimbal)
+    outcome = runner.compute(study, analyses=list(analyses), gimbal=gimbal)
     run_id = runner.save(outcome, study, db, no_save)
     if fmt == "json":
         emit_json({**outcome.doc, "run_id": run_id})
@@ -64,7 +64,8 @@ def servo_design(study_file, analyses, gimbal, overrides, fmt, db, no_save):
     saved_note(run_id)
 
 
-def compute(study, analyses: tuple[str, ...] = (), gimbal: str = "both") -> runner.Outcome:
+def compute(study, analyses: list[str] | tuple[str, ...] = (),
+            gimbal: str = "both") -> runner.Outcome:
     """Run the chosen analyses (all by default) of a validated servo study."""
     chosen = [a for a in ANALYSES if not analyses or a in analyses]
     gimbals = [g for g in GIMBALS[gimbal] if g in study.model.synthesis.gimbals]

@@ -1,0 +1,69 @@
+"""``pads query``: SQL over the study database (DuckDB, read-only)."""
+
+from __future__ import annotations
+
+import math
+
+import click
+
+from ..output import csv_text, emit_json, text_table
+from ..store import resolve_db
+
+EPILOG = """\b
+Examples:
+  pads query "SELECT kind, count(*) FROM runs GROUP BY kind"
+  pads query "SELECT study, avg(steady_state_rss_arcsec) FROM runs
+              WHERE kind = 'simulation' GROUP BY study ORDER BY 2"
+  pads query "SELECT run_id, node_id, sigma_arcsec FROM budget_tree WHERE depth = 0"
+  pads query "SELECT run, max(error_rss_arcsec) FROM simulation_updates GROUP BY run"
+  pads query --tables
+"""
+
+
+def _cell(value) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return "nan" if math.isnan(value) else f"{value:.6g}"
+    return str(value)
+
+
+@click.command(epilog=EPILOG)
+@click.argument("sql", required=False)
+@click.option("--tables", is_flag=True, help="List the tables (views) and their columns.")
+@click.option("--db", metavar="PATH", envvar="PADS_DB", show_envvar=True,
+              help="Study database folder [default: ./pads-results].")
+@click.option("--format", "fmt", type=click.Choice(("table", "json", "csv")), default="table",
+              show_default=True)
+def query(sql, tables, db, fmt):
+    """Run a read-only SQL query over the study database.
+
+    \b
+    Tables: runs (one row per run: run_id, kind, study, status, started, study_sha256,
+    seed, overrides, sweep_id, sweep_case, and each summary value as a column) and
+    <kind>_<table> for every Parquet table of the runs (budget_tree, simulation_updates,
+    simulation_runs, ...), each with a run_id column.  Only SELECT statements run.
+    """
+    from ..errors import UserError
+    from ..query import connect, run_query
+    database = resolve_db(db)
+    if tables:
+        con, names = connect(database)
+        listing = {n: [d[0] for d in con.execute(f'SELECT * FROM "{n}" LIMIT 0').description]
+                   for n in names}
+        if fmt == "json":
+            emit_json({"tables": listing})
+        else:
+            for name, cols in listing.items():
+                click.echo(f"{name}: {', '.join(cols)}")
+        return
+    if not sql:
+        raise UserError("query: give an SQL statement (or --tables)")
+    columns, rows = run_query(database, sql)
+    if fmt == "json":
+        emit_json({"columns": columns, "rows": [list(r) for r in rows]})
+    elif fmt == "csv":
+        click.echo(csv_text(columns, [[_cell(v) for v in r] for r in rows]))
+    else:
+        click.echo(text_table(columns, [[_cell(v) for v in r] for r in rows],
+                              "l" * len(columns)))

@@ -1,0 +1,81 @@
+"""Overlay plots of several runs of one kind, from their stored Parquet tables (for
+``pads compare``)."""
+
+from __future__ import annotations
+
+
+def _pyplot():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _table(entry, name: str):
+    import pyarrow.parquet as pq
+    return pq.read_table(entry.path / f"{name}.parquet").to_pydict()
+
+
+def _label(entry) -> str:
+    m = entry.manifest
+    return f"{entry.run_id[-8:]} {m['study']}" + (f" ({' '.join(m['overrides'])})"
+                                                   if m["overrides"] else "")
+
+
+def overlay(kind: str, entries: list, path: str) -> None:
+    """One PNG overlaying the runs: simulations, Figure 3-2 curves (mean RSS error and
+    sqrt(trace) after each update); budgets, element sigmas side by side; availability,
+    P(N); servo, the Table 3-8/3-9 simulated transients against the natural frequency."""
+    import numpy as np
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(9, 5), dpi=110)
+    for i, e in enumerate(entries):
+        color = f"C{i % 10}"
+        if kind == "simulation":
+            u = _table(e, "updates")
+            t, err, sig = (np.asarray(u[k], float) for k in ("t_s", "error_rss_arcsec",
+                                                            "sqrt_trace_arcsec"))
+            times = np.unique(t)
+            ax.plot(times / 60, [np.nanmean(err[t == x]) for x in times], color=color,
+                    marker=".", label=f"{_label(e)}: RSS error")
+            ax.plot(times / 60, [np.nanmean(sig[t == x]) for x in times], color=color,
+                    ls="--", label="sqrt(trace P_att)")
+        elif kind == "budget":
+            tree = _table(e, "tree")
+            top = [j for j, d in enumerate(tree["depth"]) if d == 0]
+            names = [tree["name"][j] for j in top]
+            width = 0.8 / len(entries)
+            x = np.arange(len(top)) + (i - (len(entries) - 1) / 2) * width
+            ax.bar(x, [tree["sigma_arcsec"][j] for j in top], width, color=color,
+                   label=_label(e))
+            ax.set_xticks(np.arange(len(top)), names, rotation=15, fontsize=8)
+        elif kind == "availability":
+            h = _table(e, "histogram")
+            width = 0.8 / len(entries)
+            ax.bar(np.asarray(h["n"]) + (i - (len(entries) - 1) / 2) * width, h["fraction"],
+                   width, color=color, label=_label(e))
+        elif kind == "servo":
+            tab = _table(e, "tables")
+            for kt in sorted(set(tab["KT_ft_lb_s_per_rad"])):
+                rows = [j for j, k in enumerate(tab["KT_ft_lb_s_per_rad"]) if k == kt]
+                ax.plot([tab["wn_rad_s"][j] for j in rows],
+                        [tab["transient_sim_arcsec"][j] for j in rows], color=color,
+                        marker="o", ls="-" if kt == min(tab["KT_ft_lb_s_per_rad"]) else "--",
+                        label=f"{_label(e)}: KT = {kt:g}")
+    titles = {"simulation": ("time (min)", "arcsec", "Figure 3-2 curves", "log"),
+              "budget": ("", "1-sigma per axis (arcsec)", "error budget elements", "linear"),
+              "availability": ("number of available stars N", "P(N)", "Figure 3-1", "linear"),
+              "servo": ("natural frequency wn (rad/s)", "simulated transient (arcsec)",
+                        "Tables 3-8 / 3-9", "log")}
+    xlabel, ylabel, title, scale = titles[kind]
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_yscale(scale)
+    if kind == "servo":
+        ax.set_xscale("log")
+    ax.set_title(f"{title}: {len(entries)} runs")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
