@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import functools
 import sys
 from typing import Callable
 
 import click
 
+from .executors import EXECUTORS, Execution
 from .store import RunWriter, resolve_db
 
 
@@ -27,10 +29,24 @@ def study_options(formats: tuple[str, ...]):
 
 
 def execution_options(f):
-    """--workers (and, for clusters, --executor and --scheduler): how to run, never what."""
-    f = click.option("--workers", type=click.IntRange(1, 256), default=1, show_default=True,
-                     help="Local worker processes (results are identical for any number).")(f)
-    return f
+    """--executor, --workers and --scheduler: how to run, never what.  The command receives
+    them as one checked ``execution`` argument (an executors.Execution)."""
+    @functools.wraps(f)
+    def command(*args, executor, workers, scheduler, **kwargs):
+        return f(*args, execution=Execution.from_options(executor, workers, scheduler), **kwargs)
+
+    command = click.option(
+        "--scheduler", metavar="ADDRESS",
+        help="Dask scheduler of --executor dask, e.g. tcp://10.0.0.5:8786.")(command)
+    command = click.option(
+        "--workers", type=click.IntRange(1, 256), default=1, show_default=True,
+        help="Worker processes of local and dask-local (results are identical for any "
+             "number).")(command)
+    command = click.option(
+        "--executor", type=click.Choice(EXECUTORS), default="local", show_default=True,
+        help="local: this process or a process pool; dask: the cluster at --scheduler; "
+             "dask-local: a Dask cluster started on this machine (docs/cluster.md).")(command)
+    return command
 
 
 def save_run(db: str | None, no_save: bool, kind: str, study, write: Callable[[RunWriter], None],

@@ -37,7 +37,7 @@ Examples:
 @click.option("--duration", metavar="TIME", help="Simulated time, e.g. 2h [run.duration].")
 @execution_options
 @study_options(("table", "json"))
-def simulate(study_file, runs, seed, duration, workers, overrides, fmt, db, no_save):
+def simulate(study_file, runs, seed, duration, execution, overrides, fmt, db, no_save):
     """Closed-loop simulation of PADS (Sec. 3.2): truth (orbit, earth-pointing vehicle with
     a limit cycle, gyros, star tracker) and the flight software of Sec. 5 (gyro reference,
     star selection, 6-state Kalman filter), over a Monte Carlo batch.
@@ -46,12 +46,12 @@ def simulate(study_file, runs, seed, duration, workers, overrides, fmt, db, no_s
     RSS error after each update, the time to reach 10 arcsec, the steady-state error, the
     final bias error, NEES/NIS against their chi-square bounds and the cumulative measure;
     saves per-run and per-update Parquet tables, an MCAP time series (Foxglove) and a
-    Figure 3-2 plot.  The same seed gives the same bits with any number of workers.
+    Figure 3-2 plot.  The same seed gives the same bits whichever executor and however many
+    workers run it.
     """
     options = {"--runs": ("run.runs", runs), "--seed": ("run.seed", seed),
                "--duration": ("run.duration", duration)}
     study = _load(study_file or shown(BASELINE), list(overrides), options)
-    execution = Execution(workers=workers)
     outcome = compute(study, execution)
     run_id = runner.save(outcome, study, db, no_save, {"execution": execution.record()})
     if fmt == "json":
