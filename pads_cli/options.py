@@ -17,6 +17,8 @@ def study_options(formats: tuple[str, ...]):
     def decorate(f):
         f = click.option("--no-save", is_flag=True,
                          help="Do not save the run in the study database.")(f)
+        f = click.option("--rerun", is_flag=True,
+                         help="With a sweep: run again the cases already complete.")(f)
         f = click.option("--db", metavar="PATH", envvar="PADS_DB", show_envvar=True,
                          help="Study database folder [default: ./pads-results].")(f)
         f = click.option("--format", "fmt", type=click.Choice(formats), default=formats[0],

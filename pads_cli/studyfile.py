@@ -16,7 +16,7 @@ import importlib
 import json
 import re
 import typing
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from decimal import Decimal, InvalidOperation
 from pathlib import Path
 
@@ -182,6 +182,8 @@ class Study:
     overrides: tuple[str, ...] = ()
     lines: dict = field(default_factory=dict, repr=False, compare=False)
     merged: dict = field(default_factory=dict, repr=False, compare=False)
+    sweep: object = None            # the file's ``sweep:`` section (pads_cli.sweeps)
+    expectations: object = None     # its ``expectations:`` section (pads_cli.regress)
 
     @property
     def name(self) -> str:
@@ -218,6 +220,8 @@ def _read_document(path: Path, depth: int = 0) -> tuple[dict, dict]:
     if depth >= MAX_BASE_DEPTH:
         raise StudyError(file, f"more than {MAX_BASE_DEPTH} nested bases (a cycle?)", "base")
     base, _ = _read_document(path.parent / base_name, depth + 1)
+    for own in ("sweep", "expectations"):     # a base's sweep and expectations are its own
+        base.pop(own, None)
     if base.get("schema") != doc.get("schema"):
         raise StudyError(file, f"base '{base_name}' is a {base.get('schema')} study, this file "
                                f"is {doc.get('schema')}", "base", lines.get(("base",)))
@@ -276,7 +280,27 @@ def load_study(path: str | Path, kind: str, overrides: tuple[str, ...] | list[st
         known = ", ".join(f"pads-{kind}/{v}" for v in SCHEMA_CLASSES[kind])
         raise StudyError(file, f"unsupported version {schema!r} (this pads reads {known})",
                          "schema", lines.get(("schema",)))
-    return _resolve(file, kind, version, doc, lines, tuple(overrides))
+    sweep, expectations = doc.pop("sweep", None), doc.pop("expectations", None)
+    study = _resolve(file, kind, version, doc, lines, tuple(overrides))
+    if expectations is not None:
+        from .regress import parse_expectations
+        study = replace(study, expectations=parse_expectations(file, lines, expectations))
+    if sweep is None:
+        return study
+    from .sweeps import parse_sweep
+    return replace(study, sweep=parse_sweep(study, sweep))
+
+
+def study_kind(path: str | Path) -> str:
+    """The kind a study file declares (``schema: pads-<kind>/<n>``), checked."""
+    path = Path(path)
+    doc, lines = _read_document(path)
+    match = _SCHEMA.match(str(doc.get("schema", "")))
+    if not match or match.group(1) not in SCHEMA_CLASSES:
+        raise StudyError(str(path), f"expected a 'schema: pads-<kind>/1' line with a known kind "
+                                    f"({', '.join(SCHEMA_CLASSES)}), got {doc.get('schema')!r}",
+                         "schema", lines.get(("schema",)))
+    return match.group(1)
 
 
 def study_from_document(document: dict, file: str, overrides: tuple[str, ...] = ()) -> Study:
@@ -475,8 +499,10 @@ def validation_study_error(exc: ValidationError, data, file, lines, cls, set_pat
     if kind == "missing":
         message = f"missing required key '{path[-1]}'"
     elif kind == "extra_forbidden":
-        close = difflib.get_close_matches(str(path[-1]), sorted(_field_names(cls) -
-                                                                {str(path[-1])}), n=1)
+        names = _field_names(cls)
+        if len(path) == 1 and isinstance(data.get("parameters"), dict):
+            names |= set(data["parameters"])          # a misspelt --set of a parameter
+        close = difflib.get_close_matches(str(path[-1]), sorted(names - {str(path[-1])}), n=1)
         message = f"unknown key '{path[-1]}'" + (f" (did you mean '{close[0]}'?)" if close else "")
     else:
         message = re.sub(r"^(Value error|Assertion failed), ", "", msg)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import click
 
-from .. import environment, runner
+from .. import environment, runner, sweeps
 from ..errors import StudyError, UserError
 from ..options import study_options
 from ..output import emit_json, saved_note, text_table
@@ -59,7 +59,7 @@ Examples:
 @study_options(("table", "json"))
 def availability(study_file, orbit, altitude_km, tle_file, catalog_source, mag_limit,
                  mag_system, start, duration, step, select, catalog_out, overrides, fmt, db,
-                 no_save):
+                 no_save, rerun):
     """Star availability over a span (Sec. 3.2, Figure 3-1).
 
     A star is available when it is inside the gimbal field of regard (outer +/-45 deg,
@@ -78,6 +78,11 @@ def availability(study_file, orbit, altitude_km, tle_file, catalog_source, mag_l
         raise UserError("--catalog-out needs --select-catalog")
     if catalog_out is not None and not Path(catalog_out).resolve().parent.is_dir():
         raise UserError(f"--catalog-out {catalog_out}: no such folder")
+    if study.sweep is not None:
+        if catalog_out is not None:
+            raise UserError("--catalog-out takes a single study, not a sweep")
+        return sweeps.run_and_print(study, {"select": select is not None}, db, no_save, rerun,
+                                    fmt)
     outcome = runner.compute(study, select=select is not None)
     if catalog_out is not None:
         try:

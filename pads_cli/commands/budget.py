@@ -10,7 +10,7 @@ import click
 from pads_models.budget import NodeResult, Rollup, Sweep, elasticity, rollup, sweep
 from pads_models.units import ARCSEC_PER_RAD, UNITS, UnitError, split_quantity, unit_kind
 
-from .. import runner
+from .. import runner, sweeps
 from ..errors import UserError
 from ..options import study_options
 from ..output import csv_text, emit_json, markdown_table, saved_note, text_table
@@ -49,7 +49,8 @@ Examples:
 @click.option("--strict", is_flag=True,
               help=f"Exit {EXIT_EXCEEDED} when the requirement or an allocation is exceeded.")
 @study_options(("table", "markdown", "csv", "json"))
-def budget(study_file, as_reported, sweep_spec, top, check, strict, overrides, fmt, db, no_save):
+def budget(study_file, as_reported, sweep_spec, top, check, strict, overrides, fmt, db, no_save,
+           rerun):
     """Roll up an error budget (Sec. 3.1): system -> assembly -> source.
 
     STUDY.yaml is a pads-budget/1 file; without it the built-in baseline
@@ -59,7 +60,10 @@ def budget(study_file, as_reported, sweep_spec, top, check, strict, overrides, f
     check is off while --set overrides are active).  Units: arcsec, 1 sigma per axis.
     """
     study = load_study(study_file or shown(BASELINE), "budget", overrides)
-    outcome = runner.compute(study, as_reported=as_reported, sweep_spec=sweep_spec, top=top)
+    options = {"as_reported": as_reported, "sweep_spec": sweep_spec, "top": top}
+    if study.sweep is not None:
+        return sweeps.run_and_print(study, options, db, no_save, rerun, fmt)
+    outcome = runner.compute(study, **options)
     run_id = runner.save(outcome, study, db, no_save)
     result, swept, doc = outcome.details["rollup"], outcome.details["sweep"], outcome.doc
     if fmt == "json":

@@ -16,7 +16,7 @@ import numpy as np
 
 from pads_models.units import ARCSEC_PER_RAD, FT_LB_IN_N_M, RAD_PER_DEG
 
-from .. import runner
+from .. import runner, sweeps
 from ..errors import StudyError
 from ..options import study_options
 from ..output import emit_json, saved_note, text_table
@@ -46,7 +46,7 @@ Examples:
 @click.option("--gimbal", type=click.Choice(tuple(GIMBALS)), default="both", show_default=True,
               help="Gimbal(s) to synthesise.")
 @study_options(("table", "json"))
-def servo_design(study_file, analyses, gimbal, overrides, fmt, db, no_save):
+def servo_design(study_file, analyses, gimbal, overrides, fmt, db, no_save, rerun):
     """Gimbal servo analysis and synthesis (Sec. 3.3).
 
     STUDY.yaml is a pads-servo/1 file; without it studies/servo/pads_sta.yaml reproduces
@@ -55,7 +55,10 @@ def servo_design(study_file, analyses, gimbal, overrides, fmt, db, no_save):
     printed gains are in the report's units (ft-lb, V).
     """
     study = load_study(study_file or shown(DEFAULT_STUDY), "servo", overrides)
-    outcome = runner.compute(study, analyses=list(analyses), gimbal=gimbal)
+    options = {"analyses": list(analyses), "gimbal": gimbal}
+    if study.sweep is not None:
+        return sweeps.run_and_print(study, options, db, no_save, rerun, fmt)
+    outcome = runner.compute(study, **options)
     run_id = runner.save(outcome, study, db, no_save)
     if fmt == "json":
         emit_json({**outcome.doc, "run_id": run_id})

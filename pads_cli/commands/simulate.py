@@ -8,7 +8,7 @@ import sys
 
 import click
 
-from .. import runner
+from .. import runner, sweeps
 from ..errors import StudyError, UserError
 from ..executors import IN_PROCESS, Execution
 from ..options import execution_options, study_options
@@ -37,7 +37,7 @@ Examples:
 @click.option("--duration", metavar="TIME", help="Simulated time, e.g. 2h [run.duration].")
 @execution_options
 @study_options(("table", "json"))
-def simulate(study_file, runs, seed, duration, execution, overrides, fmt, db, no_save):
+def simulate(study_file, runs, seed, duration, execution, overrides, fmt, db, no_save, rerun):
     """Closed-loop simulation of PADS (Sec. 3.2): truth (orbit, earth-pointing vehicle with
     a limit cycle, gyros, star tracker) and the flight software of Sec. 5 (gyro reference,
     star selection, 6-state Kalman filter), over a Monte Carlo batch.
@@ -52,7 +52,10 @@ def simulate(study_file, runs, seed, duration, execution, overrides, fmt, db, no
     options = {"--runs": ("run.runs", runs), "--seed": ("run.seed", seed),
                "--duration": ("run.duration", duration)}
     study = _load(study_file or shown(BASELINE), list(overrides), options)
-    outcome = compute(study, execution)
+    if study.sweep is not None:
+        return sweeps.run_and_print(study, {"execution": execution}, db, no_save, rerun, fmt,
+                                    {"execution": execution.record()})
+    outcome = runner.compute(study, execution=execution)
     run_id = runner.save(outcome, study, db, no_save, {"execution": execution.record()})
     if fmt == "json":
         emit_json({**outcome.doc, "run_id": run_id})
