@@ -24,6 +24,8 @@ COMMANDS = {
     "compare": ("pads_cli.commands.compare", "compare",
                 "Runs side by side: results, study differences, overlay plot."),
     "plot": ("pads_cli.commands.plot", "plot", "Regenerate a run's figures."),
+    "regress": ("pads_cli.commands.regress", "regress",
+                "Check the studies' expected results (report values, baselines); CI gate."),
     "query": ("pads_cli.commands.query", "query",
               "SQL over the study database's runs and tables (DuckDB, read-only)."),
 }

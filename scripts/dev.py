@@ -4,7 +4,8 @@
     python3 scripts/dev.py run [PADS ARGS...]    create .venv, install, run the main job: the
                                                  report's analyses on the built-in studies
                                                  (or `pads PADS ARGS...`)
-    python3 scripts/dev.py test [PYTEST ARGS...] create .venv, install, run the test suite
+    python3 scripts/dev.py test [PYTEST ARGS...] create .venv, install, run the test suite, then
+                                                 the regression of the report's studies
 
 The virtual environment is (re)installed only when pyproject.toml or constraints.txt change.
 """
@@ -52,7 +53,12 @@ def main(argv: list[str]) -> int:
         return 2
     ensure_venv()
     if argv[0] == "test":
-        return subprocess.run([str(BIN / "python"), "-m", "pytest"] + argv[1:],
+        code = subprocess.run([str(BIN / "python"), "-m", "pytest"] + argv[1:],
+                              cwd=ROOT).returncode
+        if code or argv[1:]:
+            return code
+        print("\n$ pads regress --junit regress-junit.xml", file=sys.stderr, flush=True)
+        return subprocess.run([str(BIN / "pads"), "regress", "--junit", "regress-junit.xml"],
                               cwd=ROOT).returncode
     for args in [argv[1:]] if argv[1:] else MAIN_JOB:
         print(f"\n$ pads {' '.join(args)}", file=sys.stderr, flush=True)

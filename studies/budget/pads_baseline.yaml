@@ -165,3 +165,21 @@ elements:
     reported: {sigma: 0.5, var: 0.25}
 
 reported_total: {sigma: 2.33, allocation: 3.6}   # Table 3-1 "Total RSS" row
+
+# pads regress: the report's numbers (budget-spec.md Sec. 1 and 6.3; tolerance half a unit in
+# the last digit of the notes' four-decimal vectors)
+expectations:
+  metrics:
+    - {path: sta.sigma_arcsec, value: 1.7295, tolerance: 5.0e-4, source: "Table 3-2 total 1.73"}
+    - {path: sea.sigma_arcsec, value: 0.6024, tolerance: 5.0e-4, source: "Table 3-3 total 0.6"}
+    - {path: gra.sigma_arcsec, value: 1.2410, tolerance: 5.0e-4, source: "Table 3-4 total 1.24"}
+    - {path: rba.sigma_arcsec, value: 0.5, tolerance: 5.0e-4, source: "Table 3-1"}
+    - {path: computation.sigma_arcsec, value: 0.5, tolerance: 5.0e-4, source: "Table 3-1"}
+    - {path: total.sigma_arcsec, value: 2.3225, tolerance: 5.0e-4, source: "Table 3-1 (prints 2.33 from GRA 1.25)"}
+    - {path: total.allocation_arcsec, value: 3.5721, tolerance: 5.0e-4, source: "Table 3-1 prints 3.6"}
+    - {path: requirement_arcsec, value: 3.6, tolerance: 1.0e-9, source: "0.001 deg"}
+    - {path: gra_bias.sigma_arcsec, value: 0.6, tolerance: 5.0e-3, source: "Table 3-4"}
+    - {path: gra_random_drift.sigma_arcsec, value: 0.9, tolerance: 5.0e-3, source: "Table 3-4"}
+    - {path: gra_scale_factor.sigma_arcsec, value: 0.54, tolerance: 5.0e-3, source: "Table 3-4"}
+    - {path: gra_ia_alignment.sigma_arcsec, value: 0.2618, tolerance: 5.0e-4, source: "10 arcsec x 1.5 deg (Table 3-4 prints 0.27)"}
+    - {path: gra_pulse_weight.sigma_arcsec, value: 0.1, tolerance: 5.0e-3, source: "Table 3-4"}

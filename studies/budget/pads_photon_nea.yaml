@@ -24,3 +24,9 @@ replace:
     type: random
     reported: {sigma: 1.24}      # Sec. 4.1.1 "NEA = 1.24 arc seconds"
     source: Sec. 4.1.1 photometry
+
+expectations:
+  metrics:
+    - {path: ssu_nea.sigma_arcsec, value: 1.24, tolerance: 5.0e-3, source: "Sec. 4.1.1 NEA = 1.24"}
+    - {path: sta.sigma_arcsec, value: 1.758, tolerance: 1.0e-3, source: "budget-spec.md 6.3"}
+    - {path: total.sigma_arcsec, value: 2.344, tolerance: 1.0e-3, source: "budget-spec.md 6.3"}

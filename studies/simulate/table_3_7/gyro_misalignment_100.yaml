@@ -3,3 +3,9 @@ schema: pads-simulation/1
 base: ../geo_baseline.yaml
 title: "Table 3-7: gyro misalignment 100 arcsec (constant)"
 gyro: {misalignment: 100 arcsec}
+
+expectations:
+  set: [run.runs=20]
+  metrics:
+    - {path: metrics.final_bias_error_deg_per_hr, ratio_to: ../geo_baseline.yaml, at_least: 1.5, source: "10x expected: shows in the bias estimate"}
+    - {path: metrics.final_bias_error_deg_per_hr, baseline: true, rel_tolerance: 0.01}

@@ -3,3 +3,9 @@ schema: pads-simulation/1
 base: ../geo_baseline.yaml
 title: "Table 3-7: gyro noise 0.05 deg/hr (1 s smoothing), state noise covariance unchanged"
 gyro: {noise: 0.05 deg/hr}
+
+expectations:
+  set: [run.runs=20]
+  metrics:
+    - {path: metrics.steady_state_rss_arcsec, ratio_to: ../geo_baseline.yaml, at_least: 1.0, source: "C9: random drift degrades"}
+    - {path: metrics.steady_state_rss_arcsec, baseline: true, rel_tolerance: 0.01}

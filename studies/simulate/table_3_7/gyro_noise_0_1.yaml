@@ -3,3 +3,9 @@ schema: pads-simulation/1
 base: ../geo_baseline.yaml
 title: "Table 3-7: gyro noise 0.1 deg/hr (1 s smoothing), state noise covariance unchanged"
 gyro: {noise: 0.1 deg/hr}
+
+expectations:
+  set: [run.runs=20]
+  metrics:
+    - {path: metrics.steady_state_rss_arcsec, ratio_to: gyro_noise_0_05.yaml, at_least: 1.0, source: "C9: monotonic in the random drift"}
+    - {path: metrics.steady_state_rss_arcsec, baseline: true, rel_tolerance: 0.01}
