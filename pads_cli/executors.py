@@ -72,10 +72,6 @@ _SINGLE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_
                   "NUMBA_NUM_THREADS": "1"}
 
 
-def _init_worker() -> None:
-    os.environ.update(_SINGLE_THREAD)
-
-
 def map_chunks(fn: Callable, chunks: Iterable, execution: Execution = IN_PROCESS,
                progress: Callable[[int], None] | None = None) -> list:
     """[fn(c) for c in chunks], in order, where ``execution`` says: in this process
@@ -93,8 +89,7 @@ def map_chunks(fn: Callable, chunks: Iterable, execution: Execution = IN_PROCESS
                 progress(1)
         return out
     context = multiprocessing.get_context("fork" if os.name == "posix" else "spawn")
-    with ProcessPoolExecutor(max_workers=min(workers, len(chunks)), mp_context=context,
-                             initializer=_init_worker) as pool:
+    with ProcessPoolExecutor(max_workers=min(workers, len(chunks)), mp_context=context) as pool:
         futures = [pool.submit(fn, chunk) for chunk in chunks]
         out = []
         for future in futures:

@@ -42,8 +42,8 @@ def execution_options(f):
         help="Dask scheduler of --executor dask, e.g. tcp://10.0.0.5:8786.")(command)
     command = click.option(
         "--workers", type=click.IntRange(1, 256), default=1, show_default=True,
-        help="Worker processes of local and dask-local (results are identical for any "
-             "number).")(command)
+        help="Worker processes of local and dask-local, for Monte Carlo chunks and sweep "
+             "cases (results are identical for any number).")(command)
     command = click.option(
         "--executor", type=click.Choice(EXECUTORS), default="local", show_default=True,
         help="local: this process or a process pool; dask: the cluster at --scheduler; "

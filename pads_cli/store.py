@@ -116,33 +116,18 @@ def _strings(items, mask):
                                  null_count=nulls)
 
 
-class RunWriter:
-    """Collects a run's files in a temporary folder; ``commit`` makes the run visible."""
+class RunFiles:
+    """The files of a run being assembled in a folder (Parquet tables, JSON, anything
+    written through ``path``)."""
 
-    def __init__(self, db: Path, kind: str, study, command: list[str], seed: int | None = None):
-        self.db, self.kind, self.study = db, kind, study
-        self.started = utc_now()
-        self.seed = seed
-        self.command = command
-        self.run_id = self._new_id()
-        self.tmp = db / ".tmp" / f"{self.run_id}.{os.getpid()}"
-        check_db_format(db)
-        try:
-            self.tmp.mkdir(parents=True)
-            mark_db(db)
-        except OSError as exc:
-            raise UserError(f"{db}: cannot write the study database: "
-                            f"{exc.strerror or exc}") from None
+    def __init__(self, folder: Path, kind: str):
+        self.tmp, self.kind = folder, kind
+        self.files: list[str] = []
         self.summary: dict = {}
         self.extra: dict = {}
-        self.files: list[str] = []
-
-    def _new_id(self) -> str:
-        stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%S")
-        return f"{stamp}-{self.kind}-{secrets.token_hex(4)}"
 
     def path(self, name: str) -> Path:
-        """Where to write a file of this run (inside the temporary folder)."""
+        """Where to write a file of this run (inside its folder)."""
         self.files.append(name)
         return self.tmp / name
 
@@ -159,6 +144,35 @@ class RunWriter:
 
     def write_json(self, name: str, obj) -> None:
         self.path(name).write_text(json.dumps(obj, indent=2, default=str) + "\n")
+
+    def contents(self) -> dict[str, bytes]:
+        """Every file written so far, by name (to send a run computed elsewhere)."""
+        return {name: (self.tmp / name).read_bytes() for name in self.files}
+
+
+class RunWriter(RunFiles):
+    """Collects a run's files in a temporary folder of the database; ``commit`` makes the run
+    visible."""
+
+    def __init__(self, db: Path, kind: str, study, command: list[str], seed: int | None = None):
+        self.db, self.study = db, study
+        self.started = utc_now()
+        self.seed = seed
+        self.command = command
+        self.kind = kind
+        self.run_id = self._new_id()
+        super().__init__(db / ".tmp" / f"{self.run_id}.{os.getpid()}", kind)
+        check_db_format(db)
+        try:
+            self.tmp.mkdir(parents=True)
+            mark_db(db)
+        except OSError as exc:
+            raise UserError(f"{db}: cannot write the study database: "
+                            f"{exc.strerror or exc}") from None
+
+    def _new_id(self) -> str:
+        stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%S")
+        return f"{stamp}-{self.kind}-{secrets.token_hex(4)}"
 
     def manifest(self, status: str) -> dict:
         """The run's manifest: small, so that listing ten thousand runs stays fast (the

@@ -51,6 +51,9 @@ class SourceFloat(float):
     def __deepcopy__(self, memo):
         return self
 
+    def __reduce__(self):                       # picklable, for worker processes
+        return SourceFloat, (float(self), self.text)
+
 
 def decimals_of(value: float) -> int:
     """Decimals as written in the file (0.60 -> 2), or of the shortest repr otherwise."""

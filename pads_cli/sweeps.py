@@ -111,37 +111,76 @@ def _short(value) -> str:
     return (value if isinstance(value, str) else json.dumps(value)).replace(" ", "")
 
 
+def compute_case(task: tuple) -> dict:
+    """One sweep case, where an executor puts it: the study rebuilt from its resolved
+    document, computed, and its files returned as bytes (the client writes the run, so the
+    workers need no access to the study database)."""
+    import tempfile
+    from pathlib import Path
+
+    from . import runner
+    from .store import RunFiles
+    from .studyfile import study_from_document
+    kind, document, file, overrides, options = task
+    case_study = study_from_document(document, file, overrides)
+    outcome = runner.compute(case_study, **options)
+    with tempfile.TemporaryDirectory() as scratch:
+        files = RunFiles(Path(scratch), kind)
+        outcome.write(files)
+        contents = files.contents()
+    return {"doc": outcome.doc, "summary": outcome.summary, "options": outcome.options,
+            "seed": outcome.seed, "files": contents}
+
+
 def run(study: Study, options: dict, db: str | None, no_save: bool, rerun: bool,
         extra: dict | None = None) -> dict:
-    """Run (or skip) every case; returns the sweep document."""
-    from . import runner
+    """Run (or skip) every case; returns the sweep document.  The cases go to the executor
+    of ``options["execution"]`` (if any), one case per task; each case runs its own Monte
+    Carlo in its worker."""
+    from .executors import IN_PROCESS, map_chunks
+    from .options import save_run
     from .store import list_runs, resolve_db
 
     sweep: Sweep = study.sweep
+    execution = options.get("execution", IN_PROCESS)
+    case_options = {k: v for k, v in options.items() if k != "execution"}
     done = {}
     if not rerun:
         for e in list_runs(resolve_db(db)):
             m = e.manifest or {}
             if e.usable and m.get("status") == "complete" and m.get("kind") == study.kind and \
-                    (m.get("options") or {}) == _jsonable(options):
+                    (m.get("options") or {}) == _jsonable(case_options):
                 done.setdefault(m["study_sha256"], e)
-    rows = []
-    bar = click.progressbar(sweep.cases, label=f"sweep {sweep.id}", file=sys.stderr,
-                            hidden=not sys.stderr.isatty(), item_show_func=lambda c: c and c.name)
+    todo = [(i, c) for i, c in enumerate(sweep.cases) if c.study.sha256 not in done]
+    tasks = [(study.kind, c.study.document, c.study.file, c.overrides, case_options)
+             for _, c in todo]
+    bar = click.progressbar(length=len(tasks), label=f"sweep {sweep.id}", file=sys.stderr,
+                            hidden=not sys.stderr.isatty())
     with bar:
-        for index, case in enumerate(bar):
-            previous = done.get(case.study.sha256)
-            if previous is not None:
-                rows.append({"case": case.name, "overrides": list(case.overrides),
-                             "run_id": previous.run_id, "status": "skipped",
-                             "summary": previous.manifest.get("summary", {})})
-                continue
-            outcome = runner.compute(case.study, **options)
-            info = {"sweep": {"id": sweep.id, "case": case.name, "index": index,
-                              "of": len(sweep.cases)}, **(extra or {})}
-            run_id = runner.save(outcome, case.study, db, no_save, info)
+        results = map_chunks(compute_case, tasks, execution, bar.update)
+    computed = {i: r for (i, _), r in zip(todo, results, strict=True)}
+    rows = []
+    for index, case in enumerate(sweep.cases):
+        if index not in computed:
+            previous = done[case.study.sha256]
             rows.append({"case": case.name, "overrides": list(case.overrides),
-                         "run_id": run_id, "status": "ran", "summary": outcome.summary})
+                         "run_id": previous.run_id, "status": "skipped",
+                         "summary": previous.manifest.get("summary", {})})
+            continue
+        r = computed[index]
+
+        def write(run, r=r, index=index, case=case):
+            run.summary = dict(r["summary"])
+            run.extra = {"options": r["options"], "sweep": {
+                "id": sweep.id, "case": case.name, "index": index, "of": len(sweep.cases)},
+                **(extra or {})}
+            for name, data in r["files"].items():
+                run.path(name).write_bytes(data)
+            run.write_json("result.json", r["doc"])
+
+        run_id = save_run(db, no_save, study.kind, case.study, write, r["seed"])
+        rows.append({"case": case.name, "overrides": list(case.overrides), "run_id": run_id,
+                     "status": "ran", "summary": r["summary"]})
     return {"sweep_id": sweep.id, "study": study.name, "kind": study.kind,
             "cases": rows, "ran": sum(r["status"] == "ran" for r in rows),
             "skipped": sum(r["status"] == "skipped" for r in rows)}

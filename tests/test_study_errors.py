@@ -185,3 +185,13 @@ def test_unreadable_file(pads, tmp_path, monkeypatch):
 
     monkeypatch.setattr(type(path), "read_bytes", deny)
     assert_user_error(pads, pads("budget", str(path)), str(path), "permission denied")
+
+
+def test_loaded_documents_pickle_for_worker_processes():
+    import pickle
+    from pads_cli.studyfile import load_study
+    study = load_study(BASELINE, "budget")
+    again = pickle.loads(pickle.dumps(study.document))
+    assert again == study.document
+    value = again["elements"][2]["reported"]["sigma"]
+    assert value == 1.25 and value.text == "1.25"

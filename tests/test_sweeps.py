@@ -71,3 +71,21 @@ def write(tmp_path, body):
 ])
 def test_bad_sweeps(pads, tmp_path, body, fragments):
     assert_user_error(pads, pads("budget", str(write(tmp_path, body))), *fragments)
+
+
+def test_sweep_cases_on_workers_and_dask_give_the_same_runs(pads):
+    """Cases computed in worker processes (local pool, Dask) are written by this process;
+    the tables are the same bits as in-process."""
+    import pyarrow.parquet as pq
+    local = pads.json("budget", str(BUDGET_SWEEP))
+    pool = pads.json("budget", str(BUDGET_SWEEP), "--rerun", "--workers", "2")
+    dask = pads.json("budget", str(BUDGET_SWEEP), "--rerun", "--executor", "dask-local",
+                     "--workers", "2")
+    for a, b, c in zip(local["cases"], pool["cases"], dask["cases"], strict=True):
+        tables = [pq.read_table(pads.db / "runs" / x["run_id"] / "tree.parquet") for x in
+                  (a, b, c)]
+        assert tables[0].equals(tables[1]) and tables[0].equals(tables[2])
+        manifests = [json.loads((pads.db / "runs" / x["run_id"] / "manifest.json").read_text())
+                     for x in (a, b, c)]
+        assert len({m["study_sha256"] for m in manifests}) == 1
+        assert [m["execution"]["executor"] for m in manifests] == ["local", "local", "dask-local"]

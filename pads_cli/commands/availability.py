@@ -11,7 +11,7 @@ import click
 
 from .. import environment, runner, sweeps
 from ..errors import StudyError, UserError
-from ..options import study_options
+from ..options import execution_options, study_options
 from ..output import emit_json, saved_note, text_table
 from ..paths import STUDIES, shown
 from ..studyfile import Study, load_study
@@ -56,10 +56,11 @@ Examples:
                    "keeps three separated stars available.")
 @click.option("--catalog-out", metavar="PATH",
               help="Also write the selected catalogue to PATH (with --select-catalog).")
+@execution_options
 @study_options(("table", "json"))
 def availability(study_file, orbit, altitude_km, tle_file, catalog_source, mag_limit,
-                 mag_system, start, duration, step, select, catalog_out, overrides, fmt, db,
-                 no_save, rerun):
+                 mag_system, start, duration, step, select, catalog_out, execution, overrides,
+                 fmt, db, no_save, rerun):
     """Star availability over a span (Sec. 3.2, Figure 3-1).
 
     A star is available when it is inside the gimbal field of regard (outer +/-45 deg,
@@ -81,8 +82,9 @@ def availability(study_file, orbit, altitude_km, tle_file, catalog_source, mag_l
     if study.sweep is not None:
         if catalog_out is not None:
             raise UserError("--catalog-out takes a single study, not a sweep")
-        return sweeps.run_and_print(study, {"select": select is not None}, db, no_save, rerun,
-                                    fmt)
+        return sweeps.run_and_print(study, {"select": select is not None,
+                                            "execution": execution}, db, no_save, rerun, fmt,
+                                    {"execution": execution.record()})
     outcome = runner.compute(study, select=select is not None)
     if catalog_out is not None:
         try:

@@ -12,7 +12,7 @@ from pads_models.units import ARCSEC_PER_RAD, UNITS, UnitError, split_quantity, 
 
 from .. import runner, sweeps
 from ..errors import UserError
-from ..options import study_options
+from ..options import execution_options, study_options
 from ..output import csv_text, emit_json, markdown_table, saved_note, text_table
 from ..paths import STUDIES, shown
 from ..schemas.budget import to_budget
@@ -48,9 +48,10 @@ Examples:
               help=f"Exit {EXIT_REPORT_DIFF} when a computed value disagrees with the printed one.")
 @click.option("--strict", is_flag=True,
               help=f"Exit {EXIT_EXCEEDED} when the requirement or an allocation is exceeded.")
+@execution_options
 @study_options(("table", "markdown", "csv", "json"))
-def budget(study_file, as_reported, sweep_spec, top, check, strict, overrides, fmt, db, no_save,
-           rerun):
+def budget(study_file, as_reported, sweep_spec, top, check, strict, execution, overrides, fmt, db,
+           no_save, rerun):
     """Roll up an error budget (Sec. 3.1): system -> assembly -> source.
 
     STUDY.yaml is a pads-budget/1 file; without it the built-in baseline
@@ -62,7 +63,8 @@ def budget(study_file, as_reported, sweep_spec, top, check, strict, overrides, f
     study = load_study(study_file or shown(BASELINE), "budget", overrides)
     options = {"as_reported": as_reported, "sweep_spec": sweep_spec, "top": top}
     if study.sweep is not None:
-        return sweeps.run_and_print(study, options, db, no_save, rerun, fmt)
+        return sweeps.run_and_print(study, {**options, "execution": execution}, db, no_save,
+                                    rerun, fmt, {"execution": execution.record()})
     outcome = runner.compute(study, **options)
     run_id = runner.save(outcome, study, db, no_save)
     result, swept, doc = outcome.details["rollup"], outcome.details["sweep"], outcome.doc

@@ -13,7 +13,7 @@ from pads_models import __version__
 
 from .. import runner
 from ..errors import UserError
-from ..store import find_run, resolve_db
+from ..store import RunFiles, find_run, resolve_db
 from ..studyfile import study_from_document
 
 EPILOG = """\b
@@ -21,23 +21,6 @@ Examples:
   pads plot 20261214T040935-simulation-21e28dcd
   pads plot 20261214T0409 --out figures/
 """
-
-
-class _FigureSink:
-    """Stands in for a RunWriter: every file goes to a scratch folder; the PNGs are kept."""
-
-    def __init__(self, scratch: Path):
-        self.scratch, self.files, self.summary, self.extra = scratch, [], {}, {}
-
-    def path(self, name: str) -> Path:
-        self.files.append(name)
-        return self.scratch / name
-
-    def write_table(self, name, columns, metadata=None):
-        pass
-
-    def write_json(self, name, obj):
-        pass
 
 
 @click.command(epilog=EPILOG)
@@ -60,7 +43,7 @@ def plot(run_id, out_dir, db):
     out = Path(out_dir or f"plots-{entry.run_id}")
     out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as scratch:
-        sink = _FigureSink(Path(scratch))
+        sink = RunFiles(Path(scratch), study.kind)
         outcome.write(sink)
         pngs = [f for f in sink.files if f.endswith(".png")]
         for name in pngs:

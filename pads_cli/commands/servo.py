@@ -18,7 +18,7 @@ from pads_models.units import ARCSEC_PER_RAD, FT_LB_IN_N_M, RAD_PER_DEG
 
 from .. import runner, sweeps
 from ..errors import StudyError
-from ..options import study_options
+from ..options import execution_options, study_options
 from ..output import emit_json, saved_note, text_table
 from ..paths import STUDIES, shown
 from ..studyfile import load_study
@@ -45,8 +45,9 @@ Examples:
               help="Run only this analysis (repeatable) [default: all].")
 @click.option("--gimbal", type=click.Choice(tuple(GIMBALS)), default="both", show_default=True,
               help="Gimbal(s) to synthesise.")
+@execution_options
 @study_options(("table", "json"))
-def servo_design(study_file, analyses, gimbal, overrides, fmt, db, no_save, rerun):
+def servo_design(study_file, analyses, gimbal, execution, overrides, fmt, db, no_save, rerun):
     """Gimbal servo analysis and synthesis (Sec. 3.3).
 
     STUDY.yaml is a pads-servo/1 file; without it studies/servo/pads_sta.yaml reproduces
@@ -57,7 +58,8 @@ def servo_design(study_file, analyses, gimbal, overrides, fmt, db, no_save, reru
     study = load_study(study_file or shown(DEFAULT_STUDY), "servo", overrides)
     options = {"analyses": list(analyses), "gimbal": gimbal}
     if study.sweep is not None:
-        return sweeps.run_and_print(study, options, db, no_save, rerun, fmt)
+        return sweeps.run_and_print(study, {**options, "execution": execution}, db, no_save,
+                                    rerun, fmt, {"execution": execution.record()})
     outcome = runner.compute(study, **options)
     run_id = runner.save(outcome, study, db, no_save)
     if fmt == "json":
