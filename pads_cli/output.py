@@ -14,7 +14,11 @@ FORMATS_TABLE_JSON = ("table", "json")
 
 def emit_json(obj) -> None:
     """Exactly one JSON object on stdout (non-finite numbers become null)."""
-    click.echo(json.dumps(_finite(obj), indent=2, default=str))
+    try:
+        text = json.dumps(obj, indent=2, default=str, allow_nan=False)
+    except ValueError:                      # a NaN or infinity somewhere: walk and replace
+        text = json.dumps(_finite(obj), indent=2, default=str)
+    click.echo(text)
 
 
 def _finite(obj):

@@ -285,22 +285,25 @@ MIGRATIONS = {0: _migrate_0_to_1}
 PARQUET_MAGIC = b"PAR1"
 
 
-def _file_problem(run_dir: Path, entry: dict) -> str:
-    """Why a listed file is not what the manifest says (size, Parquet framing), or ''."""
-    path = run_dir / entry["name"]
+def _file_problem(run_dir: str, entry: dict) -> str:
+    """Why a listed file is not what the manifest says (size, Parquet framing), or ''.
+    Plain ``os`` calls: this runs for every file of every run when listing."""
+    name = entry["name"]
+    path = os.path.join(run_dir, name)
     try:
-        size = path.stat().st_size
+        size = os.stat(path).st_size
     except OSError:
-        return f"{entry['name']} is missing"
+        return f"{name} is missing"
     if size != entry["bytes"]:
-        return f"{entry['name']} has {size} bytes, the manifest says {entry['bytes']}"
-    if path.suffix == ".parquet":
-        with open(path, "rb") as fh:
-            head = fh.read(4)
-            fh.seek(max(size - 4, 0))
-            tail = fh.read(4)
+        return f"{name} has {size} bytes, the manifest says {entry['bytes']}"
+    if name.endswith(".parquet"):
+        fd = os.open(path, os.O_RDONLY)
+        try:
+            head, tail = os.pread(fd, 4, 0), os.pread(fd, 4, max(size - 4, 0))
+        finally:
+            os.close(fd)
         if head != PARQUET_MAGIC or tail != PARQUET_MAGIC:
-            return f"{entry['name']} is not a valid Parquet file"
+            return f"{name} is not a valid Parquet file"
     return ""
 
 
@@ -308,7 +311,8 @@ def read_manifest(run_dir: Path, verify: bool = False) -> RunEntry:
     """A run's manifest, migrated to this version, with its files checked: sizes and the
     Parquet framing always, the sha256 of every byte with ``verify``."""
     try:
-        manifest = json.loads((run_dir / "manifest.json").read_text())
+        with open(os.path.join(run_dir, "manifest.json"), "rb") as fh:
+            manifest = json.loads(fh.read())
         if not isinstance(manifest, dict) or manifest.get("run_id") != run_dir.name:
             raise ValueError("manifest does not describe this run")
         version = format_version(manifest.get("format"), "pads-run")
@@ -321,8 +325,9 @@ def read_manifest(run_dir: Path, verify: bool = False) -> RunEntry:
     while version < MANIFEST_VERSION:
         manifest = MIGRATIONS[version](manifest)
         version += 1
+    folder = str(run_dir)
     for entry in manifest.get("files", []):
-        problem = _file_problem(run_dir, entry)
+        problem = _file_problem(folder, entry)
         if not problem and verify and _sha256_file(run_dir / entry["name"]) != entry["sha256"]:
             problem = f"{entry['name']} does not match its sha256"
         if problem:
@@ -364,7 +369,8 @@ def list_runs(db: Path, verify: bool = False) -> list[RunEntry]:
     runs = db / "runs"
     if not runs.is_dir():
         return []
-    entries = [read_manifest(p, verify) for p in runs.iterdir() if p.is_dir()]
+    with os.scandir(runs) as it:
+        entries = [read_manifest(Path(d.path), verify) for d in it if d.is_dir()]
     return sorted(entries, key=lambda e: ((e.manifest or {}).get("started", ""), e.run_id),
                   reverse=True)
 
