@@ -27,6 +27,8 @@ Examples:
   pads simulate --set tracker.sensor_noise="5 arcsec" --set filter.r="5 arcsec"
   pads simulate studies/simulate/table_3_7/update_10min.yaml --format json
   pads simulate --duration 4h --seed 7 --no-save
+  pads simulate --runs 1000 --executor dask --scheduler tcp://10.0.0.5:8786
+  pads simulate studies/simulate/table_3_7_sweep.yaml --workers 2    # a sweep, case per worker
 """
 
 
