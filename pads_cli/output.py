@@ -9,9 +9,6 @@ import math
 
 import click
 
-FORMATS_TABLE_JSON = ("table", "json")
-
-
 def emit_json(obj) -> None:
     """Exactly one JSON object on stdout (non-finite numbers become null)."""
     try:

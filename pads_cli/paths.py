@@ -7,7 +7,6 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDIES = ROOT / "studies"
-CATALOGS = ROOT / "catalogs"
 
 
 def shown(path: Path) -> str:

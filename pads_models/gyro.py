@@ -26,7 +26,6 @@ from .units import RAD_PER_ARCSEC
 
 PULSE_WEIGHT_RAD = 0.1 * RAD_PER_ARCSEC        # Sec. 2.3.3.2: 0.1 arcsec per pulse
 LEVEL1_CYCLE_S = 0.2                           # Sec. 2.3.6: pulses read every 200 ms
-MAX_RATE_RAD_PER_S = np.radians(1.5)           # Sec. 2.3.3.2: maximum rate 1.5 deg/s
 
 
 def arw_from_smoothed_noise(sigma_rad_per_s: float, smoothing_s: float) -> float:

@@ -19,7 +19,7 @@ _DEG = RAD_PER_DEG
 _ARCSEC = RAD_PER_ARCSEC
 _HR = 3600.0
 
-# kind -> {unit spelling: factor to SI}; the SI unit of each kind is named in KIND_SI.
+# kind -> {unit spelling: factor to SI} (the spelling with factor 1 is the SI unit)
 UNITS: dict[str, dict[str, float]] = {
     "angle": {"rad": 1.0, "mrad": 1e-3, "urad": 1e-6, "deg": _DEG, "arcmin": _DEG / 60,
               "arcsec": _ARCSEC, "mas": _ARCSEC / 1000},
@@ -58,16 +58,6 @@ UNITS: dict[str, dict[str, float]] = {
     "voltage_per_rate": {"V/(rad/s)": 1.0, "V-s/rad": 1.0, "V/(deg/s)": 1 / _DEG},
     "voltage_gain": {"V/V": 1.0, "": 1.0},
 }
-
-KIND_SI = {"angle": "rad", "time": "s", "rate": "rad/s", "angular_acceleration": "rad/s^2",
-           "drift_ramp": "rad/s^2", "arw": "rad/sqrt(s)", "rrw": "rad/s/sqrt(s)", "ratio": "",
-           "frequency": "Hz",
-           "length": "m", "area": "m^2", "irradiance": "W/m^2", "responsivity": "A/W",
-           "voltage": "V", "voltage_per_angle": "V/rad", "torque": "N*m", "inertia": "kg*m^2",
-           "magnitude": "mag",
-           "angular_frequency": "rad/s", "torque_per_rate": "N*m*s/rad",
-           "torque_per_angle": "N*m/rad", "torque_per_voltage": "N*m/V",
-           "voltage_per_rate": "V/(rad/s)", "voltage_gain": "V/V"}
 
 KIND_NAMES = {"arw": "angle random walk", "rrw": "rate random walk",
               "drift_ramp": "drift-rate ramp",
@@ -145,8 +135,3 @@ def parse_quantity(value: object, kind: str) -> float:
 def convert(value_si: float, kind: str, unit: str) -> float:
     """SI value of ``kind`` expressed in ``unit``."""
     return value_si / UNITS[kind][unit]
-
-
-def format_quantity(value_si: float, kind: str, unit: str, digits: int = 6) -> str:
-    """``format_quantity(300, "time", "min")`` -> ``"5 min"``."""
-    return f"{convert(value_si, kind, unit):.{digits}g} {unit}".rstrip()

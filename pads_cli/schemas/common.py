@@ -56,5 +56,4 @@ def Quantity(kind: str, *, minimum: float | None = None, positive: bool = False,
 
 
 NonNegative = Annotated[float, Field(ge=0)]
-Positive = Annotated[float, Field(gt=0)]
 Identifier = Annotated[str, Field(pattern=r"^[a-z0-9_]+$")]
