@@ -121,3 +121,38 @@ def test_allan_deviation_of_a_rate_random_walk():
     assert adev == pytest.approx(rrw * np.sqrt(taus / 3), rel=0.35)
     with pytest.raises(ValueError, match="normal draws"):
         counter.pulses(np.zeros((1, 5, 3)), np.arange(5) * dt, dt, np.zeros((1, 5, 3)))
+
+
+def test_the_simulated_gyro_meets_its_datasheet(tmp_path):
+    """The gyro a simulation study builds (Table 3-6: 0.02 deg/hr with 1 s smoothing, plus a
+    drift-rate ramp), run static for six hours through the simulation's own dispersion and
+    pulse code: the Allan deviation shows the specified white noise and ramp."""
+    from dataclasses import replace
+
+    from pads_cli.schemas.simulation import simulation_config
+    from pads_cli.studyfile import load_study
+    from pads_models import simulation
+
+    from .conftest import ROOT
+    study = load_study(ROOT / "studies" / "simulate" / "geo_baseline.yaml", "simulation",
+                       ["gyro.ramp=0.03 deg/hr^2", "gyro.bias=0 deg/hr"])
+    m = study.model
+    config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter)
+    errors = simulation.draw_dispersions(config, [np.random.default_rng(1)]).gyro
+    arw = 9.70e-8                                       # 0.02 deg/hr x sqrt(1 s)
+    ramp = 0.03 * DEG_PER_HR / 3600
+    assert errors.arw_rad_per_sqrt_s == pytest.approx(arw, rel=1e-3)
+    assert np.abs(errors.ramp_rad_per_s2) == pytest.approx(np.full((1, 3), ramp))
+    dt, n = 0.2, 6 * 3600 * 5
+    counter = gyro.PulseCounter(replace(errors, ramp_rad_per_s2=np.abs(errors.ramp_rad_per_s2)))
+    pulses = counter.pulses(np.zeros((1, n, 3)), np.arange(n) * dt, dt,
+                            RNG.standard_normal((1, n, 3)))
+    rate = pulses[0] * gyro.PULSE_WEIGHT_RAD / dt
+    q = gyro.PULSE_WEIGHT_RAD / np.sqrt(12)
+    short = np.array([20.0, 60.0])
+    adev = np.mean([gyro.allan_deviation(rate[:, i], dt, short) for i in range(3)], axis=0)
+    assert adev == pytest.approx(np.sqrt(arw**2 / short + 3 * q**2 / short**2 +
+                                         (ramp * short) ** 2 / 2), rel=0.06)
+    long = np.array([4000.0])
+    adev = np.mean([gyro.allan_deviation(rate[:, i], dt, long) for i in range(3)], axis=0)
+    assert adev == pytest.approx(np.sqrt(arw**2 / long + (ramp * long) ** 2 / 2), rel=0.25)
