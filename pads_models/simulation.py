@@ -291,7 +291,7 @@ def simulate_batch(config: SimulationConfig, env: Environment,
         # ---- Level 2: star selection before the update, with the attitude estimate
         j_sel = max(0, n_per - lead_steps)
         star = _select_star(interval.p[:, j_sel], env, u, C_tb, t, prev_star, prev_eps,
-                                     lead_s=(n_per - j_sel) * dt)
+                            lead_s=(n_per - j_sel) * dt)
         meas_normals = np.stack([rng.standard_normal(6) for rng in rngs])
         measured = star >= 0
         # ---- Level 3: measurement and update at the end of the interval
