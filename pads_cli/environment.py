@@ -18,24 +18,27 @@ def resolve(study: Study, path_text: str) -> Path:
 
 
 def load_catalog(study: Study, spec):
-    """The star catalogue of a ``CatalogSpec`` (a built-in name or a file) and its shown path."""
+    """The star catalogue of a ``CatalogSpec`` (a built-in name or a file) and its label: the
+    built-in name, or the path as the study writes it (the same from any working folder, so
+    that results recorded in runs compare equal)."""
     from pads_models import catalog
     source = spec.source
     path = catalog.BUILTIN[source] if source in catalog.BUILTIN else resolve(study, source)
     try:
-        return catalog.load_catalog(path), shown(path)
+        return catalog.load_catalog(path), source
     except catalog.CatalogError as exc:
         raise UserError(f"{exc} (catalog.source = {source!r})") from None
 
 
-def magnitudes(cat, spec, cat_file: str):
+def magnitudes(cat, spec):
     """The magnitudes a ``CatalogSpec`` selects on (instrument or V), refusing a catalogue
     that has none of that kind."""
     import numpy as np
     mags = cat.magnitudes(spec.magnitude, spec.color_coefficient, spec.instrument_offset)
     if np.isnan(mags).all():
         need = "v_mag" if spec.magnitude == "V" else "mag_inst, or v_mag and bv,"
-        raise UserError(f"{cat_file}: no {spec.magnitude} magnitudes: the catalog has no "
+        raise UserError(f"{shown(Path(cat.source))}: no {spec.magnitude} magnitudes: the "
+                        f"catalog has no "
                         f"{need} values (catalog.magnitude = {spec.magnitude!r})")
     return mags
 

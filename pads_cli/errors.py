@@ -23,3 +23,6 @@ class StudyError(UserError):
         where = f"{file}:{line}" if line else file
         super().__init__(f"{where}: {path}: {message}" if path else f"{where}: {message}")
         self.file, self.path, self.line, self.detail = file, path, line, message
+
+    def __reduce__(self):          # raised in a worker process, re-raised here
+        return StudyError, (self.file, self.detail, self.path, self.line)

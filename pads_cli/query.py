@@ -16,7 +16,6 @@ Damaged and unsupported runs are left out.  Only SELECT (and EXPLAIN) statements
 
 from __future__ import annotations
 
-import json
 from collections import defaultdict
 from pathlib import Path
 
@@ -66,7 +65,7 @@ def connect(db: Path):
             if f["name"].endswith(".parquet"):
                 files[f"{e.manifest['kind']}_{f['name'][:-8]}"].append(str(e.path / f["name"]))
     for name, paths in sorted(files.items()):
-        listing = json.dumps(paths).replace('"', "'")
+        listing = "[" + ", ".join("'" + p.replace("'", "''") + "'" for p in paths) + "]"
         con.execute(
             f'CREATE VIEW "{name}" AS SELECT regexp_extract(filename, '
             f"'([^/]+)/[^/]+\\.parquet$', 1) AS run_id, * EXCLUDE (filename) "
@@ -77,7 +76,10 @@ def connect(db: Path):
 def run_query(db: Path, sql: str):
     """(column names, rows) of a read-only query."""
     import duckdb
-    con, _ = connect(db)
+    try:
+        con, _ = connect(db)
+    except duckdb.Error as exc:
+        raise UserError(f"{db}: cannot open the tables: {str(exc).splitlines()[0]}") from None
     try:
         statements = con.extract_statements(sql)
     except duckdb.Error as exc:

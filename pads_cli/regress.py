@@ -201,12 +201,11 @@ def junit_xml(checks: list[Check], elapsed_s: float) -> str:
 
 def write_baseline(path: Path, study_label: str, values: dict, sha256: str, version: str,
                    when: str) -> None:
+    from .store import atomic_write_text
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps({"study": study_label, "study_sha256": sha256,
-                               "pads_version": version, "accepted": when,
-                               "values": values}, indent=2, sort_keys=True) + "\n")
-    tmp.replace(path)
+    atomic_write_text(path, json.dumps({"study": study_label, "study_sha256": sha256,
+                                        "pads_version": version, "accepted": when,
+                                        "values": values}, indent=2, sort_keys=True) + "\n")
 
 
 def read_baseline(path: Path) -> dict | None:

@@ -17,6 +17,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import secrets
 import shutil
 import sys
@@ -41,6 +42,21 @@ def resolve_db(db: str | None) -> Path:
 
 def utc_now() -> str:
     return datetime.now(timezone.utc).isoformat(timespec="milliseconds").replace("+00:00", "Z")
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write a file completely or not at all: a temporary file beside it, flushed to disk,
+    then renamed over it."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+    try:
+        with open(tmp, "w") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
 
 
 def _fsync_dir(path: Path) -> None:
@@ -356,11 +372,8 @@ def check_db_format(db: Path) -> None:
 def mark_db(db: Path) -> None:
     """Write the database marker once (atomically)."""
     marker = db / "pads-db.json"
-    if marker.exists():
-        return
-    tmp = db / f".pads-db.json.{os.getpid()}.{secrets.token_hex(4)}"
-    tmp.write_text(json.dumps({"format": DB_FORMAT}) + "\n")
-    os.replace(tmp, marker)
+    if not marker.exists():
+        atomic_write_text(marker, json.dumps({"format": DB_FORMAT}) + "\n")
 
 
 def list_runs(db: Path, verify: bool = False) -> list[RunEntry]:
@@ -375,14 +388,22 @@ def list_runs(db: Path, verify: bool = False) -> list[RunEntry]:
                   reverse=True)
 
 
+RUN_ID_PREFIX = re.compile(r"^[0-9A-Za-z][0-9A-Za-z_-]*$")
+
+
 def find_run(db: Path, run_id: str, verify: bool = False) -> RunEntry:
-    """A run by its id or a unique prefix of it."""
+    """A run by its id or a unique prefix of it (letters, digits, '-' and '_' only: never a
+    path, so nothing outside ``runs/`` can be named)."""
     check_db_format(db)
+    if not RUN_ID_PREFIX.match(run_id):
+        raise UserError(f"{run_id!r} is not a run id (such as 20261214T030150-budget-1a2b3c4d)"
+                        " or a prefix of one")
     runs = db / "runs"
     exact = runs / run_id
     if exact.is_dir():
         return read_manifest(exact, verify)
-    matches = sorted(p for p in runs.glob(f"{run_id}*") if p.is_dir()) if runs.is_dir() else []
+    matches = sorted(p for p in runs.iterdir() if p.is_dir() and p.name.startswith(run_id)) \
+        if runs.is_dir() else []
     if len(matches) == 1:
         return read_manifest(matches[0], verify)
     if not matches:

@@ -72,6 +72,12 @@ class _Loader(yaml.SafeLoader):
         seen = set()
         for key_node, _ in node.value:
             key = self.construct_object(key_node, deep=True)
+            try:
+                hash(key)
+            except TypeError:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"a key must be a plain value, got {key!r}",
+                    key_node.start_mark) from None
             if key in seen:
                 raise yaml.constructor.ConstructorError(
                     None, None, f"duplicate key '{key}'", key_node.start_mark)
@@ -185,7 +191,8 @@ class Study:
     overrides: tuple[str, ...] = ()
     lines: dict = field(default_factory=dict, repr=False, compare=False)
     merged: dict = field(default_factory=dict, repr=False, compare=False)
-    sweep: object = None            # the file's ``sweep:`` section (pads_cli.sweeps)
+    sweep: object = None            # the file's ``sweep:`` section (pads_cli.sweeps.Sweep)
+    sweep_doc: object = None        # ... as written, to re-derive the cases after overrides
     expectations: object = None     # its ``expectations:`` section (pads_cli.regress)
 
     @property
@@ -201,9 +208,15 @@ class Study:
         return sha256_of(self.document)
 
     def with_overrides(self, overrides: list[str] | tuple[str, ...]) -> Study:
-        """The same study with more ``NAME=VALUE`` overrides (re-validated)."""
-        return _resolve(self.file, self.kind, self.version, self.merged, self.lines,
-                        tuple(self.overrides) + tuple(overrides))
+        """The same study with more ``NAME=VALUE`` overrides (re-validated), keeping its
+        expectations and its sweep (whose cases are derived again)."""
+        study = replace(_resolve(self.file, self.kind, self.version, self.merged, self.lines,
+                                 tuple(self.overrides) + tuple(overrides)),
+                        expectations=self.expectations)
+        if self.sweep_doc is None:
+            return study
+        from .sweeps import parse_sweep
+        return replace(study, sweep=parse_sweep(study, self.sweep_doc), sweep_doc=self.sweep_doc)
 
 
 def _read_document(path: Path, depth: int = 0) -> tuple[dict, dict]:
@@ -291,7 +304,7 @@ def load_study(path: str | Path, kind: str, overrides: tuple[str, ...] | list[st
     if sweep is None:
         return study
     from .sweeps import parse_sweep
-    return replace(study, sweep=parse_sweep(study, sweep))
+    return replace(study, sweep=parse_sweep(study, sweep), sweep_doc=sweep)
 
 
 def study_kind(path: str | Path) -> str:

@@ -11,8 +11,8 @@ run in the study database under one sweep id.
 
 A case is the study with its overrides, validated before any case runs.  The sweep id is
 derived from the sweep file's content, so re-running it adds to the same sweep, and a case
-whose resolved study (its sha256) already has a complete run with the same options is
-skipped unless ``--rerun``.
+whose resolved study (its sha256) already has a complete run with the same options, written
+by this version of pads, is skipped unless ``--rerun``.
 """
 
 from __future__ import annotations
@@ -20,11 +20,13 @@ from __future__ import annotations
 import itertools
 import json
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Annotated, Any
 
 import click
 from pydantic import Field, ValidationError, model_validator
+
+from pads_models import __version__
 
 from .errors import StudyError
 from .schemas.common import StrictModel
@@ -93,10 +95,11 @@ def parse_sweep(study: Study, raw) -> Sweep:
         if len({n for n, _ in named}) != len(named):
             raise StudyError(study.file, "case names must be unique", "sweep.cases")
     cases = []
+    plain = replace(study, sweep=None, sweep_doc=None, expectations=None)
     for i, (name, sets) in enumerate(named):
         overrides = tuple(override_text(k, v) for k, v in sets.items())
         try:
-            case_study = study.with_overrides(overrides)
+            case_study = plain.with_overrides(overrides)
         except StudyError as exc:
             where = f"sweep.cases[{i}]" if spec.cases is not None else "sweep.grid"
             detail = exc.detail.split(" (from --set ")[0]
@@ -149,6 +152,7 @@ def run(study: Study, options: dict, db: str | None, no_save: bool, rerun: bool,
         for e in list_runs(resolve_db(db)):
             m = e.manifest or {}
             if e.usable and m.get("status") == "complete" and m.get("kind") == study.kind and \
+                    m.get("package_version") == __version__ and \
                     (m.get("options") or {}) == _jsonable(case_options):
                 done.setdefault(m["study_sha256"], e)
     todo = [(i, c) for i, c in enumerate(sweep.cases) if c.study.sha256 not in done]
@@ -209,7 +213,7 @@ def render(doc: dict) -> str:
 
 
 def run_and_print(study: Study, options: dict, db, no_save: bool, rerun: bool, fmt: str,
-                  extra: dict | None = None) -> None:
+                  extra: dict | None = None) -> dict:
     """What a command does with a sweep study: run it, then print the summary (or JSON)."""
     from .output import emit_json
     doc = run(study, options, db, no_save, rerun, extra)
@@ -217,3 +221,4 @@ def run_and_print(study: Study, options: dict, db, no_save: bool, rerun: bool, f
         emit_json(doc)
     else:
         click.echo(render(doc))
+    return doc

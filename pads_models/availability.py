@@ -227,14 +227,17 @@ def _near_boresight(boresight: np.ndarray, stars: np.ndarray, cone_rad: float) -
 
 def analyse(orbit, a_tb: np.ndarray, stars_eci: np.ndarray, magnitudes: np.ndarray,
             mag_limit: float, rules: Rules, t_s: np.ndarray, keep_pairs: bool = False,
-            progress: Callable[[int], None] | None = None) -> Availability:
+            progress: Callable[[int], None] | None = None,
+            step_s: float | None = None) -> Availability:
     """Availability of catalogue stars (unit vectors ``stars_eci`` (n_s, 3), GCRS) over the
     epochs ``t_s`` of ``orbit`` (anything with ``epoch`` and ``state_eci``) with tracker
     mount ``a_tb`` (PADS -> tracker base).  ``progress`` is called with the number of epochs
     done after each chunk; ``keep_pairs`` keeps the available star-epochs for catalogue
-    selection."""
+    selection.  ``step_s``, the time each epoch stands for, defaults to the spacing of t_s
+    (give it for a single epoch)."""
     t_s = np.asarray(t_s, dtype=float)
-    step_s = float(t_s[1] - t_s[0]) if len(t_s) > 1 else 0.0
+    if step_s is None:
+        step_s = float(t_s[1] - t_s[0]) if len(t_s) > 1 else 0.0
     kept = np.flatnonzero(np.asarray(magnitudes) <= mag_limit)
     stars = np.ascontiguousarray(np.asarray(stars_eci, dtype=float)[kept])
     n_t, n_k = len(t_s), len(kept)

@@ -30,6 +30,7 @@ class Param:
     doc: str
     default: object = REQUIRED
     choices: tuple[str, ...] = ()
+    positive: bool = False          # zero is refused too (the model divides by it)
 
 
 @dataclass(frozen=True)
@@ -147,7 +148,8 @@ SOURCE_MODELS: dict[str, SourceModel] = {m.name: m for m in [
     SourceModel("random_walk_over_interval", "angle random walk, N sqrt(T)",
                 {"arw": Param("arw", "angle random walk coefficient", None),
                  "sigma_ref": Param("angle", "1-sigma angle after interval_ref", None),
-                 "interval_ref": Param("time", "reference interval of sigma_ref", None),
+                 "interval_ref": Param("time", "reference interval of sigma_ref", None,
+                                       positive=True),
                  "interval": _INTERVAL}, _random_walk,
                 alternatives=(("arw",), ("sigma_ref", "interval_ref"))),
     SourceModel("scale_factor", "scale-factor error x rotation (Table 3-4: 100 ppm x 1.5 deg)",
@@ -166,21 +168,25 @@ SOURCE_MODELS: dict[str, SourceModel] = {m.name: m for m in [
                  "ref_magnitude": Param("magnitude", "magnitude of ref_irradiance", 3.5),
                  "ref_irradiance": Param("irradiance", "S-20-weighted irradiance at "
                                          "ref_magnitude", _PHOT.ref_irradiance_W_per_m2),
-                 "aperture": Param("area", "collecting aperture", _PHOT.aperture_m2),
+                 "aperture": Param("area", "collecting aperture", _PHOT.aperture_m2, positive=True),
                  "responsivity": Param("responsivity", "peak S-20 response",
-                                       _PHOT.responsivity_A_per_W),
-                 "transmission": Param("ratio", "optics transmission", _PHOT.transmission),
-                 "sample_time": Param("time", "axis sample time", _PHOT.sample_time_s),
+                                       _PHOT.responsivity_A_per_W, positive=True),
+                 "transmission": Param("ratio", "optics transmission", _PHOT.transmission,
+                                       positive=True),
+                 "sample_time": Param("time", "axis sample time", _PHOT.sample_time_s,
+                                      positive=True),
                  "scan_frequency": Param("frequency", "scan (sweep) frequency",
-                                         _PHOT.scan_frequency_Hz),
-                 "bandwidth": Param("frequency", "tracking bandwidth B", _PHOT.bandwidth_Hz),
+                                         _PHOT.scan_frequency_Hz, positive=True),
+                 "bandwidth": Param("frequency", "tracking bandwidth B", _PHOT.bandwidth_Hz,
+                                    positive=True),
                  "background_e_per_s": Param("number", "background photoelectron rate", 0.0),
                  "excess_noise_factor": Param("number", "multiplier variance factor", 1.0)},
                 _nea),
     SourceModel("voltage_offsets", "RSS of gain x voltage offset over the sensor scale factor "
                 "(Sec. 4.1.1 null shift: 0.072 arcsec)",
                 {"terms": Param("offset_terms", "list of {gain, offset}"),
-                 "scale_factor": Param("voltage_per_angle", "sensor output scale factor")},
+                 "scale_factor": Param("voltage_per_angle", "sensor output scale factor",
+                                       positive=True)},
                 _voltage_offsets),
     SourceModel("phase_error", "Inductosyn electrical phase error / speed (Sec. 4.2.1)",
                 {"phase": Param("angle", "electrical phase error"),

@@ -93,13 +93,13 @@ def rotation_vector_from_esp(p: np.ndarray) -> np.ndarray:
     p = np.where(p[..., 3:4] < 0, -p, p)
     v, w = p[..., :3], p[..., 3:4]
     s2 = np.einsum("...i,...i->...", v, v)[..., None]
-    t2 = s2 / (w * w)
-    if np.all(t2 < 1e-6):
-        return v * (2.0 / w) * (1.0 - t2 / 3.0 + t2 * t2 / 5.0)
-    s = np.sqrt(s2)
-    angle = 2.0 * np.arctan2(s, w)
-    scale = np.where(s < 1e-12, 2.0 / w, angle / np.where(s < 1e-12, 1.0, s))
-    return v * scale
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t2 = s2 / (w * w)
+        series = (2.0 / w) * (1.0 - t2 / 3.0 + t2 * t2 / 5.0)
+        s = np.sqrt(s2)
+        exact = 2.0 * np.arctan2(s, w) / s
+    # element by element, so that no element's value depends on the others in the array
+    return v * np.where(t2 < 1e-6, series, exact)
 
 
 def esp_normalize(p: np.ndarray) -> np.ndarray:

@@ -158,7 +158,7 @@ def analyse(model: BendingModel, case: BendingCase, marginal_db: float = 3.0) ->
     if gain_at_pole < 0.0 and stable:
         verdict = "gain-stabilised"
     elif abs(gm_best) < marginal_db:
-        verdict = "marginal"
+        verdict = "marginal" if stable else "marginal (unstable)"
     else:
         verdict = "phase-stabilised" if stable else "unstable"
     return BendingResult(case, wp, gain_at_pole, gm_best,

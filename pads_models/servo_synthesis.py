@@ -145,6 +145,10 @@ class Design:
         return math.sqrt(4.0 * c.coulomb_N_m * c.limit_cycle_rate_rad_s / kki)
 
 
+class NotConverged(Exception):
+    """IPOPT stopped without a solution that is not a proven infeasibility (its status)."""
+
+
 class InfeasibleDesign(Exception):
     """No design satisfies the equations and every limit; ``conflicts`` is an irreducible
     set of limits that cannot hold together."""
@@ -397,7 +401,8 @@ def synthesize(constants: Constants, limits: Limits = Limits(), objective: str =
                model: LoopModel | None = None,
                filters: tuple[FilterSection, ...] = ()) -> Design:
     """Solve the Section 3.3.3 design NLP for one gimbal; raises InfeasibleDesign naming
-    the limits in conflict when no design satisfies them all."""
+    the limits in conflict when no design satisfies them all, NotConverged when IPOPT stops
+    without either."""
     if objective not in OBJECTIVES:
         raise ValueError(f"unknown objective {objective!r} (objectives: {', '.join(OBJECTIVES)})")
     problem = _Problem(constants, limits, objective, model or LoopModel(), filters)
@@ -406,7 +411,7 @@ def synthesize(constants: Constants, limits: Limits = Limits(), objective: str =
         conflicts = problem.conflicts()
         if conflicts:
             raise InfeasibleDesign(constants, conflicts)
-        raise RuntimeError(f"IPOPT did not converge ({stats['return_status']})")
+        raise NotConverged(stats["return_status"])
     x = np.exp(np.asarray(sol["x"]).ravel())
     values = dict(zip(problem.names, (float(a) for a in x), strict=True))
     free = objective != "dynamic_range"

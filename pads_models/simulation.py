@@ -27,7 +27,7 @@ import numpy as np
 from . import gyro as gyro_model
 from . import gyro_reference, kalman, star_sensor, star_tracker, tracker_geometry, vehicle
 from .rotations import (dcm_from_esp, esp_conjugate, esp_from_rotation_vector, esp_multiply,
-                        rotation_vector_from_esp)
+                        rotation_vector_from_esp, skew)
 from .units import RAD_PER_ARCSEC, RAD_PER_DEG
 
 SPEED_OF_LIGHT_M_PER_S = 299_792_458.0
@@ -111,7 +111,8 @@ class SimulationConfig:
 
     @property
     def n_updates(self) -> int:
-        return int(self.duration_s // self.update_interval_s + 1e-9)
+        ratio = self.duration_s / self.update_interval_s
+        return int(round(ratio)) if abs(ratio - round(ratio)) < 1e-9 else int(ratio)
 
     @property
     def decimation_steps(self) -> int:
@@ -178,7 +179,7 @@ def draw_dispersions(config: SimulationConfig, rngs: list[np.random.Generator]) 
     for rng in rngs:                          # fixed draw order per run
         rows.append(dict(
             att=_signs(rng, 3, config.signs) * np.asarray(config.initial_attitude_error_rad),
-            bias=_signs(rng, n_g, config.signs) * g.bias_rad_per_s,
+            bias=_signs(rng, 3, config.signs) * g.bias_rad_per_s,       # per PADS axis
             ramp=_signs(rng, n_g, config.signs) * g.ramp_rad_per_s2,
             sf=_signs(rng, n_g, config.signs) * g.scale_factor,
             mis_dir=rng.uniform(0, 2 * np.pi, n_g),
@@ -250,12 +251,13 @@ def simulate_batch(config: SimulationConfig, env: Environment,
     dec = config.decimation_steps
     n_g = len(g.axes)
     C_tb = np.asarray(t.C_tracker_from_pads, dtype=float)
-    C_tb_true = (np.eye(3) - _skew3(np.asarray(t.misalignment_rad))) @ C_tb
+    C_tb_true = (np.eye(3) - skew(np.asarray(t.misalignment_rad, dtype=float))) @ C_tb
     G = gyro_reference.geometry_matrix(np.asarray(g.axes, dtype=float))
     scale = config.update_interval_s / f.q_reference_interval_s if f.q_scale_with_interval else 1
     Q = np.diag([f.q_attitude_rad2 * scale] * 3 + [f.q_bias_rad2_per_s2 * scale] * 3)
     R = np.eye(2) * f.r_rad**2
-    phot = star_sensor.Photometry()
+    nea = np.array([star_sensor.nea_rad(m) for m in env.star_magnitude]) \
+        if t.sensor_noise_model == "photon" else None
 
     # initial state
     phase = disp.limit_cycle_phase
@@ -263,7 +265,6 @@ def simulate_batch(config: SimulationConfig, env: Environment,
     p_true0 = vehicle.truth(env.t_s[:1], env.p_lvlh[:1], *lc)[0][:, 0]
     p_hat = esp_multiply(esp_from_rotation_vector(-disp.initial_attitude_error_rad), p_true0)
     b_hat = np.zeros((n_runs, 3))
-    b_true = np.einsum("ij,rj->ri", G, disp.gyro.bias_rad_per_s)
     P = np.tile(np.diag([f.p0_attitude_rad**2] * 3 + [f.p0_bias_rad_per_s**2] * 3), (n_runs, 1, 1))
     counter = gyro_model.PulseCounter(disp.gyro, g.pulse_weight_rad)
     prev_star = np.full(n_runs, -1)
@@ -305,7 +306,6 @@ def simulate_batch(config: SimulationConfig, env: Environment,
                            _aberrate(a, v))
         errors = disp.tracker
         if t.sensor_noise_model == "photon":
-            nea = np.array([star_sensor.nea_rad(m, phot) for m in env.star_magnitude])
             errors = _with_noise(errors, nea[np.maximum(star, 0)])
         obs = star_tracker.observe(u_true, errors, meas_normals)
         tracked = (np.abs(obs.d1) <= t.linear_range_rad) & (np.abs(obs.d3) <= t.linear_range_rad)
@@ -328,7 +328,10 @@ def simulate_batch(config: SimulationConfig, env: Environment,
         dx = np.where(do[:, None], upd.dx, 0.0)
         p_hat, b_hat = kalman.correct(p_minus, b_hat, dx)
         err_post = _rotation_error(p_true[:, -1], p_hat)
-        bias_err = b_true - b_hat
+        # the bias the filter should know: constant part, ramp and random walk, in PADS axes
+        drift = disp.gyro.bias_rad_per_s + disp.gyro.ramp_rad_per_s2 * times[-1] + \
+            counter.walk_rad_per_s
+        bias_err = np.einsum("ij,rj->ri", G, drift) - b_hat
         nees = kalman.nees(err_post, np.where(alive[:, None, None], P, np.eye(6))[:, :3, :3])
         # ---- divergence
         bad = alive & ~(kalman.positive_definite(P) & np.all(np.isfinite(p_hat), -1)
@@ -379,10 +382,6 @@ def simulate_batch(config: SimulationConfig, env: Environment,
     updates = {k: np.stack(v, axis=1) for k, v in U.items()}
     steps = {k: np.concatenate(v, axis=1) for k, v in S.items()}
     return BatchResult(updates, steps, failed_at, failure, disp)
-
-
-def _skew3(v: np.ndarray) -> np.ndarray:
-    return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
 
 
 def _with_noise(errors: star_tracker.TrackerErrors, noise_rad: np.ndarray):

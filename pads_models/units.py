@@ -111,6 +111,8 @@ def parse_quantity(value: object, kind: str) -> float:
     if isinstance(value, bool):
         raise UnitError(f"expected {kind_description(kind)}, got {value!r}")
     if isinstance(value, (int, float)):
+        if not math.isfinite(value):
+            raise UnitError(f"expected a finite {KIND_NAMES.get(kind, kind)}, got {value!r}")
         if "" in table:
             return float(value) * table[""]
         raise UnitError(f"expected {kind_description(kind)}, got the bare number {value!r}"

@@ -102,6 +102,13 @@ def test_markdown_and_csv(pads):
     assert pads.runs() == []
 
 
+def test_as_reported_takes_no_what_if(pads):
+    result = pads("budget", "--as-reported", "--set", "update_interval=10 min", "--no-save")
+    assert result.exit_code == 2 and "--as-reported" in result.stderr
+    assert pads("budget", "--as-reported", "--sweep", "update_interval=1 min:9 min:3",
+                "--no-save").exit_code == 2
+
+
 def test_check_and_strict_exit_codes(pads):
     assert pads("budget", "--check", "--no-save").exit_code == 3      # the three known DIFFs
     assert pads("budget", "--strict", "--no-save").exit_code == 0

@@ -68,3 +68,12 @@ def test_unit_vectors_and_angles():
     u = r.unit_vector(np.radians(78.5433), np.radians(45.966))
     ra, dec = r.ra_dec(u)
     assert np.degrees(ra) == pytest.approx(78.5433) and np.degrees(dec) == pytest.approx(45.966)
+
+
+def test_each_element_is_independent_of_the_others():
+    """A large rotation (or a NaN) in one element must not change the others' bits."""
+    small = r.esp_from_rotation_vector(RNG.normal(size=(5, 3)) * 1e-5)
+    alone = r.rotation_vector_from_esp(small)
+    mixed = np.concatenate([small, r.esp_from_rotation_vector(np.array([[2.0, 0.0, 0.0]])),
+                            np.full((1, 4), np.nan)])
+    assert np.array_equal(r.rotation_vector_from_esp(mixed)[:5], alone)

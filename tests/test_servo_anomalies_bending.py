@@ -106,7 +106,7 @@ def test_unfiltered_loop_is_phase_stabilised():
 
 def test_filters_at_3000_are_marginal_and_at_6000_give_6_db_40_deg():
     at3000 = analyse(BENDING, BendingCase("f3", "inner", 314.0, REPORT_FILTERS))
-    assert at3000.verdict == "marginal" and abs(at3000.gain_margin_db) < 3.0
+    assert at3000.verdict == "marginal (unstable)" and abs(at3000.gain_margin_db) < 3.0
     at6000 = analyse(BENDING, BendingCase("f6", "inner", 314.0, _at(REPORT_FILTERS, 2.0)))
     assert at6000.closed_loop_stable
     assert at6000.gain_margin_db == pytest.approx(6.0, abs=1.0)

@@ -94,7 +94,7 @@ def test_one_analysis_and_one_gimbal(pads):
     assert doc["analyses"] == ["anomalies", "bending"]
     verdicts = {c["id"]: c["verdict"] for c in doc["bending"]["cases"]}
     assert verdicts["unfiltered"] == "phase-stabilised"
-    assert verdicts["filters_3000"] == "marginal"
+    assert verdicts["filters_3000"] == "marginal (unstable)"   # report: "only marginally stable"
     assert verdicts["bw60_cutoff_400"] == "gain-stabilised"
     assert doc["anomalies"]["ripple"]["jitter_arcsec"] < 1e-5
 

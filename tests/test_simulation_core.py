@@ -99,3 +99,24 @@ def test_a_run_without_stars_records_no_measurement():
     res = sim.simulate_batch(config, env, np.random.SeedSequence(1).spawn(2))
     assert not res.updates["measured"].any()
     assert (res.updates["star"] == -1).all()
+
+
+def test_four_gyros_and_the_bias_error_with_a_ramp():
+    """N_G = 4 (a skewed fourth gyro) runs; with a drift-rate ramp the reported bias error is
+    the filter's error against the drifting truth, not the ramp itself."""
+    config = sim.SimulationConfig(duration_s=3600)
+    axes = ((1.0, 0, 0), (0, 1.0, 0), (0, 0, 1.0), tuple(np.ones(3) / np.sqrt(3)))
+    four = replace(config, gyro=replace(config.gyro, axes=axes))
+    res = sim.simulate_batch(four, geo_environment(four), np.random.SeedSequence(2).spawn(3))
+    assert not any(res.failure)
+    assert res.dispersions.gyro.bias_rad_per_s.shape == (3, 4)
+    ramp = replace(config, gyro=replace(config.gyro, ramp_rad_per_s2=0.01 * DEG_PER_HR / 3600))
+    r = sim.simulate_batch(ramp, geo_environment(ramp), np.random.SeedSequence(2).spawn(3))
+    final = np.sqrt(np.mean(r.updates["bias_error_rad_per_s"][:, -1] ** 2)) / DEG_PER_HR
+    assert final < 0.01                 # the ramp alone would be 0.01 deg/hr after an hour
+
+
+def test_update_count_is_not_floored_by_rounding():
+    assert sim.SimulationConfig(duration_s=4.1 * 3600, update_interval_s=0.1 * 3600).n_updates \
+        == 41
+    assert sim.SimulationConfig(duration_s=7200, update_interval_s=700).n_updates == 10

@@ -195,3 +195,19 @@ def test_loaded_documents_pickle_for_worker_processes():
     assert again == study.document
     value = again["elements"][2]["reported"]["sigma"]
     assert value == 1.25 and value.text == "1.25"
+
+
+@pytest.mark.parametrize("old, new, fragment", [
+    ("sigma: 0.9", "sigma: .nan", "finite"),
+    ("sigma: 0.9", "sigma: .inf", "finite"),
+    ("title: small", "title: small\n[a, b]: 1", "plain value"),
+    ("{id: noise, name: Noise, sigma: 0.9}",
+     "{id: noise, name: Noise, model: random_walk_over_interval, sigma_ref: 1 arcsec, "
+     "interval_ref: 0 s, interval: 5 min}", "positive"),
+    ("{id: noise, name: Noise, sigma: 0.9}",
+     "{id: noise, name: Noise, model: voltage_offsets, terms: [{gain: 1, offset: 1 mV}], "
+     "scale_factor: 0 mV/arcsec}", "positive"),
+])
+def test_non_finite_zero_and_unhashable_inputs(pads, tmp_path, old, new, fragment):
+    assert_user_error(pads, pads("budget", str(write(tmp_path, GOOD.replace(old, new)))),
+                      fragment)

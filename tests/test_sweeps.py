@@ -34,8 +34,16 @@ def test_a_budget_grid_sweep_runs_each_case_and_skips_them_the_second_time(pads)
 
 def test_options_are_part_of_what_a_skip_compares(pads):
     pads.json("budget", str(BUDGET_SWEEP))
-    reported = pads.json("budget", str(BUDGET_SWEEP), "--as-reported")
-    assert reported["ran"] == 6
+    other = pads.json("budget", str(BUDGET_SWEEP), "--top", "3")
+    assert other["ran"] == 6
+
+
+def test_sweep_exit_codes_and_formats(pads):
+    strict = pads("budget", str(BUDGET_SWEEP), "--strict", "--no-save")
+    assert strict.exit_code == 1                     # from 8 min the GRA exceeds 2 arcsec
+    wide = BUDGET_SWEEP.parent / "update_interval_sweep.yaml"
+    assert pads("budget", str(wide), "--format", "csv", "--no-save").exit_code == 2
+    assert pads("budget", str(wide), "--as-reported", "--no-save").exit_code == 2
 
 
 def test_the_table_3_7_sweep_has_every_case(pads):

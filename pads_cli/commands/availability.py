@@ -14,6 +14,7 @@ from ..errors import StudyError, UserError
 from ..options import execution_options, study_options
 from ..output import emit_json, saved_note, text_table
 from ..paths import STUDIES, shown
+from ..store import atomic_write_text
 from ..studyfile import Study, load_study
 
 BASELINE = STUDIES / "availability" / "baseline.yaml"
@@ -82,13 +83,14 @@ def availability(study_file, orbit, altitude_km, tle_file, catalog_source, mag_l
     if study.sweep is not None:
         if catalog_out is not None:
             raise UserError("--catalog-out takes a single study, not a sweep")
-        return sweeps.run_and_print(study, {"select": select is not None,
+        sweeps.run_and_print(study, {"select": select is not None,
                                             "execution": execution}, db, no_save, rerun, fmt,
                                     {"execution": execution.record()})
+        return
     outcome = runner.compute(study, select=select is not None)
     if catalog_out is not None:
         try:
-            Path(catalog_out).write_text(outcome.details["selected_text"])
+            atomic_write_text(Path(catalog_out), outcome.details["selected_text"])
         except OSError as exc:
             raise UserError(f"--catalog-out {catalog_out}: cannot write: "
                             f"{exc.strerror or exc}") from None
@@ -107,7 +109,7 @@ def compute(study: Study, select: bool = False) -> runner.Outcome:
     model = study.model
     setup = to_setup(model)
     cat, cat_file = environment.load_catalog(study, model.catalog)
-    mags = environment.magnitudes(cat, model.catalog, cat_file)
+    mags = environment.magnitudes(cat, model.catalog)
     tle_text = environment.read_tle(study, model.orbit) if model.orbit.type == "tle" else None
     try:
         orbit_obj = make_orbit(model.orbit, setup.epoch, tle_text)
@@ -232,11 +234,11 @@ def _run(study, setup, orbit_obj, cat, mags, want_selection):
             with bar:
                 result = av.analyse(orbit_obj, setup.a_tb, stars_eci, mags,
                                     study.model.catalog.mag_limit, setup.rules, t_s,
-                                    want_selection, bar.update)
+                                    want_selection, bar.update, setup.step_s)
         else:
             result = av.analyse(orbit_obj, setup.a_tb, stars_eci, mags,
                                 study.model.catalog.mag_limit, setup.rules, t_s,
-                                want_selection)
+                                want_selection, step_s=setup.step_s)
     except ValueError as exc:          # SGP4 failing during the span
         raise UserError(f"{getattr(study.model.orbit, 'file', 'orbit')}: {exc}") from None
     selection = None

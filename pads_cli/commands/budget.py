@@ -63,8 +63,17 @@ def budget(study_file, as_reported, sweep_spec, top, check, strict, execution, o
     study = load_study(study_file or shown(BASELINE), "budget", overrides)
     options = {"as_reported": as_reported, "sweep_spec": sweep_spec, "top": top}
     if study.sweep is not None:
-        return sweeps.run_and_print(study, {**options, "execution": execution}, db, no_save,
-                                    rerun, fmt, {"execution": execution.record()})
+        if fmt in ("csv", "markdown"):
+            raise UserError(f"a sweep prints its summary as a table or JSON, not {fmt}")
+        doc = sweeps.run_and_print(study, {**options, "execution": execution}, db, no_save,
+                                   rerun, fmt, {"execution": execution.record()})
+        cases = [c["summary"] for c in doc["cases"]]
+        if check and any(c.get("report_diffs") for c in cases):
+            sys.exit(EXIT_REPORT_DIFF)
+        if strict and any(c.get("requirement_met") is False or c.get("over_allocation")
+                          for c in cases):
+            sys.exit(EXIT_EXCEEDED)
+        return
     outcome = runner.compute(study, **options)
     run_id = runner.save(outcome, study, db, no_save)
     result, swept, doc = outcome.details["rollup"], outcome.details["sweep"], outcome.doc
@@ -84,7 +93,11 @@ def budget(study_file, as_reported, sweep_spec, top, check, strict, execution, o
 
 def compute(study: Study, as_reported: bool = False, sweep_spec: str | None = None,
             top: int = 6) -> runner.Outcome:
-    """Roll up a validated budget study (and sweep it if asked)."""
+    """Roll up a validated budget study (and sweep it if asked).  ``as_reported`` reproduces
+    the printed numbers, so it takes no what-if (overrides or a sweep)."""
+    if as_reported and (study.overrides or sweep_spec):
+        raise UserError("--as-reported reproduces the report's printed numbers, which no "
+                        "--set or --sweep can move: run the what-if without it")
     result = rollup(to_budget(study.model), as_reported, check_report=not study.overrides)
     swept = run_sweep(study, sweep_spec, as_reported) if sweep_spec else None
     doc = budget_document(study, result, top, parameter_elasticities(study), swept)
@@ -99,7 +112,8 @@ def compute(study: Study, as_reported: bool = False, sweep_spec: str | None = No
     summary = {"total_sigma_arcsec": doc["total"]["sigma_arcsec"],
                "requirement_arcsec": doc["requirement_arcsec"],
                "requirement_met": doc["total"]["requirement_met"],
-               "report_diffs": len(doc["report_check"]["diffs"]), "mode": doc["mode"]}
+               "report_diffs": len(doc["report_check"]["diffs"]), "mode": doc["mode"],
+               "over_allocation": any(n.over_allocation for n in result.nodes)}
     return runner.Outcome(doc, write, lambda run_id: render_text(doc, result, swept, False),
                           summary=summary, details={"rollup": result, "sweep": swept})
 

@@ -16,7 +16,7 @@ from ..output import emit_json
 from ..paths import STUDIES, shown
 from ..regress import (Check, baseline_file, check_metric, junit_xml, lookup, read_baseline,
                        write_baseline)
-from ..store import utc_now
+from ..store import atomic_write_text, utc_now
 from ..studyfile import load_study, study_kind
 
 EPILOG = """\b
@@ -90,7 +90,7 @@ def regress(paths, junit_path, update_baselines, save, db, fmt):
     elapsed = time.perf_counter() - started
     if junit_path:
         try:
-            Path(junit_path).write_text(junit_xml(checks, elapsed))
+            atomic_write_text(Path(junit_path), junit_xml(checks, elapsed))
         except OSError as exc:
             raise UserError(f"--junit {junit_path}: cannot write: {exc.strerror or exc}") \
                 from None
@@ -126,8 +126,16 @@ def check_study(run: Runner, path: Path, update_baselines: bool) -> list[Check]:
         write_baseline(base_path, label, values, study.with_overrides(spec.set).sha256,
                        __version__, utc_now())
         baseline = read_baseline(base_path)
+    sha = study.with_overrides(spec.set).sha256
+    stale = baseline is not None and baseline.get("study_sha256") != sha and \
+        any(m.baseline for m in spec.metrics)
     checks = []
     for m in spec.metrics:
+        if stale and m.baseline:
+            checks.append(Check(label, m.path, lookup(doc, m.path), None, None, m.source, False,
+                                "the baseline was accepted for another version of this study "
+                                "(review, then pads regress --update-baselines)"))
+            continue
         other = None
         if m.ratio_to:
             other_path = path.parent / m.ratio_to

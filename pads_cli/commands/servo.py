@@ -58,8 +58,9 @@ def servo_design(study_file, analyses, gimbal, execution, overrides, fmt, db, no
     study = load_study(study_file or shown(DEFAULT_STUDY), "servo", overrides)
     options = {"analyses": list(analyses), "gimbal": gimbal}
     if study.sweep is not None:
-        return sweeps.run_and_print(study, {**options, "execution": execution}, db, no_save,
+        sweeps.run_and_print(study, {**options, "execution": execution}, db, no_save,
                                     rerun, fmt, {"execution": execution.record()})
+        return
     outcome = runner.compute(study, **options)
     run_id = runner.save(outcome, study, db, no_save)
     if fmt == "json":
@@ -159,6 +160,10 @@ def _synthesize(study, gimbal: str, syn) -> dict:
         raise StudyError(study.file, f"infeasible design for the {gimbal} gimbal: these "
                                      f"limits cannot all hold with equations (1)-(8): {names}",
                          "synthesis.limits") from None
+    except syn.NotConverged as exc:
+        raise StudyError(study.file, f"IPOPT did not converge for the {gimbal} gimbal "
+                                     f"({exc}); try other limits or another objective",
+                         "synthesis") from None
     from pads_models.servo import margins
 
     linear = margins(syn.loop_transfer(design.natural_frequency_rad_s,

@@ -55,8 +55,9 @@ def simulate(study_file, runs, seed, duration, execution, overrides, fmt, db, no
                "--duration": ("run.duration", duration)}
     study = _load(study_file or shown(BASELINE), list(overrides), options)
     if study.sweep is not None:
-        return sweeps.run_and_print(study, {"execution": execution}, db, no_save, rerun, fmt,
+        sweeps.run_and_print(study, {"execution": execution}, db, no_save, rerun, fmt,
                                     {"execution": execution.record()})
+        return
     outcome = runner.compute(study, execution=execution)
     run_id = runner.save(outcome, study, db, no_save, {"execution": execution.record()})
     if fmt == "json":
@@ -126,7 +127,7 @@ class Plan:
             environment.check_tle_age(env_spec.orbit, self.orbit, self.epoch,
                                       self.config.duration_s)
         cat, self.catalog_file = environment.load_catalog(study, env_spec.catalog)
-        mags = environment.magnitudes(cat, env_spec.catalog, self.catalog_file)
+        mags = environment.magnitudes(cat, env_spec.catalog)
         self.catalog = cat
         rules = make_rules(m.tracker, env_spec.exclusions)
         stars = catalog.directions_eci(cat, self.epoch.jd_tt)
@@ -142,7 +143,7 @@ class Plan:
         self.seeds = np.random.SeedSequence(run.seed).spawn(run.runs)
         self.execution = execution
         self.keep = set(range(min(run.timeseries_runs, run.runs)))
-        self.chunks = [(self.config, self.env, self.seeds[i:i + run.chunk_runs], i,
+        self.chunks = [(self.config, self.env, self.seeds[i:i + run.chunk_runs],
                         sorted(k - i for k in self.keep if i <= k < i + run.chunk_runs))
                        for i in range(0, run.runs, run.chunk_runs)]
 
@@ -208,7 +209,7 @@ def run_chunk(chunk) -> dict:
     """One chunk of Monte Carlo runs (a fixed block of runs: picklable for worker processes).
     Keeps the full decimated series only for the runs that go to the MCAP file."""
     from pads_models import simulation as sim
-    config, env, seeds, _first, keep = chunk
+    config, env, seeds, keep = chunk
     res = sim.simulate_batch(config, env, seeds)
     steps = {"t_s": res.steps["t_s"][:1], "error_rad": res.steps["error_rad"]}
     series = {k: v[keep] for k, v in res.steps.items()}

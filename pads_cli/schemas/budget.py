@@ -37,8 +37,8 @@ def _sigma(value, info: ValidationInfo):
     except (UnitError, TypeError, ValueError):
         raise ValueError(f"expected a 1-sigma angle (a number in {unit}, or e.g. '0.5 arcsec'),"
                          f" got {value!r}") from None
-    if rad < 0:
-        raise ValueError(f"expected a non-negative sigma, got {value!r}")
+    if not math.isfinite(rad) or rad < 0:
+        raise ValueError(f"expected a finite, non-negative sigma, got {value!r}")
     return rad
 
 
@@ -50,8 +50,8 @@ def _printed(value, info: ValidationInfo):
     from pads_cli.studyfile import decimals_of
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ValueError(f"expected a number as printed in the source, got {value!r}")
-    if value < 0:
-        raise ValueError(f"expected a non-negative printed value, got {value!r}")
+    if not math.isfinite(value) or value < 0:
+        raise ValueError(f"expected a finite, non-negative printed value, got {value!r}")
     return Printed(float(value), 0.5 * 10.0 ** -decimals_of(value))
 
 
@@ -119,6 +119,8 @@ def _param_type(param):
         return Literal[param.choices]
     if param.kind in _PARAM_TYPES:
         return _PARAM_TYPES[param.kind]
+    if param.positive:
+        return Quantity(param.kind, positive=True)
     return Quantity(param.kind, minimum=None if param.kind == "magnitude" else 0)
 
 
@@ -229,7 +231,10 @@ def to_budget(study: BudgetStudy) -> Budget:
         params = {k: getattr(node, k) for k in spec.params if getattr(node, k) is not None}
         if "terms" in params:
             params["terms"] = [{"gain": t.gain, "offset": t.offset} for t in params["terms"]]
-        sigma, basis = evaluate_source(node.model, params, node.divisor)
+        try:
+            sigma, basis = evaluate_source(node.model, params, node.divisor)
+        except ArithmeticError as exc:
+            raise ValueError(f"node '{node.id}' ({node.model}): {exc}") from None
         return BudgetNode(sigma_rad=sigma, basis=f"{node.model}: {basis}", **common)
 
     total = study.reported_total or ReportedTotal()
