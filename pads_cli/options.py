@@ -4,23 +4,50 @@ from __future__ import annotations
 
 import functools
 import sys
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import click
 
+from .errors import StudyError, UserError
 from .executors import EXECUTORS, Execution
 from .store import RunWriter, resolve_db
 
+if TYPE_CHECKING:
+    from .studyfile import Study
+
+DB_HELP = "Study database folder [default: ./pads-results]."
+
+
+def db_option(help_text: str = DB_HELP):
+    """--db PATH (or $PADS_DB)."""
+    return click.option("--db", metavar="PATH", envvar="PADS_DB", show_envvar=True,
+                        help=help_text)
+
+
+def apply_options(study: Study, pairs: list[tuple[str, str]], overrides) -> Study:
+    """The study with command-line options, given as (option as typed, NAME=VALUE) pairs,
+    then the --set overrides applied and recorded (so an option that replaces a section
+    can be refined by --set); an error in a value that came from an option names it."""
+    if not pairs and not overrides:
+        return study
+    try:
+        return study.with_overrides([text for _, text in pairs] + list(overrides))
+    except StudyError as exc:
+        for option, text in pairs:
+            suffix = f" (from --set {text})"
+            if exc.detail.endswith(suffix):
+                raise UserError(f"{option}: {exc.detail[:-len(suffix)]}") from None
+        raise
+
 
 def study_options(formats: tuple[str, ...]):
-    """--set, --format, --db and --no-save, in that order in --help."""
+    """--set, --format, --db, --rerun and --no-save, in that order in --help."""
     def decorate(f):
         f = click.option("--no-save", is_flag=True,
                          help="Do not save the run in the study database.")(f)
         f = click.option("--rerun", is_flag=True,
                          help="With a sweep: run again the cases already complete.")(f)
-        f = click.option("--db", metavar="PATH", envvar="PADS_DB", show_envvar=True,
-                         help="Study database folder [default: ./pads-results].")(f)
+        f = db_option()(f)
         f = click.option("--format", "fmt", type=click.Choice(formats), default=formats[0],
                          show_default=True, help="Output format (json: one object on stdout).")(f)
         f = click.option("--set", "overrides", multiple=True, metavar="NAME=VALUE",

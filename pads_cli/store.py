@@ -266,6 +266,12 @@ class RunEntry:
     def usable(self) -> bool:
         return self.manifest is not None and not self.state
 
+    def require_usable(self) -> RunEntry:
+        """This entry, or a one-line error saying why it cannot be read."""
+        if not self.usable:
+            raise UserError(f"{self.run_id}: {self.status} ({self.problem})")
+        return self
+
     def row(self) -> dict:
         m = self.manifest or {}
         return {"run_id": self.run_id, "kind": m.get("kind"), "study": m.get("study"),

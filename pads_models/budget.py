@@ -231,7 +231,8 @@ class Printed:
 @dataclass(frozen=True)
 class BudgetNode:
     """A group (``children``) or a leaf (``sigma_rad``).  ``reported_sigma`` and
-    ``reported_var`` are the report's printed values in the budget's display unit."""
+    ``reported_var`` are the report's printed values in the budget's display unit;
+    ``error_type`` (bias, random, periodic, drift) is inherited by the children."""
 
     id: str
     name: str
@@ -244,6 +245,7 @@ class BudgetNode:
     basis: str = ""
     source: str = ""
     note: str = ""
+    error_type: str | None = None
 
     @property
     def is_leaf(self) -> bool:
@@ -310,6 +312,7 @@ class NodeResult:
     source: str
     note: str
     children: tuple[str, ...] = ()
+    error_type: str | None = None
 
     @property
     def margin_rad(self) -> float | None:
@@ -355,6 +358,31 @@ class Rollup:
     def leaves(self) -> list[NodeResult]:
         return [n for n in self.nodes if n.is_leaf]
 
+    @property
+    def all_rss(self) -> bool:
+        return all(n.combine == "rss" for _, n in self.budget.walk() if not n.is_leaf) \
+            and self.budget.combine == "rss"
+
+    def by_error_type(self) -> dict[str, float]:
+        """RSS of the leaves of each error type ("unclassified" without one), in radians;
+        their squares add up to the total variance of an all-RSS budget."""
+        groups: dict[str, list[float]] = {}
+        for n in self.leaves():
+            groups.setdefault(n.error_type or "unclassified", []).append(n.sigma_rad)
+        return {t: combine_sigmas(s, "rss") for t, s in groups.items()}
+
+    @property
+    def bias_linear_total_rad(self) -> float | None:
+        """The conservative mixed rule (budget-spec.md Sec. 8; ECSS-E-ST-60-10C style): the
+        RSS of the bias leaves added linearly to the RSS of the rest.  The report RSSes
+        everything, treating biases as ensemble random variables.  None unless every group
+        of the budget is RSS."""
+        if not self.all_rss:
+            return None
+        parts = self.by_error_type()
+        bias = parts.pop("bias", 0.0)
+        return bias + combine_sigmas(list(parts.values()), "rss")
+
     def top_contributors(self, n: int) -> list[tuple[NodeResult, float]]:
         """The ``n`` leaves with the largest variance share, each with the total the budget
         would have without it (RSS budgets)."""
@@ -378,13 +406,15 @@ def rollup(budget: Budget, as_reported: bool = False, check_report: bool = True)
     results: dict[str, dict] = {}
     order: list[str] = []
 
-    def visit(node: BudgetNode, depth: int, parent: str | None) -> tuple[float, float]:
+    def visit(node: BudgetNode, depth: int, parent: str | None,
+              inherited_type: str | None) -> tuple[float, float]:
         if node.id != "total":
             order.append(node.id)
+        error_type = node.error_type or inherited_type
         if node.is_leaf:
             computed = used = _leaf_sigma(node)
         else:
-            pairs = [visit(child, depth + 1, node.id) for child in node.children]
+            pairs = [visit(child, depth + 1, node.id, error_type) for child in node.children]
             used = combine_sigmas([p[0] for p in pairs], node.combine)
             computed = combine_sigmas([p[1] for p in pairs], node.combine)
         diffs = []
@@ -404,10 +434,10 @@ def rollup(budget: Budget, as_reported: bool = False, check_report: bool = True)
             report_diffs=tuple(diffs), basis=node.basis,
             has_report=node.reported_sigma is not None or node.reported_var is not None,
             source=node.source, note=node.note,
-            children=tuple(c.id for c in node.children))
+            children=tuple(c.id for c in node.children), error_type=error_type)
         return used, computed
 
-    total_sigma, _ = visit(budget.root(), -1, None)
+    total_sigma, _ = visit(budget.root(), -1, None, None)
     total_var = total_sigma**2
 
     def finish(r: dict) -> NodeResult:
@@ -486,8 +516,8 @@ def sweep(make_budget: Callable[[float], Budget], parameter: str, unit: str,
 
 def elasticity(make_budget: Callable[[float], Budget], value: float, node_id: str = "total",
                rel_step: float = 1e-4) -> float:
-    """d ln(sigma) / d ln(parameter) at ``value`` by central difference (0.286 for the PADS
-    total against the update interval)."""
+    """d ln(sigma) / d ln(parameter) at ``value`` by central difference (0.284 for the PADS
+    total against the update interval; budget-spec.md quotes 0.286)."""
     up = rollup(make_budget(value * (1 + rel_step))).node(node_id).sigma_rad
     down = rollup(make_budget(value * (1 - rel_step))).node(node_id).sigma_rad
     return (math.log(up) - math.log(down)) / (math.log1p(rel_step) - math.log1p(-rel_step))

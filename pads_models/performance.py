@@ -21,9 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .units import RAD_PER_ARCSEC, RAD_PER_DEG
-
-DEG_PER_HR = RAD_PER_DEG / 3600.0
+from .units import RAD_PER_ARCSEC
+from .units import RAD_PER_S_PER_DEG_PER_HR as DEG_PER_HR
 
 
 @dataclass(frozen=True)
@@ -92,9 +91,10 @@ def run_metrics(updates: dict, steps: dict, config: MetricsConfig = MetricsConfi
         }
 
 
-def summary(updates: dict, steps: dict, per_run: dict, ok: np.ndarray,
+def summary(updates: dict, per_run: dict, ok: np.ndarray,
             config: MetricsConfig = MetricsConfig()) -> dict:
-    """Batch metrics (means over the runs that did not fail) in the report's units."""
+    """Batch metrics (means over the runs that did not fail) in the report's units; the time to
+    the threshold is the mean over the runs that reach it, with their count."""
     good = ok & np.isfinite(per_run["steady_state_rss_rad"])
     n_ok = int(good.sum())
     rss = np.linalg.norm(updates["error_post_rad"][good], axis=-1) / RAD_PER_ARCSEC
@@ -113,9 +113,12 @@ def summary(updates: dict, steps: dict, per_run: dict, ok: np.ndarray,
         "rss_after_update_p90_arcsec": (np.percentile(rss, 90, axis=0).tolist() if n_ok else []),
         "steady_state_rss_arcsec": _scaled(mean(per_run["steady_state_rss_rad"]),
                                            RAD_PER_ARCSEC),
-        "time_to_10arcsec_s": mean(per_run["time_to_threshold_s"]),
+        "threshold_arcsec": config.threshold_rad / RAD_PER_ARCSEC,
+        "time_to_threshold_s": mean(per_run["time_to_threshold_s"]),
+        "runs_reaching_threshold": int(np.isfinite(per_run["time_to_threshold_s"][good]).sum()),
         "final_bias_error_deg_per_hr": _scaled(mean(per_run["final_bias_error_rad_per_s"]),
                                                DEG_PER_HR),
+        "cumulative_power": config.cumulative_power,
         "cumulative_measure": _scaled(mean(per_run["cumulative_measure_rad"]), RAD_PER_ARCSEC),
         "nees_mean": mean(per_run["nees_mean"]),
         "nees_bounds_95": chi2_bounds(3, n_nees) if n_nees else None,

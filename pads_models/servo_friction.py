@@ -26,6 +26,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from .units import RAD_PER_ARCSEC
+
 Poly = tuple[float, ...]                  # polynomial coefficients, highest power first
 
 
@@ -99,7 +101,7 @@ class RunTooLong(ValueError):
 
 
 def simulate(cases: list[FrictionCase], time_step_s: float = 1e-5, sample_s: float = 1e-3,
-             divergence_rad: float = 5000.0 / 206264.806,
+             divergence_rad: float = 5000.0 * RAD_PER_ARCSEC,
              max_duration_s: float = math.inf) -> FrictionRun:
     """Integrate every case from its steady state before t = 0 (a case diverges when its
     error passes ``divergence_rad`` beyond its initial step).

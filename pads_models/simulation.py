@@ -29,9 +29,9 @@ from . import gyro_reference, kalman, star_sensor, star_tracker, tracker_geometr
 from .rotations import (dcm_from_esp, esp_conjugate, esp_from_rotation_vector, esp_multiply,
                         rotation_vector_from_esp, skew)
 from .units import RAD_PER_ARCSEC, RAD_PER_DEG
+from .units import RAD_PER_S_PER_DEG_PER_HR as DEG_PER_HR
 
 SPEED_OF_LIGHT_M_PER_S = 299_792_458.0
-DEG_PER_HR = RAD_PER_DEG / 3600.0
 
 
 @dataclass(frozen=True)
@@ -113,6 +113,11 @@ class SimulationConfig:
     def n_updates(self) -> int:
         ratio = self.duration_s / self.update_interval_s
         return int(round(ratio)) if abs(ratio - round(ratio)) < 1e-9 else int(ratio)
+
+    @property
+    def update_steps(self) -> np.ndarray:
+        """The Level-1 step index of each update."""
+        return (np.arange(self.n_updates) + 1) * self.steps_per_update
 
     @property
     def decimation_steps(self) -> int:
@@ -418,7 +423,7 @@ def _select_star(p_hat: np.ndarray, env: Environment, u: int, C_tb: np.ndarray,
 
 def selection_times_s(config: SimulationConfig) -> np.ndarray:
     """When Level 2 selects the star of each update: selection_lead before it (not before 0)."""
-    t_updates = (np.arange(config.n_updates) + 1) * config.update_interval_s
+    t_updates = config.update_steps * config.level1_s
     return np.maximum(t_updates - config.tracker.selection_lead_s, 0.0)
 
 
@@ -438,8 +443,8 @@ def build_environment(orbit, stars_eci: np.ndarray, magnitudes: np.ndarray, mag_
     t_s = np.arange(n_steps + 1) * config.level1_s
     r, v = orbit.state_eci(t_s)
     p_lvlh = esp_from_dcm(astro.lvlh_from_eci(r, v))
-    t_updates = (np.arange(config.n_updates) + 1) * config.update_interval_s
-    k_updates = np.rint(t_updates / config.level1_s).astype(int)
+    k_updates = config.update_steps
+    t_updates = t_s[k_updates]
     velocity = np.zeros((config.n_updates, 3))
     if aberration in ("earth_and_orbit", "orbit"):
         velocity += v[k_updates]

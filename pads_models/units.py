@@ -13,6 +13,7 @@ import re
 ARCSEC_PER_RAD = 180.0 / math.pi * 3600.0
 RAD_PER_ARCSEC = 1.0 / ARCSEC_PER_RAD
 RAD_PER_DEG = math.pi / 180.0
+RAD_PER_S_PER_DEG_PER_HR = RAD_PER_DEG / 3600.0      # 1 deg/hr in rad/s
 FT_LB_IN_N_M = 1.3558179483314004                  # 1 ft-lb in N m
 
 _DEG = RAD_PER_DEG

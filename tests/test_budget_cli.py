@@ -40,7 +40,8 @@ def test_json_contract(pads):
     assert doc["unit"] == "arcsec"
     assert doc["requirement_arcsec"] == pytest.approx(3.6)
     assert doc["total"]["sigma_arcsec"] == pytest.approx(2.3225, abs=5e-4)
-    assert doc["total"]["allocation_arcsec"] == pytest.approx(3.5721, abs=5e-4)
+    assert doc["total"]["allocations_rss_arcsec"] == pytest.approx(3.5721, abs=5e-4)
+    assert doc["total"]["allocation_arcsec"] == doc["requirement_arcsec"]   # margins use it
     assert [e["id"] for e in doc["elements"]] == ["sta", "sea", "gra", "rba", "computation"]
     sta = doc["elements"][0]
     assert {"id", "name", "sigma_arcsec", "allocation_arcsec", "children"} <= set(sta)

@@ -187,6 +187,28 @@ def test_linear_combination(tmp_path):
                           "linear, children: [{id: a, name: a, sigma: 0.5}, "
                           "{id: b, name: b, sigma: 0.5}]}\n")
     assert sig(r, "sgu_alignment") == pytest.approx(1.0)
+    assert r.bias_linear_total_rad is None          # the mixed rule needs an all-RSS tree
+
+
+def test_error_types_partition_the_variance(baseline):
+    """Every baseline leaf is typed (children inherit a group's type); the types' variances
+    add up to the total's, and the mixed rule adds the bias RSS linearly to the rest."""
+    r = roll(baseline)
+    assert all(n.error_type for n in r.leaves())
+    by_type = {k: v * AS for k, v in r.by_error_type().items()}
+    assert set(by_type) == {"bias", "random", "drift", "periodic"}
+    assert math.fsum(s**2 for s in by_type.values()) == pytest.approx((r.total.sigma_rad * AS)**2)
+    bias = math.sqrt(math.fsum(sig(r, n.id)**2 for n in r.leaves() if n.error_type == "bias"))
+    rest = math.sqrt(math.fsum(sig(r, n.id)**2 for n in r.leaves() if n.error_type != "bias"))
+    assert r.bias_linear_total_rad * AS == pytest.approx(bias + rest)
+    assert r.bias_linear_total_rad * AS == pytest.approx(3.201, abs=1e-3)  # < 3.6: still met
+
+
+def test_a_group_type_is_inherited(tmp_path):
+    r = variant(tmp_path, "replace:\n  - {id: sgu_alignment, name: SGU Alignment, type: drift, "
+                          "children: [{id: a, name: a, sigma: 0.5}, "
+                          "{id: b, name: b, sigma: 0.5, type: bias}]}\n")
+    assert r.node("a").error_type == "drift" and r.node("b").error_type == "bias"
 
 
 def test_elasticity_matches_the_closed_form(baseline):

@@ -78,6 +78,16 @@ def test_compare_budgets_and_identical_runs(filled, tmp_path):
     assert "identical" in same and "same" in same
 
 
+def test_compare_keeps_different_arrays_and_colliding_ids_apart():
+    from pads_cli.commands.compare import compare_documents, flatten
+    a = {"curve": [1.0, 2.0, 3.0, 4.0, 5.0], "tree": [{"id": "x", "v": 1}],
+         "other": [{"id": "x", "v": 2}]}
+    b = {**a, "curve": [1.0, 2.0, 3.5, 3.5, 5.0]}           # same length, mean and ends
+    assert flatten(a)["x.v"] == 1 and flatten(a)["other.x.v"] == 2
+    assert flatten(a)["curve"].startswith("[5 values, mean 3;")
+    assert [r["key"] for r in compare_documents([a, b], False)] == ["curve"]
+
+
 def test_compare_needs_two_runs(filled):
     result = filled("compare", ids(filled, "budget")[0])
     assert result.exit_code == 2 and "at least two runs" in result.stderr

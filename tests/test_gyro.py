@@ -5,9 +5,9 @@ import pytest
 
 from pads_models import gyro, gyro_reference
 from pads_models.rotations import dcm_from_esp, esp_normalize, esp_transition, skew
-from pads_models.units import RAD_PER_ARCSEC, RAD_PER_DEG
+from pads_models.units import RAD_PER_ARCSEC
+from pads_models.units import RAD_PER_S_PER_DEG_PER_HR as DEG_PER_HR
 
-DEG_PER_HR = RAD_PER_DEG / 3600
 RNG = np.random.default_rng(5)
 
 

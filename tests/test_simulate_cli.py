@@ -18,7 +18,7 @@ def test_json_contract_and_stored_results(pads):
     doc = pads.json("simulate", "--runs", "6", "--duration", "1h")
     assert doc["runs"] == 6
     m = doc["metrics"]
-    for key in ("rss_after_update_arcsec", "steady_state_rss_arcsec", "time_to_10arcsec_s",
+    for key in ("rss_after_update_arcsec", "steady_state_rss_arcsec", "time_to_threshold_s",
                 "final_bias_error_deg_per_hr", "nees_mean", "cumulative_measure"):
         assert key in m
     assert len(m["rss_after_update_arcsec"]) == 12

@@ -8,11 +8,9 @@ from scipy import stats
 
 from pads_models import simulation as sim
 from pads_models.units import RAD_PER_ARCSEC as AS
-from pads_models.units import RAD_PER_DEG
+from pads_models.units import RAD_PER_S_PER_DEG_PER_HR as DEG_PER_HR
 
 from .sim_env import geo_environment
-
-DEG_PER_HR = RAD_PER_DEG / 3600
 
 
 def matched(config: sim.SimulationConfig) -> sim.SimulationConfig:

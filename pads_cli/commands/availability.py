@@ -10,8 +10,8 @@ from pathlib import Path
 import click
 
 from .. import environment, runner, sweeps
-from ..errors import StudyError, UserError
-from ..options import execution_options, study_options
+from ..errors import UserError
+from ..options import apply_options, execution_options, study_options
 from ..output import emit_json, saved_note, text_table
 from ..paths import STUDIES, shown
 from ..store import atomic_write_text
@@ -202,16 +202,7 @@ def _apply_options(study: Study, orbit, altitude_km, tle_file, catalog_source, m
             raise UserError(f"--select-catalog: expected a whole number of at least 3, "
                             f"got {select!r}")
         pairs.append((f"--select-catalog {select}", f"selection.max_stars={int(count)}"))
-    if not pairs and not overrides:
-        return study
-    try:
-        return study.with_overrides([text for _, text in pairs] + list(overrides))
-    except StudyError as exc:
-        for option, text in pairs:
-            suffix = f" (from --set {text})"
-            if exc.detail.endswith(suffix):
-                raise UserError(f"{option}: {exc.detail[:-len(suffix)]}") from None
-        raise
+    return apply_options(study, pairs, overrides)
 
 
 # --------------------------------------------------------------------------- the run

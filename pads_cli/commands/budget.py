@@ -196,7 +196,8 @@ def node_document(n: NodeResult, by_id: dict) -> dict:
             "over_allocation": n.over_allocation,
             "suballocation_exceeded": n.suballocation_exceeded,
             "report_diffs": list(n.report_diffs), "basis": n.basis, "source": n.source,
-            "note": n.note, "children": [node_document(by_id[c], by_id) for c in n.children]}
+            "note": n.note, "error_type": n.error_type,
+            "children": [node_document(by_id[c], by_id) for c in n.children]}
 
 
 def budget_document(study: Study, r: Rollup, top: int, elasticities: dict,
@@ -213,12 +214,17 @@ def budget_document(study: Study, r: Rollup, top: int, elasticities: dict,
         "mode": "as-reported" if r.as_reported else "computed", "combine": r.budget.combine,
         "requirement_arcsec": a(r.budget.requirement_rad),
         "total": {"sigma_arcsec": a(t.sigma_rad), "computed_sigma_arcsec": a(t.computed_sigma_rad),
-                  "allocation_arcsec": a(t.children_allocation_rad),
+                  "allocation_arcsec": a(t.allocation_rad),
+                  "allocations_rss_arcsec": a(t.children_allocation_rad),
                   "requirement_met": r.requirement_met, "margin_arcsec": a(t.margin_rad),
                   "headroom_arcsec": a(t.headroom_rad),
                   "fraction_of_requirement": (t.sigma_rad / r.budget.requirement_rad
                                               if r.budget.requirement_rad else None)},
         "unallocated_reserve_arcsec": a(r.unallocated_reserve_rad),
+        "by_error_type": [{"type": k, "sigma_arcsec": a(s),
+                           "var_share_percent": 100 * s**2 / t.sigma_rad**2 if t.sigma_rad else 0}
+                          for k, s in r.by_error_type().items()],
+        "bias_linear_total_arcsec": a(r.bias_linear_total_rad),
         "elements": [node_document(by_id[e.id], by_id) for e in r.budget.elements],
         "report_check": {"enabled": check_on, "diffs": diffs},
         "top_contributors": [{"id": n.id, "name": n.name, "sigma_arcsec": a(n.sigma_rad),
@@ -253,6 +259,7 @@ def tree_columns(r: Rollup) -> dict[str, list]:
         "over_allocation": [n.over_allocation for n in nodes],
         "report_diffs": ["; ".join(n.report_diffs) for n in nodes],
         "basis": [n.basis for n in nodes],
+        "error_type": [n.error_type for n in nodes],
     }
 
 
@@ -282,14 +289,14 @@ def _rows(r: Rollup, check_on: bool) -> list[list[str]]:
     rows = []
     for n in (*r.nodes, r.total):
         name = "Total " + r.budget.combine.upper() if n.id == "total" else "  " * n.depth + n.name
-        alloc = n.children_allocation_rad if n.id == "total" else n.allocation_rad
         status = "" if n.allocation_rad is None else (
             f"OVER by {(n.sigma_rad - n.allocation_rad) / u:.2f}" if n.over_allocation else "ok")
         if n.suballocation_exceeded:
             status += " (sub-allocations exceed)"
         report = ("DIFF " + "; ".join(n.report_diffs) if n.report_diffs else "ok") \
             if check_on and n.has_report else ""
-        rows.append([name, _fmt(None if alloc is None else alloc / u), _sig(n.sigma_rad / u),
+        alloc = None if n.allocation_rad is None else n.allocation_rad / u
+        rows.append([name, _fmt(alloc), _sig(n.sigma_rad / u),
                      f"{(n.sigma_rad / u) ** 2:.3f}", f"{100 * n.var_share:.1f}",
                      _fmt(None if n.margin_rad is None else n.margin_rad / u, sign=True),
                      _fmt(None if n.headroom_rad is None else n.headroom_rad / u),
@@ -335,6 +342,15 @@ def render_text(doc: dict, r: Rollup, swept: Sweep | None, markdown: bool) -> st
         for n, without in r.top_contributors(len(doc["top_contributors"])):
             lines.append(f"  {n.name:<34} {_sig(n.sigma_rad / u):>6} {100 * n.var_share:5.1f}%"
                          f"   total without it: {without / u:.2f}")
+    if doc["by_error_type"]:
+        parts = ", ".join(f"{k} {s / u:.2f}" for k, s in r.by_error_type().items())
+        lines += ["", f"By error type (RSS of the leaves, {unit}): {parts}."]
+        if r.bias_linear_total_rad is not None:
+            mixed = r.bias_linear_total_rad
+            verdict = "" if req is None else (" (within the requirement)" if mixed <= req
+                                              else " (OVER the requirement)")
+            lines.append(f"Biases added linearly to the RSS of the rest: {mixed / u:.2f} "
+                         f"{unit}{verdict}; the report RSSes every term.")
     if doc["elasticities"]:
         lines += ["", "Parameters (elasticity of the total, d ln sigma / d ln p):"]
         for name, e in doc["elasticities"].items():

@@ -3,12 +3,14 @@ and an overlay plot."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 
 import click
 
 from ..errors import UserError
+from ..options import db_option
 from ..output import emit_json, text_table
 from ..store import find_run, resolve_db
 
@@ -22,24 +24,34 @@ MAX_ARRAY = 3          # arrays longer than this are not compared element by ele
 MAX_ROWS = 40          # rows of differing results shown without --all
 
 
-def flatten(obj, prefix: str = "") -> dict:
+def flatten(obj) -> dict:
     """Scalar leaves of a JSON document by dotted path: list items by index, or, in lists of
-    mappings with ids (budget nodes), by the id alone (ids are unique in a document)."""
-    out = {}
-    if isinstance(obj, dict):
-        for key, value in obj.items():
-            out.update(flatten(value, f"{prefix}{key}."))
-    elif isinstance(obj, list):
-        if all(isinstance(v, dict) and "id" in v for v in obj) and obj:
-            for v in obj:
-                out.update(flatten(v, f"{v['id']}."))
-        elif len(obj) <= MAX_ARRAY or not all(isinstance(v, (int, float)) for v in obj):
-            for i, v in enumerate(obj):
-                out.update(flatten(v, f"{prefix}{i}."))
+    mappings with ids (budget nodes), by the id alone (``gra.sigma_arcsec``; by the full path
+    if another list already used that id).  A numeric list longer than MAX_ARRAY becomes one
+    leaf: its length, mean and a digest of its values, so that different arrays never look
+    equal."""
+    out: dict = {}
+
+    def walk(node, prefix: str) -> None:
+        if isinstance(node, dict):
+            for key, value in node.items():
+                walk(value, f"{prefix}{key}.")
+        elif isinstance(node, list) and node and all(isinstance(v, dict) and "id" in v
+                                                     for v in node):
+            for v in node:
+                taken = any(k.startswith(f"{v['id']}.") for k in out)
+                walk(v, f"{prefix}{v['id']}." if taken else f"{v['id']}.")
+        elif (isinstance(node, list) and len(node) > MAX_ARRAY
+              and all(_number(v) for v in node)):
+            digest = hashlib.sha256(json.dumps(node).encode()).hexdigest()[:8]
+            out[prefix[:-1]] = f"[{len(node)} values, mean {sum(node) / len(node):.6g}; {digest}]"
+        elif isinstance(node, list):
+            for i, v in enumerate(node):
+                walk(v, f"{prefix}{i}.")
         else:
-            out[prefix[:-1]] = f"[{len(obj)} values]"
-    else:
-        out[prefix[:-1]] = obj
+            out[prefix[:-1]] = node
+
+    walk(obj, "")
     return out
 
 
@@ -83,8 +95,7 @@ def compare_documents(docs: list[dict], show_all: bool, first: tuple = ()) -> li
 @click.option("--plot", "plot_path", metavar="PNG",
               help="Where to write the overlay plot [default: compare-<first run>.png].")
 @click.option("--no-plot", is_flag=True, help="Do not write the overlay plot.")
-@click.option("--db", metavar="PATH", envvar="PADS_DB", show_envvar=True,
-              help="Study database folder [default: ./pads-results].")
+@db_option()
 @click.option("--format", "fmt", type=click.Choice(("table", "json")), default="table",
               show_default=True)
 def compare(run_ids, show_all, plot_path, no_plot, db, fmt):
@@ -95,10 +106,7 @@ def compare(run_ids, show_all, plot_path, no_plot, db, fmt):
     if len(run_ids) < 2:
         raise UserError("compare needs at least two runs")
     database = resolve_db(db)
-    entries = [find_run(database, r) for r in run_ids]
-    for e in entries:
-        if not e.usable:
-            raise UserError(f"{e.run_id}: {e.status} ({e.problem})")
+    entries = [find_run(database, r).require_usable() for r in run_ids]
     kinds = {e.manifest["kind"] for e in entries}
     docs = [json.loads((e.path / "result.json").read_text()) for e in entries]
     headline = tuple(k for e in entries for k in flatten(e.manifest.get("summary") or {}))

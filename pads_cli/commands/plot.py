@@ -12,7 +12,7 @@ import click
 from pads_models import __version__
 
 from .. import runner
-from ..errors import UserError
+from ..options import db_option
 from ..store import RunFiles, find_run, resolve_db
 from ..studyfile import study_from_document
 
@@ -27,15 +27,12 @@ Examples:
 @click.argument("run_id")
 @click.option("--out", "out_dir", metavar="DIR", help="Folder for the PNG files "
                                                       "[default: ./plots-<run id>].")
-@click.option("--db", metavar="PATH", envvar="PADS_DB", show_envvar=True,
-              help="Study database folder [default: ./pads-results].")
+@db_option()
 def plot(run_id, out_dir, db):
     """Regenerate the figures of a run: its recorded study (with its overrides and options)
     is computed again, which gives the same results bit for bit with the same pads
     version, and the PNGs are written to DIR.  Says whether the results still match."""
-    entry = find_run(resolve_db(db), run_id)
-    if not entry.usable:
-        raise UserError(f"{entry.run_id}: {entry.status} ({entry.problem})")
+    entry = find_run(resolve_db(db), run_id).require_usable()
     m = entry.manifest
     study = study_from_document(entry.study_document(), m["study_file"],
                                 tuple(m.get("overrides", [])))

@@ -6,6 +6,7 @@ import math
 
 import click
 
+from ..options import db_option
 from ..output import csv_text, emit_json, text_table
 from ..store import resolve_db
 
@@ -31,8 +32,7 @@ def _cell(value) -> str:
 @click.command(epilog=EPILOG)
 @click.argument("sql", required=False)
 @click.option("--tables", is_flag=True, help="List the tables (views) and their columns.")
-@click.option("--db", metavar="PATH", envvar="PADS_DB", show_envvar=True,
-              help="Study database folder [default: ./pads-results].")
+@db_option()
 @click.option("--format", "fmt", type=click.Choice(("table", "json", "csv")), default="table",
               show_default=True)
 def query(sql, tables, db, fmt):

@@ -12,6 +12,7 @@ from pads_models import __version__
 
 from .. import runner
 from ..errors import StudyError, UserError
+from ..options import db_option
 from ..output import emit_json
 from ..paths import STUDIES, shown
 from ..regress import (Check, baseline_file, check_metric, junit_xml, lookup, read_baseline,
@@ -66,8 +67,7 @@ class Runner:
 @click.option("--update-baselines", is_flag=True,
               help="Accept the current values as the baselines (studies/baselines/).")
 @click.option("--save", is_flag=True, help="Save the regression runs in the study database.")
-@click.option("--db", metavar="PATH", envvar="PADS_DB", show_envvar=True,
-              help="Study database folder, with --save [default: ./pads-results].")
+@db_option("Study database folder, with --save [default: ./pads-results].")
 @click.option("--format", "fmt", type=click.Choice(("table", "json")), default="table",
               show_default=True)
 def regress(paths, junit_path, update_baselines, save, db, fmt):

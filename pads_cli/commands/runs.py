@@ -9,11 +9,11 @@ from datetime import datetime, timezone
 import click
 
 from ..errors import UserError
+from ..options import db_option
 from ..output import emit_json, text_table
 from ..store import find_run, list_runs, resolve_db
 
-DB_OPTION = click.option("--db", metavar="PATH", envvar="PADS_DB", show_envvar=True,
-                         help="Study database folder [default: ./pads-results].")
+DB_OPTION = db_option()
 FORMAT_OPTION = click.option("--format", "fmt", type=click.Choice(("table", "json")),
                              default="table", show_default=True)
 KINDS = ("budget", "availability", "servo", "simulation")

@@ -2,23 +2,23 @@
 
 from __future__ import annotations
 
-import math
 import os
 import sys
 
 import click
 
+from pads_models.units import ARCSEC_PER_RAD as ARCSEC
+from pads_models.units import RAD_PER_S_PER_DEG_PER_HR as DEG_PER_HR
+
 from .. import runner, sweeps
-from ..errors import StudyError, UserError
+from ..errors import UserError
 from ..executors import IN_PROCESS, Execution
-from ..options import execution_options, study_options
+from ..options import apply_options, execution_options, study_options
 from ..output import emit_json, saved_note, text_table
 from ..paths import STUDIES, shown
 from ..studyfile import Study, load_study
 
 BASELINE = STUDIES / "simulate" / "geo_baseline.yaml"
-ARCSEC = 206264.80624709636
-DEG_PER_HR = math.radians(1.0) / 3600.0
 
 EPILOG = """\b
 Examples:
@@ -51,9 +51,11 @@ def simulate(study_file, runs, seed, duration, execution, overrides, fmt, db, no
     Figure 3-2 plot.  The same seed gives the same bits whichever executor and however many
     workers run it.
     """
-    options = {"--runs": ("run.runs", runs), "--seed": ("run.seed", seed),
-               "--duration": ("run.duration", duration)}
-    study = _load(study_file or shown(BASELINE), list(overrides), options)
+    options = (("--runs", "run.runs", runs), ("--seed", "run.seed", seed),
+               ("--duration", "run.duration", duration))
+    study = apply_options(load_study(study_file or shown(BASELINE), "simulation"),
+                          [(f"{opt} {value}", f"{key}={value}")
+                           for opt, key, value in options if value is not None], overrides)
     if study.sweep is not None:
         sweeps.run_and_print(study, {"execution": execution}, db, no_save, rerun, fmt,
                                     {"execution": execution.record()})
@@ -72,27 +74,12 @@ def compute(study: Study, execution: Execution = IN_PROCESS) -> runner.Outcome:
     plan = Plan(study, execution)
     result = execute(plan)
     doc = document(study, plan, result)
-    summary = {k: doc["metrics"][k] for k in ("steady_state_rss_arcsec", "time_to_10arcsec_s",
+    summary = {k: doc["metrics"][k] for k in ("steady_state_rss_arcsec", "time_to_threshold_s",
                                               "final_bias_error_deg_per_hr")}
     summary.update(runs=doc["runs"], failed=doc["failed"])
     return runner.Outcome(doc, lambda run: write_outputs(run, study, plan, result, doc),
                           lambda run_id: render_text(doc), seed=study.model.run.seed,
                           summary=summary)
-
-
-def _load(path: str, overrides: list[str], options: dict) -> Study:
-    """The study with the command-line options applied as recorded overrides; an error in
-    one names the option."""
-    given = {f"{key}={value}": opt for opt, (key, value) in options.items() if value is not None}
-    try:
-        return load_study(path, "simulation", overrides + list(given))
-    except StudyError as exc:
-        for text, opt in given.items():
-            suffix = f" (from --set {text})"
-            if exc.detail.endswith(suffix):
-                value = text.partition("=")[2]
-                raise UserError(f"{opt} {value}: {exc.detail[:-len(suffix)]}") from None
-        raise
 
 
 # --------------------------------------------------------------------------- the work
@@ -254,7 +241,7 @@ def document(study: Study, plan: Plan, result: dict) -> dict:
                  "error_rad": steps["error_rad"]}
     per_run = performance.run_metrics(updates, steps_all, plan.metrics)
     ok = np.array([not f for f in result["failure"]])
-    metrics = performance.summary(updates, steps_all, per_run, ok, plan.metrics)
+    metrics = performance.summary(updates, per_run, ok, plan.metrics)
     t = steps["t_s"][0]
     e = np.linalg.norm(steps["error_rad"], axis=-1) * ARCSEC
     result["per_run"] = per_run
@@ -296,12 +283,16 @@ def render_text(doc: dict) -> str:
     lines += [
         f"Steady-state RSS error (last {doc['steady_state_window_s'] / 3600:g} h):   "
         f"{f(m['steady_state_rss_arcsec'], '.2f')} arcsec  (0.001 deg per axis = 6.24 arcsec RSS)",
-        f"Time to reach 10 arcsec:             {f(m['time_to_10arcsec_s'], '.0f')} s",
+        f"{'Time to reach ' + format(m['threshold_arcsec'], 'g') + ' arcsec:':37s}"
+        f"{f(m['time_to_threshold_s'], '.0f')} s  (mean over the {m['runs_reaching_threshold']} "
+        f"of {m['runs_ok']} runs that reach it)",
         f"Final bias-estimate error:           {f(m['final_bias_error_deg_per_hr'], '.4f')} "
         "deg/hr (goal 0.002)",
-        f"Cumulative measure J_1 (final):      {f(m['cumulative_measure'], '.2f')} arcsec",
+        f"{'Cumulative measure J_' + format(m['cumulative_power'], 'g') + ' (final):':37s}"
+        f"{f(m['cumulative_measure'], '.2f')} arcsec",
         f"Attitude NEES (3 dof), mean:         {f(m['nees_mean'], '.2f')}  "
-        f"(95 % bounds for a consistent filter: {f(lo, '.2f')} - {f(hi, '.2f')})",
+        f"(95 % bounds, consistent filter and independent "
+        f"samples: {f(lo, '.2f')} - {f(hi, '.2f')})",
         f"NIS (2 dof), mean:                   {f(m['nis_mean'], '.2f')}  "
         f"(95 % bounds: {f(nlo, '.2f')} - {f(nhi, '.2f')})",
     ]
@@ -351,7 +342,7 @@ def write_outputs(run, study: Study, plan: Plan, result: dict, doc: dict) -> Non
             "status": ["failed" if f else "ok" for f in result["failure"]],
             "failure": list(result["failure"]), "failed_at_s": result["failed_at_s"],
             "steady_state_rss_arcsec": pr["steady_state_rss_rad"] * ARCSEC,
-            "time_to_10arcsec_s": pr["time_to_threshold_s"],
+            "time_to_threshold_s": pr["time_to_threshold_s"],
             "final_rss_arcsec": pr["final_rss_rad"] * ARCSEC,
             "final_bias_error_deg_per_hr": pr["final_bias_error_rad_per_s"] / DEG_PER_HR,
             "cumulative_measure_arcsec": pr["cumulative_measure_rad"] * ARCSEC,

@@ -220,7 +220,7 @@ def to_budget(study: BudgetStudy) -> Budget:
         rep = node.reported or Reported()
         common = dict(id=node.id, name=node.name, allocation_rad=node.allocation,
                       reported_sigma=rep.sigma, reported_var=rep.var, source=node.source,
-                      note=node.note)
+                      note=node.note, error_type=node.type)
         if isinstance(node, Group):
             rule = node.combine or inherited
             return BudgetNode(children=tuple(convert_node(c, rule) for c in node.children),

@@ -176,7 +176,7 @@ expectations:
     - {path: rba.sigma_arcsec, value: 0.5, tolerance: 5.0e-4, source: "Table 3-1"}
     - {path: computation.sigma_arcsec, value: 0.5, tolerance: 5.0e-4, source: "Table 3-1"}
     - {path: total.sigma_arcsec, value: 2.3225, tolerance: 5.0e-4, source: "Table 3-1 (prints 2.33 from GRA 1.25)"}
-    - {path: total.allocation_arcsec, value: 3.5721, tolerance: 5.0e-4, source: "Table 3-1 prints 3.6"}
+    - {path: total.allocations_rss_arcsec, value: 3.5721, tolerance: 5.0e-4, source: "Table 3-1 prints 3.6"}
     - {path: requirement_arcsec, value: 3.6, tolerance: 1.0e-9, source: "0.001 deg"}
     - {path: gra_bias.sigma_arcsec, value: 0.6, tolerance: 5.0e-3, source: "Table 3-4"}
     - {path: gra_random_drift.sigma_arcsec, value: 0.9, tolerance: 5.0e-3, source: "Table 3-4"}
