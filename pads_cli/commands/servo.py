@@ -252,18 +252,20 @@ def servo_document(study, chosen: list[str], r: dict) -> dict:
                                                           lk.max_difference_rad, strict=True)],
             "leakage_reference_peak_arcsec": _a(float(lk.run.peak_error_rad[0])),
             "ripple": {"fundamental_arcsec": _a(rp.fundamental_rad),
-                       "attenuation_db": rp.attenuation_db, "jitter_arcsec": _a(rp.jitter_rad)},
+                       "attenuation_db": rp.attenuation_db, "jitter_arcsec": _a(rp.jitter_rad),
+                       "reported": m.anomalies.ripple.reported},
             "spikes": {"velocity_kick_ratio": sp.velocity_kick_ratio,
                        "displacement_arcsec": _a(sp.displacement_rad),
                        "max_velocity_kick_rad_s": sp.max_velocity_kick_rad_s,
                        "max_displacement_arcsec": _a(sp.max_displacement_rad),
-                       "steady_displacement_arcsec": _a(sp.steady_displacement_rad)}}
+                       "steady_displacement_arcsec": _a(sp.steady_displacement_rad),
+                       "reported": m.anomalies.spikes.reported}}
     if "bending" in r:
         bm = r["bending_model"]
         doc["bending"] = {
             "inner_pole_rad_s": bm.inner_pole_rad_s, "outer_pole_rad_s": bm.outer_pole_rad_s,
             "zero_rad_s": bm.zero_rad_s, "damping_ratio": bm.damping_ratio,
-            "cases": [{"id": b.case.id, "gimbal": b.case.gimbal,
+            "reported": m.bending.reported, "cases": [{"id": b.case.id, "gimbal": b.case.gimbal,
                        "bandwidth_rad_s": b.case.bandwidth_rad_s,
                        "gain_at_pole_db": b.gain_at_pole_db,
                        "gain_margin_db": b.gain_margin_db,
@@ -410,6 +412,11 @@ def plot_transients(tables, base_rate_rad_s: float, path) -> None:
     plt.close(fig)
 
 
+def _reported(section: dict) -> str:
+    """' (report: ...)' when the study records what the report prints."""
+    return f" (report: {section['reported']})" if section.get("reported") else ""
+
+
 def _label(lc) -> str:
     return f"LC {lc.amplitude_rad * ARCSEC_PER_RAD:.0f} arcsec" if lc.kind == "limit_cycle" \
         else lc.kind
@@ -513,16 +520,16 @@ def render_text(doc: dict) -> str:
         rp, sp = an["ripple"], an["spikes"]
         out.append(f"  carrier ripple: fundamental {rp['fundamental_arcsec']:.0f} arcsec, "
                    f"attenuation {rp['attenuation_db']:.1f} dB, jitter "
-                   f"{rp['jitter_arcsec']:.2g} arcsec (report: -160 dB, < 1e-5)")
-        out.append(f"  quadrant spikes: {sp['displacement_arcsec']:.2f} arcsec at the slew rate"
-                   f" (report 4.8), {sp['max_displacement_arcsec']:.2f} torque-limited (1.1), "
-                   f"{sp['steady_displacement_arcsec']:.3f} at the limit-cycle rate (0.19); "
-                   f"velocity kick {100 * sp['velocity_kick_ratio']:.1f} %")
+                   f"{rp['jitter_arcsec']:.2g} arcsec{_reported(rp)}")
+        out.append(f"  quadrant spikes: {sp['displacement_arcsec']:.2f} arcsec at the slew rate, "
+                   f"{sp['max_displacement_arcsec']:.2f} torque-limited, "
+                   f"{sp['steady_displacement_arcsec']:.3f} at the limit-cycle rate; "
+                   f"velocity kick {100 * sp['velocity_kick_ratio']:.1f} %{_reported(sp)}")
     if "bending" in doc:
         b = doc["bending"]
-        out += ["", f"Bending (Sec. 3.3.2): inner pole {b['inner_pole_rad_s']:.0f} rad/s "
-                    f"(report 835), outer pole {b['outer_pole_rad_s']:.0f} (1500), zero "
-                    f"{b['zero_rad_s']:.0f} (410), damping {b['damping_ratio']:g}"]
+        out += ["", f"Bending (Sec. 3.3.2): inner pole {b['inner_pole_rad_s']:.0f} rad/s, "
+                    f"outer pole {b['outer_pole_rad_s']:.0f}, zero {b['zero_rad_s']:.0f}, "
+                    f"damping {b['damping_ratio']:g}{_reported(b)}"]
         out.append(text_table(
             ["case", "gimbal", "BW", "gain@pole dB", "GM dB", "at rad/s", "PM deg", "at rad/s",
              "verdict"],

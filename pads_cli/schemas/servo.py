@@ -131,6 +131,7 @@ class RippleSettings(StrictModel):
     loop_gain: Quantity("angular_frequency", positive=True) = 50.0
     filter: Quantity("angular_frequency", positive=True) = 3000.0
     filter_order: PositiveInt = 3
+    reported: str = ""            # what the report prints, shown beside the result
 
 
 class SpikeSettings(StrictModel):
@@ -141,6 +142,7 @@ class SpikeSettings(StrictModel):
     net_torque: Quantity("torque", positive=True)
     filter: Quantity("angular_frequency", positive=True) = 3000.0
     filter_poles: PositiveInt = 2
+    reported: str = ""
 
 
 class Anomalies(StrictModel):
@@ -182,6 +184,7 @@ class Bending(StrictModel):
     damping_ratio: Annotated[float, Field(gt=0, lt=1)] = 0.003
     marginal_db: Annotated[float, Field(gt=0)] = 3.0
     cases: NonEmpty(BendingOption, "rate-loop configuration")
+    reported: str = ""
 
     def model(self) -> BendingModel:
         return BendingModel(self.housing_inertia, self.telescope_inertia, self.stiffness,

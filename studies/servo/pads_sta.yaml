@@ -66,6 +66,7 @@ anomalies:                        # Sec. 3.3.2
     loop_gain: 50 rad/s           # [L] the "50" of the garbled transfer function
     filter: 3000 rad/s
     filter_order: 3               # [M] a third-order roll-off is needed for -160 dB
+    reported: "-160 dB, jitter < 1e-5 arcsec"
   spikes:                         # quadrant-transition spikes [M form, H numbers]
     slew_rate: 1 deg/s
     steady_rate: $limit_cycle_rate
@@ -74,6 +75,7 @@ anomalies:                        # Sec. 3.3.2
     net_torque: 0.2 ft-lb         # [L] torque available ("friction and torque saturation")
     filter: 3000 rad/s
     filter_poles: 2               # two 1/3000 s time constants: pulse area 4 rate/wf
+    reported: "4.8 arcsec at the slew rate, 1.1 torque-limited, 0.19 at the limit-cycle rate"
 
 bending:                          # Figure 3-12 two-inertia model, Figure 3-13
   housing_inertia: 0.065 ft-lb-s^2
@@ -81,6 +83,7 @@ bending:                          # Figure 3-12 two-inertia model, Figure 3-13
   stiffness: 45000 ft-lb/rad
   damping_ratio: 0.003
   marginal_db: 3                  # "marginal": the closest gain margin within 3 dB of neutral
+  reported: "poles 835 and 1500 rad/s, zero 410 rad/s"
   cases:                          # [L] filter sets: the notes' 5-pole set reproduces both claims
     - {id: unfiltered, bandwidth: 314 rad/s, note: "no filters: phase-stabilised"}
     - id: filters_3000
