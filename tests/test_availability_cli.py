@@ -103,6 +103,9 @@ def test_sso_and_equatorial_and_kepler(pads):
     kep = pads.json("availability", "--set", "orbit={type: kepler, a: 26560 km, e: 0.01, "
                                              "i: 55 deg, raan: 10 deg}", *SHORT)
     assert kep["orbit"]["period_min"] == pytest.approx(717.8, abs=1)    # GPS-like
+    assert kep["orbit"]["perigee_altitude_km"] == pytest.approx(26560 * 0.99 - 6378.137)
+    assert kep["orbit"]["apogee_altitude_km"] == pytest.approx(26560 * 1.01 - 6378.137)
+    assert eq["orbit"]["perigee_altitude_km"] == pytest.approx(1000)
 
 
 def test_tle_orbit(pads, tmp_path):

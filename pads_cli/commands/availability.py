@@ -264,8 +264,10 @@ def _orbit_document(orbit_obj, spec) -> dict:
     if spec.type == "geo":
         out["longitude_deg"] = math.degrees(spec.longitude)
     if hasattr(orbit_obj, "i_rad"):
-        out.update(altitude_km=(orbit_obj.a_m - astro.R_EARTH_M) / 1e3,
-                   inclination_deg=math.degrees(orbit_obj.i_rad), eccentricity=orbit_obj.e)
+        a_m, e = orbit_obj.a_m, orbit_obj.e
+        out.update(perigee_altitude_km=(a_m * (1 - e) - astro.R_EARTH_M) / 1e3,
+                   apogee_altitude_km=(a_m * (1 + e) - astro.R_EARTH_M) / 1e3,
+                   inclination_deg=math.degrees(orbit_obj.i_rad), eccentricity=e)
     if spec.type == "leo-sso":
         out["ltan_hours"] = spec.ltan / 3600.0
     if spec.type == "tle":
@@ -477,11 +479,17 @@ def _duration_text(seconds: float) -> str:
     return f"{seconds:g} s"
 
 
+def _kepler_text(o: dict) -> str:
+    low, high = o["perigee_altitude_km"], o["apogee_altitude_km"]
+    height = f"{low:.0f} km" if abs(high - low) < 0.5 else \
+        f"perigee {low:.0f} km, apogee {high:.0f} km"
+    return f"{height}, i = {o['inclination_deg']:.2f} deg"
+
+
 def render_text(doc: dict, catalog_out: str | None, saved: bool) -> str:
     o, c, t = doc["orbit"], doc["catalog"], doc["tracker"]
     where = {"geo": lambda: f"longitude {o['longitude_deg']:g} deg",
-             "tle": lambda: o["title"] or o["file"]}.get(
-        o["type"], lambda: f"{o['altitude_km']:.0f} km, i = {o['inclination_deg']:.2f} deg")()
+             "tle": lambda: o["title"] or o["file"]}.get(o["type"], lambda: _kepler_text(o))()
     lines = [f"{doc['title'] or doc['study']}",
              f"orbit {o['type']} ({where}, period {o['period_min']:.1f} min); from "
              f"{doc['start_utc']} for {_duration_text(doc['duration_s'])}, step "
@@ -513,7 +521,9 @@ def render_text(doc: dict, catalog_out: str | None, saved: bool) -> str:
         rule_rows.append([r["rule"], r["limit"], what])
     lines += [text_table(["rule", "limit", "effect"], rule_rows, "lll"), ""]
     lines.append(f"Stars ever in the field of regard ({len(doc['stars'])}), by availability "
-                 "(fractions of the span):")
+                 "(fractions of the span; a rule column is the time that rule excludes the "
+                 "star in the field, and the columns overlap: avail = in field minus their "
+                 "union):")
     star_rows = [[s["id"], s["name"], f"{s['magnitude']:.2f}", f"{s['fraction']:.3f}",
                   f"{s['in_field_fraction']:.3f}"]
                  + [f"{s['removed'][r]:.3f}" for r in s["removed"]] for s in doc["stars"]]
