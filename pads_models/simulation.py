@@ -160,17 +160,27 @@ class Dispersions:
     limit_cycle_phase: np.ndarray             # (n_runs, 3)
 
     def table(self) -> dict[str, np.ndarray]:
+        """Every draw, one column each (a run can be re-created from its row)."""
         g, t = self.gyro, self.tracker
         out = {}
         for i, axis in enumerate("xyz"):
             out[f"initial_attitude_error_{axis}_arcsec"] = \
                 self.initial_attitude_error_rad[:, i] / RAD_PER_ARCSEC
+            out[f"limit_cycle_phase_{axis}_cycles"] = self.limit_cycle_phase[:, i]
         for i in range(g.bias_rad_per_s.shape[1]):
             out[f"gyro{i + 1}_bias_deg_per_hr"] = g.bias_rad_per_s[:, i] / DEG_PER_HR
+            out[f"gyro{i + 1}_ramp_deg_per_hr2"] = g.ramp_rad_per_s2[:, i] / DEG_PER_HR * 3600
             out[f"gyro{i + 1}_scale_factor_ppm"] = g.scale_factor[:, i] * 1e6
+            for j, axis in enumerate("xyz"):
+                out[f"gyro{i + 1}_true_axis_{axis}"] = g.true_axes[:, i, j]
         for i, axis in enumerate(("x1", "n")):
             out[f"sensor_bias_{axis}_arcsec"] = t.sensor_bias_rad[:, i] / RAD_PER_ARCSEC
         out["perpendicularity_arcsec"] = t.perpendicularity_rad / RAD_PER_ARCSEC
+        for i, gimbal in enumerate(("outer", "inner")):
+            out[f"runout_phase_{gimbal}_deg"] = np.degrees(t.runout_phase_rad[:, i])
+            for j, speed in enumerate(star_tracker.HARMONIC_SPEEDS):
+                out[f"harmonic_{speed}x_phase_{gimbal}_deg"] = \
+                    np.degrees(t.harmonic_phase_rad[:, i, j])
         return out
 
 

@@ -114,6 +114,25 @@ def test_four_gyros_and_the_bias_error_with_a_ramp():
     assert final < 0.01                 # the ramp alone would be 0.01 deg/hr after an hour
 
 
+def test_the_dispersion_table_records_every_draw():
+    """Signs, misalignment directions and phases are all in the per-run table."""
+    config = sim.SimulationConfig()
+    config = replace(config, gyro=replace(config.gyro, ramp_rad_per_s2=0.01 * DEG_PER_HR / 3600,
+                                          misalignment_rad=5 * AS))
+    d = sim.draw_dispersions(config, [np.random.default_rng(i) for i in range(40)])
+    t = d.table()
+    ramp = np.stack([t[f"gyro{i}_ramp_deg_per_hr2"] for i in (1, 2, 3)])
+    np.testing.assert_allclose(np.abs(ramp), 0.01)
+    assert (ramp > 0).any() and (ramp < 0).any()                     # random signs
+    axes = np.stack([t[f"gyro1_true_axis_{a}"] for a in "xyz"])          # (3, n_runs)
+    np.testing.assert_allclose(np.linalg.norm(axes, axis=0), 1.0)
+    np.testing.assert_allclose(np.arccos(axes[0]), 5 * AS, rtol=1e-6)   # tilt of gyro 1
+    assert np.ptp(np.arctan2(axes[2], axes[1])) > 1.0                 # random directions
+    np.testing.assert_array_equal(t["limit_cycle_phase_y_cycles"], d.limit_cycle_phase[:, 1])
+    np.testing.assert_allclose(np.radians(t["harmonic_256x_phase_inner_deg"]),
+                               d.tracker.harmonic_phase_rad[:, 1, 1])
+
+
 def test_update_count_is_not_floored_by_rounding():
     assert sim.SimulationConfig(duration_s=4.1 * 3600, update_interval_s=0.1 * 3600).n_updates \
         == 41
