@@ -265,7 +265,8 @@ def servo_document(study, chosen: list[str], r: dict) -> dict:
         doc["bending"] = {
             "inner_pole_rad_s": bm.inner_pole_rad_s, "outer_pole_rad_s": bm.outer_pole_rad_s,
             "zero_rad_s": bm.zero_rad_s, "damping_ratio": bm.damping_ratio,
-            "reported": m.bending.reported, "cases": [{"id": b.case.id, "gimbal": b.case.gimbal,
+            "reported": m.bending.reported,
+            "cases": [{"id": b.case.id, "gimbal": b.case.gimbal,
                        "bandwidth_rad_s": b.case.bandwidth_rad_s,
                        "gain_at_pole_db": b.gain_at_pole_db,
                        "gain_margin_db": b.gain_margin_db,
