@@ -267,7 +267,8 @@ def simulate_batch(config: SimulationConfig, env: Environment,
     n_g = len(g.axes)
     C_tb = np.asarray(t.C_tracker_from_pads, dtype=float)
     C_tb_true = (np.eye(3) - skew(np.asarray(t.misalignment_rad, dtype=float))) @ C_tb
-    G = gyro_reference.geometry_matrix(np.asarray(g.axes, dtype=float))
+    axes_nominal = np.asarray(g.axes, dtype=float)
+    G = gyro_reference.geometry_matrix(axes_nominal)
     scale = config.update_interval_s / f.q_reference_interval_s if f.q_scale_with_interval else 1
     Q = np.diag([f.q_attitude_rad2 * scale] * 3 + [f.q_bias_rad2_per_s2 * scale] * 3)
     R = np.eye(2) * f.r_rad**2
@@ -343,10 +344,8 @@ def simulate_batch(config: SimulationConfig, env: Environment,
         dx = np.where(do[:, None], upd.dx, 0.0)
         p_hat, b_hat = kalman.correct(p_minus, b_hat, dx)
         err_post = _rotation_error(p_true[:, -1], p_hat)
-        # the bias the filter should know: constant part, ramp and random walk, in PADS axes
-        drift = disp.gyro.bias_rad_per_s + disp.gyro.ramp_rad_per_s2 * times[-1] + \
-            counter.walk_rad_per_s
-        bias_err = np.einsum("ij,rj->ri", G, drift) - b_hat
+        bias_err = _effective_bias(disp.gyro, axes_nominal, counter.walk_rad_per_s, times[-1],
+                                   dtheta.sum(axis=1) / (n_per * dt), G) - b_hat
         nees = kalman.nees(err_post, np.where(alive[:, None, None], P, np.eye(6))[:, :3, :3])
         # ---- divergence
         bad = alive & ~(kalman.positive_definite(P) & np.all(np.isfinite(p_hat), -1)
@@ -397,6 +396,17 @@ def simulate_batch(config: SimulationConfig, env: Environment,
     updates = {k: np.stack(v, axis=1) for k, v in U.items()}
     steps = {k: np.concatenate(v, axis=1) for k, v in S.items()}
     return BatchResult(updates, steps, failed_at, failure, disp)
+
+
+def _effective_bias(e: gyro_model.GyroErrors, axes_nominal: np.ndarray, walk: np.ndarray,
+                    t_s: float, omega_rad_per_s: np.ndarray, G: np.ndarray) -> np.ndarray:
+    """The rate error (PADS axes) the filter's bias state should hold at t_s: each gyro's
+    drift (constant, ramp and random walk) plus its uncompensated scale-factor and
+    input-axis errors at the mean body rate ``omega`` (n_runs, 3) of the last interval."""
+    sensed = np.einsum("rgj,rj->rg", (1.0 + e.scale_factor)[..., None] * e.true_axes
+                       - axes_nominal, omega_rad_per_s)
+    drift = e.bias_rad_per_s + e.ramp_rad_per_s2 * t_s + walk
+    return np.einsum("ij,rj->ri", G, drift + sensed)
 
 
 def _with_noise(errors: star_tracker.TrackerErrors, noise_rad: np.ndarray):

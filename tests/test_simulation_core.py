@@ -114,6 +114,25 @@ def test_four_gyros_and_the_bias_error_with_a_ramp():
     assert final < 0.01                 # the ramp alone would be 0.01 deg/hr after an hour
 
 
+def test_effective_bias_adds_scale_factor_and_misalignment_at_the_body_rate():
+    """Closed forms: a scale factor s on every gyro gives s omega; an input axis tilted by a
+    small angle theta toward a direction d gives theta (d . omega) on that gyro."""
+    from pads_models import gyro as gyro_model
+    from pads_models.gyro_reference import geometry_matrix
+    axes = np.eye(3)
+    omega = np.array([[0.0, -7.29e-5, 0.0]])                   # orbit rate about -y
+    theta = 100 * AS
+    tilted = gyro_model.misaligned_axes(axes, np.array([[theta, 0, 0]]),
+                                        np.full((1, 3), np.pi / 2))   # gyro 1 toward -y
+    np.testing.assert_allclose(tilted[0, 0], [np.cos(theta), -np.sin(theta), 0], atol=1e-15)
+    e = gyro_model.GyroErrors(np.zeros((1, 3)), np.zeros((1, 3)), np.full((1, 3), 1e-3),
+                              tilted, 0.0)
+    got = sim._effective_bias(e, axes, np.zeros((1, 3)), 0.0, omega, geometry_matrix(axes))
+    assert got[0, 0] == pytest.approx((1 + 1e-3) * np.sin(theta) * 7.29e-5, rel=1e-12)
+    assert got[0, 1] == pytest.approx(1e-3 * omega[0, 1], rel=1e-12)
+    assert got[0, 2] == 0.0
+
+
 def test_the_dispersion_table_records_every_draw():
     """Signs, misalignment directions and phases are all in the per-run table."""
     config = sim.SimulationConfig()

@@ -99,10 +99,15 @@ def test_expected_gyro_misalignment_and_scale_factor_are_benign(steady, case):
     assert ratio(steady, case) == pytest.approx(1.0, abs=0.05)
 
 
-def test_large_constant_gyro_errors_show_in_the_bias_estimate(steady):
+@pytest.mark.parametrize("case", ["gyro_misalignment_100", "scale_factor_1000"])
+def test_large_constant_gyro_errors_are_absorbed_by_the_bias_estimate(steady, case):
+    """10x the expected errors (the report makes no claim; the notes recommend <= 5 %): at
+    the orbit rate they are a constant rate error, which the filter estimates with its bias,
+    so the attitude is unaffected and the error against the effective bias stays near the
+    baseline's (against the drift alone it would be 0.015 deg/hr at 1000 ppm)."""
+    assert ratio(steady, case) == pytest.approx(1.0, abs=0.05)
     base = steady("baseline")["final_bias_error_deg_per_hr"]
-    assert steady("scale_factor_1000")["final_bias_error_deg_per_hr"] > 2 * base
-    assert steady("gyro_misalignment_100")["final_bias_error_deg_per_hr"] > 1.5 * base
+    assert steady(case)["final_bias_error_deg_per_hr"] < 1.3 * base
 
 
 def test_case_files_only_state_their_change():
