@@ -53,27 +53,46 @@ def test_baseline_reproduces_the_section_3_2_behaviour(baseline):
     rss = np.linalg.norm(res.updates["error_post_rad"], axis=-1) / AS
     t = res.updates["t_s"][0]
     assert t[0] == 300 and t[1] == 600                   # sightings at 5 and 10 minutes
-    # C1: to the ~10 arcsec region with the first two sightings (ensemble median)
-    assert np.median(rss[:, 1]) < 30
+    # C1: to the ~10 arcsec region with the first two sightings (ensemble median; the notes'
+    # R36 band is 5-20 arcsec)
+    assert 5 < np.median(rss[:, 1]) < 20
     # C3: the error grows again over 10-20 min while the bias estimate converges
     pre = np.linalg.norm(res.updates["error_pre_rad"], axis=-1) / AS
     assert np.median(pre[:, 2]) > 1.3 * np.median(rss[:, 1])
     # C13 and the accuracy goal: below 0.001 deg per axis within 30-60 min
     late = rss[:, t >= 3600]
     assert np.median(late) < np.sqrt(3) * 3.6
-    # bias estimated to about 0.002 deg/hr per axis (1 sigma)
+    # bias estimated to the 0.002 deg/hr goal per axis (1 sigma; 10 % for 24 runs' sampling)
     bias = res.updates["bias_error_rad_per_s"][:, -1] / DEG_PER_HR
-    assert np.sqrt(np.mean(bias**2)) < 0.003
-    # C2: covariance of the right size (unmodelled SSU bias makes it optimistic: the report
-    # calls R "slightly optimistic")
-    sigma = np.linalg.norm(res.updates["sigma_rad"], axis=-1) / AS
-    assert 0.3 < np.median(sigma[:, t >= 3600]) / np.median(late) < 1.5
+    assert np.sqrt(np.mean(bias**2)) < 1.1 * 0.002
     assert not any(res.failure)
 
 
+def test_the_report_tuning_is_optimistic_by_the_documented_factor(baseline):
+    """C2 ("covariance consistent with the true performance") is not reproduced with the
+    report's own tuning: its filter omits the 1.4 arcsec SSU bias and the Inductosyn errors,
+    and its R is "slightly optimistic".  The model gives sigma / error about 0.7 and NEES about
+    12 (docs/simulation.md); with the truth matched to the filter model the same code is
+    consistent (test_filter_is_consistent_when_the_models_match)."""
+    config, res = baseline
+    t = res.updates["t_s"][0]
+    late = t >= 3600
+    error = np.sqrt(np.mean(res.updates["error_post_rad"][:, late] ** 2, axis=(0, 1)))
+    sigma = np.sqrt(np.mean(res.updates["sigma_rad"][:, late] ** 2, axis=(0, 1)))
+    ratio = sigma / error
+    assert np.all((0.35 < ratio) & (ratio < 1.0)), ratio
+    nees = np.nanmean(res.updates["nees"][:, late])
+    assert 6 < nees < 20
+
+
 def test_bias_uncertainty_of_0_05_deg_per_hr_gives_15_arcsec_in_5_min():
-    """C4 of Sec. 3.2, exactly: 0.05 arcsec/s x 300 s."""
-    assert 0.05 * DEG_PER_HR * 300 / AS == pytest.approx(15.0)
+    """C4 of Sec. 3.2: with no initial attitude error, the 0.05 deg/hr bias the filter does not
+    know yet grows the error by 0.05 arcsec/s x 300 s = 15 arcsec per axis before the first
+    sighting (less the gyro noise: 0.35 arcsec of angle random walk over 300 s)."""
+    config = replace(sim.SimulationConfig(duration_s=600), initial_attitude_error_rad=(0, 0, 0))
+    res = sim.simulate_batch(config, geo_environment(config), np.random.SeedSequence(3).spawn(6))
+    pre = np.abs(res.updates["error_pre_rad"][:, 0]) / AS
+    np.testing.assert_allclose(pre, 15.0, atol=1.0)
 
 
 def test_same_runs_same_bits_whatever_the_batch():
