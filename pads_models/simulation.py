@@ -83,7 +83,7 @@ class FilterConfig:
     q_reference_interval_s: float = 300.0
     q_scale_with_interval: bool = True
     r_rad: float = 1.0 * RAD_PER_ARCSEC
-    r_geometric: bool = False            # scale R's outer row by (cos eps_O / cos eps_I)^2
+    r_geometric: bool = False            # tracker_geometry.sensor_noise_covariance
     p0_attitude_rad: float = 0.114 * RAD_PER_DEG
     p0_bias_rad_per_s: float = 0.05 * DEG_PER_HR
     joseph: bool = True
@@ -331,10 +331,8 @@ def simulate_batch(config: SimulationConfig, env: Environment,
         residual = y_obs - tracker_geometry.measurement(u_hat)
         H = kalman.measurement_matrix(u_hat, C_tb)
         if f.r_geometric:
-            eps_o_hat, eps_i_hat = tracker_geometry.gimbal_angles(u_hat)
-            R_run = np.zeros((n_runs, 2, 2))
-            R_run[:, 0, 0] = f.r_rad**2
-            R_run[:, 1, 1] = (f.r_rad * np.cos(eps_o_hat) / np.cos(eps_i_hat)) ** 2
+            R_run = tracker_geometry.sensor_noise_covariance(
+                f.r_rad, *tracker_geometry.gimbal_angles(u_hat))
         else:
             R_run = np.broadcast_to(R, (n_runs, 2, 2))
         P_safe = np.where(alive[:, None, None], P, np.eye(6))

@@ -74,6 +74,17 @@ def observed_direction(eps_o: np.ndarray, eps_i: np.ndarray, d1: np.ndarray,
         d3[..., None] * axes[..., 2, :]
 
 
+def sensor_noise_covariance(sigma_rad: float, eps_o: np.ndarray, eps_i: np.ndarray) -> np.ndarray:
+    """R (..., 2, 2) of y for independent SSU offsets d1, d3 of sigma each: d1 turns eps_I,
+    so sin eps_I moves by cos eps_I d1; d3 turns eps_O by d3 / cos eps_I, so sin eps_O moves
+    by cos eps_O d3 / cos eps_I."""
+    eps_o, eps_i = np.broadcast_arrays(np.asarray(eps_o, float), np.asarray(eps_i, float))
+    R = np.zeros(eps_o.shape + (2, 2))
+    R[..., 0, 0] = (sigma_rad * np.cos(eps_i)) ** 2
+    R[..., 1, 1] = (sigma_rad * np.cos(eps_o) / np.cos(eps_i)) ** 2
+    return R
+
+
 def measurement_jacobian(u: np.ndarray) -> np.ndarray:
     """dy/du at a unit vector u, shape (..., 2, 3)."""
     u = np.asarray(u, dtype=float)

@@ -52,3 +52,16 @@ def test_gimbal_limits():
     assert tg.within_gimbal_limits(np.stack([inside, outside_o, outside_i])).tolist() == [
         True, False, False]
     assert not tg.within_gimbal_limits(np.array([0.0, -1.0, 0.0]))
+
+
+@pytest.mark.parametrize("eps_o_deg, eps_i_deg", [(0, 0), (30, 10), (-40, -15), (45, 15)])
+def test_sensor_noise_covariance_against_finite_differences(eps_o_deg, eps_i_deg):
+    """R = J diag(sigma^2) J^T with J = dy/d(d1, d3) of the observed direction's measurement."""
+    eps_o, eps_i, h, sigma = np.radians(eps_o_deg), np.radians(eps_i_deg), 1e-7, 1.3e-5
+
+    def y(d1, d3):
+        return tg.measurement(tg.observed_direction(eps_o, eps_i, d1, d3))
+
+    J = np.stack([(y(h, 0.0) - y(-h, 0.0)) / (2 * h), (y(0.0, h) - y(0.0, -h)) / (2 * h)], -1)
+    np.testing.assert_allclose(tg.sensor_noise_covariance(sigma, eps_o, eps_i),
+                               sigma**2 * J @ J.T, rtol=1e-6, atol=1e-6 * sigma**2)
