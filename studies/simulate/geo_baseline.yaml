@@ -85,10 +85,10 @@ metrics:
 expectations:
   set: [run.runs=20]
   metrics:
-    - {path: metrics.rss_after_update_arcsec.1, at_most: 30, source: "C1: ~10 arcsec region after the sightings at 5 and 10 min"}
+    - {path: metrics.rss_after_update_arcsec.1, at_least: 5, at_most: 20, source: "C1: ~10 arcsec region after the sightings at 5 and 10 min (notes R36: 5-20)"}
     - {path: metrics.steady_state_rss_arcsec, at_most: 6.24, source: "Sec. 2.2: 0.001 deg per axis (6.24 arcsec RSS of 3 axes)"}
     - {path: metrics.time_to_threshold_s, at_most: 3600, source: "C13: steady state within 30 to 60 min"}
-    - {path: metrics.final_bias_error_deg_per_hr, at_most: 0.003, source: "Sec. 2.2: bias better than 0.002 deg/hr (20 runs)"}
+    - {path: metrics.final_bias_error_deg_per_hr, at_most: 0.0022, source: "Sec. 2.2: bias better than 0.002 deg/hr (+10 % for the sampling of 20 runs)"}
     - {path: metrics.steady_state_rss_arcsec, baseline: true, rel_tolerance: 0.01}
     - {path: metrics.cumulative_measure, baseline: true, rel_tolerance: 0.01}
     - {path: metrics.nees_mean, baseline: true, rel_tolerance: 0.01}
