@@ -175,3 +175,23 @@ def test_update_count_is_not_floored_by_rounding():
     assert sim.SimulationConfig(duration_s=4.1 * 3600, update_interval_s=0.1 * 3600).n_updates \
         == 41
     assert sim.SimulationConfig(duration_s=7200, update_interval_s=700).n_updates == 10
+
+
+def test_aberration_against_erfa():
+    """The stellar aberration truth and the flight software share (Sec. 5.2.2) agrees with
+    ERFA's relativistic eraAb to 0.005 arcsec (the first-order form differs by ~beta^2), and
+    moves a star by |beta| sin(theta) toward the apex."""
+    import erfa
+    rng = np.random.default_rng(4)
+    stars = rng.standard_normal((200, 3))
+    stars /= np.linalg.norm(stars, axis=1, keepdims=True)
+    v = np.array([29.8e3, 3.07e3, -1.2e3])                      # Earth + a GEO orbit, m/s
+    beta = v / sim.SPEED_OF_LIGHT_M_PER_S
+    ours = sim._aberrate(stars, v)
+    ref = erfa.ab(stars, beta, 1.0, np.sqrt(1 - beta @ beta))
+    angle = np.arccos(np.clip(np.sum(ours * ref, axis=1), -1, 1)) / AS
+    assert angle.max() < 0.005
+    shift = np.arccos(np.clip(np.sum(ours * stars, axis=1), -1, 1)) / AS
+    sin_theta = np.linalg.norm(np.cross(stars, beta / np.linalg.norm(beta)), axis=1)
+    np.testing.assert_allclose(shift, np.linalg.norm(beta) / AS * sin_theta, rtol=2e-4,
+                               atol=1e-3)                       # 20.6 arcsec x sin(theta)
