@@ -77,6 +77,16 @@ def null_shift_output_V(dv_d1_V: float, dv_d2_V: float, dv_d3_V: float,
     return math.hypot(k_ea * dv_d3_V, c2 * dv_d2_V, c1 * dv_d1_V)
 
 
+def scale_factor_V_per_rad(ifov_rad: float = 84.0 / 206264.80624709636, k_ea: float = 3.7,
+                           r_c_V_per_mA: float = 0.2,
+                           k_d_ifov_per_mA: float = 1.32) -> float:
+    """SSU output per angle off null, K_EA R_C / (K_D theta) (Sec. 2.3.1.2): 6.674 mV/arcsec
+    (printed 6.66 and 6.67) with the 84 arcsec IFOV of Sec. 2, 1376.6 V/rad, which is the
+    servo's sensor gain Ks = 1375 V/rad of Sec. 3.3.3 (budget-spec D7: 6.33 mV/arcsec with the
+    88.6 arcsec of Sec. 4.1.1, so the scale factor fixes the IFOV at 84)."""
+    return k_ea * r_c_V_per_mA / (k_d_ifov_per_mA * ifov_rad)
+
+
 def opamp_drift_V(offset_tc_V_per_K: float, bias_tc_A_per_K: float, source_ohm: float,
                   delta_T_K: float) -> float:
     """Op-amp offset drift over a temperature excursion: (TCVos dT) (+) (TCIos R dT)."""

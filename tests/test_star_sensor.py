@@ -41,7 +41,21 @@ def test_null_shift_electronic_bias():
     assert dvd3 == pytest.approx(0.117e-3, abs=0.0005e-3)
     dv0 = star_sensor.null_shift_output_V(math.hypot(0.076e-3, 0.3e-3), 0.0, dvd3)
     assert dv0 == pytest.approx(0.48e-3, abs=0.005e-3)
-    assert dv0 / 6.67e-3 == pytest.approx(0.072, abs=0.0005)
+    assert dv0 / (star_sensor.scale_factor_V_per_rad() / AS) == pytest.approx(0.072, abs=0.0005)
+
+
+def test_ssu_scale_factor_is_the_servo_sensor_gain():
+    """6.66 / 6.67 mV/arcsec (Sec. 2.3.1.2) from the loop constants with the 84 arcsec IFOV,
+    and the same as Ks = 1375 V/rad of the Sec. 3.3.3 synthesis (R60, 0.2 %)."""
+    from pads_cli.studyfile import load_study
+
+    from .conftest import ROOT
+    servo = load_study(ROOT / "studies" / "servo" / "pads_sta.yaml", "servo").model
+    k = star_sensor.scale_factor_V_per_rad()
+    assert k / AS * 1e3 == pytest.approx(6.67, abs=0.01)
+    assert servo.synthesis.sensor_scale == pytest.approx(k, rel=2e-3)
+    assert star_sensor.scale_factor_V_per_rad(88.6 / AS) / AS * 1e3 == \
+        pytest.approx(6.33, abs=0.01)                                  # D7: not 88.6
 
 
 def test_inductosyn_numbers():
