@@ -63,7 +63,7 @@ def _rot_axis(axis, a):
 def actual_sensor_frame(eps_o, eps_i, errors: TrackerErrors) -> np.ndarray:
     """Columns (x1', b, n) of the real SSU frame in tracker axes at the actual angles: outer
     rotation about x1, inner rotation about x3 tilted toward x1 by the perpendicularity
-    error, each gimbal wobbling by its runout."""
+    error, each gimbal angle off by its runout (a once-per-revolution error about its own axis)."""
     ro = errors.runout_rad * np.sin(np.stack([eps_o, eps_i], -1) + errors.runout_phase_rad)
     gamma = errors.perpendicularity_rad
     inner_axis = np.stack([np.sin(gamma), np.zeros_like(gamma), np.cos(gamma)], -1)

@@ -82,6 +82,30 @@ def test_table_output(pads):
     result = pads("simulate", "--runs", "2", "--duration", "30 min", "--no-save")
     assert result.exit_code == 0, result.stderr
     assert "Steady-state RSS error" in result.stdout and "NEES" in result.stdout
+    assert "requirement 0.001 deg per axis = 6.24 arcsec RSS" in result.stdout
+
+
+def test_requirements_are_study_keys(pads):
+    """A mission's own requirements judge the results (Sec. 2.2's by default)."""
+    base = pads.json("simulate", "--runs", "4", "--no-save")
+    assert base["requirements"]["attitude_rss_arcsec"] == pytest.approx(3.6 * 3**0.5, rel=1e-3)
+    assert base["requirements"]["attitude_met"] and base["requirements"]["bias_met"]
+    tight = pads.json("simulate", "--runs", "4", "--no-save", "--set",
+                      "metrics.attitude_requirement=0.5 arcsec", "--set",
+                      "metrics.bias_requirement=0.0001 deg/hr", "--set",
+                      "metrics.threshold=5 arcsec")
+    assert tight["requirements"]["attitude_met"] is False
+    assert tight["requirements"]["bias_met"] is False
+    assert tight["metrics"]["threshold_arcsec"] == pytest.approx(5)
+    assert tight["metrics"]["steady_state_rss_arcsec"] == base["metrics"]["steady_state_rss_arcsec"]
+
+
+def test_inductosyn_harmonics_read_as_sigma_are_sqrt2_larger():
+    from pads_cli.schemas.simulation import InductosynSpec
+    amp = InductosynSpec().amplitudes_rad()
+    sig = InductosynSpec(harmonics_are="sigma").amplitudes_rad()
+    assert sig == pytest.approx(tuple(a * 2**0.5 for a in amp))
+    assert amp[0] * 206264.806 == pytest.approx(0.7)
 
 
 @pytest.mark.parametrize("args, fragments", [

@@ -251,6 +251,11 @@ def document(study: Study, plan: Plan, result: dict) -> dict:
                            t, e, plan.metrics.cumulative_power, plan.metrics.cumulative_start_s,
                            plan.metrics.cumulative_form)}
     m = study.model
+    per_axis = m.metrics.attitude_requirement * ARCSEC
+    rss_limit, bias_limit = per_axis * 3 ** 0.5, m.metrics.bias_requirement / DEG_PER_HR
+
+    def met(value, limit):
+        return None if value is None else value <= limit
     return {
         "title": m.title, "study": study.name, "runs": m.run.runs, "seed": m.run.seed,
         "failed": int((~ok).sum()),
@@ -259,7 +264,13 @@ def document(study: Study, plan: Plan, result: dict) -> dict:
         "duration_s": plan.config.duration_s, "update_interval_s": plan.config.update_interval_s,
         "steady_state_window_s": plan.metrics.steady_state_window_s,
         "orbit": m.environment.orbit.type, "catalog": plan.catalog_file,
-        "metrics": metrics, "overrides": list(study.overrides),
+        "metrics": metrics,
+        "requirements": {
+            "attitude_per_axis_arcsec": per_axis, "attitude_rss_arcsec": rss_limit,
+            "bias_deg_per_hr": bias_limit,
+            "attitude_met": met(metrics["steady_state_rss_arcsec"], rss_limit),
+            "bias_met": met(metrics["final_bias_error_deg_per_hr"], bias_limit)},
+        "overrides": list(study.overrides),
     }
 
 
@@ -278,16 +289,22 @@ def render_text(doc: dict) -> str:
     def f(v, fmt):
         return "n/a" if v is None else format(v, fmt)
 
+    req = doc["requirements"]
+
+    def verdict(ok):
+        return "" if ok is None else ("; met" if ok else "; NOT MET")
     lo, hi = m["nees_bounds_95"] or (None, None)
     nlo, nhi = m["nis_bounds_95"] or (None, None)
     lines += [
         f"Steady-state RSS error (last {doc['steady_state_window_s'] / 3600:g} h):   "
-        f"{f(m['steady_state_rss_arcsec'], '.2f')} arcsec  (0.001 deg per axis = 6.24 arcsec RSS)",
+        f"{f(m['steady_state_rss_arcsec'], '.2f')} arcsec  (requirement "
+        f"{req['attitude_per_axis_arcsec'] / 3600:g} deg per axis = "
+        f"{req['attitude_rss_arcsec']:.2f} arcsec RSS{verdict(req['attitude_met'])})",
         f"{'Time to reach ' + format(m['threshold_arcsec'], 'g') + ' arcsec:':37s}"
         f"{f(m['time_to_threshold_s'], '.0f')} s  (mean over the {m['runs_reaching_threshold']} "
         f"of {m['runs_ok']} runs that reach it)",
         f"Final bias-estimate error:           {f(m['final_bias_error_deg_per_hr'], '.4f')} "
-        "deg/hr (goal 0.002)",
+        f"deg/hr (requirement {req['bias_deg_per_hr']:g}{verdict(req['bias_met'])})",
         f"{'Cumulative measure J_' + format(m['cumulative_power'], 'g') + ' (final):':37s}"
         f"{f(m['cumulative_measure'], '.2f')} arcsec",
         f"Attitude NEES (3 dof), mean:         {f(m['nees_mean'], '.2f')}  "
@@ -384,9 +401,10 @@ def plot_figure_3_2(result: dict, doc: dict, path) -> None:
         ax.step(t_u, np.median(sig, 0), where="post", lw=1.5,
                 label="sqrt(trace P_att) after update, median")
         ax.plot(t_min, np.nanmedian(c["cumulative_arcsec"][ok], 0), lw=1.5, ls="--",
-                label="cumulative measure J_1, median")
-    ax.axhline(3.6 * np.sqrt(3), color="grey", lw=0.8, ls=":",
-               label="0.001 deg per axis (RSS of 3 axes)")
+                label=f"cumulative measure J_{doc['metrics']['cumulative_power']:g}, median")
+    req = doc["requirements"]
+    ax.axhline(req["attitude_rss_arcsec"], color="grey", lw=0.8, ls=":",
+               label=f"{req['attitude_per_axis_arcsec'] / 3600:g} deg per axis (RSS of 3 axes)")
     ax.set_yscale("log")
     ax.set_xlabel("time (min)")
     ax.set_ylabel("arcsec")

@@ -104,13 +104,20 @@ class GyroSpec(StrictModel):
 
 
 class InductosynSpec(StrictModel):
-    """Inductosyn readout errors (Table 3-6): harmonic amplitudes, noise, encoder word."""
+    """Inductosyn readout errors (Table 3-6): harmonic terms, noise, encoder word.  The table
+    does not say whether the harmonic values are amplitudes or 1 sigma over the angle
+    (amplitude = sqrt(2) sigma); ``harmonics_are`` names the reading (ad-spec.md Sec. 4.9)."""
 
     one_speed: Angle = 0.7 / 206264.80624709636
     speed_256: Angle = 0.64 / 206264.80624709636
     speed_512: Angle = 0.48 / 206264.80624709636
+    harmonics_are: Literal["amplitude", "sigma"] = "amplitude"
     noise: Angle = 0.15 / 206264.80624709636
     encoder_bits: Annotated[int, Field(ge=0, le=40)] = 22
+
+    def amplitudes_rad(self) -> tuple[float, float, float]:
+        k = 1.0 if self.harmonics_are == "amplitude" else math.sqrt(2.0)
+        return (k * self.one_speed, k * self.speed_256, k * self.speed_512)
 
 
 class TrackerSpec(availability.TrackerSpec):
@@ -162,6 +169,11 @@ class CumulativeSpec(StrictModel):
 
 
 class MetricsSpec(StrictModel):
+    """What the results are judged against: Sec. 2.2's 0.001 deg per axis (1 sigma) and
+    0.002 deg/hr bias by default, and the threshold of the time-to-threshold metric."""
+
+    attitude_requirement: Quantity("angle", positive=True) = math.radians(0.001)
+    bias_requirement: Quantity("rate", positive=True) = math.radians(0.002) / 3600.0
     threshold: Quantity("angle", positive=True) = 10 / 206264.80624709636
     steady_state_window: Quantity("time", positive=True) = 3600.0
     convergence_updates: Annotated[int, Field(ge=0)] = 6
@@ -197,7 +209,7 @@ def simulation_config(run: RunSpec, vehicle: VehicleSpec, gyro: GyroSpec, tracke
             sensor_bias_rad=tracker.sensor_bias, sensor_noise_rad=tracker.sensor_noise,
             sensor_noise_model=tracker.noise_model,
             perpendicularity_rad=tracker.perpendicularity, runout_rad=tracker.runout,
-            harmonics_rad=(ind.one_speed, ind.speed_256, ind.speed_512),
+            harmonics_rad=ind.amplitudes_rad(),
             readout_noise_rad=ind.noise, encoder_bits=ind.encoder_bits,
             track_error_rad=tracker.track_error, linear_range_rad=tracker.linear_range,
             misalignment_rad=tuple(tracker.misalignment)),

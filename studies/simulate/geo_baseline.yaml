@@ -57,6 +57,7 @@ tracker:
   perpendicularity: 0.5 arcsec    # Table 3-6
   runout: 0.35 arcsec             # Table 3-6, each axis
   inductosyn: {one_speed: 0.7 arcsec, speed_256: 0.64 arcsec, speed_512: 0.48 arcsec,
+               harmonics_are: amplitude,    # assumption [L]: or sigma (amplitude sqrt(2) x)
                noise: 0.15 arcsec, encoder_bits: 22}
   track_error: 2 arcsec           # assumption: servo tracking error seen by the SSU, 1 sigma
   linear_range: 0.25 deg          # Sec. 2.3.1.2: SSU linear region (an offset beyond: no measurement)
