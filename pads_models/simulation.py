@@ -370,7 +370,7 @@ def simulate_batch(config: SimulationConfig, env: Environment,
         prev_before = prev_star
         prev_star = np.where(do, star, prev_star)
         prev_eps = np.where(do[:, None], np.stack([obs.eps_o_rad, obs.eps_i_rad], -1), prev_eps)
-        # ---- decimated time series of the interval (the updated state at its end)
+        # ---- decimated time series of the interval (the propagated states, before the update)
         sel = np.arange(0, n_per, dec)
         p_hat_steps = interval.p[:, sel]
         S["t_s"].append(np.broadcast_to(times[sel], (n_runs, len(sel))))
