@@ -10,17 +10,15 @@ stderr: "compiling ... (first run only)").
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 import numba
 from numba.core import config
 
-from pads_models import notices
+from pads_models import cache, notices
 
 
 def cache_folder() -> Path:
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "pads" / "numba"
+    return cache.folder("numba")
 
 
 if not config.CACHE_DIR:              # set before any kernel is decorated

@@ -14,6 +14,7 @@ from pads_cli.main import cli
 
 ROOT = Path(__file__).resolve().parents[1]
 BASELINE = ROOT / "studies" / "budget" / "pads_baseline.yaml"
+TABLE_3_1 = ROOT / "studies" / "budget" / "table_3_1.yaml"     # Computation at the report's 0.5
 
 
 class Pads:

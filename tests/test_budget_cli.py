@@ -3,6 +3,7 @@
 import csv
 import io
 import json
+import math
 
 import pyarrow.parquet as pq
 import pytest
@@ -10,12 +11,22 @@ import pytest
 from .conftest import BASELINE
 
 
+def exchanged(total_at_half: float, computation_arcsec: float) -> float:
+    """A Table 3-1 total (Computation at the report's 0.5) with that row exchanged for the
+    baseline's modelled one (model: computation)."""
+    return math.sqrt(total_at_half**2 - 0.5**2 + computation_arcsec**2)
+
+
+def computation(doc) -> float:
+    return next(e for e in doc["elements"] if e["id"] == "computation")["sigma_arcsec"]
+
+
 def test_default_runs_the_baseline_and_saves_it(pads):
     result = pads("budget")
     assert result.exit_code == 0, result.stderr
     out = result.stdout
     assert "PADS error summary" in out and "Total RSS" in out
-    assert "2.32" in out and "3.57" in out
+    assert "2.27" in out and "3.57" in out            # Table 3-1 adds 2.32 with Computation 0.5
     assert "Requirement 3.60 arcsec (0.001 deg): met" in out
     assert "saved run" in result.stderr
     [run] = pads.runs()
@@ -28,7 +39,8 @@ def test_default_runs_the_baseline_and_saves_it(pads):
     tree = pq.read_table(run / "tree.parquet").to_pylist()
     assert {r["node_id"] for r in tree} >= {"total", "sta", "sea", "gra", "rba", "computation"}
     total = next(r for r in tree if r["node_id"] == "total")
-    assert total["sigma_arcsec"] == pytest.approx(2.3225, abs=5e-4)
+    row = next(r for r in tree if r["node_id"] == "computation")
+    assert total["sigma_arcsec"] == pytest.approx(exchanged(2.3225, row["sigma_arcsec"]), abs=5e-4)
     names = {f["name"] for f in manifest["files"]}
     assert names == {"tree.parquet", "result.json", "study.json"}
 
@@ -38,7 +50,8 @@ def test_json_contract(pads):
     assert {"title", "unit", "requirement_arcsec", "total", "elements"} <= set(doc)
     assert doc["unit"] == "arcsec"
     assert doc["requirement_arcsec"] == pytest.approx(3.6)
-    assert doc["total"]["sigma_arcsec"] == pytest.approx(2.3225, abs=5e-4)
+    assert doc["total"]["sigma_arcsec"] == pytest.approx(exchanged(2.3225, computation(doc)),
+                                                         abs=5e-4)
     assert doc["total"]["allocations_rss_arcsec"] == pytest.approx(3.5721, abs=5e-4)
     assert doc["total"]["allocation_arcsec"] == doc["requirement_arcsec"]   # margins use it
     assert [e["id"] for e in doc["elements"]] == ["sta", "sea", "gra", "rba", "computation"]
@@ -47,7 +60,8 @@ def test_json_contract(pads):
     assert sta["sigma_arcsec"] == pytest.approx(1.73, abs=0.005)
     assert sta["children"][1]["id"] == "ssu_nea"
     assert doc["run_id"] == pads.runs()[0].name
-    assert [d["id"] for d in doc["report_check"]["diffs"]] == ["total", "gra", "gra_ia_alignment"]
+    assert [d["id"] for d in doc["report_check"]["diffs"]] == ["total", "gra", "gra_ia_alignment",
+                                                               "computation"]
 
 
 def test_as_reported(pads):
@@ -64,7 +78,8 @@ def test_set_moves_the_gyro_rows_and_is_recorded(pads):
     gra = next(e for e in doc["elements"] if e["id"] == "gra")
     assert gra["sigma_arcsec"] == pytest.approx(2.476, abs=1e-3)
     assert gra["over_allocation"] is True
-    assert doc["total"]["sigma_arcsec"] == pytest.approx(3.160, abs=1e-3)
+    assert doc["total"]["sigma_arcsec"] == pytest.approx(exchanged(3.160, computation(doc)),
+                                                         abs=1e-3)
     assert doc["report_check"] == {"enabled": False, "diffs": []}
     manifest = json.loads((pads.runs()[0] / "manifest.json").read_text())
     assert manifest["overrides"] == ["update_interval=10 min"]
@@ -83,7 +98,7 @@ def test_sweep_output_and_plot(pads):
     sweep = doc["sweep"]
     assert sweep["values"][0] == 1 and sweep["values"][-1] == 20 and len(sweep["values"]) == 20
     assert {c["id"]: round(c["at"], 2) for c in sweep["crossings"]} == {"gra": 8.07,
-                                                                         "total": 12.19}
+                                                                         "total": 12.35}
     run = pads.runs()[0]
     assert (run / "sweep.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert pq.read_table(run / "sweep.parquet").num_rows == 20 * 6
@@ -97,7 +112,8 @@ def test_markdown_and_csv(pads):
     assert "| Star Tracker | 2.40 | 1.73 |" in md
     rows = list(csv.DictReader(io.StringIO(pads("budget", "--format", "csv", "--no-save").stdout)))
     by_id = {r["id"]: r for r in rows}
-    assert float(by_id["total"]["sigma_arcsec"]) == pytest.approx(2.3225, abs=5e-4)
+    assert float(by_id["total"]["sigma_arcsec"]) == pytest.approx(
+        exchanged(2.3225, float(by_id["computation"]["sigma_arcsec"])), abs=5e-4)
     assert by_id["gra_bias"]["parent"] == "gra"
     assert pads.runs() == []
 
@@ -119,7 +135,8 @@ def test_check_and_strict_exit_codes(pads):
 def test_top_contributors(pads):
     doc = pads.json("budget", "--top", "2", "--no-save")
     assert [c["id"] for c in doc["top_contributors"]] == ["ssu_nea", "gra_random_drift"]
-    assert doc["top_contributors"][0]["total_without_arcsec"] == pytest.approx(1.99, abs=0.005)
+    assert doc["top_contributors"][0]["total_without_arcsec"] == pytest.approx(
+        exchanged(1.99, computation(doc)), abs=0.005)
 
 
 def test_explicit_baseline_path_equals_default(pads):

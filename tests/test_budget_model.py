@@ -14,7 +14,7 @@ from pads_models.study.loader import load_study
 from pads_models.study.schemas.budget import to_budget
 from pads_models.units import ARCSEC_PER_RAD
 
-from .conftest import BASELINE
+from .conftest import BASELINE, TABLE_3_1
 
 PRINTED = 0.005      # half a unit in the report's second decimal
 GOLDEN = 5e-4        # the notes' 4-decimal vectors
@@ -30,13 +30,14 @@ def sig(r, node_id):
 
 @pytest.fixture(scope="module")
 def baseline():
-    return load_study(BASELINE, "budget")
+    """Table 3-1 as the report adds it (Computation at its 0.5 allowance)."""
+    return load_study(TABLE_3_1, "budget")
 
 
 def variant(tmp_path, body: str, overrides=()):
-    """The baseline with nodes replaced (a study file with ``base:``)."""
+    """Table 3-1 with nodes replaced (a study file with ``base:``)."""
     path = tmp_path / "variant.yaml"
-    path.write_text(f"schema: pads-budget/1\nbase: {BASELINE}\n" + textwrap.dedent(body))
+    path.write_text(f"schema: pads-budget/1\nbase: {TABLE_3_1}\n" + textwrap.dedent(body))
     return roll(load_study(path, "budget", overrides))
 
 
@@ -146,17 +147,24 @@ def test_random_walk_convention(baseline):
 
 
 def test_photon_nea_variant_study():
-    """Sec. 4.1.1: NEA 1.240 at +3.5 Mv (STA 1.758, total 2.344); 0.783 at +2.5 Mv."""
+    """Sec. 4.1.1: NEA 1.240 at +3.5 Mv (STA 1.758, total 2.344 with Computation at the
+    report's 0.5: budget-spec.md 6.3); 0.783 at +2.5 Mv.  The study derives the Computation
+    row (pads_baseline.yaml), so its totals are those with 0.5 exchanged for that row."""
     study = load_study(BASELINE.parent / "pads_photon_nea.yaml", "budget")
     r = roll(study)
+    c = sig(r, "computation")
+    assert 0.04 < c < 0.06
+
+    def with_row(total_at_half):
+        return math.sqrt(total_at_half**2 - 0.5**2 + c**2)
     assert sig(r, "ssu_nea") == pytest.approx(1.240, abs=1e-3)
     assert sig(r, "sta") == pytest.approx(1.758, abs=1e-3)
-    assert r.total.sigma_rad * ARCSEC_PER_RAD == pytest.approx(2.344, abs=1e-3)
+    assert r.total.sigma_rad * ARCSEC_PER_RAD == pytest.approx(with_row(2.344), abs=1e-3)
     assert not r.node("ssu_nea").report_diffs         # agrees with the printed 1.24
     r25 = roll(study.with_overrides(["star_magnitude=2.5"]))
     assert sig(r25, "ssu_nea") == pytest.approx(0.783, abs=1e-3)
     assert sig(r25, "sta") == pytest.approx(1.471, abs=1e-3)
-    assert r25.total.sigma_rad * ARCSEC_PER_RAD == pytest.approx(2.137, abs=1e-3)
+    assert r25.total.sigma_rad * ARCSEC_PER_RAD == pytest.approx(with_row(2.137), abs=1e-3)
 
 
 @pytest.mark.parametrize("node, node_id, group, value, group_value", [

@@ -31,7 +31,7 @@ def test_query_runs_and_tables(filled):
     assert doc["columns"] == ["kind", "n"]
     assert dict(doc["rows"]) == {"availability": 1, "budget": 2, "servo": 1, "simulation": 2}
     doc = filled.json("query", "SELECT round(max(total_sigma_arcsec), 2) FROM runs")
-    assert doc["rows"] == [[3.16]]
+    assert doc["rows"] == [[3.12]]          # 10 min: Table 3-1 3.16 less 0.5 plus the modelled row
     doc = filled.json("query", "SELECT count(DISTINCT run_id), count(*) FROM simulation_updates")
     assert doc["rows"] == [[2, 2 * 3 * 6]]
     doc = filled.json("query", "SELECT count(*) FROM budget_tree WHERE node_id = 'total'")
@@ -72,8 +72,9 @@ def test_compare_budgets_and_identical_runs(filled, tmp_path):
     doc = filled.json("compare", a, b, "--plot", str(tmp_path / "b.png"))
     first = doc["metrics"][0]
     assert first["key"] == "total_sigma_arcsec"
-    assert first["values"][0] == pytest.approx(3.160, abs=1e-3)
-    assert first["rel"][0] == pytest.approx(2.3225 / 3.160 - 1, abs=1e-3)
+    # Table 3-1's 3.160 at 10 min and 2.3225 at 5 min, with the modelled Computation row
+    assert first["values"][0] == pytest.approx(3.1209, abs=1e-3)
+    assert first["rel"][0] == pytest.approx(2.2686 / 3.1209 - 1, abs=1e-3)
     same = filled("compare", a, a, "--no-plot").stdout
     assert "identical" in same and "same" in same
 

@@ -54,7 +54,7 @@ def test_a_perturbed_simulation_fails_against_its_baseline(pads, monkeypatch):
 
 def study(tmp_path, expectations: str):
     path = tmp_path / "mine.yaml"
-    path.write_text(f"schema: pads-budget/1\nbase: {ROOT / 'studies/budget/pads_baseline.yaml'}"
+    path.write_text(f"schema: pads-budget/1\nbase: {ROOT / 'studies/budget/table_3_1.yaml'}"
                     "\n" + textwrap.dedent(expectations))
     return path
 
@@ -78,7 +78,7 @@ def test_baselines_are_written_on_request_and_then_checked(pads, tmp_path):
 def test_expectations_do_not_change_the_study_sha(pads, tmp_path):
     path = study(tmp_path, "expectations:\n  metrics:\n    - {path: x, at_most: 1}\n")
     plain = tmp_path / "plain.yaml"
-    plain.write_text(f"schema: pads-budget/1\nbase: {ROOT / 'studies/budget/pads_baseline.yaml'}\n")
+    plain.write_text(f"schema: pads-budget/1\nbase: {ROOT / 'studies/budget/table_3_1.yaml'}\n")
     from pads_models.study.loader import load_study
     assert load_study(path, "budget").sha256 == load_study(plain, "budget").sha256
 

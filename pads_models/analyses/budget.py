@@ -14,6 +14,7 @@ from dataclasses import dataclass, field, replace
 from typing import Callable, Iterator, Mapping
 
 from pads_models.analyses import error_models
+from pads_models.analyses.roundoff import GEO_RATE_RAD_PER_S
 from pads_models.hardware import inductosyn, star_sensor
 from pads_models.units import convert
 
@@ -25,7 +26,8 @@ REQUIRED = object()
 @dataclass(frozen=True)
 class Param:
     """One parameter of a source model: ``kind`` is a units kind (see ``units.UNITS``) or one
-    of ``number``, ``count``, ``flag``, ``choice``, ``offset_terms``."""
+    of ``number``, ``count``, ``word_bits`` (8 to 64), ``cycles`` (0 or more), ``flag``,
+    ``choice``, ``offset_terms``."""
 
     kind: str
     doc: str
@@ -132,6 +134,26 @@ def _gain_imbalance(p):
             f"peak of atan((1+{p['ratio']:.4g}) tan phi) - phi, / {p['speed']}")
 
 
+def _computation(p):
+    from pads_models.analyses.commutation import Coning
+    from pads_models.analyses.computation import computation_error
+    from pads_models.analyses.roundoff import Motion
+    from pads_models.flight.word import Arithmetic
+    bits = {"float64": 64, "float32": 32}.get(p["arithmetic"], p["word_bits"])
+    rounding = p["rounding"] if p["arithmetic"] == "fixed" else "round"
+    arithmetic = Arithmetic(p["arithmetic"], bits, rounding, p["renormalize_every"])
+    coning = Coning(p["coning_amplitude"], p["coning_frequency"]) \
+        if p["coning_amplitude"] > 0 else None
+    e = computation_error(arithmetic, p["level1_period"], p["interval"], p["duration"],
+                          Motion(p["orbit_rate"], p["limit_cycle_rate"],
+                                 p["limit_cycle_amplitude"]), coning)
+    return e.sigma_rad, (
+        f"{arithmetic.label}: round-off {_show(e.roundoff_rad, 'angle', 'arcsec')} (+) "
+        f"commutation {_show(e.commutation_rad, 'angle', 'arcsec')} per "
+        f"{_show(p['interval'], 'time', 's')} update, Level 1 every "
+        f"{_show(p['level1_period'], 'time', 's')}")
+
+
 _INTERVAL = Param("time", "update interval over which the error grows")
 _ROTATION = {
     "rotation": Param("angle", "angle turned over the interval", None),
@@ -194,6 +216,33 @@ SOURCE_MODELS: dict[str, SourceModel] = {m.name: m for m in [
                  "speed": Param("count", "Inductosyn speed (poles pairs per turn)", 256),
                  "relative": Param("flag", "error in the A-B relative phase", False)},
                 _phase_error),
+    SourceModel("computation", "what the flight computer adds per update: round-off of the "
+                "Level-1 algorithm in its arithmetic against float64 (Figure 5-4) (+) its "
+                "commutation error against the true rotation (Figure 5-5); "
+                "analyses.computation",
+                {"interval": _INTERVAL,
+                 "arithmetic": Param("choice", "fixed point (the DPA's), float32 or float64",
+                                     "fixed", ("fixed", "float32", "float64")),
+                 "word_bits": Param("word_bits", "fixed-point word length (the DPA's double "
+                                    "precision on 16-bit words: 32)", 32),
+                 "rounding": Param("choice", "fixed-point products rounded or truncated",
+                                   "round", ("round", "truncate")),
+                 "renormalize_every": Param("cycles", "Level-1 cycles between renormalisations "
+                                            "of the Euler parameters (0: never)", 1),
+                 "level1_period": Param("time", "Level-1 period (Sec. 2.3.6)", 0.2,
+                                        positive=True),
+                 "duration": Param("time", "run over which the per-update RMS is taken",
+                                   7200.0, positive=True),
+                 "orbit_rate": Param("rate", "earth-pointing rate about pitch (GEO)",
+                                     GEO_RATE_RAD_PER_S),
+                 "limit_cycle_rate": Param("rate", "limit-cycle rate (Table 3-4 note 1)",
+                                           math.radians(0.005)),
+                 "limit_cycle_amplitude": Param("angle", "limit-cycle dead band",
+                                                math.radians(0.1)),
+                 "coning_amplitude": Param("angle", "coning amplitude (0: none)", 0.0),
+                 "coning_frequency": Param("frequency", "coning frequency", 1.0,
+                                           positive=True)},
+                _computation),
     SourceModel("gain_imbalance", "sine/cosine channel gain mismatch, peak error (Sec. 4.2.1)",
                 {"ratio": Param("ratio", "relative gain mismatch"),
                  "speed": Param("count", "Inductosyn speed", 256)}, _gain_imbalance),
@@ -215,6 +264,12 @@ def check_input(name: str, param: Param, value) -> None:
             raise ValueError(f"{name}: expected a positive {what}, got {value:g}")
         if param.kind != "magnitude" and value < 0:
             raise ValueError(f"{name}: expected a non-negative {what}, got {value:g}")
+    elif param.kind == "word_bits" and (isinstance(value, bool) or not isinstance(value, int)
+                                        or not 8 <= value <= 64):
+        raise ValueError(f"{name}: expected a word length in bits from 8 to 64, got {value!r}")
+    elif param.kind == "cycles" and (isinstance(value, bool) or not isinstance(value, int)
+                                     or value < 0):
+        raise ValueError(f"{name}: expected a whole number of cycles (0: never), got {value!r}")
     elif param.kind == "count" and (isinstance(value, bool) or not isinstance(value, int)
                                     or value < 1):
         raise ValueError(f"{name}: expected a whole number of at least 1, got {value!r}")

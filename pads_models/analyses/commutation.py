@@ -113,6 +113,17 @@ def _propagate(p0, increments, dt_s):
     return p[0]
 
 
+def histories(motion: str, period_s: float, config: CommutationConfig):
+    """(algorithm, truth) attitudes (n + 1, 4) at the Level-1 times of ``period_s``."""
+    import numpy as np
+    n, m = int(round(config.duration_s / period_s)), config.substeps
+    theta = integrated_rate(motion, config, np.arange(n * m + 1) * (period_s / m))
+    fine = np.diff(theta, axis=0)                             # exact sub-interval increments
+    coarse = theta[m::m] - theta[:-m:m]                       # exact Level-1 increments
+    p0 = np.array([0.0, 0.0, 0.0, 1.0])
+    return _propagate(p0, coarse, period_s), _propagate(p0, fine, period_s / m)[::m]
+
+
 def run_case(motion: str, period_s: float, config: CommutationConfig) -> CommutationCase:
     import numpy as np
 
@@ -123,13 +134,7 @@ def run_case(motion: str, period_s: float, config: CommutationConfig) -> Commuta
         raise ValueError(f"level1_periods: a period of {period_s:g} s is longer than the "
                          f"duration ({config.duration_s:g} s)")
     m = config.substeps
-    t_fine = np.arange(n * m + 1) * (period_s / m)
-    theta = integrated_rate(motion, config, t_fine)
-    fine = np.diff(theta, axis=0)                             # exact sub-interval increments
-    coarse = theta[m::m] - theta[:-m:m]                       # exact Level-1 increments
-    p0 = np.array([0.0, 0.0, 0.0, 1.0])
-    truth = _propagate(p0, fine, period_s / m)[::m]
-    algorithm = _propagate(p0, coarse, period_s)
+    algorithm, truth = histories(motion, period_s, config)
     err = rotation_error_rad(algorithm, truth)
     arcsec = err / RAD_PER_ARCSEC
     duration = n * period_s
@@ -139,8 +144,9 @@ def run_case(motion: str, period_s: float, config: CommutationConfig) -> Commuta
         closed = (coning_drift_rad_per_s(c.amplitude_rad, c.frequency_hz, period_s)
                   - coning_drift_rad_per_s(c.amplitude_rad, c.frequency_hz, period_s / m)) \
             / RAD_PER_ARCSEC * 3600.0
-    return CommutationCase(motion, period_s, t_fine[::m], err, float(arcsec.max()),
-                           float(arcsec[-1]), float(arcsec[-1] / duration * 3600.0), closed)
+    t_s = (np.arange(n * m + 1) * (period_s / m))[::m]
+    return CommutationCase(motion, period_s, t_s, err, float(arcsec.max()), float(arcsec[-1]),
+                           float(arcsec[-1] / duration * 3600.0), closed)
 
 
 def analyse(config: CommutationConfig) -> CommutationResult:

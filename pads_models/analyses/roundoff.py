@@ -122,7 +122,7 @@ def inputs(config: RoundoffConfig) -> Inputs:
     return Inputs(t, p_true[0], pulses[0], omega[0])
 
 
-def _per_update(p: np.ndarray, p_ref: np.ndarray, steps: int) -> float:
+def per_update_arcsec(p: np.ndarray, p_ref: np.ndarray, steps: int) -> float:
     """RMS over the run of the error added within each update interval of ``steps``: the
     angle between the case's rotation over the interval, conj(p_k) (x) p_{k+1}, and the
     reference's (the angle of delta_{k+1} delta_k^-1 for the error delta = p (x) conj(ref));
@@ -166,6 +166,6 @@ def analyse(config: RoundoffConfig) -> RoundoffResult:
         norm_error = np.sqrt(run.norm2) - 1.0
         out.append(CaseResult(case, err, norm_error, float(np.sqrt(np.mean(arcsec ** 2))),
                               float(arcsec.max()), float(arcsec[-1]),
-                              _per_update(run.p, ref, steps),
+                              per_update_arcsec(run.p, ref, steps),
                               float(np.abs(norm_error).max())))
     return RoundoffResult(config, shared, tuple(out))

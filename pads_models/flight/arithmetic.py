@@ -51,11 +51,16 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from pads_models.flight.word import (  # noqa: F401  (re-exported: the arithmetic's API)
+    ARITHMETICS,
+    MAX_WORD_BITS,
+    MIN_WORD_BITS,
+    ROUNDINGS,
+    Arithmetic,
+)
 from pads_models.jit import njit
 
-ARITHMETICS = ("float64", "float32", "fixed")
-ROUNDINGS = ("round", "truncate")
-MIN_WORD_BITS, MAX_WORD_BITS = 8, 64
 THETA_FULL_SCALE_EXP = -7          # theta_i in [-2^-7, 2^-7) rad
 LARGEST_STEP_RAD = 2.0 ** THETA_FULL_SCALE_EXP
 NEWTON_STEPS = 3
@@ -63,54 +68,6 @@ NEWTON_STEPS = 3
 # series of s0 = sin(a/2)/a and c0 = cos(a/2) in a2 = a^2
 S0_SERIES = (0.5, -1.0 / 48.0, 1.0 / 3840.0, -1.0 / 645120.0)
 C0_SERIES = (1.0, -1.0 / 8.0, 1.0 / 384.0, -1.0 / 46080.0)
-
-
-@dataclass(frozen=True)
-class Arithmetic:
-    """How the Level-1 attitude is computed: ``kind`` float64, float32 or fixed;
-    ``word_bits`` (fixed: 8 to 64; 64 and 32 for the floats); ``rounding`` of each
-    fixed-point product (round or truncate; the floats round to nearest);
-    ``renormalize_every`` K cycles (0: never)."""
-
-    kind: str = "float64"
-    word_bits: int = 64
-    rounding: str = "round"
-    renormalize_every: int = 1
-
-    def __post_init__(self):
-        if self.kind not in ARITHMETICS:
-            raise ValueError(f"kind: unknown arithmetic {self.kind!r} (expected one of "
-                             f"{', '.join(ARITHMETICS)})")
-        if self.rounding not in ROUNDINGS:
-            raise ValueError(f"rounding: unknown rounding {self.rounding!r} (expected one of "
-                             f"{', '.join(ROUNDINGS)})")
-        if self.kind == "fixed" and not MIN_WORD_BITS <= self.word_bits <= MAX_WORD_BITS:
-            raise ValueError(f"word_bits: expected a word length in bits from {MIN_WORD_BITS} "
-                             f"to {MAX_WORD_BITS}, got {self.word_bits}")
-        if self.kind != "fixed":
-            bits = 64 if self.kind == "float64" else 32
-            if self.word_bits != bits or self.rounding != "round":
-                raise ValueError(f"word_bits: {self.kind} has {bits}-bit words and rounds to "
-                                 f"nearest")
-        if self.renormalize_every < 0:
-            raise ValueError(f"renormalize_every: expected 0 (never) or a number of cycles, "
-                             f"got {self.renormalize_every}")
-
-    @classmethod
-    def of(cls, kind: str, word_bits: int | None = None, rounding: str = "round",
-           renormalize_every: int = 1) -> Arithmetic:
-        """The floats' word length implied (64, 32) when not given."""
-        if word_bits is None:
-            word_bits = {"float64": 64, "float32": 32}.get(kind, 32)
-        return cls(kind, word_bits, rounding, renormalize_every)
-
-    @property
-    def label(self) -> str:
-        renorm = {0: "no renorm", 1: "renorm every cycle"}.get(
-            self.renormalize_every, f"renorm every {self.renormalize_every}")
-        if self.kind == "fixed":
-            return f"{self.word_bits}-bit fixed, {self.rounding}, {renorm}"
-        return f"{self.kind}, {renorm}"
 
 
 @dataclass(frozen=True)

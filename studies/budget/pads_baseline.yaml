@@ -4,6 +4,9 @@
 # printed value is the specification rather than the physics (NEA 1.2: Sec. 4.1.1 derives 1.24;
 # SEA resolution 0.08: 0.3/sqrt(12) = 0.087).  Every GRA row is computed from the hardware
 # figures, so `--set update_interval="10 min"` and `--set limit_cycle_rate=...` move it.
+# The Computation row is derived too (model: computation: what the DPA's 32-bit arithmetic
+# and its Level-1 algorithm add per update, 0.048 arcsec against the report's 0.5 allowance),
+# so the total is 2.27 where Table 3-1 adds 2.32; table_3_1.yaml keeps the report's 0.5.
 # `reported:` holds the printed values; the report check compares them with the computed ones.
 schema: pads-budget/1
 title: PADS error summary (inertial attitude determination)
@@ -158,9 +161,20 @@ elements:
 
   - id: computation
     name: Computation
-    source: Table 3-1; Sec. 2.3.6 software accuracy better than 0.5 arcsec
+    source: Table 3-1; Sec. 2.3.6 software accuracy better than 0.5 arcsec; Sec. 5.1, Figures 5-4, 5-5
+    note: the report's 0.5 is an allowance; this is what the DPA's arithmetic and algorithm add
     allocation: 1.0
-    sigma: 0.5
+    model: computation                # round-off (+) commutation per update (analyses.computation)
+    interval: $update_interval
+    arithmetic: fixed                 # the DPA: 16-bit words in double precision (Sec. 2.3.5, 5.0)
+    word_bits: 32
+    rounding: round                   # assumption: the report does not say round or truncate
+    renormalize_every: 1              # assumption: Euler parameters renormalised every cycle
+    level1_period: 0.2 s              # Sec. 2.3.6
+    duration: 2 hr                    # RMS over 24 updates
+    limit_cycle_rate: 0.005 deg/s     # Table 3-4 note (1), written out (one run's round-off is not smooth in $limit_cycle_rate)
+    limit_cycle_amplitude: 0.1 deg    # assumption: the dead band, as the simulation's
+    coning_amplitude: 0 arcsec        # assumption: no coning (the vehicle's motion is the limit cycle)
     type: random
     reported: {sigma: 0.5, var: 0.25}
 
@@ -174,8 +188,10 @@ expectations:
     - {path: sea.sigma_arcsec, value: 0.6024, tolerance: 5.0e-4, source: "Table 3-3 total 0.6"}
     - {path: gra.sigma_arcsec, value: 1.2410, tolerance: 5.0e-4, source: "Table 3-4 total 1.24"}
     - {path: rba.sigma_arcsec, value: 0.5, tolerance: 5.0e-4, source: "Table 3-1"}
-    - {path: computation.sigma_arcsec, value: 0.5, tolerance: 5.0e-4, source: "Table 3-1"}
-    - {path: total.sigma_arcsec, value: 2.3225, tolerance: 5.0e-4, source: "Table 3-1 (prints 2.33 from GRA 1.25)"}
+    - {path: computation.sigma_arcsec, at_most: 0.5, source: "Sec. 2.3.6: software accuracy better than 0.5 arcsec (Table 3-1's row)"}
+    - {path: computation.sigma_arcsec, value: 0.0478, tolerance: 5.0e-4, source: "analyses.computation: 32-bit fixed, rounded (docs/flight_software.md)"}
+    - {path: total.sigma_arcsec, at_most: 2.33, source: "Table 3-1 Total RSS, with Computation at its 0.5 allowance"}
+    - {path: total.sigma_arcsec, value: 2.2686, tolerance: 5.0e-4, source: "Table 3-1's rows with the modelled Computation row (table_3_1.yaml: 2.3225 at 0.5)"}
     - {path: total.allocations_rss_arcsec, value: 3.5721, tolerance: 5.0e-4, source: "Table 3-1 prints 3.6"}
     - {path: requirement_arcsec, value: 3.6, tolerance: 1.0e-9, source: "0.001 deg"}
     - {path: gra_bias.sigma_arcsec, value: 0.6, tolerance: 5.0e-3, source: "Table 3-4"}

@@ -1,5 +1,6 @@
 # The baseline budget with the NEA computed by the Sec. 4.1.1 photon-noise chain instead of
-# the 1.2 arcsec specification value: 1.24 arcsec at +3.5 Mv (STA 1.76, total 2.34).
+# the 1.2 arcsec specification value: 1.24 arcsec at +3.5 Mv (STA 1.76, total 2.29; 2.34
+# with the report's 0.5 Computation row).
 # `pads budget studies/budget/pads_photon_nea.yaml --set star_magnitude=2.5` gives the NEA of
 # a brighter star (0.78 arcsec); --sweep star_magnitude=1:5:9 shows how fast it grows.
 schema: pads-budget/1
@@ -29,4 +30,4 @@ expectations:
   metrics:
     - {path: ssu_nea.sigma_arcsec, value: 1.24, tolerance: 5.0e-3, source: "Sec. 4.1.1 NEA = 1.24"}
     - {path: sta.sigma_arcsec, value: 1.758, tolerance: 1.0e-3, source: "budget-spec.md 6.3"}
-    - {path: total.sigma_arcsec, value: 2.344, tolerance: 1.0e-3, source: "budget-spec.md 6.3"}
+    - {path: total.sigma_arcsec, value: 2.2902, tolerance: 1.0e-3, source: "budget-spec.md 6.3 gives 2.344 with Computation at 0.5; modelled here (0.048)"}

@@ -129,6 +129,7 @@ class OffsetTerm(StrictModel):
 
 _PARAM_TYPES = {
     "number": NonNegative, "count": Annotated[int, Field(ge=1)], "flag": bool,
+    "word_bits": Annotated[int, Field(ge=8, le=64)], "cycles": Annotated[int, Field(ge=0)],
     "offset_terms": Annotated[list[OffsetTerm], Field(min_length=1)],
 }
 
