@@ -14,17 +14,22 @@ H = [H_theta, 0]: a star measurement does not see the bias directly.  Vectorised
 P (n_runs, 6, 6), H (n_runs, 2, 6), residuals (n_runs, 2).  A filter with extra states
 (``analyses.filter_states``: estimated calibration states and considered sources) has the
 same functions over 6 + m states; ``update(..., n_update=)`` leaves the considered ones
-unchanged (Schmidt-Kalman).
+unchanged (Schmidt-Kalman).  ``arithmetic`` (``flight.filter_arithmetic.FilterArithmetic``,
+None for float64) rounds each stored quantity into the flight computer's word.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from pads_models.flight.tracker_reference import measurement_jacobian
 from pads_models.ground.rotations import esp_from_rotation_vector, esp_multiply, esp_normalize, skew
+
+if TYPE_CHECKING:
+    from pads_models.flight.filter_arithmetic import FilterArithmetic
 
 
 def transition(phi_tt: np.ndarray, phi_tb: np.ndarray) -> np.ndarray:
@@ -35,10 +40,12 @@ def transition(phi_tt: np.ndarray, phi_tb: np.ndarray) -> np.ndarray:
     return phi
 
 
-def propagate_covariance(P: np.ndarray, phi: np.ndarray, Q: np.ndarray) -> np.ndarray:
+def propagate_covariance(P: np.ndarray, phi: np.ndarray, Q: np.ndarray,
+                         arithmetic: FilterArithmetic | None = None) -> np.ndarray:
     """P- = Phi P Phi^T + Q, symmetrised."""
     P = phi @ P @ np.swapaxes(phi, -1, -2) + Q
-    return 0.5 * (P + np.swapaxes(P, -1, -2))
+    P = 0.5 * (P + np.swapaxes(P, -1, -2))
+    return P if arithmetic is None else arithmetic.covariance(P)
 
 
 def measurement_matrix(u_hat: np.ndarray, C_tracker_from_pads: np.ndarray) -> np.ndarray:
@@ -59,7 +66,8 @@ class Update:
 
 
 def update(P: np.ndarray, H: np.ndarray, R: np.ndarray, residual: np.ndarray,
-           joseph: bool = True, n_update: int | None = None) -> Update:
+           joseph: bool = True, n_update: int | None = None,
+           arithmetic: FilterArithmetic | None = None) -> Update:
     """Gain and covariance update; ``joseph=False`` is the report's simple (I - K H) P-.
     ``n_update`` < the state size: the states after the first ``n_update`` are considered
     (Schmidt-Kalman): their gain rows are zero, so P_cc stays and P_xc follows the gain;
@@ -67,26 +75,42 @@ def update(P: np.ndarray, H: np.ndarray, R: np.ndarray, residual: np.ndarray,
     PHt = P @ np.swapaxes(H, -1, -2)
     S = H @ PHt + R
     S = 0.5 * (S + np.swapaxes(S, -1, -2))
+    lost = None
+    if arithmetic is not None:       # a word too short can round S to a singular matrix: that
+        S = arithmetic.innovation(S)  # run's filter is lost (NaN covariance), the batch goes on
+        lost = ~positive_definite(S)
+        S = np.where(lost[:, None, None], np.eye(S.shape[-1]), S)
     K = np.swapaxes(np.linalg.solve(S, np.swapaxes(PHt, -1, -2)), -1, -2)
+    if arithmetic is not None:
+        K = arithmetic.gain(K)
     if n_update is not None and n_update < P.shape[-1]:
         K = K.copy()
         K[..., n_update:, :] = 0.0
         joseph = True
     dx = np.einsum("rij,rj->ri", K, residual)
+    if arithmetic is not None:
+        dx = arithmetic.correction(dx)
     IKH = np.eye(P.shape[-1]) - K @ H
     if joseph:
         P_new = IKH @ P @ np.swapaxes(IKH, -1, -2) + K @ R @ np.swapaxes(K, -1, -2)
     else:
         P_new = IKH @ P
     P_new = 0.5 * (P_new + np.swapaxes(P_new, -1, -2))
+    if arithmetic is not None:
+        P_new = np.where(lost[:, None, None], np.nan, arithmetic.covariance(P_new))
     nis = np.einsum("ri,ri->r", residual, np.linalg.solve(S, residual[..., None])[..., 0])
     return Update(P_new, dx, S, nis)
 
 
-def correct(p: np.ndarray, bias_rad_per_s: np.ndarray, dx: np.ndarray):
+def correct(p: np.ndarray, bias_rad_per_s: np.ndarray, dx: np.ndarray,
+            arithmetic: FilterArithmetic | None = None):
     """Multiplicative attitude correction and additive bias correction."""
     p_new = esp_normalize(esp_multiply(esp_from_rotation_vector(dx[:, :3]), p))
-    return p_new, bias_rad_per_s + dx[:, 3:]
+    b_new = bias_rad_per_s + dx[:, 3:]
+    if arithmetic is None:
+        return p_new, b_new
+    return arithmetic.attitude(p_new), arithmetic.correction(
+        np.concatenate([np.zeros_like(b_new), b_new], -1))[:, 3:]
 
 
 def positive_definite(P: np.ndarray) -> np.ndarray:
