@@ -173,3 +173,20 @@ def test_a_step_beyond_the_scale_of_theta_is_refused():
     p0, omega = slow_inputs(10)
     with pytest.raises(ValueError, match="exceeds the fixed-point scale"):
         ar.propagate(p0, omega * 1e4, DT, FLOAT64)
+
+
+def test_an_interval_of_the_simulation_recomputed_in_an_arithmetic():
+    """gyro_reference.in_arithmetic: the same start and rates, run by run; float64 agrees with
+    the simulation's own kernel to rounding, 32-bit fixed point to a fraction of an arcsec."""
+    from pads_models.flight import gyro_reference
+    from pads_models.hardware.gyro import PULSE_WEIGHT_RAD
+    rng = np.random.default_rng(2)
+    pulses = rng.integers(-40, 40, size=(3, 1500, 3)).astype(float)
+    p0 = np.tile([0.0, 0.0, 0.0, 1.0], (3, 1))
+    interval = gyro_reference.propagate_interval(p0, np.zeros((3, 3)), pulses, np.eye(3),
+                                                 PULSE_WEIGHT_RAD, 0.2)
+    for kind, bits, tol_arcsec in (("float64", 64, 1e-9), ("fixed", 32, 0.2)):
+        again = gyro_reference.in_arithmetic(interval, Arithmetic.of(kind, bits), 0.2)
+        assert again.p.shape == interval.p.shape and again.phi_tt is interval.phi_tt
+        err = ar.rotation_error_rad(again.p.reshape(-1, 4), interval.p.reshape(-1, 4))
+        assert err.max() / RAD_PER_ARCSEC < tol_arcsec, kind

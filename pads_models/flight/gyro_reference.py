@@ -11,12 +11,16 @@ The attitude recursion is sequential, so it runs as a compiled loop over runs an
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 from pads_models.jit import njit
 
 from pads_models.ground.rotations import dcm_from_esp
+
+if TYPE_CHECKING:
+    from pads_models.flight.word import Arithmetic
 
 
 def geometry_matrix(axes: np.ndarray, scale_factor: np.ndarray | None = None) -> np.ndarray:
@@ -122,3 +126,14 @@ def propagate_interval(p0: np.ndarray, bias_rad_per_s: np.ndarray, pulses: np.nd
     p, sums = propagate(p0, omega, dt_s)
     A_first, A_last = dcm_from_esp(p[:, 0]), dcm_from_esp(p[:, -1])
     return Interval(p, omega, A_last @ np.swapaxes(A_first, -1, -2), -dt_s * A_last @ sums)
+
+
+def in_arithmetic(interval: Interval, arithmetic: Arithmetic, dt_s: float) -> Interval:
+    """The interval's attitude computed again in ``arithmetic`` (``flight.arithmetic``: the
+    closed form in the flight computer's words, renormalised every K cycles) from the same
+    start and rate estimates, run by run; the transition matrix stays the float64 one (its
+    round-off is second order in the filter)."""
+    from pads_models.flight.arithmetic import propagate
+    p = np.stack([propagate(interval.p[r, 0], interval.omega_rad_per_s[r], dt_s, arithmetic).p
+                  for r in range(interval.p.shape[0])])
+    return replace(interval, p=p)
