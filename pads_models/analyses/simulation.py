@@ -7,25 +7,44 @@ interval, over the 200 ms Level-1 steps:
 * Level 1 (every step): gyro pulses -> rates -> attitude, transition matrix (gyro_reference).
 * Level 2 (once per update, ``selection_lead`` before it): availability sort inside the gimbal
   limits with the estimated attitude and the environment's exclusion rules; the star farthest
-  from the previous one (the brightest for the first sighting, [L]); the tracker slews at its
-  slew rate and acquires, so a star is a candidate only if it is reached in time.
+  from the previous one (the brightest for the first sighting, [L]); a star is a candidate
+  only if the slew at the slew rate and one raster of the search mode with its pull-in
+  (``SearchConfig.acquisition_s``) end in time.  The tracker then slews and searches
+  (``acquisition``): it may lock on the target, on a brighter star of the truth sky in the
+  field (wrong-star lock: it tracks that star), or on nothing (missed: the update is
+  skipped); with a coarse attitude it runs the gimbal search pattern (Sec. 2.1).
 * Level 3 (every update interval, 5 min nominal, the first at one interval): measurement of the
-  tracked star, residual, covariance propagation, gain, Joseph update, state correction.
+  tracked star, residual, covariance propagation, gain, Joseph update, state correction.  The
+  residual test (``FilterConfig.residual_gate``) rejects a measurement whose NIS exceeds the
+  2-dof chi-square quantile of the false-alarm probability; it is not used, is recorded
+  (``gated``) and does not become the previous star.
+
+The residual test against a wrong-star lock: the residual of a lock on a star at separation
+s from the target is about s on top of the attitude error, so NIS ~ s^2 / S with S the
+innovation variance (H P H^T + R).  After convergence (sqrt(S) ~ 3 arcsec) any neighbour
+the SSU resolves from the target (s > one raster step, 56 arcsec) gives NIS > 300 and is
+rejected at the default gate (27.6).  At the first sighting, with the Table 3-6 P0 of
+0.114 deg per axis, sqrt(S) ~ 410 arcsec: only s > 5.3 sqrt(S) ~ 0.6 deg would be rejected,
+and every star in the 0.5 deg field is closer, so an early wrong lock passes the test and
+corrupts the estimate (tests/test_acquisition.py measures both).
 
 Each run draws from its own ``numpy.random.Generator`` (seeded from ``SeedSequence(seed)
 .spawn(n)``) in a fixed order, so a run's numbers do not depend on the batch it is computed in.
-A run whose filter diverges (covariance not positive definite, NaN, or an innovation far outside
-its covariance) is marked failed with its reason; the others go on.
+The acquisition's Poisson counts come from a second generator per run (``acquisition_seed``),
+so the sky model never shifts a run's other draws.  A run whose filter diverges (covariance
+not positive definite, NaN, or an applied innovation far outside its covariance,
+``nis_limit``) is marked failed with its reason; the others go on.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from pads_models import checks
-from pads_models.analyses import filter_states
+from pads_models.analyses import acquisition, filter_states
 from pads_models.flight import gyro_reference, kalman, tracker_reference
 from pads_models.ground.rotations import (
     dcm_from_esp,
@@ -36,7 +55,8 @@ from pads_models.ground.rotations import (
     skew,
 )
 from pads_models.hardware import gyro as gyro_model
-from pads_models.hardware import star_sensor, star_tracker, vehicle
+from pads_models.hardware import star_search, star_sensor, star_tracker, vehicle
+from pads_models.hardware.star_search import SearchConfig
 from pads_models.units import RAD_PER_ARCSEC, RAD_PER_DEG, RAD_PER_S_PER_DEG_PER_HR
 
 SPEED_OF_LIGHT_M_PER_S = 299_792_458.0
@@ -79,7 +99,7 @@ class TrackerConfig:
     outer_limit_rad: float = tracker_reference.OUTER_LIMIT_RAD
     inner_limit_rad: float = tracker_reference.INNER_LIMIT_RAD
     slew_rate_rad_per_s: float = 4.0 * RAD_PER_DEG
-    acquisition_s: float = 5.0
+    search: SearchConfig = field(default_factory=SearchConfig)   # search mode, acquisition
     selection_lead_s: float = 30.0
     selection_margin_rad: float = 0.25 * RAD_PER_DEG
     sensor_bias_rad: float = 1.4 * RAD_PER_ARCSEC
@@ -102,7 +122,9 @@ class TrackerConfig:
             checks.between(name, getattr(self, name), 1e-9, np.pi / 2)
         checks.fields(self, checks.positive, "slew_rate_rad_per_s", "selection_lead_s",
                       "linear_range_rad")
-        checks.fields(self, checks.non_negative, "acquisition_s", "selection_margin_rad",
+        if not isinstance(self.search, SearchConfig):
+            raise ValueError("search: expected a star_search.SearchConfig")
+        checks.fields(self, checks.non_negative, "selection_margin_rad",
                       "sensor_bias_rad", "sensor_noise_rad", "perpendicularity_rad",
                       "runout_rad", "readout_noise_rad", "track_error_rad")
         if self.selection_margin_rad >= self.inner_limit_rad:
@@ -128,6 +150,8 @@ class FilterConfig:
     p0_bias_rad_per_s: float = 0.05 * RAD_PER_S_PER_DEG_PER_HR
     joseph: bool = True
     nis_limit: float = 1e4                              # an innovation this far out = diverged
+    residual_gate: float | None = 1e-6                  # [L] P(false alarm) of the residual
+                                                        # test; None: every measurement used
     # extra states (analyses.filter_states): estimated calibration states and considered
     # sources, with (name, sigma) P0s and (name, random-walk density per sqrt(s)) Qs
     estimate: tuple = ()
@@ -141,6 +165,16 @@ class FilterConfig:
                       "p0_attitude_rad", "p0_bias_rad_per_s", "nis_limit")
         filter_states.check_names(self.estimate, self.consider, dict(self.state_p0),
                                   dict(self.state_q))
+        if self.residual_gate is not None and not 0 < checks.number(
+                "residual_gate", self.residual_gate) < 1:
+            raise ValueError(f"residual_gate: expected a probability between 0 and 1 (or "
+                             f"None), got {self.residual_gate!r}")
+
+    @property
+    def residual_gate_nis(self) -> float | None:
+        """The NIS above which a measurement is rejected: the 2-dof chi-square quantile of
+        the false-alarm probability, -2 ln(residual_gate) (27.6 at 1e-6); None: off."""
+        return None if self.residual_gate is None else -2.0 * math.log(self.residual_gate)
 
 
 def check_schedule(duration_s: float, level1_s: float, update_interval_s: float) -> None:
@@ -212,13 +246,16 @@ class SimulationConfig:
 
 @dataclass(frozen=True)
 class Environment:
-    """What every run shares: the orbit, the catalog and the exclusion rules.
+    """What every run shares: the orbit, the catalog, the exclusion rules and the sky.
 
     t_s (n_steps + 1,) Level-1 times; p_lvlh (n_steps + 1, 4) earth-pointing attitude;
     velocity_m_per_s (n_updates, 3) observer velocity w.r.t. the barycentre at each update
     (aberration); star_eci (n_stars, 3) catalogue directions; star_magnitude (n_stars,)
     instrument magnitudes; usable (n_updates, n_stars): star passes the non-gimbal rules
-    (Sun, Earth, Moon, magnitude) at each selection time."""
+    (Sun, Earth, Moon, magnitude) at each selection time.  The truth sky the tracker searches
+    (``with_sky``; none by default): sky_eci (n_sky, 3), sky_magnitude (n_sky,) instrument
+    magnitudes; sky_self (n_stars,) each catalogue star's own sky entry (-1: none);
+    neighbours (n_stars, k) the sky stars that can share its field, padded with -1."""
 
     t_s: np.ndarray
     p_lvlh: np.ndarray
@@ -227,6 +264,34 @@ class Environment:
     star_magnitude: np.ndarray
     usable: np.ndarray
     star_ids: tuple = ()
+    sky_eci: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    sky_magnitude: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    sky_ids: tuple = ()
+    sky_self: np.ndarray | None = None
+    neighbours: np.ndarray | None = None
+    sky_label: str = "none"
+
+    @property
+    def neighbour_index(self) -> np.ndarray:
+        """``neighbours``, or (n_stars, 0) without a sky."""
+        return self.neighbours if self.neighbours is not None else \
+            np.zeros((len(self.star_eci), 0), dtype=int)
+
+
+def with_sky(env: Environment, sky_eci: np.ndarray, sky_magnitude: np.ndarray,
+             search: SearchConfig, sky_self: np.ndarray | None = None, sky_ids: tuple = (),
+             label: str = "") -> Environment:
+    """The environment with a truth sky, and each catalogue star's neighbours: the sky stars
+    within the field's half-diagonal plus its half-width (the pointing error the vectorised
+    acquisition allows), less its own entry and the stars within one raster step of it
+    (they share its dwell)."""
+    sky_eci = np.asarray(sky_eci, dtype=float).reshape(-1, 3)
+    nb = None if not len(sky_eci) else star_search.sky_neighbours(
+        env.star_eci, sky_eci, search.field_half_diagonal_rad + search.field_half_width_rad,
+        search.raster_step_rad, sky_self)
+    return replace(env, sky_eci=sky_eci, sky_magnitude=np.asarray(sky_magnitude, dtype=float),
+                   sky_ids=tuple(sky_ids), sky_self=None if sky_self is None else
+                   np.asarray(sky_self, dtype=int), neighbours=nb, sky_label=label or "none")
 
 
 # --------------------------------------------------------------------------- dispersions
@@ -315,7 +380,9 @@ def draw_dispersions(config: SimulationConfig, rngs: list[np.random.Generator]) 
 
 UPDATE_FIELDS = ("t_s", "error_pre_rad", "error_post_rad", "sigma_rad", "bias_error_rad_per_s",
                  "bias_hat_rad_per_s", "bias_sigma_rad_per_s", "residual", "nis", "nees", "star",
-                 "eps_o_rad", "eps_i_rad", "measured")
+                 "eps_o_rad", "eps_i_rad", "measured", "selected_star", "acquisition",
+                 "acquisition_time_s", "fields_searched", "rasters", "gimbal_search",
+                 "locked_sky_star", "gated", "rejected_nis")
 STEP_FIELDS = ("t_s", "error_rad", "p_true", "p_hat", "omega_true_rad_per_s",
                "omega_hat_rad_per_s", "eps_o_rad", "eps_i_rad")
 
@@ -348,6 +415,7 @@ def simulate_batch(config: SimulationConfig, env: Environment,
                    seeds: list[np.random.SeedSequence], progress=None) -> BatchResult:
     """Run a batch of Monte Carlo runs through the whole duration."""
     rngs = [np.random.Generator(np.random.PCG64(s)) for s in seeds]
+    acq_rngs = [np.random.Generator(np.random.PCG64(acquisition_seed(s))) for s in seeds]
     n_runs = len(rngs)
     disp = draw_dispersions(config, rngs)
     g, t, f = config.gyro, config.tracker, config.filter
@@ -422,11 +490,10 @@ def simulate_batch(config: SimulationConfig, env: Environment,
                                                      g.pulse_weight_rad, dt)
         # ---- Level 2: star selection before the update, with the attitude estimate
         j_sel = max(0, n_per - lead_steps)
+        lead_s = (n_per - j_sel) * dt
         star = _select_star(interval.p[:, j_sel], env, u, C_tracker_from_pads, t, prev_star,
-                            prev_eps,
-                            lead_s=(n_per - j_sel) * dt)
+                            prev_eps, lead_s=lead_s)
         meas_normals = np.stack([rng.standard_normal(6) for rng in rngs])
-        measured = star >= 0
         # ---- Level 3: measurement and update at the end of the interval
         p_minus = interval.p[:, -1]
         err_pre = _rotation_error(p_true[:, -1], p_minus)
@@ -437,25 +504,36 @@ def simulate_batch(config: SimulationConfig, env: Environment,
                 axes_nominal, dt, gyro_cols)
             phi = xs.transition(phi, psi)
         P = kalman.propagate_covariance(P, phi, Q)
-        a = env.star_eci[np.maximum(star, 0)]
         v = env.velocity_m_per_s[u]
+        a = _aberrate(env.star_eci[np.maximum(star, 0)], v)
+        # ---- acquisition (Level 2's slew and search): what the tracker locks on
+        sky = _aberrate(env.sky_eci, v)
+        acq, eps_commanded = _acquisition(
+            env, t, np.where(alive, star, -1), interval.p, p_true, j_sel, lead_s, prev_eps,
+            dt, a, sky, C_tracker_from_pads, C_tracker_from_pads_true, P[:, :3, :3], acq_rngs)
+        measured = (acq.outcome == acquisition.TARGET) | (acq.outcome == acquisition.WRONG_STAR)
+        wrong = acq.outcome == acquisition.WRONG_STAR
+        a_tracked = np.where(wrong[:, None], sky[np.maximum(acq.locked_sky, 0)], a) \
+            if wrong.any() else a
         u_true = np.einsum("ij,rjk,rk->ri", C_tracker_from_pads_true, dcm_from_esp(p_true[:, -1]),
-                           _aberrate(a, v))
+                           a_tracked)
         errors = disp.tracker
         if t.sensor_noise_model == "photon":
-            errors = _with_noise(errors, nea[np.maximum(star, 0)])
+            noise = nea[np.maximum(star, 0)]
+            for r in np.flatnonzero(wrong):
+                noise[r] = star_sensor.nea_rad(env.sky_magnitude[acq.locked_sky[r]])
+            errors = _with_noise(errors, noise)
         obs = star_tracker.observe(u_true, errors, meas_normals)
         tracked = (np.abs(obs.d1) <= t.linear_range_rad) & (np.abs(obs.d3) <= t.linear_range_rad)
         if xs is None:
-            u_hat = np.einsum("ij,rjk,rk->ri", C_tracker_from_pads, dcm_from_esp(p_minus),
-                              _aberrate(a, v))
+            u_hat = np.einsum("ij,rjk,rk->ri", C_tracker_from_pads, dcm_from_esp(p_minus), a)
             y_obs = tracker_reference.measurement(tracker_reference.observed_direction(
                 obs.eps_o_read_rad, obs.eps_i_read_rad, obs.d1, obs.d3))
             residual = y_obs - tracker_reference.measurement(u_hat)
             H = kalman.measurement_matrix(u_hat, C_tracker_from_pads)
         else:
-            residual, H, u_hat = _augmented_measurement(xs, cal_hat, obs, p_minus,
-                                                        _aberrate(a, v), C_tracker_from_pads)
+            residual, H, u_hat = _augmented_measurement(xs, cal_hat, obs, p_minus, a,
+                                                        C_tracker_from_pads)
         if f.r_geometric:
             R_run = tracker_reference.sensor_noise_covariance(
                 f.r_rad, *tracker_reference.gimbal_angles(u_hat))
@@ -465,7 +543,11 @@ def simulate_batch(config: SimulationConfig, env: Environment,
         r_alive = np.where(alive[:, None], residual, 0.0)
         upd = kalman.update(P_safe, H, R_run, r_alive, f.joseph) if xs is None else \
             kalman.update(P_safe, H, R_run, r_alive, f.joseph, xs.n_update)
-        do = measured & tracked & alive
+        applied = measured & tracked & alive
+        # the residual test: a measurement whose NIS passes the gate is rejected, unused
+        gated = applied & (upd.nis > f.residual_gate_nis) if f.residual_gate is not None \
+            else np.zeros(n_runs, bool)
+        do = applied & ~gated
         P = np.where(do[:, None, None], upd.P, P)
         dx = np.where(do[:, None], upd.dx, 0.0)
         if xs is None:
@@ -489,6 +571,7 @@ def simulate_batch(config: SimulationConfig, env: Environment,
                                        times[-1], dtheta.sum(axis=1) / (n_per * dt), G) - b_hat
         nees = kalman.nees(err_post, np.where(alive[:, None, None], P, np.eye(n_x))[:, :3, :3])
         # ---- divergence
+        alive_before = alive.copy()
         bad = alive & ~(kalman.positive_definite(P) & np.all(np.isfinite(p_hat), -1)
                         & (~do | (upd.nis < f.nis_limit)))
         for r in np.flatnonzero(bad):
@@ -508,13 +591,21 @@ def simulate_batch(config: SimulationConfig, env: Environment,
                            ("nis", np.where(do, upd.nis, np.nan)), ("nees", nees),
                            ("star", np.where(do, star, -1)),
                            ("eps_o_rad", obs.eps_o_rad), ("eps_i_rad", obs.eps_i_rad),
-                           ("measured", do)):
+                           ("measured", do), ("selected_star", np.where(alive_before, star, -1)),
+                           ("acquisition", acq.outcome), ("acquisition_time_s", acq.time_s),
+                           ("fields_searched", acq.fields), ("rasters", acq.rasters),
+                           ("gimbal_search", acq.gimbal_search),
+                           ("locked_sky_star", acq.locked_sky), ("gated", gated),
+                           ("rejected_nis", np.where(gated, upd.nis, np.nan))):
             if value.dtype.kind == "f" and key != "t_s":
                 value = np.where(nan.reshape((-1,) + (1,) * (value.ndim - 1)), np.nan, value)
             U[key].append(value)
         prev_before = prev_star
         prev_star = np.where(do, star, prev_star)
-        prev_eps = np.where(do[:, None], np.stack([obs.eps_o_rad, obs.eps_i_rad], -1), prev_eps)
+        # the gimbals stay on the star locked, or where the search was commanded
+        prev_eps = np.where(measured[:, None], np.stack([obs.eps_o_rad, obs.eps_i_rad], -1),
+                            np.where((acq.outcome == acquisition.MISSED)[:, None], eps_commanded,
+                                     prev_eps))
         # ---- decimated time series of the interval (the propagated states, before the update)
         sel = np.arange(0, n_per, dec)
         p_hat_steps = interval.p[:, sel]
@@ -606,6 +697,34 @@ def _with_noise(errors: star_tracker.TrackerErrors, noise_rad: np.ndarray):
     return replace(errors, sensor_noise_rad=noise_rad)
 
 
+def acquisition_seed(seed: np.random.SeedSequence) -> np.random.SeedSequence:
+    """The seed of a run's acquisition draws (Poisson counts): the child (0,) of the run's
+    seed, so the sky model never shifts the run's other draws."""
+    return np.random.SeedSequence(seed.entropy, spawn_key=(*seed.spawn_key, 0),
+                                  pool_size=seed.pool_size)
+
+
+def _acquisition(env: Environment, t: TrackerConfig, star, p_hat, p_true, j_sel: int,
+                 lead_s: float, prev_eps, dt: float, a, sky, C_tracker_from_pads,
+                 C_tracker_from_pads_true, P_attitude, rngs):
+    """The slew from the previous gimbal angles to the selected star's predicted direction
+    a (aberrated, (n, 3)) at the slew rate, then the search (``acquisition.acquire``) with
+    the estimated and true attitudes of the step the slew ends on; also the commanded gimbal
+    angles (n, 2)."""
+    rows = np.arange(len(star))
+    c_sel = np.einsum("ij,rjk,rk->ri", C_tracker_from_pads, dcm_from_esp(p_hat[:, j_sel]), a)
+    eps = np.stack(tracker_reference.gimbal_angles(c_sel), -1)
+    slew_s = np.abs(eps - prev_eps).max(-1) / t.slew_rate_rad_per_s
+    j = np.minimum(j_sel + np.ceil(slew_s / dt).astype(int), p_hat.shape[1] - 1)
+    boresight = np.einsum("ij,rjk,rk->ri", C_tracker_from_pads, dcm_from_esp(p_hat[rows, j]), a)
+    truth = C_tracker_from_pads_true @ dcm_from_esp(p_true[rows, j])
+    scene = acquisition.Scene(star, boresight, np.einsum("rij,rj->ri", truth, a), truth, sky,
+                              acquisition.field_sigma_rad(boresight, C_tracker_from_pads,
+                                                          P_attitude), lead_s - slew_s)
+    return acquisition.acquire(scene, env, t.search, t.slew_rate_rad_per_s, rngs), \
+        np.stack(tracker_reference.gimbal_angles(boresight), -1)
+
+
 def _select_star(p_hat: np.ndarray, env: Environment, u: int, C_tracker_from_pads: np.ndarray,
                  t: TrackerConfig, prev_star: np.ndarray, prev_eps: np.ndarray,
                  lead_s: float) -> np.ndarray:
@@ -620,7 +739,7 @@ def _select_star(p_hat: np.ndarray, env: Environment, u: int, C_tracker_from_pad
         (np.abs(eps_i) <= t.inner_limit_rad - margin) & env.usable[u][None, :]
     slew_s = np.maximum(np.abs(eps_o - prev_eps[:, :1]), np.abs(eps_i - prev_eps[:, 1:])) \
         / t.slew_rate_rad_per_s
-    ok &= slew_s + t.acquisition_s <= lead_s
+    ok &= slew_s + t.search.acquisition_s <= lead_s
     first = prev_star < 0
     prev_dir = env.star_eci[np.maximum(prev_star, 0)]
     closeness = np.einsum("rk,sk->rs", prev_dir, env.star_eci)
@@ -641,12 +760,15 @@ def selection_times_s(config: SimulationConfig) -> np.ndarray:
 
 def build_environment(orbit, stars_eci: np.ndarray, magnitudes: np.ndarray, mag_limit: float,
                       rules, config: SimulationConfig, aberration: str = "earth_and_orbit",
-                      star_ids: tuple = ()) -> tuple[Environment, object]:
+                      star_ids: tuple = (), sky: dict | None = None
+                      ) -> tuple[Environment, object]:
     """The shared environment of a study: the earth-pointing attitude at every Level-1 step,
     the observer's velocity at each update (Earth about the barycentre, from pyerfa, plus the
-    orbital velocity; ``aberration`` may drop either), and which stars pass the availability
+    orbital velocity; ``aberration`` may drop either), which stars pass the availability
     rules (magnitude, field of regard with the nominal attitude, Sun, Earth, Moon, structure)
-    at each selection time.  Also returns the availability result at those times."""
+    at each selection time, and the truth sky (``sky``: the keyword arguments of
+    ``with_sky`` but the search; None: no sky).  Also returns the availability result at
+    those times."""
     from pads_models.analyses.availability import analyse
     from pads_models.ground import astro
     from pads_models.ground.rotations import esp_from_dcm
@@ -671,4 +793,6 @@ def build_environment(orbit, stars_eci: np.ndarray, magnitudes: np.ndarray, mag_
     usable[epoch_index, result.kept[kept_index]] = True
     env = Environment(t_s, p_lvlh, velocity, np.asarray(stars_eci, dtype=float),
                       np.asarray(magnitudes, dtype=float), usable, tuple(star_ids))
+    if sky is not None:
+        env = with_sky(env, search=config.tracker.search, **sky)
     return env, result

@@ -376,3 +376,24 @@ def apparent_place(cat: StarCatalog, jd_tt: float) -> tuple[np.ndarray, np.ndarr
     u = erfa.ab(u, beta, sun_dist_au, math.sqrt(1 - beta @ beta))
     return ra_dec(u @ astro.precession_nutation_matrix(jd_tt).T)
 
+
+
+def counterparts(hip: np.ndarray, directions: np.ndarray, other_hip: np.ndarray,
+                 other_directions: np.ndarray, radius_rad: float) -> np.ndarray:
+    """The entry of each star (n,) in another catalogue: the same HIP number where both know
+    it, else the nearest star within ``radius_rad``; -1 where there is none.  Positions of
+    one star in two catalogues can differ by minutes of arc (Table 3-5's B1966 places of
+    Polaris and Kochab are 132 and 99 arcsec from Hipparcos'), so the number comes first."""
+    from scipy.spatial import cKDTree
+    out = np.full(len(hip), -1)
+    if not len(other_hip):
+        return out
+    by_hip = {int(h): i for i, h in enumerate(other_hip) if h > 0}
+    distance, nearest = cKDTree(np.asarray(other_directions, float)).query(
+        np.asarray(directions, float))
+    for i, h in enumerate(hip):
+        if h > 0 and int(h) in by_hip:
+            out[i] = by_hip[int(h)]
+        elif distance[i] <= 2.0 * math.sin(radius_rad / 2.0):
+            out[i] = nearest[i]
+    return out

@@ -44,6 +44,7 @@ from pads_models.hardware import star_sensor
 from pads_models.units import RAD_PER_DEG
 
 PHOTOMETRY = star_sensor.Photometry()                    # the Sec. 4.1.1 constants
+GIMBAL_SEARCH = ("auto", "always", "never")
 
 
 @dataclass(frozen=True)
@@ -58,15 +59,18 @@ class SearchConfig:
     retries: int = 1                                     # [L] rasters again after a miss
     pattern_overlap: float = 0.1                         # [L] overlap of gimbal-search fields
     pattern_sigmas: float = 3.0                          # [L] gimbal search out to n sigma
+    gimbal_search: str = "auto"                          # [L] auto | always | never
 
     def __post_init__(self):
         checks.between("field_half_width_rad", self.field_half_width_rad, 1e-6, 0.1)
         checks.whole("raster_steps", self.raster_steps, 1, 1024)
-        checks.fields(self, checks.positive, "dwell_s", "pattern_sigmas")
+        checks.fields(self, checks.positive, "dwell_s")
+        checks.between("pattern_sigmas", self.pattern_sigmas, 0.1, 10.0)
         checks.non_negative("settle_s", self.settle_s)
         checks.between("threshold_magnitude", self.threshold_magnitude, -2.0, 12.0)
         checks.whole("retries", self.retries, 0, 10)
         checks.between("pattern_overlap", self.pattern_overlap, 0.0, 0.5)
+        checks.choice("gimbal_search", self.gimbal_search, GIMBAL_SEARCH)
 
     @property
     def raster_s(self) -> float:
@@ -77,6 +81,12 @@ class SearchConfig:
     def acquisition_s(self) -> float:
         """A successful first search: one raster and the pull-in into track."""
         return self.raster_s + self.settle_s
+
+    @property
+    def raster_step_rad(self) -> float:
+        """One raster step, 2 field_half_width / raster_steps (56 arcsec): stars closer than
+        this share a dwell and give one pulse."""
+        return 2.0 * self.field_half_width_rad / self.raster_steps
 
     @property
     def field_half_diagonal_rad(self) -> float:
@@ -145,10 +155,10 @@ def lock(counts: np.ndarray, present: np.ndarray, threshold: float) -> np.ndarra
 
 
 def sky_neighbours(targets_eci: np.ndarray, sky_eci: np.ndarray, radius_rad: float,
-                   same_star_rad: float = 1e-5) -> np.ndarray:
+                   same_star_rad: float = 1e-5, exclude: np.ndarray | None = None) -> np.ndarray:
     """For each target, the indices of the sky stars within ``radius_rad`` of it other than
-    itself (a sky star within ``same_star_rad``, 2 arcsec), padded with -1: shape
-    (n_targets, k_max), k_max >= 1."""
+    itself (a sky star within ``same_star_rad``, 2 arcsec, or its entry ``exclude[i]``, -1
+    none), padded with -1: shape (n_targets, k_max), k_max >= 1."""
     from scipy.spatial import cKDTree
     chord = 2.0 * math.sin(radius_rad / 2.0)
     same = 2.0 * math.sin(same_star_rad / 2.0)
@@ -156,16 +166,26 @@ def sky_neighbours(targets_eci: np.ndarray, sky_eci: np.ndarray, radius_rad: flo
     targets = np.asarray(targets_eci, float)
     lists = tree.query_ball_point(targets, chord)
     rows = []
-    for t, idx in zip(targets, lists, strict=True):
+    own = np.full(len(targets), -1) if exclude is None else np.asarray(exclude, dtype=int)
+    for t, idx, self_index in zip(targets, lists, own, strict=True):
         idx = np.asarray(sorted(idx), dtype=int)
         if len(idx):
-            idx = idx[np.linalg.norm(sky_eci[idx] - t, axis=1) > same]
+            idx = idx[(np.linalg.norm(sky_eci[idx] - t, axis=1) > same) & (idx != self_index)]
         rows.append(idx)
     k = max([1] + [len(r) for r in rows])
     out = np.full((len(rows), k), -1, dtype=int)
     for i, r in enumerate(rows):
         out[i, :len(r)] = r
     return out
+
+
+def field_centre(boresight: np.ndarray, offset: np.ndarray) -> np.ndarray:
+    """The direction (tracker axes) whose direction cosines on the SSU axes at the gimbal
+    angles of ``boresight`` (3,) are sin(offset) (n, 2) along (x1', n): the centres of the
+    gimbal search's fields."""
+    x1, b, n = sensor_axes(*gimbal_angles(boresight))
+    s1, s3 = np.sin(offset[..., 0]), np.sin(offset[..., 1])
+    return s1[..., None] * x1 + np.sqrt(1.0 - s1**2 - s3**2)[..., None] * b + s3[..., None] * n
 
 
 def spiral_offsets(radius_rad: float, search: SearchConfig = SearchConfig()) -> np.ndarray:

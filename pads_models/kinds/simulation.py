@@ -164,10 +164,12 @@ class Plan:
         self.epoch = s.epoch
         stars = catalog.directions_eci(s.catalog, s.epoch.jd_tt)
         check_memory(self.config, m.run, workers)
+        sky = environment.truth_sky(study, e.sky, s.epoch, s.catalog, stars,
+                                    self.config.tracker.search.raster_step_rad)
         try:
             self.env, self.availability = sim.build_environment(
                 s.orbit, stars, s.magnitudes, s.mag_limit, s.rules, self.config, e.aberration,
-                tuple(s.catalog.ids))
+                tuple(s.catalog.ids), sky)
         except ValueError as exc:          # SGP4 failing during the span
             raise StudyError(study.file, str(exc), "environment.orbit") from None
         self._no_star_check(stars)

@@ -4,6 +4,7 @@ relative to the study file and read with one-line errors."""
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -30,9 +31,21 @@ def load_catalog(study: Study, spec):
     source = spec.source
     path = catalog.BUILTIN[source] if source in catalog.BUILTIN else resolve(study, source)
     try:
-        return catalog.load_catalog(path), source
+        try:
+            info = path.stat()
+        except OSError:                  # load_catalog says what is wrong with the path
+            return catalog.load_catalog(path), source
+        return _read_catalog(str(path), info.st_mtime_ns, info.st_size), source
     except catalog.CatalogError as exc:
         raise PadsError(f"{exc} (catalog.source = {source!r})") from None
+
+
+@functools.lru_cache(maxsize=8)
+def _read_catalog(path: str, mtime_ns: int, size: int):
+    """A catalogue file read once per process while unchanged (a simulation reads the
+    bright-star catalogue as its sky, 0.15 s, in every case of a sweep)."""
+    from pads_models.ground import catalog
+    return catalog.load_catalog(path)
 
 
 def magnitudes(cat, spec):
@@ -119,3 +132,23 @@ def tle_file_epoch(path: str | Path) -> str:
         return tle_epoch_utc(read_text_file(Path(path), "TLE file"))
     except ValueError as exc:
         raise PadsError(f"{path}: {exc}") from None
+
+
+def truth_sky(study: Study, spec, epoch, catalog, stars_eci, raster_step_rad: float):
+    """The keyword arguments of ``simulation.with_sky`` (but the search) for a study's
+    ``environment.sky``, or None for ``source: none``: the sky stars to ``mag_limit`` at the
+    epoch, and each on-board catalogue star's own entry in it (same HIP number, else within
+    one raster step)."""
+    import numpy as np
+
+    from pads_models.ground import catalog as catalogs
+    if spec.source == "none":
+        return None
+    cat, label = load_catalog(study, spec)
+    mags = magnitudes(cat, spec)
+    keep = np.flatnonzero(mags <= spec.mag_limit)
+    cat = cat.subset(keep)
+    sky_eci = catalogs.directions_eci(cat, epoch.jd_tt)
+    own = catalogs.counterparts(catalog.hip, stars_eci, cat.hip, sky_eci, raster_step_rad)
+    return {"sky_eci": sky_eci, "sky_magnitude": mags[keep], "sky_self": own,
+            "sky_ids": tuple(cat.ids), "label": f"{label} to {spec.mag_limit:g}"}

@@ -24,6 +24,7 @@ environment:
   orbit: {type: geo, longitude: 0 deg}
   start: 2000-03-20T00:00:00Z     # assumption: the report gives no date (sets the Sun, aberration)
   catalog: {source: table-3-5, magnitude: instrument, mag_limit: 3.5}
+  sky: {source: bright, magnitude: instrument, mag_limit: 6.0}   # assumption: the truth sky searched
   exclusions: {sun: 45 deg, moon: 15 deg, earth_limb_height: 100 km, structure_margin: 15 deg}
   aberration: earth_and_orbit     # Sec. 5.2.2 aberration correction (truth and flight software)
 
@@ -48,7 +49,16 @@ tracker:
   boresight: [0, -1, 0]           # PADS axes: north in GEO (x east, y south, z nadir)
   outer_axis: [1, 0, 0]
   slew_rate: 4 deg/s              # Sec. 2.2: > 4 deg/s
-  acquisition_time: 5 s           # assumption: search of the 0.5 deg field
+  search:                         # SSU search mode (Sec. 2.3.1): acquisition = raster + settle
+    field_half_width: 0.25 deg    # Sec. 2.3.1: 0.5 x 0.5 deg optical field
+    raster_steps: 32              # Sec. 2.3.1: 32 x 32 step raster, terminated on the brightest star
+    dwell: 1/1200 s               # assumption: one Sec. 4.1.1 sample per step (raster 0.853 s)
+    settle: 0.5 s                 # assumption: tracking-loop pull-in after the raster
+    threshold_magnitude: 4.5      # assumption: detection threshold, 1 mag below the +3.5 catalogue
+    retries: 1                    # assumption: rasters again after a miss, if time allows
+    gimbal_search: auto           # assumption: gimbal search pattern when 3 sigma > half-field (Sec. 2.1)
+    pattern_overlap: 0.1          # assumption: overlap of the pattern's fields
+    pattern_sigmas: 3             # assumption: the pattern covers 3 sigma of the filter's pointing
   selection_lead: 30 s            # assumption: Level 2 selects this long before the update
   selection_margin: 0.25 deg      # assumption: kept from the gimbal stops
   sensor_bias: 1.4 arcsec         # Table 3-6, each axis
@@ -74,6 +84,8 @@ filter:
   p0_attitude: 0.114 deg          # Table 3-6 initial error covariance
   p0_bias: 0.05 deg/hr
   joseph: true
+  nis_limit: 1.0e4                # an applied measurement this far out marks the run diverged
+  residual_gate: 1.0e-6           # assumption: residual test, reject NIS > -2 ln(1e-6) = 27.6 (2 dof)
 
 metrics:
   threshold: 10 arcsec

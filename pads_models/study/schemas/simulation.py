@@ -18,7 +18,7 @@ from pads_models.analyses.performance import MetricsConfig
 from pads_models.units import ARCSEC_PER_RAD
 
 from . import availability
-from .common import Quantity, StrictModel, StudyHeader
+from .common import Between, IntBetween, Quantity, StrictModel, StudyHeader
 
 Angle = Quantity("angle", minimum=0)
 MAX_RUNS = 10_000_000          # a Monte Carlo batch (the memory check judges the machine)
@@ -122,12 +122,36 @@ class InductosynSpec(StrictModel):
         return (k * self.one_speed, k * self.speed_256, k * self.speed_512)
 
 
+class SearchSpec(StrictModel):
+    """The SSU search mode and the gimbal search pattern (Sec. 2.1, 2.3.1, 4.1.1;
+    ``hardware.star_search``): the acquisition time follows from the raster."""
+
+    field_half_width: Quantity("angle", positive=True, maximum=0.1) = math.radians(0.25)
+    raster_steps: IntBetween(1, 1024, "number of raster steps") = 32
+    dwell: Quantity("time", positive=True, maximum=1.0) = 1.0 / 1200.0
+    settle: Quantity("time", minimum=0) = 0.5
+    threshold_magnitude: Between(-2.0, 12.0, "magnitude") = 4.5
+    retries: IntBetween(0, 10, "number of retries") = 1
+    gimbal_search: Literal["auto", "always", "never"] = "auto"
+    pattern_overlap: Between(0.0, 0.5, "overlap", "a fraction of the field") = 0.1
+    pattern_sigmas: Between(0.1, 10.0, "number of sigmas") = 3.0
+
+    def config(self):
+        from pads_models.hardware.star_search import SearchConfig
+        return SearchConfig(
+            field_half_width_rad=self.field_half_width, raster_steps=self.raster_steps,
+            dwell_s=self.dwell, settle_s=self.settle,
+            threshold_magnitude=self.threshold_magnitude, retries=self.retries,
+            pattern_overlap=self.pattern_overlap, pattern_sigmas=self.pattern_sigmas,
+            gimbal_search=self.gimbal_search)
+
+
 class TrackerSpec(availability.TrackerSpec):
     """Star Tracker Assembly truth and operation (Sec. 2.3.1, Table 3-6), on the gimbal
     field and mount of the availability study."""
 
     slew_rate: Quantity("rate", positive=True) = math.radians(4.0)
-    acquisition_time: Quantity("time", minimum=0) = 5.0
+    search: SearchSpec = SearchSpec()
     selection_lead: Quantity("time", positive=True) = 30.0
     selection_margin: Angle = math.radians(0.25)
     sensor_bias: Angle = 1.4 / ARCSEC_PER_RAD
@@ -140,6 +164,15 @@ class TrackerSpec(availability.TrackerSpec):
     misalignment: Annotated[list[Quantity("angle")], Field(min_length=3, max_length=3)] = \
         [0.0, 0.0, 0.0]
     inductosyn: InductosynSpec = InductosynSpec()
+
+    @model_validator(mode="before")
+    @classmethod
+    def _replaced(cls, data):
+        if isinstance(data, dict) and "acquisition_time" in data:
+            raise ValueError("acquisition_time is no longer a key: the acquisition time follows "
+                             "from tracker.search (raster_steps^2 x dwell + settle; "
+                             "docs/simulation.md)")
+        return data
 
     @model_validator(mode="after")
     def _margin(self):
@@ -186,6 +219,21 @@ class FilterSpec(StrictModel):
     p0_bias: Quantity("rate", positive=True) = math.radians(0.05) / 3600
     joseph: bool = True
     nis_limit: Annotated[float, Field(gt=0)] = 1e4
+    residual_gate: float | Literal["none"] = 1e-6     # P(false alarm) of the NIS gate
+
+    @field_validator("residual_gate", mode="before")
+    @classmethod
+    def _gate(cls, v):
+        if isinstance(v, str) and v != "none":
+            try:
+                v = float(v)
+            except ValueError:
+                raise ValueError(f"expected a false-alarm probability or none, got {v!r}") \
+                    from None
+        if not isinstance(v, str) and not (isinstance(v, (int, float)) and 0 < v < 1):
+            raise ValueError(f"expected a false-alarm probability between 0 and 1 (or none), "
+                             f"got {v!r}")
+        return v
     estimate: list[str] = []          # filter_states.ESTIMATES: augmented calibration states
     consider: list[str] = []          # covariance.SOURCE_NAMES of constants (filter_states)
     states: dict[str, StateSpec] = {}
@@ -247,7 +295,7 @@ def simulation_config(run: RunSpec, vehicle: VehicleSpec, gyro: GyroSpec, tracke
             C_tracker_from_pads=tuple(map(tuple, tracker_mount(tracker.boresight,
                                                                tracker.outer_axis))),
             outer_limit_rad=tracker.outer_limit, inner_limit_rad=tracker.inner_limit,
-            slew_rate_rad_per_s=tracker.slew_rate, acquisition_s=tracker.acquisition_time,
+            slew_rate_rad_per_s=tracker.slew_rate, search=tracker.search.config(),
             selection_lead_s=tracker.selection_lead,
             selection_margin_rad=tracker.selection_margin,
             sensor_bias_rad=tracker.sensor_bias, sensor_noise_rad=tracker.sensor_noise,
@@ -263,6 +311,7 @@ def simulation_config(run: RunSpec, vehicle: VehicleSpec, gyro: GyroSpec, tracke
             q_scale_with_interval=filt.q_scale_with_interval, r_rad=filt.r,
             r_geometric=filt.r_geometric, p0_attitude_rad=filt.p0_attitude,
             p0_bias_rad_per_s=filt.p0_bias, joseph=filt.joseph, nis_limit=filt.nis_limit,
+            residual_gate=None if filt.residual_gate == "none" else float(filt.residual_gate),
             estimate=tuple(filt.estimate), consider=tuple(filt.consider),
             state_p0=tuple(filt.state_p0.items()), state_q=tuple(filt.state_q.items())))
 
@@ -275,15 +324,31 @@ def metrics_config(m: MetricsSpec) -> MetricsConfig:
                          convergence_updates=m.convergence_updates)
 
 
+class SkySpec(availability.CatalogSpec):
+    """The truth sky the tracker searches (acquisition): a catalogue (``source``: bright,
+    table-3-5, a file, or none for no sky) to ``mag_limit``, in the magnitudes of
+    ``magnitude``."""
+
+    source: str = "bright"
+    mag_limit: Quantity("magnitude") = 6.0
+
+
 class EnvironmentSpec(StrictModel):
-    """Orbit, date, catalogue and exclusion rules, as in a ``pads-availability/1`` study.
-    The report's simulation: geosynchronous, Table 3-5 as both truth and on-board catalogue."""
+    """Orbit, date, catalogue and exclusion rules, as in a ``pads-availability/1`` study,
+    and the truth sky.  The report's simulation: geosynchronous, Table 3-5 as both truth and
+    on-board catalogue."""
 
     orbit: availability.Orbit = availability.GeoOrbit(type="geo")
     start: availability.UtcDate | None = None     # default: J2000.0, or a TLE's own epoch
     catalog: availability.CatalogSpec = availability.CatalogSpec(source="table-3-5")
+    sky: SkySpec = SkySpec()
     exclusions: availability.Exclusions = availability.Exclusions()
     aberration: Literal["earth_and_orbit", "orbit", "none"] = "earth_and_orbit"
+
+    @field_validator("sky", mode="before")
+    @classmethod
+    def _no_sky(cls, v):
+        return {"source": "none"} if v == "none" else v
 
 
 class SimulationStudy(StudyHeader):
