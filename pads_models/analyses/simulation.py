@@ -14,7 +14,8 @@ interval, over the 200 ms Level-1 steps:
   field (wrong-star lock: it tracks that star), or on nothing (missed: the update is
   skipped); with a coarse attitude it runs the gimbal search pattern (Sec. 2.1).
 * Level 3 (every update interval, 5 min nominal, the first at one interval): measurement of the
-  tracked star, residual, covariance propagation, gain, Joseph update, state correction.  The
+  tracked star, residual, covariance propagation, gain, Joseph update, state correction; a
+  residual beyond ``iterate_above`` (a coarse start) is re-linearised (iterated update).  The
   residual test (``FilterConfig.residual_gate``) rejects a measurement whose NIS exceeds the
   2-dof chi-square quantile of the false-alarm probability; it is not used, is recorded
   (``gated``) and does not become the previous star.
@@ -60,6 +61,7 @@ from pads_models.hardware.star_search import SearchConfig
 from pads_models.units import RAD_PER_ARCSEC, RAD_PER_DEG, RAD_PER_S_PER_DEG_PER_HR
 
 SPEED_OF_LIGHT_M_PER_S = 299_792_458.0
+ITERATIONS = 3            # of an iterated update (1 deg -> 60 -> 1 -> 0.02 arcsec)
 
 
 @dataclass(frozen=True)
@@ -152,6 +154,7 @@ class FilterConfig:
     nis_limit: float = 1e4                              # an innovation this far out = diverged
     residual_gate: float | None = 1e-6                  # [L] P(false alarm) of the residual
                                                         # test; None: every measurement used
+    iterate_above_rad: float = 0.1 * RAD_PER_DEG        # [L] iterated update beyond this
     # extra states (analyses.filter_states): estimated calibration states and considered
     # sources, with (name, sigma) P0s and (name, random-walk density per sqrt(s)) Qs
     estimate: tuple = ()
@@ -162,7 +165,7 @@ class FilterConfig:
     def __post_init__(self):
         checks.fields(self, checks.non_negative, "q_attitude_rad2", "q_bias_rad2_per_s2")
         checks.fields(self, checks.positive, "q_reference_interval_s", "r_rad",
-                      "p0_attitude_rad", "p0_bias_rad_per_s", "nis_limit")
+                      "p0_attitude_rad", "p0_bias_rad_per_s", "nis_limit", "iterate_above_rad")
         filter_states.check_names(self.estimate, self.consider, dict(self.state_p0),
                                   dict(self.state_q))
         if self.residual_gate is not None and not 0 < checks.number(
@@ -525,15 +528,8 @@ def simulate_batch(config: SimulationConfig, env: Environment,
             errors = _with_noise(errors, noise)
         obs = star_tracker.observe(u_true, errors, meas_normals)
         tracked = (np.abs(obs.d1) <= t.linear_range_rad) & (np.abs(obs.d3) <= t.linear_range_rad)
-        if xs is None:
-            u_hat = np.einsum("ij,rjk,rk->ri", C_tracker_from_pads, dcm_from_esp(p_minus), a)
-            y_obs = tracker_reference.measurement(tracker_reference.observed_direction(
-                obs.eps_o_read_rad, obs.eps_i_read_rad, obs.d1, obs.d3))
-            residual = y_obs - tracker_reference.measurement(u_hat)
-            H = kalman.measurement_matrix(u_hat, C_tracker_from_pads)
-        else:
-            residual, H, u_hat = _augmented_measurement(xs, cal_hat, obs, p_minus, a,
-                                                        C_tracker_from_pads)
+        residual, H, u_hat = _measurement(xs, None if xs is None else cal_hat, obs, p_minus, a,
+                                          C_tracker_from_pads)
         if f.r_geometric:
             R_run = tracker_reference.sensor_noise_covariance(
                 f.r_rad, *tracker_reference.gimbal_angles(u_hat))
@@ -541,9 +537,14 @@ def simulate_batch(config: SimulationConfig, env: Environment,
             R_run = np.broadcast_to(R, (n_runs, 2, 2))
         P_safe = np.where(alive[:, None, None], P, np.eye(n_x))
         r_alive = np.where(alive[:, None], residual, 0.0)
-        upd = kalman.update(P_safe, H, R_run, r_alive, f.joseph) if xs is None else \
-            kalman.update(P_safe, H, R_run, r_alive, f.joseph, xs.n_update)
+        n_update = None if xs is None else xs.n_update
+        upd = kalman.update(P_safe, H, R_run, r_alive, f.joseph, n_update)
         applied = measured & tracked & alive
+        far = applied & (np.abs(residual).max(-1) > f.iterate_above_rad)
+        if far.any():
+            upd = _iterated_update(upd, far, xs, None if xs is None else cal_hat, obs, p_minus,
+                                   b_hat, a, C_tracker_from_pads, P_safe, R_run, f.joseph,
+                                   n_update)
         # the residual test: a measurement whose NIS passes the gate is rejected, unused
         gated = applied & (upd.nis > f.residual_gate_nis) if f.residual_gate is not None \
             else np.zeros(n_runs, bool)
@@ -653,6 +654,38 @@ def _calibrated_gyros(xs, cal_hat, axes_nominal):
     """The flight software's gyro axes and geometry matrix from the current estimates."""
     k_hat, m_hat = _gyro_estimates(xs, cal_hat, len(axes_nominal))
     return filter_states.compensated_geometry(axes_nominal, k_hat, m_hat)
+
+
+def _measurement(xs, cal_hat, obs, p, star_dir, C_tracker_from_pads):
+    """Residual (n_runs, 2), H and the predicted direction u^ of the measurement at the
+    attitude p (and, with extra states, their estimates cal_hat)."""
+    if xs is not None:
+        return _augmented_measurement(xs, cal_hat, obs, p, star_dir, C_tracker_from_pads)
+    u_hat = np.einsum("ij,rjk,rk->ri", C_tracker_from_pads, dcm_from_esp(p), star_dir)
+    y_obs = tracker_reference.measurement(tracker_reference.observed_direction(
+        obs.eps_o_read_rad, obs.eps_i_read_rad, obs.d1, obs.d3))
+    residual = y_obs - tracker_reference.measurement(u_hat)
+    return residual, kalman.measurement_matrix(u_hat, C_tracker_from_pads), u_hat
+
+
+def _iterated_update(upd, rows, xs, cal_hat, obs, p_minus, b_hat, star_dir,
+                     C_tracker_from_pads, P, R, joseph, n_update) -> kalman.Update:
+    """The update of the runs ``rows`` iterated (Gauss-Newton, the iterated extended Kalman
+    filter): H and the residual taken again at the corrected state x_i, dx_{i+1} =
+    K_i (r(x_i) + H_i dx_i), ``ITERATIONS`` times.  Linearised about the prediction, a
+    residual r leaves an error of about |r|^2 (60 arcsec at 1 deg, the coarse start), which
+    the covariance does not hold; each pass squares the relative error.  The NIS stays the
+    prediction's (the residual test's)."""
+    for _ in range(ITERATIONS):
+        p_i = kalman.correct(p_minus, b_hat, upd.dx[:, :6])[0]
+        cal_i = None if xs is None else cal_hat + upd.dx[:, 6:xs.n_update]
+        r_i, H_i, _ = _measurement(xs, cal_i, obs, p_i, star_dir, C_tracker_from_pads)
+        nu = np.where(rows[:, None], r_i + np.einsum("rij,rj->ri", H_i, upd.dx), 0.0)
+        again = kalman.update(P, H_i, R, nu, joseph, n_update)
+        upd = kalman.Update(np.where(rows[:, None, None], again.P, upd.P),
+                            np.where(rows[:, None], again.dx, upd.dx), upd.innovation_cov,
+                            upd.nis)
+    return upd
 
 
 def _augmented_measurement(xs, cal_hat, obs, p_minus, star_dir, C_tracker_from_pads):
