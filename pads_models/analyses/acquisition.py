@@ -178,3 +178,27 @@ def _whole_sky(r: int, scene: Scene, env, search: SearchConfig, slew_rate_rad_pe
             return (TARGET if w == 0 else WRONG_STAR, -1 if w == 0 else int(cand[w - 1]),
                     t + search.settle_s, i + 1 if pattern else 1, made)
     return MISSED, -1, t, start + made if pattern else 1, made
+
+
+def run_counts(updates: dict) -> dict:
+    """Per run (n_runs,), from a batch's update arrays (``simulation.UPDATE_FIELDS``): the
+    acquisitions by outcome, the residual test's rejections (of wrong-star locks and of the
+    target), the wrong-star locks the filter used, the updates a run alive went without a
+    measurement (missed, rejected, out of the SSU's linear range, or no star selected), the
+    gimbal searches and the acquisition times."""
+    o, gated, used = updates["acquisition"], updates["gated"], updates["measured"]
+    attempted = o != NONE
+    wrong, target = o == WRONG_STAR, o == TARGET
+    alive = np.isfinite(updates["error_post_rad"][..., 0])
+    time_s = np.where(attempted, updates["acquisition_time_s"], np.nan)
+    with np.errstate(invalid="ignore"):
+        return {"n_acquisitions": attempted.sum(1), "n_target_locks": target.sum(1),
+                "n_wrong_star_locks": wrong.sum(1),
+                "n_wrong_star_rejected": (wrong & gated).sum(1),
+                "n_wrong_star_accepted": (wrong & used).sum(1),
+                "n_target_rejected": (target & gated).sum(1), "n_missed": (o == MISSED).sum(1),
+                "n_skipped": (alive & ~used).sum(1),
+                "n_gimbal_searches": (updates["gimbal_search"] & attempted).sum(1),
+                "fields_searched_max": updates["fields_searched"].max(1),
+                "acquisition_time_sum_s": np.nansum(time_s, 1),
+                "acquisition_time_max_s": np.max(np.where(attempted, time_s, -np.inf), 1)}

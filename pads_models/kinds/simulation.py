@@ -57,6 +57,28 @@ class Metrics:
 
 
 @dataclass(frozen=True)
+class Acquisitions:
+    """The star acquisitions of the batch (Sec. 2.3.1 search mode; ``analyses.acquisition``),
+    over every run up to its failure: what the tracker locked on, what the residual test
+    rejected, the updates without a measurement and the time the searches took."""
+
+    sky: str                                  # the truth sky searched ("none": no sky)
+    residual_gate_nis: float | None           # NIS above which a measurement is rejected
+    acquisitions: int                         # searches made (a star selected)
+    target_locks: int
+    wrong_star_locks: int
+    wrong_star_rejected: int                  # by the residual test
+    wrong_star_accepted: int                  # used by the filter
+    target_rejected: int                      # the test's false alarms
+    missed: int                               # nothing above the threshold in time
+    skipped_updates: int                      # updates a run went without a measurement
+    gimbal_searches: int                      # searches with the pattern in force (Sec. 2.1)
+    fields_searched_max: int
+    acquisition_time_mean_s: float | None
+    acquisition_time_max_s: float | None
+
+
+@dataclass(frozen=True)
 class CalibrationState:
     """One column of the filter's estimated calibration states (filter.estimate) after the
     last update, over the runs that did not fail: the RMS of its error (truth - estimate)
@@ -118,6 +140,7 @@ class SimulationResult(Result):
     catalog: str
     metrics: Metrics
     requirements: Requirements
+    acquisition: Acquisitions
     overrides: list[str]
     calibration: list[CalibrationState] | None = optional()
     curve: Curve = internal()
@@ -249,8 +272,8 @@ def memory_needed_bytes(config, run, workers: int) -> int:
     series = n_series * SERIES_PER_RUN_BYTES + (n_series > 0) * (
         3 * CHUNK_SIZE_BYTES + n_dec * 5 * 512 + config.n_updates * 1024)
     chunk = min(run.chunk_runs, run.runs) * ((config.steps_per_update + 1) * 48 * 8
-                                             + config.n_updates * 40 * 8 + n_dec * 24 * 8) \
-        + min(run.chunk_runs, n_series) * (n_dec * 24 * 8 + config.n_updates * 46 * 8)
+                                             + config.n_updates * 49 * 8 + n_dec * 24 * 8) \
+        + min(run.chunk_runs, n_series) * (n_dec * 24 * 8 + config.n_updates * 55 * 8)
     env = (config.n_updates * config.steps_per_update + 1) * 8 * 8
     return run.runs * per_run + sample + series + 2 * max(workers, 1) * chunk + env
 
@@ -288,7 +311,7 @@ def run_chunk(task) -> dict:
     curves and, for the runs that go to the MCAP file, their whole time series."""
     import numpy as np
 
-    from pads_models.analyses import performance
+    from pads_models.analyses import acquisition, performance
     from pads_models.analyses import simulation as sim
     config, metrics, env, seed, first, count, keep = task
     seeds = run_seeds(seed, first, count)
@@ -298,6 +321,7 @@ def run_chunk(task) -> dict:
     per_run = performance.run_metrics(
         res.updates, {"t_s": np.broadcast_to(t, res.steps["error_rad"].shape[:2]),
                       "error_rad": res.steps["error_rad"]}, metrics)
+    per_run.update(acquisition.run_counts(res.updates))
     e = np.linalg.norm(res.steps["error_rad"], axis=-1) * ARCSEC_PER_RAD
     cumulative = performance.cumulative_measure(t, e, metrics.cumulative_power,
                                                 metrics.cumulative_start_s,
@@ -305,7 +329,7 @@ def run_chunk(task) -> dict:
     return {"n": n, "first": first, "t_s": t, "update_t_s": res.updates["t_s"][0],
             "per_run": per_run, "failure": res.failure, "failed_at_s": res.failed_at_s,
             "e_arcsec": e.astype(np.float32), "cumulative_arcsec": cumulative.astype(np.float32),
-            "updates_table": updates_columns(res.updates, first, env.star_ids),
+            "updates_table": updates_columns(res.updates, first, env.star_ids, env.sky_ids),
             "runs_table": runs_columns(res, per_run, first, config, seeds),
             "calibration": None if not res.calibration or not res.calibration["names"] else {
                 "names": res.calibration["names"], "error": res.calibration["error"][:, -1],
@@ -322,9 +346,13 @@ def run_seeds(seed: int, first: int, count: int) -> list:
     return [np.random.SeedSequence(seed, spawn_key=(first + j,)) for j in range(count)]
 
 
-def updates_columns(u: dict, first: int, star_ids: tuple) -> dict:
-    """The ``updates`` table rows of a chunk: one per run and update (arcsec, deg/hr)."""
+def updates_columns(u: dict, first: int, star_ids: tuple, sky_ids: tuple = ()) -> dict:
+    """The ``updates`` table rows of a chunk: one per run and update (arcsec, deg/hr), with
+    the acquisition: the star selected, the outcome, its time, fields and rasters, the sky
+    star of a wrong-star lock, and the residual test's rejections with their NIS."""
     import numpy as np
+
+    from pads_models.analyses.acquisition import OUTCOMES
     n_runs, n_upd = u["t_s"].shape
 
     def flat(a):
@@ -353,6 +381,18 @@ def updates_columns(u: dict, first: int, star_ids: tuple) -> dict:
     columns["measured"] = flat(u["measured"])
     columns["outer_deg"] = np.degrees(flat(u["eps_o_rad"]))
     columns["inner_deg"] = np.degrees(flat(u["eps_i_rad"]))
+    selected = flat(u["selected_star"])
+    columns["selected_star_id"] = [None if s < 0 or ids is None else str(ids[s])
+                                   for s in selected]
+    columns["acquisition"] = [OUTCOMES[o] for o in flat(u["acquisition"])]
+    columns["acquisition_time_s"] = flat(u["acquisition_time_s"])
+    columns["fields_searched"] = flat(u["fields_searched"]).astype(np.int64)
+    columns["rasters"] = flat(u["rasters"]).astype(np.int64)
+    columns["gimbal_search"] = flat(u["gimbal_search"])
+    columns["locked_star_id"] = [None if k < 0 else str(sky_ids[k]) if sky_ids else str(k)
+                                 for k in flat(u["locked_sky_star"])]
+    columns["gated"] = flat(u["gated"])
+    columns["rejected_nis"] = flat(u["rejected_nis"])
     return columns
 
 
@@ -372,7 +412,16 @@ def runs_columns(res, per_run: dict, first: int, config, seeds) -> dict:
             / RAD_PER_S_PER_DEG_PER_HR,
             "cumulative_measure_arcsec": per_run["cumulative_measure_rad"] * ARCSEC_PER_RAD,
             "nees_mean": per_run["nees_mean"], "nis_mean": per_run["nis_mean"],
-            "n_measurements": per_run["n_measurements"], **res.dispersions.table()}
+            "n_measurements": per_run["n_measurements"],
+            "wrong_star_locks": per_run["n_wrong_star_locks"],
+            "wrong_star_rejected": per_run["n_wrong_star_rejected"],
+            "missed_acquisitions": per_run["n_missed"],
+            "rejected_measurements": per_run["n_target_rejected"]
+            + per_run["n_wrong_star_rejected"],
+            "skipped_updates": per_run["n_skipped"],
+            "gimbal_searches": per_run["n_gimbal_searches"],
+            "acquisition_time_max_s": per_run["acquisition_time_max_s"],
+            **res.dispersions.table()}
 
 
 # --------------------------------------------------------------------------- the batch
@@ -381,7 +430,10 @@ def runs_columns(res, per_run: dict, first: int, config, seeds) -> dict:
 SUMMARY_KEYS = ("time_to_threshold_s", "steady_state_rss_rad", "final_rss_rad",
                 "final_bias_error_rad_per_s", "cumulative_measure_rad", "nees_mean",
                 "nis_mean", "n_measurements", "rss_after_update_rad", "sqrt_trace_rad",
-                "n_nees_late", "n_nis_late")
+                "n_nees_late", "n_nis_late", "n_acquisitions", "n_target_locks",
+                "n_wrong_star_locks", "n_wrong_star_rejected", "n_wrong_star_accepted",
+                "n_target_rejected", "n_missed", "n_skipped", "n_gimbal_searches",
+                "fields_searched_max", "acquisition_time_sum_s", "acquisition_time_max_s")
 
 
 def run(study: Study, sink=None, *, execution=None, progress=None) -> SimulationResult:
@@ -407,7 +459,8 @@ def run(study: Study, sink=None, *, execution=None, progress=None) -> Simulation
     try:
         for done, part in enumerate(imap_chunks(run_chunk, plan.chunks, execution)):
             if done == 0 and sink is not None:        # the first chunk ran: write from here
-                updates = sink.table_writer("updates", strings=("star_id",))
+                updates = sink.table_writer("updates", strings=(
+                    "star_id", "selected_star_id", "acquisition", "locked_star_id"))
                 runs_table = sink.table_writer("runs", strings=("status", "failure"))
                 if plan.series_runs and getattr(sink, "stores_files", False):
                     from pads_models.db.timeseries import TimeseriesWriter
@@ -482,8 +535,30 @@ def build_result(study: Study, plan: Plan, per_run: dict, failure: list[str], fa
         requirements=Requirements(
             per_axis, rss_limit, bias_limit, met(metrics.steady_state_rss_arcsec, rss_limit),
             met(metrics.final_bias_error_deg_per_hr, bias_limit)),
+        acquisition=_acquisitions(per_run, plan),
         overrides=list(study.overrides), curve=curve,
         calibration=_calibration(calibration, ok) if calibration else None)
+
+
+def _acquisitions(per_run: dict, plan: Plan) -> Acquisitions:
+    """The batch's acquisition counts (every run, up to its failure)."""
+    import numpy as np
+
+    def total(key):
+        return int(np.sum(per_run[key]))
+    n = total("n_acquisitions")
+    worst = float(np.max(per_run["acquisition_time_max_s"], initial=-np.inf))
+    return Acquisitions(
+        sky=plan.env.sky_label, residual_gate_nis=plan.config.filter.residual_gate_nis,
+        acquisitions=n, target_locks=total("n_target_locks"),
+        wrong_star_locks=total("n_wrong_star_locks"),
+        wrong_star_rejected=total("n_wrong_star_rejected"),
+        wrong_star_accepted=total("n_wrong_star_accepted"),
+        target_rejected=total("n_target_rejected"), missed=total("n_missed"),
+        skipped_updates=total("n_skipped"), gimbal_searches=total("n_gimbal_searches"),
+        fields_searched_max=int(np.max(per_run["fields_searched_max"], initial=0)),
+        acquisition_time_mean_s=float(np.sum(per_run["acquisition_time_sum_s"]) / n) if n
+        else None, acquisition_time_max_s=worst if np.isfinite(worst) else None)
 
 
 def _calibration(parts: list, ok) -> list:

@@ -47,6 +47,18 @@ def text(r) -> str:
         f"NIS (2 dof), mean:                   {_f(m.nis_mean, '.2f')}  "
         f"(95 % bounds: {_f(nlo, '.2f')} - {_f(nhi, '.2f')})",
     ]
+    a = r.acquisition
+    gate = "off" if a.residual_gate_nis is None else f"NIS > {a.residual_gate_nis:.1f}"
+    lines += [
+        f"{'Acquisitions (sky ' + a.sky + '):':37s}{a.acquisitions}: {a.target_locks} on the "
+        f"target, {a.wrong_star_locks} on another star ({a.wrong_star_rejected} rejected, "
+        f"{a.wrong_star_accepted} used), {a.missed} missed",
+        f"{'Residual test (' + gate + '):':37s}{a.wrong_star_rejected + a.target_rejected} "
+        f"measurements rejected ({a.target_rejected} on the target); {a.skipped_updates} "
+        f"updates without a measurement",
+        f"Acquisition time:                    {_f(a.acquisition_time_mean_s, '.2f')} s mean, "
+        f"{_f(a.acquisition_time_max_s, '.2f')} s max; {a.gimbal_searches} with the gimbal "
+        f"search (at most {a.fields_searched_max} fields)"]
     if r.failed:
         lines.append(f"{r.failed} run(s) failed: " + "; ".join(
             f"run {x.run} at {x.t_s / 60:.0f} min: {x.reason}" for x in r.failures[:5]))

@@ -151,4 +151,4 @@ def truth_sky(study: Study, spec, epoch, catalog, stars_eci, raster_step_rad: fl
     sky_eci = catalogs.directions_eci(cat, epoch.jd_tt)
     own = catalogs.counterparts(catalog.hip, stars_eci, cat.hip, sky_eci, raster_step_rad)
     return {"sky_eci": sky_eci, "sky_magnitude": mags[keep], "sky_self": own,
-            "sky_ids": tuple(cat.ids), "label": f"{label} to {spec.mag_limit:g}"}
+            "sky_ids": tuple(cat.ids), "label": f"{label} to {spec.mag_limit:g} mag"}
