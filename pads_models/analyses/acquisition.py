@@ -185,7 +185,7 @@ def run_counts(updates: dict) -> dict:
     acquisitions by outcome, the residual test's rejections (of wrong-star locks and of the
     target), the wrong-star locks the filter used, the updates a run alive went without a
     measurement (missed, rejected, out of the SSU's linear range, or no star selected), the
-    gimbal searches and the acquisition times."""
+    gimbal searches, the filter's resets after rejections and the acquisition times."""
     o, gated, used = updates["acquisition"], updates["gated"], updates["measured"]
     attempted = o != NONE
     wrong, target = o == WRONG_STAR, o == TARGET
@@ -199,6 +199,7 @@ def run_counts(updates: dict) -> dict:
                 "n_target_rejected": (target & gated).sum(1), "n_missed": (o == MISSED).sum(1),
                 "n_skipped": (alive & ~used).sum(1),
                 "n_gimbal_searches": (updates["gimbal_search"] & attempted).sum(1),
+                "n_filter_resets": updates["filter_reset"].sum(1),
                 "fields_searched_max": updates["fields_searched"].max(1),
                 "acquisition_time_sum_s": np.nansum(time_s, 1),
                 "acquisition_time_max_s": np.max(np.where(attempted, time_s, -np.inf), 1)}

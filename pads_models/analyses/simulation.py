@@ -18,7 +18,10 @@ interval, over the 200 ms Level-1 steps:
   residual beyond ``iterate_above`` (a coarse start) is re-linearised (iterated update).  The
   residual test (``FilterConfig.residual_gate``) rejects a measurement whose NIS exceeds the
   2-dof chi-square quantile of the false-alarm probability; it is not used, is recorded
-  (``gated``) and does not become the previous star.
+  (``gated``) and does not become the previous star; after ``reset_after`` rejections in a
+  row the filter's covariance returns to P0 (the estimate is kept), so that it can accept
+  stars again after an early wrong-star lock has corrupted it.  The star of a missed acquisition or
+  of a rejected (or out-of-range) measurement is not selected at the next update ([L]).
 
 The residual test against a wrong-star lock: the residual of a lock on a star at separation
 s from the target is about s on top of the attitude error, so NIS ~ s^2 / S with S the
@@ -155,6 +158,8 @@ class FilterConfig:
     residual_gate: float | None = 1e-6                  # [L] P(false alarm) of the residual
                                                         # test; None: every measurement used
     iterate_above_rad: float = 0.1 * RAD_PER_DEG        # [L] iterated update beyond this
+    reset_after: int = 3                                # [L] P back to P0 after this many
+                                                        # rejections in a row (0: never)
     # extra states (analyses.filter_states): estimated calibration states and considered
     # sources, with (name, sigma) P0s and (name, random-walk density per sqrt(s)) Qs
     estimate: tuple = ()
@@ -168,6 +173,7 @@ class FilterConfig:
                       "p0_attitude_rad", "p0_bias_rad_per_s", "nis_limit", "iterate_above_rad")
         filter_states.check_names(self.estimate, self.consider, dict(self.state_p0),
                                   dict(self.state_q))
+        checks.whole("reset_after", self.reset_after, 0, 1000)
         if self.residual_gate is not None and not 0 < checks.number(
                 "residual_gate", self.residual_gate) < 1:
             raise ValueError(f"residual_gate: expected a probability between 0 and 1 (or "
@@ -385,7 +391,7 @@ UPDATE_FIELDS = ("t_s", "error_pre_rad", "error_post_rad", "sigma_rad", "bias_er
                  "bias_hat_rad_per_s", "bias_sigma_rad_per_s", "residual", "nis", "nees", "star",
                  "eps_o_rad", "eps_i_rad", "measured", "selected_star", "acquisition",
                  "acquisition_time_s", "fields_searched", "rasters", "gimbal_search",
-                 "locked_sky_star", "gated", "rejected_nis")
+                 "locked_sky_star", "gated", "rejected_nis", "filter_reset")
 STEP_FIELDS = ("t_s", "error_rad", "p_true", "p_hat", "omega_true_rad_per_s",
                "omega_hat_rad_per_s", "eps_o_rad", "eps_i_rad")
 
@@ -465,9 +471,12 @@ def simulate_batch(config: SimulationConfig, env: Environment,
         gyro_cal = bool(set(xs.estimate) & set(filter_states.GYRO_ESTIMATES))
         gyro_cols = [xs.entries[i] for i in xs.gyro_index]     # estimated or considered
         C_hist = {"error": [], "sigma": []}
+    P_initial = P[0].copy()
     counter = gyro_model.PulseCounter(disp.gyro, g.pulse_weight_rad)
     prev_star = np.full(n_runs, -1)
     prev_eps = np.zeros((n_runs, 2))
+    failed_star = np.full(n_runs, -1)      # the star of the last update, if it gave nothing
+    rejections = np.zeros(n_runs, int)     # consecutive measurements the residual test rejected
     alive = np.ones(n_runs, bool)
     failed_at = np.full(n_runs, np.nan)
     failure = [""] * n_runs
@@ -496,6 +505,12 @@ def simulate_batch(config: SimulationConfig, env: Environment,
         lead_s = (n_per - j_sel) * dt
         star = _select_star(interval.p[:, j_sel], env, u, C_tracker_from_pads, t, prev_star,
                             prev_eps, lead_s=lead_s)
+        for r in np.flatnonzero((star >= 0) & (star == failed_star)):   # select again
+            usable = env.usable.copy()
+            usable[u, failed_star[r]] = False
+            star[r] = _select_star(interval.p[r:r + 1, j_sel], replace(env, usable=usable), u,
+                                   C_tracker_from_pads, t, prev_star[r:r + 1],
+                                   prev_eps[r:r + 1], lead_s=lead_s)[0]
         meas_normals = np.stack([rng.standard_normal(6) for rng in rngs])
         # ---- Level 3: measurement and update at the end of the interval
         p_minus = interval.p[:, -1]
@@ -550,6 +565,11 @@ def simulate_batch(config: SimulationConfig, env: Environment,
             else np.zeros(n_runs, bool)
         do = applied & ~gated
         P = np.where(do[:, None, None], upd.P, P)
+        # after reset_after rejections in a row the estimate, not the stars, is suspect
+        rejections = np.where(gated, rejections + 1, np.where(do, 0, rejections))
+        reset = (rejections >= f.reset_after) if f.reset_after else np.zeros(n_runs, bool)
+        P = np.where(reset[:, None, None], P_initial, P)
+        rejections = np.where(reset, 0, rejections)
         dx = np.where(do[:, None], upd.dx, 0.0)
         if xs is None:
             p_hat, b_hat = kalman.correct(p_minus, b_hat, dx)
@@ -597,12 +617,14 @@ def simulate_batch(config: SimulationConfig, env: Environment,
                            ("fields_searched", acq.fields), ("rasters", acq.rasters),
                            ("gimbal_search", acq.gimbal_search),
                            ("locked_sky_star", acq.locked_sky), ("gated", gated),
-                           ("rejected_nis", np.where(gated, upd.nis, np.nan))):
+                           ("rejected_nis", np.where(gated, upd.nis, np.nan)),
+                           ("filter_reset", reset)):
             if value.dtype.kind == "f" and key != "t_s":
                 value = np.where(nan.reshape((-1,) + (1,) * (value.ndim - 1)), np.nan, value)
             U[key].append(value)
         prev_before = prev_star
         prev_star = np.where(do, star, prev_star)
+        failed_star = np.where((acq.outcome != acquisition.NONE) & ~do, star, -1)
         # the gimbals stay on the star locked, or where the search was commanded
         prev_eps = np.where(measured[:, None], np.stack([obs.eps_o_rad, obs.eps_i_rad], -1),
                             np.where((acq.outcome == acquisition.MISSED)[:, None], eps_commanded,

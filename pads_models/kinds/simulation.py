@@ -73,6 +73,7 @@ class Acquisitions:
     missed: int                               # nothing above the threshold in time
     skipped_updates: int                      # updates a run went without a measurement
     gimbal_searches: int                      # searches with the pattern in force (Sec. 2.1)
+    filter_resets: int                        # P back to P0 after rejections in a row
     fields_searched_max: int
     acquisition_time_mean_s: float | None
     acquisition_time_max_s: float | None
@@ -393,6 +394,7 @@ def updates_columns(u: dict, first: int, star_ids: tuple, sky_ids: tuple = ()) -
                                  for k in flat(u["locked_sky_star"])]
     columns["gated"] = flat(u["gated"])
     columns["rejected_nis"] = flat(u["rejected_nis"])
+    columns["filter_reset"] = flat(u["filter_reset"])
     return columns
 
 
@@ -420,6 +422,7 @@ def runs_columns(res, per_run: dict, first: int, config, seeds) -> dict:
             + per_run["n_wrong_star_rejected"],
             "skipped_updates": per_run["n_skipped"],
             "gimbal_searches": per_run["n_gimbal_searches"],
+            "filter_resets": per_run["n_filter_resets"],
             "acquisition_time_max_s": per_run["acquisition_time_max_s"],
             **res.dispersions.table()}
 
@@ -433,6 +436,7 @@ SUMMARY_KEYS = ("time_to_threshold_s", "steady_state_rss_rad", "final_rss_rad",
                 "n_nees_late", "n_nis_late", "n_acquisitions", "n_target_locks",
                 "n_wrong_star_locks", "n_wrong_star_rejected", "n_wrong_star_accepted",
                 "n_target_rejected", "n_missed", "n_skipped", "n_gimbal_searches",
+                "n_filter_resets",
                 "fields_searched_max", "acquisition_time_sum_s", "acquisition_time_max_s")
 
 
@@ -556,6 +560,7 @@ def _acquisitions(per_run: dict, plan: Plan) -> Acquisitions:
         wrong_star_accepted=total("n_wrong_star_accepted"),
         target_rejected=total("n_target_rejected"), missed=total("n_missed"),
         skipped_updates=total("n_skipped"), gimbal_searches=total("n_gimbal_searches"),
+        filter_resets=total("n_filter_resets"),
         fields_searched_max=int(np.max(per_run["fields_searched_max"], initial=0)),
         acquisition_time_mean_s=float(np.sum(per_run["acquisition_time_sum_s"]) / n) if n
         else None, acquisition_time_max_s=worst if np.isfinite(worst) else None)

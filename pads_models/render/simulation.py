@@ -54,8 +54,8 @@ def text(r) -> str:
         f"target, {a.wrong_star_locks} on another star ({a.wrong_star_rejected} rejected, "
         f"{a.wrong_star_accepted} used), {a.missed} missed",
         f"{'Residual test (' + gate + '):':37s}{a.wrong_star_rejected + a.target_rejected} "
-        f"measurements rejected ({a.target_rejected} on the target); {a.skipped_updates} "
-        f"updates without a measurement",
+        f"measurements rejected ({a.target_rejected} on the target), {a.filter_resets} "
+        f"filter resets; {a.skipped_updates} updates without a measurement",
         f"Acquisition time:                    {_f(a.acquisition_time_mean_s, '.2f')} s mean, "
         f"{_f(a.acquisition_time_max_s, '.2f')} s max; {a.gimbal_searches} with the gimbal "
         f"search (at most {a.fields_searched_max} fields)"]

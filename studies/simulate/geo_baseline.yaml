@@ -87,6 +87,7 @@ filter:
   nis_limit: 1.0e4                # an applied measurement this far out marks the run diverged
   residual_gate: 1.0e-6           # assumption: residual test, reject NIS > -2 ln(1e-6) = 27.6 (2 dof)
   iterate_above: 0.1 deg          # assumption: a larger residual is re-linearised (iterated update)
+  reset_after: 3                  # assumption: P back to P0 after 3 rejections in a row (0: never)
 
 metrics:
   threshold: 10 arcsec

@@ -221,6 +221,7 @@ class FilterSpec(StrictModel):
     nis_limit: Annotated[float, Field(gt=0)] = 1e4
     residual_gate: float | Literal["none"] = 1e-6     # P(false alarm) of the NIS gate
     iterate_above: Quantity("angle", positive=True) = math.radians(0.1)
+    reset_after: IntBetween(0, 1000, "number of rejections") = 3
 
     @field_validator("residual_gate", mode="before")
     @classmethod
@@ -313,7 +314,7 @@ def simulation_config(run: RunSpec, vehicle: VehicleSpec, gyro: GyroSpec, tracke
             r_geometric=filt.r_geometric, p0_attitude_rad=filt.p0_attitude,
             p0_bias_rad_per_s=filt.p0_bias, joseph=filt.joseph, nis_limit=filt.nis_limit,
             residual_gate=None if filt.residual_gate == "none" else float(filt.residual_gate),
-            iterate_above_rad=filt.iterate_above,
+            iterate_above_rad=filt.iterate_above, reset_after=filt.reset_after,
             estimate=tuple(filt.estimate), consider=tuple(filt.consider),
             state_p0=tuple(filt.state_p0.items()), state_q=tuple(filt.state_q.items())))
 

@@ -3,6 +3,9 @@ schema: pads-simulation/1
 base: ../geo_baseline.yaml
 title: "Table 3-7: gyro noise 0.2 deg/hr (1 s smoothing), state noise covariance unchanged"
 gyro: {noise: 0.2 deg/hr}
+# the report's filter has no residual test; with Q for 0.03 deg/hr the NIS averages 9 and a
+# chi-square gate would reject good stars (docs/simulation.md)
+filter: {residual_gate: none}
 
 expectations:
   set: [run.runs=20]
