@@ -23,10 +23,10 @@ def resolve(study: Study, path_text: str) -> Path:
     return path if path.is_absolute() else study.folder / path
 
 
-def load_catalog(study: Study, spec):
+def load_catalog(study: Study, spec, key: str = "catalog.source"):
     """The star catalogue of a ``CatalogSpec`` (a built-in name or a file) and its label: the
     built-in name, or the path as the study writes it (the same from any working folder, so
-    that results recorded in runs compare equal)."""
+    that results recorded in runs compare equal); errors name ``key``."""
     from pads_models.ground import catalog
     source = spec.source
     path = catalog.BUILTIN[source] if source in catalog.BUILTIN else resolve(study, source)
@@ -37,7 +37,7 @@ def load_catalog(study: Study, spec):
             return catalog.load_catalog(path), source
         return _read_catalog(str(path), info.st_mtime_ns, info.st_size), source
     except catalog.CatalogError as exc:
-        raise PadsError(f"{exc} (catalog.source = {source!r})") from None
+        raise PadsError(f"{exc} ({key} = {source!r})") from None
 
 
 @functools.lru_cache(maxsize=8)
@@ -144,7 +144,7 @@ def truth_sky(study: Study, spec, epoch, catalog, stars_eci, raster_step_rad: fl
     from pads_models.ground import catalog as catalogs
     if spec.source == "none":
         return None
-    cat, label = load_catalog(study, spec)
+    cat, label = load_catalog(study, spec, "environment.sky.source")
     mags = magnitudes(cat, spec)
     keep = np.flatnonzero(mags <= spec.mag_limit)
     cat = cat.subset(keep)

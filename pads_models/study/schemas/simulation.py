@@ -126,7 +126,7 @@ class SearchSpec(StrictModel):
     """The SSU search mode and the gimbal search pattern (Sec. 2.1, 2.3.1, 4.1.1;
     ``hardware.star_search``): the acquisition time follows from the raster."""
 
-    field_half_width: Quantity("angle", positive=True, maximum=0.1) = math.radians(0.25)
+    field_half_width: Quantity("angle", positive=True) = math.radians(0.25)
     raster_steps: IntBetween(1, 1024, "number of raster steps") = 32
     dwell: Quantity("time", positive=True, maximum=1.0) = 1.0 / 1200.0
     settle: Quantity("time", minimum=0) = 0.5
@@ -135,6 +135,14 @@ class SearchSpec(StrictModel):
     gimbal_search: Literal["auto", "always", "never"] = "auto"
     pattern_overlap: Between(0.0, 0.5, "overlap", "a fraction of the field") = 0.1
     pattern_sigmas: Between(0.1, 10.0, "number of sigmas") = 3.0
+
+    @field_validator("field_half_width")
+    @classmethod
+    def _half_width(cls, v):
+        if v > math.radians(5.0):
+            raise ValueError(f"expected a half-width of at most 5 deg, got "
+                             f"{math.degrees(v):.3g} deg")
+        return v
 
     def config(self):
         from pads_models.hardware.star_search import SearchConfig
@@ -351,6 +359,9 @@ class EnvironmentSpec(StrictModel):
     @field_validator("sky", mode="before")
     @classmethod
     def _no_sky(cls, v):
+        if isinstance(v, str) and v != "none":
+            raise ValueError(f"expected a mapping ({{source: bright, mag_limit: 6.0}}) or none, "
+                             f"got {v!r}")
         return {"source": "none"} if v == "none" else v
 
 
