@@ -104,6 +104,8 @@ expectations:
     - {path: metrics.steady_state_rss_arcsec, at_most: 6.24, source: "Sec. 2.2: 0.001 deg per axis (6.24 arcsec RSS of 3 axes)"}
     - {path: metrics.time_to_threshold_s, at_most: 3600, source: "C13: steady state within 30 to 60 min"}
     - {path: metrics.final_bias_error_deg_per_hr, at_most: 0.0022, source: "Sec. 2.2: bias better than 0.002 deg/hr (+10 % for the sampling of 20 runs)"}
+    - {path: acquisition.wrong_star_locks, at_most: 0, source: "no Table 3-5 star has a neighbour brighter than the +4.5 threshold within 0.6 deg (bright-star sky)"}
+    - {path: acquisition.skipped_updates, at_most: 0, source: "every acquisition locks the target and the residual test passes it"}
     - {path: metrics.steady_state_rss_arcsec, baseline: true, rel_tolerance: 0.01}
     - {path: metrics.cumulative_measure, baseline: true, rel_tolerance: 0.01}
     - {path: metrics.nees_mean, baseline: true, rel_tolerance: 0.01}
