@@ -553,7 +553,7 @@ def simulate_batch(config: SimulationConfig, env: Environment,
         P_safe = np.where(alive[:, None, None], P, np.eye(n_x))
         r_alive = np.where(alive[:, None], residual, 0.0)
         n_update = None if xs is None else xs.n_update
-        upd = kalman.update(P_safe, H, R_run, r_alive, f.joseph, n_update)
+        upd = _update(P_safe, H, R_run, r_alive, f.joseph, n_update)
         applied = measured & tracked & alive
         far = applied & (np.abs(residual).max(-1) > f.iterate_above_rad)
         if far.any():
@@ -690,6 +690,13 @@ def _measurement(xs, cal_hat, obs, p, star_dir, C_tracker_from_pads):
     return residual, kalman.measurement_matrix(u_hat, C_tracker_from_pads), u_hat
 
 
+def _update(P, H, R, residual, joseph, n_update) -> kalman.Update:
+    """``kalman.update``, the extra states after ``n_update`` considered (None: none)."""
+    if n_update is None:
+        return kalman.update(P, H, R, residual, joseph)
+    return kalman.update(P, H, R, residual, joseph, n_update)
+
+
 def _iterated_update(upd, rows, xs, cal_hat, obs, p_minus, b_hat, star_dir,
                      C_tracker_from_pads, P, R, joseph, n_update) -> kalman.Update:
     """The update of the runs ``rows`` iterated (Gauss-Newton, the iterated extended Kalman
@@ -703,7 +710,7 @@ def _iterated_update(upd, rows, xs, cal_hat, obs, p_minus, b_hat, star_dir,
         cal_i = None if xs is None else cal_hat + upd.dx[:, 6:xs.n_update]
         r_i, H_i, _ = _measurement(xs, cal_i, obs, p_i, star_dir, C_tracker_from_pads)
         nu = np.where(rows[:, None], r_i + np.einsum("rij,rj->ri", H_i, upd.dx), 0.0)
-        again = kalman.update(P, H_i, R, nu, joseph, n_update)
+        again = _update(P, H_i, R, nu, joseph, n_update)
         upd = kalman.Update(np.where(rows[:, None, None], again.P, upd.P),
                             np.where(rows[:, None], again.dx, upd.dx), upd.innovation_cov,
                             upd.nis)
