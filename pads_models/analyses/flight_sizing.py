@@ -272,11 +272,12 @@ def star_selection(n_stars: int = 50) -> Operations:
 
 
 def tracker_control() -> Operations:
-    """pads has no gimbal-command loop (the simulation's tracker acquires after a fixed
-    time); counted is what such a loop would run each cycle with pads' functions, Figure 5-8's
-    nominal gimbal angles and the stop test: u = C A a (``_u_from_eci``, with the Level-1 DCM)
-    and ``tracker_reference.within_gimbal_limits`` (the gimbal angles, u2 > 0 and the two
-    |eps| tests: 5 comparisons).  Commands and mode logic are not modelled."""
+    """pads has no gimbal-command loop (the simulation's tracker slews and searches,
+    ``analyses.acquisition``, without one); counted is what such a loop would run each
+    cycle with pads' functions, Figure 5-8's nominal gimbal angles and the stop test:
+    u = C A a (``_u_from_eci``, with the Level-1 DCM) and
+    ``tracker_reference.within_gimbal_limits`` (the gimbal angles, u2 > 0 and the two |eps|
+    tests: 5 comparisons).  Commands and mode logic are not modelled."""
     return _u_from_eci() + _gimbal_angles() + Operations(comparisons=5)
 
 

@@ -58,7 +58,8 @@ def text(r) -> str:
         f"filter resets; {a.skipped_updates} updates without a measurement",
         f"Acquisition time:                    {_f(a.acquisition_time_mean_s, '.2f')} s mean, "
         f"{_f(a.acquisition_time_max_s, '.2f')} s max; {a.gimbal_searches} with the gimbal "
-        f"search (at most {a.fields_searched_max} fields)"]
+        f"search in force (the longest {a.fields_searched_max} "
+        f"field{'' if a.fields_searched_max == 1 else 's'})"]
     if r.failed:
         lines.append(f"{r.failed} run(s) failed: " + "; ".join(
             f"run {x.run} at {x.t_s / 60:.0f} min: {x.reason}" for x in r.failures[:5]))
