@@ -384,16 +384,17 @@ def counterparts(hip: np.ndarray, directions: np.ndarray, other_hip: np.ndarray,
     it, else the nearest star within ``radius_rad``; -1 where there is none.  Positions of
     one star in two catalogues can differ by minutes of arc (Table 3-5's B1966 places of
     Polaris and Kochab are 132 and 99 arcsec from Hipparcos'), so the number comes first."""
-    from scipy.spatial import cKDTree
     out = np.full(len(hip), -1)
     if not len(other_hip):
         return out
     by_hip = {int(h): i for i, h in enumerate(other_hip) if h > 0}
-    distance, nearest = cKDTree(np.asarray(other_directions, float)).query(
-        np.asarray(directions, float))
-    for i, h in enumerate(hip):
+    other = np.asarray(other_directions, float)
+    for i, (h, u) in enumerate(zip(hip, np.asarray(directions, float), strict=True)):
         if h > 0 and int(h) in by_hip:
             out[i] = by_hip[int(h)]
-        elif distance[i] <= 2.0 * math.sin(radius_rad / 2.0):
-            out[i] = nearest[i]
+            continue
+        dots = other @ u
+        j = int(np.argmax(dots))
+        if dots[j] >= math.cos(radius_rad):
+            out[i] = j
     return out

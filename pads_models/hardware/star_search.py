@@ -45,6 +45,7 @@ from pads_models.units import RAD_PER_DEG
 
 PHOTOMETRY = star_sensor.Photometry()                    # the Sec. 4.1.1 constants
 GIMBAL_SEARCH = ("auto", "always", "never")
+BLOCK = 256                       # targets per block of the neighbour search
 
 
 @dataclass(frozen=True)
@@ -158,20 +159,18 @@ def sky_neighbours(targets_eci: np.ndarray, sky_eci: np.ndarray, radius_rad: flo
                    same_star_rad: float = 1e-5, exclude: np.ndarray | None = None) -> np.ndarray:
     """For each target, the indices of the sky stars within ``radius_rad`` of it other than
     itself (a sky star within ``same_star_rad``, 2 arcsec, or its entry ``exclude[i]``, -1
-    none), padded with -1: shape (n_targets, k_max), k_max >= 1."""
-    from scipy.spatial import cKDTree
-    chord = 2.0 * math.sin(radius_rad / 2.0)
-    same = 2.0 * math.sin(same_star_rad / 2.0)
-    tree = cKDTree(np.asarray(sky_eci, float))
-    targets = np.asarray(targets_eci, float)
-    lists = tree.query_ball_point(targets, chord)
-    rows = []
+    none), padded with -1: shape (n_targets, k_max), k_max >= 1.  By dot products in blocks
+    of targets (no scipy.spatial: its import costs more than the search)."""
+    sky = np.asarray(sky_eci, float).reshape(-1, 3)
+    targets = np.asarray(targets_eci, float).reshape(-1, 3)
     own = np.full(len(targets), -1) if exclude is None else np.asarray(exclude, dtype=int)
-    for t, idx, self_index in zip(targets, lists, own, strict=True):
-        idx = np.asarray(sorted(idx), dtype=int)
-        if len(idx):
-            idx = idx[(np.linalg.norm(sky_eci[idx] - t, axis=1) > same) & (idx != self_index)]
-        rows.append(idx)
+    near, same = math.cos(radius_rad), math.cos(same_star_rad)
+    rows = []
+    for start in range(0, len(targets), BLOCK):
+        dots = targets[start:start + BLOCK] @ sky.T
+        for d, self_index in zip(dots, own[start:start + BLOCK], strict=True):
+            idx = np.flatnonzero((d >= near) & (d < same))
+            rows.append(idx[idx != self_index])
     k = max([1] + [len(r) for r in rows])
     out = np.full((len(rows), k), -1, dtype=int)
     for i, r in enumerate(rows):
