@@ -29,7 +29,9 @@ neighbour lists of the environment (the sky stars within the field's half-diagon
 ``field_half_width`` of each catalogue star: exact while the pointing error is below the
 half-width).  A run pointing farther off, and the gimbal search, look at the whole sky, run
 by run (rare).  Counts come from each run's own acquisition generator, so a run's draws
-depend on that run alone.
+depend on that run alone; a lone star in the field whose mean count is more than
+``SURE_SIGMAS`` (8) standard deviations above the threshold (every Table 3-5 star) is locked
+without a draw: it would be missed with a probability below 1e-15.
 """
 
 from __future__ import annotations
@@ -46,6 +48,7 @@ from pads_models.hardware.star_search import SearchConfig
 
 OUTCOMES = ("none", "target", "wrong_star", "missed")
 NONE, TARGET, WRONG_STAR, MISSED = range(4)
+SURE_SIGMAS = 8.0         # a lone star this far above the threshold is locked without a draw
 
 
 @dataclass(frozen=True)
@@ -115,10 +118,12 @@ def acquire(scene: Scene, env, search: SearchConfig, slew_rate_rad_per_s: float,
     search_on = searching(scene.sigma_rad, search) & valid
     vector = valid & ~far
     attempts = 1 + search.retries
-    counts = np.zeros((n, attempts, mu.shape[1]))
-    for r in np.flatnonzero(vector):
+    threshold = star_search.threshold_counts(search)
+    counts = np.broadcast_to(mu[:, None, :], (n, attempts, mu.shape[1])).copy()
+    sure = (present.sum(1) == 1) & (mu[:, 0] - SURE_SIGMAS * np.sqrt(mu[:, 0]) > threshold)
+    for r in np.flatnonzero(vector & ~sure):
         counts[r] = rngs[r].poisson(mu[r], (attempts, mu.shape[1]))
-    locks = star_search.lock(counts, present[:, None, :], star_search.threshold_counts(search))
+    locks = star_search.lock(counts, present[:, None, :], threshold)
     raster, settle = search.raster_s, search.settle_s
     allowed = (np.arange(attempts) + 1) * raster + settle <= scene.available_s[:, None]
     allowed[:, 0] = True                    # the selection allowed for one raster
