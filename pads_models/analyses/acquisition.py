@@ -207,4 +207,5 @@ def run_counts(updates: dict) -> dict:
                 "n_filter_resets": updates["filter_reset"].sum(1),
                 "fields_searched_max": updates["fields_searched"].max(1),
                 "acquisition_time_sum_s": np.nansum(time_s, 1),
-                "acquisition_time_max_s": np.max(np.where(attempted, time_s, -np.inf), 1)}
+                "acquisition_time_max_s": np.where(attempted.any(1), np.max(np.where(
+                    attempted, time_s, -np.inf), 1), np.nan)}

@@ -551,7 +551,7 @@ def _acquisitions(per_run: dict, plan: Plan) -> Acquisitions:
     def total(key):
         return int(np.sum(per_run[key]))
     n = total("n_acquisitions")
-    worst = float(np.max(per_run["acquisition_time_max_s"], initial=-np.inf))
+    worst = float(np.nanmax(per_run["acquisition_time_max_s"], initial=-np.inf))
     return Acquisitions(
         sky=plan.env.sky_label, residual_gate_nis=plan.config.filter.residual_gate_nis,
         acquisitions=n, target_locks=total("n_target_locks"),
