@@ -20,20 +20,19 @@ interval, over the 200 ms Level-1 steps:
   2-dof chi-square quantile of the false-alarm probability; it is not used, is recorded
   (``gated``) and does not become the previous star; after ``reset_after`` rejections in a
   row the filter's covariance returns to P0 (the estimate is kept), so that it can accept
-  stars again after an early wrong-star lock has corrupted it.  The star of a missed acquisition or
-  of a rejected (or out-of-range) measurement is not selected at the next update ([L]).
+  stars again after an early wrong-star lock has corrupted it.  The star of a missed
+  acquisition or of a rejected (or out-of-range) measurement is not selected at the next
+  update ([L]).
 
 The residual test against a wrong-star lock: the residual of a lock on a star at separation
 s from the target is about s on top of the attitude error, so NIS ~ s^2 / S with S the
-innovation variance (H P H^T + R).  After convergence (sqrt(S) ~ 3 arcsec) any neighbour
-the SSU resolves from the target (s > one raster step, 56 arcsec) gives NIS > 300 and is
-rejected at the default gate (27.6).  At the first sighting, with the Table 3-6 P0 of
-0.114 deg per axis, sqrt(S) ~ 410 arcsec: only s > 5.3 sqrt(S) ~ 0.6 deg would be rejected,
-and every star in the 0.5 deg field is closer, so an early wrong lock passes the test and
+innovation variance (H P H^T + R).  After convergence (sqrt(S) ~ 4 arcsec) the test rejects
+any s beyond sqrt(27.6 S) ~ 20 arcsec, so every neighbour the SSU resolves from the target
+(s > one raster step, 56 arcsec) is caught.  At the first sighting, with the Table 3-6 P0 of
+0.114 deg per axis, sqrt(S) ~ 400 arcsec: only s > 0.6 deg would be rejected, and every star
+in the field is closer (half-diagonal 0.354 deg), so an early wrong lock passes the test and
 corrupts the estimate (tests/test_acquisition.py measures both).
 
-Each run draws from its own ``numpy.random.Generator`` (seeded from ``SeedSequence(seed)
-.spawn(n)``) in a fixed order, so a run's numbers do not depend on the batch it is computed in.
 The acquisition's Poisson counts come from a second generator per run (``acquisition_seed``),
 so the sky model never shifts a run's other draws.  A run whose filter diverges (covariance
 not positive definite, NaN, or an applied innovation far outside its covariance,
