@@ -23,6 +23,16 @@ Per chunk, two matrix products give u1 and u2 of every star in tracker axes; onl
 u2 >= cos(outer) cos(inner) and |u1| <= sin(inner) (necessary conditions: on the boresight of
 gimbal angles (eps_O, eps_I), u1 = -sin eps_I and u2 = cos eps_I cos eps_O) go on to the exact
 gimbal test and the other rules.
+
+Wrong-star lock (Sec. 2.3.1: the search "terminate[s] ... on the brightest star present").
+At every epoch a catalogue star is available, the search field is pointed at it (nominal
+attitude: its tracker-axis direction is the boresight) and the sky stars within the field's
+half-diagonal of it (``SearchSky``: bright stars whether or not in the catalogue) are tested
+against the square field, which turns with the gimbals (``star_search.field_offsets``); the
+chance that one of those in the field gives the larger pulse is that of
+``star_search.wrong_lock_probability``, 1 - prod(1 - P(neighbour beats target)) with
+Poisson counts, each neighbour's P computed once.  Only the available star-epochs of stars
+that have a neighbour are computed, in blocks of at most ``CHUNK_ELEMENTS``.
 """
 
 from __future__ import annotations
@@ -36,6 +46,8 @@ import numpy as np
 from pads_models import checks
 from pads_models.flight.tracker_reference import within_gimbal_limits
 from pads_models.ground import astro
+from pads_models.hardware import star_search
+from pads_models.units import RAD_PER_ARCSEC
 
 CHUNK_ELEMENTS = 1 << 21          # epochs x stars per chunk (16 MB of float64)
 EPHEMERIS_STEP_S = 10800.0        # Sun and Moon evaluated every 3 h and interpolated
@@ -43,6 +55,10 @@ EPHEMERIS_STEP_S = 10800.0        # Sun and Moon evaluated every 3 h and interpo
 < 30 arcsec (Moon): negligible against exclusion angles of degrees."""
 SKY_RULES = ("sun", "earth", "moon", "structure")
 MAX_EPOCHS = 20_000_000
+SAME_STAR_RAD = 2.0 * RAD_PER_ARCSEC   # a sky star this close to a catalogue star is itself
+COMPETING_PROBABILITY = 1e-3
+"""A neighbour *competes* with its target when it gives the larger pulse in at least this
+fraction of searches: every brighter one, and at +3.5 one up to about 0.15 mag fainter."""
 
 
 @dataclass(frozen=True)
@@ -97,6 +113,124 @@ def span_times(duration_s: float, step_s: float) -> np.ndarray:
     return np.arange(n) * step_s
 
 
+@dataclass(frozen=True)
+class SearchSky:
+    """The stars that can share the search field of a catalogue star (Sec. 2.3.1), whether
+    or not they are in the catalogue, and the catalogue stars' own photometry: instrument
+    magnitudes throughout.  A catalogue star is not its own neighbour: a sky star of the
+    same HIP number (non-zero) or within 2 arcsec of it is left out."""
+
+    directions_eci: np.ndarray            # (n_sky, 3) GCRS unit vectors
+    magnitudes: np.ndarray                # (n_sky,)
+    hip: np.ndarray                       # (n_sky,) 0: unknown
+    catalog_magnitudes: np.ndarray        # (n_s,) of the catalogue stars
+    catalog_hip: np.ndarray               # (n_s,)
+    search: star_search.SearchConfig = field(default_factory=star_search.SearchConfig)
+
+
+@dataclass
+class WrongLock:
+    """The wrong-star-lock test over the kept stars (rows); neighbours nearest first,
+    padded (index -1, separation NaN, beats 0).  Counts are numbers of available epochs."""
+
+    neighbours: np.ndarray                # (n_k, k) sky indices
+    separation_rad: np.ndarray            # (n_k, k)
+    beats: np.ndarray                     # (n_k, k) P(the neighbour gives the larger pulse)
+    epochs_in_field: np.ndarray           # (n_k,) with any neighbour in the field
+    chance_sum: np.ndarray                # (n_k,) sum of P(wrong lock)
+    chance_max: np.ndarray                # (n_k,) largest P(wrong lock)
+
+    @property
+    def competing(self) -> np.ndarray:
+        """(n_k, k) neighbours that beat the target in >= COMPETING_PROBABILITY of searches."""
+        return self.beats >= COMPETING_PROBABILITY
+
+
+def field_neighbours(stars_eci: np.ndarray, stars_hip: np.ndarray, sky: SearchSky):
+    """Sky stars within the field's half-diagonal of each star, not itself (the same
+    non-zero HIP number, or within ``SAME_STAR_RAD``): (indices, separations in rad), each
+    (n, k) nearest first, padded with -1 and NaN, k >= 1.  Dot products in blocks (a k-d tree
+    would cost 0.5 s to import for a few milliseconds of search)."""
+    stars_eci, stars_hip = np.asarray(stars_eci, float), np.asarray(stars_hip)
+    n = len(stars_eci)
+    cos_radius = math.cos(sky.search.field_half_diagonal_rad)
+    rows, cols, cos = [np.zeros(0, int)], [np.zeros(0, int)], [np.zeros(0)]
+    block = max(1, CHUNK_ELEMENTS // max(len(sky.directions_eci), 1))
+    for b in range(0, n, block):
+        c = stars_eci[b:b + block] @ sky.directions_eci.T
+        r, k = np.nonzero(c >= cos_radius)
+        rows.append(r + b)
+        cols.append(k)
+        cos.append(c[r, k])
+    r, k = np.concatenate(rows), np.concatenate(cols)
+    sep = np.arccos(np.clip(np.concatenate(cos), -1.0, 1.0))
+    other = (sep > SAME_STAR_RAD) & ~((stars_hip[r] > 0) & (sky.hip[k] == stars_hip[r]))
+    r, k, sep = r[other], k[other], sep[other]
+    order = np.lexsort((sep, r))
+    r, k, sep = r[order], k[order], sep[order]
+    count = np.bincount(r, minlength=n)
+    place = np.arange(len(r)) - (np.cumsum(count) - count)[r]
+    index = np.full((n, max(1, int(count.max(initial=0)))), -1)
+    separation = np.full(index.shape, np.nan)
+    index[r, place], separation[r, place] = k, sep
+    return index, separation
+
+
+_ERFC = np.frompyfunc(math.erfc, 1, 1)
+
+
+def beats_probability(mu_other, mu_target) -> np.ndarray:
+    """``star_search.beats_probability`` (the normal approximation of two Poisson counts) with
+    math.erfc: scipy.special would cost 0.5 s to import, several times the whole test."""
+    mu_other, mu_target = np.asarray(mu_other, float), np.asarray(mu_target, float)
+    z = (mu_other - mu_target) / np.sqrt(np.maximum(2.0 * (mu_other + mu_target), 1e-300))
+    return 0.5 * np.asarray(_ERFC(-z), dtype=float)
+
+
+class _WrongLockAccumulator:
+    """Sums over the chunks of ``analyse``: the field pointed at each available star with
+    neighbours, which are in it, and the chance of a wrong lock."""
+
+    def __init__(self, sky: SearchSky, stars: np.ndarray, kept: np.ndarray):
+        self.search = sky.search
+        self.index, self.sep = field_neighbours(stars, sky.catalog_hip[kept], sky)
+        valid = self.index >= 0
+        self.valid, self.has = valid, valid.any(1)
+        self.eci = np.where(valid[..., None], sky.directions_eci[self.index], 0.0)
+        mu = np.where(valid, star_search.mean_counts(sky.magnitudes[self.index], sky.search), 0.0)
+        mu_target = star_search.mean_counts(sky.catalog_magnitudes[kept], sky.search)
+        self.beats = np.where(valid, beats_probability(mu, mu_target[:, None]), 0.0)
+        n_k = len(kept)
+        self.in_field = np.zeros(n_k, np.int64)
+        self.chance_sum = np.zeros(n_k)
+        self.chance_max = np.zeros(n_k)
+
+    def add(self, ti, ni, near, u_tracker, axes) -> None:
+        """Available star-epochs (chunk epoch ``ti``, chunk star ``ni``; ``near`` maps chunk
+        stars to kept stars) with the chunk's star directions ``u_tracker`` (u1, u2, u3, each
+        (n, m)) and tracker axes in ECI ``axes`` (x1, x2, x3, each (n, 3))."""
+        j = near[ni]
+        keep = self.has[j]
+        ti, ni, j = ti[keep], ni[keep], j[keep]
+        u = np.stack([c[ti, ni] for c in u_tracker], -1)              # the boresights
+        block = max(1, CHUNK_ELEMENTS // (9 * self.index.shape[1]))
+        for b in range(0, len(j), block):
+            t, s = ti[b:b + block], j[b:b + block]
+            frame = np.stack([a[t] for a in axes], 1)                  # (p, 3, 3)
+            nb = np.einsum("pci,pki->pkc", frame, self.eci[s])          # tracker axes
+            d1, d3 = star_search.field_offsets(u[b:b + block], nb)
+            present = star_search.in_field(d1, d3, self.search) & self.valid[s]
+            p = 1.0 - np.prod(np.where(present, 1.0 - self.beats[s], 1.0), axis=-1)
+            n = len(self.in_field)
+            self.in_field += np.bincount(s, present.any(1), n).astype(np.int64)
+            self.chance_sum += np.bincount(s, p, n)
+            np.maximum.at(self.chance_max, s, p)
+
+    def result(self) -> WrongLock:
+        return WrongLock(self.index, self.sep, self.beats, self.in_field, self.chance_sum,
+                         self.chance_max)
+
+
 @dataclass
 class Availability:
     """The result over a span.  Star arrays are over the ``kept`` stars (those brighter than
@@ -115,10 +249,22 @@ class Availability:
     epochs_affected: dict[str, int]       # rule -> epochs where it removes >= 1 star
     pairs: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
     """(epoch index, kept-star index) of every available star-epoch, if requested."""
+    wrong_lock: WrongLock | None = field(default=None, repr=False)
+    """The wrong-star-lock test, when ``analyse`` was given a sky."""
 
     @property
     def n_epochs(self) -> int:
         return len(self.t_s)
+
+    @property
+    def mean_wrong_lock(self) -> np.ndarray | None:
+        """(n_k,) each star's mean chance of a wrong lock over its available epochs (NaN if
+        never available); None without the test."""
+        if self.wrong_lock is None:
+            return None
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(self.available > 0, self.wrong_lock.chance_sum / self.available,
+                            np.nan)
 
     def histogram(self) -> dict[int, float]:
         """P(N): fraction of epochs with exactly N stars available (N present only)."""
@@ -243,14 +389,15 @@ def _near_boresight(boresight: np.ndarray, stars: np.ndarray, cone_rad: float) -
 def analyse(orbit, C_tracker_from_pads: np.ndarray, stars_eci: np.ndarray, magnitudes: np.ndarray,
             mag_limit: float, rules: Rules, t_s: np.ndarray, keep_pairs: bool = False,
             progress: Callable[[int], None] | None = None,
-            step_s: float | None = None) -> Availability:
+            step_s: float | None = None, *, sky: SearchSky | None = None) -> Availability:
     """Availability of catalogue stars (unit vectors ``stars_eci`` (n_s, 3), GCRS) over the
     epochs ``t_s`` of ``orbit`` (anything with ``epoch`` and ``state_eci``) with tracker
     mount ``C_tracker_from_pads`` (PADS -> tracker base).  ``progress`` is called with the
     number of epochs
     done after each chunk; ``keep_pairs`` keeps the available star-epochs for catalogue
     selection.  ``step_s``, the time each epoch stands for, defaults to the spacing of t_s
-    (give it for a single epoch)."""
+    (give it for a single epoch).  With ``sky``, the wrong-star-lock test at every available
+    star-epoch (``Availability.wrong_lock``)."""
     t_s = np.asarray(t_s, dtype=float)
     if step_s is None:
         step_s = float(t_s[1] - t_s[0]) if len(t_s) > 1 else 0.0
@@ -272,6 +419,7 @@ def analyse(orbit, C_tracker_from_pads: np.ndarray, stars_eci: np.ndarray, magni
     sole = {r: np.zeros(n_k, np.int64) for r in SKY_RULES}
     affected = dict.fromkeys(SKY_RULES, 0)
     kept_pairs: list[tuple[np.ndarray, np.ndarray]] = []
+    lock = None if sky is None else _WrongLockAccumulator(sky, stars, kept)
     chunk = max(16, CHUNK_ELEMENTS // max(n_k, 1))
     for start in range(0, n_t, chunk):
         t = t_s[start:start + chunk]
@@ -312,9 +460,12 @@ def analyse(orbit, C_tracker_from_pads: np.ndarray, stars_eci: np.ndarray, magni
         n_available[start:start + n] = ok.sum(1)
         separated[start:start + n] = separated_triple(
             ok, separation_graph(s_near, rules.separation_rad))
-        if keep_pairs:
+        if keep_pairs or lock is not None:
             ta, na = np.nonzero(ok)
+        if keep_pairs:
             kept_pairs.append(((ta + start).astype(np.int32), near[na].astype(np.int32)))
+        if lock is not None:
+            lock.add(ta, na, near, (u1, u2, u3), axes)
         if progress:
             progress(n)
     pairs = None
@@ -322,7 +473,8 @@ def analyse(orbit, C_tracker_from_pads: np.ndarray, stars_eci: np.ndarray, magni
         pairs = (np.concatenate([p[0] for p in kept_pairs]),
                  np.concatenate([p[1] for p in kept_pairs]))
     return Availability(t_s, step_s, n_available, separated, kept, len(magnitudes), in_field,
-                        available, removed, sole, affected, pairs)
+                        available, removed, sole, affected, pairs,
+                        None if lock is None else lock.result())
 
 
 # --------------------------------------------------------------------------- selection
@@ -347,7 +499,8 @@ class Selection:
 
 
 def select_catalog(result: Availability, stars_eci: np.ndarray, magnitudes: np.ndarray,
-                   separation_rad: float, max_stars: int, target_available: int) -> Selection:
+                   separation_rad: float, max_stars: int, target_available: int,
+                   excluded: np.ndarray | None = None) -> Selection:
     """Greedy choice of at most ``max_stars`` stars keeping three mutually separated stars
     available.  Each step adds the star that, in this order of priority, (1) completes a
     separated triple at the most uncovered epochs, (2) forms a first separated pair at the
@@ -355,10 +508,14 @@ def select_catalog(result: Availability, stars_eci: np.ndarray, magnitudes: np.n
     epochs below ``target_available``, (4) is the brightest.  It stops when no star improves
     (1)-(3).  ``stars_eci`` and ``magnitudes`` are over the whole catalogue; the result
     indexes the kept stars.  Epochs with the same available stars are counted once, with
-    their number as weight.  Needs ``analyse(..., keep_pairs=True)``."""
+    their number as weight.  ``excluded`` (n_k,) bool: kept stars never to choose (a wrong-star
+    lock too likely).  Needs ``analyse(..., keep_pairs=True)``."""
     if result.pairs is None:
         raise ValueError("select_catalog needs analyse(..., keep_pairs=True)")
     epoch_index, star_index = result.pairs
+    if excluded is not None:
+        allowed = ~np.asarray(excluded, bool)[star_index]
+        epoch_index, star_index = epoch_index[allowed], star_index[allowed]
     cand, col = np.unique(star_index, return_inverse=True)      # stars ever available
     avail = np.zeros((result.n_epochs, cand.size), bool)
     avail[epoch_index, col] = True
