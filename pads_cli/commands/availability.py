@@ -28,6 +28,7 @@ Examples:
   pads availability --tle studies/availability/iss_2008.tle --start 2008-09-20T12:00:00Z
   pads availability --orbit geo --duration "365.25 day" --step "60 s"
   pads availability --orbit geo --select-catalog 24 --catalog-out my_catalog.csv
+  pads availability --catalog table-3-5 --sky none   # no wrong-star-lock test
   pads availability --set exclusions.sun="60 deg" --format json | jq .fraction_ge3_separated
 """
 
@@ -46,6 +47,9 @@ Examples:
 @click.option("--mag-limit", metavar="M", help="Magnitude limit [study default: 3.5].")
 @click.option("--magnitude", "mag_system", metavar="instrument|V",
               help="Select on the S-20 instrument magnitude (default) or on Johnson V.")
+@click.option("--sky", "sky_source", metavar="bright|table-3-5|PATH|none",
+              help="Stars that can share the search field, for the wrong-star-lock test "
+                   "[study default: bright, to instrument magnitude 6].")
 @click.option("--start", metavar="UTC", help="Start of the span, e.g. 2026-03-20T00:00:00Z.")
 @click.option("--duration", metavar="TIME", help='Length of the span, e.g. "1 day".')
 @click.option("--step", metavar="TIME", help='Time step, e.g. "60 s".')
@@ -60,8 +64,8 @@ Examples:
 @execution_options(sweeps_only=True)
 @study_options(("table", "json"))
 def command(study_file, orbit, altitude_km, tle_file, catalog_source, mag_limit, mag_system,
-            start, duration, step, select, catalog_out, strict, execution, rerun, overrides, fmt,
-            db, no_save):
+            sky_source, start, duration, step, select, catalog_out, strict, execution, rerun,
+            overrides, fmt, db, no_save):
     """Star availability over a span (Sec. 3.2, Figure 3-1).
 
     A star is available when it is inside the gimbal field of regard (outer +/-45 deg,
@@ -70,12 +74,14 @@ def command(study_file, orbit, altitude_km, tle_file, catalog_source, mag_limit,
     the Moon and 15 deg clear of the spacecraft structure; every rule is a study key.
     Prints P(N available), its mean and minimum, how often three available stars are
     mutually more than 15 deg apart (the Sec. 2.2 requirement) and the longest time
-    without, each star's availability and what each rule removes.  STUDY.yaml is a
+    without, each star's availability and what each rule removes, and each star's chance
+    of a wrong-star lock (Sec. 2.3.1: a brighter sky star in the 0.5 x 0.5 deg search
+    field), which --select-catalog keeps under selection.max_wrong_lock.  STUDY.yaml is a
     pads-availability/1 file; without it, studies/availability/baseline.yaml.
     """
     study = load(study_file, DEFAULT, "availability")
     study = _apply_options(study, orbit, altitude_km, tle_file, catalog_source, mag_limit,
-                           mag_system, start, duration, step, select, overrides)
+                           mag_system, sky_source, start, duration, step, select, overrides)
     if catalog_out is not None and select is None:
         raise PadsError("--catalog-out needs --select-catalog")
     if catalog_out is not None and not Path(catalog_out).resolve().parent.is_dir():
@@ -108,8 +114,13 @@ def _number(option: str, text: str) -> float:
     return value
 
 
+def _source(path_or_name: str, names: tuple[str, ...]) -> str:
+    """A built-in name as it is, a file as its absolute path."""
+    return path_or_name if path_or_name in names else str(Path(path_or_name).resolve())
+
+
 def _apply_options(study: Study, orbit, altitude_km, tle_file, catalog_source, mag_limit,
-                   mag_system, start, duration, step, select, overrides) -> Study:
+                   mag_system, sky_source, start, duration, step, select, overrides) -> Study:
     """The command-line options as overrides of the study, then the --set overrides (so
     ``--orbit leo-sso --set orbit.ltan=...`` works); all are recorded with the run.  An error
     in a value that came from an option names the option."""
@@ -139,9 +150,11 @@ def _apply_options(study: Study, orbit, altitude_km, tle_file, catalog_source, m
         pairs.append((f"--altitude-km {altitude_km}",
                       f"orbit.altitude={_number('--altitude-km', altitude_km)!r} km"))
     if catalog_source is not None:
-        source = catalog_source if catalog_source in ("bright", "table-3-5") \
-            else str(Path(catalog_source).resolve())
+        source = _source(catalog_source, ("bright", "table-3-5"))
         pairs.append((f"--catalog {catalog_source}", f"catalog.source='{source}'"))
+    if sky_source is not None:
+        source = _source(sky_source, ("bright", "table-3-5", "none"))
+        pairs.append((f"--sky {sky_source}", f"sky.source='{source}'"))
     if mag_limit is not None:
         pairs.append((f"--mag-limit {mag_limit}",
                       f"catalog.mag_limit={_number('--mag-limit', mag_limit)!r}"))

@@ -50,7 +50,7 @@ KINDS: dict[str, Kind] = {k.name: k for k in (
     Kind("availability", "availability",
          "Star availability for any orbit (Sec. 3.2, Figure 3-1), catalog choice.",
          _availability, options=("select",),
-         tables=("epochs", "stars", "histogram", "rules", "selection")),
+         tables=("epochs", "stars", "histogram", "rules", "selection", "neighbours")),
     Kind("servo", "servo-design",
          "Gimbal servo of Sec. 3.3: Tables 3-8/3-9, anomalies, bending, synthesis.",
          _servo, options=("analyses", "gimbal"),

@@ -1,6 +1,6 @@
 """The availability kind (Sec. 3.2, Figure 3-1, Table 3-5): star availability along any orbit
-for a ``pads-availability/1`` study, what each rule removes, and the choice of an on-board
-catalogue; the typed result."""
+for a ``pads-availability/1`` study, what each rule removes, each star's chance of a
+wrong-star lock (Sec. 2.3.1), and the choice of an on-board catalogue; the typed result."""
 
 from __future__ import annotations
 
@@ -8,14 +8,14 @@ import math
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
-from pads_models.errors import StudyError
+from pads_models.errors import PadsError, StudyError
 from pads_models.results import Result, internal, optional
 from pads_models.units import RAD_PER_DEG
 
 if TYPE_CHECKING:
     from pads_models.study.loader import Study
 
-FORMAT = "pads-availability-result/2"
+FORMAT = "pads-availability-result/3"
 PROGRESS_MIN_EPOCHS = 200_000
 
 
@@ -47,6 +47,25 @@ class CatalogSummary:
 
 
 @dataclass(frozen=True)
+class SkySummary:
+    """The sky of the wrong-star-lock test (Sec. 2.3.1) and what it finds: counts of the
+    stars ever available, the mean chance over every available star-epoch."""
+
+    source: str
+    file: str
+    title: str
+    stars: int
+    mag_limit: float                # instrument magnitude
+    stars_kept: int
+    field_half_width_deg: float
+    field_half_diagonal_deg: float
+    competing_fraction: float       # a neighbour competes when it wins this often or more
+    stars_with_neighbours: int
+    stars_with_competitors: int
+    mean_wrong_lock_fraction: float
+
+
+@dataclass(frozen=True)
 class TrackerSummary:
     outer_limit_deg: float
     inner_limit_deg: float
@@ -71,7 +90,23 @@ class RuleEffect:
 
 
 @dataclass(frozen=True)
+class Neighbour:
+    """A sky star within the field's half-diagonal of a catalogue star."""
+
+    id: str
+    hip: int
+    magnitude: float                # instrument magnitude
+    separation_deg: float
+    beats_fraction: float           # P(its pulse is the larger) when both are in the field
+
+
+@dataclass(frozen=True)
 class StarAvailability:
+    """One star's availability and, with a sky (else None), its wrong-star-lock test: the
+    sky stars within the field's half-diagonal, the nearest that competes, and over its
+    available epochs the fraction with a neighbour in the field and the chance of a wrong
+    lock (mean, largest; None if never available)."""
+
     id: str
     name: str
     hip: int
@@ -79,6 +114,12 @@ class StarAvailability:
     fraction: float                 # of the span available
     in_field_fraction: float
     removed: dict[str, float]       # rule -> fraction of the span it excludes the star
+    neighbours: int | None
+    competing_neighbours: int | None
+    nearest_competitor: Neighbour | None
+    neighbour_in_field_fraction: float | None
+    mean_wrong_lock_fraction: float | None
+    max_wrong_lock_fraction: float | None
 
 
 @dataclass(frozen=True)
@@ -88,6 +129,18 @@ class SelectedStar:
     hip: int
     magnitude: float
     in_table_3_5: bool
+
+
+@dataclass(frozen=True)
+class ExcludedStar:
+    """A star the selection left out: its mean wrong-lock chance is over the maximum."""
+
+    id: str
+    name: str
+    hip: int
+    magnitude: float
+    mean_wrong_lock_fraction: float
+    reason: str
 
 
 @dataclass(frozen=True)
@@ -110,6 +163,8 @@ class CatalogSelection:
     histogram: dict[str, float]
     stars: list[SelectedStar]
     table_3_5_overlap: Table35Overlap
+    max_wrong_lock_fraction: float | None      # None without a sky
+    excluded: list[ExcludedStar]
 
 
 @dataclass(frozen=True)
@@ -143,6 +198,7 @@ class AvailabilityResult(Result):
     step_s: float
     n_epochs: int
     catalog: CatalogSummary
+    sky: SkySummary | None
     tracker: TrackerSummary
     separation_deg: float
     histogram: dict[str, float]            # P(N), N as text
@@ -159,6 +215,7 @@ class AvailabilityResult(Result):
     analysis: object = internal()          # analyses.availability.Availability
     selected: object = internal()          # analyses.availability.Selection
     star_catalog: object = internal()
+    sky_used: object = internal()          # UsedSky, or None
     magnitudes: object = internal()
     names: object = internal()
     selected_catalog_text: str | None = internal()
@@ -193,8 +250,9 @@ class AvailabilityResult(Result):
 
 def run(study: Study, sink=None, *, execution=None, progress=None,
         select: bool = False) -> AvailabilityResult:
-    """Availability over the span of a validated study (and, with ``select``, an on-board
-    catalogue chosen to keep three separated stars available)."""
+    """Availability over the span of a validated study, with each star's wrong-star-lock test
+    against the study's sky (and, with ``select``, an on-board catalogue chosen to keep three
+    separated stars available, leaving out stars likely to give a wrong lock)."""
     from pads_models.analyses import availability as av
     from pads_models.ground import catalog
     from pads_models.study import environment
@@ -207,7 +265,9 @@ def run(study: Study, sink=None, *, execution=None, progress=None,
         t_s = av.span_times(span.duration, span.step)
     except ValueError as exc:
         raise StudyError(study.file, str(exc), "span") from None
-    stars_eci = catalog.directions_eci(s.catalog, s.epoch.jd_tt_at(0.5 * span.duration))
+    jd_mid = s.epoch.jd_tt_at(0.5 * span.duration)
+    stars_eci = catalog.directions_eci(s.catalog, jd_mid)
+    sky = search_sky(study, s, jd_mid)
     C_tracker_from_pads = _mount(model)
     report = None
     if progress is not None and len(t_s) >= PROGRESS_MIN_EPOCHS:
@@ -217,18 +277,65 @@ def run(study: Study, sink=None, *, execution=None, progress=None,
         report.done = 0
     try:
         result = av.analyse(s.orbit, C_tracker_from_pads, stars_eci, s.magnitudes, s.mag_limit,
-                            s.rules, t_s, select, report, span.step)
+                            s.rules, t_s, select, report, span.step,
+                            sky=sky.search if sky else None)
     except ValueError as exc:          # SGP4 failing during the span
         raise StudyError(study.file, str(exc), "orbit") from None
     selection = None
     if select:
         sel = model.selection
         selection = av.select_catalog(result, stars_eci, s.magnitudes, s.rules.separation_rad,
-                                      sel.max_stars, sel.target_available)
-    out = build_result(study, s, C_tracker_from_pads, result, selection)
+                                      sel.max_stars, sel.target_available,
+                                      _over_max_wrong_lock(result, sel.max_wrong_lock))
+    out = build_result(study, s, C_tracker_from_pads, result, selection, sky)
     if sink is not None:
         out.write(sink)
     return out
+
+
+@dataclass(frozen=True)
+class UsedSky:
+    """The sky of a run: the file's label and catalogue, its stars brighter than the limit
+    (``stars``, a StarCatalog) and the analysis' ``SearchSky`` of them."""
+
+    label: str
+    catalog: object
+    stars: object
+    search: object
+
+
+def search_sky(study: Study, s, jd_tt: float) -> UsedSky | None:
+    """The study's ``sky:`` (None for ``source: none``): instrument magnitudes, with the
+    catalogue's colour model, for the sky stars and the catalogue stars (a catalogue star
+    without one takes the magnitude it is selected on)."""
+    from pathlib import Path
+
+    import numpy as np
+
+    from pads_models.analyses.availability import SearchSky
+    from pads_models.ground import catalog
+    from pads_models.study import environment
+    from pads_models.study.builtin import shown
+    spec, cspec = study.model.sky, study.model.catalog
+    if spec.source == "none":
+        return None
+    cat, label = (s.catalog, s.catalog_label) if spec.source == cspec.source else \
+        environment.load_catalog(study, spec, "sky.source")
+    mags = cat.magnitudes("instrument", cspec.color_coefficient, cspec.instrument_offset)
+    if np.isnan(mags).all():
+        raise PadsError(f"{shown(Path(cat.source))}: no instrument magnitudes: the catalog has "
+                        f"no mag_inst, or v_mag and bv, values (sky.source = {spec.source!r})")
+    keep = np.flatnonzero(mags <= spec.mag_limit)
+    stars = cat.subset(keep)
+    own = s.catalog.magnitudes("instrument", cspec.color_coefficient, cspec.instrument_offset)
+    return UsedSky(label, cat, stars, SearchSky(
+        catalog.directions_eci(stars, jd_tt), mags[keep], stars.hip,
+        np.where(np.isnan(own), s.magnitudes, own), s.catalog.hip))
+
+
+def _over_max_wrong_lock(result, max_wrong_lock: float):
+    mean = result.mean_wrong_lock
+    return None if mean is None else mean > max_wrong_lock
 
 
 def _mount(model):
@@ -273,7 +380,8 @@ def _fraction(count, n) -> float:
     return float(count) / n if n else 0.0
 
 
-def build_result(study: Study, s, C_tracker_from_pads, result, selection) -> AvailabilityResult:
+def build_result(study: Study, s, C_tracker_from_pads, result, selection,
+                 sky: UsedSky | None = None) -> AvailabilityResult:
     import numpy as np
     model, rules, n = study.model, s.rules, result.n_epochs
     cat, mags = s.catalog, s.magnitudes
@@ -282,6 +390,7 @@ def build_result(study: Study, s, C_tracker_from_pads, result, selection) -> Ava
         return rad / RAD_PER_DEG
     names = star_names(cat)
     kept = result.kept
+    lock = _lock_fields(result, sky)
     stars = []
     for j in np.argsort(-result.available, kind="stable"):
         if result.in_field[j] == 0:
@@ -290,7 +399,7 @@ def build_result(study: Study, s, C_tracker_from_pads, result, selection) -> Ava
         stars.append(StarAvailability(
             str(cat.ids[i]), str(names[i]), int(cat.hip[i]), float(mags[i]),
             _fraction(result.available[j], n), _fraction(result.in_field[j], n),
-            {r: _fraction(result.removed[r][j], n) for r in result.removed}))
+            {r: _fraction(result.removed[r][j], n) for r in result.removed}, **lock(j)))
     in_field_total = int(result.in_field.sum())
     step_h = result.step_s / 3600.0
     limits = {"sun": f"{deg(rules.sun_exclusion_rad):g} deg",
@@ -312,7 +421,7 @@ def build_result(study: Study, s, C_tracker_from_pads, result, selection) -> Ava
             sole_star_hours=int(result.sole[rule].sum()) * step_h,
             fraction_of_in_field=_fraction(removed, in_field_total),
             epochs_affected_fraction=_fraction(result.epochs_affected[rule], n)))
-    chosen = _selection(cat, names, mags, result, selection, model) if selection else None
+    chosen = _selection(cat, names, mags, result, selection, model, sky) if selection else None
     return AvailabilityResult(
         format=FORMAT, title=model.title, study=study.name,
         orbit=_orbit_summary(s.orbit, model.orbit), start_utc=s.epoch.utc,
@@ -320,6 +429,7 @@ def build_result(study: Study, s, C_tracker_from_pads, result, selection) -> Ava
         catalog=CatalogSummary(model.catalog.source, s.catalog_label, cat.title, len(cat),
                                model.catalog.magnitude, model.catalog.mag_limit,
                                int(len(kept))),
+        sky=_sky_summary(model.sky, sky, result),
         tracker=TrackerSummary(deg(rules.outer_limit_rad), deg(rules.inner_limit_rad),
                                C_tracker_from_pads.tolist()),
         separation_deg=deg(rules.separation_rad),
@@ -329,9 +439,54 @@ def build_result(study: Study, s, C_tracker_from_pads, result, selection) -> Ava
         longest_gap_s=result.longest_gap_s, rules=effects, stars=stars, selection=chosen,
         requirements=_requirements(model.requirement, result),
         overrides=list(study.overrides), analysis=result, selected=selection,
-        star_catalog=cat, magnitudes=mags, names=names,
+        star_catalog=cat, sky_used=sky, magnitudes=mags, names=names,
         selected_catalog_text=_selected_catalog_text(study, s, result, selection, names)
         if selection else None)
+
+
+def neighbour(sky: UsedSky, result, j: int, k: int) -> Neighbour:
+    """The k-th sky neighbour of kept star j."""
+    w = result.wrong_lock
+    i = int(w.neighbours[j, k])
+    return Neighbour(str(sky.stars.ids[i]), int(sky.stars.hip[i]),
+                     float(sky.search.magnitudes[i]), float(w.separation_rad[j, k] / RAD_PER_DEG),
+                     float(w.beats[j, k]))
+
+
+def _lock_fields(result, sky: UsedSky | None):
+    """The wrong-lock fields of StarAvailability for kept star j."""
+    w, mean = result.wrong_lock, result.mean_wrong_lock
+
+    def fields(j):
+        if w is None:
+            return dict.fromkeys(("neighbours", "competing_neighbours", "nearest_competitor",
+                                  "neighbour_in_field_fraction", "mean_wrong_lock_fraction",
+                                  "max_wrong_lock_fraction"))
+        competing = w.competing[j].nonzero()[0]            # nearest first
+        available = int(result.available[j])
+        return dict(
+            neighbours=int((w.neighbours[j] >= 0).sum()), competing_neighbours=len(competing),
+            nearest_competitor=neighbour(sky, result, j, competing[0]) if len(competing)
+            else None,
+            neighbour_in_field_fraction=_fraction(w.epochs_in_field[j], available)
+            if available else None,
+            mean_wrong_lock_fraction=float(mean[j]) if available else None,
+            max_wrong_lock_fraction=float(w.chance_max[j]) if available else None)
+    return fields
+
+
+def _sky_summary(spec, sky: UsedSky | None, result) -> SkySummary | None:
+    from pads_models.analyses.availability import COMPETING_PROBABILITY
+    if sky is None:
+        return None
+    w, search = result.wrong_lock, sky.search.search
+    ever = result.available > 0
+    return SkySummary(
+        spec.source, sky.label, sky.catalog.title, len(sky.catalog), spec.mag_limit,
+        len(sky.stars), search.field_half_width_rad / RAD_PER_DEG,
+        search.field_half_diagonal_rad / RAD_PER_DEG, COMPETING_PROBABILITY,
+        int((ever & (w.neighbours[:, 0] >= 0)).sum()), int((ever & w.competing.any(1)).sum()),
+        _fraction(w.chance_sum.sum(), int(result.available.sum())))
 
 
 def _requirements(req, result) -> AvailabilityRequirements:
@@ -344,7 +499,7 @@ def _requirements(req, result) -> AvailabilityRequirements:
         req.max_gap, met(req.max_gap, lambda v: result.longest_gap_s <= v))
 
 
-def _selection(cat, names, mags, result, sel, model) -> CatalogSelection:
+def _selection(cat, names, mags, result, sel, model, sky) -> CatalogSelection:
     import numpy as np
 
     from pads_models.ground import catalog
@@ -365,7 +520,29 @@ def _selection(cat, names, mags, result, sel, model) -> CatalogSelection:
         table_3_5_overlap=Table35Overlap(
             int(sum(in_table)), len(table),
             [str(nm) for h, nm in zip(table.hip, table.names, strict=True)
-             if int(h) not in chosen_hip]))
+             if int(h) not in chosen_hip]),
+        max_wrong_lock_fraction=model.selection.max_wrong_lock if sky else None,
+        excluded=_excluded(cat, names, mags, result, model.selection.max_wrong_lock, sky))
+
+
+def _excluded(cat, names, mags, result, max_wrong_lock: float, sky) -> list[ExcludedStar]:
+    """The stars over the maximum wrong-lock chance, worst first, each with the neighbour most
+    likely to win."""
+    import numpy as np
+    mean = result.mean_wrong_lock
+    if mean is None:
+        return []
+    out = []
+    over = np.flatnonzero(mean > max_wrong_lock)
+    for j in over[np.argsort(-mean[over], kind="stable")]:
+        i = result.kept[j]
+        nb = neighbour(sky, result, j, int(np.argmax(result.wrong_lock.beats[j])))
+        out.append(ExcludedStar(
+            str(cat.ids[i]), str(names[i]), int(cat.hip[i]), float(mags[i]), float(mean[j]),
+            f"mean wrong-lock chance {mean[j]:.3g} > {max_wrong_lock:g}: {nb.id} "
+            f"({nb.magnitude:.2f} mag, {nb.separation_deg:.3f} deg away) gives the larger "
+            f"pulse in {100 * nb.beats_fraction:.3g} % of searches with both in the field"))
+    return out
 
 
 def _selected_catalog_text(study, s, result, selection, names) -> str:

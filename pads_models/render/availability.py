@@ -1,5 +1,5 @@
-"""Availability results shown: the text report (P(N), the rules' effects, each star), the
-Parquet tables and the Figure 3-1 style plot (P(N) and N(t))."""
+"""Availability results shown: the text report (P(N), the rules' effects, each star, the
+wrong-star-lock test), the Parquet tables and the Figure 3-1 style plot (P(N) and N(t))."""
 
 from __future__ import annotations
 
@@ -25,7 +25,10 @@ def table_columns(r) -> dict:
     for rule in a.removed:
         stars[f"removed_{rule}"] = a.removed[rule] / n
         stars[f"sole_{rule}"] = a.sole[rule] / n
+    stars.update(_lock_columns(r))
     out["stars"] = (stars, {})
+    if a.wrong_lock is not None:
+        out["neighbours"] = (_neighbour_columns(r), {})
     hist = a.histogram()
     out["histogram"] = ({"n": list(hist), "fraction": list(hist.values())}, {})
     sky = [e for e in r.rules if e.star_hours_removed is not None]
@@ -39,6 +42,49 @@ def table_columns(r) -> dict:
                                 for k in ("id", "name", "hip", "magnitude", "in_table_3_5")}},
                             {})
     return out
+
+
+def _lock_columns(r) -> dict:
+    """The stars table's wrong-lock columns (null without a sky; fractions NaN for a star
+    never available)."""
+    import numpy as np
+    a, w = r.analysis, r.analysis.wrong_lock
+    n_k = len(a.kept)
+    if w is None:
+        none = [None] * n_k
+        return {"neighbours": none, "competing_neighbours": none,
+                "nearest_competitor_id": [""] * n_k, "nearest_competitor_magnitude": none,
+                "nearest_competitor_separation_deg": none, "neighbour_in_field_fraction": none,
+                "mean_wrong_lock_fraction": none, "max_wrong_lock_fraction": none}
+    sky, competing = r.sky_used, w.competing
+    has = competing.any(1)
+    first = w.neighbours[np.arange(n_k), np.argmax(competing, 1)]          # nearest first
+    never = a.available == 0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        in_field = np.where(never, np.nan, w.epochs_in_field / a.available)
+    return {"neighbours": (w.neighbours >= 0).sum(1), "competing_neighbours": competing.sum(1),
+            "nearest_competitor_id": [str(sky.stars.ids[i]) if h else ""
+                                      for i, h in zip(first, has, strict=True)],
+            "nearest_competitor_magnitude": np.where(has, sky.search.magnitudes[first], np.nan),
+            "nearest_competitor_separation_deg": np.where(
+                has, np.degrees(w.separation_rad[np.arange(n_k), np.argmax(competing, 1)]),
+                np.nan),
+            "neighbour_in_field_fraction": in_field, "mean_wrong_lock_fraction": a.mean_wrong_lock,
+            "max_wrong_lock_fraction": np.where(never, np.nan, w.chance_max)}
+
+
+def _neighbour_columns(r) -> dict:
+    """One row per catalogue star and sky star within the field's half-diagonal of it."""
+    import numpy as np
+    a, w, sky = r.analysis, r.analysis.wrong_lock, r.sky_used
+    j, k = np.nonzero(w.neighbours >= 0)
+    i, nb = a.kept[j], w.neighbours[j, k]
+    return {"id": [str(r.star_catalog.ids[x]) for x in i],
+            "neighbour_id": [str(sky.stars.ids[x]) for x in nb],
+            "neighbour_hip": sky.stars.hip[nb],
+            "neighbour_magnitude": sky.search.magnitudes[nb],
+            "separation_deg": np.degrees(w.separation_rad[j, k]),
+            "beats_fraction": w.beats[j, k], "competing": w.competing[j, k]}
 
 
 def figure(r):
@@ -163,8 +209,55 @@ def text(r, catalog_out: str | None = None, saved: bool = False) -> str:
                  for s in r.stars]
     lines.append(text_table(["id", "name", "mag", "avail", "in field"] + rules, star_rows,
                             "llr" + "r" * (2 + len(rules))))
+    lines += ["", wrong_lock_text(r)]
     if r.selection:
         lines += ["", selection_text(r.selection, catalog_out, saved)]
+    return "\n".join(lines)
+
+
+def _chance(p: float | None) -> str:
+    return "-" if p is None else f"{p:.3g}"
+
+
+def _percent(p: float) -> str:
+    return "< 0.001 %" if p < 1e-5 else f"{100 * p:.3g} %"
+
+
+def wrong_lock_text(r) -> str:
+    """The wrong-star-lock test: the sky, then each star ever in the field of regard that has
+    a sky star within the field's half-diagonal, with its nearest neighbour."""
+    k = r.sky
+    if k is None:
+        return "Wrong-star lock (Sec. 2.3.1): not tested (sky.source: none)"
+    lines = [f"Wrong-star lock (Sec. 2.3.1; search field {2 * k.field_half_width_deg:g} x "
+             f"{2 * k.field_half_width_deg:g} deg, half-diagonal "
+             f"{k.field_half_diagonal_deg:.3f} deg): sky {k.source}, {k.stars_kept} stars "
+             f"to instrument magnitude {k.mag_limit:g}; of the stars ever available, "
+             f"{k.stars_with_neighbours} have a sky star within the half-diagonal, "
+             f"{k.stars_with_competitors} a brighter or competing one (winning >= "
+             f"{100 * k.competing_fraction:g} % of searches); mean chance of a wrong lock "
+             f"over the available star-epochs {_chance(k.mean_wrong_lock_fraction)}"]
+    a, w, sky = r.analysis, r.analysis.wrong_lock, r.sky_used
+    row_of = {str(r.star_catalog.ids[i]): j for j, i in enumerate(a.kept)}
+    rows = []
+    for s in r.stars:
+        if not s.neighbours:
+            continue
+        j = row_of[s.id]
+        i = w.neighbours[j, 0]
+        nearest = (f"{sky.stars.ids[i]} {sky.search.magnitudes[i]:.2f} mag "
+                   f"{w.separation_rad[j, 0] * 180 / math.pi:.3f} deg "
+                   f"(wins {_percent(w.beats[j, 0])})")
+        in_field = "-" if s.neighbour_in_field_fraction is None else \
+            f"{s.neighbour_in_field_fraction:.3f}"
+        rows.append([s.id, s.name, f"{s.magnitude:.2f}", str(s.neighbours),
+                     str(s.competing_neighbours), nearest, in_field,
+                     _chance(s.mean_wrong_lock_fraction), _chance(s.max_wrong_lock_fraction)])
+    if rows:
+        lines.append(text_table(["id", "name", "mag", "nbrs", "competing", "nearest neighbour",
+                                 "in field", "mean", "max"], rows, "llrrrlrrr"))
+        lines.append("(in field: the fraction of the star's available time with a neighbour "
+                     "in the field; mean, max: the chance of a wrong lock over those epochs)")
     return "\n".join(lines)
 
 
@@ -182,6 +275,13 @@ def selection_text(s, catalog_out: str | None, saved: bool) -> str:
              "  chosen: " + ", ".join(f"{x.id}" + (f" {x.name}" if x.name else "")
                                       + ("*" if x.in_table_3_5 else "") for x in s.stars)
              + "  (* in Table 3-5)"]
+    if s.max_wrong_lock_fraction is not None:
+        lines.append(f"  left out for a mean wrong-lock chance over "
+                     f"{s.max_wrong_lock_fraction:g}: "
+                     + (f"{len(s.excluded)} star" + "s" * (len(s.excluded) > 1)
+                        if s.excluded else "none")
+                     + "".join(f"\n    {x.id}" + (f" {x.name}" if x.name else "")
+                               + f": {x.reason}" for x in s.excluded))
     where = (["selected_catalog.csv in the run"] if saved else []) + \
         ([catalog_out] if catalog_out else [])
     if where:

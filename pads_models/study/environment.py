@@ -22,17 +22,17 @@ def resolve(study: Study, path_text: str) -> Path:
     return path if path.is_absolute() else study.folder / path
 
 
-def load_catalog(study: Study, spec):
-    """The star catalogue of a ``CatalogSpec`` (a built-in name or a file) and its label: the
-    built-in name, or the path as the study writes it (the same from any working folder, so
-    that results recorded in runs compare equal)."""
+def load_catalog(study: Study, spec, key: str = "catalog.source"):
+    """The star catalogue of a ``CatalogSpec`` or ``SkySpec`` (a built-in name or a file) and
+    its label: the built-in name, or the path as the study writes it (the same from any
+    working folder, so that results recorded in runs compare equal); errors name ``key``."""
     from pads_models.ground import catalog
     source = spec.source
     path = catalog.BUILTIN[source] if source in catalog.BUILTIN else resolve(study, source)
     try:
         return catalog.load_catalog(path), source
     except catalog.CatalogError as exc:
-        raise PadsError(f"{exc} (catalog.source = {source!r})") from None
+        raise PadsError(f"{exc} ({key} = {source!r})") from None
 
 
 def magnitudes(cat, spec):

@@ -28,6 +28,11 @@ catalog:
   color_coefficient: 0.57    # m_inst = V + 0.57 (B-V) + offset, fitted to Table 3-5
   instrument_offset: 0 mag
 
+sky:                         # stars that can share the search field: wrong-star lock, Sec. 2.3.1
+  source: bright             # bright | table-3-5 | a pads-catalog/1 CSV file | none (no test)
+  mag_limit: 6.0 mag         # [L] instrument magnitude (catalog.color_coefficient); one 0.3 mag
+                             #   fainter than a +3.5 target wins < 1 search in 10^7
+
 tracker:
   outer_limit: 45 deg        # Sec. 2.2 / 3.2: +/-45 deg about the orthogonal axis
   inner_limit: 15 deg        # +/-15 deg in the local horizontal plane
@@ -50,3 +55,5 @@ requirement:
 selection:                   # --select-catalog
   max_stars: 50              # Sec. 5.2.1: a master catalogue of up to 50 stars
   target_available: 6        # [L] then add stars while they raise N toward Table 3-5's minimum
+  max_wrong_lock: 0.01       # [L] leave out stars whose mean chance of a wrong-star lock over
+                             #   their available epochs is over this fraction

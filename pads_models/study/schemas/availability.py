@@ -204,6 +204,15 @@ class CatalogSpec(StrictModel):
     instrument_offset: Quantity("magnitude") = 0.0
 
 
+class SkySpec(StrictModel):
+    """The stars that can share the search field (Sec. 2.3.1 wrong-star lock), whether or
+    not in the catalogue: ``source`` bright | table-3-5 | a catalog file | none (no test),
+    cut at the instrument magnitude ``mag_limit``."""
+
+    source: str = "bright"
+    mag_limit: Quantity("magnitude", minimum=0) = 6.0
+
+
 class TrackerSpec(StrictModel):
     outer_limit: GimbalLimit = DEFAULT_RULES.outer_limit_rad
     inner_limit: GimbalLimit = DEFAULT_RULES.inner_limit_rad
@@ -255,8 +264,12 @@ class Requirement(StrictModel):
 
 
 class SelectionSpec(StrictModel):
+    """``max_wrong_lock``: stars whose mean chance of a wrong-star lock over their available
+    epochs exceeds this fraction are not chosen."""
+
     max_stars: Annotated[int, Field(ge=3)] = 50
     target_available: Annotated[int, Field(ge=1)] = 6
+    max_wrong_lock: Annotated[float, Field(ge=0, le=1)] = 0.01
 
 
 class AvailabilityStudy(StudyHeader):
@@ -265,6 +278,7 @@ class AvailabilityStudy(StudyHeader):
     orbit: Orbit = GeoOrbit(type="geo")
     span: Span = Span()
     catalog: CatalogSpec = CatalogSpec()
+    sky: SkySpec = SkySpec()
     tracker: TrackerSpec = TrackerSpec()
     exclusions: Exclusions = Exclusions()
     requirement: Requirement = Requirement()
