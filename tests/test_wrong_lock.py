@@ -155,6 +155,45 @@ def test_selection_leaves_out_the_planted_stars(synthetic):
     assert len(everything.stars) == 0 and everything.coverage == 0.0
 
 
+def test_against_star_search_in_a_turning_field(monkeypatch):
+    """Random stars with neighbours at 0.1 to 0.4 deg, a zenith mount in a low orbit (the
+    field sweeps and rolls): every available star-epoch evaluated with star_search's own
+    field_offsets, in_field and wrong_lock_probability, in small chunks."""
+    rng = np.random.default_rng(11)
+    stars = rng.normal(size=(400, 3))
+    stars /= np.linalg.norm(stars, axis=1, keepdims=True)
+    mags = rng.uniform(1.0, 3.5, len(stars))
+    pick = rng.choice(len(stars), 120, replace=False)
+    nb = np.array([offset(stars[i], rng.uniform(0.1, 0.4), rng.uniform(0, 360)) for i in pick])
+    sky_mags = np.concatenate([mags, mags[pick] + rng.uniform(-0.1, 0.1, len(pick))])
+    sky = av.SearchSky(np.concatenate([stars, nb]), sky_mags,
+                       np.arange(1, len(stars) + len(pick) + 1), mags,
+                       np.arange(1, len(stars) + 1))
+    orbit, t = astro.equatorial(EPOCH, 1500e3), np.arange(0, 7000, 50.0)
+    mount = astro.tracker_mount([0, 0, -1], [1, 0, 0])
+    monkeypatch.setattr(av, "CHUNK_ELEMENTS", 4000)
+    result = av.analyse(orbit, mount, stars, mags, 3.5, GEOMETRY_ONLY, t, keep_pairs=True,
+                        sky=sky)
+    w = result.wrong_lock
+    epochs, kept = result.pairs
+    in_field, chance = np.zeros(len(stars), int), np.zeros(len(stars))
+    for e, j in zip(epochs, kept, strict=True):
+        if w.neighbours[j, 0] < 0:
+            continue
+        r, v = orbit.state_eci([t[e]])
+        c = mount @ astro.lvlh_from_eci(r, v)[0]
+        index = w.neighbours[j][w.neighbours[j] >= 0]
+        d1, d3 = ss.field_offsets(c @ stars[j], (sky.directions_eci[index] @ c.T)[None])
+        present = ss.in_field(d1, d3)[0]
+        in_field[j] += present.any()
+        chance[j] += ss.wrong_lock_probability(ss.mean_counts(mags[j]),
+                                               ss.mean_counts(sky_mags[index]), present)
+    fraction = w.epochs_in_field / np.maximum(result.available, 1)
+    assert w.epochs_in_field.sum() > 100 and ((fraction > 0) & (fraction < 1)).any()
+    assert np.array_equal(w.epochs_in_field, in_field)
+    assert np.allclose(w.chance_sum, chance, rtol=1e-9, atol=1e-12)
+
+
 def test_epoch_blocks_do_not_change_the_result(synthetic, monkeypatch):
     ids, stars, mags, sky, result = synthetic
     monkeypatch.setattr(av, "CHUNK_ELEMENTS", 50)

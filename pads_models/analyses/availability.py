@@ -149,8 +149,9 @@ class WrongLock:
 def field_neighbours(stars_eci: np.ndarray, stars_hip: np.ndarray, sky: SearchSky):
     """Sky stars within the field's half-diagonal of each star, not itself (the same
     non-zero HIP number, or within ``SAME_STAR_RAD``): (indices, separations in rad), each
-    (n, k) nearest first, padded with -1 and NaN, k >= 1.  Dot products in blocks (a k-d tree
-    would cost 0.5 s to import for a few milliseconds of search)."""
+    (n, k) nearest first, padded with -1 and NaN, k >= 1.  Dot products in blocks: the k-d
+    tree of ``star_search.sky_neighbours`` costs 0.45 to 0.8 s to import (scipy.spatial) for
+    a few milliseconds of search."""
     stars_eci, stars_hip = np.asarray(stars_eci, float), np.asarray(stars_hip)
     n = len(stars_eci)
     cos_radius = math.cos(sky.search.field_half_diagonal_rad)
@@ -181,50 +182,97 @@ _ERFC = np.frompyfunc(math.erfc, 1, 1)
 
 def beats_probability(mu_other, mu_target) -> np.ndarray:
     """``star_search.beats_probability`` (the normal approximation of two Poisson counts) with
-    math.erfc: scipy.special would cost 0.5 s to import, several times the whole test."""
+    math.erfc: importing scipy.special costs 0.25 to 0.5 s, more than the whole test."""
     mu_other, mu_target = np.asarray(mu_other, float), np.asarray(mu_target, float)
     z = (mu_other - mu_target) / np.sqrt(np.maximum(2.0 * (mu_other + mu_target), 1e-300))
     return 0.5 * np.asarray(_ERFC(-z), dtype=float)
 
 
+def tangent_basis(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors (e, f), each (n, 3), completing the unit vectors u (n, 3) to a
+    right-handed orthonormal set (e, f, u)."""
+    ref = np.where(np.abs(u[:, 2:]) < 0.9, [[0.0, 0.0, 1.0]], [[1.0, 0.0, 0.0]])
+    e = np.cross(ref, u)
+    e /= np.linalg.norm(e, axis=1, keepdims=True)
+    return e, np.cross(u, e)
+
+
 class _WrongLockAccumulator:
     """Sums over the chunks of ``analyse``: the field pointed at each available star with
-    neighbours, which are in it, and the chance of a wrong lock."""
+    neighbours, which are in it, and the chance of a wrong lock.
+
+    The boresight is the star itself, so the field axes x1' and n lie in its tangent plane
+    and the offsets of ``star_search.field_offsets`` are d1 = a (x1'.e) + b (x1'.f) and
+    d3 = a (n.e) + b (n.f) with a neighbour's fixed tangent-plane components (a, b) on a basis
+    (e, f) of the star: six matrix products a chunk and no arctangent.  On the SSU
+    axes at the gimbal angles of a direction u (``tracker_reference.sensor_axes``), with
+    r = cos eps_I = sqrt(u2^2 + u3^2): x1' = (r, -u1 u2 / r, -u1 u3 / r), n = (0, -u3, u2) / r.
+    A neighbour with sqrt(a^2 + b^2) within the half-width is in the field at any roll, so
+    only stars with a neighbour beyond it (``turns``) need the field's axes at all."""
 
     def __init__(self, sky: SearchSky, stars: np.ndarray, kept: np.ndarray):
         self.search = sky.search
         self.index, self.sep = field_neighbours(stars, sky.catalog_hip[kept], sky)
         valid = self.index >= 0
         self.valid, self.has = valid, valid.any(1)
-        self.eci = np.where(valid[..., None], sky.directions_eci[self.index], 0.0)
+        self.e, self.f = tangent_basis(stars)
+        eci = np.where(valid[..., None], sky.directions_eci[self.index], 0.0)
+        self.a = np.einsum("jkc,jc->jk", eci, self.e)
+        self.b = np.einsum("jkc,jc->jk", eci, self.f)
+        half_width = math.sin(sky.search.field_half_width_rad)
+        self.always = valid & (np.hypot(self.a, self.b) <= half_width)
+        self.turns = (valid & ~self.always).any(1)
         mu = np.where(valid, star_search.mean_counts(sky.magnitudes[self.index], sky.search), 0.0)
         mu_target = star_search.mean_counts(sky.catalog_magnitudes[kept], sky.search)
         self.beats = np.where(valid, beats_probability(mu, mu_target[:, None]), 0.0)
+        self.fixed_chance = 1.0 - np.prod(1.0 - self.beats, axis=1)
         n_k = len(kept)
         self.in_field = np.zeros(n_k, np.int64)
         self.chance_sum = np.zeros(n_k)
         self.chance_max = np.zeros(n_k)
 
-    def add(self, ti, ni, near, u_tracker, axes) -> None:
-        """Available star-epochs (chunk epoch ``ti``, chunk star ``ni``; ``near`` maps chunk
-        stars to kept stars) with the chunk's star directions ``u_tracker`` (u1, u2, u3, each
-        (n, m)) and tracker axes in ECI ``axes`` (x1, x2, x3, each (n, 3))."""
-        j = near[ni]
-        keep = self.has[j]
-        ti, ni, j = ti[keep], ni[keep], j[keep]
-        u = np.stack([c[ti, ni] for c in u_tracker], -1)              # the boresights
-        block = max(1, CHUNK_ELEMENTS // (9 * self.index.shape[1]))
-        for b in range(0, len(j), block):
-            t, s = ti[b:b + block], j[b:b + block]
-            frame = np.stack([a[t] for a in axes], 1)                  # (p, 3, 3)
-            nb = np.einsum("pci,pki->pkc", frame, self.eci[s])          # tracker axes
-            d1, d3 = star_search.field_offsets(u[b:b + block], nb)
-            present = star_search.in_field(d1, d3, self.search) & self.valid[s]
-            p = 1.0 - np.prod(np.where(present, 1.0 - self.beats[s], 1.0), axis=-1)
-            n = len(self.in_field)
-            self.in_field += np.bincount(s, present.any(1), n).astype(np.int64)
-            self.chance_sum += np.bincount(s, p, n)
-            np.maximum.at(self.chance_max, s, p)
+    def add(self, ok, near, u_tracker, axes) -> None:
+        """A chunk: ``ok`` (n, m) the available star-epochs, ``near`` (m,) its stars' kept
+        indices, ``u_tracker`` their directions (u1, u2, u3, each (n, m)) and ``axes`` the
+        tracker axes in ECI (x1, x2, x3, each (n, 3))."""
+        same = self.has[near] & ~self.turns[near]              # the same at every roll
+        fixed, count = near[same], ok[:, same].sum(0)
+        self.in_field[fixed] += count
+        self.chance_sum[fixed] += count * self.fixed_chance[fixed]
+        self.chance_max[fixed] = np.where(count > 0, self.fixed_chance[fixed],
+                                          self.chance_max[fixed])
+        turning = np.flatnonzero(self.turns[near])
+        if not turning.size:
+            return
+        roll = self._roll(near[turning], [x[:, turning] for x in u_tracker], axes)
+        ti, c = np.nonzero(ok[:, turning])
+        j = near[turning[c]]
+        block = max(1, CHUNK_ELEMENTS // (3 * self.index.shape[1]))
+        for start in range(0, len(j), block):
+            part = slice(start, start + block)
+            x1e, x1f, ne, nf = (x[ti[part], c[part], None] for x in roll)
+            s = j[part]
+            a, b = self.a[s], self.b[s]
+            present = star_search.in_field(a * x1e + b * x1f, a * ne + b * nf, self.search)
+            self._accumulate(s, self.always[s] | (present & self.valid[s]))
+
+    def _roll(self, j, u, axes) -> tuple[np.ndarray, ...]:
+        """(x1'.e, x1'.f, n.e, n.f), each (n, m), for the kept stars j (m,) at their
+        tracker-axis directions u (u1, u2, u3, each (n, m)) in a chunk's tracker axes."""
+        u1, u2, u3 = u
+        r = np.hypot(u2, u3)
+        e = [a @ self.e[j].T for a in axes]                            # axis c . e, (n, m)
+        f = [a @ self.f[j].T for a in axes]
+        c1, c2 = u1 * u2 / r, u1 * u3 / r
+        return (r * e[0] - c1 * e[1] - c2 * e[2], r * f[0] - c1 * f[1] - c2 * f[2],
+                (u2 * e[2] - u3 * e[1]) / r, (u2 * f[2] - u3 * f[1]) / r)
+
+    def _accumulate(self, j, present) -> None:
+        p = 1.0 - np.prod(np.where(present, 1.0 - self.beats[j], 1.0), axis=-1)
+        count = len(self.in_field)
+        self.in_field += np.bincount(j, present.any(1), count).astype(np.int64)
+        self.chance_sum += np.bincount(j, p, count)
+        np.maximum.at(self.chance_max, j, p)
 
     def result(self) -> WrongLock:
         return WrongLock(self.index, self.sep, self.beats, self.in_field, self.chance_sum,
@@ -460,12 +508,11 @@ def analyse(orbit, C_tracker_from_pads: np.ndarray, stars_eci: np.ndarray, magni
         n_available[start:start + n] = ok.sum(1)
         separated[start:start + n] = separated_triple(
             ok, separation_graph(s_near, rules.separation_rad))
-        if keep_pairs or lock is not None:
-            ta, na = np.nonzero(ok)
         if keep_pairs:
+            ta, na = np.nonzero(ok)
             kept_pairs.append(((ta + start).astype(np.int32), near[na].astype(np.int32)))
         if lock is not None:
-            lock.add(ta, na, near, (u1, u2, u3), axes)
+            lock.add(ok, near, (u1, u2, u3), axes)
         if progress:
             progress(n)
     pairs = None
