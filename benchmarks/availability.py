@@ -5,10 +5,13 @@
 * SSO (800 km) over one day at 10 s steps: goal < 3 s.
 
 Each command runs REPEAT times in fresh processes, saved into a temporary study database
-(as a user runs it) and with --no-save; prints min / median / max and the goal.  --profile
-runs each analysis once in this process under cProfile and prints where the time goes.
+(as a user runs it), with --no-save, and with --no-save --sky none (without the wrong-star-lock
+test, to show its cost); prints min / median / max and the goal.  --in-process times the
+commands in this process (imports paid once), with and without the sky, so the difference is
+the test's own cost.  --profile runs each analysis once in this process under cProfile and
+prints where the time goes.
 
-Usage: .venv/bin/python benchmarks/availability.py [--repeat N] [--profile]
+Usage: .venv/bin/python benchmarks/availability.py [--repeat N] [--in-process] [--profile]
 """
 
 from __future__ import annotations
@@ -41,6 +44,22 @@ def timed(argv: list[str]) -> float:
     return time.perf_counter() - t0
 
 
+def in_process(argv: list[str], repeat: int) -> float:
+    """Minimum time of the command run in this process (after a warm-up run)."""
+    from pads_cli.main import cli
+    times = []
+    with open(os.devnull, "w") as sink:
+        stdout, sys.stdout = sys.stdout, sink
+        try:
+            for _ in range(repeat + 1):
+                t0 = time.perf_counter()
+                cli(argv + ["--no-save", "--format", "json"], standalone_mode=False)
+                times.append(time.perf_counter() - t0)
+        finally:
+            sys.stdout = stdout
+    return min(times[1:])
+
+
 def profile(argv: list[str]) -> None:
     from pads_cli.main import cli
     profiler = cProfile.Profile()
@@ -56,12 +75,22 @@ def profile(argv: list[str]) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--in-process", action="store_true")
     parser.add_argument("--profile", action="store_true")
     args = parser.parse_args()
     print(f"load average {os.getloadavg()[0]:.2f}, {os.cpu_count()} cores")
+    if args.in_process:
+        for name, (argv, _) in CASES.items():
+            with_sky = in_process(argv, args.repeat)
+            without = in_process(argv + ["--sky", "none"], args.repeat)
+            print(f"{name} [in process, min of {args.repeat}]: {with_sky:.3f} s, with --sky "
+                  f"none {without:.3f} s: the wrong-star-lock test {with_sky - without:+.3f} s")
+        print(f"load average {os.getloadavg()[0]:.2f}")
+        return
     with tempfile.TemporaryDirectory() as db:
         for name, (argv, goal) in CASES.items():
-            for label, extra in (("saved", ["--db", db]), ("--no-save", ["--no-save"])):
+            for label, extra in (("saved", ["--db", db]), ("--no-save", ["--no-save"]),
+                                 ("--no-save --sky none", ["--no-save", "--sky", "none"])):
                 timed(argv + extra)                                   # warm the caches
                 times = [timed(argv + extra) for _ in range(args.repeat)]
                 verdict = "ok" if statistics.median(times) < goal else "OVER"
