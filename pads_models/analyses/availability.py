@@ -247,14 +247,15 @@ class _WrongLockAccumulator:
         roll = self._roll(near[turning], [x[:, turning] for x in u_tracker], axes)
         ti, c = np.nonzero(ok[:, turning])
         j = near[turning[c]]
-        block = max(1, CHUNK_ELEMENTS // (3 * self.index.shape[1]))
+        k = int(self.valid[near[turning]].sum(1).max())        # padding beyond is unused
+        block = max(1, CHUNK_ELEMENTS // (3 * k))
         for start in range(0, len(j), block):
             part = slice(start, start + block)
             x1e, x1f, ne, nf = (x[ti[part], c[part], None] for x in roll)
             s = j[part]
-            a, b = self.a[s], self.b[s]
+            a, b = self.a[s, :k], self.b[s, :k]
             present = star_search.in_field(a * x1e + b * x1f, a * ne + b * nf, self.search)
-            self._accumulate(s, self.always[s] | (present & self.valid[s]))
+            self._accumulate(s, self.always[s, :k] | (present & self.valid[s, :k]), k)
 
     def _roll(self, j, u, axes) -> tuple[np.ndarray, ...]:
         """(x1'.e, x1'.f, n.e, n.f), each (n, m), for the kept stars j (m,) at their
@@ -267,8 +268,9 @@ class _WrongLockAccumulator:
         return (r * e[0] - c1 * e[1] - c2 * e[2], r * f[0] - c1 * f[1] - c2 * f[2],
                 (u2 * e[2] - u3 * e[1]) / r, (u2 * f[2] - u3 * f[1]) / r)
 
-    def _accumulate(self, j, present) -> None:
-        p = 1.0 - np.prod(np.where(present, 1.0 - self.beats[j], 1.0), axis=-1)
+    def _accumulate(self, j, present, k: int) -> None:
+        """Star-epochs of kept stars j with their first k neighbours ``present`` (p, k)."""
+        p = 1.0 - np.prod(np.where(present, 1.0 - self.beats[j, :k], 1.0), axis=-1)
         count = len(self.in_field)
         self.in_field += np.bincount(j, present.any(1), count).astype(np.int64)
         self.chance_sum += np.bincount(j, p, count)
