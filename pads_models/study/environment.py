@@ -24,9 +24,9 @@ def resolve(study: Study, path_text: str) -> Path:
 
 
 def load_catalog(study: Study, spec, key: str = "catalog.source"):
-    """The star catalogue of a ``CatalogSpec`` (a built-in name or a file) and its label: the
-    built-in name, or the path as the study writes it (the same from any working folder, so
-    that results recorded in runs compare equal); errors name ``key``."""
+    """The star catalogue of a ``CatalogSpec`` or ``SkySpec`` (a built-in name or a file) and
+    its label: the built-in name, or the path as the study writes it (the same from any
+    working folder, so that results recorded in runs compare equal); errors name ``key``."""
     from pads_models.ground import catalog
     source = spec.source
     path = catalog.BUILTIN[source] if source in catalog.BUILTIN else resolve(study, source)
