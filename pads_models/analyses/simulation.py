@@ -49,6 +49,8 @@ import numpy as np
 from pads_models import checks
 from pads_models.analyses import acquisition, filter_states
 from pads_models.flight import gyro_reference, kalman, tracker_reference
+from pads_models.flight.filter_arithmetic import MAX_FILTER_WORD_BITS, FilterArithmetic
+from pads_models.flight.word import Arithmetic
 from pads_models.ground.rotations import (
     dcm_from_esp,
     esp_conjugate,
@@ -204,6 +206,30 @@ def check_schedule(duration_s: float, level1_s: float, update_interval_s: float)
 
 
 @dataclass(frozen=True)
+class FlightComputerConfig:
+    """The arithmetic of the flight algorithms (report Sec. 2.3.5, 5.0: the DPA's double
+    precision on 16-bit words): ``gyro_reference`` (``flight.word.Arithmetic``; None: the
+    exact float64 closed form, normalised every cycle) recomputes each interval's attitude
+    in its words (``gyro_reference.in_arithmetic``); ``filter`` (None: float64) rounds every
+    stored quantity of the Kalman filter into its words (``flight.filter_arithmetic``).  The
+    transition matrix and any extra calibration states stay float64."""
+
+    gyro_reference: Arithmetic | None = None
+    filter: Arithmetic | None = None
+
+    def __post_init__(self):
+        for name in ("gyro_reference", "filter"):
+            value = getattr(self, name)
+            if value is not None and not isinstance(value, Arithmetic):
+                raise ValueError(f"flight.{name}: expected an Arithmetic or None")
+        if self.filter is not None and self.filter.kind == "fixed" and \
+                self.filter.word_bits > MAX_FILTER_WORD_BITS:
+            raise ValueError(f"flight.filter.word_bits: the filter's fixed-point words are "
+                             f"emulated exactly up to {MAX_FILTER_WORD_BITS} bits, got "
+                             f"{self.filter.word_bits}")
+
+
+@dataclass(frozen=True)
 class SimulationConfig:
     duration_s: float = 7200.0
     level1_s: float = gyro_model.LEVEL1_CYCLE_S
@@ -217,6 +243,7 @@ class SimulationConfig:
     gyro: GyroConfig = field(default_factory=GyroConfig)
     tracker: TrackerConfig = field(default_factory=TrackerConfig)
     filter: FilterConfig = field(default_factory=FilterConfig)
+    flight: FlightComputerConfig = field(default_factory=FlightComputerConfig)
 
     def __post_init__(self):
         check_schedule(self.duration_s, self.level1_s, self.update_interval_s)
@@ -228,7 +255,7 @@ class SimulationConfig:
         checks.fields(self, checks.non_negative, "limit_cycle_rate_rad_per_s",
                       "limit_cycle_amplitude_rad")
         for name, kind in (("gyro", GyroConfig), ("tracker", TrackerConfig),
-                           ("filter", FilterConfig)):
+                           ("filter", FilterConfig), ("flight", FlightComputerConfig)):
             if not isinstance(getattr(self, name), kind):
                 raise ValueError(f"{name}: expected a {kind.__name__}")
         filter_states.filter_states(self)          # a considered source needs a magnitude
@@ -470,6 +497,16 @@ def simulate_batch(config: SimulationConfig, env: Environment,
         gyro_cal = bool(set(xs.estimate) & set(filter_states.GYRO_ESTIMATES))
         gyro_cols = [xs.entries[i] for i in xs.gyro_index]     # estimated or considered
         C_hist = {"error": [], "sigma": []}
+    # the filter's arithmetic: its fixed-point scales from P0 and R (flight.filter_arithmetic)
+    fa = None if config.flight.filter is None else FilterArithmetic.of(
+        config.flight.filter, np.sqrt(np.diagonal(P[0])), f.r_rad)
+    lost_in = ""
+    if fa is not None:
+        P = fa.covariance(P)
+        p_hat = fa.attitude(p_hat)
+        fl = config.flight.filter
+        lost_in = f" in the filter's {fl.word_bits}-bit " + \
+            ("fixed-point words" if fl.kind == "fixed" else "floats")
     P_initial = P[0].copy()
     counter = gyro_model.PulseCounter(disp.gyro, g.pulse_weight_rad)
     prev_star = np.full(n_runs, -1)
@@ -499,6 +536,8 @@ def simulate_batch(config: SimulationConfig, env: Environment,
             axes_hat, G_run = _calibrated_gyros(xs, cal_hat, axes_nominal)
         interval = gyro_reference.propagate_interval(p_hat, b_hat, pulses, G_run,
                                                      g.pulse_weight_rad, dt)
+        if config.flight.gyro_reference is not None:
+            interval = gyro_reference.in_arithmetic(interval, config.flight.gyro_reference, dt)
         # ---- Level 2: star selection before the update, with the attitude estimate
         j_sel = max(0, n_per - lead_steps)
         lead_s = (n_per - j_sel) * dt
@@ -520,7 +559,7 @@ def simulate_batch(config: SimulationConfig, env: Environment,
                 interval.p, interval.omega_rad_per_s, G_run, pulses * g.pulse_weight_rad,
                 axes_nominal, dt, gyro_cols)
             phi = xs.transition(phi, psi)
-        P = kalman.propagate_covariance(P, phi, Q)
+        P = kalman.propagate_covariance(P, phi, Q, fa)
         v = env.velocity_m_per_s[u]
         a = _aberrate(env.star_eci[np.maximum(star, 0)], v)
         # ---- acquisition (Level 2's slew and search): what the tracker locks on
@@ -552,13 +591,13 @@ def simulate_batch(config: SimulationConfig, env: Environment,
         P_safe = np.where(alive[:, None, None], P, np.eye(n_x))
         r_alive = np.where(alive[:, None], residual, 0.0)
         n_update = None if xs is None else xs.n_update
-        upd = _update(P_safe, H, R_run, r_alive, f.joseph, n_update)
+        upd = _update(P_safe, H, R_run, r_alive, f.joseph, n_update, fa)
         applied = measured & tracked & alive
         far = applied & (np.abs(residual).max(-1) > f.iterate_above_rad)
         if far.any():
             upd = _iterated_update(upd, far, xs, None if xs is None else cal_hat, obs, p_minus,
                                    b_hat, a, C_tracker_from_pads, P_safe, R_run, f.joseph,
-                                   n_update)
+                                   n_update, fa)
         # the residual test: a measurement whose NIS passes the gate is rejected, unused
         gated = applied & (upd.nis > f.residual_gate_nis) if f.residual_gate is not None \
             else np.zeros(n_runs, bool)
@@ -571,9 +610,9 @@ def simulate_batch(config: SimulationConfig, env: Environment,
         rejections = np.where(reset, 0, rejections)
         dx = np.where(do[:, None], upd.dx, 0.0)
         if xs is None:
-            p_hat, b_hat = kalman.correct(p_minus, b_hat, dx)
+            p_hat, b_hat = kalman.correct(p_minus, b_hat, dx, fa)
         else:
-            p_hat, b_hat = kalman.correct(p_minus, b_hat, dx[:, :6])
+            p_hat, b_hat = kalman.correct(p_minus, b_hat, dx[:, :6], fa)
             cal_hat = cal_hat + dx[:, 6:xs.n_update]
             dead = ~alive[:, None]
             C_hist["error"].append(np.where(dead, np.nan, cal_truth - cal_hat))
@@ -596,9 +635,11 @@ def simulate_batch(config: SimulationConfig, env: Environment,
                         & (~do | (upd.nis < f.nis_limit)))
         for r in np.flatnonzero(bad):
             failed_at[r] = times[-1]
-            failure[r] = ("covariance not positive definite" if not kalman.positive_definite(
-                P[r:r + 1])[0] else "innovation far outside its covariance "
-                f"(NIS {upd.nis[r]:.3g})" if do[r] and upd.nis[r] >= f.nis_limit else "NaN state")
+            failure[r] = (
+                "covariance not positive definite" + lost_in
+                if not kalman.positive_definite(P[r:r + 1])[0] else
+                f"innovation far outside its covariance (NIS {upd.nis[r]:.3g})"
+                if do[r] and upd.nis[r] >= f.nis_limit else "NaN state")
         alive &= ~bad
         nan = ~alive
         for key, value in (("t_s", np.full(n_runs, times[-1])), ("error_pre_rad", err_pre),
@@ -689,15 +730,18 @@ def _measurement(xs, cal_hat, obs, p, star_dir, C_tracker_from_pads):
     return residual, kalman.measurement_matrix(u_hat, C_tracker_from_pads), u_hat
 
 
-def _update(P, H, R, residual, joseph, n_update) -> kalman.Update:
-    """``kalman.update``, the extra states after ``n_update`` considered (None: none)."""
+def _update(P, H, R, residual, joseph, n_update, fa=None) -> kalman.Update:
+    """``kalman.update``, the extra states after ``n_update`` considered (None: none), in
+    the filter's arithmetic ``fa`` (None: float64)."""
+    if fa is not None:
+        return kalman.update(P, H, R, residual, joseph, n_update, arithmetic=fa)
     if n_update is None:
         return kalman.update(P, H, R, residual, joseph)
     return kalman.update(P, H, R, residual, joseph, n_update)
 
 
 def _iterated_update(upd, rows, xs, cal_hat, obs, p_minus, b_hat, star_dir,
-                     C_tracker_from_pads, P, R, joseph, n_update) -> kalman.Update:
+                     C_tracker_from_pads, P, R, joseph, n_update, fa=None) -> kalman.Update:
     """The update of the runs ``rows`` iterated (Gauss-Newton, the iterated extended Kalman
     filter): H and the residual taken again at the corrected state x_i, dx_{i+1} =
     K_i (r(x_i) + H_i dx_i), ``ITERATIONS`` times.  Linearised about the prediction, a
@@ -705,11 +749,11 @@ def _iterated_update(upd, rows, xs, cal_hat, obs, p_minus, b_hat, star_dir,
     the covariance does not hold; each pass squares the relative error.  The NIS stays the
     prediction's (the residual test's)."""
     for _ in range(ITERATIONS):
-        p_i = kalman.correct(p_minus, b_hat, upd.dx[:, :6])[0]
+        p_i = kalman.correct(p_minus, b_hat, upd.dx[:, :6], fa)[0]
         cal_i = None if xs is None else cal_hat + upd.dx[:, 6:xs.n_update]
         r_i, H_i, _ = _measurement(xs, cal_i, obs, p_i, star_dir, C_tracker_from_pads)
         nu = np.where(rows[:, None], r_i + np.einsum("rij,rj->ri", H_i, upd.dx), 0.0)
-        again = _update(P, H_i, R, nu, joseph, n_update)
+        again = _update(P, H_i, R, nu, joseph, n_update, fa)
         upd = kalman.Update(np.where(rows[:, None, None], again.P, upd.P),
                             np.where(rows[:, None], again.dx, upd.dx), upd.innovation_cov,
                             upd.nis)

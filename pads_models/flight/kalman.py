@@ -121,5 +121,11 @@ def positive_definite(P: np.ndarray) -> np.ndarray:
 
 
 def nees(error: np.ndarray, P: np.ndarray) -> np.ndarray:
-    """Normalised estimation error squared e^T P^-1 e over the trailing dimension."""
-    return np.einsum("ri,ri->r", error, np.linalg.solve(P, error[..., None])[..., 0])
+    """Normalised estimation error squared e^T P^-1 e over the trailing dimension; NaN where
+    P is not positive definite (a covariance lost to a short word)."""
+    ok = positive_definite(P)
+    if ok.all():
+        return np.einsum("ri,ri->r", error, np.linalg.solve(P, error[..., None])[..., 0])
+    safe = np.where(ok[:, None, None], P, np.eye(P.shape[-1]))
+    out = np.einsum("ri,ri->r", error, np.linalg.solve(safe, error[..., None])[..., 0])
+    return np.where(ok, out, np.nan)

@@ -179,7 +179,8 @@ class Plan:
 
         m = study.model
         self.study = study
-        self.config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter)
+        self.config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter,
+                                        m.flight)
         self.metrics = metrics_config(m.metrics)
         e = m.environment
         self.sky = environment.sky(study, e.orbit, e.start, self.config.duration_s, e.catalog,

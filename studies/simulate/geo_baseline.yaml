@@ -89,6 +89,11 @@ filter:
   iterate_above: 0.1 deg          # assumption: a larger residual is re-linearised (iterated update)
   reset_after: 3                  # assumption: P back to P0 after 3 rejections in a row (0: never)
 
+flight:                           # the flight algorithms' arithmetic (Sec. 2.3.5, 5.0; docs/simulation.md)
+  gyro_reference: {arithmetic: float64, renormalize_every: 1}   # or fixed (word_bits 8-64, rounding) / float32
+  filter: {arithmetic: float64}   # or fixed (word_bits 8-53, rounding round|truncate) / float32;
+                                  # the DPA's double precision on 16-bit words is fixed, 32 bits
+
 metrics:
   threshold: 10 arcsec
   steady_state_window: 1 hr

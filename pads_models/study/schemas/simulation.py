@@ -264,6 +264,63 @@ class FilterSpec(StrictModel):
         return {k: _state_value(k, "q", v.q) for k, v in self.states.items() if v.q is not None}
 
 
+class GyroReferenceArithmeticSpec(StrictModel):
+    """The gyro reference's arithmetic (``flight.word.Arithmetic``): float64 with
+    renormalisation every cycle is the simulation's exact closed form."""
+
+    arithmetic: Literal["float64", "float32", "fixed"] = "float64"
+    word_bits: IntBetween(8, 64, "word length in bits") | None = None
+    rounding: Literal["round", "truncate"] = "round"
+    renormalize_every: IntBetween(0, 1_000_000, "renormalisation period in Level-1 cycles",
+                                  "0: never") = 1
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        self.value()
+        return self
+
+    def value(self):
+        from pads_models.flight.word import Arithmetic
+        if self.arithmetic == "float64" and self.renormalize_every == 1 and \
+                self.word_bits in (None, 64) and self.rounding == "round":
+            return None
+        return Arithmetic.of(self.arithmetic, self.word_bits, self.rounding,
+                             self.renormalize_every)
+
+
+class FilterArithmeticSpec(StrictModel):
+    """The Kalman filter's arithmetic (``flight.filter_arithmetic``): every stored quantity
+    rounded into float32 or fixed-point words of up to 53 bits."""
+
+    arithmetic: Literal["float64", "float32", "fixed"] = "float64"
+    word_bits: IntBetween(8, 53, "word length in bits", "the filter's words are emulated in "
+                          "float64, exact to 53 bits") | None = None
+    rounding: Literal["round", "truncate"] = "round"
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        self.value()
+        return self
+
+    def value(self):
+        from pads_models.flight.word import Arithmetic
+        if self.arithmetic == "float64" and self.word_bits in (None, 64) and \
+                self.rounding == "round":
+            return None
+        return Arithmetic.of(self.arithmetic, self.word_bits, self.rounding)
+
+
+class FlightSpec(StrictModel):
+    """The arithmetic of the flight algorithms (Sec. 2.3.5, 5.0: the DPA's double precision
+    on 16-bit words is 32-bit fixed point); float64 by default."""
+
+    gyro_reference: GyroReferenceArithmeticSpec = GyroReferenceArithmeticSpec()
+    filter: FilterArithmeticSpec = FilterArithmeticSpec()
+
+    def config(self) -> sim.FlightComputerConfig:
+        return sim.FlightComputerConfig(self.gyro_reference.value(), self.filter.value())
+
+
 class CumulativeSpec(StrictModel):
     power: Annotated[float, Field(ge=0)] = 1.0
     start: Quantity("time", minimum=0) = 0.0
@@ -283,7 +340,7 @@ class MetricsSpec(StrictModel):
 
 
 def simulation_config(run: RunSpec, vehicle: VehicleSpec, gyro: GyroSpec, tracker: TrackerSpec,
-                      filt: FilterSpec) -> sim.SimulationConfig:
+                      filt: FilterSpec, flight: FlightSpec | None = None) -> sim.SimulationConfig:
     """The library configuration of the validated sections."""
     from pads_models.ground.astro import tracker_mount
     ind = tracker.inductosyn
@@ -324,7 +381,8 @@ def simulation_config(run: RunSpec, vehicle: VehicleSpec, gyro: GyroSpec, tracke
             residual_gate=None if filt.residual_gate == "none" else float(filt.residual_gate),
             iterate_above_rad=filt.iterate_above, reset_after=filt.reset_after,
             estimate=tuple(filt.estimate), consider=tuple(filt.consider),
-            state_p0=tuple(filt.state_p0.items()), state_q=tuple(filt.state_q.items())))
+            state_p0=tuple(filt.state_p0.items()), state_q=tuple(filt.state_q.items())),
+        flight=(flight or FlightSpec()).config())
 
 
 def metrics_config(m: MetricsSpec) -> MetricsConfig:
@@ -374,6 +432,7 @@ class SimulationStudy(StudyHeader):
     gyro: GyroSpec = GyroSpec()
     tracker: TrackerSpec = TrackerSpec()
     filter: FilterSpec = FilterSpec()
+    flight: FlightSpec = FlightSpec()
     metrics: MetricsSpec = MetricsSpec()
 
     @model_validator(mode="after")
