@@ -36,6 +36,14 @@ def test_detection_probability_is_the_poisson_tail():
     assert ss.detection_probability(5.5, s) < 1e-12
 
 
+def test_beats_probability_is_the_normal_cdf():
+    from scipy.special import ndtr
+    mu_o = np.array([100.0, 300.0, 320.0, 850.0, 2000.0])
+    mu_t = np.array([[300.0], [850.0]])
+    expected = ndtr((mu_o - mu_t) / np.sqrt(mu_o + mu_t))
+    assert np.allclose(ss.beats_probability(mu_o, mu_t), expected, rtol=1e-12, atol=1e-300)
+
+
 def test_beats_probability_against_a_monte_carlo():
     rng = np.random.default_rng(3)
     mu_t, mu_o = 300.0, 320.0

@@ -122,9 +122,8 @@ def test_poisson_chances_near_equal_brightness(synthetic):
     assert 0.5 < expected < 0.99
     assert result.mean_wrong_lock[j] == pytest.approx(float(expected), rel=1e-12)
     assert result.wrong_lock.beats[j, 0] == pytest.approx(float(expected), rel=1e-12)
-    faint = av.beats_probability(ss.mean_counts(2.05), mu_t)
-    assert 1e-3 < faint < 0.5 and faint == pytest.approx(ss.beats_probability(
-        ss.mean_counts(2.05), mu_t), rel=1e-12)
+    faint = float(ss.beats_probability(ss.mean_counts(2.05), mu_t))
+    assert 1e-3 < faint < 0.5
     competing = result.wrong_lock.competing
     assert competing[j, 0] and competing[ids.index("P1"), 0]
     assert not competing[ids.index("P2"), 0]

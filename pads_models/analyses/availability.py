@@ -177,17 +177,6 @@ def field_neighbours(stars_eci: np.ndarray, stars_hip: np.ndarray, sky: SearchSk
     return index, separation
 
 
-_ERFC = np.frompyfunc(math.erfc, 1, 1)
-
-
-def beats_probability(mu_other, mu_target) -> np.ndarray:
-    """``star_search.beats_probability`` (the normal approximation of two Poisson counts) with
-    math.erfc: importing scipy.special costs 0.25 to 0.5 s, more than the whole test."""
-    mu_other, mu_target = np.asarray(mu_other, float), np.asarray(mu_target, float)
-    z = (mu_other - mu_target) / np.sqrt(np.maximum(2.0 * (mu_other + mu_target), 1e-300))
-    return 0.5 * np.asarray(_ERFC(-z), dtype=float)
-
-
 def tangent_basis(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Two unit vectors (e, f), each (n, 3), completing the unit vectors u (n, 3) to a
     right-handed orthonormal set (e, f, u)."""
@@ -224,7 +213,8 @@ class _WrongLockAccumulator:
         self.turns = (valid & ~self.always).any(1)
         mu = np.where(valid, star_search.mean_counts(sky.magnitudes[self.index], sky.search), 0.0)
         mu_target = star_search.mean_counts(sky.catalog_magnitudes[kept], sky.search)
-        self.beats = np.where(valid, beats_probability(mu, mu_target[:, None]), 0.0)
+        self.beats = np.where(valid, star_search.beats_probability(mu, mu_target[:, None]),
+                              0.0)
         self.fixed_chance = 1.0 - np.prod(1.0 - self.beats, axis=1)
         n_k = len(kept)
         self.in_field = np.zeros(n_k, np.int64)

@@ -117,11 +117,15 @@ def detection_probability(magnitude, search: SearchConfig = SearchConfig(),
     return poisson.sf(math.ceil(threshold_counts(search, phot)) - 1, mu)
 
 
+_ERFC = np.frompyfunc(math.erfc, 1, 1)       # scipy.special would cost 0.25-0.5 s to import
+
+
 def beats_probability(mu_other, mu_target) -> np.ndarray:
-    """P(a star of mean count mu_other gives the larger pulse than one of mu_target)."""
-    from scipy.special import ndtr
+    """P(a star of mean count mu_other gives the larger pulse than one of mu_target):
+    Phi(z) = erfc(-z / sqrt 2) / 2 with z = (mu_other - mu_target) / sqrt(mu_other + mu_target)."""
     mu_other, mu_target = np.asarray(mu_other, float), np.asarray(mu_target, float)
-    return ndtr((mu_other - mu_target) / np.sqrt(np.maximum(mu_other + mu_target, 1e-300)))
+    z = (mu_other - mu_target) / np.sqrt(np.maximum(2.0 * (mu_other + mu_target), 1e-300))
+    return 0.5 * np.asarray(_ERFC(-z), dtype=float)
 
 
 def wrong_lock_probability(mu_target, mu_neighbours, present) -> np.ndarray:
