@@ -160,14 +160,22 @@ def db(tmp_path_factory):
 
 def stored_attitude(db, run: int, field: str):
     """The run's attitude read straight from its MCAP file: log times (ns), t_s, p."""
+    from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
     from mcap.reader import make_reader
-    times, t_s, p = [], [], []
+    times, t_s, p, decoder = [], [], [], None
     with open(db.db / "runs" / db.sim / "timeseries.mcap", "rb") as fh:
-        for _, _, msg in make_reader(fh).iter_messages(topics=[f"/run_{run:04d}/attitude"]):
-            body = json.loads(msg.data)
+        for schema, _, msg in make_reader(fh).iter_messages(
+                topics=[f"/run_{run:04d}/attitude"]):
+            if decoder is None:                 # google.protobuf's, not pads' own reader
+                pool = descriptor_pool.DescriptorPool()
+                for file in descriptor_pb2.FileDescriptorSet.FromString(schema.data).file:
+                    pool.Add(file)
+                decoder = message_factory.GetMessageClass(
+                    pool.FindMessageTypeByName(schema.name)).FromString
+            body = decoder(msg.data)
             times.append(msg.log_time)
-            t_s.append(body["t_s"])
-            p.append(body[field])
+            t_s.append(body.t_s)
+            p.append(list(getattr(body, field)))
     return np.array(times), np.array(t_s), np.array(p)
 
 

@@ -46,8 +46,10 @@ def test_json_contract_and_stored_results(pads):
     assert (run / "figure_3_2.png").read_bytes()[:4] == b"\x89PNG"
 
 
-def test_mcap_is_readable_with_json_schemas(pads):
+def test_mcap_is_readable_with_protobuf_schemas(pads):
     from mcap.reader import make_reader
+
+    from pads_models.db.timeseries import decode
     doc = pads.json("simulate", "--runs", "3", "--duration", "30 min", "--set",
                     "run.timeseries_runs=2")
     with open(pads.db / "runs" / doc["run_id"] / "timeseries.mcap", "rb") as fh:
@@ -57,10 +59,10 @@ def test_mcap_is_readable_with_json_schemas(pads):
         assert topics == {f"/run_000{i}/{k}" for i in range(2)
                           for k in ("tf", "line_of_sight", "attitude", "rates", "gimbals",
                                     "updates")}
-        assert all(s.encoding == "jsonschema" for s in summary.schemas.values())
+        assert all(s.encoding == "protobuf" for s in summary.schemas.values())
         assert {s.name for s in summary.schemas.values()} >= {"foxglove.FrameTransforms",
                                                              "foxglove.PoseInFrame"}
-        messages = [json.loads(m.data) for _, _, m in reader.iter_messages(
+        messages = [decode(s, c, m.data) for s, c, m in reader.iter_messages(
             topics=["/run_0000/updates"])]
     assert [m["t_s"] for m in messages] == [300.0 * k for k in range(1, 7)]
     assert all({"sigma_x_arcsec", "sigma_y_arcsec", "sigma_z_arcsec"} <= set(m)
@@ -79,6 +81,8 @@ def test_same_seed_same_bits_with_any_number_of_workers(pads):
     for table in ("updates", "runs"):
         assert _table_digest(pads, one["run_id"], table) == _table_digest(pads, two["run_id"],
                                                                           table)
+    mcap = [(pads.db / "runs" / r["run_id"] / "timeseries.mcap").read_bytes() for r in (one, two)]
+    assert mcap[0] == mcap[1]
     other = pads.json("simulate", *args, "--seed", "2")
     assert _table_digest(pads, one["run_id"], "updates") != _table_digest(pads, other["run_id"],
                                                                           "updates")

@@ -1,6 +1,8 @@
-"""The MCAP time series (pads_models.db.timeseries): Foxglove's own schemas for the frames and
-the line of sight, the numeric channels, read back with the ``mcap`` reader and checked
-against the run's attitude (recomputed from its seeds: the same bits) and its Parquet tables."""
+"""The MCAP time series (pads_models.db.timeseries): Foxglove's own protobuf schemas for the
+frames and the line of sight, the numeric channels, read back with the ``mcap`` reader and
+decoded independently of the writer (Foxglove's own classes, ``foxglove_schemas_protobuf``,
+and classes google.protobuf builds from the file's schema records), checked against the
+run's attitude (recomputed from its seeds: the same bits) and its Parquet tables."""
 
 import json
 
@@ -112,31 +114,63 @@ def _read(path):
         return summary, messages
 
 
-def _check(value, schema, where=""):
-    """A small JSON-schema check (type, properties, required, items): enough for the
-    Foxglove schemas and ours."""
-    types = schema.get("type")
-    types = [types] if isinstance(types, str) else types or []
-    python = {"number": (int, float), "integer": int, "string": str, "object": dict,
-              "array": list, "boolean": bool, "null": type(None)}
-    if types:
-        assert any(isinstance(value, python[t]) and not (t in ("number", "integer")
-                   and isinstance(value, bool)) for t in types), (where, value, types)
-    if isinstance(value, dict):
-        for key in schema.get("required", []):
-            assert key in value, (where, key)
-        for key, sub in schema.get("properties", {}).items():
-            if key in value:
-                _check(value[key], sub, f"{where}.{key}")
-        assert set(value) <= set(schema.get("properties", value)), (where, set(value))
-    if isinstance(value, list) and "items" in schema:
-        for i, item in enumerate(value):
-            _check(item, schema["items"], f"{where}[{i}]")
+def _descriptor_set(message_class):
+    """The FileDescriptorSet of a generated protobuf class, its dependencies first."""
+    from google.protobuf import descriptor_pb2
+    out, seen = descriptor_pb2.FileDescriptorSet(), set()
+
+    def add(file):
+        if file.name not in seen:
+            seen.add(file.name)
+            for dependency in file.dependencies:
+                add(dependency)
+            out.file.add().CopyFrom(descriptor_pb2.FileDescriptorProto.FromString(
+                file.serialized_pb))
+    add(message_class.DESCRIPTOR.file)
+    return out
+
+
+def _foxglove_class(name):
+    from foxglove_schemas_protobuf import FrameTransforms_pb2, PoseInFrame_pb2
+    return {"foxglove.FrameTransforms": FrameTransforms_pb2.FrameTransforms,
+            "foxglove.PoseInFrame": PoseInFrame_pb2.PoseInFrame}[name]
+
+
+def _message_class(schema):
+    """The class decoding a channel: Foxglove's own for its schemas; for the pads ones, built
+    by google.protobuf from the schema record (a FileDescriptorSet)."""
+    from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+    if schema.name.startswith("foxglove."):
+        return _foxglove_class(schema.name)
+    pool = descriptor_pool.DescriptorPool()
+    for file in descriptor_pb2.FileDescriptorSet.FromString(schema.data).file:
+        pool.Add(file)
+    return message_factory.GetMessageClass(pool.FindMessageTypeByName(schema.name))
+
+
+def _decoded(messages):
+    """topic -> decoded messages (google.protobuf objects), no unknown fields."""
+    from google.protobuf.unknown_fields import UnknownFieldSet
+    out, classes = {}, {}
+    for topic, items in messages.items():
+        schema = items[0][0]
+        cls = classes.setdefault(schema.name, _message_class(schema))
+        out[topic] = [cls.FromString(m.data) for _, _, m in items]
+        assert all(len(UnknownFieldSet(x)) == 0 for x in out[topic][:50]), topic
+    return out
+
+
+def _fields(message) -> dict:
+    """A pads message as field -> value (lists for repeated fields)."""
+    return {f.name: list(getattr(message, f.name)) if f.is_repeated
+            else getattr(message, f.name) for f in message.DESCRIPTOR.fields}
 
 
 def test_every_channel_schema_encoding_count_and_time(written):
+    from google.protobuf import descriptor_pb2
     path, res = written
     summary, messages = _read(path)
+    decoded = _decoded(messages)
     n_t = res.steps["t_s"].shape[1]
     n_upd = res.updates["t_s"].shape[1]
     topics = {c.topic for c in summary.channels.values()}
@@ -146,20 +180,55 @@ def test_every_channel_schema_encoding_count_and_time(written):
         schema = summary.schemas[channel.schema_id]
         kind = channel.topic.split("/")[-1]
         run = int(channel.topic.split("/")[1][4:])
-        assert schema.name == SCHEMA_NAMES[kind] and schema.encoding == "jsonschema"
-        assert channel.message_encoding == "json"
+        assert schema.name == SCHEMA_NAMES[kind] and schema.encoding == "protobuf"
+        assert channel.message_encoding == "protobuf"
+        files = descriptor_pb2.FileDescriptorSet.FromString(schema.data)
+        if kind in timeseries.FOXGLOVE:        # Foxglove's own descriptors, as published
+            assert files == _descriptor_set(_foxglove_class(schema.name))
+        else:
+            [file] = files.file
+            assert file.package == "pads" and file.syntax == "proto3"
+            [message] = [m for m in file.message_type if f"pads.{m.name}" == schema.name]
+            assert [f.name for f in message.field] == [
+                f for f, _ in timeseries.PADS_MESSAGES[kind]]
         tracked = int(np.isfinite(res.steps["eps_o_rad"][run]).sum())
         expected = {"updates": n_upd, "line_of_sight": tracked}.get(kind, n_t)
         assert counts[cid] == expected == len(messages[channel.topic]), channel.topic
         log = np.array([m.log_time for _, _, m in messages[channel.topic]])
         assert np.all(np.diff(log) > 0), channel.topic
         assert all(m.publish_time == m.log_time for _, _, m in messages[channel.topic])
-        doc = json.loads(schema.data)
-        for _, _, m in messages[channel.topic][:: max(1, expected // 20)]:
-            _check(json.loads(m.data), doc, channel.topic)
+        if kind not in timeseries.FOXGLOVE:
+            assert np.allclose([x.t_s for x in decoded[channel.topic]],
+                               (log - log[0]) / 1e9 + decoded[channel.topic][0].t_s,
+                               rtol=0, atol=1e-9)
     assert summary.chunk_indexes and all(c.compression == "zstd"
                                          for c in summary.chunk_indexes)
     assert {m.name: m.metadata for m in _metadata(path)}["pads"]["runs"] == str(RUNS)
+
+
+def test_pads_own_reader_agrees_with_google_protobuf(written):
+    """``timeseries.decode`` (what ``pads export`` reads) gives what google.protobuf decodes,
+    and reads the JSON messages of files written before the protobuf encoding."""
+    from types import SimpleNamespace
+    path, _ = written
+    _, messages = _read(path)
+    decoded = _decoded(messages)
+    for topic, items in messages.items():
+        if items[0][0].name.startswith("pads."):
+            for (schema, channel, m), x in list(zip(items, decoded[topic], strict=True))[::7]:
+                ours, theirs = timeseries.decode(schema, channel, m.data), _fields(x)
+                assert ours.keys() == theirs.keys(), topic
+                assert all(type(ours[k]) is type(theirs[k]) and np.array_equal(
+                    ours[k], theirs[k], equal_nan=True) for k in ours), (topic, ours, theirs)
+    old = SimpleNamespace(name="pads.gimbals"), SimpleNamespace(message_encoding="json",
+                                                                topic="/run_0000/gimbals")
+    got = timeseries.decode(*old, b'{"t_s":10.0,"outer_deg":null,"inner_deg":1.5}')
+    assert got["t_s"] == 10.0 and np.isnan(got["outer_deg"]) and got["inner_deg"] == 1.5
+    got = timeseries.decode(SimpleNamespace(name="pads.attitude"), old[1],
+                            b'{"t_s":0.0,"p_hat":[null,null,null,null]}')
+    assert np.isnan(got["p_hat"]).all()
+    with pytest.raises(ValueError, match="not a pads message"):
+        timeseries.decode(SimpleNamespace(name="foxglove.PoseInFrame"), old[1], b"")
 
 
 def _metadata(path):
@@ -174,17 +243,18 @@ def test_frame_transforms_are_the_run_attitude(written):
     message timestamps are the log times."""
     path, res = written
     _, messages = _read(path)
+    decoded = _decoded(messages)
     for run in range(RUNS):
         prefix = f"run_{run:04d}"
-        tf = [(m.log_time, json.loads(m.data)) for _, _, m in messages[f"/{prefix}/tf"]]
+        tf = [(m.log_time, x) for (_, _, m), x in zip(messages[f"/{prefix}/tf"],
+                                                      decoded[f"/{prefix}/tf"], strict=True)]
         got = {}
         for log_time, doc in tf:
-            for t in doc["transforms"]:
-                stamp = t["timestamp"]
-                assert stamp["sec"] * 10**9 + stamp["nsec"] == log_time
-                assert t["translation"] == {"x": 0, "y": 0, "z": 0}
-                got.setdefault((t["parent_frame_id"], t["child_frame_id"]), []).append(
-                    [t["rotation"][k] for k in "xyzw"])
+            for t in doc.transforms:
+                assert t.timestamp.seconds * 10**9 + t.timestamp.nanos == log_time
+                assert (t.translation.x, t.translation.y, t.translation.z) == (0, 0, 0)
+                got.setdefault((t.parent_frame_id, t.child_frame_id), []).append(
+                    [getattr(t.rotation, k) for k in "xyzw"])
         got = {k: np.array(v) for k, v in got.items()}
         for v in got.values():
             assert np.allclose(np.linalg.norm(v, axis=-1), 1.0, atol=1e-12)
@@ -201,10 +271,13 @@ def test_frame_transforms_are_the_run_attitude(written):
         C = Rotation.from_quat(outer[0]).as_matrix() @ _r1(eo[0]).T     # the mount, C^T
         assert np.allclose(Rotation.from_quat(outer).as_matrix(),
                            C @ np.stack([_r1(a) for a in eo]), atol=1e-12)
-        los = np.array([[json.loads(m.data)["pose"]["orientation"][k] for k in "xyzw"]
-                        for _, _, m in messages[f"/{prefix}/line_of_sight"]])
-        assert all(json.loads(m.data)["frame_id"] == f"{prefix}/pads_true"
-                   for _, _, m in messages[f"/{prefix}/line_of_sight"])
+        poses = decoded[f"/{prefix}/line_of_sight"]
+        los = np.array([[getattr(x.pose.orientation, k) for k in "xyzw"] for x in poses])
+        assert all(x.frame_id == f"{prefix}/pads_true" for x in poses)
+        assert [x.timestamp.seconds * 10**9 + x.timestamp.nanos for x in poses] == [
+            m.log_time for _, _, m in messages[f"/{prefix}/line_of_sight"]]
+        assert all((x.pose.position.x, x.pose.position.y, x.pose.position.z) == (0, 0, 0)
+                   for x in poses)
         # the line of sight in ECI is the tracked star's direction (true attitude, true mount)
         los_pads = Rotation.from_quat(los).apply([1.0, 0.0, 0.0])
         p_true = res.steps["p_true"][run][tracked]
@@ -223,14 +296,16 @@ def _stars_eci():
 def test_numeric_channels_match_the_run_and_its_parquet(written):
     path, res = written
     _, messages = _read(path)
+    decoded = {topic: [_fields(x) for x in xs] for topic, xs in _decoded(messages).items()
+               if "/tf" not in topic and "line_of_sight" not in topic}
     table = pq.read_table(path / "updates.parquet").to_pandas()
     for run in range(RUNS):
         prefix = f"/run_{run:04d}"
-        att = [json.loads(m.data) for _, _, m in messages[f"{prefix}/attitude"]]
+        att = decoded[f"{prefix}/attitude"]
         assert np.array_equal([a["p_true"] for a in att], res.steps["p_true"][run])
         err = np.array([[a[f"error_{k}_arcsec"] for k in "xyz"] for a in att])
         assert np.allclose(err, res.steps["error_rad"][run] * 206264.80624709636, atol=1e-6)
-        up = [json.loads(m.data) for _, _, m in messages[f"{prefix}/updates"]]
+        up = decoded[f"{prefix}/updates"]
         rows = table[table["run"] == run]
         for k in ("error_x_arcsec", "sigma_z_arcsec", "error_rss_arcsec", "nis",
                   "bias_error_y_deg_per_hr", "residual_1_arcsec", "outer_deg"):
@@ -242,8 +317,13 @@ def test_numeric_channels_match_the_run_and_its_parquet(written):
         assert np.allclose([u["minus_3sigma_y_arcsec"] for u in up],
                            -3 * rows["sigma_y_arcsec"].to_numpy(), atol=1e-5)
         assert [u["measured"] for u in up] == rows["measured"].tolist()
-        gim = [json.loads(m.data) for _, _, m in messages[f"{prefix}/gimbals"]]
-        outer = np.array([g["outer_deg"] if g["outer_deg"] is not None else np.nan for g in gim])
+        assert [u["star"] for u in up] == rows["star"].tolist()
+        rates = decoded[f"{prefix}/rates"]
+        assert np.allclose([r["omega_hat_z_deg_per_hr"] for r in rates],
+                           np.degrees(res.steps["omega_hat_rad_per_s"][run][:, 2]) * 3600,
+                           rtol=1e-15, atol=0)
+        gim = decoded[f"{prefix}/gimbals"]
+        outer = np.array([g["outer_deg"] for g in gim])
         assert np.allclose(outer, np.degrees(res.steps["eps_o_rad"][run]), atol=1e-8,
                            equal_nan=True)
 
@@ -326,24 +406,24 @@ def test_the_lean_writer_makes_a_valid_indexed_file(written):
 
 
 def test_the_shipped_foxglove_layout_names_what_the_file_holds(written):
-    """docs/foxglove-layout.json: every plotted message path is a topic and a numeric field
+    """docs/foxglove-layout.json: every plotted message path is a topic and a double field
     of its schema in a written file, the 3D panel follows a frame the file defines, and its
     topics exist."""
     path, _ = written
     summary, messages = _read(path)
     layout = json.loads((ROOT / "docs" / "foxglove-layout.json").read_text())
-    topics = {c.topic: json.loads(summary.schemas[c.schema_id].data)
+    topics = {c.topic: _message_class(summary.schemas[c.schema_id]).DESCRIPTOR
               for c in summary.channels.values()}
-    frames = {t["child_frame_id"] for _, _, m in messages["/run_0000/tf"]
-              for t in json.loads(m.data)["transforms"]}
+    frames = {t.child_frame_id for x in _decoded(messages)["/run_0000/tf"]
+              for t in x.transforms}
     panels = layout["configById"]
     plotted = 0
     for panel_id, config in panels.items():
         if panel_id.startswith("Plot!"):
             for s in config["paths"]:
                 topic, field = s["value"].split(".", 1)
-                prop = topics[topic]["properties"][field]
-                assert "number" in prop["type"], s["value"]
+                prop = topics[topic].fields_by_name[field]
+                assert prop.type == prop.TYPE_DOUBLE and not prop.is_repeated, s["value"]
                 plotted += 1
         elif panel_id.startswith("3D!"):
             assert config["followTf"] in frames
@@ -357,9 +437,9 @@ def test_the_shipped_foxglove_layout_names_what_the_file_holds(written):
     assert sorted(leaves(layout["layout"])) == sorted(panels)
 
 
-def test_non_finite_values_are_null_and_undefined_frames_are_left_out(written, tmp_path):
-    """A failed run's NaN (or a step without a star) gives JSON null in the numeric
-    channels, and no transform or line of sight where its quaternion is undefined."""
+def test_non_finite_values_are_nan_and_undefined_frames_are_left_out(written, tmp_path):
+    """A failed run's NaN (or a step without a star) stays NaN in the numeric channels, and
+    no transform or line of sight is written where its quaternion is undefined."""
     from mcap.reader import make_reader
     _, res = written
     steps = {k: np.array(v[0], dtype=float) for k, v in res.steps.items()}
@@ -373,15 +453,54 @@ def test_non_finite_values_are_null_and_undefined_frames_are_left_out(written, t
     w.add_run(0, steps, updates)
     w.close()
     with open(path, "rb") as fh:
-        got = {}
-        for _, channel, m in make_reader(fh).iter_messages():
-            got.setdefault(channel.topic.split("/")[-1], []).append(json.loads(m.data))
-    assert got["attitude"][5]["p_hat"] == [None] * 4
-    assert got["attitude"][5]["error_x_arcsec"] is None
-    assert got["attitude"][4]["error_x_arcsec"] is not None
-    assert got["updates"][2]["residual_1_arcsec"] is None
+        messages = {}
+        for schema, channel, m in make_reader(fh).iter_messages():
+            messages.setdefault(channel.topic.split("/")[-1], []).append((schema, channel, m))
+    got = {k: [_fields(x) if k not in timeseries.FOXGLOVE else x for x in v]
+           for k, v in _decoded(messages).items()}
+    assert np.isnan(got["attitude"][5]["p_hat"]).all()
+    assert np.isnan(got["attitude"][5]["error_x_arcsec"])
+    assert np.isfinite(got["attitude"][4]["error_x_arcsec"])
+    assert np.isnan(got["updates"][2]["residual_1_arcsec"])
     assert got["updates"][2]["measured"] in (True, False)
     assert len(got["tf"]) == len(steps["t_s"]) - 1
     tracked = np.isfinite(steps["eps_o_rad"])
-    assert sum(g["outer_deg"] is None for g in got["gimbals"]) == (~tracked).sum()
+    assert sum(np.isnan(g["outer_deg"]) for g in got["gimbals"]) == (~tracked).sum()
     assert len(got["line_of_sight"]) == tracked.sum()
+    assert [len(x.transforms) for x in got["tf"]] == [
+        4 if ok else 2 for k, ok in enumerate(tracked) if k != 5]
+
+
+def test_timestamps_of_any_length_and_the_same_bytes(written, tmp_path):
+    """Steps whose timestamps differ in varint length (nanoseconds zero or not, seconds
+    across 2^28) are written with their own layouts, in time order; the same run gives the
+    same bytes."""
+    from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+    from mcap.reader import make_reader
+    _, res = written
+    steps = {k: np.array(v[1], dtype=float) for k, v in res.steps.items()}
+    updates = {k: np.array(v[1]) for k, v in res.updates.items()}
+    steps["t_s"] = steps["t_s"] + np.where(np.arange(len(steps["t_s"])) % 3 == 0, 0.0, 0.25)
+    epoch = (2**28 - 30) * 10**9                          # seconds: 4 bytes, then 5
+    paths = [tmp_path / "a.mcap", tmp_path / "b.mcap"]
+    for path in paths:
+        w = timeseries.TimeseriesWriter(path, epoch, 1, "t", np.eye(3))
+        w.add_run(0, steps, updates)
+        w.close()
+    assert paths[0].read_bytes() == paths[1].read_bytes()
+    with open(paths[0], "rb") as fh:
+        reader = make_reader(fh, validate_crcs=True)
+        log, tf, messages = [], [], {}
+        for schema, channel, m in reader.iter_messages(log_time_order=False):
+            log.append(m.log_time)
+            messages.setdefault(channel.topic, []).append((schema, channel, m))
+            if channel.topic.endswith("/tf"):
+                tf.append((m.log_time, FrameTransforms.FromString(m.data)))
+    assert np.all(np.diff(log) >= 0) and len(tf) == len(steps["t_s"])
+    decoded = _decoded(messages)                  # every channel parses, no unknown fields
+    assert [x.t_s for x in decoded["/run_0000/attitude"]] == steps["t_s"].tolist()
+    expected = epoch + np.round(steps["t_s"] * 1e9).astype(np.int64)
+    assert [t for t, _ in tf] == expected.tolist()
+    for log_time, x in tf:
+        assert all(t.timestamp.seconds * 10**9 + t.timestamp.nanos == log_time
+                   for t in x.transforms)

@@ -24,7 +24,6 @@ Every file is written whole or not at all (a temporary file beside it, then rena
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass
 from datetime import datetime, timedelta, timezone
@@ -105,10 +104,13 @@ def entry_attitude(entry: RunEntry, run: int = 0, which: str = "truth") -> Attit
             f"its time series holds runs {_span(held)} only (the first run.timeseries_runs)"
         raise PadsError(f"{entry.run_id}: Monte Carlo run {run} was not stored: {why}")
     from mcap.reader import make_reader
+
+    from pads_models.db.timeseries import decode
     times, t_s, p = [], [], []
     with open(entry.file("timeseries.mcap"), "rb") as fh:
-        for _, _, message in make_reader(fh).iter_messages(topics=[f"/run_{run:04d}/attitude"]):
-            body = json.loads(message.data)
+        for schema, channel, message in make_reader(fh).iter_messages(
+                topics=[f"/run_{run:04d}/attitude"]):
+            body = decode(schema, channel, message.data)
             times.append(message.log_time)
             t_s.append(float(body["t_s"]))
             p.append(body[_FIELD[which]])
@@ -117,13 +119,13 @@ def entry_attitude(entry: RunEntry, run: int = 0, which: str = "truth") -> Attit
     if failed:
         at_s, reason = failed
         if which == "estimate":         # after the failure the filter is reset, not estimating
-            keep = [k for k, t in enumerate(t_s) if t <= at_s and None not in p[k]]
+            keep = [k for k, t in enumerate(t_s) if t <= at_s and _finite(p[k])]
             times, t_s, p = ([x[k] for k in keep] for x in (times, t_s, p))
             note = (f"run {run} failed at t = {at_s:g} s ({reason}): its estimate is "
                     "given up to then")
         else:
             note = f"run {run} failed at t = {at_s:g} s ({reason}); the truth goes on"
-    bad = next((t for t, q in zip(t_s, p, strict=True) if None in q), None)
+    bad = next((t for t, q in zip(t_s, p, strict=True) if not _finite(q)), None)
     if bad is not None:
         raise PadsError(f"{entry.run_id}: run {run} has no {which} attitude at t = {bad:g} s "
                         "(not a number in its time series)")
@@ -131,6 +133,11 @@ def entry_attitude(entry: RunEntry, run: int = 0, which: str = "truth") -> Attit
     m = entry.manifest
     return AttitudeSeries(entry.run_id, run, which, times, t_s, p, m.get("study", ""),
                           m.get("title", ""), note)
+
+
+def _finite(q: list) -> bool:
+    import math
+    return len(q) == 4 and all(math.isfinite(v) for v in q)
 
 
 def _failure(entry: RunEntry, run: int) -> tuple[float, str] | None:

@@ -2,15 +2,16 @@
 
 The ``mcap`` package's ``Writer`` spends about 30 microseconds of Python per message
 (a record object, a record builder, per-field struct calls), which made the time series of
-``run.timeseries_runs: all`` cost several times the simulation itself.  This writer packs a
-run's messages in one go (one ``struct.pack`` each, offsets and message indexes as numpy
-arrays) into the open chunk; every other
-record (header, schemas, channels, chunk, indexes, statistics, summary offsets, footer) is
-serialised by the ``mcap`` package's own record classes, in the order and with the CRCs its
-``Writer`` uses: magic, header, data section (metadata; chunks holding the schema and channel
-records before their first message, each chunk followed by its message indexes), data end,
-summary (schemas, channels, statistics, chunk indexes, metadata indexes), summary offsets,
-footer, magic.  Files are read back by ``mcap.reader`` in the tests.
+``run.timeseries_runs: all`` cost several times the simulation itself.  This writer takes a
+run's message records already laid out (``pads_models.db.timeseries`` builds them with numpy,
+from ``message_record_start``) with their message indexes as numpy arrays, and appends them
+to the open chunk; every other record (header, schemas, channels, chunk, indexes, statistics,
+summary offsets, footer) is serialised by the ``mcap`` package's own record classes, in the
+order and with the CRCs its ``Writer`` uses: magic, header, data section (metadata; chunks
+holding the schema and channel records before their first message, each chunk followed by
+its message indexes), data end, summary (schemas, channels, statistics, chunk indexes,
+metadata indexes), summary offsets, footer, magic.  Files are read back by ``mcap.reader``
+in the tests.
 """
 
 from __future__ import annotations
@@ -18,7 +19,6 @@ from __future__ import annotations
 import struct
 import zlib
 from collections import defaultdict
-from itertools import chain
 
 import numpy as np
 
@@ -40,12 +40,18 @@ from mcap.records import (
 
 MAGIC = b"\x89MCAP0\r\n"
 ZSTD_LEVEL = 1       # zstd level 3 (its default) is 2.4x slower and 6 % larger on these chunks
-_MESSAGE = struct.Struct("<BQHIQQ")          # opcode, length, channel, sequence, log, publish
-_MESSAGE_FIXED = 2 + 4 + 8 + 8
+_MESSAGE_FIXED = 2 + 4 + 8 + 8              # channel, sequence, log and publish times
+
+
+def message_record_start(data_length: int) -> bytes:
+    """The opcode and length of a Message record with ``data_length`` bytes of data; then come
+    its channel id (uint16), sequence (uint32), log and publish times (uint64) and the data,
+    little-endian."""
+    return struct.pack("<BQ", Opcode.MESSAGE, _MESSAGE_FIXED + data_length)
 
 
 class ChunkedWriter:
-    """``start``; ``register_schema`` / ``register_channel`` (ids from 1); ``add_message``;
+    """``start``; ``register_schema`` / ``register_channel`` (ids from 1); ``add_records``;
     ``add_metadata``; ``finish``.  Chunks of about ``chunk_size`` uncompressed bytes,
     compressed with ``compression`` ("zstd" or "lz4")."""
 
@@ -69,7 +75,8 @@ class ChunkedWriter:
         self._reset_chunk()
 
     def _reset_chunk(self) -> None:
-        self.chunk = bytearray()
+        self.parts: list = []                # the open chunk's records, joined when it closes
+        self.chunk_length = 0
         self.index: dict[int, list] = {}     # channel -> arrays (n, 2) of (log time, offset)
         self.chunk_start = self.chunk_end = None
 
@@ -85,44 +92,41 @@ class ChunkedWriter:
     def register_schema(self, name: str, encoding: str, data: bytes) -> int:
         schema = Schema(id=len(self.schemas) + 1, name=name, encoding=encoding, data=data)
         self.schemas[schema.id] = schema
-        self.chunk += self._records(schema)
+        self._append(self._records(schema))
         return schema.id
 
     def register_channel(self, topic: str, message_encoding: str, schema_id: int) -> int:
         channel = Channel(id=len(self.channels) + 1, topic=topic,
                           message_encoding=message_encoding, schema_id=schema_id, metadata={})
         self.channels[channel.id] = channel
-        self.chunk += self._records(channel)
+        self._append(self._records(channel))
         return channel.id
 
-    def add_message(self, channel_id: int, log_time: int, data: bytes) -> None:
-        """A message whose publish time is its log time."""
-        self.add_messages([channel_id], [log_time], [data])
-
-    def add_messages(self, channel_ids: list[int], log_times: list[int],
-                     datas: list[bytes]) -> None:
-        """Messages (publish time = log time) in this order, packed in one go; the chunk is
-        closed after them once it holds more than ``chunk_size`` bytes."""
-        if not datas:
-            return
-        pack, opcode = _MESSAGE.pack, Opcode.MESSAGE
-        headers = [pack(opcode, _MESSAGE_FIXED + len(d), c, 0, t, t)
-                   for c, t, d in zip(channel_ids, log_times, datas, strict=True)]
-        lengths = np.fromiter(map(len, datas), np.int64, len(datas)) + (9 + _MESSAGE_FIXED)
-        offsets = len(self.chunk) + np.cumsum(lengths) - lengths
-        self.chunk += b"".join(chain.from_iterable(zip(headers, datas, strict=True)))
-        ids = np.asarray(channel_ids)
-        times = np.asarray(log_times, dtype=np.int64)
-        for c in np.unique(ids).tolist():
-            mask = ids == c
-            self.index.setdefault(c, []).append(
-                np.stack([times[mask], offsets[mask]], -1).astype("<u8"))
-            self.counts[c] += int(mask.sum())
-        lo, hi = int(times.min()), int(times.max())
-        self.chunk_start = lo if self.chunk_start is None else min(self.chunk_start, lo)
-        self.chunk_end = hi if self.chunk_end is None else max(self.chunk_end, hi)
-        if len(self.chunk) > self.chunk_size:
+    def add_records(self, segments: list, index: dict[int, np.ndarray]) -> None:
+        """Message records already laid out (``message_record_start``, channel, sequence, log
+        and publish times, data), ``segments`` of bytes-like objects written in this order, and
+        per channel the (log time, offset from the first segment's start) pairs of its
+        messages, uint64 (n, 2) in file order.  The segments are held, not copied, until the
+        chunk closes: after them, once it holds more than ``chunk_size`` bytes."""
+        base = self.chunk_length
+        for segment in segments:
+            self._append(segment)
+        for channel_id, pairs in index.items():
+            if not len(pairs):
+                continue
+            pairs = pairs.astype("<u8")             # a copy: the offsets move into the chunk
+            pairs[:, 1] += np.uint64(base)
+            self.index.setdefault(channel_id, []).append(pairs)
+            self.counts[channel_id] += len(pairs)
+            lo, hi = int(pairs[:, 0].min()), int(pairs[:, 0].max())
+            self.chunk_start = lo if self.chunk_start is None else min(self.chunk_start, lo)
+            self.chunk_end = hi if self.chunk_end is None else max(self.chunk_end, hi)
+        if self.chunk_length > self.chunk_size:
             self._finish_chunk()
+
+    def _append(self, data) -> None:
+        self.parts.append(data)
+        self.chunk_length += len(data)
 
     def add_metadata(self, name: str, data: dict) -> None:
         record = self._records(Metadata(name=name, metadata=data))
@@ -133,7 +137,7 @@ class ChunkedWriter:
     def _finish_chunk(self) -> None:
         if not self.index:
             return
-        data = bytes(self.chunk)
+        data = b"".join(self.parts)
         compressed = self._compress(data)
         n = sum(len(a) for v in self.index.values() for a in v)
         self.message_count += n

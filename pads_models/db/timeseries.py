@@ -2,7 +2,7 @@
 
 Per run ``i`` (``/run_NNNN/...``, NNNN = i) and per decimated step of ``run.decimation``:
 
-* ``tf`` (``foxglove.FrameTransforms``, Foxglove's JSON schema): the frames of the run,
+* ``tf`` (``foxglove.FrameTransforms``, Foxglove's protobuf schema): the frames of the run,
   ``eci`` -> ``run_NNNN/pads_true`` (truth attitude) and ``eci`` -> ``run_NNNN/pads_estimated``
   (the flight software's estimate), and, while a star is tracked, ``run_NNNN/pads_true`` ->
   ``run_NNNN/outer_gimbal`` (tracker mount, then the outer rotation eps_O about x1) ->
@@ -12,7 +12,7 @@ Per run ``i`` (``/run_NNNN/...``, NNNN = i) and per decimated step of ``run.deci
 * ``attitude`` (``pads.attitude``): ``p_true`` and ``p_hat`` as (xi, eta, zeta, chi), the
   attitude error per PADS axis and its RSS (arcsec), propagated between updates;
 * ``rates`` (``pads.rates``): true and estimated body rates per axis (deg/hr);
-* ``gimbals`` (``pads.gimbals``): gimbal angles of the tracked star (deg; null when none);
+* ``gimbals`` (``pads.gimbals``): gimbal angles of the tracked star (deg; NaN when none);
 
 and per Kalman update, ``updates`` (``pads.updates``): the error before and after it, the
 filter's 1-sigma and +/-3-sigma bounds per axis, residuals, NIS and NEES, the gyro bias
@@ -26,81 +26,79 @@ PADS components, so R = A(p)^T, which is scipy's ``Rotation.from_quat(p)``: the 
 quaternion is the ESP of C_child_from_parent (``pads_models.ground.rotations``).
 
 Log and publish times are the simulation epoch (UTC, as Unix nanoseconds) plus the simulated
-time; the messages' ``timestamp`` fields are the same instant as {sec, nsec}.  The file is
-chunked and zstd-compressed (``mcap_chunks``, a lean writer: the ``mcap`` package's per-message
-cost was several times the simulation's), written inside the run's temporary folder (a crash
-leaves no visible file).  Messages are formatted from templates (no per-message dict), the
-numbers of the numeric channels rounded to what they resolve (1e-6 arcsec, 1e-9 deg/hr and
-deg); quaternions and ESPs keep every bit.
+time; the messages' ``timestamp`` fields are the same instant (google.protobuf.Timestamp).
+
+Every channel is protobuf-encoded.  The schema records hold serialized
+``google.protobuf.FileDescriptorSet``s: Foxglove's own for ``foxglove.FrameTransforms`` and
+``foxglove.PoseInFrame`` (vendored in ``foxglove_schemas/``), and ``pads/timeseries.proto``
+(package ``pads``, proto3), built here from ``PADS_MESSAGES``, for the four pads messages:
+one field per number, numbered in the order listed, ``double`` (every bit; NaN where a value
+is undefined, e.g. a failed run's estimate), ``repeated double`` for the ESPs, ``sfixed32``
+star (-1: none) and ``bool`` measured.  The messages are encoded here, not by a protobuf
+library: a message's size depends only on its shape (which transforms it holds, the varint
+lengths of its timestamp), so the records of a run are laid out shape by shape with numpy
+(``_Layout``: constant bytes, the MCAP record headers included, and numpy fields filled per
+row), then concatenated in time order.  The encoding is the canonical one (proto3: packed
+repeated fields; a zero translation is an empty Vector3), except that numbers equal to zero
+are written rather than left out, which every reader accepts.  ``decode`` reads the pads
+messages back (and the JSON of files written before protobuf).  The file is chunked and
+zstd-compressed (``mcap_chunks``), written inside the run's temporary folder (a crash leaves
+no visible file); the same runs give the same bytes.
 """
 
 from __future__ import annotations
 
+import functools
 import json
 import math
+import struct
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
+from pads_models.db.mcap_chunks import message_record_start
 from pads_models.ground.rotations import esp_from_dcm, esp_multiply
 from pads_models.units import ARCSEC_PER_RAD
 
 DEG_PER_RAD = 180.0 / math.pi
 DEG_PER_HR_PER_RAD_PER_S = DEG_PER_RAD * 3600.0
 CHUNK_SIZE_BYTES = 4 * 2**20          # uncompressed MCAP chunk
-SERIES_PER_RUN_BYTES = 10240          # a run's channel records and chunk-index share, held
-                                      # until the summary: 9.5 kB measured (RESULTS-mcap.md)
+SERIES_PER_RUN_BYTES = 4096           # a run's channel records and chunk-index share, held
+                                      # until the summary: measured (RESULTS-mcap.md)
 FOXGLOVE_SCHEMAS = Path(__file__).with_name("foxglove_schemas")
 # the orientation that turns a pose's +x onto +y (the boresight of the inner gimbal frame)
 _X_TO_Y = np.array([0.0, 0.0, math.sqrt(0.5), math.sqrt(0.5)])
 _AXES = "xyz"
 
 
-def _number(description: str) -> dict:
-    return {"type": ["number", "null"], "description": description}
+def _per_axis(prefix: str, unit: str) -> list:
+    return [(f"{prefix}_{a}_{unit}", "double") for a in _AXES]
 
 
-def _per_axis(prefix: str, unit: str, description: str, axes: str = _AXES) -> dict:
-    return {f"{prefix}_{a}_{unit}": _number(f"{description}, {a} axis") for a in axes}
-
-
-def _esp(description: str) -> dict:
-    return {"type": "array", "items": _number("component"), "minItems": 4, "maxItems": 4,
-            "description": description + " (xi, eta, zeta, chi), scalar last, A(p) maps ECI "
-            "to PADS axes"}
-
-
-T_S = {"t_s": _number("simulated time since the start, s")}
-SCHEMAS = {
-    "attitude": {**T_S, "p_true": _esp("true Euler symmetric parameters"),
-                 "p_hat": _esp("estimated Euler symmetric parameters"),
-                 **_per_axis("error", "arcsec", "attitude error (truth vs estimate)"),
-                 "error_rss_arcsec": _number("RSS attitude error")},
-    "rates": {**T_S, **_per_axis("omega_true", "deg_per_hr", "true body rate"),
-              **_per_axis("omega_hat", "deg_per_hr", "estimated body rate")},
-    "gimbals": {**T_S, "outer_deg": _number("outer gimbal angle eps_O (null: no star)"),
-                "inner_deg": _number("inner gimbal angle eps_I (null: no star)")},
-    "updates": {**T_S, "star": {"type": "integer", "description": "star index, -1: none"},
-                "measured": {"type": "boolean", "description": "the update used a star"},
-                "error_pre_rss_arcsec": _number("RSS error before the update"),
-                **_per_axis("error", "arcsec", "attitude error after the update"),
-                "error_rss_arcsec": _number("RSS error after the update"),
-                **_per_axis("sigma", "arcsec", "filter 1-sigma after the update"),
-                **_per_axis("plus_3sigma", "arcsec", "+3-sigma bound"),
-                **_per_axis("minus_3sigma", "arcsec", "-3-sigma bound"),
-                "residual_1_arcsec": _number("residual of sin eps_I (sine units)"),
-                "residual_2_arcsec": _number("residual of sin eps_O (sine units)"),
-                "nis": _number("normalised innovation squared"),
-                "nees": _number("normalised estimation error squared"),
-                **_per_axis("bias_hat", "deg_per_hr", "estimated gyro bias"),
-                **_per_axis("bias_error", "deg_per_hr", "gyro bias error (truth - estimate)"),
-                **_per_axis("bias_sigma", "deg_per_hr", "filter 1-sigma of the gyro bias"),
-                "outer_deg": _number("outer gimbal angle at the measurement"),
-                "inner_deg": _number("inner gimbal angle at the measurement")},
+# The pads messages: (field, type) in field-number order (from 1).  Units are in the names;
+# residuals are sin eps_I and sin eps_O in arcsec, the bias error is truth - estimate, the
+# bounds are +/-3 times the filter's 1-sigma after the update.
+PADS_MESSAGES = {
+    "attitude": [("t_s", "double"), ("p_true", "repeated double"),
+                 ("p_hat", "repeated double"), *_per_axis("error", "arcsec"),
+                 ("error_rss_arcsec", "double")],
+    "rates": [("t_s", "double"), *_per_axis("omega_true", "deg_per_hr"),
+              *_per_axis("omega_hat", "deg_per_hr")],
+    "gimbals": [("t_s", "double"), ("outer_deg", "double"), ("inner_deg", "double")],
+    "updates": [("star", "sfixed32"), ("measured", "bool"), ("t_s", "double"),
+                ("error_pre_rss_arcsec", "double"), *_per_axis("error", "arcsec"),
+                ("error_rss_arcsec", "double"), *_per_axis("sigma", "arcsec"),
+                *_per_axis("plus_3sigma", "arcsec"), *_per_axis("minus_3sigma", "arcsec"),
+                ("residual_1_arcsec", "double"), ("residual_2_arcsec", "double"),
+                ("nis", "double"), ("nees", "double"), *_per_axis("bias_hat", "deg_per_hr"),
+                *_per_axis("bias_error", "deg_per_hr"), *_per_axis("bias_sigma", "deg_per_hr"),
+                ("outer_deg", "double"), ("inner_deg", "double")],
 }
 STEP_CHANNELS = ("tf", "line_of_sight", "attitude", "rates", "gimbals")
 FOXGLOVE = {"tf": "foxglove.FrameTransforms", "line_of_sight": "foxglove.PoseInFrame"}
 CHANNELS = (*STEP_CHANNELS, "updates")
+PADS_PROTO = "pads/timeseries.proto"
 
 
 def frame_quaternions(p_true, p_hat, eps_o_rad, eps_i_rad, C_tracker_from_pads) -> dict:
@@ -108,61 +106,267 @@ def frame_quaternions(p_true, p_hat, eps_o_rad, eps_i_rad, C_tracker_from_pads) 
     ``pads_estimated`` in ``eci``, ``outer_gimbal`` in ``pads_true``, ``inner_gimbal`` in
     ``outer_gimbal``, and ``line_of_sight`` (the pose whose +x is the boresight) in
     ``pads_true``.  Each is the ESP of C_child_from_parent."""
-    eo, ei = np.asarray(eps_o_rad, dtype=float), np.asarray(eps_i_rad, dtype=float)
-    z = np.zeros_like(eo)
-    outer_from_tracker = np.stack([np.sin(eo / 2), z, z, np.cos(eo / 2)], -1)   # R1(eps_O)^T
-    inner_from_outer = np.stack([z, z, np.sin(ei / 2), np.cos(ei / 2)], -1)     # R3(eps_I)^T
-    outer = esp_multiply(outer_from_tracker, esp_from_dcm(C_tracker_from_pads))
-    los = esp_multiply(_X_TO_Y, esp_multiply(inner_from_outer, outer))
+    return _frame_quaternions(p_true, p_hat, eps_o_rad, eps_i_rad,
+                              _gimbal_basis(C_tracker_from_pads))
+
+
+def _gimbal_basis(C_tracker_from_pads) -> tuple[np.ndarray, np.ndarray]:
+    """The gimbal frames as linear maps of the half-angle sines and cosines (the ESP product
+    is bilinear): outer = R1(eps_O)^T (x) mount = (s, c) @ K, K (2, 4), and the line of sight
+    X_TO_Y (x) R3(eps_I)^T (x) outer = (s_I s, s_I c, c_I s, c_I c) @ L, L (4, 4), with
+    s, c = sin, cos(eps_O / 2) and s_I, c_I = sin, cos(eps_I / 2)."""
+    mount = esp_from_dcm(np.asarray(C_tracker_from_pads, dtype=float))
+    x_axis, z_axis = np.array([1.0, 0.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0, 0.0])
+    K = np.stack([esp_multiply(x_axis, mount), mount])
+    L = np.stack([esp_multiply(_X_TO_Y, esp_multiply(z_axis, k)) for k in K]
+                 + [esp_multiply(_X_TO_Y, k) for k in K])
+    return K, L
+
+
+def _frame_quaternions(p_true, p_hat, eps_o_rad, eps_i_rad, basis) -> dict:
+    K, L = basis
+    eo, ei = np.asarray(eps_o_rad, dtype=float) / 2, np.asarray(eps_i_rad, dtype=float) / 2
+    s, c, s_i, c_i = np.sin(eo), np.cos(eo), np.sin(ei), np.cos(ei)
+    z = np.zeros_like(ei)
     return {"pads_true": np.asarray(p_true, dtype=float),
-            "pads_estimated": np.asarray(p_hat, dtype=float), "outer_gimbal": outer,
-            "inner_gimbal": inner_from_outer, "line_of_sight": los}
+            "pads_estimated": np.asarray(p_hat, dtype=float),
+            "outer_gimbal": np.stack([s, c], -1) @ K,
+            "inner_gimbal": np.stack([z, z, s_i, c_i], -1),                  # R3(eps_I)^T
+            "line_of_sight": np.stack([s_i * s, s_i * c, c_i * s, c_i * c], -1) @ L}
 
 
-def _format(name: str) -> str:
-    """How a field is printed: what it resolves (1e-6 arcsec and s, 1e-9 deg/hr and deg),
-    every bit (17 significant digits) for the ESPs; an integer star; a JSON boolean."""
-    if name == "star":
-        return "%d"
-    if name == "measured":
-        return "%s"
-    if name.endswith(("_deg_per_hr", "_deg")):
-        return "%.9f"
-    if name.startswith("p_"):
-        return "%.17g"
-    return "%.6f"
+# --------------------------------------------------------------------------- protobuf
 
 
-def _fields(spec) -> str:
-    """A JSON object template: ``spec`` is (name, width) pairs, width 0 a scalar."""
-    parts = [f'"{name}":' + (_format(name) if width == 0 else
-                             "[" + ",".join([_format(name)] * width) + "]")
-             for name, width in spec]
-    return "{" + ",".join(parts) + "}"
+def _varint(n: int) -> bytes:
+    out = bytearray()
+    while n >= 0x80:
+        out.append(n & 0x7F | 0x80)
+        n >>= 7
+    out.append(n)
+    return bytes(out)
 
 
-def _dump_row(spec, values) -> bytes:
-    """The slow path of a row with a non-finite number: null for it."""
-    out, k = {}, 0
-    for name, width in spec:
-        vals = [None if isinstance(v, float) and not math.isfinite(v) else v
-                for v in values[k:k + max(width, 1)]]
-        out[name] = vals[0] if width == 0 else vals
-        k += max(width, 1)
-    return json.dumps(out, separators=(",", ":")).encode()
+def _tag(number: int, wire_type: int) -> bytes:
+    return _varint(number << 3 | wire_type)
 
 
-def _encode(spec, matrix: np.ndarray) -> list[bytes]:
-    """The messages of a channel, one per row of ``matrix`` (n, k) of floats, formatted
-    with the template of ``spec``; rows with a non-finite number take the slow path."""
-    template = _fields(spec)
-    finite = np.isfinite(matrix).all(axis=1).tolist()
-    return [(template % tuple(r)).encode() if ok else _dump_row(spec, r)
-            for r, ok in zip(matrix.tolist(), finite, strict=True)]
+def _nested(number: int, items: list) -> list:
+    """A length-delimited field (a message, a string, packed numbers) around ``items``."""
+    return [_tag(number, 2) + _varint(_size(items)), *items]
 
 
-def _stamp_template(prefix: str) -> str:
-    return prefix.replace("%", "%%") + '"timestamp":{"sec":%d,"nsec":%d}'
+def _string(number: int, text: str) -> list:
+    return _nested(number, [text.encode()])
+
+
+def _descriptor_set() -> bytes:
+    """The FileDescriptorSet of ``pads/timeseries.proto`` (the pads messages), encoded by hand
+    (descriptor.proto: FileDescriptorProto name 1, package 2, message_type 4, syntax 12;
+    DescriptorProto name 1, field 2; FieldDescriptorProto name 1, number 3, label 4, type 5)."""
+    types = {"double": (1, 1), "repeated double": (3, 1), "sfixed32": (1, 15), "bool": (1, 8)}
+    messages = []
+    for name, spec in PADS_MESSAGES.items():
+        fields = []
+        for number, (field, kind) in enumerate(spec, 1):
+            label, type_ = types[kind]
+            fields += _nested(2, [*_string(1, field), _tag(3, 0) + _varint(number),
+                                  _tag(4, 0) + _varint(label), _tag(5, 0) + _varint(type_)])
+        messages += _nested(4, [*_string(1, name), *fields])
+    file = _nested(1, [*_string(1, PADS_PROTO), *_string(2, "pads"), *messages,
+                       *_string(12, "proto3")])
+    return b"".join(file)
+
+
+class _Slot(NamedTuple):
+    """Bytes of a record filled per row: ``values[key]`` (``values[name][:, index]`` for a key
+    ``(name, index)``) or, with ``run``, the run's constant ``run[key]`` (channel ids, frame
+    ids); into ``dtype``'s subfield ``field`` if given, over the ``initial`` bytes."""
+
+    key: object
+    dtype: np.dtype
+    run: bool = False
+    field: str | None = None
+    initial: bytes = b""
+
+
+class _Mark(NamedTuple):
+    """Where a message record of ``channel`` (a name of CHANNELS) starts."""
+
+    channel: str
+
+
+_F8, _I4, _U1, _U2 = (np.dtype(t) for t in ("<f8", "<i4", "u1", "<u2"))
+_F8X4 = np.dtype(("<f8", (4,)))
+_TIMES = np.dtype(("<u8", (2,)))                  # log and publish times
+_VARINT_BYTES = [np.dtype(("u1", (n,))) for n in range(11)]
+
+
+def _size(items) -> int:
+    return sum(len(i) if isinstance(i, bytes) else 0 if isinstance(i, _Mark)
+               else i.dtype.itemsize for i in items)
+
+
+class _Layout:
+    """Fixed-size records of constant bytes, slots and marks (a list of them)."""
+
+    def __init__(self, items: list):
+        template, names, formats, offsets = bytearray(), [], [], []
+        self.slots, self.marks = [], []
+        for item in items:
+            if isinstance(item, bytes):
+                template += item
+            elif isinstance(item, _Mark):
+                self.marks.append((item.channel, len(template)))
+            else:
+                names.append(f"f{len(names)}")
+                formats.append(item.dtype)
+                offsets.append(len(template))
+                self.slots.append(item)
+                template += item.initial or bytes(item.dtype.itemsize)
+        self.size = len(template)
+        self.template = np.frombuffer(bytes(template), np.uint8)
+        self.dtype = np.dtype({"names": names, "formats": formats, "offsets": offsets,
+                               "itemsize": self.size})
+        self.names = names
+        self.arrays = {s.key if isinstance(s.key, str) else s.key[0]
+                       for s in self.slots if not s.run}
+
+    def fill(self, n: int, values: dict, run: dict) -> np.ndarray:
+        """The records of ``n`` rows, (n, size) bytes."""
+        template = self.template.copy()
+        first = template.view(self.dtype)
+        out = np.empty((n, self.size), np.uint8)
+        rows = out.view(self.dtype)[:, 0]
+        for pass_ in (True, False):             # the run's constants, then the rows
+            for name, slot in zip(self.names, self.slots, strict=True):
+                if slot.run is not pass_:
+                    continue
+                if pass_:
+                    value, target = run[slot.key], first[name]
+                else:
+                    value = values[slot.key] if isinstance(slot.key, str) else \
+                        values[slot.key[0]][:, slot.key[1]]
+                    target = rows[name]
+                if slot.field is None:
+                    target[...] = value
+                else:
+                    target[slot.field] = value
+            if pass_:
+                out[:] = template
+        return out
+
+
+def _message(channel: str, payload: list) -> list:
+    """An MCAP message record (``mcap_chunks.message_record_start``; sequence 0; publish time
+    = log time = ``values["log"]``) of ``payload``."""
+    return [_Mark(channel), message_record_start(_size(payload)),
+            _Slot(f"channel.{channel}", _U2, run=True), bytes(4),
+            _Slot(("log", None), _TIMES), *payload]
+
+
+def _doubles(key, numbers: list[int]) -> list:
+    """``double`` fields ``numbers`` from the columns ``values[key]`` (n, len(numbers)), as
+    slots of (tag, value) pairs (one per tag length)."""
+    items, start = [], 0
+    tags = [_tag(n, 1) for n in numbers]
+    while start < len(tags):
+        stop = start
+        while stop < len(tags) and len(tags[stop]) == len(tags[start]):
+            stop += 1
+        pair = np.dtype([("tag", _VARINT_BYTES[len(tags[start])]), ("v", _F8)])
+        name, cols = key if isinstance(key, tuple) else (key, slice(0, len(numbers)))
+        items.append(_Slot((name, slice(cols.start + start, cols.start + stop)),
+                           np.dtype((pair, (stop - start,))), field="v",
+                           initial=b"".join(t + bytes(8) for t in tags[start:stop])))
+        start = stop
+    return items
+
+
+def _pads_payload(kind: str) -> list:
+    """A pads message whose numbers are the columns of ``values[kind]``, in field order."""
+    items, col, run = [], 0, []            # run: consecutive double fields
+    for number, (field, type_) in enumerate([*PADS_MESSAGES[kind], ("", "end")], 1):
+        if type_ != "double" and run:
+            items += _doubles((kind, slice(col - len(run), col)), run)
+            run = []
+        if type_ == "double":
+            run.append(number)
+            col += 1
+        elif type_ == "repeated double":
+            items += _nested(number, [_Slot((kind, slice(col, col + 4)), _F8X4)])
+            col += 4
+        elif type_ == "sfixed32":
+            items += [_tag(number, 5), _Slot(field, _I4)]
+        elif type_ == "bool":
+            items += [_tag(number, 0), _Slot(field, _U1)]
+    return items
+
+
+def _timestamp(sec_len: int, nsec_len: int) -> list:
+    """google.protobuf.Timestamp {seconds 1, nanos 2} from the varint bytes of the row (nanos
+    left out when zero)."""
+    return [_tag(1, 0), _Slot("sec", _VARINT_BYTES[sec_len])] + (
+        [_tag(2, 0), _Slot("nsec", _VARINT_BYTES[nsec_len])] if nsec_len else [])
+
+
+def _frame_id(number: int, frame: str, prefix_len: int) -> list:
+    """A frame id field: ``eci``, or the run's ``run_NNNN/<frame>`` (``run["frame.<frame>"]``,
+    ``prefix_len`` bytes of prefix)."""
+    if frame == "eci":
+        return _string(number, frame)
+    return _nested(number, [_Slot(f"frame.{frame}",
+                                  np.dtype(f"S{prefix_len + 1 + len(frame)}"), run=True)])
+
+
+_FRAMES = [("eci", "pads_true"), ("eci", "pads_estimated"), ("pads_true", "outer_gimbal"),
+           ("outer_gimbal", "inner_gimbal")]
+
+
+@functools.lru_cache(maxsize=64)
+def _step_layout(prefix_len: int, att: bool, gim: bool, sec_len: int,
+                 nsec_len: int) -> _Layout:
+    """The records of a step: tf (if ``att``; with the gimbal frames if ``gim``),
+    line_of_sight (if ``gim``), attitude, rates, gimbals."""
+    stamp = _nested(1, _timestamp(sec_len, nsec_len))
+    items = []
+    if att:
+        transforms = []
+        for parent, child in _FRAMES[:4 if gim else 2]:
+            transforms += _nested(1, [*stamp, *_frame_id(2, parent, prefix_len),
+                                      *_frame_id(3, child, prefix_len), *_nested(4, []),
+                                      *_nested(5, _doubles(child, [1, 2, 3, 4]))])
+        items += _message("tf", transforms)
+    if gim:
+        pose = [*_nested(1, []), *_nested(2, _doubles("line_of_sight", [1, 2, 3, 4]))]
+        items += _message("line_of_sight", [*stamp, *_frame_id(2, "pads_true", prefix_len),
+                                            *_nested(3, pose)])
+    for kind in ("attitude", "rates", "gimbals"):
+        items += _message(kind, _pads_payload(kind))
+    return _Layout(items)
+
+
+@functools.lru_cache(maxsize=1)
+def _updates_layout() -> _Layout:
+    return _Layout(_message("updates", _pads_payload("updates")))
+
+
+_VARINT_LIMITS = np.array([2**(7 * k) for k in range(1, 10)], dtype=np.uint64)
+_SHIFTS = np.arange(0, 70, 7, dtype=np.uint64)
+
+
+def _varint_lengths(u: np.ndarray) -> np.ndarray:
+    return np.searchsorted(_VARINT_LIMITS, u, side="right") + 1
+
+
+def _varints(u: np.ndarray, length: int) -> np.ndarray:
+    """Varints of ``length`` bytes (their canonical length) of the uint64 ``u``, (n, length)."""
+    b = (u[:, None] >> _SHIFTS[:length]) & np.uint64(0x7F)
+    b[:, :-1] |= np.uint64(0x80)
+    return b.astype(np.uint8)
+
+
+# --------------------------------------------------------------------------- the writer
 
 
 class TimeseriesWriter:
@@ -174,145 +378,139 @@ class TimeseriesWriter:
     def __init__(self, path, epoch_unix_ns: int, runs: int, title: str,
                  C_tracker_from_pads=None, compression: str = "zstd"):
         from pads_models.db.mcap_chunks import ChunkedWriter
+        if epoch_unix_ns < 0:
+            raise ValueError("MCAP times are unsigned: an epoch before 1970 cannot be written")
         self.stream = open(path, "wb")
         self.writer = ChunkedWriter(self.stream, CHUNK_SIZE_BYTES, compression)
         self.writer.start(profile="", library="pads")
+        pads = _descriptor_set()
         self.schema_ids = {name: self.writer.register_schema(
-            name=f"pads.{name}", encoding="jsonschema",
-            data=json.dumps({"type": "object", "title": f"pads.{name}", "properties": props})
-            .encode()) for name, props in SCHEMAS.items()}
+            name=f"pads.{name}", encoding="protobuf", data=pads) for name in PADS_MESSAGES}
         for name, schema in FOXGLOVE.items():
             self.schema_ids[name] = self.writer.register_schema(
-                name=schema, encoding="jsonschema",
-                data=(FOXGLOVE_SCHEMAS / f"{schema.split('.')[1]}.json").read_bytes())
+                name=schema, encoding="protobuf",
+                data=(FOXGLOVE_SCHEMAS / f"{schema.split('.')[1]}.bin").read_bytes())
         self.writer.add_metadata("pads", {"title": title, "runs": str(runs),
                                           "frames": "eci -> run_NNNN/pads_true, "
                                           "run_NNNN/pads_estimated; run_NNNN/pads_true -> "
                                           "run_NNNN/outer_gimbal -> run_NNNN/inner_gimbal"})
         self.epoch_unix_ns = epoch_unix_ns
-        self.C_tracker_from_pads = np.eye(3) if C_tracker_from_pads is None else \
-            np.asarray(C_tracker_from_pads, dtype=float)
-        self.count = 0
+        self.gimbal_basis = _gimbal_basis(np.eye(3) if C_tracker_from_pads is None
+                                          else C_tracker_from_pads)
 
     def _stamps(self, t_s) -> np.ndarray:
-        return self.epoch_unix_ns + np.round(np.asarray(t_s, dtype=float) * 1e9).astype(np.int64)
+        return (self.epoch_unix_ns + np.round(np.asarray(t_s, dtype=float) * 1e9)
+                .astype(np.int64)).astype(np.uint64)
 
     def add_run(self, run: int, steps: dict, updates: dict) -> None:
-        w = self.writer
         prefix = f"run_{run:04d}"
-        channels = {name: w.register_channel(f"/{prefix}/{name}", "json",
-                                             self.schema_ids[name]) for name in CHANNELS}
+        constants = {f"channel.{name}": self.writer.register_channel(
+            f"/{prefix}/{name}", "protobuf", self.schema_ids[name]) for name in CHANNELS}
+        constants.update({f"frame.{f}": f"{prefix}/{f}".encode() for _, f in _FRAMES})
         t = np.asarray(steps["t_s"], dtype=float)
         stamps = self._stamps(t)
-        sec, nsec = np.divmod(stamps, 1_000_000_000)
-        sec_nsec = list(zip(sec.tolist(), nsec.tolist(), strict=True))
-        q = frame_quaternions(steps["p_true"], steps["p_hat"], steps["eps_o_rad"],
-                              steps["eps_i_rad"], self.C_tracker_from_pads)
-        messages = {name: self._numeric_steps(name, steps, t) for name in SCHEMAS
-                    if name != "updates"}
-        messages["tf"], messages["line_of_sight"] = self._frames(prefix, q, sec_nsec)
-        ids, log, datas = [], [], []          # in time order, the update after the step
-        per_step = [(channels[name], messages[name]) for name in STEP_CHANNELS]
-        u_stamps = self._stamps(updates["t_s"]).tolist()
-        u_data = self._updates(updates)
-        u = 0
-        for k, stamp in enumerate(stamps.tolist()):
-            while u < len(u_stamps) and u_stamps[u] < stamp:
-                ids.append(channels["updates"])
-                log.append(u_stamps[u])
-                datas.append(u_data[u])
-                u += 1
-            for channel, series in per_step:
-                data = series[k]
-                if data is not None:
-                    ids.append(channel)
-                    log.append(stamp)
-                    datas.append(data)
-        ids += [channels["updates"]] * (len(u_stamps) - u)
-        log += u_stamps[u:]
-        datas += u_data[u:]
-        w.add_messages(ids, log, datas)
-        self.count += len(datas)
+        values = self._step_values(steps, t, stamps)
+        # a step's shape: transforms (attitude, gimbals), line of sight, timestamp varints
+        att = np.isfinite(values["pads_true"]).all(-1) & \
+            np.isfinite(values["pads_estimated"]).all(-1)
+        gim = np.isfinite(values["outer_gimbal"]).all(-1) & \
+            np.isfinite(values["inner_gimbal"]).all(-1)
+        sec, nsec = np.divmod(stamps, np.uint64(10**9))
+        sec_len = _varint_lengths(sec)
+        nsec_len = np.where(nsec == 0, 0, _varint_lengths(nsec))
+        shape = att * 1 + gim * 2 + sec_len * 4 + nsec_len * 64
+        sources, rows_of = [], []                     # per shape: its records, its steps
+        for code in np.unique(shape).tolist():
+            layout = _step_layout(len(prefix), bool(code & 1), bool(code & 2), code // 4 % 16,
+                                  code // 64)
+            rows = np.flatnonzero(shape == code)
+            every = len(rows) == len(t)
+            sub = {k: values[k] if every else values[k][rows]
+                   for k in layout.arrays - {"sec", "nsec"}}
+            sub["sec"] = _varints(sec[rows], code // 4 % 16)
+            sub["nsec"] = _varints(nsec[rows], code // 64)
+            sources.append((layout, layout.fill(len(rows), sub, constants), sub["log"]))
+            rows_of.append(rows)
+        u_stamps = self._stamps(updates["t_s"])
+        if len(u_stamps):
+            layout = _updates_layout()
+            sources.append((layout, layout.fill(len(u_stamps), self._update_values(
+                updates, u_stamps), constants), u_stamps))
+        self._add(sources, rows_of, stamps, u_stamps, constants)
 
-    def _frames(self, prefix: str, q: dict, sec_nsec: list) -> tuple[list, list]:
-        def transform(parent, child):
-            return (_stamp_template('{') + f',"parent_frame_id":"{parent}",'
-                    f'"child_frame_id":"{child}","translation":{{"x":0,"y":0,"z":0}},'
-                    '"rotation":{"x":%.17g,"y":%.17g,"z":%.17g,"w":%.17g}}')
-        attitude = ('{"transforms":[' + transform("eci", f"{prefix}/pads_true") + ","
-                    + transform("eci", f"{prefix}/pads_estimated"))
-        gimbals = ("," + transform(f"{prefix}/pads_true", f"{prefix}/outer_gimbal") + ","
-                   + transform(f"{prefix}/outer_gimbal", f"{prefix}/inner_gimbal"))
-        pose = (_stamp_template("{") + f',"frame_id":"{prefix}/pads_true","pose":'
-                '{"position":{"x":0,"y":0,"z":0},"orientation":'
-                '{"x":%.17g,"y":%.17g,"z":%.17g,"w":%.17g}}}')
-        att = np.concatenate([q["pads_true"], q["pads_estimated"]], -1)
-        gim = np.concatenate([q["outer_gimbal"], q["inner_gimbal"]], -1)
-        att_ok = np.isfinite(att).all(-1).tolist()
-        gim_ok = np.isfinite(gim).all(-1).tolist()
-        tf, los = [], []
-        for (s, n), a, g, l_, ok_a, ok_g in zip(sec_nsec, att.tolist(), gim.tolist(),
-                                              q["line_of_sight"].tolist(), att_ok, gim_ok,
-                                              strict=True):
-            if ok_a and ok_g:
-                tf.append(((attitude + gimbals + "]}") % (s, n, *a[:4], s, n, *a[4:], s, n,
-                                                         *g[:4], s, n, *g[4:])).encode())
-            elif ok_a:
-                tf.append(((attitude + "]}") % (s, n, *a[:4], s, n, *a[4:])).encode())
-            else:
-                tf.append(None)
-            los.append((pose % (s, n, *l_)).encode() if ok_g else None)
-        return tf, los
+    def _add(self, sources, rows_of, stamps, u_stamps, constants) -> None:
+        """The records of ``sources`` in time order (the updates before the step after them),
+        and their message indexes."""
+        n_t = len(stamps)
+        # source and row of every record, in the file's order: step k is at 2k + 1, an update
+        # before step k at 2k (stable: updates keep their order)
+        src = np.empty(n_t + len(u_stamps), np.int64)
+        row = np.empty_like(src)
+        for s, rows in enumerate(rows_of):
+            src[rows] = s
+            row[rows] = np.arange(len(rows))
+        src[n_t:] = len(sources) - 1
+        row[n_t:] = np.arange(len(u_stamps))
+        key = np.concatenate([2 * np.arange(n_t) + 1,
+                              2 * np.searchsorted(stamps, u_stamps, side="left")])
+        order = np.argsort(key, kind="stable")
+        src, row = src[order], row[order]
+        sizes = np.array([layout.size for layout, _, _ in sources])[src]
+        start = np.cumsum(sizes) - sizes
+        # runs of consecutive records of one source are copied as one slice
+        cut = np.flatnonzero((src[1:] != src[:-1]) | (row[1:] != row[:-1] + 1)) + 1
+        first = np.concatenate([[0], cut]).tolist()
+        last = np.concatenate([cut, [len(src)]]).tolist()
+        data = [memoryview(records).cast("B") for _, records, _ in sources]
+        src_l, row_l = src.tolist(), row.tolist()
+        segments = []
+        for a, b in zip(first, last, strict=True):
+            size = sources[src_l[a]][0].size
+            segments.append(data[src_l[a]][row_l[a] * size:(row_l[b - 1] + 1) * size])
+        index: dict[int, list] = {}
+        for s, (layout, _, times) in enumerate(sources):
+            at = start[src == s]
+            for channel, offset in layout.marks:
+                index.setdefault(constants[f"channel.{channel}"], []).append(
+                    np.stack([times, at + offset], -1))
+        pairs = {}
+        for channel, parts in index.items():
+            p = np.concatenate(parts).astype("<u8")
+            pairs[channel] = p[np.argsort(p[:, 1], kind="stable")] if len(parts) > 1 else p
+        self.writer.add_records(segments, pairs)
 
-    def _numeric_steps(self, name: str, steps: dict, t: np.ndarray) -> list[bytes]:
-        if name == "attitude":
-            err = steps["error_rad"] * ARCSEC_PER_RAD
-            rss = np.linalg.norm(err, axis=-1, keepdims=True)
-            m = np.concatenate([t[:, None], steps["p_true"], steps["p_hat"],
-                                err, rss], -1)
-            spec = [("t_s", 0), ("p_true", 4), ("p_hat", 4)] + \
-                [(f"error_{a}_arcsec", 0) for a in _AXES] + [("error_rss_arcsec", 0)]
-        elif name == "rates":
-            m = np.concatenate([t[:, None], np.concatenate(
-                [steps["omega_true_rad_per_s"], steps["omega_hat_rad_per_s"]], -1)
-                * DEG_PER_HR_PER_RAD_PER_S], -1)
-            spec = [("t_s", 0)] + [(f"omega_{k}_{a}_deg_per_hr", 0) for k in ("true", "hat")
-                                   for a in _AXES]
-        else:
-            m = np.stack([t, steps["eps_o_rad"] * DEG_PER_RAD, steps["eps_i_rad"] * DEG_PER_RAD],
-                         -1)
-            spec = [("t_s", 0), ("outer_deg", 0), ("inner_deg", 0)]
-        return _encode(spec, m)
+    def _step_values(self, steps: dict, t: np.ndarray, stamps: np.ndarray) -> dict:
+        q = _frame_quaternions(steps["p_true"], steps["p_hat"], steps["eps_o_rad"],
+                               steps["eps_i_rad"], self.gimbal_basis)
+        err = steps["error_rad"] * ARCSEC_PER_RAD
+        return {**q, "log": stamps,
+                "attitude": np.concatenate([t[:, None], q["pads_true"], q["pads_estimated"],
+                                            err, np.linalg.norm(err, axis=-1, keepdims=True)],
+                                           -1),
+                "rates": np.concatenate([t[:, None], np.concatenate(
+                    [steps["omega_true_rad_per_s"], steps["omega_hat_rad_per_s"]], -1)
+                    * DEG_PER_HR_PER_RAD_PER_S], -1),
+                "gimbals": np.stack([t, steps["eps_o_rad"] * DEG_PER_RAD,
+                                     steps["eps_i_rad"] * DEG_PER_RAD], -1)}
 
-    def _updates(self, u: dict) -> list[bytes]:
-        def arcsec(x):
-            return np.round(np.asarray(x, dtype=float) * ARCSEC_PER_RAD, 6)
-
-        def deg_per_hr(x):
-            return np.round(np.asarray(x, dtype=float) * DEG_PER_HR_PER_RAD_PER_S, 9)
-        n = len(u["t_s"])
-        sig = arcsec(u["sigma_rad"])
-        post = arcsec(u["error_post_rad"])
-        bias = [deg_per_hr(u.get(k, np.full((n, 3), np.nan))) for k in
-                ("bias_hat_rad_per_s", "bias_error_rad_per_s", "bias_sigma_rad_per_s")]
+    @staticmethod
+    def _update_values(u: dict, stamps: np.ndarray) -> dict:
+        n = len(stamps)
+        sig = np.asarray(u["sigma_rad"], dtype=float) * ARCSEC_PER_RAD
+        post = np.asarray(u["error_post_rad"], dtype=float) * ARCSEC_PER_RAD
+        bias = [np.asarray(u.get(k, np.full((n, 3), np.nan)), dtype=float)
+                * DEG_PER_HR_PER_RAD_PER_S
+                for k in ("bias_hat_rad_per_s", "bias_error_rad_per_s", "bias_sigma_rad_per_s")]
         m = np.concatenate([
             np.asarray(u["t_s"], dtype=float)[:, None],
-            np.linalg.norm(arcsec(u["error_pre_rad"]), axis=-1, keepdims=True).round(6),
-            post, np.linalg.norm(post, axis=-1, keepdims=True).round(6), sig, 3 * sig, -3 * sig,
-            arcsec(u["residual"]), np.round(np.stack([u["nis"], u["nees"]], -1), 6), *bias,
-            np.round(np.stack([u["eps_o_rad"], u["eps_i_rad"]], -1) * DEG_PER_RAD, 9)], -1)
-        spec = [("star", 0), ("measured", 0), ("t_s", 0), ("error_pre_rss_arcsec", 0)]
-        spec += [(f"error_{a}_arcsec", 0) for a in _AXES] + [("error_rss_arcsec", 0)]
-        for k in ("sigma", "plus_3sigma", "minus_3sigma"):
-            spec += [(f"{k}_{a}_arcsec", 0) for a in _AXES]
-        spec += [("residual_1_arcsec", 0), ("residual_2_arcsec", 0), ("nis", 0), ("nees", 0)]
-        for k in ("bias_hat", "bias_error", "bias_sigma"):
-            spec += [(f"{k}_{a}_deg_per_hr", 0) for a in _AXES]
-        spec += [("outer_deg", 0), ("inner_deg", 0)]
-        extra = [(int(s), "true" if bool(d) else "false") for s, d in
-                 zip(np.asarray(u["star"]).tolist(), np.asarray(u["measured"]).tolist(),
-                     strict=True)]
-        return _encode_updates(spec, m, extra)
+            np.linalg.norm(np.asarray(u["error_pre_rad"], dtype=float) * ARCSEC_PER_RAD,
+                           axis=-1, keepdims=True),
+            post, np.linalg.norm(post, axis=-1, keepdims=True), sig, 3 * sig, -3 * sig,
+            np.asarray(u["residual"], dtype=float) * ARCSEC_PER_RAD,
+            np.stack([u["nis"], u["nees"]], -1), *bias,
+            np.stack([u["eps_o_rad"], u["eps_i_rad"]], -1) * DEG_PER_RAD], -1)
+        return {"log": stamps, "updates": m, "star": np.asarray(u["star"], dtype=np.int32),
+                "measured": np.asarray(u["measured"], dtype=bool).astype(np.uint8)}
 
     def close(self) -> None:
         if self.stream is not None:
@@ -321,14 +519,58 @@ class TimeseriesWriter:
             self.stream = None
 
 
-def _encode_updates(spec, matrix, extra) -> list[bytes]:
-    """As ``_encode``, with the integer star and the JSON boolean ``measured`` first."""
-    template = _fields(spec)
-    finite = np.isfinite(matrix).all(axis=1).tolist()
-    out = []
-    for e, r, ok in zip(extra, matrix.tolist(), finite, strict=True):
-        if ok:
-            out.append((template % (*e, *r)).encode())
+# --------------------------------------------------------------------------- reading
+
+
+def decode(schema, channel, data: bytes) -> dict:
+    """A pads message (``pads.attitude``, ``rates``, ``gimbals``, ``updates``) read back:
+    field -> float, list of floats (the ESPs), int (star) or bool (measured); NaN where a
+    number is undefined.  Protobuf as written now, or the JSON of files written before
+    (its nulls read as NaN).  ``schema``, ``channel``: the mcap reader's records."""
+    kind = schema.name.removeprefix("pads.")
+    if schema.name != f"pads.{kind}" or kind not in PADS_MESSAGES:
+        raise ValueError(f"{schema.name}: not a pads message")
+    if channel.message_encoding == "json":
+        return {k: math.nan if v is None else [math.nan if x is None else x for x in v]
+                if isinstance(v, list) else v for k, v in json.loads(data).items()}
+    if channel.message_encoding != "protobuf":
+        raise ValueError(f"{channel.topic}: encoding {channel.message_encoding!r}")
+    fields = dict(enumerate(PADS_MESSAGES[kind], 1))
+    defaults = {"double": 0.0, "repeated double": [], "sfixed32": 0, "bool": False}
+    out = {field: defaults[type_] for field, type_ in fields.values()}
+    data = bytes(data)
+    i = 0
+    while i < len(data):
+        key, i = _read_varint(data, i)
+        number, wire = key >> 3, key & 7
+        if wire == 0:
+            value, i = _read_varint(data, i)
+        elif wire == 1 or wire == 5:
+            value, i = data[i:i + (8 if wire == 1 else 4)], i + (8 if wire == 1 else 4)
+        elif wire == 2:
+            n, i = _read_varint(data, i)
+            value, i = data[i:i + n], i + n
         else:
-            out.append(_dump_row(spec, [e[0], e[1] == "true", *r]))
+            raise ValueError(f"{channel.topic}: wire type {wire}")
+        if number in fields:
+            field, type_ = fields[number]
+            if type_ == "double":
+                out[field] = struct.unpack("<d", value)[0]
+            elif type_ == "repeated double":
+                out[field] = list(struct.unpack(f"<{len(value) // 8}d", value))
+            elif type_ == "sfixed32":
+                out[field] = struct.unpack("<i", value)[0]
+            else:
+                out[field] = bool(value)
     return out
+
+
+def _read_varint(data: bytes, i: int) -> tuple[int, int]:
+    value = shift = 0
+    while True:
+        b = data[i]
+        i += 1
+        value |= (b & 0x7F) << shift
+        shift += 7
+        if b < 0x80:
+            return value, i
