@@ -65,7 +65,7 @@ DEG_PER_RAD = 180.0 / math.pi
 DEG_PER_HR_PER_RAD_PER_S = DEG_PER_RAD * 3600.0
 CHUNK_SIZE_BYTES = 4 * 2**20          # uncompressed MCAP chunk
 SERIES_PER_RUN_BYTES = 4096           # a run's channel records and chunk-index share, held
-                                      # until the summary: measured (RESULTS-mcap.md)
+                                      # until the summary: 2.4 kB measured (RESULTS-mcap.md)
 FOXGLOVE_SCHEMAS = Path(__file__).with_name("foxglove_schemas")
 # the orientation that turns a pose's +x onto +y (the boresight of the inner gimbal frame)
 _X_TO_Y = np.array([0.0, 0.0, math.sqrt(0.5), math.sqrt(0.5)])
@@ -124,6 +124,7 @@ def _gimbal_basis(C_tracker_from_pads) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _frame_quaternions(p_true, p_hat, eps_o_rad, eps_i_rad, basis) -> dict:
+    """``frame_quaternions`` with the mount's ``_gimbal_basis``."""
     K, L = basis
     eo, ei = np.asarray(eps_o_rad, dtype=float) / 2, np.asarray(eps_i_rad, dtype=float) / 2
     s, c, s_i, c_i = np.sin(eo), np.cos(eo), np.sin(ei), np.cos(ei)
@@ -235,25 +236,21 @@ class _Layout:
     def fill(self, n: int, values: dict, run: dict) -> np.ndarray:
         """The records of ``n`` rows, (n, size) bytes."""
         template = self.template.copy()
-        first = template.view(self.dtype)
+        constants = template.view(self.dtype)
+        for name, slot in zip(self.names, self.slots, strict=True):
+            if slot.run:
+                constants[name] = run[slot.key]
         out = np.empty((n, self.size), np.uint8)
+        out[:] = template
         rows = out.view(self.dtype)[:, 0]
-        for pass_ in (True, False):             # the run's constants, then the rows
-            for name, slot in zip(self.names, self.slots, strict=True):
-                if slot.run is not pass_:
-                    continue
-                if pass_:
-                    value, target = run[slot.key], first[name]
-                else:
-                    value = values[slot.key] if isinstance(slot.key, str) else \
-                        values[slot.key[0]][:, slot.key[1]]
-                    target = rows[name]
+        for name, slot in zip(self.names, self.slots, strict=True):
+            if not slot.run:
+                value = values[slot.key] if isinstance(slot.key, str) else \
+                    values[slot.key[0]][:, slot.key[1]]
                 if slot.field is None:
-                    target[...] = value
+                    rows[name] = value
                 else:
-                    target[slot.field] = value
-            if pass_:
-                out[:] = template
+                    rows[name][slot.field] = value
         return out
 
 
@@ -439,11 +436,13 @@ class TimeseriesWriter:
         self._add(sources, rows_of, stamps, u_stamps, constants)
 
     def _add(self, sources, rows_of, stamps, u_stamps, constants) -> None:
-        """The records of ``sources`` in time order (the updates before the step after them),
+        """The records of ``sources`` in time order (an update after the step of its time),
         and their message indexes."""
         n_t = len(stamps)
+        if not sources:
+            return
         # source and row of every record, in the file's order: step k is at 2k + 1, an update
-        # before step k at 2k (stable: updates keep their order)
+        # after the steps up to its time and before step k at 2k (stable: in their order)
         src = np.empty(n_t + len(u_stamps), np.int64)
         row = np.empty_like(src)
         for s, rows in enumerate(rows_of):
@@ -452,7 +451,7 @@ class TimeseriesWriter:
         src[n_t:] = len(sources) - 1
         row[n_t:] = np.arange(len(u_stamps))
         key = np.concatenate([2 * np.arange(n_t) + 1,
-                              2 * np.searchsorted(stamps, u_stamps, side="left")])
+                              2 * np.searchsorted(stamps, u_stamps, side="right")])
         order = np.argsort(key, kind="stable")
         src, row = src[order], row[order]
         sizes = np.array([layout.size for layout, _, _ in sources])[src]
