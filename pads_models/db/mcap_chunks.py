@@ -102,25 +102,25 @@ class ChunkedWriter:
         self._append(self._records(channel))
         return channel.id
 
-    def add_records(self, segments: list, index: dict[int, np.ndarray]) -> None:
+    def add_records(self, segments: list, index: dict[int, np.ndarray], start_time: int,
+                    end_time: int) -> None:
         """Message records already laid out (``message_record_start``, channel, sequence, log
-        and publish times, data), ``segments`` of bytes-like objects written in this order, and
+        and publish times, data), ``segments`` of bytes-like objects written in this order;
         per channel the (log time, offset from the first segment's start) pairs of its
-        messages, uint64 (n, 2) in file order.  The segments are held, not copied, until the
-        chunk closes: after them, once it holds more than ``chunk_size`` bytes."""
-        base = self.chunk_length
+        messages, uint64 (n, 2) in file order (their offsets moved into the chunk in place);
+        their first and last log times.  The segments are held, not copied, until the chunk
+        closes: after them, once it holds more than ``chunk_size`` bytes."""
+        base = np.uint64(self.chunk_length)
         for segment in segments:
             self._append(segment)
         for channel_id, pairs in index.items():
-            if not len(pairs):
-                continue
-            pairs = pairs.astype("<u8")             # a copy: the offsets move into the chunk
-            pairs[:, 1] += np.uint64(base)
+            pairs[:, 1] += base
             self.index.setdefault(channel_id, []).append(pairs)
             self.counts[channel_id] += len(pairs)
-            lo, hi = int(pairs[:, 0].min()), int(pairs[:, 0].max())
-            self.chunk_start = lo if self.chunk_start is None else min(self.chunk_start, lo)
-            self.chunk_end = hi if self.chunk_end is None else max(self.chunk_end, hi)
+        if index:
+            self.chunk_start = start_time if self.chunk_start is None else \
+                min(self.chunk_start, start_time)
+            self.chunk_end = end_time if self.chunk_end is None else max(self.chunk_end, end_time)
         if self.chunk_length > self.chunk_size:
             self._finish_chunk()
 

@@ -407,37 +407,40 @@ class TimeseriesWriter:
         t = np.asarray(steps["t_s"], dtype=float)
         stamps = self._stamps(t)
         values = self._step_values(steps, t, stamps)
-        # a step's shape: transforms (attitude, gimbals), line of sight, timestamp varints
-        att = np.isfinite(values["pads_true"]).all(-1) & \
-            np.isfinite(values["pads_estimated"]).all(-1)
-        gim = np.isfinite(values["outer_gimbal"]).all(-1) & \
-            np.isfinite(values["inner_gimbal"]).all(-1)
+        # a step's shape: transforms (p_true and p_hat defined; the gimbal frames: eps_O and
+        # eps_I defined), line of sight (eps defined), the varint lengths of its timestamp
+        att = np.isfinite(values["attitude"][:, 1:9]).all(-1)
+        gim = np.isfinite(values["gimbals"][:, 1:]).all(-1)
         sec, nsec = np.divmod(stamps, np.uint64(10**9))
-        sec_len = _varint_lengths(sec)
         nsec_len = np.where(nsec == 0, 0, _varint_lengths(nsec))
-        shape = att * 1 + gim * 2 + sec_len * 4 + nsec_len * 64
-        sources, rows_of = [], []                     # per shape: its records, its steps
-        for code in np.unique(shape).tolist():
+        shape = att * 1 + gim * 2 + _varint_lengths(sec) * 4 + nsec_len * 64
+        codes, kind = np.unique(shape, return_inverse=True)
+        order = np.argsort(kind, kind="stable")    # the steps grouped by shape, in time order
+        first = np.searchsorted(kind[order], np.arange(len(codes)))
+        if len(codes) > 1:
+            values = {k: v[order] for k, v in values.items()}
+            sec, nsec = sec[order], nsec[order]
+        bounds = [*first.tolist(), len(t)]
+        sources = []                       # per shape: its layout, records and log times
+        for i, code in enumerate(codes.tolist()):
             layout = _step_layout(len(prefix), bool(code & 1), bool(code & 2), code // 4 % 16,
                                   code // 64)
-            rows = np.flatnonzero(shape == code)
-            every = len(rows) == len(t)
-            sub = {k: values[k] if every else values[k][rows]
-                   for k in layout.arrays - {"sec", "nsec"}}
+            rows = slice(bounds[i], bounds[i + 1])
+            sub = {k: v[rows] for k, v in values.items()}
             sub["sec"] = _varints(sec[rows], code // 4 % 16)
             sub["nsec"] = _varints(nsec[rows], code // 64)
-            sources.append((layout, layout.fill(len(rows), sub, constants), sub["log"]))
-            rows_of.append(rows)
+            sources.append((layout, layout.fill(len(sub["log"]), sub, constants), sub["log"]))
         u_stamps = self._stamps(updates["t_s"])
         if len(u_stamps):
             layout = _updates_layout()
             sources.append((layout, layout.fill(len(u_stamps), self._update_values(
                 updates, u_stamps), constants), u_stamps))
-        self._add(sources, rows_of, stamps, u_stamps, constants)
+        self._add(sources, kind, order, first, stamps, u_stamps, constants)
 
-    def _add(self, sources, rows_of, stamps, u_stamps, constants) -> None:
-        """The records of ``sources`` in time order (an update after the step of its time),
-        and their message indexes."""
+    def _add(self, sources, kind, order, first, stamps, u_stamps, constants) -> None:
+        """The records of ``sources`` (per step shape, then the updates; step k is row
+        ``k' - first[kind[k]]`` of source ``kind[k]``, k' its place in ``order``) in time
+        order (an update after the step of its time), and their message indexes."""
         n_t = len(stamps)
         if not sources:
             return
@@ -445,38 +448,40 @@ class TimeseriesWriter:
         # after the steps up to its time and before step k at 2k (stable: in their order)
         src = np.empty(n_t + len(u_stamps), np.int64)
         row = np.empty_like(src)
-        for s, rows in enumerate(rows_of):
-            src[rows] = s
-            row[rows] = np.arange(len(rows))
+        src[:n_t] = kind
+        row[order] = np.arange(n_t) - first[kind[order]]
         src[n_t:] = len(sources) - 1
         row[n_t:] = np.arange(len(u_stamps))
         key = np.concatenate([2 * np.arange(n_t) + 1,
                               2 * np.searchsorted(stamps, u_stamps, side="right")])
         order = np.argsort(key, kind="stable")
         src, row = src[order], row[order]
+        times = np.concatenate([stamps, u_stamps])[order]
         sizes = np.array([layout.size for layout, _, _ in sources])[src]
         start = np.cumsum(sizes) - sizes
         # runs of consecutive records of one source are copied as one slice
         cut = np.flatnonzero((src[1:] != src[:-1]) | (row[1:] != row[:-1] + 1)) + 1
-        first = np.concatenate([[0], cut]).tolist()
-        last = np.concatenate([cut, [len(src)]]).tolist()
+        begins = np.concatenate([[0], cut]).tolist()
+        ends = np.concatenate([cut, [len(src)]]).tolist()
         data = [memoryview(records).cast("B") for _, records, _ in sources]
         src_l, row_l = src.tolist(), row.tolist()
         segments = []
-        for a, b in zip(first, last, strict=True):
+        for a, b in zip(begins, ends, strict=True):
             size = sources[src_l[a]][0].size
             segments.append(data[src_l[a]][row_l[a] * size:(row_l[b - 1] + 1) * size])
-        index: dict[int, list] = {}
-        for s, (layout, _, times) in enumerate(sources):
-            at = start[src == s]
-            for channel, offset in layout.marks:
-                index.setdefault(constants[f"channel.{channel}"], []).append(
-                    np.stack([times, at + offset], -1))
-        pairs = {}
-        for channel, parts in index.items():
-            p = np.concatenate(parts).astype("<u8")
-            pairs[channel] = p[np.argsort(p[:, 1], kind="stable")] if len(parts) > 1 else p
-        self.writer.add_records(segments, pairs)
+        # per channel, where its message sits in each source's record (-1: not there)
+        offset = np.full((len(sources), len(CHANNELS)), -1, np.int64)
+        for s, (layout, _, _) in enumerate(sources):
+            for channel, at in layout.marks:
+                offset[s, CHANNELS.index(channel)] = at
+        index = {}
+        for c, channel in enumerate(CHANNELS):
+            at = offset[src, c]
+            held = at >= 0
+            if held.any():
+                index[constants[f"channel.{channel}"]] = np.stack(
+                    [times[held], (start + at)[held].astype(np.uint64)], -1)
+        self.writer.add_records(segments, index, int(times.min()), int(times.max()))
 
     def _step_values(self, steps: dict, t: np.ndarray, stamps: np.ndarray) -> dict:
         q = _frame_quaternions(steps["p_true"], steps["p_hat"], steps["eps_o_rad"],
