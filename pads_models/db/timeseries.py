@@ -352,7 +352,12 @@ _VARINT_LIMITS = np.array([2**(7 * k) for k in range(1, 10)], dtype=np.uint64)
 _SHIFTS = np.arange(0, 70, 7, dtype=np.uint64)
 
 
-def _varint_lengths(u: np.ndarray) -> np.ndarray:
+def _varint_lengths(u: np.ndarray):
+    """The varint lengths of the uint64 ``u``: one number when they are all the same."""
+    if u.size:
+        lo, hi = np.searchsorted(_VARINT_LIMITS, [u.min(), u.max()], side="right") + 1
+        if lo == hi:
+            return int(lo)
     return np.searchsorted(_VARINT_LIMITS, u, side="right") + 1
 
 
@@ -412,8 +417,9 @@ class TimeseriesWriter:
         att = np.isfinite(values["attitude"][:, 1:9]).all(-1)
         gim = np.isfinite(values["gimbals"][:, 1:]).all(-1)
         sec, nsec = np.divmod(stamps, np.uint64(10**9))
-        nsec_len = np.where(nsec == 0, 0, _varint_lengths(nsec))
-        shape = att * 1 + gim * 2 + _varint_lengths(sec) * 4 + nsec_len * 64
+        shape = att * 1 + gim * 2 + _varint_lengths(sec) * 4
+        if nsec.any():
+            shape += np.where(nsec == 0, 0, _varint_lengths(nsec)) * 64
         codes, kind = np.unique(shape, return_inverse=True)
         order = np.argsort(kind, kind="stable")    # the steps grouped by shape, in time order
         first = np.searchsorted(kind[order], np.arange(len(codes)))
@@ -491,9 +497,9 @@ class TimeseriesWriter:
                 "attitude": np.concatenate([t[:, None], q["pads_true"], q["pads_estimated"],
                                             err, np.linalg.norm(err, axis=-1, keepdims=True)],
                                            -1),
-                "rates": np.concatenate([t[:, None], np.concatenate(
-                    [steps["omega_true_rad_per_s"], steps["omega_hat_rad_per_s"]], -1)
-                    * DEG_PER_HR_PER_RAD_PER_S], -1),
+                "rates": np.concatenate([
+                    t[:, None], steps["omega_true_rad_per_s"] * DEG_PER_HR_PER_RAD_PER_S,
+                    steps["omega_hat_rad_per_s"] * DEG_PER_HR_PER_RAD_PER_S], -1),
                 "gimbals": np.stack([t, steps["eps_o_rad"] * DEG_PER_RAD,
                                      steps["eps_i_rad"] * DEG_PER_RAD], -1)}
 
