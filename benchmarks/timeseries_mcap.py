@@ -45,40 +45,47 @@ def write(path: Path, runs_data, mount, compression: str) -> float:
     return time.perf_counter() - t0
 
 
-def process(args: list[str], repeat: int) -> list[float]:
-    out = []
+def process(variants: list[list[str]], repeat: int) -> list[list[float]]:
+    """Seconds of whole ``pads simulate`` processes, per variant of arguments (alternated)."""
+    out = [[] for _ in variants]
     with tempfile.TemporaryDirectory() as db:
         for _ in range(repeat):
-            t0 = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "pads_cli", "simulate", str(BASELINE),
-                            "--db", db, *args], check=True, capture_output=True, cwd=ROOT)
-            out.append(time.perf_counter() - t0)
+            for args, times in zip(variants, out, strict=True):
+                t0 = time.perf_counter()
+                subprocess.run([sys.executable, "-m", "pads_cli", "simulate", str(BASELINE),
+                                "--db", db, *args], check=True, capture_output=True,
+                               cwd=ROOT)
+                times.append(time.perf_counter() - t0)
     return out
 
 
-def saved(runs: int, timeseries_runs: str, db: str) -> float:
-    """Seconds of one saved simulation in this process (Parquet, MCAP, PNG, manifest)."""
+def saved(runs: int, timeseries_runs: str, db: str) -> tuple[float, float]:
+    """Seconds of one saved simulation in this process (Parquet, MCAP, PNG, manifest): wall
+    clock and CPU time of the process."""
     from pads_models.runner import run_study
     from pads_models.study.loader import load_study
     study = load_study(BASELINE, "simulation", [f"run.runs={runs}", "run.decimation=10 s",
                                                 f"run.timeseries_runs={timeseries_runs}"])
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     run_study(study, db=db)
-    return time.perf_counter() - t0
+    return time.perf_counter() - t0, time.process_time() - c0
 
 
 def held_per_run(runs_data, mount) -> float:
-    """Bytes the writer still holds per run after many runs (channels, chunk indexes)."""
+    """Bytes the writer still holds per run after many runs until the summary (channels,
+    chunk indexes), its open chunk closed before each count."""
     from pads_models.db import timeseries
     with tempfile.TemporaryDirectory() as d:
         w = timeseries.TimeseriesWriter(Path(d) / "m.mcap", 0, 400, "bench", mount)
         short = [({k: v[:20] for k, v in s.items()}, {k: v[:2] for k, v in u.items()})
                  for s, u in runs_data[:1]]
         w.add_run(0, *short[0])
+        w.writer._finish_chunk()
         tracemalloc.start()
         before = tracemalloc.take_snapshot()
         for j in range(1, 401):
             w.add_run(j, *short[0])
+        w.writer._finish_chunk()
         after = tracemalloc.take_snapshot()
         tracemalloc.stop()
         w.close()
@@ -114,20 +121,26 @@ def main() -> None:
         for _ in range(a.repeat):                  # alternated, so load drifts hit both
             base.append(saved(a.runs, "0", db))
             full.append(saved(a.runs, "all", db))
-    b, f = statistics.median(base), statistics.median(full)
-    print(f"saved simulation in process, {a.runs} runs: timeseries_runs 0 median {b:.3f} s "
-          f"(min {min(base):.3f}), all median {f:.3f} s (min {min(full):.3f}): "
-          f"+{(f - b) / b * 100:.1f} % (medians), "
-          f"+{(min(full) - min(base)) / min(base) * 100:.1f} % (minima)")
+    for k, clock in enumerate(("wall clock", "CPU time")):
+        bs, fs = [x[k] for x in base], [x[k] for x in full]
+        b, f = statistics.median(bs), statistics.median(fs)
+        pairs = statistics.median(y / x - 1 for x, y in zip(bs, fs, strict=True))
+        print(f"saved simulation in process, {a.runs} runs, {clock}: timeseries_runs 0 median "
+              f"{b:.3f} s (min {min(bs):.3f}), all median {f:.3f} s (min {min(fs):.3f}): "
+              f"+{(f - b) / b * 100:.1f} % (medians), "
+              f"+{(min(fs) - min(bs)) / min(bs) * 100:.1f} % (minima), "
+              f"+{pairs * 100:.1f} % (median of the {a.repeat} alternated pairs)")
     if a.process:
         common = ["--set", f"run.runs={a.runs}", "--set", "run.decimation=10 s"]
-        base = process([*common, "--set", "run.timeseries_runs=0"], a.repeat)
-        full = process([*common, "--set", "run.timeseries_runs=all"], a.repeat)
+        base, full = process([[*common, "--set", "run.timeseries_runs=0"],
+                              [*common, "--set", "run.timeseries_runs=all"]], a.repeat)
         b, f = statistics.median(base), statistics.median(full)
+        pairs = statistics.median(y / x - 1 for x, y in zip(base, full, strict=True))
         print(f"saved simulation, whole process: timeseries_runs 0 median {b:.3f} s "
               f"(min {min(base):.3f}), all median {f:.3f} s (min {min(full):.3f}): "
               f"+{(f - b) / b * 100:.1f} % (medians), "
-              f"+{(min(full) - min(base)) / min(base) * 100:.1f} % (minima)")
+              f"+{(min(full) - min(base)) / min(base) * 100:.1f} % (minima), "
+              f"+{pairs * 100:.1f} % (median of the {a.repeat} alternated pairs)")
 
 if __name__ == "__main__":
     main()
