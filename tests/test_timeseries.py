@@ -231,6 +231,22 @@ def test_pads_own_reader_agrees_with_google_protobuf(written):
         timeseries.decode(SimpleNamespace(name="foxglove.PoseInFrame"), old[1], b"")
 
 
+@pytest.mark.parametrize("data", [
+    b"\x09\x00\x00",                  # field 1 (double) cut short
+    b"\x0a\x10\x00",                  # a length past the end
+    b"\x0b",                           # wire type 3 (groups): never written
+    b"\x08\x01",                       # a double sent as a varint
+    b"\x80\x80\x80",                  # a varint that never ends
+])
+def test_a_damaged_message_is_a_one_line_error_not_a_traceback(data):
+    from types import SimpleNamespace
+    schema = SimpleNamespace(name="pads.attitude")
+    for encoding in ("protobuf", "json"):
+        channel = SimpleNamespace(message_encoding=encoding, topic="/run_0000/attitude")
+        with pytest.raises(ValueError, match="truncated or damaged"):
+            timeseries.decode(schema, channel, data)
+
+
 def _metadata(path):
     from mcap.reader import make_reader
     with open(path / "timeseries.mcap", "rb") as fh:

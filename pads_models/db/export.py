@@ -106,14 +106,18 @@ def entry_attitude(entry: RunEntry, run: int = 0, which: str = "truth") -> Attit
     from mcap.reader import make_reader
 
     from pads_models.db.timeseries import decode
+    from mcap.exceptions import McapError
     times, t_s, p = [], [], []
     with open(entry.file("timeseries.mcap"), "rb") as fh:
-        for schema, channel, message in make_reader(fh).iter_messages(
-                topics=[f"/run_{run:04d}/attitude"]):
-            body = decode(schema, channel, message.data)
-            times.append(message.log_time)
-            t_s.append(float(body["t_s"]))
-            p.append(body[_FIELD[which]])
+        try:
+            for schema, channel, message in make_reader(fh).iter_messages(
+                    topics=[f"/run_{run:04d}/attitude"]):
+                body = decode(schema, channel, message.data)
+                times.append(message.log_time)
+                t_s.append(float(body["t_s"]))
+                p.append(body[_FIELD[which]])
+        except (McapError, ValueError, KeyError, TypeError) as exc:   # a manifest rewritten
+            raise PadsError(f"{entry.run_id}: timeseries.mcap cannot be read ({exc})") from None
     note = ""
     failed = _failure(entry, run)
     if failed:

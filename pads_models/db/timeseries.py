@@ -540,15 +540,21 @@ def decode(schema, channel, data: bytes) -> dict:
     kind = schema.name.removeprefix("pads.")
     if schema.name != f"pads.{kind}" or kind not in PADS_MESSAGES:
         raise ValueError(f"{schema.name}: not a pads message")
-    if channel.message_encoding == "json":
-        return {k: math.nan if v is None else [math.nan if x is None else x for x in v]
-                if isinstance(v, list) else v for k, v in json.loads(data).items()}
-    if channel.message_encoding != "protobuf":
+    if channel.message_encoding not in ("json", "protobuf"):
         raise ValueError(f"{channel.topic}: encoding {channel.message_encoding!r}")
     fields = dict(enumerate(PADS_MESSAGES[kind], 1))
     defaults = {"double": 0.0, "repeated double": [], "sfixed32": 0, "bool": False}
     out = {field: defaults[type_] for field, type_ in fields.values()}
-    data = bytes(data)
+    try:
+        if channel.message_encoding == "json":
+            return {k: math.nan if v is None else [math.nan if x is None else x for x in v]
+                    if isinstance(v, list) else v for k, v in json.loads(data).items()}
+        return _decode_protobuf(bytes(data), fields, out)
+    except (IndexError, TypeError, AttributeError, ValueError, struct.error):
+        raise ValueError(f"{channel.topic}: a truncated or damaged message") from None
+
+
+def _decode_protobuf(data: bytes, fields: dict, out: dict) -> dict:
     i = 0
     while i < len(data):
         key, i = _read_varint(data, i)
@@ -561,7 +567,9 @@ def decode(schema, channel, data: bytes) -> dict:
             n, i = _read_varint(data, i)
             value, i = data[i:i + n], i + n
         else:
-            raise ValueError(f"{channel.topic}: wire type {wire}")
+            raise struct.error(f"wire type {wire}")
+        if i > len(data):
+            raise struct.error("past the end")
         if number in fields:
             field, type_ = fields[number]
             if type_ == "double":
