@@ -18,7 +18,9 @@ def test_a_budget_grid_sweep_runs_each_case_and_skips_them_the_second_time(pads)
         "update_interval=8min", "update_interval=10min", "update_interval=12min"]
     assert doc["ran"] == 6 and doc["skipped"] == 0
     totals = [c["summary"]["total_sigma_arcsec"] for c in doc["cases"]]
-    assert totals == pytest.approx([1.970, 2.027, 2.323, 2.789, 3.160, 3.561], abs=1e-3)
+    # Table 3-1's arithmetic gives 1.970, 2.027, 2.323, 2.789, 3.160, 3.561 with Computation at
+    # 0.5 (table_3_1.yaml); the baseline derives the row (0.03 to 0.08 arcsec)
+    assert totals == pytest.approx([1.905, 1.965, 2.269, 2.745, 3.121, 3.526], abs=1e-3)
     runs = pads.json("runs", "list", "--sweep", doc["sweep_id"])["runs"]
     assert len(runs) == 6
     manifest = json.loads((pads.db / "runs" / runs[0]["run_id"] / "manifest.json").read_text())
