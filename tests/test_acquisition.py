@@ -259,6 +259,27 @@ def test_the_gimbal_search_time_is_rasters_and_slews():
     assert (u["acquisition"][:, 0] == acq.TARGET).all()
 
 
+def test_the_gimbal_search_passes_over_fields_beyond_the_stops():
+    """The boresight 0.2 deg inside the inner stop (15 deg), the star 0.8 deg beyond it: the
+    only fields that hold it are centred past the stop, so the search cannot see it; with
+    the stops out of the way it is found.  Fields passed over cost neither raster nor time."""
+    from pads_models.flight.tracker_reference import boresight
+    c = boresight(0.0, np.radians(14.8))
+    target = boresight(0.0, np.radians(15.6))
+    env = SimpleNamespace(star_magnitude=np.array([2.0]), sky_magnitude=np.zeros(0),
+                          sky_self=None, neighbour_index=np.zeros((1, 0), int))
+    scene = acq.Scene(np.zeros(1, int), c[None], target[None], np.eye(3)[None], np.zeros((0, 3)),
+                      np.array([0.3 * RAD_PER_DEG]), np.array([300.0]))
+    search, rngs = ss.SearchConfig(), [np.random.default_rng(1)]
+    free = acq.acquire(scene, env, search, 4 * RAD_PER_DEG, rngs, (np.pi / 2, np.pi / 2))
+    assert free.outcome[0] == acq.TARGET and free.gimbal_search[0]
+    stopped = acq.acquire(scene, env, search, 4 * RAD_PER_DEG, rngs)
+    n_pattern = len(ss.spiral_offsets(search.pattern_sigmas * 0.3 * RAD_PER_DEG, search))
+    assert stopped.outcome[0] == acq.MISSED
+    assert stopped.fields[0] == stopped.rasters[0] < n_pattern
+    assert stopped.time_s[0] < n_pattern * search.raster_s
+
+
 # --------------------------------------------------------------------------- reproducibility
 
 

@@ -21,7 +21,8 @@ deg tracker optical FOV ... star acquisition will occur without a search procedu
 (``field_sigma_rad``) exceeds the field half-width (``gimbal_search: auto``), a miss of the
 first field goes on as the gimbal search pattern (``star_search.spiral_offsets`` out to that
 radius, nearest fields first): a slew to each field at the slew rate and a raster there,
-until a star is detected, the target or not, or the time to the update runs out.  The first
+until a star is detected, the target or not, or the time to the update runs out; a field
+centred beyond a gimbal stop is passed over.  The first
 field is the plain acquisition, so a search costs nothing when the star is where predicted.
 
 Computation: the first field of every run is vectorised over the runs with the padded
@@ -41,7 +42,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pads_models.flight.tracker_reference import gimbal_angles, sensor_axes
+from pads_models.flight.tracker_reference import (
+    INNER_LIMIT_RAD,
+    OUTER_LIMIT_RAD,
+    gimbal_angles,
+    sensor_axes,
+    within_gimbal_limits,
+)
 from pads_models.ground.rotations import skew
 from pads_models.hardware import star_search
 from pads_models.hardware.star_search import SearchConfig
@@ -99,9 +106,11 @@ def searching(sigma_rad: np.ndarray, search: SearchConfig) -> np.ndarray:
 
 
 def acquire(scene: Scene, env, search: SearchConfig, slew_rate_rad_per_s: float,
-            rngs: list) -> Acquisition:
+            rngs: list, limits_rad: tuple[float, float] = (OUTER_LIMIT_RAD, INNER_LIMIT_RAD)
+            ) -> Acquisition:
     """Every run's acquisition; ``env`` gives the magnitudes, the neighbour lists and each
-    catalogue star's own sky entry (``simulation.Environment``)."""
+    catalogue star's own sky entry (``simulation.Environment``); ``limits_rad`` the gimbal
+    stops (outer, inner) that the gimbal search pattern cannot pass."""
     n = len(scene.star)
     valid = scene.star >= 0
     s = np.maximum(scene.star, 0)
@@ -143,17 +152,18 @@ def acquire(scene: Scene, env, search: SearchConfig, slew_rate_rad_per_s: float,
     for r in np.flatnonzero(valid & (far | (search_on & ~found))):
         start = 0 if far[r] else 1
         o, k, t_r, f_r, n_r = _whole_sky(r, scene, env, search, slew_rate_rad_per_s, rngs[r],
-                                         bool(search_on[r]), start, raster * start)
+                                         bool(search_on[r]), start, raster * start, limits_rad)
         outcome[r], locked[r], time_s[r], fields[r] = o, k, t_r, f_r
         rasters[r] = n_r + start
     return Acquisition(outcome, locked, time_s, fields, np.where(valid, rasters, 0), search_on)
 
 
 def _whole_sky(r: int, scene: Scene, env, search: SearchConfig, slew_rate_rad_per_s: float,
-               rng, pattern: bool, start: int, t0_s: float):
+               rng, pattern: bool, start: int, t0_s: float, limits_rad: tuple[float, float]):
     """One run's acquisition against the whole sky, from field ``start`` of the gimbal
     search pattern (or of the repeated first field), ``t0_s`` already spent: (outcome,
-    locked sky index, time, fields searched, rasters made here)."""
+    locked sky index, time, fields searched, rasters made here).  A field whose centre is
+    beyond a gimbal stop is passed over (the slew goes on to the next one)."""
     c, target = scene.boresight[r], scene.target[r]
     sigma = min(scene.sigma_rad[r], 0.1)       # beyond ~6 deg the small-angle pattern fails
     offsets = star_search.spiral_offsets(search.pattern_sigmas * sigma, search) if pattern \
@@ -168,20 +178,24 @@ def _whole_sky(r: int, scene: Scene, env, search: SearchConfig, slew_rate_rad_pe
         [[env.star_magnitude[scene.star[r]]], env.sky_magnitude[cand]]), search)
     threshold = star_search.threshold_counts(search)
     centres = star_search.field_centre(c, offsets) if pattern else np.tile(c, (len(offsets), 1))
-    t, made = t0_s, 0
+    reachable = within_gimbal_limits(centres, *limits_rad) if pattern else \
+        np.ones(len(offsets), bool)
+    t, made, last = t0_s, 0, start - 1
     for i in range(start, len(offsets)):
-        move = float(np.abs(offsets[i] - offsets[i - 1]).max()) / slew_rate_rad_per_s \
-            if i else 0.0
+        if not reachable[i]:
+            continue
+        move = float(np.abs(offsets[i] - offsets[last]).max()) / slew_rate_rad_per_s \
+            if last >= 0 else 0.0
         if i and t + move + search.raster_s + search.settle_s > scene.available_s[r]:
             break
         t += move + search.raster_s
-        made += 1
+        made, last = made + 1, i
         d1, d3 = star_search.field_offsets(centres[i], u)
         present = star_search.in_field(d1, d3, search) & (u @ centres[i] > 0)
         w = int(star_search.lock(rng.poisson(mu), present, threshold))
         if w >= 0:
             return (TARGET if w == 0 else WRONG_STAR, -1 if w == 0 else int(cand[w - 1]),
-                    t + search.settle_s, i + 1 if pattern else 1, made)
+                    t + search.settle_s, start + made if pattern else 1, made)
     return MISSED, -1, t, start + made if pattern else 1, made
 
 

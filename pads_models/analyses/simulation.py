@@ -826,7 +826,8 @@ def _acquisition(env: Environment, t: TrackerConfig, star, p_hat, p_true, j_sel:
     scene = acquisition.Scene(star, boresight, np.einsum("rij,rj->ri", truth, a), truth, sky,
                               acquisition.field_sigma_rad(boresight, C_tracker_from_pads,
                                                           P_attitude), lead_s - slew_s)
-    return acquisition.acquire(scene, env, t.search, t.slew_rate_rad_per_s, rngs), \
+    return acquisition.acquire(scene, env, t.search, t.slew_rate_rad_per_s, rngs,
+                               (t.outer_limit_rad, t.inner_limit_rad)), \
         np.stack(tracker_reference.gimbal_angles(boresight), -1)
 
 
