@@ -46,6 +46,7 @@ import numpy as np
 from pads_models import checks
 from pads_models.flight.tracker_reference import within_gimbal_limits
 from pads_models.ground import astro
+from pads_models.ground.catalog import counterparts
 from pads_models.hardware import star_search
 from pads_models.units import RAD_PER_ARCSEC
 
@@ -147,34 +148,19 @@ class WrongLock:
 
 
 def field_neighbours(stars_eci: np.ndarray, stars_hip: np.ndarray, sky: SearchSky):
-    """Sky stars within the field's half-diagonal of each star, not itself (the same
-    non-zero HIP number, or within ``SAME_STAR_RAD``): (indices, separations in rad), each
-    (n, k) nearest first, padded with -1 and NaN, k >= 1.  Dot products in blocks: the k-d
-    tree of ``star_search.sky_neighbours`` costs 0.45 to 0.8 s to import (scipy.spatial) for
-    a few milliseconds of search."""
-    stars_eci, stars_hip = np.asarray(stars_eci, float), np.asarray(stars_hip)
-    n = len(stars_eci)
-    cos_radius = math.cos(sky.search.field_half_diagonal_rad)
-    rows, cols, cos = [np.zeros(0, int)], [np.zeros(0, int)], [np.zeros(0)]
-    block = max(1, CHUNK_ELEMENTS // max(len(sky.directions_eci), 1))
-    for b in range(0, n, block):
-        c = stars_eci[b:b + block] @ sky.directions_eci.T
-        r, k = np.nonzero(c >= cos_radius)
-        rows.append(r + b)
-        cols.append(k)
-        cos.append(c[r, k])
-    r, k = np.concatenate(rows), np.concatenate(cols)
-    sep = np.arccos(np.clip(np.concatenate(cos), -1.0, 1.0))
-    other = (sep > SAME_STAR_RAD) & ~((stars_hip[r] > 0) & (sky.hip[k] == stars_hip[r]))
-    r, k, sep = r[other], k[other], sep[other]
-    order = np.lexsort((sep, r))
-    r, k, sep = r[order], k[order], sep[order]
-    count = np.bincount(r, minlength=n)
-    place = np.arange(len(r)) - (np.cumsum(count) - count)[r]
-    index = np.full((n, max(1, int(count.max(initial=0)))), -1)
-    separation = np.full(index.shape, np.nan)
-    index[r, place], separation[r, place] = k, sep
-    return index, separation
+    """Sky stars within the field's half-diagonal of each star, not itself (its entry of the
+    same non-zero HIP number, or a star within ``SAME_STAR_RAD``; ``catalog.counterparts``,
+    ``star_search.sky_neighbours``): (indices, separations in rad), each (n, k) nearest
+    first, padded with -1 and NaN, k >= 1."""
+    stars_eci = np.asarray(stars_eci, float)
+    own = counterparts(np.asarray(stars_hip), stars_eci, sky.hip, sky.directions_eci,
+                       SAME_STAR_RAD)
+    index = star_search.sky_neighbours(stars_eci, sky.directions_eci,
+                                       sky.search.field_half_diagonal_rad, SAME_STAR_RAD, own)
+    cos = np.einsum("nj,nkj->nk", stars_eci, sky.directions_eci[np.maximum(index, 0)])
+    sep = np.where(index >= 0, np.arccos(np.clip(cos, -1.0, 1.0)), np.nan)
+    order = np.argsort(np.where(index >= 0, sep, np.inf), axis=1, kind="stable")
+    return np.take_along_axis(index, order, 1), np.take_along_axis(sep, order, 1)
 
 
 def tangent_basis(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
