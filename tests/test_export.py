@@ -310,6 +310,37 @@ def test_a_damaged_time_series(db, tmp_path):
             message="damaged run (timeseries.mcap does not match its sha256)")
 
 
+def test_a_time_series_damaged_with_its_manifest_rewritten(db, tmp_path):
+    """Damage that the manifest was made to agree with (its sha256 and size rewritten): the
+    reader meets messages it cannot decode and says so in one line."""
+    import hashlib
+    import shutil
+    copy = Pads(tmp_path / "db")
+    shutil.copytree(db.db, copy.db)
+    from mcap.writer import Writer
+    run = copy.db / "runs" / db.sim
+    mcap = run / "timeseries.mcap"
+    manifest_path = run / "manifest.json"
+    manifest = json.loads(manifest_path.read_text())
+    with open(mcap, "wb") as fh:                    # a valid MCAP holding a damaged message
+        w = Writer(fh, use_chunking=False)
+        w.start()
+        schema = w.register_schema("pads.attitude", "protobuf", b"")
+        channel = w.register_channel("/run_0000/attitude", "protobuf", schema)
+        w.add_message(channel, 0, b"\x09\x00\x00", 0)    # a double cut short
+        w.finish()
+    body = mcap.read_bytes()
+    for f in manifest["files"]:
+        if f["name"] == "timeseries.mcap":
+            f["bytes"], f["sha256"] = len(body), hashlib.sha256(body).hexdigest()
+    manifest_path.write_text(json.dumps(manifest))
+    out = tmp_path / "out"
+    out.mkdir()
+    refused(copy, out, db.sim, "-o", str(out / "x.aem"),
+            message="timeseries.mcap cannot be read (/run_0000/attitude: a truncated or "
+                    "damaged message)")
+
+
 def test_names(db, tmp_path):
     """OBJECT_NAME, OBJECT_ID and ORIGINATOR as given; a value of more than one line is
     refused."""
