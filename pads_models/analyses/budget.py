@@ -139,9 +139,9 @@ def _computation(p):
     from pads_models.analyses.computation import computation_error
     from pads_models.analyses.roundoff import Motion
     from pads_models.flight.word import Arithmetic
-    bits = {"float64": 64, "float32": 32}.get(p["arithmetic"], p["word_bits"])
-    rounding = p["rounding"] if p["arithmetic"] == "fixed" else "round"
-    arithmetic = Arithmetic(p["arithmetic"], bits, rounding, p["renormalize_every"])
+    fixed = p["arithmetic"] == "fixed"        # the floats have their own words and rounding
+    arithmetic = Arithmetic.of(p["arithmetic"], p["word_bits"] if fixed else None,
+                               p["rounding"] if fixed else "round", p["renormalize_every"])
     coning = Coning(p["coning_amplitude"], p["coning_frequency"]) \
         if p["coning_amplitude"] > 0 else None
     e = computation_error(arithmetic, p["level1_period"], p["interval"], p["duration"],
