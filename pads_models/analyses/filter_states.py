@@ -42,7 +42,6 @@ from pads_models.units import RAD_PER_ARCSEC
 # estimated state -> the covariance analysis' source it calibrates
 ESTIMATES = {"tracker_bias": "sensor_bias", "tracker_misalignment": "tracker_misalignment",
              "gyro_scale_factor": "gyro_scale_factor", "gyro_misalignment": "gyro_misalignment"}
-IMPLEMENTED_ESTIMATES = tuple(ESTIMATES)
 GYRO_ESTIMATES = ("gyro_scale_factor", "gyro_misalignment")
 # the constant sources a filter may consider (order of covariance.SOURCES)
 TRACKER_CONSTANTS = ("sensor_bias", "perpendicularity", "runout", "inductosyn_1x",
@@ -53,16 +52,13 @@ DEFAULT_STEP_RAD = 1.0 * RAD_PER_ARCSEC     # central-difference step of a sourc
 
 
 def check_names(estimate, consider, p0: dict, q: dict) -> None:
-    """Raise ValueError (one line) for unknown, repeated, unimplemented or conflicting names,
+    """Raise ValueError (one line) for unknown, repeated or conflicting names,
     an estimated state without its p0, a considered one with a q, or bad values."""
     estimate, consider = tuple(estimate), tuple(consider)
     for name in estimate:
         if name not in ESTIMATES:
             raise ValueError(f"estimate: unknown state {name!r} (expected one of "
                              f"{', '.join(ESTIMATES)})")
-        if name not in IMPLEMENTED_ESTIMATES:
-            raise ValueError(f"estimate: {name} is not implemented yet (implemented: "
-                             f"{', '.join(IMPLEMENTED_ESTIMATES)})")
     for name in consider:
         if name not in CONSIDERABLE:
             hint = (f"; to estimate it, use estimate: [{k}]" for k, v in ESTIMATES.items()

@@ -778,14 +778,6 @@ class SizingRow:
     resized_report_adds_per_s: float | None
     reason: str
 
-    @property
-    def report_ratio(self) -> float | None:
-        """The report's adds/s (at its own rates) over pads' (at this configuration's): at
-        Table 5-1's conditions, how much more the 1974 coding spent than pads' arithmetic."""
-        if self.report is None or not self.adds_per_s:
-            return None
-        return self.report.adds_per_s / self.adds_per_s
-
 
 @dataclass(frozen=True)
 class SizingResult:

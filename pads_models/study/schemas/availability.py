@@ -11,10 +11,8 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass
 from typing import Annotated, Literal, Union
 
-import numpy as np
 from pydantic import BeforeValidator, Discriminator, Field, Tag, model_validator
 from pydantic_core import PydanticCustomError
 
@@ -288,17 +286,6 @@ class AvailabilityStudy(StudyHeader):
 # --------------------------------------------------------------------------- conversion
 
 
-@dataclass(frozen=True)
-class Setup:
-    """What a validated study asks for, in library terms (files not yet read)."""
-
-    epoch: astro.Epoch
-    duration_s: float
-    step_s: float
-    C_tracker_from_pads: np.ndarray
-    rules: Rules
-
-
 def make_rules(tracker: TrackerSpec, exclusions: Exclusions,
                separation_rad: float = DEFAULT_RULES.separation_rad) -> Rules:
     """The library rules of a study's tracker field and exclusions."""
@@ -309,13 +296,6 @@ def make_rules(tracker: TrackerSpec, exclusions: Exclusions,
                  structure=tuple(StructureZone(z.name, z.direction, z.radius)
                                  for z in exclusions.structure),
                  separation_rad=separation_rad)
-
-
-def to_setup(study: AvailabilityStudy) -> Setup:
-    t = study.tracker
-    return Setup(astro.parse_utc(study.span.start), study.span.duration, study.span.step,
-                 astro.tracker_mount(t.boresight, t.outer_axis),
-                 make_rules(t, study.exclusions, study.requirement.separation))
 
 
 def make_orbit(spec, epoch: astro.Epoch, tle_text: str | None = None):
