@@ -105,7 +105,7 @@ def test_geo_radius_speed_period_and_longitude():
     orbit = astro.geo(epoch, 75 * DEG)
     t = np.linspace(0, 86400, 97)
     r, v = orbit.state_eci(t)
-    assert np.linalg.norm(r, axis=1) == pytest.approx(42_164_170, abs=10)   # ad-spec 7.1
+    assert np.linalg.norm(r, axis=1) == pytest.approx(42_164_170, abs=10)  # report-reading.md 6.1
     assert np.linalg.norm(v, axis=1) == pytest.approx(3074.66, abs=0.01)
     assert orbit.period_s == pytest.approx(86164.0905, abs=1e-3)            # sidereal day
     # in the true equator of date, fixed over 75 deg E: RA - GAST = longitude (1 arcsec)

@@ -13,7 +13,7 @@ from pads_models.ground import astro, catalog
 
 DEG = math.pi / 180
 SIDEREAL_DAY_S = 86164.0905
-# ad-spec.md Sec. 7.2: P(N) of the 24 Table 3-5 stars over a sidereal day, nominal attitude
+# report-reading.md Sec. 6.2: P(N) of the 24 Table 3-5 stars over a sidereal day, nominal attitude
 NOTES_P = {6: 0.184, 7: 0.072, 8: 0.062, 9: 0.175, 10: 0.186, 11: 0.292, 12: 0.029}
 GEOMETRY_ONLY = av.Rules(sun_exclusion_rad=0.0, moon_exclusion_rad=0.0)
 
@@ -34,8 +34,8 @@ def figure_3_1(table):
 
 
 def test_figure_3_1_reconstruction(figure_3_1):
-    """6 to 12 stars, mean 9.1, three separated stars 100 % of the time (ad-spec.md 7.2);
-    each P(N) within 0.01 of the notes' reconstruction (which sampled differently)."""
+    """6 to 12 stars, mean 9.1, three separated stars 100 % of the time (report-reading.md 6.2);
+    each P(N) within 0.01 of the first reconstruction (which sampled differently)."""
     result, _ = figure_3_1
     assert result.n_epochs == 1437
     assert (result.min_available, result.max_available) == (6, 12)
@@ -280,7 +280,7 @@ def test_selection_respects_the_size_limit(figure_3_1, table):
 
 def test_selection_from_bright_stars_resembles_table_3_5():
     """From all Hipparcos stars to instrument magnitude 3.5, the greedy choice for GEO north
-    is mostly Table 3-5 stars (ad-spec.md 7.3 calls the table a selected catalogue)."""
+    is mostly Table 3-5 stars (report-reading.md Sec. 6.3 calls the table a selected catalogue)."""
     bright, table = catalog.builtin("bright"), catalog.builtin("table-3-5")
     epoch = astro.parse_utc("1966-01-01T00:00:00Z")
     stars = catalog.directions_eci(bright, epoch.jd_tt)

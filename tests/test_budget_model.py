@@ -1,7 +1,7 @@
-"""The Section 3.1 error budget against the report's Tables 3-1 to 3-4 (budget-spec.md).
+"""The Section 3.1 error budget against the report's Tables 3-1 to 3-4 (report-reading.md Sec. 7).
 
 Tolerances: values the report prints to two decimals are checked to +/-0.005 arcsec (half a
-unit in the last printed digit); the notes' four-decimal golden vectors to +/-5e-4.
+unit in the last printed digit); the four-decimal vectors of report-reading.md Sec. 7.6 to +/-5e-4.
 """
 
 import math
@@ -17,7 +17,7 @@ from pads_models.units import ARCSEC_PER_RAD
 from .conftest import BASELINE, TABLE_3_1
 
 PRINTED = 0.005      # half a unit in the report's second decimal
-GOLDEN = 5e-4        # the notes' 4-decimal vectors
+GOLDEN = 5e-4        # report-reading.md Sec. 7.6: 4-decimal vectors
 
 
 def roll(study, as_reported=False):
@@ -107,7 +107,7 @@ def test_margins(baseline):
     assert not any(n.over_allocation for n in r.nodes)
 
 
-# budget-spec.md Sec. 2 what-if vectors: (overrides, bias, random drift, SF, IA, GRA, total)
+# report-reading.md Sec. 7.6 what-if vectors: (overrides, bias, random drift, SF, IA, GRA, total)
 WHAT_IFS = [
     (["update_interval=30 s"], 0.06, 0.09, 0.054, 0.026, 0.159, 1.970),
     (["update_interval=2 min"], 0.24, 0.36, 0.216, 0.105, 0.505, 2.027),
@@ -148,7 +148,7 @@ def test_random_walk_convention(baseline):
 
 def test_photon_nea_variant_study():
     """Sec. 4.1.1: NEA 1.240 at +3.5 Mv (STA 1.758, total 2.344 with Computation at the
-    report's 0.5: budget-spec.md 6.3); 0.783 at +2.5 Mv.  The study derives the Computation
+    report's 0.5: report-reading.md Sec. 7.6); 0.783 at +2.5 Mv.  The study derives the Computation
     row (pads_baseline.yaml), so its totals are those with 0.5 exchanged for that row."""
     study = load_study(BASELINE.parent / "pads_photon_nea.yaml", "budget")
     r = roll(study)
@@ -187,7 +187,7 @@ def test_photon_nea_variant_study():
          divisor: sqrt(2)}""", "sea_gain_unbalance", "sea", 0.104, 0.5973),
 ])
 def test_variant_leaves(tmp_path, node, node_id, group, value, group_value):
-    """budget-spec.md Sec. 6.3 variant leaves: each changes only its own row."""
+    """report-reading.md Sec. 7.6 variant leaves: each changes only its own row."""
     r = variant(tmp_path, f"replace:\n  - {' '.join(node.split())}\n")
     assert sig(r, node_id) == pytest.approx(value, abs=1e-3)
     assert sig(r, group) == pytest.approx(group_value, abs=5e-4)

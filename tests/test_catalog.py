@@ -16,7 +16,7 @@ from pads_models.ground.rotations import angle_between, unit_vector
 ROOT = Path(__file__).resolve().parents[1]
 ARCSEC = math.pi / 180 / 3600
 OUTLIERS = {"alpha UMi (Polaris)", "beta UMi (Kochab)", "gamma UMi (Pherkad)"}
-# Johnson V of the Table 3-5 stars (Yale Bright Star Catalogue; ad-spec.md Sec. 7.3)
+# Johnson V of the Table 3-5 stars (Yale Bright Star Catalogue; report-reading.md Sec. 6.3)
 V_REFERENCE = [0.08, 1.25, 1.90, 1.79, 2.47, 1.79, 1.98, 2.27, 2.44, 2.08, 2.68, 3.01, 2.87,
                2.23, 3.23, 2.24, 3.17, 3.05, 3.37, 3.14, 2.73, 3.66, 2.79, 2.93]
 

@@ -38,7 +38,8 @@ def test_allan_deviation_matches_the_specified_white_noise_and_ramp():
 
 
 def test_white_noise_gives_the_notes_figure_over_five_minutes():
-    """0.02 deg/hr (1 s) -> N = 9.70e-8 rad/sqrt(s) -> 0.35 arcsec in 5 min (ad-spec 2.3)."""
+    """0.02 deg/hr (1 s) -> N = 9.70e-8 rad/sqrt(s) -> 0.35 arcsec in 5 min
+    (report-reading.md Sec. 2.5)."""
     arw = gyro.arw_from_smoothed_noise(0.02 * RAD_PER_S_PER_DEG_PER_HR, 1.0)
     assert arw == pytest.approx(9.70e-8, rel=1e-3)
     assert arw * np.sqrt(300) / RAD_PER_ARCSEC == pytest.approx(0.35, abs=0.005)

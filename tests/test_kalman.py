@@ -93,7 +93,7 @@ def test_a_perfect_tracker_measures_the_true_direction():
 
 
 def test_perpendicularity_error_grows_with_the_inner_angle():
-    """LOS error ~ gamma tan(eps_I) on the outer channel (ad-spec Sec. 4.9)."""
+    """LOS error ~ gamma tan(eps_I) on the outer channel (report-reading.md Sec. 3.8)."""
     gamma = 5 * RAD_PER_ARCSEC
     eps_i = np.radians([0.0, 5.0, 15.0])
     u = tracker_reference.boresight(np.radians(20.0), eps_i)

@@ -1,5 +1,5 @@
 """Section 3.3.2: differentiator leakage, carrier ripple, quadrant spikes, bending and the
-rate-loop filter options (servo-spec sections 4 and 5)."""
+rate-loop filter options (report-reading.md Sec. 10.7 and 10.8)."""
 
 import math
 

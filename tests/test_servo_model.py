@@ -1,5 +1,5 @@
 """Section 3.3.1: gain rules, Tables 3-8/3-9 (formula and nonlinear simulation), the
-limit-cycle pattern, and what the linear loop forces (servo-spec sections 1-3)."""
+limit-cycle pattern, and what the linear loop forces (report-reading.md Sec. 10.1 to 10.6)."""
 
 import math
 
@@ -47,7 +47,7 @@ def test_gain_rules_without_rate_feedback_fix_k_ki_by_wn():
         assert g.lead_time_constant_s == pytest.approx(1 / wn)           # zeta = 0.5
         assert g.torque_gain_N_m_per_rad_per_s == pytest.approx(I_TABLES * wn**3 / 10)
         assert g.rate_gain_N_m_s == 0.0
-    # the notes' figure: 1219 arcsec at wn = 10 (I = 0.16), 8x the rate-feedback design's
+    # report-reading.md Sec. 10.2: 1219 arcsec at wn = 10 (I = 0.16), 8x the rate-feedback design's
     no_rf = servo.gains_without_rate_feedback(I_TABLES, 10.0)
     assert servo.friction_transient_rad(no_rf, TC, WD) * ARCSEC_PER_RAD == \
         pytest.approx(1218.6, abs=0.5)
@@ -111,7 +111,7 @@ def test_linear_loop_agrees_with_the_pattern(tables):
 
 
 def test_pattern_needs_the_second_lag_and_the_finite_lead():
-    """One 157 rad/s lag and an ideal lead (model M0 of the notes) give no instability at
+    """One 157 rad/s lag and an ideal lead (M0, report-reading.md Sec. 10.6) give no instability at
     wn = 80; two lags make wn = 80 unstable (Re ~ +7/s) for both KT."""
     m0 = servo.LoopModel(sensor_lags=1, lead_ratio=math.inf, rate_filter_rad_per_s=1e7)
     m1 = servo.LoopModel(sensor_lags=2, lead_ratio=math.inf, rate_filter_rad_per_s=1e7)
@@ -122,7 +122,7 @@ def test_pattern_needs_the_second_lag_and_the_finite_lead():
         assert worst == pytest.approx(7.0, abs=1.0)
         g40 = servo.gains_with_rate_feedback(I_TABLES, kt, 40.0)
         assert servo.margins(servo.loop_transfer(g40, I_TABLES, m1)).closed_loop_stable
-    # M0 phase margins quoted by the notes: 42, 34, 19 deg at wn = 20, 40, 80
+    # M0 phase margins of report-reading.md Sec. 10.6: 42, 34, 19 deg at wn = 20, 40, 80
     for wn, pm in [(20.0, 42.0), (40.0, 34.0), (80.0, 19.0)]:
         g = servo.gains_with_rate_feedback(I_TABLES, 10 * FT, wn)
         assert servo.margins(servo.loop_transfer(g, I_TABLES, m0)).phase_margin_deg == \

@@ -52,8 +52,8 @@ def test_baseline_reproduces_the_section_3_2_behaviour(baseline):
     rss = np.linalg.norm(res.updates["error_post_rad"], axis=-1) / RAD_PER_ARCSEC
     t = res.updates["t_s"][0]
     assert t[0] == 300 and t[1] == 600                   # sightings at 5 and 10 minutes
-    # C1: to the ~10 arcsec region with the first two sightings (ensemble median; the notes'
-    # R36 band is 5-20 arcsec)
+    # C1: to the ~10 arcsec region with the first two sightings (ensemble median; the
+    # band of report-reading.md Sec. 6.6 is 5-20 arcsec)
     assert 5 < np.median(rss[:, 1]) < 20
     # C3: the error grows again over 10-20 min while the bias estimate converges
     pre = np.linalg.norm(res.updates["error_pre_rad"], axis=-1) / RAD_PER_ARCSEC

@@ -30,7 +30,7 @@ def test_background_and_excess_noise_only_add_noise():
     base = star_sensor.nea_rad(3.5)
     noisy = star_sensor.Photometry(background_e_per_s=1e5, excess_noise_factor=1.3)
     assert star_sensor.nea_rad(3.5, noisy) > base
-    # 84 arcsec IFOV (Sec. 2) instead of 88.6 (Sec. 4.1.1): 1.18 (budget-spec D7)
+    # 84 arcsec IFOV (Sec. 2) instead of 88.6 (Sec. 4.1.1): 1.18 (report-reading.md D7)
     narrow = star_sensor.Photometry(ifov_rad=84 / ARCSEC_PER_RAD)
     assert star_sensor.nea_rad(3.5, narrow) * ARCSEC_PER_RAD == pytest.approx(1.18, abs=0.005)
 
@@ -47,7 +47,7 @@ def test_null_shift_electronic_bias():
 
 def test_ssu_scale_factor_is_the_servo_sensor_gain():
     """6.66 / 6.67 mV/arcsec (Sec. 2.3.1.2) from the loop constants with the 84 arcsec IFOV,
-    and the same as Ks = 1375 V/rad of the Sec. 3.3.3 synthesis (R60, 0.2 %)."""
+    and the same as Ks = 1375 V/rad of the Sec. 3.3.3 synthesis (report-reading.md 8.4: 0.2 %)."""
     from pads_models.study.loader import load_study
 
     from .conftest import ROOT

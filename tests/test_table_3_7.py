@@ -1,9 +1,9 @@
 """The Section 3.2 claims on the Table 3-7 variation cases: directions and orderings.
 
 The report's percentages come from single runs and an undefined "cumulative error measure"
-(ad-spec.md Sec. 7.7), so they are not reproducible; the tests check what the text asserts,
+(report-reading.md Sec. 6.7), so they are not reproducible; the tests check what the text asserts,
 on a Monte Carlo batch with common random numbers (the same seed in every case), using the
-steady-state RSS error (mean over the last hour), the measure the notes recommend for these
+steady-state RSS error (mean over the last hour), the measure of report-reading.md 6.7 for these
 comparisons.  Each case: 30 runs of 2 hours.
 """
 
@@ -101,7 +101,7 @@ def test_expected_gyro_misalignment_and_scale_factor_are_benign(steady, case):
 
 @pytest.mark.parametrize("case", ["gyro_misalignment_100", "scale_factor_1000"])
 def test_large_constant_gyro_errors_are_absorbed_by_the_bias_estimate(steady, case):
-    """10x the expected errors (the report makes no claim; the notes recommend <= 5 %): at
+    """10x the expected errors (the report makes no claim; report-reading.md 6.6 allows 5 %): at
     the orbit rate they are a constant rate error, which the filter estimates with its bias,
     so the attitude is unaffected and the error against the effective bias stays near the
     baseline's (against the drift alone it would be 0.015 deg/hr at 1000 ppm)."""

@@ -557,7 +557,7 @@ class Rollup:
 
     @property
     def bias_linear_total_rad(self) -> float | None:
-        """The conservative mixed rule (budget-spec.md Sec. 8; ECSS-E-ST-60-10C style): the
+        """The conservative mixed rule (report-reading.md Sec. 7.7; ECSS-E-ST-60-10C style): the
         RSS of the bias leaves added linearly to the RSS of the rest.  The report RSSes
         everything, treating biases as ensemble random variables.  None unless every group
         of the budget is RSS."""
@@ -695,7 +695,7 @@ def sweep(make_budget: Callable[[float], Budget], parameter: str, unit: str,
 def elasticity(make_budget: Callable[[float], Budget], value: float, node_id: str = "total",
                rel_step: float = 1e-4) -> float:
     """d ln(sigma) / d ln(parameter) at ``value`` by central difference (0.284 for the PADS
-    total against the update interval; budget-spec.md quotes 0.286)."""
+    total against the update interval; report-reading.md Sec. 7.6)."""
     up = rollup(make_budget(value * (1 + rel_step))).node(node_id).sigma_rad
     down = rollup(make_budget(value * (1 - rel_step))).node(node_id).sigma_rad
     return (math.log(up) - math.log(down)) / (math.log1p(rel_step) - math.log1p(-rel_step))

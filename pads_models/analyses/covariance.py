@@ -1,7 +1,7 @@
 """Linear covariance ("consider", general-model) error analysis of the PADS filter (report
 Sec. 3.2 and 5.3; the method of Markley, Seidewitz and Nicholson, "A general model for attitude
 determination error analysis", NASA CP-3011, 1988, and Markley and Carpenter, "Generalized
-linear covariance analysis", J. Astronaut. Sci. 57, 2009; working note covariance-spec.md).
+linear covariance analysis", J. Astronaut. Sci. 57, 2009; report-reading.md Sec. 11).
 
 Along the nominal trajectory and the star schedule of the closed-loop simulation
 (``analyses.simulation``, which stays the truth), the covariance of the augmented error state

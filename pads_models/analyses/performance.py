@@ -5,7 +5,7 @@ From a batch's arrays: the RSS attitude error after each update, the time to rea
 the final bias-estimate error (against the effective gyro bias: drift plus the scale-factor and
 input-axis errors at the body rate, simulation._effective_bias), attitude NEES and NIS with
 their chi-square bounds, and the report's "weighted cumulative performance measure".  The
-report never defines that measure (ad-spec.md Sec. 7.7, [L]); the default here is the
+report never defines that measure (report-reading.md Sec. 6.7, [L]); the default here is the
 time-weighted running mean
 
     J_n(t) = int_{t_s}^{t} tau^n e(tau) d tau / int_{t_s}^{t} tau^n d tau,   n = 1, t_s = 0,

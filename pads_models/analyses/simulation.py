@@ -144,7 +144,7 @@ class TrackerConfig:
 
 @dataclass(frozen=True)
 class FilterConfig:
-    """Kalman filter tuning (Table 3-6, with the unit readings of ad-spec.md Sec. 5.5)."""
+    """Kalman filter tuning (Table 3-6, with the unit readings of report-reading.md Sec. 4.5)."""
 
     q_attitude_rad2: float = 4 * 1.5e-12                # 1.5e-12 in half-angle units, per 300 s
     q_bias_rad2_per_s2: float = 1e-16                   # per 300 s ([L])
@@ -236,7 +236,7 @@ class SimulationConfig:
     update_interval_s: float = 300.0
     initial_attitude_error_rad: tuple = (0.057 * RAD_PER_DEG, 0.059 * RAD_PER_DEG,
                                          0.062 * RAD_PER_DEG)
-    signs: str = "random"                               # or "positive" (ad-spec.md's choice)
+    signs: str = "random"                               # or "positive" (report-reading.md Sec. 6.4)
     limit_cycle_rate_rad_per_s: float = 0.005 * RAD_PER_DEG
     limit_cycle_amplitude_rad: float = 0.1 * RAD_PER_DEG
     decimation_s: float = 10.0
@@ -373,7 +373,7 @@ class Dispersions:
 
 def draw_dispersions(config: SimulationConfig, rngs: list[np.random.Generator]) -> Dispersions:
     """Per-run constant errors: the magnitudes of Table 3-6 with random signs and phases
-    (``signs="positive"`` reproduces the single run of ad-spec.md)."""
+    (``signs="positive"`` is the single run of report-reading.md Sec. 6.4)."""
     g, t = config.gyro, config.tracker
     axes = np.asarray(g.axes, dtype=float)
     n_g = len(axes)

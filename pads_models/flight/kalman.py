@@ -1,7 +1,7 @@
 """Kalman filter module (report Sec. 5.3): the 6-state extended Kalman filter of PADS.
 
 State: x = [dtheta (3, rad, PADS axes), db (3, rad/s)] with A_true = (I - [dtheta x]) A^ and
-db = b_true - b^ (the recommended multiplicative form of ad-spec.md Sec. 5; identical to first
+db = b_true - b^ (the multiplicative form of report-reading.md Sec. 4.1; identical to first
 order with the report's Euler-parameter variations).  The error state is zero after every
 update: Phi is accumulated from the last update (Level 1), then at the update (Level 3)
 

@@ -9,7 +9,7 @@ inner gimbal (+/-15 deg) about n = R1(eps_O) x3.  For a star direction u in trac
 
 and the boresight at (eps_O, eps_I) is b = (-sin eps_I, cos eps_I cos eps_O, cos eps_I sin eps_O).
 The measurement is the pair of gimbal-angle sines, y = [sin eps_I, sin eps_O] =
-[-u1, u3 / sqrt(1 - u1^2)] (ad-spec.md Sec. 4.5).  Angles in radians, batch axes first.
+[-u1, u3 / sqrt(1 - u1^2)] (report-reading.md Sec. 3.5).  Angles in radians, batch axes first.
 """
 
 from __future__ import annotations
@@ -66,7 +66,7 @@ def measurement(u: np.ndarray) -> np.ndarray:
 def observed_direction(eps_o: np.ndarray, eps_i: np.ndarray, d1: np.ndarray,
                        d3: np.ndarray) -> np.ndarray:
     """Line of sight from read gimbal angles and the SSU star offsets d1 (along x1') and d3
-    (along n), taken as direction cosines (ad-spec.md Sec. 4.6)."""
+    (along n), taken as direction cosines (report-reading.md Sec. 3.6)."""
     axes = sensor_axes(eps_o, eps_i)
     d1, d3 = np.asarray(d1, dtype=float), np.asarray(d3, dtype=float)
     s2 = np.sqrt(1.0 - d1**2 - d3**2)

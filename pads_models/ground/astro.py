@@ -1,6 +1,6 @@
 """Shared astrodynamics: epochs, Sun/Moon/Earth ephemerides, orbits and the earth-pointing
 vehicle attitude of the Section 3.2 set-up (report Sec. 2.2 orbit envelope, Sec. 3.2,
-ad-spec.md Sec. 7.1).
+report-reading.md Sec. 6.1).
 
 Frame.  Every ``*_eci`` vector is in GCRS axes (the ICRS orientation, within 23 mas of the
 mean equator and equinox of J2000), geocentric.  The report's ECI is the mean equator of its
@@ -527,7 +527,7 @@ def tle(epoch: Epoch, text: str) -> TleOrbit:
 
 
 def lvlh_from_eci(r_m: np.ndarray, v_m_per_s: np.ndarray) -> np.ndarray:
-    """C_pads_from_eci of the earth-pointing vehicle (ad-spec.md Sec. 7.1): rows are the
+    """C_pads_from_eci of the earth-pointing vehicle (report-reading.md Sec. 6.1): rows are the
     PADS axes in ECI, x = y cross z (along the velocity on a circular orbit: east in GEO,
     roll), y = -orbit normal (south in an equatorial orbit, pitch), z = nadir (yaw).
     Shapes (n, 3) -> (n, 3, 3)."""

@@ -23,7 +23,7 @@ and equinox of date with light deflection by the Sun and annual aberration (the 
 Instrument magnitude.  The tracker's +3.5 limit is an A0-star magnitude in the band of its
 red-extended S-20 photocathode (Sec. 4.1.1), whose effective wavelength lies between the
 Johnson B and V bands, so red stars come out fainter than their V: Table 3-5 prints
-V + 0.57 (B - V) to about 0.1 mag (``instrument_magnitude``; ad-spec.md Sec. 7.3).
+V + 0.57 (B - V) to about 0.1 mag (``instrument_magnitude``; report-reading.md Sec. 6.3).
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ its true input axis, with scale-factor error, a drift bias, a drift-rate ramp an
 and puts out whole pulses of 0.1 arcsec; the remainder is carried (pulse rebalance), so
 quantization does not accumulate.  Pulses are accumulated over the 200 ms Level-1 cycle.
 
-Sensed angle over step k of gyro i (ad-spec.md Sec. 2.3):
+Sensed angle over step k of gyro i (report-reading.md Sec. 2.5):
 
     dTheta_i = (1 + kappa_i) g_true_i . dtheta_true + (beta_i + betadot_i t) dT + N w_k sqrt(dT)
 

@@ -3,7 +3,7 @@
 A multispeed Inductosyn of ``speed`` n (256 for the fine channel) divides an electrical phase
 error by n on its way to a mechanical angle.  The encoder's 22-bit output word (8 coarse +
 14 fine bits) has an LSB of 360 deg / 2^22 = 0.309 arcsec; the text's 0.618 arcsec (2^21)
-omits the factor two of full-wave counting (budget-spec D12).
+omits the factor two of full-wave counting (report-reading.md D12).
 """
 
 from __future__ import annotations

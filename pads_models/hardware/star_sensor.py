@@ -93,7 +93,7 @@ def scale_factor_V_per_rad(ifov_rad: float = 84.0 / ARCSEC_PER_RAD, k_ea: float 
                            k_d_ifov_per_mA: float = 1.32) -> float:
     """SSU output per angle off null, K_EA R_C / (K_D theta) (Sec. 2.3.1.2): 6.674 mV/arcsec
     (printed 6.66 and 6.67) with the 84 arcsec IFOV of Sec. 2, 1376.6 V/rad, which is the
-    servo's sensor gain Ks = 1375 V/rad of Sec. 3.3.3 (budget-spec D7: 6.33 mV/arcsec with the
+    servo's sensor gain Ks = 1375 V/rad of Sec. 3.3.3 (report-reading.md D7: 6.33 mV/arcsec with the
     88.6 arcsec of Sec. 4.1.1, so the scale factor fixes the IFOV at 84)."""
     return k_ea * r_c_V_per_mA / (k_d_ifov_per_mA * ifov_rad)
 

@@ -5,7 +5,7 @@ axis.  The report gives no limit-cycle profile for the simulation; Table 3-4 ass
 0.005 deg/s and Sec. 2.2 bounds the envelope at +/-3 deg and +/-0.03 deg/s (3 sigma).  The
 default profile is a thruster limit cycle: on each axis the rate is +/-rate, reversing at a
 +/-amplitude dead band (a triangle wave in angle, period 4 amplitude / rate), with a phase per
-axis and run (ad-spec.md Sec. 7.1, [L]).
+axis and run (report-reading.md Sec. 6.1, [L]).
 
 The body (PADS) attitude is A_true(t) = A(dq(theta_lc(t))) C_lvlh_from_eci(t), with the LVLH
 frame of ``astro.lvlh_from_eci``: the limit-cycle angles are small rotations of the body.  The

@@ -6,7 +6,7 @@ values they must keep.
       options: {as_reported: false}      # the command's options
       metrics:
         - {path: total.sigma_arcsec, value: 2.3225, tolerance: 5.0e-4,
-           source: "Table 3-1 rows; budget-spec.md 6.3"}
+           source: "Table 3-1 rows; report-reading.md Sec. 7.6"}
         - {path: metrics.steady_state_rss_arcsec, baseline: true, rel_tolerance: 0.15}
         - {path: metrics.steady_state_rss_arcsec, ratio_to: ../geo_baseline.yaml,
            value: 1.25, tolerance: 0.15, source: "Sec. 3.2: about +25 %"}

@@ -5,7 +5,7 @@
 # Table 3-5 positions are mean places of about 1966.0, so the span starts then and the
 # geostationary orbit lies in the equator the table was computed for; one sidereal day
 # covers every geometry once.  Result: N from 6 to 12, mean 9.10, three stars mutually
-# > 15 deg apart 100 % of the time (docs/availability.md compares it with the notes).
+# > 15 deg apart 100 % of the time (docs/availability.md compares it with report-reading.md Sec. 6.2).
 schema: pads-availability/1
 base: baseline.yaml
 title: Figure 3-1, star availability in geosynchronous orbit (Table 3-5 catalogue)
@@ -22,14 +22,14 @@ exclusions:
   sun: 0 deg
   moon: 0 deg
 
-# pads regress: the Figure 3-1 reconstruction of ad-spec.md Sec. 7.2 (a 60 s grid puts each
+# pads regress: the Figure 3-1 reconstruction of report-reading.md Sec. 6.2 (a 60 s grid puts each
 # of the 48 daily field crossings to within a step, hence 0.01 on each P(N))
 expectations:
   metrics:
-    - {path: min_available, value: 6, tolerance: 0, source: "ad-spec.md 7.2: N from 6"}
-    - {path: max_available, value: 12, tolerance: 0, source: "ad-spec.md 7.2: to 12"}
-    - {path: mean_available, value: 9.1, tolerance: 0.05, source: "ad-spec.md 7.2: mean 9.1"}
+    - {path: min_available, value: 6, tolerance: 0, source: "report-reading.md Sec. 6.2: N from 6"}
+    - {path: max_available, value: 12, tolerance: 0, source: "report-reading.md Sec. 6.2: to 12"}
+    - {path: mean_available, value: 9.1, tolerance: 0.05, source: "report-reading.md Sec. 6.2: mean 9.1"}
     - {path: fraction_ge3_separated, value: 1.0, tolerance: 0, source: "Sec. 2.2 requirement met 100 %"}
-    - {path: histogram.6, value: 0.184, tolerance: 0.01, source: "ad-spec.md 7.2"}
-    - {path: histogram.9, value: 0.175, tolerance: 0.01, source: "ad-spec.md 7.2"}
-    - {path: histogram.11, value: 0.292, tolerance: 0.01, source: "ad-spec.md 7.2"}
+    - {path: histogram.6, value: 0.184, tolerance: 0.01, source: "report-reading.md Sec. 6.2"}
+    - {path: histogram.9, value: 0.175, tolerance: 0.01, source: "report-reading.md Sec. 6.2"}
+    - {path: histogram.11, value: 0.292, tolerance: 0.01, source: "report-reading.md Sec. 6.2"}

@@ -180,8 +180,8 @@ elements:
 
 reported_total: {sigma: 2.33, allocation: 3.6}   # Table 3-1 "Total RSS" row
 
-# pads regress: the report's numbers (budget-spec.md Sec. 1 and 6.3; tolerance half a unit in
-# the last digit of the notes' four-decimal vectors)
+# pads regress: the report's numbers (report-reading.md Sec. 7.2 to 7.5; tolerance half a unit in
+# the last digit of the four-decimal vectors of report-reading.md Sec. 7.6)
 expectations:
   metrics:
     - {path: sta.sigma_arcsec, value: 1.7295, tolerance: 5.0e-4, source: "Table 3-2 total 1.73"}

@@ -15,7 +15,7 @@ replace:
     name: SSU Noise Equivalent Angle (photon noise)
     model: nea_photon
     magnitude: $star_magnitude
-    ifov: 88.6 arcsec            # Sec. 4.1.1 (Sec. 2 quotes 84 arcsec: budget-spec D7)
+    ifov: 88.6 arcsec            # Sec. 4.1.1 (Sec. 2 quotes 84 arcsec: report-reading.md D7)
     aperture: 54 cm^2
     responsivity: 0.072 A/W
     transmission: 0.7
@@ -29,5 +29,5 @@ replace:
 expectations:
   metrics:
     - {path: ssu_nea.sigma_arcsec, value: 1.24, tolerance: 5.0e-3, source: "Sec. 4.1.1 NEA = 1.24"}
-    - {path: sta.sigma_arcsec, value: 1.758, tolerance: 1.0e-3, source: "budget-spec.md 6.3"}
-    - {path: total.sigma_arcsec, value: 2.2902, tolerance: 1.0e-3, source: "budget-spec.md 6.3 gives 2.344 with Computation at 0.5; modelled here (0.048)"}
+    - {path: sta.sigma_arcsec, value: 1.758, tolerance: 1.0e-3, source: "report-reading.md Sec. 7.6"}
+    - {path: total.sigma_arcsec, value: 2.2902, tolerance: 1.0e-3, source: "report-reading.md Sec. 7.6 gives 2.344 with Computation at 0.5; modelled here (0.048)"}

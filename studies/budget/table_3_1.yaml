@@ -16,8 +16,8 @@ replace:
     type: random
     reported: {sigma: 0.5, var: 0.25}
 
-# pads regress: the report's numbers (budget-spec.md Sec. 1 and 6.3; tolerance half a unit in
-# the last digit of the notes' four-decimal vectors)
+# pads regress: the report's numbers (report-reading.md Sec. 7.2 to 7.5; tolerance half a unit in
+# the last digit of the four-decimal vectors of report-reading.md Sec. 7.6)
 expectations:
   metrics:
     - {path: sta.sigma_arcsec, value: 1.7295, tolerance: 5.0e-4, source: "Table 3-2 total 1.73"}

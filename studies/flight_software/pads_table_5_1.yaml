@@ -2,7 +2,7 @@
 # levels of Sec. 2.3.6; the processor of Sec. 2.3.5): `pads flight-software --analysis sizing`
 # prints the table as printed beside pads' own operation counts, and the load on the report's
 # processor.  Every value below is the library default, written out so the file documents the
-# conditions (shared/spec/ad-spec.md section 6; docs/flight_software.md).
+# conditions (docs/report-reading.md Sec. 5; docs/flight_software.md).
 schema: pads-flight-software/1
 title: PADS flight software at Table 5-1's conditions
 

@@ -2,9 +2,9 @@
 # and the Section 3.3.3 design synthesis.  The report works in ft-lb, ft-lb-s^2 and V, and so
 # does this file; everything is converted to SI once, at load time.
 #
-# Confidence (shared/spec/servo-spec.md): [H] forced by the report's numbers or text,
+# Confidence (docs/report-reading.md Sec. 0.2, 10): [H] forced by the report's numbers or text,
 # [M] physically forced but partly guessed, [L] an assumption (a parameter here, with the
-# reconstruction notes' choice as default).
+# choice of docs/report-reading.md Sec. 10 as default).
 schema: pads-servo/1
 title: PADS star tracker gimbal servo (Section 3.3)
 description: >
@@ -84,7 +84,7 @@ bending:                          # Figure 3-12 two-inertia model, Figure 3-13
   damping_ratio: 0.003
   marginal_db: 3                  # "marginal": the closest gain margin within 3 dB of neutral
   reported: "poles 835 and 1500 rad/s, zero 410 rad/s"
-  cases:                          # [L] filter sets: the notes' 5-pole set reproduces both claims
+  cases:                          # [L] filter sets: the 5-pole set of report-reading.md Sec. 10.8 reproduces both claims
     - {id: unfiltered, bandwidth: 314 rad/s, note: "no filters: phase-stabilised"}
     - id: filters_3000
       bandwidth: 314 rad/s
@@ -114,13 +114,13 @@ bending:                          # Figure 3-12 two-inertia model, Figure 3-13
                 {kind: second_order, frequency: 8000 rad/s, damping: 0.5}]
 
 requirements:                     # checked on each synthesised gimbal (--strict exits 1) [L]
-  phase_margin_min: 40 deg        # the margin the synthesis is held to (servo-spec 6.3)
-  transient_max: 160 arcsec       # friction-reversal peak, simulated (the limit of 6.3)
+  phase_margin_min: 40 deg        # the margin the synthesis is held to (report-reading.md Sec. 10.10)
+  transient_max: 160 arcsec       # friction-reversal peak, simulated (report-reading.md Sec. 10.10)
   no_limit_cycle: true            # Sec. 3.3.1: the rate-feedback design settles without one
 
 synthesis:                        # Sec. 3.3.3: the eight constraint equations as an NLP
   objective: $objective
-  lead_ratio: ideal               # [M] the notes' synthesis check (PM 43.7 deg at wn = 20)
+  lead_ratio: ideal               # [M] the check of report-reading.md Sec. 10.10 (PM 43.7 deg at wn = 20)
   rate_limit_reading: proportional_path   # [L-M] equation (4): L2 limits the proportional
                                   # path (KpA1 L2/KT = RL1); pi_output: L2 limits the PI sum,
                                   # (L2 KpA1 - RL1 KT) KpA2 KA Km = Tc

@@ -2,7 +2,7 @@
 # equatorial orbit, tracker boresight north at zero gimbal angles, Table 3-5 stars as both
 # truth and on-board catalogue, first sighting at 5 min and one every 5 min, 2 hours.
 # Every value below is the library default, written out so the file documents the set-up.
-# The readings the report leaves open ([L] in shared/spec/ad-spec.md) are marked "assumption".
+# The readings the report leaves open ([L], docs/report-reading.md Sec. 0.2) are marked "assumption".
 schema: pads-simulation/1
 title: PADS baseline, geosynchronous (Table 3-6)
 
@@ -105,7 +105,7 @@ metrics:
 expectations:
   set: [run.runs=20]
   metrics:
-    - {path: metrics.rss_after_update_arcsec.1, at_least: 5, at_most: 20, source: "C1: ~10 arcsec region after the sightings at 5 and 10 min (notes R36: 5-20)"}
+    - {path: metrics.rss_after_update_arcsec.1, at_least: 5, at_most: 20, source: "C1: ~10 arcsec region after the sightings at 5 and 10 min (report-reading.md Sec. 6.6: 5-20)"}
     - {path: metrics.steady_state_rss_arcsec, at_most: 6.24, source: "Sec. 2.2: 0.001 deg per axis (6.24 arcsec RSS of 3 axes)"}
     - {path: metrics.time_to_threshold_s, at_most: 3600, source: "C13: steady state within 30 to 60 min"}
     - {path: metrics.final_bias_error_deg_per_hr, at_most: 0.0022, source: "Sec. 2.2: bias better than 0.002 deg/hr (+10 % for the sampling of 20 runs)"}

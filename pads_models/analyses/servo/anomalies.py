@@ -1,4 +1,4 @@
-"""Rate-derivation anomalies of report Section 3.3.2 (servo-spec section 4).
+"""Rate-derivation anomalies of report Section 3.3.2 (report-reading.md Sec. 10.7).
 
 The gimbal rate is derived by differentiating and demodulating the multispeed Inductosyn
 signal.  Three imperfections, none of which degrades the loop noticeably:

@@ -1,4 +1,4 @@
-"""Bending and the gimbal rate loop, end of report Section 3.3.2 (servo-spec section 5).
+"""Bending and the gimbal rate loop, end of report Section 3.3.2 (report-reading.md Sec. 10.8).
 
 Two-inertia model (Figure 3-12, confidence L-M on the topology, H on the inner numbers): the
 housing IH is compliantly mounted (K) to the gimbal ring and the motor torques between it

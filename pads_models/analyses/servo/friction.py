@@ -1,6 +1,6 @@
 """The nonlinear gimbal friction loop of report Section 3.3.1, simulated in the time domain.
 
-One gimbal axis on a limit-cycling spacecraft (servo-spec sections 1.1, 3.2)::
+One gimbal axis on a limit-cycling spacecraft (report-reading.md Sec. 10.1, 10.6)::
 
     I theta'' = T_m + T_f                 theta: inertial boresight angle, theta* = 0
     phi = theta - theta_B                 gimbal angle relative to the spacecraft (Inductosyn)

@@ -3,7 +3,7 @@
 The gimbal (inertia I) null-tracks an inertially fixed star from a spacecraft whose
 limit-cycle rate +-wD reverses abruptly; Coulomb friction Tc then locks the gimbal to the
 spacecraft until the proportional-plus-integral controller has swung its torque from +Tc to
--Tc (servo-spec sections 1-3):
+-Tc (report-reading.md Sec. 10.1 to 10.6):
 
     T_m = -K (1 + KI/s) (KR s + 1) y - KT w_g,     y = Gs(s) e,  w_g = Fr(s) phi'
 
@@ -37,7 +37,7 @@ SENSOR_BANDWIDTH_RAD_PER_S = 2.0 * math.pi * 25.0          # 25 Hz SSU tracking 
 
 @dataclass(frozen=True)
 class LoopModel:
-    """What the report leaves open about the loop (servo-spec 3.2; confidence L-M)."""
+    """What the report leaves open about the loop (report-reading.md Sec. 10.6; confidence L-M)."""
 
     sensor_bandwidth_rad_per_s: float = SENSOR_BANDWIDTH_RAD_PER_S
     sensor_lags: int = 2                      # the 157 rad/s pole plus an equal noise filter
@@ -118,7 +118,7 @@ def friction_transient_rad(gains: Gains, coulomb_N_m: float, base_rate_rad_per_s
 
 def refined_transient_rad(gains: Gains, coulomb_N_m: float, base_rate_rad_per_s: float) -> float:
     """Quasi-static estimate with the proportional path and the relative-rate feedback
-    (servo-spec 2.2): (K KI/(2 wD)) e^2 + K e - 2 (Tc + KT wD) = 0."""
+    (report-reading.md Sec. 10.4): (K KI/(2 wD)) e^2 + K e - 2 (Tc + KT wD) = 0."""
     k, wd = gains.position_gain_N_m_per_rad, base_rate_rad_per_s
     a = gains.torque_gain_N_m_per_rad_per_s / (2.0 * wd)
     c = 2.0 * (coulomb_N_m + gains.rate_gain_N_m_s * wd)

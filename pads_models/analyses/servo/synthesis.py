@@ -1,6 +1,6 @@
 """Gimbal servo synthesis, report Section 3.3.3 (design implementation summary).
 
-The report fixes the loop by eight constraint equations (reconstructed in servo-spec 6.3;
+The report fixes the loop by eight constraint equations (read in report-reading.md Sec. 10.9;
 confidence in brackets) in the ten gains and limiter levels of Figure 3-14::
 
     (1) KIp/Kp = wn                                  PI zero at wn                      [H]
@@ -102,7 +102,7 @@ class Constants:
 
 @dataclass(frozen=True)
 class Limits:
-    """Circuit limits (assumed 1970s op-amp practice, servo-spec 6.5; not report data)."""
+    """Circuit limits (assumed 1970s op-amp practice, report-reading.md 10.10; not report data)."""
 
     limiter_min_V: float = 1.0
     limiter_max_V: float = 10.0

@@ -1,7 +1,7 @@
 """The ``pads-simulation/1`` study schema (Sec. 3.2 closed-loop simulation; Tables 3-6, 3-7).
 
 Every value of Table 3-6 is a key with the report's value as default, and every reading the
-notes mark [L] is a named key (signs of the constant errors, the limit-cycle profile, the
+report leaves open [L] is a named key (signs of the constant errors, the limit-cycle profile, the
 selection lead and margin, the Q unit reading and its scaling with the update interval, the
 cumulative measure).  ``to_config`` builds the library's ``SimulationConfig``.
 """
@@ -108,7 +108,7 @@ class GyroSpec(StrictModel):
 class InductosynSpec(StrictModel):
     """Inductosyn readout errors (Table 3-6): harmonic terms, noise, encoder word.  The table
     does not say whether the harmonic values are amplitudes or 1 sigma over the angle
-    (amplitude = sqrt(2) sigma); ``harmonics_are`` names the reading (ad-spec.md Sec. 4.9)."""
+    (amplitude = sqrt(2) sigma); ``harmonics_are`` names the reading (report-reading.md 3.8)."""
 
     one_speed: Angle = 0.7 / ARCSEC_PER_RAD
     speed_256: Angle = 0.64 / ARCSEC_PER_RAD
@@ -214,7 +214,7 @@ def _state_value(name: str, key: str, value):
 
 
 class FilterSpec(StrictModel):
-    """Kalman filter tuning (Table 3-6 and the unit readings of ad-spec.md Sec. 5.5)."""
+    """Kalman filter tuning (Table 3-6 and the unit readings of report-reading.md Sec. 4.5)."""
 
     q_attitude: Annotated[float, Field(ge=0)] = 1.5e-12
     q_attitude_units: Literal["half_angle", "rad2"] = "half_angle"
