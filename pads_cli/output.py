@@ -13,11 +13,15 @@ import click
 
 def emit_json(obj) -> None:
     """Exactly one JSON object on stdout (non-finite numbers become null)."""
+    click.echo(json_text(obj))
+
+
+def json_text(obj) -> str:
+    """The JSON text ``emit_json`` prints."""
     try:
-        text = json.dumps(obj, indent=2, default=str, allow_nan=False)
+        return json.dumps(obj, indent=2, default=str, allow_nan=False)
     except ValueError:                      # a NaN or infinity somewhere: walk and replace
-        text = json.dumps(_finite(obj), indent=2, default=str)
-    click.echo(text)
+        return json.dumps(_finite(obj), indent=2, default=str)
 
 
 def _finite(obj):

@@ -20,6 +20,7 @@ from pathlib import Path
 import pytest
 
 from .conftest import ROOT, Pads, run_process
+from .test_store import wait_for
 
 STUDIES = ROOT / "studies"
 
@@ -143,15 +144,35 @@ def test_a_runaway_query_is_interrupted(world):
     assert "--timeout" in err
 
 
+# pads query, saying on stderr when its query reaches the engine (read in the worker thread)
+ANNOUNCED_QUERY = """
+import sys
+from pads_models.db import query
+class Announced:
+    def __init__(self, statement):
+        self.statement = statement
+    @property
+    def query(self):
+        print("test: the query is running", file=sys.stderr, flush=True)
+        return self.statement.query
+checked = query.check_statement
+query.check_statement = lambda con, sql: Announced(checked(con, sql))
+sys.argv = ["pads", "query", *sys.argv[1:]]
+from pads_cli.main import main
+main()
+"""
+
+
 def test_ctrl_c_interrupts_a_query(world):
-    proc = subprocess.Popen([sys.executable, "-m", "pads_cli", "query", "--db", str(world.db),
+    """SIGINT once the query is in the engine (said on stderr), not after a fixed time."""
+    proc = subprocess.Popen([sys.executable, "-c", ANNOUNCED_QUERY, "--db", str(world.db),
                              "SELECT count(*) FROM range(100000000000000) a, range(10) b"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(3)                                 # long enough to be inside the query
+    assert proc.stderr.readline().strip() == "test: the query is running"
     proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=60)
-    assert proc.returncode != 0 and "Traceback" not in err
-    assert err.strip().splitlines()[-1].startswith("pads: error: query: interrupted")
+    out, err = proc.communicate(timeout=600)
+    assert proc.returncode == 2 and "Traceback" not in err
+    assert err.strip().splitlines() == ["pads: error: query: interrupted"]
 
 
 # --------------------------------------------------------------------------- manifests
@@ -307,16 +328,39 @@ def test_two_gcs_at_once(world):
     assert not list(tmp.iterdir())
 
 
+# pads, holding a run's commit until the file 'go' appears beside the database (having
+# written 'ready' there): its temporary folder is complete and its writer alive
+HELD_COMMIT = """
+import sys, time
+from pathlib import Path
+from pads_models.db import store
+here = Path(sys.argv[1]).parent
+commit = store.RunWriter.commit
+def held(self, status="complete"):
+    (here / "ready").write_text(str(self.tmp))
+    while not (here / "go").exists():
+        time.sleep(0.01)
+    return commit(self, status)
+store.RunWriter.commit = held
+sys.argv = ["pads", "simulate", "--runs", "20", "--db", sys.argv[1]]
+from pads_cli.main import main
+main()
+"""
+
+
 def test_gc_during_a_simulation_leaves_it_alone(tmp_path):
     db = tmp_path / "db"
     Pads(db)("budget")                               # the database exists
-    sim = subprocess.Popen([sys.executable, "-m", "pads_cli", "simulate", "--runs", "300",
-                            "--db", str(db)], stdout=subprocess.DEVNULL,
-                           stderr=subprocess.PIPE, text=True)
-    while sim.poll() is None:
-        gc = run_process("runs", "gc", "--older-than", "0", "--db", str(db))
-        assert gc.returncode == 0, gc.stderr
-        time.sleep(0.2)
+    sim = subprocess.Popen([sys.executable, "-c", HELD_COMMIT, str(db)],
+                           stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    wait_for(lambda: (tmp_path / "ready").exists() or sim.poll() is not None,
+             "the simulation to reach its commit")
+    writing = Path((tmp_path / "ready").read_text())
+    gc = run_process("runs", "gc", "--older-than", "0", "--db", str(db))
+    assert gc.returncode == 0, gc.stderr
+    assert writing.is_dir() and any(writing.iterdir())   # its writer is alive: left alone
+    (tmp_path / "go").touch()
+    sim.communicate(timeout=600)
     assert sim.returncode == 0, sim.stderr
     runs = json.loads(run_process("runs", "list", "--db", str(db), "--format",
                                   "json").stdout)["runs"]
@@ -343,13 +387,10 @@ def test_a_killed_sweep_leaves_no_worker_behind(tmp_path):
                              "2", "--db", str(tmp_path / "db")], stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
     parent = psutil.Process(proc.pid)
-    children = []
-    for _ in range(600):                            # wait for the pool to start
-        children = parent.children(recursive=True)
-        if len(children) >= 2:
-            break
-        time.sleep(0.1)
-    assert len(children) >= 2
+    wait_for(lambda: proc.poll() is not None or len(parent.children(recursive=True)) >= 2,
+             "the pool to start")
+    assert proc.poll() is None
+    children = parent.children(recursive=True)
     proc.kill()
     proc.wait()
     gone, alive = psutil.wait_procs(children, timeout=60)

@@ -48,13 +48,44 @@ def test_kill_inside_commit_leaves_no_visible_entry(tmp_path):
     assert listed.returncode == 0 and json.loads(listed.stdout)["runs"] == []
 
 
-@pytest.mark.parametrize("delay_s", [0.05, 0.2, 0.35, 0.5, 0.7])
-def test_sigkill_at_any_point(tmp_path, delay_s):
+def wait_for(condition, what: str, deadline_s: float = 600.0) -> None:
+    """Poll until ``condition()`` holds: an event (a file, a process), never a fixed time;
+    the deadline only turns a hang into a failure."""
+    end = time.monotonic() + deadline_s
+    while not condition():
+        assert time.monotonic() < end, f"waited {deadline_s:g} s for {what}"
+        time.sleep(0.005)
+
+
+def writing_stage(db, proc, stages: tuple[str, ...]) -> int:
+    """How far a run being written in ``db`` has got: the index of the last of ``stages``
+    (file names in its temporary folder, or 'committed' once it is in runs/) reached, and
+    len(stages) once the process has exited."""
+    if proc.poll() is not None:
+        return len(stages)
+    if (db / "runs").is_dir() and any((db / "runs").iterdir()):
+        return stages.index("committed")
+    try:
+        written = {f.name for d in (db / ".tmp").iterdir() for f in d.iterdir()}
+    except (FileNotFoundError, NotADirectoryError):     # not made yet, or just renamed
+        written = set()
+    return max((i for i, name in enumerate(stages) if name in written), default=-1)
+
+
+BUDGET_STAGES = ("tree.parquet", "sweep.png", "committed")
+
+
+@pytest.mark.parametrize("stage", [None, *BUDGET_STAGES])
+def test_sigkill_at_any_point(tmp_path, stage):
+    """Killed before it has written anything, once a table is written, once its figure is,
+    and once the run is committed."""
     db = tmp_path / "db"
     proc = subprocess.Popen([sys.executable, "-m", "pads_cli", "budget", "--db", str(db),
                              "--sweep", "update_interval=1 min:30 min:60"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    time.sleep(delay_s)
+    if stage is not None:
+        wait_for(lambda: writing_stage(db, proc, BUDGET_STAGES) >= BUDGET_STAGES.index(stage),
+                 stage)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     assert_intact(db)
@@ -238,16 +269,22 @@ def test_a_run_from_a_newer_pads_is_unsupported_and_an_older_one_migrated(pads):
     assert entry.study_document()["parameters"]["update_interval"] == "5 min"
 
 
-@pytest.mark.parametrize("delay_s", [0.3, 0.9, 1.6, 2.4])
-def test_sigkill_during_a_simulation_leaves_nothing_visible(tmp_path, delay_s):
-    """Killed at any point (loading, simulating, writing Parquet or MCAP, committing): no
-    visible entry, or a complete one whose MCAP the mcap library reads."""
+SIMULATION_STAGES = ("timeseries.mcap", "updates.parquet", "figure_3_2.png", "committed")
+
+
+@pytest.mark.parametrize("stage", [None, *SIMULATION_STAGES])
+def test_sigkill_during_a_simulation_leaves_nothing_visible(tmp_path, stage):
+    """Killed at any point (loading, writing the MCAP series, the Parquet tables, the
+    figure, committed): no visible entry, or a complete one whose MCAP the mcap library
+    reads."""
     from mcap.reader import make_reader
     db = tmp_path / "db"
     proc = subprocess.Popen([sys.executable, "-m", "pads_cli", "simulate", "--db", str(db),
                              "--runs", "100", "--set", "run.timeseries_runs=20"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    time.sleep(delay_s)
+    if stage is not None:
+        wait_for(lambda: writing_stage(db, proc, SIMULATION_STAGES) >=
+                 SIMULATION_STAGES.index(stage), stage)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     assert_intact(db)

@@ -97,11 +97,18 @@ class Database:
         from pads_models.db.export import export
         return export(self.path, run_id, output, fmt, **options)
 
-    def query(self, sql: str, timeout_s: float | None = None):
+    def query(self, sql: str, timeout_s: float | None = None, max_rows: int = 1_000_000,
+              memory_limit: str | None = None):
         """A read-only SQL query (DuckDB; see ``pads query --help`` for the tables) as a
-        pandas DataFrame."""
+        pandas DataFrame; an answer of more than ``max_rows`` rows is an error (never a
+        part of it), and the engine gets ``memory_limit`` (1GiB unless given)."""
         import pandas as pd
 
-        from pads_models.db.query import DEFAULT_TIMEOUT_S, run_query
-        columns, rows = run_query(self.path, sql, timeout_s or DEFAULT_TIMEOUT_S)
-        return pd.DataFrame([list(r) for r in rows], columns=columns)
+        from pads_models.db.query import DEFAULT_MEMORY_LIMIT, DEFAULT_TIMEOUT_S, run_query
+        from pads_models.errors import PadsError
+        answer = run_query(self.path, sql, DEFAULT_TIMEOUT_S if timeout_s is None else timeout_s,
+                           max_rows=max_rows, memory_limit=memory_limit or DEFAULT_MEMORY_LIMIT)
+        if answer.truncated:
+            raise PadsError(f"query: more than {max_rows} rows (max_rows); aggregate them in "
+                            "SQL, or raise max_rows")
+        return pd.DataFrame([list(r) for r in answer.rows], columns=answer.columns)

@@ -18,13 +18,23 @@ connection is sandboxed before the user's SQL runs (no file outside the database
 folder, no extension installed or loaded, no spill to disk, the configuration locked).
 View names come from the registry of kinds (``Kind.tables``), never from a manifest; the
 files of a view come from validated manifests and reach DuckDB as a parameter, never as SQL
-text.  A query is interrupted after a timeout or on Ctrl-C.
+text.
+
+Limits, so that no query can take the machine: the engine's ``memory_limit`` (1 GiB unless
+raised; an in-memory database with no temporary directory has nowhere to spill, so a query
+that needs more fails instead of writing to disk), at most ``max_rows`` rows fetched (lazily:
+the rows beyond are never made), and a timeout (and Ctrl-C) that covers running, fetching and
+formatting the answer.
 """
 
 from __future__ import annotations
 
+import math
+import re
 from collections import defaultdict
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Callable
 
 from pads_models.db.store import list_runs
 from pads_models.errors import PadsError
@@ -32,6 +42,57 @@ from pads_models.errors import PadsError
 BASE_COLUMNS = ("run_id", "kind", "study", "title", "status", "started", "finished",
                 "study_sha256", "seed", "package_version", "overrides", "sweep_id", "sweep_case")
 DEFAULT_TIMEOUT_S = 60.0
+DEFAULT_MAX_ROWS = 10_000
+DEFAULT_MEMORY_LIMIT = "1GiB"
+MIN_MEMORY_BYTES = 64 << 20
+SIZE = re.compile(r"(\d+(?:\.\d+)?)\s*([KMGT]i?B)", re.IGNORECASE)
+SIZE_UNITS = {"k": 10**3, "m": 10**6, "g": 10**9, "t": 10**12,
+              "ki": 1 << 10, "mi": 1 << 20, "gi": 1 << 30, "ti": 1 << 40}
+
+
+@dataclass(frozen=True)
+class QueryResult:
+    """A query's answer: its column names, its first ``max_rows`` rows, whether it had more
+    (``truncated``), and what the caller's ``render`` made of them (else None)."""
+
+    columns: list[str]
+    rows: list[tuple]
+    truncated: bool
+    rendered: object = None
+
+
+def checked_timeout(value, name: str = "timeout_s") -> float:
+    """Seconds (a number or its text) above 0 and finite: NaN or infinity would never time
+    out."""
+    try:
+        seconds = float(value)
+    except (TypeError, ValueError):
+        seconds = math.nan
+    if isinstance(value, bool) or not math.isfinite(seconds) or seconds <= 0:
+        raise PadsError(f"{name} {value}: expected a finite number of seconds above 0")
+    return seconds
+
+
+def checked_max_rows(value, name: str = "max_rows") -> int:
+    """A whole number of rows from 1."""
+    try:
+        rows = int(value) if not isinstance(value, (bool, float)) else 0
+    except (TypeError, ValueError):
+        rows = 0
+    if rows < 1:
+        raise PadsError(f"{name} {value}: expected a whole number of rows from 1")
+    return rows
+
+
+def checked_memory_limit(value, name: str = "memory_limit") -> str:
+    """DuckDB's memory limit as a size with its unit (``512MiB``, ``2GiB``, ``4GB``), at
+    least 64 MiB (the engine cannot start below a few)."""
+    found = SIZE.fullmatch(str(value).strip())
+    if found is None or \
+            float(found[1]) * SIZE_UNITS[found[2][:-1].lower()] < MIN_MEMORY_BYTES:
+        raise PadsError(f"{name} {value}: expected a size such as 512MiB, 2GiB or 4GB, at "
+                        f"least 64MiB")
+    return f"{found[1]}{found[2]}"
 
 
 def runs_rows(entries) -> list[dict]:
@@ -52,9 +113,11 @@ def runs_rows(entries) -> list[dict]:
     return rows
 
 
-def connect(db: Path):
+def connect(db: Path, memory_limit: str = DEFAULT_MEMORY_LIMIT):
     """A sandboxed DuckDB connection with the database's tables registered as views; returns
-    (connection, view names, runs left out as (run id, why))."""
+    (connection, view names, runs left out as (run id, why)).  The engine may use
+    ``memory_limit`` and never spills to disk (no temporary directory, and none of its
+    size allowed)."""
     import duckdb
     import pyarrow as pa
 
@@ -66,9 +129,10 @@ def connect(db: Path):
             usable.append(e)
         else:
             skipped.append((e.run_id, e.problem or f"{e.status} run"))
-    con = duckdb.connect(":memory:", config={"autoinstall_known_extensions": False,
-                                             "autoload_known_extensions": False,
-                                             "temp_directory": ""})
+    con = duckdb.connect(":memory:", config={
+        "autoinstall_known_extensions": False, "autoload_known_extensions": False,
+        "temp_directory": "", "max_temp_directory_size": "0 bytes",
+        "memory_limit": checked_memory_limit(memory_limit)})
     rows = runs_rows(usable)
     columns = list(dict.fromkeys(k for r in rows for k in r)) or list(BASE_COLUMNS)
     table = pa.table({c: _column([r.get(c) for r in rows]) for c in columns})
@@ -81,13 +145,20 @@ def connect(db: Path):
             if f"{table}.parquet" in listed:
                 path = (e.path / f"{table}.parquet").resolve()
                 files[f"{kind.identifier}_{table}"].append(str(path))
-    for i, (name, paths) in enumerate(sorted(files.items())):
-        # the paths reach the engine as a parameter; the name is one of the registry's
-        con.execute(f"SET VARIABLE pads_files_{i} = $1", [paths])
-        con.execute(f'CREATE VIEW "{name}" AS SELECT regexp_extract(filename, '
-                    f"'([^/]+)/[^/]+\\.parquet$', 1) AS run_id, * EXCLUDE (filename) FROM "
-                    f"read_parquet(getvariable('pads_files_{i}'), filename = true, "
-                    f"union_by_name = true)")
+    try:
+        for i, (name, paths) in enumerate(sorted(files.items())):
+            # the paths reach the engine as a parameter; the name is one of the registry's
+            con.execute(f"SET VARIABLE pads_files_{i} = $1", [paths])
+            con.execute(f'CREATE VIEW "{name}" AS SELECT regexp_extract(filename, '
+                        f"'([^/]+)/[^/]+\\.parquet$', 1) AS run_id, * EXCLUDE (filename) FROM "
+                        f"read_parquet(getvariable('pads_files_{i}'), filename = true, "
+                        f"union_by_name = true)")
+    except duckdb.Error as exc:
+        gone = [e.run_id for e in usable if not e.path.is_dir()]
+        if gone:
+            raise PadsError(f"query: {_removed(gone)} while the query started (pads runs "
+                            "rm?); run it again") from None
+        raise PadsError(f"{db}: cannot open the tables: {str(exc).splitlines()[0]}") from None
     runs_folder = str((Path(db) / "runs").resolve()) + "/"
     con.execute("SET allowed_directories = $1", [[runs_folder]])
     con.execute("SET enable_external_access = false")
@@ -138,54 +209,89 @@ def check_statement(con, sql: str):
     return statements[0]
 
 
-def run_query(db: Path, sql: str, timeout_s: float = DEFAULT_TIMEOUT_S, connection=None):
-    """(column names, rows) of a read-only query, interrupted after ``timeout_s`` or on
-    Ctrl-C.  ``connection`` is one ``connect`` made (else a new one)."""
+def run_query(db: Path, sql: str, timeout_s: float = DEFAULT_TIMEOUT_S, connection=None, *,
+              max_rows: int = DEFAULT_MAX_ROWS, memory_limit: str = DEFAULT_MEMORY_LIMIT,
+              render: Callable[[QueryResult], object] | None = None) -> QueryResult:
+    """The answer of a read-only query: at most ``max_rows`` rows, fetched lazily (the engine
+    stops producing the rest), and ``render(answer)`` (the caller's formatting, in
+    ``rendered``), all within ``timeout_s``; Ctrl-C interrupts it too.  ``connection`` is
+    one ``connect`` made (else a new one, with ``memory_limit``)."""
     import signal
     import threading
     import time
 
     import duckdb
-    con = connection
-    if con is None:
-        try:
-            con, _, _ = connect(db)
-        except duckdb.Error as exc:
-            raise PadsError(f"{db}: cannot open the tables: {str(exc).splitlines()[0]}") \
-                from None
+    timeout_s, max_rows = checked_timeout(timeout_s), checked_max_rows(max_rows)
+    con = connection if connection is not None else connect(db, memory_limit)[0]
     statement = check_statement(con, sql)
     outcome: dict = {}
+    in_python = threading.Event()              # the engine is done: fetched or failed
 
     def work():
         try:
             result = con.execute(statement.query)
-            outcome["columns"] = [d[0] for d in result.description]
-            outcome["rows"] = result.fetchall()
+            columns = [d[0] for d in result.description]
+            rows = result.fetchmany(max_rows + 1)
         except duckdb.Error as exc:
             outcome["error"] = exc
+            return
+        finally:
+            in_python.set()
+        answer = QueryResult(columns, rows[:max_rows], len(rows) > max_rows)
+        try:
+            outcome["answer"] = replace(answer, rendered=render(answer)) if render else answer
+        except Exception as exc:               # a defect of the caller's render: raised below
+            outcome["failure"] = exc
     stop: list[str] = []
 
     def on_interrupt(signum, frame):           # Ctrl-C: stop the engine, not this thread
         stop.append("interrupted")
-        con.interrupt()
     previous = None
     if threading.current_thread() is threading.main_thread():
         previous = signal.signal(signal.SIGINT, on_interrupt)
     worker = threading.Thread(target=work, daemon=True)
-    started = time.monotonic()
+    deadline = time.monotonic() + timeout_s
     try:
         worker.start()
         while worker.is_alive():
             worker.join(0.05)
-            if worker.is_alive() and not stop and time.monotonic() - started > timeout_s:
+            if not stop and time.monotonic() > deadline:
                 stop.append(f"timed out after {timeout_s:g} s (--timeout)")
-                con.interrupt()
-        worker.join()
+            if stop and worker.is_alive():
+                if in_python.is_set():
+                    break                      # formatting: the thread is left to finish
+                con.interrupt()                # again until it stops: an interrupt that
+                #                                came before the engine started is lost
     finally:
         if previous is not None:
             signal.signal(signal.SIGINT, previous)
     if stop:
         raise PadsError(f"query: {stop[0]}")
+    if "failure" in outcome:
+        raise outcome["failure"]
     if "error" in outcome:
-        raise PadsError(f"query: {str(outcome['error']).splitlines()[0]}")
-    return outcome["columns"], outcome["rows"]
+        raise _query_error(con, db, outcome["error"])
+    return outcome["answer"]
+
+
+def _query_error(con, db: Path, exc) -> PadsError:
+    """The engine's error in one line: a run removed while the query read it, the memory
+    limit reached, or the engine's own first line."""
+    import duckdb
+    first = str(exc).splitlines()[0]
+    if isinstance(exc, duckdb.IOException):
+        ids = [r for (r,) in con.execute("SELECT run_id FROM runs").fetchall()]
+        gone = [r for r in ids if not (Path(db) / "runs" / r).is_dir()]
+        if gone:
+            return PadsError(f"query: {_removed(gone)} while the query ran (pads runs rm?); "
+                             "run it again")
+    if isinstance(exc, duckdb.OutOfMemoryException):
+        limit = con.execute("SELECT current_setting('memory_limit')").fetchone()[0]
+        return PadsError(f"query: needs more than the memory limit of {limit} ({first}); "
+                         "--memory-limit raises it")
+    return PadsError(f"query: {first}")
+
+
+def _removed(run_ids: list[str]) -> str:
+    return (f"run {run_ids[0]} was removed" if len(run_ids) == 1 else
+            f"{len(run_ids)} runs ({run_ids[0]}, ...) were removed")
