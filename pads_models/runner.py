@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
-from pads_models import __version__
+from pads_models import __version__, notices
 from pads_models.errors import EnvironmentRefused, PadsError
 from pads_models.execution import IN_PROCESS, Execution, imap_chunks
 from pads_models.kinds import KINDS
@@ -152,17 +152,41 @@ def compute_case(task: tuple) -> dict:
             "seed": getattr(result, "seed", None)}
 
 
-def complete_runs(db, kind: str, options: dict) -> dict:
-    """{study sha256: run} of the complete runs of this version of pads with these options."""
-    from pads_models.db.store import list_runs, resolve_db
-    done = {}
-    for e in list_runs(resolve_db(db)):
+class CompleteRuns:
+    """The complete runs of this version of pads with these options, by study sha256: those
+    of the database (none with ``rerun``), then those that other processes save while this
+    one runs (``refresh`` reads only the run folders it has not seen)."""
+
+    def __init__(self, db: Path, kind: str, options: dict, rerun: bool):
+        from pads_models.db.store import list_runs
+        self.db, self.kind, self.options = db, kind, recorded_options(options)
+        self.by_sha: dict = {}
+        entries = list_runs(db)
+        self.seen = {e.run_id for e in entries}
+        for e in [] if rerun else reversed(entries):        # the newest wins
+            self._add(e)
+
+    def _add(self, e) -> None:
         m = e.manifest or {}
-        if e.usable and m.get("status") == "complete" and m.get("kind") == kind and \
+        if e.usable and m.get("status") == "complete" and m.get("kind") == self.kind and \
                 m.get("package_version") == __version__ and \
-                (m.get("options") or {}) == recorded_options(options):
-            done.setdefault(m["study_sha256"], e)
-    return done
+                (m.get("options") or {}) == self.options:
+            self.by_sha[m["study_sha256"]] = e
+
+    def refresh(self) -> None:
+        from pads_models.db.store import read_manifest
+        runs = self.db / "runs"
+        names = sorted({d.name for d in runs.iterdir() if d.is_dir()} - self.seen) \
+            if runs.is_dir() else []
+        for name in names:
+            self._add(read_manifest(runs / name))
+        self.seen.update(names)
+
+    def lock_key(self, study: Study) -> str:
+        """The sha256 naming the lock of a case: the run it would be, whatever the sweep."""
+        import hashlib
+        text = json.dumps([self.kind, study.sha256, __version__, self.options], sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()
 
 
 def run_sweep(study: Study, *, db=None, rerun: bool = False, execution: Execution = IN_PROCESS,
@@ -172,41 +196,115 @@ def run_sweep(study: Study, *, db=None, rerun: bool = False, execution: Executio
     """Run (or skip) every case of a sweep study, one case per executor task (each runs
     its own Monte Carlo in its worker).  With ``db`` each case is saved as soon as it
     completes, and a case whose resolved study already has a complete run with the same
-    options is skipped unless ``rerun``."""
-    from pads_models.db.store import RunWriter, resolve_db
+    options is skipped unless ``rerun``.  Each case is computed under its lock
+    (``CaseLock``), so the same sweep started twice at once saves every case once: a case
+    another process is computing is waited for after this one's own cases, then skipped
+    if that process saved it, or computed if it died first."""
+    from pads_models.db.store import CaseLock, resolve_db
     check_options(study.kind, options)
-    sweep = study.sweep
-    done = complete_runs(db, study.kind, options) if db is not None and not rerun else {}
-    todo = [(i, c) for i, c in enumerate(sweep.cases) if c.study.sha256 not in done]
-    tasks = [(study.kind, c.study.document, c.study.file, c.overrides, options, db is not None)
-             for _, c in todo]
-    results: dict[int, SweepCaseResult] = {}
-    for index, case in enumerate(sweep.cases):
-        if case.study.sha256 in done:
-            previous = done[case.study.sha256]
-            results[index] = SweepCaseResult(case.name, list(case.overrides), previous.run_id,
-                                             "skipped", previous.manifest.get("summary", {}))
-    finished = 0
-    for (index, case), r in zip(todo, imap_chunks(compute_case, tasks, execution),
-                                strict=True):
-        run_id = None
-        if db is not None:
-            with refused_writes(db), RunWriter(resolve_db(db), study.kind, case.study,
-                                               command or ["pads-api"]) as writer:
-                writer.seed = r["seed"]
-                writer.summary = dict(r["summary"])
-                writer.extra = {"options": recorded_options(options), "sweep": {
-                    "id": sweep.id, "case": case.name, "index": index,
-                    "of": len(sweep.cases)}, **(extra or {})}
-                for name, data in r["files"].items():
-                    writer.path(name).write_bytes(data)
-                writer.write_json("result.json", r["doc"])
-                writer.commit()
-            run_id = writer.run_id
-        results[index] = SweepCaseResult(case.name, list(case.overrides), run_id, "ran",
-                                         r["summary"], r.get("result"))
-        finished += 1
-        if progress:
-            progress(finished, len(tasks))
-    return SweepResult(sweep.id, study.name, study.kind,
-                       [results[i] for i in range(len(sweep.cases))])
+    cases = list(enumerate(study.sweep.cases))
+    if db is None:
+        work = _SweepWork(study, None, execution, options, command, extra, progress,
+                          len(cases))
+        work.compute(cases)
+        return work.result({})
+    db = resolve_db(db)
+    complete = CompleteRuns(db, study.kind, options, rerun)
+    locks = {i: CaseLock(db, complete.lock_key(c.study)) for i, c in cases}
+    try:
+        mine, theirs = [], []
+        for i, case in cases:
+            if case.study.sha256 not in complete.by_sha:
+                (mine if locks[i].acquire(wait=False) else theirs).append((i, case))
+        complete.refresh()          # saved by a process that released its lock just now
+        work = _SweepWork(study, db, execution, options, command, extra, progress,
+                          len(mine) + len(theirs), locks)
+        work.skip([(i, c) for i, c in mine if c.study.sha256 in complete.by_sha])
+        work.compute([(i, c) for i, c in mine if c.study.sha256 not in complete.by_sha])
+        waiting = [i for i, c in theirs if c.study.sha256 not in complete.by_sha]
+        if waiting:
+            pids = ", ".join(sorted({locks[i].holder() for i in waiting} - {""}))
+            notices.notify(f"{len(waiting)} case(s) of sweep {study.sweep.id} are being "
+                           f"computed by another pads{f' (pid {pids})' if pids else ''}; "
+                           "waiting for them")
+        for i, case in theirs:
+            if case.study.sha256 not in complete.by_sha:
+                locks[i].acquire(wait=True)
+                complete.refresh()
+            if case.study.sha256 in complete.by_sha:
+                work.skip([(i, case)])
+            else:                   # its holder died before saving it
+                work.compute([(i, case)])
+    finally:
+        for lock in locks.values():
+            lock.release()
+    return work.result(complete.by_sha)
+
+
+@dataclass
+class _SweepWork:
+    """The cases of one sweep being computed (and, with ``db``, saved under their
+    ``locks``), counted for ``progress``."""
+
+    study: Study
+    db: Path | None
+    execution: Execution
+    options: dict
+    command: list[str] | None
+    extra: dict | None
+    progress: Callable[[int, int], None] | None
+    total: int
+    locks: dict = field(default_factory=dict)
+    results: dict = field(default_factory=dict)
+    finished: int = 0
+
+    def compute(self, cases: list) -> None:
+        """Compute ``cases`` on the executor, saving each as it arrives (then releasing
+        its lock)."""
+        from pads_models.db.store import RunWriter
+        sweep, save = self.study.sweep, self.db is not None
+        tasks = [(self.study.kind, c.study.document, c.study.file, c.overrides, self.options,
+                  save) for _, c in cases]
+        for (index, case), r in zip(cases, imap_chunks(compute_case, tasks, self.execution),
+                                    strict=True):
+            run_id = None
+            if save:
+                with refused_writes(self.db), RunWriter(self.db, self.study.kind, case.study,
+                                                        self.command or ["pads-api"]) as writer:
+                    writer.seed = r["seed"]
+                    writer.summary = dict(r["summary"])
+                    writer.extra = {"options": recorded_options(self.options), "sweep": {
+                        "id": sweep.id, "case": case.name, "index": index,
+                        "of": len(sweep.cases)}, **(self.extra or {})}
+                    for name, data in r["files"].items():
+                        writer.path(name).write_bytes(data)
+                    writer.write_json("result.json", r["doc"])
+                    writer.commit()
+                run_id = writer.run_id
+                self.locks[index].release()
+            self.results[index] = SweepCaseResult(case.name, list(case.overrides), run_id,
+                                                  "ran", r["summary"], r.get("result"))
+            self._tick()
+
+    def skip(self, cases: list) -> None:
+        """Cases another process saved meanwhile (their locks released)."""
+        for index, _ in cases:
+            self.locks[index].release()
+            self._tick()
+
+    def _tick(self) -> None:
+        self.finished += 1
+        if self.progress:
+            self.progress(self.finished, self.total)
+
+    def result(self, complete: dict) -> SweepResult:
+        """Every case: computed here, or skipped as the complete run of its study."""
+        cases = []
+        for index, case in enumerate(self.study.sweep.cases):
+            if index not in self.results:
+                previous = complete[case.study.sha256]
+                self.results[index] = SweepCaseResult(
+                    case.name, list(case.overrides), previous.run_id, "skipped",
+                    previous.manifest.get("summary", {}))
+            cases.append(self.results[index])
+        return SweepResult(self.study.sweep.id, self.study.name, self.study.kind, cases)

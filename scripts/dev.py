@@ -4,10 +4,14 @@
     python3 scripts/dev.py run [PADS ARGS...]    create .venv, install, run the main job: the
                                                  report's analyses on the built-in studies
                                                  (or `pads PADS ARGS...`)
-    python3 scripts/dev.py test [PYTEST ARGS...] create .venv, install, run the test suite, the
-                                                 regression of the report's studies, then the
-                                                 wheel check (the built wheel installed in a
-                                                 fresh venv, run from an empty folder)
+    python3 scripts/dev.py test                  create .venv, install, and run every stage,
+                                                 each even if one before failed: the test suite
+                                                 (skip reasons shown), the regression of the
+                                                 report's studies, the wheel check (the built
+                                                 wheel installed in a fresh venv, run from an
+                                                 empty folder); a summary line per stage; exit
+                                                 status 1 if any failed
+    python3 scripts/dev.py test PYTEST ARGS...   create .venv, install, run pytest ARGS only
 
 The virtual environment is (re)installed only when pyproject.toml or constraints.txt change.
 """
@@ -19,8 +23,10 @@ import os
 import subprocess
 import sys
 import tempfile
+import time
 import venv
 from pathlib import Path
+from typing import Callable
 
 ROOT = Path(__file__).resolve().parents[1]
 VENV = ROOT / ".venv"
@@ -56,19 +62,21 @@ def ensure_venv() -> None:
 def wheel_check() -> int:
     """Build the wheel, install it with the constraints into a fresh venv and run the main
     commands there from an empty folder: the product works outside the checkout."""
-    print("\n$ wheel check: build, install in a fresh venv, run from an empty folder",
-          file=sys.stderr, flush=True)
     with tempfile.TemporaryDirectory(prefix="pads-wheel-") as tmp:
         tmp = Path(tmp)
         pip = [str(BIN / "python"), "-m", "pip", "--disable-pip-version-check", "-q"]
-        subprocess.run(pip + ["wheel", "--no-deps", "-w", str(tmp / "dist"), str(ROOT)],
-                       check=True)
+        if subprocess.run(pip + ["wheel", "--no-deps", "-w", str(tmp / "dist"),
+                                 str(ROOT)]).returncode:
+            print("  building the wheel failed", file=sys.stderr)
+            return 1
         wheel = next((tmp / "dist").glob("pads-*.whl"))
         venv.EnvBuilder(with_pip=True).create(tmp / "venv")
         bin_dir = tmp / "venv" / ("Scripts" if os.name == "nt" else "bin")
-        subprocess.run([str(bin_dir / "python"), "-m", "pip", "install", "-q",
-                        "--disable-pip-version-check", "-c", str(ROOT / "constraints.txt"),
-                        str(wheel)], check=True)
+        if subprocess.run([str(bin_dir / "python"), "-m", "pip", "install", "-q",
+                           "--disable-pip-version-check", "-c", str(ROOT / "constraints.txt"),
+                           str(wheel)]).returncode:
+            print("  installing the wheel failed", file=sys.stderr)
+            return 1
         empty = tmp / "empty"
         empty.mkdir()
         env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PADS_DB")}
@@ -88,20 +96,44 @@ def wheel_check() -> int:
     return 0
 
 
+def test_stages() -> list[tuple[str, Callable[[], int]]]:
+    """What `dev.py test` runs, in order: (name, a call returning its exit status)."""
+    def run(*command: str) -> Callable[[], int]:
+        return lambda: subprocess.run(list(command), cwd=ROOT).returncode
+    return [("tests", run(str(BIN / "python"), "-m", "pytest", "-rs")),
+            ("pads regress", run(str(BIN / "pads"), "regress", "--junit", "regress-junit.xml")),
+            ("wheel check", wheel_check)]
+
+
+def run_stages(stages: list[tuple[str, Callable[[], int]]]) -> int:
+    """Every stage, even after one fails, then a summary line per stage; 1 if any failed."""
+    outcomes = []
+    for name, stage in stages:
+        print(f"\n$ {name}", file=sys.stderr, flush=True)
+        started = time.monotonic()
+        try:
+            code = stage()
+        except Exception as exc:            # a stage that crashed failed; the others still run
+            print(f"  {name}: {type(exc).__name__}: {exc}", file=sys.stderr)
+            code = 1
+        outcomes.append((name, code, time.monotonic() - started))
+    print("\nsummary:", file=sys.stderr)
+    for name, code, seconds in outcomes:
+        verdict = "passed" if code == 0 else f"FAILED (exit status {code})"
+        print(f"  {name:14s} {verdict}  ({seconds:.0f} s)", file=sys.stderr)
+    return 1 if any(code for _, code, _ in outcomes) else 0
+
+
 def main(argv: list[str]) -> int:
     if not argv or argv[0] not in ("run", "test"):
         print(__doc__, file=sys.stderr)
         return 2
     ensure_venv()
     if argv[0] == "test":
-        code = subprocess.run([str(BIN / "python"), "-m", "pytest"] + argv[1:],
-                              cwd=ROOT).returncode
-        if code or argv[1:]:
-            return code
-        print("\n$ pads regress --junit regress-junit.xml", file=sys.stderr, flush=True)
-        code = subprocess.run([str(BIN / "pads"), "regress", "--junit", "regress-junit.xml"],
-                              cwd=ROOT).returncode
-        return code or wheel_check()
+        if argv[1:]:
+            return subprocess.run([str(BIN / "python"), "-m", "pytest"] + argv[1:],
+                                  cwd=ROOT).returncode
+        return run_stages(test_stages())
     for args in [argv[1:]] if argv[1:] else MAIN_JOB:
         print(f"\n$ pads {' '.join(args)}", file=sys.stderr, flush=True)
         code = subprocess.run([str(BIN / "pads")] + args, cwd=ROOT).returncode

@@ -154,12 +154,14 @@ def rm_command(run_ids, yes, db):
               show_default=True, help="Only folders untouched for this many seconds.")
 @DB_OPTION
 def gc_command(older_s, db):
-    """Remove the temporary folders that killed or interrupted runs left behind in the
-    database's .tmp: only the folders pads makes there, never one whose run is still being
-    written, never through a symbolic link, and only in a folder holding a pads database."""
+    """Remove the temporary folders (and sweep-case lock files) that killed or interrupted
+    runs left behind in the database's .tmp: only what pads makes there, never a folder
+    whose run is still being written, never through a symbolic link, and only in a folder
+    holding a pads database."""
     database = resolve_db(db)
     removed = collect_garbage(database, older_s)
-    click.echo(f"removed {removed} temporary folder(s) from {database / '.tmp'}", err=True)
+    click.echo(f"removed {removed} temporary folder(s) and lock file(s) from "
+               f"{database / '.tmp'}", err=True)
 
 
 command = runs

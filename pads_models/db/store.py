@@ -6,7 +6,9 @@ Layout (``DB`` is ``--db``, ``$PADS_DB`` or ``./pads-results``)::
                                         times, status, files with sizes and sha256
     DB/runs/<run_id>/<table>.parquet    result tables (pyarrow; schema metadata carries versions)
     DB/runs/<run_id>/<name>.png|.mcap   plots and time series
-    DB/.tmp/<run_id>/                   a run being written; renamed into runs/ when complete
+    DB/.tmp/<run_id>.<pid>.<start>/     a run being written by process <pid> (started at
+                                        <start>); renamed into runs/ when complete
+    DB/.tmp/case-<sha256>.lock          held by the sweep computing that case
 
 A run is written into ``.tmp`` and renamed in one ``os.rename``: a killed process leaves only
 an invisible temporary folder, and concurrent writers never share a folder.
@@ -29,6 +31,11 @@ from stat import S_ISREG
 
 from pads_models import __version__
 from pads_models.errors import EnvironmentRefused, PadsError
+
+try:
+    import fcntl
+except ImportError:                    # Windows: no flock, sweep cases are not locked
+    fcntl = None
 
 DB_FORMAT = "pads-db/1"
 MANIFEST_FORMAT = "pads-run/1"
@@ -282,7 +289,7 @@ class RunWriter(RunFiles):
         self.command = command
         self.kind = kind
         self.run_id = self._new_id()
-        super().__init__(self.db / ".tmp" / f"{self.run_id}.{os.getpid()}", kind)
+        super().__init__(self.db / ".tmp" / f"{self.run_id}.{writer_token()}", kind)
         check_db_format(self.db)
         check_writable(self.db)
         self.made = False
@@ -633,7 +640,9 @@ def find_run(db: Path, run_id: str, verify: bool = False) -> RunEntry:
 
 # --------------------------------------------------------------------------- removing
 
-TMP_RUN = re.compile(r"^(?P<run_id>\d{8}T\d{6}-[a-z]+(?:-[a-z]+)*-[0-9a-f]{8})\.(?P<pid>\d+)$")
+TMP_RUN = re.compile(r"^(?P<run_id>\d{8}T\d{6}-[a-z]+(?:-[a-z]+)*-[0-9a-f]{8})\.(?P<pid>\d+)"
+                     r"(?:\.(?P<start>\d+))?$")
+CASE_LOCK = re.compile(r"^case-[0-9a-f]{64}\.lock$")
 TMP_TRASH = re.compile(r"^rm-\d{8}T\d{6}-[a-z]+(?:-[a-z]+)*-[0-9a-f]{8}-\d+$")
 
 
@@ -665,14 +674,110 @@ def _real_folder(path: Path) -> bool:
         return False
 
 
-def _alive(pid: int) -> bool:
+def process_start(pid: int) -> str | None:
+    """When process ``pid`` started, as digits: its start time in clock ticks after boot
+    (``/proc/<pid>/stat``, field 22), or where there is no ``/proc`` psutil's creation time
+    in microseconds, if psutil is installed; None if it is not known.  With the pid it names
+    one process: a later process given the same pid has another start."""
+    if os.path.exists("/proc/self/stat"):
+        try:
+            with open(f"/proc/{pid}/stat", "rb") as fh:
+                return fh.read().rsplit(b")", 1)[1].split()[19].decode()
+        except (OSError, IndexError):
+            return None
+    try:
+        import psutil
+        return str(round(psutil.Process(pid).create_time() * 1e6))
+    except Exception:                  # no psutil, or no such process
+        return None
+
+
+def writer_token() -> str:
+    """``<pid>.<start>`` of this process (``<pid>`` alone where the start is not known): the
+    suffix of the temporary folder of a run it writes, by which gc knows its writer."""
+    pid, start = os.getpid(), process_start(os.getpid())
+    return f"{pid}.{start}" if start else str(pid)
+
+
+def _alive(pid: int, start: str | None = None) -> bool:
+    """Whether the process ``pid`` (that started at ``start``, if given) still runs; a pid
+    that exists with an unknown start counts as alive."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:
-        return True
-    return True
+        pass
+    now = process_start(pid) if start else None
+    return now is None or now == start
+
+
+class CaseLock:
+    """The lock of one sweep case in a database (``DB/.tmp/case-<key>.lock``, ``key`` a
+    sha256 hex digest): an exclusive ``flock`` on an open file, so the kernel releases it
+    when its holder exits or is killed (even by SIGKILL) and no case stays locked.  The
+    holder removes the file as it releases it; a waiter that then holds a removed file
+    opens the new one."""
+
+    def __init__(self, db: Path, key: str):
+        self.db, self.path, self.fd = Path(db), Path(db) / ".tmp" / f"case-{key}.lock", None
+
+    def acquire(self, wait: bool) -> bool:
+        """Take the lock (waiting for its holder with ``wait``); False if another process
+        holds it.  Without ``fcntl`` (Windows) there is no lock and this is always True."""
+        if fcntl is None:
+            return True
+        _make_tmp(self.db)
+        while True:
+            try:
+                fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
+            except OSError as exc:
+                raise EnvironmentRefused(f"{self.path}: cannot lock the sweep case: "
+                                         f"{exc.strerror or exc}") from None
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
+            except BlockingIOError:
+                os.close(fd)
+                return False
+            try:
+                current = os.stat(self.path, follow_symlinks=False)
+                held = os.fstat(fd)
+                if (current.st_dev, current.st_ino) == (held.st_dev, held.st_ino):
+                    os.ftruncate(fd, 0)
+                    os.write(fd, f"{os.getpid()}\n".encode())
+                    self.fd = fd
+                    return True
+            except FileNotFoundError:
+                pass
+            os.close(fd)                        # its holder removed it: lock the new one
+
+    def holder(self) -> str:
+        """The pid the holder wrote, or '' (not written yet, or released)."""
+        try:
+            with open(self.path, "rb") as fh:
+                return fh.read(32).decode(errors="replace").strip()
+        except OSError:
+            return ""
+
+    def release(self) -> None:
+        if self.fd is not None:
+            self.path.unlink(missing_ok=True)
+            os.close(self.fd)
+            self.fd = None
+
+
+def _make_tmp(db: Path) -> None:
+    """``DB/.tmp`` made (and the database marked), or a one-line refusal; never through a
+    symbolic link."""
+    tmp = db / ".tmp"
+    if os.path.lexists(tmp) and not _real_folder(tmp):
+        raise PadsError(f"{tmp}: not a folder (a symbolic link?)")
+    try:
+        tmp.mkdir(parents=True, exist_ok=True)
+        mark_db(db)
+    except OSError as exc:
+        raise EnvironmentRefused(f"{db}: cannot write the study database: "
+                                 f"{exc.strerror or exc}") from None
 
 
 def remove_run(db: Path, entry: RunEntry) -> None:
@@ -698,11 +803,13 @@ def remove_run(db: Path, entry: RunEntry) -> None:
 
 
 def collect_garbage(db: Path, older_than_s: float = 3600.0) -> int:
-    """Remove what killed or interrupted runs left in ``DB/.tmp``: the folders of runs being
-    written (``<run_id>.<pid>``) whose process is gone and that are older than
-    ``older_than_s``, and the remains of ``runs rm``.  Nothing else is touched: no symbolic
-    link is followed, no file pads did not create is removed, and a run whose writer is
-    still alive is left alone whatever its age.  Returns how many were removed."""
+    """Remove what killed or interrupted runs left in ``DB/.tmp`` and is older than
+    ``older_than_s``: the folders of runs being written (``<run_id>.<pid>.<start>``) whose
+    process is gone (a pid now used by a process with another start is gone), the remains of
+    ``runs rm`` and the lock files of sweep cases no process holds.  Nothing else is
+    touched: no symbolic link is followed, no file pads did not create is removed, and a run
+    whose writer is still alive is left alone whatever its age.  Returns how many were
+    removed."""
     db = require_database(db)
     tmp = db / ".tmp"
     if not os.path.lexists(tmp):
@@ -715,10 +822,13 @@ def collect_garbage(db: Path, older_than_s: float = 3600.0) -> int:
         names = [e.name for e in listing]
     for name in names:
         path = tmp / name
+        if CASE_LOCK.match(name):
+            removed += _remove_free_lock(path, now - older_than_s)
+            continue
         writing = TMP_RUN.match(name)
         if not (writing or TMP_TRASH.match(name)) or not _real_folder(path):
             continue
-        if writing and _alive(int(writing.group("pid"))):
+        if writing and _alive(int(writing.group("pid")), writing.group("start")):
             continue
         try:
             if now - os.lstat(path).st_mtime < older_than_s:
@@ -730,3 +840,20 @@ def collect_garbage(db: Path, older_than_s: float = 3600.0) -> int:
         except OSError as exc:
             raise EnvironmentRefused(f"{path}: cannot remove: {exc.strerror or exc}") from None
     return removed
+
+
+def _remove_free_lock(path: Path, before: float) -> int:
+    """1 if the lock file ``path`` (a regular file last changed before ``before``) was
+    held by no process and is removed, else 0."""
+    import stat
+    try:
+        info = os.lstat(path)
+    except FileNotFoundError:
+        return 0
+    if not stat.S_ISREG(info.st_mode) or info.st_mtime >= before:
+        return 0
+    lock = CaseLock(path.parent.parent, path.name[len("case-"):-len(".lock")])
+    if not lock.acquire(wait=False):
+        return 0
+    lock.release()
+    return 1
