@@ -168,7 +168,10 @@ def test_ctrl_c_interrupts_a_query(world):
     proc = subprocess.Popen([sys.executable, "-c", ANNOUNCED_QUERY, "--db", str(world.db),
                              "SELECT count(*) FROM range(100000000000000) a, range(10) b"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    assert proc.stderr.readline().strip() == "test: the query is running"
+    line = proc.stderr.readline()
+    while line and line.strip() != "test: the query is running":
+        line = proc.stderr.readline()
+    assert line, "the query never ran"
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=600)
     assert proc.returncode == 2 and "Traceback" not in err
@@ -337,7 +340,8 @@ from pads_models.db import store
 here = Path(sys.argv[1]).parent
 commit = store.RunWriter.commit
 def held(self, status="complete"):
-    (here / "ready").write_text(str(self.tmp))
+    (here / "ready.part").write_text(str(self.tmp))
+    (here / "ready.part").rename(here / "ready")
     while not (here / "go").exists():
         time.sleep(0.01)
     return commit(self, status)

@@ -260,8 +260,9 @@ def run_query(db: Path, sql: str, timeout_s: float = DEFAULT_TIMEOUT_S, connecti
             if stop and worker.is_alive():
                 if in_python.is_set():
                     break                      # formatting: the thread is left to finish
-                con.interrupt()                # again until it stops: an interrupt that
-                #                                came before the engine started is lost
+                # again at every turn until the engine stops: DuckDB forgets an interrupt
+                # that comes before its query starts
+                con.interrupt()
     finally:
         if previous is not None:
             signal.signal(signal.SIGINT, previous)

@@ -739,6 +739,10 @@ class CaseLock:
             except BlockingIOError:
                 os.close(fd)
                 return False
+            except OSError as exc:              # a filesystem without locks
+                os.close(fd)
+                raise EnvironmentRefused(f"{self.path}: cannot lock the sweep case: "
+                                         f"{exc.strerror or exc}") from None
             try:
                 current = os.stat(self.path, follow_symlinks=False)
                 held = os.fstat(fd)
