@@ -1,5 +1,6 @@
 """Shell completion (click's ``_PADS_COMPLETE``; README "Shell completion"): study files and
-built-in studies, ``--orbit`` names, run ids of the database ``--db`` or ``$PADS_DB`` names.
+built-in studies (``pads studies show`` their names), ``--orbit`` names, run ids of the
+database ``--db`` or ``$PADS_DB`` names.
 A completer never raises and never writes: it lists what is there, or nothing."""
 
 from __future__ import annotations
@@ -25,6 +26,15 @@ def study(ctx, param, incomplete: str) -> list[CompletionItem]:
         own = [n for n in names if n[len(BUILTIN):].startswith(folder)]
         return [CompletionItem(n) for n in own or names]
     return [CompletionItem(incomplete, type="file")]
+
+
+def builtin_name(ctx, param, incomplete: str) -> list[CompletionItem]:
+    """Names of the built-in studies (``pads studies show <TAB>``), with or without
+    ``builtin:``."""
+    from pads_models.study.builtin import builtin_names
+    prefix = BUILTIN if incomplete.startswith(BUILTIN) else ""
+    return [CompletionItem(prefix + n) for n in builtin_names()
+            if (prefix + n).startswith(incomplete)]
 
 
 def orbit(ctx, param, incomplete: str) -> list[CompletionItem]:

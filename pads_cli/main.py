@@ -29,6 +29,8 @@ TOOLS = {
               "SQL over the study database's runs and tables (DuckDB, read-only)."),
     "export": ("pads_cli.commands.export",
                "A run for other tools: attitude as a CCSDS AEM, tables as CSV or Parquet."),
+    "studies": ("pads_cli.commands.studies",
+                "The built-in studies (builtin:NAME): list them, show one, copy one to edit."),
 }
 
 
@@ -74,6 +76,7 @@ def cli():
     Examples:
       pads budget                              # Tables 3-1 to 3-4 from the built-in baseline
       pads budget --set update_interval="10 min"
+      pads studies list                        # the built-in studies, run as builtin:NAME
       pads runs list
     """
 

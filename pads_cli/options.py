@@ -35,14 +35,15 @@ def load(study_file: str | None, default: str, kind: str, pairs=(), overrides=()
 
 def apply(study: Study, pairs=(), overrides=()) -> Study:
     """``study`` with command-line options (``pairs``) and --set overrides (see ``load``)."""
-    import pads_models as pads
+    from pads_models.api import with_sections
     if not pairs and not overrides:
         return study
     for option, text in pairs:
         if text.partition("=")[2].strip() in ("", "null", "Null", "NULL", "~"):
             raise PadsError(f"{option}: expected a value")
     try:
-        return pads.override(study, [text for _, text in pairs] + list(overrides))
+        texts = [text for _, text in pairs] + list(overrides)
+        return with_sections(study.with_overrides(texts, origin="--set"))
     except StudyError as exc:
         for option, text in pairs:
             suffix = f" (from --set {text})"

@@ -13,11 +13,16 @@ Models and analyses are functions of arrays and typed parameters, SI units insid
 """
 
 __version__ = "0.1.0"
+DISTRIBUTION = "pads-attitude"      # the name to install (``pip install pads-attitude``);
+                                    # on PyPI ``pads`` is an unrelated package
 
 _API = {"load_study", "override", "run", "open_database", "with_sections"}
 _OTHER = {"PadsError": "pads_models.errors", "StudyError": "pads_models.errors",
           "Study": "pads_models.study.loader", "Result": "pads_models.results",
-          "KINDS": "pads_models.kinds", "builtin_names": "pads_models.study.builtin"}
+          "KINDS": "pads_models.kinds", "builtin_names": "pads_models.study.builtin",
+          "builtin_studies": "pads_models.study.builtin",
+          "builtin_text": "pads_models.study.builtin",
+          "copy_builtin": "pads_models.study.builtin"}
 
 
 def __getattr__(name: str):
@@ -34,4 +39,4 @@ def __dir__():
     return sorted(list(globals()) + list(_API) + list(_OTHER))
 
 
-__all__ = sorted(_API | set(_OTHER) | {"__version__"})
+__all__ = sorted(_API | set(_OTHER) | {"__version__", "DISTRIBUTION"})

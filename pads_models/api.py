@@ -10,31 +10,40 @@ database.  The command line is a face over these functions.
 
 from __future__ import annotations
 
+import os
 from dataclasses import replace
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 from pads_models.errors import PadsError
 from pads_models.execution import Execution
 from pads_models.results import Result
 from pads_models.study.loader import Study
+from pads_models.units import clip
+
+if TYPE_CHECKING:
+    from pads_models.db.database import Database
 
 
 def load_study(source, overrides=None, *, kind: str | None = None, folder=None) -> Study:
     """A validated study.  ``source`` is a path to a study file, a built-in study
-    (``"builtin:budget/pads_baseline"``; ``pads_models.study.builtin.builtin_names()`` lists
-    them), a mapping, or YAML text.  ``overrides`` sets keys or parameters by name:
-    ``{"run.runs": 50, "update_interval": "10 min"}`` (or ``NAME=VALUE`` texts, as ``--set``
-    takes).  ``kind`` refuses a study of another kind.  Relative paths inside a study (a
-    catalogue, a TLE file) resolve against the study file's folder (``folder`` for a mapping
-    or text).  The ``sweep:`` and ``expectations:`` sections are parsed and checked too."""
+    (``"builtin:budget/pads_baseline"``; ``builtin_studies()`` lists them), a mapping, or
+    YAML text.  ``overrides`` sets keys or parameters by name: ``{"run.runs": 50,
+    "update_interval": "10 min"}`` (or ``NAME=VALUE`` texts, as ``--set`` takes); a message
+    about one names it as ``overrides['run.runs']``.  ``kind`` refuses a study of another
+    kind.  Relative paths inside a study (a catalogue, a TLE file) resolve against the study
+    file's folder (``folder`` for a mapping or text).  The ``sweep:`` and ``expectations:``
+    sections are parsed and checked too.  A mapping is held to the limits of a study file
+    (depth, size, no cycles)."""
     from pads_models.study.loader import load_study as load
-    return with_sections(load(source, kind, overrides or (), folder))
+    return with_sections(load(source, kind, overrides, folder))
 
 
 def override(study: Study, overrides) -> Study:
     """The study with more overrides (``{name: value}`` or ``NAME=VALUE`` texts)."""
-    return with_sections(study.with_overrides(overrides))
+    if not isinstance(study, Study):
+        raise PadsError(f"study: expected a Study (from load_study), got {clip(repr(study))}")
+    return with_sections(study.with_overrides(overrides, origin="overrides"))
 
 
 def with_sections(study: Study) -> Study:
@@ -50,14 +59,15 @@ def with_sections(study: Study) -> Study:
     return replace(study, sweep=sweep, expectations=expectations)
 
 
-def run(study, *, db: str | Path | None = None, executor: str = "local", workers: int = 1,
+def run(study, *, db: str | Path | Database | None = None, executor: str = "local",
+        workers: int = 1,
         scheduler: str | None = None, map: Callable | None = None, rerun: bool = False,
         progress: Callable[[int, int], None] | None = None, **options) -> Result:
     """Run a study of any kind (a ``Study``, or anything ``load_study`` takes) and return its
     typed result; a study with a ``sweep:`` returns a ``SweepResult`` of its cases.
 
-    ``db`` saves the run in that study database (``result.run_id``); without it nothing is
-    written.  ``executor`` / ``workers`` / ``scheduler`` say where Monte Carlo chunks and
+    ``db`` saves the run in that study database (a folder, or ``open_database(...)``;
+    ``result.run_id``); without it nothing is written.  ``executor`` / ``workers`` / ``scheduler`` say where Monte Carlo chunks and
     sweep cases run (``local``, ``dask``, ``dask-local``), or ``map(fn, chunks)`` any map
     that returns results in order.  ``progress(done, total)`` is called as work completes.
     ``options`` are the kind's (``pads_models.kinds.KINDS[kind].options``): ``as_reported``,
@@ -65,6 +75,10 @@ def run(study, *, db: str | Path | None = None, executor: str = "local", workers
     ``gimbal`` for a servo study, ``check_mc`` for a covariance analysis, ``analysis`` for a
     flight-software study."""
     from pads_models import runner
+    db = _database_path(db)
+    for name, value in (("map", map), ("progress", progress)):
+        if value is not None and not callable(value):
+            raise PadsError(f"{name}: expected a function, got {clip(repr(value))}")
     if not isinstance(study, Study):
         study = load_study(study)
     execution = Execution(executor, workers, scheduler, map)
@@ -74,11 +88,24 @@ def run(study, *, db: str | Path | None = None, executor: str = "local", workers
     return runner.run_study(study, db=db, execution=execution, progress=progress, **options)
 
 
-def open_database(path: str | Path | None = None):
+def open_database(path: str | Path | None = None) -> Database:
     """The study database at ``path`` (default: ``$PADS_DB`` or ``./pads-results``), for
     reading: ``runs()`` as a DataFrame, ``run(run_id)`` with its tables, ``query(sql)``."""
     from pads_models.db.database import Database
+    if path is not None and not isinstance(path, (str, os.PathLike)):
+        raise PadsError(f"path: expected the folder of a study database, got {clip(repr(path))}")
     return Database(path)
+
+
+def _database_path(db) -> str | Path | None:
+    """``run``'s ``db``: a folder, or an open ``Database``."""
+    if db is None or isinstance(db, (str, os.PathLike)):
+        return db
+    from pads_models.db.database import Database
+    if isinstance(db, Database):
+        return db.path
+    raise PadsError("db: expected the folder of a study database or open_database(...), "
+                    f"got {clip(repr(db))}")
 
 
 __all__ = ["PadsError", "Result", "Study", "load_study", "open_database", "override", "run",

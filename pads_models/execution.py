@@ -19,11 +19,13 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Callable, Iterable, Iterator
 
+from pads_models import DISTRIBUTION
 from pads_models.errors import PadsError
 
 EXECUTORS = ("local", "dask", "dask-local")
 CONNECT_TIMEOUT_S = 5.0
-DASK_EXTRA = "install the dask extra: pip install 'pads[dask]'"
+DASK_EXTRA = (f"install the dask extra: pip install '{DISTRIBUTION}[dask]' (in a clone: "
+              "pip install -e '.[dask]')")
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ from pathlib import Path
 from pads_models import __version__
 from pads_models.errors import PadsError, StudyError
 from pads_models.results import lookup
-from pads_models.study.builtin import STUDIES, shown
+from pads_models.study.builtin import BUILTIN_PREFIX, STUDIES, builtin_study, missing_hint, shown
 from pads_models.study.expectations import (
     Check,
     baseline_file,
@@ -23,18 +23,29 @@ from pads_models.study.expectations import (
 
 
 def study_files(paths=()) -> list[Path]:
-    """The .yaml files under the given paths (default: the built-in studies) that have
-    expectations (a file named explicitly is always taken)."""
-    roots = [Path(p) for p in paths] or [STUDIES]
+    """The .yaml files under the given paths (default: the built-in studies; ``builtin:NAME``
+    a built-in study or folder) that have expectations (a file named explicitly is always
+    taken)."""
+    roots = [_root(str(p)) for p in paths] or [STUDIES]
     files = []
     for root in roots:
         if not root.exists():
-            raise PadsError(f"{root}: no such file or folder")
+            raise PadsError(f"{root}: no such file or folder{missing_hint(root)}")
         candidates = [root] if root.is_file() else sorted(root.rglob("*.yaml"))
         for f in candidates:
             if root.is_file() or "expectations:" in f.read_text(errors="replace"):
                 files.append(f)
     return files
+
+
+def _root(path: str) -> Path:
+    """A path of ``pads regress``: ``builtin:`` names a built-in study or folder of them."""
+    if not path.startswith(BUILTIN_PREFIX):
+        return Path(path)
+    folder = STUDIES / path[len(BUILTIN_PREFIX):].strip().strip("/")
+    if ".." not in Path(path).parts and folder.is_dir():
+        return folder
+    return builtin_study(path)
 
 
 class Runs:
@@ -46,9 +57,11 @@ class Runs:
 
     def result(self, path: Path, overrides: list[str], options: dict) -> dict:
         from pads_models import api, runner
+        from pads_models.study.loader import load_study
         key = (str(path.resolve()), tuple(overrides), repr(sorted(options.items())))
         if key not in self.cache:
-            study = api.load_study(shown(path), overrides)
+            study = api.with_sections(load_study(shown(path), overrides=overrides,
+                                                 origin="expectations.set"))
             try:
                 runner.check_options(study.kind, options)
             except PadsError as exc:
@@ -92,7 +105,8 @@ def check_study(runs: Runs, path: Path, update_baselines: bool = False) -> list[
         other = None
         if m.ratio_to:
             try:
-                other = runs.result(path.parent / m.ratio_to, spec.set, spec.options)
+                other = runs.result(_root(m.ratio_to) if m.ratio_to.startswith(BUILTIN_PREFIX)
+                                    else path.parent / m.ratio_to, spec.set, spec.options)
             except StudyError as exc:
                 raise StudyError(label, f"ratio_to: {exc}", "expectations.metrics") from None
         checks.append(check_metric(label, m, doc, baseline, other))
@@ -117,7 +131,7 @@ def regress(paths=(), *, update_baselines: bool = False, db=None,
     files = study_files(paths)
     if not files:
         raise PadsError("no study with expectations under "
-                        + ", ".join(str(p) for p in paths or ["studies/"]))
+                        + ", ".join(str(p) for p in paths or [shown(STUDIES)]))
     runs = Runs(db)
     checks: list[Check] = []
     for i, path in enumerate(files):

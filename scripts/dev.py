@@ -63,7 +63,7 @@ def wheel_check() -> int:
         pip = [str(BIN / "python"), "-m", "pip", "--disable-pip-version-check", "-q"]
         subprocess.run(pip + ["wheel", "--no-deps", "-w", str(tmp / "dist"), str(ROOT)],
                        check=True)
-        wheel = next((tmp / "dist").glob("pads-*.whl"))
+        wheel = next((tmp / "dist").glob("pads_attitude-*.whl"))
         venv.EnvBuilder(with_pip=True).create(tmp / "venv")
         bin_dir = tmp / "venv" / ("Scripts" if os.name == "nt" else "bin")
         subprocess.run([str(bin_dir / "python"), "-m", "pip", "install", "-q",

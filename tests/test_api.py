@@ -106,7 +106,8 @@ def test_overrides_are_typed_values_or_texts_and_refused_like_the_command():
     a = pads.load_study("builtin:budget/pads_baseline", {"update_interval": "10 min"})
     b = pads.load_study("builtin:budget/pads_baseline", ["update_interval=10 min"])
     assert a.sha256 == b.sha256 and a.overrides == ("update_interval=10 min",)
-    with pytest.raises(StudyError, match="expected a time.*deg.*from --set update_interval"):
+    with pytest.raises(StudyError, match=r"expected a time.*deg.*\(from overrides\['update_"
+                                         r"interval'\]\)$"):
         pads.load_study("builtin:budget/pads_baseline", {"update_interval": "5 deg"})
     with pytest.raises(StudyError, match="takes pads-budget/1"):
         pads.load_study("builtin:simulate/geo_baseline", kind="budget")

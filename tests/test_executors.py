@@ -143,7 +143,7 @@ def test_without_dask_installed_the_dask_executors_say_how_to_install_it(tmp_pat
         assert result.returncode == 2, result.stderr
         assert result.stderr.splitlines() == [
             f"pads: error: --executor {executor}: install the dask extra: "
-            "pip install 'pads[dask]'"]
+            "pip install 'pads-attitude[dask]' (in a clone: pip install -e '.[dask]')"]
         assert not db.exists()
 
 

@@ -18,6 +18,7 @@ from pads_models.db.store import (
 from pads_models.errors import PadsError
 from pads_models.kinds import KINDS
 from pads_models.render.tables import text_table
+from pads_models.study.builtin import shown_in
 
 from .. import completion
 from ..options import db_option
@@ -86,7 +87,7 @@ def list_command(kind, study, status, since, until, sweep_id, verify, db, fmt):
         click.echo(f"no runs in {resolve_db(db)}")
         return
     table = [[r["run_id"], r["kind"] or "", r["study"] or "", r["status"], r["started"] or "",
-              r["problem"] or " ".join(r["overrides"])] for r in rows]
+              r["problem"] or " ".join(shown_in(o) for o in r["overrides"])] for r in rows]
     click.echo(text_table(["run_id", "kind", "study", "status", "started",
                            "overrides / problem"], table, "llllll"))
 

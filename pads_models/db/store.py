@@ -313,7 +313,7 @@ class RunWriter(RunFiles):
         return {
             "format": MANIFEST_FORMAT, "db_format": DB_FORMAT, "run_id": self.run_id,
             "kind": self.kind, "study": study.name, "title": getattr(study.model, "title", ""),
-            "study_file": str(Path(study.file).resolve()), "schema": study.schema,
+            "study_file": study.location, "schema": study.schema,
             "study_sha256": study.sha256, "overrides": list(study.overrides),
             "seed": self.seed, "package_version": __version__,
             "python": sys.version.split()[0], "command": self.command,
@@ -328,7 +328,7 @@ class RunWriter(RunFiles):
         self.close_tables()
         self.write_json("study.json", self.study.document)
         manifest_path = self.tmp / "manifest.json"
-        manifest_path.write_text(json.dumps(self.manifest(status), indent=2, default=str) + "\n")
+        manifest_path.write_bytes(self._manifest_bytes(status))
         for f in self.files + ["manifest.json"]:
             with open(self.tmp / f, "rb") as fh:
                 os.fsync(fh.fileno())
@@ -344,10 +344,19 @@ class RunWriter(RunFiles):
                 if not final.exists():
                     raise
                 self.run_id = self._new_id()      # a concurrent run took this id
-                manifest_path.write_text(json.dumps(self.manifest(status), indent=2,
-                                                    default=str) + "\n")
+                manifest_path.write_bytes(self._manifest_bytes(status))
         _fsync_dir(runs)
         return final
+
+    def _manifest_bytes(self, status: str) -> bytes:
+        """The manifest as written, refused if ``read_manifest`` would refuse its size (the
+        run is then thrown away, not saved damaged)."""
+        data = (json.dumps(self.manifest(status), indent=2, default=str) + "\n").encode()
+        if len(data) > MAX_MANIFEST_BYTES:
+            raise PadsError(f"the run's manifest would be {len(data) / 2**20:.0f} MiB, more "
+                            f"than the {MAX_MANIFEST_BYTES >> 20} MiB pads reads (a title, "
+                            "overrides or command line too long): nothing saved")
+        return data
 
     def abort(self) -> None:
         for appender in self.appenders:

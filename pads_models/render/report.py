@@ -31,6 +31,7 @@ from html import escape
 from pads_models import __version__
 from pads_models.db.compare import brief, compare_documents
 from pads_models.results import flatten
+from pads_models.study.builtin import shown
 
 MAX_ROWS = 60             # rows of a table shown; longer ones are cut (pads query has them)
 OPEN_ROWS = 40            # longer tables are folded (a <details> element)
@@ -389,7 +390,7 @@ def _run_section(index: int, run, recompute: bool) -> str:
     info = [("run id", f"<code>{escape(run.run_id)}</code>"),
             ("kind", escape(run.kind)),
             ("study", escape(str(m.get("study"))) + f' <span class="note">'
-             f'{escape(str(m.get("study_file") or ""))}</span>'),
+             f'{escape(shown(str(m.get("study_file") or "")))}</span>'),
             ("overrides", "<br>".join(f"<code>{escape(str(o))}</code>" for o in overrides)
              if overrides else '<span class="note">none</span>'),
             ("study sha256", f'<span class="mono">{escape(str(m.get("study_sha256")))}'

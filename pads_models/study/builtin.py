@@ -1,42 +1,260 @@
 """The studies shipped with pads, reachable by name from any folder:
 ``builtin:budget/pads_baseline`` is ``studies/budget/pads_baseline.yaml`` of the checkout (or
-of the installed package's data, ``pads_models.data``); ``builtin_names()`` lists them."""
+of the installed package's data, ``pads_models.data``).  ``builtin_studies()`` lists them
+(``pads studies list``), ``copy_builtin`` writes one where it can be edited, and ``shown``
+turns a study's path into what a user reads: ``builtin:NAME``, or a path relative to the
+working folder."""
 
 from __future__ import annotations
 
+import difflib
 import os
+import re
+import secrets
+import stat
+from dataclasses import dataclass
 from pathlib import Path
 
-from pads_models.data import data_folder
-from pads_models.errors import PadsError
+import yaml
+
+from pads_models.data import PACKAGE, data_folder
+from pads_models.errors import EnvironmentRefused, PadsError
 
 STUDIES = data_folder("studies")
+PACKAGED = STUDIES.is_relative_to(PACKAGE)      # an installed pads' data, not a checkout's files
+BUILTIN_PREFIX = "builtin:"
+_SCHEMA = re.compile(r"^pads-([a-z]+(?:-[a-z]+)*)/\d+$")
+_ABSOLUTE = re.compile(r"(?<![\w.~-])/[^\s'\",{}\[\]]+")        # a POSIX path inside a text
+_SafeLoader = yaml.CSafeLoader if yaml.__with_libyaml__ else yaml.SafeLoader
+
+
+def _shipped(relative: str) -> Path | None:
+    """The shipped file at ``relative`` (inside the studies folder), or None."""
+    parts = Path(relative).parts
+    if not relative or Path(relative).is_absolute() or ".." in parts:
+        return None
+    path = (STUDIES / relative).resolve()
+    return path if path.is_file() and STUDIES.resolve() in path.parents else None
+
+
+def _bare(name: str) -> str:
+    """``builtin:simulate/geo_baseline.yaml`` -> ``simulate/geo_baseline.yaml``."""
+    return str(name).strip().removeprefix(BUILTIN_PREFIX).strip()
 
 
 def builtin_study(name: str) -> Path:
     """The file of a built-in study by its name (``simulate/geo_baseline``, with or without
-    ``.yaml``)."""
-    relative = name.strip().removesuffix(".yaml")
-    path = (STUDIES / f"{relative}.yaml").resolve()
-    if not relative or ".." in Path(relative).parts or not path.is_file() \
-            or STUDIES.resolve() not in path.parents:
-        close = [n for n in builtin_names() if relative and relative.split("/")[-1] in n]
-        hint = f" (did you mean {', '.join('builtin:' + n for n in close[:3])}?)" if close else \
-            " (pads_models.study.builtin.builtin_names() lists them)"
-        raise PadsError(f"builtin:{name}: no such built-in study{hint}")
+    ``builtin:`` and ``.yaml``)."""
+    relative = _bare(name).removesuffix(".yaml")
+    path = _shipped(f"{relative}.yaml")
+    if path is None:
+        raise PadsError(f"{BUILTIN_PREFIX}{relative}: no such built-in study{_closest(relative)}")
     return path
+
+
+def builtin_file(name: str) -> Path:
+    """A built-in study, or a file shipped beside one (``availability/iss_2008.tle``)."""
+    relative = _bare(name)
+    path = _shipped(relative) if Path(relative).suffix not in ("", ".yaml") else None
+    return path or builtin_study(relative)
+
+
+def _closest(relative: str) -> str:
+    names = builtin_names()
+    close = [n for n in names if relative and relative.split("/")[-1] in n] or \
+        difflib.get_close_matches(relative, names, n=3)
+    if close:
+        return f" (did you mean {', '.join(BUILTIN_PREFIX + n for n in close[:3])}?)"
+    return " (pads studies list shows them)"
 
 
 def builtin_names() -> list[str]:
     """Every built-in study, as ``kind-folder/name``."""
-    return sorted(str(p.relative_to(STUDIES).with_suffix("")) for p in STUDIES.rglob("*.yaml")
+    return sorted(p.relative_to(STUDIES).with_suffix("").as_posix()
+                  for p in STUDIES.rglob("*.yaml")
                   if "baselines" not in p.relative_to(STUDIES).parts)
 
 
-def shown(path: Path | str) -> str:
-    """A path as a user would like to read it: relative to the working folder if inside."""
-    path = Path(path)
+def builtin_name(path: Path | str) -> str | None:
+    """The built-in name of a shipped file (a study without ``.yaml``), or None."""
     try:
-        return os.path.relpath(path) if Path.cwd() in path.resolve().parents else str(path)
-    except ValueError:
-        return str(path)
+        relative = Path(path).resolve().relative_to(STUDIES.resolve())
+    except (ValueError, OSError, RuntimeError):
+        return None
+    name = relative.as_posix()
+    return name.removesuffix(".yaml") if name != "." else None
+
+
+def missing_hint(path: Path | str) -> str:
+    """For a missing path under a ``studies/`` folder (an example run outside a clone), what
+    pads ships under that name: ``" (the built-in of that name: builtin:NAME)"``, or ``""``."""
+    parts = Path(path).parts
+    if "studies" not in parts:
+        return ""
+    rest = parts[len(parts) - parts[::-1].index("studies"):]
+    if not rest or ".." in rest:
+        return ""
+    target = STUDIES.joinpath(*rest)
+    relative = "/".join(rest)
+    if target.suffix == ".yaml" and target.is_file() or target.is_dir():
+        return f" (the built-in of that name: {BUILTIN_PREFIX}{relative.removesuffix('.yaml')})"
+    if target.is_file():
+        return f" (pads studies copy {relative} writes the built-in file here)"
+    return ""
+
+
+def shown(path: Path | str) -> str:
+    """A study's path as a user would like to read it: ``builtin:NAME`` for a built-in study
+    (in a checkout, a path inside the working folder stays a path), relative to the working
+    folder if inside it, else as it is."""
+    text = str(path)
+    if text.startswith(BUILTIN_PREFIX):
+        return text
+    try:
+        resolved, cwd = Path(path).resolve(), Path.cwd()
+        inside = cwd in resolved.parents
+        name = builtin_name(resolved)
+        if name is not None and (PACKAGED or not inside):
+            return BUILTIN_PREFIX + name
+        return os.path.relpath(resolved) if inside else text
+    except (OSError, ValueError, RuntimeError):
+        return text
+
+
+def shown_in(text: str) -> str:
+    """``text`` (an override such as ``orbit={type: tle, file: '/abs/x.tle'}``) with every
+    absolute path in it ``shown``."""
+    return _ABSOLUTE.sub(lambda m: shown(m.group()), text)
+
+
+# --------------------------------------------------------------------------- listing, copying
+
+
+@dataclass(frozen=True)
+class BuiltinStudy:
+    """A built-in study: its ``name`` (``builtin:NAME`` loads it), kind and title."""
+
+    name: str
+    kind: str
+    title: str
+
+
+def builtin_studies() -> list[BuiltinStudy]:
+    """Every built-in study with its kind and title (a title its base gives, if its own
+    file has none)."""
+    return [describe(name) for name in builtin_names()]
+
+
+def describe(name: str) -> BuiltinStudy:
+    """One built-in study's name, kind and title."""
+    path, kind, title = builtin_study(name), "", ""
+    for _ in range(8):                                  # the shipped base chains are short
+        doc = yaml.load(path.read_text(encoding="utf-8"), Loader=_SafeLoader) or {}
+        match = _SCHEMA.match(str(doc.get("schema", "")))
+        kind = kind or (match.group(1) if match else "")
+        title = str(doc.get("title") or "")
+        base = doc.get("base")
+        if title or not isinstance(base, str):
+            break
+        path = builtin_study(base) if base.startswith(BUILTIN_PREFIX) else path.parent / base
+    return BuiltinStudy(_bare(name).removesuffix(".yaml"), kind, title)
+
+
+def builtin_text(name: str) -> str:
+    """A built-in study's YAML as a copy of it needs it: the studies it names beside it (its
+    ``base:``, an expectation's ``ratio_to:``) are named by their built-in names (``base:
+    builtin:simulate/geo_baseline``), so the text runs from any folder; every other
+    character as shipped.  A shipped data file (a TLE) as it is."""
+    path = builtin_file(name)
+    text = path.read_text(encoding="utf-8")
+    if path.suffix != ".yaml":
+        return text
+    edits = []
+    for node in _study_references(yaml.compose(text, Loader=_SafeLoader)):
+        other = builtin_name(path.parent / node.value)
+        if not node.value.startswith(BUILTIN_PREFIX) and other is not None:
+            edits.append((node.start_mark.index, node.end_mark.index, BUILTIN_PREFIX + other))
+    for start, end, replacement in sorted(edits, reverse=True):
+        text = text[:start] + replacement + text[end:]
+    return text
+
+
+def _study_references(node) -> list:
+    """The scalar nodes of a composed study that name another study file: ``base`` and
+    ``expectations.metrics[*].ratio_to``."""
+    def get(mapping, key):
+        if isinstance(mapping, yaml.MappingNode):
+            return next((v for k, v in mapping.value if k.value == key), None)
+        return None
+    found = [get(node, "base")]
+    metrics = get(get(node, "expectations"), "metrics")
+    if isinstance(metrics, yaml.SequenceNode):
+        found += [get(m, "ratio_to") for m in metrics.value]
+    return [n for n in found if isinstance(n, yaml.ScalarNode)]
+
+
+def companions(name: str) -> list[str]:
+    """The shipped files other than studies that a built-in study names beside it (the TLE
+    file of ``availability/tle_iss``), as names ``copy_builtin`` takes."""
+    path = builtin_file(name)
+    if path.suffix != ".yaml":
+        return []
+    found = []
+
+    def visit(value):
+        if isinstance(value, dict):
+            for v in value.values():
+                visit(v)
+        elif isinstance(value, list):
+            for v in value:
+                visit(v)
+        elif isinstance(value, str) and not value.endswith(".yaml") and len(value) < 256:
+            other = builtin_name(path.parent / value)
+            if other is not None and (path.parent / value).is_file():
+                found.append(other)
+
+    visit(yaml.load(path.read_text(encoding="utf-8"), Loader=_SafeLoader))
+    return sorted(set(found))
+
+
+def copy_builtin(name: str, dest: Path | str | None = None, *, force: bool = False) -> Path:
+    """Write a built-in study (``builtin_text``) or a shipped data file to ``dest`` (a file,
+    or a folder to write it in; default: its own name in the working folder) and return the
+    path written.  An existing file is replaced only with ``force``; a folder, a link, a
+    device or a pipe never (PadsError; EnvironmentRefused if the disk refuses: nothing
+    written either way)."""
+    source = builtin_file(name)
+    target = Path(source.name) if dest is None else Path(dest)
+    if target.is_dir() and not target.is_symlink():
+        target = target / source.name
+    _check_new_file(target, force)
+    text = builtin_text(name)
+    tmp = target.with_name(f".{target.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+    try:
+        with open(tmp, "x", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, target)
+    except OSError as exc:
+        raise EnvironmentRefused(f"{target}: cannot write: {exc.strerror or exc}") from None
+    finally:
+        tmp.unlink(missing_ok=True)
+    return target
+
+
+def _check_new_file(path: Path, force: bool) -> None:
+    """The output path of a copy: a new file in an existing folder, or with ``force`` an
+    existing regular file (a local check; the commands' shared one may replace it)."""
+    if not path.parent.is_dir():
+        raise PadsError(f"{path}: the folder {path.parent} does not exist")
+    try:
+        mode = os.lstat(path).st_mode
+    except FileNotFoundError:
+        return
+    except OSError as exc:
+        raise PadsError(f"{path}: cannot write: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(mode):
+        what = "a symbolic link" if stat.S_ISLNK(mode) else "a folder" if stat.S_ISDIR(mode) \
+            else "not a regular file"
+        raise PadsError(f"{path}: {what}; give the name of a new file")
+    if not force:
+        raise PadsError(f"{path}: exists (use --force to replace it)")

@@ -13,16 +13,19 @@ import copy
 import difflib
 import hashlib
 import json
+import os
 import re
 import sys
 import typing
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import yaml
 from pydantic import BaseModel, ValidationError
 
-from pads_models.errors import StudyError
+from pads_models.errors import PadsError, StudyError
+from pads_models.study.builtin import BUILTIN_PREFIX, builtin_name, builtin_study, missing_hint
 from pads_models.study.files import read_text_file
 from pads_models.study.schemas.common import SourceFloat
 from pads_models.units import clip
@@ -32,6 +35,12 @@ _REF = re.compile(r"^\$([A-Za-z_][A-Za-z0-9_]*)$")
 MAX_BASE_DEPTH = 8
 MAX_DEPTH = 64                       # nesting levels of a YAML document
 MAX_VALUES = 200_000                 # values of a document with its aliases expanded
+# what a run's manifest records of a study stays small (the reader refuses more than 16 MiB)
+MAX_TITLE_CHARS = 200
+MAX_DESCRIPTION_CHARS = 10_000
+MAX_OVERRIDE_CHARS = 10_000          # one NAME=VALUE text
+MAX_OVERRIDES = 1_000
+MAX_OVERRIDES_CHARS = 100_000        # all of them
 
 
 class _Loader(yaml.CSafeLoader if yaml.__with_libyaml__ else yaml.SafeLoader):
@@ -116,6 +125,42 @@ def _check_size(node, file: str) -> None:
     size(node, 0)
 
 
+def check_data(data, file: str, where: str = "") -> None:
+    """The limits of a YAML document, for Python data given instead (a mapping to load, an
+    override's value): nested at most MAX_DEPTH levels, at most MAX_VALUES values (a mapping
+    or list counts every time it is used), no mapping or list inside itself, text keys."""
+    sizes: dict[int, int] = {}
+    open_ids: set[int] = set()
+
+    def refuse(message: str, path: tuple):
+        return StudyError(file, message, where or clip(path_text(path), 100))
+
+    def size(value, depth: int, path: tuple) -> int:
+        if not isinstance(value, (dict, list, tuple)):
+            return 1
+        if id(value) in sizes:
+            return sizes[id(value)]
+        if id(value) in open_ids:
+            raise refuse("a mapping or list is used inside itself (a recursive document)", path)
+        if depth > MAX_DEPTH:
+            raise refuse(f"nested more than {MAX_DEPTH} levels deep", ())
+        open_ids.add(id(value))
+        total = 1
+        items = value.items() if isinstance(value, dict) else enumerate(value)
+        for key, item in items:
+            if isinstance(value, dict) and not isinstance(key, str):
+                raise refuse(f"a key must be text, got {clip(repr(key))}", path)
+            total += size(item, depth + 1, path + (key,)) + isinstance(value, dict)
+            if total > MAX_VALUES:
+                raise refuse(f"expands to more than {MAX_VALUES} values (a mapping or list "
+                             "counts every time it is used)", ())
+        open_ids.discard(id(value))
+        sizes[id(value)] = total
+        return total
+
+    size(data, 0, ())
+
+
 def parse_yaml_text(text: str, file: str) -> tuple[object, dict[tuple, int]]:
     """Parse one YAML document; returns (data, line map).  Every failure is a one-line
     StudyError (a control character, a malformed document, one too large or too deep, a
@@ -175,7 +220,20 @@ def sha256_of(doc: object) -> str:
 
 # --------------------------------------------------------------------------- the study
 
-Override = tuple[str, object, str]      # (NAME, value, the NAME=VALUE text recorded)
+class Override(typing.NamedTuple):
+    """One override: a key path or parameter ``name``, its ``value``, the ``NAME=VALUE``
+    ``text`` a run records, and its ``origin`` as messages name it (``--set NAME=VALUE``
+    from the command line, ``overrides['run.runs']`` from Python)."""
+
+    name: str
+    value: object
+    text: str
+    origin: str
+
+    @property
+    def where(self) -> str:
+        """The override as the key path of a message about the key it names."""
+        return f"--set {self.name}" if self.origin.startswith("--set ") else self.origin
 
 
 def override_text(name: str, value) -> str:
@@ -183,28 +241,61 @@ def override_text(name: str, value) -> str:
     return f"{name}={value if isinstance(value, str) else json.dumps(value)}"
 
 
-def overrides_of(overrides, file: str) -> tuple[Override, ...]:
+def overrides_of(overrides, file: str, origin: str = "overrides") -> tuple[Override, ...]:
     """Overrides given as ``{name: value}``, ``[(name, value)]`` or ``["NAME=VALUE"]`` texts
-    (values parsed as YAML), as typed triples."""
+    (values parsed as YAML), typed.  ``origin`` is what they are called in messages: the
+    argument's name (``overrides['run.runs']``, ``overrides[0]``), or ``--set`` (each is
+    ``--set NAME=VALUE``).  Values and texts are held to the limits of a study file."""
     if overrides is None:
         return ()
-    if isinstance(overrides, dict):
-        overrides = list(overrides.items())
-    if isinstance(overrides, str):
-        overrides = [overrides]
+    if isinstance(overrides, Mapping):
+        for key in overrides:
+            if not isinstance(key, str):
+                raise StudyError(file, f"a name must be text, got {clip(repr(key))}", origin)
+        items = [(f"{origin}[{k!r}]", (k, v)) for k, v in overrides.items()]
+    elif isinstance(overrides, str):
+        items = [(origin, overrides)]
+    elif isinstance(overrides, (list, tuple)):
+        items = [(f"{origin}[{i}]", item) for i, item in enumerate(overrides)]
+    else:
+        raise StudyError(file, "expected a mapping of name: value, NAME=VALUE texts or (name, "
+                               f"value) pairs, got {clip(repr(overrides))}", origin)
+    if len(items) > MAX_OVERRIDES:
+        raise StudyError(file, f"{len(items):,} overrides; at most {MAX_OVERRIDES:,}", origin)
     out = []
-    for item in overrides:
-        if isinstance(item, str):
-            name, value = parse_override(item, file)
-            out.append((name, value, item))
-        elif isinstance(item, tuple) and len(item) == 3:
+    for where, item in items:
+        if isinstance(item, Override):
             out.append(item)
-        elif isinstance(item, tuple) and len(item) == 2 and isinstance(item[0], str):
-            out.append((item[0], item[1], override_text(*item)))
+            continue
+        if isinstance(item, str):
+            _check_override_text(item, file, origin, where)
+            name, value = parse_override(item, file, "--set" if origin == "--set" else where)
+            text = item
+        elif isinstance(item, (tuple, list)) and len(item) == 2 and isinstance(item[0], str):
+            name, value = item
+            check_data(value, file, where)
+            try:
+                text = override_text(name, value)
+            except (TypeError, ValueError):
+                raise StudyError(file, "expected text, a number, true/false, null, a list or a "
+                                       f"mapping, got {clip(repr(value))}", where) from None
+            _check_override_text(text, file, origin, where)
         else:
-            raise StudyError(file, f"an override is NAME=VALUE text or a (name, value) pair, "
-                                   f"got {item!r}")
+            raise StudyError(file, "expected NAME=VALUE text or a (name, value) pair, got "
+                                   f"{clip(repr(item))}", where)
+        out.append(Override(name, value, text, f"--set {text}" if origin == "--set" else where))
+    total = sum(len(o.text) for o in out)
+    if total > MAX_OVERRIDES_CHARS:
+        raise StudyError(file, f"{total:,} characters of overrides; at most "
+                               f"{MAX_OVERRIDES_CHARS:,} in all", origin)
     return tuple(out)
+
+
+def _check_override_text(text: str, file: str, origin: str, where: str) -> None:
+    if len(text) > MAX_OVERRIDE_CHARS:
+        at = f"--set {text.partition('=')[0].strip()}" if origin == "--set" else where
+        raise StudyError(file, f"{len(text):,} characters; an override is at most "
+                               f"{MAX_OVERRIDE_CHARS:,}", clip(at, 100))
 
 
 @dataclass(frozen=True)
@@ -238,7 +329,17 @@ class Study:
     @property
     def folder(self) -> Path:
         """Where the study's relative paths (catalogues, TLE files) resolve."""
+        if self.file.startswith(BUILTIN_PREFIX):
+            return builtin_study(self.file).parent
         return Path(self.file).parent
+
+    @property
+    def location(self) -> str:
+        """Where the study was read, as a run records it: ``builtin:NAME`` (the same in any
+        installation), or the file's absolute path."""
+        if self.file.startswith(BUILTIN_PREFIX):
+            return self.file
+        return str(Path(self.file).resolve())
 
     @property
     def schema(self) -> str:
@@ -248,20 +349,21 @@ class Study:
     def sha256(self) -> str:
         return sha256_of(self.document)
 
-    def with_overrides(self, overrides) -> Study:
+    def with_overrides(self, overrides, origin: str = "--set") -> Study:
         """The same study with more overrides (``{name: value}``, pairs or ``NAME=VALUE``
-        texts), re-validated.  The sections stay as written; ``pads_models.load_study`` and
-        ``pads_models.override`` parse them again."""
-        more = overrides_of(overrides, self.file)
+        texts), re-validated; ``origin`` names them in messages (``overrides_of``).  The
+        sections stay as written; ``pads_models.load_study`` and ``pads_models.override``
+        parse them again."""
+        more = overrides_of(overrides, self.file, origin)
         study = _resolve(self.file, self.kind, self.version, self.merged, self.lines,
                          tuple(self.typed_overrides) + more)
         return replace(study, sections=self.sections)
 
 
-def _read_document(path: Path, depth: int = 0) -> tuple[dict, dict]:
-    """Read a study document, merging its ``base:`` chain; returns (document, line map)."""
-    file = str(path)
-    doc, lines = parse_yaml_text(read_text_file(path), file)
+def _read_document(path: Path, file: str, depth: int = 0) -> tuple[dict, dict]:
+    """Read a study document, merging its ``base:`` chain; returns (document, line map).
+    ``file`` is the study's name in messages (its path, or ``builtin:NAME``)."""
+    doc, lines = parse_yaml_text(read_text_file(path, label=file), file)
     if doc is None:
         raise StudyError(file, "empty study file")
     if not isinstance(doc, dict):
@@ -277,12 +379,8 @@ def _read_document(path: Path, depth: int = 0) -> tuple[dict, dict]:
     if depth >= MAX_BASE_DEPTH:
         raise StudyError(file, f"more than {MAX_BASE_DEPTH} nested bases (a cycle?)", "base",
                          where)
-    base_path = path.parent / base_name
-    if not base_path.exists():
-        raise StudyError(file, f"no such study file '{base_path}'", "base", where)
-    if not base_path.is_file():
-        raise StudyError(file, f"'{base_path}' is not a regular file", "base", where)
-    base, base_lines = _read_document(base_path, depth + 1)
+    base_path, base_file = _base_of(path, file, base_name.strip(), where)
+    base, base_lines = _read_document(base_path, base_file, depth + 1)
     for own in ("sweep", "expectations"):     # a base's sweep and expectations are its own
         base.pop(own, None)
     if base.get("schema") != doc.get("schema") and not _reads(doc.get("schema"),
@@ -292,7 +390,7 @@ def _read_document(path: Path, depth: int = 0) -> tuple[dict, dict]:
         raise StudyError(file, f"base '{base_name}' is {kind(base)}, this file is {kind(doc)}",
                          "base", where)
     merged = copy.deepcopy(base)
-    merged_lines = {p: ln if isinstance(ln, tuple) else (str(base_path), ln)
+    merged_lines = {p: ln if isinstance(ln, tuple) else (base_file, ln)
                     for p, ln in base_lines.items()}
     replacements = doc.pop("replace", [])
     for key, value in doc.items():
@@ -323,6 +421,25 @@ def _read_document(path: Path, depth: int = 0) -> tuple[dict, dict]:
     return merged, merged_lines
 
 
+def _base_of(path: Path, file: str, base_name: str, where) -> tuple[Path, str]:
+    """The file of a ``base:`` (beside the study, or ``builtin:NAME``) and its name in
+    messages: ``builtin:NAME`` for a built-in, or a base beside a built-in."""
+    if base_name.startswith(BUILTIN_PREFIX):
+        try:
+            base_path = builtin_study(base_name)
+        except PadsError as exc:
+            raise StudyError(file, exc.message, "base", where) from None
+        return base_path, BUILTIN_PREFIX + builtin_name(base_path)
+    base_path = path.parent / base_name
+    if not base_path.exists():
+        raise StudyError(file, f"no such study file '{base_path}'{missing_hint(base_path)}",
+                         "base", where)
+    if not base_path.is_file():
+        raise StudyError(file, f"'{base_path}' is not a regular file", "base", where)
+    name = builtin_name(base_path) if file.startswith(BUILTIN_PREFIX) else None
+    return base_path, BUILTIN_PREFIX + name if name else str(base_path)
+
+
 def _forget(lines: dict, prefix: tuple) -> None:
     """Drop the line entries at and under ``prefix`` (a value the child file replaced)."""
     for p in [p for p in lines if p[:len(prefix)] == prefix]:
@@ -341,16 +458,20 @@ def _find_by_id(obj, node_id, out=None) -> list[tuple[object, object]]:
     return out
 
 
-BUILTIN_PREFIX = "builtin:"
 SECTIONS = ("sweep", "expectations")      # parsed above the loader, not part of the study
 
 
-def load_study(source, kind: str | None = None, overrides=(), folder=None) -> Study:
+def load_study(source, kind: str | None = None, overrides=(), folder=None,
+               origin: str = "overrides") -> Study:
     """Load, merge, override, resolve and validate a study.  ``source`` is a path, a built-in
     name (``builtin:simulate/geo_baseline``), a mapping or YAML text; ``kind``, if given,
     is the kind the caller expects.  The ``sweep:`` and ``expectations:`` sections are kept as
     written in ``Study.sections``.  ``folder`` is where the relative paths of a mapping or
-    YAML text resolve (default: the working folder)."""
+    YAML text resolve (default: the working folder); ``origin`` names the overrides in
+    messages (``overrides_of``)."""
+    from pads_models.kinds import KINDS
+    if kind is not None and kind not in KINDS:
+        raise PadsError(f"kind: unknown kind {clip(repr(kind))} (kinds: {', '.join(KINDS)})")
     file, doc, lines = _read_source(source, folder)
     schema = doc.get("schema")
     expected = f"pads-{kind}/1" if kind else "pads-<kind>/1"
@@ -361,7 +482,6 @@ def load_study(source, kind: str | None = None, overrides=(), folder=None) -> St
         raise StudyError(file, f"expected 'pads-<kind>/<version>' such as "
                                f"'{'pads-budget/1' if kind is None else expected}', got "
                                f"{schema!r}", "schema", lines.get(("schema",)))
-    from pads_models.kinds import KINDS
     found_kind, version = match.group(1), int(match.group(2))
     if found_kind not in KINDS:
         raise StudyError(file, f"unknown kind '{found_kind}' (kinds: {', '.join(KINDS)})",
@@ -386,7 +506,8 @@ def load_study(source, kind: str | None = None, overrides=(), folder=None) -> St
                              lines.get((section,)))
         if section in doc:
             sections[section] = doc.pop(section)
-    study = _resolve(file, found_kind, version, doc, lines, overrides_of(overrides, file))
+    study = _resolve(file, found_kind, version, doc, lines,
+                     overrides_of(overrides, file, origin))
     return replace(study, sections=sections)
 
 
@@ -400,21 +521,28 @@ def _reads(schema, base_schema) -> bool:
 
 
 def _read_source(source, folder) -> tuple[str, dict, dict]:
-    """(file label, document, line map) of any study source."""
-    if isinstance(source, dict):
+    """(file label, document, line map) of any study source: a built-in is labelled
+    ``builtin:NAME``, a file by its path as given."""
+    if folder is not None and not isinstance(folder, (str, os.PathLike)):
+        raise PadsError(f"folder: expected the path of a folder, got {clip(repr(folder))}")
+    if isinstance(source, os.PathLike):
+        source = os.fspath(source)
+    if isinstance(source, Mapping):
         label = str(Path(folder or ".") / "<study>")
-        return label, copy.deepcopy(source), {}
-    if isinstance(source, str) and source.startswith(BUILTIN_PREFIX):
-        from pads_models.study.builtin import builtin_study, shown
-        source = shown(builtin_study(source[len(BUILTIN_PREFIX):]))
-    elif isinstance(source, str) and ("\n" in source or source.lstrip().startswith(
-            ("schema:", "{", "#", "base:"))):
+        check_data(source, label)
+        return label, copy.deepcopy(dict(source)), {}
+    if not isinstance(source, str):
+        raise PadsError("study: expected the path of a study file, builtin:NAME, a mapping "
+                        f"or YAML text, got {clip(repr(source))}")
+    if source.startswith(BUILTIN_PREFIX):
+        path = builtin_study(source)
+        label = BUILTIN_PREFIX + builtin_name(path)
+        return (label, *_read_document(path, label))
+    if "\n" in source or source.lstrip().startswith(("schema:", "{", "#", "base:")):
         label = str(Path(folder or ".") / "<study>")
         doc, lines = parse_yaml_text(source, label)
         return label, _mapping(doc, label), lines
-    path = Path(source)
-    doc, lines = _read_document(path)
-    return str(path), doc, lines
+    return (source, *_read_document(Path(source), source))
 
 
 def _mapping(doc, file: str) -> dict:
@@ -444,9 +572,9 @@ def study_from_document(document: dict, file: str, overrides=()) -> Study:
 def _resolve(file, kind, version, merged, lines, overrides: tuple[Override, ...]) -> Study:
     from pads_models.kinds import KINDS
     doc = copy.deepcopy(merged)
-    set_paths = {}
-    for name, value, text in overrides:
-        set_paths[apply_override(doc, name, value, file)] = text
+    set_paths = {}                      # key path -> the origin of what set it
+    for o in overrides:
+        set_paths[apply_override(doc, o.name, o.value, file, o.where)] = o.origin
     adjust = getattr(KINDS[kind].module(), "after_overrides", None)
     if adjust is not None and set_paths:
         adjust(doc, set(set_paths))
@@ -454,25 +582,32 @@ def _resolve(file, kind, version, merged, lines, overrides: tuple[Override, ...]
     resolved = resolve_references(doc, file, lines, refs)
     for path, param in refs.items():
         set_paths.setdefault(path, set_paths.get(("parameters", param), f"${param}"))
+    for key, most in (("title", MAX_TITLE_CHARS), ("description", MAX_DESCRIPTION_CHARS)):
+        value = resolved.get(key)
+        if isinstance(value, str) and len(value) > most:
+            raise StudyError(file, f"{len(value):,} characters; a {key} has at most {most:,}"
+                             + _origins((key,), set_paths), key, lines.get((key,)))
     cls = KINDS[kind].schema()
     try:
         model = cls.model_validate(resolved, context={"file": file})
     except ValidationError as exc:
         raise validation_study_error(exc, resolved, file, lines, cls, set_paths) from None
-    return Study(file, kind, version, doc, model, tuple(o[2] for o in overrides), lines, merged,
-                 tuple(overrides), refs)
+    return Study(file, kind, version, doc, model, tuple(o.text for o in overrides), lines,
+                 merged, tuple(overrides), refs)
 
 
 # --------------------------------------------------------------------------- overrides
 
 
-def parse_override(text: str, file: str) -> tuple[str, object]:
+def parse_override(text: str, file: str, where: str = "--set") -> tuple[str, object]:
     """'NAME=VALUE' -> (NAME, VALUE parsed as YAML, or the raw string if it is not YAML);
-    an empty VALUE or ``null`` gives None."""
+    an empty VALUE or ``null`` gives None.  ``where`` names the text in messages."""
     name, sep, raw = text.partition("=")
     name = name.strip()
     if not sep or not name:
-        raise StudyError(file, f"--set expects NAME=VALUE, got {text!r}")
+        if where == "--set":
+            raise StudyError(file, f"--set expects NAME=VALUE, got {clip(repr(text))}")
+        raise StudyError(file, f"expected NAME=VALUE, got {clip(repr(text))}", where)
     try:
         value, _ = parse_yaml_text(raw, file)
     except StudyError:
@@ -480,12 +615,13 @@ def parse_override(text: str, file: str) -> tuple[str, object]:
     return name, value
 
 
-def apply_override(doc: dict, name: str, value, file: str) -> tuple:
+def apply_override(doc: dict, name: str, value, file: str, where: str | None = None) -> tuple:
     """Apply one override: a parameter name, or a dotted key path whose segments are keys,
     list indices or node ids (``gra_bias.rate`` finds the node with id ``gra_bias``); a
     missing top-level section is created (the schema then judges its keys).  The value
-    None (``null``) removes a key, so its default applies.  Returns the key path set."""
-    where = f"--set {name}"
+    None (``null``) removes a key, so its default applies.  Returns the key path set.
+    ``where`` names the override in messages (default ``--set NAME``)."""
+    where = clip(where or f"--set {name}", 100)
     if not isinstance(name, str) or not name.strip():
         raise StudyError(file, f"expected a key or parameter name, got {name!r}", where)
     if name.split(".")[0] in ("schema", "base", "replace", "sweep", "expectations"):
@@ -629,17 +765,15 @@ def _field_names(cls: type, seen: set | None = None) -> set[str]:
 
 
 def _origins(path: tuple, set_paths: dict) -> str:
-    """' (from --set ...)' for an error inside what an override or a $reference set (the
-    innermost), or, above them, every --set that changed something below (the references
-    only if no --set did)."""
-    def text(origin):
-        return origin if origin.startswith("$") else f"--set {origin}"
+    """' (from --set ...)' (or ``overrides['key']``, or ``$name``) for an error inside what
+    an override or a $reference set (the innermost), or, above them, every override that
+    changed something below (the references only if no override did)."""
     inside = [(p, o) for p, o in set_paths.items() if path[:len(p)] == p]
     if inside:
-        return f" (from {text(max(inside, key=lambda item: len(item[0]))[1])})"
+        return f" (from {clip(max(inside, key=lambda item: len(item[0]))[1], 200)})"
     below = [o for p, o in set_paths.items() if p[:len(path)] == path]
     chosen = [o for o in below if not o.startswith("$")] or below
-    return f" (from {', '.join(text(o) for o in dict.fromkeys(chosen))})" if chosen else ""
+    return f" (from {', '.join(clip(o, 200) for o in dict.fromkeys(chosen))})" if chosen else ""
 
 
 def validation_study_error(exc: ValidationError, data, file, lines, cls, set_paths) -> StudyError:
