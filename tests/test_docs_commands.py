@@ -96,7 +96,8 @@ def help_examples() -> list[dict]:
 
     from pads_cli.main import cli, commands
     found = []
-    names = [[n] for n in commands()] + [["runs", s] for s in ("list", "show", "rm", "gc")]
+    names = [[n] for n in commands()] + [["runs", s] for s in ("list", "show", "rm", "gc")] \
+        + [["studies", s] for s in ("list", "show", "copy")]
     for name in names:
         text = CliRunner().invoke(cli, [*name, "--help"]).output
         examples = text.split("Examples:", 1)[1] if "Examples:" in text else ""

@@ -170,7 +170,7 @@ def test_user_tables(pads, tmp_path):
                                                  "more than the 120 s allowed"]),
 ])
 def test_bad_overrides(pads, override, fragments):
-    assert_user_error(pads, pads("servo-design", "--set", override), str(STUDY.name),
+    assert_user_error(pads, pads("servo-design", "--set", override), "builtin:servo/pads_sta",
                       *fragments)
 
 
