@@ -61,8 +61,10 @@ def builtin_file(name: str) -> Path:
 
 def _closest(relative: str) -> str:
     names = builtin_names()
-    close = [n for n in names if relative and relative.split("/")[-1] in n] or \
-        difflib.get_close_matches(relative, names, n=3)
+    close = difflib.get_close_matches(relative, names, n=3, cutoff=0.8)
+    if not close:                            # the right file name in another folder
+        last = relative.rsplit("/", 1)[-1]
+        close = [n for n in names if n.rsplit("/", 1)[-1] == last]
     if close:
         return f" (did you mean {', '.join(BUILTIN_PREFIX + n for n in close[:3])}?)"
     return " (pads studies list shows them)"
