@@ -60,16 +60,16 @@ def with_sections(study: Study) -> Study:
 
 
 def run(study, *, db: str | Path | Database | None = None, executor: str = "local",
-        workers: int = 1,
-        scheduler: str | None = None, map: Callable | None = None, rerun: bool = False,
-        progress: Callable[[int, int], None] | None = None, **options) -> Result:
+        workers: int = 1, scheduler: str | None = None, map: Callable | None = None,
+        rerun: bool = False, progress: Callable[[int, int], None] | None = None,
+        **options) -> Result:
     """Run a study of any kind (a ``Study``, or anything ``load_study`` takes) and return its
     typed result; a study with a ``sweep:`` returns a ``SweepResult`` of its cases.
 
     ``db`` saves the run in that study database (a folder, or ``open_database(...)``;
-    ``result.run_id``); without it nothing is written.  ``executor`` / ``workers`` / ``scheduler`` say where Monte Carlo chunks and
-    sweep cases run (``local``, ``dask``, ``dask-local``), or ``map(fn, chunks)`` any map
-    that returns results in order.  ``progress(done, total)`` is called as work completes.
+    ``result.run_id``); without it nothing is written.  ``executor`` / ``workers`` /
+    ``scheduler`` say where Monte Carlo chunks and sweep cases run (``local``, ``dask``,
+    ``dask-local``), or ``map(fn, chunks)`` any map that returns results in order.  ``progress(done, total)`` is called as work completes.
     ``options`` are the kind's (``pads_models.kinds.KINDS[kind].options``): ``as_reported``,
     ``sweep_spec``, ``top`` for a budget, ``select`` for availability, ``analyses`` and
     ``gimbal`` for a servo study, ``check_mc`` for a covariance analysis, ``analysis`` for a
