@@ -42,10 +42,20 @@ def _root(path: str) -> Path:
     """A path of ``pads regress``: ``builtin:`` names a built-in study or folder of them."""
     if not path.startswith(BUILTIN_PREFIX):
         return Path(path)
-    folder = STUDIES / path[len(BUILTIN_PREFIX):].strip().strip("/")
-    if ".." not in Path(path).parts and folder.is_dir():
-        return folder
-    return builtin_study(path)
+    name = path[len(BUILTIN_PREFIX):].strip().strip("/")
+    if name and ".." not in Path(name).parts and (STUDIES / name).is_dir():
+        return STUDIES / name
+    return builtin_study(name)
+
+
+def _ratio_file(path: Path, ratio_to: str) -> Path:
+    """The study a ``ratio_to:`` names: beside ``path``, or ``builtin:NAME``."""
+    if not ratio_to.startswith(BUILTIN_PREFIX):
+        return path.parent / ratio_to
+    try:
+        return builtin_study(ratio_to)
+    except PadsError as exc:
+        raise StudyError(ratio_to, exc.message.partition(": ")[2]) from None
 
 
 class Runs:
@@ -105,8 +115,7 @@ def check_study(runs: Runs, path: Path, update_baselines: bool = False) -> list[
         other = None
         if m.ratio_to:
             try:
-                other = runs.result(_root(m.ratio_to) if m.ratio_to.startswith(BUILTIN_PREFIX)
-                                    else path.parent / m.ratio_to, spec.set, spec.options)
+                other = runs.result(_ratio_file(path, m.ratio_to), spec.set, spec.options)
             except StudyError as exc:
                 raise StudyError(label, f"ratio_to: {exc}", "expectations.metrics") from None
         checks.append(check_metric(label, m, doc, baseline, other))

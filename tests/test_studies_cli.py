@@ -195,6 +195,15 @@ def test_regress_takes_built_in_names(here):
     assert result.exit_code == 0, result.stdout
     lines = [ln for ln in result.stdout.splitlines() if ln.startswith("PASS")]
     assert lines and all(ln.startswith("PASS  builtin:budget/table_3_1  ") for ln in lines)
+    ratio = "schema: pads-budget/1\nbase: builtin:budget/table_3_1\nexpectations:\n  " \
+            "metrics:\n    - {path: total.sigma_arcsec, ratio_to: builtin:budget/table_3_%s, " \
+            "value: 1.0, tolerance: 1.0e-9}\n"
+    (here.folder / "ratio.yaml").write_text(ratio % "1")
+    assert "1 passed, 0 failed" in here("regress", "ratio.yaml", db=False).stdout
+    (here.folder / "ratio.yaml").write_text(ratio % "x")
+    one_line_error(here("regress", "ratio.yaml", db=False), 2,
+                   "ratio.yaml: expectations.metrics: ratio_to: builtin:budget/table_3_x: no such "
+                   "built-in study (did you mean builtin:budget/table_3_1?)")
 
 
 # --------------------------------------------------------------------------- paths shown
