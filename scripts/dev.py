@@ -69,7 +69,7 @@ def wheel_check() -> int:
                                  str(ROOT)]).returncode:
             print("  building the wheel failed", file=sys.stderr)
             return 1
-        wheel = next((tmp / "dist").glob("pads-*.whl"))
+        wheel = next((tmp / "dist").glob("pads_attitude-*.whl"))
         venv.EnvBuilder(with_pip=True).create(tmp / "venv")
         bin_dir = tmp / "venv" / ("Scripts" if os.name == "nt" else "bin")
         if subprocess.run([str(bin_dir / "python"), "-m", "pip", "install", "-q",
