@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 
-from .tables import pyplot, text_table
+from .tables import literal_texts, pyplot, text_table
 
 PLOT_MAX_POINTS = 20000
 
@@ -135,6 +135,7 @@ def figure(r):
     ax2.legend(fontsize=8, loc="upper right")
     fig.suptitle(f"{r.title or r.study}: {r.orbit.type}, {r.catalog.source} catalogue, "
                  f"mag <= {r.catalog.mag_limit:g}", fontsize=10)
+    literal_texts(fig)
     fig.tight_layout()
     return fig
 

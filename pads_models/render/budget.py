@@ -7,7 +7,7 @@ import math
 
 from pads_models.units import ARCSEC_PER_RAD, UNITS
 
-from .tables import csv_text, markdown_table, pyplot, text_table
+from .tables import csv_text, literal_texts, markdown_table, pyplot, text_table
 
 
 def _opt(rad: float | None) -> float | None:
@@ -216,6 +216,7 @@ def sweep_figure(s):
     ax.set_title(f"{s.rollups[0].budget.title}\nsweep of {s.parameter} (dashed: allocations)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
+    literal_texts(fig)
     fig.tight_layout()
     return fig
 
@@ -245,5 +246,6 @@ def tree_figure(result):
                   "(the requirement for the total)")
     ax.set_title(f"{result.title or result.study}: {result.mode}", fontsize=10)
     ax.grid(axis="x", alpha=0.3)
+    literal_texts(fig)
     fig.tight_layout()
     return fig

@@ -4,7 +4,7 @@ the Figure 3-2 style plot of the true sigma, the filter's and the largest contri
 
 from __future__ import annotations
 
-from .tables import pyplot, text_table
+from .tables import literal_texts, pyplot, text_table
 
 SHOWN_SOURCES = 6          # contributions drawn in the figure
 
@@ -117,5 +117,6 @@ def figure(r):
     ax.set_title(f"{r.title}: covariance analysis (thin lines: the largest sources)")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7, ncol=2)
+    literal_texts(fig)
     fig.tight_layout()
     return fig

@@ -10,7 +10,7 @@ import textwrap
 
 from pads_models.units import RAD_PER_ARCSEC
 
-from .tables import pyplot, text_table
+from .tables import literal_texts, pyplot, text_table
 
 WIDTH = 100
 
@@ -204,6 +204,7 @@ def figure(r):
                  fontsize=9)
     ax.grid(alpha=0.3, axis="x", which="both")
     ax.legend(fontsize=8, loc="lower right")
+    literal_texts(fig)
     fig.tight_layout()
     return fig
 
@@ -348,7 +349,7 @@ def roundoff_figure(r):
     fig.subplots_adjust(left=0.08 if cols > 1 else 0.16, right=0.98,
                         bottom=0.9 / fig.get_figheight(),
                         top=1 - 0.75 / fig.get_figheight(), wspace=0.25, hspace=0.25)
-    return fig      # laid out by hand: tight_layout took a second
+    return literal_texts(fig)      # laid out by hand: tight_layout took a second
 
 
 # --------------------------------------------------------------------------- commutation
@@ -436,4 +437,4 @@ def commutation_figure(r):
                  f"(Figure 5-5); coning {co.amplitude_rad / RAD_PER_ARCSEC:.3g} arcsec at "
                  f"{co.frequency_hz:g} Hz", fontsize=9)
     fig.subplots_adjust(left=0.07, right=0.98, bottom=0.12, top=0.86, wspace=0.25)
-    return fig      # laid out by hand, as the round-off figure
+    return literal_texts(fig)      # laid out by hand, as the round-off figure

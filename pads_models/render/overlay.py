@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+from .tables import literal_texts
 from .tables import pyplot as _pyplot
 
 
@@ -146,5 +147,6 @@ def overlay_figure(kind: str, entries: list):
                  f"{title}: {_label(entries[0])}", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
+    literal_texts(fig)
     fig.tight_layout()
     return fig

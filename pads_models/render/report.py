@@ -18,19 +18,26 @@ does so for every kind (slow for Monte Carlo runs).
 The page needs no network: figures are inline SVG (PNGs as ``data:`` URIs), styles inline,
 and a Content-Security-Policy forbids every script and every outside resource.  Every text
 that comes from a run (titles, overrides, study values, table cells) is escaped with
-``html.escape``.
+``html.escape``, its control characters written as escapes (``printable``).  For the tools
+that read it (validators, screen readers): one ``<main>``, tables with ``<thead>`` and
+``<tbody>``, wide tables in labelled scroll boxes a keyboard can reach, every figure with
+a description of what it shows, inline SVG without matplotlib's metadata and with ids
+unique on the page.
 """
 
 from __future__ import annotations
 
 import base64
+import html
 import io
 import math
-from html import escape
+import re
 
 from pads_models import __version__
 from pads_models.db.compare import brief, compare_documents
 from pads_models.results import flatten
+
+from .tables import printable
 
 MAX_ROWS = 60             # rows of a table shown; longer ones are cut (pads query has them)
 OPEN_ROWS = 40            # longer tables are folded (a <details> element)
@@ -59,8 +66,30 @@ font-size:.92em;word-break:break-all}
 figure svg,figure img{max-width:100%;height:auto;display:block;border:1px solid #eaeef2}
 figcaption{color:#57606a;font-size:.85em}nav ul{columns:2;font-size:.9em}
 details{margin:1em 0}summary{cursor:pointer;font-weight:600}
-.scroll{overflow-x:auto}
+.scroll{overflow-x:auto}.scroll:focus-visible{outline:2px solid #0969da;outline-offset:2px}
 """
+# what each figure a run saves shows (the alt text of its PNG); a figure drawn for the page
+# is described from its own texts (``describe``)
+SAVED_FIGURES = {
+    "figure_3_2.png": "Figure 3-2: the RSS attitude error of the Monte Carlo runs (median "
+                      "and 10 to 90 % band), sqrt(trace P) after each update and the "
+                      "cumulative measure against time, log scale",
+    "availability.png": "Figure 3-1: P(N), the probability that N stars are available, and "
+                        "the number of available stars against time",
+    "figure_3_9.png": "Figure 3-9: the error after a friction reversal against time, a curve "
+                      "per natural frequency, both scaled by the formula",
+    "figure_3_11.png": "Figure 3-11: the tracking error with gimbal position leakage in the "
+                       "rate loop against time, and its change from no leakage",
+    "figure_3_13.png": "Figure 3-13: gain against phase of the gimbal rate loop with bending, "
+                       "a curve per filter option",
+}
+LISTED = 8                # names of lines, bars or categories a description lists
+
+
+def escape(text: str) -> str:
+    """``html.escape`` of a text made ``printable`` (no raw control character on the
+    page)."""
+    return html.escape(printable(text))
 
 
 # --------------------------------------------------------------------------- cells
@@ -89,44 +118,101 @@ def _verdict(value) -> str:
     return '<td class="met">met</td>' if value else '<td class="notmet">NOT MET</td>'
 
 
-def _table(headers: list[str], rows: list[list], note: str = "") -> str:
+def _table(headers: list[str], rows: list[list], label: str, note: str = "") -> str:
+    """A table in a scroll box (wide tables scroll sideways) that a keyboard can focus: a
+    region named ``label`` (unique on the page) for screen readers."""
     head = "".join(f"<th>{escape(str(h))}</th>" for h in headers)
     body = "".join("<tr>" + "".join(_cell(v) for v in r) + "</tr>" for r in rows)
-    out = f'<div class="scroll"><table><tr>{head}</tr>{body}</table></div>'
+    out = (f'<section class="scroll" tabindex="0" aria-label="{escape(label)}">'
+           f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table></section>")
     return out + (f'<p class="note">{escape(note)}</p>' if note else "")
 
 
 def _kv(rows: list[tuple[str, str]]) -> str:
     """A two-column table of (label, HTML already escaped)."""
-    return '<table class="kv">' + "".join(f"<tr><th>{escape(k)}</th><td>{v}</td></tr>"
-                                          for k, v in rows) + "</table>"
+    return '<table class="kv"><tbody>' + "".join(f"<tr><th>{escape(k)}</th><td>{v}</td></tr>"
+                                                 for k, v in rows) + "</tbody></table>"
 
 
 # --------------------------------------------------------------------------- figures
 
 
-def svg(fig) -> str:
-    """A matplotlib Figure as inline SVG (text as text, no XML prologue), closed."""
+def svg(fig, prefix: str) -> str:
+    """A matplotlib Figure as inline SVG, closed: text as text, no XML prologue and no
+    metadata block, every id (and every reference to one) prefixed with ``prefix`` so
+    that several figures on a page keep their ids apart, and described (``describe``) as
+    an image for screen readers."""
     import matplotlib
     import matplotlib.pyplot as plt
     buf = io.StringIO()
     with matplotlib.rc_context({"svg.fonttype": "none"}):
-        fig.savefig(buf, format="svg")
+        fig.savefig(buf, format="svg", metadata=dict.fromkeys(("Creator", "Date", "Format",
+                                                                "Type")))
+    label = describe(fig)
     plt.close(fig)
     text = buf.getvalue()
-    return text[text.index("<svg"):]
+    text = text[text.index("<svg"):]
+    # in tags alone (not comments): matplotlib escapes '<' and '>' in texts and values
+    text = re.sub(r"<(?!!--)[^>]*>", lambda tag: re.sub(
+        r'(\sid="|url\(#|href="#)', rf"\g<1>{prefix}", tag.group(0)), text)
+    return f'<svg role="img" aria-label="{escape(label)}"' + text[len("<svg"):]
+
+
+def describe(fig) -> str:
+    """A figure in words, for its alt text, from its own texts: its title, then per plot
+    its title, what it plots against what (log scales said), the categories of a bar chart
+    and the names of its lines and bars (the first few of each)."""
+    from matplotlib.ticker import LogFormatter, ScalarFormatter
+
+    def listed(names: list[str]) -> str:
+        names = [n.strip() for n in names if n.strip()]
+        more = f" and {len(names) - LISTED} more" if len(names) > LISTED else ""
+        return "; ".join(names[:LISTED]) + more
+
+    def axis_text(axis) -> str:
+        return axis.get_label().get_text() + (" (log scale)" if axis.get_scale() == "log"
+                                              else "")
+
+    def categories(axis) -> str:
+        if isinstance(axis.get_major_formatter(), (ScalarFormatter, LogFormatter)):
+            return ""
+        return listed([t.get_text() for t in axis.get_ticklabels()])
+    parts = [fig.get_suptitle()]
+    for ax in fig.axes:
+        x, y = categories(ax.xaxis), categories(ax.yaxis)
+        if y:                                            # horizontal bars
+            what = f"{axis_text(ax.xaxis) or 'values'} for {y}"
+        else:
+            what = axis_text(ax.yaxis) or "values"
+            what += f" for {x}" if x else (f" against {axis_text(ax.xaxis)}"
+                                           if ax.xaxis.get_label().get_text() else "")
+        legend = ax.get_legend()
+        if legend is not None:
+            what += f"; showing {listed([t.get_text() for t in legend.get_texts()])}"
+        parts.append(f"{ax.get_title()}: {what}" if ax.get_title() else what)
+    return "Figure. " + ". ".join("; ".join(" ".join(line.split()) for line in p.splitlines())
+                                  for p in parts if p.strip()) + "."
 
 
 def _figure(body: str, caption: str) -> str:
     return f"<figure>{body}<figcaption>{escape(caption)}</figcaption></figure>"
 
 
-def _figures(run, recompute: bool) -> list[str]:
+def _saved_figure(run, name: str) -> str:
+    """A PNG saved with the run, with the description of what it shows as its alt text."""
+    data = base64.b64encode(run.entry.file(name).read_bytes()).decode()
+    title = run.manifest.get("title") or run.manifest.get("study") or run.run_id
+    alt = f"{SAVED_FIGURES.get(name, name)}; run {title}"
+    return _figure(f'<img alt="{escape(alt)}" src="data:image/png;base64,{data}">',
+                   f"{name} (saved with the run)")
+
+
+def _figures(index: int, run, recompute: bool) -> list[str]:
     """The run's figures.  Recomputed (``recompute``, or a kind in RECOMPUTED: its figures
     are drawn on demand, not saved, and computing it again is cheap): every figure of its
     result as SVG, and a note if the results no longer match the stored ones.  Otherwise the
     figure drawn from its stored tables and the PNGs saved with the run (every figure of a
-    simulation, availability or servo run)."""
+    simulation, availability or servo run).  ``index``: the run's number on the page."""
     import json
 
     from pads_models.kinds import KINDS
@@ -148,22 +234,19 @@ def _figures(run, recompute: bool) -> list[str]:
                        f"(written by pads {escape(str(run.manifest.get('package_version')))}"
                        f", this is {escape(__version__)}): the figures show the recomputed "
                        "results.</p>")
-        for name, fig in result.figures().items():
-            out.append(_figure(svg(fig), f"{name.rsplit('.', 1)[0]} (computed again from "
-                                         "the recorded study)"))
+        for k, (name, fig) in enumerate(result.figures().items()):
+            out.append(_figure(svg(fig, f"r{index}f{k}-"),
+                               f"{name.rsplit('.', 1)[0]} (computed again from the recorded "
+                               "study)"))
         return out
     if run.kind in KINDS:
         try:
-            out.append(_figure(svg(overlay_figure(run.kind, [run.entry])),
+            out.append(_figure(svg(overlay_figure(run.kind, [run.entry]), f"r{index}-"),
                                "drawn from the run's stored tables"))
         except Exception as exc:        # a figure that cannot be drawn is said, not fatal
             out.append(f'<p class="note">figure not drawn: {escape(str(exc)[:200])}</p>')
-    for f in run.manifest.get("files", []):
-        if f["name"].endswith(".png"):
-            data = base64.b64encode(run.entry.file(f["name"]).read_bytes()).decode()
-            out.append(_figure(f'<img alt="{escape(f["name"])}" '
-                               f'src="data:image/png;base64,{data}">',
-                               f"{f['name']} (saved with the run)"))
+    out += [_saved_figure(run, f["name"]) for f in run.manifest.get("files", [])
+            if f["name"].endswith(".png")]
     return out
 
 
@@ -271,9 +354,10 @@ def _pylist(values) -> list:
     return values.to_pylist() if hasattr(values, "to_pylist") else list(values)
 
 
-def _result_tables(result: dict) -> list[str]:
+def _result_tables(result: dict, where: str = "") -> list[str]:
     """The lists of flat records a result holds that no stored table shows as they are
-    (a covariance analysis' steady-state contributions, one row per source)."""
+    (a covariance analysis' steady-state contributions, one row per source); ``where``
+    leads their labels ("run 2: ")."""
     out = []
     for key in RESULT_TABLES:
         records = result.get(key)
@@ -284,7 +368,8 @@ def _result_tables(result: dict) -> list[str]:
                                   if not isinstance(r[k], (dict, list))))
         rows = [[r.get(c) for c in cols] for r in records[:MAX_ROWS]]
         note = f"first {MAX_ROWS} of {len(records)}" if len(records) > MAX_ROWS else ""
-        out.append(f"<h4>{escape(key)} (steady state)</h4>" + _table(cols, rows, note))
+        out.append(f"<h4>{escape(key)} (steady state)</h4>" +
+                   _table(cols, rows, f"{where}{key} (steady state)", note))
     return out
 
 
@@ -295,7 +380,8 @@ def _plain(value):
     return None if isinstance(value, float) and not math.isfinite(value) else value
 
 
-def _tables(run) -> list[str]:
+def _tables(run, where: str) -> list[str]:
+    """Every table the run stores (``where`` leads their labels)."""
     out = []
     for name in run.table_names():
         table = _read(run, name)
@@ -310,7 +396,7 @@ def _tables(run) -> list[str]:
         rows = [[_plain(v[i]) for v in table.values()] for i in range(min(n, MAX_ROWS))]
         note = f"first {MAX_ROWS} of {n} rows (all of them: pads query)" \
             if n > MAX_ROWS else ""
-        body = _table(list(table), rows, note)
+        body = _table(list(table), rows, where + title, note)
         if n > OPEN_ROWS:                # a long table folded, so the page stays readable
             out.append(f"<details><summary>{escape(title)} ({n} rows)</summary>{body}"
                        "</details>")
@@ -357,8 +443,8 @@ def _requirements_html(rows: list[list]) -> str:
         return '<p class="note">The study states no requirement.</p>'
     body = "".join(f"<tr><td>{escape(str(r[0]))}</td>{_cell(r[1])}{_cell(r[2])}"
                    f"{_verdict(r[3])}</tr>" for r in rows)
-    return ("<table><tr><th>requirement</th><th>value</th><th>limit</th><th>verdict</th></tr>"
-            f"{body}</table>")
+    return ("<table><thead><tr><th>requirement</th><th>value</th><th>limit</th><th>verdict"
+            f"</th></tr></thead><tbody>{body}</tbody></table>")
 
 
 def _headline(summary: dict) -> str:
@@ -368,16 +454,16 @@ def _headline(summary: dict) -> str:
             rows.append(f"<tr><th>{escape(key)}</th>{_verdict(value)}</tr>")
         else:
             rows.append(f"<tr><th>{escape(key)}</th>{_cell(value)}</tr>")
-    return '<table class="kv">' + "".join(rows) + "</table>"
+    return '<table class="kv"><tbody>' + "".join(rows) + "</tbody></table>"
 
 
-def _all_values(result: dict) -> str:
+def _all_values(result: dict, where: str) -> str:
     flat = [(k, v) for k, v in flatten(result).items() if k not in ("format",)]
     rows = [[k, v] for k, v in flat[:MAX_VALUES]]
     note = f"first {MAX_VALUES} of {len(flat)} values (all: result.json of the run)" \
         if len(flat) > MAX_VALUES else ""
     return (f"<details><summary>All results ({len(flat)} values)</summary>"
-            f"{_table(['result', 'value'], rows, note)}</details>")
+            f"{_table(['result', 'value'], rows, f'{where}all results', note)}</details>")
 
 
 def _run_section(index: int, run, recompute: bool) -> str:
@@ -406,13 +492,14 @@ def _run_section(index: int, run, recompute: bool) -> str:
              _kv([r for r in info if r is not None]),
              "<h3>Headline results</h3>", _headline(m.get("summary") or {}),
              "<h3>Requirements</h3>", _requirements_html(_requirements(run.kind, result))]
-    tables = _result_tables(result) + _tables(run)
+    where = f"run {index}: "
+    tables = _result_tables(result, where) + _tables(run, where)
     if tables:
         parts += ["<h3>Tables</h3>", *tables]
-    figures = _figures(run, recompute)
+    figures = _figures(index, run, recompute)
     parts += ["<h3>Figures</h3>", *(figures or ['<p class="note">This run has no figures.'
                                                 "</p>"])]
-    parts += [_all_values(result), "</section>"]
+    parts += [_all_values(result, where), "</section>"]
     return "\n".join(parts)
 
 
@@ -429,7 +516,8 @@ def _comparison(kind: str, runs: list, numbers: list[int]) -> str:
              f"{', '.join(short)} compared</h2>"]
     if studies:
         parts += ["<h3>Study differences</h3>",
-                  _table(["key"] + short, [[r["key"]] + r["values"] for r in studies])]
+                  _table(["key"] + short, [[r["key"]] + r["values"] for r in studies],
+                         f"{kind}: study differences")]
     else:
         parts.append('<p class="note">The resolved studies are the same.</p>')
     if metrics:
@@ -437,12 +525,14 @@ def _comparison(kind: str, runs: list, numbers: list[int]) -> str:
         rows = [[r["key"]] + r["values"] + r["diff"] for r in metrics[:MAX_COMPARE_ROWS]]
         note = f"first {MAX_COMPARE_ROWS} of {len(metrics)} differing values (pads compare " \
                "--all)" if len(metrics) > MAX_COMPARE_ROWS else ""
-        parts += ["<h3>Results that differ</h3>", _table(head, rows, note)]
+        parts += ["<h3>Results that differ</h3>",
+                  _table(head, rows, f"{kind}: results that differ", note)]
     else:
         parts.append('<p class="note">The results are identical.</p>')
     try:
-        parts += ["<h3>Overlay</h3>", _figure(svg(overlay_figure(kind, [r.entry for r in runs])),
-                                              f"{kind}: " + ", ".join(short))]
+        parts += ["<h3>Overlay</h3>",
+                  _figure(svg(overlay_figure(kind, [r.entry for r in runs]), f"c-{kind}-"),
+                          f"{kind}: " + ", ".join(short))]
     except Exception as exc:
         parts.append(f'<p class="note">overlay not drawn: {escape(str(exc)[:200])}</p>')
     return "\n".join(parts + ["</section>"])
@@ -481,7 +571,7 @@ def report_html(runs: list, recompute: bool = False, generated: str | None = Non
              f"{'s' if len(runs) != 1 else ''}; generated {escape(generated or utc_now())} "
              f"by pads {escape(__version__)}; figures "
              f"{how}.{note}</p><nav><ul>{toc}</ul></nav></header>")
-    return head + intro + "\n".join(sections) + "</body></html>\n"
+    return head + intro + "<main>\n" + "\n".join(sections) + "</main></body></html>\n"
 
 
 def write_report(run_ids: list[str], path, db=None, *, force: bool = False,

@@ -9,7 +9,7 @@ import numpy as np
 
 from pads_models.units import ARCSEC_PER_RAD, FT_LB_IN_N_M
 
-from .tables import pyplot, text_table
+from .tables import literal_texts, pyplot, text_table
 
 
 def _a(rad):
@@ -112,6 +112,7 @@ def transients_figure(tables, base_rate_rad_per_s: float):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="lower right")
     fig.suptitle("Figure 3-9: transient after a friction reversal, scaled by the formula")
+    literal_texts(fig)
     fig.tight_layout()
     return fig
 
@@ -137,7 +138,7 @@ def leakage_figure(lk):
     for a in (ax, diff):
         a.grid(alpha=0.3)
         a.legend(fontsize=8)
-    return fig
+    return literal_texts(fig)
 
 
 def gain_phase_figure(model, results):
@@ -159,6 +160,7 @@ def gain_phase_figure(model, results):
     ax.set_title("Figure 3-13: gain-phase, gimbal rate loop with bending")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
+    literal_texts(fig)
     fig.tight_layout()
     return fig
 

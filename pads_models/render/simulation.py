@@ -4,7 +4,7 @@ Figure 3-2 style plot."""
 
 from __future__ import annotations
 
-from .tables import pyplot, text_table
+from .tables import literal_texts, pyplot, text_table
 
 
 def _f(v, fmt) -> str:
@@ -94,5 +94,6 @@ def figure_3_2(r):
     ax.set_title(f"{r.title}  ({r.runs} runs)")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
+    literal_texts(fig)
     fig.tight_layout()
     return fig
