@@ -1,5 +1,5 @@
-"""What the commands print: one JSON object on stdout for scripts, notes and progress bars
-on stderr."""
+"""What the commands print: text with its control characters escaped or one JSON object on
+stdout for scripts, notes and progress bars on stderr."""
 
 from __future__ import annotations
 
@@ -10,9 +10,18 @@ from contextlib import contextmanager
 
 import click
 
+from pads_models.render.tables import printable
+
+
+def echo(text: str) -> None:
+    """Text on stdout, ``printable``: an escape sequence in a title, a name or an override
+    (ESC, BEL, OSC, CSI) is shown as its escape, never sent to the terminal, piped or not."""
+    click.echo(printable(text))
+
 
 def emit_json(obj) -> None:
-    """Exactly one JSON object on stdout (non-finite numbers become null)."""
+    """Exactly one JSON object on stdout (non-finite numbers become null; json.dumps writes
+    control characters as \\u escapes)."""
     try:
         text = json.dumps(obj, indent=2, default=str, allow_nan=False)
     except ValueError:                      # a NaN or infinity somewhere: walk and replace

@@ -5,13 +5,11 @@ from __future__ import annotations
 
 import sys
 
-import click
-
 from pads_models.db.store import resolve_db
 from pads_models.execution import IN_PROCESS
 
 from .options import command_line
-from .output import emit_json, progress_bar, saved_note
+from .output import echo, emit_json, progress_bar, saved_note
 
 
 def run(study, *, db, no_save: bool, execution=IN_PROCESS, rerun: bool = False,
@@ -31,14 +29,15 @@ def run(study, *, db, no_save: bool, execution=IN_PROCESS, rerun: bool = False,
 
 
 def show(result, fmt: str, **text_options) -> None:
-    """JSON (one object, with the run id) or the result's text, then where it was saved."""
+    """JSON (one object, with the run id) or the result's text (``printable``), then where
+    it was saved."""
     from pads_models.runner import SweepResult
     if fmt == "json":
         doc = result.to_dict()
         emit_json(doc if isinstance(result, SweepResult) else {**doc, "run_id": result.run_id})
     else:
-        click.echo(result.text() if isinstance(result, SweepResult) else
-                   result.text(fmt, **text_options))
+        echo(result.text() if isinstance(result, SweepResult) else
+             result.text(fmt, **text_options))
     if not isinstance(result, SweepResult):
         saved_note(result.run_id)
 

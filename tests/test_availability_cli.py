@@ -296,3 +296,18 @@ def test_real_process_error_is_one_line(tmp_path):
     assert proc.returncode == 2 and proc.stdout == ""
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
     assert not (tmp_path / "db").exists()
+
+
+def test_text_shows_the_ltan_and_hipparcos_numbers_for_unnamed_stars(pads):
+    """A sun-synchronous orbit says its LTAN; a bright-catalogue star without a name shows
+    its HIP number in the name column (the column was blank)."""
+    result = pads("availability", "--no-save", "--orbit", "leo-sso", "--set",
+                  "orbit.ltan=06:15", *SHORT)
+    assert result.exit_code == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert lines[1].startswith("orbit leo-sso (800 km, i = 98.60 deg, LTAN 06:15, period ")
+    header = next(i for i, ln in enumerate(lines) if ln.startswith("id ") and "avail" in ln)
+    first = lines[header + 1].split()
+    assert first[0].startswith("HIP") and first[1:3] == ["HIP", first[0][3:]]
+    geo = pads("availability", "--no-save", "--orbit", "geo", *SHORT).stdout
+    assert "LTAN" not in geo

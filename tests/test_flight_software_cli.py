@@ -73,8 +73,8 @@ def test_the_text_shows_the_table_side_by_side(pads):
     assert result.exit_code == 0, result.stderr
     out = result.stdout
     lines = out.splitlines()
-    assert lines[0] == "PADS flight software at Table 5-1's conditions: flight computer " \
-                       "sizing (Sec. 5, Table 5-1)"
+    assert lines[0] == "PADS flight software at Table 5-1's conditions"
+    assert lines[1].startswith("[sizing (Sec. 5, Table 5-1): 3 gyros, 6 states; Level 1 ")
     table = next(i for i, ln in enumerate(lines) if ln.startswith("function"))
     assert lines[table + 1].split()[:5] == ["Gyro", "processing", "5/s", "535A+36M", "4,115"]
     total = next(ln for ln in lines if ln.startswith("Total"))
@@ -84,6 +84,22 @@ def test_the_text_shows_the_table_side_by_side(pads):
     assert "pads computes the gimbal angles of every catalogue star (50) at each selection, " \
            "every 1 s" in words
     assert "Why pads' counts differ from the 1974 coding:" in out
+
+
+@pytest.mark.parametrize("analysis, label", [
+    ("roundoff", "[round-off (Sec. 5.1, Figure 5-4): 10 min, 3,000 Level-1 steps"),
+    ("commutation", "[commutation (Sec. 5.1, Figure 5-5): 10 min; the closed form")])
+def test_the_heading_says_the_title_once(pads, analysis, label):
+    """The title on its own line, then the analysis in a word (the title often names it:
+    'Round-off of the Level-1 attitude algorithm ...: word length and round-off of the
+    Level-1 attitude algorithm' said it twice)."""
+    result = pads("flight-software", "--analysis", analysis, "--no-save", "--set",
+                  f"{analysis}.duration=10 min", "--set", "title=My study")
+    assert result.exit_code == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert lines[0] == f"My study  [with {analysis}.duration=10 min title=My study]"
+    assert lines[1].startswith(label)
+    assert "Level-1 attitude algorithm" not in lines[1]
 
 
 def test_more_states_grow_the_filter_rows_only(pads):
@@ -187,7 +203,6 @@ def test_saved_run_its_table_query_list_plot_and_compare(saved, tmp_path):
 @pytest.mark.parametrize("args, message", [
     (["--set", "processor.word_bits=4"], "processor.word_bits: expected a word length in "
                                          "bits from 8 to 64, got 4"),
-    (["--analysis", "roundof"], "unknown analysis 'roundof' (analyses: sizing"),
     (["--set", "sizing.n_stars=24"], "unknown key 'n_stars'"),
     (["--set", "processor.instruction_time=null"], "processor: expected the processor's "
                                                    "instruction time"),
@@ -205,6 +220,19 @@ def test_bad_input_is_one_line_exit_2_and_nothing_written(tmp_path, args, messag
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
     assert message in proc.stderr and proc.stdout == ""
     assert not (db / "runs").exists() or not any((db / "runs").iterdir())
+
+
+def test_analysis_is_a_choice_of_the_registry(tmp_path):
+    """--analysis lists the registry's analyses in --help and refuses another as click does
+    for every choice option (its usage error, exit 2), writing nothing."""
+    from pads_models.kinds.flight_software import ANALYSES
+    proc = run_process("flight-software", "--help")
+    assert f"--analysis [{'|'.join(ANALYSES)}]" in proc.stdout
+    db = tmp_path / "db"
+    proc = run_process("flight-software", "--analysis", "roundof", "--db", str(db), cwd=ROOT)
+    assert proc.returncode == 2 and proc.stdout == "" and "Traceback" not in proc.stderr
+    assert "'roundof' is not one of 'sizing', 'roundoff', 'commutation'" in proc.stderr
+    assert not db.exists()
 
 
 def test_a_library_error_is_a_located_study_error():

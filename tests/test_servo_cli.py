@@ -235,3 +235,15 @@ def test_help_stays_light():
                           cwd=ROOT, timeout=60)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "[]"
+
+
+def test_requirements_one_a_line(pads):
+    """The verdicts of the synthesis requirements, a line each (on one line they ran to
+    330 characters)."""
+    result = pads("servo-design", "--no-save", "--analysis", "synthesis", "--gimbal", "inner")
+    assert result.exit_code == 0, result.stderr
+    lines = result.stdout.splitlines()
+    start = lines.index("Requirements:")
+    assert lines[start + 1:] == ["  inner phase_margin_min 43.9 (limit 40.0): met",
+                                 "  inner transient_max 152.9 (limit 160.0): met",
+                                 "  inner no_limit_cycle none (limit none): met"]

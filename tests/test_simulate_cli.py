@@ -95,6 +95,14 @@ def test_table_output(pads):
     assert "requirement 0.001 deg per axis = 6.24 arcsec RSS" in result.stdout
 
 
+def test_a_threshold_no_run_reaches_is_said_so(pads):
+    """Was 'Time to reach 10 arcsec: n/a s (mean over the 0 of 2 runs that reach it)'."""
+    result = pads("simulate", "--runs", "2", "--duration", "5 min", "--no-save")
+    assert result.exit_code == 0, result.stderr
+    line = next(ln for ln in result.stdout.splitlines() if ln.startswith("Time to reach"))
+    assert line.split(":", 1)[1].strip() == "not reached by any of the 2 runs"
+
+
 def test_requirements_are_study_keys(pads):
     """A mission's own requirements judge the results (Sec. 2.2's by default)."""
     base = pads.json("simulate", "--runs", "4", "--no-save")

@@ -13,7 +13,7 @@ from pads_models.results import flatten
 
 from .. import completion
 from ..options import db_option
-from ..output import emit_json
+from ..output import echo, emit_json
 
 EPILOG = """\b
 Examples:
@@ -76,7 +76,7 @@ def command(run_ids, show_all, plot_path, no_plot, db, fmt):
     short = [f"run {i + 1}" for i in range(len(entries))]
     for i, e in enumerate(entries):
         sets = " ".join(e.manifest["overrides"])
-        click.echo(f"run {i + 1}: {e.run_id}  ({e.manifest['study']}{'; ' + sets if sets else ''})")
+        echo(f"run {i + 1}: {e.run_id}  ({e.manifest['study']}{'; ' + sets if sets else ''})")
     click.echo("")
     if study_rows:
         click.echo("Study differences:")
@@ -111,8 +111,8 @@ def _budget_against_covariance(entries, fmt: str) -> None:
         emit_json({"runs": [budget.run_id, cov.run_id], "kinds": ["budget", "covariance"],
                    "budget_against_covariance": doc})
         return
-    click.echo(f"budget:     {budget.run_id}  ({budget.manifest['study']})")
-    click.echo(f"covariance: {cov.run_id}  ({cov.manifest['study']})")
+    echo(f"budget:     {budget.run_id}  ({budget.manifest['study']})")
+    echo(f"covariance: {cov.run_id}  ({cov.manifest['study']})")
     click.echo("\nEach budget element beside what its sources do through the filter (steady "
                "state, 1 sigma per axis = RSS of 3 axes / sqrt 3; arcsec):")
 

@@ -17,7 +17,7 @@ Examples:
       -o estimate.aem
   pads export 20261214T0409-simulation --format aem-xml --frame ICRF -o attitude.xml
   pads export 20261214T0409-simulation --aem-version 2.0 -o attitude_v2.aem
-  pads export 20261214T0409-simulation --object-name "PADS TEST SAT" --object-id 2027-001A \
+  pads export 20261214T0409-simulation --object-name "PADS TEST SAT" --object-id 2027-001A \\
       --originator GSFC -o named.aem
   pads export 20261214T0409-simulation --format csv --table updates -o updates.csv
   pads export 20261214T030150-budget-1a2b3c4d --format parquet --table tree -o tree.parquet

@@ -30,7 +30,7 @@ Examples:
   pads flight-software --set sizing.n_catalog_stars=24 --set sizing.level2_period="5 min"
   pads flight-software --set processor.word_bits=4    # an error: words are 8 to 64 bits
   pads flight-software --analysis roundoff            # Figure 5-4: 16/24/32-bit, float32, 2 h
-  pads flight-software --analysis roundoff --set roundoff.word_bits=[28,32,36] \
+  pads flight-software --analysis roundoff --set roundoff.word_bits=[28,32,36] \\
       --set roundoff.arithmetic=fixed --set roundoff.rounding=round
   pads flight-software --analysis commutation         # Figure 5-5: limit cycle and coning
   pads flight-software --analysis commutation --set "commutation.coning.frequency=0.2 Hz"
@@ -40,8 +40,8 @@ Examples:
 @click.command(epilog=EPILOG)
 @click.argument("study_file", metavar="[STUDY.yaml]", required=False,
                 shell_complete=completion.study)
-@click.option("--analysis", default=DEFAULT_ANALYSIS, show_default=True, metavar="NAME",
-              help=f"The analysis to run ({', '.join(ANALYSES)}).")
+@click.option("--analysis", type=click.Choice(ANALYSES), default=DEFAULT_ANALYSIS,
+              show_default=True, help="The analysis to run.")
 @execution_options(sweeps_only=True)
 @study_options(("table", "json"))
 def command(study_file, analysis, execution, rerun, overrides, fmt, db, no_save):
@@ -64,8 +64,6 @@ def command(study_file, analysis, execution, rerun, overrides, fmt, db, no_save)
     true rotation, under the limit cycle and under coning, per Level-1 period, with the
     classical coning drift beside it.
     """
-    from pads_models.kinds.flight_software import check_analysis
-    check_analysis(analysis)
     study = load(study_file, DEFAULTS.get(analysis, DEFAULT), "flight-software",
                  overrides=overrides)
     result = present.run(study, db=db, no_save=no_save, execution=execution, rerun=rerun,

@@ -14,7 +14,7 @@ from pads_models.study.expectations import junit_xml
 
 from .. import completion
 from ..options import db_option
-from ..output import emit_json, progress_bar
+from ..output import echo, emit_json, progress_bar
 
 EPILOG = """\b
 Examples:
@@ -57,7 +57,7 @@ def command(paths, junit_path, update_baselines, save, db, fmt):
                    "elapsed_s": outcome.elapsed_s})
     else:
         for c in outcome.checks:
-            click.echo(c.line())
+            echo(c.line())
         click.echo(f"\n{len(outcome.checks) - len(failed)} passed, {len(failed)} failed "
                    f"({outcome.studies} studies, {outcome.elapsed_s:.1f} s)")
     if failed:

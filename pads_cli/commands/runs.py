@@ -21,7 +21,7 @@ from pads_models.render.tables import text_table
 
 from .. import completion
 from ..options import db_option
-from ..output import emit_json
+from ..output import echo, emit_json
 
 DB_OPTION = db_option()
 FORMAT_OPTION = click.option("--format", "fmt", type=click.Choice(("table", "json")),
@@ -83,12 +83,12 @@ def list_command(kind, study, status, since, until, sweep_id, verify, db, fmt):
         emit_json({"db": str(resolve_db(db)), "runs": rows})
         return
     if not rows:
-        click.echo(f"no runs in {resolve_db(db)}")
+        echo(f"no runs in {resolve_db(db)}")
         return
     table = [[r["run_id"], r["kind"] or "", r["study"] or "", r["status"], r["started"] or "",
               r["problem"] or " ".join(r["overrides"])] for r in rows]
-    click.echo(text_table(["run_id", "kind", "study", "status", "started",
-                           "overrides / problem"], table, "llllll"))
+    echo(text_table(["run_id", "kind", "study", "status", "started", "overrides / problem"],
+                    table, "llllll"))
 
 
 @runs.command("show", epilog="\b\nExamples:\n  pads runs show 20261214T030150-budget-1a2b3c4d\n"
@@ -108,23 +108,23 @@ def show_command(run_id, db, fmt):
         return
     m = entry.manifest
     if m is None:
-        click.echo(f"{entry.run_id}: {entry.status} ({entry.problem})")
+        echo(f"{entry.run_id}: {entry.status} ({entry.problem})")
         sys.exit(EXIT_DAMAGED)
     for key in ("run_id", "kind", "study", "title"):
-        click.echo(f"{key:16} {m.get(key)}")
-    click.echo(f"{'status':16} {entry.status}" + (f": {entry.problem}" if entry.problem else ""))
+        echo(f"{key:16} {m.get(key)}")
+    echo(f"{'status':16} {entry.status}" + (f": {entry.problem}" if entry.problem else ""))
     for key in ("started", "finished", "study_file", "schema", "study_sha256", "package_version",
                 "seed"):
-        click.echo(f"{key:16} {m.get(key)}")
-    click.echo(f"{'overrides':16} {' '.join(m.get('overrides', [])) or '-'}")
+        echo(f"{key:16} {m.get(key)}")
+    echo(f"{'overrides':16} {' '.join(m.get('overrides', [])) or '-'}")
     if m.get("sweep"):
-        click.echo(f"{'sweep':16} {m['sweep'].get('id')} case {m['sweep'].get('case')}")
-    click.echo(f"{'command':16} {' '.join(m.get('command', []))}")
+        echo(f"{'sweep':16} {m['sweep'].get('id')} case {m['sweep'].get('case')}")
+    echo(f"{'command':16} {' '.join(m.get('command', []))}")
     for key, value in (m.get("summary") or {}).items():
-        click.echo(f"  {key:30} {value}")
-    click.echo("files:")
+        echo(f"  {key:30} {value}")
+    echo("files:")
     for f in m.get("files", []):
-        click.echo(f"  {f['name']:30} {f['bytes']:>10} bytes  sha256 {f['sha256'][:16]}")
+        echo(f"  {f['name']:30} {f['bytes']:>10} bytes  sha256 {f['sha256'][:16]}")
     if not entry.usable:
         sys.exit(EXIT_DAMAGED)
 

@@ -154,7 +154,14 @@ def _kepler_text(o) -> str:
     low, high = o.perigee_altitude_km, o.apogee_altitude_km
     height = f"{low:.0f} km" if abs(high - low) < 0.5 else \
         f"perigee {low:.0f} km, apogee {high:.0f} km"
-    return f"{height}, i = {o.inclination_deg:.2f} deg"
+    ltan = "" if o.ltan_hours is None else \
+        ", LTAN {:02d}:{:02d}".format(*divmod(round(o.ltan_hours * 60) % 1440, 60))
+    return f"{height}, i = {o.inclination_deg:.2f} deg{ltan}"
+
+
+def _name(s) -> str:
+    """A star's name, else its Hipparcos number (the bright catalogue names few stars)."""
+    return s.name or (f"HIP {s.hip}" if s.hip > 0 else "")
 
 
 def text(r, catalog_out: str | None = None, saved: bool = False) -> str:
@@ -205,7 +212,7 @@ def text(r, catalog_out: str | None = None, saved: bool = False) -> str:
                  "star in the field, and the columns overlap: avail = in field minus their "
                  "union):")
     rules = list(r.stars[0].removed) if r.stars else []
-    star_rows = [[s.id, s.name, f"{s.magnitude:.2f}", f"{s.fraction:.3f}",
+    star_rows = [[s.id, _name(s), f"{s.magnitude:.2f}", f"{s.fraction:.3f}",
                   f"{s.in_field_fraction:.3f}"] + [f"{s.removed[k]:.3f}" for k in rules]
                  for s in r.stars]
     lines.append(text_table(["id", "name", "mag", "avail", "in field"] + rules, star_rows,
@@ -251,7 +258,7 @@ def wrong_lock_text(r) -> str:
                    f"(wins {_percent(w.beats[j, 0])})")
         in_field = "-" if s.neighbour_in_field_fraction is None else \
             f"{s.neighbour_in_field_fraction:.3f}"
-        rows.append([s.id, s.name, f"{s.magnitude:.2f}", str(s.neighbours),
+        rows.append([s.id, _name(s), f"{s.magnitude:.2f}", str(s.neighbours),
                      str(s.competing_neighbours), nearest, in_field,
                      _chance(s.mean_wrong_lock_fraction), _chance(s.max_wrong_lock_fraction)])
     if rows:

@@ -43,10 +43,10 @@ def _instruction(t_s: float) -> str:
 def configuration_line(c) -> str:
     form = "Joseph-form" if c.joseph else "simple (I - KH)P"
     where = "; Table 5-1's conditions" if c.table_5_1_conditions else ""
-    return (f"[{c.n_gyros} gyros, {c.n_states} states; Level 1 every {_period(c.level1_period_s)}"
+    return (f"{c.n_gyros} gyros, {c.n_states} states; Level 1 every {_period(c.level1_period_s)}"
             f", Level 2 every {_period(c.level2_period_s)}, Level 3 every "
             f"{_period(c.level3_period_s)}; {c.n_catalog_stars} catalogue stars; {form} "
-            f"covariance update{where}]")
+            f"covariance update{where}")
 
 
 def _same_processor(a, b) -> bool:
@@ -97,10 +97,16 @@ def _verdict(r) -> list[str]:
     return textwrap.wrap(out, WIDTH)
 
 
-def text(r) -> str:
-    lines = textwrap.wrap(f"{r.title or r.study}: flight computer sizing (Sec. 5, Table 5-1)"
+def _heading(r, analysis: str, about: str) -> list[str]:
+    """The study's title (and overrides), then in brackets the analysis (a word: the title
+    often names it already) and what it ran on."""
+    return (textwrap.wrap(f"{r.title or r.study}"
                           + (f"  [with {' '.join(r.overrides)}]" if r.overrides else ""), WIDTH)
-    lines += textwrap.wrap(configuration_line(r.configuration), WIDTH) + [""]
+            + textwrap.wrap(f"[{analysis}: {about}]", WIDTH) + [""])
+
+
+def text(r) -> str:
+    lines = _heading(r, "sizing (Sec. 5, Table 5-1)", configuration_line(r.configuration))
     resized = not r.configuration.table_5_1_conditions
     headers = ["function", "rate", "Table 5-1", "adds/s", "pads rate", "pads", "adds/s",
                "pads/1974"]
@@ -232,15 +238,13 @@ def roundoff_text(r) -> str:
     """The cases' errors against float64, the motion and the comparison with Table 3-1's
     Computation row."""
     m = r.motion
-    lines = textwrap.wrap(f"{r.title or r.study}: word length and round-off of the Level-1 "
-                          "attitude algorithm (Sec. 5.1, Figure 5-4)"
-                          + (f"  [with {' '.join(r.overrides)}]" if r.overrides else ""), WIDTH)
-    lines += textwrap.wrap(
-        f"[{_hours(r.duration_s)}, {r.n_steps:,} Level-1 steps of {r.level1_period_s:g} s; "
+    lines = _heading(
+        r, "round-off (Sec. 5.1, Figure 5-4)",
+        f"{_hours(r.duration_s)}, {r.n_steps:,} Level-1 steps of {r.level1_period_s:g} s; "
         f"earth-pointing at {m.orbit_rate_rad_per_s / RAD_PER_ARCSEC:.4g} arcsec/s about pitch, "
         f"limit cycle {m.limit_cycle_rate_rad_per_s / RAD_PER_ARCSEC / 3600:.3g} deg/s, "
         f"+/-{m.limit_cycle_amplitude_rad / RAD_PER_ARCSEC / 3600:.3g} deg; the same 0.1-arcsec "
-        "pulses in every case, against float64]", WIDTH) + [""]
+        "pulses in every case, against float64")
     per_update = f"per {_hours(r.update_interval_s)}"
     headers = ["arithmetic", "bits", "rounding", "renormalise", "RMS", "max", "final",
                per_update, "|p|-1 max"]
@@ -359,17 +363,14 @@ def commutation_text(r) -> str:
     """Per motion and Level-1 period: the error of the rate-held-constant update and its
     drift, the closed-form coning drift beside it."""
     lc, co = r.limit_cycle, r.coning
-    lines = textwrap.wrap(f"{r.title or r.study}: commutation error of the Level-1 attitude "
-                          "algorithm (Sec. 5.1, Figure 5-5)"
-                          + (f"  [with {' '.join(r.overrides)}]" if r.overrides else ""), WIDTH)
-    lines += textwrap.wrap(
-        f"[{_hours(r.duration_s)}; the closed form with the rate held constant over each "
+    lines = _heading(
+        r, "commutation (Sec. 5.1, Figure 5-5)",
+        f"{_hours(r.duration_s)}; the closed form with the rate held constant over each "
         f"Level-1 interval against the true attitude ({r.substeps} sub-steps per interval); "
         f"limit cycle: {lc.orbit_rate_rad_per_s / RAD_PER_ARCSEC:.4g} arcsec/s about pitch, "
         f"{lc.limit_cycle_rate_rad_per_s / RAD_PER_ARCSEC / 3600:.3g} deg/s, +/-"
         f"{lc.limit_cycle_amplitude_rad / RAD_PER_ARCSEC / 3600:.3g} deg; coning: "
-        f"{co.amplitude_rad / RAD_PER_ARCSEC:.3g} arcsec at {co.frequency_hz:g} Hz]",
-        WIDTH) + [""]
+        f"{co.amplitude_rad / RAD_PER_ARCSEC:.3g} arcsec at {co.frequency_hz:g} Hz")
     headers = ["motion", "Level-1 period", "max", "final", "drift arcsec/hr",
                "closed form arcsec/hr"]
     rows = [[c.motion.replace("_", " "), f"{c.level1_period_s:g} s",

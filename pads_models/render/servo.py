@@ -265,10 +265,8 @@ def text(result) -> str:
                    f"{v.track_peak_rate_deg_per_s:.3f} deg/s (equations "
                    f"{v.track_predicted_rate_deg_per_s:.3f}), settles to "
                    f"{v.track_final_error_arcsec:.2g} arcsec")
-    if result.requirements:
-        out += ["", "Requirements: " + "; ".join(
-            f"{c.gimbal} {c.requirement} "
-            f"{_f(c.value) if not isinstance(c.value, str) else c.value} (limit "
-            f"{_f(c.limit) if not isinstance(c.limit, str) else c.limit}): "
-            f"{'met' if c.met else 'NOT MET'}" for c in result.requirements)]
+    if result.requirements:                     # one a line
+        out += ["", "Requirements:"] + [
+            f"  {c.gimbal} {c.requirement} {_f(c.value)} (limit {_f(c.limit)}): "
+            f"{'met' if c.met else 'NOT MET'}" for c in result.requirements]
     return "\n".join(out)

@@ -35,8 +35,9 @@ def text(r) -> str:
         f"{req.attitude_per_axis_arcsec / 3600:g} deg per axis = "
         f"{req.attitude_rss_arcsec:.2f} arcsec RSS{_verdict(req.attitude_met)})",
         f"{'Time to reach ' + format(m.threshold_arcsec, 'g') + ' arcsec:':37s}"
-        f"{_f(m.time_to_threshold_s, '.0f')} s  (mean over the {m.runs_reaching_threshold} "
-        f"of {m.runs_ok} runs that reach it)",
+        + (f"not reached by any of the {m.runs_ok} runs" if m.time_to_threshold_s is None else
+           f"{m.time_to_threshold_s:.0f} s  (mean over the {m.runs_reaching_threshold} of "
+           f"{m.runs_ok} runs that reach it)"),
         f"Final bias-estimate error:           {_f(m.final_bias_error_deg_per_hr, '.4f')} "
         f"deg/hr (requirement {req.bias_deg_per_hr:g}{_verdict(req.bias_met)})",
         f"{'Cumulative measure J_' + format(m.cumulative_power, 'g') + ' (final):':37s}"
