@@ -80,6 +80,45 @@ def test_attacker_title_is_escaped(db, tmp_path):
                for a, v in attrs if a == "src")
 
 
+def test_page_structure_for_other_tools(db, tmp_path):
+    """What validators (vnu, html-validate) and accessibility checkers (axe) ask of the page,
+    checked with html.parser: one <main> holding the sections, every table with <thead> or
+    <tbody> rows, every scroll box a focusable region with a label of its own, every figure
+    described (inline SVG role=img with a label, PNGs with more than their file name), no
+    matplotlib metadata block, no id twice, no raw control character."""
+    pads, runs, _ = db
+    ids = runs["budget"] + runs["flight-software"] + runs["simulation"]
+    out = tmp_path / "report.html"
+    assert _report(pads, *ids, "-o", str(out)).exit_code == 0
+    page = out.read_text()
+    tags = [(t, dict(a)) for t, a in _tags(page)]
+    names = [t for t, _ in tags]
+    assert names.count("main") == 1
+    assert names.index("main") < names.index("section")
+    assert page.endswith("</main></body></html>\n")
+    assert names.count("tbody") == names.count("table") > 10
+    boxes = [a for t, a in tags if "scroll" in a.get("class", "")]
+    assert boxes and all(a.get("tabindex") == "0" and a.get("aria-label") for a in boxes)
+    assert len({a["aria-label"] for a in boxes}) == len(boxes)
+    svgs = [a for t, a in tags if t == "svg"]
+    assert len(svgs) > len(ids)
+    assert all(a.get("role") == "img" and a["aria-label"].startswith("Figure. ") for a in svgs)
+    assert any("for Star Tracker; " in a["aria-label"] for a in svgs)     # the budget tree
+    alts = [a["alt"] for t, a in tags if t == "img"]
+    assert alts and all(len(alt) > 40 and not alt.endswith(".png") for alt in alts)
+    assert "<metadata" not in page and "rdf:RDF" not in page
+    all_ids = [a["id"] for _, a in tags if "id" in a]
+    assert len(all_ids) == len(set(all_ids)) > 100
+    for ref in re.findall(r'(?:url\(#|href="#)([^")]+)', page):      # references resolve
+        assert ref in all_ids, ref
+    assert not re.search(r"[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f]", page)
+    validator = shutil.which("html-validate")       # only where it is installed
+    if validator:
+        proc = subprocess.run([validator, str(out)], capture_output=True, text=True,
+                              timeout=300)
+        assert proc.returncode == 0, proc.stdout[-3000:]
+
+
 def _tags(page: str) -> list[tuple[str, list]]:
     """Every element of a page: (tag, [(attribute, value)])."""
     from html.parser import HTMLParser
