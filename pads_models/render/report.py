@@ -84,6 +84,7 @@ SAVED_FIGURES = {
                        "a curve per filter option",
 }
 LISTED = 8                # names of lines, bars or categories a description lists
+NO_METADATA = dict.fromkeys(("Creator", "Date", "Format", "Type"))   # SVG: no <metadata>
 
 
 def escape(text: str) -> str:
@@ -146,8 +147,7 @@ def svg(fig, prefix: str) -> str:
     import matplotlib.pyplot as plt
     buf = io.StringIO()
     with matplotlib.rc_context({"svg.fonttype": "none"}):
-        fig.savefig(buf, format="svg", metadata=dict.fromkeys(("Creator", "Date", "Format",
-                                                                "Type")))
+        fig.savefig(buf, format="svg", metadata=NO_METADATA)
     label = describe(fig)
     plt.close(fig)
     text = buf.getvalue()
