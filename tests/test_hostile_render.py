@@ -31,7 +31,9 @@ def hostile(tmp_path_factory):
     result = pads("budget", "--set", f"title=T {MATH} {ESCAPES}",
                   "--set", f"sta.name=Star {MATH} {ESCAPES}")
     assert result.exit_code == 0, result.output
-    plain, bad = (p.name for p in pads.runs())
+    plain, bad = sorted((p.name for p in pads.runs()),     # the same second: by overrides
+                        key=lambda r: bool(json.loads((pads.db / "runs" / r / "manifest.json")
+                                                      .read_text())["overrides"]))
     return pads, bad, plain
 
 
