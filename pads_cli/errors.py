@@ -1,11 +1,13 @@
 """The library's errors as the command line shows them: one line on stderr (``pads: error:
-...``), the error's exit status (2 for bad input), no traceback."""
+...``, printable: no escape sequence reaches the terminal), the error's exit status (2 for bad
+input), no traceback."""
 
 from __future__ import annotations
 
 import click
 
 from pads_models.errors import PadsError
+from pads_models.render.tables import printable
 
 
 class CommandError(click.ClickException):
@@ -16,4 +18,6 @@ class CommandError(click.ClickException):
         self.exit_code = error.exit_status
 
     def show(self, file=None) -> None:
-        click.echo(f"pads: error: {self.format_message()}", err=True)
+        """One line: a control character, an escape sequence or a newline in the message (a
+        file name, a key, a value as typed) is written as its escape."""
+        click.echo(f"pads: error: {printable(self.format_message(), newlines=False)}", err=True)

@@ -87,7 +87,8 @@ def _terminate(signum, frame):
 
 
 def _notice(message: str) -> None:
-    click.echo(f"pads: {message}", err=True)
+    from pads_models.render.tables import printable
+    click.echo(f"pads: {printable(message)}", err=True)
 
 
 def main():

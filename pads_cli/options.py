@@ -29,8 +29,12 @@ def load(study_file: str | None, default: str, kind: str, pairs=(), overrides=()
     command-line options as overrides (``pairs``: (option as typed, NAME=VALUE)) and then
     the --set overrides, recorded with the run; an error in a value that came from an
     option names the option."""
+    from pathlib import Path
+
     import pads_models as pads
-    return apply(pads.load_study(study_file or default, kind=kind), pairs, overrides)
+    source = default if not study_file else study_file if study_file.startswith("builtin:") \
+        else Path(study_file)             # a path as typed, never YAML text
+    return apply(pads.load_study(source, kind=kind), pairs, overrides)
 
 
 def apply(study: Study, pairs=(), overrides=()) -> Study:

@@ -128,7 +128,8 @@ def _check_size(node, file: str) -> None:
 def check_data(data, file: str, where: str = "") -> None:
     """The limits of a YAML document, for Python data given instead (a mapping to load, an
     override's value): nested at most MAX_DEPTH levels, at most MAX_VALUES values (a mapping
-    or list counts every time it is used), no mapping or list inside itself, text keys."""
+    or list counts every time it is used), no mapping or list inside itself, text keys, text
+    that is Unicode."""
     sizes: dict[int, int] = {}
     open_ids: set[int] = set()
 
@@ -136,6 +137,8 @@ def check_data(data, file: str, where: str = "") -> None:
         return StudyError(file, message, where or clip(path_text(path), 100))
 
     def size(value, depth: int, path: tuple) -> int:
+        if isinstance(value, str):
+            _check_unicode(value, file, where or clip(path_text(path), 100))
         if not isinstance(value, (dict, list, tuple)):
             return 1
         if id(value) in sizes:
@@ -150,6 +153,8 @@ def check_data(data, file: str, where: str = "") -> None:
         for key, item in items:
             if isinstance(value, dict) and not isinstance(key, str):
                 raise refuse(f"a key must be text, got {clip(repr(key))}", path)
+            if isinstance(value, dict):
+                _check_unicode(key, file, where or clip(path_text(path), 100))
             total += size(item, depth + 1, path + (key,)) + isinstance(value, dict)
             if total > MAX_VALUES:
                 raise refuse(f"expands to more than {MAX_VALUES} values (a mapping or list "
@@ -161,10 +166,21 @@ def check_data(data, file: str, where: str = "") -> None:
     size(data, 0, ())
 
 
+def _check_unicode(text: str, file: str, where: str = "") -> None:
+    """Refuse text holding a lone surrogate: a byte that was not UTF-8 where it was typed (a
+    command line decodes such bytes so), which no file or table could store."""
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError as exc:
+        raise StudyError(file, f"not UTF-8 text (character {exc.start + 1} is the byte "
+                               f"{text[exc.start]!r})", where) from None
+
+
 def parse_yaml_text(text: str, file: str) -> tuple[object, dict[tuple, int]]:
     """Parse one YAML document; returns (data, line map).  Every failure is a one-line
     StudyError (a control character, a malformed document, one too large or too deep, a
-    number too long to convert)."""
+    number too long to convert, text that is not Unicode)."""
+    _check_unicode(text, file)
     try:
         loader = _Loader(text)
     except yaml.reader.ReaderError as exc:
@@ -525,8 +541,9 @@ def _read_source(source, folder) -> tuple[str, dict, dict]:
     ``builtin:NAME``, a file by its path as given."""
     if folder is not None and not isinstance(folder, (str, os.PathLike)):
         raise PadsError(f"folder: expected the path of a folder, got {clip(repr(folder))}")
-    if isinstance(source, os.PathLike):
-        source = os.fspath(source)
+    if isinstance(source, os.PathLike):              # a file, whatever its name holds
+        file = os.fspath(source)
+        return (file, *_read_document(Path(file), file))
     if isinstance(source, Mapping):
         label = str(Path(folder or ".") / "<study>")
         check_data(source, label)
@@ -608,6 +625,7 @@ def parse_override(text: str, file: str, where: str = "--set") -> tuple[str, obj
         if where == "--set":
             raise StudyError(file, f"--set expects NAME=VALUE, got {clip(repr(text))}")
         raise StudyError(file, f"expected NAME=VALUE, got {clip(repr(text))}", where)
+    _check_unicode(text, file, f"{where} {clip(name, 100)}" if where == "--set" else where)
     try:
         value, _ = parse_yaml_text(raw, file)
     except StudyError:
