@@ -292,3 +292,21 @@ def test_the_wheel_check_finds_the_wheel_of_the_distribution():
     installs it, globs for that."""
     normalised = re.sub(r"[-_.]+", "_", pads.DISTRIBUTION).lower()
     assert f'glob("{normalised}-*.whl")' in (ROOT / "scripts" / "dev.py").read_text()
+
+
+def test_a_tle_file_of_the_built_in_studies_by_name(pads, tmp_path):
+    """--tle and a study's orbit.file take builtin:NAME as a study file does; the run records
+    the name, not a path of this machine; nothing outside the shipped studies is reachable."""
+    out = pads.json("availability", "--tle", "builtin:availability/iss_2008.tle",
+                    "--duration", "1h")
+    manifest = json.loads((pads.runs()[0] / "manifest.json").read_text())
+    assert "builtin:availability/iss_2008.tle" in " ".join(manifest["overrides"])
+    assert "/" + "tmp" not in " ".join(manifest["overrides"]) and out["orbit"]
+    study = tmp_path / "iss.yaml"
+    study.write_text("schema: pads-availability/1\nbase: builtin:availability/tle_iss\n"
+                     "orbit: {type: tle, file: 'builtin:availability/iss_2008.tle'}\n")
+    assert pads("availability", str(study), "--duration", "1h", "--no-save").exit_code == 0
+    for name in ("builtin:availability/nope.tle", "builtin:../../../etc/passwd.tle"):
+        result = pads("availability", "--tle", name, "--no-save")
+        assert result.exit_code == 2 and "no such file among the built-in studies" in \
+            result.stderr and len(result.stderr.strip().splitlines()) == 1, result.stderr

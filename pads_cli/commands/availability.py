@@ -3,6 +3,8 @@ from a ``pads-availability/1`` study file, and the choice of an on-board catalog
 
 from __future__ import annotations
 
+import json
+
 import math
 from pathlib import Path
 
@@ -114,9 +116,12 @@ def _number(option: str, text: str) -> float:
     return value
 
 
-def _source(path_or_name: str, names: tuple[str, ...]) -> str:
-    """A built-in name as it is, a file as its absolute path."""
-    return path_or_name if path_or_name in names else str(Path(path_or_name).resolve())
+def _source(path_or_name: str, names: tuple[str, ...] = ()) -> str:
+    """A built-in name (or a ``builtin:`` file) as it is, a file as its absolute path, quoted
+    for an override (JSON is YAML: a quote or a colon in the path stays in the path)."""
+    if path_or_name in names or path_or_name.startswith("builtin:"):
+        return json.dumps(path_or_name)
+    return json.dumps(str(Path(path_or_name).resolve()))
 
 
 def _apply_options(study: Study, orbit, altitude_km, tle_file, catalog_source, mag_limit,
@@ -137,8 +142,7 @@ def _apply_options(study: Study, orbit, altitude_km, tle_file, catalog_source, m
         raise PadsError("--orbit tle needs --tle FILE")
     pairs: list[tuple[str, str]] = []
     if tle_file is not None:
-        pairs.append((f"--tle {tle_file}",
-                      f"orbit={{type: tle, file: '{Path(tle_file).resolve()}'}}"))
+        pairs.append((f"--tle {tle_file}", f"orbit={{type: tle, file: {_source(tle_file)}}}"))
         if start is None:                 # the span starts at the element set's epoch
             pairs.append((f"--tle {tle_file}", f"span.start='{tle_file_epoch(tle_file)}'"))
     elif target != current:
@@ -151,10 +155,10 @@ def _apply_options(study: Study, orbit, altitude_km, tle_file, catalog_source, m
                       f"orbit.altitude={_number('--altitude-km', altitude_km)!r} km"))
     if catalog_source is not None:
         source = _source(catalog_source, ("bright", "table-3-5"))
-        pairs.append((f"--catalog {catalog_source}", f"catalog.source='{source}'"))
+        pairs.append((f"--catalog {catalog_source}", f"catalog.source={source}"))
     if sky_source is not None:
         source = _source(sky_source, ("bright", "table-3-5", "none"))
-        pairs.append((f"--sky {sky_source}", f"sky.source='{source}'"))
+        pairs.append((f"--sky {sky_source}", f"sky.source={source}"))
     if mag_limit is not None:
         pairs.append((f"--mag-limit {mag_limit}",
                       f"catalog.mag_limit={_number('--mag-limit', mag_limit)!r}"))
@@ -163,7 +167,7 @@ def _apply_options(study: Study, orbit, altitude_km, tle_file, catalog_source, m
             raise PadsError(f"--magnitude: expected instrument or V, got {mag_system!r}")
         pairs.append((f"--magnitude {mag_system}", f"catalog.magnitude={mag_system}"))
     if start is not None:
-        pairs.append((f"--start {start}", f"span.start='{start}'"))
+        pairs.append((f"--start {start}", f"span.start={json.dumps(start)}"))
     for option, key, value in (("--duration", "span.duration", duration),
                                ("--step", "span.step", step)):
         if value is not None:

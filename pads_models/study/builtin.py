@@ -55,8 +55,13 @@ def builtin_study(name: str) -> Path:
 def builtin_file(name: str) -> Path:
     """A built-in study, or a file shipped beside one (``availability/iss_2008.tle``)."""
     relative = _bare(name)
-    path = _shipped(relative) if Path(relative).suffix not in ("", ".yaml") else None
-    return path or builtin_study(relative)
+    if Path(relative).suffix in ("", ".yaml"):
+        return builtin_study(relative)
+    path = _shipped(relative)
+    if path is None:
+        raise PadsError(f"{BUILTIN_PREFIX}{relative}: no such file among the built-in studies "
+                        "(pads studies list shows them)")
+    return path
 
 
 def _closest(relative: str) -> str:

@@ -18,7 +18,11 @@ if TYPE_CHECKING:
 
 
 def resolve(study: Study, path_text: str) -> Path:
-    """A path of a study, relative to the study file's folder unless absolute."""
+    """A path of a study, relative to the study file's folder unless absolute, or a file
+    shipped with the built-in studies (``builtin:availability/iss_2008.tle``)."""
+    if path_text.startswith("builtin:"):
+        from pads_models.study.builtin import builtin_file
+        return builtin_file(path_text)
     path = Path(path_text)
     return path if path.is_absolute() else study.folder / path
 
@@ -128,6 +132,9 @@ def sky(study: Study, orbit_spec, start: str | None, duration_s: float, catalog_
 def tle_file_epoch(path: str | Path) -> str:
     """The UTC epoch of a TLE file's element set (one-line errors for a bad file)."""
     from pads_models.ground.astro import tle_epoch_utc
+    if str(path).startswith("builtin:"):
+        from pads_models.study.builtin import builtin_file
+        path = builtin_file(str(path))
     try:
         return tle_epoch_utc(read_text_file(Path(path), "TLE file"))
     except ValueError as exc:
