@@ -81,7 +81,7 @@ def test_show_prints_the_yaml_a_copy_gets(here):
     (["show", "budget/pads_basline"], "builtin:budget/pads_basline: no such built-in study "
                                       "(did you mean builtin:budget/pads_baseline?)"),
     (["show", "nothing/like/it"], "no such built-in study (pads studies list shows them)"),
-    (["show", "../pyproject.toml"], "no such built-in study"),
+    (["show", "../pyproject.toml"], "no such file among the built-in studies"),
     (["show", "/etc/passwd"], "no such built-in study"),
     (["copy", "budget/pads_baseline", "no/folder/x.yaml"], "the folder no/folder does not exist"),
 ])
