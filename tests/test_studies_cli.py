@@ -250,7 +250,7 @@ def test_regress_report_and_runs_list_show_no_installation_path(installed, tmp_p
     assert cli("availability", "--tle", os.path.abspath("iss_2008.tle"), "--duration",
                "1 hr").exit_code == 0
     listed = cli("runs", "list")
-    assert "file: 'iss_2008.tle'" in listed.stdout and str(tmp_path) not in listed.stdout
+    assert 'file: "iss_2008.tle"' in listed.stdout and str(tmp_path) not in listed.stdout
     run_id = listed.stdout.splitlines()[1].split()[0]
     manifest = json.loads((cli.db / "runs" / run_id / "manifest.json").read_text())
     assert manifest["study_file"] == "builtin:availability/baseline"
