@@ -100,6 +100,23 @@ def execution_options(f=None, *, sweeps_only: bool = False):
     return command
 
 
+def cache_option(f):
+    """--no-cache: the command reads nothing from the user's cache folder and writes nothing
+    to it (``pads_models.cache.disabled``, as PADS_NO_CACHE=1; the run records it)."""
+    @functools.wraps(f)
+    def command(*args, no_cache, **kwargs):
+        from pads_models import cache
+        if not no_cache:
+            return f(*args, **kwargs)
+        with cache.disabled():
+            return f(*args, **kwargs)
+    return click.option(
+        "--no-cache", is_flag=True,
+        help="Use nothing from pads' cache folder and store nothing there: a cached result "
+             "(the budget's Computation row) is computed again, numba's kernels are compiled "
+             "in memory (also: PADS_NO_CACHE=1).")(command)
+
+
 def command_line() -> list[str]:
     """The command as typed, recorded in a run's manifest."""
     return ["pads", *sys.argv[1:]]

@@ -7,6 +7,7 @@ import sys
 
 import click
 
+from pads_models import cache
 from pads_models.db.store import resolve_db
 from pads_models.execution import IN_PROCESS
 
@@ -20,7 +21,7 @@ def run(study, *, db, no_save: bool, execution=IN_PROCESS, rerun: bool = False,
     bar on stderr when it is a terminal."""
     from pads_models import runner
     target = None if no_save else resolve_db(db)
-    extra = {"execution": execution.record()}
+    extra = {"execution": execution.record(), "cache": cache.record()}
     with progress_bar(f"sweep {study.sweep.id}" if study.sweep is not None else label) as bar:
         if study.sweep is not None:
             return runner.run_sweep(study, db=target, rerun=rerun, execution=execution,

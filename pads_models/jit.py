@@ -2,49 +2,175 @@
 attitude, the gyro pulse loop and the gimbal friction loop.
 
 They are compiled on first use and cached in the user's cache folder
-(``$XDG_CACHE_HOME/pads/numba``, else ``~/.cache/pads/numba``; ``NUMBA_CACHE_DIR`` wins), not
-beside the installed package, which may be read-only.  ``announce`` says, before a kernel
-is first compiled, that it will be (``pads_models.notices``, which the command line sends to
-stderr: "compiling ... (first run only)").
+(``$XDG_CACHE_HOME/pads/numba``, else ``~/.cache/pads/numba``; ``NUMBA_CACHE_DIR``, when the
+user sets it, instead), not beside the installed package, which may be read-only.  numba's
+cache is pickles, so it is used under ``pads_models.cache``'s rule: every folder from
+``pads`` (or from ``NUMBA_CACHE_DIR``) down to the kernel's own is checked when the kernel
+is first compiled, and a folder that fails (or ``PADS_NO_CACHE=1``, ``--no-cache``) leaves
+the kernels compiled in memory, nothing read or written.  An entry numba cannot read (a
+truncated or garbage index or data file, a FIFO in its place) is dropped and the kernel
+compiled again, said once.  ``announce`` says, before a kernel is first compiled, that it
+will be (``pads_models.notices``, which the command line sends to stderr: "compiling ...
+(first run only)").
 """
 
 from __future__ import annotations
 
+import inspect
+import os
+import stat
 from pathlib import Path
+
 import numba
 from numba.core import config
+from numba.core.caching import FunctionCache, UserProvidedCacheLocator, _Cache
 
 from pads_models import cache, notices
 
+if config.CACHE_DIR:                  # NUMBA_CACHE_DIR: the user's choice, checked as ours
+    TOP, BELOW = Path(config.CACHE_DIR), ()
+else:                                 # set before any kernel is compiled
+    TOP, BELOW = cache.root(), ("numba",)
+    config.CACHE_DIR = str(TOP / "numba")
+_noted: set[str] = set()
+
 
 def cache_folder() -> Path:
-    return cache.folder("numba")
+    return TOP.joinpath(*BELOW)
 
 
-if not config.CACHE_DIR:              # set before any kernel is decorated
-    config.CACHE_DIR = str(cache_folder())
+def njit(function=None, **options):
+    """``numba.njit`` with the GIL released (the kernels touch no Python object) and its
+    cache through ``KernelCache``."""
+    if function is None:
+        return lambda f: njit(f, **options)
+    kernel = numba.njit(nogil=True, **options)(function)
+    kernel._cache = KernelCache(function)          # in place of numba's FunctionCache
+    return kernel
 
 
-def njit(*args, **kwargs):
-    """``numba.njit`` with the cache on and the GIL released (the kernels touch no Python
-    object)."""
-    return numba.njit(*args, cache=True, nogil=True, **kwargs)
+class KernelCache(_Cache):
+    """numba's cache of one kernel, opened only in a trusted folder with the cache on, and
+    whatever numba raises on reading an entry (any exception: garbage unpickles to anything)
+    turned into a dropped entry and a compilation."""
+
+    def __init__(self, function):
+        self._function = function
+        self._inner: FunctionCache | None = None
+
+    def _open(self) -> FunctionCache | None:
+        """numba's cache of the kernel in its checked folder, or None (cache off, folder
+        refused, or numba would cache somewhere else)."""
+        if not cache.enabled():
+            return None
+        sub = UserProvidedCacheLocator.get_suitable_cache_subpath(inspect.getfile(self._function))
+        folder = cache.trusted(TOP, *BELOW, sub)
+        if folder is None:
+            return None
+        if self._inner is None or Path(os.path.realpath(self._inner.cache_path)) != folder:
+            try:
+                inner = FunctionCache(self._function)
+            except Exception:                  # noqa: BLE001 (no locator: numba's RuntimeError)
+                return None
+            if Path(os.path.realpath(inner.cache_path)) != folder:
+                return None                    # never numba's fall-backs (__pycache__, ...)
+            self._inner = inner
+        if not _plain_files(self._inner):
+            return None
+        return self._inner
+
+    def _drop(self, inner: FunctionCache, exc: Exception) -> None:
+        """Empty the kernel's index (numba's own flush: written beside, then renamed), so
+        that it is compiled and saved again."""
+        name = self._function.__qualname__
+        try:
+            inner.flush()
+            what = "dropped; compiling it again"
+        except OSError:
+            self._inner = None
+            what = "compiling it without the cache"
+        if not _noted:                         # one note, however many entries are bad
+            _noted.add(name)
+            notices.notify(f"numba's cache of {name} could not be read "
+                           f"({type(exc).__name__}): {what}")
+
+    @property
+    def cache_path(self):
+        return None if self._inner is None else self._inner.cache_path
+
+    def load_overload(self, sig, target_context):
+        inner = self._open()
+        if inner is None:
+            return None
+        try:
+            return inner.load_overload(sig, target_context)
+        except Exception as exc:               # noqa: BLE001 (see the class)
+            self._drop(inner, exc)
+            return None
+
+    def save_overload(self, sig, data):
+        inner = self._open()
+        if inner is None:
+            return
+        try:
+            inner.save_overload(sig, data)
+        except Exception as exc:               # noqa: BLE001 (a cache not written is no error)
+            self._drop(inner, exc)
+
+    def cached(self) -> bool:
+        """Whether numba's index holds a compiled version (an unreadable one is dropped)."""
+        inner = self._open()
+        if inner is None:
+            return False
+        load = getattr(getattr(inner, "_cache_file", None), "_load_index", None)
+        if load is None:
+            return True                        # an unknown numba: nothing announced wrongly
+        try:
+            return bool(load())
+        except Exception as exc:               # noqa: BLE001 (see the class)
+            self._drop(inner, exc)
+            return False
+
+    def enable(self):
+        pass
+
+    def disable(self):
+        pass
+
+    def flush(self):
+        inner = self._open()
+        if inner is not None:
+            inner.flush()
+
+
+def _plain_files(inner: FunctionCache) -> bool:
+    """Remove the kernel's entries that are not regular files of this user (numba would
+    follow a link, or wait on a FIFO for ever); False if one cannot be removed."""
+    index = getattr(getattr(inner, "_cache_file", None), "_index_path", None)
+    if index is None:
+        return True                            # an unknown numba: its own files
+    prefix = os.path.basename(index)[:-len("nbi")]
+    try:
+        entries = [e for e in os.scandir(os.path.dirname(index)) if e.name.startswith(prefix)]
+        for entry in entries:
+            st = entry.stat(follow_symlinks=False)
+            if not stat.S_ISREG(st.st_mode) or (cache.POSIX and st.st_uid != os.geteuid()):
+                os.unlink(entry.path)
+    except OSError:
+        return False
+    return True
 
 
 def uncached(kernels) -> list:
-    """The kernels that have no compiled version in the cache yet (numba's own index; an
-    unknown numba layout counts as cached, so that nothing is announced wrongly)."""
-    out = []
-    for kernel in kernels:
-        try:
-            if not kernel.signatures and not kernel._cache._cache_file._load_index():
-                out.append(kernel)
-        except (AttributeError, OSError):
-            continue
-    return out
+    """The kernels that have no compiled version in the cache yet (numba's own index)."""
+    return [k for k in kernels if not k.signatures and not (
+        isinstance(k._cache, KernelCache) and k._cache.cached())]
 
 
 def announce(what: str, kernels) -> None:
     """Say that ``what`` is being compiled when some of ``kernels`` are not cached."""
-    if notices.handler is not None and uncached(kernels):
-        notices.notify(f"compiling {what} (first run only; cached in {config.CACHE_DIR})")
+    missing = uncached(kernels) if notices.handler is not None else []
+    if missing:
+        on = all(k._cache.cache_path for k in missing)
+        notices.notify(f"compiling {what} " + (f"(first run only; cached in {cache_folder()})"
+                                               if on else "(not cached)"))

@@ -80,7 +80,8 @@ def test_set_moves_the_gyro_rows_and_is_recorded(pads):
     assert gra["over_allocation"] is True
     assert doc["total"]["sigma_arcsec"] == pytest.approx(exchanged(3.160, computation(doc)),
                                                          abs=1e-3)
-    assert doc["report_check"] == {"enabled": False, "diffs": []}
+    assert doc["report_check"] == {"enabled": False, "diffs": [], "unknown": 0,
+                                   "stale_known": []}
     manifest = json.loads((pads.runs()[0] / "manifest.json").read_text())
     assert manifest["overrides"] == ["update_interval=10 min"]
     resolved = json.loads((pads.runs()[0] / "study.json").read_text())
@@ -126,7 +127,7 @@ def test_as_reported_takes_no_what_if(pads):
 
 
 def test_check_and_strict_exit_codes(pads):
-    assert pads("budget", "--check", "--no-save").exit_code == 3      # the three known DIFFs
+    assert pads("budget", "--check", "--no-save").exit_code == 0      # its 4 DIFFs are known
     assert pads("budget", "--strict", "--no-save").exit_code == 0
     assert pads("budget", "--strict", "--no-save", "--set", "update_interval=10 min").exit_code == 1
     assert pads("budget", "--strict", "--no-save", "--set", "update_interval=13 min").exit_code == 1

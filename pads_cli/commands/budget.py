@@ -9,7 +9,7 @@ import click
 from pads_models.errors import PadsError
 
 from .. import completion, present
-from ..options import execution_options, load, study_options
+from ..options import cache_option, execution_options, load, study_options
 
 DEFAULT = "builtin:budget/pads_baseline"
 EXIT_REPORT_DIFF = 3
@@ -42,6 +42,7 @@ Examples:
               help=f"Exit {EXIT_REPORT_DIFF} when a computed value disagrees with the printed one.")
 @click.option("--strict", is_flag=True,
               help=f"Exit {EXIT_EXCEEDED} when the requirement or an allocation is exceeded.")
+@cache_option
 @execution_options(sweeps_only=True)
 @study_options(("table", "markdown", "csv", "json"))
 def command(study_file, as_reported, sweep_spec, top, check, strict, execution, rerun,

@@ -7,7 +7,7 @@ import sys
 import click
 
 from .. import completion, present
-from ..options import execution_options, load, study_options
+from ..options import cache_option, execution_options, load, study_options
 
 DEFAULT = "builtin:simulate/geo_baseline"
 EXIT_FAILED = 1          # the analysis stopped (its covariance lost positive definiteness)
@@ -29,6 +29,7 @@ Examples:
 @click.option("--check-mc", "check_mc", type=click.IntRange(min=0), default=0, metavar="N",
               help="Also run an N-run Monte Carlo (2 to 100,000 runs, not saved) and compare it "
                    "update by update.")
+@cache_option
 @execution_options(sweeps_only=True)
 @study_options(("table", "json"))
 def command(study_file, duration, check_mc, execution, rerun, overrides, fmt, db, no_save):

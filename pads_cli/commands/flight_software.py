@@ -14,7 +14,7 @@ import click
 from pads_models.kinds.flight_software import ANALYSES, DEFAULT_ANALYSIS
 
 from .. import completion, present
-from ..options import execution_options, load, study_options
+from ..options import cache_option, execution_options, load, study_options
 
 DEFAULT = "builtin:flight_software/pads_table_5_1"
 DEFAULTS = {"roundoff": "builtin:flight_software/roundoff",   # per analysis, else DEFAULT
@@ -42,6 +42,7 @@ Examples:
                 shell_complete=completion.study)
 @click.option("--analysis", default=DEFAULT_ANALYSIS, show_default=True, metavar="NAME",
               help=f"The analysis to run ({', '.join(ANALYSES)}).")
+@cache_option
 @execution_options(sweeps_only=True)
 @study_options(("table", "json"))
 def command(study_file, analysis, execution, rerun, overrides, fmt, db, no_save):

@@ -13,7 +13,7 @@ import click
 from pads_models.kinds.servo import ANALYSES, GIMBALS
 
 from .. import completion, present
-from ..options import execution_options, load, study_options
+from ..options import cache_option, execution_options, load, study_options
 
 DEFAULT = "builtin:servo/pads_sta"
 
@@ -37,6 +37,7 @@ Examples:
               help="Gimbal(s) to synthesise.")
 @click.option("--strict", is_flag=True,
               help="Exit 1 when a requirement the study states is not met.")
+@cache_option
 @execution_options(sweeps_only=True)
 @study_options(("table", "json"))
 def command(study_file, analyses, gimbal, strict, execution, rerun, overrides, fmt, db, no_save):

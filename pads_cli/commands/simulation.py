@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from .. import completion, present
-from ..options import execution_options, load, study_options
+from ..options import cache_option, execution_options, load, study_options
 
 DEFAULT = "builtin:simulate/geo_baseline"
 
@@ -29,6 +29,7 @@ Examples:
 @click.option("--duration", metavar="TIME", help="Simulated time, e.g. 2h [run.duration].")
 @click.option("--strict", is_flag=True,
               help="Exit 1 when a requirement the study states is not met.")
+@cache_option
 @execution_options
 @study_options(("table", "json"))
 def command(study_file, runs, seed, duration, strict, execution, rerun, overrides, fmt, db,

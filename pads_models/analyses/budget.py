@@ -13,6 +13,7 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Callable, Iterator, Mapping
 
+from pads_models import cache as user_cache
 from pads_models.analyses import error_models
 from pads_models.analyses.roundoff import GEO_RATE_RAD_PER_S
 from pads_models.hardware import inductosyn, star_sensor
@@ -330,9 +331,11 @@ class BudgetNode:
     """A group (``children``), a direct leaf (``sigma_rad``) or a model leaf (``model``, one
     of ``SOURCE_MODELS``, with its SI inputs ``params`` and ``divisor``: ``sigma_rad`` is
     computed from them).  ``reported_sigma`` and ``reported_var`` are the report's printed
-    values in the budget's display unit; ``error_type`` (bias, random, periodic, drift) is
+    values in the budget's display unit, ``known_difference`` why the computed values are
+    known to disagree with them; ``error_type`` (bias, random, periodic, drift) is
     inherited by the children.  ``references`` names the study parameter behind an input
-    (a key of ``params``, or ``sigma`` / ``allocation``), for what-ifs."""
+    (a key of ``params``, or ``sigma`` / ``allocation``), for what-ifs.  ``from_cache`` is
+    set when the model's value was read from the user's cache rather than computed."""
 
     id: str
     name: str
@@ -342,6 +345,7 @@ class BudgetNode:
     allocation_rad: float | None = None
     reported_sigma: Printed | None = None
     reported_var: Printed | None = None
+    known_difference: str | None = None
     basis: str = ""
     source: str = ""
     note: str = ""
@@ -350,6 +354,7 @@ class BudgetNode:
     params: Mapping = field(default_factory=dict)
     divisor: float = 1.0
     references: Mapping = field(default_factory=dict)
+    from_cache: bool = False
 
     def __post_init__(self):
         if self.combine not in ("rss", "linear"):
@@ -361,10 +366,12 @@ class BudgetNode:
                                  f"{', '.join(SOURCE_MODELS)})")
             if self.sigma_rad is None:
                 try:
-                    sigma, basis = evaluate_source(self.model, self.params, self.divisor)
+                    with user_cache.reads() as read:
+                        sigma, basis = evaluate_source(self.model, self.params, self.divisor)
                 except ValueError as exc:
                     raise ValueError(f"node '{self.id}' ({self.model}): {exc}") from None
                 object.__setattr__(self, "sigma_rad", sigma)
+                object.__setattr__(self, "from_cache", bool(read))
                 object.__setattr__(self, "basis", f"{self.model}: {basis}")
         elif not self.children and self.sigma_rad is None:
             raise ValueError(f"leaf '{self.id}' has no sigma")
@@ -405,6 +412,7 @@ class Budget:
     unit: str = "arcsec"
     reported_total_sigma: Printed | None = None
     reported_total_allocation: Printed | None = None
+    reported_total_known: str | None = None
 
     @property
     def unit_rad(self) -> float:
@@ -412,7 +420,8 @@ class Budget:
 
     def root(self) -> BudgetNode:
         return BudgetNode("total", "Total", children=self.elements, combine=self.combine,
-                          reported_sigma=self.reported_total_sigma)
+                          reported_sigma=self.reported_total_sigma,
+                          known_difference=self.reported_total_known)
 
     def inputs(self, target: str) -> list[tuple[str, str]]:
         """The (node id, input) pairs a what-if target names: a study parameter (every input
@@ -476,7 +485,8 @@ def combine_sigmas(sigmas: list[float], rule: str) -> float:
 @dataclass(frozen=True)
 class NodeResult:
     """One node of a rolled-up budget.  Angles in radians; ``var_share`` is this node's share
-    of the total variance; ``report_diffs`` lists disagreements with the printed values."""
+    of the total variance; ``report_diffs`` lists disagreements with the printed values,
+    ``known_difference`` the study's reason when they are known."""
 
     id: str
     name: str
@@ -497,6 +507,8 @@ class NodeResult:
     note: str
     children: tuple[str, ...] = ()
     error_type: str | None = None
+    known_difference: str | None = None
+    from_cache: bool = False
 
     @property
     def margin_rad(self) -> float | None:
@@ -612,7 +624,8 @@ def rollup(budget: Budget, as_reported: bool = False, check_report: bool = True)
             report_diffs=tuple(diffs), basis=node.basis,
             has_report=node.reported_sigma is not None or node.reported_var is not None,
             source=node.source, note=node.note,
-            children=tuple(c.id for c in node.children), error_type=error_type)
+            children=tuple(c.id for c in node.children), error_type=error_type,
+            known_difference=node.known_difference, from_cache=node.from_cache)
         return used, computed
 
     total_sigma, _ = visit(budget.root(), -1, None, None)

@@ -24,9 +24,13 @@ A row, once computed, is kept in the user's cache folder (``pads_models.cache``,
 ``computation/<key>.json``) so that ``pads budget`` does not pay numba's start-up and the two
 2-hour runs each time (about 1.5 s against 0.5 s).  The key is the sha256 of every input, the
 source of every module the row depends on and the numba and numpy versions: a change of any
-of them is a different entry.  An entry is read only if it is small, is exactly the expected
-JSON object, echoes its key and holds finite angles from 0 to pi; anything else is recomputed
-and rewritten (atomically: written beside, then renamed).  ``cache=False`` skips it.
+of them is a different entry.  An entry is read only from a trusted folder
+(``pads_models.cache``: the trust is there), from a regular file of at most 4 KiB, if it is
+exactly the expected JSON object, echoes its key, carries the sha256 of its content and key
+(which catches damage, not an attacker, who can compute it too) and holds finite angles from
+0 to pi; anything else is recomputed and rewritten (atomically: written beside, then
+renamed).  A row read from the cache is recorded (``cache.used``), so that the budget can say
+so.  ``cache=False`` (or the cache turned off: ``PADS_NO_CACHE=1``, ``--no-cache``) skips it.
 """
 
 from __future__ import annotations
@@ -34,8 +38,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
-import tempfile
 from dataclasses import astuple, dataclass, fields
 from functools import lru_cache
 from pathlib import Path
@@ -46,7 +48,7 @@ from pads_models.analyses.roundoff import Motion, RoundoffConfig
 from pads_models.flight.word import Arithmetic
 from pads_models.units import RAD_PER_ARCSEC
 
-CACHE_FORMAT = "pads-computation-row/1"
+CACHE_FORMAT = "pads-computation-row/2"
 CACHE_MAX_BYTES = 4096
 DEPENDS_ON = ("analyses/computation.py", "analyses/roundoff.py", "analyses/commutation.py",
               "flight/word.py", "flight/arithmetic.py", "flight/gyro_reference.py",
@@ -81,7 +83,10 @@ def _roundoff_history(arithmetic: Arithmetic, level1_s: float, duration_s: float
     from pads_models import jit
     from pads_models.analyses import roundoff
     from pads_models.flight.arithmetic import kernels, propagate
-    jit.announce("the fixed-point Level-1 kernels", kernels())
+    used = {"fixed": ("_fixed_kernel", "fixed_multiply"), "float32": ("_float32_kernel",),
+            "float64": ()}[arithmetic.kind] + ("_float64_kernel",)
+    jit.announce("the fixed-point Level-1 kernels",
+                 [k for k in kernels() if k.__name__ in used])   # those this case runs
     shared = roundoff.inputs(RoundoffConfig(cases=(arithmetic,), duration_s=duration_s,
                                             level1_s=level1_s, motion=motion))
     p0, omega = shared.p_true[0], shared.omega_rad_per_s
@@ -161,42 +166,41 @@ def _key(arithmetic, level1_s, update_interval_s, duration_s, motion, coning) ->
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def _path(key: str) -> Path:
-    return user_cache.folder("computation") / f"{key}.json"
+def _path(key: str) -> Path | None:
+    folder = user_cache.folder("computation")
+    return None if folder is None else folder / f"{key}.json"
+
+
+def _checksum(doc: dict) -> str:
+    """sha256 of an entry's content and key (everything but the checksum itself)."""
+    text = json.dumps({k: v for k, v in doc.items() if k != "sha256"}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 def _read(key: str) -> ComputationError | None:
-    """The cached row of ``key``, or None when absent or not exactly what was written."""
+    """The cached row of ``key``, or None when absent, refused or not exactly what was
+    written."""
     names = [f.name for f in fields(ComputationError)]
+    path = _path(key)
+    data = None if path is None else user_cache.read_entry(path, CACHE_MAX_BYTES)
     try:
-        path = _path(key)
-        if path.stat().st_size > CACHE_MAX_BYTES:
-            return None
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+        doc = json.loads(data) if data is not None else None
+    except (ValueError, RecursionError):
         return None
-    if not isinstance(doc, dict) or set(doc) != {"format", "key", *names} or \
-            doc["format"] != CACHE_FORMAT or doc["key"] != key:
+    if not isinstance(doc, dict) or set(doc) != {"format", "key", "sha256", *names} or \
+            doc["format"] != CACHE_FORMAT or doc["key"] != key or doc["sha256"] != _checksum(doc):
         return None
     values = [doc[n] for n in names]
     if not all(type(v) is float and math.isfinite(v) and 0.0 <= v <= math.pi for v in values):
         return None
+    user_cache.used(f"computation/{path.name}")
     return ComputationError(*values)
 
 
 def _write(key: str, row: ComputationError) -> None:
-    """Write the entry whole or not at all; a cache that cannot be written is no error."""
     path = _path(key)
+    if path is None:
+        return
     doc = {"format": CACHE_FORMAT, "key": key,
            **{f.name: float(getattr(row, f.name)) for f in fields(ComputationError)}}
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile("w", dir=path.parent, suffix=".tmp", delete=False,
-                                         encoding="utf-8") as f:
-            json.dump(doc, f)
-        os.replace(f.name, path)
-    except OSError:
-        try:
-            os.unlink(f.name)
-        except (OSError, NameError):
-            pass
+    user_cache.write_entry(path, json.dumps({**doc, "sha256": _checksum(doc)}).encode())

@@ -46,10 +46,12 @@ class BudgetNodeResult:
     over_allocation: bool
     suballocation_exceeded: bool
     report_diffs: list[str]
+    known_difference: str | None    # the study's reason when report_diffs are known
     basis: str
     source: str
     note: str
     error_type: str | None
+    from_cache: bool                # read from the user's cache, not computed (--no-cache)
     children: list[BudgetNodeResult]
 
 
@@ -76,14 +78,19 @@ class ErrorTypeShare:
 class ReportDiff:
     id: str
     diffs: list[str]
+    known: str | None               # the study's known_difference: shown, does not fail --check
 
 
 @dataclass(frozen=True)
 class ReportCheck:
-    """Computed values against the report's printed ones (off while overrides apply)."""
+    """Computed values against the report's printed ones (off while overrides apply).
+    ``unknown`` counts the differences no ``known_difference`` explains (what ``--check``
+    fails on); ``stale_known`` lists the nodes marked known that do not differ."""
 
     enabled: bool
     diffs: list[ReportDiff]
+    unknown: int
+    stale_known: list[str]
 
 
 @dataclass(frozen=True)
@@ -150,11 +157,18 @@ class BudgetResult(Result):
     swept: Sweep | None = internal()
 
     def summary(self) -> dict:
+        check = self.report_check
         return {"total_sigma_arcsec": self.total.sigma_arcsec,
                 "requirement_arcsec": self.requirement_arcsec,
                 "requirement_met": self.total.requirement_met,
-                "report_diffs": len(self.report_check.diffs), "mode": self.mode,
-                "over_allocation": self.over_allocation}
+                "report_diffs": check.unknown, "known_report_diffs": len(check.diffs) -
+                check.unknown, "mode": self.mode, "over_allocation": self.over_allocation,
+                "read_from_cache": self.read_from_cache}
+
+    @property
+    def read_from_cache(self) -> list[str]:
+        """The nodes whose values were read from the user's cache, not computed."""
+        return [n.id for n in self.rollup.nodes if n.from_cache]
 
     @property
     def over_allocation(self) -> bool:
@@ -309,8 +323,9 @@ def _node(n: NodeResult, by_id: dict) -> BudgetNodeResult:
         allocation_arcsec=a(n.allocation_rad), margin_arcsec=a(n.margin_rad),
         headroom_arcsec=a(n.headroom_rad), var_share_percent=100 * n.var_share,
         over_allocation=n.over_allocation, suballocation_exceeded=n.suballocation_exceeded,
-        report_diffs=list(n.report_diffs), basis=n.basis, source=n.source, note=n.note,
-        error_type=n.error_type, children=[_node(by_id[c], by_id) for c in n.children])
+        report_diffs=list(n.report_diffs), known_difference=n.known_difference,
+        basis=n.basis, source=n.source, note=n.note, error_type=n.error_type,
+        from_cache=n.from_cache, children=[_node(by_id[c], by_id) for c in n.children])
 
 
 def has_printed_values(budget: Budget) -> bool:
@@ -325,8 +340,10 @@ def build_result(study: Study, r: Rollup, top: int, elasticities: dict,
     by_id = {n.id: n for n in r.nodes}
     t = r.total
     check_on = not study.overrides
-    diffs = [ReportDiff(n.id, list(n.report_diffs)) for n in (t, *r.nodes)
-             if n.report_diffs] if check_on else []
+    checked = (t, *r.nodes) if check_on else ()
+    diffs = [ReportDiff(n.id, list(n.report_diffs), n.known_difference) for n in checked
+             if n.report_diffs]
+    stale = [n.id for n in checked if n.known_difference and not n.report_diffs]
     req = r.budget.requirement_rad
     sweep_doc = None
     if swept:
@@ -352,7 +369,7 @@ def build_result(study: Study, r: Rollup, top: int, elasticities: dict,
                                       else 0.0) for k, s in r.by_error_type().items()],
         bias_linear_total_arcsec=a(r.bias_linear_total_rad),
         elements=[_node(by_id[e.id], by_id) for e in r.budget.elements],
-        report_check=ReportCheck(check_on, diffs),
+        report_check=ReportCheck(check_on, diffs, sum(d.known is None for d in diffs), stale),
         top_contributors=[Contributor(n.id, n.name, a(n.sigma_rad), 100 * n.var_share,
                                       a(without)) for n, without in r.top_contributors(top)],
         elasticities=elasticities, overrides=list(study.overrides), sweep=sweep_doc,

@@ -64,8 +64,8 @@ def _rows(r, check_on: bool) -> list[list[str]]:
             f"OVER by {(n.sigma_rad - n.allocation_rad) / u:.2f}" if n.over_allocation else "ok")
         if n.suballocation_exceeded:
             status += " (sub-allocations exceed)"
-        report = ("DIFF " + "; ".join(n.report_diffs) if n.report_diffs else "ok") \
-            if check_on and n.has_report else ""
+        report = (("known " if n.known_difference else "DIFF ") + "; ".join(n.report_diffs)
+                  if n.report_diffs else "ok") if check_on and n.has_report else ""
         alloc = None if n.allocation_rad is None else n.allocation_rad / u
         rows.append([name, _fmt(alloc), _sig(n.sigma_rad / u),
                      f"{(n.sigma_rad / u) ** 2:.3f}", f"{100 * n.var_share:.1f}",
@@ -113,13 +113,10 @@ def text(result, markdown: bool = False) -> str:
         lines.append("Over allocation: " + ", ".join(
             f"{n.name} by {(n.sigma_rad - n.allocation_rad) / u:.2f}" for n in over) + f" {unit}.")
     if result.reported:
-        if not result.report_check.enabled:
-            lines.append("Report check off: --set overrides are active.")
-        elif result.report_check.diffs:
-            lines.append(f"Report check: {len(result.report_check.diffs)} node(s) differ from "
-                         "the printed values (see the report check column).")
-        else:
-            lines.append("Report check: every computed value agrees with the printed one.")
+        lines += report_check_lines(result)
+    if result.read_from_cache:
+        names = ", ".join(r.node(i).name for i in result.read_from_cache)
+        lines.append(f"Read from the cache, not computed: {names} (--no-cache computes it).")
     if result.top_contributors:
         lines += ["", "Top contributors (share of total variance):"]
         for n, without in r.top_contributors(len(result.top_contributors)):
@@ -144,6 +141,31 @@ def text(result, markdown: bool = False) -> str:
     if markdown:
         lines = [ln if ln.startswith(("|", "#")) or not ln else ln + "  " for ln in lines]
     return "\n".join(lines).rstrip()
+
+
+def report_check_lines(result) -> list[str]:
+    """The verdict of the report check: the differences, those the study marks known (with
+    its reasons) and the marks that no longer apply."""
+    check = result.report_check
+    if not check.enabled:
+        return ["Report check off: --set overrides are active."]
+    names = {n.id: "Total" if n.id == "total" else n.name
+             for n in (result.rollup.total, *result.rollup.nodes)}
+    known = [d for d in check.diffs if d.known]
+    if not check.diffs:
+        lines = ["Report check: every computed value agrees with the printed one."]
+    elif not check.unknown:
+        lines = [f"Report check: {len(check.diffs)} node(s) differ from the printed values, "
+                 "all known (the study's known_differences):"]
+    else:
+        lines = [f"Report check: {len(check.diffs)} node(s) differ from the printed values, "
+                 f"{check.unknown} of them not known (DIFF in the report check column; "
+                 "--check fails on them)" + (", and known:" if known else ".")]
+    lines += [f"  {names[d.id]}: {d.known}" for d in known]
+    if check.stale_known:
+        lines.append("In known_differences but not differing (the mark can go): "
+                     + ", ".join(names[i] for i in check.stale_known) + ".")
+    return lines
 
 
 def sweep_text(s, markdown: bool = False) -> str:

@@ -7,7 +7,8 @@
 # The Computation row is derived too (model: computation: what the DPA's 32-bit arithmetic
 # and its Level-1 algorithm add per update, 0.048 arcsec against the report's 0.5 allowance),
 # so the total is 2.27 where Table 3-1 adds 2.32; table_3_1.yaml keeps the report's 0.5.
-# `reported:` holds the printed values; the report check compares them with the computed ones.
+# `reported:` holds the printed values; the report check compares them with the computed ones
+# (`known_differences:` at the end lists the differences that are known, and why).
 schema: pads-budget/1
 title: PADS error summary (inertial attitude determination)
 description: >
@@ -179,6 +180,16 @@ elements:
     reported: {sigma: 0.5, var: 0.25}
 
 reported_total: {sigma: 2.33, allocation: 3.6}   # Table 3-1 "Total RSS" row
+
+# Where the computed values are known to disagree with the printed ones (README "Where the
+# report disagrees with itself"): the report check shows them as known, and `pads budget
+# --check` fails only on a difference not listed here.  A study based on this one inherits
+# the list, adds to it, or unmarks a node with `id: null`.
+known_differences:
+  total: the printed 2.33 adds the GRA rounded up to 1.25 and the 0.5 Computation allowance; the rows give 2.27 with the derived Computation row (2.32 with 0.5)
+  gra: Table 3-1 rounds the GRA up to 1.25 (1.56); Table 3-4's own rows give 1.241 (1.54)
+  gra_ia_alignment: 10 arcsec x 1.5 deg is 0.262; the report's 0.27 is what 10 arcsec read as 50 urad gives
+  computation: the report's 0.5 is an allowance; this row is derived from the DPA's arithmetic and algorithm (table_3_1.yaml keeps the 0.5)
 
 # pads regress: the report's numbers (budget-spec.md Sec. 1 and 6.3; tolerance half a unit in
 # the last digit of the notes' four-decimal vectors)

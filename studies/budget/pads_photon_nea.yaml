@@ -26,6 +26,10 @@ replace:
     reported: {sigma: 1.24}      # Sec. 4.1.1 "NEA = 1.24 arc seconds"
     source: Sec. 4.1.1 photometry
 
+known_differences:             # the baseline's, and the Star Tracker the NEA moves
+  sta: Table 3-2's 1.73 carries the NEA at its 1.2 specification; the Sec. 4.1.1 photon-noise NEA (1.24) gives 1.76
+  total: the printed 2.33 adds the GRA rounded up to 1.25 and the 0.5 Computation allowance; with the photon-noise NEA the rows give 2.29 (2.34 with 0.5)
+
 expectations:
   metrics:
     - {path: ssu_nea.sigma_arcsec, value: 1.24, tolerance: 5.0e-3, source: "Sec. 4.1.1 NEA = 1.24"}

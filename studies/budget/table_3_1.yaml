@@ -16,6 +16,9 @@ replace:
     type: random
     reported: {sigma: 0.5, var: 0.25}
 
+known_differences:             # the baseline's, but the Computation row agrees at 0.5
+  computation: null
+
 # pads regress: the report's numbers (budget-spec.md Sec. 1 and 6.3; tolerance half a unit in
 # the last digit of the notes' four-decimal vectors)
 expectations:

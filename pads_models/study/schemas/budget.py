@@ -17,6 +17,7 @@ from pydantic import (
     BeforeValidator,
     Discriminator,
     Field,
+    StringConstraints,
     Tag,
     ValidationInfo,
     create_model,
@@ -89,6 +90,10 @@ def _divisor(value):
 
 
 Divisor = Annotated[float, BeforeValidator(_divisor)]
+
+
+KnownDifference = Annotated[str, StringConstraints(strip_whitespace=True, min_length=1,
+                                                  max_length=1000)]
 
 
 class Reported(StrictModel):
@@ -206,6 +211,7 @@ class BudgetStudy(StudyHeader):
     requirement: Quantity("angle", positive=True) | None = None
     elements: list[Node] = Field(min_length=1)
     reported_total: ReportedTotal | None = None
+    known_differences: dict[str, KnownDifference | None] = Field(default_factory=dict)
 
     @model_validator(mode="before")
     @classmethod
@@ -232,6 +238,24 @@ class BudgetStudy(StudyHeader):
             visit(node)
         return elements
 
+    @field_validator("known_differences")
+    @classmethod
+    def _known_nodes(cls, known, info: ValidationInfo):
+        """Each key names a node of the budget (or ``total``); null unmarks a node that a
+        ``base:`` marked."""
+        ids = {"total"}
+
+        def visit(node):
+            ids.add(node.id)
+            for child in getattr(node, "children", ()):
+                visit(child)
+        for node in info.data.get("elements") or ():
+            visit(node)
+        unknown = sorted(set(known) - ids)
+        if unknown:
+            raise ValueError(f"'{unknown[0]}' is not a node of the budget (its ids, or 'total')")
+        return {k: v for k, v in known.items() if v is not None}
+
 
 def to_budget(study: BudgetStudy, references: dict | None = None) -> Budget:
     """The library object of a validated study; ``references`` ({key path: parameter name},
@@ -246,7 +270,8 @@ def to_budget(study: BudgetStudy, references: dict | None = None) -> Budget:
     def convert_node(node, inherited: str, path: tuple) -> BudgetNode:
         rep = node.reported or Reported()
         common = dict(id=node.id, name=node.name, allocation_rad=node.allocation,
-                      reported_sigma=rep.sigma, reported_var=rep.var, source=node.source,
+                      reported_sigma=rep.sigma, reported_var=rep.var,
+                      known_difference=study.known_differences.get(node.id), source=node.source,
                       note=node.note, error_type=node.type, references=refs_at(path))
         if isinstance(node, Group):
             rule = node.combine or inherited
@@ -267,4 +292,5 @@ def to_budget(study: BudgetStudy, references: dict | None = None) -> Budget:
                                  for i, e in enumerate(study.elements)),
                   requirement_rad=study.requirement, combine=study.combine,
                   unit=study.output_unit, reported_total_sigma=total.sigma,
-                  reported_total_allocation=total.allocation)
+                  reported_total_allocation=total.allocation,
+                  reported_total_known=study.known_differences.get("total"))
