@@ -169,3 +169,123 @@ def test_every_command_has_help_with_examples(pads):
         result = pads(*args, "--help", db=False)
         assert result.exit_code == 0, args
         assert "Examples:" in result.stdout, args
+
+
+# --------------------------------------------------------------------------- known differences
+
+
+def slip(tmp_path, body: str) -> str:
+    """The baseline with ``body`` added (a study file with ``base:``)."""
+    path = tmp_path / "slip.yaml"
+    path.write_text(f"schema: pads-budget/1\nbase: {BASELINE}\n{body}")
+    return str(path)
+
+
+def test_check_passes_the_known_differences_and_shows_them(pads):
+    """The baseline's four DIFFs (three report slips and the derived Computation row) are
+    marked known: shown as known with the study's reasons, and --check exits 0."""
+    result = pads("budget", "--check", "--no-save")
+    assert result.exit_code == 0, result.stdout
+    out = result.stdout
+    assert "Report check: 4 node(s) differ from the printed values, all known" in out
+    assert out.count(" known sigma ") == 4 and "DIFF" not in out
+    assert "  Gyro Reference: Table 3-1 rounds the GRA up to 1.25 (1.56)" in out
+    doc = pads.json("budget", "--no-save")
+    check = doc["report_check"]
+    assert check["unknown"] == 0 and check["stale_known"] == []
+    assert all(d["known"] for d in check["diffs"])
+    gra = next(e for e in doc["elements"] if e["id"] == "gra")
+    assert gra["known_difference"].startswith("Table 3-1 rounds the GRA up")
+
+
+@pytest.mark.parametrize("study", ["pads_baseline", "pads_as_reported", "pads_photon_nea",
+                                   "table_3_1", "update_interval_sweep"])
+def test_every_built_in_budget_passes_check(pads, study):
+    result = pads("budget", f"builtin:budget/{study}", "--check", "--no-save")
+    assert result.exit_code == 0, result.stdout + result.stderr
+    assert "DIFF" not in result.stdout
+
+
+def test_a_new_unmarked_difference_still_fails_check(pads, tmp_path):
+    study = slip(tmp_path, "replace:\n  - {id: rba, name: Reference Block, allocation: 1.0, "
+                           "sigma: 0.5, reported: {sigma: 0.6}}\n")
+    result = pads("budget", study, "--check")
+    assert result.exit_code == 3
+    assert "DIFF sigma 0.6 vs computed 0.5" in result.stdout
+    assert "5 node(s) differ from the printed values, 1 of them not known" in result.stdout
+    [run] = pads.runs()
+    summary = json.loads((run / "manifest.json").read_text())["summary"]
+    assert (summary["report_diffs"], summary["known_report_diffs"]) == (1, 4)
+
+
+def test_null_unmarks_an_inherited_known_difference(pads, tmp_path):
+    study = slip(tmp_path, "known_differences: {gra_ia_alignment: null}\n")
+    result = pads("budget", study, "--check", "--no-save")
+    assert result.exit_code == 3
+    assert "DIFF sigma 0.27 vs computed 0.2618" in result.stdout
+
+
+def test_a_mark_with_nothing_to_explain_is_said(pads, tmp_path):
+    study = slip(tmp_path, "known_differences: {rba: the reference block was always fine}\n")
+    result = pads("budget", study, "--check", "--no-save")
+    assert result.exit_code == 0
+    assert "In known_differences but not differing (the mark can go): Reference Block." \
+        in result.stdout
+
+
+@pytest.mark.parametrize("body, fragment", [
+    ("known_differences: {gra_ia_alignmnet: typo}\n",
+     "known_differences: 'gra_ia_alignmnet' is not a node of the budget"),
+    ("known_differences: {gra: 5}\n", "known_differences.gra: "),
+    ("known_differences: {gra: '  '}\n", "known_differences.gra: "),
+    ("known_differences: [gra]\n", "known_differences: "),
+])
+def test_a_bad_known_differences_is_a_one_line_error(pads, tmp_path, body, fragment):
+    result = pads("budget", slip(tmp_path, body), "--check")
+    assert result.exit_code == 2
+    err = result.stderr.strip()
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    assert err.startswith("pads: error: ") and fragment in err, err
+    assert pads.runs() == []
+
+
+def test_known_differences_are_not_checked_while_overrides_apply(pads):
+    result = pads("budget", "--check", "--no-save", "--set", "update_interval=10 min")
+    assert result.exit_code == 0 and "Report check off" in result.stdout
+
+
+# --------------------------------------------------------------------------- compare
+
+
+def test_compare_warns_when_a_budget_and_a_covariance_differ_in_a_parameter(pads):
+    """`pads compare BUDGET COVARIANCE` showed a 10-minute budget beside a 5-minute
+    covariance as if they were one set-up: the overrides are shown, and a parameter the
+    two studies share but set differently is a warning (and a key of the JSON)."""
+    assert pads("budget", "--set", "update_interval=10 min").exit_code == 0
+    assert pads("covariance").exit_code == 0
+    runs = {p.name.split("-")[1]: p.name for p in pads.runs()}
+    result = pads("compare", runs["budget"], runs["covariance"])
+    assert result.exit_code == 0, result.stderr
+    assert f"budget:     {runs['budget']}  (pads_baseline; update_interval=10 min)" \
+        in result.stdout
+    assert "pads: warning: the runs differ in update_interval: 10 min (budget) against " \
+           "5 min (covariance), so this compares two set-ups" in result.stderr
+    doc = pads.json("compare", runs["covariance"], runs["budget"])
+    assert doc["parameter_differences"] == [{"name": "update_interval",
+                                             "values": ["10 min", "5 min"]}]
+    assert doc["overrides"] == [["update_interval=10 min"], []]
+    assert pads("budget").exit_code == 0
+    same = sorted(p.name for p in pads.runs() if "-budget-" in p.name)[-1]
+    quiet = pads("compare", same, runs["covariance"])
+    assert quiet.exit_code == 0 and "warning" not in quiet.stderr
+
+
+def test_parameters_are_compared_as_quantities():
+    from pads_models.db.compare import parameter_differences
+    studies = [{"parameters": {"update_interval": "10 min", "star": 3.5, "rate": "1 deg/s"}},
+               {"parameters": {"update_interval": "600 s", "star": "3.5", "other": 1}},
+               {"parameters": {"update_interval": "10 min", "star": 3.5}}]
+    assert parameter_differences(studies) == []
+    studies[1]["parameters"]["star"] = 2.5
+    assert parameter_differences(studies) == [{"name": "star", "values": [3.5, 2.5, 3.5]}]
+    assert parameter_differences([{"parameters": None}, {}]) == []

@@ -7,9 +7,12 @@ unit in the last printed digit); the notes' four-decimal golden vectors to +/-5e
 import math
 import textwrap
 
+import matplotlib.colors as mcolors
 import pytest
 
+import pads_models as pads
 from pads_models.analyses.budget import rollup
+from pads_models.render.budget import TREE_COLOURS
 from pads_models.study.loader import load_study
 from pads_models.study.schemas.budget import to_budget
 from pads_models.units import ARCSEC_PER_RAD
@@ -244,3 +247,18 @@ def test_sweep_locates_the_allocation_crossings(baseline):
     assert set(crossings) == {"gra", "total"}
     assert crossings["gra"] == pytest.approx(484.4, abs=0.5)
     assert crossings["total"] == pytest.approx(731.3, abs=0.5)
+
+
+def test_the_tree_figure_says_what_its_colours_are():
+    """Groups, sources and nodes over their allocation have colours of their own, and the
+    legend names each colour drawn and the allocation ticks."""
+    result = pads.run(pads.load_study(BASELINE, {"update_interval": "10 min"}))
+    ax = result.figures()["budget_tree.png"].axes[0]
+    legend = ax.get_legend()
+    assert [t.get_text() for t in legend.get_texts()] == [
+        "group (its children combined)", "source (a leaf)", "over its allocation",
+        "allocation (the requirement for the total)"]
+    drawn = {mcolors.to_hex(bar.get_facecolor()) for bar in ax.patches}
+    assert drawn == {mcolors.to_hex(colour) for colour, _ in TREE_COLOURS.values()}
+    calm = pads.run(pads.load_study(BASELINE)).figures()["budget_tree.png"].axes[0]
+    assert "over its allocation" not in [t.get_text() for t in calm.get_legend().get_texts()]

@@ -75,8 +75,7 @@ def command(run_ids, show_all, plot_path, no_plot, db, fmt):
         return
     short = [f"run {i + 1}" for i in range(len(entries))]
     for i, e in enumerate(entries):
-        sets = " ".join(e.manifest["overrides"])
-        click.echo(f"run {i + 1}: {e.run_id}  ({e.manifest['study']}{'; ' + sets if sets else ''})")
+        click.echo(f"run {i + 1}: {_run_line(e)}")
     click.echo("")
     if study_rows:
         click.echo("Study differences:")
@@ -101,18 +100,32 @@ def command(run_ids, show_all, plot_path, no_plot, db, fmt):
         click.echo(f"overlay plot: {plot_file}", err=True)
 
 
+def _run_line(entry) -> str:
+    """A run's id, its study and the overrides it ran with."""
+    sets = " ".join(entry.manifest.get("overrides") or [])
+    return f"{entry.run_id}  ({entry.manifest['study']}{'; ' + sets if sets else ''})"
+
+
 def _budget_against_covariance(entries, fmt: str) -> None:
     """A budget run beside a covariance run: Table 3-1's allocations and hand-summed sigmas
-    against each element's sources through the filter (per axis, steady state)."""
-    from pads_models.db.compare import budget_against_covariance
+    against each element's sources through the filter (per axis, steady state), with a
+    warning when a parameter both studies set differs (two set-ups, not one)."""
+    from pads_models.db.compare import budget_against_covariance, parameter_differences
     budget, cov = sorted(entries, key=lambda e: e.manifest["kind"])
     doc = budget_against_covariance(budget.read_json("result.json"), cov.read_json("result.json"))
+    differences = parameter_differences([budget.study_document(), cov.study_document()])
+    for d in differences:
+        click.echo(f"pads: warning: the runs differ in {d['name']}: {brief(d['values'][0])} "
+                   f"(budget) against {brief(d['values'][1])} (covariance), so this compares "
+                   "two set-ups", err=True)
     if fmt == "json":
         emit_json({"runs": [budget.run_id, cov.run_id], "kinds": ["budget", "covariance"],
-                   "budget_against_covariance": doc})
+                   "overrides": [budget.manifest.get("overrides") or [],
+                                 cov.manifest.get("overrides") or []],
+                   "parameter_differences": differences, "budget_against_covariance": doc})
         return
-    click.echo(f"budget:     {budget.run_id}  ({budget.manifest['study']})")
-    click.echo(f"covariance: {cov.run_id}  ({cov.manifest['study']})")
+    click.echo(f"budget:     {_run_line(budget)}")
+    click.echo(f"covariance: {_run_line(cov)}")
     click.echo("\nEach budget element beside what its sources do through the filter (steady "
                "state, 1 sigma per axis = RSS of 3 axes / sqrt 3; arcsec):")
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 from pads_models.results import flatten
+from pads_models.units import UNITS, UnitError, split_quantity, unit_kind
 
 
 def _number(v) -> bool:
@@ -53,6 +54,34 @@ def compare_documents(docs: list[dict], show_all: bool = False, first: tuple = (
                 rel.append(None)
         rows.append({"key": key, "values": values, "diff": diff, "rel": rel})
     return rows
+
+
+def _as_quantity(value) -> tuple:
+    """A parameter's value as something equal for equal quantities ('10 min', '600 s')."""
+    if isinstance(value, str):
+        try:
+            number, unit = split_quantity(value)
+        except UnitError:
+            return ("text", value.strip())
+        kind = unit_kind(unit)
+        if kind is not None:
+            return (kind, float(f"{number * UNITS[kind][unit]:.12g}"))
+        value = number if not unit else value
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return ("number", float(f"{value:.12g}"))
+    return ("text", repr(value))
+
+
+def parameter_differences(studies: list[dict]) -> list[dict]:
+    """The parameters (``parameters:``) every study sets, to values that differ as
+    quantities ('10 min' is not '5 min', but is '600 s'): rows {name, values}, one value
+    per study as written."""
+    sections = [s.get("parameters") if isinstance(s, dict) else None for s in studies]
+    if not sections or not all(isinstance(p, dict) for p in sections):
+        return []
+    return [{"name": name, "values": [p[name] for p in sections]} for name in sections[0]
+            if all(name in p for p in sections)
+            and len({_as_quantity(p[name]) for p in sections}) > 1]
 
 
 def brief(value) -> str:

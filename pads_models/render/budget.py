@@ -29,8 +29,10 @@ def tree_columns(r) -> dict[str, list]:
         "var_share": [n.var_share for n in nodes],
         "over_allocation": [n.over_allocation for n in nodes],
         "report_diffs": ["; ".join(n.report_diffs) for n in nodes],
+        "known_difference": [n.known_difference for n in nodes],
         "basis": [n.basis for n in nodes],
         "error_type": [n.error_type for n in nodes],
+        "from_cache": [n.from_cache for n in nodes],
     }
 
 
@@ -197,10 +199,11 @@ def csv_text_of(r) -> str:
         return "" if v is None else f"{v / u:.6g}"
     headers = ["id", "parent", "depth", "name", f"allocation_{unit}", f"sigma_{unit}",
                f"variance_{unit}2", "var_share_percent", f"margin_{unit}", f"headroom_{unit}",
-               "over_allocation", "report_diffs", "basis"]
+               "over_allocation", "report_diffs", "known_difference", "basis"]
     rows = [[n.id, n.parent or "", n.depth, n.name, g(n.allocation_rad), g(n.sigma_rad),
              f"{(n.sigma_rad / u) ** 2:.6g}", f"{100 * n.var_share:.4g}", g(n.margin_rad),
-             g(n.headroom_rad), n.over_allocation, "; ".join(n.report_diffs), n.basis]
+             g(n.headroom_rad), n.over_allocation, "; ".join(n.report_diffs),
+             n.known_difference or "", n.basis]
             for n in (r.total, *r.nodes)]
     return csv_text(headers, rows)
 
@@ -242,29 +245,41 @@ def sweep_figure(s):
     return fig
 
 
+TREE_COLOURS = {"group": ("tab:blue", "group (its children combined)"),
+                "source": ("tab:cyan", "source (a leaf)"),
+                "over": ("tab:red", "over its allocation")}
+
+
 def tree_figure(result):
-    """The budget tree as horizontal bars: each node's sigma (leaves lighter, indented by
-    depth) against its allocation (a tick), the total against the requirement."""
+    """The budget tree as horizontal bars: each node's sigma (groups darker than sources,
+    labels indented by depth, red over its allocation) against its allocation (a tick), the
+    total against the requirement; a legend says which is which."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
     plt = pyplot()
     r = result.rollup
     u = r.budget.unit_rad
     nodes = [*r.nodes, r.total]
     fig, ax = plt.subplots(figsize=(9, 0.28 * len(nodes) + 1.6), dpi=110)
     y = list(range(len(nodes)))[::-1]
-    colors = ["tab:red" if n.over_allocation else "tab:blue" if not n.is_leaf else "tab:cyan"
-              for n in nodes]
-    ax.barh(y, [n.sigma_rad / u for n in nodes], color=colors, height=0.7)
+    shown = ["over" if n.over_allocation else "source" if n.is_leaf else "group" for n in nodes]
+    ax.barh(y, [n.sigma_rad / u for n in nodes], color=[TREE_COLOURS[s][0] for s in shown],
+            height=0.7)
     for yi, n in zip(y, nodes, strict=True):
         if n.allocation_rad is not None:
             ax.plot([n.allocation_rad / u] * 2, [yi - 0.4, yi + 0.4], color="black", lw=2)
+    handles = [Patch(color=colour, label=label) for key, (colour, label) in TREE_COLOURS.items()
+               if key in shown]
+    handles.append(Line2D([], [], color="black", lw=2, marker="|", ls="none", ms=12,
+                          label="allocation (the requirement for the total)"))
+    ax.legend(handles=handles, loc="best", fontsize=8, framealpha=0.9)
     deepest = max(n.depth for n in nodes)          # labels are right-aligned: indent by
     labels = ["Total" if n.id == "total" else n.name + "      " * (deepest - n.depth)
               for n in nodes]                      # trailing space, top level in bold
     ax.set_yticks(y, labels, fontsize=7)
     for label, n in zip(ax.get_yticklabels(), nodes, strict=True):
         label.set_fontweight("bold" if n.depth == 0 or n.id == "total" else "normal")
-    ax.set_xlabel(f"1-sigma per axis ({r.budget.unit}); black ticks: allocations "
-                  "(the requirement for the total)")
+    ax.set_xlabel(f"1-sigma per axis ({r.budget.unit})")
     ax.set_title(f"{result.title or result.study}: {result.mode}", fontsize=10)
     ax.grid(axis="x", alpha=0.3)
     fig.tight_layout()
