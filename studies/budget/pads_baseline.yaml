@@ -7,8 +7,7 @@
 # The Computation row is derived too (model: computation: what the DPA's 32-bit arithmetic
 # and its Level-1 algorithm add per update, 0.048 arcsec against the report's 0.5 allowance),
 # so the total is 2.27 where Table 3-1 adds 2.32; table_3_1.yaml keeps the report's 0.5.
-# `reported:` holds the printed values; the report check compares them with the computed ones
-# (`known_differences:` at the end lists the differences that are known, and why).
+# `reported:` holds the printed values, checked against the computed ones (known_differences: below).
 schema: pads-budget/1
 title: PADS error summary (inertial attitude determination)
 description: >
