@@ -7,7 +7,8 @@ What it trusts (numba's kernels are pickles, so whoever can write them runs code
 a folder is used only if it and every folder below it down to the one read (``pads``,
 ``pads/numba``, ``pads/numba/<module>``, ``pads/computation``) is a real folder (not a
 symbolic link), owned by the user running pads and not writable by group or others, and no
-folder above it is writable by others without the sticky bit (where they could swap it).
+folder above it is writable by others without the sticky bit (where they could swap it);
+ownership and modes are POSIX rules, elsewhere only the link and folder checks apply.
 Missing folders are made 0700.  A folder that fails is not used, said once through
 ``notices``; pads then runs without it.  Entries are read only from regular files (never a
 symbolic link, FIFO or device), of a bounded size.

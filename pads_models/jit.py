@@ -32,7 +32,7 @@ if config.CACHE_DIR:                  # NUMBA_CACHE_DIR: the user's choice, chec
 else:                                 # set before any kernel is compiled
     TOP, BELOW = cache.root(), ("numba",)
     config.CACHE_DIR = str(TOP / "numba")
-_noted: set[str] = set()
+_dropped: list[str] = []             # kernels whose unreadable entries were dropped
 
 
 def cache_folder() -> Path:
@@ -63,8 +63,9 @@ class KernelCache(_Cache):
         refused, or numba would cache somewhere else)."""
         if not cache.enabled():
             return None
-        sub = UserProvidedCacheLocator.get_suitable_cache_subpath(inspect.getfile(self._function))
-        folder = cache.trusted(TOP, *BELOW, sub)
+        module = inspect.getfile(self._function)
+        folder = cache.trusted(TOP, *BELOW,
+                               UserProvidedCacheLocator.get_suitable_cache_subpath(module))
         if folder is None:
             return None
         if self._inner is None or Path(os.path.realpath(self._inner.cache_path)) != folder:
@@ -89,10 +90,10 @@ class KernelCache(_Cache):
         except OSError:
             self._inner = None
             what = "compiling it without the cache"
-        if not _noted:                         # one note, however many entries are bad
-            _noted.add(name)
+        if not _dropped:                       # one note, however many entries are bad
             notices.notify(f"numba's cache of {name} could not be read "
                            f"({type(exc).__name__}): {what}")
+        _dropped.append(name)
 
     @property
     def cache_path(self):

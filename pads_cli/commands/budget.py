@@ -39,7 +39,8 @@ Examples:
 @click.option("--top", type=click.IntRange(0), default=6, show_default=True,
               help="How many of the largest contributors to list.")
 @click.option("--check", is_flag=True,
-              help=f"Exit {EXIT_REPORT_DIFF} when a computed value disagrees with the printed one.")
+              help=f"Exit {EXIT_REPORT_DIFF} when a computed value disagrees with the printed one "
+                   "and the study's known_differences do not explain it.")
 @click.option("--strict", is_flag=True,
               help=f"Exit {EXIT_EXCEEDED} when the requirement or an allocation is exceeded.")
 @cache_option

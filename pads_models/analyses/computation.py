@@ -198,6 +198,7 @@ def _read(key: str) -> ComputationError | None:
 
 
 def _write(key: str, row: ComputationError) -> None:
+    """Store the row with its checksum (nothing when the cache is off or refused)."""
     path = _path(key)
     if path is None:
         return

@@ -46,7 +46,7 @@ class BudgetNodeResult:
     over_allocation: bool
     suballocation_exceeded: bool
     report_diffs: list[str]
-    known_difference: str | None    # the study's reason when report_diffs are known
+    known_difference: str | None    # the study's reason (known_differences), or None
     basis: str
     source: str
     note: str
@@ -78,14 +78,15 @@ class ErrorTypeShare:
 class ReportDiff:
     id: str
     diffs: list[str]
-    known: str | None               # the study's known_difference: shown, does not fail --check
+    known: str | None               # its reason in known_differences: shown, not a failure
 
 
 @dataclass(frozen=True)
 class ReportCheck:
     """Computed values against the report's printed ones (off while overrides apply).
-    ``unknown`` counts the differences no ``known_difference`` explains (what ``--check``
-    fails on); ``stale_known`` lists the nodes marked known that do not differ."""
+    ``unknown`` counts the differences the study's ``known_differences`` do not explain
+    (what ``--check`` fails on); ``stale_known`` lists the nodes listed there that do not
+    differ."""
 
     enabled: bool
     diffs: list[ReportDiff]
@@ -161,8 +162,9 @@ class BudgetResult(Result):
         return {"total_sigma_arcsec": self.total.sigma_arcsec,
                 "requirement_arcsec": self.requirement_arcsec,
                 "requirement_met": self.total.requirement_met,
-                "report_diffs": check.unknown, "known_report_diffs": len(check.diffs) -
-                check.unknown, "mode": self.mode, "over_allocation": self.over_allocation,
+                "report_diffs": check.unknown,
+                "known_report_diffs": len(check.diffs) - check.unknown,
+                "mode": self.mode, "over_allocation": self.over_allocation,
                 "read_from_cache": self.read_from_cache}
 
     @property
