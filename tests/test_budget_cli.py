@@ -266,7 +266,7 @@ def test_compare_warns_when_a_budget_and_a_covariance_differ_in_a_parameter(pads
     runs = {p.name.split("-")[1]: p.name for p in pads.runs()}
     result = pads("compare", runs["budget"], runs["covariance"])
     assert result.exit_code == 0, result.stderr
-    assert f"budget:     {runs['budget']}  (pads_baseline; update_interval=10 min)" \
+    assert f"budget:     {runs['budget']}  (pads_baseline; update_interval=10 min" \
         in result.stdout
     assert "pads: warning: the runs differ in update_interval: 10 min (budget) against " \
            "5 min (covariance), so this compares two set-ups" in result.stderr

@@ -386,19 +386,27 @@ def test_a_fifo_in_place_of_an_entry_does_not_block(tmp_path, warm):
     assert all(stat.S_ISREG(os.lstat(e).st_mode) for e in entries(folder))
 
 
-def test_a_row_read_from_the_cache_is_said_in_the_result_and_the_manifest(pads, xdg):
-    first = pads.json("budget")
-    second = pads.json("budget")
-    assert first["elements"][-1]["id"] == "computation"
-    assert first["elements"][-1]["from_cache"] is False
-    assert second["elements"][-1]["from_cache"] is True
-    manifests = [json.loads((run / "manifest.json").read_text()) for run in pads.runs()]
-    by_id = {m["run_id"]: m for m in manifests}
-    assert by_id[first["run_id"]]["summary"]["read_from_cache"] == []
-    assert by_id[second["run_id"]]["summary"]["read_from_cache"] == ["computation"]
-    assert by_id[second["run_id"]]["cache"] == {"enabled": True, "folder": str(xdg / "pads")}
-    text = pads("budget", "--no-save").stdout
-    assert "Read from the cache, not computed: Computation (--no-cache computes it)." in text
+def manifests(pads) -> dict:
+    return {m["run_id"]: m for m in (json.loads((run / "manifest.json").read_text())
+                                     for run in pads.runs())}
+
+
+def test_a_row_read_from_the_cache_is_said_in_the_text_and_the_manifest(pads, xdg):
+    """The result's JSON is the same bit for bit (`pads plot` compares it with the stored
+    one); what was read from the cache is the run's record, and the text says it."""
+    first, second = pads("budget"), pads("budget")
+    cached = "Read from the cache, not computed: Computation (--no-cache computes it)."
+    assert cached not in first.stdout and cached in second.stdout
+    runs = manifests(pads)
+    old, new = (r.stderr.split("saved run ")[1].split()[0] for r in (first, second))
+    assert runs[old]["summary"]["read_from_cache"] == []
+    assert runs[new]["summary"]["read_from_cache"] == ["computation"]
+    assert runs[new]["cache"] == {"enabled": True, "folder": str(xdg / "pads")}
+    results = [(run / "result.json").read_text() for run in pads.runs()]
+    assert results[0] == results[1]
+    compare = pads("compare", old, new, "--no-plot").stdout
+    assert f"{new}  (pads_baseline; read from the cache: computation)" in compare
+    assert "The results are identical." in compare
 
 
 @pytest.mark.parametrize("switch", ["--no-cache", "PADS_NO_CACHE=1"])
@@ -415,11 +423,10 @@ def test_no_cache_recomputes_and_touches_nothing(pads, xdg, monkeypatch, switch)
         monkeypatch.setenv(cache.OFF, "1")
         doc = pads.json("budget")
     assert doc["total"]["sigma_arcsec"] == pytest.approx(BASELINE_TOTAL, abs=5e-4)
-    assert doc["elements"][-1]["from_cache"] is False
     assert tree_digest(xdg) == before
-    manifests = {m["run_id"]: m for m in (json.loads((r / "manifest.json").read_text())
-                                          for r in pads.runs())}
-    off, on = manifests[doc["run_id"]], manifests[plain["run_id"]]
+    runs = manifests(pads)
+    off, on = runs[doc["run_id"]], runs[plain["run_id"]]
+    assert off["summary"]["read_from_cache"] == []
     assert off["cache"]["enabled"] is False and on["cache"]["enabled"] is True
     assert off["options"] == on["options"] and off["study_sha256"] == on["study_sha256"]
     if switch == "--no-cache":

@@ -101,9 +101,12 @@ def command(run_ids, show_all, plot_path, no_plot, db, fmt):
 
 
 def _run_line(entry) -> str:
-    """A run's id, its study and the overrides it ran with."""
+    """A run's id, its study, the overrides it ran with and what it read from the cache."""
     sets = " ".join(entry.manifest.get("overrides") or [])
-    return f"{entry.run_id}  ({entry.manifest['study']}{'; ' + sets if sets else ''})"
+    cached = (entry.manifest.get("summary") or {}).get("read_from_cache")
+    cached = f"; read from the cache: {', '.join(map(str, cached))}" \
+        if isinstance(cached, list) and cached else ""
+    return f"{entry.run_id}  ({entry.manifest['study']}{'; ' + sets if sets else ''}{cached})"
 
 
 def _budget_against_covariance(entries, fmt: str) -> None:

@@ -21,14 +21,15 @@ def compare_documents(docs: list[dict], show_all: bool = False, first: tuple = (
     """Rows {key, values, diff, rel} of the leaves that differ between the documents (all of
     them with ``show_all``), the ``first`` keys leading, each key once; differences are
     against the first document.  A list of numbers is one leaf; its difference is taken
-    element by element when the lengths agree."""
+    element by element when the lengths agree.  Run ids, formats, titles, overrides and what
+    a run read from the cache are not results, and are left out."""
     flat = [flatten(d) for d in docs]
     keys = list(dict.fromkeys([k for k in first if any(k in f for f in flat)]
                               + [k for f in flat for k in f]))
     rows, seen = [], set()
     for key in keys:
-        if key in ("run_id", "format") or key.startswith(("overrides.", "title")) \
-                or key == "overrides":
+        if key in ("run_id", "format", "overrides", "read_from_cache") \
+                or key.startswith(("overrides.", "title", "read_from_cache.")):
             continue
         values = [f.get(key) for f in flat]
         leaf = (key.rsplit(".", 1)[-1], repr(values))

@@ -51,7 +51,6 @@ class BudgetNodeResult:
     source: str
     note: str
     error_type: str | None
-    from_cache: bool                # read from the user's cache, not computed (--no-cache)
     children: list[BudgetNodeResult]
 
 
@@ -169,7 +168,9 @@ class BudgetResult(Result):
 
     @property
     def read_from_cache(self) -> list[str]:
-        """The nodes whose values were read from the user's cache, not computed."""
+        """The nodes whose values were read from the user's cache, not computed: recorded in
+        the manifest's summary and said in the text, not in the JSON, which is the same bit
+        for bit either way (``pads plot`` compares it with the stored one)."""
         return [n.id for n in self.rollup.nodes if n.from_cache]
 
     @property
@@ -327,7 +328,7 @@ def _node(n: NodeResult, by_id: dict) -> BudgetNodeResult:
         over_allocation=n.over_allocation, suballocation_exceeded=n.suballocation_exceeded,
         report_diffs=list(n.report_diffs), known_difference=n.known_difference,
         basis=n.basis, source=n.source, note=n.note, error_type=n.error_type,
-        from_cache=n.from_cache, children=[_node(by_id[c], by_id) for c in n.children])
+        children=[_node(by_id[c], by_id) for c in n.children])
 
 
 def has_printed_values(budget: Budget) -> bool:

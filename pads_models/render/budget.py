@@ -32,7 +32,6 @@ def tree_columns(r) -> dict[str, list]:
         "known_difference": [n.known_difference for n in nodes],
         "basis": [n.basis for n in nodes],
         "error_type": [n.error_type for n in nodes],
-        "from_cache": [n.from_cache for n in nodes],
     }
 
 
