@@ -7,7 +7,7 @@
 # The Computation row is derived too (model: computation: what the DPA's 32-bit arithmetic
 # and its Level-1 algorithm add per update, 0.048 arcsec against the report's 0.5 allowance),
 # so the total is 2.27 where Table 3-1 adds 2.32; table_3_1.yaml keeps the report's 0.5.
-# `reported:` holds the printed values, checked against the computed ones (known_differences: below).
+# `reported:` holds the printed values, checked against the computed ones (see known_differences).
 schema: pads-budget/1
 title: PADS error summary (inertial attitude determination)
 description: >
@@ -183,7 +183,7 @@ reported_total: {sigma: 2.33, allocation: 3.6}   # Table 3-1 "Total RSS" row
 # Where the computed values are known to disagree with the printed ones (README "Where the
 # report disagrees with itself"): the report check shows them as known, and `pads budget
 # --check` fails only on a difference not listed here.  A study based on this one inherits
-# the list, adds to it, or unmarks a node with `id: null`.
+# the list, adds to it, or unmarks a node with `NODE_ID: null`.
 known_differences:
   total: the printed 2.33 adds the GRA rounded up to 1.25 and the 0.5 Computation allowance; the rows give 2.27 with the derived Computation row (2.32 with 0.5)
   gra: Table 3-1 rounds the GRA up to 1.25 (1.56); Table 3-4's own rows give 1.241 (1.54)
