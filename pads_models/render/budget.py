@@ -29,6 +29,7 @@ def tree_columns(r) -> dict[str, list]:
         "var_share": [n.var_share for n in nodes],
         "over_allocation": [n.over_allocation for n in nodes],
         "report_diffs": ["; ".join(n.report_diffs) for n in nodes],
+        "known_difference": [n.known_difference for n in nodes],
         "basis": [n.basis for n in nodes],
         "error_type": [n.error_type for n in nodes],
     }
@@ -64,8 +65,8 @@ def _rows(r, check_on: bool) -> list[list[str]]:
             f"OVER by {(n.sigma_rad - n.allocation_rad) / u:.2f}" if n.over_allocation else "ok")
         if n.suballocation_exceeded:
             status += " (sub-allocations exceed)"
-        report = ("DIFF " + "; ".join(n.report_diffs) if n.report_diffs else "ok") \
-            if check_on and n.has_report else ""
+        report = (("known " if n.known_difference else "DIFF ") + "; ".join(n.report_diffs)
+                  if n.report_diffs else "ok") if check_on and n.has_report else ""
         alloc = None if n.allocation_rad is None else n.allocation_rad / u
         rows.append([name, _fmt(alloc), _sig(n.sigma_rad / u),
                      f"{(n.sigma_rad / u) ** 2:.3f}", f"{100 * n.var_share:.1f}",
@@ -113,13 +114,10 @@ def text(result, markdown: bool = False) -> str:
         lines.append("Over allocation: " + ", ".join(
             f"{n.name} by {(n.sigma_rad - n.allocation_rad) / u:.2f}" for n in over) + f" {unit}.")
     if result.reported:
-        if not result.report_check.enabled:
-            lines.append("Report check off: --set overrides are active.")
-        elif result.report_check.diffs:
-            lines.append(f"Report check: {len(result.report_check.diffs)} node(s) differ from "
-                         "the printed values (see the report check column).")
-        else:
-            lines.append("Report check: every computed value agrees with the printed one.")
+        lines += report_check_lines(result)
+    if result.read_from_cache:
+        names = ", ".join(r.node(i).name for i in result.read_from_cache)
+        lines.append(f"Read from the cache, not computed: {names} (--no-cache computes it).")
     if result.top_contributors:
         lines += ["", "Top contributors (share of total variance):"]
         for n, without in r.top_contributors(len(result.top_contributors)):
@@ -144,6 +142,31 @@ def text(result, markdown: bool = False) -> str:
     if markdown:
         lines = [ln if ln.startswith(("|", "#")) or not ln else ln + "  " for ln in lines]
     return "\n".join(lines).rstrip()
+
+
+def report_check_lines(result) -> list[str]:
+    """The verdict of the report check: the differences, those the study marks known (with
+    its reasons) and the marks that no longer apply."""
+    check = result.report_check
+    if not check.enabled:
+        return ["Report check off: --set overrides are active."]
+    names = {n.id: "Total" if n.id == "total" else n.name
+             for n in (result.rollup.total, *result.rollup.nodes)}
+    known = [d for d in check.diffs if d.known]
+    if not check.diffs:
+        lines = ["Report check: every computed value agrees with the printed one."]
+    elif not check.unknown:
+        lines = [f"Report check: {len(check.diffs)} node(s) differ from the printed values, "
+                 "all known (the study's known_differences):"]
+    else:
+        lines = [f"Report check: {len(check.diffs)} node(s) differ from the printed values, "
+                 f"{check.unknown} of them not known (DIFF in the report check column; "
+                 "--check fails on them)" + (", and known:" if known else ".")]
+    lines += [f"  {names[d.id]}: {d.known}" for d in known]
+    if check.stale_known:
+        lines.append("In known_differences but not differing (the mark can go): "
+                     + ", ".join(names[i] for i in check.stale_known) + ".")
+    return lines
 
 
 def sweep_text(s, markdown: bool = False) -> str:
@@ -175,10 +198,11 @@ def csv_text_of(r) -> str:
         return "" if v is None else f"{v / u:.6g}"
     headers = ["id", "parent", "depth", "name", f"allocation_{unit}", f"sigma_{unit}",
                f"variance_{unit}2", "var_share_percent", f"margin_{unit}", f"headroom_{unit}",
-               "over_allocation", "report_diffs", "basis"]
+               "over_allocation", "report_diffs", "known_difference", "basis"]
     rows = [[n.id, n.parent or "", n.depth, n.name, g(n.allocation_rad), g(n.sigma_rad),
              f"{(n.sigma_rad / u) ** 2:.6g}", f"{100 * n.var_share:.4g}", g(n.margin_rad),
-             g(n.headroom_rad), n.over_allocation, "; ".join(n.report_diffs), n.basis]
+             g(n.headroom_rad), n.over_allocation, "; ".join(n.report_diffs),
+             n.known_difference or "", n.basis]
             for n in (r.total, *r.nodes)]
     return csv_text(headers, rows)
 
@@ -221,29 +245,41 @@ def sweep_figure(s):
     return fig
 
 
+TREE_COLOURS = {"group": ("tab:blue", "group (its children combined)"),
+                "source": ("tab:cyan", "source (a leaf)"),
+                "over": ("tab:red", "over its allocation")}
+
+
 def tree_figure(result):
-    """The budget tree as horizontal bars: each node's sigma (leaves lighter, indented by
-    depth) against its allocation (a tick), the total against the requirement."""
+    """The budget tree as horizontal bars: each node's sigma (groups darker than sources,
+    labels indented by depth, red over its allocation) against its allocation (a tick), the
+    total against the requirement; a legend says which is which."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
     plt = pyplot()
     r = result.rollup
     u = r.budget.unit_rad
     nodes = [*r.nodes, r.total]
     fig, ax = plt.subplots(figsize=(9, 0.28 * len(nodes) + 1.6), dpi=110)
     y = list(range(len(nodes)))[::-1]
-    colors = ["tab:red" if n.over_allocation else "tab:blue" if not n.is_leaf else "tab:cyan"
-              for n in nodes]
-    ax.barh(y, [n.sigma_rad / u for n in nodes], color=colors, height=0.7)
+    shown = ["over" if n.over_allocation else "source" if n.is_leaf else "group" for n in nodes]
+    ax.barh(y, [n.sigma_rad / u for n in nodes], color=[TREE_COLOURS[s][0] for s in shown],
+            height=0.7)
     for yi, n in zip(y, nodes, strict=True):
         if n.allocation_rad is not None:
             ax.plot([n.allocation_rad / u] * 2, [yi - 0.4, yi + 0.4], color="black", lw=2)
+    handles = [Patch(color=colour, label=label) for key, (colour, label) in TREE_COLOURS.items()
+               if key in shown]
+    handles.append(Line2D([], [], color="black", lw=2, marker="|", ls="none", ms=12,
+                          label="allocation (the requirement for the total)"))
+    ax.legend(handles=handles, loc="best", fontsize=8, framealpha=0.9)
     deepest = max(n.depth for n in nodes)          # labels are right-aligned: indent by
     labels = ["Total" if n.id == "total" else n.name + "      " * (deepest - n.depth)
               for n in nodes]                      # trailing space, top level in bold
     ax.set_yticks(y, labels, fontsize=7)
     for label, n in zip(ax.get_yticklabels(), nodes, strict=True):
         label.set_fontweight("bold" if n.depth == 0 or n.id == "total" else "normal")
-    ax.set_xlabel(f"1-sigma per axis ({r.budget.unit}); black ticks: allocations "
-                  "(the requirement for the total)")
+    ax.set_xlabel(f"1-sigma per axis ({r.budget.unit})")
     ax.set_title(f"{result.title or result.study}: {result.mode}", fontsize=10)
     ax.grid(axis="x", alpha=0.3)
     literal_texts(fig)

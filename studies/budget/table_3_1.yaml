@@ -16,6 +16,9 @@ replace:
     type: random
     reported: {sigma: 0.5, var: 0.25}
 
+known_differences:             # the baseline's, but the Computation row agrees at 0.5
+  computation: null
+
 # pads regress: the report's numbers (report-reading.md Sec. 7.2 to 7.5; tolerance half a unit in
 # the last digit of the four-decimal vectors of report-reading.md Sec. 7.6)
 expectations:
