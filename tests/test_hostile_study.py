@@ -239,3 +239,12 @@ def test_an_expectation_override_names_the_expectations(tmp_path):
     cli = Pads(tmp_path / "db")
     one_line_error(cli("regress", str(path), db=False), 2, "(from expectations.set[0])")
     assert tree_digest(tmp_path) == before
+
+
+def test_a_model_error_names_the_overrides_by_their_origin():
+    """A leaf whose model fails after overrides names them as they were given: --set on the
+    command line, overrides['key'] from Python."""
+    study = pads.load_study("builtin:budget/pads_baseline",
+                            overrides={"gra_bias.rate": "1000000 deg/hr"})
+    with pytest.raises(StudyError, match=r"beyond 180 deg.*\(with overrides\['gra_bias.rate'\]\)"):
+        pads.run(study)

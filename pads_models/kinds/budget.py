@@ -214,7 +214,8 @@ def library_budget(study: Study) -> Budget:
     try:
         return to_budget(study.model, study.references)
     except ValueError as exc:
-        sets = f" (with --set {' '.join(study.overrides)})" if study.overrides else ""
+        sets = f" (with {', '.join(o.origin for o in study.typed_overrides)})" \
+            if study.typed_overrides else ""
         raise StudyError(study.file, f"{exc}{sets}") from None
 
 
