@@ -8,7 +8,8 @@ from pathlib import Path
 
 import click
 
-from pads_models.db.store import atomic_write_text
+from pads_models.db.outputs import check_output, write_output
+from pads_models.db.store import resolve_db
 from pads_models.errors import PadsError
 from pads_models.study.environment import tle_file_epoch
 from pads_models.study.loader import Study
@@ -86,16 +87,15 @@ def command(study_file, orbit, altitude_km, tle_file, catalog_source, mag_limit,
         raise PadsError("--catalog-out needs --select-catalog")
     if catalog_out is not None and not Path(catalog_out).resolve().parent.is_dir():
         raise PadsError(f"--catalog-out {catalog_out}: no such folder")
+    if catalog_out is not None:
+        check_output(catalog_out, force=True, db=resolve_db(db))
     if study.sweep is not None and catalog_out is not None:
         raise PadsError("--catalog-out takes a single study, not a sweep")
     result = present.run(study, db=db, no_save=no_save, execution=execution, rerun=rerun,
                          label="availability", select=select is not None)
     if catalog_out is not None:
-        try:
-            atomic_write_text(Path(catalog_out), result.selected_catalog_text)
-        except OSError as exc:
-            raise PadsError(f"--catalog-out {catalog_out}: cannot write: "
-                            f"{exc.strerror or exc}") from None
+        write_output(catalog_out, result.selected_catalog_text, force=True,
+                     db=resolve_db(db))
     present.show(result, fmt, **({} if study.sweep is not None or fmt == "json"
                                  else {"catalog_out": catalog_out}))
     present.exit_if_not_met(result, strict)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import click
 
 from pads_models.db.compare import brief, compare_documents
+from pads_models.db.outputs import replacing
 from pads_models.db.store import find_run, resolve_db
 from pads_models.errors import PadsError
 from pads_models.render.tables import text_table
@@ -65,7 +66,9 @@ def command(run_ids, show_all, plot_path, no_plot, db, fmt):
     plot_file = None
     if not no_plot and kinds[0] in KINDS:
         plot_file = plot_path or f"compare-{entries[0].run_id}.png"
-        KINDS[kinds[0]].overlay(entries, plot_file)
+        _check_plot_format(plot_file)
+        with replacing(plot_file, force=True, db=database) as tmp:
+            KINDS[kinds[0]].overlay(entries, str(tmp))
     doc = {"runs": [e.run_id for e in entries], "kinds": kinds,
            "studies": [e.manifest["study"] for e in entries], "metrics": metrics,
            "study_differences": [{"key": r["key"], "values": r["values"]} for r in study_rows],
@@ -99,6 +102,18 @@ def command(run_ids, show_all, plot_path, no_plot, db, fmt):
         click.echo("The results are identical.")
     if plot_file:
         click.echo(f"overlay plot: {plot_file}", err=True)
+
+
+def _check_plot_format(path: str) -> None:
+    """The overlay's format is its file's suffix: one matplotlib writes, or none (PNG)."""
+    from pathlib import Path
+
+    from matplotlib.backend_bases import FigureCanvasBase
+    suffix = Path(path).suffix[1:].lower()
+    known = FigureCanvasBase.get_supported_filetypes()
+    if suffix and suffix not in known:
+        raise PadsError(f"--plot {path}: a .{suffix} file; expected one of "
+                        f"{', '.join('.' + k for k in sorted(known))}")
 
 
 def _budget_against_covariance(entries, fmt: str) -> None:

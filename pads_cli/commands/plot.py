@@ -3,14 +3,12 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
-
 import click
 
 from pads_models import __version__
 from pads_models.db.database import StoredRun
+from pads_models.db.outputs import check_output_folder, write_figures
 from pads_models.db.store import find_run, resolve_db
-from pads_models.results import save_figures
 
 from .. import completion
 from ..options import db_option
@@ -23,22 +21,10 @@ Examples:
 """
 
 
-class _Folder:
-    def __init__(self, folder: Path, fmt: str = "png"):
-        self.folder = folder
-        self.fmt = fmt
-        self.files: list[str] = []
-
-    def path(self, name: str) -> Path:
-        name = f"{name.rsplit('.', 1)[0]}.{self.fmt}"
-        self.files.append(name)
-        return self.folder / name
-
-
 @click.command(epilog=EPILOG)
 @click.argument("run_id", shell_complete=completion.run_id)
-@click.option("--out", "out_dir", metavar="DIR", help="Folder for the figure files "
-                                                      "[default: ./plots-<run id>].")
+@click.option("--out", "out_dir", metavar="DIR", help="Folder for the figure files, made if "
+              "missing; never inside the study database [default: ./plots-<run id>].")
 @click.option("--format", "fmt", type=click.Choice(("png", "svg", "pdf")), default="png",
               show_default=True, help="File format of the figures.")
 @db_option()
@@ -47,18 +33,17 @@ def command(run_id, out_dir, fmt, db):
     is computed again, which gives the same results bit for bit with the same pads
     version, and the figures are written to DIR (PNG, SVG or PDF).  Says whether the
     results still match."""
-    run = StoredRun(find_run(resolve_db(db), run_id).require_usable())
+    database = resolve_db(db)
+    run = StoredRun(find_run(database, run_id).require_usable())
     m = run.manifest
     stored = run.result()                     # checked before anything is computed or written
+    out = check_output_folder(out_dir or f"plots-{run.run_id}", db=database)
     result = run.recompute()
-    out = Path(out_dir or f"plots-{run.run_id}")
-    out.mkdir(parents=True, exist_ok=True)
-    folder = _Folder(out, fmt)
-    save_figures(result.figures(), folder)
+    written = write_figures(result.figures(), out, fmt, db=database)
     same = stored == json.loads(json.dumps(result.to_dict(), default=str))
-    for name in folder.files:
-        click.echo(str(out / name))
-    if not folder.files:
+    for path in written:
+        click.echo(str(path))
+    if not written:
         click.echo(f"{run.run_id}: this run has no figures", err=True)
     note = "results identical to the stored run" if same else (
         "the recomputed results differ from the stored run"

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 import click
 
-from pads_models.db.store import atomic_write_text, resolve_db
-from pads_models.errors import PadsError
+from pads_models.db.outputs import check_output, write_output
+from pads_models.db.store import resolve_db
 from pads_models.regression import regress
 from pads_models.study.expectations import junit_xml
 
@@ -28,7 +27,9 @@ EXIT_REGRESSION = 1
 
 @click.command(epilog=EPILOG)
 @click.argument("paths", nargs=-1, metavar="[PATH ...]", shell_complete=completion.study)
-@click.option("--junit", "junit_path", metavar="FILE", help="Also write a JUnit XML report.")
+@click.option("--junit", "junit_path", metavar="FILE",
+              help="Also write a JUnit XML report (replaced if it is a regular file; never "
+                   "inside the study database).")
 @click.option("--update-baselines", is_flag=True,
               help="Accept the current values as the baselines (studies/baselines/).")
 @click.option("--save", is_flag=True, help="Save the regression runs in the study database.")
@@ -40,16 +41,15 @@ def command(paths, junit_path, update_baselines, save, db, fmt):
     against its reference: the report's value, an accepted baseline (studies/baselines/) or
     a ratio to another study, within an absolute or relative tolerance.  Prints one line
     per result and exits 1 on any regression."""
+    if junit_path:                       # refused before the studies run, not after
+        check_output(junit_path, force=True, db=resolve_db(db))
     with progress_bar("regress") as bar:
         outcome = regress(paths, update_baselines=update_baselines,
                           db=resolve_db(db) if save else None,
                           progress=None if fmt == "json" else bar)
     if junit_path:
-        try:
-            atomic_write_text(Path(junit_path), junit_xml(outcome.checks, outcome.elapsed_s))
-        except OSError as exc:
-            raise PadsError(f"--junit {junit_path}: cannot write: {exc.strerror or exc}") \
-                from None
+        write_output(junit_path, junit_xml(outcome.checks, outcome.elapsed_s), force=True,
+                     db=resolve_db(db))
     failed = outcome.failed
     if fmt == "json":
         emit_json({"checks": [c.__dict__ for c in outcome.checks], "failed": len(failed),

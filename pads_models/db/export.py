@@ -24,13 +24,13 @@ Every file is written whole or not at all (a temporary file beside it, then rena
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 from datetime import datetime, timedelta, timezone
 from pathlib import Path
 
 from pads_models import __version__
-from pads_models.db.store import RunEntry, atomic_write_bytes, find_run, utc_now
+from pads_models.db.outputs import check_output, write_output
+from pads_models.db.store import RunEntry, find_run, utc_now
 from pads_models.errors import PadsError
 
 FORMATS = ("aem", "aem-xml", "csv", "parquet")
@@ -303,26 +303,6 @@ def table_bytes(db: Path, run_id: str, table: str, fmt: str) -> tuple[bytes, str
     return buffer.getvalue(), entry.run_id
 
 
-def check_output(output: str | Path, force: bool = False, db: Path | None = None) -> Path:
-    """The output path, refused (nothing written) if its folder is missing, it is a
-    folder, it exists and ``force`` is not given, or it is inside the database ``db``
-    (where it could replace a run's own file)."""
-    path = Path(output)
-    parent = path.parent
-    if not parent.is_dir():
-        raise PadsError(f"{path}: the folder {parent} does not exist")
-    if db is not None and Path(db).is_dir() and \
-            Path(db).resolve() in (parent.resolve(), *parent.resolve().parents):
-        raise PadsError(f"{path}: inside the study database {db}; write it elsewhere")
-    if path.is_dir():
-        raise PadsError(f"{path}: is a folder; give a file name")
-    if os.path.lexists(path) and not force:
-        raise PadsError(f"{path}: exists (use --force to replace it)")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise PadsError(f"{path}: cannot write in {parent} (permission denied)")
-    return path
-
-
 def export(db: Path, run_id: str, output: str | Path, fmt: str = "aem", *,
            which: str = "truth", run: int = 0, table: str | None = None,
            frame: str = "EME2000", version: str = "1.0", force: bool = False,
@@ -333,12 +313,12 @@ def export(db: Path, run_id: str, output: str | Path, fmt: str = "aem", *,
     ``csv`` or ``parquet``, its table ``table``.  Returns one line saying what was written."""
     if fmt not in FORMATS:
         raise PadsError(f"format {fmt!r}: expected one of {', '.join(FORMATS)}")
-    path = check_output(output, force, db)
+    path = check_output(output, force=force, db=db)
     if fmt in ("csv", "parquet"):
         if not table:
             raise PadsError(f"--format {fmt} exports one table: give --table NAME")
         data, full_id = table_bytes(db, run_id, table, fmt)
-        atomic_write_bytes(path, data)
+        write_output(path, data, force=force, db=db)
         return f"wrote {path}: table {table} of {full_id} ({fmt}, {len(data)} bytes)"
     if table:
         raise PadsError(f"--table is for --format csv or parquet, not {fmt}")
@@ -348,7 +328,7 @@ def export(db: Path, run_id: str, output: str | Path, fmt: str = "aem", *,
     text = (aem_kvn if fmt == "aem" else aem_xml)(
         series, frame, created, version, object_name=object_name, object_id=object_id,
         originator=originator)
-    atomic_write_bytes(path, text.encode())
+    write_output(path, text, force=force, db=db)
     kind = "KVN" if fmt == "aem" else "XML"
     return (f"wrote {path}: AEM {version} ({kind}), {series.which} attitude of run {run} of "
             f"{series.run_id}, {len(series.p)} quaternions {frame} -> {BODY_FRAME}, "

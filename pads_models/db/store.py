@@ -566,9 +566,12 @@ def check_writable(db: Path) -> None:
         folder = folder.parent
     if not folder.is_dir():
         raise PadsError(f"{db}: not a folder, so it cannot be a study database")
+    if os.statvfs(folder).f_flag & os.ST_RDONLY:
+        raise EnvironmentRefused(f"{db}: cannot write the study database: {folder} is on a "
+                                 "read-only file system")
     if not os.access(folder, os.W_OK | os.X_OK):
         raise EnvironmentRefused(f"{db}: cannot write the study database: permission denied "
-                                 f"({folder} is read-only)")
+                                 f"({folder} is read-only to this user)")
 
 
 def check_db_format(db: Path) -> None:

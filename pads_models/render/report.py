@@ -488,32 +488,22 @@ def write_report(run_ids: list[str], path, db=None, *, force: bool = False,
                  recompute: bool = False) -> list:
     """Write the report of the runs ``run_ids`` (ids or unique prefixes) of the database
     ``db`` to ``path``, completely or not at all; returns the runs.  Bad input (an unknown
-    run, a missing folder, an existing file without ``force``) is a one-line PadsError
-    raised before anything is read or written."""
-    from pathlib import Path
-
+    run, a path ``pads_models.db.outputs.check_output`` refuses: a missing folder, a place
+    inside the database, a link or a device, an existing file without ``force``) is a
+    one-line PadsError raised before anything is read or written."""
     from pads_models.db.database import StoredRun
-    from pads_models.db.store import atomic_write_text, find_run, resolve_db
+    from pads_models.db.outputs import check_output, write_output
+    from pads_models.db.store import find_run, resolve_db
     from pads_models.errors import PadsError
-    path = Path(path)
     if not run_ids:
         raise PadsError("report needs at least one run id")
-    if not path.parent.is_dir():
-        raise PadsError(f"{path}: the folder {path.parent} does not exist")
-    if path.is_dir():
-        raise PadsError(f"{path}: is a folder (expected the HTML file to write)")
-    if path.exists() and not force:
-        raise PadsError(f"{path}: exists (--force to replace it)")
     database = resolve_db(db)
+    check_output(path, force=force, db=database)
     runs = [StoredRun(find_run(database, r).require_usable()) for r in run_ids]
     seen = set()
     for r in runs:
         if r.run_id in seen:
             raise PadsError(f"{r.run_id}: named twice")
         seen.add(r.run_id)
-    text = report_html(runs, recompute=recompute)
-    try:
-        atomic_write_text(path, text)
-    except OSError as exc:
-        raise PadsError(f"{path}: cannot write ({exc.strerror or exc})") from None
+    write_output(path, report_html(runs, recompute=recompute), force=force, db=database)
     return runs
