@@ -196,13 +196,20 @@ def _creation(created: str | None) -> str:
     return (created or utc_now()).replace("Z", "")
 
 
-def _name(value: str, option: str) -> str:
-    """A KVN/XML value: one line of printable characters."""
+def _line(value, what: str, limit: int | None = None) -> str:
+    """A KVN/XML value: one line of printable characters (a control character, a line break
+    above all, would start a keyword of its own), of up to ``limit`` if given."""
     text = str(value).strip()
-    if not text or not text.isprintable() or len(text) > 100:
-        raise PadsError(f"{option} {value!r}: expected up to 100 printable characters on one "
-                        "line")
+    if not text or not text.isprintable() or (limit is not None and len(text) > limit):
+        raise PadsError(f"{what} {value!r}: expected "
+                        + (f"up to {limit} " if limit is not None else "")
+                        + "printable characters on one line")
     return text
+
+
+def _name(value: str, option: str) -> str:
+    """A name (OBJECT_NAME, OBJECT_ID, ORIGINATOR): ``_line`` of up to 100 characters."""
+    return _line(value, option, 100)
 
 
 def aem_fields(series: AttitudeSeries, frame: str = "EME2000", created: str | None = None,
@@ -211,19 +218,22 @@ def aem_fields(series: AttitudeSeries, frame: str = "EME2000", created: str | No
     """The AEM's header and metadata (KEY, value) pairs, in the standard's order, and its
     data rows (epoch text, Q1, Q2, Q3, QC).  ``object_name`` is the study's name unless
     given; ``object_id`` the international designator (YYYY-NNNP) if known."""
+    note = _line(series.note, f"{series.run_id}: failure note") if series.note else ""
     if not series.time_unix_ns:
         raise PadsError(f"{series.run_id}: run {series.run} has no attitude samples"
-                        + (f" ({series.note})" if series.note else ""))
+                        + (f" ({note})" if note else ""))
     q = quaternions(series, frame)
     epochs = [utc_text(t) for t in series.time_unix_ns]
     if version not in AEM_VERSIONS:
         raise PadsError(f"AEM version {version!r}: expected one of {', '.join(AEM_VERSIONS)}")
     header = [("CCSDS_AEM_VERS", version),
-              ("COMMENT", f"pads {__version__}: {series.which} attitude of Monte Carlo run "
-                          f"{series.run} of {series.run_id}"),
-              ("COMMENT", series.title or series.study),
-              *([("COMMENT", series.note)] if series.note else []),
-              ("CREATION_DATE", _creation(created)),
+              ("COMMENT", _line(f"pads {__version__}: {series.which} attitude of Monte Carlo "
+                                f"run {series.run} of {series.run_id}", "run id")),
+              *([("COMMENT", _line(series.title or series.study,
+                                   f"{series.run_id}: study title"))]
+                if series.title or series.study else []),
+              *([("COMMENT", note)] if note else []),
+              ("CREATION_DATE", _line(_creation(created), "creation date")),
               ("ORIGINATOR", _name(originator, "originator"))]
     frame_note = ("GCRS axes rotated by the IAU 2006 frame bias" if frame == "EME2000"
                   else "GCRS axes, as simulated")
