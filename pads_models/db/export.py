@@ -31,13 +31,17 @@ from pathlib import Path
 from pads_models import __version__
 from pads_models.db.outputs import check_output, write_output
 from pads_models.db.store import RunEntry, find_run, utc_now
-from pads_models.errors import PadsError
+from pads_models.errors import EnvironmentRefused, PadsError
 
 FORMATS = ("aem", "aem-xml", "csv", "parquet")
 WHICH = ("truth", "estimate")
 FRAMES = ("EME2000", "ICRF")
 AEM_VERSIONS = ("1.0", "2.0")
 BODY_FRAME = "SC_BODY_1"
+# |norm - 1| of a quaternion read back: the truth is normalised to 3e-16; the estimate as the
+# flight arithmetic leaves it: 1.4e-9 in 32-bit fixed point, 3.6e-7 in 24-bit, 6.6e-5 in 16,
+# 1.1e-3 in 12 (measured, 3-hour runs), so about 2e-2 in the shortest words (8 bits)
+UNIT_TOLERANCE = {"truth": 1e-6, "estimate": 5e-2}
 _FIELD = {"truth": "p_true", "estimate": "p_hat"}
 
 
@@ -59,15 +63,23 @@ class AttitudeSeries:
 
 def stored_runs(entry: RunEntry) -> list[int]:
     """The Monte Carlo runs whose time series a simulation run holds (none without
-    ``timeseries.mcap``)."""
+    ``timeseries.mcap``); a file whose summary does not hold is a one-line error."""
     if not any(f["name"] == "timeseries.mcap" for f in entry.manifest["files"]):
         return []
-    from mcap.reader import make_reader
-    with open(entry.file("timeseries.mcap"), "rb") as fh:
-        summary = make_reader(fh).get_summary()
-    topics = [c.topic for c in summary.channels.values()] if summary else []
-    return sorted(int(t.split("/")[1][4:]) for t in topics
-                  if t.startswith("/run_") and t.endswith("/attitude"))
+    from pads_models.db.timeseries import stored_attitude_runs
+    return _series(entry, stored_attitude_runs)
+
+
+def _series(entry: RunEntry, read, *args):
+    """``read(path, *args)`` of the run's time series, its failures as one line."""
+    from pads_models.db.timeseries import Damaged
+    path = entry.file("timeseries.mcap")
+    try:
+        return read(path, *args)
+    except Damaged as exc:
+        raise PadsError(f"{entry.run_id}: timeseries.mcap cannot be read ({exc})") from None
+    except OSError as exc:
+        raise EnvironmentRefused(f"{path}: cannot read: {exc.strerror or exc}") from None
 
 
 def _simulation(entry: RunEntry) -> RunEntry:
@@ -103,21 +115,15 @@ def entry_attitude(entry: RunEntry, run: int = 0, which: str = "truth") -> Attit
         why = "it holds no time series (run.timeseries_runs = 0)" if not held else \
             f"its time series holds runs {_span(held)} only (the first run.timeseries_runs)"
         raise PadsError(f"{entry.run_id}: Monte Carlo run {run} was not stored: {why}")
-    from mcap.reader import make_reader
-
-    from pads_models.db.timeseries import decode
-    from mcap.exceptions import McapError
-    times, t_s, p = [], [], []
-    with open(entry.file("timeseries.mcap"), "rb") as fh:
-        try:
-            for schema, channel, message in make_reader(fh).iter_messages(
-                    topics=[f"/run_{run:04d}/attitude"]):
-                body = decode(schema, channel, message.data)
-                times.append(message.log_time)
-                t_s.append(float(body["t_s"]))
-                p.append(body[_FIELD[which]])
-        except (McapError, ValueError, KeyError, TypeError) as exc:   # a manifest rewritten
-            raise PadsError(f"{entry.run_id}: timeseries.mcap cannot be read ({exc})") from None
+    from pads_models.db.timeseries import read_topic
+    stored = _series(entry, read_topic, f"/run_{run:04d}/attitude")
+    try:
+        times = [t for t, _ in stored]
+        t_s = [float(body["t_s"]) for _, body in stored]
+        p = [body[_FIELD[which]] for _, body in stored]
+    except (KeyError, TypeError, ValueError) as exc:   # a JSON message of other fields
+        raise PadsError(f"{entry.run_id}: timeseries.mcap cannot be read (an attitude "
+                        f"message without {exc})") from None
     note = ""
     failed = _failure(entry, run)
     if failed:
@@ -129,32 +135,53 @@ def entry_attitude(entry: RunEntry, run: int = 0, which: str = "truth") -> Attit
                     "given up to then")
         else:
             note = f"run {run} failed at t = {at_s:g} s ({reason}); the truth goes on"
-    bad = next((t for t, q in zip(t_s, p, strict=True) if not _finite(q)), None)
-    if bad is not None:
-        raise PadsError(f"{entry.run_id}: run {run} has no {which} attitude at t = {bad:g} s "
-                        "(not a number in its time series)")
+    _check_attitude(entry.run_id, run, which, times, t_s, p)
     p = [[float(v) for v in q] for q in p]
     m = entry.manifest
     return AttitudeSeries(entry.run_id, run, which, times, t_s, p, m.get("study", ""),
                           m.get("title", ""), note)
 
 
-def _finite(q: list) -> bool:
+def _check_attitude(run_id: str, run: int, which: str, times: list, t_s: list,
+                    p: list) -> None:
+    """What was read back is an attitude history: four finite numbers of norm 1 (within
+    ``UNIT_TOLERANCE``) at increasing times."""
     import math
-    return len(q) == 4 and all(math.isfinite(v) for v in q)
+    for k, (t, q) in enumerate(zip(t_s, p, strict=True)):
+        where = f"{run_id}: run {run} has no {which} attitude at t = {t:g} s"
+        if not _finite(q):
+            raise PadsError(f"{where} (not a number in its time series)")
+        norm = math.sqrt(sum(v * v for v in q))
+        if abs(norm - 1) > UNIT_TOLERANCE[which]:
+            raise PadsError(f"{where}: its quaternion's norm is {norm:.9g}, not 1 (a damaged "
+                            "time series)")
+        if k and times[k] <= times[k - 1]:
+            raise PadsError(f"{where}: its time does not follow the one before (a damaged "
+                            "time series)")
+
+
+def _finite(q) -> bool:
+    import math
+    return isinstance(q, list) and len(q) == 4 and all(
+        isinstance(v, (int, float)) and math.isfinite(v) for v in q)
 
 
 def _failure(entry: RunEntry, run: int) -> tuple[float, str] | None:
     """(time, reason) of a Monte Carlo run that failed, from the run's ``runs`` table."""
     import math
 
+    import pyarrow as pa
     import pyarrow.compute as pc
     import pyarrow.parquet as pq
     if not any(f["name"] == "runs.parquet" for f in entry.manifest["files"]):
         return None
-    table = pq.read_table(entry.file("runs.parquet"),
-                          columns=["run", "status", "failure", "failed_at_s"])
-    rows = table.filter(pc.equal(table["run"], run)).to_pylist()
+    try:
+        table = pq.read_table(entry.file("runs.parquet"),
+                              columns=["run", "status", "failure", "failed_at_s"])
+        rows = table.filter(pc.equal(table["run"], run)).to_pylist()
+    except (pa.ArrowException, KeyError) as exc:      # a manifest rewritten to agree
+        raise PadsError(f"{entry.run_id}: runs.parquet cannot be read "
+                        f"({' '.join(str(exc).split())[:200]})") from None
     if not rows or rows[0]["status"] == "ok" or rows[0]["failed_at_s"] is None or \
             not math.isfinite(rows[0]["failed_at_s"]):
         return None

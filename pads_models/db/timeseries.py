@@ -51,6 +51,8 @@ from __future__ import annotations
 import functools
 import json
 import math
+import os
+import re
 import struct
 from pathlib import Path
 from typing import NamedTuple
@@ -530,6 +532,114 @@ class TimeseriesWriter:
 
 
 # --------------------------------------------------------------------------- reading
+
+
+class Damaged(ValueError):
+    """A time series file that is not as pads writes it: its framing, its summary's CRC, a
+    chunk's CRC, an index pointing outside the file, or a message."""
+
+
+_FOOTER_BYTES = 1 + 8 + 8 + 8 + 4      # opcode, length, summary start, its offsets, CRC
+_MAX_CHUNK_BYTES = 64 * CHUNK_SIZE_BYTES
+_ATTITUDE_TOPIC = re.compile(r"/run_(\d{4,})/attitude")
+
+
+def _damage_types() -> tuple:
+    """What the mcap package and the decompressors raise on bytes that are no valid file
+    (a record length, a string or a compressed frame read from damaged bytes)."""
+    import zstandard
+    from mcap.exceptions import McapError
+    return (McapError, zstandard.ZstdError, RuntimeError, ValueError, KeyError, IndexError,
+            struct.error, OverflowError, EOFError)
+
+
+def _why(exc: Exception) -> str:
+    if isinstance(exc, KeyError):
+        return f"a record names an unknown id {exc}"
+    text = " ".join(str(exc).split())
+    return (text[:200] or type(exc).__name__)
+
+
+def read_summary(fh):
+    """The summary of an open MCAP file (an ``mcap.summary.Summary``), checked before it is
+    trusted: the magic at both ends, a footer pointing inside the file, the summary's CRC
+    (which covers its channels and chunk indexes), and chunk indexes inside the data
+    section, naming known channels, of sizes pads writes.  ``Damaged`` if any fails."""
+    import io
+    import zlib
+
+    from mcap.records import Channel, ChunkIndex, Footer, Schema, Statistics
+    from mcap.stream_reader import StreamReader
+    from mcap.summary import Summary
+
+    from pads_models.db.mcap_chunks import MAGIC
+    size = os.fstat(fh.fileno()).st_size
+    if size < 2 * len(MAGIC) + _FOOTER_BYTES:
+        raise Damaged(f"{size} bytes, too short for an MCAP file")
+    fh.seek(0)
+    head = fh.read(len(MAGIC))
+    end = size - len(MAGIC) - _FOOTER_BYTES
+    fh.seek(end)
+    tail = fh.read(_FOOTER_BYTES + len(MAGIC))
+    if head != MAGIC or tail[_FOOTER_BYTES:] != MAGIC or tail[0] != 0x02:
+        raise Damaged("not an MCAP file: its first or last bytes")
+    length, start, offsets_start, crc = struct.unpack_from("<QQQI", tail, 1)
+    if length != _FOOTER_BYTES - 9 or not len(MAGIC) < start <= offsets_start <= end:
+        raise Damaged("its footer points outside the file (or to no summary)")
+    fh.seek(start)
+    body = fh.read(end - start)
+    if crc and zlib.crc32(tail[:_FOOTER_BYTES - 4], zlib.crc32(body)) != crc:
+        raise Damaged("its summary does not match the summary's CRC")
+    summary = Summary()
+    try:
+        for record in StreamReader(io.BytesIO(body + tail[:_FOOTER_BYTES]),
+                                   skip_magic=True).records:
+            if isinstance(record, Footer):
+                break
+            if isinstance(record, Statistics):
+                summary.statistics = record
+            elif isinstance(record, Schema):
+                summary.schemas[record.id] = record
+            elif isinstance(record, Channel):
+                summary.channels[record.id] = record
+            elif isinstance(record, ChunkIndex):
+                summary.chunk_indexes.append(record)
+    except _damage_types() as exc:
+        raise Damaged(f"its summary: {_why(exc)}") from None
+    for c in summary.channels.values():
+        if c.schema_id not in summary.schemas:
+            raise Damaged(f"channel {c.topic!r} names schema {c.schema_id}, not in the file")
+    for ci in summary.chunk_indexes:
+        if not len(MAGIC) <= ci.chunk_start_offset <= ci.chunk_start_offset + \
+                ci.chunk_length <= start or ci.uncompressed_size > _MAX_CHUNK_BYTES or \
+                not set(ci.message_index_offsets) <= set(summary.channels):
+            raise Damaged(f"the chunk index at {ci.chunk_start_offset} does not describe a "
+                          "chunk of this file")
+    return summary
+
+
+def stored_attitude_runs(path) -> list[int]:
+    """The Monte Carlo runs whose ``/run_NNNN/attitude`` a time series file holds (its
+    checked summary)."""
+    with open(path, "rb") as fh:
+        channels = read_summary(fh).channels.values()
+    found = (_ATTITUDE_TOPIC.fullmatch(c.topic) for c in channels)
+    return sorted(int(m.group(1)) for m in found if m)
+
+
+def read_topic(path, topic: str) -> list[tuple[int, dict]]:
+    """The pads messages of ``topic`` in a time series file, as (log time, ``decode``d
+    fields), in log time order: the summary checked (``read_summary``), every chunk read
+    checked against its CRC.  ``Damaged`` if anything fails."""
+    from mcap.reader import make_reader
+    with open(path, "rb") as fh:
+        read_summary(fh)
+        fh.seek(0)
+        try:
+            return [(m.log_time, decode(s, c, m.data)) for s, c, m in
+                    make_reader(fh, validate_crcs=True).iter_messages(topics=[topic])]
+        except _damage_types() as exc:
+            raise Damaged(_why(exc)) from None
 
 
 def decode(schema, channel, data: bytes) -> dict:
