@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
-"""MCAP time series cost (issue 14): size per run-hour, writing time per run-hour, what
-``run.timeseries_runs: all`` adds to a saved simulation at 10 s decimation (goal: under
-20 %), and the memory the writer holds per run until its summary.
+"""MCAP time series cost (issues 14 and 18): size per run-hour, writing time per run-hour,
+the writer's peak memory, the file's time order (log times out of order in file order, and
+how many chunks a player decompresses for one moment), what ``run.timeseries_runs: all``
+adds to a saved simulation at 10 s decimation (goal: under 20 %).
 
 Usage: .venv/bin/python benchmarks/timeseries_mcap.py [--runs 20] [--repeat 3] [--process]
-       [--skip-writer]
+       [--skip-writer] [--skip-saved]
 """
 
 from __future__ import annotations
@@ -71,25 +72,60 @@ def saved(runs: int, timeseries_runs: str, db: str) -> tuple[float, float]:
     return time.perf_counter() - t0, time.process_time() - c0
 
 
+def peak_bytes(path: Path, runs_data, mount) -> int:
+    """The writer's peak memory (tracemalloc: Python and numpy allocations) while it writes
+    ``runs_data`` as the simulation hands them over, one run at a time; the series
+    themselves, allocated before, are not counted."""
+    tracemalloc.start()
+    tracemalloc.reset_peak()
+    base = tracemalloc.get_traced_memory()[0]
+    write(path, runs_data, mount, "zstd")
+    peak = tracemalloc.get_traced_memory()[1] - base
+    tracemalloc.stop()
+    return peak
+
+
 def held_per_run(runs_data, mount) -> float:
-    """Bytes the writer still holds per run after many runs until the summary (channels,
-    chunk indexes), its open chunk closed before each count."""
+    """Bytes the writer keeps per run until the summary once every record is written: its
+    channels, their counts, its entries of the chunk index (one chunk here: 400 short
+    runs)."""
     from pads_models.db import timeseries
+    short = ({k: v[:20] for k, v in runs_data[0][0].items()},
+             {k: v[:2] for k, v in runs_data[0][1].items()})
     with tempfile.TemporaryDirectory() as d:
-        w = timeseries.TimeseriesWriter(Path(d) / "m.mcap", 0, 400, "bench", mount)
-        short = [({k: v[:20] for k, v in s.items()}, {k: v[:2] for k, v in u.items()})
-                 for s, u in runs_data[:1]]
-        w.add_run(0, *short[0])
-        w.writer._finish_chunk()
+        w = timeseries.TimeseriesWriter(Path(d) / "m.mcap", 0, 401, "bench", mount)
+        w.add_run(0, *short)
         tracemalloc.start()
         before = tracemalloc.take_snapshot()
         for j in range(1, 401):
-            w.add_run(j, *short[0])
-        w.writer._finish_chunk()
+            w.add_run(j, *short)
+        w._chunks()                         # every record written, none held
         after = tracemalloc.take_snapshot()
         tracemalloc.stop()
         w.close()
     return sum(s.size_diff for s in after.compare_to(before, "filename")) / 400
+
+
+def layout(path: Path) -> dict:
+    """The file as a player meets it: messages whose log time is below one before them in
+    the file, chunks, the mean number of chunks spanning a moment (what a player
+    decompresses to show it), and whether mcap's reader finds every message the summary
+    counts (CRCs checked)."""
+    from mcap.reader import make_reader
+    with open(path, "rb") as fh:
+        reader = make_reader(fh, validate_crcs=True)
+        summary = reader.get_summary()
+        latest, behind, n = 0, 0, 0
+        for _, _, m in reader.iter_messages(log_time_order=False):
+            behind += m.log_time < latest
+            latest = max(latest, m.log_time)
+            n += 1
+    spans = [(c.message_start_time, c.message_end_time) for c in summary.chunk_indexes]
+    lo, hi = min(a for a, _ in spans), max(b for _, b in spans)
+    moments = [lo + (hi - lo) * k // 200 for k in range(201)]
+    per_moment = statistics.mean(sum(a <= t <= b for a, b in spans) for t in moments)
+    return {"messages": n, "valid": n == summary.statistics.message_count,
+            "out_of_order": behind, "chunks": len(spans), "chunks_per_moment": per_moment}
 
 
 def main() -> None:
@@ -98,6 +134,7 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--process", action="store_true", help="also time whole processes")
     ap.add_argument("--skip-writer", action="store_true")
+    ap.add_argument("--skip-saved", action="store_true", help="no saved simulations")
     a = ap.parse_args()
     plan, runs_data, mount = series(a.runs)
     hours = plan.config.duration_s / 3600 * a.runs
@@ -112,9 +149,22 @@ def main() -> None:
             print(f"writer {comp:5s}: {path.stat().st_size / hours / 1e6:6.3f} MB per run-hour,"
                   f" {med / hours * 1e3:6.1f} ms per run-hour (median of {a.repeat}: "
                   f"{med:.3f} s for {hours:g} run-hours)")
-    if not a.skip_writer:
-        print(f"held by the writer per run until the summary: "
-              f"{held_per_run(runs_data, mount):,.0f} bytes")
+        if not a.skip_writer:
+            path = Path(d) / "layout.mcap"
+            peak = peak_bytes(path, runs_data, mount)
+            lay = layout(path)
+            from pads_models.db.timeseries import writer_memory_bytes
+            estimate = writer_memory_bytes(a.runs, n_t, len(runs_data[0][1]["t_s"]))
+            print(f"held by the writer per run until the summary: "
+                  f"{held_per_run(runs_data, mount):,.0f} bytes")
+            print(f"writer peak memory {peak / 2**20:.1f} MiB (estimate "
+                  f"{estimate / 2**20:.1f} MiB) for {a.runs} runs "
+                  f"({path.stat().st_size / 2**20:.1f} MiB file); {lay['messages']:,} messages"
+                  f" (all read back: {lay['valid']}), {lay['out_of_order']:,} with a log time "
+                  f"below one before them, {lay['chunks']} chunks, "
+                  f"{lay['chunks_per_moment']:.1f} chunks span a moment on average")
+    if a.skip_saved:
+        return
     with tempfile.TemporaryDirectory() as db:
         saved(a.runs, "0", db)                     # warm: imports, numba cache, matplotlib
         base, full = [], []

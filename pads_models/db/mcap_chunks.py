@@ -51,7 +51,8 @@ def message_record_start(data_length: int) -> bytes:
 
 
 class ChunkedWriter:
-    """``start``; ``register_schema`` / ``register_channel`` (ids from 1); ``add_records``;
+    """``start``; ``register_schema`` / ``register_channel`` (ids from 1); ``add_records``
+    (``finish_chunk`` closes the open chunk);
     ``add_metadata``; ``finish``.  Chunks of about ``chunk_size`` uncompressed bytes,
     compressed with ``compression`` ("zstd" or "lz4")."""
 
@@ -68,7 +69,7 @@ class ChunkedWriter:
         self.schemas: dict[int, Schema] = {}
         self.channels: dict[int, Channel] = {}
         self.counts: dict[int, int] = defaultdict(int)
-        self.chunk_indexes: list[ChunkIndex] = []
+        self.chunk_indexes: list[bytes] = []   # serialised: every run's channels in each
         self.metadata_indexes: list[MetadataIndex] = []
         self.message_count = 0
         self.start_time = self.end_time = None
@@ -122,7 +123,7 @@ class ChunkedWriter:
                 min(self.chunk_start, start_time)
             self.chunk_end = end_time if self.chunk_end is None else max(self.chunk_end, end_time)
         if self.chunk_length > self.chunk_size:
-            self._finish_chunk()
+            self.finish_chunk()
 
     def _append(self, data) -> None:
         self.parts.append(data)
@@ -134,7 +135,7 @@ class ChunkedWriter:
                                                    length=len(record), name=name))
         self.stream.write(record)
 
-    def _finish_chunk(self) -> None:
+    def finish_chunk(self) -> None:
         if not self.index:
             return
         data = b"".join(self.parts)
@@ -159,16 +160,16 @@ class ChunkedWriter:
             body = struct.pack("<HI", channel_id, len(pairs)) + pairs
             indexes += struct.pack("<BQ", Opcode.MESSAGE_INDEX, len(body)) + body
         self.stream.write(indexes)
-        self.chunk_indexes.append(ChunkIndex(
+        self.chunk_indexes.append(self._records(ChunkIndex(
             message_start_time=self.chunk_start, message_end_time=self.chunk_end,
             chunk_start_offset=chunk_offset, chunk_length=len(record),
             message_index_offsets=offsets, message_index_length=len(indexes),
             compression=self.compression, compressed_size=len(compressed),
-            uncompressed_size=len(data)))
+            uncompressed_size=len(data))))
         self._reset_chunk()
 
     def finish(self) -> None:
-        self._finish_chunk()
+        self.finish_chunk()
         self.stream.write(self._records(DataEnd(data_section_crc=0)))
         summary_start = self.stream.tell()
         groups = [(Opcode.SCHEMA, list(self.schemas.values())),
@@ -187,7 +188,7 @@ class ChunkedWriter:
         for opcode, records in groups:
             if not records:
                 continue
-            group = self._records(*records)
+            group = b"".join(r if isinstance(r, bytes) else self._records(r) for r in records)
             offsets.append(SummaryOffset(group_opcode=opcode,
                                          group_start=summary_start + len(summary),
                                          group_length=len(group)))

@@ -66,8 +66,11 @@ from pads_models.units import ARCSEC_PER_RAD
 DEG_PER_RAD = 180.0 / math.pi
 DEG_PER_HR_PER_RAD_PER_S = DEG_PER_RAD * 3600.0
 CHUNK_SIZE_BYTES = 4 * 2**20          # uncompressed MCAP chunk
-SERIES_PER_RUN_BYTES = 4096           # a run's channel records and chunk-index share, held
-                                      # until the summary: 2.4 kB measured (RESULTS-mcap.md)
+GROUP_BYTES = 4 * CHUNK_SIZE_BYTES    # runs' records held before they are spooled
+SERIES_PER_RUN_BYTES = 4096           # a run's channels and their counts, held until the
+                                      # summary (RESULTS-mcap.md)
+STEP_BYTES, UPDATE_BYTES = 800, 330   # a step's records (761 measured, a star tracked) and an
+                                      # update's (325)
 FOXGLOVE_SCHEMAS = Path(__file__).with_name("foxglove_schemas")
 # the orientation that turns a pose's +x onto +y (the boresight of the inner gimbal frame)
 _X_TO_Y = np.array([0.0, 0.0, math.sqrt(0.5), math.sqrt(0.5)])
@@ -373,11 +376,98 @@ def _varints(u: np.ndarray, length: int) -> np.ndarray:
 # --------------------------------------------------------------------------- the writer
 
 
+def writer_memory_bytes(runs: int, steps: int, updates: int) -> int:
+    """The writer's peak for ``runs`` series runs of ``steps`` decimated steps and
+    ``updates`` updates each: the runs held (a group, at most ``GROUP_BYTES`` and a run, and
+    their message arrays, a fifth more), a window merged into its chunk (the parts, the
+    chunk joined and compressed), a run being laid out, and until the summary, per run, its
+    channels and, per chunk, an index entry (10 bytes) for each of its six channels."""
+    if runs <= 0:
+        return 0
+    run_bytes = steps * STEP_BYTES + updates * UPDATE_BYTES
+    chunks = runs * run_bytes // CHUNK_SIZE_BYTES + 1
+    held = min(runs * run_bytes, GROUP_BYTES + run_bytes) * 6 // 5
+    return held + 3 * CHUNK_SIZE_BYTES + 2 * run_bytes + runs * (
+        SERIES_PER_RUN_BYTES + chunks * len(CHANNELS) * 10)
+
+
+class _Messages(NamedTuple):
+    """Message records in log time order: their bytes and, per message, its log time, its
+    start in ``data``, its length and its channel id."""
+
+    data: bytes
+    times: np.ndarray                 # uint64
+    starts: np.ndarray                # int64
+    lengths: np.ndarray               # int64
+    channels: np.ndarray              # uint16
+
+    def rows(self, lo: int, hi: int) -> _Messages:
+        return _Messages(self.data, self.times[lo:hi], self.starts[lo:hi],
+                         self.lengths[lo:hi], self.channels[lo:hi])
+
+    @classmethod
+    def unpack(cls, blob: bytes) -> _Messages:
+        """A piece of the spool (``_pack``)."""
+        n, size = struct.unpack_from("<QQ", blob)
+        at = 16 + size
+        times = np.frombuffer(blob, "<u8", n, at)
+        lengths = np.frombuffer(blob, "<u4", n, at + 8 * n).astype(np.int64)
+        channels = np.frombuffer(blob, "<u2", n, at + 12 * n)
+        return cls(memoryview(blob)[16:at], times, np.cumsum(lengths) - lengths, lengths,
+                   channels)
+
+
+def _pack(segments: list, times, lengths, channels) -> bytes:
+    """Merged records (``_merge``) as one piece of the spool: sizes, records, arrays."""
+    size = int(lengths.sum())
+    return b"".join([struct.pack("<QQ", len(times), size), *segments, times.tobytes(),
+                     lengths.astype("<u4").tobytes(), channels.astype("<u2").tobytes()])
+
+
+def _merge(parts: list[_Messages]) -> tuple[list, np.ndarray, np.ndarray, np.ndarray]:
+    """The messages of ``parts`` in log time order (at one time: in the order of the parts,
+    then their own): the records as slices of the parts' data, and per message its log
+    time, length and channel id."""
+    times = np.concatenate([m.times for m in parts])
+    order = np.argsort(times, kind="stable")
+    times = times[order]
+    part = np.repeat(np.arange(len(parts)), [len(m.times) for m in parts])[order]
+    starts = np.concatenate([m.starts for m in parts])[order]
+    lengths = np.concatenate([m.lengths for m in parts])[order]
+    channels = np.concatenate([m.channels for m in parts])[order]
+    # consecutive messages of one part that follow each other in its data: one slice
+    cut = np.flatnonzero((part[1:] != part[:-1])
+                         | (starts[1:] != starts[:-1] + lengths[:-1])) + 1
+    first, last = np.concatenate([[0], cut]), np.concatenate([cut, [len(times)]]) - 1
+    views = [memoryview(m.data) for m in parts]
+    segments = [views[k][a:b] for k, a, b in zip(
+        part[first].tolist(), starts[first].tolist(),
+        (starts[last] + lengths[last]).tolist(), strict=True)]
+    return segments, times, lengths, channels
+
+
+def _index(times, lengths, channels) -> dict:
+    """Per channel, the (log time, offset) pairs of messages laid out one after another."""
+    by_channel = np.argsort(channels, kind="stable")
+    ids, at = np.unique(channels[by_channel], return_index=True)
+    pairs = np.stack([times, (np.cumsum(lengths) - lengths).astype(np.uint64)], -1)
+    return dict(zip(ids.tolist(), np.split(pairs[by_channel], at[1:]), strict=True))
+
+
 class TimeseriesWriter:
     """An MCAP file written a run at a time (a simulation streams its Monte Carlo chunks):
     ``add_run`` with that run's decimated steps and updates (arrays (n_t, ...) and
     (n_updates, ...), SI units), then ``close``.  ``runs`` is how many runs will be added
-    (the first ones); ``C_tracker_from_pads`` the true tracker mount (3, 3)."""
+    (the first ones); ``C_tracker_from_pads`` the true tracker mount (3, 3).
+
+    The file is in log time order: each chunk holds a window of time of every run, its
+    messages interleaved by log time, so a player decompresses one chunk for a moment.  The
+    window is set by the first run (its bytes per second, times ``runs``, make a chunk of
+    about ``CHUNK_SIZE_BYTES``).  The runs' records are held until they make
+    ``GROUP_BYTES``; then, if more runs come, that group is cut into its windows, each
+    window's records merged in time order and kept, lz4-compressed, in an unnamed spool
+    file beside the file; at ``close`` each window's pieces (one per group) are merged into
+    its chunk.  Memory is bounded by a group and a window, not by the runs."""
 
     def __init__(self, path, epoch_unix_ns: int, runs: int, title: str,
                  C_tracker_from_pads=None, compression: str = "zstd"):
@@ -401,6 +491,12 @@ class TimeseriesWriter:
         self.epoch_unix_ns = epoch_unix_ns
         self.gimbal_basis = _gimbal_basis(np.eye(3) if C_tracker_from_pads is None
                                           else C_tracker_from_pads)
+        self.folder, self.runs = Path(path).parent, max(runs, 1)
+        self.window_ns: int | None = None
+        self.group: list[_Messages] = []            # runs held, in the order added
+        self.group_bytes = 0
+        self.spool = None                           # groups spooled: window -> pieces
+        self.pieces: dict[int, list[tuple[int, int]]] = {}
 
     def _stamps(self, t_s) -> np.ndarray:
         return (self.epoch_unix_ns + np.round(np.asarray(t_s, dtype=float) * 1e9)
@@ -448,7 +544,7 @@ class TimeseriesWriter:
     def _add(self, sources, kind, order, first, stamps, u_stamps, constants) -> None:
         """The records of ``sources`` (per step shape, then the updates; step k is row
         ``k' - first[kind[k]]`` of source ``kind[k]``, k' its place in ``order``) in time
-        order (an update after the step of its time), and their message indexes."""
+        order (an update after the step of its time), held as the run's ``_Messages``."""
         n_t = len(stamps)
         if not sources:
             return
@@ -482,14 +578,83 @@ class TimeseriesWriter:
         for s, (layout, _, _) in enumerate(sources):
             for channel, at in layout.marks:
                 offset[s, CHANNELS.index(channel)] = at
-        index = {}
+        parts = []                        # (log time, start, channel id) of every message
         for c, channel in enumerate(CHANNELS):
             at = offset[src, c]
             held = at >= 0
             if held.any():
-                index[constants[f"channel.{channel}"]] = np.stack(
-                    [times[held], (start + at)[held].astype(np.uint64)], -1)
-        self.writer.add_records(segments, index, int(times.min()), int(times.max()))
+                parts.append((times[held], (start + at)[held],
+                              np.full(int(held.sum()), constants[f"channel.{channel}"],
+                                      np.uint16)))
+        msg_times, msg_starts, channels = (np.concatenate(x) for x in zip(*parts, strict=True))
+        in_file = np.argsort(msg_starts, kind="stable")
+        data = b"".join(segments)
+        msg_starts = msg_starts[in_file]
+        self._hold(_Messages(data, msg_times[in_file].astype(np.uint64), msg_starts,
+                             np.diff(msg_starts, append=len(data)), channels[in_file]))
+
+    def _windows(self, m: _Messages) -> np.ndarray:
+        """The window of each message of ``m``, the first run's setting it."""
+        if self.window_ns is None:
+            span = int(m.times[-1]) - int(m.times[0])
+            self.window_ns = max(1, int(CHUNK_SIZE_BYTES * span / (len(m.data) * self.runs))) \
+                if span else 2**62
+        return (m.times.astype(np.int64) - self.epoch_unix_ns) // self.window_ns
+
+    def _hold(self, m: _Messages) -> None:
+        self._windows(m)
+        self.group.append(m)
+        self.group_bytes += len(m.data)
+        if self.group_bytes >= GROUP_BYTES:
+            self._spool_group()
+
+    def _group_windows(self):
+        """(window, the group's messages in it: a part per run) in window order; the group
+        emptied."""
+        group, self.group, self.group_bytes = self.group, [], 0
+        if not group:
+            return
+        windows = [self._windows(m) for m in group]
+        every = np.unique(np.concatenate(windows))
+        bounds = [np.searchsorted(w, np.append(every, every[-1] + 1)).tolist() for w in windows]
+        for k, w in enumerate(every.tolist()):
+            yield w, [m.rows(b[k], b[k + 1]) for m, b in zip(group, bounds, strict=True)
+                      if b[k + 1] > b[k]]
+
+    def _spool_group(self) -> None:
+        """The group's windows, each merged, appended to the spool."""
+        import tempfile
+
+        import lz4.frame
+        if self.spool is None:
+            self.spool = tempfile.TemporaryFile(dir=self.folder, prefix=".timeseries-")
+        for w, parts in self._group_windows():
+            blob = lz4.frame.compress(_pack(*_merge(parts)))
+            self.pieces.setdefault(w, []).append((self.spool.tell(), len(blob)))
+            self.spool.write(blob)
+
+    def _spooled_windows(self):
+        """(window, its pieces read back from the spool) in window order."""
+        import lz4.frame
+        pieces, self.pieces = self.pieces, {}
+        for w in sorted(pieces):
+            parts = []
+            for at, size in pieces[w]:
+                self.spool.seek(at)
+                parts.append(_Messages.unpack(lz4.frame.decompress(self.spool.read(size))))
+            yield w, parts
+
+    def _chunks(self) -> None:
+        """Every window as one chunk: from the group held or, if groups were spooled, from
+        their pieces (the group held spooled too)."""
+        if self.spool is not None and self.group:
+            self._spool_group()
+        windows = self._group_windows() if self.spool is None else self._spooled_windows()
+        for _, parts in windows:
+            segments, times, lengths, channels = _merge(parts)
+            self.writer.add_records(segments, _index(times, lengths, channels),
+                                    int(times[0]), int(times[-1]))
+            self.writer.finish_chunk()
 
     def _step_values(self, steps: dict, t: np.ndarray, stamps: np.ndarray) -> dict:
         q = _frame_quaternions(steps["p_true"], steps["p_hat"], steps["eps_o_rad"],
@@ -526,9 +691,14 @@ class TimeseriesWriter:
 
     def close(self) -> None:
         if self.stream is not None:
-            self.writer.finish()
-            self.stream.close()
-            self.stream = None
+            try:
+                self._chunks()
+                self.writer.finish()
+            finally:
+                self.stream.close()
+                self.stream = None
+                if self.spool is not None:
+                    self.spool.close()
 
 
 # --------------------------------------------------------------------------- reading

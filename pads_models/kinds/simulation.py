@@ -262,17 +262,17 @@ def memory_needed_bytes(config, run, workers: int) -> int:
     sqrt(trace) after it, for the percentiles), a dozen per-run numbers and the Parquet
     writers' share (4 KiB in all: 4.2 KiB per 2-hour run measured from 20,000 to 100,000
     runs, benchmarks/RESULTS-memory.md); the Figure 3-2 sample of PLOT_RUNS runs; the MCAP
-    time series (streamed: per series run, its channel records and its share of the chunk
-    index, kept for the file's summary; the writer's chunk buffers and one run's messages;
-    the series runs of a chunk in flight, a copy of their steps and updates); the chunks in
-    flight (a chunk's Level-1 arrays and its results, two per worker); the environment."""
-    from pads_models.db.timeseries import CHUNK_SIZE_BYTES, SERIES_PER_RUN_BYTES
+    time series (``timeseries.writer_memory_bytes``: the runs' records until they are
+    spooled, a window's chunk, per series run its channels and chunk-index entries, kept
+    for the file's summary; the series runs of a chunk in flight, a copy of their steps and
+    updates); the chunks in flight (a chunk's Level-1 arrays and its results, two per
+    worker); the environment."""
+    from pads_models.db.timeseries import writer_memory_bytes
     n_dec = int(config.n_updates * config.steps_per_update / config.decimation_steps) + 1
     per_run = config.n_updates * 16 + 4096
     sample = min(PLOT_RUNS, run.runs) * n_dec * 8
     n_series = series_runs(run)
-    series = n_series * SERIES_PER_RUN_BYTES + (n_series > 0) * (
-        3 * CHUNK_SIZE_BYTES + n_dec * 5 * 512 + config.n_updates * 1024)
+    series = writer_memory_bytes(n_series, n_dec, config.n_updates)
     chunk = min(run.chunk_runs, run.runs) * ((config.steps_per_update + 1) * 48 * 8
                                              + config.n_updates * 49 * 8 + n_dec * 24 * 8) \
         + min(run.chunk_runs, n_series) * (n_dec * 24 * 8 + config.n_updates * 55 * 8)
