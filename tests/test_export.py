@@ -400,7 +400,7 @@ def test_bad_input(db, tmp_path):
     refused(db, tmp_path, db.budget, "--format", "aem", "-o", out,
             message="a budget run holds no attitude")
     refused(db, tmp_path, db.sim, "-o", str(tmp_path / "missing" / "x.aem"),
-            message="does not exist")
+            message="no such folder")
     refused(db, tmp_path, db.sim, "-o", str(tmp_path), message="is a folder")
     run_folder = db.db / "runs" / db.sim
     refused(db, run_folder, db.sim, "--format", "parquet", "--table", "runs", "--force", "-o",

@@ -85,8 +85,6 @@ def command(study_file, orbit, altitude_km, tle_file, catalog_source, mag_limit,
                            mag_system, sky_source, start, duration, step, select, overrides)
     if catalog_out is not None and select is None:
         raise PadsError("--catalog-out needs --select-catalog")
-    if catalog_out is not None and not Path(catalog_out).resolve().parent.is_dir():
-        raise PadsError(f"--catalog-out {catalog_out}: no such folder")
     if catalog_out is not None:
         check_output(catalog_out, force=True, db=resolve_db(db))
     if study.sweep is not None and catalog_out is not None:

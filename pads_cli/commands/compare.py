@@ -6,7 +6,7 @@ from __future__ import annotations
 import click
 
 from pads_models.db.compare import brief, compare_documents
-from pads_models.db.outputs import replacing
+from pads_models.db.outputs import check_output, replacing
 from pads_models.db.store import find_run, resolve_db
 from pads_models.errors import PadsError
 from pads_models.render.tables import text_table
@@ -57,16 +57,17 @@ def command(run_ids, show_all, plot_path, no_plot, db, fmt):
     if len(kinds) > 1:
         raise PadsError(f"compare takes runs of one kind (or a budget and a covariance "
                         f"run); these are {' and '.join(kinds)} runs")
+    plot_file = None
+    if not no_plot and kinds[0] in KINDS:
+        plot_file = plot_path or f"compare-{entries[0].run_id}.png"
+        _check_plot(plot_file, database)
     docs = [e.read_json("result.json") for e in entries]
     headline = tuple(k for e in entries for k in flatten(e.manifest.get("summary") or {}))
     metrics = compare_documents([{**(e.manifest.get("summary") or {}), **d}
                                  for e, d in zip(entries, docs, strict=True)], show_all,
                                 headline)
     study_rows = compare_documents([e.study_document() for e in entries])
-    plot_file = None
-    if not no_plot and kinds[0] in KINDS:
-        plot_file = plot_path or f"compare-{entries[0].run_id}.png"
-        _check_plot_format(plot_file)
+    if plot_file:
         with replacing(plot_file, force=True, db=database) as tmp:
             KINDS[kinds[0]].overlay(entries, str(tmp))
     doc = {"runs": [e.run_id for e in entries], "kinds": kinds,
@@ -104,11 +105,13 @@ def command(run_ids, show_all, plot_path, no_plot, db, fmt):
         click.echo(f"overlay plot: {plot_file}", err=True)
 
 
-def _check_plot_format(path: str) -> None:
-    """The overlay's format is its file's suffix: one matplotlib writes, or none (PNG)."""
+def _check_plot(path: str, database) -> None:
+    """The overlay's file may be written (``check_output``; replaced if it is a regular
+    file) and its suffix, its format, is one matplotlib writes (or none: PNG)."""
     from pathlib import Path
 
     from matplotlib.backend_bases import FigureCanvasBase
+    check_output(path, force=True, db=database)
     suffix = Path(path).suffix[1:].lower()
     known = FigureCanvasBase.get_supported_filetypes()
     if suffix and suffix not in known:

@@ -122,7 +122,7 @@ def check_output(output, *, force: bool = False, db=None) -> Path:
         _limits(path)
         parent = path.parent
         if not parent.is_dir():
-            raise PadsError(f"{shown(path)}: the folder {shown(parent)} does not exist")
+            raise PadsError(f"{shown(path)}: no such folder {shown(parent)}")
         if _inside(parent.resolve(), db):
             raise PadsError(f"{shown(path)}: inside the study database {shown(db)}; write "
                             "it elsewhere")
