@@ -16,8 +16,11 @@ import stat
 import numpy as np
 import pytest
 
+from . import test_hostile
 from .conftest import ROOT
-from .test_hostile import filled, one_line_error, tree_digest, world  # noqa: F401
+from .test_hostile import one_line_error, tree_digest
+
+filled, world = test_hostile.filled, test_hostile.world        # the shared fixtures
 
 
 def sim_id(world) -> str:
