@@ -35,15 +35,16 @@ def series(runs: int):
     return plan, runs_data, true_tracker_mount(plan.config.tracker)
 
 
-def write(path: Path, runs_data, mount, compression: str) -> float:
+def write(path: Path, runs_data, mount, compression: str) -> tuple[float, float]:
+    """Seconds to write the file: wall clock and CPU time of the process."""
     from pads_models.db import timeseries
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     w = timeseries.TimeseriesWriter(path, 946_728_000 * 10**9, len(runs_data), "bench", mount,
                                     compression)
     for j, (steps, updates) in enumerate(runs_data):
         w.add_run(j, steps, updates)
     w.close()
-    return time.perf_counter() - t0
+    return time.perf_counter() - t0, time.process_time() - c0
 
 
 def process(variants: list[list[str]], repeat: int) -> list[list[float]]:
@@ -145,10 +146,12 @@ def main() -> None:
         for comp in () if a.skip_writer else ("zstd", "lz4"):
             path = Path(d) / f"{comp}.mcap"
             times = [write(path, runs_data, mount, comp) for _ in range(a.repeat)]
-            med = statistics.median(times)
+            med = statistics.median(t for t, _ in times)
+            cpu = statistics.median(c for _, c in times)
             print(f"writer {comp:5s}: {path.stat().st_size / hours / 1e6:6.3f} MB per run-hour,"
                   f" {med / hours * 1e3:6.1f} ms per run-hour (median of {a.repeat}: "
-                  f"{med:.3f} s for {hours:g} run-hours)")
+                  f"{med:.3f} s for {hours:g} run-hours; CPU time {cpu / hours * 1e3:.1f} ms "
+                  f"per run-hour, min {min(c for _, c in times) / hours * 1e3:.1f})")
         if not a.skip_writer:
             path = Path(d) / "layout.mcap"
             peak = peak_bytes(path, runs_data, mount)

@@ -376,6 +376,11 @@ def test_timeseries_runs_refuses_other_words(pads):
 
 
 def test_the_lean_writer_makes_a_valid_indexed_file(written):
+    path, _ = written
+    _valid_indexed_file(path / "timeseries.mcap")
+
+
+def _valid_indexed_file(file):
     """What Foxglove relies on beyond what mcap's SeekingReader checks: every record and
     CRC (StreamReader with validate_crcs), the summary CRC, and message indexes whose
     offsets land on the messages they name."""
@@ -388,16 +393,15 @@ def test_the_lean_writer_makes_a_valid_indexed_file(written):
     from mcap.reader import make_reader
     from mcap.records import Chunk, Footer, Message, MessageIndex
     from mcap.stream_reader import StreamReader, breakup_chunk
-    path, _ = written
-    data = (path / "timeseries.mcap").read_bytes()
-    with open(path / "timeseries.mcap", "rb") as fh:
+    data = file.read_bytes()
+    with open(file, "rb") as fh:
         records = list(StreamReader(fh, validate_crcs=True, emit_chunks=True).records)
     [footer] = [r for r in records if isinstance(r, Footer)]
     summary = data[footer.summary_start:len(data) - 8 - 9 - 20]
     crc = zlib.crc32(struct.pack("<BQQQ", 0x02, 20, footer.summary_start,
                                  footer.summary_offset_start), zlib.crc32(summary))
     assert crc == footer.summary_crc
-    with open(path / "timeseries.mcap", "rb") as fh:
+    with open(file, "rb") as fh:
         reader = make_reader(fh, validate_crcs=True)
         summary = reader.get_summary()
         assert sum(1 for _ in reader.iter_messages()) == summary.statistics.message_count
@@ -419,6 +423,57 @@ def test_the_lean_writer_makes_a_valid_indexed_file(written):
                 (n,) = struct.unpack_from("<Q", raw, at + 1)
                 m = Message.read(ReadDataStream(io.BytesIO(raw[at + 9:at + 9 + n])), n)
                 assert m.channel_id == channel_id and m.log_time == log_time
+
+
+def test_a_chunk_index_is_laid_out_as_mcap_writes_it():
+    from mcap.data_stream import RecordBuilder
+    from mcap.records import ChunkIndex
+
+    from pads_models.db.mcap_chunks import chunk_index_record
+    ids, at = np.array([1, 5, 900], np.uint16), np.array([100, 2**40, 7], np.uint64)
+    b = RecordBuilder()
+    ChunkIndex(message_start_time=3, message_end_time=2**60, chunk_start_offset=11,
+               chunk_length=99, message_index_offsets=dict(zip(ids.tolist(), at.tolist(),
+                                                               strict=True)),
+               message_index_length=55, compression="zstd", compressed_size=8,
+               uncompressed_size=77).write(b)
+    assert b.end() == chunk_index_record(3, 2**60, 11, 99, ids, at, 55, "zstd", 8, 77)
+
+
+def test_chunks_are_windows_of_time_of_every_run(written, tmp_path, monkeypatch):
+    """A player decompresses one chunk for a moment: log times never go back across the
+    file (in file order), each chunk's times follow the last's, every run is in every
+    chunk; runs spooled by window (a group per run here) give the same bytes as runs held
+    in memory, and no spool file is left."""
+    from mcap.reader import make_reader
+    _, res = written
+    runs = [({k: np.array(v[j]) for k, v in res.steps.items()},
+             {k: np.array(v[j]) for k, v in res.updates.items()}) for j in range(RUNS)]
+    monkeypatch.setattr(timeseries, "CHUNK_SIZE_BYTES", 64 * 1024)   # several chunks
+    files = []
+    for group in (2**40, 1):                    # held in memory; spooled after each run
+        monkeypatch.setattr(timeseries, "GROUP_BYTES", group)
+        files.append(tmp_path / f"group_{group}.mcap")
+        w = timeseries.TimeseriesWriter(files[-1], 10**18, RUNS, "t", np.eye(3))
+        for j, (steps, updates) in enumerate(runs):
+            w.add_run(j, steps, updates)
+        assert (w.spool is not None) == (group == 1)
+        w.close()
+    assert files[0].read_bytes() == files[1].read_bytes()
+    assert sorted(tmp_path.iterdir()) == sorted(files)
+    _valid_indexed_file(files[1])
+    with open(files[1], "rb") as fh:
+        reader = make_reader(fh, validate_crcs=True)
+        summary = reader.get_summary()
+        log = [m.log_time for _, _, m in reader.iter_messages(log_time_order=False)]
+    assert len(log) == summary.statistics.message_count and np.all(np.diff(log) >= 0)
+    chunks = sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)
+    assert len(chunks) >= 4
+    assert all(a.message_end_time <= b.message_start_time
+               for a, b in zip(chunks, chunks[1:], strict=False))
+    attitude = {c.id for c in summary.channels.values() if c.topic.endswith("/attitude")}
+    assert len(attitude) == RUNS and all(attitude <= set(c.message_index_offsets)
+                                         for c in chunks)
 
 
 def test_the_shipped_foxglove_layout_names_what_the_file_holds(written):

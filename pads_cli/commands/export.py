@@ -39,7 +39,9 @@ Examples:
                    "frame bias; ICRF: the GCRS axes as simulated).")
 @click.option("--aem-version", "version", type=click.Choice(AEM_VERSIONS), default="1.0",
               show_default=True, help="AEM: 1.0 (CCSDS 504.0-B-1, with ATTITUDE_DIR and "
-                                      "QUATERNION_TYPE) or 2.0 (504.0-B-2).")
+                                      "QUATERNION_TYPE) or 2.0 (504.0-B-2).  A reader of "
+                                      "version 2.0 only refuses the default 1.0: give it "
+                                      "2.0 (and a reader of 1.0 only, 1.0).")
 @click.option("--object-name", metavar="NAME",
               help="AEM: OBJECT_NAME, the spacecraft [default: the study's name].")
 @click.option("--object-id", metavar="ID", default="UNKNOWN", show_default=True,
@@ -48,8 +50,11 @@ Examples:
               help="AEM: ORIGINATOR, the agency or operator creating the message.")
 @click.option("--table", metavar="NAME",
               help="csv, parquet: the run's table (pads query --tables lists them).")
-@click.option("-o", "--output", required=True, metavar="FILE", help="The file to write.")
-@click.option("--force", is_flag=True, help="Replace FILE if it exists.")
+@click.option("-o", "--output", required=True, metavar="FILE",
+              help="The file to write (its folder must exist; never inside the study "
+                   "database).")
+@click.option("--force", is_flag=True, help="Replace FILE if it is a regular file (a link, "
+                                             "a device or a FIFO is never replaced).")
 @db_option()
 def command(run_id, fmt, which, mc_run, frame, version, object_name, object_id, originator,
             table, output, force, db):

@@ -19,7 +19,10 @@ The attitude comes from the run's time series (``timeseries.mcap``, the first
 ``run.timeseries_runs`` Monte Carlo runs, one sample per ``run.decimation``): the truth or
 the flight software's estimate.  Times are UTC: the MCAP log times are the study's epoch
 plus the simulated time, so a leap second inside the span is not shown as 23:59:60.
-Every file is written whole or not at all (a temporary file beside it, then renamed).
+The attitude read back is checked (``_check_attitude``: unit quaternions at increasing
+times) and every header and metadata value is one printable line (``_line``), so nothing
+stored can add a keyword.  Every file is written by ``pads_models.db.outputs``: whole or not
+at all, never inside the database, never over anything but a regular file.
 """
 
 from __future__ import annotations
@@ -123,7 +126,7 @@ def entry_attitude(entry: RunEntry, run: int = 0, which: str = "truth") -> Attit
         p = [body[_FIELD[which]] for _, body in stored]
     except (KeyError, TypeError, ValueError) as exc:   # a JSON message of other fields
         raise PadsError(f"{entry.run_id}: timeseries.mcap cannot be read (an attitude "
-                        f"message without {exc})") from None
+                        f"message without a field or a number: {exc})") from None
     note = ""
     failed = _failure(entry, run)
     if failed:

@@ -2,16 +2,18 @@
 
 The ``mcap`` package's ``Writer`` spends about 30 microseconds of Python per message
 (a record object, a record builder, per-field struct calls), which made the time series of
-``run.timeseries_runs: all`` cost several times the simulation itself.  This writer takes a
-run's message records already laid out (``pads_models.db.timeseries`` builds them with numpy,
-from ``message_record_start``) with their message indexes as numpy arrays, and appends them
-to the open chunk; every other record (header, schemas, channels, chunk, indexes, statistics,
-summary offsets, footer) is serialised by the ``mcap`` package's own record classes, in the
-order and with the CRCs its ``Writer`` uses: magic, header, data section (metadata; chunks
-holding the schema and channel records before their first message, each chunk followed by
-its message indexes), data end, summary (schemas, channels, statistics, chunk indexes,
-metadata indexes), summary offsets, footer, magic.  Files are read back by ``mcap.reader``
-in the tests.
+``run.timeseries_runs: all`` cost several times the simulation itself.  This writer takes
+message records already laid out (``pads_models.db.timeseries`` builds them with numpy, from
+``message_record_start``) with their log times, offsets and channels as numpy arrays, and
+appends them to the open chunk.  The message indexes and chunk indexes, which name every
+series run's channels in every chunk, are laid out with numpy (``chunk_index_record`` as
+``mcap.records.ChunkIndex`` writes it); every other record (header, schemas, channels, chunk,
+statistics, summary offsets, footer) is serialised by the ``mcap`` package's own record
+classes, in the order and with the CRCs its ``Writer`` uses: magic, header, data section
+(metadata; chunks holding the schema and channel records before their first message, each
+chunk followed by its message indexes), data end, summary (schemas, channels, statistics,
+chunk indexes, metadata indexes), summary offsets, footer, magic.  Files are read back by
+``mcap.reader`` in the tests.
 """
 
 from __future__ import annotations
@@ -27,7 +29,6 @@ from mcap.opcode import Opcode
 from mcap.records import (
     Channel,
     Chunk,
-    ChunkIndex,
     DataEnd,
     Footer,
     Header,
@@ -48,6 +49,22 @@ def message_record_start(data_length: int) -> bytes:
     its channel id (uint16), sequence (uint32), log and publish times (uint64) and the data,
     little-endian."""
     return struct.pack("<BQ", Opcode.MESSAGE, _MESSAGE_FIXED + data_length)
+
+
+def chunk_index_record(start_time: int, end_time: int, offset: int, length: int, ids, at,
+                       index_length: int, compression: str, compressed_size: int,
+                       uncompressed_size: int) -> bytes:
+    """A ChunkIndex record as ``mcap.records.ChunkIndex.write`` lays it out, its map of the
+    message index offsets (``ids`` -> ``at``: every channel of the chunk, so every series
+    run) packed with numpy rather than an entry at a time."""
+    entries = np.empty(len(ids), np.dtype([("id", "<u2"), ("offset", "<u8")]))
+    entries["id"], entries["offset"] = ids, at
+    name = compression.encode()
+    body = b"".join([struct.pack("<QQQQI", start_time, end_time, offset, length,
+                                 entries.nbytes), entries.tobytes(),
+                     struct.pack("<QI", index_length, len(name)), name,
+                     struct.pack("<QQ", compressed_size, uncompressed_size)])
+    return struct.pack("<BQ", Opcode.CHUNK_INDEX, len(body)) + body
 
 
 class ChunkedWriter:
@@ -78,7 +95,7 @@ class ChunkedWriter:
     def _reset_chunk(self) -> None:
         self.parts: list = []                # the open chunk's records, joined when it closes
         self.chunk_length = 0
-        self.index: dict[int, list] = {}     # channel -> arrays (n, 2) of (log time, offset)
+        self.messages: list = []             # (log times, offsets, channel ids) arrays
         self.chunk_start = self.chunk_end = None
 
     def _records(self, *records) -> bytes:
@@ -103,25 +120,21 @@ class ChunkedWriter:
         self._append(self._records(channel))
         return channel.id
 
-    def add_records(self, segments: list, index: dict[int, np.ndarray], start_time: int,
-                    end_time: int) -> None:
+    def add_records(self, segments: list, times: np.ndarray, offsets: np.ndarray,
+                    channels: np.ndarray) -> None:
         """Message records already laid out (``message_record_start``, channel, sequence, log
         and publish times, data), ``segments`` of bytes-like objects written in this order;
-        per channel the (log time, offset from the first segment's start) pairs of its
-        messages, uint64 (n, 2) in file order (their offsets moved into the chunk in place);
-        their first and last log times.  The segments are held, not copied, until the chunk
-        closes: after them, once it holds more than ``chunk_size`` bytes."""
+        per message, in file order, its log time, its offset from the first segment's start
+        (uint64) and its channel id (uint16).  The segments are held, not copied, until the
+        chunk closes: after them, once it holds more than ``chunk_size`` bytes."""
         base = np.uint64(self.chunk_length)
         for segment in segments:
             self._append(segment)
-        for channel_id, pairs in index.items():
-            pairs[:, 1] += base
-            self.index.setdefault(channel_id, []).append(pairs)
-            self.counts[channel_id] += len(pairs)
-        if index:
-            self.chunk_start = start_time if self.chunk_start is None else \
-                min(self.chunk_start, start_time)
-            self.chunk_end = end_time if self.chunk_end is None else max(self.chunk_end, end_time)
+        if len(times):
+            self.messages.append((times, offsets + base, channels))
+            start, end = int(times.min()), int(times.max())
+            self.chunk_start = start if self.chunk_start is None else min(self.chunk_start, start)
+            self.chunk_end = end if self.chunk_end is None else max(self.chunk_end, end)
         if self.chunk_length > self.chunk_size:
             self.finish_chunk()
 
@@ -136,12 +149,15 @@ class ChunkedWriter:
         self.stream.write(record)
 
     def finish_chunk(self) -> None:
-        if not self.index:
+        """Write the open chunk (if it holds a message) and its message indexes, one per
+        channel, in channel order."""
+        if not self.messages:
             return
         data = b"".join(self.parts)
         compressed = self._compress(data)
-        n = sum(len(a) for v in self.index.values() for a in v)
-        self.message_count += n
+        times, offsets, channels = (np.concatenate(x) for x in zip(*self.messages,
+                                                                    strict=True))
+        self.message_count += len(times)
         self.start_time = self.chunk_start if self.start_time is None else \
             min(self.start_time, self.chunk_start)
         self.end_time = self.chunk_end if self.end_time is None else \
@@ -153,19 +169,28 @@ class ChunkedWriter:
                                      uncompressed_size=len(data)))
         chunk_offset = self.stream.tell()
         self.stream.write(record)
-        offsets, indexes = {}, bytearray()
-        for channel_id, parts in self.index.items():
-            offsets[channel_id] = chunk_offset + len(record) + len(indexes)
-            pairs = np.concatenate(parts).tobytes()           # (log time, offset) pairs
-            body = struct.pack("<HI", channel_id, len(pairs)) + pairs
-            indexes += struct.pack("<BQ", Opcode.MESSAGE_INDEX, len(body)) + body
+        by_channel = np.argsort(channels, kind="stable")      # file order within a channel
+        pairs = np.stack([times, offsets], -1).astype("<u8")[by_channel].tobytes()
+        ids, first, counts = np.unique(channels[by_channel], return_index=True,
+                                       return_counts=True)
+        # a message index per channel: opcode, length, channel id, its pairs' bytes, pairs
+        heads = np.zeros(len(ids), np.dtype([("op", "u1"), ("length", "<u8"),
+                                             ("channel", "<u2"), ("bytes", "<u4")]))
+        heads["op"], heads["channel"], heads["bytes"] = Opcode.MESSAGE_INDEX, ids, counts * 16
+        heads["length"] = 2 + 4 + counts * 16
+        sizes = heads.itemsize + counts * 16
+        at = chunk_offset + len(record) + np.cumsum(sizes) - sizes
+        head_bytes = heads.tobytes()
+        indexes = b"".join(part for k, (a, n) in enumerate(zip(first.tolist(), counts.tolist(),
+                                                                strict=True))
+                           for part in (head_bytes[k * heads.itemsize:(k + 1) * heads.itemsize],
+                                        pairs[a * 16:(a + n) * 16]))
         self.stream.write(indexes)
-        self.chunk_indexes.append(self._records(ChunkIndex(
-            message_start_time=self.chunk_start, message_end_time=self.chunk_end,
-            chunk_start_offset=chunk_offset, chunk_length=len(record),
-            message_index_offsets=offsets, message_index_length=len(indexes),
-            compression=self.compression, compressed_size=len(compressed),
-            uncompressed_size=len(data))))
+        for channel_id, n in zip(ids.tolist(), counts.tolist(), strict=True):
+            self.counts[channel_id] += n
+        self.chunk_indexes.append(chunk_index_record(
+            self.chunk_start, self.chunk_end, chunk_offset, len(record), ids, at, len(indexes),
+            self.compression, len(compressed), len(data)))
         self._reset_chunk()
 
     def finish(self) -> None:

@@ -92,8 +92,8 @@ def _inside(folder: Path, db) -> bool:
 
 def _writable(folder: Path, path: Path) -> None:
     if os.statvfs(folder).f_flag & os.ST_RDONLY:
-        raise EnvironmentRefused(f"{shown(path)}: cannot write: {folder} is on a read-only "
-                                 "file system")
+        raise EnvironmentRefused(f"{shown(path)}: cannot write: {shown(folder)} is on a "
+                                 "read-only file system")
     if not os.access(folder, os.W_OK | os.X_OK):
         raise EnvironmentRefused(f"{shown(path)}: cannot write in {shown(folder)}: "
                                  "permission denied")

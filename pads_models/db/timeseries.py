@@ -67,6 +67,7 @@ DEG_PER_RAD = 180.0 / math.pi
 DEG_PER_HR_PER_RAD_PER_S = DEG_PER_RAD * 3600.0
 CHUNK_SIZE_BYTES = 4 * 2**20          # uncompressed MCAP chunk
 GROUP_BYTES = 4 * CHUNK_SIZE_BYTES    # runs' records held before they are spooled
+SPOOL_ZSTD_LEVEL = -20                # the spool's: 1.8 GB/s for 54 % (RESULTS-mcap.md)
 SERIES_PER_RUN_BYTES = 4096           # a run's channels and their counts, held until the
                                       # summary (RESULTS-mcap.md)
 STEP_BYTES, UPDATE_BYTES = 800, 330   # a step's records (761 measured, a star tracked) and an
@@ -446,14 +447,6 @@ def _merge(parts: list[_Messages]) -> tuple[list, np.ndarray, np.ndarray, np.nda
     return segments, times, lengths, channels
 
 
-def _index(times, lengths, channels) -> dict:
-    """Per channel, the (log time, offset) pairs of messages laid out one after another."""
-    by_channel = np.argsort(channels, kind="stable")
-    ids, at = np.unique(channels[by_channel], return_index=True)
-    pairs = np.stack([times, (np.cumsum(lengths) - lengths).astype(np.uint64)], -1)
-    return dict(zip(ids.tolist(), np.split(pairs[by_channel], at[1:]), strict=True))
-
-
 class TimeseriesWriter:
     """An MCAP file written a run at a time (a simulation streams its Monte Carlo chunks):
     ``add_run`` with that run's decimated steps and updates (arrays (n_t, ...) and
@@ -465,7 +458,7 @@ class TimeseriesWriter:
     window is set by the first run (its bytes per second, times ``runs``, make a chunk of
     about ``CHUNK_SIZE_BYTES``).  The runs' records are held until they make
     ``GROUP_BYTES``; then, if more runs come, that group is cut into its windows, each
-    window's records merged in time order and kept, lz4-compressed, in an unnamed spool
+    window's records merged in time order and kept, zstd-compressed (fast), in an unnamed spool
     file beside the file; at ``close`` each window's pieces (one per group) are merged into
     its chunk.  Memory is bounded by a group and a window, not by the runs."""
 
@@ -625,23 +618,25 @@ class TimeseriesWriter:
         """The group's windows, each merged, appended to the spool."""
         import tempfile
 
-        import lz4.frame
+        import zstandard
         if self.spool is None:
             self.spool = tempfile.TemporaryFile(dir=self.folder, prefix=".timeseries-")
+        compress = zstandard.ZstdCompressor(level=SPOOL_ZSTD_LEVEL).compress
         for w, parts in self._group_windows():
-            blob = lz4.frame.compress(_pack(*_merge(parts)))
+            blob = compress(_pack(*_merge(parts)))
             self.pieces.setdefault(w, []).append((self.spool.tell(), len(blob)))
             self.spool.write(blob)
 
     def _spooled_windows(self):
         """(window, its pieces read back from the spool) in window order."""
-        import lz4.frame
+        import zstandard
+        decompress = zstandard.ZstdDecompressor().decompress
         pieces, self.pieces = self.pieces, {}
         for w in sorted(pieces):
             parts = []
             for at, size in pieces[w]:
                 self.spool.seek(at)
-                parts.append(_Messages.unpack(lz4.frame.decompress(self.spool.read(size))))
+                parts.append(_Messages.unpack(decompress(self.spool.read(size))))
             yield w, parts
 
     def _chunks(self) -> None:
@@ -652,8 +647,8 @@ class TimeseriesWriter:
         windows = self._group_windows() if self.spool is None else self._spooled_windows()
         for _, parts in windows:
             segments, times, lengths, channels = _merge(parts)
-            self.writer.add_records(segments, _index(times, lengths, channels),
-                                    int(times[0]), int(times[-1]))
+            offsets = (np.cumsum(lengths) - lengths).astype(np.uint64)
+            self.writer.add_records(segments, times, offsets, channels)
             self.writer.finish_chunk()
 
     def _step_values(self, steps: dict, t: np.ndarray, stamps: np.ndarray) -> dict:
