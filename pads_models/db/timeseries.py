@@ -40,10 +40,12 @@ lengths of its timestamp), so the records of a run are laid out shape by shape w
 (``_Layout``: constant bytes, the MCAP record headers included, and numpy fields filled per
 row), then concatenated in time order.  The encoding is the canonical one (proto3: packed
 repeated fields; a zero translation is an empty Vector3), except that numbers equal to zero
-are written rather than left out, which every reader accepts.  ``decode`` reads the pads
-messages back (and the JSON of files written before protobuf).  The file is chunked and
-zstd-compressed (``mcap_chunks``), written inside the run's temporary folder (a crash leaves
-no visible file); the same runs give the same bytes.
+are written rather than left out, which every reader accepts.  The file is chunked and
+zstd-compressed (``mcap_chunks``) in log time order, each chunk a window of time of every
+run (``TimeseriesWriter``), written inside the run's temporary folder (a crash leaves no
+visible file); the same runs give the same bytes.  ``read_summary`` and ``read_topic`` read
+a file back checked (the summary's and the chunks' CRCs), ``decode`` the pads messages (and
+the JSON of files written before protobuf).
 """
 
 from __future__ import annotations
@@ -457,10 +459,10 @@ class TimeseriesWriter:
     messages interleaved by log time, so a player decompresses one chunk for a moment.  The
     window is set by the first run (its bytes per second, times ``runs``, make a chunk of
     about ``CHUNK_SIZE_BYTES``).  The runs' records are held until they make
-    ``GROUP_BYTES``; then, if more runs come, that group is cut into its windows, each
-    window's records merged in time order and kept, zstd-compressed (fast), in an unnamed spool
-    file beside the file; at ``close`` each window's pieces (one per group) are merged into
-    its chunk.  Memory is bounded by a group and a window, not by the runs."""
+    ``GROUP_BYTES``; then that group is cut into its windows, each window's records merged in
+    time order and kept, zstd-compressed at a fast level, in an unnamed spool file beside the
+    file; at ``close`` each window's pieces (one per group) are merged into its chunk.
+    Memory is bounded by a group and a window, not by the runs."""
 
     def __init__(self, path, epoch_unix_ns: int, runs: int, title: str,
                  C_tracker_from_pads=None, compression: str = "zstd"):
