@@ -109,9 +109,9 @@ def held_per_run(runs_data, mount) -> float:
 
 def layout(path: Path) -> dict:
     """The file as a player meets it: messages whose log time is below one before them in
-    the file, chunks, the mean number of chunks spanning a moment (what a player
-    decompresses to show it), and whether mcap's reader finds every message the summary
-    counts (CRCs checked)."""
+    the file, chunks, the most chunks spanning a moment (what a player decompresses to show
+    it; 201 moments), and whether mcap's reader finds every message the summary counts
+    (CRCs checked)."""
     from mcap.reader import make_reader
     with open(path, "rb") as fh:
         reader = make_reader(fh, validate_crcs=True)
@@ -124,9 +124,10 @@ def layout(path: Path) -> dict:
     spans = [(c.message_start_time, c.message_end_time) for c in summary.chunk_indexes]
     lo, hi = min(a for a, _ in spans), max(b for _, b in spans)
     moments = [lo + (hi - lo) * k // 200 for k in range(201)]
-    per_moment = statistics.mean(sum(a <= t <= b for a, b in spans) for t in moments)
+    per_moment = [sum(a <= t <= b for a, b in spans) for t in moments]
     return {"messages": n, "valid": n == summary.statistics.message_count,
-            "out_of_order": behind, "chunks": len(spans), "chunks_per_moment": per_moment}
+            "out_of_order": behind, "chunks": len(spans),
+            "chunks_per_moment": max(per_moment)}
 
 
 def main() -> None:
@@ -165,7 +166,7 @@ def main() -> None:
                   f"({path.stat().st_size / 2**20:.1f} MiB file); {lay['messages']:,} messages"
                   f" (all read back: {lay['valid']}), {lay['out_of_order']:,} with a log time "
                   f"below one before them, {lay['chunks']} chunks, "
-                  f"{lay['chunks_per_moment']:.1f} chunks span a moment on average")
+                  f"at most {lay['chunks_per_moment']} span a moment")
     if a.skip_saved:
         return
     with tempfile.TemporaryDirectory() as db:
