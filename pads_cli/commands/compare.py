@@ -6,6 +6,7 @@ from __future__ import annotations
 import click
 
 from pads_models.db.compare import brief, compare_documents
+from pads_models.db.outputs import check_output, replacing
 from pads_models.db.store import find_run, resolve_db
 from pads_models.errors import PadsError
 from pads_models.render.tables import printable, text_table
@@ -56,16 +57,19 @@ def command(run_ids, show_all, plot_path, no_plot, db, fmt):
     if len(kinds) > 1:
         raise PadsError(f"compare takes runs of one kind (or a budget and a covariance "
                         f"run); these are {' and '.join(kinds)} runs")
+    plot_file = None
+    if not no_plot and kinds[0] in KINDS:
+        plot_file = plot_path or f"compare-{entries[0].run_id}.png"
+        _check_plot(plot_file, database)
     docs = [e.read_json("result.json") for e in entries]
     headline = tuple(k for e in entries for k in flatten(e.manifest.get("summary") or {}))
     metrics = compare_documents([{**(e.manifest.get("summary") or {}), **d}
                                  for e, d in zip(entries, docs, strict=True)], show_all,
                                 headline)
     study_rows = compare_documents([e.study_document() for e in entries])
-    plot_file = None
-    if not no_plot and kinds[0] in KINDS:
-        plot_file = plot_path or f"compare-{entries[0].run_id}.png"
-        KINDS[kinds[0]].overlay(entries, plot_file)
+    if plot_file:
+        with replacing(plot_file, force=True, db=database) as tmp:
+            KINDS[kinds[0]].overlay(entries, str(tmp))
     doc = {"runs": [e.run_id for e in entries], "kinds": kinds,
            "studies": [e.manifest["study"] for e in entries], "metrics": metrics,
            "study_differences": [{"key": r["key"], "values": r["values"]} for r in study_rows],
@@ -107,6 +111,20 @@ def _run_line(entry) -> str:
     cached = f"; read from the cache: {', '.join(map(str, cached))}" \
         if isinstance(cached, list) and cached else ""
     return f"{entry.run_id}  ({entry.manifest['study']}{'; ' + sets if sets else ''}{cached})"
+
+
+def _check_plot(path: str, database) -> None:
+    """The overlay's file may be written (``check_output``; replaced if it is a regular
+    file) and its suffix, its format, is one matplotlib writes (or none: PNG)."""
+    from pathlib import Path
+
+    from matplotlib.backend_bases import FigureCanvasBase
+    check_output(path, force=True, db=database)
+    suffix = Path(path).suffix[1:].lower()
+    known = FigureCanvasBase.get_supported_filetypes()
+    if suffix and suffix not in known:
+        raise PadsError(f"--plot {path}: a .{suffix} file; expected one of "
+                        f"{', '.join('.' + k for k in sorted(known))}")
 
 
 def _budget_against_covariance(entries, fmt: str) -> None:

@@ -19,25 +19,32 @@ The attitude comes from the run's time series (``timeseries.mcap``, the first
 ``run.timeseries_runs`` Monte Carlo runs, one sample per ``run.decimation``): the truth or
 the flight software's estimate.  Times are UTC: the MCAP log times are the study's epoch
 plus the simulated time, so a leap second inside the span is not shown as 23:59:60.
-Every file is written whole or not at all (a temporary file beside it, then renamed).
+The attitude read back is checked (``_check_attitude``: unit quaternions at increasing
+times) and every header and metadata value is one printable line (``_line``), so nothing
+stored can add a keyword.  Every file is written by ``pads_models.db.outputs``: whole or not
+at all, never inside the database, never over anything but a regular file.
 """
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 from datetime import datetime, timedelta, timezone
 from pathlib import Path
 
 from pads_models import __version__
-from pads_models.db.store import RunEntry, atomic_write_bytes, find_run, utc_now
-from pads_models.errors import PadsError
+from pads_models.db.outputs import check_output, write_output
+from pads_models.db.store import RunEntry, find_run, utc_now
+from pads_models.errors import EnvironmentRefused, PadsError
 
 FORMATS = ("aem", "aem-xml", "csv", "parquet")
 WHICH = ("truth", "estimate")
 FRAMES = ("EME2000", "ICRF")
 AEM_VERSIONS = ("1.0", "2.0")
 BODY_FRAME = "SC_BODY_1"
+# |norm - 1| of a quaternion read back: the truth is normalised to 3e-16; the estimate as the
+# flight arithmetic leaves it: 1.4e-9 in 32-bit fixed point, 3.6e-7 in 24-bit, 6.6e-5 in 16,
+# 1.1e-3 in 12 (measured, 3-hour runs), so about 2e-2 in the shortest words (8 bits)
+UNIT_TOLERANCE = {"truth": 1e-6, "estimate": 5e-2}
 _FIELD = {"truth": "p_true", "estimate": "p_hat"}
 
 
@@ -59,15 +66,23 @@ class AttitudeSeries:
 
 def stored_runs(entry: RunEntry) -> list[int]:
     """The Monte Carlo runs whose time series a simulation run holds (none without
-    ``timeseries.mcap``)."""
+    ``timeseries.mcap``); a file whose summary does not hold is a one-line error."""
     if not any(f["name"] == "timeseries.mcap" for f in entry.manifest["files"]):
         return []
-    from mcap.reader import make_reader
-    with open(entry.file("timeseries.mcap"), "rb") as fh:
-        summary = make_reader(fh).get_summary()
-    topics = [c.topic for c in summary.channels.values()] if summary else []
-    return sorted(int(t.split("/")[1][4:]) for t in topics
-                  if t.startswith("/run_") and t.endswith("/attitude"))
+    from pads_models.db.timeseries import stored_attitude_runs
+    return _series(entry, stored_attitude_runs)
+
+
+def _series(entry: RunEntry, read, *args):
+    """``read(path, *args)`` of the run's time series, its failures as one line."""
+    from pads_models.db.timeseries import Damaged
+    path = entry.file("timeseries.mcap")
+    try:
+        return read(path, *args)
+    except Damaged as exc:
+        raise PadsError(f"{entry.run_id}: timeseries.mcap cannot be read ({exc})") from None
+    except OSError as exc:
+        raise EnvironmentRefused(f"{path}: cannot read: {exc.strerror or exc}") from None
 
 
 def _simulation(entry: RunEntry) -> RunEntry:
@@ -103,21 +118,15 @@ def entry_attitude(entry: RunEntry, run: int = 0, which: str = "truth") -> Attit
         why = "it holds no time series (run.timeseries_runs = 0)" if not held else \
             f"its time series holds runs {_span(held)} only (the first run.timeseries_runs)"
         raise PadsError(f"{entry.run_id}: Monte Carlo run {run} was not stored: {why}")
-    from mcap.reader import make_reader
-
-    from pads_models.db.timeseries import decode
-    from mcap.exceptions import McapError
-    times, t_s, p = [], [], []
-    with open(entry.file("timeseries.mcap"), "rb") as fh:
-        try:
-            for schema, channel, message in make_reader(fh).iter_messages(
-                    topics=[f"/run_{run:04d}/attitude"]):
-                body = decode(schema, channel, message.data)
-                times.append(message.log_time)
-                t_s.append(float(body["t_s"]))
-                p.append(body[_FIELD[which]])
-        except (McapError, ValueError, KeyError, TypeError) as exc:   # a manifest rewritten
-            raise PadsError(f"{entry.run_id}: timeseries.mcap cannot be read ({exc})") from None
+    from pads_models.db.timeseries import read_topic
+    stored = _series(entry, read_topic, f"/run_{run:04d}/attitude")
+    try:
+        times = [t for t, _ in stored]
+        t_s = [float(body["t_s"]) for _, body in stored]
+        p = [body[_FIELD[which]] for _, body in stored]
+    except (KeyError, TypeError, ValueError) as exc:   # a JSON message of other fields
+        raise PadsError(f"{entry.run_id}: timeseries.mcap cannot be read (an attitude "
+                        f"message without a field or a number: {exc})") from None
     note = ""
     failed = _failure(entry, run)
     if failed:
@@ -129,32 +138,53 @@ def entry_attitude(entry: RunEntry, run: int = 0, which: str = "truth") -> Attit
                     "given up to then")
         else:
             note = f"run {run} failed at t = {at_s:g} s ({reason}); the truth goes on"
-    bad = next((t for t, q in zip(t_s, p, strict=True) if not _finite(q)), None)
-    if bad is not None:
-        raise PadsError(f"{entry.run_id}: run {run} has no {which} attitude at t = {bad:g} s "
-                        "(not a number in its time series)")
+    _check_attitude(entry.run_id, run, which, times, t_s, p)
     p = [[float(v) for v in q] for q in p]
     m = entry.manifest
     return AttitudeSeries(entry.run_id, run, which, times, t_s, p, m.get("study", ""),
                           m.get("title", ""), note)
 
 
-def _finite(q: list) -> bool:
+def _check_attitude(run_id: str, run: int, which: str, times: list, t_s: list,
+                    p: list) -> None:
+    """What was read back is an attitude history: four finite numbers of norm 1 (within
+    ``UNIT_TOLERANCE``) at increasing times."""
     import math
-    return len(q) == 4 and all(math.isfinite(v) for v in q)
+    for k, (t, q) in enumerate(zip(t_s, p, strict=True)):
+        where = f"{run_id}: run {run} has no {which} attitude at t = {t:g} s"
+        if not _finite(q):
+            raise PadsError(f"{where} (not a number in its time series)")
+        norm = math.sqrt(sum(v * v for v in q))
+        if abs(norm - 1) > UNIT_TOLERANCE[which]:
+            raise PadsError(f"{where}: its quaternion's norm is {norm:.9g}, not 1 (a damaged "
+                            "time series)")
+        if k and times[k] <= times[k - 1]:
+            raise PadsError(f"{where}: its time does not follow the one before (a damaged "
+                            "time series)")
+
+
+def _finite(q) -> bool:
+    import math
+    return isinstance(q, list) and len(q) == 4 and all(
+        isinstance(v, (int, float)) and math.isfinite(v) for v in q)
 
 
 def _failure(entry: RunEntry, run: int) -> tuple[float, str] | None:
     """(time, reason) of a Monte Carlo run that failed, from the run's ``runs`` table."""
     import math
 
+    import pyarrow as pa
     import pyarrow.compute as pc
     import pyarrow.parquet as pq
     if not any(f["name"] == "runs.parquet" for f in entry.manifest["files"]):
         return None
-    table = pq.read_table(entry.file("runs.parquet"),
-                          columns=["run", "status", "failure", "failed_at_s"])
-    rows = table.filter(pc.equal(table["run"], run)).to_pylist()
+    try:
+        table = pq.read_table(entry.file("runs.parquet"),
+                              columns=["run", "status", "failure", "failed_at_s"])
+        rows = table.filter(pc.equal(table["run"], run)).to_pylist()
+    except (pa.ArrowException, KeyError) as exc:      # a manifest rewritten to agree
+        raise PadsError(f"{entry.run_id}: runs.parquet cannot be read "
+                        f"({' '.join(str(exc).split())[:200]})") from None
     if not rows or rows[0]["status"] == "ok" or rows[0]["failed_at_s"] is None or \
             not math.isfinite(rows[0]["failed_at_s"]):
         return None
@@ -196,13 +226,20 @@ def _creation(created: str | None) -> str:
     return (created or utc_now()).replace("Z", "")
 
 
-def _name(value: str, option: str) -> str:
-    """A KVN/XML value: one line of printable characters."""
+def _line(value, what: str, limit: int | None = None) -> str:
+    """A KVN/XML value: one line of printable characters (a control character, a line break
+    above all, would start a keyword of its own), of up to ``limit`` if given."""
     text = str(value).strip()
-    if not text or not text.isprintable() or len(text) > 100:
-        raise PadsError(f"{option} {value!r}: expected up to 100 printable characters on one "
-                        "line")
+    if not text or not text.isprintable() or (limit is not None and len(text) > limit):
+        raise PadsError(f"{what} {value!r}: expected "
+                        + (f"up to {limit} " if limit is not None else "")
+                        + "printable characters on one line")
     return text
+
+
+def _name(value: str, option: str) -> str:
+    """A name (OBJECT_NAME, OBJECT_ID, ORIGINATOR): ``_line`` of up to 100 characters."""
+    return _line(value, option, 100)
 
 
 def aem_fields(series: AttitudeSeries, frame: str = "EME2000", created: str | None = None,
@@ -211,19 +248,22 @@ def aem_fields(series: AttitudeSeries, frame: str = "EME2000", created: str | No
     """The AEM's header and metadata (KEY, value) pairs, in the standard's order, and its
     data rows (epoch text, Q1, Q2, Q3, QC).  ``object_name`` is the study's name unless
     given; ``object_id`` the international designator (YYYY-NNNP) if known."""
+    note = _line(series.note, f"{series.run_id}: failure note") if series.note else ""
     if not series.time_unix_ns:
         raise PadsError(f"{series.run_id}: run {series.run} has no attitude samples"
-                        + (f" ({series.note})" if series.note else ""))
+                        + (f" ({note})" if note else ""))
     q = quaternions(series, frame)
     epochs = [utc_text(t) for t in series.time_unix_ns]
     if version not in AEM_VERSIONS:
         raise PadsError(f"AEM version {version!r}: expected one of {', '.join(AEM_VERSIONS)}")
     header = [("CCSDS_AEM_VERS", version),
-              ("COMMENT", f"pads {__version__}: {series.which} attitude of Monte Carlo run "
-                          f"{series.run} of {series.run_id}"),
-              ("COMMENT", series.title or series.study),
-              *([("COMMENT", series.note)] if series.note else []),
-              ("CREATION_DATE", _creation(created)),
+              ("COMMENT", _line(f"pads {__version__}: {series.which} attitude of Monte Carlo "
+                                f"run {series.run} of {series.run_id}", "run id")),
+              *([("COMMENT", _line(series.title or series.study,
+                                   f"{series.run_id}: study title"))]
+                if series.title or series.study else []),
+              *([("COMMENT", note)] if note else []),
+              ("CREATION_DATE", _line(_creation(created), "creation date")),
               ("ORIGINATOR", _name(originator, "originator"))]
     frame_note = ("GCRS axes rotated by the IAU 2006 frame bias" if frame == "EME2000"
                   else "GCRS axes, as simulated")
@@ -303,26 +343,6 @@ def table_bytes(db: Path, run_id: str, table: str, fmt: str) -> tuple[bytes, str
     return buffer.getvalue(), entry.run_id
 
 
-def check_output(output: str | Path, force: bool = False, db: Path | None = None) -> Path:
-    """The output path, refused (nothing written) if its folder is missing, it is a
-    folder, it exists and ``force`` is not given, or it is inside the database ``db``
-    (where it could replace a run's own file)."""
-    path = Path(output)
-    parent = path.parent
-    if not parent.is_dir():
-        raise PadsError(f"{path}: the folder {parent} does not exist")
-    if db is not None and Path(db).is_dir() and \
-            Path(db).resolve() in (parent.resolve(), *parent.resolve().parents):
-        raise PadsError(f"{path}: inside the study database {db}; write it elsewhere")
-    if path.is_dir():
-        raise PadsError(f"{path}: is a folder; give a file name")
-    if os.path.lexists(path) and not force:
-        raise PadsError(f"{path}: exists (use --force to replace it)")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise PadsError(f"{path}: cannot write in {parent} (permission denied)")
-    return path
-
-
 def export(db: Path, run_id: str, output: str | Path, fmt: str = "aem", *,
            which: str = "truth", run: int = 0, table: str | None = None,
            frame: str = "EME2000", version: str = "1.0", force: bool = False,
@@ -333,12 +353,12 @@ def export(db: Path, run_id: str, output: str | Path, fmt: str = "aem", *,
     ``csv`` or ``parquet``, its table ``table``.  Returns one line saying what was written."""
     if fmt not in FORMATS:
         raise PadsError(f"format {fmt!r}: expected one of {', '.join(FORMATS)}")
-    path = check_output(output, force, db)
+    path = check_output(output, force=force, db=db)
     if fmt in ("csv", "parquet"):
         if not table:
             raise PadsError(f"--format {fmt} exports one table: give --table NAME")
         data, full_id = table_bytes(db, run_id, table, fmt)
-        atomic_write_bytes(path, data)
+        write_output(path, data, force=force, db=db)
         return f"wrote {path}: table {table} of {full_id} ({fmt}, {len(data)} bytes)"
     if table:
         raise PadsError(f"--table is for --format csv or parquet, not {fmt}")
@@ -348,7 +368,7 @@ def export(db: Path, run_id: str, output: str | Path, fmt: str = "aem", *,
     text = (aem_kvn if fmt == "aem" else aem_xml)(
         series, frame, created, version, object_name=object_name, object_id=object_id,
         originator=originator)
-    atomic_write_bytes(path, text.encode())
+    write_output(path, text, force=force, db=db)
     kind = "KVN" if fmt == "aem" else "XML"
     return (f"wrote {path}: AEM {version} ({kind}), {series.which} attitude of run {run} of "
             f"{series.run_id}, {len(series.p)} quaternions {frame} -> {BODY_FRAME}, "

@@ -40,10 +40,12 @@ lengths of its timestamp), so the records of a run are laid out shape by shape w
 (``_Layout``: constant bytes, the MCAP record headers included, and numpy fields filled per
 row), then concatenated in time order.  The encoding is the canonical one (proto3: packed
 repeated fields; a zero translation is an empty Vector3), except that numbers equal to zero
-are written rather than left out, which every reader accepts.  ``decode`` reads the pads
-messages back (and the JSON of files written before protobuf).  The file is chunked and
-zstd-compressed (``mcap_chunks``), written inside the run's temporary folder (a crash leaves
-no visible file); the same runs give the same bytes.
+are written rather than left out, which every reader accepts.  The file is chunked and
+zstd-compressed (``mcap_chunks``) in log time order, each chunk a window of time of every
+run (``TimeseriesWriter``), written inside the run's temporary folder (a crash leaves no
+visible file); the same runs give the same bytes.  ``read_summary`` and ``read_topic`` read
+a file back checked (the summary's and the chunks' CRCs), ``decode`` the pads messages (and
+the JSON of files written before protobuf).
 """
 
 from __future__ import annotations
@@ -51,6 +53,8 @@ from __future__ import annotations
 import functools
 import json
 import math
+import os
+import re
 import struct
 from pathlib import Path
 from typing import NamedTuple
@@ -64,8 +68,12 @@ from pads_models.units import ARCSEC_PER_RAD
 DEG_PER_RAD = 180.0 / math.pi
 DEG_PER_HR_PER_RAD_PER_S = DEG_PER_RAD * 3600.0
 CHUNK_SIZE_BYTES = 4 * 2**20          # uncompressed MCAP chunk
-SERIES_PER_RUN_BYTES = 4096           # a run's channel records and chunk-index share, held
-                                      # until the summary: 2.4 kB measured (RESULTS-mcap.md)
+GROUP_BYTES = 4 * CHUNK_SIZE_BYTES    # runs' records held before they are spooled
+SPOOL_ZSTD_LEVEL = -20                # the spool's: 1.8 GB/s for 54 % (RESULTS-mcap.md)
+SERIES_PER_RUN_BYTES = 4096           # a run's channels and their counts, held until the
+                                      # summary (RESULTS-mcap.md)
+STEP_BYTES, UPDATE_BYTES = 800, 330   # a step's records (761 measured, a star tracked) and an
+                                      # update's (325)
 FOXGLOVE_SCHEMAS = Path(__file__).with_name("foxglove_schemas")
 # the orientation that turns a pose's +x onto +y (the boresight of the inner gimbal frame)
 _X_TO_Y = np.array([0.0, 0.0, math.sqrt(0.5), math.sqrt(0.5)])
@@ -371,11 +379,90 @@ def _varints(u: np.ndarray, length: int) -> np.ndarray:
 # --------------------------------------------------------------------------- the writer
 
 
+def writer_memory_bytes(runs: int, steps: int, updates: int) -> int:
+    """The writer's peak for ``runs`` series runs of ``steps`` decimated steps and
+    ``updates`` updates each: the runs held (a group, at most ``GROUP_BYTES`` and a run, and
+    their message arrays, a fifth more), a window merged into its chunk (the parts, the
+    chunk joined and compressed), a run being laid out, and until the summary, per run, its
+    channels and, per chunk, an index entry (10 bytes) for each of its six channels."""
+    if runs <= 0:
+        return 0
+    run_bytes = steps * STEP_BYTES + updates * UPDATE_BYTES
+    chunks = runs * run_bytes // CHUNK_SIZE_BYTES + 1
+    held = min(runs * run_bytes, GROUP_BYTES + run_bytes) * 6 // 5
+    return held + 3 * CHUNK_SIZE_BYTES + 2 * run_bytes + runs * (
+        SERIES_PER_RUN_BYTES + chunks * len(CHANNELS) * 10)
+
+
+class _Messages(NamedTuple):
+    """Message records in log time order: their bytes and, per message, its log time, its
+    start in ``data``, its length and its channel id."""
+
+    data: bytes
+    times: np.ndarray                 # uint64
+    starts: np.ndarray                # int64
+    lengths: np.ndarray               # int64
+    channels: np.ndarray              # uint16
+
+    def rows(self, lo: int, hi: int) -> _Messages:
+        return _Messages(self.data, self.times[lo:hi], self.starts[lo:hi],
+                         self.lengths[lo:hi], self.channels[lo:hi])
+
+    @classmethod
+    def unpack(cls, blob: bytes) -> _Messages:
+        """A piece of the spool (``_pack``)."""
+        n, size = struct.unpack_from("<QQ", blob)
+        at = 16 + size
+        times = np.frombuffer(blob, "<u8", n, at)
+        lengths = np.frombuffer(blob, "<u4", n, at + 8 * n).astype(np.int64)
+        channels = np.frombuffer(blob, "<u2", n, at + 12 * n)
+        return cls(memoryview(blob)[16:at], times, np.cumsum(lengths) - lengths, lengths,
+                   channels)
+
+
+def _pack(segments: list, times, lengths, channels) -> bytes:
+    """Merged records (``_merge``) as one piece of the spool: sizes, records, arrays."""
+    size = int(lengths.sum())
+    return b"".join([struct.pack("<QQ", len(times), size), *segments, times.tobytes(),
+                     lengths.astype("<u4").tobytes(), channels.astype("<u2").tobytes()])
+
+
+def _merge(parts: list[_Messages]) -> tuple[list, np.ndarray, np.ndarray, np.ndarray]:
+    """The messages of ``parts`` in log time order (at one time: in the order of the parts,
+    then their own): the records as slices of the parts' data, and per message its log
+    time, length and channel id."""
+    times = np.concatenate([m.times for m in parts])
+    order = np.argsort(times, kind="stable")
+    times = times[order]
+    part = np.repeat(np.arange(len(parts)), [len(m.times) for m in parts])[order]
+    starts = np.concatenate([m.starts for m in parts])[order]
+    lengths = np.concatenate([m.lengths for m in parts])[order]
+    channels = np.concatenate([m.channels for m in parts])[order]
+    # consecutive messages of one part that follow each other in its data: one slice
+    cut = np.flatnonzero((part[1:] != part[:-1])
+                         | (starts[1:] != starts[:-1] + lengths[:-1])) + 1
+    first, last = np.concatenate([[0], cut]), np.concatenate([cut, [len(times)]]) - 1
+    views = [memoryview(m.data) for m in parts]
+    segments = [views[k][a:b] for k, a, b in zip(
+        part[first].tolist(), starts[first].tolist(),
+        (starts[last] + lengths[last]).tolist(), strict=True)]
+    return segments, times, lengths, channels
+
+
 class TimeseriesWriter:
     """An MCAP file written a run at a time (a simulation streams its Monte Carlo chunks):
     ``add_run`` with that run's decimated steps and updates (arrays (n_t, ...) and
     (n_updates, ...), SI units), then ``close``.  ``runs`` is how many runs will be added
-    (the first ones); ``C_tracker_from_pads`` the true tracker mount (3, 3)."""
+    (the first ones); ``C_tracker_from_pads`` the true tracker mount (3, 3).
+
+    The file is in log time order: each chunk holds a window of time of every run, its
+    messages interleaved by log time, so a player decompresses one chunk for a moment.  The
+    window is set by the first run (its bytes per second, times ``runs``, make a chunk of
+    about ``CHUNK_SIZE_BYTES``).  The runs' records are held until they make
+    ``GROUP_BYTES``; then that group is cut into its windows, each window's records merged in
+    time order and kept, zstd-compressed at a fast level, in an unnamed spool file beside the
+    file; at ``close`` each window's pieces (one per group) are merged into its chunk.
+    Memory is bounded by a group and a window, not by the runs."""
 
     def __init__(self, path, epoch_unix_ns: int, runs: int, title: str,
                  C_tracker_from_pads=None, compression: str = "zstd"):
@@ -399,6 +486,12 @@ class TimeseriesWriter:
         self.epoch_unix_ns = epoch_unix_ns
         self.gimbal_basis = _gimbal_basis(np.eye(3) if C_tracker_from_pads is None
                                           else C_tracker_from_pads)
+        self.folder, self.runs = Path(path).parent, max(runs, 1)
+        self.window_ns: int | None = None
+        self.group: list[_Messages] = []            # runs held, in the order added
+        self.group_bytes = 0
+        self.spool = None                           # groups spooled: window -> pieces
+        self.pieces: dict[int, list[tuple[int, int]]] = {}
 
     def _stamps(self, t_s) -> np.ndarray:
         return (self.epoch_unix_ns + np.round(np.asarray(t_s, dtype=float) * 1e9)
@@ -446,7 +539,7 @@ class TimeseriesWriter:
     def _add(self, sources, kind, order, first, stamps, u_stamps, constants) -> None:
         """The records of ``sources`` (per step shape, then the updates; step k is row
         ``k' - first[kind[k]]`` of source ``kind[k]``, k' its place in ``order``) in time
-        order (an update after the step of its time), and their message indexes."""
+        order (an update after the step of its time), held as the run's ``_Messages``."""
         n_t = len(stamps)
         if not sources:
             return
@@ -480,14 +573,85 @@ class TimeseriesWriter:
         for s, (layout, _, _) in enumerate(sources):
             for channel, at in layout.marks:
                 offset[s, CHANNELS.index(channel)] = at
-        index = {}
+        parts = []                        # (log time, start, channel id) of every message
         for c, channel in enumerate(CHANNELS):
             at = offset[src, c]
             held = at >= 0
             if held.any():
-                index[constants[f"channel.{channel}"]] = np.stack(
-                    [times[held], (start + at)[held].astype(np.uint64)], -1)
-        self.writer.add_records(segments, index, int(times.min()), int(times.max()))
+                parts.append((times[held], (start + at)[held],
+                              np.full(int(held.sum()), constants[f"channel.{channel}"],
+                                      np.uint16)))
+        msg_times, msg_starts, channels = (np.concatenate(x) for x in zip(*parts, strict=True))
+        in_file = np.argsort(msg_starts, kind="stable")
+        data = b"".join(segments)
+        msg_starts = msg_starts[in_file]
+        self._hold(_Messages(data, msg_times[in_file].astype(np.uint64), msg_starts,
+                             np.diff(msg_starts, append=len(data)), channels[in_file]))
+
+    def _windows(self, m: _Messages) -> np.ndarray:
+        """The window of each message of ``m``, the first run's setting it."""
+        if self.window_ns is None:
+            span = int(m.times[-1]) - int(m.times[0])
+            self.window_ns = max(1, int(CHUNK_SIZE_BYTES * span / (len(m.data) * self.runs))) \
+                if span else 2**62
+        return (m.times.astype(np.int64) - self.epoch_unix_ns) // self.window_ns
+
+    def _hold(self, m: _Messages) -> None:
+        self._windows(m)
+        self.group.append(m)
+        self.group_bytes += len(m.data)
+        if self.group_bytes >= GROUP_BYTES:
+            self._spool_group()
+
+    def _group_windows(self):
+        """(window, the group's messages in it: a part per run) in window order; the group
+        emptied."""
+        group, self.group, self.group_bytes = self.group, [], 0
+        if not group:
+            return
+        windows = [self._windows(m) for m in group]
+        every = np.unique(np.concatenate(windows))
+        bounds = [np.searchsorted(w, np.append(every, every[-1] + 1)).tolist() for w in windows]
+        for k, w in enumerate(every.tolist()):
+            yield w, [m.rows(b[k], b[k + 1]) for m, b in zip(group, bounds, strict=True)
+                      if b[k + 1] > b[k]]
+
+    def _spool_group(self) -> None:
+        """The group's windows, each merged, appended to the spool."""
+        import tempfile
+
+        import zstandard
+        if self.spool is None:
+            self.spool = tempfile.TemporaryFile(dir=self.folder, prefix=".timeseries-")
+        compress = zstandard.ZstdCompressor(level=SPOOL_ZSTD_LEVEL).compress
+        for w, parts in self._group_windows():
+            blob = compress(_pack(*_merge(parts)))
+            self.pieces.setdefault(w, []).append((self.spool.tell(), len(blob)))
+            self.spool.write(blob)
+
+    def _spooled_windows(self):
+        """(window, its pieces read back from the spool) in window order."""
+        import zstandard
+        decompress = zstandard.ZstdDecompressor().decompress
+        pieces, self.pieces = self.pieces, {}
+        for w in sorted(pieces):
+            parts = []
+            for at, size in pieces[w]:
+                self.spool.seek(at)
+                parts.append(_Messages.unpack(decompress(self.spool.read(size))))
+            yield w, parts
+
+    def _chunks(self) -> None:
+        """Every window as one chunk: from the group held or, if groups were spooled, from
+        their pieces (the group held spooled too)."""
+        if self.spool is not None and self.group:
+            self._spool_group()
+        windows = self._group_windows() if self.spool is None else self._spooled_windows()
+        for _, parts in windows:
+            segments, times, lengths, channels = _merge(parts)
+            offsets = (np.cumsum(lengths) - lengths).astype(np.uint64)
+            self.writer.add_records(segments, times, offsets, channels)
+            self.writer.finish_chunk()
 
     def _step_values(self, steps: dict, t: np.ndarray, stamps: np.ndarray) -> dict:
         q = _frame_quaternions(steps["p_true"], steps["p_hat"], steps["eps_o_rad"],
@@ -524,12 +688,125 @@ class TimeseriesWriter:
 
     def close(self) -> None:
         if self.stream is not None:
-            self.writer.finish()
-            self.stream.close()
-            self.stream = None
+            try:
+                self._chunks()
+                self.writer.finish()
+            finally:
+                self.stream.close()
+                self.stream = None
+                if self.spool is not None:
+                    self.spool.close()
 
 
 # --------------------------------------------------------------------------- reading
+
+
+class Damaged(ValueError):
+    """A time series file that is not as pads writes it: its framing, its summary's CRC, a
+    chunk's CRC, an index pointing outside the file, or a message."""
+
+
+_FOOTER_BYTES = 1 + 8 + 8 + 8 + 4      # opcode, length, summary start, its offsets, CRC
+_MAX_CHUNK_BYTES = 64 * CHUNK_SIZE_BYTES
+_ATTITUDE_TOPIC = re.compile(r"/run_(\d{4,})/attitude")
+
+
+def _damage_types() -> tuple:
+    """What the mcap package and the decompressors raise on bytes that are no valid file
+    (a record length, a string or a compressed frame read from damaged bytes)."""
+    import zstandard
+    from mcap.exceptions import McapError
+    return (McapError, zstandard.ZstdError, RuntimeError, ValueError, KeyError, IndexError,
+            struct.error, OverflowError, EOFError)
+
+
+def _why(exc: Exception) -> str:
+    if isinstance(exc, KeyError):
+        return f"a record names an unknown id {exc}"
+    text = " ".join(str(exc).split())
+    return (text[:200] or type(exc).__name__)
+
+
+def read_summary(fh):
+    """The summary of an open MCAP file (an ``mcap.summary.Summary``), checked before it is
+    trusted: the magic at both ends, a footer pointing inside the file, the summary's CRC
+    (which covers its channels and chunk indexes), and chunk indexes inside the data
+    section, naming known channels, of sizes pads writes.  ``Damaged`` if any fails."""
+    import io
+    import zlib
+
+    from mcap.records import Channel, ChunkIndex, Footer, Schema, Statistics
+    from mcap.stream_reader import StreamReader
+    from mcap.summary import Summary
+
+    from pads_models.db.mcap_chunks import MAGIC
+    size = os.fstat(fh.fileno()).st_size
+    if size < 2 * len(MAGIC) + _FOOTER_BYTES:
+        raise Damaged(f"{size} bytes, too short for an MCAP file")
+    fh.seek(0)
+    head = fh.read(len(MAGIC))
+    end = size - len(MAGIC) - _FOOTER_BYTES
+    fh.seek(end)
+    tail = fh.read(_FOOTER_BYTES + len(MAGIC))
+    if head != MAGIC or tail[_FOOTER_BYTES:] != MAGIC or tail[0] != 0x02:
+        raise Damaged("not an MCAP file: its first or last bytes")
+    length, start, offsets_start, crc = struct.unpack_from("<QQQI", tail, 1)
+    if length != _FOOTER_BYTES - 9 or not len(MAGIC) < start <= offsets_start <= end:
+        raise Damaged("its footer points outside the file (or to no summary)")
+    fh.seek(start)
+    body = fh.read(end - start)
+    if crc and zlib.crc32(tail[:_FOOTER_BYTES - 4], zlib.crc32(body)) != crc:
+        raise Damaged("its summary does not match the summary's CRC")
+    summary = Summary()
+    try:
+        for record in StreamReader(io.BytesIO(body + tail[:_FOOTER_BYTES]),
+                                   skip_magic=True).records:
+            if isinstance(record, Footer):
+                break
+            if isinstance(record, Statistics):
+                summary.statistics = record
+            elif isinstance(record, Schema):
+                summary.schemas[record.id] = record
+            elif isinstance(record, Channel):
+                summary.channels[record.id] = record
+            elif isinstance(record, ChunkIndex):
+                summary.chunk_indexes.append(record)
+    except _damage_types() as exc:
+        raise Damaged(f"its summary: {_why(exc)}") from None
+    for c in summary.channels.values():
+        if c.schema_id not in summary.schemas:
+            raise Damaged(f"channel {c.topic!r} names schema {c.schema_id}, not in the file")
+    for ci in summary.chunk_indexes:
+        if not len(MAGIC) <= ci.chunk_start_offset <= ci.chunk_start_offset + \
+                ci.chunk_length <= start or ci.uncompressed_size > _MAX_CHUNK_BYTES or \
+                not set(ci.message_index_offsets) <= set(summary.channels):
+            raise Damaged(f"the chunk index at {ci.chunk_start_offset} does not describe a "
+                          "chunk of this file")
+    return summary
+
+
+def stored_attitude_runs(path) -> list[int]:
+    """The Monte Carlo runs whose ``/run_NNNN/attitude`` a time series file holds (its
+    checked summary)."""
+    with open(path, "rb") as fh:
+        channels = read_summary(fh).channels.values()
+    found = (_ATTITUDE_TOPIC.fullmatch(c.topic) for c in channels)
+    return sorted(int(m.group(1)) for m in found if m)
+
+
+def read_topic(path, topic: str) -> list[tuple[int, dict]]:
+    """The pads messages of ``topic`` in a time series file, as (log time, ``decode``d
+    fields), in log time order: the summary checked (``read_summary``), every chunk read
+    checked against its CRC.  ``Damaged`` if anything fails."""
+    from mcap.reader import make_reader
+    with open(path, "rb") as fh:
+        read_summary(fh)
+        fh.seek(0)
+        try:
+            return [(m.log_time, decode(s, c, m.data)) for s, c, m in
+                    make_reader(fh, validate_crcs=True).iter_messages(topics=[topic])]
+        except _damage_types() as exc:
+            raise Damaged(_why(exc)) from None
 
 
 def decode(schema, channel, data: bytes) -> dict:
