@@ -83,7 +83,7 @@ def test_show_prints_the_yaml_a_copy_gets(here):
     (["show", "nothing/like/it"], "no such built-in study (pads studies list shows them)"),
     (["show", "../pyproject.toml"], "no such file among the built-in studies"),
     (["show", "/etc/passwd"], "no such built-in study"),
-    (["copy", "budget/pads_baseline", "no/folder/x.yaml"], "the folder no/folder does not exist"),
+    (["copy", "budget/pads_baseline", "no/folder/x.yaml"], "no such folder no/folder"),
 ])
 def test_bad_names_and_targets_are_one_line(here, args, fragment):
     one_line_error(studies(here, *args), 2, fragment)
@@ -116,10 +116,10 @@ def test_a_copy_never_replaces_what_it_should_not(here, tmp_path):
     before = tree_digest(tmp_path)
     one_line_error(studies(here, "copy", "budget/pads_baseline", "mine.yaml"), 2,
                    "mine.yaml: exists (use --force to replace it)")
-    for target, what in (("link.yaml", "a symbolic link"), ("pipe.yaml", "not a regular file"),
-                         ("/dev/null", "not a regular file")):
+    for target, what in (("link.yaml", "a symbolic link"), ("pipe.yaml", "a FIFO"),
+                         ("/dev/null", "a character device")):
         one_line_error(studies(here, "copy", "budget/pads_baseline", target, "--force"), 2,
-                       f"{target}: {what}; give the name of a new file")
+                       f"{target}: is {what}; pads replaces only regular files")
     assert tree_digest(tmp_path) == before
     replaced = studies(here, "copy", "budget/pads_baseline", "mine.yaml", "--force")
     assert replaced.exit_code == 0
@@ -310,3 +310,14 @@ def test_a_tle_file_of_the_built_in_studies_by_name(pads, tmp_path):
         result = pads("availability", "--tle", name, "--no-save")
         assert result.exit_code == 2 and "no such file among the built-in studies" in \
             result.stderr and len(result.stderr.strip().splitlines()) == 1, result.stderr
+
+
+def test_a_copy_is_never_written_into_the_study_database(here, monkeypatch):
+    monkeypatch.setenv("PADS_DB", str(here.db))
+    assert here("budget").exit_code == 0
+    run = here.runs()[0]
+    before = tree_digest(here.db)
+    for target in (run / "manifest.json", here.db / "pads-db.json", run):
+        one_line_error(studies(here, "copy", "budget/pads_baseline", str(target), "--force"), 2,
+                       "inside the study database")
+    assert tree_digest(here.db) == before

@@ -10,15 +10,13 @@ from __future__ import annotations
 import difflib
 import os
 import re
-import secrets
-import stat
 from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
 
 from pads_models.data import PACKAGE, data_folder
-from pads_models.errors import EnvironmentRefused, PadsError
+from pads_models.errors import PadsError
 
 STUDIES = data_folder("studies")
 PACKAGED = STUDIES.is_relative_to(PACKAGE)      # an installed pads' data, not a checkout's files
@@ -227,41 +225,15 @@ def companions(name: str) -> list[str]:
 def copy_builtin(name: str, dest: Path | str | None = None, *, force: bool = False) -> Path:
     """Write a built-in study (``builtin_text``) or a shipped data file to ``dest`` (a file,
     or a folder to write it in; default: its own name in the working folder) and return the
-    path written.  An existing file is replaced only with ``force``; a folder, a link, a
-    device or a pipe never (PadsError; EnvironmentRefused if the disk refuses: nothing
-    written either way)."""
+    path written, as every writer of pads writes a file a user names (``db.outputs``): an
+    existing regular file is replaced only with ``force``, a folder, a link, a device or a
+    pipe never, nothing inside the study database (PadsError; EnvironmentRefused if the disk
+    refuses: nothing written either way)."""
     source = builtin_file(name)
     target = Path(source.name) if dest is None else Path(dest)
     if target.is_dir() and not target.is_symlink():
         target = target / source.name
-    _check_new_file(target, force)
-    text = builtin_text(name)
-    tmp = target.with_name(f".{target.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
-    try:
-        with open(tmp, "x", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, target)
-    except OSError as exc:
-        raise EnvironmentRefused(f"{target}: cannot write: {exc.strerror or exc}") from None
-    finally:
-        tmp.unlink(missing_ok=True)
+    from pads_models.db.outputs import write_output
+    from pads_models.db.store import resolve_db
+    write_output(target, builtin_text(name), force=force, db=resolve_db(None))
     return target
-
-
-def _check_new_file(path: Path, force: bool) -> None:
-    """The output path of a copy: a new file in an existing folder, or with ``force`` an
-    existing regular file (a local check; the commands' shared one may replace it)."""
-    if not path.parent.is_dir():
-        raise PadsError(f"{path}: the folder {path.parent} does not exist")
-    try:
-        mode = os.lstat(path).st_mode
-    except FileNotFoundError:
-        return
-    except OSError as exc:
-        raise PadsError(f"{path}: cannot write: {exc.strerror or exc}") from None
-    if not stat.S_ISREG(mode):
-        what = "a symbolic link" if stat.S_ISLNK(mode) else "a folder" if stat.S_ISDIR(mode) \
-            else "not a regular file"
-        raise PadsError(f"{path}: {what}; give the name of a new file")
-    if not force:
-        raise PadsError(f"{path}: exists (use --force to replace it)")
