@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import shlex
 import subprocess
 import sys
 import tempfile
@@ -34,9 +35,14 @@ BIN = VENV / ("Scripts" if os.name == "nt" else "bin")
 STAMP = VENV / ".pads-installed"
 MAIN_JOB = [["budget"], ["availability", "builtin:availability/geo_table_3_5"],
             ["servo-design"], ["simulate"]]
-# what an installed wheel must run from an empty folder (the issue-11 wheel check)
+# what an installed wheel must run from an empty folder (the wheel check); each saves a run
 WHEEL_COMMANDS = [["budget"], ["availability", "--orbit", "leo-sso", "--duration", "1d"],
-                  ["servo-design", "--analysis", "tables"], ["simulate", "--runs", "2"]]
+                  ["servo-design", "--analysis", "tables"], ["simulate", "--runs", "2"],
+                  ["simulate", "on_builtin.yaml"]]
+# a study of the user's own, built on a shipped one by its name
+ON_BUILTIN = ("schema: pads-simulation/1\nbase: builtin:simulate/geo_baseline\n"
+              "title: a user's variant of the built-in baseline\n"
+              "run: {runs: 2, duration: 20 min}\n")
 
 
 def _fingerprint() -> str:
@@ -79,21 +85,71 @@ def wheel_check() -> int:
             return 1
         empty = tmp / "empty"
         empty.mkdir()
+        (empty / "on_builtin.yaml").write_text(ON_BUILTIN)
         env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PADS_DB")}
-        for args in WHEEL_COMMANDS:
-            proc = subprocess.run([str(bin_dir / "pads"), *args], cwd=empty, env=env,
+
+        def pads(*args: str) -> subprocess.CompletedProcess:
+            return subprocess.run([str(bin_dir / "pads"), *args], cwd=empty, env=env,
                                   capture_output=True, text=True)
-            ok = proc.returncode == 0 and "Traceback" not in proc.stderr
-            print(f"  pads {' '.join(args)}: {'ok' if ok else 'FAILED'}", file=sys.stderr)
-            if not ok:
-                print(proc.stdout[-2000:] + proc.stderr[-2000:], file=sys.stderr)
-                return 1
+        listed = pads("studies", "list")
+        failed = _verdict(["studies", "list"], listed, listed.returncode == 0
+                          and "simulate/geo_baseline" in listed.stdout)
+        for args in WHEEL_COMMANDS:
+            proc = pads(*args)
+            failed |= _verdict(args, proc, proc.returncode == 0)
         runs = list((empty / "pads-results" / "runs").iterdir())
         if len(runs) != len(WHEEL_COMMANDS):
             print(f"  expected {len(WHEEL_COMMANDS)} saved runs, found {len(runs)}",
                   file=sys.stderr)
-            return 1
-    return 0
+            failed = True
+        # an example naming a study of the checkout (studies/...) cannot run outside it: it
+        # must fail in one line that names the built-in to use instead
+        examples = [args for args in (shlex.split(e, comments=True)[1:]
+                                      for e in _documented_examples(pads))
+                    if any(a.startswith("studies/") for a in args)
+                    and "--scheduler" not in args]        # a cluster example needs its cluster
+        for args in examples:
+            proc = pads(*args)
+            failed |= _verdict(args, proc, proc.returncode == 2 and "builtin:" in proc.stderr
+                               and len(proc.stderr.strip().splitlines()) == 1)
+        print(f"  {len(examples)} documented examples naming studies/... name their built-in",
+              file=sys.stderr)
+    return 1 if failed else 0
+
+
+def _verdict(args: list[str], proc: subprocess.CompletedProcess, ok: bool) -> bool:
+    """Print the outcome of one command of the wheel check; True if it failed."""
+    ok = ok and "Traceback" not in proc.stderr
+    print(f"  pads {' '.join(args)}: {'ok' if ok else 'FAILED'}", file=sys.stderr)
+    if not ok:
+        print(proc.stdout[-2000:] + proc.stderr[-2000:], file=sys.stderr)
+    return not ok
+
+
+def _documented_examples(pads: Callable[..., subprocess.CompletedProcess]) -> list[str]:
+    """The `pads ...` commands of README.md, docs/*.md and the installed tool's --help
+    examples (continuation lines joined)."""
+    texts = [p.read_text() for p in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]]
+    commands = [""]
+    while commands:                      # every command and subcommand's --help, breadth first
+        prefix = commands.pop(0)
+        text = pads(*prefix.split(), "--help").stdout
+        texts.append(text)
+        listing = text.partition("\nCommands:\n")[2]
+        commands += [f"{prefix} {line.split()[0]}".strip() for line in listing.splitlines()
+                     if line.startswith("  ") and not line.startswith("   ")]
+    found = []
+    for text in texts:
+        lines = text.splitlines()
+        for i, line in enumerate(lines):
+            line = line.strip().removeprefix("$ ")
+            if not line.startswith("pads "):
+                continue
+            while line.endswith("\\") and i + 1 < len(lines):
+                i += 1
+                line = line[:-1] + " " + lines[i].strip()
+            found.append(line)
+    return found
 
 
 def test_stages() -> list[tuple[str, Callable[[], int]]]:

@@ -179,8 +179,8 @@ def test_an_error_in_a_built_in_base_names_it_by_its_name(here):
     (["regress", "studies/budget"],
      "studies/budget: no such file or folder (the built-in of that name: builtin:budget)"),
     (["availability", "--tle", "studies/availability/iss_2008.tle"],
-     "no such TLE file (pads studies copy availability/iss_2008.tle writes the built-in file "
-     "here)"),
+     "studies/availability/iss_2008.tle: no such TLE file (the built-in file of that name: "
+     "builtin:availability/iss_2008.tle)"),
     (["budget", "studies/budget/nothing.yaml"], "studies/budget/nothing.yaml: no such study file"),
 ])
 def test_a_missing_studies_path_names_the_built_in(here, args, fragment):

@@ -92,7 +92,8 @@ def builtin_name(path: Path | str) -> str | None:
 
 def missing_hint(path: Path | str) -> str:
     """For a missing path under a ``studies/`` folder (an example run outside a clone), what
-    pads ships under that name: ``" (the built-in of that name: builtin:NAME)"``, or ``""``."""
+    pads ships under that name: ``" (the built-in of that name: builtin:NAME)"`` (a study or a
+    file beside one, such as a TLE), or ``""``."""
     parts = Path(path).parts
     if "studies" not in parts:
         return ""
@@ -104,7 +105,7 @@ def missing_hint(path: Path | str) -> str:
     if target.suffix == ".yaml" and target.is_file() or target.is_dir():
         return f" (the built-in of that name: {BUILTIN_PREFIX}{relative.removesuffix('.yaml')})"
     if target.is_file():
-        return f" (pads studies copy {relative} writes the built-in file here)"
+        return f" (the built-in file of that name: {BUILTIN_PREFIX}{relative})"
     return ""
 
 

@@ -6,16 +6,16 @@ from __future__ import annotations
 from pathlib import Path
 
 from pads_models.errors import StudyError
-from pads_models.study.builtin import missing_hint
+from pads_models.study.builtin import missing_hint, shown
 
 MAX_FILE_BYTES = 4 << 20             # a study file is text a person wrote
 
 
 def read_text_file(path: Path, what: str = "study file", label: str | None = None) -> str:
     """Read a UTF-8 text file, turning every failure into a one-line StudyError naming it
-    (as ``label``, if given: ``builtin:NAME``).  A missing ``studies/...`` path names the
-    built-in of that name."""
-    file = str(path) if label is None else label
+    (as ``label``, if given: ``builtin:NAME``; else relative to the working folder when inside
+    it).  A missing ``studies/...`` path names the built-in of that name."""
+    file = shown(path) if label is None else label
     try:
         if path.exists() and not path.is_dir() and not path.is_file():
             raise StudyError(file, f"not a regular file, expected a {what}")
