@@ -128,7 +128,7 @@ def _verdict(args: list[str], proc: subprocess.CompletedProcess, ok: bool) -> bo
 
 def _documented_examples(pads: Callable[..., subprocess.CompletedProcess]) -> list[str]:
     """The `pads ...` commands of README.md, docs/*.md and the installed tool's --help
-    examples (continuation lines joined)."""
+    examples (continuation lines, a trailing backslash or a quote still open, joined)."""
     texts = [p.read_text() for p in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]]
     commands = [""]
     while commands:                      # every command and subcommand's --help, breadth first
@@ -145,11 +145,20 @@ def _documented_examples(pads: Callable[..., subprocess.CompletedProcess]) -> li
             line = line.strip().removeprefix("$ ")
             if not line.startswith("pads "):
                 continue
-            while line.endswith("\\") and i + 1 < len(lines):
+            while (line.endswith("\\") or not _balanced(line)) and i + 1 < len(lines):
                 i += 1
-                line = line[:-1] + " " + lines[i].strip()
-            found.append(line)
+                line = line.removesuffix("\\") + " " + lines[i].strip()
+            if _balanced(line):
+                found.append(line)
     return found
+
+
+def _balanced(command: str) -> bool:
+    try:
+        shlex.split(command, comments=True)
+        return True
+    except ValueError:
+        return False
 
 
 def test_stages() -> list[tuple[str, Callable[[], int]]]:
