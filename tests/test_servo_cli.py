@@ -247,3 +247,19 @@ def test_requirements_one_a_line(pads):
     assert lines[start + 1:] == ["  inner phase_margin_min 43.9 (limit 40.0): met",
                                  "  inner transient_max 152.9 (limit 160.0): met",
                                  "  inner no_limit_cycle none (limit none): met"]
+
+
+def test_an_old_servo_run_is_overlaid(pads, tmp_path, monkeypatch):
+    """A servo run saved before result format 2 names its natural frequency ``wn_rad_s``:
+    the overlay reads it (it once read the new name twice and drew nothing)."""
+    from types import SimpleNamespace
+
+    from pads_models.render import overlay
+    old = {"KT_ft_lb_s_per_rad": [0.1, 0.1, 0.4], "wn_rad_s": [2.0, 4.0, 2.0],
+           "transient_sim_arcsec": [30.0, 10.0, 50.0]}
+    monkeypatch.setattr(overlay, "_table", lambda entry, name, columns=None: old)
+    entry = SimpleNamespace(run_id="20261201T000000-servo-00000000",
+                            manifest={"study": "old", "overrides": []})
+    fig = overlay.overlay_figure("servo", [entry])
+    lines = fig.axes[0].get_lines()
+    assert [list(line.get_xdata()) for line in lines] == [[2.0, 4.0], [2.0]]

@@ -13,9 +13,11 @@ def _table(entry, name: str, columns=None):
 
 
 def _label(entry) -> str:
+    """A run in a legend: the end of its id, its study, its overrides (paths as ``shown``)."""
+    from pads_models.study.builtin import shown_in
     m = entry.manifest
-    return f"{entry.run_id[-8:]} {m['study']}" + (f" ({' '.join(m['overrides'])})"
-                                                   if m["overrides"] else "")
+    sets = " ".join(shown_in(o) for o in m["overrides"])
+    return f"{entry.run_id[-8:]} {m['study']}" + (f" ({sets})" if sets else "")
 
 
 FLIGHT_TITLES = {   # flight-software analyses other than sizing: (x label, y label, title, y scale)
@@ -104,7 +106,7 @@ def overlay_figure(kind: str, entries: list):
                    width, color=color, label=_label(e))
         elif kind == "servo":
             tab = _table(e, "tables")
-            wn = tab.get("wn_rad_per_s") or tab.get("wn_rad_per_s")    # before result format 2
+            wn = tab.get("wn_rad_per_s") or tab.get("wn_rad_s")        # before result format 2
             for kt in sorted(set(tab["KT_ft_lb_s_per_rad"])):
                 rows = [j for j, k in enumerate(tab["KT_ft_lb_s_per_rad"]) if k == kt]
                 ax.plot([wn[j] for j in rows],
