@@ -510,15 +510,21 @@ def test_a_fifo_as_the_study_file_does_not_hang(tmp_path):
     ("budget", [str(STUDIES / "budget" / "pads_photon_nea.yaml"), "--set",
                 "ssu_nea.excess_noise_factor=.inf"], "finite"),
     ("budget", ["--set", "update_interval=1e400 s"], "finite"),
-    ("budget", ["--top", "99999999999999999999999"], ""),
 ])
 def test_meaningless_values_are_refused_at_load(tmp_path, command, args, fragment):
     pads = Pads(tmp_path / "db")
     result = pads(command, *args, "--no-save" if command != "budget" else "--no-save")
-    if fragment == "":
-        assert result.exit_code in (0, 2) and "Traceback" not in result.stderr
-        return
     one_line_error(result, 2, fragment)
+
+
+def test_a_top_beyond_the_leaves_lists_every_leaf(tmp_path):
+    """--top larger than any budget (even past a 64-bit integer) is every contributor."""
+    pads = Pads(tmp_path / "db")
+    every = pads.json("budget", "--no-save", "--top", "99999999999999999999999")
+    def leaves(node):
+        children = node.get("children") or []
+        return sum(map(leaves, children)) if children else 1
+    assert len(every["top_contributors"]) == sum(map(leaves, every["elements"])) == 23
 
 
 # --------------------------------------------------------------------------- the disk

@@ -6,6 +6,8 @@ import textwrap
 
 import pytest
 
+from pads_models.study.builtin import builtin_names
+
 from .conftest import BASELINE, run_process
 
 GOOD = """\
@@ -169,8 +171,15 @@ def test_json_format_errors_keep_stdout_empty(pads, tmp_path):
     assert_user_error(pads, pads("budget", str(path), "--format", "json"), "sigma")
 
 
-def test_baseline_is_valid():
-    assert BASELINE.exists()
+@pytest.mark.parametrize("name", builtin_names())
+def test_every_built_in_study_is_valid(name):
+    """Each shipped study loads and validates, with its sweep and expectations parsed, and
+    says which kind it is (the baseline among them)."""
+    import pads_models as pads
+    study = pads.load_study(f"builtin:{name}")
+    assert study.kind and study.model is not None
+    assert name.split("/")[0] in ("budget", "availability", "servo", "simulate", "covariance",
+                                  "flight_software")
 
 
 def test_unreadable_file(pads, tmp_path, monkeypatch):
