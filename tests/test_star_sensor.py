@@ -60,7 +60,7 @@ def test_ssu_scale_factor_is_the_servo_sensor_gain():
 
 
 def test_inductosyn_numbers():
-    assert inductosyn.excitation_frequency_Hz() == pytest.approx(10327.15, abs=0.01)
+    assert inductosyn.excitation_frequency_hz() == pytest.approx(10327.15, abs=0.01)
     assert inductosyn.word_lsb_rad(22) * ARCSEC_PER_RAD == pytest.approx(0.309, abs=5e-4)
     assert inductosyn.word_lsb_rad(21) * ARCSEC_PER_RAD == pytest.approx(0.618, abs=5e-4)
     assert inductosyn.preamp_gain_match() == pytest.approx(3.65e-4, rel=0.005)

@@ -106,8 +106,8 @@ def _nea(p):
         ifov_rad=p["ifov"], ref_magnitude=p["ref_magnitude"],
         ref_irradiance_W_per_m2=p["ref_irradiance"], aperture_m2=p["aperture"],
         responsivity_A_per_W=p["responsivity"], transmission=p["transmission"],
-        sample_time_s=p["sample_time"], scan_frequency_Hz=p["scan_frequency"],
-        bandwidth_Hz=p["bandwidth"], background_e_per_s=p["background_e_per_s"],
+        sample_time_s=p["sample_time"], scan_frequency_hz=p["scan_frequency"],
+        bandwidth_hz=p["bandwidth"], background_e_per_s=p["background_e_per_s"],
         excess_noise_factor=p["excess_noise_factor"])
     chain = star_sensor.nea_chain(p["magnitude"], phot)
     return chain.nea_rad, (
@@ -200,8 +200,8 @@ SOURCE_MODELS: dict[str, SourceModel] = {m.name: m for m in [
                  "sample_time": Param("time", "axis sample time", _PHOT.sample_time_s,
                                       positive=True),
                  "scan_frequency": Param("frequency", "scan (sweep) frequency",
-                                         _PHOT.scan_frequency_Hz, positive=True),
-                 "bandwidth": Param("frequency", "tracking bandwidth B", _PHOT.bandwidth_Hz,
+                                         _PHOT.scan_frequency_hz, positive=True),
+                 "bandwidth": Param("frequency", "tracking bandwidth B", _PHOT.bandwidth_hz,
                                     positive=True),
                  "background_e_per_s": Param("number", "background photoelectron rate", 0.0),
                  "excess_noise_factor": Param("number", "multiplier variance factor", 1.0)},

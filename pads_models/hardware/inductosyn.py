@@ -18,9 +18,9 @@ def word_lsb_rad(bits: int = 22) -> float:
     return FULL_TURN_RAD / 2**bits
 
 
-def excitation_frequency_Hz(clock_Hz: float = 2.82e6, n: int = 15, N: int = 4096) -> float:
+def excitation_frequency_hz(clock_hz: float = 2.82e6, n: int = 15, N: int = 4096) -> float:
     """Excitation synthesised from the main clock, f_e = (n / N) f_c = 10.327 kHz."""
-    return n / N * clock_Hz
+    return n / N * clock_hz
 
 
 def phase_error_rad(phase_el_rad: float, speed: int = 256, relative: bool = False) -> float:

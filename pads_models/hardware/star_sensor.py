@@ -30,8 +30,8 @@ class Photometry:
     responsivity_A_per_W: float = 0.072
     transmission: float = 0.7
     sample_time_s: float = 1.0 / 1200.0
-    scan_frequency_Hz: float = 300.0
-    bandwidth_Hz: float = 25.0
+    scan_frequency_hz: float = 300.0
+    bandwidth_hz: float = 25.0
     background_e_per_s: float = 0.0
     excess_noise_factor: float = 1.0
     electron_charge_C: float = ELECTRON_CHARGE_C
@@ -39,7 +39,7 @@ class Photometry:
     def __post_init__(self):
         checks.fields(self, checks.positive, "ifov_rad", "ref_irradiance_W_per_m2",
                       "aperture_m2", "responsivity_A_per_W", "transmission", "sample_time_s",
-                      "scan_frequency_Hz", "bandwidth_Hz", "excess_noise_factor",
+                      "scan_frequency_hz", "bandwidth_hz", "excess_noise_factor",
                       "electron_charge_C")
         checks.number("ref_magnitude", self.ref_magnitude)
         checks.non_negative("background_e_per_s", self.background_e_per_s)
@@ -68,7 +68,7 @@ def nea_chain(magnitude: float, phot: Photometry = Photometry()) -> NeaChain:
     noise_count = math.sqrt(phot.excess_noise_factor * (signal + phot.background_e_per_s
                                                         * phot.sample_time_s))
     scan_error = phot.ifov_rad * noise_count / signal
-    n_samples = phot.scan_frequency_Hz / (2.0 * phot.bandwidth_Hz)
+    n_samples = phot.scan_frequency_hz / (2.0 * phot.bandwidth_hz)
     return NeaChain(magnitude, irradiance, current, rate, signal, scan_error, n_samples,
                     scan_error / math.sqrt(n_samples))
 
