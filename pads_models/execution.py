@@ -110,7 +110,7 @@ def imap_chunks(fn: Callable, chunks: Iterable, execution: Execution = IN_PROCES
     The pool's workers exit when this process dies."""
     chunks = list(chunks)
     if execution.map is not None:
-        yield from execution.map(fn, chunks)
+        yield from _checked_map(fn, chunks, execution.map)
         return
     if execution.executor != "local":
         yield from _imap_dask(fn, chunks, execution)
@@ -135,6 +135,41 @@ def imap_chunks(fn: Callable, chunks: Iterable, execution: Execution = IN_PROCES
             for chunk in itertools.islice(items, 1):
                 pending.append(pool.submit(fn, chunk))
             yield result
+
+
+class _Numbered:
+    """``fn`` of a numbered chunk, returned with its number (picklable when ``fn`` is), so
+    that what a ``map`` gives back can be checked against the chunks sent."""
+
+    def __init__(self, fn: Callable):
+        self.fn = fn
+
+    def __call__(self, item):
+        number, chunk = item
+        return number, self.fn(chunk)
+
+
+def _checked_map(fn: Callable, chunks: list, map_: Callable) -> Iterator:
+    """The results of ``map_(fn, chunks)``, checked to be those of every chunk once, in
+    order: a map that drops, repeats or reorders chunks is a PadsError, not results of the
+    wrong runs."""
+    rule = "a map must return fn(chunk) for every chunk once, in order"
+    expected = 0
+    for item in map_(_Numbered(fn), list(enumerate(chunks))):
+        number = item[0] if isinstance(item, tuple) and len(item) == 2 \
+            and isinstance(item[0], int) else None
+        if expected >= len(chunks):
+            raise PadsError(f"map: returned more results than the {len(chunks)} chunks ({rule})")
+        if number != expected:
+            got = "something that is not fn(chunk)" if number is None else \
+                f"chunk {number}'s result again" if number < expected else \
+                f"chunk {number}'s result"
+            raise PadsError(f"map: returned {got} where chunk {expected}'s was due, of "
+                            f"{len(chunks)} ({rule})")
+        expected += 1
+        yield item[1]
+    if expected < len(chunks):
+        raise PadsError(f"map: returned {expected} results for {len(chunks)} chunks ({rule})")
 
 
 def _die_with_parent(parent_pid: int) -> None:

@@ -66,6 +66,14 @@ class RoundoffConfig:
     history_interval_s: float = 10.0
     motion: Motion = Motion()
 
+    def __post_init__(self):
+        checks.fields(self, checks.positive, "duration_s", "level1_s", "update_interval_s",
+                      "history_interval_s")
+        if not self.level1_s <= self.update_interval_s <= self.duration_s:
+            raise ValueError(f"update_interval_s: expected from one Level-1 period "
+                             f"({self.level1_s:g} s) to the duration ({self.duration_s:g} s), "
+                             f"got {self.update_interval_s:g} s (no full update interval)")
+
     @property
     def n_steps(self) -> int:
         return int(round(self.duration_s / self.level1_s))

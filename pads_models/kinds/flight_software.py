@@ -392,6 +392,10 @@ def run_roundoff(study: Study) -> FlightRoundoffResult:
     from pads_models.analyses import roundoff as ro
     from pads_models.flight import arithmetic
     m = study.model
+    if m.roundoff.update_interval < m.sizing.level1_period:
+        raise StudyError(study.file, f"{m.roundoff.update_interval:g} s is shorter than one "
+                         f"Level-1 period (sizing.level1_period = {m.sizing.level1_period:g} s): "
+                         "no full update interval to measure", "roundoff.update_interval")
     config = _library(study, "roundoff", lambda: m.roundoff.config(m.sizing.level1_period))
     jit.announce("the fixed-point Level-1 kernels", arithmetic.kernels())
     result = _library(study, "roundoff", lambda: ro.analyse(config))

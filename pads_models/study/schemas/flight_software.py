@@ -187,6 +187,15 @@ class Roundoff(StrictModel):
     renormalize_every: ListOf(RenormalizeEvery) = [1, 100, 0]
     motion: RoundoffMotion = RoundoffMotion()
 
+    @model_validator(mode="after")
+    def _a_full_interval(self):
+        if self.update_interval > self.duration:
+            raise ValueError(f"update_interval ({self.update_interval:g} s) is longer than "
+                             f"duration ({self.duration:g} s): no full update interval to "
+                             "measure what the arithmetic adds within one (expected an "
+                             "interval of at most the duration)")
+        return self
+
     def cases(self) -> tuple:
         """The ``Arithmetic`` of every case, in the order of the lists, each once."""
         from pads_models.flight.arithmetic import Arithmetic
