@@ -91,3 +91,39 @@ def test_roundoff_with_one_interval_as_long_as_the_run_gives_its_value():
     result = pads.run(study, analysis="roundoff")
     (case,) = result.cases
     assert case.error_per_update_arcsec == pytest.approx(case.error_final_arcsec, rel=0.01)
+
+
+# --------------------------------------------------------------------------- physical ranges
+
+
+@pytest.mark.parametrize("command", ["covariance", "simulate"])
+@pytest.mark.parametrize("setting, fragment", [
+    ("filter.r=1e300 arcsec", "filter.r: expected at most 1 deg (a measurement noise"),
+    ("filter.p0_attitude=1e300 arcsec", "filter.p0_attitude: expected at most 180 deg"),
+    ("filter.p0_bias=1e300 deg/hr", "filter.p0_bias: expected at most 1 deg/s (a gyro bias)"),
+    ("filter.q_attitude=2", "filter.q_attitude: expected less than or equal to 1"),
+    ("tracker.sensor_noise=1e300 arcsec", "tracker.sensor_noise: expected at most 1 deg"),
+    ("tracker.track_error=2 deg", "tracker.track_error: expected at most 1 deg (an error angle)"),
+    ("tracker.inductosyn.noise=1e300 arcsec", "tracker.inductosyn.noise: expected at most"),
+    ("tracker.misalignment=[-2 deg, 0 deg, 0 deg]",
+     "tracker.misalignment[0]: expected at most 1 deg either way, got -2 deg"),
+    ("gyro.bias=1e300 deg/hr", "gyro.bias: expected at most 1 deg/s (a gyro error rate)"),
+    ("gyro.scale_factor=1e300", "gyro.scale_factor: expected at most 10 %"),
+    ("gyro.pulse_weight=1e300 arcsec", "gyro.pulse_weight: expected at most 1 deg"),
+])
+def test_values_past_their_physical_range_are_refused_at_load(tmp_path, command, setting,
+                                                              fragment):
+    """They overflowed (OverflowError from r**2) or turned every run into NaN (an
+    IndexError from a NaN slew time)."""
+    pads_ = Pads(tmp_path / "db")
+    one_line_error(pads_(command, "--set", setting), 2, fragment)
+    assert not pads_.runs()
+
+
+def test_the_range_limits_themselves_run():
+    limits = [*QUICK, "filter.r=1 deg", "filter.p0_attitude=180 deg",
+              "tracker.sensor_noise=1 deg", "gyro.bias=1 deg/s", "gyro.scale_factor=10 %"]
+    assert pads.run(pads.load_study("builtin:simulate/geo_baseline", overrides=limits)).runs == 4
+    covariance = pads.load_study("builtin:simulate/geo_baseline", overrides=limits,
+                                 kind="covariance")
+    assert len(pads.run(covariance).times_s) == 4

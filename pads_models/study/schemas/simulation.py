@@ -20,7 +20,28 @@ from pads_models.units import ARCSEC_PER_RAD
 from . import availability
 from .common import Between, IntBetween, Quantity, StrictModel, StudyHeader
 
+def AtMost(kind: str, maximum: str, *, positive: bool = False, signed: bool = False,
+           what: str = ""):
+    """A quantity of ``kind`` (non-negative, positive, or ``signed``) up to ``maximum``
+    ("1 deg"; either way when signed): the physically meaningful range, so that no value
+    squares past a float (filter.r = 1e300 arcsec) or turns a run into NaN."""
+    from pydantic import AfterValidator
+
+    from pads_models.units import convert, parse_quantity
+    top, unit = parse_quantity(maximum, kind), maximum.split(" ", 1)[1]
+
+    def check(value: float) -> float:
+        if abs(value) > top * (1 + 1e-12):
+            raise ValueError(f"expected at most {maximum}{' either way' if signed else ''}"
+                             f"{what}, got {convert(value, kind, unit):.3g} {unit}")
+        return value
+    low = None if signed or positive else 0
+    return Annotated[Quantity(kind, minimum=low, positive=positive), AfterValidator(check)]
+
+
 Angle = Quantity("angle", minimum=0)
+ErrorAngle = AtMost("angle", "1 deg", what=" (an error angle)")
+ErrorRate = AtMost("rate", "1 deg/s", what=" (a gyro error rate)")
 MAX_RUNS = 10_000_000          # a Monte Carlo batch (the memory check judges the machine)
 Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 
@@ -60,7 +81,8 @@ class VehicleSpec(StrictModel):
         math.radians(0.005)
     limit_cycle_amplitude: Quantity("angle", minimum=0, maximum=math.radians(0.5)) = \
         math.radians(0.1)
-    initial_attitude_error: Annotated[list[Angle], Field(min_length=3, max_length=3)] = \
+    initial_attitude_error: Annotated[list[AtMost("angle", "180 deg")],
+                                      Field(min_length=3, max_length=3)] = \
         [math.radians(0.057), math.radians(0.059), math.radians(0.062)]
 
 
@@ -69,15 +91,15 @@ class GyroSpec(StrictModel):
 
     axes: Annotated[list[Vector3], Field(min_length=3, max_length=16)] = \
         [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
-    pulse_weight: Quantity("angle", positive=True) = 0.1 / ARCSEC_PER_RAD
-    noise: Quantity("rate", minimum=0) = math.radians(0.02) / 3600
+    pulse_weight: AtMost("angle", "1 deg", positive=True) = 0.1 / ARCSEC_PER_RAD
+    noise: ErrorRate = math.radians(0.02) / 3600
     smoothing: Quantity("time", positive=True) = 1.0
-    arw: Quantity("arw", minimum=0) | None = None       # instead of noise + smoothing
-    bias: Quantity("rate", minimum=0) = math.radians(0.05) / 3600
-    ramp: Quantity("drift_ramp", minimum=0) = 0.0
-    rate_random_walk: Quantity("rrw", minimum=0) = 0.0  # bias instability as a random walk
-    scale_factor: Quantity("ratio", minimum=0) = 0.0
-    misalignment: Angle = 0.0
+    arw: AtMost("arw", "60 deg/sqrt(hr)", what=" (an angle random walk)") | None = None
+    bias: ErrorRate = math.radians(0.05) / 3600
+    ramp: AtMost("drift_ramp", "100 deg/hr^2", what=" (a drift ramp)") = 0.0
+    rate_random_walk: AtMost("rrw", "100 deg/hr/sqrt(hr)", what=" (a rate random walk)") = 0.0
+    scale_factor: AtMost("ratio", "10 %", what=" (a scale-factor error)") = 0.0
+    misalignment: ErrorAngle = 0.0
 
     @model_validator(mode="after")
     def _noise(self):
@@ -110,11 +132,11 @@ class InductosynSpec(StrictModel):
     does not say whether the harmonic values are amplitudes or 1 sigma over the angle
     (amplitude = sqrt(2) sigma); ``harmonics_are`` names the reading (ad-spec.md Sec. 4.9)."""
 
-    one_speed: Angle = 0.7 / ARCSEC_PER_RAD
-    speed_256: Angle = 0.64 / ARCSEC_PER_RAD
-    speed_512: Angle = 0.48 / ARCSEC_PER_RAD
+    one_speed: ErrorAngle = 0.7 / ARCSEC_PER_RAD
+    speed_256: ErrorAngle = 0.64 / ARCSEC_PER_RAD
+    speed_512: ErrorAngle = 0.48 / ARCSEC_PER_RAD
     harmonics_are: Literal["amplitude", "sigma"] = "amplitude"
-    noise: Angle = 0.15 / ARCSEC_PER_RAD
+    noise: ErrorAngle = 0.15 / ARCSEC_PER_RAD
     encoder_bits: Annotated[int, Field(ge=0, le=40)] = 22
 
     def amplitudes_rad(self) -> tuple[float, float, float]:
@@ -162,14 +184,15 @@ class TrackerSpec(availability.TrackerSpec):
     search: SearchSpec = SearchSpec()
     selection_lead: Quantity("time", positive=True) = 30.0
     selection_margin: Angle = math.radians(0.25)
-    sensor_bias: Angle = 1.4 / ARCSEC_PER_RAD
-    sensor_noise: Angle = 1.3 / ARCSEC_PER_RAD
+    sensor_bias: ErrorAngle = 1.4 / ARCSEC_PER_RAD
+    sensor_noise: ErrorAngle = 1.3 / ARCSEC_PER_RAD
     noise_model: Literal["fixed", "photon"] = "fixed"
-    perpendicularity: Angle = 0.5 / ARCSEC_PER_RAD
-    runout: Angle = 0.35 / ARCSEC_PER_RAD
-    track_error: Angle = 2.0 / ARCSEC_PER_RAD   # servo tracking error, 1 sigma per axis
+    perpendicularity: ErrorAngle = 0.5 / ARCSEC_PER_RAD
+    runout: ErrorAngle = 0.35 / ARCSEC_PER_RAD
+    track_error: ErrorAngle = 2.0 / ARCSEC_PER_RAD   # servo tracking error, 1 sigma per axis
     linear_range: Quantity("angle", positive=True) = math.radians(0.25)   # SSU +/-0.25 deg
-    misalignment: Annotated[list[Quantity("angle")], Field(min_length=3, max_length=3)] = \
+    misalignment: Annotated[list[AtMost("angle", "1 deg", signed=True)],
+                            Field(min_length=3, max_length=3)] = \
         [0.0, 0.0, 0.0]
     inductosyn: InductosynSpec = InductosynSpec()
 
@@ -216,15 +239,18 @@ def _state_value(name: str, key: str, value):
 class FilterSpec(StrictModel):
     """Kalman filter tuning (Table 3-6 and the unit readings of ad-spec.md Sec. 5.5)."""
 
-    q_attitude: Annotated[float, Field(ge=0)] = 1.5e-12
+    q_attitude: Annotated[float, Field(ge=0, le=1.0)] = 1.5e-12     # at most 1 rad^2
     q_attitude_units: Literal["half_angle", "rad2"] = "half_angle"
-    q_bias: Annotated[float, Field(ge=0)] = 1e-16
+    q_bias: Annotated[float, Field(ge=0, le=1.0)] = 1e-16
     q_reference_interval: Quantity("time", positive=True) = 300.0
     q_scale_with_interval: bool = True
-    r: Quantity("angle", positive=True) = 1.0 / ARCSEC_PER_RAD
+    r: AtMost("angle", "1 deg", positive=True,
+              what=" (a measurement noise: the SSU's field is 0.5 deg across)") = \
+        1.0 / ARCSEC_PER_RAD
     r_geometric: bool = False
-    p0_attitude: Quantity("angle", positive=True) = math.radians(0.114)
-    p0_bias: Quantity("rate", positive=True) = math.radians(0.05) / 3600
+    p0_attitude: AtMost("angle", "180 deg", positive=True) = math.radians(0.114)
+    p0_bias: AtMost("rate", "1 deg/s", positive=True, what=" (a gyro bias)") = \
+        math.radians(0.05) / 3600
     joseph: bool = True
     nis_limit: Annotated[float, Field(gt=0)] = 1e4
     residual_gate: float | Literal["none"] = 1e-6     # P(false alarm) of the NIS gate
