@@ -116,7 +116,7 @@ def imap_chunks(fn: Callable, chunks: Iterable, execution: Execution = IN_PROCES
         yield from _imap_dask(fn, chunks, execution)
         return
     workers = execution.workers
-    if workers <= 1 or len(chunks) <= 1:
+    if in_process(execution, len(chunks)):
         for chunk in chunks:
             yield fn(chunk)
         return
@@ -135,6 +135,13 @@ def imap_chunks(fn: Callable, chunks: Iterable, execution: Execution = IN_PROCES
             for chunk in itertools.islice(items, 1):
                 pending.append(pool.submit(fn, chunk))
             yield result
+
+
+def in_process(execution: Execution, n_chunks: int) -> bool:
+    """Whether ``imap_chunks`` runs the chunks in this process (``local`` with one worker,
+    or a single chunk; not a ``map``)."""
+    return execution.map is None and execution.executor == "local" and \
+        (execution.workers <= 1 or n_chunks <= 1)
 
 
 class _Numbered:

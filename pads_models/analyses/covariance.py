@@ -669,7 +669,8 @@ def analyse(config: sim.SimulationConfig, env: sim.Environment, *,
     # ---- the nominal trajectories (limit-cycle phases) and everything linearised about them
     phase = _phases(config, limit_cycle_phases)
     M = len(phase)
-    p_true, dtheta = vehicle.truth(env.t_s, env.p_lvlh, config.limit_cycle_rate_rad_per_s,
+    p_true, dtheta = vehicle.truth(*env.attitude(0, n_upd * n_per),
+                                   config.limit_cycle_rate_rad_per_s,
                                    config.limit_cycle_amplitude_rad, phase)
     gp = _gyro_pass(config, p_true, dtheta, layout, g_steps, axes, G)
     p_end = p_true[:, config.update_steps]                          # (M, n_upd, 4)

@@ -59,6 +59,37 @@ def cumulative_measure(t_s: np.ndarray, e: np.ndarray, power: float = 1.0, start
     return j if form == "mean" else np.sqrt(j)
 
 
+class CumulativeMeasure:
+    """``cumulative_measure`` computed a segment of times at a time, the same bits: ``add``
+    the next times (n_t,) and errors (n_runs, n_t) and get J there; the running sums carry
+    the segments before (numpy's cumsum adds in order, so the carry is exact)."""
+
+    def __init__(self, power: float = 1.0, start_s: float = 0.0, form: str = "mean"):
+        self.power, self.start_s, self.form = power, start_s, form
+        self.last = None            # the previous segment's last (t, w, x, num, den)
+
+    def add(self, t_s: np.ndarray, e: np.ndarray) -> np.ndarray:
+        w = np.where(t_s >= self.start_s, np.maximum(t_s, 0.0) ** self.power, 0.0)
+        x = e if self.form == "mean" else e**2
+        if self.last is None:
+            num0, den0 = np.zeros(x.shape[:-1] + (1,)), np.zeros(1)
+            tt, ww, xx = t_s, w, x
+        else:
+            t0, w0, x0, num0, den0 = self.last
+            tt, ww = np.concatenate([t0, t_s]), np.concatenate([w0, w])
+            xx = np.concatenate([x0, x], -1)
+        dt = np.diff(tt)
+        num = np.cumsum(np.concatenate(
+            [num0, 0.5 * (ww[1:] * xx[..., 1:] + ww[:-1] * xx[..., :-1]) * dt], -1), -1)
+        den = np.cumsum(np.concatenate([den0, 0.5 * (ww[1:] + ww[:-1]) * dt]))
+        if self.last is not None:              # the carried sums are not this segment's
+            num, den = num[..., 1:], den[1:]
+        self.last = (t_s[-1:], w[-1:], x[..., -1:], num[..., -1:], den[-1:])
+        safe = np.where(den > 0, den, 1.0)
+        j = np.where(den > 0, num / safe, np.where(t_s >= self.start_s, x, np.nan))
+        return j if self.form == "mean" else np.sqrt(j)
+
+
 def chi2_bounds(dof: int, n_samples: int, probability: float = 0.95) -> tuple[float, float]:
     """Two-sided bounds of the mean of n_samples independent chi-square(dof) values, by the
     Wilson-Hilferty cube-root approximation (relative error below 1e-3 from 30 degrees of
@@ -76,26 +107,54 @@ def run_metrics(updates: dict, steps: dict, config: MetricsConfig = MetricsConfi
     also the RSS error after each update and sqrt(trace) of the attitude covariance
     (n_runs, n_updates, rad), and the counts of NEES and NIS samples after convergence,
     which is all ``summary`` needs of a run."""
+    t = steps["t_s"][0]
+    per_step = StepMetrics(t[-1], config)
+    per_step.add(t, np.linalg.norm(steps["error_rad"], axis=-1))
+    return update_metrics(updates, config, per_step.metrics())
+
+
+class StepMetrics:
+    """The per-run metrics of the decimated steps, a segment of times at a time (the same
+    bits as at once): the mean RSS error over the steady-state window, the last
+    ``steady_state_window_s`` before ``t_last_s``, and the cumulative measure at the end."""
+
+    def __init__(self, t_last_s: float, config: MetricsConfig = MetricsConfig()):
+        self.window_start_s = t_last_s - config.steady_state_window_s
+        self.cumulative = CumulativeMeasure(config.cumulative_power, config.cumulative_start_s,
+                                            config.cumulative_form)
+        self.in_window, self.j_last = [], None
+
+    def add(self, t_s: np.ndarray, e_rad: np.ndarray) -> None:
+        """The next decimated times (n_t,) and RSS errors (n_runs, n_t)."""
+        self.in_window.append(e_rad[:, t_s >= self.window_start_s])
+        self.j_last = self.cumulative.add(t_s, e_rad)[:, -1]
+
+    def metrics(self) -> dict:
+        with np.errstate(invalid="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)    # a run NaN over the window
+            # column-major, as e[:, window] of the whole run is: the mean adds in its order
+            window = np.asfortranarray(np.concatenate(self.in_window, 1))
+            return {"steady_state_rss_rad": window.mean(axis=1),
+                    "cumulative_measure_rad": self.j_last}
+
+
+def update_metrics(updates: dict, config: MetricsConfig, step_metrics: dict) -> dict:
+    """``run_metrics`` from the update arrays and the per-step metrics (``StepMetrics``)."""
     rss = np.linalg.norm(updates["error_post_rad"], axis=-1)
     t_upd = updates["t_s"]
     reached = rss <= config.threshold_rad
     first = np.where(reached.any(axis=1), np.argmax(reached, axis=1), -1)
     t_reach = np.where(first >= 0, t_upd[np.arange(len(first)), np.maximum(first, 0)], np.nan)
-    e = np.linalg.norm(steps["error_rad"], axis=-1)
-    t = steps["t_s"][0]
-    window = t >= t[-1] - config.steady_state_window_s
-    j = cumulative_measure(t, e, config.cumulative_power, config.cumulative_start_s,
-                           config.cumulative_form)
     bias = updates["bias_error_rad_per_s"][:, -1]
     late = slice(config.convergence_updates, None)
     with np.errstate(invalid="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)        # runs with no late update
         return {
             "time_to_threshold_s": t_reach,
-            "steady_state_rss_rad": e[:, window].mean(axis=1),
+            "steady_state_rss_rad": step_metrics["steady_state_rss_rad"],
             "final_rss_rad": rss[:, -1],
             "final_bias_error_rad_per_s": np.sqrt(np.mean(bias**2, axis=-1)),
-            "cumulative_measure_rad": j[:, -1],
+            "cumulative_measure_rad": step_metrics["cumulative_measure_rad"],
             "nees_mean": np.nanmean(updates["nees"][:, late], axis=1),
             "nis_mean": np.nanmean(updates["nis"][:, late], axis=1),
             "n_measurements": updates["measured"].sum(axis=1),

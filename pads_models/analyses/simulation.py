@@ -42,6 +42,7 @@ not positive definite, NaN, or an applied innovation far outside its covariance,
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -283,7 +284,9 @@ class SimulationConfig:
 class Environment:
     """What every run shares: the orbit, the catalog, the exclusion rules and the sky.
 
-    t_s (n_steps + 1,) Level-1 times; p_lvlh (n_steps + 1, 4) earth-pointing attitude;
+    t_s (n_steps + 1,) Level-1 times and p_lvlh (n_steps + 1, 4) the earth-pointing
+    attitude, or None for both: computed a segment at a time (``attitude``) from ``orbit``
+    at ``level1_s`` steps, so that a long run never holds them whole;
     velocity_m_per_s (n_updates, 3) observer velocity w.r.t. the barycentre at each update
     (aberration); star_eci (n_stars, 3) catalogue directions; star_magnitude (n_stars,)
     instrument magnitudes; usable (n_updates, n_stars): star passes the non-gimbal rules
@@ -305,6 +308,15 @@ class Environment:
     sky_self: np.ndarray | None = None
     neighbours: np.ndarray | None = None
     sky_label: str = "none"
+    orbit: object = None
+    level1_s: float = 0.0
+
+    def attitude(self, k0: int, k1: int) -> tuple[np.ndarray, np.ndarray]:
+        """The times and earth-pointing attitude of Level-1 steps k0 to k1 (both included):
+        from ``t_s`` and ``p_lvlh``, or computed from the orbit (the same bits)."""
+        if self.t_s is not None:
+            return self.t_s[k0:k1 + 1], self.p_lvlh[k0:k1 + 1]
+        return lvlh_attitude(self.orbit, np.arange(k0, k1 + 1) * self.level1_s)
 
     @property
     def neighbour_index(self) -> np.ndarray:
@@ -449,6 +461,41 @@ def _aberrate(star_eci: np.ndarray, velocity_m_per_s: np.ndarray) -> np.ndarray:
 def simulate_batch(config: SimulationConfig, env: Environment,
                    seeds: list[np.random.SeedSequence], progress=None) -> BatchResult:
     """Run a batch of Monte Carlo runs through the whole duration."""
+    return joined(list(simulate_segments(config, env, seeds, progress=progress)))
+
+
+def joined(segments: list[BatchResult]) -> BatchResult:
+    """The BatchResult of the whole duration from its segments (``simulate_segments``)."""
+    last = segments[-1]
+
+    def join(parts, axis):
+        return {k: np.concatenate([p[k] for p in parts], axis=axis) for k in parts[0]}
+    calibration = {} if not last.calibration else {
+        "names": last.calibration["names"],
+        **join([{k: v for k, v in s.calibration.items() if k != "names"} for s in segments],
+               1)}
+    return BatchResult(join([s.updates for s in segments], 1),
+                       join([s.steps for s in segments], 1), last.failed_at_s, last.failure,
+                       last.dispersions, calibration)
+
+
+def segment_updates(config: SimulationConfig, segment_s: float | None) -> int:
+    """The update intervals of a segment of ``segment_s`` simulated seconds (at least one;
+    None: the whole duration)."""
+    if segment_s is None:
+        return config.n_updates
+    return max(1, min(config.n_updates, int(segment_s / config.update_interval_s + 1e-9)))
+
+
+def simulate_segments(config: SimulationConfig, env: Environment,
+                      seeds: list[np.random.SeedSequence], segment_s: float | None = None,
+                      progress=None) -> Iterator[BatchResult]:
+    """Run a batch of Monte Carlo runs through the whole duration, ``segment_s`` of
+    simulated time at a time (whole update intervals; None: all at once), the state carried
+    from one segment to the next: yields each segment's BatchResult (its updates, decimated
+    steps and calibration history; the failures as at its end), so that memory holds one
+    segment's Level-1 arrays and history, whatever the duration.  The segments joined
+    (``joined``) are the bits of the whole duration computed at once."""
     rngs = [np.random.Generator(np.random.PCG64(s)) for s in seeds]
     acq_rngs = [np.random.Generator(np.random.PCG64(acquisition_seed(s))) for s in seeds]
     n_runs = len(rngs)
@@ -471,7 +518,7 @@ def simulate_batch(config: SimulationConfig, env: Environment,
     # initial state
     phase = disp.limit_cycle_phase
     lc = (config.limit_cycle_rate_rad_per_s, config.limit_cycle_amplitude_rad, phase)
-    p_true0 = vehicle.truth(env.t_s[:1], env.p_lvlh[:1], *lc)[0][:, 0]
+    p_true0 = vehicle.truth(*env.attitude(0, 0), *lc)[0][:, 0]
     p_hat = esp_multiply(esp_from_rotation_vector(-disp.initial_attitude_error_rad), p_true0)
     b_hat = np.zeros((n_runs, 3))
     P = np.tile(np.diag([f.p0_attitude_rad**2] * 3 + [f.p0_bias_rad_per_s**2] * 3), (n_runs, 1, 1))
@@ -496,7 +543,6 @@ def simulate_batch(config: SimulationConfig, env: Environment,
                 -1).reshape(n_runs, -1)
         gyro_cal = bool(set(xs.estimate) & set(filter_states.GYRO_ESTIMATES))
         gyro_cols = [xs.entries[i] for i in xs.gyro_index]     # estimated or considered
-        C_hist = {"error": [], "sigma": []}
     # the filter's arithmetic: its fixed-point scales from P0 and R (flight.filter_arithmetic)
     fa = None if config.flight.filter is None else FilterArithmetic.of(
         config.flight.filter, np.sqrt(np.diagonal(P[0])), f.r_rad)
@@ -517,14 +563,20 @@ def simulate_batch(config: SimulationConfig, env: Environment,
     failed_at = np.full(n_runs, np.nan)
     failure = [""] * n_runs
 
-    U = {k: [] for k in UPDATE_FIELDS}
-    S = {k: [] for k in STEP_FIELDS}
     lead_steps = int(round(t.selection_lead_s / dt))
+    per_segment = segment_updates(config, segment_s)
     for u in range(n_upd):
-        k0 = u * n_per
-        times = env.t_s[k0:k0 + n_per + 1]
+        if u % per_segment == 0:          # a segment starts: its Level-1 times and attitude
+            U = {k: [] for k in UPDATE_FIELDS}
+            S = {k: [] for k in STEP_FIELDS}
+            if xs is not None:
+                C_hist = {"error": [], "sigma": []}
+            k_seg = u * n_per
+            t_seg, p_lvlh_seg = env.attitude(k_seg, min(u + per_segment, n_upd) * n_per)
+        k0 = u * n_per - k_seg
+        times = t_seg[k0:k0 + n_per + 1]
         # ---- truth over the interval
-        p_true, dtheta = vehicle.truth(times, env.p_lvlh[k0:k0 + n_per + 1], *lc)
+        p_true, dtheta = vehicle.truth(times, p_lvlh_seg[k0:k0 + n_per + 1], *lc)
         # ---- gyros (Level 1 input)
         normals = np.stack([rng.standard_normal((n_per, n_g)) for rng in rngs])
         walk = (np.stack([rng.standard_normal((n_per, n_g)) for rng in rngs])
@@ -693,12 +745,13 @@ def simulate_batch(config: SimulationConfig, env: Environment,
             cal_hat = np.where(alive[:, None], cal_hat, 0.0)
         if progress is not None:
             progress(1)
-    updates = {k: np.stack(v, axis=1) for k, v in U.items()}
-    steps = {k: np.concatenate(v, axis=1) for k, v in S.items()}
-    calibration = {} if xs is None else {
-        "names": xs.entries[:xs.n_est],
-        **{f"{k}": np.stack(v, axis=1) for k, v in C_hist.items()}}
-    return BatchResult(updates, steps, failed_at, failure, disp, calibration)
+        if (u + 1) % per_segment == 0 or u + 1 == n_upd:        # the segment ends
+            calibration = {} if xs is None else {
+                "names": xs.entries[:xs.n_est],
+                **{f"{k}": np.stack(v, axis=1) for k, v in C_hist.items()}}
+            yield BatchResult({k: np.stack(v, axis=1) for k, v in U.items()},
+                              {k: np.concatenate(v, axis=1) for k, v in S.items()},
+                              failed_at.copy(), list(failure), disp, calibration)
 
 
 def _gyro_estimates(xs, cal_hat, n_g):
@@ -864,30 +917,44 @@ def selection_times_s(config: SimulationConfig) -> np.ndarray:
     return np.maximum(t_updates - config.tracker.selection_lead_s, 0.0)
 
 
+def orbit_state(orbit, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``orbit.state_eci(t_s)``, each time's the same bits whatever other times are computed
+    with it: the orbits' matrix products (n, 3) @ (3, 3) round alike for every n but 1
+    (numpy's matmul turns to gemv for one row), so one time goes with a second."""
+    if len(t_s) == 1:
+        r, v = orbit.state_eci(np.append(t_s, 0.0))
+        return r[:1], v[:1]
+    return orbit.state_eci(t_s)
+
+
+def lvlh_attitude(orbit, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The times ``t_s`` and the earth-pointing attitude (ESPs, (n, 4)) of ``orbit`` at them;
+    each time's attitude is the same bits whatever other times are computed with it."""
+    from pads_models.ground import astro
+    from pads_models.ground.rotations import esp_from_dcm
+    return t_s, esp_from_dcm(astro.lvlh_from_eci(*orbit_state(orbit, t_s)))
+
+
 def build_environment(orbit, stars_eci: np.ndarray, magnitudes: np.ndarray, mag_limit: float,
                       rules, config: SimulationConfig, aberration: str = "earth_and_orbit",
                       star_ids: tuple = (), sky: dict | None = None
                       ) -> tuple[Environment, object]:
-    """The shared environment of a study: the earth-pointing attitude at every Level-1 step,
-    the observer's velocity at each update (Earth about the barycentre, from pyerfa, plus the
-    orbital velocity; ``aberration`` may drop either), which stars pass the availability
-    rules (magnitude, field of regard with the nominal attitude, Sun, Earth, Moon, structure)
-    at each selection time, and the truth sky (``sky``: the keyword arguments of
-    ``with_sky`` but the search; None: no sky).  Also returns the availability result at
-    those times."""
+    """The shared environment of a study: the orbit (each segment's earth-pointing attitude
+    at its Level-1 steps is computed from it, ``Environment.attitude``), the observer's
+    velocity at each update (Earth about the barycentre, from pyerfa, plus the orbital
+    velocity; ``aberration`` may drop either), which stars pass the availability rules
+    (magnitude, field of regard with the nominal attitude, Sun, Earth, Moon, structure) at
+    each selection time, and the truth sky (``sky``: the keyword arguments of ``with_sky``
+    but the search; None: no sky).  Also returns the availability result at those times.
+    Raises the orbit's ValueError (SGP4 failing) at an update time of the span."""
     from pads_models.analyses.availability import analyse
     from pads_models.ground import astro
-    from pads_models.ground.rotations import esp_from_dcm
 
-    n_steps = config.n_updates * config.steps_per_update
-    t_s = np.arange(n_steps + 1) * config.level1_s
-    r, v = orbit.state_eci(t_s)
-    p_lvlh = esp_from_dcm(astro.lvlh_from_eci(r, v))
-    k_updates = config.update_steps
-    t_updates = t_s[k_updates]
+    t_updates = config.update_steps * config.level1_s
+    orbital = orbit_state(orbit, t_updates)[1]       # the span checked at every update
     velocity = np.zeros((config.n_updates, 3))
     if aberration in ("earth_and_orbit", "orbit"):
-        velocity += v[k_updates]
+        velocity += orbital
     if aberration == "earth_and_orbit":
         velocity += astro.earth_velocity_bary_m_per_s(orbit.epoch.jd_tt_at(t_updates))
     t_sel = selection_times_s(config)
@@ -897,8 +964,9 @@ def build_environment(orbit, stars_eci: np.ndarray, magnitudes: np.ndarray, mag_
     usable = np.zeros((config.n_updates, len(stars_eci)), bool)
     epoch_index, kept_index = result.pairs
     usable[epoch_index, result.kept[kept_index]] = True
-    env = Environment(t_s, p_lvlh, velocity, np.asarray(stars_eci, dtype=float),
-                      np.asarray(magnitudes, dtype=float), usable, tuple(star_ids))
+    env = Environment(None, None, velocity, np.asarray(stars_eci, dtype=float),
+                      np.asarray(magnitudes, dtype=float), usable, tuple(star_ids),
+                      orbit=orbit, level1_s=config.level1_s)
     if sky is not None:
         env = with_sky(env, search=config.tracker.search, **sky)
     return env, result

@@ -397,6 +397,7 @@ class TimeseriesWriter:
                                           "run_NNNN/pads_estimated; run_NNNN/pads_true -> "
                                           "run_NNNN/outer_gimbal -> run_NNNN/inner_gimbal"})
         self.epoch_unix_ns = epoch_unix_ns
+        self.channels = {}                 # each run's channel ids
         self.gimbal_basis = _gimbal_basis(np.eye(3) if C_tracker_from_pads is None
                                           else C_tracker_from_pads)
 
@@ -405,9 +406,12 @@ class TimeseriesWriter:
                 .astype(np.int64)).astype(np.uint64)
 
     def add_run(self, run: int, steps: dict, updates: dict) -> None:
+        """A run's steps and updates, or the next of its time segments (in time order)."""
         prefix = f"run_{run:04d}"
-        constants = {f"channel.{name}": self.writer.register_channel(
-            f"/{prefix}/{name}", "protobuf", self.schema_ids[name]) for name in CHANNELS}
+        if run not in self.channels:
+            self.channels[run] = {f"channel.{name}": self.writer.register_channel(
+                f"/{prefix}/{name}", "protobuf", self.schema_ids[name]) for name in CHANNELS}
+        constants = dict(self.channels[run])
         constants.update({f"frame.{f}": f"{prefix}/{f}".encode() for _, f in _FRAMES})
         t = np.asarray(steps["t_s"], dtype=float)
         stamps = self._stamps(t)

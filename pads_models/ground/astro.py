@@ -481,6 +481,9 @@ class TleOrbit:
         object.__setattr__(self, "_sat", Satrec.twoline2rv(self.line1, self.line2, WGS72))
         object.__setattr__(self, "_gcrs_from_teme", teme_to_gcrs_matrix(self.epoch))
 
+    def __reduce__(self):            # sgp4's Satrec is not picklable: made again from the TLE
+        return (TleOrbit, (self.epoch, self.line1, self.line2, self.title, self.name))
+
     @property
     def tle_epoch_jd_utc(self) -> float:
         return self._sat.jdsatepoch + self._sat.jdsatepochF

@@ -13,6 +13,7 @@ flat in the number of runs.  The same seed gives the same bits whatever the exec
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -21,10 +22,13 @@ from pads_models.results import Result, internal, optional
 from pads_models.units import ARCSEC_PER_RAD, RAD_PER_S_PER_DEG_PER_HR
 
 if TYPE_CHECKING:
+    import numpy as np
+
     from pads_models.study.loader import Study
 
 FORMAT = "pads-simulation-result/1"
 PLOT_RUNS = 2000          # Figure 3-2's percentile bands use at most this many runs
+PLOT_POINTS = 1441        # and at most this many times (every 10 s of 4 h)
 MEMORY_FRACTION = 0.8     # of the available memory a batch may need
 
 
@@ -202,7 +206,7 @@ class Plan:
         self.seed, self.runs = run.seed, run.runs
         self.series_runs = series_runs(run)          # the first runs go to the MCAP file
         self.chunks = [(self.config, self.metrics, self.env, run.seed, i,
-                        min(run.chunk_runs, run.runs - i),
+                        min(run.chunk_runs, run.runs - i), run.segment,
                         list(range(max(0, min(run.chunk_runs, self.series_runs - i)))))
                        for i in range(0, run.runs, run.chunk_runs)]
 
@@ -307,37 +311,80 @@ def _available_memory_bytes() -> int | None:
 # --------------------------------------------------------------------------- one chunk
 
 
-def run_chunk(task) -> dict:
-    """One chunk of Monte Carlo runs (picklable, for worker processes): the runs simulated,
-    their per-run metrics, their rows of the ``updates`` and ``runs`` tables, the Figure 3-2
-    curves and, for the runs that go to the MCAP file, their whole time series."""
+METRIC_FIELDS = ("t_s", "error_post_rad", "sigma_rad", "nees", "nis", "measured",
+                 "acquisition", "gated", "acquisition_time_s", "gimbal_search", "filter_reset",
+                 "fields_searched")   # of the updates: what the per-run metrics read
+
+
+def run_chunk(task) -> list[dict]:
+    """One chunk of Monte Carlo runs (picklable, for worker processes): all its parts
+    (``chunk_parts``)."""
+    return list(chunk_parts(task))
+
+
+def chunk_parts(task) -> Iterator[dict]:
+    """One chunk of Monte Carlo runs, a time segment (``run.segment``) at a time: per
+    segment a part with its rows of the ``updates`` table and, for the runs that go to the
+    MCAP file, their time series of the segment; the last part also has the per-run
+    metrics, the rows of the ``runs`` table, the Figure 3-2 curves (at ``plot_stride``)
+    and the calibration states.  What is held between segments is what the metrics need:
+    a dozen numbers per run and update, and the errors of the steady-state window."""
     import numpy as np
 
     from pads_models.analyses import acquisition, performance
     from pads_models.analyses import simulation as sim
-    config, metrics, env, seed, first, count, keep = task
+    config, metrics, env, seed, first, count, segment_s, keep = task
     seeds = run_seeds(seed, first, count)
-    res = sim.simulate_batch(config, env, seeds)
-    n = len(seeds)
-    t = res.steps["t_s"][0]
-    per_run = performance.run_metrics(
-        res.updates, {"t_s": np.broadcast_to(t, res.steps["error_rad"].shape[:2]),
-                      "error_rad": res.steps["error_rad"]}, metrics)
-    per_run.update(acquisition.run_counts(res.updates))
-    e = np.linalg.norm(res.steps["error_rad"], axis=-1) * ARCSEC_PER_RAD
-    cumulative = performance.cumulative_measure(t, e, metrics.cumulative_power,
-                                                metrics.cumulative_start_s,
-                                                metrics.cumulative_form)
-    return {"n": n, "first": first, "t_s": t, "update_t_s": res.updates["t_s"][0],
-            "per_run": per_run, "failure": res.failure, "failed_at_s": res.failed_at_s,
-            "e_arcsec": e.astype(np.float32), "cumulative_arcsec": cumulative.astype(np.float32),
-            "updates_table": updates_columns(res.updates, first, env.star_ids, env.sky_ids),
-            "runs_table": runs_columns(res, per_run, first, config, seeds),
-            "calibration": None if not res.calibration or not res.calibration["names"] else {
-                "names": res.calibration["names"], "error": res.calibration["error"][:, -1],
-                "sigma": res.calibration["sigma"][:, -1]},
-            "series": [({k: v[j] for k, v in res.steps.items()},
-                        {k: v[j] for k, v in res.updates.items()}) for j in keep]}
+    t_all = decimated_times(config)
+    stride = plot_stride(len(t_all))
+    per_step = performance.StepMetrics(float(t_all[-1]), metrics)
+    curve = performance.CumulativeMeasure(metrics.cumulative_power, metrics.cumulative_start_s,
+                                          metrics.cumulative_form)
+    kept, e_shown, j_shown = [], [], []
+    u0 = d0 = 0
+    for res in sim.simulate_segments(config, env, seeds, segment_s):
+        t = res.steps["t_s"][0]
+        e = np.linalg.norm(res.steps["error_rad"], axis=-1)
+        per_step.add(t, e)
+        e_arcsec = e * ARCSEC_PER_RAD
+        measure = curve.add(t, e_arcsec)
+        shown = (d0 + np.arange(len(t))) % stride == 0
+        e_shown.append(e_arcsec[:, shown].astype(np.float32))
+        j_shown.append(measure[:, shown].astype(np.float32))
+        kept.append({k: res.updates[k] for k in METRIC_FIELDS})
+        yield {"updates_table": updates_columns(res.updates, first, env.star_ids, env.sky_ids,
+                                                u0),
+               "series": [(first + j, {k: v[j] for k, v in res.steps.items()},
+                           {k: v[j] for k, v in res.updates.items()}) for j in keep]}
+        u0 += res.updates["t_s"].shape[1]
+        d0 += len(t)
+    updates = {k: np.concatenate([u[k] for u in kept], 1) for k in METRIC_FIELDS}
+    updates["bias_error_rad_per_s"] = res.updates["bias_error_rad_per_s"]      # the last
+    per_run = performance.update_metrics(updates, metrics, per_step.metrics())
+    per_run.update(acquisition.run_counts(updates))
+    yield {"updates_table": None, "series": [],
+           "n": count, "first": first, "t_s": t_all[::stride], "update_t_s": updates["t_s"][0],
+           "per_run": per_run, "failure": res.failure, "failed_at_s": res.failed_at_s,
+           "e_arcsec": np.concatenate(e_shown, 1), "cumulative_arcsec": np.concatenate(j_shown, 1),
+           "runs_table": runs_columns(res, per_run, first, config, seeds),
+           "calibration": None if not res.calibration or not res.calibration["names"] else {
+               "names": res.calibration["names"], "error": res.calibration["error"][:, -1],
+               "sigma": res.calibration["sigma"][:, -1]}}
+
+
+def decimated_times(config) -> np.ndarray:
+    """The times of the decimated steps of a run (every ``run.decimation`` within each update
+    interval, from its start): the bits of the simulation's own."""
+    import numpy as np
+    n_per = config.steps_per_update
+    k = (np.arange(config.n_updates)[:, None] * n_per
+         + np.arange(0, n_per, config.decimation_steps)[None, :]).ravel()
+    return k * config.level1_s
+
+
+def plot_stride(n_times: int) -> int:
+    """Every how many decimated steps Figure 3-2's curves keep one: at most PLOT_POINTS."""
+    return -(-n_times // PLOT_POINTS)
 
 
 def run_seeds(seed: int, first: int, count: int) -> list:
@@ -348,10 +395,12 @@ def run_seeds(seed: int, first: int, count: int) -> list:
     return [np.random.SeedSequence(seed, spawn_key=(first + j,)) for j in range(count)]
 
 
-def updates_columns(u: dict, first: int, star_ids: tuple, sky_ids: tuple = ()) -> dict:
-    """The ``updates`` table rows of a chunk: one per run and update (arcsec, deg/hr), with
-    the acquisition: the star selected, the outcome, its time, fields and rasters, the sky
-    star of a wrong-star lock, and the residual test's rejections with their NIS."""
+def updates_columns(u: dict, first: int, star_ids: tuple, sky_ids: tuple = (),
+                    first_update: int = 0) -> dict:
+    """The ``updates`` table rows of a chunk (of its updates from ``first_update`` on): one
+    per run and update (arcsec, deg/hr), with the acquisition: the star selected, the
+    outcome, its time, fields and rasters, the sky star of a wrong-star lock, and the
+    residual test's rejections with their NIS."""
     import numpy as np
 
     from pads_models.analyses.acquisition import OUTCOMES
@@ -366,7 +415,8 @@ def updates_columns(u: dict, first: int, star_ids: tuple, sky_ids: tuple = ()) -
     star = flat(u["star"])
     ids = np.asarray(star_ids, dtype=object) if star_ids else None
     columns = {"run": first + np.repeat(np.arange(n_runs), n_upd),
-               "update": np.tile(np.arange(n_upd), n_runs), "t_s": flat(u["t_s"])}
+               "update": np.tile(first_update + np.arange(n_upd), n_runs),
+               "t_s": flat(u["t_s"])}
     for i, axis in enumerate("xyz"):
         columns[f"error_{axis}_arcsec"] = err[:, i]
     columns["error_rss_arcsec"] = np.linalg.norm(err, axis=-1)
@@ -445,7 +495,7 @@ def run(study: Study, sink=None, *, execution=None, progress=None) -> Simulation
     """Run the Monte Carlo batch of a validated simulation study into ``sink``."""
     import numpy as np
 
-    from pads_models.execution import IN_PROCESS, imap_chunks
+    from pads_models.execution import IN_PROCESS
     execution = execution or IN_PROCESS
     plan = Plan(study, execution.workers)
     from pads_models import jit
@@ -459,11 +509,11 @@ def run(study: Study, sink=None, *, execution=None, progress=None) -> Simulation
     per_run = {k: [] for k in SUMMARY_KEYS}
     failure, failed_at, e_sample, j_sample = [], [], [], []
     calibration = []
-    shown = 0
+    shown = done = 0
     t_s = update_t_s = None
     try:
-        for done, part in enumerate(imap_chunks(run_chunk, plan.chunks, execution)):
-            if done == 0 and sink is not None:        # the first chunk ran: write from here
+        for part in _parts(plan, execution):
+            if updates is None and sink is not None:      # the first part came: write from here
                 updates = sink.table_writer("updates", strings=(
                     "star_id", "selected_star_id", "acquisition", "locked_star_id"))
                 runs_table = sink.table_writer("runs", strings=("status", "failure"))
@@ -472,6 +522,13 @@ def run(study: Study, sink=None, *, execution=None, progress=None) -> Simulation
                     mcap = TimeseriesWriter(sink.path("timeseries.mcap"), _unix_ns(plan.epoch),
                                             plan.series_runs, m.title,
                                             true_tracker_mount(plan.config.tracker))
+            if updates is not None and part["updates_table"] is not None:
+                updates.append(part["updates_table"])
+            if mcap is not None:
+                for j, steps_run, updates_run in part["series"]:
+                    mcap.add_run(j, steps_run, updates_run)
+            if "per_run" not in part:                     # a segment: the chunk goes on
+                continue
             for k in SUMMARY_KEYS:
                 per_run[k].append(part["per_run"][k])
             if part.get("calibration") is not None:
@@ -485,14 +542,11 @@ def run(study: Study, sink=None, *, execution=None, progress=None) -> Simulation
                 e_sample.append(part["e_arcsec"][take])
                 j_sample.append(part["cumulative_arcsec"][take])
                 shown += len(take)
-            if updates is not None:
-                updates.append(part["updates_table"])
+            if runs_table is not None:
                 runs_table.append(part["runs_table"])
-            if mcap is not None:
-                for j, (steps_run, updates_run) in enumerate(part["series"], part["first"]):
-                    mcap.add_run(j, steps_run, updates_run)
+            done += 1
             if progress:
-                progress(done + 1, len(plan.chunks))
+                progress(done, len(plan.chunks))
     finally:
         if mcap is not None:
             mcap.close()
@@ -503,6 +557,18 @@ def run(study: Study, sink=None, *, execution=None, progress=None) -> Simulation
         from pads_models.results import save_figures
         save_figures(result.figures(), sink)
     return result
+
+
+def _parts(plan: Plan, execution) -> Iterator[dict]:
+    """The parts of every chunk (``chunk_parts``), in order: streamed a segment at a time
+    in this process, a chunk's parts at a time from other processes."""
+    from pads_models.execution import imap_chunks, in_process
+    if in_process(execution, len(plan.chunks)):
+        for chunk in plan.chunks:
+            yield from chunk_parts(chunk)
+        return
+    for parts in imap_chunks(run_chunk, plan.chunks, execution):
+        yield from parts
 
 
 def _unix_ns(epoch) -> int:

@@ -53,6 +53,7 @@ class RunSpec(StrictModel):
     runs: Annotated[int, Field(ge=1, le=MAX_RUNS)] = 20
     seed: Annotated[int, Field(ge=0, lt=2**63)] = 1          # stored as a 64-bit integer
     chunk_runs: Annotated[int, Field(ge=1, le=10000)] = 50
+    segment: Quantity("time", positive=True) = 86400.0   # simulated time a chunk holds at once
     level1_period: Quantity("time", positive=True) = 0.2
     update_interval: Quantity("time", positive=True) = 300.0
     decimation: Quantity("time", positive=True) = 10.0
