@@ -1,26 +1,38 @@
 #!/usr/bin/env python3
-"""Peak memory of a saved Monte Carlo (issue 9 goal: 100,000 runs x 2 h under 1 GB), for
-growing numbers of runs: the peak resident set of the largest process (the kernel's
-ru_maxrss: the client, which holds what the batch keeps) and the peak of the proportional
-set size summed over the client and its workers (PSS: shared pages split between the
-processes sharing them, so the forked workers' copy of the imports is not counted twice;
-sampled every 0.1 s with psutil).  Flat memory means the peak grows by a few numbers per
-run, not with the time series.
+"""Peak memory and wall time of a saved Monte Carlo against pads' own estimates (issue 9:
+100,000 runs x 2 h under 1 GB; issue 18: durations of 1 h to 30 days, 1 to 10^4 runs).
 
-Usage: .venv/bin/python benchmarks/memory.py [--runs 1000 10000 100000] [--workers 2]
-       PADS_CODE=/path/to/other/checkout ... measures another checkout's code (PYTHONPATH).
+For each case, a `pads simulate` of the Table 3-6 baseline in a fresh process: the peak
+resident set of the largest process (the kernel's ru_maxrss: the client, which holds what
+the batch statistics need), the peak of the proportional set size summed over the client
+and its workers (PSS: shared pages split between the processes sharing them, so the forked
+workers' copy of the imports is not counted twice; sampled every 0.1 s with psutil), and the
+wall time; beside them what `pads_models.kinds.simulation.estimate` predicts for the same
+study (the memory the refusal judges, and the time announced before a long batch) and the
+ratio of estimate to measurement (above 1: the estimate bounds the peak).
+
+A case is RUNS:DURATION[:WORKERS[:KEY=VALUE,...]], e.g. 1:30d, 10000:2h:2,
+100:1d:1:run.timeseries_runs=0 (KEY=VALUE are --set overrides; no-save for --no-save).
+
+Usage: .venv/bin/python benchmarks/memory.py [--case 1:1h 1:1d ...] [--grid]
+       PADS_CODE=/path/to/other/checkout ... measures another checkout's code (PYTHONPATH;
+       its estimate column is then this checkout's).
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import platform
 import subprocess
 import sys
 import tempfile
 import time
 
 import psutil
+
+GRID = ["1:1h", "1:1d", "1:10d", "1:30d", "10:30d", "50:10d", "100:1d", "1000:2h", "1000:2h:2",
+        "10000:1h", "10000:2h:2", "100:1d:1:no-save", "1000:2h:1:run.timeseries_runs=all"]
 
 
 def peak_memory(argv: list[str], env: dict, cwd: str | None = None) -> tuple[float, float, float]:
@@ -29,7 +41,7 @@ def peak_memory(argv: list[str], env: dict, cwd: str | None = None) -> tuple[flo
     can miss it), the second from sampling every 0.1 s."""
     t0 = time.perf_counter()
     proc = subprocess.Popen(argv, env=env, cwd=cwd, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+                            stderr=subprocess.PIPE, text=True)
     top = psutil.Process(proc.pid)
     peak = 0
     while True:
@@ -43,30 +55,61 @@ def peak_memory(argv: list[str], env: dict, cwd: str | None = None) -> tuple[flo
             pass
         time.sleep(0.1)
     if os.waitstatus_to_exitcode(status):
-        sys.exit(f"{' '.join(argv)} failed")
+        sys.exit(f"{' '.join(argv)} failed: {proc.stderr.read()}")
     return usage.ru_maxrss / 1024, peak / 2**20, time.perf_counter() - t0
+
+
+def parse(case: str) -> tuple[int, str, int, list[str], bool]:
+    runs, duration, *rest = case.split(":")
+    workers = int(rest[0]) if rest else 1
+    extra = rest[1].split(",") if len(rest) > 1 else []
+    no_save = "no-save" in extra
+    return int(runs), duration, workers, [e for e in extra if e != "no-save"], no_save
+
+
+def estimated(runs: int, duration: str, workers: int, sets: list[str], no_save: bool):
+    """pads' own estimate for the case (this checkout's code)."""
+    from pads_models.kinds.simulation import estimate
+    from pads_models.study.loader import load_study
+    study = load_study("builtin:simulate/geo_baseline", "simulation",
+                       [f"run.runs={runs}", f"run.duration={duration}", *sets])
+    return estimate(study, workers, tables_in_memory=no_save)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser()
-    parser.add_argument("--runs", type=int, nargs="+", default=[1000, 10000])
-    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--case", nargs="+", default=["1:1h", "1:1d", "1000:2h"])
+    parser.add_argument("--grid", action="store_true", help="every case of GRID")
     args = parser.parse_args()
     env = dict(os.environ)
     code = env.pop("PADS_CODE", None)
     if code:
         env["PYTHONPATH"] = code
-    print(f"{'runs':>8}  {'max RSS (MiB)':>14}  {'peak PSS, all (MiB)':>20}  {'wall (s)':>9}   "
-          f"code: {code or 'this checkout'}, --workers {args.workers}, "
-          f"load {os.getloadavg()[0]:.2f}")
-    for runs in args.runs:
+    cpu = next((line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo")
+                if line.startswith("model name")), platform.processor())
+    print(f"machine: {os.cpu_count()} cores, {cpu}, "
+          f"{psutil.virtual_memory().total / 2**30:.0f} GiB; Python {platform.python_version()};"
+          f" code: {code or 'this checkout'}")
+    print(f"{'case':<38} {'max RSS':>8} {'PSS, all':>9} {'estimate':>9} {'est/peak':>8} "
+          f"{'wall':>7} {'est. time':>9} {'load':>5}   (MiB, s)")
+    for case in (GRID if args.grid else args.case):
+        runs, duration, workers, sets, no_save = parse(case)
+        est = estimated(runs, duration, workers, sets, no_save)
+        load = os.getloadavg()[0]
         with tempfile.TemporaryDirectory() as db:
             # from the database's folder: `python -m` puts the working folder first on the
             # path, which would shadow PADS_CODE from inside a checkout
-            rss, pss, wall = peak_memory([sys.executable, "-m", "pads_cli", "simulate", "--runs",
-                                          str(runs), "--workers", str(args.workers), "--db", db],
-                                         env, cwd=db)
-        print(f"{runs:>8}  {rss:>14.0f}  {pss:>20.0f}  {wall:>9.1f}", flush=True)
+            argv = [sys.executable, "-m", "pads_cli", "simulate", "--runs", str(runs),
+                    "--duration", duration, "--workers", str(workers), "--db", db]
+            for s in sets:
+                argv += ["--set", s]
+            if no_save:
+                argv.append("--no-save")
+            rss, pss, wall = peak_memory(argv, env, cwd=db)
+        peak = max(rss, pss)
+        print(f"{case:<38} {rss:>8.0f} {pss:>9.0f} {est.memory_bytes / 2**20:>9.0f} "
+              f"{est.memory_bytes / 2**20 / peak:>8.2f} {wall:>7.1f} {est.seconds:>9.1f} "
+              f"{load:>5.2f}", flush=True)
 
 
 if __name__ == "__main__":

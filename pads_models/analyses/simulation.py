@@ -749,8 +749,9 @@ def simulate_segments(config: SimulationConfig, env: Environment,
             calibration = {} if xs is None else {
                 "names": xs.entries[:xs.n_est],
                 **{f"{k}": np.stack(v, axis=1) for k, v in C_hist.items()}}
-            yield BatchResult({k: np.stack(v, axis=1) for k, v in U.items()},
-                              {k: np.concatenate(v, axis=1) for k, v in S.items()},
+            # each list dropped as it is joined: the segment's history is held about once
+            yield BatchResult({k: np.stack(U.pop(k), axis=1) for k in UPDATE_FIELDS},
+                              {k: np.concatenate(S.pop(k), axis=1) for k in STEP_FIELDS},
                               failed_at.copy(), list(failure), disp, calibration)
 
 
@@ -927,12 +928,20 @@ def orbit_state(orbit, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return orbit.state_eci(t_s)
 
 
+ATTITUDE_BLOCK = 2**16      # Level-1 steps whose attitude is computed at once
+
+
 def lvlh_attitude(orbit, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The times ``t_s`` and the earth-pointing attitude (ESPs, (n, 4)) of ``orbit`` at them;
+    """The times ``t_s`` and the earth-pointing attitude (ESPs, (n, 4)) of ``orbit`` at them,
+    ATTITUDE_BLOCK times at a time (the intermediate matrices are 20 times the result);
     each time's attitude is the same bits whatever other times are computed with it."""
     from pads_models.ground import astro
     from pads_models.ground.rotations import esp_from_dcm
-    return t_s, esp_from_dcm(astro.lvlh_from_eci(*orbit_state(orbit, t_s)))
+    p = np.empty((len(t_s), 4))
+    for i in range(0, len(t_s), ATTITUDE_BLOCK):
+        block = t_s[i:i + ATTITUDE_BLOCK]
+        p[i:i + len(block)] = esp_from_dcm(astro.lvlh_from_eci(*orbit_state(orbit, block)))
+    return t_s, p
 
 
 def build_environment(orbit, stars_eci: np.ndarray, magnitudes: np.ndarray, mag_limit: float,

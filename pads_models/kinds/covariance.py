@@ -22,7 +22,10 @@ if TYPE_CHECKING:
     from pads_models.study.loader import Study
 
 FORMAT = "pads-covariance-result/1"
-MAX_CHECK_MC = 100_000    # runs of --check-mc: 3 x 24 floats per run per 2 h stay in memory
+MAX_CHECK_MC = 100_000    # runs of --check-mc: 7 floats per run and update stay in memory
+COVARIANCE_STEP_BYTES = 360        # per Level-1 step, measured from 1 h to 3 days
+COVARIANCE_UPDATE_BYTES = 20_000   # and per update (benchmarks/RESULTS-memory.md)
+MC_UPDATE_BYTES = 56               # per --check-mc run and update: errors and NEES
 
 
 @dataclass(frozen=True)
@@ -155,7 +158,8 @@ def run(study: Study, sink=None, *, execution=None, progress=None,
         raise StudyError(study.file, f"check_mc: expected 0 (none) or 2 to {MAX_CHECK_MC:,} "
                                      f"runs (their errors per update stay in memory), got "
                                      f"{check_mc}")
-    plan = Plan(replace(study, kind="simulation"))
+    check_memory(study, check_mc)
+    plan = Plan(replace(study, kind="simulation"), memory_check=False)
     metrics = metrics_config(study.model.metrics)
     from pads_models import jit
     jit.announce("the covariance kernels", [cov._step_sums_kernel])
@@ -223,6 +227,40 @@ def _arcsec(values_rad) -> list[float]:
     return [float(v * ARCSEC_PER_RAD) for v in values_rad]
 
 
+def memory_needed_bytes(config, run, check_mc: int = 0) -> int:
+    """The estimate of an analysis' peak memory (bytes): the process; per Level-1 step, the
+    nominal trajectories of the limit-cycle phases, their rotation vectors and the attitude;
+    per update, the analysis' matrices of every source; with ``check_mc`` runs, per run and
+    update their errors and NEES, and a chunk being simulated (the simulation's estimate);
+    measured (benchmarks/RESULTS-memory.md), with a safety margin."""
+    from pads_models.kinds import simulation as sim_kind
+    n_steps = config.n_updates * config.steps_per_update
+    need = COVARIANCE_STEP_BYTES * n_steps + COVARIANCE_UPDATE_BYTES * config.n_updates
+    if check_mc:
+        mc = run.model_copy(update={"runs": check_mc, "timeseries_runs": 0})
+        need += check_mc * config.n_updates * MC_UPDATE_BYTES \
+            + sim_kind.memory_parts(config, mc, 1)["chunks"]
+    return int(sim_kind.BASE_BYTES + sim_kind.MEMORY_SAFETY * need)
+
+
+def check_memory(study: Study, check_mc: int) -> None:
+    """Refuse, before any work and with the estimate, an analysis that would not fit in
+    memory (the limit of a simulation batch: MEMORY_FRACTION of what is available)."""
+    from pads_models.kinds import simulation as sim_kind
+    from pads_models.study.schemas.simulation import simulation_config
+    m = study.model
+    config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter, m.flight)
+    need = memory_needed_bytes(config, m.run, check_mc)
+    available = sim_kind._available_memory_bytes()
+    if available is not None and need > sim_kind.MEMORY_FRACTION * available:
+        raise StudyError(study.file, f"the analysis of {sim_kind.span(config.duration_s)}"
+                         + (f" with --check-mc {check_mc}" if check_mc else "")
+                         + f" needs about {need / 2**30:.1f} GiB (estimate), more than "
+                         f"{sim_kind.MEMORY_FRACTION:.0%} of the {available / 2**30:.1f} GiB "
+                         "available now (a shorter run.duration"
+                         + (" or fewer --check-mc runs)" if check_mc else ")"), "run.duration")
+
+
 def _check_mc(plan, a, metrics, runs: int) -> MonteCarloCheck:
     """An N-run Monte Carlo of the same study, in this process (nothing of it is saved)."""
     import numpy as np
@@ -230,12 +268,15 @@ def _check_mc(plan, a, metrics, runs: int) -> MonteCarloCheck:
     from pads_models.analyses import covariance as cov
     from pads_models.analyses import simulation as sim
     from pads_models.kinds.simulation import run_seeds
-    chunk = plan.study.model.run.chunk_runs
-    parts = [sim.simulate_batch(plan.config, plan.env, run_seeds(plan.seed, i,
-                                                                 min(chunk, runs - i))).updates
-             for i in range(0, runs, chunk)]
-    updates = {k: np.concatenate([u[k] for u in parts]) for k in
-               ("error_post_rad", "error_pre_rad", "nees")}
+    run = plan.study.model.run
+    keys = ("error_post_rad", "error_pre_rad", "nees")
+    parts = []                 # per chunk, its runs' errors and NEES after each update
+    for i in range(0, runs, run.chunk_runs):
+        seeds = run_seeds(plan.seed, i, min(run.chunk_runs, runs - i))
+        segments = [{k: s.updates[k] for k in keys} for s in
+                    sim.simulate_segments(plan.config, plan.env, seeds, run.segment)]
+        parts.append({k: np.concatenate([s[k] for s in segments], 1) for k in keys})
+    updates = {k: np.concatenate([u[k] for u in parts]) for k in keys}
     c = cov.check_monte_carlo(a, updates)
     ss = cov.steady_state_rss_rad(c.rms_post_rad, a.times_s, metrics.steady_state_window_s)
     return MonteCarloCheck(

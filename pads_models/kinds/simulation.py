@@ -174,7 +174,8 @@ class Plan:
     """Everything a validated study needs before running: the library configuration, the
     environment every run shares, the seeds and the chunks of runs."""
 
-    def __init__(self, study: Study, workers: int = 1):
+    def __init__(self, study: Study, workers: int = 1, tables_in_memory: bool = False,
+                 memory_check: bool = True):
 
         from pads_models.analyses import simulation as sim
         from pads_models.ground import catalog
@@ -192,7 +193,8 @@ class Plan:
         s = self.sky
         self.epoch = s.epoch
         stars = catalog.directions_eci(s.catalog, s.epoch.jd_tt)
-        check_memory(self.config, m.run, workers)
+        if memory_check:                 # a covariance analysis checks its own needs
+            check_memory(self.config, m.run, workers, tables_in_memory)
         sky = environment.truth_sky(study, e.sky, s.epoch, s.catalog, stars,
                                     self.config.tracker.search.raster_step_rad)
         try:
@@ -261,37 +263,128 @@ def true_tracker_mount(tracker):
         @ np.asarray(tracker.C_tracker_from_pads, dtype=float)
 
 
-def memory_needed_bytes(config, run, workers: int) -> int:
-    """What a batch holds at its peak: per run, two floats per update (the RSS error and
-    sqrt(trace) after it, for the percentiles), a dozen per-run numbers and the Parquet
-    writers' share (4 KiB in all: 4.2 KiB per 2-hour run measured from 20,000 to 100,000
-    runs, benchmarks/RESULTS-memory.md); the Figure 3-2 sample of PLOT_RUNS runs; the MCAP
-    time series (streamed: per series run, its channel records and its share of the chunk
-    index, kept for the file's summary; the writer's chunk buffers and one run's messages;
-    the series runs of a chunk in flight, a copy of their steps and updates); the chunks in
-    flight (a chunk's Level-1 arrays and its results, two per worker); the environment."""
-    from pads_models.db.timeseries import CHUNK_SIZE_BYTES, SERIES_PER_RUN_BYTES
-    n_dec = int(config.n_updates * config.steps_per_update / config.decimation_steps) + 1
-    per_run = config.n_updates * 16 + 4096
-    sample = min(PLOT_RUNS, run.runs) * n_dec * 8
-    n_series = series_runs(run)
-    series = n_series * SERIES_PER_RUN_BYTES + (n_series > 0) * (
-        3 * CHUNK_SIZE_BYTES + n_dec * 5 * 512 + config.n_updates * 1024)
-    chunk = min(run.chunk_runs, run.runs) * ((config.steps_per_update + 1) * 48 * 8
-                                             + config.n_updates * 49 * 8 + n_dec * 24 * 8) \
-        + min(run.chunk_runs, n_series) * (n_dec * 24 * 8 + config.n_updates * 55 * 8)
-    env = (config.n_updates * config.steps_per_update + 1) * 8 * 8
-    return run.runs * per_run + sample + series + 2 * max(workers, 1) * chunk + env
+# What a batch needs (bytes), fitted to peaks measured from 1 h to 30 days and 1 to 10^4 runs
+# (benchmarks/memory.py, benchmarks/RESULTS-memory.md); the time, to chunk timings
+BASE_BYTES = 270 * 2**20         # the process with its imports (a 1-run batch peaks at 254 MiB)
+WORKER_BYTES = 40 * 2**20        # a forked pool worker's own pages
+RUN_BYTES = 5 * 2**10            # per run kept: a dozen numbers, the writers' share
+UPDATE_BYTES = 16                # per run and update kept: RSS error and sqrt(trace) after it
+STEP_BYTES = 200                 # per run and Level-1 step of the interval being simulated
+SEGMENT_UPDATE_BYTES = 1000      # per run and update of a segment held: arrays, table rows
+DECIMATED_BYTES = 200            # per run and decimated step of a segment held
+ENVIRONMENT_STEP_BYTES = 48      # per Level-1 step of a segment: its times and attitude
+KEPT_UPDATE_BYTES = 320          # per run and update of a chunk kept for its metrics
+REPEAT = 1.75                    # a later segment or chunk: the earlier's pages stay mapped
+UPDATE_ROW_BYTES = 550           # a row of the updates table held in memory (no database)
+RUN_ROW_BYTES = 2 * 2**10        # a row of the runs table held in memory
+MEMORY_SAFETY = 1.25             # the estimate: the fitted needs times this, plus the process
+SECONDS_PER_RUN_HOUR = 0.004     # one core to itself, per run-hour of a chunk
+SECONDS_PER_CHUNK_HOUR = 0.06    # and per chunk-hour: what its runs share (the 1-run cost)
+SECONDS_ANNOUNCED = 120.0        # a batch expected to take longer says so before it starts
 
 
-def check_memory(config, run, workers: int) -> None:
+@dataclass(frozen=True)
+class Estimate:
+    """What a batch is expected to need before it runs: its peak memory (this process and
+    its workers, bytes: the refusal judges it) and wall time (s), and its run-hours."""
+
+    memory_bytes: int
+    seconds: float
+    run_hours: float
+
+
+def estimate(study: Study, workers: int = 1, tables_in_memory: bool = False) -> Estimate:
+    """The Estimate of a validated simulation study (``tables_in_memory``: no database, the
+    tables kept in memory) on ``workers`` local workers."""
+    from pads_models.study.schemas.simulation import simulation_config
+    m = study.model
+    config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter, m.flight)
+    return Estimate(memory_needed_bytes(config, m.run, workers, tables_in_memory),
+                    seconds_needed(config, m.run, workers),
+                    m.run.runs * config.duration_s / 3600.0)
+
+
+def memory_parts(config, run, workers: int, tables_in_memory: bool = False) -> dict:
+    """What a batch holds at its peak beyond the process itself, by part (bytes): per run,
+    the batch statistics (a dozen numbers, and per update the RSS error and sqrt(trace) for
+    the means and percentiles), or the tables too without a database; the Figure 3-2
+    sample; the chunk being simulated (an interval's Level-1 arrays, a segment's history
+    and attitude, the updates its metrics keep), in this process or in each pool worker,
+    with the workers' results (a chunk's parts) waiting in both; the MCAP series."""
+    from pads_models.analyses.simulation import segment_updates
+    from pads_models.db.timeseries import SERIES_PER_RUN_BYTES
+    n_upd, n_per = config.n_updates, config.steps_per_update
+    n_dec = n_upd * -(-n_per // config.decimation_steps)
+    seg = segment_updates(config, run.segment)
+    chunk = min(run.chunk_runs, run.runs)
+    n_chunks = -(-run.runs // run.chunk_runs)
+    pooled = workers > 1 and n_chunks > 1
+    repeat = REPEAT if n_upd > seg or n_chunks > (workers if pooled else 1) else 1.0
+    working = repeat * (chunk * (n_per * STEP_BYTES + seg * SEGMENT_UPDATE_BYTES
+                                 + seg * n_dec // n_upd * DECIMATED_BYTES)
+                        + seg * n_per * ENVIRONMENT_STEP_BYTES) + chunk * n_upd * KEPT_UPDATE_BYTES
+    result = chunk * n_upd * UPDATE_ROW_BYTES if pooled else 0
+    return {
+        "runs": run.runs * (RUN_BYTES + n_upd * UPDATE_BYTES),
+        "tables": run.runs * (RUN_ROW_BYTES + n_upd * UPDATE_ROW_BYTES) if tables_in_memory
+        else 0,
+        "figure": min(PLOT_RUNS, run.runs) * min(n_dec, PLOT_POINTS) * 8,
+        "chunks": int(workers * (WORKER_BYTES + working + result) + 2 * workers * result
+                      if pooled else working),
+        "series": series_runs(run) * SERIES_PER_RUN_BYTES,
+    }
+
+
+def memory_needed_bytes(config, run, workers: int, tables_in_memory: bool = False) -> int:
+    """The estimate of a batch's peak memory, the process and its workers: the process and
+    ``memory_parts`` with a safety margin."""
+    return int(BASE_BYTES + MEMORY_SAFETY * sum(
+        memory_parts(config, run, workers, tables_in_memory).values()))
+
+
+def seconds_needed(config, run, workers: int) -> float:
+    """The expected wall time of a batch: its run-hours at the measured marginal cost and
+    per chunk its hours at what a chunk's runs share, over the workers that have chunks,
+    slowed by the machine's load (the 1-minute load average per core, when above 1)."""
+    hours = config.duration_s / 3600.0
+    n_chunks = -(-run.runs // run.chunk_runs)
+    busy = max(1.0, os.getloadavg()[0] / (os.cpu_count() or 1)) if hasattr(os, "getloadavg") \
+        else 1.0
+    return busy * (run.runs * hours * SECONDS_PER_RUN_HOUR + n_chunks * hours
+                   * SECONDS_PER_CHUNK_HOUR) / min(max(workers, 1), n_chunks)
+
+
+def check_memory(config, run, workers: int, tables_in_memory: bool = False) -> None:
     """Refuse, up front and with the estimate, a batch that would not fit in memory."""
-    need = memory_needed_bytes(config, run, workers)
+    need = memory_needed_bytes(config, run, workers, tables_in_memory)
     available = _available_memory_bytes()
     if available is not None and need > MEMORY_FRACTION * available:
-        raise PadsError(f"run.runs = {run.runs}: the batch needs about {need / 2**30:.1f} GiB "
-                        f"and {available / 2**30:.1f} GiB are available (fewer runs, a coarser "
-                        "run.decimation or fewer run.timeseries_runs)")
+        raise PadsError(
+            f"run.runs = {run.runs}, run.duration = {span(config.duration_s)}: the batch "
+            f"needs about {need / 2**30:.1f} GiB (estimate), more than "
+            f"{MEMORY_FRACTION:.0%} of the {available / 2**30:.1f} GiB available now (fewer "
+            "runs or a shorter run.duration; a shorter run.segment, smaller run.chunk_runs, "
+            "fewer --workers" + (" or a --db to keep the tables on disk)"
+                                 if tables_in_memory else ")"))
+
+
+def announce_time(config, run, workers: int) -> None:
+    """Say, before it starts, how long a batch expected to take over SECONDS_ANNOUNCED will."""
+    from pads_models import notices
+    seconds = seconds_needed(config, run, workers)
+    if seconds > SECONDS_ANNOUNCED:
+        notices.notify(f"simulating {run.runs} run{'s' * (run.runs != 1)} of "
+                       f"{span(config.duration_s)} on {workers} worker"
+                       f"{'s' * (workers != 1)}: about {span(seconds)} (estimate)")
+
+
+def span(seconds: float) -> str:
+    """A time for a person: 40 s, 25 min, 5.2 h, 30 d."""
+    for unit, size in (("d", 86400.0), ("h", 3600.0), ("min", 60.0), ("s", 1.0)):
+        value = seconds / size
+        if value >= 2:
+            break
+    return f"{value:.0f} {unit}" if value >= 10 else f"{value:.1f} {unit}"
 
 
 def _available_memory_bytes() -> int | None:
@@ -343,7 +436,7 @@ def chunk_parts(task) -> Iterator[dict]:
     kept, e_shown, j_shown = [], [], []
     u0 = d0 = 0
     for res in sim.simulate_segments(config, env, seeds, segment_s):
-        t = res.steps["t_s"][0]
+        t = np.array(res.steps["t_s"][0])
         e = np.linalg.norm(res.steps["error_rad"], axis=-1)
         per_step.add(t, e)
         e_arcsec = e * ARCSEC_PER_RAD
@@ -352,14 +445,17 @@ def chunk_parts(task) -> Iterator[dict]:
         e_shown.append(e_arcsec[:, shown].astype(np.float32))
         j_shown.append(measure[:, shown].astype(np.float32))
         kept.append({k: res.updates[k] for k in METRIC_FIELDS})
-        yield {"updates_table": updates_columns(res.updates, first, env.star_ids, env.sky_ids,
-                                                u0),
-               "series": [(first + j, {k: v[j] for k, v in res.steps.items()},
-                           {k: v[j] for k, v in res.updates.items()}) for j in keep]}
+        bias = res.updates["bias_error_rad_per_s"]
+        part = {"updates_table": updates_columns(res.updates, first, env.star_ids, env.sky_ids,
+                                                 u0),
+                "series": [(first + j, {k: np.array(v[j]) for k, v in res.steps.items()},
+                            {k: np.array(v[j]) for k, v in res.updates.items()}) for j in keep]}
         u0 += res.updates["t_s"].shape[1]
         d0 += len(t)
+        res.steps = res.updates = None            # not held while the next segment runs
+        yield part
     updates = {k: np.concatenate([u[k] for u in kept], 1) for k in METRIC_FIELDS}
-    updates["bias_error_rad_per_s"] = res.updates["bias_error_rad_per_s"]      # the last
+    updates["bias_error_rad_per_s"] = bias                       # of the last segment
     per_run = performance.update_metrics(updates, metrics, per_step.metrics())
     per_run.update(acquisition.run_counts(updates))
     yield {"updates_table": None, "series": [],
@@ -497,7 +593,10 @@ def run(study: Study, sink=None, *, execution=None, progress=None) -> Simulation
 
     from pads_models.execution import IN_PROCESS
     execution = execution or IN_PROCESS
-    plan = Plan(study, execution.workers)
+    in_memory = sink is not None and not getattr(sink, "stores_files", False)
+    plan = Plan(study, execution.workers, tables_in_memory=in_memory)
+    if execution.map is None and execution.executor == "local":
+        announce_time(plan.config, study.model.run, execution.workers)
     from pads_models import jit
     from pads_models.flight import gyro_reference
     from pads_models.hardware import gyro, vehicle
