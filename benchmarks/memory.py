@@ -12,7 +12,9 @@ study (the memory the refusal judges, and the time announced before a long batch
 ratio of estimate to measurement (above 1: the estimate bounds the peak).
 
 A case is RUNS:DURATION[:WORKERS[:KEY=VALUE,...]], e.g. 1:30d, 10000:2h:2,
-100:1d:1:run.timeseries_runs=0 (KEY=VALUE are --set overrides; no-save for --no-save).
+100:1d:1:run.timeseries_runs=0 (KEY=VALUE are --set overrides; no-save for --no-save), or
+cov:DURATION[:N] for `pads covariance --no-save` (with --check-mc N) against
+`pads_models.kinds.covariance.memory_needed_bytes`.
 
 Usage: .venv/bin/python benchmarks/memory.py [--case 1:1h 1:1d ...] [--grid]
        PADS_CODE=/path/to/other/checkout ... measures another checkout's code (PYTHONPATH;
@@ -31,8 +33,10 @@ import time
 
 import psutil
 
-GRID = ["1:1h", "1:1d", "1:10d", "1:30d", "10:30d", "50:10d", "100:1d", "1000:2h", "1000:2h:2",
-        "10000:1h", "10000:2h:2", "100:1d:1:no-save", "1000:2h:1:run.timeseries_runs=all"]
+GRID = ["1:1h", "1:1d", "1:10d", "1:30d", "10:30d", "50:10d", "100:1d", "1000:2h", "10000:1h",
+        "100:1d:2", "1000:2h:2", "10000:2h:2", "100:1d:1:no-save", "10000:2h:1:no-save",
+        "1000:2h:1:run.timeseries_runs=all", "100:1d:1:run.segment=2h",
+        "20:2h:1:run.decimation=0.2s", "cov:1h", "cov:1d", "cov:3d", "cov:10d", "cov:2h:10000"]
 
 
 def peak_memory(argv: list[str], env: dict, cwd: str | None = None) -> tuple[float, float, float]:
@@ -76,6 +80,20 @@ def estimated(runs: int, duration: str, workers: int, sets: list[str], no_save: 
     return estimate(study, workers, tables_in_memory=no_save)
 
 
+def covariance_case(case: str) -> tuple[list[str], float]:
+    """The command of a cov:DURATION[:N] case and its memory estimate (bytes)."""
+    from pads_models.kinds import covariance
+    from pads_models.study.loader import load_study
+    from pads_models.study.schemas.simulation import simulation_config
+    _, duration, *mc = case.split(":")
+    check_mc = int(mc[0]) if mc else 0
+    m = load_study("builtin:simulate/geo_baseline", "simulation",
+                   [f"run.duration={duration}"]).model
+    config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter, m.flight)
+    argv = ["covariance", "--duration", duration, "--no-save", "--check-mc", str(check_mc)]
+    return argv, covariance.memory_needed_bytes(config, m.run, check_mc)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--case", nargs="+", default=["1:1h", "1:1d", "1000:2h"])
@@ -93,23 +111,29 @@ def main() -> None:
     print(f"{'case':<38} {'max RSS':>8} {'PSS, all':>9} {'estimate':>9} {'est/peak':>8} "
           f"{'wall':>7} {'est. time':>9} {'load':>5}   (MiB, s)")
     for case in (GRID if args.grid else args.case):
-        runs, duration, workers, sets, no_save = parse(case)
-        est = estimated(runs, duration, workers, sets, no_save)
         load = os.getloadavg()[0]
         with tempfile.TemporaryDirectory() as db:
+            if case.startswith("cov:"):
+                command, memory = covariance_case(case)
+                seconds = float("nan")
+            else:
+                runs, duration, workers, sets, no_save = parse(case)
+                est = estimated(runs, duration, workers, sets, no_save)
+                memory, seconds = est.memory_bytes, est.seconds
+                command = ["simulate", "--runs", str(runs), "--duration", duration,
+                           "--workers", str(workers), "--db", db]
+                for s in sets:
+                    command += ["--set", s]
+                if no_save:
+                    command.append("--no-save")
             # from the database's folder: `python -m` puts the working folder first on the
             # path, which would shadow PADS_CODE from inside a checkout
-            argv = [sys.executable, "-m", "pads_cli", "simulate", "--runs", str(runs),
-                    "--duration", duration, "--workers", str(workers), "--db", db]
-            for s in sets:
-                argv += ["--set", s]
-            if no_save:
-                argv.append("--no-save")
-            rss, pss, wall = peak_memory(argv, env, cwd=db)
+            rss, pss, wall = peak_memory([sys.executable, "-m", "pads_cli", *command], env,
+                                         cwd=db)
         peak = max(rss, pss)
-        print(f"{case:<38} {rss:>8.0f} {pss:>9.0f} {est.memory_bytes / 2**20:>9.0f} "
-              f"{est.memory_bytes / 2**20 / peak:>8.2f} {wall:>7.1f} {est.seconds:>9.1f} "
-              f"{load:>5.2f}", flush=True)
+        print(f"{case:<38} {rss:>8.0f} {pss:>9.0f} {memory / 2**20:>9.0f} "
+              f"{memory / 2**20 / peak:>8.2f} {wall:>7.1f} {seconds:>9.1f} {load:>5.2f}",
+              flush=True)
 
 
 if __name__ == "__main__":

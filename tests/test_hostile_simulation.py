@@ -7,13 +7,14 @@ no traceback, nothing written."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 import pads_models as pads
 from pads_models.errors import PadsError
 
 from .conftest import Pads
-from .test_hostile import one_line_error, tree_digest  # noqa: F401
+from .test_hostile import one_line_error, tree_digest
 
 QUICK = ["run.runs=4", "run.duration=20 min", "run.chunk_runs=2", "run.timeseries_runs=0"]
 
@@ -51,12 +52,17 @@ def _not_results(fn, chunks):
 ])
 def test_a_map_that_loses_repeats_or_reorders_chunks_is_an_error(tmp_path, bad_map, message):
     study = pads.load_study("builtin:simulate/geo_baseline", overrides=QUICK)
-    db = tmp_path / "db"
+    db, outside = tmp_path / "db", tmp_path / "outside"
+    outside.mkdir()
+    (outside / "precious.txt").write_text("do not touch\n")
+    before = tree_digest(outside)
     with pytest.raises(PadsError) as caught:
         pads.run(study, db=db, map=bad_map)
     text = str(caught.value)
     assert text.startswith(message) and "once, in order" in text and "\n" not in text
     assert not (db / "runs").exists() or not any((db / "runs").iterdir())
+    assert not (db / ".tmp").exists() or not any((db / ".tmp").iterdir())
+    assert tree_digest(outside) == before
 
 
 def test_a_map_that_returns_every_chunk_once_in_order_gives_the_same_bits():
@@ -127,3 +133,233 @@ def test_the_range_limits_themselves_run():
     covariance = pads.load_study("builtin:simulate/geo_baseline", overrides=limits,
                                  kind="covariance")
     assert len(pads.run(covariance).times_s) == 4
+
+
+# --------------------------------------------------------------------------- time segments
+
+
+def _saved(tmp_path, name, overrides):
+    import pyarrow.parquet as pq
+    from mcap.reader import make_reader
+    result = pads.run(pads.load_study("builtin:simulate/geo_baseline", overrides=overrides),
+                      db=tmp_path / name)
+    folder = tmp_path / name / "runs" / result.run_id
+    tables = {t: pq.read_table(folder / f"{t}.parquet") for t in ("updates", "runs")}
+    messages = {}
+    with open(folder / "timeseries.mcap", "rb") as fh:
+        for _, channel, message in make_reader(fh).iter_messages(log_time_order=False):
+            messages.setdefault(channel.topic, []).append((message.log_time, message.data))
+    return result, tables, messages
+
+
+def _rows(table, sort=False):
+    if sort:
+        table = table.sort_by([("run", "ascending"), ("update", "ascending")])
+    return {name: repr(table.column(name).to_pylist()) for name in table.column_names}
+
+
+def test_a_run_split_into_segments_gives_the_same_bits(tmp_path):
+    """Ten-minute segments of a 40-minute batch (two chunks, series runs in both): the
+    result, the runs table, the updates rows (ordered by segment, then run: sorted by run
+    and update they are the unsplit rows), every series message and Figure 3-2's curves are
+    those of the batch computed at once."""
+    base = ["run.runs=5", "run.duration=40 min", "run.chunk_runs=3", "run.timeseries_runs=4"]
+    whole, whole_tables, whole_messages = _saved(tmp_path, "whole", base)
+    split, split_tables, split_messages = _saved(tmp_path, "split",
+                                                 [*base, "run.segment=10 min"])
+    a, b = whole.to_dict(), split.to_dict()
+    assert b.pop("overrides") == [*a.pop("overrides"), "run.segment=10 min"]
+    assert a == b
+    assert _rows(whole_tables["runs"]) == _rows(split_tables["runs"])
+    assert _rows(whole_tables["updates"]) != _rows(split_tables["updates"])       # the order
+    assert _rows(whole_tables["updates"], sort=True) == _rows(split_tables["updates"], sort=True)
+    assert whole_messages == split_messages
+    for field in ("t_s", "rss_arcsec", "cumulative_arcsec", "update_t_s", "sqrt_trace_arcsec"):
+        assert np.array_equal(getattr(whole.curve, field), getattr(split.curve, field),
+                              equal_nan=True), field
+
+
+def test_segments_joined_are_the_batch_at_once():
+    """The library's segments (one update interval each) joined are simulate_batch's arrays,
+    the calibration states' history included, on an environment computed segment by segment
+    from the orbit."""
+    from pads_models.analyses import simulation as sim
+    from pads_models.kinds.simulation import Plan
+    study = pads.load_study("builtin:simulate/geo_baseline", overrides=[
+        "run.runs=3", "run.duration=20 min", "filter.estimate=[tracker_bias]",
+        "filter.states={tracker_bias: {p0: 3 arcsec}}"])
+    plan = Plan(study)
+    assert plan.env.t_s is None and plan.env.orbit is not None
+    whole = sim.simulate_batch(plan.config, plan.env, plan.seeds)
+    parts = list(sim.simulate_segments(plan.config, plan.env, plan.seeds, 300.0))
+    assert len(parts) == 4
+    joined = sim.joined(parts)
+    for name in ("updates", "steps"):
+        a, b = getattr(whole, name), getattr(joined, name)
+        assert a.keys() == b.keys()
+        for key in a:
+            assert a[key].tobytes() == b[key].tobytes(), (name, key)
+    for key in ("error", "sigma"):
+        assert whole.calibration[key].tobytes() == joined.calibration[key].tobytes()
+    assert whole.failure == joined.failure
+
+
+@pytest.mark.parametrize("orbit", ["{type: geo, longitude: 0 deg}",
+                                   "{type: leo-sso, altitude: 800 km}"])
+def test_the_attitude_of_any_steps_is_the_same_bits(orbit):
+    """A segment's attitude, or one step's (numpy's matmul takes another path for one row),
+    is the bits of the whole span computed at once."""
+    from pads_models.analyses import simulation as sim
+    from pads_models.study import environment
+    study = pads.load_study("builtin:simulate/geo_baseline", overrides=[
+        f"environment.orbit={orbit}"])
+    m, e = study.model, study.model.environment
+    orbit_ = environment.sky(study, e.orbit, e.start, 7200.0, e.catalog, m.tracker,
+                             e.exclusions).orbit
+    t = np.arange(36001) * 0.2
+    _, whole = sim.lvlh_attitude(orbit_, t)
+    for k0, k1 in ((0, 0), (7, 7), (0, 1), (1500, 3000), (35999, 36000), (3, 20000)):
+        _, part = sim.lvlh_attitude(orbit_, t[k0:k1 + 1])
+        assert part.tobytes() == whole[k0:k1 + 1].tobytes(), (k0, k1)
+
+
+def test_the_streamed_metrics_are_the_bits_of_the_whole_arrays():
+    """The cumulative measure and the steady-state mean, a piece of time at a time."""
+    from pads_models.analyses import performance
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        n = int(rng.integers(2, 300))
+        t = np.cumsum(rng.uniform(1, 20, n))
+        e = rng.uniform(0, 1e-4, (4, n))
+        e[1, n // 2:] = np.nan
+        config = performance.MetricsConfig(steady_state_window_s=float(rng.uniform(10, 3000)),
+                                           cumulative_power=float(rng.choice([0.0, 1.0, 2.0])),
+                                           cumulative_form=str(rng.choice(["mean", "rms"])),
+                                           cumulative_start_s=float(t[n // 4]))
+        whole = performance.StepMetrics(t[-1], config)
+        whole.add(t, e)
+        pieces = performance.StepMetrics(t[-1], config)
+        cuts = sorted(rng.choice(np.arange(1, n), size=min(n - 1, 4), replace=False))
+        for a, b in zip([0, *cuts], [*cuts, n]):
+            pieces.add(t[a:b], e[:, a:b])
+        for key, value in whole.metrics().items():
+            assert value.tobytes() == pieces.metrics()[key].tobytes(), key
+        window = t >= t[-1] - config.steady_state_window_s
+        with np.errstate(invalid="ignore"):
+            assert whole.metrics()["steady_state_rss_rad"].tobytes() == \
+                e[:, window].mean(axis=1).tobytes()
+        j = performance.cumulative_measure(t, e, config.cumulative_power,
+                                           config.cumulative_start_s, config.cumulative_form)
+        assert whole.metrics()["cumulative_measure_rad"].tobytes() == j[:, -1].tobytes()
+
+
+# --------------------------------------------------------------------------- the estimates
+
+
+def _config_run(*overrides):
+    from pads_models.study.schemas.simulation import simulation_config
+    m = pads.load_study("builtin:simulate/geo_baseline", overrides=list(overrides)).model
+    return simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter, m.flight), m.run
+
+
+def test_the_memory_estimate_arithmetic():
+    from pads_models.kinds import simulation as ks
+    config, run = _config_run("run.runs=1000", "run.duration=2 h")
+    parts = ks.memory_parts(config, run, 1)
+    assert ks.memory_needed_bytes(config, run, 1) == int(
+        ks.BASE_BYTES + ks.MEMORY_SAFETY * sum(parts.values()))
+    assert parts["runs"] == 1000 * (ks.RUN_BYTES + 24 * ks.UPDATE_BYTES)
+    assert parts["tables"] == 0
+    assert parts["figure"] == 1000 * 720 * 8                # 24 updates x 30 decimated steps
+    in_memory = ks.memory_parts(config, run, 1, tables_in_memory=True)
+    assert in_memory["tables"] == 1000 * (ks.RUN_ROW_BYTES + 24 * ks.UPDATE_ROW_BYTES)
+    # the chunk being simulated: 50 runs, one 2-hour segment, later chunks over earlier pages
+    working = ks.REPEAT * (50 * (1500 * ks.STEP_BYTES + 24 * ks.SEGMENT_UPDATE_BYTES
+                                 + 24 * 30 * ks.DECIMATED_BYTES)
+                           + 24 * 1500 * ks.ENVIRONMENT_STEP_BYTES) \
+        + 50 * 24 * ks.KEPT_UPDATE_BYTES
+    assert parts["chunks"] == int(working)
+    pooled = ks.memory_parts(config, run, 2)["chunks"]
+    result = 50 * 24 * ks.UPDATE_ROW_BYTES
+    assert pooled == int(2 * (ks.WORKER_BYTES + working + result) + 4 * result)
+
+
+def test_a_long_run_is_estimated_by_its_segment_not_its_history():
+    """Thirty days of one run hold a day's segment: the estimate grows by the kept updates
+    only, and a shorter segment lowers it."""
+    from pads_models.kinds import simulation as ks
+    day = ks.memory_parts(*_config_run("run.runs=1", "run.duration=1 d"), 1)["chunks"]
+    month = ks.memory_parts(*_config_run("run.runs=1", "run.duration=30 d"), 1)["chunks"]
+    assert month < 2 * day
+    hours = ks.memory_parts(*_config_run("run.runs=1", "run.duration=30 d",
+                                         "run.segment=2 h"), 1)["chunks"]
+    assert hours < month / 5
+
+
+def test_the_time_estimate_is_run_hours_at_the_measured_cost(monkeypatch):
+    from pads_models.kinds import simulation as ks
+    monkeypatch.setattr(ks.os, "getloadavg", lambda: (0.0, 0.0, 0.0))
+    config, run = _config_run("run.runs=1000", "run.duration=10 h")
+    work = 1000 * 10 * ks.SECONDS_PER_RUN_HOUR + 20 * 10 * ks.SECONDS_PER_CHUNK_HOUR
+    assert ks.seconds_needed(config, run, 1) == pytest.approx(ks.SECONDS_START + work)
+    assert ks.seconds_needed(config, run, 4) == pytest.approx(ks.SECONDS_START + work / 4)
+    assert ks.seconds_needed(config, run, 40) == pytest.approx(ks.SECONDS_START + work / 20)
+    monkeypatch.setattr(ks.os, "getloadavg", lambda: (3.0 * ks.os.cpu_count(), 0.0, 0.0))
+    assert ks.seconds_needed(config, run, 4) == pytest.approx(ks.SECONDS_START + 3 * work / 4)
+    assert [ks.span(s) for s in (40, 250, 18720, 2592000)] == ["40 s", "4.2 min", "5.2 h",
+                                                                "30 d"]
+
+
+def test_a_long_batch_says_how_long_before_it_starts(monkeypatch):
+    from pads_models import notices
+    from pads_models.kinds import simulation as ks
+    heard = []
+    monkeypatch.setattr(notices, "handler", lambda text: heard.append(("notice", text)))
+    monkeypatch.setattr(ks, "SECONDS_ANNOUNCED", 0.0)
+    study = pads.load_study("builtin:simulate/geo_baseline", overrides=QUICK)
+    pads.run(study, progress=lambda done, total: heard.append(("progress", done)))
+    assert heard[0][0] == "notice" and [h[0] for h in heard[1:]] == ["progress"] * 2
+    assert heard[0][1].startswith("simulating 4 runs of 20 min on 1 worker: about ")
+    assert heard[0][1].endswith(" (estimate)")
+    heard.clear()
+    monkeypatch.setattr(ks, "SECONDS_ANNOUNCED", 1e9)
+    pads.run(study)
+    assert heard == []
+
+
+def test_a_batch_over_the_memory_limit_is_refused_with_its_estimate(tmp_path, monkeypatch):
+    from pads_models.kinds import simulation as ks
+    monkeypatch.setattr(ks, "_available_memory_bytes", lambda: 2**30)
+    pads_ = Pads(tmp_path / "db")
+    before = tree_digest(tmp_path)
+    err = one_line_error(pads_("simulate", "--runs", "100000", "--duration", "1 d"), 2,
+                         "run.runs = 100000, run.duration = 24 h: the batch needs about ",
+                         "GiB (estimate), more than 80% of the 1.0 GiB available now")
+    assert "run.segment" in err
+    assert not pads_.runs()
+    err = one_line_error(pads_("simulate", "--runs", "100000", "--no-save"), 2)
+    assert "or a --db to keep the tables on disk" in err
+    assert tree_digest(tmp_path) == before
+
+
+def test_covariance_is_judged_by_its_own_estimate(tmp_path, monkeypatch):
+    """Not by the Monte Carlo's it never runs: ten million runs in the study are nothing to
+    it, a long span and --check-mc are."""
+    from pads_models.kinds import covariance, simulation as ks
+    config, run = _config_run("run.duration=1 d")
+    assert covariance.memory_needed_bytes(config, run) == int(ks.BASE_BYTES + ks.MEMORY_SAFETY * (
+        432000 * covariance.COVARIANCE_STEP_BYTES + 288 * covariance.COVARIANCE_UPDATE_BYTES))
+    with_mc = covariance.memory_needed_bytes(config, run, 1000)
+    assert with_mc > covariance.memory_needed_bytes(config, run) + 1000 * 288 * 56
+    pads_ = Pads(tmp_path / "db")
+    result = pads_("covariance", "--duration", "20 min", "--set", "run.runs=10000000",
+                   "--no-save")
+    assert result.exit_code == 0, result.stderr
+    monkeypatch.setattr(ks, "_available_memory_bytes", lambda: 2**30)
+    one_line_error(pads_("covariance", "--duration", "3 d"), 2,
+                   "run.duration: the analysis of 3.0 d needs about ",
+                   "more than 80% of the 1.0 GiB available now (a shorter run.duration)")
+    one_line_error(pads_("covariance", "--duration", "1 d", "--check-mc", "100000"), 2,
+                   "the analysis of 24 h with --check-mc 100000 needs about ",
+                   "(a shorter run.duration or fewer --check-mc runs)")
+    assert not pads_.runs()

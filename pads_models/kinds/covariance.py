@@ -23,7 +23,7 @@ if TYPE_CHECKING:
 
 FORMAT = "pads-covariance-result/1"
 MAX_CHECK_MC = 100_000    # runs of --check-mc: 7 floats per run and update stay in memory
-COVARIANCE_STEP_BYTES = 360        # per Level-1 step, measured from 1 h to 3 days
+COVARIANCE_STEP_BYTES = 360        # per Level-1 step, measured from 1 h to 10 days
 COVARIANCE_UPDATE_BYTES = 20_000   # and per update (benchmarks/RESULTS-memory.md)
 MC_UPDATE_BYTES = 56               # per --check-mc run and update: errors and NEES
 

@@ -7,7 +7,10 @@ fixed chunks of runs.  ``run`` sends the chunks to an executor (``execution``: t
 process, a local pool, Dask, or any ``map``) and streams each finished chunk into the sink:
 its rows go to the ``updates`` and ``runs`` tables, its first runs to the MCAP time series,
 and only a few numbers per run stay in memory for the batch statistics, so memory stays
-flat in the number of runs.  The same seed gives the same bits whatever the executor.
+flat in the number of runs.  A chunk runs a time segment (``run.segment``) at a time, so
+memory stays flat in the duration too; ``estimate`` says before the work what the batch
+will need in memory and time.  The same seed gives the same bits whatever the executor and
+the segment.
 """
 
 from __future__ import annotations
@@ -278,8 +281,9 @@ REPEAT = 1.75                    # a later segment or chunk: the earlier's pages
 UPDATE_ROW_BYTES = 550           # a row of the updates table held in memory (no database)
 RUN_ROW_BYTES = 2 * 2**10        # a row of the runs table held in memory
 MEMORY_SAFETY = 1.25             # the estimate: the fitted needs times this, plus the process
-SECONDS_PER_RUN_HOUR = 0.004     # one core to itself, per run-hour of a chunk
-SECONDS_PER_CHUNK_HOUR = 0.06    # and per chunk-hour: what its runs share (the 1-run cost)
+SECONDS_PER_RUN_HOUR = 0.0045    # a core to itself, per run-hour of a chunk
+SECONDS_PER_CHUNK_HOUR = 0.03    # and per chunk-hour: what its runs share
+SECONDS_START = 3.0              # the environment, the figure, the files
 SECONDS_ANNOUNCED = 120.0        # a batch expected to take longer says so before it starts
 
 
@@ -345,13 +349,14 @@ def memory_needed_bytes(config, run, workers: int, tables_in_memory: bool = Fals
 def seconds_needed(config, run, workers: int) -> float:
     """The expected wall time of a batch: its run-hours at the measured marginal cost and
     per chunk its hours at what a chunk's runs share, over the workers that have chunks,
-    slowed by the machine's load (the 1-minute load average per core, when above 1)."""
+    slowed by the machine's load (the 1-minute load average per core, when above 1), and
+    the start."""
     hours = config.duration_s / 3600.0
     n_chunks = -(-run.runs // run.chunk_runs)
     busy = max(1.0, os.getloadavg()[0] / (os.cpu_count() or 1)) if hasattr(os, "getloadavg") \
         else 1.0
-    return busy * (run.runs * hours * SECONDS_PER_RUN_HOUR + n_chunks * hours
-                   * SECONDS_PER_CHUNK_HOUR) / min(max(workers, 1), n_chunks)
+    return SECONDS_START + busy * (run.runs * hours * SECONDS_PER_RUN_HOUR + n_chunks * hours
+                                   * SECONDS_PER_CHUNK_HOUR) / min(max(workers, 1), n_chunks)
 
 
 def check_memory(config, run, workers: int, tables_in_memory: bool = False) -> None:
@@ -458,8 +463,8 @@ def chunk_parts(task) -> Iterator[dict]:
     updates["bias_error_rad_per_s"] = bias                       # of the last segment
     per_run = performance.update_metrics(updates, metrics, per_step.metrics())
     per_run.update(acquisition.run_counts(updates))
-    yield {"updates_table": None, "series": [],
-           "n": count, "first": first, "t_s": t_all[::stride], "update_t_s": updates["t_s"][0],
+    yield {"updates_table": None, "series": [], "t_s": t_all[::stride],
+           "update_t_s": updates["t_s"][0],
            "per_run": per_run, "failure": res.failure, "failed_at_s": res.failed_at_s,
            "e_arcsec": np.concatenate(e_shown, 1), "cumulative_arcsec": np.concatenate(j_shown, 1),
            "runs_table": runs_columns(res, per_run, first, config, seeds),
