@@ -329,7 +329,7 @@ def test_a_long_batch_says_how_long_before_it_starts(monkeypatch):
 
 def test_a_batch_over_the_memory_limit_is_refused_with_its_estimate(tmp_path, monkeypatch):
     from pads_models.kinds import simulation as ks
-    monkeypatch.setattr(ks, "_available_memory_bytes", lambda: 2**30)
+    monkeypatch.setattr(ks, "available_memory_bytes", lambda: 2**30)
     pads_ = Pads(tmp_path / "db")
     before = tree_digest(tmp_path)
     err = one_line_error(pads_("simulate", "--runs", "100000", "--duration", "1 d"), 2,
@@ -355,7 +355,7 @@ def test_covariance_is_judged_by_its_own_estimate(tmp_path, monkeypatch):
     result = pads_("covariance", "--duration", "20 min", "--set", "run.runs=10000000",
                    "--no-save")
     assert result.exit_code == 0, result.stderr
-    monkeypatch.setattr(ks, "_available_memory_bytes", lambda: 2**30)
+    monkeypatch.setattr(ks, "available_memory_bytes", lambda: 2**30)
     one_line_error(pads_("covariance", "--duration", "3 d"), 2,
                    "run.duration: the analysis of 3.0 d needs about ",
                    "more than 80% of the 1.0 GiB available now (a shorter run.duration)")

@@ -118,7 +118,7 @@ class StepMetrics:
     bits as at once): the mean RSS error over the steady-state window, the last
     ``steady_state_window_s`` before ``t_last_s``, and the cumulative measure at the end."""
 
-    def __init__(self, t_last_s: float, config: MetricsConfig = MetricsConfig()):
+    def __init__(self, t_last_s: float, config: MetricsConfig):
         self.window_start_s = t_last_s - config.steady_state_window_s
         self.cumulative = CumulativeMeasure(config.cumulative_power, config.cumulative_start_s,
                                             config.cumulative_form)

@@ -251,7 +251,7 @@ def check_memory(study: Study, check_mc: int) -> None:
     m = study.model
     config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter, m.flight)
     need = memory_needed_bytes(config, m.run, check_mc)
-    available = sim_kind._available_memory_bytes()
+    available = sim_kind.available_memory_bytes()
     if available is not None and need > sim_kind.MEMORY_FRACTION * available:
         raise StudyError(study.file, f"the analysis of {sim_kind.span(config.duration_s)}"
                          + (f" with --check-mc {check_mc}" if check_mc else "")

@@ -362,7 +362,7 @@ def seconds_needed(config, run, workers: int) -> float:
 def check_memory(config, run, workers: int, tables_in_memory: bool = False) -> None:
     """Refuse, up front and with the estimate, a batch that would not fit in memory."""
     need = memory_needed_bytes(config, run, workers, tables_in_memory)
-    available = _available_memory_bytes()
+    available = available_memory_bytes()
     if available is not None and need > MEMORY_FRACTION * available:
         raise PadsError(
             f"run.runs = {run.runs}, run.duration = {span(config.duration_s)}: the batch "
@@ -392,7 +392,7 @@ def span(seconds: float) -> str:
     return f"{value:.0f} {unit}" if value >= 10 else f"{value:.1f} {unit}"
 
 
-def _available_memory_bytes() -> int | None:
+def available_memory_bytes() -> int | None:
     try:
         with open("/proc/meminfo") as fh:
             for line in fh:

@@ -11,23 +11,21 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import AfterValidator, Field, field_validator, model_validator
 
 from pads_models.analyses import simulation as sim
 from pads_models.analyses.performance import MetricsConfig
-from pads_models.units import ARCSEC_PER_RAD
+from pads_models.units import ARCSEC_PER_RAD, convert, parse_quantity
 
 from . import availability
 from .common import Between, IntBetween, Quantity, StrictModel, StudyHeader
+
 
 def AtMost(kind: str, maximum: str, *, positive: bool = False, signed: bool = False,
            what: str = ""):
     """A quantity of ``kind`` (non-negative, positive, or ``signed``) up to ``maximum``
     ("1 deg"; either way when signed): the physically meaningful range, so that no value
     squares past a float (filter.r = 1e300 arcsec) or turns a run into NaN."""
-    from pydantic import AfterValidator
-
-    from pads_models.units import convert, parse_quantity
     top, unit = parse_quantity(maximum, kind), maximum.split(" ", 1)[1]
 
     def check(value: float) -> float:
@@ -225,7 +223,7 @@ class StateSpec(StrictModel):
 
 
 def _state_value(name: str, key: str, value):
-    from pads_models.units import UnitError, parse_quantity
+    from pads_models.units import UnitError
     kind = ("ratio" if name == "gyro_scale_factor" else "angle") if key == "p0" else \
         ("ratio" if name == "gyro_scale_factor" else "arw")
     try:
