@@ -13,7 +13,7 @@ import pytest
 import pads_models as pads
 from pads_models.errors import PadsError
 
-from .conftest import Pads
+from .conftest import ROOT, Pads
 from .test_hostile import one_line_error, tree_digest
 
 QUICK = ["run.runs=4", "run.duration=20 min", "run.chunk_runs=2", "run.timeseries_runs=0"]
@@ -363,3 +363,21 @@ def test_covariance_is_judged_by_its_own_estimate(tmp_path, monkeypatch):
                    "the analysis of 24 h with --check-mc 100000 needs about ",
                    "(a shorter run.duration or fewer --check-mc runs)")
     assert not pads_.runs()
+
+
+def test_an_environment_with_a_tle_orbit_goes_to_workers():
+    """The environment carries its orbit to the workers now: a TLE orbit (sgp4's Satrec
+    cannot be pickled) is made again from its element set, the same bits."""
+    import pickle
+
+    from pads_models.study import environment
+    study = pads.load_study("builtin:simulate/geo_baseline", overrides=[
+        f"environment.orbit={{type: tle, file: {ROOT}/studies/availability/iss_2008.tle, "
+        "max_age: 30 d}", "environment.start=2008-09-20T12:00:00Z"])
+    m, e = study.model, study.model.environment
+    orbit = environment.sky(study, e.orbit, e.start, 3600.0, e.catalog, m.tracker,
+                            e.exclusions).orbit
+    again = pickle.loads(pickle.dumps(orbit))
+    t = np.arange(100) * 36.0
+    assert all(a.tobytes() == b.tobytes() for a, b in zip(orbit.state_eci(t),
+                                                          again.state_eci(t)))
