@@ -69,7 +69,8 @@ def run(study, *, db: str | Path | Database | None = None, executor: str = "loca
     ``db`` saves the run in that study database (a folder, or ``open_database(...)``;
     ``result.run_id``); without it nothing is written.  ``executor`` / ``workers`` /
     ``scheduler`` say where Monte Carlo chunks and sweep cases run (``local``, ``dask``,
-    ``dask-local``), or ``map(fn, chunks)`` any map that returns results in order.  ``progress(done, total)`` is called as work completes.
+    ``dask-local``), or ``map(fn, chunks)`` any map that returns results in order.
+    ``progress(done, total)`` is called as work completes.
     ``options`` are the kind's (``pads_models.kinds.KINDS[kind].options``): ``as_reported``,
     ``sweep_spec``, ``top`` for a budget, ``select`` for availability, ``analyses`` and
     ``gimbal`` for a servo study, ``check_mc`` for a covariance analysis, ``analysis`` for a

@@ -7,12 +7,16 @@ fixed chunks of runs.  ``run`` sends the chunks to an executor (``execution``: t
 process, a local pool, Dask, or any ``map``) and streams each finished chunk into the sink:
 its rows go to the ``updates`` and ``runs`` tables, its first runs to the MCAP time series,
 and only a few numbers per run stay in memory for the batch statistics, so memory stays
-flat in the number of runs.  The same seed gives the same bits whatever the executor.
+flat in the number of runs.  A chunk runs a time segment (``run.segment``) at a time, so
+memory stays flat in the duration too; ``estimate`` says before the work what the batch
+will need in memory and time.  The same seed gives the same bits whatever the executor and
+the segment.
 """
 
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -21,10 +25,13 @@ from pads_models.results import Result, internal, optional
 from pads_models.units import ARCSEC_PER_RAD, RAD_PER_S_PER_DEG_PER_HR
 
 if TYPE_CHECKING:
+    import numpy as np
+
     from pads_models.study.loader import Study
 
 FORMAT = "pads-simulation-result/1"
 PLOT_RUNS = 2000          # Figure 3-2's percentile bands use at most this many runs
+PLOT_POINTS = 1441        # and at most this many times (every 10 s of 4 h)
 MEMORY_FRACTION = 0.8     # of the available memory a batch may need
 
 
@@ -170,7 +177,8 @@ class Plan:
     """Everything a validated study needs before running: the library configuration, the
     environment every run shares, the seeds and the chunks of runs."""
 
-    def __init__(self, study: Study, workers: int = 1):
+    def __init__(self, study: Study, workers: int = 1, tables_in_memory: bool = False,
+                 memory_check: bool = True):
 
         from pads_models.analyses import simulation as sim
         from pads_models.ground import catalog
@@ -188,7 +196,8 @@ class Plan:
         s = self.sky
         self.epoch = s.epoch
         stars = catalog.directions_eci(s.catalog, s.epoch.jd_tt)
-        check_memory(self.config, m.run, workers)
+        if memory_check:                 # a covariance analysis checks its own needs
+            check_memory(self.config, m.run, workers, tables_in_memory)
         sky = environment.truth_sky(study, e.sky, s.epoch, s.catalog, stars,
                                     self.config.tracker.search.raster_step_rad)
         try:
@@ -202,7 +211,7 @@ class Plan:
         self.seed, self.runs = run.seed, run.runs
         self.series_runs = series_runs(run)          # the first runs go to the MCAP file
         self.chunks = [(self.config, self.metrics, self.env, run.seed, i,
-                        min(run.chunk_runs, run.runs - i),
+                        min(run.chunk_runs, run.runs - i), run.segment,
                         list(range(max(0, min(run.chunk_runs, self.series_runs - i)))))
                        for i in range(0, run.runs, run.chunk_runs)]
 
@@ -257,40 +266,133 @@ def true_tracker_mount(tracker):
         @ np.asarray(tracker.C_tracker_from_pads, dtype=float)
 
 
-def memory_needed_bytes(config, run, workers: int) -> int:
-    """What a batch holds at its peak: per run, two floats per update (the RSS error and
-    sqrt(trace) after it, for the percentiles), a dozen per-run numbers and the Parquet
-    writers' share (4 KiB in all: 4.2 KiB per 2-hour run measured from 20,000 to 100,000
-    runs, benchmarks/RESULTS-memory.md); the Figure 3-2 sample of PLOT_RUNS runs; the MCAP
-    time series (``timeseries.writer_memory_bytes``: the runs' records until they are
-    spooled, a window's chunk, per series run its channels and chunk-index entries, kept
-    for the file's summary; the series runs of a chunk in flight, a copy of their steps and
-    updates); the chunks in flight (a chunk's Level-1 arrays and its results, two per
-    worker); the environment."""
+# What a batch needs (bytes), fitted to peaks measured from 1 h to 30 days and 1 to 10^4 runs
+# (benchmarks/memory.py, benchmarks/RESULTS-memory.md); the time, to chunk timings
+BASE_BYTES = 270 * 2**20         # the process with its imports (a 1-run batch peaks at 254 MiB)
+WORKER_BYTES = 40 * 2**20        # a forked pool worker's own pages
+RUN_BYTES = 5 * 2**10            # per run kept: a dozen numbers, the writers' share
+UPDATE_BYTES = 16                # per run and update kept: RSS error and sqrt(trace) after it
+STEP_BYTES = 200                 # per run and Level-1 step of the interval being simulated
+SEGMENT_UPDATE_BYTES = 1000      # per run and update of a segment held: arrays, table rows
+DECIMATED_BYTES = 200            # per run and decimated step of a segment held
+ENVIRONMENT_STEP_BYTES = 48      # per Level-1 step of a segment: its times and attitude
+KEPT_UPDATE_BYTES = 320          # per run and update of a chunk kept for its metrics
+REPEAT = 1.75                    # a later segment or chunk: the earlier's pages stay mapped
+UPDATE_ROW_BYTES = 550           # a row of the updates table held in memory (no database)
+RUN_ROW_BYTES = 2 * 2**10        # a row of the runs table held in memory
+MEMORY_SAFETY = 1.25             # the estimate: the fitted needs times this, plus the process
+SECONDS_PER_RUN_HOUR = 0.0045    # a core to itself, per run-hour of a chunk
+SECONDS_PER_CHUNK_HOUR = 0.03    # and per chunk-hour: what its runs share
+SECONDS_START = 3.0              # the environment, the figure, the files
+SECONDS_ANNOUNCED = 120.0        # a batch expected to take longer says so before it starts
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """What a batch is expected to need before it runs: its peak memory (this process and
+    its workers, bytes: the refusal judges it) and wall time (s), and its run-hours."""
+
+    memory_bytes: int
+    seconds: float
+    run_hours: float
+
+
+def estimate(study: Study, workers: int = 1, tables_in_memory: bool = False) -> Estimate:
+    """The Estimate of a validated simulation study (``tables_in_memory``: no database, the
+    tables kept in memory) on ``workers`` local workers."""
+    from pads_models.study.schemas.simulation import simulation_config
+    m = study.model
+    config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter, m.flight)
+    return Estimate(memory_needed_bytes(config, m.run, workers, tables_in_memory),
+                    seconds_needed(config, m.run, workers),
+                    m.run.runs * config.duration_s / 3600.0)
+
+
+def memory_parts(config, run, workers: int, tables_in_memory: bool = False) -> dict:
+    """What a batch holds at its peak beyond the process itself, by part (bytes): per run,
+    the batch statistics (a dozen numbers, and per update the RSS error and sqrt(trace) for
+    the means and percentiles), or the tables too without a database; the Figure 3-2
+    sample; the chunk being simulated (an interval's Level-1 arrays, a segment's history
+    and attitude, the updates its metrics keep), in this process or in each pool worker,
+    with the workers' results (a chunk's parts) waiting in both; the MCAP writer
+    (``timeseries.writer_memory_bytes``)."""
+    from pads_models.analyses.simulation import segment_updates
     from pads_models.db.timeseries import writer_memory_bytes
-    n_dec = int(config.n_updates * config.steps_per_update / config.decimation_steps) + 1
-    per_run = config.n_updates * 16 + 4096
-    sample = min(PLOT_RUNS, run.runs) * n_dec * 8
-    n_series = series_runs(run)
-    series = writer_memory_bytes(n_series, n_dec, config.n_updates)
-    chunk = min(run.chunk_runs, run.runs) * ((config.steps_per_update + 1) * 48 * 8
-                                             + config.n_updates * 49 * 8 + n_dec * 24 * 8) \
-        + min(run.chunk_runs, n_series) * (n_dec * 24 * 8 + config.n_updates * 55 * 8)
-    env = (config.n_updates * config.steps_per_update + 1) * 8 * 8
-    return run.runs * per_run + sample + series + 2 * max(workers, 1) * chunk + env
+    n_upd, n_per = config.n_updates, config.steps_per_update
+    n_dec = n_upd * -(-n_per // config.decimation_steps)
+    seg = segment_updates(config, run.segment)
+    chunk = min(run.chunk_runs, run.runs)
+    n_chunks = -(-run.runs // run.chunk_runs)
+    pooled = workers > 1 and n_chunks > 1
+    repeat = REPEAT if n_upd > seg or n_chunks > (workers if pooled else 1) else 1.0
+    working = repeat * (chunk * (n_per * STEP_BYTES + seg * SEGMENT_UPDATE_BYTES
+                                 + seg * n_dec // n_upd * DECIMATED_BYTES)
+                        + seg * n_per * ENVIRONMENT_STEP_BYTES) + chunk * n_upd * KEPT_UPDATE_BYTES
+    result = chunk * n_upd * UPDATE_ROW_BYTES if pooled else 0
+    return {
+        "runs": run.runs * (RUN_BYTES + n_upd * UPDATE_BYTES),
+        "tables": run.runs * (RUN_ROW_BYTES + n_upd * UPDATE_ROW_BYTES) if tables_in_memory
+        else 0,
+        "figure": min(PLOT_RUNS, run.runs) * min(n_dec, PLOT_POINTS) * 8,
+        "chunks": int(workers * (WORKER_BYTES + working + result) + 2 * workers * result
+                      if pooled else working),
+        "series": writer_memory_bytes(series_runs(run), n_dec, n_upd),
+    }
 
 
-def check_memory(config, run, workers: int) -> None:
+def memory_needed_bytes(config, run, workers: int, tables_in_memory: bool = False) -> int:
+    """The estimate of a batch's peak memory, the process and its workers: the process and
+    ``memory_parts`` with a safety margin."""
+    return int(BASE_BYTES + MEMORY_SAFETY * sum(
+        memory_parts(config, run, workers, tables_in_memory).values()))
+
+
+def seconds_needed(config, run, workers: int) -> float:
+    """The expected wall time of a batch: its run-hours at the measured marginal cost and
+    per chunk its hours at what a chunk's runs share, over the workers that have chunks,
+    slowed by the machine's load (the 1-minute load average per core, when above 1), and
+    the start."""
+    hours = config.duration_s / 3600.0
+    n_chunks = -(-run.runs // run.chunk_runs)
+    busy = max(1.0, os.getloadavg()[0] / (os.cpu_count() or 1)) if hasattr(os, "getloadavg") \
+        else 1.0
+    return SECONDS_START + busy * (run.runs * hours * SECONDS_PER_RUN_HOUR + n_chunks * hours
+                                   * SECONDS_PER_CHUNK_HOUR) / min(max(workers, 1), n_chunks)
+
+
+def check_memory(config, run, workers: int, tables_in_memory: bool = False) -> None:
     """Refuse, up front and with the estimate, a batch that would not fit in memory."""
-    need = memory_needed_bytes(config, run, workers)
-    available = _available_memory_bytes()
+    need = memory_needed_bytes(config, run, workers, tables_in_memory)
+    available = available_memory_bytes()
     if available is not None and need > MEMORY_FRACTION * available:
-        raise PadsError(f"run.runs = {run.runs}: the batch needs about {need / 2**30:.1f} GiB "
-                        f"and {available / 2**30:.1f} GiB are available (fewer runs, a coarser "
-                        "run.decimation or fewer run.timeseries_runs)")
+        raise PadsError(
+            f"run.runs = {run.runs}, run.duration = {span(config.duration_s)}: the batch "
+            f"needs about {need / 2**30:.1f} GiB (estimate), more than "
+            f"{MEMORY_FRACTION:.0%} of the {available / 2**30:.1f} GiB available now (fewer "
+            "runs or a shorter run.duration; a shorter run.segment, smaller run.chunk_runs, "
+            "fewer --workers" + (" or a --db to keep the tables on disk)"
+                                 if tables_in_memory else ")"))
 
 
-def _available_memory_bytes() -> int | None:
+def announce_time(config, run, workers: int) -> None:
+    """Say, before it starts, how long a batch expected to take over SECONDS_ANNOUNCED will."""
+    from pads_models import notices
+    seconds = seconds_needed(config, run, workers)
+    if seconds > SECONDS_ANNOUNCED:
+        notices.notify(f"simulating {run.runs} run{'s' * (run.runs != 1)} of "
+                       f"{span(config.duration_s)} on {workers} worker"
+                       f"{'s' * (workers != 1)}: about {span(seconds)} (estimate)")
+
+
+def span(seconds: float) -> str:
+    """A time for a person: 40 s, 25 min, 5.2 h, 30 d."""
+    units = (("d", 86400.0), ("h", 3600.0), ("min", 60.0), ("s", 1.0))
+    unit, size = next(((u, z) for u, z in units if seconds / z >= 2), units[-1])
+    value = seconds / size
+    return f"{value:.0f} {unit}" if value >= 10 else f"{value:.1f} {unit}"
+
+
+def available_memory_bytes() -> int | None:
     try:
         with open("/proc/meminfo") as fh:
             for line in fh:
@@ -307,37 +409,83 @@ def _available_memory_bytes() -> int | None:
 # --------------------------------------------------------------------------- one chunk
 
 
-def run_chunk(task) -> dict:
-    """One chunk of Monte Carlo runs (picklable, for worker processes): the runs simulated,
-    their per-run metrics, their rows of the ``updates`` and ``runs`` tables, the Figure 3-2
-    curves and, for the runs that go to the MCAP file, their whole time series."""
+METRIC_FIELDS = ("t_s", "error_post_rad", "sigma_rad", "nees", "nis", "measured",
+                 "acquisition", "gated", "acquisition_time_s", "gimbal_search", "filter_reset",
+                 "fields_searched")   # of the updates: what the per-run metrics read
+
+
+def run_chunk(task) -> list[dict]:
+    """One chunk of Monte Carlo runs (picklable, for worker processes): all its parts
+    (``chunk_parts``)."""
+    return list(chunk_parts(task))
+
+
+def chunk_parts(task) -> Iterator[dict]:
+    """One chunk of Monte Carlo runs, a time segment (``run.segment``) at a time: per
+    segment a part with its rows of the ``updates`` table and, for the runs that go to the
+    MCAP file, their time series of the segment; the last part also has the per-run
+    metrics, the rows of the ``runs`` table, the Figure 3-2 curves (at ``plot_stride``)
+    and the calibration states.  What is held between segments is what the metrics need:
+    a dozen numbers per run and update, and the errors of the steady-state window."""
     import numpy as np
 
     from pads_models.analyses import acquisition, performance
     from pads_models.analyses import simulation as sim
-    config, metrics, env, seed, first, count, keep = task
+    config, metrics, env, seed, first, count, segment_s, keep = task
     seeds = run_seeds(seed, first, count)
-    res = sim.simulate_batch(config, env, seeds)
-    n = len(seeds)
-    t = res.steps["t_s"][0]
-    per_run = performance.run_metrics(
-        res.updates, {"t_s": np.broadcast_to(t, res.steps["error_rad"].shape[:2]),
-                      "error_rad": res.steps["error_rad"]}, metrics)
-    per_run.update(acquisition.run_counts(res.updates))
-    e = np.linalg.norm(res.steps["error_rad"], axis=-1) * ARCSEC_PER_RAD
-    cumulative = performance.cumulative_measure(t, e, metrics.cumulative_power,
-                                                metrics.cumulative_start_s,
-                                                metrics.cumulative_form)
-    return {"n": n, "first": first, "t_s": t, "update_t_s": res.updates["t_s"][0],
-            "per_run": per_run, "failure": res.failure, "failed_at_s": res.failed_at_s,
-            "e_arcsec": e.astype(np.float32), "cumulative_arcsec": cumulative.astype(np.float32),
-            "updates_table": updates_columns(res.updates, first, env.star_ids, env.sky_ids),
-            "runs_table": runs_columns(res, per_run, first, config, seeds),
-            "calibration": None if not res.calibration or not res.calibration["names"] else {
-                "names": res.calibration["names"], "error": res.calibration["error"][:, -1],
-                "sigma": res.calibration["sigma"][:, -1]},
-            "series": [({k: v[j] for k, v in res.steps.items()},
-                        {k: v[j] for k, v in res.updates.items()}) for j in keep]}
+    t_all = decimated_times(config)
+    stride = plot_stride(len(t_all))
+    per_step = performance.StepMetrics(float(t_all[-1]), metrics)
+    curve = performance.CumulativeMeasure(metrics.cumulative_power, metrics.cumulative_start_s,
+                                          metrics.cumulative_form)
+    kept, e_shown, j_shown = [], [], []
+    u0 = d0 = 0
+    for res in sim.simulate_segments(config, env, seeds, segment_s):
+        t = np.array(res.steps["t_s"][0])
+        e = np.linalg.norm(res.steps["error_rad"], axis=-1)
+        per_step.add(t, e)
+        e_arcsec = e * ARCSEC_PER_RAD
+        measure = curve.add(t, e_arcsec)
+        shown = (d0 + np.arange(len(t))) % stride == 0
+        e_shown.append(e_arcsec[:, shown].astype(np.float32))
+        j_shown.append(measure[:, shown].astype(np.float32))
+        kept.append({k: res.updates[k] for k in METRIC_FIELDS})
+        bias = res.updates["bias_error_rad_per_s"]
+        part = {"updates_table": updates_columns(res.updates, first, env.star_ids, env.sky_ids,
+                                                 u0),
+                "series": [(first + j, {k: np.array(v[j]) for k, v in res.steps.items()},
+                            {k: np.array(v[j]) for k, v in res.updates.items()}) for j in keep]}
+        u0 += res.updates["t_s"].shape[1]
+        d0 += len(t)
+        res.steps = res.updates = None            # not held while the next segment runs
+        yield part
+    updates = {k: np.concatenate([u[k] for u in kept], 1) for k in METRIC_FIELDS}
+    updates["bias_error_rad_per_s"] = bias                       # of the last segment
+    per_run = performance.update_metrics(updates, metrics, per_step.metrics())
+    per_run.update(acquisition.run_counts(updates))
+    yield {"updates_table": None, "series": [], "t_s": t_all[::stride],
+           "update_t_s": updates["t_s"][0],
+           "per_run": per_run, "failure": res.failure, "failed_at_s": res.failed_at_s,
+           "e_arcsec": np.concatenate(e_shown, 1), "cumulative_arcsec": np.concatenate(j_shown, 1),
+           "runs_table": runs_columns(res, per_run, first, config, seeds),
+           "calibration": None if not res.calibration or not res.calibration["names"] else {
+               "names": res.calibration["names"], "error": res.calibration["error"][:, -1],
+               "sigma": res.calibration["sigma"][:, -1]}}
+
+
+def decimated_times(config) -> np.ndarray:
+    """The times of the decimated steps of a run (every ``run.decimation`` within each update
+    interval, from its start): the bits of the simulation's own."""
+    import numpy as np
+    n_per = config.steps_per_update
+    k = (np.arange(config.n_updates)[:, None] * n_per
+         + np.arange(0, n_per, config.decimation_steps)[None, :]).ravel()
+    return k * config.level1_s
+
+
+def plot_stride(n_times: int) -> int:
+    """Every how many decimated steps Figure 3-2's curves keep one: at most PLOT_POINTS."""
+    return -(-n_times // PLOT_POINTS)
 
 
 def run_seeds(seed: int, first: int, count: int) -> list:
@@ -348,10 +496,12 @@ def run_seeds(seed: int, first: int, count: int) -> list:
     return [np.random.SeedSequence(seed, spawn_key=(first + j,)) for j in range(count)]
 
 
-def updates_columns(u: dict, first: int, star_ids: tuple, sky_ids: tuple = ()) -> dict:
-    """The ``updates`` table rows of a chunk: one per run and update (arcsec, deg/hr), with
-    the acquisition: the star selected, the outcome, its time, fields and rasters, the sky
-    star of a wrong-star lock, and the residual test's rejections with their NIS."""
+def updates_columns(u: dict, first: int, star_ids: tuple, sky_ids: tuple = (),
+                    first_update: int = 0) -> dict:
+    """The ``updates`` table rows of a chunk (of its updates from ``first_update`` on): one
+    per run and update (arcsec, deg/hr), with the acquisition: the star selected, the
+    outcome, its time, fields and rasters, the sky star of a wrong-star lock, and the
+    residual test's rejections with their NIS."""
     import numpy as np
 
     from pads_models.analyses.acquisition import OUTCOMES
@@ -366,7 +516,8 @@ def updates_columns(u: dict, first: int, star_ids: tuple, sky_ids: tuple = ()) -
     star = flat(u["star"])
     ids = np.asarray(star_ids, dtype=object) if star_ids else None
     columns = {"run": first + np.repeat(np.arange(n_runs), n_upd),
-               "update": np.tile(np.arange(n_upd), n_runs), "t_s": flat(u["t_s"])}
+               "update": np.tile(first_update + np.arange(n_upd), n_runs),
+               "t_s": flat(u["t_s"])}
     for i, axis in enumerate("xyz"):
         columns[f"error_{axis}_arcsec"] = err[:, i]
     columns["error_rss_arcsec"] = np.linalg.norm(err, axis=-1)
@@ -445,9 +596,12 @@ def run(study: Study, sink=None, *, execution=None, progress=None) -> Simulation
     """Run the Monte Carlo batch of a validated simulation study into ``sink``."""
     import numpy as np
 
-    from pads_models.execution import IN_PROCESS, imap_chunks
+    from pads_models.execution import IN_PROCESS
     execution = execution or IN_PROCESS
-    plan = Plan(study, execution.workers)
+    in_memory = sink is not None and not getattr(sink, "stores_files", False)
+    plan = Plan(study, execution.workers, tables_in_memory=in_memory)
+    if execution.map is None and execution.executor == "local":
+        announce_time(plan.config, study.model.run, execution.workers)
     from pads_models import jit
     from pads_models.flight import gyro_reference
     from pads_models.hardware import gyro, vehicle
@@ -459,11 +613,11 @@ def run(study: Study, sink=None, *, execution=None, progress=None) -> Simulation
     per_run = {k: [] for k in SUMMARY_KEYS}
     failure, failed_at, e_sample, j_sample = [], [], [], []
     calibration = []
-    shown = 0
+    shown = done = 0
     t_s = update_t_s = None
     try:
-        for done, part in enumerate(imap_chunks(run_chunk, plan.chunks, execution)):
-            if done == 0 and sink is not None:        # the first chunk ran: write from here
+        for part in _parts(plan, execution):
+            if updates is None and sink is not None:      # the first part came: write from here
                 updates = sink.table_writer("updates", strings=(
                     "star_id", "selected_star_id", "acquisition", "locked_star_id"))
                 runs_table = sink.table_writer("runs", strings=("status", "failure"))
@@ -472,6 +626,13 @@ def run(study: Study, sink=None, *, execution=None, progress=None) -> Simulation
                     mcap = TimeseriesWriter(sink.path("timeseries.mcap"), _unix_ns(plan.epoch),
                                             plan.series_runs, m.title,
                                             true_tracker_mount(plan.config.tracker))
+            if updates is not None and part["updates_table"] is not None:
+                updates.append(part["updates_table"])
+            if mcap is not None:
+                for j, steps_run, updates_run in part["series"]:
+                    mcap.add_run(j, steps_run, updates_run)
+            if "per_run" not in part:                     # a segment: the chunk goes on
+                continue
             for k in SUMMARY_KEYS:
                 per_run[k].append(part["per_run"][k])
             if part.get("calibration") is not None:
@@ -485,14 +646,11 @@ def run(study: Study, sink=None, *, execution=None, progress=None) -> Simulation
                 e_sample.append(part["e_arcsec"][take])
                 j_sample.append(part["cumulative_arcsec"][take])
                 shown += len(take)
-            if updates is not None:
-                updates.append(part["updates_table"])
+            if runs_table is not None:
                 runs_table.append(part["runs_table"])
-            if mcap is not None:
-                for j, (steps_run, updates_run) in enumerate(part["series"], part["first"]):
-                    mcap.add_run(j, steps_run, updates_run)
+            done += 1
             if progress:
-                progress(done + 1, len(plan.chunks))
+                progress(done, len(plan.chunks))
     finally:
         if mcap is not None:
             mcap.close()
@@ -503,6 +661,18 @@ def run(study: Study, sink=None, *, execution=None, progress=None) -> Simulation
         from pads_models.results import save_figures
         save_figures(result.figures(), sink)
     return result
+
+
+def _parts(plan: Plan, execution) -> Iterator[dict]:
+    """The parts of every chunk (``chunk_parts``), in order: streamed a segment at a time
+    in this process, a chunk's parts at a time from other processes."""
+    from pads_models.execution import imap_chunks, in_process
+    if in_process(execution, len(plan.chunks)):
+        for chunk in plan.chunks:
+            yield from chunk_parts(chunk)
+        return
+    for parts in imap_chunks(run_chunk, plan.chunks, execution):
+        yield from parts
 
 
 def _unix_ns(epoch) -> int:
