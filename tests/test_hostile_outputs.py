@@ -1,5 +1,5 @@
 """Hostile targets for the files pads writes where the user says (issue 18: export, report,
-plot, regress --junit, compare --plot, availability --catalog-out; pads_models.db.outputs),
+plot, regress --junit, compare --plot, availability --catalog-out; pads_models.outputs),
 damaged or crafted time series read back by export, and values that would inject keywords
 into an AEM.  Every refusal: its exit status, one line on stderr, no traceback, nothing
 outside the database changed, and the database still whole (runs list --verify)."""
@@ -180,7 +180,7 @@ def test_a_disk_that_refuses_the_write_is_one_line_exit_1(world, monkeypatch, co
                                                           writer):
     """The write fails as a full (or read-only, or failing) disk would make it: exit 1,
     one line naming the file and why, no file and no temporary file left."""
-    import pads_models.db.outputs as outputs
+    import pads_models.outputs as outputs
     real = os.fsync
 
     def failing(fd):
@@ -203,7 +203,7 @@ class _ReadOnly:
 def test_a_read_only_file_system_is_said_so(world, monkeypatch, writer):
     """A folder on a read-only mount (``statvfs``' ST_RDONLY, what a read-only mount
     reports): 'read-only file system', not 'permission denied', exit 1."""
-    import pads_models.db.outputs as outputs
+    import pads_models.outputs as outputs
     monkeypatch.setattr(outputs.os, "statvfs", lambda path: _ReadOnly())
     err = refused(world, _writers(world)[writer](str(world.outside / "x.file")), 1,
                   "read-only file system")

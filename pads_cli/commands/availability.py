@@ -10,7 +10,7 @@ from pathlib import Path
 
 import click
 
-from pads_models.db.outputs import check_output, write_output
+from pads_models.outputs import check_output, write_output
 from pads_models.db.store import resolve_db
 from pads_models.errors import PadsError
 from pads_models.study.environment import tle_file_epoch

@@ -6,7 +6,7 @@ from __future__ import annotations
 import click
 
 from pads_models.db.compare import brief, compare_documents
-from pads_models.db.outputs import check_output, replacing
+from pads_models.outputs import check_output, replacing
 from pads_models.db.store import find_run, resolve_db
 from pads_models.errors import PadsError
 from pads_models.render.tables import printable, text_table

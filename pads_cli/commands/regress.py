@@ -6,7 +6,7 @@ import sys
 
 import click
 
-from pads_models.db.outputs import check_output, write_output
+from pads_models.outputs import check_output, write_output
 from pads_models.db.store import resolve_db
 from pads_models.regression import regress
 from pads_models.study.expectations import junit_xml

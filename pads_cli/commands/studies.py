@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import click
 
+from pads_models.db.store import resolve_db
 from pads_models.kinds import KINDS
 from pads_models.render.tables import text_table
 from pads_models.study import builtin
@@ -75,7 +76,7 @@ def copy_command(name, dest, force):
     builtin:NAME, so it runs from any folder.  An existing file is replaced only with
     --force; a folder, a link or a device never.  Prints the path written; a data file the
     study reads beside it (a TLE) is named on stderr, to copy too."""
-    written = builtin.copy_builtin(name, dest, force=force)
+    written = builtin.copy_builtin(name, dest, force=force, db=resolve_db(None))
     click.echo(str(written))
     for other in builtin.companions(name):
         click.echo(f"pads: it reads {other.rsplit('/', 1)[-1]} beside it: pads studies copy "

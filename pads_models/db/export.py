@@ -21,7 +21,7 @@ the flight software's estimate.  Times are UTC: the MCAP log times are the study
 plus the simulated time, so a leap second inside the span is not shown as 23:59:60.
 The attitude read back is checked (``_check_attitude``: unit quaternions at increasing
 times) and every header and metadata value is one printable line (``_line``), so nothing
-stored can add a keyword.  Every file is written by ``pads_models.db.outputs``: whole or not
+stored can add a keyword.  Every file is written by ``pads_models.outputs``: whole or not
 at all, never inside the database, never over anything but a regular file.
 """
 
@@ -32,7 +32,7 @@ from datetime import datetime, timedelta, timezone
 from pathlib import Path
 
 from pads_models import __version__
-from pads_models.db.outputs import check_output, write_output
+from pads_models.outputs import check_output, write_output
 from pads_models.db.store import RunEntry, find_run, utc_now
 from pads_models.errors import EnvironmentRefused, PadsError
 

@@ -579,11 +579,11 @@ def write_report(run_ids: list[str], path, db=None, *, force: bool = False,
                  recompute: bool = False) -> list:
     """Write the report of the runs ``run_ids`` (ids or unique prefixes) of the database
     ``db`` to ``path``, completely or not at all; returns the runs.  Bad input (an unknown
-    run, a path ``pads_models.db.outputs.check_output`` refuses: a missing folder, a place
+    run, a path ``pads_models.outputs.check_output`` refuses: a missing folder, a place
     inside the database, a link or a device, an existing file without ``force``) is a
     one-line PadsError raised before anything is read or written."""
     from pads_models.db.database import StoredRun
-    from pads_models.db.outputs import check_output, write_output
+    from pads_models.outputs import check_output, write_output
     from pads_models.db.store import find_run, resolve_db
     from pads_models.errors import PadsError
     if not run_ids:

@@ -223,18 +223,18 @@ def companions(name: str) -> list[str]:
     return sorted(set(found))
 
 
-def copy_builtin(name: str, dest: Path | str | None = None, *, force: bool = False) -> Path:
+def copy_builtin(name: str, dest: Path | str | None = None, *, force: bool = False,
+                 db=None) -> Path:
     """Write a built-in study (``builtin_text``) or a shipped data file to ``dest`` (a file,
     or a folder to write it in; default: its own name in the working folder) and return the
-    path written, as every writer of pads writes a file a user names (``db.outputs``): an
+    path written, as every writer of pads writes a file a user names (``pads_models.outputs``): an
     existing regular file is replaced only with ``force``, a folder, a link, a device or a
-    pipe never, nothing inside the study database (PadsError; EnvironmentRefused if the disk
-    refuses: nothing written either way)."""
+    pipe never, nothing inside the study database ``db`` (PadsError; EnvironmentRefused if
+    the disk refuses: nothing written either way)."""
     source = builtin_file(name)
     target = Path(source.name) if dest is None else Path(dest)
     if target.is_dir() and not target.is_symlink():
         target = target / source.name
-    from pads_models.db.outputs import write_output
-    from pads_models.db.store import resolve_db
-    write_output(target, builtin_text(name), force=force, db=resolve_db(None))
+    from pads_models.outputs import write_output
+    write_output(target, builtin_text(name), force=force, db=db)
     return target

@@ -1,6 +1,6 @@
 """The files a user names for pads to write (``export -o``, ``report -o``, ``plot --out``,
-``regress --junit``, ``compare --plot``, ``availability --catalog-out``): one check decides,
-before any work, whether a path may be written, and one writer writes it.
+``regress --junit``, ``compare --plot``, ``availability --catalog-out``, ``studies copy``):
+one check decides, before any work, whether a path may be written, and one writer writes it.
 
 A path is refused, with nothing written, when it is longer than the file system allows (a
 name over its NAME_MAX bytes, a path over PATH_MAX), its folder does not exist, it lies inside
