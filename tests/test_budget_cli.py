@@ -275,7 +275,8 @@ def test_compare_warns_when_a_budget_and_a_covariance_differ_in_a_parameter(pads
                                              "values": ["10 min", "5 min"]}]
     assert doc["overrides"] == [["update_interval=10 min"], []]
     assert pads("budget").exit_code == 0
-    same = sorted(p.name for p in pads.runs() if "-budget-" in p.name)[-1]
+    same = next(p.name for p in pads.runs() if "-budget-" in p.name and
+                p.name != runs["budget"])         # ids of one second sort by their random end
     quiet = pads("compare", same, runs["covariance"])
     assert quiet.exit_code == 0 and "warning" not in quiet.stderr
 
