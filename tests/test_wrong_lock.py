@@ -291,7 +291,7 @@ def test_without_a_sky(pads, tmp_path):
     doc = pads.json("availability", str(study_file(tmp_path)), "--sky", "none",
                     "--select-catalog", "--no-save")
     assert doc["sky"] is None
-    assert doc["overrides"] == ["sky.source='none'"]
+    assert doc["overrides"] == ['sky.source="none"']
     assert all(s["neighbours"] is None and s["mean_wrong_lock_fraction"] is None
                for s in doc["stars"])
     assert doc["selection"]["excluded"] == [] and \
