@@ -325,7 +325,7 @@ def _crafted(world, p_true, t_s=None) -> None:
              "omega_hat_rad_per_s": zeros}
     updates = {"t_s": np.zeros(0), "sigma_rad": np.zeros((0, 3)),
                "error_post_rad": np.zeros((0, 3)), "error_pre_rad": np.zeros((0, 3)),
-               "residual": np.zeros((0, 2)), "nis": np.zeros(0), "nees": np.zeros(0),
+               "residual_rad": np.zeros((0, 2)), "nis": np.zeros(0), "nees": np.zeros(0),
                "eps_o_rad": np.zeros(0), "eps_i_rad": np.zeros(0),
                "star": np.zeros(0, np.int32), "measured": np.zeros(0, bool)}
     path = world.root / "crafted.mcap"

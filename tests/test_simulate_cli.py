@@ -21,7 +21,7 @@ def test_json_contract_and_stored_results(pads):
     assert doc["runs"] == 6
     m = doc["metrics"]
     for key in ("rss_after_update_arcsec", "steady_state_rss_arcsec", "time_to_threshold_s",
-                "final_bias_error_deg_per_hr", "nees_mean", "cumulative_measure"):
+                "final_bias_error_deg_per_hr", "nees_mean", "cumulative_measure_arcsec"):
         assert key in m
     assert len(m["rss_after_update_arcsec"]) == 12
     assert m["rss_after_update_arcsec"][-1] < 10
@@ -249,7 +249,7 @@ def test_estimated_calibration_states_are_summarised(pads):
                         ("gyro_scale_factor", "gyro 1"), ("gyro_scale_factor", "gyro 2"),
                         ("gyro_scale_factor", "gyro 3")}
     assert cal["gyro_scale_factor", "gyro 1"]["unit"] == "ppm"
-    assert 0 < cal["sensor_bias", "sb[0]"]["mean_sigma"] <= 1.4 + 1e-9
-    assert 90 < cal["gyro_scale_factor", "gyro 2"]["mean_sigma"] <= 100 + 1e-9
+    assert 0 < cal["sensor_bias", "sb[0]"]["mean_sigma_in_unit"] <= 1.4 + 1e-9
+    assert 90 < cal["gyro_scale_factor", "gyro 2"]["mean_sigma_in_unit"] <= 100 + 1e-9
     assert "calibration" not in pads.json("simulate", "--runs", "2", "--duration", "10 min",
                                           "--no-save")

@@ -517,8 +517,8 @@ def test_non_finite_values_are_nan_and_undefined_frames_are_left_out(written, tm
     updates = {k: np.array(v[0]) for k, v in res.updates.items()}
     steps["p_hat"][5] = np.nan
     steps["error_rad"][5] = np.nan
-    updates["residual"] = updates["residual"].astype(float)
-    updates["residual"][2] = np.nan
+    updates["residual_rad"] = updates["residual_rad"].astype(float)
+    updates["residual_rad"][2] = np.nan
     path = tmp_path / "x.mcap"
     w = timeseries.TimeseriesWriter(path, 10**18, 1, "t", np.eye(3))
     w.add_run(0, steps, updates)

@@ -426,7 +426,7 @@ def draw_dispersions(config: SimulationConfig, rngs: list[np.random.Generator]) 
 
 
 UPDATE_FIELDS = ("t_s", "error_pre_rad", "error_post_rad", "sigma_rad", "bias_error_rad_per_s",
-                 "bias_hat_rad_per_s", "bias_sigma_rad_per_s", "residual", "nis", "nees", "star",
+                 "bias_hat_rad_per_s", "bias_sigma_rad_per_s", "residual_rad", "nis", "nees", "star",
                  "eps_o_rad", "eps_i_rad", "measured", "selected_star", "acquisition",
                  "acquisition_time_s", "fields_searched", "rasters", "gimbal_search",
                  "locked_sky_star", "gated", "rejected_nis", "filter_reset")
@@ -700,7 +700,7 @@ def simulate_segments(config: SimulationConfig, env: Environment,
                            ("bias_error_rad_per_s", bias_err), ("bias_hat_rad_per_s", b_hat),
                            ("bias_sigma_rad_per_s",
                             np.sqrt(np.abs(np.diagonal(P, 0, -2, -1)[:, 3:6]))),
-                           ("residual", np.where(do[:, None], residual, np.nan)),
+                           ("residual_rad", np.where(do[:, None], residual, np.nan)),
                            ("nis", np.where(do, upd.nis, np.nan)), ("nees", nees),
                            ("star", np.where(do, star, -1)),
                            ("eps_o_rad", obs.eps_o_rad), ("eps_i_rad", obs.eps_i_rad),

@@ -684,7 +684,7 @@ class TimeseriesWriter:
             np.linalg.norm(np.asarray(u["error_pre_rad"], dtype=float) * ARCSEC_PER_RAD,
                            axis=-1, keepdims=True),
             post, np.linalg.norm(post, axis=-1, keepdims=True), sig, 3 * sig, -3 * sig,
-            np.asarray(u["residual"], dtype=float) * ARCSEC_PER_RAD,
+            np.asarray(u["residual_rad"], dtype=float) * ARCSEC_PER_RAD,
             np.stack([u["nis"], u["nees"]], -1), *bias,
             np.stack([u["eps_o_rad"], u["eps_i_rad"]], -1) * DEG_PER_RAD], -1)
         return {"log": stamps, "updates": m, "star": np.asarray(u["star"], dtype=np.int32),

@@ -29,7 +29,7 @@ if TYPE_CHECKING:
 
     from pads_models.study.loader import Study
 
-FORMAT = "pads-simulation-result/1"
+FORMAT = "pads-simulation-result/2"
 PLOT_RUNS = 2000          # Figure 3-2's percentile bands use at most this many runs
 PLOT_POINTS = 1441        # and at most this many times (every 10 s of 4 h)
 MEMORY_FRACTION = 0.8     # of the available memory a batch may need
@@ -56,7 +56,7 @@ class Metrics:
     runs_reaching_threshold: int
     final_bias_error_deg_per_hr: float | None
     cumulative_power: float
-    cumulative_measure: float | None              # arcsec
+    cumulative_measure_arcsec: float | None
     nees_mean: float | None
     nees_bounds_95: list[float] | None
     nis_mean: float | None
@@ -95,8 +95,8 @@ class CalibrationState:
     source: str
     component: str
     unit: str
-    rms_error: float
-    mean_sigma: float
+    rms_error_in_unit: float
+    mean_sigma_in_unit: float
 
 
 @dataclass(frozen=True)
@@ -512,7 +512,7 @@ def updates_columns(u: dict, first: int, star_ids: tuple, sky_ids: tuple = (),
     err, pre = flat(u["error_post_rad"]) * ARCSEC_PER_RAD, flat(u["error_pre_rad"]) * ARCSEC_PER_RAD
     sig = flat(u["sigma_rad"]) * ARCSEC_PER_RAD
     bias = flat(u["bias_error_rad_per_s"]) / RAD_PER_S_PER_DEG_PER_HR
-    res = flat(u["residual"]) * ARCSEC_PER_RAD
+    res = flat(u["residual_rad"]) * ARCSEC_PER_RAD
     star = flat(u["star"])
     ids = np.asarray(star_ids, dtype=object) if star_ids else None
     columns = {"run": first + np.repeat(np.arange(n_runs), n_upd),

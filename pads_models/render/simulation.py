@@ -41,7 +41,7 @@ def text(r) -> str:
         f"Final bias-estimate error:           {_f(m.final_bias_error_deg_per_hr, '.4f')} "
         f"deg/hr (requirement {req.bias_deg_per_hr:g}{_verdict(req.bias_met)})",
         f"{'Cumulative measure J_' + format(m.cumulative_power, 'g') + ' (final):':37s}"
-        f"{_f(m.cumulative_measure, '.2f')} arcsec",
+        f"{_f(m.cumulative_measure_arcsec, '.2f')} arcsec",
         f"Attitude NEES (3 dof), mean:         {_f(m.nees_mean, '.2f')}  "
         f"(95 % bounds, consistent filter and independent "
         f"samples: {_f(lo, '.2f')} - {_f(hi, '.2f')})",

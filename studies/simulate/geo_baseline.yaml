@@ -112,6 +112,6 @@ expectations:
     - {path: acquisition.wrong_star_locks, at_most: 0, source: "no Table 3-5 star has a neighbour brighter than the +4.5 threshold within 0.6 deg (bright-star sky)"}
     - {path: acquisition.skipped_updates, at_most: 0, source: "every acquisition locks the target and the residual test passes it"}
     - {path: metrics.steady_state_rss_arcsec, baseline: true, rel_tolerance: 0.01}
-    - {path: metrics.cumulative_measure, baseline: true, rel_tolerance: 0.01}
+    - {path: metrics.cumulative_measure_arcsec, baseline: true, rel_tolerance: 0.01}
     - {path: metrics.nees_mean, baseline: true, rel_tolerance: 0.01}
     - {path: metrics.final_bias_error_deg_per_hr, baseline: true, rel_tolerance: 0.01}
