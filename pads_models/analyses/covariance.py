@@ -176,18 +176,9 @@ class CovarianceAnalysis:
         return np.sqrt(np.trace(self.true_cov_pre_rad2, axis1=-2, axis2=-1))
 
     @property
-    def true_sigma_rad(self) -> np.ndarray:
-        """(n_updates, 3) per-axis RMS error after each update."""
-        return np.sqrt(np.diagonal(self.true_cov_post_rad2, 0, -2, -1))
-
-    @property
     def filter_rss_rad(self) -> np.ndarray:
         """sqrt(trace) of the filter's attitude covariance after each update."""
         return np.sqrt(np.trace(self.filter_cov_post[:, :3, :3], axis1=-2, axis2=-1))
-
-    @property
-    def filter_pre_rss_rad(self) -> np.ndarray:
-        return np.sqrt(np.trace(self.filter_cov_pre[:, :3, :3], axis1=-2, axis2=-1))
 
     @property
     def true_bias_rss_rad_per_s(self) -> np.ndarray:
