@@ -381,3 +381,12 @@ def test_an_environment_with_a_tle_orbit_goes_to_workers():
     t = np.arange(100) * 36.0
     assert all(a.tobytes() == b.tobytes() for a, b in zip(orbit.state_eci(t),
                                                           again.state_eci(t)))
+
+
+def test_an_ill_conditioned_covariance_prints_no_warning(tmp_path):
+    """A huge initial bias uncertainty (within its range) makes some source's share round
+    below zero: the tables carry 0, and numpy's RuntimeWarning never reaches the user."""
+    from .conftest import run_process
+    proc = run_process("covariance", "--no-save", "--set", "filter.p0_bias=0.5 deg/s",
+                       "--db", str(tmp_path / "db"))
+    assert proc.returncode == 0 and "Warning" not in proc.stderr, proc.stderr

@@ -83,8 +83,10 @@ def table_columns(r) -> dict:
                      "update": np.tile(np.arange(n), m), "t_s": np.tile(a.times_s, m)}
     for i, axis in enumerate("xyz"):
         contributions[f"var_{axis}_arcsec2"] = post[..., i].reshape(-1)
-    contributions["rss_arcsec"] = np.sqrt(post.sum(-1)).reshape(-1)
-    contributions["rss_pre_arcsec"] = np.sqrt(pre.sum(-1)).reshape(-1)
+    # each source's share is a covariance (its own sigma squared), so a sum below zero is
+    # rounding in an ill-conditioned case (a huge P0): its RSS is zero, not NaN
+    contributions["rss_arcsec"] = np.sqrt(np.maximum(post.sum(-1), 0.0)).reshape(-1)
+    contributions["rss_pre_arcsec"] = np.sqrt(np.maximum(pre.sum(-1), 0.0)).reshape(-1)
     meta = {"steady_state_window_s": r.steady_state.window_s}
     return {"updates": (updates, meta), "contributions": (contributions, meta)}
 
