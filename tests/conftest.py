@@ -1,10 +1,15 @@
-"""Shared fixtures: a CLI runner bound to a temporary study database."""
+"""Shared fixtures: a CLI runner bound to a temporary study database, and for hostile input
+a filled database, a world around it to protect, and the checks of a one-line error."""
 
 from __future__ import annotations
 
+import hashlib
 import json
+import os
+import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -54,3 +59,60 @@ def run_process(*args: str, cwd=None, env=None, timeout=120) -> subprocess.Compl
     """``pads`` as a real process (exit statuses, stderr, tracebacks as users see them)."""
     return subprocess.run([sys.executable, "-m", "pads_cli", *args], capture_output=True,
                           text=True, cwd=cwd, env=env, timeout=timeout)
+
+
+# --------------------------------------------------------------------------- hostile input
+
+
+def tree_digest(root: Path) -> str:
+    """A digest of every path, type, size and content under ``root`` (links not followed)."""
+    h = hashlib.sha256()
+    for path in sorted(root.rglob("*")):
+        rel = str(path.relative_to(root)).encode()
+        if path.is_symlink():
+            h.update(b"L" + rel + os.readlink(path).encode())
+        elif path.is_file():
+            h.update(b"F" + rel + hashlib.sha256(path.read_bytes()).digest())
+        else:
+            h.update(b"D" + rel)
+    return h.hexdigest()
+
+
+def one_line_error(result, status: int = 2, *fragments: str) -> str:
+    """The result of a CLI call is a clean one-line error with ``status``."""
+    err = result.stderr.strip()
+    assert result.exit_code == status, (result.exit_code, result.stdout, err)
+    assert len(err.splitlines()) == 1, err
+    assert err.startswith("pads: error: ") and "Traceback" not in err, err
+    for fragment in fragments:
+        assert fragment in err, err
+    return err
+
+
+@pytest.fixture(scope="session")
+def filled(tmp_path_factory):
+    """A database with a budget run and a small simulation, made once, copied fresh for each
+    test by ``world``."""
+    base = tmp_path_factory.mktemp("filled")
+    pads = Pads(base / "db")
+    assert pads("budget").exit_code == 0
+    assert pads("simulate", "--runs", "2", "--duration", "20 min").exit_code == 0
+    return base / "db"
+
+
+@pytest.fixture
+def world(tmp_path, filled):
+    """tmp/db (a copy of the filled database) beside tmp/outside (files to protect)."""
+    shutil.copytree(filled, tmp_path / "db")
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    (outside / "precious.txt").write_text("do not touch\n")
+    (outside / "old").mkdir()
+    (outside / "old" / "data.bin").write_bytes(b"\x00" * 100)
+    past = time.time() - 10 * 86400
+    for p in outside.rglob("*"):
+        os.utime(p, (past, past))
+    pads = Pads(tmp_path / "db")
+    pads.root = tmp_path
+    pads.outside = outside
+    return pads

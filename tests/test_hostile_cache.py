@@ -23,7 +23,7 @@ from pads_models.analyses.computation import computation_error
 from pads_models.flight.word import Arithmetic
 
 from .conftest import ROOT, run_process
-from .test_hostile import tree_digest
+from .conftest import tree_digest
 
 DPA = Arithmetic("fixed", 32, "round", 1)
 BASELINE_TOTAL = 2.2686                 # arcsec, with the derived Computation row

@@ -21,8 +21,8 @@ import pytest
 from pads_models.errors import PadsError
 
 from .conftest import ROOT, Pads
-from .test_hostile import SWEEP_WITH_A_FAILING_CASE, one_line_error, tree_digest
-from .test_hostile import filled, world  # noqa: F401
+from .test_hostile import SWEEP_WITH_A_FAILING_CASE
+from .conftest import one_line_error, tree_digest
 from .test_store import wait_for
 
 # --------------------------------------------------------------------------- pads query

@@ -16,12 +16,8 @@ import stat
 import numpy as np
 import pytest
 
-from . import test_hostile
 from .conftest import ROOT
-from .test_hostile import one_line_error, tree_digest
-
-filled, world = test_hostile.filled, test_hostile.world        # the shared fixtures
-
+from .conftest import one_line_error, tree_digest
 
 def sim_id(world) -> str:
     return next(p.name for p in world.runs() if "-simulation-" in p.name)

@@ -14,7 +14,7 @@ import pads_models as pads
 from pads_models.errors import PadsError
 
 from .conftest import ROOT, Pads
-from .test_hostile import one_line_error, tree_digest
+from .conftest import one_line_error, tree_digest
 
 QUICK = ["run.runs=4", "run.duration=20 min", "run.chunk_runs=2", "run.timeseries_runs=0"]
 
@@ -240,7 +240,7 @@ def test_the_streamed_metrics_are_the_bits_of_the_whole_arrays():
         whole.add(t, e)
         pieces = performance.StepMetrics(t[-1], config)
         cuts = sorted(rng.choice(np.arange(1, n), size=min(n - 1, 4), replace=False))
-        for a, b in zip([0, *cuts], [*cuts, n]):
+        for a, b in zip([0, *cuts], [*cuts, n], strict=True):
             pieces.add(t[a:b], e[:, a:b])
         for key, value in whole.metrics().items():
             assert value.tobytes() == pieces.metrics()[key].tobytes(), key
@@ -380,7 +380,7 @@ def test_an_environment_with_a_tle_orbit_goes_to_workers():
     again = pickle.loads(pickle.dumps(orbit))
     t = np.arange(100) * 36.0
     assert all(a.tobytes() == b.tobytes() for a, b in zip(orbit.state_eci(t),
-                                                          again.state_eci(t)))
+                                                          again.state_eci(t), strict=True))
 
 
 def test_an_ill_conditioned_covariance_prints_no_warning(tmp_path):

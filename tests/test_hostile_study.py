@@ -17,7 +17,7 @@ from pads_models.errors import PadsError, StudyError
 from pads_models.study import loader
 
 from .conftest import BASELINE, Pads
-from .test_hostile import one_line_error, tree_digest
+from .conftest import one_line_error, tree_digest
 
 BUDGET = "schema: pads-budget/1\nbase: {base}\n"
 

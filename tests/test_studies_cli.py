@@ -18,7 +18,7 @@ from pads_models.study import builtin
 
 from .conftest import ROOT, Pads
 from .test_completion import _complete
-from .test_hostile import one_line_error, tree_digest
+from .conftest import one_line_error, tree_digest
 
 
 @pytest.fixture
