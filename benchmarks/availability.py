@@ -30,11 +30,35 @@ from pathlib import Path
 PADS = [str(Path(sys.executable).with_name("pads"))]
 CASES = {
     "geo, 1 year at 60 s (525 960 epochs)": (
-        ["availability", "--orbit", "geo", "--start", "2026-01-01T00:00:00Z",
-         "--duration", "365.25 day", "--step", "60 s"], 5.0),
+        [
+            "availability",
+            "--orbit",
+            "geo",
+            "--start",
+            "2026-01-01T00:00:00Z",
+            "--duration",
+            "365.25 day",
+            "--step",
+            "60 s",
+        ],
+        5.0,
+    ),
     "leo-sso 800 km, 1 day at 10 s (8 640 epochs)": (
-        ["availability", "--orbit", "leo-sso", "--altitude-km", "800", "--start",
-         "2026-03-20T00:00:00Z", "--duration", "1 day", "--step", "10 s"], 3.0),
+        [
+            "availability",
+            "--orbit",
+            "leo-sso",
+            "--altitude-km",
+            "800",
+            "--start",
+            "2026-03-20T00:00:00Z",
+            "--duration",
+            "1 day",
+            "--step",
+            "10 s",
+        ],
+        3.0,
+    ),
 }
 
 
@@ -47,6 +71,7 @@ def timed(argv: list[str]) -> float:
 def in_process(argv: list[str], repeat: int) -> float:
     """Minimum time of the command run in this process (after a warm-up run)."""
     from pads_cli.main import cli
+
     times = []
     with open(os.devnull, "w") as sink:
         stdout, sys.stdout = sys.stdout, sink
@@ -62,6 +87,7 @@ def in_process(argv: list[str], repeat: int) -> float:
 
 def profile(argv: list[str]) -> None:
     from pads_cli.main import cli
+
     profiler = cProfile.Profile()
     profiler.enable()
     try:
@@ -83,20 +109,27 @@ def main() -> None:
         for name, (argv, _) in CASES.items():
             with_sky = in_process(argv, args.repeat)
             without = in_process(argv + ["--sky", "none"], args.repeat)
-            print(f"{name} [in process, min of {args.repeat}]: {with_sky:.3f} s, with --sky "
-                  f"none {without:.3f} s: the wrong-star-lock test {with_sky - without:+.3f} s")
+            print(
+                f"{name} [in process, min of {args.repeat}]: {with_sky:.3f} s, with --sky "
+                f"none {without:.3f} s: the wrong-star-lock test {with_sky - without:+.3f} s"
+            )
         print(f"load average {os.getloadavg()[0]:.2f}")
         return
     with tempfile.TemporaryDirectory() as db:
         for name, (argv, goal) in CASES.items():
-            for label, extra in (("saved", ["--db", db]), ("--no-save", ["--no-save"]),
-                                 ("--no-save --sky none", ["--no-save", "--sky", "none"])):
-                timed(argv + extra)                                   # warm the caches
+            for label, extra in (
+                ("saved", ["--db", db]),
+                ("--no-save", ["--no-save"]),
+                ("--no-save --sky none", ["--no-save", "--sky", "none"]),
+            ):
+                timed(argv + extra)  # warm the caches
                 times = [timed(argv + extra) for _ in range(args.repeat)]
                 verdict = "ok" if statistics.median(times) < goal else "OVER"
-                print(f"{name} [{label}]: min {min(times):.2f} s  median "
-                      f"{statistics.median(times):.2f} s  max {max(times):.2f} s  "
-                      f"(goal {goal:g} s: {verdict})")
+                print(
+                    f"{name} [{label}]: min {min(times):.2f} s  median "
+                    f"{statistics.median(times):.2f} s  max {max(times):.2f} s  "
+                    f"(goal {goal:g} s: {verdict})"
+                )
             if args.profile:
                 with open(os.devnull, "w") as sink:
                     stdout, sys.stdout = sys.stdout, sink

@@ -31,8 +31,11 @@ PADS = str(Path(sys.executable).with_name("pads"))
 def build(db: Path, n: int) -> None:
     """``n`` runs: half budget, half simulation, copies of two real runs."""
     subprocess.run([PADS, "budget", "--db", str(db)], check=True, capture_output=True)
-    subprocess.run([PADS, "simulate", "--runs", "4", "--duration", "1h", "--db", str(db)],
-                   check=True, capture_output=True)
+    subprocess.run(
+        [PADS, "simulate", "--runs", "4", "--duration", "1h", "--db", str(db)],
+        check=True,
+        capture_output=True,
+    )
     templates = sorted((db / "runs").iterdir())
     for i in range(n - len(templates)):
         src = templates[i % len(templates)]
@@ -54,20 +57,25 @@ def timed(args: list[str], repeat: int) -> list[float]:
 
 
 def show(name: str, times: list[float]) -> None:
-    print(f"{name:58s} min {min(times):.3f} s  median {statistics.median(times):.3f} s  "
-          f"max {max(times):.3f} s")
+    print(
+        f"{name:58s} min {min(times):.3f} s  median {statistics.median(times):.3f} s  "
+        f"max {max(times):.3f} s"
+    )
 
 
-MEMORY_QUERIES = {"a billion rows (SELECT * FROM range(1000000000))":
-                  "SELECT * FROM range(1000000000)",
-                  "a billion rows sorted (... ORDER BY -range)":
-                  "SELECT * FROM range(1000000000) ORDER BY -range"}
+MEMORY_QUERIES = {
+    "a billion rows (SELECT * FROM range(1000000000))": "SELECT * FROM range(1000000000)",
+    "a billion rows sorted (... ORDER BY -range)": (
+        "SELECT * FROM range(1000000000) ORDER BY -range"
+    ),
+}
 
 
 def peak_rss(args: list[str], cap_bytes: int) -> tuple[float, float, str]:
     """(peak resident set in GiB, seconds, how it ended) of ``pads ARGS``, sampled every
     10 ms; killed once it passes ``cap_bytes``."""
     import psutil
+
     t0 = time.perf_counter()
     proc = subprocess.Popen([PADS, *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     watched, peak, capped = psutil.Process(proc.pid), 0, False
@@ -82,8 +90,11 @@ def peak_rss(args: list[str], cap_bytes: int) -> tuple[float, float, str]:
         time.sleep(0.01)
     err = proc.communicate()[1].decode().strip().splitlines()
     seconds = time.perf_counter() - t0
-    ended = f"killed at the {cap_bytes / 2**30:g} GiB cap" if capped else \
-        f"exit {proc.returncode}" + (f": {err[-1][:90]}" if err else "")
+    ended = (
+        f"killed at the {cap_bytes / 2**30:g} GiB cap"
+        if capped
+        else f"exit {proc.returncode}" + (f": {err[-1][:90]}" if err else "")
+    )
     return peak / 2**30, seconds, ended
 
 
@@ -110,17 +121,27 @@ def main() -> None:
         build(big, args.runs)
         build(small, 1000)
         print(f"built {args.runs} + 1000 runs in {time.perf_counter() - t0:.1f} s")
-        show(f"pads runs list ({args.runs} runs)", timed(["runs", "list", "--db", str(big)],
-                                                         args.repeat))
-        show(f"pads runs list --format json ({args.runs} runs)",
-             timed(["runs", "list", "--db", str(big), "--format", "json"], args.repeat))
-        sql = ("SELECT kind, count(*), avg(total_sigma_arcsec), avg(steady_state_rss_arcsec) "
-               "FROM runs GROUP BY kind")
-        show("pads query: aggregate 1000 run summaries", timed(["query", sql, "--db", str(small)],
-                                                               args.repeat))
+        show(
+            f"pads runs list ({args.runs} runs)",
+            timed(["runs", "list", "--db", str(big)], args.repeat),
+        )
+        show(
+            f"pads runs list --format json ({args.runs} runs)",
+            timed(["runs", "list", "--db", str(big), "--format", "json"], args.repeat),
+        )
+        sql = (
+            "SELECT kind, count(*), avg(total_sigma_arcsec), avg(steady_state_rss_arcsec) "
+            "FROM runs GROUP BY kind"
+        )
+        show(
+            "pads query: aggregate 1000 run summaries",
+            timed(["query", sql, "--db", str(small)], args.repeat),
+        )
         sql = "SELECT count(*), avg(error_rss_arcsec) FROM simulation_updates"
-        show("pads query: aggregate the updates of 500 simulation runs",
-             timed(["query", sql, "--db", str(small)], args.repeat))
+        show(
+            "pads query: aggregate the updates of 500 simulation runs",
+            timed(["query", sql, "--db", str(small)], args.repeat),
+        )
         memory(small, args.cap_gib)
 
 

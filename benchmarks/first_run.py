@@ -27,8 +27,14 @@ CASES = {
     "pads availability --orbit geo": ["availability", "--orbit", "geo"],
     "pads servo-design": ["servo-design"],
     "pads simulate --runs 200 --duration 1h": ["simulate", "--runs", "200", "--duration", "1h"],
-    "pads simulate --runs 200 --duration 1h --no-save":
-        ["simulate", "--runs", "200", "--duration", "1h", "--no-save"],
+    "pads simulate --runs 200 --duration 1h --no-save": [
+        "simulate",
+        "--runs",
+        "200",
+        "--duration",
+        "1h",
+        "--no-save",
+    ],
     "pads simulate --runs 1000 (2 h)": ["simulate", "--runs", "1000"],
     "pads simulate --runs 1000 --workers 2": ["simulate", "--runs", "1000", "--workers", "2"],
     "pads regress (the CI gate)": ["regress"],
@@ -51,10 +57,14 @@ def main() -> None:
     for name, argv in CASES.items():
         with tempfile.TemporaryDirectory() as tmp:
             tmp = Path(tmp)
-            env = {**os.environ, "PADS_DB": str(tmp / "db"), "XDG_CACHE_HOME": str(tmp / "cache"),
-                   "MPLCONFIGDIR": str(tmp / "mpl")}
+            env = {
+                **os.environ,
+                "PADS_DB": str(tmp / "db"),
+                "XDG_CACHE_HOME": str(tmp / "cache"),
+                "MPLCONFIGDIR": str(tmp / "mpl"),
+            }
             env.pop("NUMBA_CACHE_DIR", None)
-            (tmp / "studies").symlink_to(ROOT / "studies")   # regress runs the checkout's
+            (tmp / "studies").symlink_to(ROOT / "studies")  # regress runs the checkout's
             cold = timed(argv, tmp, env)
             warm = [timed(argv, tmp, env) for _ in range(args.repeat)]
         print(f"{name:50s} {cold:7.2f}s {statistics.median(warm):11.2f}s {min(warm):8.2f}s")
@@ -64,8 +74,9 @@ def main() -> None:
             subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)
             for step in ("run", "test"):
                 t0 = time.perf_counter()
-                subprocess.run(["python3", "scripts/dev.py", step], cwd=clone,
-                               capture_output=True, check=True)
+                subprocess.run(
+                    ["python3", "scripts/dev.py", step], cwd=clone, capture_output=True, check=True
+                )
                 took = time.perf_counter() - t0
                 print(f"fresh clone: python3 scripts/dev.py {step:5s} {took:7.1f}s")
     print(f"load average after: {os.getloadavg()[0]:.2f}")

@@ -18,33 +18,69 @@ import tempfile
 import time
 
 PADS = [sys.executable, "-m", "pads_cli"]
-ONE_CASE = ["--set", "roundoff.arithmetic=fixed", "--set", "roundoff.word_bits=32", "--set",
-            "roundoff.rounding=round", "--set", "roundoff.renormalize_every=1"]
+ONE_CASE = [
+    "--set",
+    "roundoff.arithmetic=fixed",
+    "--set",
+    "roundoff.word_bits=32",
+    "--set",
+    "roundoff.rounding=round",
+    "--set",
+    "roundoff.renormalize_every=1",
+]
 CASES = {
     "pads flight-software --no-save": ["flight-software", "--no-save"],
     "pads flight-software (saved)": ["flight-software"],
     "pads flight-software --format json (saved)": ["flight-software", "--format", "json"],
     "pads budget (saved), for reference": ["budget"],
-    "roundoff, one 2-hour case (32-bit, round, every cycle) --no-save":
-        ["flight-software", "--analysis", "roundoff", "--no-save"] + ONE_CASE,
-    "roundoff, one 2-hour case (saved: tables and figure)":
-        ["flight-software", "--analysis", "roundoff"] + ONE_CASE,
-    "roundoff, the default study's 21 2-hour cases --no-save":
-        ["flight-software", "--analysis", "roundoff", "--no-save"],
-    "roundoff, the default study's 21 2-hour cases (saved)":
-        ["flight-software", "--analysis", "roundoff"],
-    "commutation, the default sweep (12 cases) --no-save":
-        ["flight-software", "--analysis", "commutation", "--no-save"],
-    "commutation, the default sweep (12 cases) (saved)":
-        ["flight-software", "--analysis", "commutation"],
+    "roundoff, one 2-hour case (32-bit, round, every cycle) --no-save": [
+        "flight-software",
+        "--analysis",
+        "roundoff",
+        "--no-save",
+    ]
+    + ONE_CASE,
+    "roundoff, one 2-hour case (saved: tables and figure)": [
+        "flight-software",
+        "--analysis",
+        "roundoff",
+    ]
+    + ONE_CASE,
+    "roundoff, the default study's 21 2-hour cases --no-save": [
+        "flight-software",
+        "--analysis",
+        "roundoff",
+        "--no-save",
+    ],
+    "roundoff, the default study's 21 2-hour cases (saved)": [
+        "flight-software",
+        "--analysis",
+        "roundoff",
+    ],
+    "commutation, the default sweep (12 cases) --no-save": [
+        "flight-software",
+        "--analysis",
+        "commutation",
+        "--no-save",
+    ],
+    "commutation, the default sweep (12 cases) (saved)": [
+        "flight-software",
+        "--analysis",
+        "commutation",
+    ],
 }
 
 
 def in_process(repeat: int) -> dict[str, float]:
     import pads_models as pads
     from pads_models import runner
-    times: dict[str, list[float]] = {"load the study": [], "size, in memory": [],
-                                     "size and save": [], "text": []}
+
+    times: dict[str, list[float]] = {
+        "load the study": [],
+        "size, in memory": [],
+        "size and save": [],
+        "text": [],
+    }
     with tempfile.TemporaryDirectory() as db:
         for _ in range(repeat):
             t0 = time.perf_counter()
@@ -69,11 +105,13 @@ def main() -> None:
     cases = {k: v for k, v in CASES.items() if args.only in k}
     print(f"load average {os.getloadavg()[0]:.2f}")
     with tempfile.TemporaryDirectory() as db:
+
         def run(argv):
             extra = [] if "--no-save" in argv else ["--db", db]
             subprocess.run(PADS + argv + extra, capture_output=True, check=True)
+
         for argv in cases.values():
-            run(argv)                                         # warm the caches
+            run(argv)  # warm the caches
         times: dict[str, list[float]] = {name: [] for name in cases}
         for _ in range(args.repeat):
             for name, argv in cases.items():
@@ -82,8 +120,9 @@ def main() -> None:
                 times[name].append(time.perf_counter() - t0)
     print("| command | min | median | max |\n|---|---:|---:|---:|")
     for name, ts in times.items():
-        print(f"| `{name}` | {min(ts):.2f} s | **{statistics.median(ts):.2f} s** | "
-              f"{max(ts):.2f} s |")
+        print(
+            f"| `{name}` | {min(ts):.2f} s | **{statistics.median(ts):.2f} s** | {max(ts):.2f} s |"
+        )
     if not args.only:
         print("\nin process (median):")
         for name, dt in in_process(args.repeat).items():

@@ -33,10 +33,30 @@ import time
 
 import psutil
 
-GRID = ["1:1h", "1:1d", "1:10d", "1:30d", "10:30d", "50:10d", "100:1d", "1000:2h", "10000:1h",
-        "100:1d:2", "1000:2h:2", "10000:2h:2", "100:1d:1:no-save", "10000:2h:1:no-save",
-        "1000:2h:1:run.timeseries_runs=all", "100:1d:1:run.segment=2h",
-        "20:2h:1:run.decimation=0.2s", "cov:1h", "cov:1d", "cov:3d", "cov:10d", "cov:2h:10000"]
+GRID = [
+    "1:1h",
+    "1:1d",
+    "1:10d",
+    "1:30d",
+    "10:30d",
+    "50:10d",
+    "100:1d",
+    "1000:2h",
+    "10000:1h",
+    "100:1d:2",
+    "1000:2h:2",
+    "10000:2h:2",
+    "100:1d:1:no-save",
+    "10000:2h:1:no-save",
+    "1000:2h:1:run.timeseries_runs=all",
+    "100:1d:1:run.segment=2h",
+    "20:2h:1:run.decimation=0.2s",
+    "cov:1h",
+    "cov:1d",
+    "cov:3d",
+    "cov:10d",
+    "cov:2h:10000",
+]
 
 
 def peak_memory(argv: list[str], env: dict, cwd: str | None = None) -> tuple[float, float, float]:
@@ -44,8 +64,9 @@ def peak_memory(argv: list[str], env: dict, cwd: str | None = None) -> tuple[flo
     seconds) of a command.  The first comes from the kernel (wait4's ru_maxrss: no sampling
     can miss it), the second from sampling every 0.1 s."""
     t0 = time.perf_counter()
-    proc = subprocess.Popen(argv, env=env, cwd=cwd, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        argv, env=env, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+    )
     top = psutil.Process(proc.pid)
     peak = 0
     while True:
@@ -75,8 +96,12 @@ def estimated(runs: int, duration: str, workers: int, sets: list[str], no_save: 
     """pads' own estimate for the case (this checkout's code)."""
     from pads_models.kinds.simulation import estimate
     from pads_models.study.loader import load_study
-    study = load_study("builtin:simulate/geo_baseline", "simulation",
-                       [f"run.runs={runs}", f"run.duration={duration}", *sets])
+
+    study = load_study(
+        "builtin:simulate/geo_baseline",
+        "simulation",
+        [f"run.runs={runs}", f"run.duration={duration}", *sets],
+    )
     return estimate(study, workers, tables_in_memory=no_save)
 
 
@@ -85,10 +110,12 @@ def covariance_case(case: str) -> tuple[list[str], float]:
     from pads_models.kinds import covariance
     from pads_models.study.loader import load_study
     from pads_models.study.schemas.simulation import simulation_config
+
     _, duration, *mc = case.split(":")
     check_mc = int(mc[0]) if mc else 0
-    m = load_study("builtin:simulate/geo_baseline", "simulation",
-                   [f"run.duration={duration}"]).model
+    m = load_study(
+        "builtin:simulate/geo_baseline", "simulation", [f"run.duration={duration}"]
+    ).model
     config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter, m.flight)
     argv = ["covariance", "--duration", duration, "--no-save", "--check-mc", str(check_mc)]
     return argv, covariance.memory_needed_bytes(config, m.run, check_mc)
@@ -103,14 +130,24 @@ def main() -> None:
     code = env.pop("PADS_CODE", None)
     if code:
         env["PYTHONPATH"] = code
-    cpu = next((line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo")
-                if line.startswith("model name")), platform.processor())
-    print(f"machine: {os.cpu_count()} cores, {cpu}, "
-          f"{psutil.virtual_memory().total / 2**30:.0f} GiB; Python {platform.python_version()};"
-          f" code: {code or 'this checkout'}")
-    print(f"{'case':<38} {'max RSS':>8} {'PSS, all':>9} {'estimate':>9} {'est/peak':>8} "
-          f"{'wall':>7} {'est. time':>9} {'load':>5}   (MiB, s)")
-    for case in (GRID if args.grid else args.case):
+    cpu = next(
+        (
+            line.split(":", 1)[1].strip()
+            for line in open("/proc/cpuinfo")
+            if line.startswith("model name")
+        ),
+        platform.processor(),
+    )
+    print(
+        f"machine: {os.cpu_count()} cores, {cpu}, "
+        f"{psutil.virtual_memory().total / 2**30:.0f} GiB; Python {platform.python_version()};"
+        f" code: {code or 'this checkout'}"
+    )
+    print(
+        f"{'case':<38} {'max RSS':>8} {'PSS, all':>9} {'estimate':>9} {'est/peak':>8} "
+        f"{'wall':>7} {'est. time':>9} {'load':>5}   (MiB, s)"
+    )
+    for case in GRID if args.grid else args.case:
         load = os.getloadavg()[0]
         with tempfile.TemporaryDirectory() as db:
             if case.startswith("cov:"):
@@ -120,20 +157,30 @@ def main() -> None:
                 runs, duration, workers, sets, no_save = parse(case)
                 est = estimated(runs, duration, workers, sets, no_save)
                 memory, seconds = est.memory_bytes, est.seconds
-                command = ["simulate", "--runs", str(runs), "--duration", duration,
-                           "--workers", str(workers), "--db", db]
+                command = [
+                    "simulate",
+                    "--runs",
+                    str(runs),
+                    "--duration",
+                    duration,
+                    "--workers",
+                    str(workers),
+                    "--db",
+                    db,
+                ]
                 for s in sets:
                     command += ["--set", s]
                 if no_save:
                     command.append("--no-save")
             # from the database's folder: `python -m` puts the working folder first on the
             # path, which would shadow PADS_CODE from inside a checkout
-            rss, pss, wall = peak_memory([sys.executable, "-m", "pads_cli", *command], env,
-                                         cwd=db)
+            rss, pss, wall = peak_memory([sys.executable, "-m", "pads_cli", *command], env, cwd=db)
         peak = max(rss, pss)
-        print(f"{case:<38} {rss:>8.0f} {pss:>9.0f} {memory / 2**20:>9.0f} "
-              f"{memory / 2**20 / peak:>8.2f} {wall:>7.1f} {seconds:>9.1f} {load:>5.2f}",
-              flush=True)
+        print(
+            f"{case:<38} {rss:>8.0f} {pss:>9.0f} {memory / 2**20:>9.0f} "
+            f"{memory / 2**20 / peak:>8.2f} {wall:>7.1f} {seconds:>9.1f} {load:>5.2f}",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

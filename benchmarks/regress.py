@@ -25,8 +25,11 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def machine() -> str:
-    cpus = [line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text()
-            .splitlines() if line.startswith("model name")]
+    cpus = [
+        line.split(":", 1)[1].strip()
+        for line in Path("/proc/cpuinfo").read_text().splitlines()
+        if line.startswith("model name")
+    ]
     return f"{len(cpus)} cores, {cpus[0] if cpus else 'unknown CPU'}"
 
 
@@ -34,15 +37,25 @@ def one_run() -> dict:
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    out = subprocess.run([sys.executable, "-m", "pads_cli", "regress", "--format", "json"],
-                         cwd=ROOT, env=env, capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "-m", "pads_cli", "regress", "--format", "json"],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     doc = json.loads(out.stdout)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return {"studies": doc["studies"], "checks": doc["passed"] + doc["failed"],
-            "failed": doc["failed"], "inside_s": doc["elapsed_s"], "wall_s": wall,
-            "cpu_s": cpu}
+    return {
+        "studies": doc["studies"],
+        "checks": doc["passed"] + doc["failed"],
+        "failed": doc["failed"],
+        "inside_s": doc["elapsed_s"],
+        "wall_s": wall,
+        "cpu_s": cpu,
+    }
 
 
 def main() -> None:
@@ -50,18 +63,21 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
     print(f"machine: {machine()}, Python {sys.version.split()[0]}")
-    one_run()                                                     # warm the caches
+    one_run()  # warm the caches
     print(f"load average before: {os.getloadavg()[0]:.2f}")
     runs = [one_run() for _ in range(args.repeat)]
     print(f"load average after: {os.getloadavg()[0]:.2f}\n")
     print("| run | studies | checks | failed | inside | wall | CPU |")
     print("|---:|---:|---:|---:|---:|---:|---:|")
     for i, r in enumerate(runs, 1):
-        print(f"| {i} | {r['studies']} | {r['checks']} | {r['failed']} | {r['inside_s']:.1f} s "
-              f"| {r['wall_s']:.1f} s | {r['cpu_s']:.1f} s |")
+        print(
+            f"| {i} | {r['studies']} | {r['checks']} | {r['failed']} | {r['inside_s']:.1f} s "
+            f"| {r['wall_s']:.1f} s | {r['cpu_s']:.1f} s |"
+        )
     med = {k: statistics.median(r[k] for r in runs) for k in ("inside_s", "wall_s", "cpu_s")}
-    print(f"| median | | | | {med['inside_s']:.1f} s | {med['wall_s']:.1f} s "
-          f"| {med['cpu_s']:.1f} s |")
+    print(
+        f"| median | | | | {med['inside_s']:.1f} s | {med['wall_s']:.1f} s | {med['cpu_s']:.1f} s |"
+    )
 
 
 if __name__ == "__main__":

@@ -24,10 +24,17 @@ PADS = str(Path(sys.executable).with_name("pads"))
 
 
 def simulate(db: Path, runs: int) -> str:
-    subprocess.run([PADS, "simulate", "--db", str(db), "--set", f"run.runs={runs}"],
-                   check=True, capture_output=True)
-    listed = subprocess.run([PADS, "runs", "list", "--db", str(db), "--format", "json"],
-                            check=True, capture_output=True, text=True).stdout
+    subprocess.run(
+        [PADS, "simulate", "--db", str(db), "--set", f"run.runs={runs}"],
+        check=True,
+        capture_output=True,
+    )
+    listed = subprocess.run(
+        [PADS, "runs", "list", "--db", str(db), "--format", "json"],
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
     return json.loads(listed)["runs"][0]["run_id"]
 
 
@@ -46,15 +53,20 @@ def main() -> None:
         for _ in range(args.repeat):
             before = resource.getrusage(resource.RUSAGE_CHILDREN)
             t0 = time.perf_counter()
-            subprocess.run([PADS, "report", run, "--db", str(db), "-o", str(page), "--force"],
-                           check=True, capture_output=True)
+            subprocess.run(
+                [PADS, "report", run, "--db", str(db), "-o", str(page), "--force"],
+                check=True,
+                capture_output=True,
+            )
             wall.append(time.perf_counter() - t0)
             after = resource.getrusage(resource.RUSAGE_CHILDREN)
             cpu.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
         print(f"pads report of {run} ({page.stat().st_size / 1e3:.0f} kB page)")
         for name, values in (("wall", wall), ("cpu", cpu)):
-            print(f"  {name}: min {min(values):.3f} s, median {statistics.median(values):.3f} s,"
-                  f" max {max(values):.3f} s")
+            print(
+                f"  {name}: min {min(values):.3f} s, median {statistics.median(values):.3f} s,"
+                f" max {max(values):.3f} s"
+            )
 
 
 if __name__ == "__main__":

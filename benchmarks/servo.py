@@ -38,25 +38,33 @@ def timed(argv: list[str], db: str, env: dict | None = None) -> float:
 
 
 def report(name: str, times: list[float]) -> None:
-    print(f"{name:40s} min {min(times):.2f} s  median {statistics.median(times):.2f} s"
-          f"  max {max(times):.2f} s")
+    print(
+        f"{name:40s} min {min(times):.2f} s  median {statistics.median(times):.2f} s"
+        f"  max {max(times):.2f} s"
+    )
 
 
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
-    print(f"load average: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} "
-          f"{os.getloadavg()[2]:.2f}")
+    print(
+        f"load average: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f}"
+    )
     with tempfile.TemporaryDirectory() as db:
         for name, argv in CASES.items():
-            timed(argv, db)                                     # warm caches
+            timed(argv, db)  # warm caches
             report(name, [timed(argv, db) for _ in range(args.repeat)])
         cold = []
         for _ in range(args.repeat):
             with tempfile.TemporaryDirectory() as cache:
-                cold.append(timed(CASES["pads servo-design (default, saved)"], db,
-                                  {**os.environ, "NUMBA_CACHE_DIR": cache}))
+                cold.append(
+                    timed(
+                        CASES["pads servo-design (default, saved)"],
+                        db,
+                        {**os.environ, "NUMBA_CACHE_DIR": cache},
+                    )
+                )
         report("default, numba cache empty (compiles)", cold)
 
 

@@ -31,16 +31,24 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as db:
         for name, argv in CASES.items():
-            subprocess.run(PADS + argv + (["--db", db] if argv[0] == "budget" else []),
-                           capture_output=True, check=True)            # warm the caches
+            subprocess.run(
+                PADS + argv + (["--db", db] if argv[0] == "budget" else []),
+                capture_output=True,
+                check=True,
+            )  # warm the caches
             times = []
             for _ in range(args.repeat):
                 t0 = time.perf_counter()
-                subprocess.run(PADS + argv + (["--db", db] if argv[0] == "budget" else []),
-                               capture_output=True, check=True)
+                subprocess.run(
+                    PADS + argv + (["--db", db] if argv[0] == "budget" else []),
+                    capture_output=True,
+                    check=True,
+                )
                 times.append(time.perf_counter() - t0)
-            print(f"{name:34s} min {min(times):.3f} s  median {statistics.median(times):.3f} s"
-                  f"  max {max(times):.3f} s")
+            print(
+                f"{name:34s} min {min(times):.3f} s  median {statistics.median(times):.3f} s"
+                f"  max {max(times):.3f} s"
+            )
 
 
 if __name__ == "__main__":

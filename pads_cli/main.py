@@ -16,29 +16,43 @@ from .errors import CommandError
 # the tools over the study database: name -> (module, one-line help); a study kind's command
 # is pads_cli.commands.<kind identifier> (its `command`), listed from the registry of kinds
 TOOLS = {
-    "runs": ("pads_cli.commands.runs",
-             "List, show, remove and clean up runs in the study database."),
-    "compare": ("pads_cli.commands.compare",
-                "Runs side by side: results, study differences, overlay plot."),
+    "runs": (
+        "pads_cli.commands.runs",
+        "List, show, remove and clean up runs in the study database.",
+    ),
+    "compare": (
+        "pads_cli.commands.compare",
+        "Runs side by side: results, study differences, overlay plot.",
+    ),
     "plot": ("pads_cli.commands.plot", "Regenerate a run's figures."),
-    "report": ("pads_cli.commands.report",
-               "A study report of runs: one self-contained HTML page."),
-    "regress": ("pads_cli.commands.regress",
-                "Check the studies' expected results (report values, baselines); CI gate."),
-    "query": ("pads_cli.commands.query",
-              "SQL over the study database's runs and tables (DuckDB, read-only)."),
-    "export": ("pads_cli.commands.export",
-               "A run for other tools: attitude as a CCSDS AEM, tables as CSV or Parquet."),
-    "studies": ("pads_cli.commands.studies",
-                "The built-in studies (builtin:NAME): list them, show one, copy one to edit."),
+    "report": ("pads_cli.commands.report", "A study report of runs: one self-contained HTML page."),
+    "regress": (
+        "pads_cli.commands.regress",
+        "Check the studies' expected results (report values, baselines); CI gate.",
+    ),
+    "query": (
+        "pads_cli.commands.query",
+        "SQL over the study database's runs and tables (DuckDB, read-only).",
+    ),
+    "export": (
+        "pads_cli.commands.export",
+        "A run for other tools: attitude as a CCSDS AEM, tables as CSV or Parquet.",
+    ),
+    "studies": (
+        "pads_cli.commands.studies",
+        "The built-in studies (builtin:NAME): list them, show one, copy one to edit.",
+    ),
 }
 
 
 def commands() -> dict[str, tuple[str, str]]:
     """Every subcommand: name -> (module, one-line help)."""
     from pads_models.kinds import KINDS
-    return {**{k.command: (f"pads_cli.commands.{k.identifier}", k.help) for k in KINDS.values()},
-            **TOOLS}
+
+    return {
+        **{k.command: (f"pads_cli.commands.{k.identifier}", k.help) for k in KINDS.values()},
+        **TOOLS,
+    }
 
 
 class LazyGroup(click.Group):
@@ -60,8 +74,10 @@ class LazyGroup(click.Group):
             formatter.write_dl([(name, text) for name, (_, text) in commands().items()])
 
 
-@click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"],
-                                              "max_content_width": 100})
+@click.group(
+    cls=LazyGroup,
+    context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100},
+)
 @click.version_option(__version__, prog_name="pads")
 def cli():
     """pads: mission analysis for precision spacecraft attitude determination.
@@ -88,11 +104,13 @@ def _terminate(signum, frame):
 
 def _notice(message: str) -> None:
     from pads_models.render.tables import printable
+
     click.echo(f"pads: {printable(message)}", err=True)
 
 
 def main():
     from pads_models import notices
+
     signal.signal(signal.SIGTERM, _terminate)
     notices.handler = _notice
     cli(prog_name="pads")

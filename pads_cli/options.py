@@ -20,8 +20,7 @@ DB_HELP = "Study database folder [default: ./pads-results]."
 
 def db_option(help_text: str = DB_HELP):
     """--db PATH (or $PADS_DB)."""
-    return click.option("--db", metavar="PATH", envvar="PADS_DB", show_envvar=True,
-                        help=help_text)
+    return click.option("--db", metavar="PATH", envvar="PADS_DB", show_envvar=True, help=help_text)
 
 
 def load(study_file: str | None, default: str, kind: str, pairs=(), overrides=()) -> Study:
@@ -32,14 +31,21 @@ def load(study_file: str | None, default: str, kind: str, pairs=(), overrides=()
     from pathlib import Path
 
     import pads_models as pads
-    source = default if not study_file else study_file if study_file.startswith("builtin:") \
-        else Path(study_file)             # a path as typed, never YAML text
+
+    source = (
+        default
+        if not study_file
+        else study_file
+        if study_file.startswith("builtin:")
+        else Path(study_file)
+    )  # a path as typed, never YAML text
     return apply(pads.load_study(source, kind=kind), pairs, overrides)
 
 
 def apply(study: Study, pairs=(), overrides=()) -> Study:
     """``study`` with command-line options (``pairs``) and --set overrides (see ``load``)."""
     from pads_models.api import with_sections
+
     if not pairs and not overrides:
         return study
     for option, text in pairs:
@@ -52,25 +58,39 @@ def apply(study: Study, pairs=(), overrides=()) -> Study:
         for option, text in pairs:
             suffix = f" (from --set {text})"
             if exc.detail.endswith(suffix):
-                raise PadsError(f"{option}: {exc.detail[:-len(suffix)]}") from None
+                raise PadsError(f"{option}: {exc.detail[: -len(suffix)]}") from None
         detail = exc.detail
-        for option, text in pairs:                   # one of several origins
+        for option, text in pairs:  # one of several origins
             detail = detail.replace(f"--set {text}", option)
         raise StudyError(exc.file, detail, exc.path, exc.line) from None
 
 
 def study_options(formats: tuple[str, ...]):
     """--set, --format, --db and --no-save, in that order in --help."""
+
     def decorate(f):
-        f = click.option("--no-save", is_flag=True,
-                         help="Do not save the run in the study database.")(f)
+        f = click.option(
+            "--no-save", is_flag=True, help="Do not save the run in the study database."
+        )(f)
         f = db_option()(f)
-        f = click.option("--format", "fmt", type=click.Choice(formats), default=formats[0],
-                         show_default=True, help="Output format (json: one object on stdout).")(f)
-        f = click.option("--set", "overrides", multiple=True, metavar="NAME=VALUE",
-                         help="Override a parameter or a dotted key path of the study "
-                              "(repeatable); recorded with the run.")(f)
+        f = click.option(
+            "--format",
+            "fmt",
+            type=click.Choice(formats),
+            default=formats[0],
+            show_default=True,
+            help="Output format (json: one object on stdout).",
+        )(f)
+        f = click.option(
+            "--set",
+            "overrides",
+            multiple=True,
+            metavar="NAME=VALUE",
+            help="Override a parameter or a dotted key path of the study "
+            "(repeatable); recorded with the run.",
+        )(f)
         return f
+
     return decorate
 
 
@@ -88,38 +108,54 @@ def execution_options(f=None, *, sweeps_only: bool = False):
     def command(*args, executor, workers, scheduler, **kwargs):
         return f(*args, execution=Execution.from_options(executor, workers, scheduler), **kwargs)
 
-    command = click.option("--rerun", is_flag=True,
-                           help="With a sweep: run again the cases already complete.")(command)
     command = click.option(
-        "--scheduler", metavar="ADDRESS",
-        help="Dask scheduler of --executor dask, e.g. tcp://10.0.0.5:8786.")(command)
+        "--rerun", is_flag=True, help="With a sweep: run again the cases already complete."
+    )(command)
     command = click.option(
-        "--workers", type=click.IntRange(1, 256), default=1, show_default=True,
+        "--scheduler",
+        metavar="ADDRESS",
+        help="Dask scheduler of --executor dask, e.g. tcp://10.0.0.5:8786.",
+    )(command)
+    command = click.option(
+        "--workers",
+        type=click.IntRange(1, 256),
+        default=1,
+        show_default=True,
         help=f"Worker processes of local and dask-local, for {what}{note} (results are "
-             "identical for any number).")(command)
+        "identical for any number).",
+    )(command)
     command = click.option(
-        "--executor", type=click.Choice(EXECUTORS), default="local", show_default=True,
+        "--executor",
+        type=click.Choice(EXECUTORS),
+        default="local",
+        show_default=True,
         help=f"Where {what} run{note}: local (this process or a process pool), dask (the "
-             "cluster at --scheduler) or dask-local (a Dask cluster started on this "
-             "machine; docs/cluster.md).")(command)
+        "cluster at --scheduler) or dask-local (a Dask cluster started on this "
+        "machine; docs/cluster.md).",
+    )(command)
     return command
 
 
 def cache_option(f):
     """--no-cache: the command reads nothing from the user's cache folder and writes nothing
     to it (``pads_models.cache.disabled``, as PADS_NO_CACHE=1; the run records it)."""
+
     @functools.wraps(f)
     def command(*args, no_cache, **kwargs):
         from pads_models import cache
+
         if not no_cache:
             return f(*args, **kwargs)
         with cache.disabled():
             return f(*args, **kwargs)
+
     return click.option(
-        "--no-cache", is_flag=True,
+        "--no-cache",
+        is_flag=True,
         help="Use nothing from pads' cache folder and store nothing there: a cached result "
-             "(the budget's Computation row) is computed again, numba's kernels are compiled "
-             "in memory (also: PADS_NO_CACHE=1).")(command)
+        "(the budget's Computation row) is computed again, numba's kernels are compiled "
+        "in memory (also: PADS_NO_CACHE=1).",
+    )(command)
 
 
 def command_line() -> list[str]:

@@ -29,7 +29,7 @@ def json_text(obj) -> str:
     """The JSON text ``emit_json`` prints."""
     try:
         return json.dumps(obj, indent=2, default=str, allow_nan=False)
-    except ValueError:                      # a NaN or infinity somewhere: walk and replace
+    except ValueError:  # a NaN or infinity somewhere: walk and replace
         return json.dumps(_finite(obj), indent=2, default=str)
 
 
@@ -64,6 +64,7 @@ def progress_bar(label: str):
             state["bar"].__enter__()
         state["bar"].update(done - state["done"])
         state["done"] = done
+
     try:
         yield progress
     finally:

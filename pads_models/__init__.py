@@ -13,21 +13,27 @@ Models and analyses are functions of arrays and typed parameters, SI units insid
 """
 
 __version__ = "0.1.0"
-DISTRIBUTION = "pads-attitude"      # the name to install (``pip install pads-attitude``);
-                                    # on PyPI ``pads`` is an unrelated package
+DISTRIBUTION = "pads-attitude"  # the name to install (``pip install pads-attitude``);
+# on PyPI ``pads`` is an unrelated package
 
 _API = {"load_study", "override", "run", "open_database", "with_sections"}
-_OTHER = {"PadsError": "pads_models.errors", "StudyError": "pads_models.errors",
-          "Study": "pads_models.study.loader", "Result": "pads_models.results",
-          "KINDS": "pads_models.kinds", "builtin_names": "pads_models.study.builtin",
-          "builtin_studies": "pads_models.study.builtin",
-          "builtin_text": "pads_models.study.builtin",
-          "copy_builtin": "pads_models.study.builtin"}
+_OTHER = {
+    "PadsError": "pads_models.errors",
+    "StudyError": "pads_models.errors",
+    "Study": "pads_models.study.loader",
+    "Result": "pads_models.results",
+    "KINDS": "pads_models.kinds",
+    "builtin_names": "pads_models.study.builtin",
+    "builtin_studies": "pads_models.study.builtin",
+    "builtin_text": "pads_models.study.builtin",
+    "copy_builtin": "pads_models.study.builtin",
+}
 
 
 def __getattr__(name: str):
     """The API, imported on first use (``import pads_models`` stays light)."""
     import importlib
+
     if name in _API:
         return getattr(importlib.import_module("pads_models.api"), name)
     if name in _OTHER:

@@ -36,6 +36,7 @@ def load_study(source, overrides=None, *, kind: str | None = None, folder=None) 
     sections are parsed and checked too.  A mapping is held to the limits of a study file
     (depth, size, no cycles)."""
     from pads_models.study.loader import load_study as load
+
     return with_sections(load(source, kind, overrides, folder))
 
 
@@ -52,17 +53,27 @@ def with_sections(study: Study) -> Study:
     expectations = sweep = None
     if "expectations" in sections:
         from pads_models.study.expectations import parse_expectations
+
         expectations = parse_expectations(study.file, study.lines, sections["expectations"])
     if "sweep" in sections:
         from pads_models.study.sweep import parse_sweep
+
         sweep = parse_sweep(study, sections["sweep"])
     return replace(study, sweep=sweep, expectations=expectations)
 
 
-def run(study, *, db: str | Path | Database | None = None, executor: str = "local",
-        workers: int = 1, scheduler: str | None = None, map: Callable | None = None,
-        rerun: bool = False, progress: Callable[[int, int], None] | None = None,
-        **options) -> Result:
+def run(
+    study,
+    *,
+    db: str | Path | Database | None = None,
+    executor: str = "local",
+    workers: int = 1,
+    scheduler: str | None = None,
+    map: Callable | None = None,
+    rerun: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+    **options,
+) -> Result:
     """Run a study of any kind (a ``Study``, or anything ``load_study`` takes) and return its
     typed result; a study with a ``sweep:`` returns a ``SweepResult`` of its cases.
 
@@ -76,6 +87,7 @@ def run(study, *, db: str | Path | Database | None = None, executor: str = "loca
     ``gimbal`` for a servo study, ``check_mc`` for a covariance analysis, ``analysis`` for a
     flight-software study."""
     from pads_models import runner
+
     db = _database_path(db)
     for name, value in (("map", map), ("progress", progress)):
         if value is not None and not callable(value):
@@ -84,8 +96,9 @@ def run(study, *, db: str | Path | Database | None = None, executor: str = "loca
         study = load_study(study)
     execution = Execution(executor, workers, scheduler, map)
     if study.sweep is not None:
-        return runner.run_sweep(study, db=db, rerun=rerun, execution=execution,
-                                progress=progress, **options)
+        return runner.run_sweep(
+            study, db=db, rerun=rerun, execution=execution, progress=progress, **options
+        )
     return runner.run_study(study, db=db, execution=execution, progress=progress, **options)
 
 
@@ -93,6 +106,7 @@ def open_database(path: str | Path | None = None) -> Database:
     """The study database at ``path`` (default: ``$PADS_DB`` or ``./pads-results``), for
     reading: ``runs()`` as a DataFrame, ``run(run_id)`` with its tables, ``query(sql)``."""
     from pads_models.db.database import Database
+
     if path is not None and not isinstance(path, (str, os.PathLike)):
         raise PadsError(f"path: expected the folder of a study database, got {clip(repr(path))}")
     return Database(path)
@@ -103,11 +117,21 @@ def _database_path(db) -> str | Path | None:
     if db is None or isinstance(db, (str, os.PathLike)):
         return db
     from pads_models.db.database import Database
+
     if isinstance(db, Database):
         return db.path
-    raise PadsError("db: expected the folder of a study database or open_database(...), "
-                    f"got {clip(repr(db))}")
+    raise PadsError(
+        f"db: expected the folder of a study database or open_database(...), got {clip(repr(db))}"
+    )
 
 
-__all__ = ["PadsError", "Result", "Study", "load_study", "open_database", "override", "run",
-           "with_sections"]
+__all__ = [
+    "PadsError",
+    "Result",
+    "Study",
+    "load_study",
+    "open_database",
+    "override",
+    "run",
+    "with_sections",
+]

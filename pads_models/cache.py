@@ -29,9 +29,13 @@ from pathlib import Path
 from pads_models import notices
 
 OFF = "PADS_NO_CACHE"
-POSIX = os.name == "posix"          # ownership and mode bits mean something (not on Windows)
-READ_FLAGS = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0) \
+POSIX = os.name == "posix"  # ownership and mode bits mean something (not on Windows)
+READ_FLAGS = (
+    os.O_RDONLY
+    | getattr(os, "O_NOFOLLOW", 0)
+    | getattr(os, "O_NONBLOCK", 0)
     | getattr(os, "O_CLOEXEC", 0)
+)
 _noted: set[str] = set()
 _reads: ContextVar[list | None] = ContextVar("pads_cache_reads", default=None)
 
@@ -88,8 +92,11 @@ def trusted(top: Path, *names: str) -> Path | None:
         except OSError as exc:
             return _refuse(top, f"cannot be checked ({exc.strerror or exc})")
         if POSIX and mode & stat.S_IWOTH and not mode & stat.S_ISVTX:
-            return _refuse(top, f"is inside {above}, which others can write (mode "
-                                f"{stat.S_IMODE(mode):04o}, no sticky bit)")
+            return _refuse(
+                top,
+                f"is inside {above}, which others can write (mode "
+                f"{stat.S_IMODE(mode):04o}, no sticky bit)",
+            )
     path = parent / top.name
     for name in ("", *names):
         path = path / name if name else path

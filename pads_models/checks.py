@@ -33,8 +33,12 @@ def between(name: str, value, low: float, high: float) -> float:
 
 
 def whole(name: str, value, low: int = 0, high: int | None = None) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < low or \
-            (high is not None and value > high):
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, int)
+        or value < low
+        or (high is not None and value > high)
+    ):
         span = f"from {low} to {high}" if high is not None else f"of at least {low}"
         raise ValueError(f"{name}: expected a whole number {span}, got {value!r}")
     return value

@@ -32,8 +32,9 @@ class StudyError(PadsError):
     """An error located in a study file: ``file[:line]: key.path: message``.  ``line`` may be
     a (file, line) pair when the key came from a ``base:`` file."""
 
-    def __init__(self, file: str, message: str, path: str = "",
-                 line: int | tuple[str, int] | None = None):
+    def __init__(
+        self, file: str, message: str, path: str = "", line: int | tuple[str, int] | None = None
+    ):
         if isinstance(line, tuple):
             file, line = line
         where = f"{file}:{line}" if line else file

@@ -24,8 +24,10 @@ from pads_models.errors import PadsError
 
 EXECUTORS = ("local", "dask", "dask-local")
 CONNECT_TIMEOUT_S = 5.0
-DASK_EXTRA = (f"install the dask extra: pip install '{DISTRIBUTION}[dask]' (in a clone: "
-              "pip install -e '.[dask]')")
+DASK_EXTRA = (
+    f"install the dask extra: pip install '{DISTRIBUTION}[dask]' (in a clone: "
+    "pip install -e '.[dask]')"
+)
 
 
 @dataclass(frozen=True)
@@ -38,17 +40,20 @@ class Execution:
     executor: str = "local"
     workers: int = 1
     scheduler: str | None = None
-    map: Callable | None = None      # instead of all that: map(fn, chunks) -> results in order
-    connect_timeout_s: float = CONNECT_TIMEOUT_S    # for the scheduler of ``dask``
+    map: Callable | None = None  # instead of all that: map(fn, chunks) -> results in order
+    connect_timeout_s: float = CONNECT_TIMEOUT_S  # for the scheduler of ``dask``
 
     def __post_init__(self):
         if self.executor not in EXECUTORS:
-            raise PadsError(f"executor: expected one of {', '.join(EXECUTORS)}, got "
-                            f"{self.executor!r}")
-        if isinstance(self.workers, bool) or not isinstance(self.workers, int) \
-                or not 1 <= self.workers <= 256:
-            raise PadsError(f"workers: expected a whole number from 1 to 256, got "
-                            f"{self.workers!r}")
+            raise PadsError(
+                f"executor: expected one of {', '.join(EXECUTORS)}, got {self.executor!r}"
+            )
+        if (
+            isinstance(self.workers, bool)
+            or not isinstance(self.workers, int)
+            or not 1 <= self.workers <= 256
+        ):
+            raise PadsError(f"workers: expected a whole number from 1 to 256, got {self.workers!r}")
 
     @classmethod
     def from_options(cls, executor: str, workers: int, scheduler: str | None) -> Execution:
@@ -57,11 +62,15 @@ class Execution:
         if scheduler is not None and executor != "dask":
             raise PadsError(f"--scheduler is for --executor dask (got --executor {executor})")
         if executor == "dask" and scheduler is None:
-            raise PadsError("--executor dask needs --scheduler ADDRESS (e.g. tcp://10.0.0.5:8786;"
-                            " --executor dask-local starts a local cluster)")
+            raise PadsError(
+                "--executor dask needs --scheduler ADDRESS (e.g. tcp://10.0.0.5:8786;"
+                " --executor dask-local starts a local cluster)"
+            )
         if executor == "dask" and workers != 1:
-            raise PadsError("--workers is not used with --executor dask: a cluster's workers "
-                            "are set where they start (dask worker ADDRESS --nworkers N)")
+            raise PadsError(
+                "--workers is not used with --executor dask: a cluster's workers "
+                "are set where they start (dask worker ADDRESS --nworkers N)"
+            )
         if executor != "local":
             try:
                 from distributed.comm.addressing import get_address_host_port
@@ -71,29 +80,43 @@ class Execution:
                 if scheduler is not None:
                     get_address_host_port(scheduler)
             except ValueError as exc:
-                raise PadsError(f"--scheduler {scheduler}: not a Dask scheduler address ({exc});"
-                                " expected e.g. tcp://10.0.0.5:8786") from None
+                raise PadsError(
+                    f"--scheduler {scheduler}: not a Dask scheduler address ({exc});"
+                    " expected e.g. tcp://10.0.0.5:8786"
+                ) from None
         timeout = os.environ.get("PADS_DASK_CONNECT_TIMEOUT_S")
         try:
             connect = float(timeout) if timeout else CONNECT_TIMEOUT_S
         except ValueError:
-            raise PadsError(f"PADS_DASK_CONNECT_TIMEOUT_S: expected seconds, got {timeout!r}") \
-                from None
+            raise PadsError(
+                f"PADS_DASK_CONNECT_TIMEOUT_S: expected seconds, got {timeout!r}"
+            ) from None
         return cls(executor, workers, scheduler, connect_timeout_s=connect)
 
     def record(self) -> dict:
-        return {"executor": "map" if self.map is not None else self.executor,
-                "workers": self.workers, "scheduler": self.scheduler}
+        return {
+            "executor": "map" if self.map is not None else self.executor,
+            "workers": self.workers,
+            "scheduler": self.scheduler,
+        }
 
 
 IN_PROCESS = Execution()
 
-_SINGLE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
-                  "NUMBA_NUM_THREADS": "1"}
+_SINGLE_THREAD = {
+    "OMP_NUM_THREADS": "1",
+    "OPENBLAS_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+    "NUMBA_NUM_THREADS": "1",
+}
 
 
-def map_chunks(fn: Callable, chunks: Iterable, execution: Execution = IN_PROCESS,
-               progress: Callable[[int], None] | None = None) -> list:
+def map_chunks(
+    fn: Callable,
+    chunks: Iterable,
+    execution: Execution = IN_PROCESS,
+    progress: Callable[[int], None] | None = None,
+) -> list:
     """[fn(c) for c in chunks], in order, where ``execution`` says (see ``imap_chunks``);
     ``progress(1)`` is called as each chunk completes."""
     out = []
@@ -124,10 +147,15 @@ def imap_chunks(fn: Callable, chunks: Iterable, execution: Execution = IN_PROCES
         return
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
+
     context = multiprocessing.get_context("fork" if os.name == "posix" else "spawn")
     ahead = 2 * workers
-    with ProcessPoolExecutor(max_workers=min(workers, len(chunks)), mp_context=context,
-                             initializer=_die_with_parent, initargs=(os.getpid(),)) as pool:
+    with ProcessPoolExecutor(
+        max_workers=min(workers, len(chunks)),
+        mp_context=context,
+        initializer=_die_with_parent,
+        initargs=(os.getpid(),),
+    ) as pool:
         pending = deque()
         items = iter(chunks)
         for chunk in itertools.islice(items, ahead):
@@ -142,8 +170,11 @@ def imap_chunks(fn: Callable, chunks: Iterable, execution: Execution = IN_PROCES
 def in_process(execution: Execution, n_chunks: int) -> bool:
     """Whether ``imap_chunks`` runs the chunks in this process (``local`` with one worker,
     or a single chunk; not a ``map``)."""
-    return execution.map is None and execution.executor == "local" and \
-        (execution.workers <= 1 or n_chunks <= 1)
+    return (
+        execution.map is None
+        and execution.executor == "local"
+        and (execution.workers <= 1 or n_chunks <= 1)
+    )
 
 
 class _Numbered:
@@ -165,16 +196,24 @@ def _checked_map(fn: Callable, chunks: list, map_: Callable) -> Iterator:
     rule = "a map must return fn(chunk) for every chunk once, in order"
     expected = 0
     for item in map_(_Numbered(fn), list(enumerate(chunks))):
-        number = item[0] if isinstance(item, tuple) and len(item) == 2 \
-            and isinstance(item[0], int) else None
+        number = (
+            item[0]
+            if isinstance(item, tuple) and len(item) == 2 and isinstance(item[0], int)
+            else None
+        )
         if expected >= len(chunks):
             raise PadsError(f"map: returned more results than the {len(chunks)} chunks ({rule})")
         if number != expected:
-            got = "something that is not fn(chunk)" if number is None else \
-                f"chunk {number}'s result again" if number < expected else \
-                f"chunk {number}'s result"
-            raise PadsError(f"map: returned {got} where chunk {expected}'s was due, of "
-                            f"{len(chunks)} ({rule})")
+            got = (
+                "something that is not fn(chunk)"
+                if number is None
+                else f"chunk {number}'s result again"
+                if number < expected
+                else f"chunk {number}'s result"
+            )
+            raise PadsError(
+                f"map: returned {got} where chunk {expected}'s was due, of {len(chunks)} ({rule})"
+            )
         expected += 1
         yield item[1]
     if expected < len(chunks):
@@ -189,11 +228,12 @@ def _die_with_parent(parent_pid: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         import ctypes
+
         libc = ctypes.CDLL("libc.so.6", use_errno=True)
-        libc.prctl(1, signal.SIGTERM)              # PR_SET_PDEATHSIG
+        libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
     except (OSError, AttributeError):
         pass
-    if os.getppid() != parent_pid:                 # the parent died before prctl
+    if os.getppid() != parent_pid:  # the parent died before prctl
         os._exit(1)
 
 
@@ -206,7 +246,7 @@ def _imap_dask(fn: Callable, chunks: list, execution: Execution) -> Iterator:
         for chunk in itertools.islice(items, ahead):
             pending.append(client.submit(fn, chunk, pure=False))
         while pending:
-            result = pending.popleft().result()          # raises the chunk's exception
+            result = pending.popleft().result()  # raises the chunk's exception
             for chunk in itertools.islice(items, 1):
                 pending.append(client.submit(fn, chunk, pure=False))
             yield result
@@ -224,17 +264,26 @@ def _dask_client(execution: Execution) -> Iterator:
 
     if execution.executor == "dask-local":
         # silent: the workers' shutdown races log tracebacks; a chunk's error still comes back
-        with LocalCluster(n_workers=execution.workers, threads_per_worker=1, processes=True,
-                          dashboard_address="127.0.0.1:0", silence_logs=logging.CRITICAL,
-                          env=_SINGLE_THREAD) as cluster, \
-                Client(cluster, set_as_default=False) as client:
+        with (
+            LocalCluster(
+                n_workers=execution.workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address="127.0.0.1:0",
+                silence_logs=logging.CRITICAL,
+                env=_SINGLE_THREAD,
+            ) as cluster,
+            Client(cluster, set_as_default=False) as client,
+        ):
             yield client
         return
     try:
-        client = Client(execution.scheduler, timeout=execution.connect_timeout_s,
-                        set_as_default=False)
-    except Exception as exc:    # refused, timed out, or something else answered
-        raise PadsError(f"--scheduler {execution.scheduler}: cannot reach a Dask scheduler "
-                        f"({exc})") from None
+        client = Client(
+            execution.scheduler, timeout=execution.connect_timeout_s, set_as_default=False
+        )
+    except Exception as exc:  # refused, timed out, or something else answered
+        raise PadsError(
+            f"--scheduler {execution.scheduler}: cannot reach a Dask scheduler ({exc})"
+        ) from None
     with client:
         yield client

@@ -27,12 +27,12 @@ from numba.core.caching import FunctionCache, UserProvidedCacheLocator, _Cache
 
 from pads_models import cache, notices
 
-if config.CACHE_DIR:                  # NUMBA_CACHE_DIR: the user's choice, checked as ours
+if config.CACHE_DIR:  # NUMBA_CACHE_DIR: the user's choice, checked as ours
     TOP, BELOW = Path(config.CACHE_DIR), ()
-else:                                 # set before any kernel is compiled
+else:  # set before any kernel is compiled
     TOP, BELOW = cache.root(), ("numba",)
     config.CACHE_DIR = str(TOP / "numba")
-_dropped: list[str] = []             # kernels whose unreadable entries were dropped
+_dropped: list[str] = []  # kernels whose unreadable entries were dropped
 
 
 def cache_folder() -> Path:
@@ -45,7 +45,7 @@ def njit(function=None, **options):
     if function is None:
         return lambda f: njit(f, **options)
     kernel = numba.njit(nogil=True, **options)(function)
-    kernel._cache = KernelCache(function)          # in place of numba's FunctionCache
+    kernel._cache = KernelCache(function)  # in place of numba's FunctionCache
     return kernel
 
 
@@ -64,17 +64,18 @@ class KernelCache(_Cache):
         if not cache.enabled():
             return None
         module = inspect.getfile(self._function)
-        folder = cache.trusted(TOP, *BELOW,
-                               UserProvidedCacheLocator.get_suitable_cache_subpath(module))
+        folder = cache.trusted(
+            TOP, *BELOW, UserProvidedCacheLocator.get_suitable_cache_subpath(module)
+        )
         if folder is None:
             return None
         if self._inner is None or Path(os.path.realpath(self._inner.cache_path)) != folder:
             try:
                 inner = FunctionCache(self._function)
-            except Exception:                  # noqa: BLE001 (no locator: numba's RuntimeError)
+            except Exception:  # noqa: BLE001 (no locator: numba's RuntimeError)
                 return None
             if Path(os.path.realpath(inner.cache_path)) != folder:
-                return None                    # never numba's fall-backs (__pycache__, ...)
+                return None  # never numba's fall-backs (__pycache__, ...)
             self._inner = inner
         if not _plain_files(self._inner):
             return None
@@ -90,9 +91,10 @@ class KernelCache(_Cache):
         except OSError:
             self._inner = None
             what = "compiling it without the cache"
-        if not _dropped:                       # one note, however many entries are bad
-            notices.notify(f"numba's cache of {name} could not be read "
-                           f"({type(exc).__name__}): {what}")
+        if not _dropped:  # one note, however many entries are bad
+            notices.notify(
+                f"numba's cache of {name} could not be read ({type(exc).__name__}): {what}"
+            )
         _dropped.append(name)
 
     @property
@@ -105,7 +107,7 @@ class KernelCache(_Cache):
             return None
         try:
             return inner.load_overload(sig, target_context)
-        except Exception as exc:               # noqa: BLE001 (see the class)
+        except Exception as exc:  # noqa: BLE001 (see the class)
             self._drop(inner, exc)
             return None
 
@@ -115,7 +117,7 @@ class KernelCache(_Cache):
             return
         try:
             inner.save_overload(sig, data)
-        except Exception as exc:               # noqa: BLE001 (a cache not written is no error)
+        except Exception as exc:  # noqa: BLE001 (a cache not written is no error)
             self._drop(inner, exc)
 
     def cached(self) -> bool:
@@ -125,10 +127,10 @@ class KernelCache(_Cache):
             return False
         load = getattr(getattr(inner, "_cache_file", None), "_load_index", None)
         if load is None:
-            return True                        # an unknown numba: nothing announced wrongly
+            return True  # an unknown numba: nothing announced wrongly
         try:
             return bool(load())
-        except Exception as exc:               # noqa: BLE001 (see the class)
+        except Exception as exc:  # noqa: BLE001 (see the class)
             self._drop(inner, exc)
             return False
 
@@ -149,8 +151,8 @@ def _plain_files(inner: FunctionCache) -> bool:
     follow a link, or wait on a FIFO for ever); False if one cannot be removed."""
     index = getattr(getattr(inner, "_cache_file", None), "_index_path", None)
     if index is None:
-        return True                            # an unknown numba: its own files
-    prefix = os.path.basename(index)[:-len("nbi")]
+        return True  # an unknown numba: its own files
+    prefix = os.path.basename(index)[: -len("nbi")]
     try:
         entries = [e for e in os.scandir(os.path.dirname(index)) if e.name.startswith(prefix)]
         for entry in entries:
@@ -164,8 +166,11 @@ def _plain_files(inner: FunctionCache) -> bool:
 
 def uncached(kernels) -> list:
     """The kernels that have no compiled version in the cache yet (numba's own index)."""
-    return [k for k in kernels if not k.signatures and not (
-        isinstance(k._cache, KernelCache) and k._cache.cached())]
+    return [
+        k
+        for k in kernels
+        if not k.signatures and not (isinstance(k._cache, KernelCache) and k._cache.cached())
+    ]
 
 
 def announce(what: str, kernels) -> None:
@@ -173,5 +178,7 @@ def announce(what: str, kernels) -> None:
     missing = uncached(kernels) if notices.handler is not None else []
     if missing:
         on = all(k._cache.cache_path for k in missing)
-        notices.notify(f"compiling {what} " + (f"(first run only; cached in {cache_folder()})"
-                                               if on else "(not cached)"))
+        notices.notify(
+            f"compiling {what} "
+            + (f"(first run only; cached in {cache_folder()})" if on else "(not cached)")
+        )

@@ -29,15 +29,23 @@ from pathlib import Path
 
 from pads_models.errors import EnvironmentRefused, PadsError
 
-_ENVIRONMENT = {errno.ENOSPC: "no space left on the device",
-                errno.EDQUOT: "disk quota exceeded",
-                errno.EROFS: "read-only file system",
-                errno.EACCES: "permission denied", errno.EPERM: "permission denied",
-                errno.EFBIG: "file too large for the file system",
-                errno.EIO: "input/output error"}
-_KINDS = [(stat.S_ISLNK, "a symbolic link"), (stat.S_ISDIR, "a folder"),
-          (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
-          (stat.S_ISFIFO, "a FIFO"), (stat.S_ISSOCK, "a socket")]
+_ENVIRONMENT = {
+    errno.ENOSPC: "no space left on the device",
+    errno.EDQUOT: "disk quota exceeded",
+    errno.EROFS: "read-only file system",
+    errno.EACCES: "permission denied",
+    errno.EPERM: "permission denied",
+    errno.EFBIG: "file too large for the file system",
+    errno.EIO: "input/output error",
+}
+_KINDS = [
+    (stat.S_ISLNK, "a symbolic link"),
+    (stat.S_ISDIR, "a folder"),
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+    (stat.S_ISFIFO, "a FIFO"),
+    (stat.S_ISSOCK, "a socket"),
+]
 
 
 def shown(path) -> str:
@@ -61,16 +69,20 @@ def _limits(path: Path) -> None:
     whole = len(os.fsencode(os.path.abspath(path)))
     path_max = os.pathconf("/", "PC_PATH_MAX")
     if whole >= path_max:
-        raise PadsError(f"{shown(path)[:60]}...: the path is {whole} bytes long; the system "
-                        f"takes paths of up to {path_max - 1}")
+        raise PadsError(
+            f"{shown(path)[:60]}...: the path is {whole} bytes long; the system "
+            f"takes paths of up to {path_max - 1}"
+        )
     existing = path.parent
     while not os.path.isdir(existing) and existing != existing.parent:
         existing = existing.parent
     name_max = os.pathconf(existing, "PC_NAME_MAX")
     for part in path.parts:
         if len(os.fsencode(part)) > name_max:
-            raise PadsError(f"{shown(part)[:60]}...: a name of {len(os.fsencode(part))} "
-                            f"bytes; the file system takes names of up to {name_max}")
+            raise PadsError(
+                f"{shown(part)[:60]}...: a name of {len(os.fsencode(part))} "
+                f"bytes; the file system takes names of up to {name_max}"
+            )
 
 
 def _inside(folder: Path, db) -> bool:
@@ -80,7 +92,7 @@ def _inside(folder: Path, db) -> bool:
     try:
         db_stat = os.stat(db)
     except OSError:
-        return False                              # no database yet: nothing to damage
+        return False  # no database yet: nothing to damage
     for f in (folder, *folder.parents):
         try:
             if os.path.samestat(os.stat(f), db_stat):
@@ -92,11 +104,13 @@ def _inside(folder: Path, db) -> bool:
 
 def _writable(folder: Path, path: Path) -> None:
     if os.statvfs(folder).f_flag & os.ST_RDONLY:
-        raise EnvironmentRefused(f"{shown(path)}: cannot write: {shown(folder)} is on a "
-                                 "read-only file system")
+        raise EnvironmentRefused(
+            f"{shown(path)}: cannot write: {shown(folder)} is on a read-only file system"
+        )
     if not os.access(folder, os.W_OK | os.X_OK):
-        raise EnvironmentRefused(f"{shown(path)}: cannot write in {shown(folder)}: "
-                                 "permission denied")
+        raise EnvironmentRefused(
+            f"{shown(path)}: cannot write in {shown(folder)}: permission denied"
+        )
 
 
 def _target(path: Path, force: bool) -> None:
@@ -107,8 +121,11 @@ def _target(path: Path, force: bool) -> None:
         return
     if not stat.S_ISREG(mode):
         kind = next((k for test, k in _KINDS if test(mode)), "not a regular file")
-        advice = "give a file name" if stat.S_ISDIR(mode) else \
-            "pads replaces only regular files; give another name"
+        advice = (
+            "give a file name"
+            if stat.S_ISDIR(mode)
+            else "pads replaces only regular files; give another name"
+        )
         raise PadsError(f"{shown(path)}: is {kind}; {advice}")
     if not force:
         raise PadsError(f"{shown(path)}: exists (use --force to replace it)")
@@ -124,8 +141,9 @@ def check_output(output, *, force: bool = False, db=None) -> Path:
         if not parent.is_dir():
             raise PadsError(f"{shown(path)}: no such folder {shown(parent)}")
         if _inside(parent.resolve(), db):
-            raise PadsError(f"{shown(path)}: inside the study database {shown(db)}; write "
-                            "it elsewhere")
+            raise PadsError(
+                f"{shown(path)}: inside the study database {shown(db)}; write it elsewhere"
+            )
         _target(path, force)
         _writable(parent, path)
     except OSError as exc:
@@ -142,8 +160,9 @@ def check_output_folder(folder, *, db=None) -> Path:
         if os.path.lexists(path) and not path.is_dir():
             raise PadsError(f"{shown(path)}: exists and is not a folder")
         if _inside(path.resolve(), db):
-            raise PadsError(f"{shown(path)}: inside the study database {shown(db)}; write "
-                            "it elsewhere")
+            raise PadsError(
+                f"{shown(path)}: inside the study database {shown(db)}; write it elsewhere"
+            )
         existing = path
         while not existing.is_dir() and existing != existing.parent:
             existing = existing.parent
@@ -158,6 +177,7 @@ def write_figures(figures: dict, folder, fmt: str = "png", *, db=None) -> list[P
     of those names), every target checked before the first is written; each figure closed
     afterwards.  Returns the paths written."""
     import matplotlib.pyplot as plt
+
     out = check_output_folder(folder, db=db)
     try:
         out.mkdir(parents=True, exist_ok=True)

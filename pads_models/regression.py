@@ -42,7 +42,7 @@ def _root(path: str) -> Path:
     """A path of ``pads regress``: ``builtin:`` names a built-in study or folder of them."""
     if not path.startswith(BUILTIN_PREFIX):
         return Path(path)
-    name = path[len(BUILTIN_PREFIX):].strip().strip("/")
+    name = path[len(BUILTIN_PREFIX) :].strip().strip("/")
     if name and ".." not in Path(name).parts and (STUDIES / name).is_dir():
         return STUDIES / name
     return builtin_study(name)
@@ -68,10 +68,12 @@ class Runs:
     def result(self, path: Path, overrides: list[str], options: dict) -> dict:
         from pads_models import api, runner
         from pads_models.study.loader import load_study
+
         key = (str(path.resolve()), tuple(overrides), repr(sorted(options.items())))
         if key not in self.cache:
-            study = api.with_sections(load_study(shown(path), overrides=overrides,
-                                                 origin="expectations.set"))
+            study = api.with_sections(
+                load_study(shown(path), overrides=overrides, origin="expectations.set")
+            )
             try:
                 runner.check_options(study.kind, options)
             except PadsError as exc:
@@ -85,32 +87,51 @@ def check_study(runs: Runs, path: Path, update_baselines: bool = False) -> list[
     """Every expectation of one study file, checked (baselines accepted first with
     ``update_baselines``)."""
     from pads_models import api
+
     label = shown(path)
     study = api.load_study(label)
     spec = study.expectations
     if spec is None:
         raise StudyError(label, "no expectations: section to check", "expectations")
     if study.sweep is not None:
-        raise StudyError(label, "expectations apply to a single study, not to a sweep",
-                         "expectations")
+        raise StudyError(
+            label, "expectations apply to a single study, not to a sweep", "expectations"
+        )
     doc = runs.result(path, spec.set, spec.options)
-    base_path = baseline_file(path, STUDIES) if path.resolve().is_relative_to(
-        STUDIES.resolve()) else path.with_suffix(".baseline.json")
+    base_path = (
+        baseline_file(path, STUDIES)
+        if path.resolve().is_relative_to(STUDIES.resolve())
+        else path.with_suffix(".baseline.json")
+    )
     baseline = read_baseline(base_path)
     sha = study.with_overrides(spec.set).sha256
     if update_baselines and any(m.baseline for m in spec.metrics):
         from pads_models.db.store import utc_now
+
         values = {m.path: lookup(doc, m.path) for m in spec.metrics if m.baseline}
         write_baseline(base_path, label, values, sha, __version__, utc_now())
         baseline = read_baseline(base_path)
-    stale = baseline is not None and baseline.get("study_sha256") != sha and \
-        any(m.baseline for m in spec.metrics)
+    stale = (
+        baseline is not None
+        and baseline.get("study_sha256") != sha
+        and any(m.baseline for m in spec.metrics)
+    )
     checks = []
     for m in spec.metrics:
         if stale and m.baseline:
-            checks.append(Check(label, m.path, lookup(doc, m.path), None, None, m.source, False,
-                                "the baseline was accepted for another version of this study "
-                                "(review, then pads regress --update-baselines)"))
+            checks.append(
+                Check(
+                    label,
+                    m.path,
+                    lookup(doc, m.path),
+                    None,
+                    None,
+                    m.source,
+                    False,
+                    "the baseline was accepted for another version of this study "
+                    "(review, then pads regress --update-baselines)",
+                )
+            )
             continue
         other = None
         if m.ratio_to:
@@ -133,14 +154,15 @@ class Regression:
         return [c for c in self.checks if not c.passed]
 
 
-def regress(paths=(), *, update_baselines: bool = False, db=None,
-            progress=None) -> Regression:
+def regress(paths=(), *, update_baselines: bool = False, db=None, progress=None) -> Regression:
     """Check every study with expectations under ``paths`` (default: the built-in ones)."""
     started = time.perf_counter()
     files = study_files(paths)
     if not files:
-        raise PadsError("no study with expectations under "
-                        + ", ".join(str(p) for p in paths or [shown(STUDIES)]))
+        raise PadsError(
+            "no study with expectations under "
+            + ", ".join(str(p) for p in paths or [shown(STUDIES)])
+        )
     runs = Runs(db)
     checks: list[Check] = []
     for i, path in enumerate(files):

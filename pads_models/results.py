@@ -19,8 +19,9 @@ OPTIONAL = {"optional": True}
 
 def internal(default: Any = None, **kwargs):
     """A field kept out of the JSON (rendering data, library objects)."""
-    return dataclasses.field(default=default, repr=False, compare=False, metadata=INTERNAL,
-                             **kwargs)
+    return dataclasses.field(
+        default=default, repr=False, compare=False, metadata=INTERNAL, **kwargs
+    )
 
 
 def optional(default: Any = None):
@@ -49,7 +50,7 @@ def to_jsonable(obj: Any) -> Any:
         return obj if math.isfinite(obj) else None
     if isinstance(obj, (str, int, bool)) or obj is None:
         return obj
-    tolist = getattr(obj, "tolist", None)          # numpy scalars and arrays
+    tolist = getattr(obj, "tolist", None)  # numpy scalars and arrays
     if tolist is not None:
         return to_jsonable(tolist())
     return str(obj)
@@ -65,8 +66,9 @@ def flatten(obj) -> dict:
         if isinstance(node, dict):
             for key, value in node.items():
                 walk(value, f"{prefix}{key}.")
-        elif isinstance(node, list) and node and all(isinstance(v, dict) and "id" in v
-                                                     for v in node):
+        elif (
+            isinstance(node, list) and node and all(isinstance(v, dict) and "id" in v for v in node)
+        ):
             for v in node:
                 taken = any(k.startswith(f"{v['id']}.") for k in out)
                 walk(v, f"{prefix}{v['id']}." if taken else f"{v['id']}.")
@@ -96,8 +98,9 @@ def lookup(doc: dict, path: str):
             node = node[seg]
         elif isinstance(node, list) and seg.isdigit() and int(seg) < len(node):
             node = node[int(seg)]
-        elif isinstance(node, list) and any(isinstance(x, dict) and x.get("id") == seg
-                                            for x in node):
+        elif isinstance(node, list) and any(
+            isinstance(x, dict) and x.get("id") == seg for x in node
+        ):
             node = next(x for x in node if isinstance(x, dict) and x.get("id") == seg)
         else:
             return flatten(doc).get(path)
@@ -113,8 +116,8 @@ class Result:
     records (the columns of ``runs`` in ``pads query``)."""
 
     kind: ClassVar[str] = ""
-    run_id: str | None = None        # set once the result is saved in a study database
-    sink = None                      # where its tables went: a MemorySink or the run's folder
+    run_id: str | None = None  # set once the result is saved in a study database
+    sink = None  # where its tables went: a MemorySink or the run's folder
 
     def to_dict(self) -> dict:
         return to_jsonable(self)
@@ -126,13 +129,17 @@ class Result:
         """{name: pandas.DataFrame}: the tables a saved run of this result holds (read back
         from the run when it was saved)."""
         from pathlib import Path
+
         if hasattr(self.sink, "frames"):
             return self.sink.frames()
         if isinstance(self.sink, Path):
             import pyarrow.parquet as pq
-            return {p.stem: pq.read_table(p).to_pandas()
-                    for p in sorted(self.sink.glob("*.parquet"))}
+
+            return {
+                p.stem: pq.read_table(p).to_pandas() for p in sorted(self.sink.glob("*.parquet"))
+            }
         import pandas as pd
+
         return {name: pd.DataFrame(columns) for name, (columns, _) in self.table_columns().items()}
 
     def table_columns(self) -> dict[str, tuple[dict, dict]]:
@@ -169,6 +176,7 @@ def save_figures(figures: dict, sink) -> None:
     if not figures:
         return
     import matplotlib.pyplot as plt
+
     for name, fig in figures.items():
         fig.savefig(sink.path(name))
         plt.close(fig)

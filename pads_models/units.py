@@ -13,8 +13,8 @@ import re
 ARCSEC_PER_RAD = 180.0 / math.pi * 3600.0
 RAD_PER_ARCSEC = 1.0 / ARCSEC_PER_RAD
 RAD_PER_DEG = math.pi / 180.0
-RAD_PER_S_PER_DEG_PER_HR = RAD_PER_DEG / 3600.0      # 1 deg/hr in rad/s
-FT_LB_IN_N_M = 1.3558179483314004                  # 1 ft-lb in N m
+RAD_PER_S_PER_DEG_PER_HR = RAD_PER_DEG / 3600.0  # 1 deg/hr in rad/s
+FT_LB_IN_N_M = 1.3558179483314004  # 1 ft-lb in N m
 
 _DEG = RAD_PER_DEG
 _ARCSEC = RAD_PER_ARCSEC
@@ -22,51 +22,110 @@ _HR = 3600.0
 
 # kind -> {unit spelling: factor to SI} (the spelling with factor 1 is the SI unit)
 UNITS: dict[str, dict[str, float]] = {
-    "angle": {"rad": 1.0, "mrad": 1e-3, "urad": 1e-6, "deg": _DEG, "arcmin": _DEG / 60,
-              "arcsec": _ARCSEC, "mas": _ARCSEC / 1000},
-    "time": {"s": 1.0, "ms": 1e-3, "us": 1e-6, "min": 60.0, "hr": _HR, "h": _HR, "day": 86400.0,
-             "d": 86400.0, "yr": 365.25 * 86400.0, "ns": 1e-9},
-    "rate": {"rad/s": 1.0, "deg/s": _DEG, "deg/hr": _DEG / _HR, "deg/h": _DEG / _HR,
-             "arcsec/s": _ARCSEC, "arcsec/hr": _ARCSEC / _HR, "mrad/s": 1e-3, "urad/s": 1e-6,
-             "rpm": 2 * math.pi / 60},
+    "angle": {
+        "rad": 1.0,
+        "mrad": 1e-3,
+        "urad": 1e-6,
+        "deg": _DEG,
+        "arcmin": _DEG / 60,
+        "arcsec": _ARCSEC,
+        "mas": _ARCSEC / 1000,
+    },
+    "time": {
+        "s": 1.0,
+        "ms": 1e-3,
+        "us": 1e-6,
+        "min": 60.0,
+        "hr": _HR,
+        "h": _HR,
+        "day": 86400.0,
+        "d": 86400.0,
+        "yr": 365.25 * 86400.0,
+        "ns": 1e-9,
+    },
+    "rate": {
+        "rad/s": 1.0,
+        "deg/s": _DEG,
+        "deg/hr": _DEG / _HR,
+        "deg/h": _DEG / _HR,
+        "arcsec/s": _ARCSEC,
+        "arcsec/hr": _ARCSEC / _HR,
+        "mrad/s": 1e-3,
+        "urad/s": 1e-6,
+        "rpm": 2 * math.pi / 60,
+    },
     "angular_acceleration": {"rad/s^2": 1.0, "deg/s^2": _DEG, "arcsec/s^2": _ARCSEC},
-    "drift_ramp": {"deg/hr^2": _DEG / _HR / _HR, "deg/hr/hr": _DEG / _HR / _HR,
-                   "arcsec/s^2": _ARCSEC, "rad/s^2": 1.0},
-    "arw": {"rad/sqrt(s)": 1.0, "deg/sqrt(hr)": _DEG / math.sqrt(_HR),
-            "deg/sqrt(h)": _DEG / math.sqrt(_HR), "arcsec/sqrt(s)": _ARCSEC,
-            "arcsec/sqrt(hr)": _ARCSEC / math.sqrt(_HR), "urad/sqrt(s)": 1e-6},
-    "rrw": {"rad/s/sqrt(s)": 1.0, "deg/hr/sqrt(hr)": _DEG / _HR / math.sqrt(_HR),
-            "arcsec/s/sqrt(s)": _ARCSEC},
+    "drift_ramp": {
+        "deg/hr^2": _DEG / _HR / _HR,
+        "deg/hr/hr": _DEG / _HR / _HR,
+        "arcsec/s^2": _ARCSEC,
+        "rad/s^2": 1.0,
+    },
+    "arw": {
+        "rad/sqrt(s)": 1.0,
+        "deg/sqrt(hr)": _DEG / math.sqrt(_HR),
+        "deg/sqrt(h)": _DEG / math.sqrt(_HR),
+        "arcsec/sqrt(s)": _ARCSEC,
+        "arcsec/sqrt(hr)": _ARCSEC / math.sqrt(_HR),
+        "urad/sqrt(s)": 1e-6,
+    },
+    "rrw": {
+        "rad/s/sqrt(s)": 1.0,
+        "deg/hr/sqrt(hr)": _DEG / _HR / math.sqrt(_HR),
+        "arcsec/s/sqrt(s)": _ARCSEC,
+    },
     "ratio": {"": 1.0, "ppm": 1e-6, "%": 1e-2, "percent": 1e-2, "ppb": 1e-9},
     "frequency": {"Hz": 1.0, "kHz": 1e3, "MHz": 1e6},
-    "length": {"m": 1.0, "km": 1e3, "cm": 1e-2, "mm": 1e-3, "nmi": 1852.0, "in": 0.0254,
-               "ft": 0.3048},
+    "length": {
+        "m": 1.0,
+        "km": 1e3,
+        "cm": 1e-2,
+        "mm": 1e-3,
+        "nmi": 1852.0,
+        "in": 0.0254,
+        "ft": 0.3048,
+    },
     "area": {"m^2": 1.0, "cm^2": 1e-4, "mm^2": 1e-6, "in^2": 0.0254**2},
     "irradiance": {"W/m^2": 1.0, "W/cm^2": 1e4},
     "responsivity": {"A/W": 1.0, "mA/W": 1e-3},
     "voltage": {"V": 1.0, "mV": 1e-3, "uV": 1e-6},
-    "voltage_per_angle": {"V/rad": 1.0, "mV/arcsec": 1e-3 / _ARCSEC, "V/deg": 1 / _DEG,
-                          "V/arcsec": 1 / _ARCSEC},
+    "voltage_per_angle": {
+        "V/rad": 1.0,
+        "mV/arcsec": 1e-3 / _ARCSEC,
+        "V/deg": 1 / _DEG,
+        "V/arcsec": 1 / _ARCSEC,
+    },
     "torque": {"N*m": 1.0, "N m": 1.0, "ft-lb": FT_LB_IN_N_M, "in-oz": 0.00706155},
-    "inertia": {"kg*m^2": 1.0, "kg m^2": 1.0, "ft-lb-s^2": FT_LB_IN_N_M,
-                "slug*ft^2": FT_LB_IN_N_M},
+    "inertia": {"kg*m^2": 1.0, "kg m^2": 1.0, "ft-lb-s^2": FT_LB_IN_N_M, "slug*ft^2": FT_LB_IN_N_M},
     "magnitude": {"mag": 1.0, "Mv": 1.0, "": 1.0},
     "angular_frequency": {"rad/s": 1.0, "1/s": 1.0, "Hz": 2 * math.pi, "kHz": 2e3 * math.pi},
-    "torque_per_rate": {"N*m*s/rad": 1.0, "N*m/(rad/s)": 1.0, "ft-lb/(rad/s)": FT_LB_IN_N_M,
-                        "ft-lb-s/rad": FT_LB_IN_N_M, "ft-lb-s": FT_LB_IN_N_M},
+    "torque_per_rate": {
+        "N*m*s/rad": 1.0,
+        "N*m/(rad/s)": 1.0,
+        "ft-lb/(rad/s)": FT_LB_IN_N_M,
+        "ft-lb-s/rad": FT_LB_IN_N_M,
+        "ft-lb-s": FT_LB_IN_N_M,
+    },
     "torque_per_angle": {"N*m/rad": 1.0, "ft-lb/rad": FT_LB_IN_N_M},
     "torque_per_voltage": {"N*m/V": 1.0, "ft-lb/V": FT_LB_IN_N_M, "in-oz/V": 0.00706155},
     "voltage_per_rate": {"V/(rad/s)": 1.0, "V-s/rad": 1.0, "V/(deg/s)": 1 / _DEG},
     "voltage_gain": {"V/V": 1.0, "": 1.0},
 }
 
-KIND_NAMES = {"arw": "angle random walk", "rrw": "rate random walk",
-              "drift_ramp": "drift-rate ramp",
-              "angular_acceleration": "angular acceleration", "voltage_per_angle":
-              "voltage per angle", "magnitude": "stellar magnitude",
-              "angular_frequency": "angular frequency", "torque_per_rate": "rate gain",
-              "torque_per_angle": "torque per angle", "torque_per_voltage": "motor constant",
-              "voltage_per_rate": "voltage per rate", "voltage_gain": "voltage gain"}
+KIND_NAMES = {
+    "arw": "angle random walk",
+    "rrw": "rate random walk",
+    "drift_ramp": "drift-rate ramp",
+    "angular_acceleration": "angular acceleration",
+    "voltage_per_angle": "voltage per angle",
+    "magnitude": "stellar magnitude",
+    "angular_frequency": "angular frequency",
+    "torque_per_rate": "rate gain",
+    "torque_per_angle": "torque per angle",
+    "torque_per_voltage": "motor constant",
+    "voltage_per_rate": "voltage per rate",
+    "voltage_gain": "voltage gain",
+}
 
 _NUMBER = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"
 _QUANTITY = re.compile(rf"^\s*({_NUMBER})(?:\s*/\s*({_NUMBER})(?![\w(]))?\s*(.*?)\s*$")
@@ -79,7 +138,7 @@ class UnitError(ValueError):
 def clip(text: object, most: int = 60) -> str:
     """``text`` shortened for a one-line message (a value may be thousands of characters)."""
     text = str(text)
-    return text if len(text) <= most else f"{text[:most - 15]}...{text[-12:]}"
+    return text if len(text) <= most else f"{text[: most - 15]}...{text[-12:]}"
 
 
 def kind_description(kind: str) -> str:
@@ -119,12 +178,14 @@ def parse_quantity(value: object, kind: str) -> float:
         raise UnitError(f"expected {kind_description(kind)}, got {clip(repr(value))}")
     if isinstance(value, (int, float)):
         if not math.isfinite(value):
-            raise UnitError(f"expected a finite {KIND_NAMES.get(kind, kind)}, got "
-                            f"{clip(repr(value))}")
+            raise UnitError(
+                f"expected a finite {KIND_NAMES.get(kind, kind)}, got {clip(repr(value))}"
+            )
         if "" in table:
             return float(value) * table[""]
-        raise UnitError(f"expected {kind_description(kind)}, got the bare number {value!r}"
-                        " (add a unit)")
+        raise UnitError(
+            f"expected {kind_description(kind)}, got the bare number {value!r} (add a unit)"
+        )
     if not isinstance(value, str):
         raise UnitError(f"expected {kind_description(kind)}, got {type(value).__name__}")
     try:
@@ -132,17 +193,20 @@ def parse_quantity(value: object, kind: str) -> float:
     except UnitError:
         raise UnitError(f"expected {kind_description(kind)}, got '{clip(value)}'") from None
     if unit == "" and "" not in table:
-        raise UnitError(f"expected {kind_description(kind)}, got the bare number '{value}'"
-                        " (add a unit)")
+        raise UnitError(
+            f"expected {kind_description(kind)}, got the bare number '{value}' (add a unit)"
+        )
     if unit not in table:
         other = unit_kind(unit)
-        what = f"'{unit}' is {kind_description(other).split(' (')[0]} unit" if other \
+        what = (
+            f"'{unit}' is {kind_description(other).split(' (')[0]} unit"
+            if other
             else f"unknown unit '{unit}'"
+        )
         raise UnitError(f"expected {kind_description(kind)}, got '{clip(value)}' ({what})")
     result = number * table[unit]
     if not math.isfinite(result):
-        raise UnitError(f"expected a finite {KIND_NAMES.get(kind, kind)}, got "
-                        f"'{clip(value)}'")
+        raise UnitError(f"expected a finite {KIND_NAMES.get(kind, kind)}, got '{clip(value)}'")
     return result
 
 

@@ -33,16 +33,26 @@ ROOT = Path(__file__).resolve().parents[1]
 VENV = ROOT / ".venv"
 BIN = VENV / ("Scripts" if os.name == "nt" else "bin")
 STAMP = VENV / ".pads-installed"
-MAIN_JOB = [["budget"], ["availability", "builtin:availability/geo_table_3_5"],
-            ["servo-design"], ["simulate"]]
+MAIN_JOB = [
+    ["budget"],
+    ["availability", "builtin:availability/geo_table_3_5"],
+    ["servo-design"],
+    ["simulate"],
+]
 # what an installed wheel must run from an empty folder (the wheel check); each saves a run
-WHEEL_COMMANDS = [["budget"], ["availability", "--orbit", "leo-sso", "--duration", "1d"],
-                  ["servo-design", "--analysis", "tables"], ["simulate", "--runs", "2"],
-                  ["simulate", "on_builtin.yaml"]]
+WHEEL_COMMANDS = [
+    ["budget"],
+    ["availability", "--orbit", "leo-sso", "--duration", "1d"],
+    ["servo-design", "--analysis", "tables"],
+    ["simulate", "--runs", "2"],
+    ["simulate", "on_builtin.yaml"],
+]
 # a study of the user's own, built on a shipped one by its name
-ON_BUILTIN = ("schema: pads-simulation/1\nbase: builtin:simulate/geo_baseline\n"
-              "title: a user's variant of the built-in baseline\n"
-              "run: {runs: 2, duration: 20 min}\n")
+ON_BUILTIN = (
+    "schema: pads-simulation/1\nbase: builtin:simulate/geo_baseline\n"
+    "title: a user's variant of the built-in baseline\n"
+    "run: {runs: 2, duration: 20 min}\n"
+)
 
 
 def _fingerprint() -> str:
@@ -60,8 +70,7 @@ def ensure_venv() -> None:
         return
     print("installing pads and its dependencies (first run only)", file=sys.stderr)
     pip = [str(BIN / "python"), "-m", "pip", "install", "--disable-pip-version-check", "-q"]
-    subprocess.run(pip + ["-c", str(ROOT / "constraints.txt"), "-e", f"{ROOT}[test]"],
-                   check=True)
+    subprocess.run(pip + ["-c", str(ROOT / "constraints.txt"), "-e", f"{ROOT}[test]"], check=True)
     STAMP.write_text(_fingerprint())
 
 
@@ -71,16 +80,27 @@ def wheel_check() -> int:
     with tempfile.TemporaryDirectory(prefix="pads-wheel-") as tmp:
         tmp = Path(tmp)
         pip = [str(BIN / "python"), "-m", "pip", "--disable-pip-version-check", "-q"]
-        if subprocess.run(pip + ["wheel", "--no-deps", "-w", str(tmp / "dist"),
-                                 str(ROOT)]).returncode:
+        if subprocess.run(
+            pip + ["wheel", "--no-deps", "-w", str(tmp / "dist"), str(ROOT)]
+        ).returncode:
             print("  building the wheel failed", file=sys.stderr)
             return 1
         wheel = next((tmp / "dist").glob("pads_attitude-*.whl"))
         venv.EnvBuilder(with_pip=True).create(tmp / "venv")
         bin_dir = tmp / "venv" / ("Scripts" if os.name == "nt" else "bin")
-        if subprocess.run([str(bin_dir / "python"), "-m", "pip", "install", "-q",
-                           "--disable-pip-version-check", "-c", str(ROOT / "constraints.txt"),
-                           str(wheel)]).returncode:
+        if subprocess.run(
+            [
+                str(bin_dir / "python"),
+                "-m",
+                "pip",
+                "install",
+                "-q",
+                "--disable-pip-version-check",
+                "-c",
+                str(ROOT / "constraints.txt"),
+                str(wheel),
+            ]
+        ).returncode:
             print("  installing the wheel failed", file=sys.stderr)
             return 1
         empty = tmp / "empty"
@@ -89,31 +109,45 @@ def wheel_check() -> int:
         env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PADS_DB")}
 
         def pads(*args: str) -> subprocess.CompletedProcess:
-            return subprocess.run([str(bin_dir / "pads"), *args], cwd=empty, env=env,
-                                  capture_output=True, text=True)
+            return subprocess.run(
+                [str(bin_dir / "pads"), *args], cwd=empty, env=env, capture_output=True, text=True
+            )
+
         listed = pads("studies", "list")
-        failed = _verdict(["studies", "list"], listed, listed.returncode == 0
-                          and "simulate/geo_baseline" in listed.stdout)
+        failed = _verdict(
+            ["studies", "list"],
+            listed,
+            listed.returncode == 0 and "simulate/geo_baseline" in listed.stdout,
+        )
         for args in WHEEL_COMMANDS:
             proc = pads(*args)
             failed |= _verdict(args, proc, proc.returncode == 0)
         runs = list((empty / "pads-results" / "runs").iterdir())
         if len(runs) != len(WHEEL_COMMANDS):
-            print(f"  expected {len(WHEEL_COMMANDS)} saved runs, found {len(runs)}",
-                  file=sys.stderr)
+            print(
+                f"  expected {len(WHEEL_COMMANDS)} saved runs, found {len(runs)}", file=sys.stderr
+            )
             failed = True
         # an example naming a study of the checkout (studies/...) cannot run outside it: it
         # must fail in one line that names the built-in to use instead
-        examples = [args for args in (shlex.split(e, comments=True)[1:]
-                                      for e in _documented_examples(pads))
-                    if any(a.startswith("studies/") for a in args)
-                    and "--scheduler" not in args]        # a cluster example needs its cluster
+        examples = [
+            args
+            for args in (shlex.split(e, comments=True)[1:] for e in _documented_examples(pads))
+            if any(a.startswith("studies/") for a in args) and "--scheduler" not in args
+        ]  # a cluster example needs its cluster
         for args in examples:
             proc = pads(*args)
-            failed |= _verdict(args, proc, proc.returncode == 2 and "builtin:" in proc.stderr
-                               and len(proc.stderr.strip().splitlines()) == 1)
-        print(f"  {len(examples)} documented examples naming studies/... name their built-in",
-              file=sys.stderr)
+            failed |= _verdict(
+                args,
+                proc,
+                proc.returncode == 2
+                and "builtin:" in proc.stderr
+                and len(proc.stderr.strip().splitlines()) == 1,
+            )
+        print(
+            f"  {len(examples)} documented examples naming studies/... name their built-in",
+            file=sys.stderr,
+        )
     return 1 if failed else 0
 
 
@@ -131,13 +165,16 @@ def _documented_examples(pads: Callable[..., subprocess.CompletedProcess]) -> li
     examples (continuation lines, a trailing backslash or a quote still open, joined)."""
     texts = [p.read_text() for p in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]]
     commands = [""]
-    while commands:                      # every command and subcommand's --help, breadth first
+    while commands:  # every command and subcommand's --help, breadth first
         prefix = commands.pop(0)
         text = pads(*prefix.split(), "--help").stdout
         texts.append(text)
         listing = text.partition("\nCommands:\n")[2]
-        commands += [f"{prefix} {line.split()[0]}".strip() for line in listing.splitlines()
-                     if line.startswith("  ") and not line.startswith("   ")]
+        commands += [
+            f"{prefix} {line.split()[0]}".strip()
+            for line in listing.splitlines()
+            if line.startswith("  ") and not line.startswith("   ")
+        ]
     found = []
     for text in texts:
         lines = text.splitlines()
@@ -163,11 +200,15 @@ def _balanced(command: str) -> bool:
 
 def test_stages() -> list[tuple[str, Callable[[], int]]]:
     """What `dev.py test` runs, in order: (name, a call returning its exit status)."""
+
     def run(*command: str) -> Callable[[], int]:
         return lambda: subprocess.run(list(command), cwd=ROOT).returncode
-    return [("tests", run(str(BIN / "python"), "-m", "pytest", "-rs")),
-            ("pads regress", run(str(BIN / "pads"), "regress", "--junit", "regress-junit.xml")),
-            ("wheel check", wheel_check)]
+
+    return [
+        ("tests", run(str(BIN / "python"), "-m", "pytest", "-rs")),
+        ("pads regress", run(str(BIN / "pads"), "regress", "--junit", "regress-junit.xml")),
+        ("wheel check", wheel_check),
+    ]
 
 
 def run_stages(stages: list[tuple[str, Callable[[], int]]]) -> int:
@@ -178,7 +219,7 @@ def run_stages(stages: list[tuple[str, Callable[[], int]]]) -> int:
         started = time.monotonic()
         try:
             code = stage()
-        except Exception as exc:            # a stage that crashed failed; the others still run
+        except Exception as exc:  # a stage that crashed failed; the others still run
             print(f"  {name}: {type(exc).__name__}: {exc}", file=sys.stderr)
             code = 1
         outcomes.append((name, code, time.monotonic() - started))
@@ -196,8 +237,9 @@ def main(argv: list[str]) -> int:
     ensure_venv()
     if argv[0] == "test":
         if argv[1:]:
-            return subprocess.run([str(BIN / "python"), "-m", "pytest"] + argv[1:],
-                                  cwd=ROOT).returncode
+            return subprocess.run(
+                [str(BIN / "python"), "-m", "pytest"] + argv[1:], cwd=ROOT
+            ).returncode
         return run_stages(test_stages())
     for args in [argv[1:]] if argv[1:] else MAIN_JOB:
         print(f"\n$ pads {' '.join(args)}", file=sys.stderr, flush=True)

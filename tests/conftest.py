@@ -19,7 +19,7 @@ from pads_cli.main import cli
 
 ROOT = Path(__file__).resolve().parents[1]
 BASELINE = ROOT / "studies" / "budget" / "pads_baseline.yaml"
-TABLE_3_1 = ROOT / "studies" / "budget" / "table_3_1.yaml"     # Computation at the report's 0.5
+TABLE_3_1 = ROOT / "studies" / "budget" / "table_3_1.yaml"  # Computation at the report's 0.5
 
 
 class Pads:
@@ -57,8 +57,14 @@ def pads(tmp_path) -> Pads:
 
 def run_process(*args: str, cwd=None, env=None, timeout=120) -> subprocess.CompletedProcess:
     """``pads`` as a real process (exit statuses, stderr, tracebacks as users see them)."""
-    return subprocess.run([sys.executable, "-m", "pads_cli", *args], capture_output=True,
-                          text=True, cwd=cwd, env=env, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-m", "pads_cli", *args],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        env=env,
+        timeout=timeout,
+    )
 
 
 # --------------------------------------------------------------------------- hostile input

@@ -20,21 +20,42 @@ STUDIES = ROOT / "studies"
 
 # (study file, overrides, run options, command line): small but whole cases of every kind
 CASES = {
-    "budget": ("budget/pads_baseline.yaml", {"update_interval": "10 min"},
-               {"sweep_spec": "limit_cycle_rate=0.001 deg/s:0.01 deg/s:4"},
-               ["budget", "--set", "update_interval=10 min",
-                "--sweep", "limit_cycle_rate=0.001 deg/s:0.01 deg/s:4"]),
-    "availability": ("availability/geo_table_3_5.yaml", {"span.duration": "2 hr"},
-                     {"select": True},
-                     ["availability", "--set", "span.duration=2 hr", "--select-catalog"]),
-    "servo": ("servo/pads_sta.yaml", {}, {"analyses": ["bending", "anomalies"]},
-              ["servo-design", "--analysis", "bending", "--analysis", "anomalies"]),
-    "simulation": ("simulate/geo_baseline.yaml", {"run.runs": 3, "run.duration": "30 min"}, {},
-                   ["simulate", "--runs", "3", "--duration", "30 min"]),
-    "flight-software": ("flight_software/pads_table_5_1.yaml", {"sizing.n_states": 9},
-                        {"analysis": "sizing"},
-                        ["flight-software", "--set", "sizing.n_states=9", "--analysis",
-                         "sizing"]),
+    "budget": (
+        "budget/pads_baseline.yaml",
+        {"update_interval": "10 min"},
+        {"sweep_spec": "limit_cycle_rate=0.001 deg/s:0.01 deg/s:4"},
+        [
+            "budget",
+            "--set",
+            "update_interval=10 min",
+            "--sweep",
+            "limit_cycle_rate=0.001 deg/s:0.01 deg/s:4",
+        ],
+    ),
+    "availability": (
+        "availability/geo_table_3_5.yaml",
+        {"span.duration": "2 hr"},
+        {"select": True},
+        ["availability", "--set", "span.duration=2 hr", "--select-catalog"],
+    ),
+    "servo": (
+        "servo/pads_sta.yaml",
+        {},
+        {"analyses": ["bending", "anomalies"]},
+        ["servo-design", "--analysis", "bending", "--analysis", "anomalies"],
+    ),
+    "simulation": (
+        "simulate/geo_baseline.yaml",
+        {"run.runs": 3, "run.duration": "30 min"},
+        {},
+        ["simulate", "--runs", "3", "--duration", "30 min"],
+    ),
+    "flight-software": (
+        "flight_software/pads_table_5_1.yaml",
+        {"sizing.n_states": 9},
+        {"analysis": "sizing"},
+        ["flight-software", "--set", "sizing.n_states=9", "--analysis", "sizing"],
+    ),
 }
 
 
@@ -46,6 +67,7 @@ def plain(doc):
 @pytest.fixture
 def cli(tmp_path):
     from tests.conftest import Pads
+
     return Pads(tmp_path / "db")
 
 
@@ -81,7 +103,7 @@ def test_a_study_from_a_path_a_mapping_and_yaml_text_is_the_same_study():
     for r in results:
         r.pop("study")
     assert results[0] == results[1] == results[2]
-    assert pads.run(text).total.sigma_arcsec == pytest.approx(2.2686, abs=1e-4)   # modelled
+    assert pads.run(text).total.sigma_arcsec == pytest.approx(2.2686, abs=1e-4)  # modelled
     # Computation row; Table 3-1's 2.3225 with the report's 0.5: table_3_1.yaml
 
 
@@ -97,17 +119,24 @@ def test_built_in_studies_are_reachable_by_name_from_any_folder(tmp_path, monkey
 def test_paths_inside_a_study_resolve_against_its_folder(tmp_path, monkeypatch):
     """The TLE study names iss_2008.tle beside it; from another folder it still finds it."""
     monkeypatch.chdir(tmp_path)
-    result = pads.run(pads.load_study(STUDIES / "availability" / "tle_iss.yaml",
-                                      {"span.duration": "1 hr", "span.step": "5 min"}))
-    assert result.orbit.type == "tle" and result.n_epochs == 12     # [0, 1 hr)
+    result = pads.run(
+        pads.load_study(
+            STUDIES / "availability" / "tle_iss.yaml",
+            {"span.duration": "1 hr", "span.step": "5 min"},
+        )
+    )
+    assert result.orbit.type == "tle" and result.n_epochs == 12  # [0, 1 hr)
 
 
 def test_overrides_are_typed_values_or_texts_and_refused_like_the_command():
     a = pads.load_study("builtin:budget/pads_baseline", {"update_interval": "10 min"})
     b = pads.load_study("builtin:budget/pads_baseline", ["update_interval=10 min"])
     assert a.sha256 == b.sha256 and a.overrides == ("update_interval=10 min",)
-    with pytest.raises(StudyError, match=r"expected a time.*deg.*\(from overrides\['update_"
-                                         r"interval'\]\)$"):
+    with pytest.raises(
+        StudyError,
+        match=r"expected a time.*deg.*\(from overrides\['update_"
+        r"interval'\]\)$",
+    ):
         pads.load_study("builtin:budget/pads_baseline", {"update_interval": "5 deg"})
     with pytest.raises(StudyError, match="takes pads-budget/1"):
         pads.load_study("builtin:simulate/geo_baseline", kind="budget")
@@ -119,41 +148,44 @@ def test_a_sweep_returns_its_cases_and_saves_each(tmp_path):
     sweep = pads.run("builtin:budget/update_interval_sweep", db=tmp_path / "db")
     assert type(sweep).__name__ == "SweepResult" and sweep.ran == len(sweep.cases) == 6
     again = pads.run("builtin:budget/update_interval_sweep", db=tmp_path / "db")
-    assert again.skipped == 6 and [c.run_id for c in again.cases] == \
-        [c.run_id for c in sweep.cases]
+    assert again.skipped == 6 and [c.run_id for c in again.cases] == [c.run_id for c in sweep.cases]
 
 
 def test_the_study_database_from_python(tmp_path):
     db = tmp_path / "db"
-    saved = pads.run(pads.load_study("builtin:simulate/geo_baseline",
-                                     {"run.runs": 2, "run.duration": "20 min"}), db=db)
+    saved = pads.run(
+        pads.load_study("builtin:simulate/geo_baseline", {"run.runs": 2, "run.duration": "20 min"}),
+        db=db,
+    )
     assert saved.run_id and (db / "runs" / saved.run_id / "manifest.json").exists()
     database = pads.open_database(db)
     runs = database.runs()
     assert list(runs["run_id"]) == [saved.run_id] and runs["kind"][0] == "simulation"
     assert runs["steady_state_rss_arcsec"][0] == pytest.approx(
-        saved.metrics.steady_state_rss_arcsec)
+        saved.metrics.steady_state_rss_arcsec
+    )
     stored = database.run(saved.run_id[:20])
     tables = stored.tables()
     assert set(tables) == {"updates", "runs"}
     assert tables["updates"].equals(saved.tables()["updates"])
     assert stored.result() == plain(saved.to_dict())
     again = stored.recompute()
-    assert plain(again.to_dict()) == stored.result()          # the same bits
+    assert plain(again.to_dict()) == stored.result()  # the same bits
     query = database.query("SELECT count(*) AS n FROM simulation_updates")
     assert int(query["n"][0]) == 2 * 4
 
 
 def test_the_api_imports_no_click():
-    code = ("import sys, pads_models as pads\n"
-            "r = pads.run(pads.load_study('builtin:budget/pads_baseline'))\n"
-            "r.to_dict(); r.tables(); r.text()\n"
-            "pads.run(pads.load_study('builtin:simulate/geo_baseline', {'run.runs': 1,"
-            " 'run.duration': '10 min'}))\n"
-            "assert 'click' not in sys.modules, 'click imported'\n"
-            "assert not any(m.startswith('pads_cli') for m in sys.modules)\n")
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          timeout=300)
+    code = (
+        "import sys, pads_models as pads\n"
+        "r = pads.run(pads.load_study('builtin:budget/pads_baseline'))\n"
+        "r.to_dict(); r.tables(); r.text()\n"
+        "pads.run(pads.load_study('builtin:simulate/geo_baseline', {'run.runs': 1,"
+        " 'run.duration': '10 min'}))\n"
+        "assert 'click' not in sys.modules, 'click imported'\n"
+        "assert not any(m.startswith('pads_cli') for m in sys.modules)\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
 
 
@@ -161,6 +193,7 @@ def test_the_library_refuses_what_the_study_schema_refuses():
     """A configuration built directly is checked as a study file is: the update interval
     that is not a whole number of Level-1 cycles, with the same words."""
     from pads_models.analyses.simulation import SimulationConfig
+
     with pytest.raises(ValueError) as library:
         SimulationConfig(update_interval_s=300.1)
     with pytest.raises(StudyError) as study:
@@ -169,26 +202,33 @@ def test_the_library_refuses_what_the_study_schema_refuses():
     assert str(library.value) in str(study.value)
 
 
-@pytest.mark.parametrize("make, fragment", [
-    ("analyses.simulation:GyroConfig(axes=((1, 0, 0), (0, 1, 0), (0, 0, 0)))", "span three"),
-    ("analyses.simulation:TrackerConfig(encoder_bits=50)", "encoder_bits"),
-    ("analyses.simulation:TrackerConfig(selection_margin_rad=1.0)", "selection_margin_rad"),
-    ("analyses.simulation:FilterConfig(r_rad=0.0)", "r_rad: expected a positive"),
-    ("analyses.simulation:SimulationConfig(signs='some')", "signs"),
-    ("analyses.performance:MetricsConfig(cumulative_form='median')", "cumulative_form"),
-    ("analyses.availability:Rules(outer_limit_rad=2.0)", "outer_limit_rad"),
-    ("analyses.availability:StructureZone('x', (0, 0, 0), 0.1)", "non-zero direction"),
-    ("analyses.servo.loop:LoopModel(lead_ratio=0.5)", "lead_ratio"),
-    ("analyses.servo.loop:Simulation(time_step_s=float('nan'))", "time_step_s"),
-    ("analyses.servo.synthesis:Limits(gain_min=0.0)", "gain_min"),
-    ("analyses.servo.bending:FilterSection('notch', 100.0)", "kind"),
-    ("hardware.star_sensor:Photometry(aperture_m2=-1.0)", "aperture_m2"),
-    ("analyses.budget:BudgetNode('x', 'x', sigma_rad=-1.0)", "sigma"),
-    ("analyses.budget:BudgetNode('x', 'x', model='bias_over_interval', "
-     "params={'rate': 1e-8, 'interval': -5.0})", "interval: expected a non-negative time"),
-])
+@pytest.mark.parametrize(
+    "make, fragment",
+    [
+        ("analyses.simulation:GyroConfig(axes=((1, 0, 0), (0, 1, 0), (0, 0, 0)))", "span three"),
+        ("analyses.simulation:TrackerConfig(encoder_bits=50)", "encoder_bits"),
+        ("analyses.simulation:TrackerConfig(selection_margin_rad=1.0)", "selection_margin_rad"),
+        ("analyses.simulation:FilterConfig(r_rad=0.0)", "r_rad: expected a positive"),
+        ("analyses.simulation:SimulationConfig(signs='some')", "signs"),
+        ("analyses.performance:MetricsConfig(cumulative_form='median')", "cumulative_form"),
+        ("analyses.availability:Rules(outer_limit_rad=2.0)", "outer_limit_rad"),
+        ("analyses.availability:StructureZone('x', (0, 0, 0), 0.1)", "non-zero direction"),
+        ("analyses.servo.loop:LoopModel(lead_ratio=0.5)", "lead_ratio"),
+        ("analyses.servo.loop:Simulation(time_step_s=float('nan'))", "time_step_s"),
+        ("analyses.servo.synthesis:Limits(gain_min=0.0)", "gain_min"),
+        ("analyses.servo.bending:FilterSection('notch', 100.0)", "kind"),
+        ("hardware.star_sensor:Photometry(aperture_m2=-1.0)", "aperture_m2"),
+        ("analyses.budget:BudgetNode('x', 'x', sigma_rad=-1.0)", "sigma"),
+        (
+            "analyses.budget:BudgetNode('x', 'x', model='bias_over_interval', "
+            "params={'rate': 1e-8, 'interval': -5.0})",
+            "interval: expected a non-negative time",
+        ),
+    ],
+)
 def test_every_configuration_checks_itself(make, fragment):
     import importlib
+
     module, _, call = make.partition(":")
     namespace = vars(importlib.import_module(f"pads_models.{module}"))
     with pytest.raises(ValueError, match=fragment):

@@ -28,7 +28,7 @@ def test_utc_to_tt():
     e = astro.parse_utc("2026-03-20T00:00:00Z")
     assert (e.jd_tt - e.jd_utc) * 86400 == pytest.approx(37 + 32.184, abs=1e-4)
     assert e.jd_utc == 2461119.5
-    assert astro.parse_utc("2026-03-20").jd_utc == e.jd_utc          # a date alone: midnight
+    assert astro.parse_utc("2026-03-20").jd_utc == e.jd_utc  # a date alone: midnight
     assert astro.parse_utc("2026-03-20T02:00:00+02:00").jd_utc == e.jd_utc
     assert e.ut_hours == 0.0 and astro.parse_utc("2026-03-20T10:30:00").ut_hours == 10.5
     # 1966: TAI - UTC of the rubber-second era (ERFA's table), 4.5153 s on 20 March
@@ -67,8 +67,8 @@ def test_sun_at_equinox_and_j2000():
 def test_sun_distance_perihelion_aphelion():
     jd = astro.parse_utc("2026-01-01").jd_tt + np.arange(366.0)
     dist_au = np.linalg.norm(astro.sun_position_eci_m(jd), axis=1) / astro.AU_M
-    assert dist_au.min() == pytest.approx(0.98330, abs=3e-5)      # 3 January 2026
-    assert dist_au.max() == pytest.approx(1.01664, abs=3e-5)      # 6 July 2026
+    assert dist_au.min() == pytest.approx(0.98330, abs=3e-5)  # 3 January 2026
+    assert dist_au.max() == pytest.approx(1.01664, abs=3e-5)  # 6 July 2026
     assert np.argmin(dist_au) in (1, 2, 3) and 182 <= np.argmax(dist_au) <= 187
 
 
@@ -76,11 +76,14 @@ def test_moon_at_eclipses():
     # total lunar eclipse 2022-11-08 10:59 UTC: the Moon within the umbra (0.7 deg) of the
     # antisolar point; total solar eclipse 2024-04-08 18:17 UTC: geocentric conjunction
     # within the Moon's horizontal parallax (0.95 deg) plus the two radii (0.5 deg)
-    for date, expected, tol in (("2022-11-08T10:59:00Z", 180.0, 0.7),
-                                ("2024-04-08T18:17:00Z", 0.0, 1.5)):
+    for date, expected, tol in (
+        ("2022-11-08T10:59:00Z", 180.0, 0.7),
+        ("2024-04-08T18:17:00Z", 0.0, 1.5),
+    ):
         jd = astro.parse_utc(date).jd_tt
-        elongation = math.degrees(math.acos(astro.sun_direction_eci(jd)
-                                            @ astro.moon_direction_eci(jd)))
+        elongation = math.degrees(
+            math.acos(astro.sun_direction_eci(jd) @ astro.moon_direction_eci(jd))
+        )
         assert abs(elongation - expected) < tol
     jd = astro.parse_utc("2026-01-01").jd_tt + np.arange(0, 365, 0.25)
     dist_km = np.linalg.norm(astro.moon_position_eci_m(jd), axis=1) / 1e3
@@ -107,7 +110,7 @@ def test_geo_radius_speed_period_and_longitude():
     r, v = orbit.state_eci(t)
     assert np.linalg.norm(r, axis=1) == pytest.approx(42_164_170, abs=10)  # report-reading.md 6.1
     assert np.linalg.norm(v, axis=1) == pytest.approx(3074.66, abs=0.01)
-    assert orbit.period_s == pytest.approx(86164.0905, abs=1e-3)            # sidereal day
+    assert orbit.period_s == pytest.approx(86164.0905, abs=1e-3)  # sidereal day
     # in the true equator of date, fixed over 75 deg E: RA - GAST = longitude (1 arcsec)
     jd_tt, jd_ut1 = epoch.jd_tt_at(t), epoch.jd_ut1 + t / 86400
     r_tod = np.einsum("ij,nj->ni", astro.precession_nutation_matrix(epoch.jd_tt), r)
@@ -116,11 +119,14 @@ def test_geo_radius_speed_period_and_longitude():
     assert np.abs(np.angle(np.exp(1j * (lon - 75 * DEG)))).max() < 5e-6
 
 
-@pytest.mark.parametrize("altitude_km, inclination_deg", [
-    (705, 98.2),      # Landsat 8 (NASA)
-    (800, 98.6),      # Wertz & Larson, Space Mission Analysis and Design
-    (500, 97.4),
-])
+@pytest.mark.parametrize(
+    "altitude_km, inclination_deg",
+    [
+        (705, 98.2),  # Landsat 8 (NASA)
+        (800, 98.6),  # Wertz & Larson, Space Mission Analysis and Design
+        (500, 97.4),
+    ],
+)
 def test_sun_synchronous_inclination(altitude_km, inclination_deg):
     i = astro.sun_synchronous_inclination_rad(altitude_km * 1e3)
     assert math.degrees(i) == pytest.approx(inclination_deg, abs=0.03)
@@ -129,7 +135,8 @@ def test_sun_synchronous_inclination(altitude_km, inclination_deg):
 def test_sun_synchronous_limits():
     # the report's envelope tops out at 2500 nmi = 4630 km: still sun-synchronous
     assert math.degrees(astro.sun_synchronous_inclination_rad(4630e3)) == pytest.approx(
-        131.9, abs=0.2)
+        131.9, abs=0.2
+    )
     with pytest.raises(ValueError, match="no sun-synchronous orbit"):
         astro.sun_synchronous_inclination_rad(6500e3)
     with pytest.raises(ValueError, match="at least 100 km"):
@@ -147,22 +154,24 @@ def test_sun_synchronous_node_follows_the_sun():
         r, v = orbit.state_eci(t)
         h = np.cross(r[0], v[0])
         node = np.cross([0, 0, 1.0], astro.precession_nutation_matrix(epoch.jd_tt) @ h)
-        sun = astro.precession_nutation_matrix(epoch.jd_tt) @ astro.sun_direction_eci(
-            epoch.jd_tt_at(t))[0]
+        sun = (
+            astro.precession_nutation_matrix(epoch.jd_tt)
+            @ astro.sun_direction_eci(epoch.jd_tt_at(t))[0]
+        )
         hours = 12 + math.degrees(math.atan2(node[1], node[0]) - math.atan2(sun[1], sun[0])) / 15
         assert (hours - 10.5 + 12) % 24 - 12 == pytest.approx(0, abs=0.3)
 
 
 def test_kepler_two_body_closed_forms():
     epoch = astro.parse_utc("2026-01-01")
-    a, e = 7_000e3 / 0.9, 0.1                                   # perigee 7000 km
+    a, e = 7_000e3 / 0.9, 0.1  # perigee 7000 km
     orbit = astro.kepler(epoch, a, e, 30 * DEG, 40 * DEG, 50 * DEG, 0.0, j2=False)
     period = 2 * math.pi * math.sqrt(a**3 / astro.GM_EARTH_M3_PER_S2)
     assert orbit.period_s == pytest.approx(period, rel=1e-12)
     t = np.linspace(0, period, 721)
     r, v = orbit.state_eci(t)
     dist = np.linalg.norm(r, axis=1)
-    assert dist[0] == pytest.approx(a * (1 - e), abs=1e-3)     # starts at perigee
+    assert dist[0] == pytest.approx(a * (1 - e), abs=1e-3)  # starts at perigee
     assert dist.max() == pytest.approx(a * (1 + e), rel=1e-6)
     energy = 0.5 * np.sum(v * v, axis=1) - astro.GM_EARTH_M3_PER_S2 / dist
     assert energy == pytest.approx(-astro.GM_EARTH_M3_PER_S2 / (2 * a), rel=1e-10)
@@ -183,8 +192,7 @@ def test_kepler_j2_drift_and_element_epoch():
     # elements given a day earlier: the same trajectory
     direct = astro.kepler(start, a, 0.0, i, 0.1, 0.2, 0.3)
     shifted = astro.kepler(later, a, 0.0, i, 0.1, 0.2, 0.3, elements_epoch=start)
-    assert shifted.state_eci([0.0])[0] == pytest.approx(direct.state_eci([86400.0])[0],
-                                                        abs=1e-3)
+    assert shifted.state_eci([0.0])[0] == pytest.approx(direct.state_eci([86400.0])[0], abs=1e-3)
 
 
 def test_kepler_refuses_bad_elements():
@@ -216,7 +224,7 @@ def test_tle_orbit():
     t = np.arange(0, 3 * 5500, 60.0)
     r, v = orbit.state_eci(t)
     alt_km = np.linalg.norm(r, axis=1) / 1e3 - 6378.137
-    assert 300 < alt_km.min() and alt_km.max() < 370                 # the 2008 ISS orbit
+    assert 300 < alt_km.min() and alt_km.max() < 370  # the 2008 ISS orbit
     # the orbit pole in the true equator of date: inclination 51.64 deg
     h = astro.precession_nutation_matrix(epoch.jd_tt) @ np.cross(r[0], v[0])
     assert math.degrees(math.acos(h[2] / np.linalg.norm(h))) == pytest.approx(51.64, abs=0.05)
@@ -224,8 +232,17 @@ def test_tle_orbit():
     sat = orbit._sat
     a = (astro.GM_EARTH_M3_PER_S2 / (sat.no_kozai / 60) ** 2) ** (1 / 3)
     dt = (epoch.jd_utc - orbit.tle_epoch_jd_utc) * 86400
-    mean = astro.KeplerOrbit(epoch, a, sat.ecco, sat.inclo, sat.nodeo, sat.argpo, sat.mo,
-                             True, astro.teme_to_gcrs_matrix(epoch).T)
+    mean = astro.KeplerOrbit(
+        epoch,
+        a,
+        sat.ecco,
+        sat.inclo,
+        sat.nodeo,
+        sat.argpo,
+        sat.mo,
+        True,
+        astro.teme_to_gcrs_matrix(epoch).T,
+    )
     r_mean, _ = mean.state_eci(t[:11] + dt)
     assert np.linalg.norm(r_mean - r[:11], axis=1).max() < 30e3
 
@@ -243,16 +260,21 @@ def mangled(line_no: int, old: str, new: str, fix: bool = True) -> str:
     return "\n".join(lines)
 
 
-@pytest.mark.parametrize("text, fragment", [
-    (mangled(1, "2927", "2928", fix=False), "line 2: checksum '8' does not match"),
-    (mangled(1, "1 25544U", "X 25544U"), "line 2: expected a TLE line starting with '1 '"),
-    (mangled(2, "15.72125391563537", "15.7212539156353", fix=False),
-     "line 3: expected 69 characters, got 68"),
-    (mangled(2, "2 25544", "2 25545"), "lines 2 and 3 are of different satellites"),
-    (mangled(2, "51.6416", "5x.6416"), "lines 2-3: not a valid element set"),
-    (ISS_TLE.splitlines()[1], "expected two TLE lines"),
-    ("", "expected two TLE lines"),
-])
+@pytest.mark.parametrize(
+    "text, fragment",
+    [
+        (mangled(1, "2927", "2928", fix=False), "line 2: checksum '8' does not match"),
+        (mangled(1, "1 25544U", "X 25544U"), "line 2: expected a TLE line starting with '1 '"),
+        (
+            mangled(2, "15.72125391563537", "15.7212539156353", fix=False),
+            "line 3: expected 69 characters, got 68",
+        ),
+        (mangled(2, "2 25544", "2 25545"), "lines 2 and 3 are of different satellites"),
+        (mangled(2, "51.6416", "5x.6416"), "lines 2-3: not a valid element set"),
+        (ISS_TLE.splitlines()[1], "expected two TLE lines"),
+        ("", "expected two TLE lines"),
+    ],
+)
 def test_malformed_tle(text, fragment):
     assert with_checksum(ISS_TLE.splitlines()[1]) == ISS_TLE.splitlines()[1]
     with pytest.raises(ValueError, match=fragment):
@@ -268,29 +290,34 @@ def test_lvlh_in_geo_is_east_south_nadir():
     c = astro.lvlh_from_eci(r, v)
     assert np.einsum("nij,nkj->nik", c, c) == pytest.approx(np.broadcast_to(np.eye(3), c.shape))
     assert np.linalg.det(c) == pytest.approx(1.0)
-    pole = astro.precession_nutation_matrix(epoch.jd_tt).T @ [0, 0, 1.0]   # true pole
-    assert c[:, 1, :] @ pole == pytest.approx(-1.0)                        # y = south
-    assert np.einsum("nk,nk->n", c[:, 2, :], r / np.linalg.norm(r, axis=1, keepdims=True)) \
-        == pytest.approx(-1.0)                                               # z = nadir
-    assert np.einsum("nk,nk->n", c[:, 0, :], v / np.linalg.norm(v, axis=1, keepdims=True)) \
-        == pytest.approx(1.0)                                                # x = east
+    pole = astro.precession_nutation_matrix(epoch.jd_tt).T @ [0, 0, 1.0]  # true pole
+    assert c[:, 1, :] @ pole == pytest.approx(-1.0)  # y = south
+    assert np.einsum(
+        "nk,nk->n", c[:, 2, :], r / np.linalg.norm(r, axis=1, keepdims=True)
+    ) == pytest.approx(-1.0)  # z = nadir
+    assert np.einsum(
+        "nk,nk->n", c[:, 0, :], v / np.linalg.norm(v, axis=1, keepdims=True)
+    ) == pytest.approx(1.0)  # x = east
     # report mount: the zero-gimbal boresight points north, the outer axis east
     c_t = astro.A_TB_GEO_NORTH @ c
-    assert np.einsum("nij,j->ni", np.transpose(c_t, (0, 2, 1)), boresight(0.0, 0.0)) @ pole \
-        == pytest.approx(1.0)
+    assert np.einsum(
+        "nij,j->ni", np.transpose(c_t, (0, 2, 1)), boresight(0.0, 0.0)
+    ) @ pole == pytest.approx(1.0)
 
 
 def test_tracker_mount():
     assert astro.tracker_mount([0, -1, 0], [1, 0, 0]) == pytest.approx(astro.A_TB_GEO_NORTH)
-    a = astro.tracker_mount([0, 0, -1], [0, 2, 0])              # zenith boresight
+    a = astro.tracker_mount([0, 0, -1], [0, 2, 0])  # zenith boresight
     assert a @ a.T == pytest.approx(np.eye(3)) and np.linalg.det(a) == pytest.approx(1)
     with pytest.raises(ValueError, match="perpendicular"):
         astro.tracker_mount([0, -1, 0], [1, 1, 0])
 
 
 def test_earth_angular_radius():
-    assert math.degrees(astro.earth_angular_radius_rad([astro.GEO_RADIUS_M, 0, 0])) == \
-        pytest.approx(8.70, abs=0.01)
+    assert math.degrees(
+        astro.earth_angular_radius_rad([astro.GEO_RADIUS_M, 0, 0])
+    ) == pytest.approx(8.70, abs=0.01)
     r = astro.R_EARTH_M + 800e3
     assert math.degrees(astro.earth_angular_radius_rad([0, r, 0], 100e3)) == pytest.approx(
-        math.degrees(math.asin((astro.R_EARTH_M + 100e3) / r)))
+        math.degrees(math.asin((astro.R_EARTH_M + 100e3) / r))
+    )

@@ -28,8 +28,16 @@ def figure_3_1(table):
     """The Section 3.2 set-up: GEO at the table's epoch, boresight north, 60 s steps."""
     epoch = astro.parse_utc("1966-01-01T00:00:00Z")
     stars = catalog.directions_eci(table, epoch.jd_tt)
-    result = av.analyse(astro.geo(epoch), astro.A_TB_GEO_NORTH, stars, table.mag_inst, 3.5,
-                        GEOMETRY_ONLY, av.span_times(SIDEREAL_DAY_S, 60.0), keep_pairs=True)
+    result = av.analyse(
+        astro.geo(epoch),
+        astro.A_TB_GEO_NORTH,
+        stars,
+        table.mag_inst,
+        3.5,
+        GEOMETRY_ONLY,
+        av.span_times(SIDEREAL_DAY_S, 60.0),
+        keep_pairs=True,
+    )
     return result, stars
 
 
@@ -66,8 +74,18 @@ def test_availability_is_independent_of_the_geo_longitude(table):
     epoch = astro.parse_utc("1966-01-01T00:00:00Z")
     stars = catalog.directions_eci(table, epoch.jd_tt)
     t = av.span_times(SIDEREAL_DAY_S, 60.0)
-    hists = [av.analyse(astro.geo(epoch, lon * DEG), astro.A_TB_GEO_NORTH, stars,
-                        table.mag_inst, 3.5, GEOMETRY_ONLY, t).histogram() for lon in (0, 137)]
+    hists = [
+        av.analyse(
+            astro.geo(epoch, lon * DEG),
+            astro.A_TB_GEO_NORTH,
+            stars,
+            table.mag_inst,
+            3.5,
+            GEOMETRY_ONLY,
+            t,
+        ).histogram()
+        for lon in (0, 137)
+    ]
     for n in NOTES_P:
         assert hists[0][n] == pytest.approx(hists[1][n], abs=8 / 1437)
 
@@ -111,37 +129,52 @@ def test_rules_against_direct_evaluation(case, monkeypatch):
     C_tracker_from_pads = astro.A_TB_GEO_NORTH
     if case == "sso":
         orbit, t = astro.sun_synchronous(epoch, 700e3, 18.0), np.arange(0, 6000, 40.0)
-    elif case == "zenith-mount":                # the field sweeps the sky with the orbit
+    elif case == "zenith-mount":  # the field sweeps the sky with the orbit
         orbit, t = astro.equatorial(epoch, 1500e3), np.arange(0, 7000, 50.0)
         C_tracker_from_pads = astro.tracker_mount([0, 0, -1], [1, 0, 0])
         rules = av.Rules(structure=(av.StructureZone("boom", (0.0, 0.0, 1.0), 10 * DEG),))
     else:
         orbit, t = astro.geo(epoch), np.arange(0, 86400, 600.0)
-    monkeypatch.setattr(av, "CHUNK_ELEMENTS", 4000)           # many chunks
+    monkeypatch.setattr(av, "CHUNK_ELEMENTS", 4000)  # many chunks
     result = av.analyse(orbit, C_tracker_from_pads, stars, np.zeros(len(stars)), 3.5, rules, t)
     in_field, avail = direct_evaluation(orbit, C_tracker_from_pads, stars, rules, t)
     assert (result.in_field == in_field).all()
     assert in_field.sum() > 1000
     assert np.abs(result.n_available - avail.sum(1)).sum() <= 1e-3 * in_field.sum()
-    assert result.available.sum() < in_field.sum()            # the rules remove something
+    assert result.available.sum() < in_field.sum()  # the rules remove something
     removed = sum(r.sum() for r in result.removed.values())
     assert removed >= in_field.sum() - result.available.sum()
 
 
 def test_progress_reports_every_chunk(table, monkeypatch):
-    monkeypatch.setattr(av, "CHUNK_ELEMENTS", 24 * 100)         # 100 epochs a chunk
+    monkeypatch.setattr(av, "CHUNK_ELEMENTS", 24 * 100)  # 100 epochs a chunk
     done = []
     stars = catalog.directions_eci(table, astro.parse_utc("2026-01-01").jd_tt)
-    av.analyse(astro.geo(astro.parse_utc("2026-01-01")), astro.A_TB_GEO_NORTH, stars,
-               table.mag_inst, 3.5, av.Rules(), av.span_times(86400, 60), progress=done.append)
+    av.analyse(
+        astro.geo(astro.parse_utc("2026-01-01")),
+        astro.A_TB_GEO_NORTH,
+        stars,
+        table.mag_inst,
+        3.5,
+        av.Rules(),
+        av.span_times(86400, 60),
+        progress=done.append,
+    )
     assert sum(done) == 1440 and len(done) == 15
 
 
 def test_magnitude_rule_and_rule_accounting(table):
     epoch = astro.parse_utc("1966-01-01T00:00:00Z")
     stars = catalog.directions_eci(table, epoch.jd_tt)
-    result = av.analyse(astro.geo(epoch), astro.A_TB_GEO_NORTH, stars, table.mag_inst, 2.5,
-                        GEOMETRY_ONLY, av.span_times(3600, 60))
+    result = av.analyse(
+        astro.geo(epoch),
+        astro.A_TB_GEO_NORTH,
+        stars,
+        table.mag_inst,
+        2.5,
+        GEOMETRY_ONLY,
+        av.span_times(3600, 60),
+    )
     assert len(result.kept) == int((table.mag_inst <= 2.5).sum()) == 6
     assert result.n_catalog == 24
 
@@ -153,11 +186,18 @@ def test_sun_removes_the_northern_field_in_june(table):
     out = {}
     for date in ("2026-06-21", "2026-12-21"):
         epoch = astro.parse_utc(date)
-        out[date] = av.analyse(astro.geo(epoch), astro.A_TB_GEO_NORTH, stars, table.mag_inst,
-                               3.5, av.Rules(), av.span_times(SIDEREAL_DAY_S, 300.0))
+        out[date] = av.analyse(
+            astro.geo(epoch),
+            astro.A_TB_GEO_NORTH,
+            stars,
+            table.mag_inst,
+            3.5,
+            av.Rules(),
+            av.span_times(SIDEREAL_DAY_S, 300.0),
+        )
     june, december = out["2026-06-21"], out["2026-12-21"]
     assert june.removed["sun"].sum() > 0 and december.removed["sun"].sum() == 0
-    capella = table.index_of("HR1708")                        # RA 79 deg: near the June Sun
+    capella = table.index_of("HR1708")  # RA 79 deg: near the June Sun
     assert june.removed["sun"][capella] == june.in_field[capella]
     assert june.mean_available < december.mean_available
     assert june.epochs_affected["sun"] > 0 and june.sole["sun"].sum() > 0
@@ -170,11 +210,12 @@ def test_earth_limb_in_low_orbit():
     orbit = astro.equatorial(epoch, 800e3)
     r, v = orbit.state_eci([0.0])
     c_t = astro.A_TB_GEO_NORTH @ astro.lvlh_from_eci(r, v)[0]
-    eps_o = np.radians([-40.0, -20.0, 20.0, 40.0])      # outer gimbal: + toward zenith
+    eps_o = np.radians([-40.0, -20.0, 20.0, 40.0])  # outer gimbal: + toward zenith
     u_t = np.stack([np.zeros(4), np.cos(eps_o), np.sin(eps_o)], -1)
-    stars = u_t @ c_t                                   # tracker axes -> ECI
-    result = av.analyse(orbit, astro.A_TB_GEO_NORTH, stars, np.zeros(4), 3.5, av.Rules(),
-                        np.array([0.0]))
+    stars = u_t @ c_t  # tracker axes -> ECI
+    result = av.analyse(
+        orbit, astro.A_TB_GEO_NORTH, stars, np.zeros(4), 3.5, av.Rules(), np.array([0.0])
+    )
     assert result.in_field.tolist() == [1, 1, 1, 1]
     assert result.removed["earth"].tolist() == [1, 0, 0, 0]
 
@@ -189,15 +230,19 @@ def test_structure_zone_and_margin():
     c_t = astro.A_TB_GEO_NORTH @ astro.lvlh_from_eci(r, v)[0]
     eps_o = np.radians([20.0, 42.0, -40.0, 44.0])
     u_t = np.stack([np.zeros(4), np.cos(eps_o), np.sin(eps_o)], -1)
-    rules = av.Rules(structure=(av.StructureZone("mast", (0.0, 0.0, 1.0), 34 * DEG),),
-                     structure_margin_rad=15 * DEG)
-    result = av.analyse(orbit, astro.A_TB_GEO_NORTH, u_t @ c_t, np.zeros(4), 3.5, rules,
-                        np.array([0.0]))
+    rules = av.Rules(
+        structure=(av.StructureZone("mast", (0.0, 0.0, 1.0), 34 * DEG),),
+        structure_margin_rad=15 * DEG,
+    )
+    result = av.analyse(
+        orbit, astro.A_TB_GEO_NORTH, u_t @ c_t, np.zeros(4), 3.5, rules, np.array([0.0])
+    )
     assert result.in_field.tolist() == [1, 1, 1, 1]
     assert result.removed["structure"].tolist() == [0, 1, 0, 1]
-    default = av.analyse(orbit, astro.A_TB_GEO_NORTH, u_t @ c_t, np.zeros(4), 3.5, av.Rules(),
-                         np.array([0.0]))
-    assert default.removed["structure"].sum() == 0     # the mounting plane: 43 deg below
+    default = av.analyse(
+        orbit, astro.A_TB_GEO_NORTH, u_t @ c_t, np.zeros(4), 3.5, av.Rules(), np.array([0.0])
+    )
+    assert default.removed["structure"].sum() == 0  # the mounting plane: 43 deg below
 
 
 # --------------------------------------------------------------------------- separation
@@ -205,8 +250,7 @@ def test_structure_zone_and_margin():
 
 def brute_force_triple(row, sep):
     idx = np.flatnonzero(row)
-    return any(sep[a, b] and sep[a, c] and sep[b, c]
-               for a, b, c in itertools.combinations(idx, 3))
+    return any(sep[a, b] and sep[a, c] and sep[b, c] for a, b, c in itertools.combinations(idx, 3))
 
 
 def test_separated_triple_against_brute_force():
@@ -230,8 +274,10 @@ def test_separated_triple_where_greedy_fails():
         sep[a, b] = sep[b, a] = True
     rows = np.array([[1, 1, 1, 1, 1, 1], [1, 1, 1, 0, 0, 0], [0, 0, 0, 1, 1, 1]], bool)
     assert av.separated_triple(rows, sep).tolist() == [True, False, True]
-    assert av.separated_triple(np.ones((2, 2), bool), np.ones((2, 2), bool)).tolist() == \
-        [False, False]
+    assert av.separated_triple(np.ones((2, 2), bool), np.ones((2, 2), bool)).tolist() == [
+        False,
+        False,
+    ]
 
 
 def test_longest_run():
@@ -255,13 +301,19 @@ def test_selection_from_table_3_5(figure_3_1, table):
     sel = av.select_catalog(result, stars, table.mag_inst, 15 * DEG, 50, 6)
     assert sel.coverage == 1.0 and sel.n_available.min() >= 6
     assert 3 <= len(sel.stars) < 24
-    assert table.ids[result.kept[sel.stars[0]]] == "HR424"       # Polaris: always there
+    assert table.ids[result.kept[sel.stars[0]]] == "HR424"  # Polaris: always there
     # a separated triple with only the chosen stars, checked from scratch
     chosen = np.zeros(len(table), bool)
     chosen[result.kept[sel.stars]] = True
-    again = av.analyse(astro.geo(astro.parse_utc("1966-01-01T00:00:00Z")),
-                       astro.A_TB_GEO_NORTH, stars[chosen], table.mag_inst[chosen], 3.5,
-                       GEOMETRY_ONLY, result.t_s)
+    again = av.analyse(
+        astro.geo(astro.parse_utc("1966-01-01T00:00:00Z")),
+        astro.A_TB_GEO_NORTH,
+        stars[chosen],
+        table.mag_inst[chosen],
+        3.5,
+        GEOMETRY_ONLY,
+        result.t_s,
+    )
     assert (again.separated == sel.separated).all() and again.fraction_separated == 1.0
     assert (again.n_available == sel.n_available).all()
 
@@ -272,10 +324,22 @@ def test_selection_respects_the_size_limit(figure_3_1, table):
     assert len(sel.stars) == 3 and sel.coverage < 1.0
     assert sel.longest_gap_s > 0
     with pytest.raises(ValueError, match="keep_pairs"):
-        av.select_catalog(av.analyse(astro.geo(astro.parse_utc("1966-01-01")),
-                                     astro.A_TB_GEO_NORTH, stars, table.mag_inst, 3.5,
-                                     GEOMETRY_ONLY, np.array([0.0])),
-                          stars, table.mag_inst, 15 * DEG, 3, 6)
+        av.select_catalog(
+            av.analyse(
+                astro.geo(astro.parse_utc("1966-01-01")),
+                astro.A_TB_GEO_NORTH,
+                stars,
+                table.mag_inst,
+                3.5,
+                GEOMETRY_ONLY,
+                np.array([0.0]),
+            ),
+            stars,
+            table.mag_inst,
+            15 * DEG,
+            3,
+            6,
+        )
 
 
 def test_selection_from_bright_stars_resembles_table_3_5():
@@ -285,8 +349,16 @@ def test_selection_from_bright_stars_resembles_table_3_5():
     epoch = astro.parse_utc("1966-01-01T00:00:00Z")
     stars = catalog.directions_eci(bright, epoch.jd_tt)
     mags = bright.magnitudes("instrument")
-    result = av.analyse(astro.geo(epoch), astro.A_TB_GEO_NORTH, stars, mags, 3.5,
-                        GEOMETRY_ONLY, av.span_times(SIDEREAL_DAY_S, 120.0), keep_pairs=True)
+    result = av.analyse(
+        astro.geo(epoch),
+        astro.A_TB_GEO_NORTH,
+        stars,
+        mags,
+        3.5,
+        GEOMETRY_ONLY,
+        av.span_times(SIDEREAL_DAY_S, 120.0),
+        keep_pairs=True,
+    )
     sel = av.select_catalog(result, stars, mags, 15 * DEG, 50, 6)
     hips = set(bright.hip[result.kept[sel.stars]].tolist())
     assert sel.coverage == 1.0 and len(hips) <= 24

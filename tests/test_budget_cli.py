@@ -26,7 +26,7 @@ def test_default_runs_the_baseline_and_saves_it(pads):
     assert result.exit_code == 0, result.stderr
     out = result.stdout
     assert "PADS error summary" in out and "Total RSS" in out
-    assert "2.27" in out and "3.57" in out            # Table 3-1 adds 2.32 with Computation 0.5
+    assert "2.27" in out and "3.57" in out  # Table 3-1 adds 2.32 with Computation 0.5
     assert "Requirement 3.60 arcsec (0.001 deg): met" in out
     assert "saved run" in result.stderr
     [run] = pads.runs()
@@ -50,18 +50,23 @@ def test_json_contract(pads):
     assert {"title", "unit", "requirement_arcsec", "total", "elements"} <= set(doc)
     assert doc["unit"] == "arcsec"
     assert doc["requirement_arcsec"] == pytest.approx(3.6)
-    assert doc["total"]["sigma_arcsec"] == pytest.approx(exchanged(2.3225, computation(doc)),
-                                                         abs=5e-4)
+    assert doc["total"]["sigma_arcsec"] == pytest.approx(
+        exchanged(2.3225, computation(doc)), abs=5e-4
+    )
     assert doc["total"]["allocations_rss_arcsec"] == pytest.approx(3.5721, abs=5e-4)
-    assert doc["total"]["allocation_arcsec"] == doc["requirement_arcsec"]   # margins use it
+    assert doc["total"]["allocation_arcsec"] == doc["requirement_arcsec"]  # margins use it
     assert [e["id"] for e in doc["elements"]] == ["sta", "sea", "gra", "rba", "computation"]
     sta = doc["elements"][0]
     assert {"id", "name", "sigma_arcsec", "allocation_arcsec", "children"} <= set(sta)
     assert sta["sigma_arcsec"] == pytest.approx(1.73, abs=0.005)
     assert sta["children"][1]["id"] == "ssu_nea"
     assert doc["run_id"] == pads.runs()[0].name
-    assert [d["id"] for d in doc["report_check"]["diffs"]] == ["total", "gra", "gra_ia_alignment",
-                                                               "computation"]
+    assert [d["id"] for d in doc["report_check"]["diffs"]] == [
+        "total",
+        "gra",
+        "gra_ia_alignment",
+        "computation",
+    ]
 
 
 def test_as_reported(pads):
@@ -78,10 +83,10 @@ def test_set_moves_the_gyro_rows_and_is_recorded(pads):
     gra = next(e for e in doc["elements"] if e["id"] == "gra")
     assert gra["sigma_arcsec"] == pytest.approx(2.476, abs=1e-3)
     assert gra["over_allocation"] is True
-    assert doc["total"]["sigma_arcsec"] == pytest.approx(exchanged(3.160, computation(doc)),
-                                                         abs=1e-3)
-    assert doc["report_check"] == {"enabled": False, "diffs": [], "unknown": 0,
-                                   "stale_known": []}
+    assert doc["total"]["sigma_arcsec"] == pytest.approx(
+        exchanged(3.160, computation(doc)), abs=1e-3
+    )
+    assert doc["report_check"] == {"enabled": False, "diffs": [], "unknown": 0, "stale_known": []}
     manifest = json.loads((pads.runs()[0] / "manifest.json").read_text())
     assert manifest["overrides"] == ["update_interval=10 min"]
     resolved = json.loads((pads.runs()[0] / "study.json").read_text())
@@ -98,8 +103,7 @@ def test_sweep_output_and_plot(pads):
     doc = pads.json("budget", "--sweep", "update_interval=1 min:20 min:20")
     sweep = doc["sweep"]
     assert sweep["values"][0] == 1 and sweep["values"][-1] == 20 and len(sweep["values"]) == 20
-    assert {c["id"]: round(c["at"], 2) for c in sweep["crossings"]} == {"gra": 8.07,
-                                                                         "total": 12.35}
+    assert {c["id"]: round(c["at"], 2) for c in sweep["crossings"]} == {"gra": 8.07, "total": 12.35}
     run = pads.runs()[0]
     assert (run / "sweep.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert pq.read_table(run / "sweep.parquet").num_rows == 20 * 6
@@ -114,7 +118,8 @@ def test_markdown_and_csv(pads):
     rows = list(csv.DictReader(io.StringIO(pads("budget", "--format", "csv", "--no-save").stdout)))
     by_id = {r["id"]: r for r in rows}
     assert float(by_id["total"]["sigma_arcsec"]) == pytest.approx(
-        exchanged(2.3225, float(by_id["computation"]["sigma_arcsec"])), abs=5e-4)
+        exchanged(2.3225, float(by_id["computation"]["sigma_arcsec"])), abs=5e-4
+    )
     assert by_id["gra_bias"]["parent"] == "gra"
     assert pads.runs() == []
 
@@ -122,12 +127,16 @@ def test_markdown_and_csv(pads):
 def test_as_reported_takes_no_what_if(pads):
     result = pads("budget", "--as-reported", "--set", "update_interval=10 min", "--no-save")
     assert result.exit_code == 2 and "--as-reported" in result.stderr
-    assert pads("budget", "--as-reported", "--sweep", "update_interval=1 min:9 min:3",
-                "--no-save").exit_code == 2
+    assert (
+        pads(
+            "budget", "--as-reported", "--sweep", "update_interval=1 min:9 min:3", "--no-save"
+        ).exit_code
+        == 2
+    )
 
 
 def test_check_and_strict_exit_codes(pads):
-    assert pads("budget", "--check", "--no-save").exit_code == 0      # its 4 DIFFs are known
+    assert pads("budget", "--check", "--no-save").exit_code == 0  # its 4 DIFFs are known
     assert pads("budget", "--strict", "--no-save").exit_code == 0
     assert pads("budget", "--strict", "--no-save", "--set", "update_interval=10 min").exit_code == 1
     assert pads("budget", "--strict", "--no-save", "--set", "update_interval=13 min").exit_code == 1
@@ -137,7 +146,8 @@ def test_top_contributors(pads):
     doc = pads.json("budget", "--top", "2", "--no-save")
     assert [c["id"] for c in doc["top_contributors"]] == ["ssu_nea", "gra_random_drift"]
     assert doc["top_contributors"][0]["total_without_arcsec"] == pytest.approx(
-        exchanged(1.99, computation(doc)), abs=0.005)
+        exchanged(1.99, computation(doc)), abs=0.005
+    )
 
 
 def test_explicit_baseline_path_equals_default(pads):
@@ -147,8 +157,13 @@ def test_explicit_baseline_path_equals_default(pads):
 
 
 def test_help_has_examples(pads):
-    for args in (["--help"], ["budget", "--help"], ["runs", "--help"], ["runs", "list", "--help"],
-                 ["runs", "show", "--help"]):
+    for args in (
+        ["--help"],
+        ["budget", "--help"],
+        ["runs", "--help"],
+        ["runs", "list", "--help"],
+        ["runs", "show", "--help"],
+    ):
         result = pads(*args, db=False)
         assert result.exit_code == 0
         assert "Examples:" in result.stdout, args
@@ -164,6 +179,7 @@ def test_sweep_over_a_dotted_key_path(pads):
 
 def test_every_command_has_help_with_examples(pads):
     from pads_cli.main import commands
+
     names = [[n] for n in commands()] + [["runs", s] for s in ("list", "show", "rm", "gc")]
     for args in names:
         result = pads(*args, "--help", db=False)
@@ -198,8 +214,10 @@ def test_check_passes_the_known_differences_and_shows_them(pads):
     assert gra["known_difference"].startswith("Table 3-1 rounds the GRA up")
 
 
-@pytest.mark.parametrize("study", ["pads_baseline", "pads_as_reported", "pads_photon_nea",
-                                   "table_3_1", "update_interval_sweep"])
+@pytest.mark.parametrize(
+    "study",
+    ["pads_baseline", "pads_as_reported", "pads_photon_nea", "table_3_1", "update_interval_sweep"],
+)
 def test_every_built_in_budget_passes_check(pads, study):
     result = pads("budget", f"builtin:budget/{study}", "--check", "--no-save")
     assert result.exit_code == 0, result.stdout + result.stderr
@@ -207,8 +225,11 @@ def test_every_built_in_budget_passes_check(pads, study):
 
 
 def test_a_new_unmarked_difference_still_fails_check(pads, tmp_path):
-    study = slip(tmp_path, "replace:\n  - {id: rba, name: Reference Block, allocation: 1.0, "
-                           "sigma: 0.5, reported: {sigma: 0.6}}\n")
+    study = slip(
+        tmp_path,
+        "replace:\n  - {id: rba, name: Reference Block, allocation: 1.0, "
+        "sigma: 0.5, reported: {sigma: 0.6}}\n",
+    )
     result = pads("budget", study, "--check")
     assert result.exit_code == 3
     assert "DIFF sigma 0.6 vs computed 0.5" in result.stdout
@@ -229,17 +250,24 @@ def test_a_mark_with_nothing_to_explain_is_said(pads, tmp_path):
     study = slip(tmp_path, "known_differences: {rba: the reference block was always fine}\n")
     result = pads("budget", study, "--check", "--no-save")
     assert result.exit_code == 0
-    assert "In known_differences but not differing (the mark can go): Reference Block." \
+    assert (
+        "In known_differences but not differing (the mark can go): Reference Block."
         in result.stdout
+    )
 
 
-@pytest.mark.parametrize("body, fragment", [
-    ("known_differences: {gra_ia_alignmnet: typo}\n",
-     "known_differences: 'gra_ia_alignmnet' is not a node of the budget"),
-    ("known_differences: {gra: 5}\n", "known_differences.gra: "),
-    ("known_differences: {gra: '  '}\n", "known_differences.gra: "),
-    ("known_differences: [gra]\n", "known_differences: "),
-])
+@pytest.mark.parametrize(
+    "body, fragment",
+    [
+        (
+            "known_differences: {gra_ia_alignmnet: typo}\n",
+            "known_differences: 'gra_ia_alignmnet' is not a node of the budget",
+        ),
+        ("known_differences: {gra: 5}\n", "known_differences.gra: "),
+        ("known_differences: {gra: '  '}\n", "known_differences.gra: "),
+        ("known_differences: [gra]\n", "known_differences: "),
+    ],
+)
 def test_a_bad_known_differences_is_a_one_line_error(pads, tmp_path, body, fragment):
     result = pads("budget", slip(tmp_path, body), "--check")
     assert result.exit_code == 2
@@ -266,26 +294,32 @@ def test_compare_warns_when_a_budget_and_a_covariance_differ_in_a_parameter(pads
     runs = {p.name.split("-")[1]: p.name for p in pads.runs()}
     result = pads("compare", runs["budget"], runs["covariance"])
     assert result.exit_code == 0, result.stderr
-    assert f"budget:     {runs['budget']}  (pads_baseline; update_interval=10 min" \
-        in result.stdout
-    assert "pads: warning: the runs differ in update_interval: 10 min (budget) against " \
-           "5 min (covariance), so this compares two set-ups" in result.stderr
+    assert f"budget:     {runs['budget']}  (pads_baseline; update_interval=10 min" in result.stdout
+    assert (
+        "pads: warning: the runs differ in update_interval: 10 min (budget) against "
+        "5 min (covariance), so this compares two set-ups" in result.stderr
+    )
     doc = pads.json("compare", runs["covariance"], runs["budget"])
-    assert doc["parameter_differences"] == [{"name": "update_interval",
-                                             "values": ["10 min", "5 min"]}]
+    assert doc["parameter_differences"] == [
+        {"name": "update_interval", "values": ["10 min", "5 min"]}
+    ]
     assert doc["overrides"] == [["update_interval=10 min"], []]
     assert pads("budget").exit_code == 0
-    same = next(p.name for p in pads.runs() if "-budget-" in p.name and
-                p.name != runs["budget"])         # ids of one second sort by their random end
+    same = next(
+        p.name for p in pads.runs() if "-budget-" in p.name and p.name != runs["budget"]
+    )  # ids of one second sort by their random end
     quiet = pads("compare", same, runs["covariance"])
     assert quiet.exit_code == 0 and "warning" not in quiet.stderr
 
 
 def test_parameters_are_compared_as_quantities():
     from pads_models.db.compare import parameter_differences
-    studies = [{"parameters": {"update_interval": "10 min", "star": 3.5, "rate": "1 deg/s"}},
-               {"parameters": {"update_interval": "600 s", "star": "3.5", "other": 1}},
-               {"parameters": {"update_interval": "10 min", "star": 3.5}}]
+
+    studies = [
+        {"parameters": {"update_interval": "10 min", "star": 3.5, "rate": "1 deg/s"}},
+        {"parameters": {"update_interval": "600 s", "star": "3.5", "other": 1}},
+        {"parameters": {"update_interval": "10 min", "star": 3.5}},
+    ]
     assert parameter_differences(studies) == []
     studies[1]["parameters"]["star"] = 2.5
     assert parameter_differences(studies) == [{"name": "star", "values": [3.5, 2.5, 3.5]}]

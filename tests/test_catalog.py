@@ -17,8 +17,32 @@ ROOT = Path(__file__).resolve().parents[1]
 ARCSEC = math.pi / 180 / 3600
 OUTLIERS = {"alpha UMi (Polaris)", "beta UMi (Kochab)", "gamma UMi (Pherkad)"}
 # Johnson V of the Table 3-5 stars (Yale Bright Star Catalogue; report-reading.md Sec. 6.3)
-V_REFERENCE = [0.08, 1.25, 1.90, 1.79, 2.47, 1.79, 1.98, 2.27, 2.44, 2.08, 2.68, 3.01, 2.87,
-               2.23, 3.23, 2.24, 3.17, 3.05, 3.37, 3.14, 2.73, 3.66, 2.79, 2.93]
+V_REFERENCE = [
+    0.08,
+    1.25,
+    1.90,
+    1.79,
+    2.47,
+    1.79,
+    1.98,
+    2.27,
+    2.44,
+    2.08,
+    2.68,
+    3.01,
+    2.87,
+    2.23,
+    3.23,
+    2.24,
+    3.17,
+    3.05,
+    3.37,
+    3.14,
+    2.73,
+    3.66,
+    2.79,
+    2.93,
+]
 
 
 @pytest.fixture(scope="module")
@@ -45,23 +69,26 @@ def test_bright_catalog_contents(bright):
     assert np.nanmax(bright.v_mag) <= 6.5
     assert bright.frame == "icrs" and astro.julian_year(bright.epoch_jd) == pytest.approx(1991.25)
     assert np.isfinite(bright.parallax_rad).all() and np.isfinite(bright.bv).all()
-    assert (bright.v_mag < 3.5).sum() == pytest.approx(285, abs=5)   # about 290 to V = 3.5
+    assert (bright.v_mag < 3.5).sum() == pytest.approx(285, abs=5)  # about 290 to V = 3.5
 
 
 def test_bright_catalog_regenerates(tmp_path):
     out = tmp_path / "bright.csv"
-    subprocess.run([sys.executable, str(ROOT / "catalogs" / "build_bright_stars.py"), "--out",
-                    str(out)], check=True, capture_output=True)
+    subprocess.run(
+        [sys.executable, str(ROOT / "catalogs" / "build_bright_stars.py"), "--out", str(out)],
+        check=True,
+        capture_output=True,
+    )
     assert out.read_bytes() == (ROOT / "catalogs" / "bright_stars.csv").read_bytes()
 
 
 def test_table_3_5_as_printed(table):
     assert len(table) == 24
-    assert table.ids[0] == "HR1708" and table.mag_inst[0] == 0.658          # Capella
-    assert table.ids[-1] == "HR915" and table.mag_inst[-1] == 3.439         # gamma Per
-    assert np.all(np.diff(table.mag_inst) >= 0)                             # sorted by mag
+    assert table.ids[0] == "HR1708" and table.mag_inst[0] == 0.658  # Capella
+    assert table.ids[-1] == "HR915" and table.mag_inst[-1] == 3.439  # gamma Per
+    assert np.all(np.diff(table.mag_inst) >= 0)  # sorted by mag
     assert table.frame == "mean" and table.equinox == "B1966.0"
-    assert math.degrees(table.dec_rad.min()) == pytest.approx(44.9443)      # Menkalinan
+    assert math.degrees(table.dec_rad.min()) == pytest.approx(44.9443)  # Menkalinan
 
 
 def test_table_3_5_cross_identifications(bright, table):
@@ -109,18 +136,18 @@ def test_instrument_magnitude_fits_table_3_5(table, table_hip):
 
 def test_magnitude_systems(table, bright):
     assert table.magnitudes("instrument") == pytest.approx(table.mag_inst)
-    assert np.isnan(table.magnitudes("V")).all()                 # the table prints no V
+    assert np.isnan(table.magnitudes("V")).all()  # the table prints no V
     capella = bright.index_of("HIP24608")
     assert bright.magnitudes("V")[capella] == pytest.approx(0.09, abs=0.01)
     assert bright.magnitudes("instrument", 0.5, 0.1)[capella] == pytest.approx(
-        bright.v_mag[capella] + 0.5 * bright.bv[capella] + 0.1)
+        bright.v_mag[capella] + 0.5 * bright.bv[capella] + 0.1
+    )
 
 
 # --------------------------------------------------------------------------- positions
 
 
-@pytest.mark.parametrize("date", ["1966-06-01", "2000-01-01T12:00:00", "2026-03-20",
-                                  "2090-12-31"])
+@pytest.mark.parametrize("date", ["1966-06-01", "2000-01-01T12:00:00", "2026-03-20", "2090-12-31"])
 def test_apparent_place_matches_erfa_atci13(bright, date):
     """apparent_place (space motion, parallax, light deflection, aberration, nutation) for
     the 94 stars brighter than V = 2.5 agrees with ERFA's own ICRS -> CIRS transformation
@@ -129,16 +156,26 @@ def test_apparent_place_matches_erfa_atci13(bright, date):
     jd = astro.parse_utc(date).jd_tt
     ra, dec = catalog.apparent_place(stars, jd)
     pm_ra = stars.pm_ra_cosdec_rad_per_yr / np.cos(stars.dec_rad)
-    r, d, pr, pd, px, rv = erfa.pmsafe(stars.ra_rad, stars.dec_rad, pm_ra,
-                                       stars.pm_dec_rad_per_yr, stars.parallax_rad / ARCSEC,
-                                       0.0, stars.epoch_jd, 0.0, erfa.DJ00, 0.0)
+    r, d, pr, pd, px, rv = erfa.pmsafe(
+        stars.ra_rad,
+        stars.dec_rad,
+        pm_ra,
+        stars.pm_dec_rad_per_yr,
+        stars.parallax_rad / ARCSEC,
+        0.0,
+        stars.epoch_jd,
+        0.0,
+        erfa.DJ00,
+        0.0,
+    )
     ri, di, eo = erfa.atci13(r, d, pr, pd, px, rv, jd, 0.0)
     sep = erfa.seps(ra, dec, erfa.anp(ri - eo), di) / ARCSEC
     assert sep.max() < 1e-3
 
 
-@pytest.mark.parametrize("date, centuries", [("1966-01-01", 0.34), ("2026-03-20", 0.26),
-                                             ("2100-01-01", 1.0)])
+@pytest.mark.parametrize(
+    "date, centuries", [("1966-01-01", 0.34), ("2026-03-20", 0.26), ("2100-01-01", 1.0)]
+)
 def test_mean_place_matches_the_fk5_route(bright, date, centuries):
     """mean_place (IAU 2006 precession) against ERFA's Hipparcos -> FK5 conversion followed by
     IAU 1976 precession: they differ by the known correction of the 1976 precession rate,
@@ -147,9 +184,18 @@ def test_mean_place_matches_the_fk5_route(bright, date, centuries):
     jd = astro.parse_utc(date).jd_tt
     ra, dec = catalog.mean_place(stars, jd)
     pm_ra = stars.pm_ra_cosdec_rad_per_yr / np.cos(stars.dec_rad)
-    r, d, pr, pd, px, rv = erfa.pmsafe(stars.ra_rad, stars.dec_rad, pm_ra,
-                                       stars.pm_dec_rad_per_yr, stars.parallax_rad / ARCSEC,
-                                       0.0, stars.epoch_jd, 0.0, erfa.DJ00, 0.0)
+    r, d, pr, pd, px, rv = erfa.pmsafe(
+        stars.ra_rad,
+        stars.dec_rad,
+        pm_ra,
+        stars.pm_dec_rad_per_yr,
+        stars.parallax_rad / ARCSEC,
+        0.0,
+        stars.epoch_jd,
+        0.0,
+        erfa.DJ00,
+        0.0,
+    )
     fk5 = erfa.h2fk5(r, d, pr, pd, px, rv)
     r5, d5, *_ = erfa.pmsafe(*fk5, erfa.DJ00, 0.0, jd, 0.0)
     u = unit_vector(r5, d5) @ erfa.pmat76(jd, 0.0).T
@@ -162,6 +208,7 @@ def test_table_3_5_positions_fit_1966(table, table_hip):
     17 arcsec rms per axis without Polaris, Kochab and Pherkad, which are off by 60 to
     130 arcsec (the printed table's errors); the best-fitting epoch is 1966.0 +/- 0.3, and
     1974 (the report's time) is off by minutes of arc."""
+
     def residuals(year):
         ra, dec = catalog.mean_place(table_hip, astro.besselian_epoch_jd(year))
         d_ra = np.angle(np.exp(1j * (table.ra_rad - ra))) * np.cos(dec) / ARCSEC
@@ -170,13 +217,12 @@ def test_table_3_5_positions_fit_1966(table, table_hip):
     d_ra, d_dec = residuals(1966.0)
     total = np.hypot(d_ra, d_dec)
     assert set(table.names[total > 55]) == OUTLIERS
-    assert total.max() == pytest.approx(132.5, abs=1)                       # Polaris
+    assert total.max() == pytest.approx(132.5, abs=1)  # Polaris
     good = total < 55
     rms = np.sqrt(np.mean(np.r_[d_ra[good], d_dec[good]] ** 2))
     assert 14 < rms < 20
     years = np.arange(1963.0, 1969.01, 0.1)
-    fits = [np.sqrt(np.mean(np.r_[a[good], d[good]] ** 2))
-            for a, d in map(residuals, years)]
+    fits = [np.sqrt(np.mean(np.r_[a[good], d[good]] ** 2)) for a, d in map(residuals, years)]
     assert years[np.argmin(fits)] == pytest.approx(1966.0, abs=0.3)
     d_ra74, d_dec74 = residuals(1974.0)
     assert np.sqrt(np.mean(np.r_[d_ra74[good], d_dec74[good]] ** 2)) > 100
@@ -219,25 +265,31 @@ def test_minimal_catalog_and_defaults(tmp_path):
     assert (cat.hip == 0).all()
 
 
-@pytest.mark.parametrize("text, fragment", [
-    ("", "no column header and no stars"),
-    ("id,ra_deg,dec_deg,mag_inst\n", "no stars"),
-    ("id,ra_deg,mag_inst\nA,10,1\n", "missing column 'dec_deg'"),
-    ("id,ra_deg,dec_deg\nA,10,20\n", "no magnitude"),
-    ("id,ra,dec_deg,mag_inst\nA,10,20,1\n", "unknown column 'ra'"),
-    (GOOD.replace("B,30,", "B,3x0,"), "mini.csv:4: ra_deg: expected a finite number, got '3x0'"),
-    (GOOD.replace("1.5", "nan"), "mini.csv:3: mag_inst: expected a finite number"),
-    (GOOD.replace("B,30,-40,2.5", "B,30,-40"), "mini.csv:4: expected 4 fields, got 3"),
-    (GOOD.replace("B,30,-40", "B,30,-95"), "expected 0 <= ra_deg < 360 and |dec_deg| <= 90"),
-    (GOOD.replace("B,30,-40", "B,360,-40"), "expected 0 <= ra_deg < 360"),
-    (GOOD.replace("B,30", "A,30"), "duplicate star id 'A'"),
-    (GOOD.replace("B,30,-40", "B,,-40"), "ra_deg: empty for star 2"),
-    ("# frame: galactic\n" + GOOD, "frame: expected 'icrs' or 'mean'"),
-    ("# frame: mean\n" + GOOD, "equinox: expected an epoch such as J2000.0"),
-    ("# epoch: 1991.25\n" + GOOD, "epoch: expected an epoch"),
-    ("id,hip,ra_deg,dec_deg,mag_inst\nA,12.5,10,20,1\n", "hip: expected a whole number"),
-    ("a\x00b", "binary content"),
-])
+@pytest.mark.parametrize(
+    "text, fragment",
+    [
+        ("", "no column header and no stars"),
+        ("id,ra_deg,dec_deg,mag_inst\n", "no stars"),
+        ("id,ra_deg,mag_inst\nA,10,1\n", "missing column 'dec_deg'"),
+        ("id,ra_deg,dec_deg\nA,10,20\n", "no magnitude"),
+        ("id,ra,dec_deg,mag_inst\nA,10,20,1\n", "unknown column 'ra'"),
+        (
+            GOOD.replace("B,30,", "B,3x0,"),
+            "mini.csv:4: ra_deg: expected a finite number, got '3x0'",
+        ),
+        (GOOD.replace("1.5", "nan"), "mini.csv:3: mag_inst: expected a finite number"),
+        (GOOD.replace("B,30,-40,2.5", "B,30,-40"), "mini.csv:4: expected 4 fields, got 3"),
+        (GOOD.replace("B,30,-40", "B,30,-95"), "expected 0 <= ra_deg < 360 and |dec_deg| <= 90"),
+        (GOOD.replace("B,30,-40", "B,360,-40"), "expected 0 <= ra_deg < 360"),
+        (GOOD.replace("B,30", "A,30"), "duplicate star id 'A'"),
+        (GOOD.replace("B,30,-40", "B,,-40"), "ra_deg: empty for star 2"),
+        ("# frame: galactic\n" + GOOD, "frame: expected 'icrs' or 'mean'"),
+        ("# frame: mean\n" + GOOD, "equinox: expected an epoch such as J2000.0"),
+        ("# epoch: 1991.25\n" + GOOD, "epoch: expected an epoch"),
+        ("id,hip,ra_deg,dec_deg,mag_inst\nA,12.5,10,20,1\n", "hip: expected a whole number"),
+        ("a\x00b", "binary content"),
+    ],
+)
 def test_malformed_catalogs(tmp_path, text, fragment):
     path = tmp_path / "mini.csv"
     path.write_text(text)

@@ -21,8 +21,10 @@ from pads_models.units import RAD_PER_ARCSEC, RAD_PER_S_PER_DEG_PER_HR
 from .conftest import ROOT
 from .sim_env import geo_environment
 
+
 def study_plan(name: str, duration: str = "2 h"):
     from pads_models.kinds.simulation import Plan
+
     return Plan(pads.load_study(f"builtin:simulate/{name}", overrides={"run.duration": duration}))
 
 
@@ -37,25 +39,46 @@ def matched(config: sim.SimulationConfig) -> sim.SimulationConfig:
     (Q_b = 0), SSU noise of R with the geometric R, the truth initial errors of P0, and a
     negligible pulse weight."""
     f = replace(config.filter, r_geometric=True, q_bias_rad2_per_s2=0.0)
-    t = replace(config.tracker, sensor_bias_rad=0.0, sensor_noise_rad=f.r_rad,
-                perpendicularity_rad=0.0, runout_rad=0.0, harmonics_rad=(0.0, 0.0, 0.0),
-                readout_noise_rad=0.0, encoder_bits=0, track_error_rad=0.0)
+    t = replace(
+        config.tracker,
+        sensor_bias_rad=0.0,
+        sensor_noise_rad=f.r_rad,
+        perpendicularity_rad=0.0,
+        runout_rad=0.0,
+        harmonics_rad=(0.0, 0.0, 0.0),
+        readout_noise_rad=0.0,
+        encoder_bits=0,
+        track_error_rad=0.0,
+    )
     q_att = f.q_attitude_rad2 * config.update_interval_s / f.q_reference_interval_s
-    g = replace(config.gyro, arw_rad_per_sqrt_s=np.sqrt(q_att / config.update_interval_s),
-                bias_rad_per_s=f.p0_bias_rad_per_s, pulse_weight_rad=1e-12)
-    return replace(config, tracker=t, gyro=g, filter=f,
-                   initial_attitude_error_rad=(f.p0_attitude_rad,) * 3)
+    g = replace(
+        config.gyro,
+        arw_rad_per_sqrt_s=np.sqrt(q_att / config.update_interval_s),
+        bias_rad_per_s=f.p0_bias_rad_per_s,
+        pulse_weight_rad=1e-12,
+    )
+    return replace(
+        config, tracker=t, gyro=g, filter=f, initial_attitude_error_rad=(f.p0_attitude_rad,) * 3
+    )
 
 
 def everything_on(config: sim.SimulationConfig) -> sim.SimulationConfig:
     """Every source of the simulation switched on, four gyros, photon noise."""
     axes = ((1.0, 0, 0), (0, 1.0, 0), (0, 0, 1.0), tuple(np.ones(3) / np.sqrt(3)))
-    g = replace(config.gyro, axes=axes, scale_factor=1e-3, misalignment_rad=100 * RAD_PER_ARCSEC,
-                ramp_rad_per_s2=0.01 * RAD_PER_S_PER_DEG_PER_HR / 3600,
-                rrw_rad_per_s_per_sqrt_s=0.01 * RAD_PER_S_PER_DEG_PER_HR / 60,
-                pulse_weight_rad=1 * RAD_PER_ARCSEC)
-    t = replace(config.tracker, sensor_noise_model="photon",
-                misalignment_rad=(3 * RAD_PER_ARCSEC, -2 * RAD_PER_ARCSEC, 1 * RAD_PER_ARCSEC))
+    g = replace(
+        config.gyro,
+        axes=axes,
+        scale_factor=1e-3,
+        misalignment_rad=100 * RAD_PER_ARCSEC,
+        ramp_rad_per_s2=0.01 * RAD_PER_S_PER_DEG_PER_HR / 3600,
+        rrw_rad_per_s_per_sqrt_s=0.01 * RAD_PER_S_PER_DEG_PER_HR / 60,
+        pulse_weight_rad=1 * RAD_PER_ARCSEC,
+    )
+    t = replace(
+        config.tracker,
+        sensor_noise_model="photon",
+        misalignment_rad=(3 * RAD_PER_ARCSEC, -2 * RAD_PER_ARCSEC, 1 * RAD_PER_ARCSEC),
+    )
     return replace(config, gyro=g, tracker=t)
 
 
@@ -74,8 +97,12 @@ def test_every_source_is_named_and_maps_to_a_budget_element():
     names = [s.name for s in cov.SOURCES]
     assert len(set(names)) == len(names)
     assert all(n.isidentifier() and n == n.lower() for n in names)
-    assert {s.kind for s in cov.SOURCES} <= {"constant", "process_noise", "measurement_noise",
-                                             "initial"}
+    assert {s.kind for s in cov.SOURCES} <= {
+        "constant",
+        "process_noise",
+        "measurement_noise",
+        "initial",
+    }
     budget = yaml.safe_load((ROOT / "studies/budget/pads_baseline.yaml").read_text())
     ids = _budget_ids(budget["elements"])
     assert {s.budget_id for s in cov.SOURCES} - {None} <= ids
@@ -91,9 +118,11 @@ def test_matched_models_give_the_filter_covariance():
     config = matched(plan.config)
     a = cov.analyse(config, plan.env)
     assert a.failure is None
-    for true, filt in ((a.true_cov_pre_rad2, a.filter_cov_pre[:, :3, :3]),
-                       (a.true_cov_post_rad2, a.filter_cov_post[:, :3, :3]),
-                       (a.true_bias_cov_post_rad2_per_s2, a.filter_cov_post[:, 3:, 3:])):
+    for true, filt in (
+        (a.true_cov_pre_rad2, a.filter_cov_pre[:, :3, :3]),
+        (a.true_cov_post_rad2, a.filter_cov_post[:, :3, :3]),
+        (a.true_bias_cov_post_rad2_per_s2, a.filter_cov_post[:, 3:, 3:]),
+    ):
         scale = np.linalg.norm(filt, axis=(-2, -1), keepdims=True)
         assert np.max(np.abs(true - filt) / scale) < 1e-9
     np.testing.assert_allclose(a.expected_nees, 3.0, rtol=1e-8)
@@ -109,17 +138,26 @@ def test_contributions_add_up_to_the_total(case):
         config = everything_on(config)
     a = cov.analyse(config, geo_environment(config))
     assert a.failure is None
-    share = dict(zip(cov.SOURCE_NAMES, a.contributions_post_rad2.sum(axis=(1, 2))
-                     / np.trace(a.true_cov_post_rad2, axis1=-2, axis2=-1).sum(), strict=True))
+    share = dict(
+        zip(
+            cov.SOURCE_NAMES,
+            a.contributions_post_rad2.sum(axis=(1, 2))
+            / np.trace(a.true_cov_post_rad2, axis1=-2, axis2=-1).sum(),
+            strict=True,
+        )
+    )
     if case == "everything_on":
         assert all(share[name] > 1e-8 for name in cov.SOURCE_NAMES if name != "track_error")
-        assert share["track_error"] < 1e-15               # cancels to first order
-    for contributions, total in ((a.contributions_pre_rad2, a.true_cov_pre_rad2),
-                                 (a.contributions_post_rad2, a.true_cov_post_rad2)):
+        assert share["track_error"] < 1e-15  # cancels to first order
+    for contributions, total in (
+        (a.contributions_pre_rad2, a.true_cov_pre_rad2),
+        (a.contributions_post_rad2, a.true_cov_post_rad2),
+    ):
         diag = np.diagonal(total, 0, -2, -1)
         np.testing.assert_allclose(contributions.sum(axis=0), diag, rtol=1e-10, atol=0)
-    np.testing.assert_allclose(a.expected_nees_contributions.sum(axis=0), a.expected_nees,
-                               rtol=1e-10)
+    np.testing.assert_allclose(
+        a.expected_nees_contributions.sum(axis=0), a.expected_nees, rtol=1e-10
+    )
     ss = a.steady_state(1800)
     shares = np.array(list(ss["contributions_rss_rad"].values()))
     np.testing.assert_allclose(np.sum(shares**2), ss["true_rss_rad"] ** 2, rtol=1e-10)
@@ -133,16 +171,31 @@ def test_the_filter_matrix_and_step_maps_are_the_simulation_derivatives():
     config = sim.SimulationConfig(duration_s=600)
     env = geo_environment(config)
     C = np.asarray(config.tracker.C_tracker_from_pads)
-    p_true, dtheta = vehicle.truth(env.t_s, env.p_lvlh, config.limit_cycle_rate_rad_per_s,
-                                   config.limit_cycle_amplitude_rad, np.array([[0.2, 0.5, 0.7]]))
+    p_true, dtheta = vehicle.truth(
+        env.t_s,
+        env.p_lvlh,
+        config.limit_cycle_rate_rad_per_s,
+        config.limit_cycle_amplitude_rad,
+        np.array([[0.2, 0.5, 0.7]]),
+    )
     p = p_true[0, config.steps_per_update]
     a = sim._aberrate(env.star_eci[4], env.velocity_m_per_s[0])
-    zero = star_tracker.TrackerErrors(np.zeros((6, 2)), 0.0, np.zeros(6), np.zeros((6, 2)),
-                                      np.zeros((6, 2)), np.zeros(3), np.zeros((6, 2, 3)), 0.0, 0.0)
+    zero = star_tracker.TrackerErrors(
+        np.zeros((6, 2)),
+        0.0,
+        np.zeros(6),
+        np.zeros((6, 2)),
+        np.zeros((6, 2)),
+        np.zeros(3),
+        np.zeros((6, 2, 3)),
+        0.0,
+        0.0,
+    )
     h = 1e-6
     dq = esp_from_rotation_vector(np.concatenate([np.eye(3), -np.eye(3)]) * h)
-    y = cov._observed(esp_multiply(dq, p), np.tile(a, (6, 1)), C, np.zeros((6, 3)), zero,
-                      np.zeros((6, 6)))
+    y = cov._observed(
+        esp_multiply(dq, p), np.tile(a, (6, 1)), C, np.zeros((6, 3)), zero, np.zeros((6, 6))
+    )
     numeric = ((y[:3] - y[3:]) / (2 * h)).T
     u_hat = C @ (dcm_from_esp(p) @ a)
     H = kalman.measurement_matrix(u_hat[None], C)[0, :, :3]
@@ -157,13 +210,19 @@ def test_the_filter_matrix_and_step_maps_are_the_simulation_derivatives():
     for j, (k, gyro) in enumerate([(k, g) for k in steps for g in range(3)]):
         pulses[1 + 2 * j, k, gyro] += h / q
         pulses[2 + 2 * j, k, gyro] -= h / q
-    iv = gyro_reference.propagate_interval(np.repeat(p_true[:, 0], len(pulses), axis=0),
-                                           np.zeros((len(pulses), 3)), pulses, G, q,
-                                           config.level1_s)
+    iv = gyro_reference.propagate_interval(
+        np.repeat(p_true[:, 0], len(pulses), axis=0),
+        np.zeros((len(pulses), 3)),
+        pulses,
+        G,
+        q,
+        config.level1_s,
+    )
     e = sim._rotation_error(np.repeat(p_true[:, n], len(pulses), axis=0), iv.p[:, -1])
     numeric = ((e[1::2] - e[2::2]) / (2 * h)).reshape(len(steps), 3, 3).transpose(0, 2, 1)
-    nominal_iv = gyro_reference.Interval(iv.p[:1], iv.omega_rad_per_s[:1], iv.phi_tt[:1],
-                                         iv.phi_tb[:1])
+    nominal_iv = gyro_reference.Interval(
+        iv.p[:1], iv.omega_rad_per_s[:1], iv.phi_tt[:1], iv.phi_tb[:1]
+    )
     sums = cov._step_sums(nominal_iv, G, config.level1_s)
     np.testing.assert_allclose(numeric[0], sums.M_first[0], atol=1e-6)
     np.testing.assert_allclose(numeric[-1], sums.M_last[0], atol=1e-6)
@@ -172,11 +231,16 @@ def test_the_filter_matrix_and_step_maps_are_the_simulation_derivatives():
     for j in range(3):
         rate[1 + 2 * j, :, j] += 1e-9 * config.level1_s / q
         rate[2 + 2 * j, :, j] -= 1e-9 * config.level1_s / q
-    iv = gyro_reference.propagate_interval(np.repeat(p_true[:, 0], 7, axis=0), np.zeros((7, 3)),
-                                           rate, G, q, config.level1_s)
+    iv = gyro_reference.propagate_interval(
+        np.repeat(p_true[:, 0], 7, axis=0), np.zeros((7, 3)), rate, G, q, config.level1_s
+    )
     e = sim._rotation_error(np.repeat(p_true[:, n], 7, axis=0), iv.p[:, -1])
-    np.testing.assert_allclose(((e[1::2] - e[2::2]) / 2e-9).T, iv.phi_tb[0] @ G,
-                               rtol=1e-6, atol=1e-6 * config.update_interval_s)
+    np.testing.assert_allclose(
+        ((e[1::2] - e[2::2]) / 2e-9).T,
+        iv.phi_tb[0] @ G,
+        rtol=1e-6,
+        atol=1e-6 * config.update_interval_s,
+    )
 
 
 # --------------------------------------------------------------------------- Monte Carlo
@@ -192,12 +256,18 @@ def _check_against_monte_carlo(plan, a, n_runs: int, seed: int):
     sqrt(trace P) (1 %) and the star schedule."""
     res = sim.simulate_batch(plan.config, plan.env, np.random.SeedSequence(seed).spawn(n_runs))
     assert not any(res.failure)
-    check = cov.check_monte_carlo(a, res.updates,
-                                  convergence_updates=plan.metrics.convergence_updates)
+    check = cov.check_monte_carlo(
+        a, res.updates, convergence_updates=plan.metrics.convergence_updates
+    )
     assert check.runs == n_runs
-    assert check.passed, (np.round(np.c_[check.deviation_post, check.rel_se_post,
-                                         check.deviation_pre, check.rel_se_pre], 3),
-                          check.nees_mean, check.expected_nees, check.nees_se)
+    assert check.passed, (
+        np.round(
+            np.c_[check.deviation_post, check.rel_se_post, check.deviation_pre, check.rel_se_pre], 3
+        ),
+        check.nees_mean,
+        check.expected_nees,
+        check.nees_se,
+    )
     assert np.max(np.abs(check.deviation_post[3:])) < 0.1
     sqrt_trace = np.linalg.norm(res.updates["sigma_rad"], axis=-1).mean(axis=0)
     np.testing.assert_allclose(a.filter_rss_rad, sqrt_trace, rtol=0.01)
@@ -235,8 +305,9 @@ def test_table_3_7_cases_agree_with_a_monte_carlo(case):
 def _dare(arw, rrw, sigma, T):
     """Steady state of the single-axis filter by the discrete algebraic Riccati equation."""
     Phi = np.array([[1.0, T], [0.0, 1.0]])
-    Q = np.array([[arw**2 * T + rrw**2 * T**3 / 3, rrw**2 * T**2 / 2],
-                  [rrw**2 * T**2 / 2, rrw**2 * T]])
+    Q = np.array(
+        [[arw**2 * T + rrw**2 * T**3 / 3, rrw**2 * T**2 / 2], [rrw**2 * T**2 / 2, rrw**2 * T]]
+    )
     H = np.array([[1.0, 0.0]])
     R = np.array([[sigma**2]])
     pre = solve_discrete_are(Phi.T, H.T, Q, R)
@@ -244,18 +315,28 @@ def _dare(arw, rrw, sigma, T):
     return pre, post
 
 
-@pytest.mark.parametrize("arw, rrw, sigma, T", [
-    (np.sqrt(6e-12 / 300), np.sqrt(1e-16 / 300), 1 * RAD_PER_ARCSEC, 300.0),   # PADS tuning
-    (1e-7, 1e-10, 1e-5, 10.0),
-    (1e-5, 1e-8, 1e-6, 1.0),            # gyro-noise dominated
-    (1e-9, 1e-12, 1e-4, 60.0),          # sensor dominated
-])
+@pytest.mark.parametrize(
+    "arw, rrw, sigma, T",
+    [
+        (np.sqrt(6e-12 / 300), np.sqrt(1e-16 / 300), 1 * RAD_PER_ARCSEC, 300.0),  # PADS tuning
+        (1e-7, 1e-10, 1e-5, 10.0),
+        (1e-5, 1e-8, 1e-6, 1.0),  # gyro-noise dominated
+        (1e-9, 1e-12, 1e-4, 60.0),  # sensor dominated
+    ],
+)
 def test_farrenkopf_closed_form_is_the_riccati_steady_state(arw, rrw, sigma, T):
     pre, post = _dare(arw, rrw, sigma, T)
     f = cov.farrenkopf_steady_state(arw, rrw, sigma, T)
-    np.testing.assert_allclose([f.attitude_pre_rad**2, f.attitude_post_rad**2,
-                                f.bias_pre_rad_per_s**2, f.bias_post_rad_per_s**2],
-                               [pre[0, 0], post[0, 0], pre[1, 1], post[1, 1]], rtol=1e-6)
+    np.testing.assert_allclose(
+        [
+            f.attitude_pre_rad**2,
+            f.attitude_post_rad**2,
+            f.bias_pre_rad_per_s**2,
+            f.bias_post_rad_per_s**2,
+        ],
+        [pre[0, 0], post[0, 0], pre[1, 1], post[1, 1]],
+        rtol=1e-6,
+    )
 
 
 def test_farrenkopf_is_the_single_axis_limit_of_the_analysis():
@@ -269,21 +350,39 @@ def test_farrenkopf_is_the_single_axis_limit_of_the_analysis():
     config = matched(sim.SimulationConfig(duration_s=6 * 3600, limit_cycle_rate_rad_per_s=0.0))
     T = config.update_interval_s
     arw, rrw = config.gyro.arw_rad_per_sqrt_s, np.sqrt(1e-16 / T)
-    config = replace(config, gyro=replace(config.gyro, rrw_rad_per_s_per_sqrt_s=rrw),
-                     filter=replace(config.filter, r_geometric=False, q_bias_rad2_per_s2=rrw**2 * T,
-                                    q_attitude_rad2=arw**2 * T + rrw**2 * T**3 / 3))
+    config = replace(
+        config,
+        gyro=replace(config.gyro, rrw_rad_per_s_per_sqrt_s=rrw),
+        filter=replace(
+            config.filter,
+            r_geometric=False,
+            q_bias_rad2_per_s2=rrw**2 * T,
+            q_attitude_rad2=arw**2 * T + rrw**2 * T**3 / 3,
+        ),
+    )
     env = geo_environment(config)
-    env = replace(env, star_eci=np.array([[0.0, 0.0, 1.0]]), star_magnitude=np.array([2.0]),
-                  usable=np.ones((config.n_updates, 1), bool),
-                  velocity_m_per_s=np.zeros_like(env.velocity_m_per_s))
+    env = replace(
+        env,
+        star_eci=np.array([[0.0, 0.0, 1.0]]),
+        star_magnitude=np.array([2.0]),
+        usable=np.ones((config.n_updates, 1), bool),
+        velocity_m_per_s=np.zeros_like(env.velocity_m_per_s),
+    )
     a = cov.analyse(config, env)
     assert a.failure is None and (a.star == 0).all()
     f = cov.farrenkopf_steady_state(arw, rrw, config.filter.r_rad, T)
     for axis in (0, 2):
         np.testing.assert_allclose(
-            np.sqrt([a.true_cov_post_rad2[-1, axis, axis], a.true_cov_pre_rad2[-1, axis, axis],
-                     a.true_bias_cov_post_rad2_per_s2[-1, axis, axis]]),
-            [f.attitude_post_rad, f.attitude_pre_rad, f.bias_post_rad_per_s], rtol=0.01)
+            np.sqrt(
+                [
+                    a.true_cov_post_rad2[-1, axis, axis],
+                    a.true_cov_pre_rad2[-1, axis, axis],
+                    a.true_bias_cov_post_rad2_per_s2[-1, axis, axis],
+                ]
+            ),
+            [f.attitude_post_rad, f.attitude_pre_rad, f.bias_post_rad_per_s],
+            rtol=0.01,
+        )
 
 
 # --------------------------------------------------------------------------- edges
@@ -294,8 +393,9 @@ def test_a_filter_that_loses_positive_definiteness_is_reported():
     at the first update: the analysis says when and why instead of raising, and the rest
     is NaN."""
     config = sim.SimulationConfig(duration_s=1800)
-    config = replace(config, filter=replace(config.filter, joseph=False, p0_attitude_rad=0.5,
-                                            r_rad=1e-12))
+    config = replace(
+        config, filter=replace(config.filter, joseph=False, p0_attitude_rad=0.5, r_rad=1e-12)
+    )
     a = cov.analyse(config, geo_environment(config))
     assert a.failed_at_s == 300.0 and "not positive definite" in a.failure
     assert np.isnan(a.true_rss_rad).all() and np.isnan(a.contributions_post_rad2).all()
@@ -309,7 +409,8 @@ def test_steady_state_is_the_rms_over_the_final_window():
     inside = t >= t[-1] - 3600
     assert inside.sum() == 13
     assert cov.steady_state_rss_rad(values, t, 3600) == pytest.approx(
-        np.sqrt(np.mean(values[inside] ** 2)))
+        np.sqrt(np.mean(values[inside] ** 2))
+    )
     assert cov.steady_state_rss_rad(values, t, 0) == pytest.approx(values[-1])
 
 
@@ -348,14 +449,17 @@ def test_an_estimated_tracker_bias_with_matched_models_gives_the_filter_covarian
     plan = study_plan("geo_baseline", "1 h")
     config = matched(plan.config)
     config = replace(config, tracker=replace(config.tracker, sensor_bias_rad=1.4 * RAD_PER_ARCSEC))
-    config = _with_states(config, estimate=("tracker_bias",),
-                          state_p0=(("tracker_bias", 1.4 * RAD_PER_ARCSEC),))
+    config = _with_states(
+        config, estimate=("tracker_bias",), state_p0=(("tracker_bias", 1.4 * RAD_PER_ARCSEC),)
+    )
     a = cov.analyse(config, plan.env)
     assert a.failure is None and a.filter_cov_post.shape[1:] == (8, 8)
     assert [e[0] for e in a.filter_states] == ["sensor_bias"] * 2
-    for true, filt in ((a.true_cov_pre_rad2, a.filter_cov_pre[:, :3, :3]),
-                       (a.true_cov_post_rad2, a.filter_cov_post[:, :3, :3]),
-                       (a.true_bias_cov_post_rad2_per_s2, a.filter_cov_post[:, 3:6, 3:6])):
+    for true, filt in (
+        (a.true_cov_pre_rad2, a.filter_cov_pre[:, :3, :3]),
+        (a.true_cov_post_rad2, a.filter_cov_post[:, :3, :3]),
+        (a.true_bias_cov_post_rad2_per_s2, a.filter_cov_post[:, 3:6, 3:6]),
+    ):
         scale = np.linalg.norm(filt, axis=(-2, -1), keepdims=True)
         assert np.max(np.abs(true - filt) / scale) < 1e-9
     np.testing.assert_allclose(a.expected_nees, 3.0, rtol=1e-8)
@@ -365,28 +469,39 @@ def test_an_estimated_tracker_bias_with_matched_models_gives_the_filter_covarian
 
 def test_contributions_still_add_up_with_estimated_and_considered_states():
     config = everything_on(sim.SimulationConfig(duration_s=3600))
-    config = _with_states(config, estimate=("tracker_bias", "tracker_misalignment",
-                                            "gyro_scale_factor", "gyro_misalignment"),
-                          consider=("inductosyn_1x", "runout"),
-                          state_p0=(("tracker_bias", 2 * RAD_PER_ARCSEC),
-                                    ("tracker_misalignment", 5 * RAD_PER_ARCSEC),
-                                    ("gyro_scale_factor", 1e-3),
-                                    ("gyro_misalignment", 100 * RAD_PER_ARCSEC)),
-                          state_q=(("tracker_bias", 0.1 * RAD_PER_ARCSEC / 60),))
+    config = _with_states(
+        config,
+        estimate=("tracker_bias", "tracker_misalignment", "gyro_scale_factor", "gyro_misalignment"),
+        consider=("inductosyn_1x", "runout"),
+        state_p0=(
+            ("tracker_bias", 2 * RAD_PER_ARCSEC),
+            ("tracker_misalignment", 5 * RAD_PER_ARCSEC),
+            ("gyro_scale_factor", 1e-3),
+            ("gyro_misalignment", 100 * RAD_PER_ARCSEC),
+        ),
+        state_q=(("tracker_bias", 0.1 * RAD_PER_ARCSEC / 60),),
+    )
     a = cov.analyse(config, geo_environment(config))
     assert a.failure is None and a.filter_cov_post.shape[1:] == (6 + 5 + 4 + 8 + 8,) * 2
-    for contributions, total in ((a.contributions_pre_rad2, a.true_cov_pre_rad2),
-                                 (a.contributions_post_rad2, a.true_cov_post_rad2)):
-        np.testing.assert_allclose(contributions.sum(axis=0), np.diagonal(total, 0, -2, -1),
-                                   rtol=1e-10, atol=0)
-    np.testing.assert_allclose(a.expected_nees_contributions.sum(axis=0), a.expected_nees,
-                               rtol=1e-10)
+    for contributions, total in (
+        (a.contributions_pre_rad2, a.true_cov_pre_rad2),
+        (a.contributions_post_rad2, a.true_cov_post_rad2),
+    ):
+        np.testing.assert_allclose(
+            contributions.sum(axis=0), np.diagonal(total, 0, -2, -1), rtol=1e-10, atol=0
+        )
+    np.testing.assert_allclose(
+        a.expected_nees_contributions.sum(axis=0), a.expected_nees, rtol=1e-10
+    )
 
 
-@pytest.mark.parametrize("kw", [
-    {"estimate": ("tracker_bias",), "state_p0": (("tracker_bias", 1.4 * RAD_PER_ARCSEC),)},
-    {"consider": ("sensor_bias", "inductosyn_1x")},
-])
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {"estimate": ("tracker_bias",), "state_p0": (("tracker_bias", 1.4 * RAD_PER_ARCSEC),)},
+        {"consider": ("sensor_bias", "inductosyn_1x")},
+    ],
+)
 def test_extra_states_agree_with_a_monte_carlo(kw):
     """The report's set-up with the SSU bias estimated, or it and the 1-speed harmonic
     considered: the analysis follows the Monte Carlo of the same filter (150 runs), and its
@@ -402,8 +517,9 @@ def test_gyro_calibration_states_agree_with_a_monte_carlo():
     Psi columns (filter_states.gyro_psi along the estimate) and the analysis' (central
     differences of the gyro chain) give the same filter, and the Monte Carlo agrees."""
     plan = study_plan("table_3_7/scale_factor_1000", "1 h")
-    plan.config = _with_states(plan.config, estimate=("gyro_scale_factor",),
-                               state_p0=(("gyro_scale_factor", 1e-3),))
+    plan.config = _with_states(
+        plan.config, estimate=("gyro_scale_factor",), state_p0=(("gyro_scale_factor", 1e-3),)
+    )
     a = cov.analyse(plan.config, plan.env)
     assert a.filter_cov_post.shape[1:] == (9, 9)
     _check_against_monte_carlo(plan, a, 150, seed=4)

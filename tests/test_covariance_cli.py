@@ -23,8 +23,15 @@ def baseline_json(tmp_path_factory):
 
 def test_json_contract(baseline_json):
     doc, _ = baseline_json
-    for key in ("run_id", "study", "times_s", "true_rss_arcsec", "filter_rss_arcsec",
-                "steady_state", "contributions"):
+    for key in (
+        "run_id",
+        "study",
+        "times_s",
+        "true_rss_arcsec",
+        "filter_rss_arcsec",
+        "steady_state",
+        "contributions",
+    ):
         assert key in doc
     n = len(doc["times_s"])
     assert n == 24 and len(doc["true_rss_arcsec"]) == n and len(doc["filter_rss_arcsec"]) == n
@@ -66,18 +73,31 @@ def test_saved_as_a_covariance_run_with_its_tables(baseline_json, tmp_path):
     assert manifest["kind"] == "covariance"
     assert json.loads((folder / "study.json").read_text())["schema"] == "pads-covariance/1"
     assert {"updates.parquet", "contributions.parquet"} <= {p.name for p in folder.iterdir()}
-    proc = run_process("query", "--db", str(db), "--format", "json",
-                       "SELECT count(DISTINCT source) AS n FROM covariance_contributions")
+    proc = run_process(
+        "query",
+        "--db",
+        str(db),
+        "--format",
+        "json",
+        "SELECT count(DISTINCT source) AS n FROM covariance_contributions",
+    )
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["rows"] == [[len(doc["contributions"])]]
     proc = run_process("plot", doc["run_id"], "--db", str(db), "--out", str(tmp_path / "p"))
     assert proc.returncode == 0, proc.stderr
-    assert (tmp_path / "p" / "covariance.png").stat().st_size > 10_000     # drawn on demand
+    assert (tmp_path / "p" / "covariance.png").stat().st_size > 10_000  # drawn on demand
 
 
 def test_a_covariance_study_file_on_a_simulation_base(tmp_path):
-    proc = run_process("covariance", "studies/covariance/geo_baseline.yaml", "--no-save",
-                       "--set", "run.duration=30 min", "--format", "json")
+    proc = run_process(
+        "covariance",
+        "studies/covariance/geo_baseline.yaml",
+        "--no-save",
+        "--set",
+        "run.duration=30 min",
+        "--format",
+        "json",
+    )
     assert proc.returncode == 0, proc.stderr
     assert len(json.loads(proc.stdout)["times_s"]) == 6
     proc = run_process("simulate", "studies/covariance/geo_baseline.yaml", "--no-save")
@@ -87,8 +107,9 @@ def test_a_covariance_study_file_on_a_simulation_base(tmp_path):
 def test_check_mc_agrees_for_the_baseline(tmp_path):
     """--check-mc: a 100-run Monte Carlo of the same study beside the analysis, saved with
     the run (its per-update RMS in the updates table)."""
-    proc = run_process("covariance", "--check-mc", "100", "--format", "json", "--db",
-                       str(tmp_path / "db"))
+    proc = run_process(
+        "covariance", "--check-mc", "100", "--format", "json", "--db", str(tmp_path / "db")
+    )
     assert proc.returncode == 0, proc.stderr
     mc = json.loads(proc.stdout)["check_mc"]
     assert mc["runs"] == 100 and mc["agrees"] is True
@@ -98,21 +119,26 @@ def test_check_mc_agrees_for_the_baseline(tmp_path):
 
 
 def test_overrides_are_named_in_the_header():
-    proc = run_process("covariance", "--no-save", "--set", "tracker.sensor_bias=0 arcsec",
-                       "--duration", "30 min")
+    proc = run_process(
+        "covariance", "--no-save", "--set", "tracker.sensor_bias=0 arcsec", "--duration", "30 min"
+    )
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.splitlines()[0].endswith(
-        "linear covariance analysis  [with run.duration=30 min tracker.sensor_bias=0 arcsec]")
+        "linear covariance analysis  [with run.duration=30 min tracker.sensor_bias=0 arcsec]"
+    )
 
 
-@pytest.mark.parametrize("args, message", [
-    (["--check-mc", "1"], "check_mc: expected 0 (none) or 2 to 100,000 runs"),
-    (["--check-mc", "100000000"], "check_mc: expected 0 (none) or 2 to 100,000 runs"),
-    (["--set", "filter.nonsense=1"], "filter.nonsense"),
-    (["--set", "tracker.sensor_bias=3 deg/hr"], "tracker.sensor_bias"),
-    (["nothere.yaml"], "nothere.yaml"),
-    (["studies/budget/pads_baseline.yaml"], "pads-budget/1"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--check-mc", "1"], "check_mc: expected 0 (none) or 2 to 100,000 runs"),
+        (["--check-mc", "100000000"], "check_mc: expected 0 (none) or 2 to 100,000 runs"),
+        (["--set", "filter.nonsense=1"], "filter.nonsense"),
+        (["--set", "tracker.sensor_bias=3 deg/hr"], "tracker.sensor_bias"),
+        (["nothere.yaml"], "nothere.yaml"),
+        (["studies/budget/pads_baseline.yaml"], "pads-budget/1"),
+    ],
+)
 def test_bad_input_is_one_line_exit_2_and_nothing_written(tmp_path, args, message):
     db = tmp_path / "db"
     proc = run_process("covariance", *args, "--db", str(db))
@@ -128,18 +154,21 @@ def test_compare_a_budget_with_a_covariance_run(baseline_json):
     steady state per axis."""
     doc, db = baseline_json
     assert run_process("budget", "--db", str(db)).returncode == 0
-    runs = json.loads(run_process("runs", "list", "--db", str(db), "--kind", "budget",
-                                  "--format", "json").stdout)["runs"]
-    proc = run_process("compare", runs[0]["run_id"], doc["run_id"], "--db", str(db),
-                       "--format", "json")
+    runs = json.loads(
+        run_process("runs", "list", "--db", str(db), "--kind", "budget", "--format", "json").stdout
+    )["runs"]
+    proc = run_process(
+        "compare", runs[0]["run_id"], doc["run_id"], "--db", str(db), "--format", "json"
+    )
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout)["budget_against_covariance"]
     row = {r["id"]: r for r in out["rows"]}
     assert row["gra"]["through_filter_arcsec"] < 0.3 * row["gra"]["budget_sigma_arcsec"]
     assert row["ssu_nea"]["through_filter_arcsec"] > row["ssu_nea"]["budget_sigma_arcsec"]
-    assert row["computation"]["through_filter_arcsec"] is None          # not modelled
+    assert row["computation"]["through_filter_arcsec"] is None  # not modelled
     assert out["total"]["through_filter_arcsec"] == pytest.approx(
-        doc["steady_state"]["true_rss_arcsec"] / math.sqrt(3), rel=1e-9)
+        doc["steady_state"]["true_rss_arcsec"] / math.sqrt(3), rel=1e-9
+    )
     text = run_process("compare", runs[0]["run_id"], doc["run_id"], "--db", str(db))
     assert text.returncode == 0 and "through the filter" in text.stdout
 
@@ -148,12 +177,24 @@ def test_a_covariance_that_loses_positive_definiteness_is_a_failed_run(tmp_path)
     """The report's simple update with a huge P0 and a tiny R goes indefinite at the first
     update: the time and reason are printed, the run is saved as their record, exit 1."""
     db = tmp_path / "db"
-    proc = run_process("covariance", "--set", "filter.joseph=false", "--set",
-                       "filter.p0_attitude=0.5 rad", "--set", "filter.r=1e-12 rad",
-                       "--duration", "30 min", "--db", str(db))
+    proc = run_process(
+        "covariance",
+        "--set",
+        "filter.joseph=false",
+        "--set",
+        "filter.p0_attitude=0.5 rad",
+        "--set",
+        "filter.r=1e-12 rad",
+        "--duration",
+        "30 min",
+        "--db",
+        str(db),
+    )
     assert proc.returncode == 1 and "Traceback" not in proc.stderr, proc.stderr
-    assert "FAILED: the covariance analysis stopped at 5.0 min: filter covariance not " \
-           "positive definite" in proc.stdout
+    assert (
+        "FAILED: the covariance analysis stopped at 5.0 min: filter covariance not "
+        "positive definite" in proc.stdout
+    )
     (run,) = (db / "runs").iterdir()
     result = json.loads((run / "result.json").read_text())
     assert result["failed_at_s"] == 300.0 and "positive definite" in result["failure"]

@@ -18,21 +18,29 @@ NUMBER = r"\d+(?:\.\d+)*"
 SECTION = re.compile(rf"report-reading\.md(?: Secs?\.)? ({NUMBER})((?:(?:,| and| to) {NUMBER})*)")
 ANCHOR = re.compile(r"report-reading\.md#([\w-]+)")
 ENTRY = re.compile(r"report-reading\.md (D\d+)\b")
-OUTSIDE = [re.compile(r"[\w-]+-spec\.md"),                 # the notes' file names
-           re.compile(r"\bshared/(?:spec|seeds|design)\b")]  # the folder they live in
+OUTSIDE = [
+    re.compile(r"[\w-]+-spec\.md"),  # the notes' file names
+    re.compile(r"\bshared/(?:spec|seeds|design)\b"),
+]  # the folder they live in
 
 
 def repository_files() -> list[Path]:
     """Tracked and new (not ignored) files; a walk when git is not there."""
     try:
-        out = subprocess.run(["git", "ls-files", "-z", "--cached", "--others",
-                              "--exclude-standard"], cwd=ROOT, capture_output=True,
-                             check=True).stdout
+        out = subprocess.run(
+            ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
+            cwd=ROOT,
+            capture_output=True,
+            check=True,
+        ).stdout
         names = {n for n in out.decode().split("\0") if n}
         return sorted(ROOT / n for n in names if (ROOT / n).is_file())
     except (OSError, subprocess.CalledProcessError):
-        return sorted(p for p in ROOT.rglob("*")
-                      if p.is_file() and not SKIP_DIRS & set(p.relative_to(ROOT).parts))
+        return sorted(
+            p
+            for p in ROOT.rglob("*")
+            if p.is_file() and not SKIP_DIRS & set(p.relative_to(ROOT).parts)
+        )
 
 
 def texts() -> dict[Path, str]:
@@ -41,7 +49,7 @@ def texts() -> dict[Path, str]:
         try:
             found[path] = path.read_text(encoding="utf-8")
         except (UnicodeDecodeError, OSError):
-            continue                                          # binary (Parquet, PNG, ...)
+            continue  # binary (Parquet, PNG, ...)
     return found
 
 
@@ -93,8 +101,11 @@ def test_the_repository_cites_the_document():
 
 @pytest.mark.parametrize("pattern", OUTSIDE, ids=["spec-notes", "shared-folder"])
 def test_no_file_names_the_notes_kept_outside(pattern):
-    hits = [f"{p.relative_to(ROOT)}:{text.count(chr(10), 0, m.start()) + 1}: {m.group(0)}"
-            for p, text in TEXTS.items() for m in pattern.finditer(text)]
+    hits = [
+        f"{p.relative_to(ROOT)}:{text.count(chr(10), 0, m.start()) + 1}: {m.group(0)}"
+        for p, text in TEXTS.items()
+        for m in pattern.finditer(text)
+    ]
     assert not hits, "cite docs/report-reading.md instead:\n" + "\n".join(hits)
 
 

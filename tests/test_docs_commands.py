@@ -20,7 +20,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 SMALL_SIMULATION = ["--set", "run.runs=2", "--set", "run.duration=20 min"]
-SKIP = {   # a fragment of the command -> why it cannot run in a test
+SKIP = {  # a fragment of the command -> why it cannot run in a test
     "--scheduler tcp://": "needs a Dask scheduler at that address",
     "--update-baselines": "rewrites the accepted baselines in the checkout",
     "dask scheduler": "starts a Dask cluster by hand",
@@ -50,8 +50,9 @@ def _commands_in(text: str, origin: str) -> list[dict]:
         while shown_output and i < len(lines) and not lines[i].startswith("$ "):
             output.append(lines[i])
             i += 1
-        out.append({"command": command, "output": [o for o in output if o.strip()],
-                    "origin": origin})
+        out.append(
+            {"command": command, "output": [o for o in output if o.strip()], "origin": origin}
+        )
     return out
 
 
@@ -95,9 +96,13 @@ def help_examples() -> list[dict]:
     from click.testing import CliRunner
 
     from pads_cli.main import cli, commands
+
     found = []
-    names = [[n] for n in commands()] + [["runs", s] for s in ("list", "show", "rm", "gc")] \
+    names = (
+        [[n] for n in commands()]
+        + [["runs", s] for s in ("list", "show", "rm", "gc")]
         + [["studies", s] for s in ("list", "show", "copy")]
+    )
     for name in names:
         text = CliRunner().invoke(cli, [*name, "--help"]).output
         examples = text.split("Examples:", 1)[1] if "Examples:" in text else ""
@@ -127,6 +132,7 @@ def _pads(args: list[str], input: str | None = None):
     from click.testing import CliRunner
 
     from pads_cli.main import cli
+
     return CliRunner().invoke(cli, args, input=input, prog_name="pads")
 
 
@@ -139,8 +145,12 @@ def scratch(tmp_path_factory):
     patch = pytest.MonkeyPatch()
     patch.chdir(folder)
     patch.setenv("PADS_DB", str(folder / "db"))
-    for args in (["budget"], ["budget", "--set", "update_interval=10 min"],
-                 ["simulate", *SMALL_SIMULATION], ["simulate", *SMALL_SIMULATION, "--seed", "2"]):
+    for args in (
+        ["budget"],
+        ["budget", "--set", "update_interval=10 min"],
+        ["simulate", *SMALL_SIMULATION],
+        ["simulate", *SMALL_SIMULATION, "--seed", "2"],
+    ):
         assert _pads(args).exit_code == 0
     runs = json.loads(_pads(["runs", "list", "--format", "json"]).stdout)["runs"]
     by_kind: dict[str, list[str]] = {}
@@ -156,13 +166,13 @@ def _substitute(tokens: list[str], by_kind: dict) -> list[str]:
     kind = next((k for t in tokens for k in by_kind if f"-{k}" in t), None)
     if kind is None:
         kind = "simulation" if "table_3_7" in " ".join(tokens) else "budget"
-    ids = iter(by_kind[kind] * 3)   # a compare of RUN_A RUN_B gets two different runs
+    ids = iter(by_kind[kind] * 3)  # a compare of RUN_A RUN_B gets two different runs
     return [next(ids) if RUN_ID.match(t) else t for t in tokens]
 
 
 def _normal(line: str) -> str:
     line = re.sub(r"\d{8}T\d{6}-[a-z]+(-[a-z]+)*-[0-9a-f]{8}", "<run>", line)
-    line = re.sub(r"[-+]?\d(\.\d+)?e-(1[2-9]|[2-9]\d)\b", "0", line)   # rounding noise
+    line = re.sub(r"[-+]?\d(\.\d+)?e-(1[2-9]|[2-9]\d)\b", "0", line)  # rounding noise
     line = re.sub(r"\S*/studies/", "studies/", line)
     return " ".join(line.split())
 
@@ -176,25 +186,25 @@ def test_documented_command(example, scratch):
             pytest.skip(f"{why}: {command}")
     tokens = shlex.split(command, comments=True)
     pipe = tokens.index("|") if "|" in tokens else None
-    tokens, after = (tokens[:pipe], tokens[pipe + 1:]) if pipe is not None else (tokens, [])
+    tokens, after = (tokens[:pipe], tokens[pipe + 1 :]) if pipe is not None else (tokens, [])
     assert tokens[0] == "pads"
     answer = None
-    if tokens[1:3] == ["runs", "rm"]:               # removes runs made for it, after a 'y'
+    if tokens[1:3] == ["runs", "rm"]:  # removes runs made for it, after a 'y'
         made = [t for t in tokens if RUN_ID.match(t)]
         for _ in made:
             assert _pads(["budget"]).exit_code == 0
         newest = json.loads(_pads(["runs", "list", "--format", "json"]).stdout)["runs"]
-        by_kind = {**by_kind, "budget": [r["run_id"] for r in newest[:len(made)]]}
+        by_kind = {**by_kind, "budget": [r["run_id"] for r in newest[: len(made)]]}
         answer = "y\n"
     tokens = _substitute(tokens[1:], by_kind)
     if tokens[0] == "simulate":
-        tokens += SMALL_SIMULATION                 # small sizes: 2 runs of 20 minutes
+        tokens += SMALL_SIMULATION  # small sizes: 2 runs of 20 minutes
     comment = command.split("#", 1)[1] if "#" in command else ""
     shown_error = any(o.startswith("pads: error:") for o in example["output"])
     expect_error = shown_error or "infeasible" in comment or "error" in comment
     result = _pads(tokens, input=answer)
     if result.exception is not None and not isinstance(result.exception, SystemExit):
-        raise result.exception                      # a traceback is a defect
+        raise result.exception  # a traceback is a defect
     if expect_error:
         assert result.exit_code == 2, (result.exit_code, result.stdout[-500:], result.stderr)
         if shown_error:
@@ -203,19 +213,23 @@ def test_documented_command(example, scratch):
         return
     assert result.exit_code == 0, (result.stdout[-500:], result.stderr[-1000:])
     if after[:1] == ["jq"]:
-        json.loads(result.stdout)                   # one JSON object for the pipe
-    if tokens[0] not in STATEFUL:                   # deterministic: the quoted lines appear
+        json.loads(result.stdout)  # one JSON object for the pipe
+    if tokens[0] not in STATEFUL:  # deterministic: the quoted lines appear
         printed = [_normal(ln) for ln in (result.stdout + result.stderr).splitlines()]
         for quoted in example["output"]:
             if not quoted.strip().startswith("..."):
-                assert _normal(quoted) in printed, \
+                assert _normal(quoted) in printed, (
                     f"{example['origin']} quotes a line the command no longer prints"
+                )
 
 
 def test_fences_pair_in_order():
     text = "```yaml\na: 1\n```\n\n```\npads budget\n```\n```console\n$ pads simulate\n```\n"
-    assert code_blocks(text) == [("yaml", "a: 1\n"), ("", "pads budget\n"),
-                                 ("console", "$ pads simulate\n")]
+    assert code_blocks(text) == [
+        ("yaml", "a: 1\n"),
+        ("", "pads budget\n"),
+        ("console", "$ pads simulate\n"),
+    ]
 
 
 def test_the_examples_were_found():

@@ -22,7 +22,7 @@ def python_blocks(path: Path) -> list[str]:
 def test_the_python_in_the_docs_runs(doc, tmp_path, monkeypatch):
     blocks = python_blocks(doc)
     assert blocks, f"{doc.name} has no Python example"
-    monkeypatch.chdir(tmp_path)                     # no database lands in the checkout
+    monkeypatch.chdir(tmp_path)  # no database lands in the checkout
     namespace: dict = {}
     for block in blocks:
         exec(compile(block, f"{doc.name} example", "exec"), namespace)
@@ -33,12 +33,17 @@ def test_the_python_in_the_docs_runs(doc, tmp_path, monkeypatch):
 
 def test_the_tour_runs_from_any_folder(tmp_path):
     out = tmp_path / "figures"
-    proc = subprocess.run([sys.executable, str(ROOT / "examples" / "tour.py"), str(out)],
-                          cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "examples" / "tour.py"), str(out)],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert proc.returncode == 0, proc.stderr
     assert "budget total 2.269 arcsec at 5 min, 3.121 at 10 min" in proc.stdout
     assert "gra rises above its allocation at 8.07 min" in proc.stdout
     assert "LEO availability: mean" in proc.stdout and "simulation: steady-state" in proc.stdout
     for name in ("budget_sweep.png", "availability_leo.png", "figure_3_2.png"):
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert not (tmp_path / "pads-results").exists()          # the tour saves nothing
+    assert not (tmp_path / "pads-results").exists()  # the tour saves nothing

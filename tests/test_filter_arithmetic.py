@@ -52,7 +52,7 @@ def test_fixed_words_hold_multiples_of_their_lsb_and_saturate():
     words = stored[0] / lsb
     assert np.array_equal(words, np.round(words))
     assert np.all(np.abs(stored[0] - P[0]) <= lsb / 2 * (1 + 1e-12))
-    big = a.correction(np.array([[1.0] * 6]))             # far beyond every full scale
+    big = a.correction(np.array([[1.0] * 6]))  # far beyond every full scale
     assert np.allclose(big[0], s * (1 - 2.0**-15))
     t = arith("fixed", 16, "truncate").covariance(P)
     assert np.all(t[0] <= P[0]) and np.all(P[0] - t[0] < lsb)
@@ -70,7 +70,7 @@ def test_32_bit_fixed_and_float32_keep_the_covariance_16_bit_does_not():
     report's reason for double precision): the attitude variance rounds to nothing."""
     exact = run_filter(None)
     sigma = np.sqrt(np.diagonal(exact, 0, -2, -1))
-    assert sigma[-1, 0] / RAD_PER_ARCSEC < 5                 # converged to arcseconds
+    assert sigma[-1, 0] / RAD_PER_ARCSEC < 5  # converged to arcseconds
     for kind, bits, tol in (("fixed", 32, 2e-3), ("float32", None, 2e-3)):
         P = run_filter(arith(kind, bits))
         s = np.sqrt(np.abs(np.diagonal(P, 0, -2, -1)))

@@ -29,15 +29,15 @@ def random_inputs(n: int, seed: int, largest_step_rad: float = 2e-3):
 def slow_inputs(n: int):
     """An earth-pointing-like motion: the orbit rate about -y and a slow wobble."""
     t = np.arange(n) * DT
-    omega = np.stack([1e-4 * np.sin(t / 100), -7.29e-5 + 1e-4 * np.cos(t / 70),
-                      8e-5 * np.sin(t / 50)], -1)
+    omega = np.stack(
+        [1e-4 * np.sin(t / 100), -7.29e-5 + 1e-4 * np.cos(t / 70), 8e-5 * np.sin(t / 50)], -1
+    )
     p0 = np.array([0.1, 0.2, 0.3, np.sqrt(1 - 0.14)])
     return p0, omega
 
 
 def error_arcsec(arith: Arithmetic, p0, omega) -> np.ndarray:
-    ref = ar.propagate(p0, omega, DT, Arithmetic("float64", 64, "round",
-                                                 arith.renormalize_every)).p
+    ref = ar.propagate(p0, omega, DT, Arithmetic("float64", 64, "round", arith.renormalize_every)).p
     return ar.rotation_error_rad(ar.propagate(p0, omega, DT, arith).p, ref) / RAD_PER_ARCSEC
 
 
@@ -56,18 +56,21 @@ def test_the_double_length_product_matches_python_integers(bits):
             v = a * b
             if s > 0:
                 v = v >> s if truncate else (v + (1 << (s - 1))) >> s
-            if not -2**63 <= v < 2**63:
-                continue                       # a shift too small for the operands
+            if not -(2**63) <= v < 2**63:
+                continue  # a shift too small for the operands
             expected = ((v + lim) % (1 << bits)) - lim
-            assert ar.fixed_multiply(np.int64(a), np.int64(b), s, truncate, bits) == expected, \
-                (a, b, s, truncate)
+            assert ar.fixed_multiply(np.int64(a), np.int64(b), s, truncate, bits) == expected, (
+                a,
+                b,
+                s,
+                truncate,
+            )
 
 
 @pytest.mark.parametrize("bits", [8, 16, 24, 32, 33, 48, 64])
 @pytest.mark.parametrize("rounding", ["round", "truncate"])
 @pytest.mark.parametrize("every", [0, 1, 7])
-def test_the_fixed_point_kernel_is_the_pure_python_reference_bit_for_bit(bits, rounding,
-                                                                         every):
+def test_the_fixed_point_kernel_is_the_pure_python_reference_bit_for_bit(bits, rounding, every):
     """300 steps of random rates: every word of p equal to the pure-Python recursion's."""
     p0, omega = random_inputs(300, seed=bits * 10 + every)
     arith = Arithmetic("fixed", bits, rounding, every)
@@ -85,6 +88,7 @@ def test_float64_is_the_simulations_level1_kernel():
     """Renormalised every cycle, the float64 recursion is gyro_reference's (its series of
     sin/cos below 1e-3 rad per step), to rounding."""
     from pads_models.flight import gyro_reference
+
     p0, omega = slow_inputs(5000)
     p_sim, _ = gyro_reference.propagate(p0[None], omega[None], DT)
     np.testing.assert_allclose(ar.propagate(p0, omega, DT, FLOAT64).p, p_sim[0], atol=1e-14)
@@ -103,12 +107,14 @@ def test_the_error_falls_as_2_to_the_minus_n():
     rounding errors of successive steps are correlated (docs/flight_software.md)."""
     p0, omega = slow_inputs(36_000)
     bits = np.array([24, 28, 32, 36, 40, 44])
-    trunc = np.array([error_arcsec(Arithmetic("fixed", int(b), "truncate", 1), p0, omega)[-1]
-                      for b in bits])
+    trunc = np.array(
+        [error_arcsec(Arithmetic("fixed", int(b), "truncate", 1), p0, omega)[-1] for b in bits]
+    )
     slope = np.polyfit(bits, np.log2(trunc), 1)[0]
     assert -1.15 < slope < -0.85, slope
-    rnd = np.array([error_arcsec(Arithmetic("fixed", int(b), "round", 1), p0, omega)[-1]
-                    for b in bits])
+    rnd = np.array(
+        [error_arcsec(Arithmetic("fixed", int(b), "round", 1), p0, omega)[-1] for b in bits]
+    )
     assert np.all(rnd < trunc)
     assert rnd[0] / rnd[4] > 2**12
 
@@ -123,9 +129,13 @@ def test_truncation_drifts_and_rounding_random_walks():
     n = 8000
     ratio_round, ratio_trunc = [], []
     for rounding, out in (("round", ratio_round), ("truncate", ratio_trunc)):
-        e = np.array([error_arcsec(Arithmetic("fixed", 32, rounding, 1),
-                                   *random_inputs(n, seed)) for seed in range(8)])
-        rms = np.sqrt(np.mean(e ** 2, axis=0))
+        e = np.array(
+            [
+                error_arcsec(Arithmetic("fixed", 32, rounding, 1), *random_inputs(n, seed))
+                for seed in range(8)
+            ]
+        )
+        rms = np.sqrt(np.mean(e**2, axis=0))
         out.append(rms[n] / rms[n // 4])
     assert 1.5 < ratio_round[0] < 2.7, ratio_round
     assert ratio_trunc[0] > 3.2, ratio_trunc
@@ -137,9 +147,13 @@ def test_renormalisation_bounds_the_norm_error():
     p0, omega = slow_inputs(36_000)
     for rounding in ("round", "truncate"):
         lsb = 2.0 ** -(24 - 2)
-        norm = {every: np.abs(np.sqrt(ar.propagate(
-            p0, omega, DT, Arithmetic("fixed", 24, rounding, every)).norm2) - 1).max()
-            for every in (1, 100, 0)}
+        norm = {
+            every: np.abs(
+                np.sqrt(ar.propagate(p0, omega, DT, Arithmetic("fixed", 24, rounding, every)).norm2)
+                - 1
+            ).max()
+            for every in (1, 100, 0)
+        }
         assert norm[1] < 8 * lsb
         assert norm[100] < 100 * 8 * lsb
         assert norm[0] > 100 * norm[1]
@@ -152,18 +166,21 @@ def test_a_two_hour_case_runs_in_compiled_code():
     Python loop (its time is a benchmark: benchmarks/RESULTS-flight-software.md)."""
     p0, omega = slow_inputs(36_000)
     p = ar.propagate(p0, omega, DT, Arithmetic("fixed", 32, "round", 1))
-    assert ar._fixed_kernel.signatures                  # a numba dispatcher that compiled
+    assert ar._fixed_kernel.signatures  # a numba dispatcher that compiled
     assert p.p.shape == (36_001, 4) and np.all(np.isfinite(p.p))
 
 
-@pytest.mark.parametrize("args, message", [
-    (("fixed", 4, "round", 1), "word_bits: expected a word length in bits from 8 to 64, got 4"),
-    (("fixed", 65, "round", 1), "from 8 to 64, got 65"),
-    (("fixed32", 32, "round", 1), "kind: unknown arithmetic 'fixed32'"),
-    (("fixed", 32, "nearest", 1), "rounding: unknown rounding 'nearest'"),
-    (("float32", 16, "round", 1), "float32 has 32-bit words"),
-    (("fixed", 32, "round", -1), "renormalize_every: expected 0 (never)"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (("fixed", 4, "round", 1), "word_bits: expected a word length in bits from 8 to 64, got 4"),
+        (("fixed", 65, "round", 1), "from 8 to 64, got 65"),
+        (("fixed32", 32, "round", 1), "kind: unknown arithmetic 'fixed32'"),
+        (("fixed", 32, "nearest", 1), "rounding: unknown rounding 'nearest'"),
+        (("float32", 16, "round", 1), "float32 has 32-bit words"),
+        (("fixed", 32, "round", -1), "renormalize_every: expected 0 (never)"),
+    ],
+)
 def test_bad_arithmetic_is_refused(args, message):
     with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)")):
         Arithmetic(*args)
@@ -180,11 +197,13 @@ def test_an_interval_of_the_simulation_recomputed_in_an_arithmetic():
     the simulation's own kernel to rounding, 32-bit fixed point to a fraction of an arcsec."""
     from pads_models.flight import gyro_reference
     from pads_models.hardware.gyro import PULSE_WEIGHT_RAD
+
     rng = np.random.default_rng(2)
     pulses = rng.integers(-40, 40, size=(3, 1500, 3)).astype(float)
     p0 = np.tile([0.0, 0.0, 0.0, 1.0], (3, 1))
-    interval = gyro_reference.propagate_interval(p0, np.zeros((3, 3)), pulses, np.eye(3),
-                                                 PULSE_WEIGHT_RAD, 0.2)
+    interval = gyro_reference.propagate_interval(
+        p0, np.zeros((3, 3)), pulses, np.eye(3), PULSE_WEIGHT_RAD, 0.2
+    )
     for kind, bits, tol_arcsec in (("float64", 64, 1e-9), ("fixed", 32, 0.2)):
         again = gyro_reference.in_arithmetic(interval, Arithmetic.of(kind, bits), 0.2)
         assert again.p.shape == interval.p.shape and again.phi_tt is interval.phi_tt

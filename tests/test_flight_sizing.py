@@ -77,8 +77,13 @@ def test_double_precision_multiplies_come_in_threes():
     filter) eight of nine M counts are multiples of 3 (a 32-bit product = three 16-bit ones)."""
     dp = [r for r in fs.REPORT_ROWS if r.module != "Star Tracker Module"]
     assert sum(r.multiplies % 3 == 0 for r in dp) == 8
-    products = {"gyro_processing": 12, "direction_cosine_matrix": 10, "transition_matrix": 64,
-                "covariance_update": 4 * 27 + 2 * 18, "state_update": 12}
+    products = {
+        "gyro_processing": 12,
+        "direction_cosine_matrix": 10,
+        "transition_matrix": 64,
+        "covariance_update": 4 * 27 + 2 * 18,
+        "state_update": 12,
+    }
     for r in dp:
         if r.function in products:
             assert r.multiplies == 3 * products[r.function]
@@ -100,19 +105,67 @@ def test_load_on_the_report_processor():
 # --------------------------------------------------------------------------- instrumentation
 
 _ACTIVE: list[Counter] = []
-_COMPARE = {np.greater, np.greater_equal, np.less, np.less_equal, np.equal, np.not_equal,
-            np.absolute, np.maximum, np.minimum, np.isfinite}
-_KIND = {np.add: "adds", np.subtract: "adds", np.negative: "adds",
-         np.multiply: "multiplies", np.square: "multiplies",
-         np.true_divide: "divides", np.reciprocal: "divides", np.sqrt: "square_roots",
-         np.sin: "sin", np.cos: "cos", np.arctan2: "arctangents", np.arctan: "arctangents",
-         **{u: "comparisons" for u in _COMPARE}}
-_LOGIC = {np.logical_and, np.logical_or, np.logical_not, np.bitwise_and, np.bitwise_or,
-          np.invert, np.positive}
-_PASS = {np.stack, np.concatenate, np.swapaxes, np.broadcast_to, np.where, np.diagonal,
-         np.take_along_axis, np.moveaxis, np.transpose, np.reshape, np.copy, np.zeros_like,
-         np.ones_like, np.empty_like, np.full_like, np.ascontiguousarray, np.broadcast_arrays,
-         np.expand_dims, np.squeeze, np.atleast_1d, np.shape, np.ndim, np.size}
+_COMPARE = {
+    np.greater,
+    np.greater_equal,
+    np.less,
+    np.less_equal,
+    np.equal,
+    np.not_equal,
+    np.absolute,
+    np.maximum,
+    np.minimum,
+    np.isfinite,
+}
+_KIND = {
+    np.add: "adds",
+    np.subtract: "adds",
+    np.negative: "adds",
+    np.multiply: "multiplies",
+    np.square: "multiplies",
+    np.true_divide: "divides",
+    np.reciprocal: "divides",
+    np.sqrt: "square_roots",
+    np.sin: "sin",
+    np.cos: "cos",
+    np.arctan2: "arctangents",
+    np.arctan: "arctangents",
+    **{u: "comparisons" for u in _COMPARE},
+}
+_LOGIC = {
+    np.logical_and,
+    np.logical_or,
+    np.logical_not,
+    np.bitwise_and,
+    np.bitwise_or,
+    np.invert,
+    np.positive,
+}
+_PASS = {
+    np.stack,
+    np.concatenate,
+    np.swapaxes,
+    np.broadcast_to,
+    np.where,
+    np.diagonal,
+    np.take_along_axis,
+    np.moveaxis,
+    np.transpose,
+    np.reshape,
+    np.copy,
+    np.zeros_like,
+    np.ones_like,
+    np.empty_like,
+    np.full_like,
+    np.ascontiguousarray,
+    np.broadcast_arrays,
+    np.expand_dims,
+    np.squeeze,
+    np.atleast_1d,
+    np.shape,
+    np.ndim,
+    np.size,
+}
 
 
 def _site():
@@ -120,8 +173,7 @@ def _site():
     f, site = sys._getframe(2), None
     while f is not None:
         if "pads_models" in f.f_code.co_filename:
-            site = (f.f_code.co_name,
-                    linecache.getline(f.f_code.co_filename, f.f_lineno).strip())
+            site = (f.f_code.co_name, linecache.getline(f.f_code.co_filename, f.f_lineno).strip())
         f = f.f_back
     return site
 
@@ -148,8 +200,15 @@ class Tally:
             if where(site):
                 k[kind] += n
         assert k["sin"] == k["cos"], "every sine has its cosine in pads' code"
-        return fs.Operations(k["adds"], k["multiplies"], k["divides"], k["square_roots"],
-                             k["sin"], k["arctangents"], k["comparisons"])
+        return fs.Operations(
+            k["adds"],
+            k["multiplies"],
+            k["divides"],
+            k["square_roots"],
+            k["sin"],
+            k["arctangents"],
+            k["comparisons"],
+        )
 
     def sites(self) -> set:
         return {site for site, _ in self.counts}
@@ -183,10 +242,10 @@ def _einsum_operations(subscripts: str, *operands) -> fs.Operations:
         if "..." in spec:
             k = op.ndim - (len(spec) - 3)
             n_ell = max(n_ell, k)
-            spec = spec.replace("...", ell[len(ell) - k:])
+            spec = spec.replace("...", ell[len(ell) - k :])
         for letter, dim in zip(spec, op.shape, strict=True):
             sizes[letter] = max(sizes.get(letter, 1), dim)
-    out = out.replace("...", ell[len(ell) - n_ell:])
+    out = out.replace("...", ell[len(ell) - n_ell :])
     space = math.prod(sizes.values())
     out_size = math.prod(sizes[c] for c in out)
     return fs.Operations(adds=space - out_size, multiplies=(len(operands) - 1) * space)
@@ -248,8 +307,11 @@ class Counted(np.ndarray):
         elif func is np.linalg.norm:
             x = np.asarray(pargs[0])
             assert len(pargs) == 1 and set(pkwargs) <= {"axis", "keepdims"}
-            _book_operations(fs.Operations(adds=x.size - np.size(result), multiplies=x.size,
-                                           square_roots=np.size(result)))
+            _book_operations(
+                fs.Operations(
+                    adds=x.size - np.size(result), multiplies=x.size, square_roots=np.size(result)
+                )
+            )
         elif func is np.sum:
             _book("adds", np.asarray(pargs[0]).size - np.size(result))
         elif func in (np.argmin, np.argmax):
@@ -279,8 +341,7 @@ def instrumented(monkeypatch):
     for module in (gyro_reference, kalman, tracker_reference, rotations, simulation):
         monkeypatch.setattr(module, "np", _Numpy())
     # esp_multiply fills a plain np.empty: keep its (counted) result counted downstream
-    monkeypatch.setattr(kalman, "esp_multiply",
-                        lambda a, b: _wrap(rotations.esp_multiply(a, b)))
+    monkeypatch.setattr(kalman, "esp_multiply", lambda a, b: _wrap(rotations.esp_multiply(a, b)))
     return monkeypatch
 
 
@@ -297,14 +358,29 @@ class Num:
         o = other.v if isinstance(other, Num) else other
         return Num(f(o, self.v) if reverse else f(self.v, o))
 
-    def __add__(self, o): return self._op(o, "adds", operator.add)
-    def __radd__(self, o): return self._op(o, "adds", operator.add, True)
-    def __sub__(self, o): return self._op(o, "adds", operator.sub)
-    def __rsub__(self, o): return self._op(o, "adds", operator.sub, True)
-    def __mul__(self, o): return self._op(o, "multiplies", operator.mul)
-    def __rmul__(self, o): return self._op(o, "multiplies", operator.mul, True)
-    def __truediv__(self, o): return self._op(o, "divides", operator.truediv)
-    def __rtruediv__(self, o): return self._op(o, "divides", operator.truediv, True)
+    def __add__(self, o):
+        return self._op(o, "adds", operator.add)
+
+    def __radd__(self, o):
+        return self._op(o, "adds", operator.add, True)
+
+    def __sub__(self, o):
+        return self._op(o, "adds", operator.sub)
+
+    def __rsub__(self, o):
+        return self._op(o, "adds", operator.sub, True)
+
+    def __mul__(self, o):
+        return self._op(o, "multiplies", operator.mul)
+
+    def __rmul__(self, o):
+        return self._op(o, "multiplies", operator.mul, True)
+
+    def __truediv__(self, o):
+        return self._op(o, "divides", operator.truediv)
+
+    def __rtruediv__(self, o):
+        return self._op(o, "divides", operator.truediv, True)
 
     def __neg__(self):
         _book("adds", 1)
@@ -381,8 +457,10 @@ def test_level1_kernel_counts(monkeypatch, rate_rad_per_s, series):
     sums = np.empty((1, 3, 3), dtype=object)
     with Tally() as t:
         gyro_reference._propagate_kernel.py_func(p0, omega, 0.2, p_out, sums)
-    section = {s: t.operations(lambda site, s=s: _kernel_section(site) == s)
-               for s in ("attitude", "dcm", "transition")}
+    section = {
+        s: t.operations(lambda site, s=s: _kernel_section(site) == s)
+        for s in ("attitude", "dcm", "transition")
+    }
     assert section["attitude"] == fs.attitude_algorithm(small_angle_series=series) * n
     assert section["dcm"] == fs.direction_cosine_matrix() * n
     assert section["transition"] == fs.transition_step() * n
@@ -405,8 +483,13 @@ def test_transition_closure_counts(instrumented):
     instrumented.setattr(gyro_reference, "propagate", stand_in)
     with Tally() as t:
         gyro_reference.propagate_interval(
-            counted(esp_normalize(RNG.normal(size=(1, 4)))), counted(np.zeros((1, 3))),
-            counted(RNG.integers(-5, 5, (1, n_steps, 3))), np.eye(3), 4.8e-7, 0.2)
+            counted(esp_normalize(RNG.normal(size=(1, 4)))),
+            counted(np.zeros((1, 3))),
+            counted(RNG.integers(-5, 5, (1, n_steps, 3))),
+            np.eye(3),
+            4.8e-7,
+            0.2,
+        )
     gyro = t.operations(lambda site: site[1].startswith("omega = rate_estimate"))
     closure = t.operations(lambda site: not site[1].startswith("omega = rate_estimate"))
     assert gyro == fs.gyro_processing(3) * n_steps
@@ -434,12 +517,24 @@ def test_star_selection_counts(instrumented, n_stars):
     stars = counted(RNG.normal(size=(n_stars, 3)))
     stars = stars / np.linalg.norm(stars.view(np.ndarray), axis=-1, keepdims=True)
     env = simulation.Environment(
-        t_s=np.zeros(1), p_lvlh=np.zeros((1, 4)), velocity_m_per_s=np.zeros((1, 3)),
-        star_eci=stars, star_magnitude=RNG.uniform(2, 6, n_stars),
-        usable=np.ones((1, n_stars), bool))
+        t_s=np.zeros(1),
+        p_lvlh=np.zeros((1, 4)),
+        velocity_m_per_s=np.zeros((1, 3)),
+        star_eci=stars,
+        star_magnitude=RNG.uniform(2, 6, n_stars),
+        usable=np.ones((1, n_stars), bool),
+    )
     with Tally() as t:
-        simulation._select_star(p_hat, env, 0, C_TB, simulation.TrackerConfig(),
-                                counted([3], dtype=int), counted(np.zeros((1, 2))), 30.0)
+        simulation._select_star(
+            p_hat,
+            env,
+            0,
+            C_TB,
+            simulation.TrackerConfig(),
+            counted([3], dtype=int),
+            counted(np.zeros((1, 2))),
+            30.0,
+        )
     assert t.operations() == fs.star_selection(n_stars)
 
 
@@ -456,10 +551,12 @@ def test_star_measurement_counts(instrumented):
     d1, d3 = counted([2e-6]), counted([-1e-6])
     lr = simulation.TrackerConfig().linear_range_rad
     with Tally() as t:
-        u_hat = np.einsum("ij,rjk,rk->ri", C_TB, rotations.dcm_from_esp(p_minus),
-                          simulation._aberrate(a, v))
-        y_obs = tracker_reference.measurement(tracker_reference.observed_direction(
-            eps_o, eps_i, d1, d3))
+        u_hat = np.einsum(
+            "ij,rjk,rk->ri", C_TB, rotations.dcm_from_esp(p_minus), simulation._aberrate(a, v)
+        )
+        y_obs = tracker_reference.measurement(
+            tracker_reference.observed_direction(eps_o, eps_i, d1, d3)
+        )
         residual = y_obs - tracker_reference.measurement(u_hat)
         tracked = (np.abs(d1) <= lr) & (np.abs(d3) <= lr)
     assert t.operations() == fs.star_measurement()
@@ -469,9 +566,11 @@ def test_star_measurement_counts(instrumented):
 @pytest.mark.parametrize("n", [6, 9, 12])
 def test_covariance_propagation_counts(instrumented, n):
     with Tally() as t:
-        kalman.propagate_covariance(counted(_random_covariance(n)),
-                                    counted(np.eye(n)[None] + 0.01 * RNG.normal(size=(1, n, n))),
-                                    np.eye(n) * 1e-12)
+        kalman.propagate_covariance(
+            counted(_random_covariance(n)),
+            counted(np.eye(n)[None] + 0.01 * RNG.normal(size=(1, n, n))),
+            np.eye(n) * 1e-12,
+        )
     assert t.operations() == fs.covariance_propagation(n)
 
 
@@ -485,9 +584,15 @@ def test_measurement_matrix_counts(instrumented):
 def _update_section(site) -> str:
     function, line = site
     assert function == "update", site
-    for prefix, section in (("PHt =", "gain"), ("S =", "gain"), ("K =", "gain"),
-                            ("dx =", "dx"), ("IKH =", "covariance"), ("P_new =", "covariance"),
-                            ("nis =", "nis")):
+    for prefix, section in (
+        ("PHt =", "gain"),
+        ("S =", "gain"),
+        ("K =", "gain"),
+        ("dx =", "dx"),
+        ("IKH =", "covariance"),
+        ("P_new =", "covariance"),
+        ("nis =", "nis"),
+    ):
         if line.startswith(prefix):
             return section
     raise AssertionError(f"unexpected line in kalman.update: {line}")
@@ -498,23 +603,31 @@ def _update_section(site) -> str:
 def test_update_counts(instrumented, n, joseph):
     """kalman.update split by line into gain, covariance update, dx = K dy and the NIS; then
     kalman.correct; extra states have zero H columns, as pads' H has for the bias."""
-    H = np.concatenate([kalman.measurement_matrix(_u_in_field(), C_TB)[..., :3],
-                        np.zeros((1, 2, n - 3))], -1)
+    H = np.concatenate(
+        [kalman.measurement_matrix(_u_in_field(), C_TB)[..., :3], np.zeros((1, 2, n - 3))], -1
+    )
     with Tally() as t:
-        upd = kalman.update(counted(_random_covariance(n)), counted(H),
-                            np.eye(2) * 2.35e-11, counted(RNG.normal(size=(1, 2)) * 1e-5),
-                            joseph=joseph)
+        upd = kalman.update(
+            counted(_random_covariance(n)),
+            counted(H),
+            np.eye(2) * 2.35e-11,
+            counted(RNG.normal(size=(1, 2)) * 1e-5),
+            joseph=joseph,
+        )
     with Tally() as t_limit:
-        accepted = upd.nis < 1e4                   # simulate_batch's residual test
+        accepted = upd.nis < 1e4  # simulate_batch's residual test
     assert accepted.all()
-    section = {s: t.operations(lambda site, s=s: _update_section(site) == s)
-               for s in ("gain", "covariance", "dx", "nis")}
+    section = {
+        s: t.operations(lambda site, s=s: _update_section(site) == s)
+        for s in ("gain", "covariance", "dx", "nis")
+    }
     assert section["gain"] == fs.gain(n)
     assert section["covariance"] == fs.covariance_update(n, joseph)
     assert section["nis"] + t_limit.operations() == fs.innovation_test()
     with Tally() as t_correct:
-        p, b = kalman.correct(counted(esp_normalize(RNG.normal(size=(1, 4)))),
-                              counted(np.zeros((1, n - 3))), upd.dx)
+        p, b = kalman.correct(
+            counted(esp_normalize(RNG.normal(size=(1, 4)))), counted(np.zeros((1, n - 3))), upd.dx
+        )
     assert section["dx"] + t_correct.operations() == fs.state_update(n)
     assert abs(np.linalg.norm(p.view(np.ndarray)) - 1) < 1e-12
 
@@ -542,16 +655,25 @@ def test_counts_scale_with_the_configuration():
         assert (j.multiplies, j.adds) == (2 * n**3 + 5 * n**2 + 4 * n, 2 * n**3 + 3 * n**2 + 2 * n)
         assert (s.multiplies, s.adds) == (n**3 + 3 * n**2, n**3 + 2 * n**2)
         g = fs.gain(n)
-        assert (g.adds, g.multiplies, g.divides) == (2 * n**2 + 4 * n + 5, 2 * n**2 + 6 * n + 5,
-                                                     2 * n + 1)
+        assert (g.adds, g.multiplies, g.divides) == (
+            2 * n**2 + 4 * n + 5,
+            2 * n**2 + 6 * n + 5,
+            2 * n + 1,
+        )
         su = fs.state_update(n)
         assert (su.adds, su.multiplies, su.divides) == (2 * n + 17, 2 * n + 28, 6)
     # the Level-1 functions and the measurement matrix do not depend on the state size
-    a, b = fs.function_operations(fs.SizingConfig(n_states=6)), \
-        fs.function_operations(fs.SizingConfig(n_states=12))
+    a, b = (
+        fs.function_operations(fs.SizingConfig(n_states=6)),
+        fs.function_operations(fs.SizingConfig(n_states=12)),
+    )
     for x, y in zip(a, b, strict=True):
-        if x.level != 3 or x.function in ("measurement_matrix", "star_measurement",
-                                          "transition_closure", "innovation_test"):
+        if x.level != 3 or x.function in (
+            "measurement_matrix",
+            "star_measurement",
+            "transition_closure",
+            "innovation_test",
+        ):
             assert x.operations == y.operations, x.function
         else:
             assert _adds(y.operations) > _adds(x.operations), x.function
@@ -561,8 +683,9 @@ def test_counts_scale_with_the_configuration():
     per_star = fs.star_selection(2) + fs.star_selection(1) * -1
     for n_stars in (1, 24, 50, 200):
         assert fs.star_selection(n_stars) == fs.star_selection(1) + per_star * (n_stars - 1)
-    assert per_star == fs.Operations(adds=31, multiplies=59, divides=1, sin_cos=1,
-                                     arctangents=2, comparisons=10)
+    assert per_star == fs.Operations(
+        adds=31, multiplies=59, divides=1, sin_cos=1, arctangents=2, comparisons=10
+    )
 
 
 def test_adds_per_s_follow_the_rates_and_the_catalogue():
@@ -585,7 +708,7 @@ def test_table_units_of_pads_counts():
     """On the report's processor a 32-bit multiply is three 16-bit M; subroutines expanded
     with their 10 A call."""
     row = {r.function: r for r in fs.size().rows}["gyro_processing"]
-    assert row.table_operations == fs.Operations(adds=9, multiplies=36)     # the report's 36 M
+    assert row.table_operations == fs.Operations(adds=9, multiplies=36)  # the report's 36 M
     assert row.adds_per_s == (9 + 8 * 36) * 5
     sqrt = fs.Operations(square_roots=1).expanded()
     assert sqrt == fs.Operations(adds=7 + 10, multiplies=1, divides=3)
@@ -619,38 +742,48 @@ def test_loads_on_a_named_processor():
     assert result.processor is fpu
     assert 0 < result.processor_load.load_fraction < result.load.load_fraction
     assert result.processor_load.margin_fraction == pytest.approx(
-        1 - result.processor_load.load_fraction)
+        1 - result.processor_load.load_fraction
+    )
     # the 1974 coding on the report's own processor is the report's load
     same = fs.size(processor=fs.REPORT_PROCESSOR)
     assert same.processor_resized_report_load.adds_per_s == pytest.approx(53_870.7667, abs=1e-3)
     assert same.processor_load.adds_per_s == pytest.approx(same.total_adds_per_s)
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    (dict(instruction_time_s=1e-6, word_bits=4), "word_bits: expected a whole number from 8 to 64"),
-    (dict(instruction_time_s=1e-6, word_bits=65), "word_bits"),
-    (dict(instruction_time_s=1e-6, word_bits=16.5), "word_bits"),
-    (dict(word_bits=16), "expected its instruction time"),
-    (dict(instruction_time_s=0.0), "instruction_time_s: expected a positive number"),
-    (dict(mips=-1.0), "mips: expected a positive number"),
-    (dict(instruction_time_s=1e-6, mips=2.0), "disagree"),
-    (dict(instruction_time_s=1e-6, multiply_adds=0), "multiply_adds"),
-    (dict(instruction_time_s=1e-6, arithmetic_bits=128), "arithmetic_bits"),
-])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (
+            dict(instruction_time_s=1e-6, word_bits=4),
+            "word_bits: expected a whole number from 8 to 64",
+        ),
+        (dict(instruction_time_s=1e-6, word_bits=65), "word_bits"),
+        (dict(instruction_time_s=1e-6, word_bits=16.5), "word_bits"),
+        (dict(word_bits=16), "expected its instruction time"),
+        (dict(instruction_time_s=0.0), "instruction_time_s: expected a positive number"),
+        (dict(mips=-1.0), "mips: expected a positive number"),
+        (dict(instruction_time_s=1e-6, mips=2.0), "disagree"),
+        (dict(instruction_time_s=1e-6, multiply_adds=0), "multiply_adds"),
+        (dict(instruction_time_s=1e-6, arithmetic_bits=128), "arithmetic_bits"),
+    ],
+)
 def test_bad_processors(kwargs, message):
     with pytest.raises(ValueError, match=message):
         fs.Processor("x", **kwargs)
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    (dict(level1_s=0.0), "level1_s: expected a positive period"),
-    (dict(level3_s=-30.0), "level3_s: expected a positive period"),
-    (dict(level2_s=float("inf")), "level2_s: expected a finite number"),
-    (dict(n_states=5), "n_states"),
-    (dict(n_gyros=2), "n_gyros"),
-    (dict(n_catalog_stars=0), "n_catalog_stars"),
-    (dict(joseph="yes"), "joseph"),
-])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(level1_s=0.0), "level1_s: expected a positive period"),
+        (dict(level3_s=-30.0), "level3_s: expected a positive period"),
+        (dict(level2_s=float("inf")), "level2_s: expected a finite number"),
+        (dict(n_states=5), "n_states"),
+        (dict(n_gyros=2), "n_gyros"),
+        (dict(n_catalog_stars=0), "n_catalog_stars"),
+        (dict(joseph="yes"), "joseph"),
+    ],
+)
 def test_bad_configurations(kwargs, message):
     with pytest.raises(ValueError, match=message):
         fs.SizingConfig(**kwargs)
@@ -659,7 +792,6 @@ def test_bad_configurations(kwargs, message):
 def test_configuration_from_a_simulation():
     sim = simulation.SimulationConfig()
     c = fs.SizingConfig.from_simulation(sim, n_catalog_stars=24)
-    assert (c.n_gyros, c.level1_s, c.level2_s, c.level3_s, c.joseph) == (3, 0.2, 300.0, 300.0,
-                                                                         True)
+    assert (c.n_gyros, c.level1_s, c.level2_s, c.level3_s, c.joseph) == (3, 0.2, 300.0, 300.0, True)
     result = fs.size(c)
     assert result.load.load_fraction < fs.size().load.load_fraction

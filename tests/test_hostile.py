@@ -37,36 +37,41 @@ def _home_duckdb() -> str:
     return tree_digest(path) if path.exists() else "absent"
 
 
-@pytest.mark.parametrize("sql, fragment", [
-    ("EXPLAIN ANALYZE COPY (SELECT 'gone') TO '{manifest}' (FORMAT csv, HEADER false)",
-     "got EXPLAIN"),
-    ("COPY (SELECT 'gone') TO '{outside}/new.csv'", "got COPY"),
-    ("EXPLAIN ANALYZE COPY (SELECT 1) TO '{db}/y.csv'", "got EXPLAIN"),
-    ("EXPLAIN ANALYZE INSTALL httpfs", "got EXPLAIN"),
-    ("INSTALL httpfs", "read-only"),
-    ("LOAD httpfs", "read-only"),
-    ("EXPLAIN ANALYZE SET threads = 1", "got EXPLAIN"),
-    ("SET enable_external_access = true", "got SET"),
-    ("CREATE MACRO m() AS 1", "got CREATE"),
-    ("CREATE TABLE t AS SELECT 1", "got CREATE"),
-    ("ATTACH '{outside}/x.db' AS x", "got ATTACH"),
-    ("EXPORT DATABASE '{outside}/export'", "read-only"),
-    ("COPY runs FROM '{outside}/precious.txt'", "got COPY"),
-    ("PRAGMA enable_profiling", "read-only"),
-    ("CALL pragma_version()", "read-only"),
-    ("PIVOT runs ON kind USING count(*)", "read-only"),
-    ("SELECT 1; COPY (SELECT 1) TO '{outside}/two.csv'", "one statement at a time"),
-    ("SELECT content FROM read_text('/etc/shadow')", "Permission Error"),
-    ("SELECT * FROM read_csv('/etc/passwd')", "Permission Error"),
-    ("SELECT * FROM glob('/etc/*')", "Permission Error"),
-    ("SELECT * FROM read_blob('/etc/hostname')", "Permission Error"),
-    ("SELECT * FROM read_json('{outside}/precious.txt')", "Permission Error"),
-    ("SELECT * FROM read_parquet('{outside}/old/data.bin')", "Permission Error"),
-    ("SELECT * FROM '/etc/passwd'", "query:"),
-    ("SELECT * FROM read_text('{db}/runs/../../outside/precious.txt')", "Permission Error"),
-    ("SELECT * FROM sqlite_scan('{outside}/x.db', 't')", "query:"),
-    ("SELECT * FROM read_csv_auto('https://example.com/x.csv')", "query:"),
-])
+@pytest.mark.parametrize(
+    "sql, fragment",
+    [
+        (
+            "EXPLAIN ANALYZE COPY (SELECT 'gone') TO '{manifest}' (FORMAT csv, HEADER false)",
+            "got EXPLAIN",
+        ),
+        ("COPY (SELECT 'gone') TO '{outside}/new.csv'", "got COPY"),
+        ("EXPLAIN ANALYZE COPY (SELECT 1) TO '{db}/y.csv'", "got EXPLAIN"),
+        ("EXPLAIN ANALYZE INSTALL httpfs", "got EXPLAIN"),
+        ("INSTALL httpfs", "read-only"),
+        ("LOAD httpfs", "read-only"),
+        ("EXPLAIN ANALYZE SET threads = 1", "got EXPLAIN"),
+        ("SET enable_external_access = true", "got SET"),
+        ("CREATE MACRO m() AS 1", "got CREATE"),
+        ("CREATE TABLE t AS SELECT 1", "got CREATE"),
+        ("ATTACH '{outside}/x.db' AS x", "got ATTACH"),
+        ("EXPORT DATABASE '{outside}/export'", "read-only"),
+        ("COPY runs FROM '{outside}/precious.txt'", "got COPY"),
+        ("PRAGMA enable_profiling", "read-only"),
+        ("CALL pragma_version()", "read-only"),
+        ("PIVOT runs ON kind USING count(*)", "read-only"),
+        ("SELECT 1; COPY (SELECT 1) TO '{outside}/two.csv'", "one statement at a time"),
+        ("SELECT content FROM read_text('/etc/shadow')", "Permission Error"),
+        ("SELECT * FROM read_csv('/etc/passwd')", "Permission Error"),
+        ("SELECT * FROM glob('/etc/*')", "Permission Error"),
+        ("SELECT * FROM read_blob('/etc/hostname')", "Permission Error"),
+        ("SELECT * FROM read_json('{outside}/precious.txt')", "Permission Error"),
+        ("SELECT * FROM read_parquet('{outside}/old/data.bin')", "Permission Error"),
+        ("SELECT * FROM '/etc/passwd'", "query:"),
+        ("SELECT * FROM read_text('{db}/runs/../../outside/precious.txt')", "Permission Error"),
+        ("SELECT * FROM sqlite_scan('{outside}/x.db', 't')", "query:"),
+        ("SELECT * FROM read_csv_auto('https://example.com/x.csv')", "query:"),
+    ],
+)
 def test_query_cannot_write_read_outside_or_install(world, sql, fragment):
     manifest = next((world.db / "runs").iterdir()) / "manifest.json"
     before = tree_digest(world.root), _home_duckdb()
@@ -85,9 +90,13 @@ def test_query_reads_inside_the_database_and_changes_nothing(world):
 
 
 def test_a_runaway_query_is_interrupted(world):
-    err = one_line_error(world("query", "--timeout", "1",
-                               "SELECT count(*) FROM range(100000000000000) a, range(10) b"),
-                         2, "timed out after 1 s")
+    err = one_line_error(
+        world(
+            "query", "--timeout", "1", "SELECT count(*) FROM range(100000000000000) a, range(10) b"
+        ),
+        2,
+        "timed out after 1 s",
+    )
     assert "--timeout" in err
 
 
@@ -112,9 +121,19 @@ main()
 
 def test_ctrl_c_interrupts_a_query(world):
     """SIGINT once the query is in the engine (said on stderr), not after a fixed time."""
-    proc = subprocess.Popen([sys.executable, "-c", ANNOUNCED_QUERY, "--db", str(world.db),
-                             "SELECT count(*) FROM range(100000000000000) a, range(10) b"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            ANNOUNCED_QUERY,
+            "--db",
+            str(world.db),
+            "SELECT count(*) FROM range(100000000000000) a, range(10) b",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     line = proc.stderr.readline()
     while line and line.strip() != "test: the query is running":
         line = proc.stderr.readline()
@@ -141,21 +160,30 @@ def _edit_manifest(pads, change) -> Path:
 
 HOSTILE_MANIFESTS = {
     "files is text": lambda m: {**m, "files": "x"},
-    "a file without bytes": lambda m: {**m, "files": [{k: v for k, v in f.items() if k != "bytes"}
-                                                       for f in m["files"]]},
+    "a file without bytes": lambda m: {
+        **m,
+        "files": [{k: v for k, v in f.items() if k != "bytes"} for f in m["files"]],
+    },
     "started is a number": lambda m: {**m, "started": 5},
-    "kind reaching SQL": lambda m: {**m, "kind": "budget\" AS SELECT 1; COPY (SELECT 1) TO "
-                                                 "'x.csv'; CREATE VIEW \"zz"},
+    "kind reaching SQL": lambda m: {
+        **m,
+        "kind": "budget\" AS SELECT 1; COPY (SELECT 1) TO 'x.csv'; CREATE VIEW \"zz",
+    },
     "an unknown kind": lambda m: {**m, "kind": "budgetx"},
-    "a path outside": lambda m: {**m, "files": m["files"] + [
-        {"name": "../../outside/precious.txt", "bytes": 13, "sha256": "0" * 64}]},
+    "a path outside": lambda m: {
+        **m,
+        "files": m["files"]
+        + [{"name": "../../outside/precious.txt", "bytes": 13, "sha256": "0" * 64}],
+    },
     "an absolute path": lambda m: {**m, "files": [{**m["files"][0], "name": "/etc/passwd"}]},
-    "a quote in a name": lambda m: {**m, "files": [{**m["files"][0],
-                                                    "name": "tree'); COPY.parquet"}]},
+    "a quote in a name": lambda m: {
+        **m,
+        "files": [{**m["files"][0], "name": "tree'); COPY.parquet"}],
+    },
     "overrides not text": lambda m: {**m, "overrides": [{"x": 1}]},
     "summary a list": lambda m: {**m, "summary": [1, 2]},
     "nested 200k deep": "[" * 200_000 + "]" * 200_000,
-    "not JSON": "{\"run_id\": ",
+    "not JSON": '{"run_id": ',
     "a list": "[1, 2, 3]",
 }
 
@@ -205,7 +233,7 @@ def test_a_corrupt_result_or_study_with_a_matching_manifest_is_one_line(world):
     """An attacker who rewrites result.json and its sha256 in the manifest: read it, and the
     garbage is refused in one line."""
     run = sorted((world.db / "runs").iterdir())[0]
-    for name, garbage in (("result.json", b"[1, 2"), ("study.json", b"{\"schema\": 7}")):
+    for name, garbage in (("result.json", b"[1, 2"), ("study.json", b'{"schema": 7}')):
         (run / name).write_bytes(garbage)
         m = json.loads((run / "manifest.json").read_text())
         for f in m["files"]:
@@ -230,8 +258,7 @@ def test_gc_refuses_a_folder_that_is_not_a_database(tmp_path):
     before = tree_digest(tmp_path)
     pads = Pads(notadb)
     one_line_error(pads("runs", "gc", "--older-than", "0"), 2, "not a pads study database")
-    one_line_error(pads("runs", "rm", "20260101T000000", "--yes"), 2,
-                   "not a pads study database")
+    one_line_error(pads("runs", "rm", "20260101T000000", "--yes"), 2, "not a pads study database")
     assert tree_digest(tmp_path) == before
 
 
@@ -269,9 +296,24 @@ def test_two_gcs_at_once(world):
     tmp.mkdir(exist_ok=True)
     for i in range(200):
         (tmp / f"rm-20260101T000000-budget-{i:08x}-{i}").mkdir()
-    procs = [subprocess.Popen([sys.executable, "-m", "pads_cli", "runs", "gc", "--older-than",
-                               "0", "--db", str(world.db)], stderr=subprocess.PIPE, text=True)
-             for _ in range(2)]
+    procs = [
+        subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "pads_cli",
+                "runs",
+                "gc",
+                "--older-than",
+                "0",
+                "--db",
+                str(world.db),
+            ],
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for _ in range(2)
+    ]
     for p in procs:
         _, err = p.communicate(timeout=120)
         assert p.returncode == 0 and "Traceback" not in err, err
@@ -301,22 +343,31 @@ main()
 
 def test_gc_during_a_simulation_leaves_it_alone(tmp_path):
     db = tmp_path / "db"
-    Pads(db)("budget")                               # the database exists
-    sim = subprocess.Popen([sys.executable, "-c", HELD_COMMIT, str(db)],
-                           stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    wait_for(lambda: (tmp_path / "ready").exists() or sim.poll() is not None,
-             "the simulation to reach its commit")
+    Pads(db)("budget")  # the database exists
+    sim = subprocess.Popen(
+        [sys.executable, "-c", HELD_COMMIT, str(db)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    wait_for(
+        lambda: (tmp_path / "ready").exists() or sim.poll() is not None,
+        "the simulation to reach its commit",
+    )
     writing = Path((tmp_path / "ready").read_text())
     gc = run_process("runs", "gc", "--older-than", "0", "--db", str(db))
     assert gc.returncode == 0, gc.stderr
-    assert writing.is_dir() and any(writing.iterdir())   # its writer is alive: left alone
+    assert writing.is_dir() and any(writing.iterdir())  # its writer is alive: left alone
     (tmp_path / "go").touch()
     sim.communicate(timeout=600)
     assert sim.returncode == 0, sim.stderr
-    runs = json.loads(run_process("runs", "list", "--db", str(db), "--format",
-                                  "json").stdout)["runs"]
-    assert {r["kind"]: r["status"] for r in runs} == {"budget": "complete",
-                                                       "simulation": "complete"}
+    runs = json.loads(run_process("runs", "list", "--db", str(db), "--format", "json").stdout)[
+        "runs"
+    ]
+    assert {r["kind"]: r["status"] for r in runs} == {
+        "budget": "complete",
+        "simulation": "complete",
+    }
 
 
 def test_rm_refuses_a_symlinked_run_folder(world):
@@ -333,13 +384,27 @@ def test_rm_refuses_a_symlinked_run_folder(world):
 def test_a_killed_sweep_leaves_no_worker_behind(tmp_path):
     """SIGKILL of the main process of a --workers 2 sweep: the workers exit too."""
     import psutil
-    proc = subprocess.Popen([sys.executable, "-m", "pads_cli", "simulate",
-                             str(STUDIES / "simulate" / "table_3_7_sweep.yaml"), "--workers",
-                             "2", "--db", str(tmp_path / "db")], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "pads_cli",
+            "simulate",
+            str(STUDIES / "simulate" / "table_3_7_sweep.yaml"),
+            "--workers",
+            "2",
+            "--db",
+            str(tmp_path / "db"),
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     parent = psutil.Process(proc.pid)
-    wait_for(lambda: proc.poll() is not None or len(parent.children(recursive=True)) >= 2,
-             "the pool to start")
+    wait_for(
+        lambda: proc.poll() is not None or len(parent.children(recursive=True)) >= 2,
+        "the pool to start",
+    )
     assert proc.poll() is None
     children = parent.children(recursive=True)
     proc.kill()
@@ -389,32 +454,40 @@ def _study(tmp_path, text: str, name: str = "s.yaml") -> Path:
 
 
 BUDGET = "schema: pads-budget/1\nelements:\n  - {id: a, name: A, sigma: 1}\n"
-LAUGHS = "a0: &a0 [x, x, x, x, x, x, x, x, x]\n" + "".join(
-    f"a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 9)}]\n" for i in range(1, 9)) + BUDGET
+LAUGHS = (
+    "a0: &a0 [x, x, x, x, x, x, x, x, x]\n"
+    + "".join(f"a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 9)}]\n" for i in range(1, 9))
+    + BUDGET
+)
 
 
-@pytest.mark.parametrize("text, fragment", [
-    (LAUGHS, "expands to more than"),
-    ("schema: pads-budget/1\nr: &r {x: *r}\n" + BUDGET.split("\n", 1)[1], "alias"),
-    ("x: " + "[" * 3000 + "]" * 3000 + "\n" + BUDGET, "nest"),      # pads's limit or libyaml's
-    ("x: " + "{a: " * 3000 + "1" + "}" * 3000 + "\n" + BUDGET, "nest"),
-    ("x:\n" + "".join("  " * i + f"k{i}:\n" for i in range(1, 200)) + BUDGET, "nest"),
-    (BUDGET + "title: \x07bell\n", "malformed YAML"),
-    (BUDGET + "title: \x1b[31mred\n", "malformed YAML"),
-    (BUDGET + "title: a\x85b\u2028c\n", "malformed YAML"),      # YAML line breaks
-    (BUDGET.replace("sigma: 1", "sigma: " + "9" * 5000), "more than 4300 digits"),
-    (BUDGET.replace("elements:", "requirement: " + "1" * 5000 + " arcsec\nelements:"),
-     "expected a finite angle, got '111111")
-])
+@pytest.mark.parametrize(
+    "text, fragment",
+    [
+        (LAUGHS, "expands to more than"),
+        ("schema: pads-budget/1\nr: &r {x: *r}\n" + BUDGET.split("\n", 1)[1], "alias"),
+        ("x: " + "[" * 3000 + "]" * 3000 + "\n" + BUDGET, "nest"),  # pads's limit or libyaml's
+        ("x: " + "{a: " * 3000 + "1" + "}" * 3000 + "\n" + BUDGET, "nest"),
+        ("x:\n" + "".join("  " * i + f"k{i}:\n" for i in range(1, 200)) + BUDGET, "nest"),
+        (BUDGET + "title: \x07bell\n", "malformed YAML"),
+        (BUDGET + "title: \x1b[31mred\n", "malformed YAML"),
+        (BUDGET + "title: a\x85b\u2028c\n", "malformed YAML"),  # YAML line breaks
+        (BUDGET.replace("sigma: 1", "sigma: " + "9" * 5000), "more than 4300 digits"),
+        (
+            BUDGET.replace("elements:", "requirement: " + "1" * 5000 + " arcsec\nelements:"),
+            "expected a finite angle, got '111111",
+        ),
+    ],
+)
 def test_study_files_built_to_exhaust_or_confuse(tmp_path, text, fragment):
     path = _study(tmp_path, text)
     pads = Pads(tmp_path / "db")
     result = pads("budget", str(path))
-    if fragment == "":                              # harmless unicode: it just runs
+    if fragment == "":  # harmless unicode: it just runs
         assert result.exit_code == 0, result.stderr
         return
     err = one_line_error(result, 2, fragment)
-    assert len(err) < 600                            # no value echoed whole
+    assert len(err) < 600  # no value echoed whole
     assert not pads.db.exists()
 
 
@@ -442,22 +515,32 @@ def test_a_fifo_as_the_study_file_does_not_hang(tmp_path):
     assert "Traceback" not in proc.stderr and not (tmp_path / "db").exists()
 
 
-@pytest.mark.parametrize("command, args, fragment", [
-    ("simulate", ["--seed", str(2**63)], "--seed 9223372036854775808: expected less than"),
-    ("simulate", ["--set", "run.seed=-1"], "run.seed"),
-    ("simulate", ["--set", "run.runs=true"], "expected a number"),
-    ("simulate", ["--set", "run.runs=100000000"], "run.runs"),
-    ("simulate", ["--set", "schema=pads-budget/1"], "part of the file's structure"),
-    ("simulate", ["--set", "environment.catalog.color_coefficient=.inf"], "finite"),
-    ("availability", ["--set", "catalog.color_coefficient=.inf"], "finite"),
-    ("availability", ["--set", "catalog.color_coefficient=.nan"], "finite"),
-    ("availability", ["--set", "catalog.mag_limit=1e400"], "finite"),
-    ("servo-design", ["--set", "loop.lead_ratio=.inf"], "lead ratio"),
-    ("servo-design", ["--set", "loop.breakaway_ratio=.inf"], "breakaway"),
-    ("budget", [str(STUDIES / "budget" / "pads_photon_nea.yaml"), "--set",
-                "ssu_nea.excess_noise_factor=.inf"], "finite"),
-    ("budget", ["--set", "update_interval=1e400 s"], "finite"),
-])
+@pytest.mark.parametrize(
+    "command, args, fragment",
+    [
+        ("simulate", ["--seed", str(2**63)], "--seed 9223372036854775808: expected less than"),
+        ("simulate", ["--set", "run.seed=-1"], "run.seed"),
+        ("simulate", ["--set", "run.runs=true"], "expected a number"),
+        ("simulate", ["--set", "run.runs=100000000"], "run.runs"),
+        ("simulate", ["--set", "schema=pads-budget/1"], "part of the file's structure"),
+        ("simulate", ["--set", "environment.catalog.color_coefficient=.inf"], "finite"),
+        ("availability", ["--set", "catalog.color_coefficient=.inf"], "finite"),
+        ("availability", ["--set", "catalog.color_coefficient=.nan"], "finite"),
+        ("availability", ["--set", "catalog.mag_limit=1e400"], "finite"),
+        ("servo-design", ["--set", "loop.lead_ratio=.inf"], "lead ratio"),
+        ("servo-design", ["--set", "loop.breakaway_ratio=.inf"], "breakaway"),
+        (
+            "budget",
+            [
+                str(STUDIES / "budget" / "pads_photon_nea.yaml"),
+                "--set",
+                "ssu_nea.excess_noise_factor=.inf",
+            ],
+            "finite",
+        ),
+        ("budget", ["--set", "update_interval=1e400 s"], "finite"),
+    ],
+)
 def test_meaningless_values_are_refused_at_load(tmp_path, command, args, fragment):
     pads = Pads(tmp_path / "db")
     result = pads(command, *args, "--no-save" if command != "budget" else "--no-save")
@@ -468,9 +551,11 @@ def test_a_top_beyond_the_leaves_lists_every_leaf(tmp_path):
     """--top larger than any budget (even past a 64-bit integer) is every contributor."""
     pads = Pads(tmp_path / "db")
     every = pads.json("budget", "--no-save", "--top", "99999999999999999999999")
+
     def leaves(node):
         children = node.get("children") or []
         return sum(map(leaves, children)) if children else 1
+
     assert len(every["top_contributors"]) == sum(map(leaves, every["elements"])) == 23
 
 
@@ -482,10 +567,12 @@ def test_a_disk_that_refuses_writes_is_one_line_exit_1(tmp_path, monkeypatch, co
     """The disk fails while the run is written: one line naming the path and the cause,
     exit 1, and no run (not even a partial one) is left."""
     import pyarrow.parquet as pq
+
     real = pq.write_table
 
     def failing(table, where, *a, **k):
         raise OSError(code, os.strerror(code), str(where))
+
     monkeypatch.setattr(pq, "write_table", failing)
     pads = Pads(tmp_path / "db")
     err = one_line_error(pads("budget"), 1, os.strerror(code), "tree.parquet")
@@ -496,12 +583,14 @@ def test_a_disk_that_refuses_writes_is_one_line_exit_1(tmp_path, monkeypatch, co
 
 def test_a_tmp_on_another_filesystem_is_one_line(tmp_path, monkeypatch):
     import pads_models.db.store as store
+
     real = os.rename
 
     def cross_device(src, dst):
         if "/runs/" in str(dst):
             raise OSError(errno.EXDEV, os.strerror(errno.EXDEV), str(src), None, str(dst))
         return real(src, dst)
+
     monkeypatch.setattr(store.os, "rename", cross_device)
     pads = Pads(tmp_path / "db")
     one_line_error(pads("budget"), 1, os.strerror(errno.EXDEV))
@@ -511,14 +600,16 @@ def test_a_tmp_on_another_filesystem_is_one_line(tmp_path, monkeypatch):
 def test_a_read_only_database_fails_before_computing(tmp_path, monkeypatch):
     import pads_models.analyses.budget as budget
     import pads_models.db.store as store
+
     pads = Pads(tmp_path / "db")
     assert pads("budget").exit_code == 0
     computed = []
     real_rollup = budget.rollup
-    monkeypatch.setattr(budget, "rollup", lambda *a, **k: computed.append(1) or
-                        real_rollup(*a, **k))
-    monkeypatch.setattr(store.os, "access", lambda *a, **k: False)      # as if read-only
+    monkeypatch.setattr(
+        budget, "rollup", lambda *a, **k: computed.append(1) or real_rollup(*a, **k)
+    )
+    monkeypatch.setattr(store.os, "access", lambda *a, **k: False)  # as if read-only
     one_line_error(pads("budget"), 1, "read-only")
-    assert computed == []                            # refused before any work
+    assert computed == []  # refused before any work
     one_line_error(pads("runs", "rm", pads.runs()[0].name, "--yes"), 1, "read-only")
     assert len(pads.runs()) == 1

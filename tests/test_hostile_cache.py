@@ -22,11 +22,10 @@ from pads_models.analyses import computation
 from pads_models.analyses.computation import computation_error
 from pads_models.flight.word import Arithmetic
 
-from .conftest import ROOT, run_process
-from .conftest import tree_digest
+from .conftest import ROOT, run_process, tree_digest
 
 DPA = Arithmetic("fixed", 32, "round", 1)
-BASELINE_TOTAL = 2.2686                 # arcsec, with the derived Computation row
+BASELINE_TOTAL = 2.2686  # arcsec, with the derived Computation row
 ROOT_USER = os.geteuid() == 0
 
 
@@ -83,9 +82,14 @@ def bad_folder(path: Path, how: str) -> None:
         path.chmod({"group-writable": 0o770, "world-writable": 0o777}[how])
 
 
-HOW = ["group-writable", "world-writable",
-       pytest.param("other-user", marks=pytest.mark.skipif(
-           not ROOT_USER, reason="chown to another uid needs root"))]
+HOW = [
+    "group-writable",
+    "world-writable",
+    pytest.param(
+        "other-user",
+        marks=pytest.mark.skipif(not ROOT_USER, reason="chown to another uid needs root"),
+    ),
+]
 
 
 @pytest.mark.parametrize("how", HOW)
@@ -104,12 +108,14 @@ def test_a_cache_folder_others_can_write_is_not_used(xdg, notes, which, how):
     bad_folder(xdg / which, how)
     for _ in range(2):
         assert row() == right
-    assert tree_digest(xdg) == before                     # nothing read, nothing rewritten
-    [note] = notes                                        # once, however often it is asked
+    assert tree_digest(xdg) == before  # nothing read, nothing rewritten
+    [note] = notes  # once, however often it is asked
     assert note.startswith(f"cache folder {xdg / which} ") and "not used" in note
-    assert {"group-writable": "writable by group or others (mode 0770)",
-            "world-writable": "writable by group or others (mode 0777)",
-            "other-user": "belongs to another user (uid 12345)"}[how] in note
+    assert {
+        "group-writable": "writable by group or others (mode 0770)",
+        "world-writable": "writable by group or others (mode 0777)",
+        "other-user": "belongs to another user (uid 12345)",
+    }[how] in note
 
 
 @pytest.mark.parametrize("which", ["pads", "pads/computation"])
@@ -120,8 +126,10 @@ def test_a_symlinked_cache_folder_is_not_used(xdg, tmp_path, notes, which):
     (xdg / which).symlink_to(elsewhere)
     assert row() == computation_error(DPA, 0.2, 600.0, 7200.0, cache=False)
     assert list(elsewhere.iterdir()) == []
-    assert notes == [f"cache folder {xdg / which} is a symbolic link: not used (nothing is "
-                     "read from it or written to it)"]
+    assert notes == [
+        f"cache folder {xdg / which} is a symbolic link: not used (nothing is "
+        "read from it or written to it)"
+    ]
 
 
 def test_a_folder_above_that_others_can_write_needs_the_sticky_bit(xdg, notes):
@@ -177,12 +185,18 @@ def probe(tmp_path):
     env.pop(cache.OFF, None)
 
     def run(**extra):
-        proc = subprocess.run([sys.executable, str(tmp_path / "probe.py"), str(code)],
-                              capture_output=True, text=True, env={**env, **extra}, timeout=300)
+        proc = subprocess.run(
+            [sys.executable, str(tmp_path / "probe.py"), str(code)],
+            capture_output=True,
+            text=True,
+            env={**env, **extra},
+            timeout=300,
+        )
         assert proc.returncode == 0, proc.stderr
         assert "Traceback" not in proc.stderr
         value, hits = proc.stdout.split()
         return float(value), int(hits), proc.stderr.splitlines()
+
     run.tmp = tmp_path
     run.numba = tmp_path / "xdg" / "pads" / "numba"
     return run
@@ -203,7 +217,7 @@ def test_kernels_are_cached_in_private_folders_and_loaded_again(probe):
     for path in (probe.numba.parent, probe.numba, folder):
         assert mode(path) == 0o700, path
     value, hits, err = probe()
-    assert (value, hits, err) == (2.0, 1, [])            # loaded, nothing announced
+    assert (value, hits, err) == (2.0, 1, [])  # loaded, nothing announced
 
 
 @pytest.mark.parametrize("how", HOW)
@@ -253,7 +267,7 @@ def damage_index(index: Path, how: str, tmp: Path) -> None:
     elif how == "fifo":
         index.unlink()
         os.mkfifo(index)
-    else:                                                 # a link to a file of someone else
+    else:  # a link to a file of someone else
         target = tmp / "elsewhere.nbi"
         target.write_bytes(index.read_bytes())
         index.unlink()
@@ -270,8 +284,11 @@ def test_a_bad_numba_index_is_dropped_and_compiled_again(probe, how):
     value, hits, err = probe()
     assert (value, hits) == (2.0, 0)
     if how in ("empty", "truncated", "garbage"):
-        assert len(err) == 2 and err[0].startswith("pads: numba's cache of add_one could not "
-                                                   "be read (") and "compiling it again" in err[0]
+        assert (
+            len(err) == 2
+            and err[0].startswith("pads: numba's cache of add_one could not be read (")
+            and "compiling it again" in err[0]
+        )
     assert stat.S_ISREG(os.lstat(index).st_mode)
     assert probe()[:3] == (2.0, 1, [])
 
@@ -303,8 +320,9 @@ def test_the_budget_survives_a_truncated_numba_index(tmp_path, warm):
         entry.unlink()
     proc = run_process("budget", "--no-save", "--format", "json", env=env)
     assert proc.returncode == 0, proc.stderr
-    assert json.loads(proc.stdout)["total"]["sigma_arcsec"] == pytest.approx(BASELINE_TOTAL,
-                                                                             abs=5e-4)
+    assert json.loads(proc.stdout)["total"]["sigma_arcsec"] == pytest.approx(
+        BASELINE_TOTAL, abs=5e-4
+    )
     err = proc.stderr.splitlines()
     assert len([line for line in err if "could not be read" in line]) == 1, err
     assert "Aborted" not in proc.stderr and "Traceback" not in proc.stderr
@@ -328,8 +346,7 @@ def test_an_edited_row_is_recomputed_and_rewritten(xdg, roundoff):
     plant(entry, roundoff_rad=roundoff)
     assert row() == right
     doc = json.loads(entry.read_text())
-    assert doc["roundoff_rad"] == right.roundoff_rad and doc["sha256"] == \
-        computation._checksum(doc)
+    assert doc["roundoff_rad"] == right.roundoff_rad and doc["sha256"] == computation._checksum(doc)
 
 
 def test_the_checksum_is_no_protection_against_whoever_can_write_the_folder(xdg):
@@ -341,7 +358,7 @@ def test_the_checksum_is_no_protection_against_whoever_can_write_the_folder(xdg)
     doc = {**json.loads(entry.read_text()), "roundoff_rad": 1e-5}
     del doc["sha256"]
     entry.write_text(json.dumps({**doc, "sha256": computation._checksum(doc)}))
-    assert row().roundoff_rad == 1e-5                     # the user's own folder: believed
+    assert row().roundoff_rad == 1e-5  # the user's own folder: believed
     (xdg / "pads").chmod(0o777)
     assert row() == right
 
@@ -359,14 +376,14 @@ def test_a_link_or_device_in_place_of_an_entry_is_never_read(xdg, tmp_path):
     entry.unlink()
     entry.symlink_to(forged)
     assert row() == right
-    assert stat.S_ISREG(os.lstat(entry).st_mode)         # rewritten as a plain file
+    assert stat.S_ISREG(os.lstat(entry).st_mode)  # rewritten as a plain file
     assert cache.read_entry(Path("/dev/zero"), 4096) is None
     if ROOT_USER:
         entry.unlink()
         try:
-            os.mknod(entry, stat.S_IFCHR | 0o600, os.makedev(1, 5))   # /dev/zero's numbers
+            os.mknod(entry, stat.S_IFCHR | 0o600, os.makedev(1, 5))  # /dev/zero's numbers
         except PermissionError:
-            return                                        # a container without mknod
+            return  # a container without mknod
         assert row() == right
 
 
@@ -387,8 +404,10 @@ def test_a_fifo_in_place_of_an_entry_does_not_block(tmp_path, warm):
 
 
 def manifests(pads) -> dict:
-    return {m["run_id"]: m for m in (json.loads((run / "manifest.json").read_text())
-                                     for run in pads.runs())}
+    return {
+        m["run_id"]: m
+        for m in (json.loads((run / "manifest.json").read_text()) for run in pads.runs())
+    }
 
 
 def test_a_row_read_from_the_cache_is_said_in_the_text_and_the_manifest(pads, xdg):
@@ -430,11 +449,12 @@ def test_no_cache_recomputes_and_touches_nothing(pads, xdg, monkeypatch, switch)
     assert off["cache"]["enabled"] is False and on["cache"]["enabled"] is True
     assert off["options"] == on["options"] and off["study_sha256"] == on["study_sha256"]
     if switch == "--no-cache":
-        assert cache.OFF not in os.environ                # the flag's switch is put back
+        assert cache.OFF not in os.environ  # the flag's switch is put back
 
 
-@pytest.mark.parametrize("command", [["simulate"], ["servo-design"], ["covariance"],
-                                     ["flight-software"], ["budget"]])
+@pytest.mark.parametrize(
+    "command", [["simulate"], ["servo-design"], ["covariance"], ["flight-software"], ["budget"]]
+)
 def test_every_command_with_kernels_takes_no_cache(pads, command):
     result = pads(*command, "--help", db=False)
     assert result.exit_code == 0 and "--no-cache" in result.stdout

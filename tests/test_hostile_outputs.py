@@ -16,8 +16,8 @@ import stat
 import numpy as np
 import pytest
 
-from .conftest import ROOT
-from .conftest import one_line_error, tree_digest
+from .conftest import ROOT, one_line_error, tree_digest
+
 
 def sim_id(world) -> str:
     return next(p.name for p in world.runs() if "-simulation-" in p.name)
@@ -52,20 +52,36 @@ def _writers(world):
     sim, budget = sim_id(world), budget_id(world)
     return {
         "export": lambda t: ["export", sim, "-o", t, "--force"],
-        "export-csv": lambda t: ["export", budget, "--format", "csv", "--table", "tree",
-                                 "-o", t, "--force"],
+        "export-csv": lambda t: [
+            "export",
+            budget,
+            "--format",
+            "csv",
+            "--table",
+            "tree",
+            "-o",
+            t,
+            "--force",
+        ],
         "report": lambda t: ["report", budget, "-o", t, "--force"],
-        "regress": lambda t: ["regress", str(ROOT / "studies" / "budget" / "table_3_1.yaml"),
-                              "--junit", t],
+        "regress": lambda t: [
+            "regress",
+            str(ROOT / "studies" / "budget" / "table_3_1.yaml"),
+            "--junit",
+            t,
+        ],
         "compare": lambda t: ["compare", sim, sim, "--plot", t],
         "availability": lambda t: ["availability", "--select-catalog", "--catalog-out", t],
     }
 
 
-@pytest.mark.parametrize("writer", ["export", "export-csv", "report", "regress", "compare",
-                                    "availability"])
-@pytest.mark.parametrize("target", ["runs/{run}/manifest.json", "pads-db.json",
-                                    "runs/{run}/figure_3_2.png", "new-file.txt"])
+@pytest.mark.parametrize(
+    "writer", ["export", "export-csv", "report", "regress", "compare", "availability"]
+)
+@pytest.mark.parametrize(
+    "target",
+    ["runs/{run}/manifest.json", "pads-db.json", "runs/{run}/figure_3_2.png", "new-file.txt"],
+)
 def test_no_writer_writes_inside_the_database(world, writer, target):
     """A run's own file, the database marker, a file beside them: refused with --force,
     before any work (regress and availability compute nothing first)."""
@@ -78,15 +94,18 @@ def test_the_database_through_a_link_or_another_spelling_is_refused(world, write
     """A folder outside that links into the database, and a path through ``..``: the
     folder is compared by device and inode once its links are resolved."""
     (world.outside / "into").symlink_to(world.db / "runs" / sim_id(world))
-    for path in (world.outside / "into" / "figure_3_2.png",
-                 world.outside / ".." / "db" / "runs" / sim_id(world) / "figure_3_2.png"):
+    for path in (
+        world.outside / "into" / "figure_3_2.png",
+        world.outside / ".." / "db" / "runs" / sim_id(world) / "figure_3_2.png",
+    ):
         refused(world, _writers(world)[writer](str(path)), 2, "inside the study database")
 
 
 def test_plot_into_the_database_is_refused_before_computing(world):
     for folder in (world.db / "runs" / sim_id(world), world.db, world.db / "new"):
-        refused(world, ["plot", sim_id(world), "--out", str(folder)], 2,
-                "inside the study database")
+        refused(
+            world, ["plot", sim_id(world), "--out", str(folder)], 2, "inside the study database"
+        )
 
 
 def test_plot_refuses_a_figure_name_that_is_a_link(world):
@@ -167,20 +186,26 @@ def test_a_regular_file_is_replaced_only_with_force(world):
 # system's refusals and limits as one line
 
 
-@pytest.mark.parametrize("code, words", [(errno.ENOSPC, "no space left"),
-                                         (errno.EDQUOT, "disk quota exceeded"),
-                                         (errno.EROFS, "read-only file system"),
-                                         (errno.EIO, "input/output error")])
+@pytest.mark.parametrize(
+    "code, words",
+    [
+        (errno.ENOSPC, "no space left"),
+        (errno.EDQUOT, "disk quota exceeded"),
+        (errno.EROFS, "read-only file system"),
+        (errno.EIO, "input/output error"),
+    ],
+)
 @pytest.mark.parametrize("writer", ["export", "report"])
-def test_a_disk_that_refuses_the_write_is_one_line_exit_1(world, monkeypatch, code, words,
-                                                          writer):
+def test_a_disk_that_refuses_the_write_is_one_line_exit_1(world, monkeypatch, code, words, writer):
     """The write fails as a full (or read-only, or failing) disk would make it: exit 1,
     one line naming the file and why, no file and no temporary file left."""
     import pads_models.outputs as outputs
+
     real = os.fsync
 
     def failing(fd):
         raise OSError(code, os.strerror(code))
+
     monkeypatch.setattr(outputs.os, "fsync", failing)
     target = world.outside / "out.file"
     before = tree_digest(world.root)
@@ -194,20 +219,22 @@ class _ReadOnly:
     f_flag = os.ST_RDONLY
 
 
-@pytest.mark.parametrize("writer", ["export", "report", "regress", "compare",
-                                    "availability"])
+@pytest.mark.parametrize("writer", ["export", "report", "regress", "compare", "availability"])
 def test_a_read_only_file_system_is_said_so(world, monkeypatch, writer):
     """A folder on a read-only mount (``statvfs``' ST_RDONLY, what a read-only mount
     reports): 'read-only file system', not 'permission denied', exit 1."""
     import pads_models.outputs as outputs
+
     monkeypatch.setattr(outputs.os, "statvfs", lambda path: _ReadOnly())
-    err = refused(world, _writers(world)[writer](str(world.outside / "x.file")), 1,
-                  "read-only file system")
+    err = refused(
+        world, _writers(world)[writer](str(world.outside / "x.file")), 1, "read-only file system"
+    )
     assert "permission denied" not in err
 
 
 def test_a_read_only_database_is_said_so(world, monkeypatch):
     import pads_models.db.store as store
+
     monkeypatch.setattr(store.os, "statvfs", lambda path: _ReadOnly())
     err = refused(world, ["budget"], 1, "read-only file system")
     assert "permission denied" not in err
@@ -220,17 +247,25 @@ def test_a_name_of_255_bytes_is_written_and_of_256_refused(world):
     assert world("export", sim_id(world), "-o", str(at_limit)).exit_code == 0
     assert at_limit.read_text().startswith("CCSDS_AEM_VERS")
     assert sorted(p.name for p in world.outside.iterdir()) == sorted(
-        ["old", "precious.txt", at_limit.name])
+        ["old", "precious.txt", at_limit.name]
+    )
     over = world.outside / ("b" * (256 - 4) + ".aem")
     refused(world, ["export", sim_id(world), "-o", str(over)], 2, "a name of 256 bytes")
-    refused(world, ["report", budget_id(world), "-o",
-                    str(world.outside / ("b" * (256 - 5) + ".html"))], 2, "a name of 256 bytes")
-    refused(world, ["export", sim_id(world), "-o", str(world.outside / ("c" * 300) / "x")],
-            2, "a name of 300 bytes")
+    refused(
+        world,
+        ["report", budget_id(world), "-o", str(world.outside / ("b" * (256 - 5) + ".html"))],
+        2,
+        "a name of 256 bytes",
+    )
+    refused(
+        world,
+        ["export", sim_id(world), "-o", str(world.outside / ("c" * 300) / "x")],
+        2,
+        "a name of 300 bytes",
+    )
 
 
-@pytest.mark.parametrize("writer", ["export", "report", "regress", "compare",
-                                    "availability"])
+@pytest.mark.parametrize("writer", ["export", "report", "regress", "compare", "availability"])
 def test_a_path_over_path_max_is_refused(world, writer):
     deep = world.outside.joinpath(*["d" * 250] * 20, "x.out")
     assert len(os.fsencode(str(deep))) > os.pathconf("/", "PC_PATH_MAX")
@@ -238,8 +273,12 @@ def test_a_path_over_path_max_is_refused(world, writer):
 
 
 def test_a_missing_folder_is_refused(world):
-    refused(world, ["export", sim_id(world), "-o", str(world.outside / "no" / "x.aem")], 2,
-            "no such folder")
+    refused(
+        world,
+        ["export", sim_id(world), "-o", str(world.outside / "no" / "x.aem")],
+        2,
+        "no such folder",
+    )
 
 
 # --------------------------------------------------------------------------- item 9: a
@@ -262,17 +301,17 @@ def _mcap(world) -> bytes:
 
 
 def _flip(data: bytes, at: int) -> bytes:
-    return data[:at] + bytes([data[at] ^ 0x20]) + data[at + 1:]
+    return data[:at] + bytes([data[at] ^ 0x20]) + data[at + 1 :]
 
 
 def _summary_start(data: bytes) -> int:
-    return int.from_bytes(data[-8 - 20:-8 - 12], "little")
+    return int.from_bytes(data[-8 - 20 : -8 - 12], "little")
 
 
 DAMAGE = {
     "emptied": lambda d: b"",
     "the magic only": lambda d: d[:8],
-    "truncated to half": lambda d: d[:len(d) // 2],
+    "truncated to half": lambda d: d[: len(d) // 2],
     "its last byte cut": lambda d: d[:-1],
     "a bit of the first chunk": lambda d: _flip(d, 400),
     "a bit of the chunk index": lambda d: _flip(d, _summary_start(d) + 40),
@@ -285,8 +324,7 @@ DAMAGE = {
 def test_a_damaged_time_series_is_one_line(world, damage):
     _rewrite(world, DAMAGE[damage](_mcap(world)))
     out = world.outside / "x.aem"
-    refused(world, ["export", sim_id(world), "-o", str(out)], 2, "timeseries.mcap cannot be "
-            "read")
+    refused(world, ["export", sim_id(world), "-o", str(out)], 2, "timeseries.mcap cannot be read")
 
 
 def test_no_bit_flip_is_a_traceback(world, tmp_path):
@@ -295,6 +333,7 @@ def test_no_bit_flip_is_a_traceback(world, tmp_path):
     metadata) or refuses it in one line; never anything else."""
     from pads_models.db.export import export
     from pads_models.errors import PadsError
+
     original = _mcap(world)
     outcomes = set()
     for at in range(0, len(original), 257):
@@ -312,18 +351,33 @@ def _crafted(world, p_true, t_s=None) -> None:
     """A time series that pads could have written, holding ``p_true`` as the truth of both
     runs (``t_s`` its times), the manifest rewritten to agree."""
     from pads_models.db.timeseries import TimeseriesWriter
+
     n = len(p_true)
     t = np.arange(n) * 10.0 if t_s is None else np.asarray(t_s, dtype=float)
     zeros = np.zeros((n, 3))
-    steps = {"t_s": t, "p_true": np.asarray(p_true, dtype=float),
-             "p_hat": np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)), "eps_o_rad": np.zeros(n),
-             "eps_i_rad": np.zeros(n), "error_rad": zeros, "omega_true_rad_per_s": zeros,
-             "omega_hat_rad_per_s": zeros}
-    updates = {"t_s": np.zeros(0), "sigma_rad": np.zeros((0, 3)),
-               "error_post_rad": np.zeros((0, 3)), "error_pre_rad": np.zeros((0, 3)),
-               "residual_rad": np.zeros((0, 2)), "nis": np.zeros(0), "nees": np.zeros(0),
-               "eps_o_rad": np.zeros(0), "eps_i_rad": np.zeros(0),
-               "star": np.zeros(0, np.int32), "measured": np.zeros(0, bool)}
+    steps = {
+        "t_s": t,
+        "p_true": np.asarray(p_true, dtype=float),
+        "p_hat": np.tile([0.0, 0.0, 0.0, 1.0], (n, 1)),
+        "eps_o_rad": np.zeros(n),
+        "eps_i_rad": np.zeros(n),
+        "error_rad": zeros,
+        "omega_true_rad_per_s": zeros,
+        "omega_hat_rad_per_s": zeros,
+    }
+    updates = {
+        "t_s": np.zeros(0),
+        "sigma_rad": np.zeros((0, 3)),
+        "error_post_rad": np.zeros((0, 3)),
+        "error_pre_rad": np.zeros((0, 3)),
+        "residual_rad": np.zeros((0, 2)),
+        "nis": np.zeros(0),
+        "nees": np.zeros(0),
+        "eps_o_rad": np.zeros(0),
+        "eps_i_rad": np.zeros(0),
+        "star": np.zeros(0, np.int32),
+        "measured": np.zeros(0, bool),
+    }
     path = world.root / "crafted.mcap"
     w = TimeseriesWriter(path, 953_510_400 * 10**9, 2, "crafted")
     for run in range(2):
@@ -337,27 +391,54 @@ def _crafted(world, p_true, t_s=None) -> None:
 UNIT = [0.0, 0.0, 0.0, 1.0]
 
 
-@pytest.mark.parametrize("bad, fragment", [([0.0, 0.0, 0.0, 0.0], "norm is 0, not 1"),
-                                           ([0.0, 0.0, 0.0, 2.0], "norm is 2, not 1"),
-                                           ([0.6, 0.0, 0.0, 0.6], "not 1")])
+@pytest.mark.parametrize(
+    "bad, fragment",
+    [
+        ([0.0, 0.0, 0.0, 0.0], "norm is 0, not 1"),
+        ([0.0, 0.0, 0.0, 2.0], "norm is 2, not 1"),
+        ([0.6, 0.0, 0.0, 0.6], "not 1"),
+    ],
+)
 def test_a_quaternion_of_another_norm_is_refused(world, bad, fragment):
     _crafted(world, [UNIT, UNIT, bad, UNIT])
     for fmt in ("aem", "aem-xml"):
-        refused(world, ["export", sim_id(world), "--format", fmt, "--frame", "ICRF", "-o",
-                        str(world.outside / "q.aem")], 2, "at t = 20 s", fragment)
+        refused(
+            world,
+            [
+                "export",
+                sim_id(world),
+                "--format",
+                fmt,
+                "--frame",
+                "ICRF",
+                "-o",
+                str(world.outside / "q.aem"),
+            ],
+            2,
+            "at t = 20 s",
+            fragment,
+        )
 
 
 def test_times_that_go_back_are_refused(world):
     _crafted(world, [UNIT] * 4, [0.0, 10.0, 10.0, 20.0])
-    refused(world, ["export", sim_id(world), "-o", str(world.outside / "q.aem")], 2,
-            "does not follow the one before")
+    refused(
+        world,
+        ["export", sim_id(world), "-o", str(world.outside / "q.aem")],
+        2,
+        "does not follow the one before",
+    )
 
 
 def test_a_crafted_unit_series_is_written(world):
     """The crafted file itself is well formed: with unit quaternions it exports."""
     _crafted(world, [UNIT] * 4)
-    assert world("export", sim_id(world), "--frame", "ICRF", "-o",
-                 str(world.outside / "q.aem")).exit_code == 0
+    assert (
+        world(
+            "export", sim_id(world), "--frame", "ICRF", "-o", str(world.outside / "q.aem")
+        ).exit_code
+        == 0
+    )
 
 
 # --------------------------------------------------------------------------- item 5: no
@@ -372,25 +453,43 @@ def _set_manifest(world, **fields) -> None:
 
 
 @pytest.mark.parametrize("fmt", ["aem", "aem-xml"])
-@pytest.mark.parametrize("field, value, fragment", [
-    ("title", "A\nOBJECT_NAME = EVIL\nREF_FRAME_A = ICRF", "study title"),
-    ("title", "tab\there", "study title"),
-    ("title", "nul\x00", "study title"),
-    ("study", "evil\nOBJECT_ID = 1", "object name"),
-])
+@pytest.mark.parametrize(
+    "field, value, fragment",
+    [
+        ("title", "A\nOBJECT_NAME = EVIL\nREF_FRAME_A = ICRF", "study title"),
+        ("title", "tab\there", "study title"),
+        ("title", "nul\x00", "study title"),
+        ("study", "evil\nOBJECT_ID = 1", "object name"),
+    ],
+)
 def test_a_line_break_in_a_stored_value_is_refused(world, fmt, field, value, fragment):
     """The title and the study's name come from the run's manifest: a control character in
     either is refused, as in --object-name, and no AEM is written."""
     _set_manifest(world, **{field: value})
-    refused(world, ["export", sim_id(world), "--format", fmt, "-o",
-                    str(world.outside / "evil.aem")], 2, fragment,
-            "printable characters on one line")
+    refused(
+        world,
+        ["export", sim_id(world), "--format", fmt, "-o", str(world.outside / "evil.aem")],
+        2,
+        fragment,
+        "printable characters on one line",
+    )
 
 
 @pytest.mark.parametrize("option", ["--object-name", "--object-id", "--originator"])
 def test_a_line_break_in_a_name_option_is_refused(world, option):
-    refused(world, ["export", sim_id(world), option, "X\nREF_FRAME_A = ICRF", "-o",
-                    str(world.outside / "evil.aem")], 2, "printable characters on one line")
+    refused(
+        world,
+        [
+            "export",
+            sim_id(world),
+            option,
+            "X\nREF_FRAME_A = ICRF",
+            "-o",
+            str(world.outside / "evil.aem"),
+        ],
+        2,
+        "printable characters on one line",
+    )
 
 
 def test_every_header_and_metadata_value_is_one_printable_line():
@@ -398,11 +497,22 @@ def test_every_header_and_metadata_value_is_one_printable_line():
     line break are refused too."""
     from pads_models.db.export import AttitudeSeries, aem_kvn
     from pads_models.errors import PadsError
-    series = AttitudeSeries("RUN", 0, "truth", [953_510_400 * 10**9], [0.0], [UNIT],
-                            "study", "title")
+
+    series = AttitudeSeries(
+        "RUN", 0, "truth", [953_510_400 * 10**9], [0.0], [UNIT], "study", "title"
+    )
     assert "OBJECT_NAME = study" in aem_kvn(series, created="2026-01-01T00:00:00")
-    bad = AttitudeSeries("RUN", 0, "truth", [953_510_400 * 10**9], [0.0], [UNIT], "study",
-                         "title", note="failed\nOBJECT_NAME = EVIL")
+    bad = AttitudeSeries(
+        "RUN",
+        0,
+        "truth",
+        [953_510_400 * 10**9],
+        [0.0],
+        [UNIT],
+        "study",
+        "title",
+        note="failed\nOBJECT_NAME = EVIL",
+    )
     with pytest.raises(PadsError, match="failure note"):
         aem_kvn(bad)
     with pytest.raises(PadsError, match="creation date"):

@@ -26,14 +26,19 @@ def hostile(tmp_path_factory):
     """A database with a budget whose title and first element name hold invalid mathtext
     and escape sequences, and a plain budget: (Pads, hostile run id, plain run id)."""
     from .conftest import Pads
+
     pads = Pads(tmp_path_factory.mktemp("hostile") / "db")
     assert pads("budget").exit_code == 0
-    result = pads("budget", "--set", f"title=T {MATH} {ESCAPES}",
-                  "--set", f"sta.name=Star {MATH} {ESCAPES}")
+    result = pads(
+        "budget", "--set", f"title=T {MATH} {ESCAPES}", "--set", f"sta.name=Star {MATH} {ESCAPES}"
+    )
     assert result.exit_code == 0, result.output
-    plain, bad = sorted((p.name for p in pads.runs()),     # the same second: by overrides
-                        key=lambda r: bool(json.loads((pads.db / "runs" / r / "manifest.json")
-                                                      .read_text())["overrides"]))
+    plain, bad = sorted(
+        (p.name for p in pads.runs()),  # the same second: by overrides
+        key=lambda r: bool(
+            json.loads((pads.db / "runs" / r / "manifest.json").read_text())["overrides"]
+        ),
+    )
     return pads, bad, plain
 
 
@@ -47,19 +52,21 @@ def _shown_escaped(text: str) -> None:
 
 def test_printable_escapes_what_a_terminal_acts_on():
     from pads_models.render.tables import printable
+
     assert printable(ESCAPES) == SHOWN
     assert printable("plain é σ ± $x$ back\\slash") == "plain é σ ± $x$ back\\slash"
     assert printable("two\nlines\ttab\r") == "two\nlines\\ttab\\r"
     assert printable("two\nlines", newlines=False) == "two\\nlines"
-    assert printable(printable(ESCAPES)) == SHOWN                    # idempotent
+    assert printable(printable(ESCAPES)) == SHOWN  # idempotent
 
 
 def test_tables_escape_their_cells_and_keep_their_columns():
     from pads_models.render.tables import csv_text, markdown_table, text_table
+
     rows = [["Star\x1b[2J", "1.0"], ["Gyro", "2.0"]]
     lines = text_table(["name", "sigma"], rows, "lr").splitlines()
     assert lines[1].startswith("Star\\x1b[2J ")
-    assert lines[1].index("1.0") == lines[2].index("2.0")             # the columns kept
+    assert lines[1].index("1.0") == lines[2].index("2.0")  # the columns kept
     assert "| Star\\x1b[2J | 1.0 |" in markdown_table(["name", "sigma"], rows, "lr")
     assert csv_text(["name", "sigma"], rows).splitlines()[1] == "Star\\x1b[2J,1.0"
 
@@ -70,11 +77,19 @@ def test_tables_escape_their_cells_and_keep_their_columns():
 @pytest.mark.parametrize("fmt", ["table", "markdown", "csv"])
 def test_study_output_escaped_in_every_text_form(fmt):
     """A real process, stdout a pipe: click strips CSI colours there, not OSC, BEL or C1."""
-    proc = run_process("budget", "--no-save", "--format", fmt,
-                       "--set", f"title=T {ESCAPES}", "--set", f"sta.name=Star {ESCAPES}")
+    proc = run_process(
+        "budget",
+        "--no-save",
+        "--format",
+        fmt,
+        "--set",
+        f"title=T {ESCAPES}",
+        "--set",
+        f"sta.name=Star {ESCAPES}",
+    )
     assert proc.returncode == 0, proc.stderr
     _shown_escaped(proc.stdout)
-    if fmt != "csv":                                 # the CSV is the tree: names, no title
+    if fmt != "csv":  # the CSV is the tree: names, no title
         assert f"T {SHOWN}" in proc.stdout
     assert f"Star {SHOWN}" in proc.stdout
 
@@ -97,10 +112,12 @@ def test_runs_list_show_and_compare_escaped(hostile):
 
 def test_regress_lines_escaped(tmp_path):
     study = tmp_path / "hostile.yaml"
-    study.write_text(f"schema: pads-budget/1\nbase: {ROOT / 'studies/budget/pads_baseline.yaml'}\n"
-                     'title: "T \\e]0;pwned\\a"\nexpectations:\n  metrics:\n'
-                     "    - {path: requirement_arcsec, value: 3.6, tolerance: 1.0e-9, "
-                     'source: "a \\e]0;pwned\\a source"}\n')
+    study.write_text(
+        f"schema: pads-budget/1\nbase: {ROOT / 'studies/budget/pads_baseline.yaml'}\n"
+        'title: "T \\e]0;pwned\\a"\nexpectations:\n  metrics:\n'
+        "    - {path: requirement_arcsec, value: 3.6, tolerance: 1.0e-9, "
+        'source: "a \\e]0;pwned\\a source"}\n'
+    )
     proc = run_process("regress", str(study))
     assert proc.returncode == 0, proc.stderr
     assert not RAW.search(proc.stdout) and "a \\x1b]0;pwned\\x07 source" in proc.stdout
@@ -128,14 +145,15 @@ def test_report_of_the_hostile_run(hostile, tmp_path):
     assert result.exit_code == 0, result.output
     text = page.read_text()
     assert not RAW.search(text.replace("\n", ""))
-    assert "T $\\undefinedmacro$ \\x1b]0;pwned\\x07" in text                # title, as text
-    assert "Star $\\undefinedmacro$ \\x1b]0;pwned\\x07" in text             # in the SVG too
+    assert "T $\\undefinedmacro$ \\x1b]0;pwned\\x07" in text  # title, as text
+    assert "Star $\\undefinedmacro$ \\x1b]0;pwned\\x07" in text  # in the SVG too
 
 
 def test_literal_texts_leaves_the_numbers_of_a_log_scale():
     """Titles, legends and tick labels given as text lose mathtext; the powers of ten of a
     log axis keep it; the figure draws."""
     from pads_models.render.tables import literal_texts, pyplot
+
     plt = pyplot()
     fig, (ax, bars) = plt.subplots(1, 2)
     ax.plot([1, 10, 100], label=MATH)
@@ -148,7 +166,7 @@ def test_literal_texts_leaves_the_numbers_of_a_log_scale():
     literal_texts(fig)
     fig.tight_layout()
     fig.canvas.draw()
-    assert not ax.title.get_parse_math() and not fig.texts[0].get_parse_math()   # suptitle
+    assert not ax.title.get_parse_math() and not fig.texts[0].get_parse_math()  # suptitle
     assert all(not t.get_parse_math() for t in ax.get_legend().get_texts())
     labels = bars.get_yticklabels()
     assert [t.get_text() for t in labels] == [MATH, "\\x1b[31mred"]
@@ -163,10 +181,13 @@ def test_every_figure_of_a_hostile_result_draws():
     import matplotlib.pyplot as plt
 
     import pads_models as pads
-    study = pads.override(pads.load_study(ROOT / "studies/budget/pads_baseline.yaml"),
-                          [f"title={MATH} {ESCAPES}", f"sta.name={MATH}"])
+
+    study = pads.override(
+        pads.load_study(ROOT / "studies/budget/pads_baseline.yaml"),
+        [f"title={MATH} {ESCAPES}", f"sta.name={MATH}"],
+    )
     for name, fig in pads.run(study).figures().items():
-        fig.canvas.draw()                                        # raised before
+        fig.canvas.draw()  # raised before
         title = fig.axes[0].get_title()
         assert title.startswith(f"{MATH} {SHOWN}"), (name, title)
         plt.close(fig)
@@ -181,8 +202,9 @@ def test_help_examples_keep_their_line_continuations():
     from click.testing import CliRunner
 
     from pads_cli.main import cli, commands
+
     for name in commands():
         text = CliRunner().invoke(cli, [name, "--help"]).output
         examples = text.split("Examples:", 1)[-1].splitlines()
         for line in examples:
-            assert not re.search(r"\S {4,}--", line), (name, line)   # lines joined
+            assert not re.search(r"\S {4,}--", line), (name, line)  # lines joined

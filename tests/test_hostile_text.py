@@ -18,15 +18,23 @@ from .conftest import Pads
 def _process(*args: str, cwd) -> subprocess.CompletedProcess:
     """``pads`` with raw bytes in its arguments (surrogate-escaped as Python decodes them)."""
     argv = [os.fsencode(a) for a in (sys.executable, "-m", "pads_cli", *args)]
-    return subprocess.run(argv, capture_output=True, cwd=cwd, timeout=300,
-                          env={**os.environ, "PYTHONPATH": os.getcwd()})
+    return subprocess.run(
+        argv,
+        capture_output=True,
+        cwd=cwd,
+        timeout=300,
+        env={**os.environ, "PYTHONPATH": os.getcwd()},
+    )
 
 
-@pytest.mark.parametrize("args", [
-    ["budget", "--no-save", "--set", "nokey\x1b]0;pwned\x07=1"],
-    ["budget", "no\x1b[2Jfile.yaml"],
-    ["budget", "--no-save", "--set", "update_interval=5 m\x1b[31min"],
-])
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["budget", "--no-save", "--set", "nokey\x1b]0;pwned\x07=1"],
+        ["budget", "no\x1b[2Jfile.yaml"],
+        ["budget", "--no-save", "--set", "update_interval=5 m\x1b[31min"],
+    ],
+)
 def test_an_error_never_sends_an_escape_sequence(tmp_path, args):
     proc = _process(*args, "--db", str(tmp_path / "db"), cwd=tmp_path)
     err = proc.stderr.decode()
@@ -42,10 +50,13 @@ def test_a_newline_in_an_error_stays_on_one_line(tmp_path):
     assert proc.returncode == 2 and err.count("\n") == 1 and "no\\nsuch.yaml" in err, err
 
 
-@pytest.mark.parametrize("args, fragment", [
-    (["--set", "title=a\udc9bb"], "--set title: not UTF-8 text (character 8 is the byte"),
-    (["--set", "description=\udcff"], "--set description: not UTF-8 text"),
-])
+@pytest.mark.parametrize(
+    "args, fragment",
+    [
+        (["--set", "title=a\udc9bb"], "--set title: not UTF-8 text (character 8 is the byte"),
+        (["--set", "description=\udcff"], "--set description: not UTF-8 text"),
+    ],
+)
 def test_bytes_that_are_not_utf8_on_the_command_line(tmp_path, args, fragment):
     proc = _process("budget", *args, "--db", str(tmp_path / "db"), cwd=tmp_path)
     err = proc.stderr.decode()
@@ -55,8 +66,11 @@ def test_bytes_that_are_not_utf8_on_the_command_line(tmp_path, args, fragment):
 
 
 def test_bytes_that_are_not_utf8_from_python(tmp_path):
-    study = {"schema": "pads-budget/1", "title": "x\udc80",
-             "elements": [{"id": "a", "name": "A", "sigma": 1}]}
+    study = {
+        "schema": "pads-budget/1",
+        "title": "x\udc80",
+        "elements": [{"id": "a", "name": "A", "sigma": 1}],
+    }
     with pytest.raises(StudyError, match=r"title: not UTF-8 text"):
         pads.load_study(study)
     with pytest.raises(StudyError, match=r"not UTF-8 text"):
@@ -70,8 +84,10 @@ def test_a_name_with_an_escape_is_printed_escaped_in_a_notice(tmp_path):
     """Notices (stderr lines that are not errors) are printable too: a study's title in a
     sweep's note, say.  The budget's derived Computation row notes its cache; any notice
     carrying user text goes through the same function."""
-    from pads_cli.main import _notice
     from click.testing import CliRunner
+
+    from pads_cli.main import _notice
+
     runner = CliRunner()
 
     import click
@@ -79,6 +95,7 @@ def test_a_name_with_an_escape_is_printed_escaped_in_a_notice(tmp_path):
     @click.command()
     def probe():
         _notice("title \x1b]0;x\x07")
+
     err = runner.invoke(probe).stderr
     assert "\x1b" not in err and "\\x1b]0;x\\x07" in err
 

@@ -33,10 +33,10 @@ from pads_models.analyses.servo.lti import (
     tf2ss,
 )
 
-REL = 1e-9                        # margins, crossover frequencies, poles
+REL = 1e-9  # margins, crossover frequencies, poles
 PM_DEG = 1e-7
-COEFF = 1e-12                     # transfer-function arithmetic
-EXACT = 1e-14                     # tf2ss, Butterworth
+COEFF = 1e-12  # transfer-function arithmetic
+EXACT = 1e-14  # tf2ss, Butterworth
 
 STUDY = pads.load_study("builtin:servo/pads_sta").model
 
@@ -49,13 +49,25 @@ def _position_designs() -> list[tuple[str, servo.Gains, servo.LoopModel]]:
     """(name, gains, loop model) of each position loop of the study: the Table 3-8/3-9 rows
     and the designs without rate feedback (ideal lead) they are compared with."""
     t = STUDY.tables
-    out = [(f"table KT={case.rate_gain:.3g} wn={wn:g}",
-            servo.gains_with_rate_feedback(t.inertia, case.rate_gain, wn, t.damping_ratio,
-                                           case.lead_time_constant), STUDY.loop.model())
-           for case in t.cases for wn in t.natural_frequencies]
-    return out + [(f"no rate feedback wn={wn:g}",
-                   servo.gains_without_rate_feedback(t.inertia, wn, t.damping_ratio),
-                   STUDY.loop.model(math.inf)) for wn in t.natural_frequencies]
+    out = [
+        (
+            f"table KT={case.rate_gain:.3g} wn={wn:g}",
+            servo.gains_with_rate_feedback(
+                t.inertia, case.rate_gain, wn, t.damping_ratio, case.lead_time_constant
+            ),
+            STUDY.loop.model(),
+        )
+        for case in t.cases
+        for wn in t.natural_frequencies
+    ]
+    return out + [
+        (
+            f"no rate feedback wn={wn:g}",
+            servo.gains_without_rate_feedback(t.inertia, wn, t.damping_ratio),
+            STUDY.loop.model(math.inf),
+        )
+        for wn in t.natural_frequencies
+    ]
 
 
 POSITION = _position_designs()
@@ -63,21 +75,22 @@ POSITION = _position_designs()
 
 def _study_loops() -> dict[str, TransferFunction]:
     """Every loop the servo study analyses, by name."""
-    out = {name: servo.loop_transfer(g, STUDY.tables.inertia, model)
-           for name, g, model in POSITION}
+    out = {name: servo.loop_transfer(g, STUDY.tables.inertia, model) for name, g, model in POSITION}
     bending = STUDY.bending.model()
     for c in STUDY.bending.cases:
         out[f"bending {c.case().id}"] = rate_loop(bending, c.case())
     s = STUDY.synthesis
     for wn, bwt in [(20.0, 60.0), (26.9, 60.0), (10.0, 30.0)]:
         out[f"synthesis wn={wn:g} BWT={bwt:g}"] = synthesis.loop_transfer(
-            wn, bwt, STUDY.loop.model(s.lead_ratio), s.filters())
+            wn, bwt, STUDY.loop.model(s.lead_ratio), s.filters()
+        )
     return out
 
 
 def _random_loop(rng) -> TransferFunction:
     """k N(s)/(s^m D(s)): real and complex poles and zeros over four decades, either side
     of the imaginary axis, up to two integrators, relative degree >= 0."""
+
     def roots(n):
         out = []
         while len(out) < n:
@@ -89,6 +102,7 @@ def _random_loop(rng) -> TransferFunction:
             else:
                 out.append(w * (-1.0 if rng.random() < 0.8 else 1.0))
         return out
+
     n_poles = int(rng.integers(1, 7))
     integrators = int(rng.integers(0, 3)) if n_poles < 6 else 0
     zeros = roots(int(rng.integers(0, n_poles + integrators + 1)))
@@ -98,14 +112,14 @@ def _random_loop(rng) -> TransferFunction:
 
 RANDOM = [_random_loop(np.random.default_rng(seed)) for seed in range(200)]
 SPECIAL = {
-    "integrator": 1 / S,                                          # PM 90 at 1, no GM
-    "double integrator": 4 / S**2,                                 # PM 0 at 2
-    "type 1, second order": 10 / (S * (S + 1)),                    # no phase crossover
-    "type 1, third order": 2 / (S * (S + 1) * (S + 2)),            # GM 3 at sqrt(2)
+    "integrator": 1 / S,  # PM 90 at 1, no GM
+    "double integrator": 4 / S**2,  # PM 0 at 2
+    "type 1, second order": 10 / (S * (S + 1)),  # no phase crossover
+    "type 1, third order": 2 / (S * (S + 1) * (S + 2)),  # GM 3 at sqrt(2)
     "type 2 with lead": 5 * (S + 1) / (S**2 * (0.1 * S + 1)),
-    "first order": TransferFunction((3.0,), (1.0, 1.0)),           # GM inf
+    "first order": TransferFunction((3.0,), (1.0, 1.0)),  # GM inf
     "below 0 dB everywhere": TransferFunction((0.1,), (1.0, 1.0)),  # no gain crossover
-    "negative DC gain": TransferFunction((-2.0,), (1.0, 1.0)),      # phase crossover at w = 0
+    "negative DC gain": TransferFunction((-2.0,), (1.0, 1.0)),  # phase crossover at w = 0
     "unstable pole": 5 / ((S - 1) * (S + 10)),
     "non-minimum phase zero": 2 * (1 - S) / (S * (S + 3)),
     "biproper": (S + 2) / (3 * S + 1) / S,
@@ -154,7 +168,7 @@ def test_closed_loop_poles_as_python_control(name):
     ours = feedback(loop).poles()
     theirs = control.poles(control.feedback(_control(loop), 1))
     assert len(ours) == len(theirs)
-    for p in ours:                       # each pole of ours has a match, used once
+    for p in ours:  # each pole of ours has a match, used once
         i = int(np.argmin(np.abs(theirs - p)))
         assert abs(theirs[i] - p) <= REL * max(1.0, abs(p)), (p, theirs)
         theirs = np.delete(theirs, i)
@@ -174,12 +188,12 @@ def test_the_study_loops_have_the_expected_crossings():
 
 def test_special_loops_by_hand():
     assert astuple(stability_margins(SPECIAL["integrator"])) == pytest.approx(
-        (math.inf, 90.0, math.nan, 1.0), nan_ok=True)
+        (math.inf, 90.0, math.nan, 1.0), nan_ok=True
+    )
     m = stability_margins(SPECIAL["type 1, third order"])
     assert (m.gain_margin, m.phase_crossover_rad_per_s) == pytest.approx((3.0, math.sqrt(2)))
     m = stability_margins(SPECIAL["double integrator"])
-    assert (m.phase_margin_deg, m.gain_crossover_rad_per_s) == pytest.approx((0.0, 2.0),
-                                                                             abs=1e-12)
+    assert (m.phase_margin_deg, m.gain_crossover_rad_per_s) == pytest.approx((0.0, 2.0), abs=1e-12)
     m = stability_margins(SPECIAL["negative DC gain"])
     assert (m.gain_margin, m.phase_crossover_rad_per_s) == (0.5, 0.0)
 
@@ -189,13 +203,16 @@ def test_a_touching_gain_is_a_crossing():
     (sqrt(3)/2)/|1 - w^2 + jw| at 1/sqrt(2): the double root, which rounding splits into a
     close pair (real or complex: python-control misses the second), is one crossing
     counted twice."""
-    for k, den, w in [(4.0, (1.0, 2.0, 5.0), math.sqrt(3)),
-                      (math.sqrt(3) / 2, (1.0, 1.0, 1.0), math.sqrt(0.5))]:
+    for k, den, w in [
+        (4.0, (1.0, 2.0, 5.0), math.sqrt(3)),
+        (math.sqrt(3) / 2, (1.0, 1.0, 1.0), math.sqrt(0.5)),
+    ]:
         loop = TransferFunction((k,), den)
         c = crossings(loop)
         np.testing.assert_allclose(c.gain_crossover_rad_per_s, [w, w], rtol=1e-9)
-        np.testing.assert_allclose(np.abs(loop.frequency_response(c.gain_crossover_rad_per_s)),
-                                   1.0, rtol=1e-12)
+        np.testing.assert_allclose(
+            np.abs(loop.frequency_response(c.gain_crossover_rad_per_s)), 1.0, rtol=1e-12
+        )
 
 
 # --------------------------------------------------------------------------- arithmetic
@@ -212,20 +229,34 @@ def _same(ours: TransferFunction, theirs):
 def test_arithmetic_as_python_control(seed):
     a, b = RANDOM[seed], RANDOM[seed + 100]
     ca, cb = _control(a), _control(b)
-    for ours, theirs in [(a * b, ca * cb), (a / b, ca / cb), (a + b, ca + cb), (a - b, ca - cb),
-                         (-a, -ca), (a**3, ca**3), (a**-2, ca**-2), (a**0, ca**0),
-                         (2.5 * a, 2.5 * ca), (a * 2.5, ca * 2.5), (a / 2.5, ca / 2.5),
-                         (2.5 / a, 2.5 / ca), (2.5 + a, 2.5 + ca), (a - 1, ca - 1),
-                         (1 - a, 1 - ca), (feedback(a), control.feedback(ca, 1)),
-                         (feedback(a, b), control.feedback(ca, cb)),
-                         (feedback(a, 0.5), control.feedback(ca, 0.5)),
-                         ((a * b / b).minreal(), (ca * cb / cb).minreal())]:
+    for ours, theirs in [
+        (a * b, ca * cb),
+        (a / b, ca / cb),
+        (a + b, ca + cb),
+        (a - b, ca - cb),
+        (-a, -ca),
+        (a**3, ca**3),
+        (a**-2, ca**-2),
+        (a**0, ca**0),
+        (2.5 * a, 2.5 * ca),
+        (a * 2.5, ca * 2.5),
+        (a / 2.5, ca / 2.5),
+        (2.5 / a, 2.5 / ca),
+        (2.5 + a, 2.5 + ca),
+        (a - 1, ca - 1),
+        (1 - a, 1 - ca),
+        (feedback(a), control.feedback(ca, 1)),
+        (feedback(a, b), control.feedback(ca, cb)),
+        (feedback(a, 0.5), control.feedback(ca, 0.5)),
+        ((a * b / b).minreal(), (ca * cb / cb).minreal()),
+    ]:
         _same(ours, theirs)
     s = np.array([0.3j, 2.0 + 1.0j, -1.0 + 40.0j, 700.0j])
     np.testing.assert_allclose(a(s), ca(s), rtol=COEFF)
     np.testing.assert_allclose(a.frequency_response(s.imag), ca(1j * s.imag), rtol=COEFF)
-    np.testing.assert_allclose(np.sort_complex(a.zeros()), np.sort_complex(control.zeros(ca)),
-                               rtol=COEFF)
+    np.testing.assert_allclose(
+        np.sort_complex(a.zeros()), np.sort_complex(control.zeros(ca)), rtol=COEFF
+    )
 
 
 @pytest.mark.parametrize("name, g, model", POSITION, ids=[p[0] for p in POSITION])
@@ -236,10 +267,12 @@ def test_the_position_loop_is_python_controls_minreal(name, g, model):
     k, ki = g.position_gain_N_m_per_rad, g.integral_gain_per_s
     (en, ed), (fn, fd) = servo.error_filter(g, model), servo.rate_filter(model)
     s = control.tf("s")
-    plant = control.tf(fd, 1.0) / (s * (inertia * s * control.tf(fd, 1.0)
-                                        + g.rate_gain_N_m_s * control.tf(fn, 1.0)))
-    theirs = control.minreal(control.tf([k, k * ki], [1.0, 0.0]) * control.tf(en, ed) * plant,
-                             verbose=False)
+    plant = control.tf(fd, 1.0) / (
+        s * (inertia * s * control.tf(fd, 1.0) + g.rate_gain_N_m_s * control.tf(fn, 1.0))
+    )
+    theirs = control.minreal(
+        control.tf([k, k * ki], [1.0, 0.0]) * control.tf(en, ed) * plant, verbose=False
+    )
     _same(servo.loop_transfer(g, inertia, model), theirs)
 
 
@@ -253,12 +286,18 @@ def test_power_refuses_a_fraction():
 
 def _filters():
     t, loop = STUDY.tables, STUDY.loop.model()
-    out = [servo.rate_filter(loop), ((2.0,), (4.0,)), ((1.0, 3.0, 2.0), (2.0, 1.0, 5.0)),
-           ((1.0,), (1.0, 0.0)), ((0.5, 0.0, 1.0), (1.0, 0.2, 3.0, 1.0))]
+    out = [
+        servo.rate_filter(loop),
+        ((2.0,), (4.0,)),
+        ((1.0, 3.0, 2.0), (2.0, 1.0, 5.0)),
+        ((1.0,), (1.0, 0.0)),
+        ((0.5, 0.0, 1.0), (1.0, 0.2, 3.0, 1.0)),
+    ]
     for case in t.cases:
         for wn in t.natural_frequencies:
-            g = servo.gains_with_rate_feedback(t.inertia, case.rate_gain, wn, t.damping_ratio,
-                                               case.lead_time_constant)
+            g = servo.gains_with_rate_feedback(
+                t.inertia, case.rate_gain, wn, t.damping_ratio, case.lead_time_constant
+            )
             out.append(servo.error_filter(g, loop))
     out += [(g.num, g.den) for g in RANDOM[:40] if len(g.num) <= len(g.den)]
     return out
@@ -276,7 +315,7 @@ def test_tf2ss_as_scipy(num, den):
     else:
         assert a.shape == (0, 0) and b.shape == c.shape == (0,)
     assert d == pytest.approx(float(sd[0, 0]), rel=EXACT)
-    for s in (0.1j, 1.0 + 2.0j, 50.0j, 3000.0j):          # C (sI - A)^-1 B + D = num/den
+    for s in (0.1j, 1.0 + 2.0j, 50.0j, 3000.0j):  # C (sI - A)^-1 B + D = num/den
         response = c @ np.linalg.solve(s * np.eye(n) - a, b) + d if n else d
         assert response == pytest.approx(complex(TransferFunction(num, den)(s)), rel=1e-11)
 
@@ -303,11 +342,12 @@ def test_butterworth_as_scipy(order, cutoff):
 
 def test_the_servo_analyses_import_neither_control_nor_scipy_signal():
     """The whole servo study (every analysis, its text and figures) in a fresh process."""
-    code = ("import sys, pads_models as pads\n"
-            "r = pads.run(pads.load_study('builtin:servo/pads_sta'))\n"
-            "r.text(); r.figures(); r.to_dict()\n"
-            "bad = [m for m in ('control', 'scipy.signal') if m in sys.modules]\n"
-            "assert not bad, f'imported: {bad}'\n")
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          timeout=300)
+    code = (
+        "import sys, pads_models as pads\n"
+        "r = pads.run(pads.load_study('builtin:servo/pads_sta'))\n"
+        "r.text(); r.figures(); r.to_dict()\n"
+        "bad = [m for m in ('control', 'scipy.signal') if m in sys.modules]\n"
+        "assert not bad, f'imported: {bad}'\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr

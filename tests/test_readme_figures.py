@@ -46,8 +46,10 @@ def test_regress_counts_are_what_the_checkout_holds():
     checks = sum(len(api.load_study(shown(f)).expectations.metrics) for f in files)
     said = readme(r"`pads regress` runs every such study \((\d+) of them, (\d+) checks")
     out = readme(r"(\d+) passed, 0 failed \((\d+) studies, ([\d.]+) s\)")
-    rows = re.findall(r"\| \d+ \| (\d+) \| (\d+) \| 0 \|",
-                      _flat((ROOT / "benchmarks/RESULTS-regress.md").read_text()))
+    rows = re.findall(
+        r"\| \d+ \| (\d+) \| (\d+) \| 0 \|",
+        _flat((ROOT / "benchmarks/RESULTS-regress.md").read_text()),
+    )
     assert rows, "benchmarks/RESULTS-regress.md records no run"
     expected = (str(len(files)), str(checks))
     hint = "run benchmarks/regress.py, then update RESULTS-regress.md and README.md"
@@ -57,12 +59,17 @@ def test_regress_counts_are_what_the_checkout_holds():
 
 
 def test_regress_time_machine_and_load():
-    said = readme(r"sized for CI: ([\d.]+) s, ([\d.]+) s of CPU, on the project's 2-core "
-                  r"(.+?) sandbox at load average ([\d.]+) to ([\d.]+), "
-                  r"benchmarks/RESULTS-regress\.md")
+    said = readme(
+        r"sized for CI: ([\d.]+) s, ([\d.]+) s of CPU, on the project's 2-core "
+        r"(.+?) sandbox at load average ([\d.]+) to ([\d.]+), "
+        r"benchmarks/RESULTS-regress\.md"
+    )
     out = readme(r"\d+ passed, 0 failed \(\d+ studies, ([\d.]+) s\)")
-    rec = recorded("regress", r"\| median \| \| \| \| \*\*([\d.]+) s\*\* \| [\d.]+ s \| "
-                              r"\*\*([\d.]+) s\*\* \|")
+    rec = recorded(
+        "regress",
+        r"\| median \| \| \| \| \*\*([\d.]+) s\*\* \| [\d.]+ s \| "
+        r"\*\*([\d.]+) s\*\* \|",
+    )
     machine = recorded("regress", r"\(2 cores, (.+?), Python")
     load = recorded("regress", r"([\d.]+) before and ([\d.]+) after")
     assert same(said.group(1), float(rec.group(1))) and same(out.group(1), float(rec.group(1)))
@@ -72,9 +79,11 @@ def test_regress_time_machine_and_load():
 
 
 def test_quick_start_times():
-    said = readme(r"on the project's 2-core (.+?) sandbox at load average ([\d.]+) to ([\d.]+), "
-                  r"with pip's download cache warm, about (\d+) minutes for the first and "
-                  r"(\d+) for the second")
+    said = readme(
+        r"on the project's 2-core (.+?) sandbox at load average ([\d.]+) to ([\d.]+), "
+        r"with pip's download cache warm, about (\d+) minutes for the first and "
+        r"(\d+) for the second"
+    )
     run = recorded("first-run", r"`python3 scripts/dev\.py run` [^|]*\| (\d+) s \|")
     test = recorded("first-run", r"`python3 scripts/dev\.py test` [^|]*\| (\d+) s \|")
     machine = recorded("first-run", r"2-core sandbox \((.+?), Python")
@@ -86,20 +95,34 @@ def test_quick_start_times():
 
 
 def test_simulation_times():
-    said = readme(r"1000 runs of 2 hours took ([\d.]+) s with one worker and ([\d.]+) s with "
-                  r"`--workers 2` on the project's 2-core (.+?) sandbox at load average ([\d.]+) "
-                  r"\(([\d-]+), before the search mode; since it, (\d+) s either way on the "
-                  r"2-core (.+?) sandbox at load average ([\d.]+) to ([\d.]+): "
-                  r"benchmarks/RESULTS-simulate\.md\)")
-    two = recorded("simulate", r"1000 runs x 2 h, `--workers 2` \(saved\) \| < 15 s \| [\d.]+ s "
-                               r"\| \*\*([\d.]+) s\*\*")
+    said = readme(
+        r"1000 runs of 2 hours took ([\d.]+) s with one worker and ([\d.]+) s with "
+        r"`--workers 2` on the project's 2-core (.+?) sandbox at load average ([\d.]+) "
+        r"\(([\d-]+), before the search mode; since it, (\d+) s either way on the "
+        r"2-core (.+?) sandbox at load average ([\d.]+) to ([\d.]+): "
+        r"benchmarks/RESULTS-simulate\.md\)"
+    )
+    two = recorded(
+        "simulate",
+        r"1000 runs x 2 h, `--workers 2` \(saved\) \| < 15 s \| [\d.]+ s "
+        r"\| \*\*([\d.]+) s\*\*",
+    )
     one = recorded("simulate", r"1000 runs x 2 h, `--workers 1` \(saved\) \| \| \| ([\d.]+) s")
-    first = recorded("simulate", r"\(2 cores, (.+?), Python .*? (\d{4}-\d\d-\d\d), load average "
-                                 r"([\d.]+) at the start")
-    after = recorded("simulate", r"Machine: 2 cores, (.+?) \(`/proc/cpuinfo`\).*?load average "
-                                 r"\(`/proc/loadavg`\) ([\d.]+) to ([\d.]+) during")
-    late = recorded("simulate", r"1000 runs, `--workers 2` \(saved\) \| [\d.]+ s \| ([\d.]+) s \|"
-                                r".*?1000 runs, `--workers 1` \(saved\) \| [\d.]+ s \| ([\d.]+) s")
+    first = recorded(
+        "simulate",
+        r"\(2 cores, (.+?), Python .*? (\d{4}-\d\d-\d\d), load average "
+        r"([\d.]+) at the start",
+    )
+    after = recorded(
+        "simulate",
+        r"Machine: 2 cores, (.+?) \(`/proc/cpuinfo`\).*?load average "
+        r"\(`/proc/loadavg`\) ([\d.]+) to ([\d.]+) during",
+    )
+    late = recorded(
+        "simulate",
+        r"1000 runs, `--workers 2` \(saved\) \| [\d.]+ s \| ([\d.]+) s \|"
+        r".*?1000 runs, `--workers 1` \(saved\) \| [\d.]+ s \| ([\d.]+) s",
+    )
     assert same(said.group(1), float(one.group(1))) and same(said.group(2), float(two.group(1)))
     assert (said.group(3), said.group(5), said.group(4)) == first.groups()
     assert all(same(said.group(6), float(t)) for t in late.groups())
@@ -107,23 +130,36 @@ def test_simulation_times():
 
 
 def test_covariance_time():
-    said = readme(r"in ([\d.]+) s of computation \(the median on the project's 2-core (.+?) "
-                  r"sandbox at load average ([\d.]+) to ([\d.]+), "
-                  r"benchmarks/RESULTS-covariance\.md\)")
-    row = recorded("covariance", r"`covariance\.analyse\(\)`, 2-hour baseline [^|]*\| < 0\.2 s "
-                                 r"\| [\d.]+ s \| \*\*([\d.]+) s\*\*")
-    header = recorded("covariance", r"the 2-core sandbox \((.+?), Python.*?load average "
-                                    r"([\d.]+) at the start and ([\d.]+) at the end")
+    said = readme(
+        r"in ([\d.]+) s of computation \(the median on the project's 2-core (.+?) "
+        r"sandbox at load average ([\d.]+) to ([\d.]+), "
+        r"benchmarks/RESULTS-covariance\.md\)"
+    )
+    row = recorded(
+        "covariance",
+        r"`covariance\.analyse\(\)`, 2-hour baseline [^|]*\| < 0\.2 s "
+        r"\| [\d.]+ s \| \*\*([\d.]+) s\*\*",
+    )
+    header = recorded(
+        "covariance",
+        r"the 2-core sandbox \((.+?), Python.*?load average "
+        r"([\d.]+) at the start and ([\d.]+) at the end",
+    )
     assert same(said.group(1), float(row.group(1)))
     assert said.groups()[1:] == header.groups()
 
 
 def test_report_time():
-    said = readme(r"takes ([\d.]+) s of CPU, ([\d.]+) s wall on the project's 2-core (.+?) "
-                  r"sandbox at load average ([\d.]+) \(benchmarks/RESULTS-report\.md\)")
-    row = recorded("report", r"final version \(with the contributions table\), 5 runs at load "
-                             r"average ([\d.]+), wall \| < 3 s \| [\d.]+ s \| ([\d.]+) s \| "
-                             r"[\d.]+ s \| \| the same, CPU \| \| [\d.]+ s \| ([\d.]+) s")
+    said = readme(
+        r"takes ([\d.]+) s of CPU, ([\d.]+) s wall on the project's 2-core (.+?) "
+        r"sandbox at load average ([\d.]+) \(benchmarks/RESULTS-report\.md\)"
+    )
+    row = recorded(
+        "report",
+        r"final version \(with the contributions table\), 5 runs at load "
+        r"average ([\d.]+), wall \| < 3 s \| [\d.]+ s \| ([\d.]+) s \| "
+        r"[\d.]+ s \| \| the same, CPU \| \| [\d.]+ s \| ([\d.]+) s",
+    )
     machine = recorded("report", r"\(2 cores, (.+?), Python")
     load, wall, cpu = row.groups()
     assert same(said.group(1), float(cpu)) and same(said.group(2), float(wall))

@@ -12,8 +12,10 @@ import subprocess
 
 import pytest
 
-ATTACK = ('<script>document.body.dataset.pwned="1"</script>'
-          '<img src=x onerror="document.body.dataset.pwned=2"> $x & "q"')
+ATTACK = (
+    '<script>document.body.dataset.pwned="1"</script>'
+    '<img src=x onerror="document.body.dataset.pwned=2"> $x & "q"'
+)
 SMALL_SIMULATION = ("--set", "run.runs=3", "--set", "run.duration=20 min")
 
 
@@ -22,11 +24,16 @@ def db(tmp_path_factory):
     """A database of two budgets (one with an attacker's title), a flight-software sizing
     and two small simulations: {kind: [run ids]}, the folder."""
     from tests.conftest import Pads
+
     folder = tmp_path_factory.mktemp("report")
     pads = Pads(folder / "db")
-    for args in (["budget"], ["budget", "--set", f"title={ATTACK}"], ["flight-software"],
-                 ["simulate", *SMALL_SIMULATION],
-                 ["simulate", *SMALL_SIMULATION, "--seed", "2"]):
+    for args in (
+        ["budget"],
+        ["budget", "--set", f"title={ATTACK}"],
+        ["flight-software"],
+        ["simulate", *SMALL_SIMULATION],
+        ["simulate", *SMALL_SIMULATION, "--seed", "2"],
+    ):
         assert pads(*args).exit_code == 0
     by_kind: dict[str, list[str]] = {}
     for run in sorted(p.name for p in pads.runs()):
@@ -51,7 +58,7 @@ def test_report_of_every_kind_held(db, tmp_path):
     assert page.count('<section id="run-') == len(ids)
     # the budget's tree and requirement, the sizing table, per-update statistics
     assert "<h4>tree</h4>" in page and "total 1-sigma per axis" in page
-    assert "<summary>runs: statistics of its" not in page     # 3 runs: listed whole
+    assert "<summary>runs: statistics of its" not in page  # 3 runs: listed whole
     assert "<h4>sizing</h4>" in page
     assert "updates: per-update statistics" in page and "error_rss_p90_arcsec" in page
     # runs of one kind compared and overlaid; the kind alone (flight software) is not
@@ -68,16 +75,24 @@ def test_report_of_every_kind_held(db, tmp_path):
 def test_attacker_title_is_escaped(db, tmp_path):
     pads, runs, _ = db
     out = tmp_path / "attack.html"
-    attacker = next(r for r in runs["budget"] if "title=" in
-                    (pads.db / "runs" / r / "manifest.json").read_text())
+    attacker = next(
+        r
+        for r in runs["budget"]
+        if "title=" in (pads.db / "runs" / r / "manifest.json").read_text()
+    )
     assert _report(pads, attacker, "-o", str(out)).exit_code == 0
     page = out.read_text()
     assert "&lt;script&gt;document.body.dataset.pwned" in page
     tags = _tags(page)
     assert "script" not in {t for t, _ in tags}
     assert not [a for _, attrs in tags for a, _ in attrs if a.startswith("on")]
-    assert all(v.startswith("data:image/png;base64,") for t, attrs in tags if t == "img"
-               for a, v in attrs if a == "src")
+    assert all(
+        v.startswith("data:image/png;base64,")
+        for t, attrs in tags
+        if t == "img"
+        for a, v in attrs
+        if a == "src"
+    )
 
 
 def test_page_structure_for_other_tools(db, tmp_path):
@@ -103,53 +118,57 @@ def test_page_structure_for_other_tools(db, tmp_path):
     svgs = [a for t, a in tags if t == "svg"]
     assert len(svgs) > len(ids)
     assert all(a.get("role") == "img" and a["aria-label"].startswith("Figure. ") for a in svgs)
-    assert any("for Star Tracker; " in a["aria-label"] for a in svgs)     # the budget tree
+    assert any("for Star Tracker; " in a["aria-label"] for a in svgs)  # the budget tree
     alts = [a["alt"] for t, a in tags if t == "img"]
     assert alts and all(len(alt) > 40 and not alt.endswith(".png") for alt in alts)
     assert "<metadata" not in page and "rdf:RDF" not in page
     all_ids = [a["id"] for _, a in tags if "id" in a]
     assert len(all_ids) == len(set(all_ids)) > 100
-    for ref in re.findall(r'(?:url\(#|href="#)([^")]+)', page):      # references resolve
+    for ref in re.findall(r'(?:url\(#|href="#)([^")]+)', page):  # references resolve
         assert ref in all_ids, ref
     assert not re.search(r"[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f]", page)
-    validator = shutil.which("html-validate")       # only where it is installed
+    validator = shutil.which("html-validate")  # only where it is installed
     if validator:
-        proc = subprocess.run([validator, str(out)], capture_output=True, text=True,
-                              timeout=300)
+        proc = subprocess.run([validator, str(out)], capture_output=True, text=True, timeout=300)
         assert proc.returncode == 0, proc.stdout[-3000:]
 
 
 def _tags(page: str) -> list[tuple[str, list]]:
     """Every element of a page: (tag, [(attribute, value)])."""
     from html.parser import HTMLParser
+
     found = []
 
     class Parser(HTMLParser):
         def handle_starttag(self, tag, attrs):
             found.append((tag, attrs))
+
     Parser().feed(page)
     return found
 
 
-@pytest.mark.parametrize("case", ["unknown run", "missing folder", "exists", "no output",
-                                  "is a folder", "named twice"])
+@pytest.mark.parametrize(
+    "case", ["unknown run", "missing folder", "exists", "no output", "is a folder", "named twice"]
+)
 def test_bad_input(db, tmp_path, case):
     pads, runs, _ = db
     run = runs["budget"][0]
     target = tmp_path / "r.html"
-    args = {"unknown run": ["20991231T0000", "-o", str(target)],
-            "missing folder": [run, "-o", str(tmp_path / "nowhere" / "r.html")],
-            "exists": [run, "-o", str(target)],
-            "no output": [run],
-            "is a folder": [run, "-o", str(tmp_path)],
-            "named twice": [run, run[:20], "-o", str(target)]}[case]
+    args = {
+        "unknown run": ["20991231T0000", "-o", str(target)],
+        "missing folder": [run, "-o", str(tmp_path / "nowhere" / "r.html")],
+        "exists": [run, "-o", str(target)],
+        "no output": [run],
+        "is a folder": [run, "-o", str(tmp_path)],
+        "named twice": [run, run[:20], "-o", str(target)],
+    }[case]
     if case == "exists":
         target.write_text("keep me")
     before = sorted(p.name for p in tmp_path.iterdir())
     result = _report(pads, *args)
     assert result.exit_code == 2, result.output
     assert "Traceback" not in result.output
-    if case == "no output":                        # click's usage error
+    if case == "no output":  # click's usage error
         assert "Missing option '-o' / '--output'" in result.stderr
     else:
         assert len(result.stderr.strip().splitlines()) == 1, result.stderr
@@ -169,8 +188,9 @@ def test_plot_formats(db, tmp_path):
         result = pads("plot", runs["budget"][0], "--format", fmt, "--out", str(out))
         assert result.exit_code == 0, result.output
         files = sorted(out.iterdir())
-        assert files and all(f.suffix == f".{fmt}" and f.read_bytes().startswith(magic)
-                             for f in files)
+        assert files and all(
+            f.suffix == f".{fmt}" and f.read_bytes().startswith(magic) for f in files
+        )
         assert result.stdout.split() == [str(f) for f in files]
 
 
@@ -206,11 +226,24 @@ def _chromium() -> str | None:
 
 
 def _browser(chromium: str, *args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([chromium, "--headless=new", "--disable-gpu", "--no-sandbox",
-                           "--no-first-run", "--disable-extensions", "--mute-audio",
-                           "--enable-logging=stderr", "--v=0", *args],
-                          capture_output=True, text=True, timeout=180,
-                          env={**os.environ, "LANG": "C.UTF-8"})
+    return subprocess.run(
+        [
+            chromium,
+            "--headless=new",
+            "--disable-gpu",
+            "--no-sandbox",
+            "--no-first-run",
+            "--disable-extensions",
+            "--mute-audio",
+            "--enable-logging=stderr",
+            "--v=0",
+            *args,
+        ],
+        capture_output=True,
+        text=True,
+        timeout=180,
+        env={**os.environ, "LANG": "C.UTF-8"},
+    )
 
 
 def _console(stderr: str) -> list[str]:
@@ -235,30 +268,45 @@ def test_page_in_a_browser(db, tmp_path):
     # 1. the page itself, with its strict CSP: nothing logged to the console, and a
     # screenshot with something on it
     shot = tmp_path / "report.png"
-    proc = _browser(chromium, f"--screenshot={shot}", "--window-size=1200,3000",
-                    "--hide-scrollbars", page.as_uri())
+    proc = _browser(
+        chromium,
+        f"--screenshot={shot}",
+        "--window-size=1200,3000",
+        "--hide-scrollbars",
+        page.as_uri(),
+    )
     assert shot.exists(), proc.stderr[-2000:]
     assert _console(proc.stderr) == []
     from PIL import Image
+
     image = Image.open(shot).convert("RGB")
     assert image.size == (1200, 3000)
     colours = image.getcolors(maxcolors=1 << 20)
-    assert colours is None or len(colours) > 50        # text, tables and a figure
-    if os.environ.get("PADS_REPORT_SHOT"):             # to look at it
+    assert colours is None or len(colours) > 50  # text, tables and a figure
+    if os.environ.get("PADS_REPORT_SHOT"):  # to look at it
         shutil.copy(shot, os.environ["PADS_REPORT_SHOT"])
 
     # 2. a copy whose CSP lets a probe script run (an injected title would run too):
     # every figure has a size, no error, the attacker's markup did nothing
-    probe = text.replace(f'content="{_csp()}"', "content=\"default-src 'none'; "
-                         "style-src 'unsafe-inline'; img-src data:; script-src "
-                         "'unsafe-inline'\"").replace("</head>", PROBE + "</head>", 1)
+    probe = text.replace(
+        f'content="{_csp()}"',
+        "content=\"default-src 'none'; "
+        "style-src 'unsafe-inline'; img-src data:; script-src "
+        "'unsafe-inline'\"",
+    ).replace("</head>", PROBE + "</head>", 1)
     copy = tmp_path / "probe.html"
     copy.write_text(probe)
-    proc = _browser(chromium, "--window-size=1200,3000", "--virtual-time-budget=10000",
-                    "--dump-dom", copy.as_uri())
+    proc = _browser(
+        chromium,
+        "--window-size=1200,3000",
+        "--virtual-time-budget=10000",
+        "--dump-dom",
+        copy.as_uri(),
+    )
     found = re.search(r'<pre id="probe">(.*?)</pre>', proc.stdout, re.S)
     assert found, proc.stderr[-2000:]
     from html import unescape
+
     probe_doc = json.loads(unescape(found.group(1)))
     assert probe_doc["errors"] == []
     assert probe_doc["pwned"] is None and probe_doc["scripts"] == 1
@@ -270,6 +318,7 @@ def test_page_in_a_browser(db, tmp_path):
 
 def _csp() -> str:
     from pads_models.render.report import CSP
+
     return CSP
 
 
@@ -280,16 +329,27 @@ def test_monte_carlo_tables_summarised():
     import pyarrow as pa
 
     from pads_models.render.report import _per_column, _per_update
+
     err = np.array([1.0, 3.0, np.nan, 10.0, 20.0, 30.0])
-    stats = _per_update({"run": np.array([0, 1, 2, 0, 1, 2]),
-                         "update": np.array([0, 0, 0, 1, 1, 1]), "error_rss_arcsec": err,
-                         "star_id": pa.chunked_array([["a"] * 6])})
+    stats = _per_update(
+        {
+            "run": np.array([0, 1, 2, 0, 1, 2]),
+            "update": np.array([0, 0, 0, 1, 1, 1]),
+            "error_rss_arcsec": err,
+            "star_id": pa.chunked_array([["a"] * 6]),
+        }
+    )
     assert stats["update"] == [0, 1] and stats["runs"] == [3, 3]
     assert stats["error_rss_arcsec"] == [2.0, 20.0]
     assert stats["error_rss_p90_arcsec"] == pytest.approx([2.8, 28.0])
     assert "star_id" not in stats and "run" not in stats
-    cols = _per_column({"run": np.arange(4), "x": np.array([1.0, 2.0, np.nan, 5.0]),
-                        "status": pa.chunked_array([["ok", "ok", "failed", None]])})
+    cols = _per_column(
+        {
+            "run": np.arange(4),
+            "x": np.array([1.0, 2.0, np.nan, 5.0]),
+            "status": pa.chunked_array([["ok", "ok", "failed", None]]),
+        }
+    )
     assert cols["column"] == ["x", "status"] and cols["count"] == [3, 3]
     assert cols["mean"][0] == pytest.approx(8 / 3) and cols["max"][0] == 5.0
     assert cols["values"][1] == "ok (2), failed (1)"
@@ -313,13 +373,13 @@ def test_figures_recomputed_where_cheap_or_asked(db, tmp_path):
     assert "figures recomputed from the recorded studies" in page
 
 
-def test_a_budget_that_no_longer_computes_falls_back_to_its_tables(db, tmp_path,
-                                                                   monkeypatch):
+def test_a_budget_that_no_longer_computes_falls_back_to_its_tables(db, tmp_path, monkeypatch):
     from pads_models.db.database import StoredRun
     from pads_models.errors import PadsError
 
     def fails(self):
         raise PadsError("study.json: no longer valid")
+
     monkeypatch.setattr(StoredRun, "recompute", fails)
     pads, runs, _ = db
     out = tmp_path / "r.html"
@@ -333,11 +393,25 @@ def test_a_budget_that_no_longer_computes_falls_back_to_its_tables(db, tmp_path,
 
 def test_covariance_contributions_shown_as_a_table():
     from pads_models.render.report import _result_tables
-    html = _result_tables({"contributions": [
-        {"source": "<b>sensor_noise</b>", "budget_id": "ssu_nea",
-         "steady_state_rss_arcsec": 2.387, "share_of_variance": 0.465},
-        {"source": "gyro_bias", "budget_id": None, "steady_state_rss_arcsec": 1.0,
-         "share_of_variance": 0.1}]})
+
+    html = _result_tables(
+        {
+            "contributions": [
+                {
+                    "source": "<b>sensor_noise</b>",
+                    "budget_id": "ssu_nea",
+                    "steady_state_rss_arcsec": 2.387,
+                    "share_of_variance": 0.465,
+                },
+                {
+                    "source": "gyro_bias",
+                    "budget_id": None,
+                    "steady_state_rss_arcsec": 1.0,
+                    "share_of_variance": 0.1,
+                },
+            ]
+        }
+    )
     assert html[0].startswith("<h4>contributions (steady state)</h4>")
     assert "&lt;b&gt;sensor_noise" in html[0] and "<b>" not in html[0]
     assert html[0].count("<tr>") == 3 and ">2.387<" in html[0]

@@ -22,15 +22,21 @@ from pads_models.units import ARCSEC_PER_RAD, FT_LB_IN_N_M
 FT = FT_LB_IN_N_M
 INERTIA = 0.16 * FT
 BENDING = BendingModel(0.065 * FT, 0.1 * FT, 45000 * FT, 0.003)
-REPORT_FILTERS = (FilterSection("butterworth", 3000.0, order=3),
-                  FilterSection("second_order", 3000.0, damping_ratio=0.5))
-CUTOFF_400 = (FilterSection("second_order", 400.0, damping_ratio=0.5, count=3),
-              FilterSection("second_order", 8000.0, damping_ratio=0.5))
+REPORT_FILTERS = (
+    FilterSection("butterworth", 3000.0, order=3),
+    FilterSection("second_order", 3000.0, damping_ratio=0.5),
+)
+CUTOFF_400 = (
+    FilterSection("second_order", 400.0, damping_ratio=0.5, count=3),
+    FilterSection("second_order", 8000.0, damping_ratio=0.5),
+)
 
 
 def _at(filters, factor):
-    return tuple(FilterSection(f.kind, f.frequency_rad_per_s * factor, f.order, f.damping_ratio,
-                               f.count) for f in filters)
+    return tuple(
+        FilterSection(f.kind, f.frequency_rad_per_s * factor, f.order, f.damping_ratio, f.count)
+        for f in filters
+    )
 
 
 def test_leakage_is_negligible():
@@ -40,13 +46,21 @@ def test_leakage_is_negligible():
     kt = 50 * FT
     assert 0.0002 * kt / FT == pytest.approx(0.01)
     gains = servo.gains_with_rate_feedback(INERTIA, kt, 20.0)
-    study = leakage_study(gains, INERTIA, 0.2 * FT, math.radians(0.04), [0.01 * FT, 0.1 * FT, FT],
-                          3.0, servo.LoopModel(), servo.Simulation())
+    study = leakage_study(
+        gains,
+        INERTIA,
+        0.2 * FT,
+        math.radians(0.04),
+        [0.01 * FT, 0.1 * FT, FT],
+        3.0,
+        servo.LoopModel(),
+        servo.Simulation(),
+    )
     assert study.corner_rad_per_s == pytest.approx((0.0002, 0.002, 0.02))
     reference = study.run.peak_error_rad[0]
     assert max(study.max_difference_rad) < 0.005 * reference
     assert study.max_difference_rad[0] < study.max_difference_rad[1] < study.max_difference_rad[2]
-    assert all(c < 20.0 / 100 for c in study.corner_rad_per_s)      # KL/KT << wn
+    assert all(c < 20.0 / 100 for c in study.corner_rad_per_s)  # KL/KT << wn
 
 
 def test_carrier_ripple():
@@ -80,8 +94,7 @@ def test_spike_displacement_by_simulation():
     theta_per_step = 2 * rate * kt * (1 - lag2) / (INERTIA * s**2 + kt * s)
     t = np.linspace(0, 0.1, 20001)
     _, y = control.step_response(control.minreal(theta_per_step, verbose=False), t)
-    assert abs(y[-1]) * ARCSEC_PER_RAD == pytest.approx(4 * rate / wf * ARCSEC_PER_RAD,
-                                                        rel=1e-3)
+    assert abs(y[-1]) * ARCSEC_PER_RAD == pytest.approx(4 * rate / wf * ARCSEC_PER_RAD, rel=1e-3)
 
 
 def test_bending_poles_and_zero():
@@ -107,7 +120,7 @@ def test_gain_at_the_bending_pole_closed_form():
 def test_unfiltered_loop_is_phase_stabilised():
     r = analyse(BENDING, BendingCase("nf", "inner", 314.0))
     assert r.closed_loop_stable and r.verdict == "phase-stabilised"
-    assert abs(r.phase_margin_deg) >= 89.0          # every crossing ~90 deg from -180
+    assert abs(r.phase_margin_deg) >= 89.0  # every crossing ~90 deg from -180
 
 
 def test_filters_at_3000_are_marginal_and_at_6000_give_6_db_40_deg():
@@ -127,7 +140,7 @@ def test_final_rate_loop_is_gain_stabilised():
     final = analyse(BENDING, BendingCase("b60", "inner", 60.0, CUTOFF_400))
     assert final.verdict == "gain-stabilised" and final.closed_loop_stable
     assert high.gain_at_pole_db - final.gain_at_pole_db == pytest.approx(50.0, abs=1.0)
-    assert 20 * math.log10(314 / 60) == pytest.approx(14.4, abs=0.05)      # "8 to 14 dB"
+    assert 20 * math.log10(314 / 60) == pytest.approx(14.4, abs=0.05)  # "8 to 14 dB"
     assert 20 * math.log10(314 / 120) == pytest.approx(8.4, abs=0.05)
     assert final.phase_margin_deg == pytest.approx(63.0, abs=2.0)
     b120 = analyse(BENDING, BendingCase("b120", "inner", 120.0, CUTOFF_400))

@@ -11,31 +11,41 @@ from pads_models.analyses.servo.friction import FrictionCase, simulate
 from pads_models.units import ARCSEC_PER_RAD, FT_LB_IN_N_M
 
 FT = FT_LB_IN_N_M
-I_TABLES = 0.16 * FT                          # ft-lb-s^2 -> kg m^2
+I_TABLES = 0.16 * FT  # ft-lb-s^2 -> kg m^2
 TC = 0.2 * FT
 WD = math.radians(0.04)
 WN = [1.0, 10.0, 20.0, 40.0, 80.0]
 # The report's printed columns (Tables 3-8 and 3-9).
 REPORT = {
-    10: {"KR": 1 / 61, "K": [10, 100, 200, 400, 800], "KKI": [10, 1000, 4000, 16000, 64000],
-         "emax": [1540, 154, 78, 40, 20], "lc": ["none", "none", "none", 29, "unstable"]},
-    50: {"KR": 1 / 312, "K": [50, 500, 1000, 2000, 4000],
-         "KKI": [50, 5000, 20000, 80000, 320000], "emax": [690, 69, 35, 18, 9],
-         "lc": ["none", "none", "none", "none", "unstable"]},
+    10: {
+        "KR": 1 / 61,
+        "K": [10, 100, 200, 400, 800],
+        "KKI": [10, 1000, 4000, 16000, 64000],
+        "emax": [1540, 154, 78, 40, 20],
+        "lc": ["none", "none", "none", 29, "unstable"],
+    },
+    50: {
+        "KR": 1 / 312,
+        "K": [50, 500, 1000, 2000, 4000],
+        "KKI": [50, 5000, 20000, 80000, 320000],
+        "emax": [690, 69, 35, 18, 9],
+        "lc": ["none", "none", "none", "none", "unstable"],
+    },
 }
 
 
 @pytest.fixture(scope="module")
 def tables():
-    return servo.friction_tables(I_TABLES, [(kt * FT, REPORT[kt]["KR"]) for kt in REPORT], WN,
-                                 TC, WD)
+    return servo.friction_tables(
+        I_TABLES, [(kt * FT, REPORT[kt]["KR"]) for kt in REPORT], WN, TC, WD
+    )
 
 
 def test_gain_rules_with_rate_feedback():
     g = servo.gains_with_rate_feedback(I_TABLES, 10 * FT, 20.0)
-    assert g.integral_gain_per_s == 20.0                      # KI = wn
-    assert g.position_gain_N_m_per_rad == pytest.approx(200 * FT)   # K = wn KT
-    assert g.lead_time_constant_s == pytest.approx(0.16 / 10)        # KR = I/KT
+    assert g.integral_gain_per_s == 20.0  # KI = wn
+    assert g.position_gain_N_m_per_rad == pytest.approx(200 * FT)  # K = wn KT
+    assert g.lead_time_constant_s == pytest.approx(0.16 / 10)  # KR = I/KT
     assert g.torque_gain_N_m_per_rad_per_s == pytest.approx(10 * FT * 20.0**2)
 
 
@@ -44,13 +54,14 @@ def test_gain_rules_without_rate_feedback_fix_k_ki_by_wn():
         g = servo.gains_without_rate_feedback(I_TABLES, wn)
         assert g.integral_gain_per_s == pytest.approx(wn / 10)
         assert g.position_gain_N_m_per_rad == pytest.approx(I_TABLES * wn**2)
-        assert g.lead_time_constant_s == pytest.approx(1 / wn)           # zeta = 0.5
+        assert g.lead_time_constant_s == pytest.approx(1 / wn)  # zeta = 0.5
         assert g.torque_gain_N_m_per_rad_per_s == pytest.approx(I_TABLES * wn**3 / 10)
         assert g.rate_gain_N_m_s == 0.0
     # report-reading.md Sec. 10.2: 1219 arcsec at wn = 10 (I = 0.16), 8x the rate-feedback design's
     no_rf = servo.gains_without_rate_feedback(I_TABLES, 10.0)
-    assert servo.friction_transient_rad(no_rf, TC, WD) * ARCSEC_PER_RAD == \
-        pytest.approx(1218.6, abs=0.5)
+    assert servo.friction_transient_rad(no_rf, TC, WD) * ARCSEC_PER_RAD == pytest.approx(
+        1218.6, abs=0.5
+    )
 
 
 @pytest.mark.parametrize("kt", [10, 50])
@@ -68,8 +79,9 @@ def test_transient_formula_within_5_percent_of_the_report(tables, kt):
         formula = row.transient_formula_rad * ARCSEC_PER_RAD
         assert formula == pytest.approx(printed, rel=0.05)
         # the closed form itself: (1/wn) sqrt(4 Tc wD / KT)
-        assert formula == pytest.approx(math.sqrt(4 * TC * WD / (kt * FT))
-                                        / row.natural_frequency_rad_per_s * ARCSEC_PER_RAD)
+        assert formula == pytest.approx(
+            math.sqrt(4 * TC * WD / (kt * FT)) / row.natural_frequency_rad_per_s * ARCSEC_PER_RAD
+        )
 
 
 @pytest.mark.parametrize("kt", [10, 50])
@@ -84,7 +96,7 @@ def test_simulated_transient_beside_the_formula(tables, kt):
         sim, formula = row.transient_sim_rad, row.transient_formula_rad
         assert sim == pytest.approx(formula, rel=0.15)
         assert sim == pytest.approx(row.transient_refined_rad, rel=0.13)
-    low = table.rows[0]                   # wn = 1: the P path keeps it below the formula
+    low = table.rows[0]  # wn = 1: the P path keeps it below the formula
     assert low.transient_sim_rad < 0.95 * low.transient_formula_rad
 
 
@@ -98,7 +110,7 @@ def test_limit_cycle_pattern(tables):
         assert kinds == expected, (kt, kinds)
     lc = tables[0].rows[3].limit_cycle
     assert 10 < lc.amplitude_rad * ARCSEC_PER_RAD < 60
-    assert 0.2 < lc.period_s < 1.0                     # a stick-slip sawtooth (~0.5 s)
+    assert 0.2 < lc.period_s < 1.0  # a stick-slip sawtooth (~0.5 s)
 
 
 def test_linear_loop_agrees_with_the_pattern(tables):
@@ -125,8 +137,9 @@ def test_pattern_needs_the_second_lag_and_the_finite_lead():
     # M0 phase margins of report-reading.md Sec. 10.6: 42, 34, 19 deg at wn = 20, 40, 80
     for wn, pm in [(20.0, 42.0), (40.0, 34.0), (80.0, 19.0)]:
         g = servo.gains_with_rate_feedback(I_TABLES, 10 * FT, wn)
-        assert servo.margins(servo.loop_transfer(g, I_TABLES, m0)).phase_margin_deg == \
-            pytest.approx(pm, abs=1.0)
+        assert servo.margins(
+            servo.loop_transfer(g, I_TABLES, m0)
+        ).phase_margin_deg == pytest.approx(pm, abs=1.0)
 
 
 def test_lead_ratio_moves_the_amplitude_not_the_pattern():
@@ -136,8 +149,12 @@ def test_lead_ratio_moves_the_amplitude_not_the_pattern():
     for ratio in (1.5, 1.8):
         model = servo.LoopModel(lead_ratio=ratio)
         g = servo.gains_with_rate_feedback(I_TABLES, 10 * FT, 40.0, lead_time_constant_s=1 / 61)
-        run = simulate([servo.reversal_case(g, I_TABLES, TC, WD, model, sim)],
-                       sim.time_step_s, sim.sample_s, sim.divergence_rad)
+        run = simulate(
+            [servo.reversal_case(g, I_TABLES, TC, WD, model, sim)],
+            sim.time_step_s,
+            sim.sample_s,
+            sim.divergence_rad,
+        )
         lc = servo.classify(run, 0, sim)
         assert lc.kind == "limit_cycle"
         amplitude[ratio] = lc.amplitude_rad
@@ -147,8 +164,16 @@ def test_lead_ratio_moves_the_amplitude_not_the_pattern():
 def test_stuck_gimbal_moves_with_the_spacecraft():
     """Without a controller the gimbal locks to the spacecraft (friction holds it) and the
     inertial error ramps at the spacecraft rate; a torque above Ts breaks it free."""
-    case = FrictionCase(I_TABLES, TC, 0.0, 0.0, 0.0, base_rate_rad_per_s=WD, duration_s=1.0,
-                        relative_command_rad=None)
+    case = FrictionCase(
+        I_TABLES,
+        TC,
+        0.0,
+        0.0,
+        0.0,
+        base_rate_rad_per_s=WD,
+        duration_s=1.0,
+        relative_command_rad=None,
+    )
     run = simulate([case], 1e-4, 1e-2)
     assert run.stuck[0][1:].all()
     assert run.error_rad[0][-1] == pytest.approx(WD * 1.0, rel=1e-3)
@@ -160,8 +185,12 @@ def test_time_step_convergence():
     out = []
     for dt in (2e-5, 1e-5):
         sim = servo.Simulation(time_step_s=dt, min_duration_s=5.0)
-        run = simulate([servo.reversal_case(g, I_TABLES, TC, WD, servo.LoopModel(), sim)],
-                       dt, sim.sample_s, sim.divergence_rad)
+        run = simulate(
+            [servo.reversal_case(g, I_TABLES, TC, WD, servo.LoopModel(), sim)],
+            dt,
+            sim.sample_s,
+            sim.divergence_rad,
+        )
         out.append(servo.classify(run, 0, sim).amplitude_rad)
     assert out[0] == pytest.approx(out[1], rel=0.02)
 

@@ -22,9 +22,11 @@ from pads_models.analyses.servo.synthesis import (
 from pads_models.units import ARCSEC_PER_RAD, FT_LB_IN_N_M
 
 FT = FT_LB_IN_N_M
-INERTIA = {"inner": 0.039, "outer": 0.098}                 # ft-lb-s^2 (Sec. 3.3.3)
-FILTERS = (FilterSection("second_order", 400.0, damping_ratio=0.5, count=3),
-           FilterSection("second_order", 8000.0, damping_ratio=0.5))
+INERTIA = {"inner": 0.039, "outer": 0.098}  # ft-lb-s^2 (Sec. 3.3.3)
+FILTERS = (
+    FilterSection("second_order", 400.0, damping_ratio=0.5, count=3),
+    FilterSection("second_order", 8000.0, damping_ratio=0.5),
+)
 IDEAL = LoopModel(lead_ratio=math.inf)
 
 
@@ -43,8 +45,11 @@ def test_constants_are_the_listed_ones():
     c = Constants(0.039 * FT)
     assert c.amplifier_gain == 4.0
     assert c.motor_constant_N_m_per_V / FT == pytest.approx(0.0312)
-    assert (c.rate_loop_bandwidth_rad_per_s, c.sensor_scale_V_per_rad,
-            c.natural_frequency_rad_per_s) == (60.0, 1375.0, 20.0)
+    assert (
+        c.rate_loop_bandwidth_rad_per_s,
+        c.sensor_scale_V_per_rad,
+        c.natural_frequency_rad_per_s,
+    ) == (60.0, 1375.0, 20.0)
     assert math.degrees(c.track_rate_limit_rad_per_s) == pytest.approx(1.0)
     assert math.degrees(c.slew_rate_limit_rad_per_s) == pytest.approx(4.0)
     assert c.coulomb_N_m / FT == pytest.approx(0.2)
@@ -64,17 +69,20 @@ def test_design_against_the_closed_form_family(design):
     bwt_i = 60.0 * c.inertia_kg_m2
     assert v["KR"] == pytest.approx(1 / 60, rel=1e-10)
     assert design.rate_gain_N_m_s == pytest.approx(bwt_i, rel=1e-10)
-    assert v["L1"] / v["L2"] == pytest.approx(1.1 * c.coulomb_N_m
-                                              / (bwt_i * c.track_rate_limit_rad_per_s), rel=1e-9)
-    assert v["L3"] / v["KT"] == pytest.approx(c.slew_rate_limit_rad_per_s + c.coulomb_N_m / bwt_i,
-                                              rel=1e-9)
+    assert v["L1"] / v["L2"] == pytest.approx(
+        1.1 * c.coulomb_N_m / (bwt_i * c.track_rate_limit_rad_per_s), rel=1e-9
+    )
+    assert v["L3"] / v["KT"] == pytest.approx(
+        c.slew_rate_limit_rad_per_s + c.coulomb_N_m / bwt_i, rel=1e-9
+    )
     assert set(design.active) == {"L1 <= limiter_max", "L3 <= limiter_max"}
     assert v["L1"] == pytest.approx(10.0, rel=1e-9) and v["L3"] == pytest.approx(10.0, rel=1e-9)
     assert design.position_gain_N_m_per_rad / design.rate_gain_N_m_s == pytest.approx(20.0)
 
 
-@pytest.mark.parametrize("gimbal, kt, l2, e_max", [("inner", 64.398, 1.8564, 159.3),
-                                                    ("outer", 96.314, 4.6648, 100.5)])
+@pytest.mark.parametrize(
+    "gimbal, kt, l2, e_max", [("inner", 64.398, 1.8564, 159.3), ("outer", 96.314, 4.6648, 100.5)]
+)
 def test_numbers(gimbal, kt, l2, e_max):
     """Inner and outer gimbal: tach scale, smallest limiter and friction transient
     (sqrt(4 Tc wD / (BWT I wn^2)))."""
@@ -103,10 +111,11 @@ def test_friction_transient_objective_meets_the_phase_margin():
     assert max(abs(r) for r in d.residuals.values()) < 1e-8
     assert "PM >= phase_margin_min" in d.active and "BWT <= bandwidth_max" in d.active
     assert d.rate_loop_bandwidth_rad_per_s == pytest.approx(60.0, rel=1e-8)
-    _, pm, *_ = control.stability_margins(_control(loop_transfer(d.natural_frequency_rad_per_s,
-                                                                 60.0, IDEAL, FILTERS)))
+    _, pm, *_ = control.stability_margins(
+        _control(loop_transfer(d.natural_frequency_rad_per_s, 60.0, IDEAL, FILTERS))
+    )
     assert pm == pytest.approx(40.0, abs=0.01)
-    assert d.natural_frequency_rad_per_s > 20.0                  # less margin: higher wn
+    assert d.natural_frequency_rad_per_s > 20.0  # less margin: higher wn
     assert d.transient_rad * ARCSEC_PER_RAD < 159.3
 
 
@@ -115,8 +124,13 @@ def test_phase_margin_objective_meets_the_transient():
     d = synthesize(Constants(0.039 * FT), lim, "phase_margin", IDEAL, FILTERS)
     assert "e_max <= transient_max" in d.active
     assert d.transient_rad * ARCSEC_PER_RAD == pytest.approx(160.0, rel=1e-6)
-    _, pm, *_ = control.stability_margins(_control(loop_transfer(
-        d.natural_frequency_rad_per_s, d.rate_loop_bandwidth_rad_per_s, IDEAL, FILTERS)))
+    _, pm, *_ = control.stability_margins(
+        _control(
+            loop_transfer(
+                d.natural_frequency_rad_per_s, d.rate_loop_bandwidth_rad_per_s, IDEAL, FILTERS
+            )
+        )
+    )
     assert pm > 43.7
 
 
@@ -124,10 +138,8 @@ def test_infeasible_limits_name_the_conflict():
     """A 0.1 V tach floor at 0.04 deg/s needs KT >= 143 V/(rad/s); equation (8) then puts
     L3 = KT (RL2 + Tc/(BWT I)) at 22 V, above the 10 V limiter."""
     with pytest.raises(InfeasibleDesign) as info:
-        synthesize(Constants(0.039 * FT), Limits(tach_min_V=0.1), "dynamic_range", IDEAL,
-                   FILTERS)
-    assert {c.name for c in info.value.conflicts} == {"KT*wD >= tach_min",
-                                                      "L3 <= limiter_max"}
+        synthesize(Constants(0.039 * FT), Limits(tach_min_V=0.1), "dynamic_range", IDEAL, FILTERS)
+    assert {c.name for c in info.value.conflicts} == {"KT*wD >= tach_min", "L3 <= limiter_max"}
 
 
 def test_unknown_objective():
@@ -153,9 +165,10 @@ def test_design_verified_in_the_friction_simulation(design):
 def test_residuals_are_relative_and_nonzero_off_the_equations(design):
     """The residual function sees a perturbation (a test that could fail)."""
     from pads_models.analyses.servo.synthesis import equation_residuals
+
     bad = dict(design.values, KT=design.values["KT"] * 1.01)
     res = equation_residuals(bad, design.constants, 20.0, 60.0)
-    assert np.count_nonzero(np.abs(list(res.values())) > 1e-3) == 5   # (2), (3), (4), (7), (8)
+    assert np.count_nonzero(np.abs(list(res.values())) > 1e-3) == 5  # (2), (3), (4), (7), (8)
 
 
 def test_equation_4_read_as_a_limit_on_the_pi_output():
@@ -166,8 +179,9 @@ def test_equation_4_read_as_a_limit_on_the_pi_output():
         d = synthesize(c, Limits(), "dynamic_range", IDEAL, FILTERS)
         assert max(abs(r) for r in d.residuals.values()) < 1e-8, gimbal
         g = d.torque_per_volt_N_m
-        assert (g * d.values["KpA1"] * d.values["L2"] - c.coulomb_N_m) / d.rate_gain_N_m_s == \
-            pytest.approx(c.track_rate_limit_rad_per_s, rel=1e-9)
+        assert (
+            g * d.values["KpA1"] * d.values["L2"] - c.coulomb_N_m
+        ) / d.rate_gain_N_m_s == pytest.approx(c.track_rate_limit_rad_per_s, rel=1e-9)
         v = verify(d, IDEAL, FILTERS, Limits(), Scenarios(), Simulation())
         assert v.track_predicted_rate_rad_per_s == pytest.approx(c.track_rate_limit_rad_per_s)
         assert v.track_peak_rate_rad_per_s == pytest.approx(c.track_rate_limit_rad_per_s, rel=0.02)

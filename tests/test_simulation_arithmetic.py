@@ -63,8 +63,10 @@ def test_a_24_bit_filter_loses_its_covariance_and_says_so():
     with the reason, while the batch goes on."""
     res = run(None, Arithmetic.of("fixed", 24))
     lost = [r for r, f in enumerate(res.failure) if f]
-    assert lost and all("not positive definite in the filter's 24-bit fixed-point words"
-                        in res.failure[r] for r in lost)
+    assert lost and all(
+        "not positive definite in the filter's 24-bit fixed-point words" in res.failure[r]
+        for r in lost
+    )
     assert np.all(np.isnan(res.updates["error_post_rad"][lost, -1]))
 
 
@@ -79,14 +81,17 @@ def test_the_library_refuses_a_filter_word_float64_cannot_hold():
         sim.FlightComputerConfig(None, Arithmetic("fixed", 60, "round", 1))
 
 
-@pytest.mark.parametrize("sets, fragment", [
-    (["flight.filter.word_bits=60"], "flight.filter.word_bits"),
-    (["flight.filter.arithmetic=float32", "flight.filter.word_bits=16"], "flight.filter"),
-    (["flight.gyro_reference.renormalize_every=-1"], "flight.gyro_reference.renormalize_every"),
-    (["flight.gyro_reference.arithmetic=decimal"], "flight.gyro_reference.arithmetic"),
-    (["flight.filter.rounding=nearest"], "flight.filter.rounding"),
-    (["flight.filter.renormalize_every=1"], "flight.filter.renormalize_every"),
-])
+@pytest.mark.parametrize(
+    "sets, fragment",
+    [
+        (["flight.filter.word_bits=60"], "flight.filter.word_bits"),
+        (["flight.filter.arithmetic=float32", "flight.filter.word_bits=16"], "flight.filter"),
+        (["flight.gyro_reference.renormalize_every=-1"], "flight.gyro_reference.renormalize_every"),
+        (["flight.gyro_reference.arithmetic=decimal"], "flight.gyro_reference.arithmetic"),
+        (["flight.filter.rounding=nearest"], "flight.filter.rounding"),
+        (["flight.filter.renormalize_every=1"], "flight.filter.renormalize_every"),
+    ],
+)
 def test_bad_arithmetic_keys_are_one_line_errors(pads, sets, fragment):
     args = [a for s in sets for a in ("--set", s)]
     result = pads("simulate", "--set", "run.runs=2", *args)

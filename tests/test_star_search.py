@@ -22,7 +22,7 @@ def test_counts_follow_the_section_4_1_1_chain():
     # ~850 photoelectrons per 1/1200 s sample at +3.5 Mv (Sec. 4.1.1); 2.512x per magnitude
     mu = ss.mean_counts([3.5, 4.5])
     assert mu[0] == pytest.approx(850, rel=0.01)
-    assert mu[0] / mu[1] == pytest.approx(10 ** 0.4)
+    assert mu[0] / mu[1] == pytest.approx(10**0.4)
 
 
 def test_detection_probability_is_the_poisson_tail():
@@ -38,6 +38,7 @@ def test_detection_probability_is_the_poisson_tail():
 
 def test_beats_probability_is_the_normal_cdf():
     from scipy.special import ndtr
+
     mu_o = np.array([100.0, 300.0, 320.0, 850.0, 2000.0])
     mu_t = np.array([[300.0], [850.0]])
     expected = ndtr((mu_o - mu_t) / np.sqrt(mu_o + mu_t))
@@ -77,6 +78,7 @@ def test_sky_neighbours_finds_stars_within_the_radius_but_not_itself():
     def unit(ra, dec):
         ra, dec = np.radians(ra), np.radians(dec)
         return np.stack([np.cos(dec) * np.cos(ra), np.cos(dec) * np.sin(ra), np.sin(dec)], -1)
+
     sky = unit(np.array([10.0, 10.2, 10.0, 50.0]), np.array([0.0, 0.0, 0.5, 0.0]))
     nb = ss.sky_neighbours(sky[[0, 3]], sky, 0.354 * RAD_PER_DEG)
     assert sorted(x for x in nb[0] if x >= 0) == [1]
@@ -89,8 +91,8 @@ def test_spiral_covers_the_square_nearest_first():
     step = 0.5 * RAD_PER_DEG * 0.9
     assert off[0].tolist() == [0.0, 0.0]
     ring = np.max(np.abs(off), axis=1) / step
-    assert np.all(np.diff(np.round(ring)) >= 0)          # rings in order
-    assert len(off) == (2 * 2 + 1) ** 2                   # rings 0..2 reach past 1 deg
+    assert np.all(np.diff(np.round(ring)) >= 0)  # rings in order
+    assert len(off) == (2 * 2 + 1) ** 2  # rings 0..2 reach past 1 deg
     # every point of the square is in some field
     grid = np.linspace(-1, 1, 41) * RAD_PER_DEG
     gx, gy = np.meshgrid(grid, grid)
@@ -100,9 +102,17 @@ def test_spiral_covers_the_square_nearest_first():
     assert len(ss.spiral_offsets(0.1 * RAD_PER_DEG, s)) == 1
 
 
-@pytest.mark.parametrize("kw", [dict(raster_steps=0), dict(dwell_s=0.0), dict(retries=-1),
-                                dict(threshold_magnitude=30.0), dict(pattern_overlap=0.9),
-                                dict(field_half_width_rad=1.0)])
+@pytest.mark.parametrize(
+    "kw",
+    [
+        dict(raster_steps=0),
+        dict(dwell_s=0.0),
+        dict(retries=-1),
+        dict(threshold_magnitude=30.0),
+        dict(pattern_overlap=0.9),
+        dict(field_half_width_rad=1.0),
+    ],
+)
 def test_search_config_refuses_bad_values(kw):
     with pytest.raises(ValueError, match=next(iter(kw))):
         ss.SearchConfig(**kw)
@@ -110,4 +120,5 @@ def test_search_config_refuses_bad_values(kw):
 
 def test_half_diagonal():
     assert ss.SearchConfig().field_half_diagonal_rad / RAD_PER_ARCSEC == pytest.approx(
-        math.degrees(math.asin(math.sqrt(2) * math.sin(math.radians(0.25)))) * 3600)
+        math.degrees(math.asin(math.sqrt(2) * math.sin(math.radians(0.25)))) * 3600
+    )

@@ -10,16 +10,26 @@ from pads_models.units import ARCSEC_PER_RAD
 
 def test_nea_chain_reproduces_section_4_1_1():
     c = star_sensor.nea_chain(3.5)
-    assert c.photocurrent_A == pytest.approx(1.64e-13, rel=0.005)     # 1.633e-13 (D8)
+    assert c.photocurrent_A == pytest.approx(1.64e-13, rel=0.005)  # 1.633e-13 (D8)
     assert c.electron_rate_per_s == pytest.approx(1.02e6, rel=0.005)
-    assert c.electrons_per_sample == pytest.approx(850, abs=1)          # "850"
+    assert c.electrons_per_sample == pytest.approx(850, abs=1)  # "850"
     assert c.scan_error_rad * ARCSEC_PER_RAD == pytest.approx(3.04, abs=0.005)  # "3.04 arc-seconds"
-    assert c.samples_per_measurement == 6                               # n = fs / 2B
-    assert c.nea_rad * ARCSEC_PER_RAD == pytest.approx(1.24, abs=0.005)         # "1.24 arc seconds"
+    assert c.samples_per_measurement == 6  # n = fs / 2B
+    assert c.nea_rad * ARCSEC_PER_RAD == pytest.approx(1.24, abs=0.005)  # "1.24 arc seconds"
 
 
-@pytest.mark.parametrize("m, nea", [(0.658, 0.335), (2.0, 0.622), (2.5, 0.783), (3.0, 0.985),
-                                    (3.439, 1.206), (4.0, 1.561), (5.0, 2.475)])
+@pytest.mark.parametrize(
+    "m, nea",
+    [
+        (0.658, 0.335),
+        (2.0, 0.622),
+        (2.5, 0.783),
+        (3.0, 0.985),
+        (3.439, 1.206),
+        (4.0, 1.561),
+        (5.0, 2.475),
+    ],
+)
 def test_nea_scales_as_10_to_the_0_2_dm(m, nea):
     assert star_sensor.nea_rad(m) * ARCSEC_PER_RAD == pytest.approx(nea, abs=1e-3)
     ratio = star_sensor.nea_rad(m) / star_sensor.nea_rad(3.5)
@@ -51,12 +61,14 @@ def test_ssu_scale_factor_is_the_servo_sensor_gain():
     from pads_models.study.loader import load_study
 
     from .conftest import ROOT
+
     servo = load_study(ROOT / "studies" / "servo" / "pads_sta.yaml", "servo").model
     k = star_sensor.scale_factor_V_per_rad()
     assert k / ARCSEC_PER_RAD * 1e3 == pytest.approx(6.67, abs=0.01)
     assert servo.synthesis.sensor_scale == pytest.approx(k, rel=2e-3)
-    assert star_sensor.scale_factor_V_per_rad(88.6 / ARCSEC_PER_RAD) / ARCSEC_PER_RAD * 1e3 == \
-        pytest.approx(6.33, abs=0.01)                                  # D7: not 88.6
+    assert star_sensor.scale_factor_V_per_rad(
+        88.6 / ARCSEC_PER_RAD
+    ) / ARCSEC_PER_RAD * 1e3 == pytest.approx(6.33, abs=0.01)  # D7: not 88.6
 
 
 def test_inductosyn_numbers():

@@ -67,7 +67,7 @@ def writing_stage(db, proc, stages: tuple[str, ...]) -> int:
         return stages.index("committed")
     try:
         written = {f.name for d in (db / ".tmp").iterdir() for f in d.iterdir()}
-    except (FileNotFoundError, NotADirectoryError):     # not made yet, or just renamed
+    except (FileNotFoundError, NotADirectoryError):  # not made yet, or just renamed
         written = set()
     return max((i for i, name in enumerate(stages) if name in written), default=-1)
 
@@ -80,12 +80,24 @@ def test_sigkill_at_any_point(tmp_path, stage):
     """Killed before it has written anything, once a table is written, once its figure is,
     and once the run is committed."""
     db = tmp_path / "db"
-    proc = subprocess.Popen([sys.executable, "-m", "pads_cli", "budget", "--db", str(db),
-                             "--sweep", "update_interval=1 min:30 min:60"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "pads_cli",
+            "budget",
+            "--db",
+            str(db),
+            "--sweep",
+            "update_interval=1 min:30 min:60",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     if stage is not None:
-        wait_for(lambda: writing_stage(db, proc, BUDGET_STAGES) >= BUDGET_STAGES.index(stage),
-                 stage)
+        wait_for(
+            lambda: writing_stage(db, proc, BUDGET_STAGES) >= BUDGET_STAGES.index(stage), stage
+        )
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     assert_intact(db)
@@ -94,16 +106,30 @@ def test_sigkill_at_any_point(tmp_path, stage):
 
 def test_four_concurrent_runs_land_intact(tmp_path):
     db = tmp_path / "db"
-    procs = [subprocess.Popen([sys.executable, "-m", "pads_cli", "budget", "--db", str(db),
-                               "--set", f"update_interval={i + 2} min"],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-             for i in range(4)]
+    procs = [
+        subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "pads_cli",
+                "budget",
+                "--db",
+                str(db),
+                "--set",
+                f"update_interval={i + 2} min",
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+        )
+        for i in range(4)
+    ]
     assert all(p.wait(timeout=120) == 0 for p in procs)
     entries = list_runs(db)
     assert len(entries) == 4
     assert len({e.run_id for e in entries}) == 4
     assert sorted(e.manifest["overrides"][0] for e in entries) == [
-        f"update_interval={i + 2} min" for i in range(4)]
+        f"update_interval={i + 2} min" for i in range(4)
+    ]
     assert_intact(db)
 
 
@@ -116,7 +142,7 @@ def test_runs_list_and_show(pads):
     assert {"run_id", "study", "kind", "status", "started"} <= set(newest)
     assert newest["overrides"] == ["update_interval=2 min"]
     assert listing["runs"][0]["started"] >= listing["runs"][1]["started"]
-    shown = pads.json("runs", "show", newest["run_id"][:-3])       # a unique prefix
+    shown = pads.json("runs", "show", newest["run_id"][:-3])  # a unique prefix
     assert shown["manifest"]["run_id"] == newest["run_id"]
     text = pads("runs", "show", newest["run_id"]).stdout
     assert "study_sha256" in text and "tree.parquet" in text
@@ -140,8 +166,9 @@ def test_unknown_run_is_a_user_error(pads):
 def test_same_study_same_sha(pads):
     a = pads.json("budget")
     b = pads.json("budget")
-    ma, mb = (json.loads((pads.db / "runs" / d["run_id"] / "manifest.json").read_text())
-              for d in (a, b))
+    ma, mb = (
+        json.loads((pads.db / "runs" / d["run_id"] / "manifest.json").read_text()) for d in (a, b)
+    )
     assert ma["study_sha256"] == mb["study_sha256"]
     c = pads.json("budget", "--set", "update_interval=6 min")
     mc = json.loads((pads.db / "runs" / c["run_id"] / "manifest.json").read_text())
@@ -155,14 +182,23 @@ def test_pads_db_environment_variable(tmp_path, monkeypatch):
     assert len(list((tmp_path / "envdb" / "runs").iterdir())) == 1
 
 
-@pytest.mark.parametrize("values", [
-    [1.5, None, 3.0], [1, 2, 3], [True, False, None], ["a", None, "ccc", ""], [None, None], [],
-    [0.1] * 17,
-])
+@pytest.mark.parametrize(
+    "values",
+    [
+        [1.5, None, 3.0],
+        [1, 2, 3],
+        [True, False, None],
+        ["a", None, "ccc", ""],
+        [None, None],
+        [],
+        [0.1] * 17,
+    ],
+)
 def test_arrow_columns_match_pyarrow(values):
     import pyarrow as pa
 
     from pads_models.db.store import arrow_column
+
     got = arrow_column(values)
     assert got.to_pylist() == values
     if any(v is not None for v in values):
@@ -173,6 +209,7 @@ def test_arrow_columns_from_numpy():
     import numpy as np
 
     from pads_models.db.store import arrow_column
+
     for arr in (np.arange(5.0), np.arange(5, dtype=np.int32), np.array([True, False, True])):
         assert arrow_column(arr).to_pylist() == arr.tolist()
     with pytest.raises(TypeError):
@@ -203,16 +240,16 @@ def test_rm_and_gc(pads):
     assert [r["run_id"] for r in pads.json("runs", "list")["runs"]] == [second]
     assert pads("runs", "rm", "nope", "--yes").exit_code == 2
     gone = subprocess.Popen(["true"])
-    gone.wait()                                    # a writer that died: its pid is free
+    gone.wait()  # a writer that died: its pid is free
     leftover = pads.db / ".tmp" / f"20260101T000000-budget-0000dead.{gone.pid}"
     leftover.mkdir(parents=True)
     alive = pads.db / ".tmp" / f"20260101T000000-budget-0000beef.{os.getpid()}"
     alive.mkdir()
     assert pads("runs", "gc").exit_code == 0
-    assert leftover.exists()                       # too recent: could still be writing
+    assert leftover.exists()  # too recent: could still be writing
     assert pads("runs", "gc", "--older-than", "0").exit_code == 0
     assert not leftover.exists()
-    assert alive.exists()                          # its writer is alive: never removed
+    assert alive.exists()  # its writer is alive: never removed
 
 
 def test_truncated_and_corrupted_files_are_listed_as_damaged(pads):
@@ -221,18 +258,20 @@ def test_truncated_and_corrupted_files_are_listed_as_damaged(pads):
     pads("budget")
     a, b, c = (pads.db / "runs" / r["run_id"] for r in pads.json("runs", "list")["runs"])
     tree = a / "tree.parquet"
-    tree.write_bytes(tree.read_bytes()[:-20])                   # truncated
+    tree.write_bytes(tree.read_bytes()[:-20])  # truncated
     data = bytearray((b / "tree.parquet").read_bytes())
-    data[-3] ^= 0xFF                                            # footer magic broken
+    data[-3] ^= 0xFF  # footer magic broken
     (b / "tree.parquet").write_bytes(bytes(data))
     data = bytearray((c / "tree.parquet").read_bytes())
-    data[len(data) // 2] ^= 0xFF                                # same size, inner byte
+    data[len(data) // 2] ^= 0xFF  # same size, inner byte
     (c / "tree.parquet").write_bytes(bytes(data))
     listing = {r["run_id"]: r for r in pads.json("runs", "list")["runs"]}
     assert listing[a.name]["status"] == "damaged" and "bytes" in listing[a.name]["problem"]
-    assert listing[b.name]["status"] == "damaged" and "not a valid Parquet" in \
-        listing[b.name]["problem"]
-    assert listing[c.name]["status"] == "complete"              # only sha256 sees this one
+    assert (
+        listing[b.name]["status"] == "damaged"
+        and "not a valid Parquet" in listing[b.name]["problem"]
+    )
+    assert listing[c.name]["status"] == "complete"  # only sha256 sees this one
     verified = {r["run_id"]: r for r in pads.json("runs", "list", "--verify")["runs"]}
     assert verified[c.name]["status"] == "damaged" and "sha256" in verified[c.name]["problem"]
 
@@ -255,7 +294,7 @@ def test_a_run_from_a_newer_pads_is_unsupported_and_an_older_one_migrated(pads):
     m = json.loads((old / "manifest.json").read_text())
     resolved = json.loads((old / "study.json").read_text())
     legacy = {k: v for k, v in m.items() if k not in ("format", "db_format")}
-    legacy["resolved_study"] = resolved                         # format 0 kept it inline
+    legacy["resolved_study"] = resolved  # format 0 kept it inline
     legacy["files"] = [f for f in legacy["files"] if f["name"] != "study.json"]
     (old / "study.json").unlink()
     (old / "manifest.json").write_text(json.dumps(legacy))
@@ -264,6 +303,7 @@ def test_a_run_from_a_newer_pads_is_unsupported_and_an_older_one_migrated(pads):
     assert "newer pads (pads-run/7)" in rows[new.name]["problem"]
     assert rows[old.name]["status"] == "complete"
     from pads_models.db.store import read_manifest
+
     entry = read_manifest(old)
     assert entry.manifest["format"] == "pads-run/1"
     assert entry.study_document()["parameters"]["update_interval"] == "5 min"
@@ -278,13 +318,29 @@ def test_sigkill_during_a_simulation_leaves_nothing_visible(tmp_path, stage):
     figure, committed): no visible entry, or a complete one whose MCAP the mcap library
     reads."""
     from mcap.reader import make_reader
+
     db = tmp_path / "db"
-    proc = subprocess.Popen([sys.executable, "-m", "pads_cli", "simulate", "--db", str(db),
-                             "--runs", "100", "--set", "run.timeseries_runs=20"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "pads_cli",
+            "simulate",
+            "--db",
+            str(db),
+            "--runs",
+            "100",
+            "--set",
+            "run.timeseries_runs=20",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     if stage is not None:
-        wait_for(lambda: writing_stage(db, proc, SIMULATION_STAGES) >=
-                 SIMULATION_STAGES.index(stage), stage)
+        wait_for(
+            lambda: writing_stage(db, proc, SIMULATION_STAGES) >= SIMULATION_STAGES.index(stage),
+            stage,
+        )
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     assert_intact(db)

@@ -51,35 +51,56 @@ def test_the_good_study_runs(pads, tmp_path):
     assert len(pads.runs()) == 1
 
 
-@pytest.mark.parametrize("old, new, fragments", [
-    ("title: small", "title: [unclosed", ["malformed YAML", "flow sequence at line 2"]),
-    ("title: small", "title: small\ncolour: red", ["study.yaml:3:", "unknown key 'colour'"]),
-    ("allocation: 2.0", "alocation: 2.0", ["elements[0].alocation", "unknown key",
-                                           "did you mean 'allocation'"]),
-    ("    name: Gyro\n", "", ["elements[0].name", "missing required key 'name'"]),
-    ("interval: $update_interval", "interval: 5 deg", ["elements[0].children[0].interval",
-                                                       "expected a time", "'deg' is an angle"]),
-    ("rate: 0.002 deg/hr", "rate: 0.002 deg/hr^2", ["children[0].rate", "expected a rate"]),
-    ("sigma: 0.9", "sigma: -0.9", ["elements[0].children[1].sigma", "non-negative sigma"]),
-    ("rate: 0.002 deg/hr", "rate: -0.002 deg/hr", ["children[0].rate", "non-negative rate"]),
-    ("model: bias_over_interval", "model: bias_over_lunch", ["elements[0].children[0]",
-                                                             "unknown model 'bias_over_lunch'"]),
-    ("sigma: 0.9", "sigma: 0.9, model: quantization_lsb",
-     ["children[1]", "exactly one of 'children', 'sigma' or 'model'"]),
-    ("$update_interval", "$update_intervall", ["unknown parameter '$update_intervall'"]),
-    ("id: noise", "id: bias", ["elements", "duplicate node id 'bias'"]),
-    ("title: small", "title: small\ntitle: again", ["study.yaml:3:", "duplicate key 'title'"]),
-    ("schema: pads-budget/1", "schema: pads-servo/1", ["schema", "pads-servo/1 study",
-                                                       "pads servo-design"]),
-    ("schema: pads-budget/1", "schema: pads-budget/7", ["unsupported version"]),
-    ("schema: pads-budget/1", "schema: budget", ["expected 'pads-<kind>/<version>'"]),
-    ("schema: pads-budget/1\n", "", ["missing 'schema:' line"]),
-    ("requirement: 3.6 arcsec", "requirement: 3.6", ["requirement", "add a unit"]),
-    ("combine", "combine", []),
-])
+@pytest.mark.parametrize(
+    "old, new, fragments",
+    [
+        ("title: small", "title: [unclosed", ["malformed YAML", "flow sequence at line 2"]),
+        ("title: small", "title: small\ncolour: red", ["study.yaml:3:", "unknown key 'colour'"]),
+        (
+            "allocation: 2.0",
+            "alocation: 2.0",
+            ["elements[0].alocation", "unknown key", "did you mean 'allocation'"],
+        ),
+        ("    name: Gyro\n", "", ["elements[0].name", "missing required key 'name'"]),
+        (
+            "interval: $update_interval",
+            "interval: 5 deg",
+            ["elements[0].children[0].interval", "expected a time", "'deg' is an angle"],
+        ),
+        ("rate: 0.002 deg/hr", "rate: 0.002 deg/hr^2", ["children[0].rate", "expected a rate"]),
+        ("sigma: 0.9", "sigma: -0.9", ["elements[0].children[1].sigma", "non-negative sigma"]),
+        ("rate: 0.002 deg/hr", "rate: -0.002 deg/hr", ["children[0].rate", "non-negative rate"]),
+        (
+            "model: bias_over_interval",
+            "model: bias_over_lunch",
+            ["elements[0].children[0]", "unknown model 'bias_over_lunch'"],
+        ),
+        (
+            "sigma: 0.9",
+            "sigma: 0.9, model: quantization_lsb",
+            ["children[1]", "exactly one of 'children', 'sigma' or 'model'"],
+        ),
+        ("$update_interval", "$update_intervall", ["unknown parameter '$update_intervall'"]),
+        ("id: noise", "id: bias", ["elements", "duplicate node id 'bias'"]),
+        ("title: small", "title: small\ntitle: again", ["study.yaml:3:", "duplicate key 'title'"]),
+        (
+            "schema: pads-budget/1",
+            "schema: pads-servo/1",
+            ["schema", "pads-servo/1 study", "pads servo-design"],
+        ),
+        ("schema: pads-budget/1", "schema: pads-budget/7", ["unsupported version"]),
+        ("schema: pads-budget/1", "schema: budget", ["expected 'pads-<kind>/<version>'"]),
+        ("schema: pads-budget/1\n", "", ["missing 'schema:' line"]),
+        ("requirement: 3.6 arcsec", "requirement: 3.6", ["requirement", "add a unit"]),
+        ("combine", "combine", []),
+    ],
+)
 def test_malformed_studies(pads, tmp_path, old, new, fragments):
-    text = GOOD.replace(old, new, 1) if old != "combine" else GOOD.replace(
-        "    allocation: 2.0\n", "    allocation: 2.0\n    combine: quadratic\n")
+    text = (
+        GOOD.replace(old, new, 1)
+        if old != "combine"
+        else GOOD.replace("    allocation: 2.0\n", "    allocation: 2.0\n    combine: quadratic\n")
+    )
     if old == "combine":
         fragments = ["elements[0].combine", "expected 'rss' or 'linear'", "'quadratic'"]
     assert text != GOOD
@@ -88,21 +109,32 @@ def test_malformed_studies(pads, tmp_path, old, new, fragments):
 
 
 def test_model_with_both_alternatives(pads, tmp_path):
-    path = write(tmp_path, GOOD.replace(
-        "{id: noise, name: Noise, sigma: 0.9}",
-        "{id: sf, name: SF, model: scale_factor, ratio: 100 ppm, rotation: 1 deg, "
-        "rate: 0.005 deg/s, interval: 5 min}"))
-    assert_user_error(pads, pads("budget", str(path)), "elements[0].children[1]",
-                      "exactly one of 'rotation' or 'rate'+'interval'")
+    path = write(
+        tmp_path,
+        GOOD.replace(
+            "{id: noise, name: Noise, sigma: 0.9}",
+            "{id: sf, name: SF, model: scale_factor, ratio: 100 ppm, rotation: 1 deg, "
+            "rate: 0.005 deg/s, interval: 5 min}",
+        ),
+    )
+    assert_user_error(
+        pads,
+        pads("budget", str(path)),
+        "elements[0].children[1]",
+        "exactly one of 'rotation' or 'rate'+'interval'",
+    )
 
 
-@pytest.mark.parametrize("content, fragment", [
-    (b"", "empty study file"),
-    (b"   \n# only a comment\n", "empty study file"),
-    (b"\x89PNG\r\n\x1a\n\x00\x00", "binary content"),
-    (b"schema: pads-budget/1\ntitle: \xff\xfe\n", "not UTF-8"),
-    (b"- just\n- a list\n", "expected a mapping of keys at the top level"),
-])
+@pytest.mark.parametrize(
+    "content, fragment",
+    [
+        (b"", "empty study file"),
+        (b"   \n# only a comment\n", "empty study file"),
+        (b"\x89PNG\r\n\x1a\n\x00\x00", "binary content"),
+        (b"schema: pads-budget/1\ntitle: \xff\xfe\n", "not UTF-8"),
+        (b"- just\n- a list\n", "expected a mapping of keys at the top level"),
+    ],
+)
 def test_unreadable_files(pads, tmp_path, content, fragment):
     path = tmp_path / "bad.yaml"
     path.write_bytes(content)
@@ -121,28 +153,34 @@ def test_permission_denied(pads, tmp_path):
     assert_user_error(pads, pads("budget", str(path)), "permission denied")
 
 
-@pytest.mark.parametrize("override, fragments", [
-    ("update_interval=5 deg", ["--set update_interval=5 deg", "expected a time"]),
-    ("colour=red", ["unknown key 'colour'", "--set colour=red"]),
-    ("elements.gyro.children.bias.rat=1 deg/hr", ["unknown key 'rat'"]),
-    ("elements.gyro.kids.x=1", ["--set elements.gyro.kids.x", "no key 'kids'"]),
-    ("elements.7.name=x", ["no item '7'"]),
-    ("update_intervall=5 min", ["unknown key 'update_intervall'"]),
-    ("noequals", ["--set expects NAME=VALUE"]),
-    ("bias.sigma=0.5", ["exactly one of"]),
-])
+@pytest.mark.parametrize(
+    "override, fragments",
+    [
+        ("update_interval=5 deg", ["--set update_interval=5 deg", "expected a time"]),
+        ("colour=red", ["unknown key 'colour'", "--set colour=red"]),
+        ("elements.gyro.children.bias.rat=1 deg/hr", ["unknown key 'rat'"]),
+        ("elements.gyro.kids.x=1", ["--set elements.gyro.kids.x", "no key 'kids'"]),
+        ("elements.7.name=x", ["no item '7'"]),
+        ("update_intervall=5 min", ["unknown key 'update_intervall'"]),
+        ("noequals", ["--set expects NAME=VALUE"]),
+        ("bias.sigma=0.5", ["exactly one of"]),
+    ],
+)
 def test_bad_overrides(pads, tmp_path, override, fragments):
     path = write(tmp_path, GOOD)
     assert_user_error(pads, pads("budget", str(path), "--set", override), *fragments)
 
 
-@pytest.mark.parametrize("spec, fragment", [
-    ("update_interval", "NAME=START:STOP:N"),
-    ("update_interval=1 min:20 min:x", "expected START:STOP:N"),
-    ("update_interval=1 min:20 deg:5", "units of one kind"),
-    ("update_interval=1 min:20 min:1", "N must be between"),
-    ("update_interval=1 deg:20 deg:5", "expected a time"),
-])
+@pytest.mark.parametrize(
+    "spec, fragment",
+    [
+        ("update_interval", "NAME=START:STOP:N"),
+        ("update_interval=1 min:20 min:x", "expected START:STOP:N"),
+        ("update_interval=1 min:20 deg:5", "units of one kind"),
+        ("update_interval=1 min:20 min:1", "N must be between"),
+        ("update_interval=1 deg:20 deg:5", "expected a time"),
+    ],
+)
 def test_bad_sweeps(pads, tmp_path, spec, fragment):
     path = write(tmp_path, GOOD)
     assert_user_error(pads, pads("budget", str(path), "--sweep", spec), fragment)
@@ -150,8 +188,10 @@ def test_bad_sweeps(pads, tmp_path, spec, fragment):
 
 def test_base_errors(pads, tmp_path):
     write(tmp_path, GOOD, "base.yaml")
-    child = write(tmp_path, "schema: pads-budget/1\nbase: base.yaml\nreplace:\n"
-                            "  - {id: nothere, name: x, sigma: 1}\n")
+    child = write(
+        tmp_path,
+        "schema: pads-budget/1\nbase: base.yaml\nreplace:\n  - {id: nothere, name: x, sigma: 1}\n",
+    )
     assert_user_error(pads, pads("budget", str(child)), "replace[0].id", "no single node")
     missing = write(tmp_path, "schema: pads-budget/1\nbase: gone.yaml\n", "m.yaml")
     assert_user_error(pads, pads("budget", str(missing)), "gone.yaml", "no such study file")
@@ -176,10 +216,17 @@ def test_every_built_in_study_is_valid(name):
     """Each shipped study loads and validates, with its sweep and expectations parsed, and
     says which kind it is (the baseline among them)."""
     import pads_models as pads
+
     study = pads.load_study(f"builtin:{name}")
     assert study.kind and study.model is not None
-    assert name.split("/")[0] in ("budget", "availability", "servo", "simulate", "covariance",
-                                  "flight_software")
+    assert name.split("/")[0] in (
+        "budget",
+        "availability",
+        "servo",
+        "simulate",
+        "covariance",
+        "flight_software",
+    )
 
 
 def test_unreadable_file(pads, tmp_path, monkeypatch):
@@ -200,6 +247,7 @@ def test_loaded_documents_pickle_for_worker_processes():
     import pickle
 
     from pads_models.study.loader import load_study
+
     study = load_study(BASELINE, "budget")
     again = pickle.loads(pickle.dumps(study.document))
     assert again == study.document
@@ -207,17 +255,25 @@ def test_loaded_documents_pickle_for_worker_processes():
     assert value == 1.25 and value.text == "1.25"
 
 
-@pytest.mark.parametrize("old, new, fragment", [
-    ("sigma: 0.9", "sigma: .nan", "finite"),
-    ("sigma: 0.9", "sigma: .inf", "finite"),
-    ("title: small", "title: small\n[a, b]: 1", "a key must be text"),
-    ("{id: noise, name: Noise, sigma: 0.9}",
-     "{id: noise, name: Noise, model: random_walk_over_interval, sigma_ref: 1 arcsec, "
-     "interval_ref: 0 s, interval: 5 min}", "positive"),
-    ("{id: noise, name: Noise, sigma: 0.9}",
-     "{id: noise, name: Noise, model: voltage_offsets, terms: [{gain: 1, offset: 1 mV}], "
-     "scale_factor: 0 mV/arcsec}", "positive"),
-])
+@pytest.mark.parametrize(
+    "old, new, fragment",
+    [
+        ("sigma: 0.9", "sigma: .nan", "finite"),
+        ("sigma: 0.9", "sigma: .inf", "finite"),
+        ("title: small", "title: small\n[a, b]: 1", "a key must be text"),
+        (
+            "{id: noise, name: Noise, sigma: 0.9}",
+            "{id: noise, name: Noise, model: random_walk_over_interval, sigma_ref: 1 arcsec, "
+            "interval_ref: 0 s, interval: 5 min}",
+            "positive",
+        ),
+        (
+            "{id: noise, name: Noise, sigma: 0.9}",
+            "{id: noise, name: Noise, model: voltage_offsets, terms: [{gain: 1, offset: 1 mV}], "
+            "scale_factor: 0 mV/arcsec}",
+            "positive",
+        ),
+    ],
+)
 def test_non_finite_zero_and_unhashable_inputs(pads, tmp_path, old, new, fragment):
-    assert_user_error(pads, pads("budget", str(write(tmp_path, GOOD.replace(old, new)))),
-                      fragment)
+    assert_user_error(pads, pads("budget", str(write(tmp_path, GOOD.replace(old, new)))), fragment)

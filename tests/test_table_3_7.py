@@ -23,15 +23,22 @@ def steady(tmp_path_factory):
     from click.testing import CliRunner
 
     from pads_cli.main import cli
+
     runner = CliRunner()
     cache = {}
 
     def get(name: str) -> dict:
         if name not in cache:
-            path = ROOT / "studies" / "simulate" / "geo_baseline.yaml" if name == "baseline" \
+            path = (
+                ROOT / "studies" / "simulate" / "geo_baseline.yaml"
+                if name == "baseline"
                 else CASES / f"{name}.yaml"
-            out = runner.invoke(cli, ["simulate", str(path), "--runs", RUNS, "--no-save",
-                                      "--format", "json"], catch_exceptions=False)
+            )
+            out = runner.invoke(
+                cli,
+                ["simulate", str(path), "--runs", RUNS, "--no-save", "--format", "json"],
+                catch_exceptions=False,
+            )
             assert out.exit_code == 0, out.stderr
             cache[name] = json.loads(out.stdout)["metrics"]
         return cache[name]
@@ -45,27 +52,45 @@ def ratio(steady, name):
 
 def test_every_table_3_7_case_has_a_study():
     names = {p.stem for p in CASES.glob("*.yaml")}
-    assert names == {"sensor_noise_5_r_matched", "sensor_noise_5_r_nominal", "sensor_bias_3",
-                     "orthogonality_2", "orthogonality_5", "gyro_noise_0_05", "gyro_noise_0_1",
-                     "gyro_noise_0_2", "gyro_misalignment_10", "gyro_misalignment_100",
-                     "scale_factor_100", "scale_factor_1000", "update_2min", "update_10min"}
+    assert names == {
+        "sensor_noise_5_r_matched",
+        "sensor_noise_5_r_nominal",
+        "sensor_bias_3",
+        "orthogonality_2",
+        "orthogonality_5",
+        "gyro_noise_0_05",
+        "gyro_noise_0_1",
+        "gyro_noise_0_2",
+        "gyro_misalignment_10",
+        "gyro_misalignment_100",
+        "scale_factor_100",
+        "scale_factor_1000",
+        "update_2min",
+        "update_10min",
+    }
 
 
 def test_matched_measurement_covariance_beats_the_optimistic_one(steady):
     """C5/C6: 5 arcsec sensor noise costs less with R matched (+25 %) than with R kept at
     1 arcsec (+62 %), and the optimistic filter is overconfident."""
-    matched, nominal = ratio(steady, "sensor_noise_5_r_matched"), ratio(steady,
-                                                                        "sensor_noise_5_r_nominal")
+    matched, nominal = (
+        ratio(steady, "sensor_noise_5_r_matched"),
+        ratio(steady, "sensor_noise_5_r_nominal"),
+    )
     assert 1.0 < matched < nominal
-    assert steady("sensor_noise_5_r_nominal")["nees_mean"] > 3 * steady(
-        "sensor_noise_5_r_matched")["nees_mean"]
+    assert (
+        steady("sensor_noise_5_r_nominal")["nees_mean"]
+        > 3 * steady("sensor_noise_5_r_matched")["nees_mean"]
+    )
 
 
 def test_a_doubled_sensor_bias_passes_straight_through(steady):
     """C7: the error grows by about the bias increase (1.4 -> 3 arcsec per axis)."""
-    increase = steady("sensor_bias_3")["steady_state_rss_arcsec"] - \
-        steady("baseline")["steady_state_rss_arcsec"]
-    assert 1.0 < increase < (3.0 - 1.4) * 2 ** 0.5 * 1.2
+    increase = (
+        steady("sensor_bias_3")["steady_state_rss_arcsec"]
+        - steady("baseline")["steady_state_rss_arcsec"]
+    )
+    assert 1.0 < increase < (3.0 - 1.4) * 2**0.5 * 1.2
 
 
 @pytest.mark.parametrize("case", ["orthogonality_2", "orthogonality_5"])

@@ -40,8 +40,9 @@ def test_measurement_jacobian_against_finite_differences():
     u = tg.boresight(0.4, 0.1)
     J = tg.measurement_jacobian(u)
     h = 1e-7
-    num = np.stack([(tg.measurement(u + h * e) - tg.measurement(u - h * e)) / (2 * h)
-                    for e in np.eye(3)], -1)
+    num = np.stack(
+        [(tg.measurement(u + h * e) - tg.measurement(u - h * e)) / (2 * h) for e in np.eye(3)], -1
+    )
     assert np.allclose(J, num, atol=1e-8)
 
 
@@ -50,7 +51,10 @@ def test_gimbal_limits():
     outside_o = tg.boresight(np.radians(46.0), 0.0)
     outside_i = tg.boresight(0.0, np.radians(16.0))
     assert tg.within_gimbal_limits(np.stack([inside, outside_o, outside_i])).tolist() == [
-        True, False, False]
+        True,
+        False,
+        False,
+    ]
     assert not tg.within_gimbal_limits(np.array([0.0, -1.0, 0.0]))
 
 
@@ -63,5 +67,9 @@ def test_sensor_noise_covariance_against_finite_differences(eps_o_deg, eps_i_deg
         return tg.measurement(tg.observed_direction(eps_o, eps_i, d1, d3))
 
     J = np.stack([(y(h, 0.0) - y(-h, 0.0)) / (2 * h), (y(0.0, h) - y(0.0, -h)) / (2 * h)], -1)
-    np.testing.assert_allclose(tg.sensor_noise_covariance(sigma, eps_o, eps_i),
-                               sigma**2 * J @ J.T, rtol=1e-6, atol=1e-6 * sigma**2)
+    np.testing.assert_allclose(
+        tg.sensor_noise_covariance(sigma, eps_o, eps_i),
+        sigma**2 * J @ J.T,
+        rtol=1e-6,
+        atol=1e-6 * sigma**2,
+    )

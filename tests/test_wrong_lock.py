@@ -46,10 +46,23 @@ def ra_dec_deg(u):
 
 
 # id -> (RA, Dec, mag); the planted neighbours of P1..P5, as (separation deg, mag), below
-TARGETS = {"P1": (0, 80, 2.0), "P2": (72, 80, 2.0), "P3": (144, 80, 2.0), "P4": (216, 80, 2.0),
-           "P5": (288, 80, 2.0), "F1": (40, 62, 2.5), "F2": (160, 62, 2.5), "F3": (280, 62, 2.5)}
-PLANTED = {"P1": (0.2, 1.0), "P2": (0.2, 3.0), "P3": (0.3, 1.0), "P4": (0.5, 1.0),
-           "P5": (0.2, 1.95)}
+TARGETS = {
+    "P1": (0, 80, 2.0),
+    "P2": (72, 80, 2.0),
+    "P3": (144, 80, 2.0),
+    "P4": (216, 80, 2.0),
+    "P5": (288, 80, 2.0),
+    "F1": (40, 62, 2.5),
+    "F2": (160, 62, 2.5),
+    "F3": (280, 62, 2.5),
+}
+PLANTED = {
+    "P1": (0.2, 1.0),
+    "P2": (0.2, 3.0),
+    "P3": (0.3, 1.0),
+    "P4": (0.5, 1.0),
+    "P5": (0.2, 1.95),
+}
 
 
 @pytest.fixture(scope="module")
@@ -64,9 +77,17 @@ def synthetic():
     sky_mags = np.concatenate([mags, [m for _, m in PLANTED.values()]])
     sky_hip = np.concatenate([hip, 100 + np.arange(len(PLANTED))])
     sky = av.SearchSky(sky_eci, sky_mags, sky_hip, mags, hip)
-    result = av.analyse(astro.geo(EPOCH), astro.A_TB_GEO_NORTH, stars, mags, 3.5,
-                        GEOMETRY_ONLY, av.span_times(SIDEREAL_DAY_S, STEP_S), keep_pairs=True,
-                        sky=sky)
+    result = av.analyse(
+        astro.geo(EPOCH),
+        astro.A_TB_GEO_NORTH,
+        stars,
+        mags,
+        3.5,
+        GEOMETRY_ONLY,
+        av.span_times(SIDEREAL_DAY_S, STEP_S),
+        keep_pairs=True,
+        sky=sky,
+    )
     return ids, stars, mags, sky, result
 
 
@@ -83,7 +104,7 @@ def brute_force_in_field(t_s, target, neighbour):
         eps_o, eps_i = math.atan2(u[2], u[1]), math.asin(-u[0])
         outer = Rotation.from_rotvec(eps_o * np.array([1.0, 0, 0]))
         gimbals = Rotation.from_rotvec(eps_i * outer.apply([0, 0, 1.0])) * outer
-        assert np.allclose(gimbals.apply([0, 1.0, 0]), u, atol=1e-12)    # the boresight
+        assert np.allclose(gimbals.apply([0, 1.0, 0]), u, atol=1e-12)  # the boresight
         x1, n = gimbals.apply([1.0, 0, 0]), gimbals.apply([0, 0, 1.0])
         out.append(abs(n_t @ x1) <= w and abs(n_t @ n) <= w)
     return np.array(out)
@@ -94,7 +115,7 @@ def test_planted_neighbours(synthetic):
     w = result.wrong_lock
     row = {i: j for j, i in enumerate(ids)}
     n = result.available
-    assert (n[[row[k] for k in PLANTED]] == result.n_epochs).all()      # always available
+    assert (n[[row[k] for k in PLANTED]] == result.n_epochs).all()  # always available
     fraction = w.epochs_in_field / n
     mean = result.mean_wrong_lock
     # 0.2 deg: always in the field; a magnitude brighter always wins, one fainter never
@@ -165,14 +186,17 @@ def test_against_star_search_in_a_turning_field(monkeypatch):
     pick = rng.choice(len(stars), 120, replace=False)
     nb = np.array([offset(stars[i], rng.uniform(0.1, 0.4), rng.uniform(0, 360)) for i in pick])
     sky_mags = np.concatenate([mags, mags[pick] + rng.uniform(-0.1, 0.1, len(pick))])
-    sky = av.SearchSky(np.concatenate([stars, nb]), sky_mags,
-                       np.arange(1, len(stars) + len(pick) + 1), mags,
-                       np.arange(1, len(stars) + 1))
+    sky = av.SearchSky(
+        np.concatenate([stars, nb]),
+        sky_mags,
+        np.arange(1, len(stars) + len(pick) + 1),
+        mags,
+        np.arange(1, len(stars) + 1),
+    )
     orbit, t = astro.equatorial(EPOCH, 1500e3), np.arange(0, 7000, 50.0)
     mount = astro.tracker_mount([0, 0, -1], [1, 0, 0])
     monkeypatch.setattr(av, "CHUNK_ELEMENTS", 4000)
-    result = av.analyse(orbit, mount, stars, mags, 3.5, GEOMETRY_ONLY, t, keep_pairs=True,
-                        sky=sky)
+    result = av.analyse(orbit, mount, stars, mags, 3.5, GEOMETRY_ONLY, t, keep_pairs=True, sky=sky)
     w = result.wrong_lock
     epochs, kept = result.pairs
     in_field, chance = np.zeros(len(stars), int), np.zeros(len(stars))
@@ -185,8 +209,9 @@ def test_against_star_search_in_a_turning_field(monkeypatch):
         d1, d3 = ss.field_offsets(c @ stars[j], (sky.directions_eci[index] @ c.T)[None])
         present = ss.in_field(d1, d3)[0]
         in_field[j] += present.any()
-        chance[j] += ss.wrong_lock_probability(ss.mean_counts(mags[j]),
-                                               ss.mean_counts(sky_mags[index]), present)
+        chance[j] += ss.wrong_lock_probability(
+            ss.mean_counts(mags[j]), ss.mean_counts(sky_mags[index]), present
+        )
     fraction = w.epochs_in_field / np.maximum(result.available, 1)
     assert w.epochs_in_field.sum() > 100 and ((fraction > 0) & (fraction < 1)).any()
     assert np.array_equal(w.epochs_in_field, in_field)
@@ -196,12 +221,13 @@ def test_against_star_search_in_a_turning_field(monkeypatch):
 def test_epoch_blocks_do_not_change_the_result(synthetic, monkeypatch):
     ids, stars, mags, sky, result = synthetic
     monkeypatch.setattr(av, "CHUNK_ELEMENTS", 50)
-    again = av.analyse(astro.geo(EPOCH), astro.A_TB_GEO_NORTH, stars, mags, 3.5, GEOMETRY_ONLY,
-                       result.t_s, sky=sky)
+    again = av.analyse(
+        astro.geo(EPOCH), astro.A_TB_GEO_NORTH, stars, mags, 3.5, GEOMETRY_ONLY, result.t_s, sky=sky
+    )
     w, w0 = again.wrong_lock, result.wrong_lock
     assert np.array_equal(w.epochs_in_field, w0.epochs_in_field)
     assert np.array_equal(w.chance_max, w0.chance_max)
-    assert np.allclose(w.chance_sum, w0.chance_sum, rtol=1e-12, atol=0)    # summation order
+    assert np.allclose(w.chance_sum, w0.chance_sum, rtol=1e-12, atol=0)  # summation order
 
 
 # --------------------------------------------------------------------------- the command
@@ -211,8 +237,9 @@ def write_catalogs(tmp_path):
     """The synthetic catalogue and sky as pads-catalog/1 files."""
     ids = list(TARGETS)
     stars = unit(*np.array([TARGETS[i][:2] for i in ids], float).T)
-    rows = [f"{i},{h},{TARGETS[i][0]},{TARGETS[i][1]},{TARGETS[i][2]}"
-            for h, i in enumerate(ids, 1)]
+    rows = [
+        f"{i},{h},{TARGETS[i][0]},{TARGETS[i][1]},{TARGETS[i][2]}" for h, i in enumerate(ids, 1)
+    ]
     (tmp_path / "cat.csv").write_text("id,hip,ra_deg,dec_deg,mag_inst\n" + "\n".join(rows) + "\n")
     for k, (key, (sep, mag)) in enumerate(PLANTED.items()):
         ra, dec = ra_dec_deg(offset(stars[ids.index(key)], sep, 30.0))
@@ -249,9 +276,13 @@ def test_command_reports_and_excludes(pads, tmp_path):
     stars = {s["id"]: s for s in doc["stars"]}
     p1, p2, p3, p4 = (stars[k] for k in ("P1", "P2", "P3", "P4"))
     assert p1["neighbours"] == 1 and p1["competing_neighbours"] == 1
-    assert p1["nearest_competitor"] == {"id": "NP1", "hip": 100, "magnitude": 1.0,
-                                        "separation_deg": pytest.approx(0.2, abs=1e-6),
-                                        "beats_fraction": 1.0}
+    assert p1["nearest_competitor"] == {
+        "id": "NP1",
+        "hip": 100,
+        "magnitude": 1.0,
+        "separation_deg": pytest.approx(0.2, abs=1e-6),
+        "beats_fraction": 1.0,
+    }
     assert p1["neighbour_in_field_fraction"] == 1.0
     assert p1["mean_wrong_lock_fraction"] == pytest.approx(1.0)
     assert p2["competing_neighbours"] == 0 and p2["nearest_competitor"] is None
@@ -261,15 +292,14 @@ def test_command_reports_and_excludes(pads, tmp_path):
     assert p4["neighbours"] == 0 and p4["mean_wrong_lock_fraction"] == 0.0
     sel = doc["selection"]
     assert sel["max_wrong_lock_fraction"] == 0.01
-    assert [x["id"] for x in sel["excluded"]] == ["P1", "P5", "P3"]          # worst first
+    assert [x["id"] for x in sel["excluded"]] == ["P1", "P5", "P3"]  # worst first
     assert "NP1 (1.00 mag, 0.200 deg away)" in sel["excluded"][0]["reason"]
     assert not {s["id"] for s in sel["stars"]} & {"P1", "P3", "P5"}
     (run,) = pads.runs()
     table = pq.read_table(run / "stars.parquet").to_pydict()
     k = table["id"].index("P3")
     assert table["nearest_competitor_id"][k] == "NP3"
-    assert table["mean_wrong_lock_fraction"][k] == pytest.approx(
-        p3["mean_wrong_lock_fraction"])
+    assert table["mean_wrong_lock_fraction"][k] == pytest.approx(p3["mean_wrong_lock_fraction"])
     pairs = pq.read_table(run / "neighbours.parquet").to_pydict()
     assert sorted(pairs["id"]) == ["P1", "P2", "P3", "P5"]
     assert json.loads((run / "result.json").read_text())["sky"]["stars"] == 13
@@ -282,52 +312,83 @@ def test_command_text_and_a_looser_maximum(pads, tmp_path):
     assert "Wrong-star lock (Sec. 2.3.1" in out.stdout
     assert "left out for a mean wrong-lock chance over 0.01: 3 stars" in out.stdout
     assert "NP3 1.00 mag 0.300 deg (wins 100 %)" in out.stdout
-    doc = pads.json("availability", str(path), "--select-catalog", "--no-save", "--set",
-                    "selection.max_wrong_lock=1")
+    doc = pads.json(
+        "availability",
+        str(path),
+        "--select-catalog",
+        "--no-save",
+        "--set",
+        "selection.max_wrong_lock=1",
+    )
     assert doc["selection"]["excluded"] == []
 
 
 def test_without_a_sky(pads, tmp_path):
-    doc = pads.json("availability", str(study_file(tmp_path)), "--sky", "none",
-                    "--select-catalog", "--no-save")
+    doc = pads.json(
+        "availability", str(study_file(tmp_path)), "--sky", "none", "--select-catalog", "--no-save"
+    )
     assert doc["sky"] is None
     assert doc["overrides"] == ['sky.source="none"']
-    assert all(s["neighbours"] is None and s["mean_wrong_lock_fraction"] is None
-               for s in doc["stars"])
-    assert doc["selection"]["excluded"] == [] and \
-        doc["selection"]["max_wrong_lock_fraction"] is None
+    assert all(
+        s["neighbours"] is None and s["mean_wrong_lock_fraction"] is None for s in doc["stars"]
+    )
+    assert (
+        doc["selection"]["excluded"] == [] and doc["selection"]["max_wrong_lock_fraction"] is None
+    )
 
 
 def test_table_3_5_against_the_hipparcos_sky(pads):
     """No Table 3-5 star has a brighter or competing sky star (to +6) in its field; two have
     a fainter one within the half-diagonal, in the field part of the time: Pherkad (HIP
     74793, +5.8, 0.30 deg) and zeta Cas (HIP 2854, +5.0, 0.30 deg)."""
-    doc = pads.json("availability", str(ROOT / "studies" / "availability" /
-                                         "geo_table_3_5.yaml"), "--select-catalog")
+    doc = pads.json(
+        "availability",
+        str(ROOT / "studies" / "availability" / "geo_table_3_5.yaml"),
+        "--select-catalog",
+    )
     assert doc["sky"]["stars_with_competitors"] == 0
     assert doc["sky"]["mean_wrong_lock_fraction"] < 1e-12
     near = {s["name"]: s for s in doc["stars"] if s["neighbours"]}
     assert sorted(near) == ["gamma UMi (Pherkad)", "zeta Cas"]
-    assert all(s["competing_neighbours"] == 0 and s["max_wrong_lock_fraction"] < 1e-12
-               and 0.2 < s["neighbour_in_field_fraction"] < 0.5 for s in near.values())
+    assert all(
+        s["competing_neighbours"] == 0
+        and s["max_wrong_lock_fraction"] < 1e-12
+        and 0.2 < s["neighbour_in_field_fraction"] < 0.5
+        for s in near.values()
+    )
     assert doc["selection"]["excluded"] == []
     (run,) = pads.runs()
     pairs = pq.read_table(run / "neighbours.parquet").to_pydict()
-    found = sorted(zip(pairs["neighbour_hip"], np.round(pairs["neighbour_magnitude"], 1),
-                       np.round(pairs["separation_deg"], 2), strict=True))
+    found = sorted(
+        zip(
+            pairs["neighbour_hip"],
+            np.round(pairs["neighbour_magnitude"], 1),
+            np.round(pairs["separation_deg"], 2),
+            strict=True,
+        )
+    )
     assert found == [(2854, 5.0, 0.3), (74793, 5.8, 0.3)]
 
 
-@pytest.mark.parametrize("extra, fragments", [
-    ("sky:\n  colour: red\n", ["sky.colour", "unknown key 'colour'"]),
-    ("sky:\n  mag_limit: -1 mag\n", ["sky.mag_limit", "expected a non-negative"]),
-    ("selection:\n  max_wrong_lock: 1.5\n", ["selection.max_wrong_lock",
-                                             "less than or equal to 1"]),
-    ("selection:\n  max_wrong_lock: -0.1\n", ["selection.max_wrong_lock",
-                                              "greater than or equal to 0"]),
-    ("sky:\n  source: nowhere.csv\n", ["nowhere.csv: no such catalog file",
-                                       "(sky.source = 'nowhere.csv')"]),
-])
+@pytest.mark.parametrize(
+    "extra, fragments",
+    [
+        ("sky:\n  colour: red\n", ["sky.colour", "unknown key 'colour'"]),
+        ("sky:\n  mag_limit: -1 mag\n", ["sky.mag_limit", "expected a non-negative"]),
+        (
+            "selection:\n  max_wrong_lock: 1.5\n",
+            ["selection.max_wrong_lock", "less than or equal to 1"],
+        ),
+        (
+            "selection:\n  max_wrong_lock: -0.1\n",
+            ["selection.max_wrong_lock", "greater than or equal to 0"],
+        ),
+        (
+            "sky:\n  source: nowhere.csv\n",
+            ["nowhere.csv: no such catalog file", "(sky.source = 'nowhere.csv')"],
+        ),
+    ],
+)
 def test_bad_input(pads, tmp_path, extra, fragments):
     text = "schema: pads-availability/1\nspan:\n  duration: 1 hr\n" + extra
     path = tmp_path / "study.yaml"
@@ -336,11 +397,20 @@ def test_bad_input(pads, tmp_path, extra, fragments):
 
 
 def test_bad_options(pads, tmp_path):
-    assert_user_error(pads, pads("availability", "--sky", str(tmp_path / "gone.csv")),
-                      "gone.csv: no such catalog file", "sky.source")
-    assert_user_error(pads, pads("availability", "--set", "sky.mag_limit=-2"),
-                      "sky.mag_limit", "(from --set sky.mag_limit=-2)")
+    assert_user_error(
+        pads,
+        pads("availability", "--sky", str(tmp_path / "gone.csv")),
+        "gone.csv: no such catalog file",
+        "sky.source",
+    )
+    assert_user_error(
+        pads,
+        pads("availability", "--set", "sky.mag_limit=-2"),
+        "sky.mag_limit",
+        "(from --set sky.mag_limit=-2)",
+    )
     v_only = tmp_path / "v.csv"
     v_only.write_text("id,ra_deg,dec_deg,v_mag\nA,10,80,2\n")
-    assert_user_error(pads, pads("availability", "--sky", str(v_only)),
-                      "no instrument magnitudes", "sky.source")
+    assert_user_error(
+        pads, pads("availability", "--sky", str(v_only)), "no instrument magnitudes", "sky.source"
+    )

@@ -29,25 +29,56 @@ Examples:
 
 
 @click.command(epilog=EPILOG)
-@click.argument("study_file", metavar="[STUDY.yaml]", required=False,
-                shell_complete=completion.study)
-@click.option("--as-reported", is_flag=True,
-              help="Nodes with a printed sigma contribute it, reproducing the report exactly.")
-@click.option("--sweep", "sweep_spec", metavar="NAME=START:STOP:N",
-              help="Tabulate the total and each element over a parameter and locate where "
-                   "the requirement and allocations are crossed.")
-@click.option("--top", type=click.IntRange(0), default=6, show_default=True,
-              help="How many of the largest contributors to list.")
-@click.option("--check", is_flag=True,
-              help=f"Exit {EXIT_REPORT_DIFF} when a computed value disagrees with the printed one "
-                   "and the study's known_differences do not explain it.")
-@click.option("--strict", is_flag=True,
-              help=f"Exit {EXIT_EXCEEDED} when the requirement or an allocation is exceeded.")
+@click.argument(
+    "study_file", metavar="[STUDY.yaml]", required=False, shell_complete=completion.study
+)
+@click.option(
+    "--as-reported",
+    is_flag=True,
+    help="Nodes with a printed sigma contribute it, reproducing the report exactly.",
+)
+@click.option(
+    "--sweep",
+    "sweep_spec",
+    metavar="NAME=START:STOP:N",
+    help="Tabulate the total and each element over a parameter and locate where "
+    "the requirement and allocations are crossed.",
+)
+@click.option(
+    "--top",
+    type=click.IntRange(0),
+    default=6,
+    show_default=True,
+    help="How many of the largest contributors to list.",
+)
+@click.option(
+    "--check",
+    is_flag=True,
+    help=f"Exit {EXIT_REPORT_DIFF} when a computed value disagrees with the printed one "
+    "and the study's known_differences do not explain it.",
+)
+@click.option(
+    "--strict",
+    is_flag=True,
+    help=f"Exit {EXIT_EXCEEDED} when the requirement or an allocation is exceeded.",
+)
 @cache_option
 @execution_options(sweeps_only=True)
 @study_options(("table", "markdown", "csv", "json"))
-def command(study_file, as_reported, sweep_spec, top, check, strict, execution, rerun,
-            overrides, fmt, db, no_save):
+def command(
+    study_file,
+    as_reported,
+    sweep_spec,
+    top,
+    check,
+    strict,
+    execution,
+    rerun,
+    overrides,
+    fmt,
+    db,
+    no_save,
+):
     """Roll up an error budget (Sec. 3.1): system -> assembly -> source.
 
     STUDY.yaml is a pads-budget/1 file; without it the built-in baseline
@@ -59,13 +90,22 @@ def command(study_file, as_reported, sweep_spec, top, check, strict, execution, 
     study = load(study_file, DEFAULT, "budget", overrides=overrides)
     if study.sweep is not None and fmt in ("csv", "markdown"):
         raise PadsError(f"a sweep prints its summary as a table or JSON, not {fmt}")
-    result = present.run(study, db=db, no_save=no_save, execution=execution, rerun=rerun,
-                         label="budget", as_reported=as_reported, sweep_spec=sweep_spec, top=top)
+    result = present.run(
+        study,
+        db=db,
+        no_save=no_save,
+        execution=execution,
+        rerun=rerun,
+        label="budget",
+        as_reported=as_reported,
+        sweep_spec=sweep_spec,
+        top=top,
+    )
     present.show(result, fmt)
-    summaries = [c.summary for c in result.cases] if study.sweep is not None \
-        else [result.summary()]
+    summaries = [c.summary for c in result.cases] if study.sweep is not None else [result.summary()]
     if check and any(s.get("report_diffs") for s in summaries):
         sys.exit(EXIT_REPORT_DIFF)
-    if strict and any(s.get("requirement_met") is False or s.get("over_allocation")
-                      for s in summaries):
+    if strict and any(
+        s.get("requirement_met") is False or s.get("over_allocation") for s in summaries
+    ):
         sys.exit(EXIT_EXCEEDED)

@@ -6,9 +6,9 @@ from __future__ import annotations
 import click
 
 from pads_models.db.compare import brief, compare_documents
-from pads_models.outputs import check_output, replacing
 from pads_models.db.store import find_run, resolve_db
 from pads_models.errors import PadsError
+from pads_models.outputs import check_output, replacing
 from pads_models.render.tables import printable, text_table
 from pads_models.results import flatten
 
@@ -22,7 +22,7 @@ Examples:
   pads compare RUN_A RUN_B RUN_C --plot table_3_7.png
   pads compare RUN_A RUN_B --all --format json
 """
-MAX_ROWS = 40          # rows of differing results shown without --all
+MAX_ROWS = 40  # rows of differing results shown without --all
 
 
 def _rel(x) -> str:
@@ -30,22 +30,34 @@ def _rel(x) -> str:
 
 
 @click.command(epilog=EPILOG)
-@click.argument("run_ids", nargs=-1, required=True, metavar="RUN_A RUN_B [...]",
-                shell_complete=completion.run_id)
-@click.option("--all", "show_all", is_flag=True, help="Show every value, not only those "
-                                                       "that differ.")
-@click.option("--plot", "plot_path", metavar="PNG",
-              help="Where to write the overlay plot [default: compare-<first run>.png].")
+@click.argument(
+    "run_ids",
+    nargs=-1,
+    required=True,
+    metavar="RUN_A RUN_B [...]",
+    shell_complete=completion.run_id,
+)
+@click.option(
+    "--all", "show_all", is_flag=True, help="Show every value, not only those that differ."
+)
+@click.option(
+    "--plot",
+    "plot_path",
+    metavar="PNG",
+    help="Where to write the overlay plot [default: compare-<first run>.png].",
+)
 @click.option("--no-plot", is_flag=True, help="Do not write the overlay plot.")
 @db_option()
-@click.option("--format", "fmt", type=click.Choice(("table", "json")), default="table",
-              show_default=True)
+@click.option(
+    "--format", "fmt", type=click.Choice(("table", "json")), default="table", show_default=True
+)
 def command(run_ids, show_all, plot_path, no_plot, db, fmt):
     """Compare runs of one kind: their results side by side with differences and relative
     changes (against the first run), which parameters their resolved studies change, and
     an overlay plot (simulations: the Figure 3-2 curves; budgets: the trees side by side;
     availability: P(N); servo: the table transients; flight software: adds/s per function)."""
     from pads_models.kinds import KINDS
+
     if len(run_ids) < 2:
         raise PadsError("compare needs at least two runs")
     database = resolve_db(db)
@@ -55,25 +67,33 @@ def command(run_ids, show_all, plot_path, no_plot, db, fmt):
         _budget_against_covariance(entries, fmt)
         return
     if len(kinds) > 1:
-        raise PadsError(f"compare takes runs of one kind (or a budget and a covariance "
-                        f"run); these are {' and '.join(kinds)} runs")
+        raise PadsError(
+            f"compare takes runs of one kind (or a budget and a covariance "
+            f"run); these are {' and '.join(kinds)} runs"
+        )
     plot_file = None
     if not no_plot and kinds[0] in KINDS:
         plot_file = plot_path or f"compare-{entries[0].run_id}.png"
         _check_plot(plot_file, database)
     docs = [e.read_json("result.json") for e in entries]
     headline = tuple(k for e in entries for k in flatten(e.manifest.get("summary") or {}))
-    metrics = compare_documents([{**(e.manifest.get("summary") or {}), **d}
-                                 for e, d in zip(entries, docs, strict=True)], show_all,
-                                headline)
+    metrics = compare_documents(
+        [{**(e.manifest.get("summary") or {}), **d} for e, d in zip(entries, docs, strict=True)],
+        show_all,
+        headline,
+    )
     study_rows = compare_documents([e.study_document() for e in entries])
     if plot_file:
         with replacing(plot_file, force=True, db=database) as tmp:
             KINDS[kinds[0]].overlay(entries, str(tmp))
-    doc = {"runs": [e.run_id for e in entries], "kinds": kinds,
-           "studies": [e.manifest["study"] for e in entries], "metrics": metrics,
-           "study_differences": [{"key": r["key"], "values": r["values"]} for r in study_rows],
-           "plot": plot_file}
+    doc = {
+        "runs": [e.run_id for e in entries],
+        "kinds": kinds,
+        "studies": [e.manifest["study"] for e in entries],
+        "metrics": metrics,
+        "study_differences": [{"key": r["key"], "values": r["values"]} for r in study_rows],
+        "plot": plot_file,
+    }
     if fmt == "json":
         emit_json(doc)
         return
@@ -83,18 +103,34 @@ def command(run_ids, show_all, plot_path, no_plot, db, fmt):
     click.echo("")
     if study_rows:
         click.echo("Study differences:")
-        click.echo(text_table(["key"] + short, [[r["key"]] + [brief(v) for v in r["values"]]
-                                                for r in study_rows], "l" * (1 + len(short))))
+        click.echo(
+            text_table(
+                ["key"] + short,
+                [[r["key"]] + [brief(v) for v in r["values"]] for r in study_rows],
+                "l" * (1 + len(short)),
+            )
+        )
     else:
-        click.echo("The resolved studies are the same (sha256 "
-                   f"{entries[0].manifest['study_sha256'][:12]}).")
+        click.echo(
+            "The resolved studies are the same (sha256 "
+            f"{entries[0].manifest['study_sha256'][:12]})."
+        )
     click.echo("")
     if metrics:
-        head = ["result"] + short + [f"{s} - run 1" for s in short[1:]] + \
-            [f"{s} rel." for s in short[1:]]
+        head = (
+            ["result"]
+            + short
+            + [f"{s} - run 1" for s in short[1:]]
+            + [f"{s} rel." for s in short[1:]]
+        )
         rows = metrics if show_all else metrics[:MAX_ROWS]
-        body = [[r["key"]] + [brief(v) for v in r["values"]] + [brief(d) for d in r["diff"]]
-                + [_rel(x) for x in r["rel"]] for r in rows]
+        body = [
+            [r["key"]]
+            + [brief(v) for v in r["values"]]
+            + [brief(d) for d in r["diff"]]
+            + [_rel(x) for x in r["rel"]]
+            for r in rows
+        ]
         click.echo(text_table(head, body, "l" + "r" * (len(head) - 1)))
         if len(rows) < len(metrics):
             click.echo(f"({len(metrics) - len(rows)} more differing values: --all)")
@@ -108,8 +144,11 @@ def _run_line(entry) -> str:
     """A run's id, its study, the overrides it ran with and what it read from the cache."""
     sets = " ".join(entry.manifest.get("overrides") or [])
     cached = (entry.manifest.get("summary") or {}).get("read_from_cache")
-    cached = f"; read from the cache: {', '.join(map(str, cached))}" \
-        if isinstance(cached, list) and cached else ""
+    cached = (
+        f"; read from the cache: {', '.join(map(str, cached))}"
+        if isinstance(cached, list) and cached
+        else ""
+    )
     return f"{entry.run_id}  ({entry.manifest['study']}{'; ' + sets if sets else ''}{cached})"
 
 
@@ -119,12 +158,15 @@ def _check_plot(path: str, database) -> None:
     from pathlib import Path
 
     from matplotlib.backend_bases import FigureCanvasBase
+
     check_output(path, force=True, db=database)
     suffix = Path(path).suffix[1:].lower()
     known = FigureCanvasBase.get_supported_filetypes()
     if suffix and suffix not in known:
-        raise PadsError(f"--plot {path}: a .{suffix} file; expected one of "
-                        f"{', '.join('.' + k for k in sorted(known))}")
+        raise PadsError(
+            f"--plot {path}: a .{suffix} file; expected one of "
+            f"{', '.join('.' + k for k in sorted(known))}"
+        )
 
 
 def _budget_against_covariance(entries, fmt: str) -> None:
@@ -132,36 +174,70 @@ def _budget_against_covariance(entries, fmt: str) -> None:
     against each element's sources through the filter (per axis, steady state), with a
     warning when a parameter both studies set differs (two set-ups, not one)."""
     from pads_models.db.compare import budget_against_covariance, parameter_differences
+
     budget, cov = sorted(entries, key=lambda e: e.manifest["kind"])
     doc = budget_against_covariance(budget.read_json("result.json"), cov.read_json("result.json"))
     differences = parameter_differences([budget.study_document(), cov.study_document()])
     for d in differences:
-        click.echo(printable(f"pads: warning: the runs differ in {d['name']}: "
-                             f"{brief(d['values'][0])} (budget) against "
-                             f"{brief(d['values'][1])} (covariance), so this compares two "
-                             "set-ups"), err=True)
+        click.echo(
+            printable(
+                f"pads: warning: the runs differ in {d['name']}: "
+                f"{brief(d['values'][0])} (budget) against "
+                f"{brief(d['values'][1])} (covariance), so this compares two "
+                "set-ups"
+            ),
+            err=True,
+        )
     if fmt == "json":
-        emit_json({"runs": [budget.run_id, cov.run_id], "kinds": ["budget", "covariance"],
-                   "overrides": [budget.manifest.get("overrides") or [],
-                                 cov.manifest.get("overrides") or []],
-                   "parameter_differences": differences, "budget_against_covariance": doc})
+        emit_json(
+            {
+                "runs": [budget.run_id, cov.run_id],
+                "kinds": ["budget", "covariance"],
+                "overrides": [
+                    budget.manifest.get("overrides") or [],
+                    cov.manifest.get("overrides") or [],
+                ],
+                "parameter_differences": differences,
+                "budget_against_covariance": doc,
+            }
+        )
         return
     echo(f"budget:     {_run_line(budget)}")
     echo(f"covariance: {_run_line(cov)}")
-    click.echo("\nEach budget element beside what its sources do through the filter (steady "
-               "state, 1 sigma per axis = RSS of 3 axes / sqrt 3; arcsec):")
+    click.echo(
+        "\nEach budget element beside what its sources do through the filter (steady "
+        "state, 1 sigma per axis = RSS of 3 axes / sqrt 3; arcsec):"
+    )
 
     def cell(v):
         return "" if v is None else f"{v:.2f}"
-    rows = [["  " * r["depth"] + r["name"], cell(r["allocation_arcsec"]),
-             cell(r["budget_sigma_arcsec"]),
-             "not modelled" if r["through_filter_arcsec"] is None
-             else cell(r["through_filter_arcsec"])]
-            for r in doc["rows"]]
+
+    rows = [
+        [
+            "  " * r["depth"] + r["name"],
+            cell(r["allocation_arcsec"]),
+            cell(r["budget_sigma_arcsec"]),
+            "not modelled"
+            if r["through_filter_arcsec"] is None
+            else cell(r["through_filter_arcsec"]),
+        ]
+        for r in doc["rows"]
+    ]
     t = doc["total"]
-    rows.append(["not in the budget: " + ", ".join(doc["unmatched_sources"]), "", "",
-                 cell(doc["unmatched_arcsec"])])
-    rows.append(["Total", cell(t["allocation_arcsec"]), cell(t["budget_sigma_arcsec"]),
-                 cell(t["through_filter_arcsec"])])
-    click.echo(text_table(["element", "alloc", "budget sigma", "through the filter"], rows,
-                          "lrrr"))
+    rows.append(
+        [
+            "not in the budget: " + ", ".join(doc["unmatched_sources"]),
+            "",
+            "",
+            cell(doc["unmatched_arcsec"]),
+        ]
+    )
+    rows.append(
+        [
+            "Total",
+            cell(t["allocation_arcsec"]),
+            cell(t["budget_sigma_arcsec"]),
+            cell(t["through_filter_arcsec"]),
+        ]
+    )
+    click.echo(text_table(["element", "alloc", "budget sigma", "through the filter"], rows, "lrrr"))

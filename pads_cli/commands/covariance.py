@@ -10,7 +10,7 @@ from .. import completion, present
 from ..options import cache_option, execution_options, load, study_options
 
 DEFAULT = "builtin:simulate/geo_baseline"
-EXIT_FAILED = 1          # the analysis stopped (its covariance lost positive definiteness)
+EXIT_FAILED = 1  # the analysis stopped (its covariance lost positive definiteness)
 
 EPILOG = """\b
 Examples:
@@ -23,12 +23,19 @@ Examples:
 
 
 @click.command(epilog=EPILOG)
-@click.argument("study_file", metavar="[STUDY.yaml]", required=False,
-                shell_complete=completion.study)
+@click.argument(
+    "study_file", metavar="[STUDY.yaml]", required=False, shell_complete=completion.study
+)
 @click.option("--duration", metavar="TIME", help="Analysed time, e.g. 6h [run.duration].")
-@click.option("--check-mc", "check_mc", type=click.IntRange(min=0), default=0, metavar="N",
-              help="Also run an N-run Monte Carlo (2 to 100,000 runs, not saved) and compare it "
-                   "update by update.")
+@click.option(
+    "--check-mc",
+    "check_mc",
+    type=click.IntRange(min=0),
+    default=0,
+    metavar="N",
+    help="Also run an N-run Monte Carlo (2 to 100,000 runs, not saved) and compare it "
+    "update by update.",
+)
 @cache_option
 @execution_options(sweeps_only=True)
 @study_options(("table", "json"))
@@ -48,8 +55,15 @@ def command(study_file, duration, check_mc, execution, rerun, overrides, fmt, db
     """
     pairs = [(f"--duration {duration}", f"run.duration={duration}")] if duration else []
     study = load(study_file, DEFAULT, "covariance", pairs, overrides)
-    result = present.run(study, db=db, no_save=no_save, execution=execution, rerun=rerun,
-                         label="covariance", check_mc=check_mc)
+    result = present.run(
+        study,
+        db=db,
+        no_save=no_save,
+        execution=execution,
+        rerun=rerun,
+        label="covariance",
+        check_mc=check_mc,
+    )
     present.show(result, fmt)
     if getattr(result, "failure", None):
         sys.exit(EXIT_FAILED)

@@ -17,8 +17,10 @@ from .. import completion, present
 from ..options import cache_option, execution_options, load, study_options
 
 DEFAULT = "builtin:flight_software/pads_table_5_1"
-DEFAULTS = {"roundoff": "builtin:flight_software/roundoff",   # per analysis, else DEFAULT
-            "commutation": "builtin:flight_software/commutation"}
+DEFAULTS = {
+    "roundoff": "builtin:flight_software/roundoff",  # per analysis, else DEFAULT
+    "commutation": "builtin:flight_software/commutation",
+}
 
 EPILOG = """\b
 Examples:
@@ -38,10 +40,16 @@ Examples:
 
 
 @click.command(epilog=EPILOG)
-@click.argument("study_file", metavar="[STUDY.yaml]", required=False,
-                shell_complete=completion.study)
-@click.option("--analysis", type=click.Choice(ANALYSES), default=DEFAULT_ANALYSIS,
-              show_default=True, help="The analysis to run.")
+@click.argument(
+    "study_file", metavar="[STUDY.yaml]", required=False, shell_complete=completion.study
+)
+@click.option(
+    "--analysis",
+    type=click.Choice(ANALYSES),
+    default=DEFAULT_ANALYSIS,
+    show_default=True,
+    help="The analysis to run.",
+)
 @cache_option
 @execution_options(sweeps_only=True)
 @study_options(("table", "json"))
@@ -65,8 +73,16 @@ def command(study_file, analysis, execution, rerun, overrides, fmt, db, no_save)
     true rotation, under the limit cycle and under coning, per Level-1 period, with the
     classical coning drift beside it.
     """
-    study = load(study_file, DEFAULTS.get(analysis, DEFAULT), "flight-software",
-                 overrides=overrides)
-    result = present.run(study, db=db, no_save=no_save, execution=execution, rerun=rerun,
-                         label="flight-software", analysis=analysis)
+    study = load(
+        study_file, DEFAULTS.get(analysis, DEFAULT), "flight-software", overrides=overrides
+    )
+    result = present.run(
+        study,
+        db=db,
+        no_save=no_save,
+        execution=execution,
+        rerun=rerun,
+        label="flight-software",
+        analysis=analysis,
+    )
     present.show(result, fmt)

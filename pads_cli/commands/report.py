@@ -19,18 +19,34 @@ Examples:
 
 
 @click.command(epilog=EPILOG)
-@click.argument("run_ids", nargs=-1, required=True, metavar="RUN_ID [RUN_ID ...]",
-                shell_complete=completion.run_id)
-@click.option("-o", "--output", "output", metavar="HTML", required=True,
-              help="The page to write (its folder must exist; never inside the study "
-                   "database).")
-@click.option("--force", is_flag=True, help="Replace the page if it is a regular file (a "
-                                             "link, a device or a FIFO is never replaced).")
-@click.option("--recompute", is_flag=True,
-              help="Compute every study again (as pads plot does; slow for Monte Carlo "
-                   "runs) and show every figure of its result as SVG, instead of the figure "
-                   "drawn from the stored tables and the PNGs saved with the run (budget and "
-                   "flight-software runs are always computed again: it is cheap).")
+@click.argument(
+    "run_ids",
+    nargs=-1,
+    required=True,
+    metavar="RUN_ID [RUN_ID ...]",
+    shell_complete=completion.run_id,
+)
+@click.option(
+    "-o",
+    "--output",
+    "output",
+    metavar="HTML",
+    required=True,
+    help="The page to write (its folder must exist; never inside the study database).",
+)
+@click.option(
+    "--force",
+    is_flag=True,
+    help="Replace the page if it is a regular file (a link, a device or a FIFO is never replaced).",
+)
+@click.option(
+    "--recompute",
+    is_flag=True,
+    help="Compute every study again (as pads plot does; slow for Monte Carlo "
+    "runs) and show every figure of its result as SVG, instead of the figure "
+    "drawn from the stored tables and the PNGs saved with the run (budget and "
+    "flight-software runs are always computed again: it is cheap).",
+)
 @db_option()
 def command(run_ids, output, force, recompute, db):
     """Write a study report: one HTML page that needs no network (figures as inline SVG,

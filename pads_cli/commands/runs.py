@@ -25,15 +25,18 @@ from ..options import db_option
 from ..output import echo, emit_json
 
 DB_OPTION = db_option()
-FORMAT_OPTION = click.option("--format", "fmt", type=click.Choice(("table", "json")),
-                             default="table", show_default=True)
+FORMAT_OPTION = click.option(
+    "--format", "fmt", type=click.Choice(("table", "json")), default="table", show_default=True
+)
 STATUSES = ("complete", "damaged", "unsupported")
 EXIT_DAMAGED = 1
 
 
-@click.group(epilog="\b\nExamples:\n  pads runs list\n  pads runs list --kind simulation "
-                    "--since 2026-12-01\n  pads runs show 20261214T0301\n  pads runs rm "
-                    "20261214T030150-budget-1a2b3c4d\n  pads runs gc")
+@click.group(
+    epilog="\b\nExamples:\n  pads runs list\n  pads runs list --kind simulation "
+    "--since 2026-12-01\n  pads runs show 20261214T0301\n  pads runs rm "
+    "20261214T030150-budget-1a2b3c4d\n  pads runs gc"
+)
 def runs():
     """The study database: every saved run, newest first."""
 
@@ -45,18 +48,21 @@ def _date(value: str | None, option: str) -> str | None:
     try:
         stamp = datetime.fromisoformat(value.replace("Z", "+00:00"))
     except ValueError:
-        raise PadsError(f"{option} {value}: expected a date such as 2026-12-01 or "
-                        "2026-12-01T12:00:00Z") from None
+        raise PadsError(
+            f"{option} {value}: expected a date such as 2026-12-01 or 2026-12-01T12:00:00Z"
+        ) from None
     if stamp.tzinfo is None:
         stamp = stamp.replace(tzinfo=timezone.utc)
-    return stamp.astimezone(timezone.utc).isoformat(timespec="milliseconds").replace(
-        "+00:00", "Z")
+    return stamp.astimezone(timezone.utc).isoformat(timespec="milliseconds").replace("+00:00", "Z")
 
 
-@runs.command("list", epilog="\b\nExamples:\n  pads runs list\n  pads runs list --kind budget"
-                             " --format json\n  pads runs list --study geo_baseline --status "
-                             "complete\n  pads runs list --since 2026-12-01 --until 2026-12-15"
-                             "\n  pads runs list --verify")
+@runs.command(
+    "list",
+    epilog="\b\nExamples:\n  pads runs list\n  pads runs list --kind budget"
+    " --format json\n  pads runs list --study geo_baseline --status "
+    "complete\n  pads runs list --since 2026-12-01 --until 2026-12-15"
+    "\n  pads runs list --verify",
+)
 @click.option("--kind", type=click.Choice(tuple(KINDS)), help="Only runs of this kind.")
 @click.option("--study", help="Only runs of this study (its file name without .yaml).")
 @click.option("--status", type=click.Choice(STATUSES), help="Only runs in this state.")
@@ -73,11 +79,14 @@ def list_command(kind, study, status, since, until, sweep_id, verify, db, fmt):
     rows = []
     for entry in list_runs(resolve_db(db), verify):
         row = entry.row()
-        if (kind and row["kind"] != kind) or (study and row["study"] != study) or \
-                (status and row["status"] != status) or \
-                (since and (row["started"] or "") < since) or \
-                (until and (row["started"] or "") >= until) or \
-                (sweep_id and (row["sweep"] or {}).get("id") != sweep_id):
+        if (
+            (kind and row["kind"] != kind)
+            or (study and row["study"] != study)
+            or (status and row["status"] != status)
+            or (since and (row["started"] or "") < since)
+            or (until and (row["started"] or "") >= until)
+            or (sweep_id and (row["sweep"] or {}).get("id") != sweep_id)
+        ):
             continue
         rows.append(row)
     if fmt == "json":
@@ -86,14 +95,29 @@ def list_command(kind, study, status, since, until, sweep_id, verify, db, fmt):
     if not rows:
         echo(f"no runs in {resolve_db(db)}")
         return
-    table = [[r["run_id"], r["kind"] or "", r["study"] or "", r["status"], r["started"] or "",
-              r["problem"] or " ".join(shown_in(o) for o in r["overrides"])] for r in rows]
-    echo(text_table(["run_id", "kind", "study", "status", "started", "overrides / problem"],
-                    table, "llllll"))
+    table = [
+        [
+            r["run_id"],
+            r["kind"] or "",
+            r["study"] or "",
+            r["status"],
+            r["started"] or "",
+            r["problem"] or " ".join(shown_in(o) for o in r["overrides"]),
+        ]
+        for r in rows
+    ]
+    echo(
+        text_table(
+            ["run_id", "kind", "study", "status", "started", "overrides / problem"], table, "llllll"
+        )
+    )
 
 
-@runs.command("show", epilog="\b\nExamples:\n  pads runs show 20261214T030150-budget-1a2b3c4d\n"
-                             "  pads runs show 20261214T0301 --format json")
+@runs.command(
+    "show",
+    epilog="\b\nExamples:\n  pads runs show 20261214T030150-budget-1a2b3c4d\n"
+    "  pads runs show 20261214T0301 --format json",
+)
 @click.argument("run_id", shell_complete=completion.run_id)
 @DB_OPTION
 @FORMAT_OPTION
@@ -102,8 +126,14 @@ def show_command(run_id, db, fmt):
     against its sha256."""
     entry = find_run(resolve_db(db), run_id, verify=True)
     if fmt == "json":
-        emit_json({"run_id": entry.run_id, "status": entry.status, "problem": entry.problem,
-                   "manifest": entry.manifest})
+        emit_json(
+            {
+                "run_id": entry.run_id,
+                "status": entry.status,
+                "problem": entry.problem,
+                "manifest": entry.manifest,
+            }
+        )
         if not entry.usable:
             sys.exit(EXIT_DAMAGED)
         return
@@ -114,8 +144,15 @@ def show_command(run_id, db, fmt):
     for key in ("run_id", "kind", "study", "title"):
         echo(f"{key:16} {m.get(key)}")
     echo(f"{'status':16} {entry.status}" + (f": {entry.problem}" if entry.problem else ""))
-    for key in ("started", "finished", "study_file", "schema", "study_sha256", "package_version",
-                "seed"):
+    for key in (
+        "started",
+        "finished",
+        "study_file",
+        "schema",
+        "study_sha256",
+        "package_version",
+        "seed",
+    ):
         echo(f"{key:16} {m.get(key)}")
     echo(f"{'overrides':16} {' '.join(m.get('overrides', [])) or '-'}")
     if m.get("sweep"):
@@ -130,10 +167,14 @@ def show_command(run_id, db, fmt):
         sys.exit(EXIT_DAMAGED)
 
 
-@runs.command("rm", epilog="\b\nExamples:\n  pads runs rm 20261214T030150-budget-1a2b3c4d\n"
-                           "  pads runs rm 20261214T0301 20261214T0302 --yes")
-@click.argument("run_ids", nargs=-1, required=True, metavar="RUN_ID...",
-                shell_complete=completion.run_id)
+@runs.command(
+    "rm",
+    epilog="\b\nExamples:\n  pads runs rm 20261214T030150-budget-1a2b3c4d\n"
+    "  pads runs rm 20261214T0301 20261214T0302 --yes",
+)
+@click.argument(
+    "run_ids", nargs=-1, required=True, metavar="RUN_ID...", shell_complete=completion.run_id
+)
 @click.option("--yes", is_flag=True, help="Do not ask for confirmation.")
 @DB_OPTION
 def rm_command(run_ids, yes, db):
@@ -142,8 +183,7 @@ def rm_command(run_ids, yes, db):
     folder holding a pads study database is touched."""
     database = require_database(resolve_db(db))
     entries = [find_run(database, r) for r in run_ids]
-    if not yes and not click.confirm(f"remove {len(entries)} run(s) from {database}?",
-                                     err=True):
+    if not yes and not click.confirm(f"remove {len(entries)} run(s) from {database}?", err=True):
         raise PadsError("nothing removed")
     for entry in entries:
         remove_run(database, entry)
@@ -151,8 +191,14 @@ def rm_command(run_ids, yes, db):
 
 
 @runs.command("gc", epilog="\b\nExamples:\n  pads runs gc\n  pads runs gc --older-than 0")
-@click.option("--older-than", "older_s", type=click.FloatRange(0), default=3600.0,
-              show_default=True, help="Only folders untouched for this many seconds.")
+@click.option(
+    "--older-than",
+    "older_s",
+    type=click.FloatRange(0),
+    default=3600.0,
+    show_default=True,
+    help="Only folders untouched for this many seconds.",
+)
 @DB_OPTION
 def gc_command(older_s, db):
     """Remove the temporary folders (and sweep-case lock files) that killed or interrupted
@@ -161,8 +207,9 @@ def gc_command(older_s, db):
     holding a pads database."""
     database = resolve_db(db)
     removed = collect_garbage(database, older_s)
-    click.echo(f"removed {removed} temporary folder(s) and lock file(s) from "
-               f"{database / '.tmp'}", err=True)
+    click.echo(
+        f"removed {removed} temporary folder(s) and lock file(s) from {database / '.tmp'}", err=True
+    )
 
 
 command = runs

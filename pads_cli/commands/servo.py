@@ -29,14 +29,26 @@ Examples:
 
 
 @click.command(epilog=EPILOG)
-@click.argument("study_file", metavar="[STUDY.yaml]", required=False,
-                shell_complete=completion.study)
-@click.option("--analysis", "analyses", multiple=True, type=click.Choice(ANALYSES),
-              help="Run only this analysis (repeatable) [default: all].")
-@click.option("--gimbal", type=click.Choice(tuple(GIMBALS)), default="both", show_default=True,
-              help="Gimbal(s) to synthesise.")
-@click.option("--strict", is_flag=True,
-              help="Exit 1 when a requirement the study states is not met.")
+@click.argument(
+    "study_file", metavar="[STUDY.yaml]", required=False, shell_complete=completion.study
+)
+@click.option(
+    "--analysis",
+    "analyses",
+    multiple=True,
+    type=click.Choice(ANALYSES),
+    help="Run only this analysis (repeatable) [default: all].",
+)
+@click.option(
+    "--gimbal",
+    type=click.Choice(tuple(GIMBALS)),
+    default="both",
+    show_default=True,
+    help="Gimbal(s) to synthesise.",
+)
+@click.option(
+    "--strict", is_flag=True, help="Exit 1 when a requirement the study states is not met."
+)
 @cache_option
 @execution_options(sweeps_only=True)
 @study_options(("table", "json"))
@@ -49,7 +61,15 @@ def command(study_file, analyses, gimbal, strict, execution, rerun, overrides, f
     printed gains are in the report's units (ft-lb, V).
     """
     study = load(study_file, DEFAULT, "servo", overrides=overrides)
-    result = present.run(study, db=db, no_save=no_save, execution=execution, rerun=rerun,
-                         label="servo-design", analyses=list(analyses), gimbal=gimbal)
+    result = present.run(
+        study,
+        db=db,
+        no_save=no_save,
+        execution=execution,
+        rerun=rerun,
+        label="servo-design",
+        analyses=list(analyses),
+        gimbal=gimbal,
+    )
     present.show(result, fmt)
     present.exit_if_not_met(result, strict)

@@ -22,18 +22,21 @@ Examples:
 
 
 @click.command(epilog=EPILOG)
-@click.argument("study_file", metavar="[STUDY.yaml]", required=False,
-                shell_complete=completion.study)
+@click.argument(
+    "study_file", metavar="[STUDY.yaml]", required=False, shell_complete=completion.study
+)
 @click.option("--runs", type=int, help="Monte Carlo runs [study: run.runs].")
 @click.option("--seed", type=int, help="Seed of SeedSequence(seed).spawn(runs) [run.seed].")
 @click.option("--duration", metavar="TIME", help="Simulated time, e.g. 2h [run.duration].")
-@click.option("--strict", is_flag=True,
-              help="Exit 1 when a requirement the study states is not met.")
+@click.option(
+    "--strict", is_flag=True, help="Exit 1 when a requirement the study states is not met."
+)
 @cache_option
 @execution_options
 @study_options(("table", "json"))
-def command(study_file, runs, seed, duration, strict, execution, rerun, overrides, fmt, db,
-            no_save):
+def command(
+    study_file, runs, seed, duration, strict, execution, rerun, overrides, fmt, db, no_save
+):
     """Closed-loop simulation of PADS (Sec. 3.2): truth (orbit, earth-pointing vehicle with
     a limit cycle, gyros, star tracker) and the flight software of Sec. 5 (gyro reference,
     star selection, 6-state Kalman filter), over a Monte Carlo batch.
@@ -45,12 +48,20 @@ def command(study_file, runs, seed, duration, strict, execution, rerun, override
     Figure 3-2 plot.  The same seed gives the same bits whichever executor and however many
     workers run it.
     """
-    options = (("--runs", "run.runs", runs), ("--seed", "run.seed", seed),
-               ("--duration", "run.duration", duration))
-    study = load(study_file, DEFAULT, "simulation",
-                 [(f"{opt} {value}", f"{key}={value}") for opt, key, value in options
-                  if value is not None], overrides)
-    result = present.run(study, db=db, no_save=no_save, execution=execution, rerun=rerun,
-                         label="simulating")
+    options = (
+        ("--runs", "run.runs", runs),
+        ("--seed", "run.seed", seed),
+        ("--duration", "run.duration", duration),
+    )
+    study = load(
+        study_file,
+        DEFAULT,
+        "simulation",
+        [(f"{opt} {value}", f"{key}={value}") for opt, key, value in options if value is not None],
+        overrides,
+    )
+    result = present.run(
+        study, db=db, no_save=no_save, execution=execution, rerun=rerun, label="simulating"
+    )
     present.show(result, fmt)
     present.exit_if_not_met(result, strict)

@@ -13,41 +13,73 @@ from pads_models.study import builtin
 from .. import completion
 from ..output import emit_json
 
-FORMAT = click.option("--format", "fmt", type=click.Choice(("table", "json")), default="table",
-                      show_default=True, help="Output format (json: one object on stdout).")
+FORMAT = click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(("table", "json")),
+    default="table",
+    show_default=True,
+    help="Output format (json: one object on stdout).",
+)
 
 
-@click.group(epilog="\b\nExamples:\n  pads studies list\n  pads studies list --kind budget\n"
-                    "  pads studies show budget/pads_photon_nea\n"
-                    "  pads studies copy simulate/geo_baseline my_geo.yaml\n"
-                    "  pads simulate my_geo.yaml --runs 20")
+@click.group(
+    epilog="\b\nExamples:\n  pads studies list\n  pads studies list --kind budget\n"
+    "  pads studies show budget/pads_photon_nea\n"
+    "  pads studies copy simulate/geo_baseline my_geo.yaml\n"
+    "  pads simulate my_geo.yaml --runs 20"
+)
 def studies():
     """The studies shipped with pads, each run by its name from any folder (pads budget
     builtin:budget/pads_photon_nea) or built on (base: builtin:simulate/geo_baseline in a
     study file of yours)."""
 
 
-@studies.command("list", epilog="\b\nExamples:\n  pads studies list\n"
-                                "  pads studies list --kind simulation --format json")
+@studies.command(
+    "list",
+    epilog="\b\nExamples:\n  pads studies list\n"
+    "  pads studies list --kind simulation --format json",
+)
 @click.option("--kind", type=click.Choice(tuple(KINDS)), help="Only studies of this kind.")
 @FORMAT
 def list_command(kind, fmt):
     """List the built-in studies: name (run it as builtin:NAME), kind and title."""
     found = [s for s in builtin.builtin_studies() if kind in (None, s.kind)]
     if fmt == "json":
-        emit_json({"studies": [{"name": s.name, "builtin": builtin.BUILTIN_PREFIX + s.name,
-                                "kind": s.kind, "title": s.title} for s in found]})
+        emit_json(
+            {
+                "studies": [
+                    {
+                        "name": s.name,
+                        "builtin": builtin.BUILTIN_PREFIX + s.name,
+                        "kind": s.kind,
+                        "title": s.title,
+                    }
+                    for s in found
+                ]
+            }
+        )
         return
-    click.echo(text_table(["name", "kind", "title"],
-                          [[s.name, s.kind, s.title] for s in found], "lll"))
+    click.echo(
+        text_table(["name", "kind", "title"], [[s.name, s.kind, s.title] for s in found], "lll")
+    )
 
 
-@studies.command("show", epilog="\b\nExamples:\n  pads studies show budget/pads_baseline\n"
-                                "  pads studies show builtin:simulate/table_3_7/update_2min\n"
-                                "  pads studies show servo/pads_sta --format json")
+@studies.command(
+    "show",
+    epilog="\b\nExamples:\n  pads studies show budget/pads_baseline\n"
+    "  pads studies show builtin:simulate/table_3_7/update_2min\n"
+    "  pads studies show servo/pads_sta --format json",
+)
 @click.argument("name", shell_complete=completion.builtin_name)
-@click.option("--format", "fmt", type=click.Choice(("yaml", "json")), default="yaml",
-              show_default=True, help="Output format (json: name, kind, title and the YAML).")
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(("yaml", "json")),
+    default="yaml",
+    show_default=True,
+    help="Output format (json: name, kind, title and the YAML).",
+)
 def show_command(name, fmt):
     """Print a built-in study's YAML as pads studies copy writes it: a study it builds on
     (base:, ratio_to:) named builtin:NAME, every other line as shipped, so the line numbers
@@ -57,16 +89,25 @@ def show_command(name, fmt):
     if fmt == "json":
         path = builtin.builtin_file(name)
         info = builtin.describe(name) if path.suffix == ".yaml" else None
-        emit_json({"name": builtin.builtin_name(path), "kind": info and info.kind,
-                   "title": info and info.title, "yaml": text})
+        emit_json(
+            {
+                "name": builtin.builtin_name(path),
+                "kind": info and info.kind,
+                "title": info and info.title,
+                "yaml": text,
+            }
+        )
         return
     click.echo(text, nl=not text.endswith("\n"))
 
 
-@studies.command("copy", epilog="\b\nExamples:\n"
-                                "  pads studies copy budget/pads_photon_nea\n"
-                                "  pads studies copy simulate/table_3_7/update_2min my_case.yaml\n"
-                                "  pads studies copy availability/tle_iss tle_study.yaml --force")
+@studies.command(
+    "copy",
+    epilog="\b\nExamples:\n"
+    "  pads studies copy budget/pads_photon_nea\n"
+    "  pads studies copy simulate/table_3_7/update_2min my_case.yaml\n"
+    "  pads studies copy availability/tle_iss tle_study.yaml --force",
+)
 @click.argument("name", shell_complete=completion.builtin_name)
 @click.argument("dest", required=False, metavar="[DEST]", type=click.Path())
 @click.option("--force", is_flag=True, help="Replace DEST if it is an existing file.")
@@ -79,8 +120,10 @@ def copy_command(name, dest, force):
     written = builtin.copy_builtin(name, dest, force=force, db=resolve_db(None))
     click.echo(str(written))
     for other in builtin.companions(name):
-        click.echo(f"pads: it reads {other.rsplit('/', 1)[-1]} beside it: pads studies copy "
-                   f"{other}", err=True)
+        click.echo(
+            f"pads: it reads {other.rsplit('/', 1)[-1]} beside it: pads studies copy {other}",
+            err=True,
+        )
 
 
 command = studies

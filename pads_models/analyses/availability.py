@@ -50,13 +50,13 @@ from pads_models.ground.catalog import counterparts
 from pads_models.hardware import star_search
 from pads_models.units import RAD_PER_ARCSEC
 
-CHUNK_ELEMENTS = 1 << 21          # epochs x stars per chunk (16 MB of float64)
-EPHEMERIS_STEP_S = 10800.0        # Sun and Moon evaluated every 3 h and interpolated
+CHUNK_ELEMENTS = 1 << 21  # epochs x stars per chunk (16 MB of float64)
+EPHEMERIS_STEP_S = 10800.0  # Sun and Moon evaluated every 3 h and interpolated
 """Linear interpolation of the geocentric positions over 3 h errs by < 0.2 arcsec (Sun) and
 < 30 arcsec (Moon): negligible against exclusion angles of degrees."""
 SKY_RULES = ("sun", "earth", "moon", "structure")
 MAX_EPOCHS = 20_000_000
-SAME_STAR_RAD = 2.0 * RAD_PER_ARCSEC   # a sky star this close to a catalogue star is itself
+SAME_STAR_RAD = 2.0 * RAD_PER_ARCSEC  # a sky star this close to a catalogue star is itself
 COMPETING_PROBABILITY = 1e-3
 """A neighbour *competes* with its target when it gives the larger pulse in at least this
 fraction of searches: every brighter one, and at +3.5 one up to about 0.15 mag fainter."""
@@ -77,8 +77,9 @@ class StructureZone:
         checks.between("radius_rad", self.radius_rad, 0.0, math.pi)
 
 
-MOUNTING_HALF_SPACE = StructureZone("spacecraft body behind the mounting plane",
-                                    (0.0, -1.0, 0.0), math.pi / 2)
+MOUNTING_HALF_SPACE = StructureZone(
+    "spacecraft body behind the mounting plane", (0.0, -1.0, 0.0), math.pi / 2
+)
 """Default structure: the vehicle fills the half-space behind the tracker's mounting plane
 (normal to the zero-gimbal boresight).  With the 15 deg clearance a star must be 15 deg above
 that plane; the report's clear +/-15 x +/-45 deg field never comes closer than 43 deg."""
@@ -100,8 +101,12 @@ class Rules:
     def __post_init__(self):
         for name in ("outer_limit_rad", "inner_limit_rad"):
             checks.between(name, getattr(self, name), 0.0, math.pi / 2)
-        for name in ("sun_exclusion_rad", "moon_exclusion_rad", "structure_margin_rad",
-                     "separation_rad"):
+        for name in (
+            "sun_exclusion_rad",
+            "moon_exclusion_rad",
+            "structure_margin_rad",
+            "separation_rad",
+        ):
             checks.between(name, getattr(self, name), 0.0, math.pi)
         checks.non_negative("earth_limb_height_m", self.earth_limb_height_m)
 
@@ -121,11 +126,11 @@ class SearchSky:
     magnitudes throughout.  A catalogue star is not its own neighbour: a sky star of the
     same HIP number (non-zero) or within 2 arcsec of it is left out."""
 
-    directions_eci: np.ndarray            # (n_sky, 3) GCRS unit vectors
-    magnitudes: np.ndarray                # (n_sky,)
-    hip: np.ndarray                       # (n_sky,) 0: unknown
-    catalog_magnitudes: np.ndarray        # (n_s,) of the catalogue stars
-    catalog_hip: np.ndarray               # (n_s,)
+    directions_eci: np.ndarray  # (n_sky, 3) GCRS unit vectors
+    magnitudes: np.ndarray  # (n_sky,)
+    hip: np.ndarray  # (n_sky,) 0: unknown
+    catalog_magnitudes: np.ndarray  # (n_s,) of the catalogue stars
+    catalog_hip: np.ndarray  # (n_s,)
     search: star_search.SearchConfig = field(default_factory=star_search.SearchConfig)
 
 
@@ -134,12 +139,12 @@ class WrongLock:
     """The wrong-star-lock test over the kept stars (rows); neighbours nearest first,
     padded (index -1, separation NaN, beats 0).  Counts are numbers of available epochs."""
 
-    neighbours: np.ndarray                # (n_k, k) sky indices
-    separation_rad: np.ndarray            # (n_k, k)
-    beats: np.ndarray                     # (n_k, k) P(the neighbour gives the larger pulse)
-    epochs_in_field: np.ndarray           # (n_k,) with any neighbour in the field
-    chance_sum: np.ndarray                # (n_k,) sum of P(wrong lock)
-    chance_max: np.ndarray                # (n_k,) largest P(wrong lock)
+    neighbours: np.ndarray  # (n_k, k) sky indices
+    separation_rad: np.ndarray  # (n_k, k)
+    beats: np.ndarray  # (n_k, k) P(the neighbour gives the larger pulse)
+    epochs_in_field: np.ndarray  # (n_k,) with any neighbour in the field
+    chance_sum: np.ndarray  # (n_k,) sum of P(wrong lock)
+    chance_max: np.ndarray  # (n_k,) largest P(wrong lock)
 
     @property
     def competing(self) -> np.ndarray:
@@ -153,10 +158,10 @@ def field_neighbours(stars_eci: np.ndarray, stars_hip: np.ndarray, sky: SearchSk
     ``star_search.sky_neighbours``): (indices, separations in rad), each (n, k) nearest
     first, padded with -1 and NaN, k >= 1."""
     stars_eci = np.asarray(stars_eci, float)
-    own = counterparts(np.asarray(stars_hip), stars_eci, sky.hip, sky.directions_eci,
-                       SAME_STAR_RAD)
-    index = star_search.sky_neighbours(stars_eci, sky.directions_eci,
-                                       sky.search.field_half_diagonal_rad, SAME_STAR_RAD, own)
+    own = counterparts(np.asarray(stars_hip), stars_eci, sky.hip, sky.directions_eci, SAME_STAR_RAD)
+    index = star_search.sky_neighbours(
+        stars_eci, sky.directions_eci, sky.search.field_half_diagonal_rad, SAME_STAR_RAD, own
+    )
     cos = np.einsum("nj,nkj->nk", stars_eci, sky.directions_eci[np.maximum(index, 0)])
     sep = np.where(index >= 0, np.arccos(np.clip(cos, -1.0, 1.0)), np.nan)
     order = np.argsort(np.where(index >= 0, sep, np.inf), axis=1, kind="stable")
@@ -199,8 +204,7 @@ class _WrongLockAccumulator:
         self.turns = (valid & ~self.always).any(1)
         mu = np.where(valid, star_search.mean_counts(sky.magnitudes[self.index], sky.search), 0.0)
         mu_target = star_search.mean_counts(sky.catalog_magnitudes[kept], sky.search)
-        self.beats = np.where(valid, star_search.beats_probability(mu, mu_target[:, None]),
-                              0.0)
+        self.beats = np.where(valid, star_search.beats_probability(mu, mu_target[:, None]), 0.0)
         self.fixed_chance = 1.0 - np.prod(1.0 - self.beats, axis=1)
         n_k = len(kept)
         self.in_field = np.zeros(n_k, np.int64)
@@ -211,19 +215,20 @@ class _WrongLockAccumulator:
         """A chunk: ``ok`` (n, m) the available star-epochs, ``near`` (m,) its stars' kept
         indices, ``u_tracker`` their directions (u1, u2, u3, each (n, m)) and ``axes`` the
         tracker axes in ECI (x1, x2, x3, each (n, 3))."""
-        same = self.has[near] & ~self.turns[near]              # the same at every roll
+        same = self.has[near] & ~self.turns[near]  # the same at every roll
         fixed, count = near[same], ok[:, same].sum(0)
         self.in_field[fixed] += count
         self.chance_sum[fixed] += count * self.fixed_chance[fixed]
-        self.chance_max[fixed] = np.where(count > 0, self.fixed_chance[fixed],
-                                          self.chance_max[fixed])
+        self.chance_max[fixed] = np.where(
+            count > 0, self.fixed_chance[fixed], self.chance_max[fixed]
+        )
         turning = np.flatnonzero(self.turns[near])
         if not turning.size:
             return
         roll = self._roll(near[turning], [x[:, turning] for x in u_tracker], axes)
         ti, c = np.nonzero(ok[:, turning])
         j = near[turning[c]]
-        k = int(self.valid[near[turning]].sum(1).max())        # padding beyond is unused
+        k = int(self.valid[near[turning]].sum(1).max())  # padding beyond is unused
         block = max(1, CHUNK_ELEMENTS // (3 * k))
         for start in range(0, len(j), block):
             part = slice(start, start + block)
@@ -238,11 +243,15 @@ class _WrongLockAccumulator:
         tracker-axis directions u (u1, u2, u3, each (n, m)) in a chunk's tracker axes."""
         u1, u2, u3 = u
         r = np.hypot(u2, u3)
-        e = [a @ self.e[j].T for a in axes]                            # axis c . e, (n, m)
+        e = [a @ self.e[j].T for a in axes]  # axis c . e, (n, m)
         f = [a @ self.f[j].T for a in axes]
         c1, c2 = u1 * u2 / r, u1 * u3 / r
-        return (r * e[0] - c1 * e[1] - c2 * e[2], r * f[0] - c1 * f[1] - c2 * f[2],
-                (u2 * e[2] - u3 * e[1]) / r, (u2 * f[2] - u3 * f[1]) / r)
+        return (
+            r * e[0] - c1 * e[1] - c2 * e[2],
+            r * f[0] - c1 * f[1] - c2 * f[2],
+            (u2 * e[2] - u3 * e[1]) / r,
+            (u2 * f[2] - u3 * f[1]) / r,
+        )
 
     def _accumulate(self, j, present, k: int) -> None:
         """Star-epochs of kept stars j with their first k neighbours ``present`` (p, k)."""
@@ -253,8 +262,9 @@ class _WrongLockAccumulator:
         np.maximum.at(self.chance_max, j, p)
 
     def result(self) -> WrongLock:
-        return WrongLock(self.index, self.sep, self.beats, self.in_field, self.chance_sum,
-                         self.chance_max)
+        return WrongLock(
+            self.index, self.sep, self.beats, self.in_field, self.chance_sum, self.chance_max
+        )
 
 
 @dataclass
@@ -262,17 +272,17 @@ class Availability:
     """The result over a span.  Star arrays are over the ``kept`` stars (those brighter than
     the magnitude limit), in catalogue order; counts are numbers of epochs."""
 
-    t_s: np.ndarray                       # (n_t,) seconds from the epoch
+    t_s: np.ndarray  # (n_t,) seconds from the epoch
     step_s: float
-    n_available: np.ndarray               # (n_t,) stars available
-    separated: np.ndarray                 # (n_t,) >= 3 available, mutually > separation
-    kept: np.ndarray                      # (n_k,) catalogue indices of the kept stars
+    n_available: np.ndarray  # (n_t,) stars available
+    separated: np.ndarray  # (n_t,) >= 3 available, mutually > separation
+    kept: np.ndarray  # (n_k,) catalogue indices of the kept stars
     n_catalog: int
-    in_field: np.ndarray                  # (n_k,) epochs inside the field of regard
-    available: np.ndarray                 # (n_k,) epochs available
-    removed: dict[str, np.ndarray]        # rule -> (n_k,) in-field epochs the rule fails
-    sole: dict[str, np.ndarray]           # rule -> (n_k,) in-field epochs only it fails
-    epochs_affected: dict[str, int]       # rule -> epochs where it removes >= 1 star
+    in_field: np.ndarray  # (n_k,) epochs inside the field of regard
+    available: np.ndarray  # (n_k,) epochs available
+    removed: dict[str, np.ndarray]  # rule -> (n_k,) in-field epochs the rule fails
+    sole: dict[str, np.ndarray]  # rule -> (n_k,) in-field epochs only it fails
+    epochs_affected: dict[str, int]  # rule -> epochs where it removes >= 1 star
     pairs: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
     """(epoch index, kept-star index) of every available star-epoch, if requested."""
     wrong_lock: WrongLock | None = field(default=None, repr=False)
@@ -289,8 +299,7 @@ class Availability:
         if self.wrong_lock is None:
             return None
         with np.errstate(invalid="ignore", divide="ignore"):
-            return np.where(self.available > 0, self.wrong_lock.chance_sum / self.available,
-                            np.nan)
+            return np.where(self.available > 0, self.wrong_lock.chance_sum / self.available, np.nan)
 
     def histogram(self) -> dict[int, float]:
         """P(N): fraction of epochs with exactly N stars available (N present only)."""
@@ -412,10 +421,20 @@ def _near_boresight(boresight: np.ndarray, stars: np.ndarray, cone_rad: float) -
     return np.flatnonzero(stars @ mean >= math.cos(reach))
 
 
-def analyse(orbit, C_tracker_from_pads: np.ndarray, stars_eci: np.ndarray, magnitudes: np.ndarray,
-            mag_limit: float, rules: Rules, t_s: np.ndarray, keep_pairs: bool = False,
-            progress: Callable[[int], None] | None = None,
-            step_s: float | None = None, *, sky: SearchSky | None = None) -> Availability:
+def analyse(
+    orbit,
+    C_tracker_from_pads: np.ndarray,
+    stars_eci: np.ndarray,
+    magnitudes: np.ndarray,
+    mag_limit: float,
+    rules: Rules,
+    t_s: np.ndarray,
+    keep_pairs: bool = False,
+    progress: Callable[[int], None] | None = None,
+    step_s: float | None = None,
+    *,
+    sky: SearchSky | None = None,
+) -> Availability:
     """Availability of catalogue stars (unit vectors ``stars_eci`` (n_s, 3), GCRS) over the
     epochs ``t_s`` of ``orbit`` (anything with ``epoch`` and ``state_eci``) with tracker
     mount ``C_tracker_from_pads`` (PADS -> tracker base).  ``progress`` is called with the
@@ -434,9 +453,13 @@ def analyse(orbit, C_tracker_from_pads: np.ndarray, stars_eci: np.ndarray, magni
     cos_cone = math.cos(rules.outer_limit_rad) * math.cos(rules.inner_limit_rad)
     cone_rad = math.acos(cos_cone)
     sin_inner = math.sin(rules.inner_limit_rad)
-    zones = [(np.asarray(z.direction_tracker, float) / np.linalg.norm(z.direction_tracker),
-              math.cos(min(z.radius_rad + rules.structure_margin_rad, math.pi)))
-             for z in rules.structure]
+    zones = [
+        (
+            np.asarray(z.direction_tracker, float) / np.linalg.norm(z.direction_tracker),
+            math.cos(min(z.radius_rad + rules.structure_margin_rad, math.pi)),
+        )
+        for z in rules.structure
+    ]
     n_available = np.zeros(n_t, np.int16)
     separated = np.zeros(n_t, bool)
     in_field = np.zeros(n_k, np.int64)
@@ -448,18 +471,23 @@ def analyse(orbit, C_tracker_from_pads: np.ndarray, stars_eci: np.ndarray, magni
     lock = None if sky is None else _WrongLockAccumulator(sky, stars, kept)
     chunk = max(16, CHUNK_ELEMENTS // max(n_k, 1))
     for start in range(0, n_t, chunk):
-        t = t_s[start:start + chunk]
+        t = t_s[start : start + chunk]
         n = len(t)
         r, v = orbit.state_eci(t)
-        body = astro.lvlh_from_eci(r, v)                            # (n, 3, 3) ECI -> PADS
-        axes = [np.ascontiguousarray(np.einsum("j,njk->nk", C_tracker_from_pads[k], body))
-                for k in range(3)]
-        near = _near_boresight(axes[1], stars, cone_rad)           # tracker axes in ECI
+        body = astro.lvlh_from_eci(r, v)  # (n, 3, 3) ECI -> PADS
+        axes = [
+            np.ascontiguousarray(np.einsum("j,njk->nk", C_tracker_from_pads[k], body))
+            for k in range(3)
+        ]
+        near = _near_boresight(axes[1], stars, cone_rad)  # tracker axes in ECI
         s_near = stars[near]
-        u1, u2, u3 = (x @ s_near.T for x in axes)                  # (n, m) tracker axes
+        u1, u2, u3 = (x @ s_near.T for x in axes)  # (n, m) tracker axes
         ti, ni = np.nonzero((u2 >= cos_cone - 1e-12) & (np.abs(u1) <= sin_inner + 1e-12))
-        inside = within_gimbal_limits(np.stack([u1[ti, ni], u2[ti, ni], u3[ti, ni]], -1),
-                                      rules.outer_limit_rad, rules.inner_limit_rad)
+        inside = within_gimbal_limits(
+            np.stack([u1[ti, ni], u2[ti, ni], u3[ti, ni]], -1),
+            rules.outer_limit_rad,
+            rules.inner_limit_rad,
+        )
         field_ = np.zeros(u1.shape, bool)
         field_[ti[inside], ni[inside]] = True
         fails = {}
@@ -474,7 +502,8 @@ def analyse(orbit, C_tracker_from_pads: np.ndarray, stars_eci: np.ndarray, magni
             fails["moon"] = field_ & (moon > math.cos(rules.moon_exclusion_rad))
         if zones:
             fails["structure"] = field_ & np.any(
-                [u1 * d[0] + u2 * d[1] + u3 * d[2] > cos_r for d, cos_r in zones], axis=0)
+                [u1 * d[0] + u2 * d[1] + u3 * d[2] > cos_r for d, cos_r in zones], axis=0
+            )
         n_fail = np.sum(list(fails.values()), axis=0, dtype=np.int8)
         ok = field_ & (n_fail == 0)
         in_field[near] += field_.sum(0)
@@ -483,9 +512,10 @@ def analyse(orbit, C_tracker_from_pads: np.ndarray, stars_eci: np.ndarray, magni
             removed[rule][near] += mask.sum(0)
             sole[rule][near] += (mask & (n_fail == 1)).sum(0)
             affected[rule] += int(mask.any(1).sum())
-        n_available[start:start + n] = ok.sum(1)
-        separated[start:start + n] = separated_triple(
-            ok, separation_graph(s_near, rules.separation_rad))
+        n_available[start : start + n] = ok.sum(1)
+        separated[start : start + n] = separated_triple(
+            ok, separation_graph(s_near, rules.separation_rad)
+        )
         if keep_pairs:
             ta, na = np.nonzero(ok)
             kept_pairs.append(((ta + start).astype(np.int32), near[na].astype(np.int32)))
@@ -495,11 +525,25 @@ def analyse(orbit, C_tracker_from_pads: np.ndarray, stars_eci: np.ndarray, magni
             progress(n)
     pairs = None
     if keep_pairs:
-        pairs = (np.concatenate([p[0] for p in kept_pairs]),
-                 np.concatenate([p[1] for p in kept_pairs]))
-    return Availability(t_s, step_s, n_available, separated, kept, len(magnitudes), in_field,
-                        available, removed, sole, affected, pairs,
-                        None if lock is None else lock.result())
+        pairs = (
+            np.concatenate([p[0] for p in kept_pairs]),
+            np.concatenate([p[1] for p in kept_pairs]),
+        )
+    return Availability(
+        t_s,
+        step_s,
+        n_available,
+        separated,
+        kept,
+        len(magnitudes),
+        in_field,
+        available,
+        removed,
+        sole,
+        affected,
+        pairs,
+        None if lock is None else lock.result(),
+    )
 
 
 # --------------------------------------------------------------------------- selection
@@ -509,9 +553,9 @@ def analyse(orbit, C_tracker_from_pads: np.ndarray, stars_eci: np.ndarray, magni
 class Selection:
     """An on-board catalogue chosen from the kept stars of an Availability."""
 
-    stars: np.ndarray                  # kept-star indices, in the order chosen
-    n_available: np.ndarray            # (n_t,) selected stars available
-    separated: np.ndarray              # (n_t,) requirement met with the selection alone
+    stars: np.ndarray  # kept-star indices, in the order chosen
+    n_available: np.ndarray  # (n_t,) selected stars available
+    separated: np.ndarray  # (n_t,) requirement met with the selection alone
     step_s: float
 
     @property
@@ -523,9 +567,15 @@ class Selection:
         return longest_run(~self.separated) * self.step_s
 
 
-def select_catalog(result: Availability, stars_eci: np.ndarray, magnitudes: np.ndarray,
-                   separation_rad: float, max_stars: int, target_available: int,
-                   excluded: np.ndarray | None = None) -> Selection:
+def select_catalog(
+    result: Availability,
+    stars_eci: np.ndarray,
+    magnitudes: np.ndarray,
+    separation_rad: float,
+    max_stars: int,
+    target_available: int,
+    excluded: np.ndarray | None = None,
+) -> Selection:
     """Greedy choice of at most ``max_stars`` stars keeping three mutually separated stars
     available.  Each step adds the star that, in this order of priority, (1) completes a
     separated triple at the most uncovered epochs, (2) forms a first separated pair at the
@@ -541,11 +591,10 @@ def select_catalog(result: Availability, stars_eci: np.ndarray, magnitudes: np.n
     if excluded is not None:
         allowed = ~np.asarray(excluded, bool)[star_index]
         epoch_index, star_index = epoch_index[allowed], star_index[allowed]
-    cand, col = np.unique(star_index, return_inverse=True)      # stars ever available
+    cand, col = np.unique(star_index, return_inverse=True)  # stars ever available
     avail = np.zeros((result.n_epochs, cand.size), bool)
     avail[epoch_index, col] = True
-    patterns, inverse, weight = np.unique(avail, axis=0, return_inverse=True,
-                                          return_counts=True)
+    patterns, inverse, weight = np.unique(avail, axis=0, return_inverse=True, return_counts=True)
     inverse, weight = inverse.ravel(), weight.astype(float)
     catalog_index = result.kept[cand]
     sep = separation_graph(np.asarray(stars_eci, float)[catalog_index], separation_rad)
@@ -555,16 +604,16 @@ def select_catalog(result: Availability, stars_eci: np.ndarray, magnitudes: np.n
     covered = np.zeros(n_u, bool)
     has_pair = np.zeros(n_u, bool)
     count = np.zeros(n_u, np.int64)
-    makes_pair = np.zeros((n_u, n_c), bool)    # a selected available star is separated
-    closes = np.zeros((n_u, n_c), bool)        # a selected available separated pair is
-    chosen: list[int] = []                     # separated from the candidate
+    makes_pair = np.zeros((n_u, n_c), bool)  # a selected available star is separated
+    closes = np.zeros((n_u, n_c), bool)  # a selected available separated pair is
+    chosen: list[int] = []  # separated from the candidate
 
     def gain(rows, extra=None):
         """Weighted count over ``rows`` of epochs where each candidate is available (and
         ``extra`` holds)."""
         total = np.zeros(n_c)
         for b in range(0, rows.size, block):
-            r = rows[b:b + block]
+            r = rows[b : b + block]
             m = patterns[r] & extra[r] if extra is not None else patterns[r]
             total += weight[r] @ m
         return total
@@ -585,11 +634,16 @@ def select_catalog(result: Availability, stars_eci: np.ndarray, magnitudes: np.n
             rows = slice(b, b + block)
             here = a_s[rows, None] & sep[best][None, :]
             if partners:
-                via = patterns[rows][:, partners].astype(np.float32) @ \
-                    sep[partners].astype(np.float32)
+                via = patterns[rows][:, partners].astype(np.float32) @ sep[partners].astype(
+                    np.float32
+                )
                 closes[rows] |= here & (via > 0)
             makes_pair[rows] |= here
         count += a_s
         chosen.append(best)
-    return Selection(cand[np.array(chosen, dtype=np.int64)], count[inverse].astype(np.int16),
-                     covered[inverse], result.step_s)
+    return Selection(
+        cand[np.array(chosen, dtype=np.int64)],
+        count[inverse].astype(np.int16),
+        covered[inverse],
+        result.step_s,
+    )

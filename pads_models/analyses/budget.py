@@ -24,6 +24,7 @@ REQUIRED = object()
 
 # --------------------------------------------------------------------------- source models
 
+
 @dataclass(frozen=True)
 class Param:
     """One parameter of a source model: ``kind`` is a units kind (see ``units.UNITS``) or one
@@ -34,7 +35,7 @@ class Param:
     doc: str
     default: object = REQUIRED
     choices: tuple[str, ...] = ()
-    positive: bool = False          # zero is refused too (the model divides by it)
+    positive: bool = False  # zero is refused too (the model divides by it)
 
 
 @dataclass(frozen=True)
@@ -58,14 +59,18 @@ def _rotation(p: dict) -> tuple[float, str]:
     if p.get("rotation") is not None:
         return p["rotation"], _show(p["rotation"], "angle", "deg")
     angle = error_models.swept_angle_rad(p["rate"], p["interval"])
-    return angle, (f"{_show(p['rate'], 'rate', 'deg/s')} x {_show(p['interval'], 'time', 's')}"
-                   f" = {_show(angle, 'angle', 'deg')}")
+    return angle, (
+        f"{_show(p['rate'], 'rate', 'deg/s')} x {_show(p['interval'], 'time', 's')}"
+        f" = {_show(angle, 'angle', 'deg')}"
+    )
 
 
 def _bias(p):
     sigma = error_models.bias_over_interval_rad(p["rate"], p["interval"], p["at"])
-    return sigma, (f"{_show(p['rate'], 'rate', 'deg/hr')} x {_show(p['interval'], 'time', 's')}"
-                   f" ({p['at']} of interval)")
+    return sigma, (
+        f"{_show(p['rate'], 'rate', 'deg/hr')} x {_show(p['interval'], 'time', 's')}"
+        f" ({p['at']} of interval)"
+    )
 
 
 def _random_walk(p):
@@ -73,66 +78,87 @@ def _random_walk(p):
         arw, given = p["arw"], _show(p["arw"], "arw", "deg/sqrt(hr)")
     else:
         arw = p["sigma_ref"] / math.sqrt(p["interval_ref"])
-        given = (f"{_show(p['sigma_ref'], 'angle', 'arcsec')} in "
-                 f"{_show(p['interval_ref'], 'time', 's')}")
+        given = (
+            f"{_show(p['sigma_ref'], 'angle', 'arcsec')} in {_show(p['interval_ref'], 'time', 's')}"
+        )
     sigma = error_models.random_walk_over_interval_rad(arw, p["interval"])
     return sigma, f"{given} x sqrt({_show(p['interval'], 'time', 's')})"
 
 
 def _scale_factor(p):
     rotation, text = _rotation(p)
-    return (error_models.scale_factor_error_rad(p["ratio"], rotation),
-            f"{p['ratio'] * 1e6:.6g} ppm x ({text})")
+    return (
+        error_models.scale_factor_error_rad(p["ratio"], rotation),
+        f"{p['ratio'] * 1e6:.6g} ppm x ({text})",
+    )
 
 
 def _misalignment(p):
     rotation, text = _rotation(p)
-    return (error_models.misalignment_error_rad(p["angle"], rotation),
-            f"{_show(p['angle'], 'angle', 'arcsec')} (rad) x ({text})")
+    return (
+        error_models.misalignment_error_rad(p["angle"], rotation),
+        f"{_show(p['angle'], 'angle', 'arcsec')} (rad) x ({text})",
+    )
 
 
 def _quant_lsb(p):
-    return (error_models.quantization_lsb_rad(p["lsb"]),
-            f"1 LSB of {_show(p['lsb'], 'angle', 'arcsec')}")
+    return (
+        error_models.quantization_lsb_rad(p["lsb"]),
+        f"1 LSB of {_show(p['lsb'], 'angle', 'arcsec')}",
+    )
 
 
 def _quant_uniform(p):
-    return (error_models.quantization_uniform_rad(p["lsb"]),
-            f"{_show(p['lsb'], 'angle', 'arcsec')} / sqrt(12)")
+    return (
+        error_models.quantization_uniform_rad(p["lsb"]),
+        f"{_show(p['lsb'], 'angle', 'arcsec')} / sqrt(12)",
+    )
 
 
 def _nea(p):
     phot = star_sensor.Photometry(
-        ifov_rad=p["ifov"], ref_magnitude=p["ref_magnitude"],
-        ref_irradiance_W_per_m2=p["ref_irradiance"], aperture_m2=p["aperture"],
-        responsivity_A_per_W=p["responsivity"], transmission=p["transmission"],
-        sample_time_s=p["sample_time"], scan_frequency_hz=p["scan_frequency"],
-        bandwidth_hz=p["bandwidth"], background_e_per_s=p["background_e_per_s"],
-        excess_noise_factor=p["excess_noise_factor"])
+        ifov_rad=p["ifov"],
+        ref_magnitude=p["ref_magnitude"],
+        ref_irradiance_W_per_m2=p["ref_irradiance"],
+        aperture_m2=p["aperture"],
+        responsivity_A_per_W=p["responsivity"],
+        transmission=p["transmission"],
+        sample_time_s=p["sample_time"],
+        scan_frequency_hz=p["scan_frequency"],
+        bandwidth_hz=p["bandwidth"],
+        background_e_per_s=p["background_e_per_s"],
+        excess_noise_factor=p["excess_noise_factor"],
+    )
     chain = star_sensor.nea_chain(p["magnitude"], phot)
     return chain.nea_rad, (
         f"m={p['magnitude']:.3g}: I={chain.photocurrent_A:.3g} A, "
         f"N={chain.electrons_per_sample:.0f} e-/sample, "
         f"{_show(chain.scan_error_rad, 'angle', 'arcsec')}/scan, "
-        f"n={chain.samples_per_measurement:g}")
+        f"n={chain.samples_per_measurement:g}"
+    )
 
 
 def _voltage_offsets(p):
     total_V = math.sqrt(sum((t["gain"] * t["offset"]) ** 2 for t in p["terms"]))
     return total_V / p["scale_factor"], (
         f"RSS(gain x offset) = {total_V * 1e3:.4g} mV / "
-        f"{_show(p['scale_factor'], 'voltage_per_angle', 'mV/arcsec')}")
+        f"{_show(p['scale_factor'], 'voltage_per_angle', 'mV/arcsec')}"
+    )
 
 
 def _phase_error(p):
     sigma = inductosyn.phase_error_rad(p["phase"], p["speed"], p["relative"])
-    return sigma, (f"{_show(p['phase'], 'angle', 'deg')} el / {p['speed']}"
-                   + (" / 2 (relative)" if p["relative"] else ""))
+    return sigma, (
+        f"{_show(p['phase'], 'angle', 'deg')} el / {p['speed']}"
+        + (" / 2 (relative)" if p["relative"] else "")
+    )
 
 
 def _gain_imbalance(p):
-    return (inductosyn.gain_imbalance_peak_rad(p["ratio"], p["speed"]),
-            f"peak of atan((1+{p['ratio']:.4g}) tan phi) - phi, / {p['speed']}")
+    return (
+        inductosyn.gain_imbalance_peak_rad(p["ratio"], p["speed"]),
+        f"peak of atan((1+{p['ratio']:.4g}) tan phi) - phi, / {p['speed']}",
+    )
 
 
 def _computation(p):
@@ -140,19 +166,31 @@ def _computation(p):
     from pads_models.analyses.computation import computation_error
     from pads_models.analyses.roundoff import Motion
     from pads_models.flight.word import Arithmetic
-    fixed = p["arithmetic"] == "fixed"        # the floats have their own words and rounding
-    arithmetic = Arithmetic.of(p["arithmetic"], p["word_bits"] if fixed else None,
-                               p["rounding"] if fixed else "round", p["renormalize_every"])
-    coning = Coning(p["coning_amplitude"], p["coning_frequency"]) \
-        if p["coning_amplitude"] > 0 else None
-    e = computation_error(arithmetic, p["level1_period"], p["interval"], p["duration"],
-                          Motion(p["orbit_rate"], p["limit_cycle_rate"],
-                                 p["limit_cycle_amplitude"]), coning)
+
+    fixed = p["arithmetic"] == "fixed"  # the floats have their own words and rounding
+    arithmetic = Arithmetic.of(
+        p["arithmetic"],
+        p["word_bits"] if fixed else None,
+        p["rounding"] if fixed else "round",
+        p["renormalize_every"],
+    )
+    coning = (
+        Coning(p["coning_amplitude"], p["coning_frequency"]) if p["coning_amplitude"] > 0 else None
+    )
+    e = computation_error(
+        arithmetic,
+        p["level1_period"],
+        p["interval"],
+        p["duration"],
+        Motion(p["orbit_rate"], p["limit_cycle_rate"], p["limit_cycle_amplitude"]),
+        coning,
+    )
     return e.sigma_rad, (
         f"{arithmetic.label}: round-off {_show(e.roundoff_rad, 'angle', 'arcsec')} (+) "
         f"commutation {_show(e.commutation_rad, 'angle', 'arcsec')} per "
         f"{_show(p['interval'], 'time', 's')} update, Level 1 every "
-        f"{_show(p['level1_period'], 'time', 's')}")
+        f"{_show(p['level1_period'], 'time', 's')}"
+    )
 
 
 _INTERVAL = Param("time", "update interval over which the error grows")
@@ -163,116 +201,209 @@ _ROTATION = {
 }
 _PHOT = star_sensor.Photometry()
 
-SOURCE_MODELS: dict[str, SourceModel] = {m.name: m for m in [
-    SourceModel("bias_over_interval", "rate error integrated linearly over the interval "
-                "(Table 3-4: 0.002 deg/hr x 5 min = 0.6 arcsec)",
-                {"rate": Param("rate", "1-sigma rate error"), "interval": _INTERVAL,
-                 "at": Param("choice", "end (report), rms or mean of the ramp", "end",
-                             tuple(error_models.AT_FACTORS))}, _bias),
-    SourceModel("random_walk_over_interval", "angle random walk, N sqrt(T)",
-                {"arw": Param("arw", "angle random walk coefficient", None),
-                 "sigma_ref": Param("angle", "1-sigma angle after interval_ref", None),
-                 "interval_ref": Param("time", "reference interval of sigma_ref", None,
-                                       positive=True),
-                 "interval": _INTERVAL}, _random_walk,
-                alternatives=(("arw",), ("sigma_ref", "interval_ref"))),
-    SourceModel("scale_factor", "scale-factor error x rotation (Table 3-4: 100 ppm x 1.5 deg)",
-                {"ratio": Param("ratio", "1-sigma scale-factor error"), **_ROTATION},
-                _scale_factor, alternatives=(("rotation",), ("rate", "interval"))),
-    SourceModel("misalignment", "input-axis misalignment x cross-axis rotation (Table 3-4)",
-                {"angle": Param("angle", "1-sigma misalignment"), **_ROTATION},
-                _misalignment, alternatives=(("rotation",), ("rate", "interval"))),
-    SourceModel("quantization_lsb", "one whole LSB (the report's gyro pulse weight)",
-                {"lsb": Param("angle", "least significant bit")}, _quant_lsb),
-    SourceModel("quantization_uniform", "uniform quantization, LSB / sqrt(12)",
-                {"lsb": Param("angle", "least significant bit")}, _quant_uniform),
-    SourceModel("nea_photon", "photon-noise NEA of Sec. 4.1.1 (1.24 arcsec at +3.5 Mv)",
-                {"magnitude": Param("magnitude", "instrument magnitude of the star", 3.5),
-                 "ifov": Param("angle", "instantaneous field of view", _PHOT.ifov_rad),
-                 "ref_magnitude": Param("magnitude", "magnitude of ref_irradiance", 3.5),
-                 "ref_irradiance": Param("irradiance", "S-20-weighted irradiance at "
-                                         "ref_magnitude", _PHOT.ref_irradiance_W_per_m2),
-                 "aperture": Param("area", "collecting aperture", _PHOT.aperture_m2, positive=True),
-                 "responsivity": Param("responsivity", "peak S-20 response",
-                                       _PHOT.responsivity_A_per_W, positive=True),
-                 "transmission": Param("ratio", "optics transmission", _PHOT.transmission,
-                                       positive=True),
-                 "sample_time": Param("time", "axis sample time", _PHOT.sample_time_s,
-                                      positive=True),
-                 "scan_frequency": Param("frequency", "scan (sweep) frequency",
-                                         _PHOT.scan_frequency_hz, positive=True),
-                 "bandwidth": Param("frequency", "tracking bandwidth B", _PHOT.bandwidth_hz,
-                                    positive=True),
-                 "background_e_per_s": Param("number", "background photoelectron rate", 0.0),
-                 "excess_noise_factor": Param("number", "multiplier variance factor", 1.0)},
-                _nea),
-    SourceModel("voltage_offsets", "RSS of gain x voltage offset over the sensor scale factor "
-                "(Sec. 4.1.1 null shift: 0.072 arcsec)",
-                {"terms": Param("offset_terms", "list of {gain, offset}"),
-                 "scale_factor": Param("voltage_per_angle", "sensor output scale factor",
-                                       positive=True)},
-                _voltage_offsets),
-    SourceModel("phase_error", "Inductosyn electrical phase error / speed (Sec. 4.2.1)",
-                {"phase": Param("angle", "electrical phase error"),
-                 "speed": Param("count", "Inductosyn speed (poles pairs per turn)", 256),
-                 "relative": Param("flag", "error in the A-B relative phase", False)},
-                _phase_error),
-    SourceModel("computation", "what the flight computer adds per update: round-off of the "
-                "Level-1 algorithm in its arithmetic against float64 (Figure 5-4) (+) its "
-                "commutation error against the true rotation (Figure 5-5); "
-                "analyses.computation",
-                {"interval": _INTERVAL,
-                 "arithmetic": Param("choice", "fixed point (the DPA's), float32 or float64",
-                                     "fixed", ("fixed", "float32", "float64")),
-                 "word_bits": Param("word_bits", "fixed-point word length (the DPA's double "
-                                    "precision on 16-bit words: 32)", 32),
-                 "rounding": Param("choice", "fixed-point products rounded or truncated",
-                                   "round", ("round", "truncate")),
-                 "renormalize_every": Param("cycles", "Level-1 cycles between renormalisations "
-                                            "of the Euler parameters (0: never)", 1),
-                 "level1_period": Param("time", "Level-1 period (Sec. 2.3.6)", 0.2,
-                                        positive=True),
-                 "duration": Param("time", "run over which the per-update RMS is taken",
-                                   7200.0, positive=True),
-                 "orbit_rate": Param("rate", "earth-pointing rate about pitch (GEO)",
-                                     GEO_RATE_RAD_PER_S),
-                 "limit_cycle_rate": Param("rate", "limit-cycle rate (Table 3-4 note 1)",
-                                           math.radians(0.005)),
-                 "limit_cycle_amplitude": Param("angle", "limit-cycle dead band",
-                                                math.radians(0.1)),
-                 "coning_amplitude": Param("angle", "coning amplitude (0: none)", 0.0),
-                 "coning_frequency": Param("frequency", "coning frequency", 1.0,
-                                           positive=True)},
-                _computation),
-    SourceModel("gain_imbalance", "sine/cosine channel gain mismatch, peak error (Sec. 4.2.1)",
-                {"ratio": Param("ratio", "relative gain mismatch"),
-                 "speed": Param("count", "Inductosyn speed", 256)}, _gain_imbalance),
-]}
+SOURCE_MODELS: dict[str, SourceModel] = {
+    m.name: m
+    for m in [
+        SourceModel(
+            "bias_over_interval",
+            "rate error integrated linearly over the interval "
+            "(Table 3-4: 0.002 deg/hr x 5 min = 0.6 arcsec)",
+            {
+                "rate": Param("rate", "1-sigma rate error"),
+                "interval": _INTERVAL,
+                "at": Param(
+                    "choice",
+                    "end (report), rms or mean of the ramp",
+                    "end",
+                    tuple(error_models.AT_FACTORS),
+                ),
+            },
+            _bias,
+        ),
+        SourceModel(
+            "random_walk_over_interval",
+            "angle random walk, N sqrt(T)",
+            {
+                "arw": Param("arw", "angle random walk coefficient", None),
+                "sigma_ref": Param("angle", "1-sigma angle after interval_ref", None),
+                "interval_ref": Param(
+                    "time", "reference interval of sigma_ref", None, positive=True
+                ),
+                "interval": _INTERVAL,
+            },
+            _random_walk,
+            alternatives=(("arw",), ("sigma_ref", "interval_ref")),
+        ),
+        SourceModel(
+            "scale_factor",
+            "scale-factor error x rotation (Table 3-4: 100 ppm x 1.5 deg)",
+            {"ratio": Param("ratio", "1-sigma scale-factor error"), **_ROTATION},
+            _scale_factor,
+            alternatives=(("rotation",), ("rate", "interval")),
+        ),
+        SourceModel(
+            "misalignment",
+            "input-axis misalignment x cross-axis rotation (Table 3-4)",
+            {"angle": Param("angle", "1-sigma misalignment"), **_ROTATION},
+            _misalignment,
+            alternatives=(("rotation",), ("rate", "interval")),
+        ),
+        SourceModel(
+            "quantization_lsb",
+            "one whole LSB (the report's gyro pulse weight)",
+            {"lsb": Param("angle", "least significant bit")},
+            _quant_lsb,
+        ),
+        SourceModel(
+            "quantization_uniform",
+            "uniform quantization, LSB / sqrt(12)",
+            {"lsb": Param("angle", "least significant bit")},
+            _quant_uniform,
+        ),
+        SourceModel(
+            "nea_photon",
+            "photon-noise NEA of Sec. 4.1.1 (1.24 arcsec at +3.5 Mv)",
+            {
+                "magnitude": Param("magnitude", "instrument magnitude of the star", 3.5),
+                "ifov": Param("angle", "instantaneous field of view", _PHOT.ifov_rad),
+                "ref_magnitude": Param("magnitude", "magnitude of ref_irradiance", 3.5),
+                "ref_irradiance": Param(
+                    "irradiance",
+                    "S-20-weighted irradiance at ref_magnitude",
+                    _PHOT.ref_irradiance_W_per_m2,
+                ),
+                "aperture": Param("area", "collecting aperture", _PHOT.aperture_m2, positive=True),
+                "responsivity": Param(
+                    "responsivity", "peak S-20 response", _PHOT.responsivity_A_per_W, positive=True
+                ),
+                "transmission": Param(
+                    "ratio", "optics transmission", _PHOT.transmission, positive=True
+                ),
+                "sample_time": Param(
+                    "time", "axis sample time", _PHOT.sample_time_s, positive=True
+                ),
+                "scan_frequency": Param(
+                    "frequency", "scan (sweep) frequency", _PHOT.scan_frequency_hz, positive=True
+                ),
+                "bandwidth": Param(
+                    "frequency", "tracking bandwidth B", _PHOT.bandwidth_hz, positive=True
+                ),
+                "background_e_per_s": Param("number", "background photoelectron rate", 0.0),
+                "excess_noise_factor": Param("number", "multiplier variance factor", 1.0),
+            },
+            _nea,
+        ),
+        SourceModel(
+            "voltage_offsets",
+            "RSS of gain x voltage offset over the sensor scale factor "
+            "(Sec. 4.1.1 null shift: 0.072 arcsec)",
+            {
+                "terms": Param("offset_terms", "list of {gain, offset}"),
+                "scale_factor": Param(
+                    "voltage_per_angle", "sensor output scale factor", positive=True
+                ),
+            },
+            _voltage_offsets,
+        ),
+        SourceModel(
+            "phase_error",
+            "Inductosyn electrical phase error / speed (Sec. 4.2.1)",
+            {
+                "phase": Param("angle", "electrical phase error"),
+                "speed": Param("count", "Inductosyn speed (poles pairs per turn)", 256),
+                "relative": Param("flag", "error in the A-B relative phase", False),
+            },
+            _phase_error,
+        ),
+        SourceModel(
+            "computation",
+            "what the flight computer adds per update: round-off of the "
+            "Level-1 algorithm in its arithmetic against float64 (Figure 5-4) (+) its "
+            "commutation error against the true rotation (Figure 5-5); "
+            "analyses.computation",
+            {
+                "interval": _INTERVAL,
+                "arithmetic": Param(
+                    "choice",
+                    "fixed point (the DPA's), float32 or float64",
+                    "fixed",
+                    ("fixed", "float32", "float64"),
+                ),
+                "word_bits": Param(
+                    "word_bits",
+                    "fixed-point word length (the DPA's double precision on 16-bit words: 32)",
+                    32,
+                ),
+                "rounding": Param(
+                    "choice",
+                    "fixed-point products rounded or truncated",
+                    "round",
+                    ("round", "truncate"),
+                ),
+                "renormalize_every": Param(
+                    "cycles",
+                    "Level-1 cycles between renormalisations of the Euler parameters (0: never)",
+                    1,
+                ),
+                "level1_period": Param("time", "Level-1 period (Sec. 2.3.6)", 0.2, positive=True),
+                "duration": Param(
+                    "time", "run over which the per-update RMS is taken", 7200.0, positive=True
+                ),
+                "orbit_rate": Param(
+                    "rate", "earth-pointing rate about pitch (GEO)", GEO_RATE_RAD_PER_S
+                ),
+                "limit_cycle_rate": Param(
+                    "rate", "limit-cycle rate (Table 3-4 note 1)", math.radians(0.005)
+                ),
+                "limit_cycle_amplitude": Param("angle", "limit-cycle dead band", math.radians(0.1)),
+                "coning_amplitude": Param("angle", "coning amplitude (0: none)", 0.0),
+                "coning_frequency": Param("frequency", "coning frequency", 1.0, positive=True),
+            },
+            _computation,
+        ),
+        SourceModel(
+            "gain_imbalance",
+            "sine/cosine channel gain mismatch, peak error (Sec. 4.2.1)",
+            {
+                "ratio": Param("ratio", "relative gain mismatch"),
+                "speed": Param("count", "Inductosyn speed", 256),
+            },
+            _gain_imbalance,
+        ),
+    ]
+}
 
 
-MAX_SIGMA_RAD = math.pi        # beyond it a small-angle error budget means nothing
+MAX_SIGMA_RAD = math.pi  # beyond it a small-angle error budget means nothing
 
 
 def check_input(name: str, param: Param, value) -> None:
     """Raise ValueError unless ``value`` is what ``param`` takes (the study schema's rule)."""
     from pads_models.units import KIND_NAMES, UNITS
+
     if param.kind in UNITS or param.kind == "number":
         what = KIND_NAMES.get(param.kind, param.kind.replace("_", " "))
-        if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                or not math.isfinite(value):
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float))
+            or not math.isfinite(value)
+        ):
             raise ValueError(f"{name}: expected a finite {what}, got {value!r}")
         if param.positive and not value > 0:
             raise ValueError(f"{name}: expected a positive {what}, got {value:g}")
         if param.kind != "magnitude" and value < 0:
             raise ValueError(f"{name}: expected a non-negative {what}, got {value:g}")
-    elif param.kind == "word_bits" and (isinstance(value, bool) or not isinstance(value, int)
-                                        or not 8 <= value <= 64):
+    elif param.kind == "word_bits" and (
+        isinstance(value, bool) or not isinstance(value, int) or not 8 <= value <= 64
+    ):
         raise ValueError(f"{name}: expected a word length in bits from 8 to 64, got {value!r}")
-    elif param.kind == "cycles" and (isinstance(value, bool) or not isinstance(value, int)
-                                     or value < 0):
+    elif param.kind == "cycles" and (
+        isinstance(value, bool) or not isinstance(value, int) or value < 0
+    ):
         raise ValueError(f"{name}: expected a whole number of cycles (0: never), got {value!r}")
-    elif param.kind == "count" and (isinstance(value, bool) or not isinstance(value, int)
-                                    or value < 1):
+    elif param.kind == "count" and (
+        isinstance(value, bool) or not isinstance(value, int) or value < 1
+    ):
         raise ValueError(f"{name}: expected a whole number of at least 1, got {value!r}")
     elif param.kind == "choice" and value not in param.choices:
         raise ValueError(f"{name}: expected one of {', '.join(param.choices)}, got {value!r}")
@@ -301,12 +432,15 @@ def evaluate_source(model: str, params: Mapping, divisor: float = 1.0) -> tuple[
         basis += f" / {divisor:.4g}"
     sigma /= divisor
     if not sigma <= MAX_SIGMA_RAD:
-        raise ValueError(f"sigma {math.degrees(sigma):.3g} deg is beyond 180 deg, where a "
-                         "small-angle budget means nothing")
+        raise ValueError(
+            f"sigma {math.degrees(sigma):.3g} deg is beyond 180 deg, where a "
+            "small-angle budget means nothing"
+        )
     return sigma, basis
 
 
 # --------------------------------------------------------------------------- the tree
+
 
 @dataclass(frozen=True)
 class Printed:
@@ -322,8 +456,9 @@ class Printed:
 
 def _check_angle(node_id: str, name: str, value: float | None) -> None:
     if value is not None and not (math.isfinite(value) and 0 <= value <= MAX_SIGMA_RAD):
-        raise ValueError(f"node '{node_id}': {name}: expected an angle between 0 and 180 deg, "
-                         f"got {value!r} rad")
+        raise ValueError(
+            f"node '{node_id}': {name}: expected an angle between 0 and 180 deg, got {value!r} rad"
+        )
 
 
 @dataclass(frozen=True)
@@ -358,12 +493,15 @@ class BudgetNode:
 
     def __post_init__(self):
         if self.combine not in ("rss", "linear"):
-            raise ValueError(f"node '{self.id}': combine: expected rss or linear, got "
-                             f"{self.combine!r}")
+            raise ValueError(
+                f"node '{self.id}': combine: expected rss or linear, got {self.combine!r}"
+            )
         if self.model is not None:
             if self.model not in SOURCE_MODELS:
-                raise ValueError(f"node '{self.id}': unknown model {self.model!r} (models: "
-                                 f"{', '.join(SOURCE_MODELS)})")
+                raise ValueError(
+                    f"node '{self.id}': unknown model {self.model!r} (models: "
+                    f"{', '.join(SOURCE_MODELS)})"
+                )
             if self.sigma_rad is None:
                 try:
                     with user_cache.reads() as read:
@@ -387,10 +525,12 @@ class BudgetNode:
         if key in ("sigma", "allocation"):
             return "angle"
         if self.model is None or key not in SOURCE_MODELS[self.model].params:
-            known = ["sigma", "allocation"] if self.model is None else \
-                list(SOURCE_MODELS[self.model].params) + ["allocation"]
-            raise ValueError(f"node '{self.id}' has no input '{key}' (inputs: "
-                             f"{', '.join(known)})")
+            known = (
+                ["sigma", "allocation"]
+                if self.model is None
+                else list(SOURCE_MODELS[self.model].params) + ["allocation"]
+            )
+            raise ValueError(f"node '{self.id}' has no input '{key}' (inputs: {', '.join(known)})")
         return SOURCE_MODELS[self.model].params[key].kind
 
     def with_input(self, key: str, value: float) -> BudgetNode:
@@ -419,22 +559,33 @@ class Budget:
         return 1.0 / convert(1.0, "angle", self.unit)
 
     def root(self) -> BudgetNode:
-        return BudgetNode("total", "Total", children=self.elements, combine=self.combine,
-                          reported_sigma=self.reported_total_sigma,
-                          known_difference=self.reported_total_known)
+        return BudgetNode(
+            "total",
+            "Total",
+            children=self.elements,
+            combine=self.combine,
+            reported_sigma=self.reported_total_sigma,
+            known_difference=self.reported_total_known,
+        )
 
     def inputs(self, target: str) -> list[tuple[str, str]]:
         """The (node id, input) pairs a what-if target names: a study parameter (every input
         that references it) or ``node_id.input``."""
-        found = [(n.id, key) for _, n in self.walk() for key, name in n.references.items()
-                 if name == target]
+        found = [
+            (n.id, key)
+            for _, n in self.walk()
+            for key, name in n.references.items()
+            if name == target
+        ]
         if found:
             return found
         node_id, _, key = target.partition(".")
         node = next((n for _, n in self.walk() if n.id == node_id), None)
         if node is None or not key:
-            raise ValueError(f"'{target}' is neither a parameter the budget uses nor "
-                             f"NODE_ID.INPUT of one of its nodes")
+            raise ValueError(
+                f"'{target}' is neither a parameter the budget uses nor "
+                f"NODE_ID.INPUT of one of its nodes"
+            )
         node.input_kind(key)
         return [(node_id, key)]
 
@@ -461,14 +612,17 @@ class Budget:
             for key in chosen.get(node.id, ()):
                 node = node.with_input(key, value)
             return node
+
         return replace(self, elements=tuple(visit(e) for e in self.elements))
 
     def walk(self) -> Iterator[tuple[int, BudgetNode]]:
         """Depth-first (depth, node) over the elements, the root excluded."""
+
         def visit(node, depth):
             yield depth, node
             for child in node.children:
                 yield from visit(child, depth + 1)
+
         for element in self.elements:
             yield from visit(element, 0)
 
@@ -482,6 +636,7 @@ def combine_sigmas(sigmas: list[float], rule: str) -> float:
 
 # --------------------------------------------------------------------------- rollup
 
+
 @dataclass(frozen=True)
 class NodeResult:
     """One node of a rolled-up budget.  Angles in radians; ``var_share`` is this node's share
@@ -493,8 +648,8 @@ class NodeResult:
     depth: int
     parent: str | None
     is_leaf: bool
-    sigma_rad: float               # what this node contributes to its parent
-    computed_sigma_rad: float      # what the physics gives (equal unless as-reported)
+    sigma_rad: float  # what this node contributes to its parent
+    computed_sigma_rad: float  # what the physics gives (equal unless as-reported)
     allocation_rad: float | None
     children_allocation_rad: float | None
     var_share: float
@@ -530,7 +685,7 @@ class Rollup:
     budget: Budget
     as_reported: bool
     total: NodeResult
-    nodes: tuple[NodeResult, ...]           # depth-first, the total excluded
+    nodes: tuple[NodeResult, ...]  # depth-first, the total excluded
 
     def node(self, node_id: str) -> NodeResult:
         if node_id == "total":
@@ -556,8 +711,10 @@ class Rollup:
 
     @property
     def all_rss(self) -> bool:
-        return all(n.combine == "rss" for _, n in self.budget.walk() if not n.is_leaf) \
+        return (
+            all(n.combine == "rss" for _, n in self.budget.walk() if not n.is_leaf)
             and self.budget.combine == "rss"
+        )
 
     def by_error_type(self) -> dict[str, float]:
         """RSS of the leaves of each error type ("unclassified" without one), in radians;
@@ -596,8 +753,9 @@ def rollup(budget: Budget, as_reported: bool = False, check_report: bool = True)
     results: dict[str, dict] = {}
     order: list[str] = []
 
-    def visit(node: BudgetNode, depth: int, parent: str | None,
-              inherited_type: str | None) -> tuple[float, float]:
+    def visit(
+        node: BudgetNode, depth: int, parent: str | None, inherited_type: str | None
+    ) -> tuple[float, float]:
         if node.id != "total":
             order.append(node.id)
         error_type = node.error_type or inherited_type
@@ -614,18 +772,32 @@ def rollup(budget: Budget, as_reported: bool = False, check_report: bool = True)
         if check_report and node.reported_var and not node.reported_var.agrees(value**2):
             diffs.append(f"var {node.reported_var.value:g} vs computed {value**2:.4g}")
         if as_reported and node.reported_sigma is not None and node.id != "total":
-            used = node.reported_sigma.value * unit     # the total stays a rollup of its parts
+            used = node.reported_sigma.value * unit  # the total stays a rollup of its parts
         child_allocs = [c.allocation_rad for c in node.children]
         results[node.id] = dict(
-            id=node.id, name=node.name, depth=depth, parent=parent, is_leaf=node.is_leaf,
-            sigma_rad=used, computed_sigma_rad=computed, allocation_rad=node.allocation_rad,
-            children_allocation_rad=(combine_sigmas(child_allocs, node.combine)
-                                     if child_allocs and None not in child_allocs else None),
-            report_diffs=tuple(diffs), basis=node.basis,
+            id=node.id,
+            name=node.name,
+            depth=depth,
+            parent=parent,
+            is_leaf=node.is_leaf,
+            sigma_rad=used,
+            computed_sigma_rad=computed,
+            allocation_rad=node.allocation_rad,
+            children_allocation_rad=(
+                combine_sigmas(child_allocs, node.combine)
+                if child_allocs and None not in child_allocs
+                else None
+            ),
+            report_diffs=tuple(diffs),
+            basis=node.basis,
             has_report=node.reported_sigma is not None or node.reported_var is not None,
-            source=node.source, note=node.note,
-            children=tuple(c.id for c in node.children), error_type=error_type,
-            known_difference=node.known_difference, from_cache=node.from_cache)
+            source=node.source,
+            note=node.note,
+            children=tuple(c.id for c in node.children),
+            error_type=error_type,
+            known_difference=node.known_difference,
+            from_cache=node.from_cache,
+        )
         return used, computed
 
     total_sigma, _ = visit(budget.root(), -1, None, None)
@@ -635,32 +807,47 @@ def rollup(budget: Budget, as_reported: bool = False, check_report: bool = True)
         alloc, sub = r["allocation_rad"], r["children_allocation_rad"]
         if r["id"] == "total":
             alloc = budget.requirement_rad
-        return NodeResult(**{**r, "allocation_rad": alloc}, var_share=(
-            r["sigma_rad"] ** 2 / total_var if total_var > 0 else 0.0),
+        return NodeResult(
+            **{**r, "allocation_rad": alloc},
+            var_share=(r["sigma_rad"] ** 2 / total_var if total_var > 0 else 0.0),
             over_allocation=alloc is not None and r["sigma_rad"] > alloc * (1 + 1e-12),
-            suballocation_exceeded=(alloc is not None and sub is not None
-                                    and sub > alloc * (1 + 1e-12)))
+            suballocation_exceeded=(
+                alloc is not None and sub is not None and sub > alloc * (1 + 1e-12)
+            ),
+        )
 
     total = finish(results["total"])
     alloc_diff = budget.reported_total_allocation
-    if check_report and alloc_diff is not None and total.children_allocation_rad is not None \
-            and not alloc_diff.agrees(total.children_allocation_rad / unit):
-        total = NodeResult(**{**total.__dict__, "report_diffs": total.report_diffs + (
-            f"allocation {alloc_diff.value:g} vs computed "
-            f"{total.children_allocation_rad / unit:.4g}",)})
+    if (
+        check_report
+        and alloc_diff is not None
+        and total.children_allocation_rad is not None
+        and not alloc_diff.agrees(total.children_allocation_rad / unit)
+    ):
+        total = NodeResult(
+            **{
+                **total.__dict__,
+                "report_diffs": total.report_diffs
+                + (
+                    f"allocation {alloc_diff.value:g} vs computed "
+                    f"{total.children_allocation_rad / unit:.4g}",
+                ),
+            }
+        )
     return Rollup(budget, as_reported, total, tuple(finish(results[i]) for i in order))
 
 
 # --------------------------------------------------------------------------- what-ifs
+
 
 @dataclass(frozen=True)
 class Crossing:
     """Where a node's sigma crosses a limit along a swept parameter."""
 
     node_id: str
-    limit: str                     # "allocation" or "requirement"
-    at: float                      # parameter value (the sweep's own unit)
-    direction: str                 # "rises above" or "falls below"
+    limit: str  # "allocation" or "requirement"
+    at: float  # parameter value (the sweep's own unit)
+    direction: str  # "rises above" or "falls below"
 
 
 @dataclass(frozen=True)
@@ -678,9 +865,15 @@ def _excess_rad(r: Rollup, node_id: str) -> float | None:
     return None if n.allocation_rad is None else n.sigma_rad - n.allocation_rad
 
 
-def sweep(make_budget: Callable[[float], Budget], parameter: str, unit: str,
-          values: list[float], node_ids: list[str] | None = None,
-          as_reported: bool = False, bisections: int = 50) -> Sweep:
+def sweep(
+    make_budget: Callable[[float], Budget],
+    parameter: str,
+    unit: str,
+    values: list[float],
+    node_ids: list[str] | None = None,
+    as_reported: bool = False,
+    bisections: int = 50,
+) -> Sweep:
     """Roll the budget up at each parameter value and locate, by bisection between grid
     points, where the total crosses the requirement and each node its allocation."""
     rollups = [rollup(make_budget(v), as_reported) for v in values]
@@ -700,13 +893,20 @@ def sweep(make_budget: Callable[[float], Budget], parameter: str, unit: str,
                     lo = mid
                 else:
                     hi = mid
-            crossings.append(Crossing(node_id, limit, 0.5 * (lo + hi),
-                                      "rises above" if e1 > 0 else "falls below"))
+            crossings.append(
+                Crossing(
+                    node_id, limit, 0.5 * (lo + hi), "rises above" if e1 > 0 else "falls below"
+                )
+            )
     return Sweep(parameter, unit, tuple(values), tuple(rollups), tuple(crossings))
 
 
-def elasticity(make_budget: Callable[[float], Budget], value: float, node_id: str = "total",
-               rel_step: float = 1e-4) -> float:
+def elasticity(
+    make_budget: Callable[[float], Budget],
+    value: float,
+    node_id: str = "total",
+    rel_step: float = 1e-4,
+) -> float:
     """d ln(sigma) / d ln(parameter) at ``value`` by central difference (0.284 for the PADS
     total against the update interval; report-reading.md Sec. 7.6)."""
     up = rollup(make_budget(value * (1 + rel_step))).node(node_id).sigma_rad
@@ -714,6 +914,20 @@ def elasticity(make_budget: Callable[[float], Budget], value: float, node_id: st
     return (math.log(up) - math.log(down)) / (math.log1p(rel_step) - math.log1p(-rel_step))
 
 
-__all__ = ["Budget", "BudgetNode", "Crossing", "NodeResult", "Param", "Printed",
-           "Rollup", "SOURCE_MODELS", "SourceModel", "Sweep", "combine_sigmas", "elasticity",
-           "evaluate_source", "rollup", "sweep"]
+__all__ = [
+    "Budget",
+    "BudgetNode",
+    "Crossing",
+    "NodeResult",
+    "Param",
+    "Printed",
+    "Rollup",
+    "SOURCE_MODELS",
+    "SourceModel",
+    "Sweep",
+    "combine_sigmas",
+    "elasticity",
+    "evaluate_source",
+    "rollup",
+    "sweep",
+]

@@ -62,12 +62,12 @@ class CommutationConfig:
 class CommutationCase:
     motion: str
     level1_period_s: float
-    t_s: object                      # (n + 1,) Level-1 times
-    error_rad: object                # (n + 1,) against the true attitude
+    t_s: object  # (n + 1,) Level-1 times
+    error_rad: object  # (n + 1,) against the true attitude
     error_max_arcsec: float
     error_final_arcsec: float
-    drift_arcsec_per_hr: float       # final error / duration
-    closed_form_drift_arcsec_per_hr: float | None    # coning only
+    drift_arcsec_per_hr: float  # final error / duration
+    closed_form_drift_arcsec_per_hr: float | None  # coning only
 
 
 @dataclass(frozen=True)
@@ -80,19 +80,21 @@ def coning_drift_rad_per_s(amplitude_rad: float, frequency_hz: float, period_s: 
     """First-order coning drift of the rate-held-constant update, (a^2 w/2)(1 - sin wT/wT)."""
     w = 2.0 * math.pi * frequency_hz
     x = w * period_s
-    sinc = 1.0 - x * x / 6.0 + x ** 4 / 120.0 if x < 1e-3 else math.sin(x) / x
-    return 0.5 * amplitude_rad ** 2 * w * (1.0 - sinc)
+    sinc = 1.0 - x * x / 6.0 + x**4 / 120.0 if x < 1e-3 else math.sin(x) / x
+    return 0.5 * amplitude_rad**2 * w * (1.0 - sinc)
 
 
 def integrated_rate(motion: str, config: CommutationConfig, t_s):
     """Theta(t) (n, 3), the integral of the body rate from 0 to each t."""
     import numpy as np
+
     t = np.asarray(t_s, dtype=float)
     if motion == "coning":
         c = config.coning
         w = 2.0 * math.pi * c.frequency_hz
-        return c.amplitude_rad * np.stack([np.sin(w * t), 1.0 - np.cos(w * t),
-                                           np.zeros_like(t)], -1)
+        return c.amplitude_rad * np.stack(
+            [np.sin(w * t), 1.0 - np.cos(w * t), np.zeros_like(t)], -1
+        )
     m = config.limit_cycle
     out = np.zeros((len(t), 3))
     out[:, 1] = -m.orbit_rate_rad_per_s * t
@@ -109,6 +111,7 @@ def integrated_rate(motion: str, config: CommutationConfig, t_s):
 
 def _propagate(p0, increments, dt_s):
     from pads_models.flight.gyro_reference import propagate
+
     p, _ = propagate(p0[None], increments[None] / dt_s, dt_s)
     return p[0]
 
@@ -116,10 +119,11 @@ def _propagate(p0, increments, dt_s):
 def histories(motion: str, period_s: float, config: CommutationConfig):
     """(algorithm, truth) attitudes (n + 1, 4) at the Level-1 times of ``period_s``."""
     import numpy as np
+
     n, m = int(round(config.duration_s / period_s)), config.substeps
     theta = integrated_rate(motion, config, np.arange(n * m + 1) * (period_s / m))
-    fine = np.diff(theta, axis=0)                             # exact sub-interval increments
-    coarse = theta[m::m] - theta[:-m:m]                       # exact Level-1 increments
+    fine = np.diff(theta, axis=0)  # exact sub-interval increments
+    coarse = theta[m::m] - theta[:-m:m]  # exact Level-1 increments
     p0 = np.array([0.0, 0.0, 0.0, 1.0])
     return _propagate(p0, coarse, period_s), _propagate(p0, fine, period_s / m)[::m]
 
@@ -129,10 +133,13 @@ def run_case(motion: str, period_s: float, config: CommutationConfig) -> Commuta
 
     from pads_models.flight.arithmetic import rotation_error_rad
     from pads_models.units import RAD_PER_ARCSEC
+
     n = int(round(config.duration_s / period_s))
     if n < 1:
-        raise ValueError(f"level1_periods: a period of {period_s:g} s is longer than the "
-                         f"duration ({config.duration_s:g} s)")
+        raise ValueError(
+            f"level1_periods: a period of {period_s:g} s is longer than the "
+            f"duration ({config.duration_s:g} s)"
+        )
     m = config.substeps
     algorithm, truth = histories(motion, period_s, config)
     err = rotation_error_rad(algorithm, truth)
@@ -141,16 +148,34 @@ def run_case(motion: str, period_s: float, config: CommutationConfig) -> Commuta
     closed = None
     if motion == "coning":
         c = config.coning
-        closed = (coning_drift_rad_per_s(c.amplitude_rad, c.frequency_hz, period_s)
-                  - coning_drift_rad_per_s(c.amplitude_rad, c.frequency_hz, period_s / m)) \
-            / RAD_PER_ARCSEC * 3600.0
+        closed = (
+            (
+                coning_drift_rad_per_s(c.amplitude_rad, c.frequency_hz, period_s)
+                - coning_drift_rad_per_s(c.amplitude_rad, c.frequency_hz, period_s / m)
+            )
+            / RAD_PER_ARCSEC
+            * 3600.0
+        )
     t_s = (np.arange(n * m + 1) * (period_s / m))[::m]
-    return CommutationCase(motion, period_s, t_s, err, float(arcsec.max()), float(arcsec[-1]),
-                           float(arcsec[-1] / duration * 3600.0), closed)
+    return CommutationCase(
+        motion,
+        period_s,
+        t_s,
+        err,
+        float(arcsec.max()),
+        float(arcsec[-1]),
+        float(arcsec[-1] / duration * 3600.0),
+        closed,
+    )
 
 
 def analyse(config: CommutationConfig) -> CommutationResult:
     """Every motion at every Level-1 period."""
-    return CommutationResult(config, tuple(run_case(motion, period, config)
-                                           for motion in config.motions
-                                           for period in config.level1_periods_s))
+    return CommutationResult(
+        config,
+        tuple(
+            run_case(motion, period, config)
+            for motion in config.motions
+            for period in config.level1_periods_s
+        ),
+    )

@@ -50,9 +50,18 @@ from pads_models.units import RAD_PER_ARCSEC
 
 CACHE_FORMAT = "pads-computation-row/2"
 CACHE_MAX_BYTES = 4096
-DEPENDS_ON = ("analyses/computation.py", "analyses/roundoff.py", "analyses/commutation.py",
-              "flight/word.py", "flight/arithmetic.py", "flight/gyro_reference.py",
-              "hardware/vehicle.py", "hardware/gyro.py", "ground/rotations.py", "units.py")
+DEPENDS_ON = (
+    "analyses/computation.py",
+    "analyses/roundoff.py",
+    "analyses/commutation.py",
+    "flight/word.py",
+    "flight/arithmetic.py",
+    "flight/gyro_reference.py",
+    "hardware/vehicle.py",
+    "hardware/gyro.py",
+    "ground/rotations.py",
+    "units.py",
+)
 
 COMMUTATION_SUBSTEPS = 16
 """Sub-intervals of the true attitude per Level-1 interval: its own commutation error is
@@ -77,37 +86,57 @@ class ComputationError:
 
 
 @lru_cache(maxsize=32)
-def _roundoff_history(arithmetic: Arithmetic, level1_s: float, duration_s: float,
-                      motion: Motion):
+def _roundoff_history(arithmetic: Arithmetic, level1_s: float, duration_s: float, motion: Motion):
     """(case, float64) attitude histories on the same pulses."""
     from pads_models import jit
     from pads_models.analyses import roundoff
     from pads_models.flight.arithmetic import kernels, propagate
-    used = {"fixed": ("_fixed_kernel", "fixed_multiply"), "float32": ("_float32_kernel",),
-            "float64": ()}[arithmetic.kind] + ("_float64_kernel",)
-    jit.announce("the fixed-point Level-1 kernels",
-                 [k for k in kernels() if k.__name__ in used])   # those this case runs
-    shared = roundoff.inputs(RoundoffConfig(cases=(arithmetic,), duration_s=duration_s,
-                                            level1_s=level1_s, motion=motion))
+
+    used = {
+        "fixed": ("_fixed_kernel", "fixed_multiply"),
+        "float32": ("_float32_kernel",),
+        "float64": (),
+    }[arithmetic.kind] + ("_float64_kernel",)
+    jit.announce(
+        "the fixed-point Level-1 kernels", [k for k in kernels() if k.__name__ in used]
+    )  # those this case runs
+    shared = roundoff.inputs(
+        RoundoffConfig(cases=(arithmetic,), duration_s=duration_s, level1_s=level1_s, motion=motion)
+    )
     p0, omega = shared.p_true[0], shared.omega_rad_per_s
     reference = Arithmetic("float64", 64, "round", arithmetic.renormalize_every)
-    return (propagate(p0, omega, level1_s, arithmetic).p,
-            propagate(p0, omega, level1_s, reference).p)
+    return (
+        propagate(p0, omega, level1_s, arithmetic).p,
+        propagate(p0, omega, level1_s, reference).p,
+    )
 
 
 @lru_cache(maxsize=32)
-def _commutation_history(motion: str, level1_s: float, duration_s: float, limit_cycle: Motion,
-                         coning: Coning):
+def _commutation_history(
+    motion: str, level1_s: float, duration_s: float, limit_cycle: Motion, coning: Coning
+):
     from pads_models.analyses import commutation
-    config = CommutationConfig(motions=(motion,), level1_periods_s=(level1_s,),
-                               duration_s=duration_s, substeps=COMMUTATION_SUBSTEPS,
-                               limit_cycle=limit_cycle, coning=coning)
+
+    config = CommutationConfig(
+        motions=(motion,),
+        level1_periods_s=(level1_s,),
+        duration_s=duration_s,
+        substeps=COMMUTATION_SUBSTEPS,
+        limit_cycle=limit_cycle,
+        coning=coning,
+    )
     return commutation.histories(motion, level1_s, config)
 
 
-def computation_error(arithmetic: Arithmetic, level1_s: float, update_interval_s: float,
-                      duration_s: float, motion: Motion | None = None,
-                      coning: Coning | None = None, cache: bool = True) -> ComputationError:
+def computation_error(
+    arithmetic: Arithmetic,
+    level1_s: float,
+    update_interval_s: float,
+    duration_s: float,
+    motion: Motion | None = None,
+    coning: Coning | None = None,
+    cache: bool = True,
+) -> ComputationError:
     """The Computation row's parts for an update interval (``motion`` None: the default
     GEO limit cycle; ``coning`` None: no coning)."""
     motion = Motion() if motion is None else motion
@@ -123,13 +152,17 @@ def computation_error(arithmetic: Arithmetic, level1_s: float, update_interval_s
 
 def _compute(arithmetic, level1_s, update_interval_s, duration_s, motion, coning):
     from pads_models.analyses.roundoff import per_update_arcsec
+
     steps = update_interval_s / level1_s
     if steps < 1:
-        raise ValueError(f"interval: {update_interval_s:g} s is shorter than the Level-1 "
-                         f"period ({level1_s:g} s)")
+        raise ValueError(
+            f"interval: {update_interval_s:g} s is shorter than the Level-1 period ({level1_s:g} s)"
+        )
     if duration_s < 2 * update_interval_s:
-        raise ValueError(f"duration: {duration_s:g} s holds fewer than two update intervals "
-                         f"({update_interval_s:g} s)")
+        raise ValueError(
+            f"duration: {duration_s:g} s holds fewer than two update intervals "
+            f"({update_interval_s:g} s)"
+        )
 
     def per_update(p, reference):
         """Linear in the Level-1 cycles between the whole numbers around ``steps`` (an
@@ -137,19 +170,26 @@ def _compute(arithmetic, level1_s, update_interval_s, duration_s, motion, coning
         lo = math.floor(steps + 1e-9)
         at_lo = per_update_arcsec(p, reference, lo)
         frac = steps - lo
-        return at_lo if frac < 1e-9 else \
-            at_lo + frac * (per_update_arcsec(p, reference, lo + 1) - at_lo)
+        return (
+            at_lo
+            if frac < 1e-9
+            else at_lo + frac * (per_update_arcsec(p, reference, lo + 1) - at_lo)
+        )
 
     parts = [per_update(*_roundoff_history(arithmetic, level1_s, duration_s, motion))]
     for name, cone in (("limit_cycle", Coning()), ("coning", coning)):
-        parts.append(0.0 if cone is None else per_update(
-            *_commutation_history(name, level1_s, duration_s, motion, cone)))
+        parts.append(
+            0.0
+            if cone is None
+            else per_update(*_commutation_history(name, level1_s, duration_s, motion, cone))
+        )
     return ComputationError(*(x * RAD_PER_ARCSEC for x in parts))
 
 
 @lru_cache(maxsize=1)
 def _code_digest() -> str:
     from importlib.metadata import version
+
     h = hashlib.sha256()
     root = Path(__file__).resolve().parents[1]
     for name in DEPENDS_ON:
@@ -160,8 +200,15 @@ def _code_digest() -> str:
 
 
 def _key(arithmetic, level1_s, update_interval_s, duration_s, motion, coning) -> str:
-    inputs = [CACHE_FORMAT, list(astuple(arithmetic)), level1_s, update_interval_s, duration_s,
-              list(astuple(motion)), None if coning is None else list(astuple(coning))]
+    inputs = [
+        CACHE_FORMAT,
+        list(astuple(arithmetic)),
+        level1_s,
+        update_interval_s,
+        duration_s,
+        list(astuple(motion)),
+        None if coning is None else list(astuple(coning)),
+    ]
     text = json.dumps(inputs, allow_nan=False) + _code_digest()
     return hashlib.sha256(text.encode()).hexdigest()
 
@@ -187,8 +234,13 @@ def _read(key: str) -> ComputationError | None:
         doc = json.loads(data) if data is not None else None
     except (ValueError, RecursionError):
         return None
-    if not isinstance(doc, dict) or set(doc) != {"format", "key", "sha256", *names} or \
-            doc["format"] != CACHE_FORMAT or doc["key"] != key or doc["sha256"] != _checksum(doc):
+    if (
+        not isinstance(doc, dict)
+        or set(doc) != {"format", "key", "sha256", *names}
+        or doc["format"] != CACHE_FORMAT
+        or doc["key"] != key
+        or doc["sha256"] != _checksum(doc)
+    ):
         return None
     values = [doc[n] for n in names]
     if not all(type(v) is float and math.isfinite(v) and 0.0 <= v <= math.pi for v in values):
@@ -202,6 +254,9 @@ def _write(key: str, row: ComputationError) -> None:
     path = _path(key)
     if path is None:
         return
-    doc = {"format": CACHE_FORMAT, "key": key,
-           **{f.name: float(getattr(row, f.name)) for f in fields(ComputationError)}}
+    doc = {
+        "format": CACHE_FORMAT,
+        "key": key,
+        **{f.name: float(getattr(row, f.name)) for f in fields(ComputationError)},
+    }
     user_cache.write_entry(path, json.dumps({**doc, "sha256": _checksum(doc)}).encode())

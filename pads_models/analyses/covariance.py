@@ -82,7 +82,7 @@ from pads_models.jit import njit
 # the measurement chain and second moments, shared with the flight filter's extra states
 _observed, _second_moment, _tile_errors = fs.observed, fs.second_moment, fs.tile_errors
 
-LINEARISATION_PULSE_WEIGHT_RAD = 1e-15   # the pulse counter's quantum in the linearisation
+LINEARISATION_PULSE_WEIGHT_RAD = 1e-15  # the pulse counter's quantum in the linearisation
 
 
 @dataclass(frozen=True)
@@ -98,40 +98,83 @@ class Source:
 
 
 SOURCES = (
-    Source("initial_attitude_error", "initial", None,
-           "truth initial attitude error (Table 3-6 roll/pitch/yaw, signs as drawn)"),
-    Source("gyro_bias", "initial", "gra_bias",
-           "truth gyro drift bias, the filter's initial bias error (Table 3-6 0.05 deg/hr)"),
-    Source("gyro_arw", "process_noise", "gra_random_drift",
-           "gyro white rate noise (angle random walk; Table 3-6 0.02 deg/hr, 1 s smoothing)"),
-    Source("gyro_rrw", "process_noise", "gra_bias",
-           "gyro rate random walk (bias instability)"),
+    Source(
+        "initial_attitude_error",
+        "initial",
+        None,
+        "truth initial attitude error (Table 3-6 roll/pitch/yaw, signs as drawn)",
+    ),
+    Source(
+        "gyro_bias",
+        "initial",
+        "gra_bias",
+        "truth gyro drift bias, the filter's initial bias error (Table 3-6 0.05 deg/hr)",
+    ),
+    Source(
+        "gyro_arw",
+        "process_noise",
+        "gra_random_drift",
+        "gyro white rate noise (angle random walk; Table 3-6 0.02 deg/hr, 1 s smoothing)",
+    ),
+    Source("gyro_rrw", "process_noise", "gra_bias", "gyro rate random walk (bias instability)"),
     Source("gyro_ramp", "constant", "gra_bias", "gyro drift-rate ramp"),
-    Source("gyro_scale_factor", "constant", "gra_scale_factor",
-           "uncompensated gyro scale-factor error (Table 3-7)"),
-    Source("gyro_misalignment", "constant", "gra_ia_alignment",
-           "uncompensated gyro input-axis misalignment, uniform direction (Table 3-7)"),
-    Source("pulse_quantization", "process_noise", "gra_pulse_weight",
-           "gyro pulse quantization (remainder carried, non-accumulating)"),
+    Source(
+        "gyro_scale_factor",
+        "constant",
+        "gra_scale_factor",
+        "uncompensated gyro scale-factor error (Table 3-7)",
+    ),
+    Source(
+        "gyro_misalignment",
+        "constant",
+        "gra_ia_alignment",
+        "uncompensated gyro input-axis misalignment, uniform direction (Table 3-7)",
+    ),
+    Source(
+        "pulse_quantization",
+        "process_noise",
+        "gra_pulse_weight",
+        "gyro pulse quantization (remainder carried, non-accumulating)",
+    ),
     Source("sensor_bias", "constant", "ssu_bias", "star sensor (SSU) bias, each axis"),
-    Source("sensor_noise", "measurement_noise", "ssu_nea",
-           "star sensor noise per measurement (fixed, or the photon NEA of the star)"),
-    Source("perpendicularity", "constant", "sgu_perpendicularity",
-           "gimbal axis perpendicularity error"),
+    Source(
+        "sensor_noise",
+        "measurement_noise",
+        "ssu_nea",
+        "star sensor noise per measurement (fixed, or the photon NEA of the star)",
+    ),
+    Source(
+        "perpendicularity", "constant", "sgu_perpendicularity", "gimbal axis perpendicularity error"
+    ),
     Source("runout", "constant", "sgu_runout", "gimbal runout, once per revolution, each gimbal"),
     Source("inductosyn_1x", "constant", "inductosyn_1x", "Inductosyn 1-speed harmonic"),
-    Source("inductosyn_256x", "constant", "inductosyn_256x",
-           "Inductosyn 256-speed harmonic (mechanical and logic phase stability)"),
-    Source("inductosyn_512x", "constant", "sea_harmonic_512",
-           "Inductosyn 512-speed (second) harmonic"),
-    Source("readout_noise", "measurement_noise", "sea_zero_crossing",
-           "Inductosyn readout white noise"),
-    Source("encoder_quantization", "measurement_noise", "sea_resolution",
-           "encoder word quantization, lsb^2/12 per read angle"),
-    Source("track_error", "measurement_noise", None,
-           "servo tracking error (cancels to first order)"),
-    Source("tracker_misalignment", "constant", "rba",
-           "truth tracker misalignment from the PADS axes (uncalibrated)"),
+    Source(
+        "inductosyn_256x",
+        "constant",
+        "inductosyn_256x",
+        "Inductosyn 256-speed harmonic (mechanical and logic phase stability)",
+    ),
+    Source(
+        "inductosyn_512x", "constant", "sea_harmonic_512", "Inductosyn 512-speed (second) harmonic"
+    ),
+    Source(
+        "readout_noise", "measurement_noise", "sea_zero_crossing", "Inductosyn readout white noise"
+    ),
+    Source(
+        "encoder_quantization",
+        "measurement_noise",
+        "sea_resolution",
+        "encoder word quantization, lsb^2/12 per read angle",
+    ),
+    Source(
+        "track_error", "measurement_noise", None, "servo tracking error (cancels to first order)"
+    ),
+    Source(
+        "tracker_misalignment",
+        "constant",
+        "rba",
+        "truth tracker misalignment from the PADS axes (uncalibrated)",
+    ),
 )
 SOURCE_NAMES = tuple(s.name for s in SOURCES)
 
@@ -141,23 +184,23 @@ class CovarianceAnalysis:
     """Per update (first axis n_updates): true and filter covariances, and each source's
     share.  Angles in rad, rates in rad/s; attitude blocks are PADS axes."""
 
-    times_s: np.ndarray                          # (n_updates,) update times
-    true_cov_pre_rad2: np.ndarray                # (n_updates, 3, 3) before the update
-    true_cov_post_rad2: np.ndarray               # (n_updates, 3, 3) after it
-    true_bias_cov_post_rad2_per_s2: np.ndarray   # (n_updates, 3, 3) effective bias error
-    filter_cov_pre: np.ndarray                   # (n_updates, 6 + m, 6 + m) the filter's P-
-    filter_cov_post: np.ndarray                  # (n_updates, 6 + m, 6 + m), m extra states
+    times_s: np.ndarray  # (n_updates,) update times
+    true_cov_pre_rad2: np.ndarray  # (n_updates, 3, 3) before the update
+    true_cov_post_rad2: np.ndarray  # (n_updates, 3, 3) after it
+    true_bias_cov_post_rad2_per_s2: np.ndarray  # (n_updates, 3, 3) effective bias error
+    filter_cov_pre: np.ndarray  # (n_updates, 6 + m, 6 + m) the filter's P-
+    filter_cov_post: np.ndarray  # (n_updates, 6 + m, 6 + m), m extra states
     sources: tuple[Source, ...]
-    contributions_post_rad2: np.ndarray          # (n_sources, n_updates, 3) per-axis variance
-    contributions_pre_rad2: np.ndarray           # (n_sources, n_updates, 3)
-    expected_nees: np.ndarray                    # (n_updates,) trace(Pf_att^-1 P_true_att)
-    expected_nees_contributions: np.ndarray      # (n_sources, n_updates): each source's share
-    star: np.ndarray                             # (n_updates,) catalogue index (-1: none)
+    contributions_post_rad2: np.ndarray  # (n_sources, n_updates, 3) per-axis variance
+    contributions_pre_rad2: np.ndarray  # (n_sources, n_updates, 3)
+    expected_nees: np.ndarray  # (n_updates,) trace(Pf_att^-1 P_true_att)
+    expected_nees_contributions: np.ndarray  # (n_sources, n_updates): each source's share
+    star: np.ndarray  # (n_updates,) catalogue index (-1: none)
     failed_at_s: float | None = None
     failure: str | None = None
     limit_cycle_phases: int = 1
-    filter_states: tuple = ()     # the filter's extra columns (source, field, index), from 6
-    expected_nis: np.ndarray | None = None   # (n_updates,) trace(S_f^-1 S_true), NaN: no star
+    filter_states: tuple = ()  # the filter's extra columns (source, field, index), from 6
+    expected_nis: np.ndarray | None = None  # (n_updates,) trace(S_f^-1 S_true), NaN: no star
 
     def filter_state_sigma(self, name: str) -> np.ndarray:
         """(n_updates, k) the filter's own sigma of an extra state's columns after each update
@@ -193,16 +236,17 @@ class CovarianceAnalysis:
     def steady_state(self, window_s: float) -> dict:
         """Steady-state RMS (over the updates of the final ``window_s``): true, filter and
         each source's (whose squares add up to the true one's), rad."""
-        return {"true_rss_rad": steady_state_rss_rad(self.true_rss_rad, self.times_s, window_s),
-                "filter_rss_rad": steady_state_rss_rad(self.filter_rss_rad, self.times_s,
-                                                       window_s),
-                "contributions_rss_rad": {
-                    s.name: steady_state_rss_rad(c, self.times_s, window_s)
-                    for s, c in zip(self.sources, self.contribution_rss_rad, strict=True)}}
+        return {
+            "true_rss_rad": steady_state_rss_rad(self.true_rss_rad, self.times_s, window_s),
+            "filter_rss_rad": steady_state_rss_rad(self.filter_rss_rad, self.times_s, window_s),
+            "contributions_rss_rad": {
+                s.name: steady_state_rss_rad(c, self.times_s, window_s)
+                for s, c in zip(self.sources, self.contribution_rss_rad, strict=True)
+            },
+        }
 
 
-def steady_state_rss_rad(values_rss_rad: np.ndarray, times_s: np.ndarray,
-                         window_s: float) -> float:
+def steady_state_rss_rad(values_rss_rad: np.ndarray, times_s: np.ndarray, window_s: float) -> float:
     """Root mean square of ``values`` over the updates with t >= t_last - window_s (the
     simulation's steady-state window, ``performance.run_metrics``); NaN values (after a
     failure) are left out."""
@@ -221,8 +265,12 @@ class FarrenkopfSteadyState(NamedTuple):
     bias_post_rad_per_s: float
 
 
-def farrenkopf_steady_state(arw_rad_per_sqrt_s: float, rrw_rad_per_s_per_sqrt_s: float,
-                            sensor_sigma_rad: float, interval_s: float) -> FarrenkopfSteadyState:
+def farrenkopf_steady_state(
+    arw_rad_per_sqrt_s: float,
+    rrw_rad_per_s_per_sqrt_s: float,
+    sensor_sigma_rad: float,
+    interval_s: float,
+) -> FarrenkopfSteadyState:
     """Steady-state sigmas of the single-axis gyro + angle-sensor Kalman filter (Farrenkopf,
     J. Spacecraft and Rockets 15(5), 1978; Markley and Crassidis, Fundamentals of Spacecraft
     Attitude Determination and Control, 2014, Sec. 6.4; Crassidis and Junkins, Optimal
@@ -236,8 +284,10 @@ def farrenkopf_steady_state(arw_rad_per_sqrt_s: float, rrw_rad_per_s_per_sqrt_s:
 
     (xi^2 = P_att- / sigma_n^2 + 1; the quartic of the steady state is a quadratic in
     xi + 1/xi = 2 gamma)."""
-    for name, value in (("arw_rad_per_sqrt_s", arw_rad_per_sqrt_s),
-                        ("rrw_rad_per_s_per_sqrt_s", rrw_rad_per_s_per_sqrt_s)):
+    for name, value in (
+        ("arw_rad_per_sqrt_s", arw_rad_per_sqrt_s),
+        ("rrw_rad_per_s_per_sqrt_s", rrw_rad_per_s_per_sqrt_s),
+    ):
         if not value >= 0:
             raise ValueError(f"{name}: expected a non-negative number, got {value!r}")
     if not (sensor_sigma_rad > 0 and interval_s > 0):
@@ -251,14 +301,15 @@ def farrenkopf_steady_state(arw_rad_per_sqrt_s: float, rrw_rad_per_s_per_sqrt_s:
     att_pre = sn**2 * (xi**2 - 1.0)
     bias_post = (sn / T) ** 2 * max(su * (xi - 1.0 / xi) - su**2 / 2.0, 0.0)
     bias_pre = bias_post + rrw_rad_per_s_per_sqrt_s**2 * T
-    return FarrenkopfSteadyState(math.sqrt(att_pre), math.sqrt(att_post), math.sqrt(bias_pre),
-                                 math.sqrt(bias_post))
+    return FarrenkopfSteadyState(
+        math.sqrt(att_pre), math.sqrt(att_post), math.sqrt(bias_pre), math.sqrt(bias_post)
+    )
 
 
 # --------------------------------------------------------------------------- Monte Carlo
 
 
-MC_SIGMAS = 3.5                  # sampling standard errors allowed per update
+MC_SIGMAS = 3.5  # sampling standard errors allowed per update
 MC_LINEARISATION_ALLOWANCE = 0.05
 
 
@@ -290,31 +341,53 @@ class MonteCarloCheck:
         """Every update after ``skip``, before and after, within ``sigmas`` standard errors
         plus the linearisation allowance; the NEES likewise."""
         late = slice(self.skip, None)
-        ok = all(np.all(np.abs(d[late]) <= self.sigmas * se[late] + self.allowance)
-                 for d, se in ((self.deviation_post, self.rel_se_post),
-                               (self.deviation_pre, self.rel_se_pre)))
-        return bool(ok and abs(self.nees_mean - self.expected_nees)
-                    <= self.sigmas * self.nees_se + self.allowance * self.expected_nees)
+        ok = all(
+            np.all(np.abs(d[late]) <= self.sigmas * se[late] + self.allowance)
+            for d, se in (
+                (self.deviation_post, self.rel_se_post),
+                (self.deviation_pre, self.rel_se_pre),
+            )
+        )
+        return bool(
+            ok
+            and abs(self.nees_mean - self.expected_nees)
+            <= self.sigmas * self.nees_se + self.allowance * self.expected_nees
+        )
 
 
-def check_monte_carlo(analysis: CovarianceAnalysis, updates: dict, *, skip: int = 3,
-                      convergence_updates: int = 6, sigmas: float = MC_SIGMAS,
-                      allowance: float = MC_LINEARISATION_ALLOWANCE) -> MonteCarloCheck:
+def check_monte_carlo(
+    analysis: CovarianceAnalysis,
+    updates: dict,
+    *,
+    skip: int = 3,
+    convergence_updates: int = 6,
+    sigmas: float = MC_SIGMAS,
+    allowance: float = MC_LINEARISATION_ALLOWANCE,
+) -> MonteCarloCheck:
     """Compare ``analysis`` with the ``updates`` of a Monte Carlo batch of the same study
     (arrays (n_runs, n_updates, ...); runs that failed, NaN, are left out)."""
     ok = np.all(np.isfinite(updates["error_post_rad"]), axis=(1, 2))
     n = int(ok.sum())
     stats = []
-    for key, rss in (("error_post_rad", analysis.true_rss_rad),
-                     ("error_pre_rad", analysis.true_pre_rss_rad)):
+    for key, rss in (
+        ("error_post_rad", analysis.true_rss_rad),
+        ("error_pre_rad", analysis.true_pre_rss_rad),
+    ):
         e2 = np.sum(updates[key][ok] ** 2, axis=-1)
         rms = np.sqrt(e2.mean(axis=0))
         stats += [rms, e2.std(axis=0) / (2 * np.sqrt(n) * e2.mean(axis=0)), rms / rss - 1]
     late = slice(convergence_updates, None)
     per_run = np.nanmean(updates["nees"][ok][:, late], axis=1)
-    return MonteCarloCheck(n, *stats, float(per_run.mean()),
-                           float(per_run.std() / np.sqrt(n)),
-                           float(np.mean(analysis.expected_nees[late])), skip, sigmas, allowance)
+    return MonteCarloCheck(
+        n,
+        *stats,
+        float(per_run.mean()),
+        float(per_run.std() / np.sqrt(n)),
+        float(np.mean(analysis.expected_nees[late])),
+        skip,
+        sigmas,
+        allowance,
+    )
 
 
 # --------------------------------------------------------------------------- the state
@@ -324,8 +397,8 @@ def check_monte_carlo(analysis: CovarianceAnalysis, updates: dict, *, skip: int 
 class _Layout:
     """Where each block of the augmented state y sits, and what starts it."""
 
-    gyro: list          # (source, column kind, gyro index, component) of the gyro constants
-    tracker: list       # (source, field, index) of the tracker constants
+    gyro: list  # (source, column kind, gyro index, component) of the gyro constants
+    tracker: list  # (source, field, index) of the tracker constants
     n_gyros: int
     walk: bool
 
@@ -365,12 +438,14 @@ def _layout(config: sim.SimulationConfig):
             return [], []
         i = states.sources.index(name)
         entries = [e for e in states.entries if e[0] == name]
-        return entries, list(states.steps[i:i + len(entries)])
+        return entries, list(states.steps[i : i + len(entries)])
+
     if g.scale_factor > 0:
         gyro += [("gyro_scale_factor", "sf", i, 0) for i in range(n_g)]
         g_steps += [g.scale_factor] * n_g
-        g_moments.append(("gyro_scale_factor",
-                          fs.second_moment([g.scale_factor] * n_g, config.signs)))
+        g_moments.append(
+            ("gyro_scale_factor", fs.second_moment([g.scale_factor] * n_g, config.signs))
+        )
     else:
         entries, steps = forced("gyro_scale_factor")
         gyro += entries
@@ -386,8 +461,7 @@ def _layout(config: sim.SimulationConfig):
     if g.ramp_rad_per_s2 > 0:
         gyro += [("gyro_ramp", "ramp", i, 0) for i in range(n_g)]
         g_steps += [g.ramp_rad_per_s2] * n_g
-        g_moments.append(("gyro_ramp",
-                          fs.second_moment([g.ramp_rad_per_s2] * n_g, config.signs)))
+        g_moments.append(("gyro_ramp", fs.second_moment([g.ramp_rad_per_s2] * n_g, config.signs)))
     tracker, t_steps, t_moments = [], [], []
     for name in fs.TRACKER_CONSTANTS:
         entries, steps, moment = fs.tracker_source(name, t, config.signs)
@@ -397,7 +471,7 @@ def _layout(config: sim.SimulationConfig):
             # off in the truth, but a state of the filter: its columns (zero moment)
             i = states.sources.index(name)
             entries = [e for e in states.entries if e[0] == name]
-            steps = list(states.steps[i:i + len(entries)])
+            steps = list(states.steps[i : i + len(entries)])
         tracker += entries
         t_steps += steps
     layout = _Layout(gyro, tracker, n_g, g.rrw_rad_per_s_per_sqrt_s > 0)
@@ -422,7 +496,7 @@ def _gyro_rows(layout: _Layout, steps: np.ndarray, axes: np.ndarray):
                 sf[row, i] = sign * h
             elif kind == "ramp":
                 ramp[row, i] = sign * h
-            else:      # misalignment component k: toward e1 (k = 0) or e2 (k = 1)
+            else:  # misalignment component k: toward e1 (k = 0) or e2 (k = 1)
                 angle[row, i] = h
                 direction[row, i] = k * np.pi / 2 + (0.0 if sign > 0 else np.pi)
     true_axes = gyro_model.misaligned_axes(axes, angle, direction)
@@ -457,9 +531,21 @@ def _step_sums_kernel(p, omega, G, dt, SBB, STT, ST, B0, BL):
         T[:] = 0.0
         for k in range(n - 1, -1, -1):
             x, y, z, w = p[m, k + 1, 0], p[m, k + 1, 1], p[m, k + 1, 2], p[m, k + 1, 3]
-            A[0, 0], A[0, 1], A[0, 2] = x*x - y*y - z*z + w*w, 2*(x*y + z*w), 2*(x*z - y*w)
-            A[1, 0], A[1, 1], A[1, 2] = 2*(x*y - z*w), -x*x + y*y - z*z + w*w, 2*(y*z + x*w)
-            A[2, 0], A[2, 1], A[2, 2] = 2*(x*z + y*w), 2*(y*z - x*w), -x*x - y*y + z*z + w*w
+            A[0, 0], A[0, 1], A[0, 2] = (
+                x * x - y * y - z * z + w * w,
+                2 * (x * y + z * w),
+                2 * (x * z - y * w),
+            )
+            A[1, 0], A[1, 1], A[1, 2] = (
+                2 * (x * y - z * w),
+                -x * x + y * y - z * z + w * w,
+                2 * (y * z + x * w),
+            )
+            A[2, 0], A[2, 1], A[2, 2] = (
+                2 * (x * z + y * w),
+                2 * (y * z - x * w),
+                -x * x - y * y + z * z + w * w,
+            )
             w1, w2, w3 = h * omega[m, k, 0], h * omega[m, k, 1], h * omega[m, k, 2]
             # W = A^T (I - h [w x])
             for i in range(3):
@@ -492,11 +578,11 @@ def _step_sums_kernel(p, omega, G, dt, SBB, STT, ST, B0, BL):
 class _StepSums:
     """The white gyro sources' maps over one interval (M trajectories)."""
 
-    M_first: np.ndarray      # (M, 3, n_g) M_0
-    M_last: np.ndarray       # (M, 3, n_g) M_{n-1}
-    gram: np.ndarray         # (M, 3, 3) sum_k M_k M_k^T
-    tail_gram: np.ndarray    # (M, 3, 3) sum_j L_j L_j^T, L_j = dT sum_{k > j} M_k
-    tail_sum: np.ndarray     # (M, 3, n_g) sum_j L_j
+    M_first: np.ndarray  # (M, 3, n_g) M_0
+    M_last: np.ndarray  # (M, 3, n_g) M_{n-1}
+    gram: np.ndarray  # (M, 3, 3) sum_k M_k M_k^T
+    tail_gram: np.ndarray  # (M, 3, 3) sum_j L_j L_j^T, L_j = dT sum_{k > j} M_k
+    tail_sum: np.ndarray  # (M, 3, n_g) sum_j L_j
 
 
 def _step_sums(interval: gyro_reference.Interval, G: np.ndarray, dt: float) -> _StepSums:
@@ -517,22 +603,23 @@ def _step_sums(interval: gyro_reference.Interval, G: np.ndarray, dt: float) -> _
 
 # --------------------------------------------------------------------------- the passes
 
-STEP_ROWS_PER_CHUNK = 400_000     # gyro linearisation: Level-1 steps x rows per kernel call
+STEP_ROWS_PER_CHUNK = 400_000  # gyro linearisation: Level-1 steps x rows per kernel call
 
 
 @dataclass(frozen=True)
 class _GyroPass:
     """Every interval's gyro linearisation, arrays (M, n_updates, ...)."""
 
-    phi_tt: np.ndarray       # (..., 3, 3) the filter's transition along the nominal path
+    phi_tt: np.ndarray  # (..., 3, 3) the filter's transition along the nominal path
     phi_tb: np.ndarray
-    psi: np.ndarray          # (..., 3, m_g) attitude error per gyro constant
-    p_select: np.ndarray     # (..., 4) attitude at the Level-2 selection step
-    sums: _StepSums          # fields (..., 3, .)
+    psi: np.ndarray  # (..., 3, m_g) attitude error per gyro constant
+    p_select: np.ndarray  # (..., 4) attitude at the Level-2 selection step
+    sums: _StepSums  # fields (..., 3, .)
 
 
-def _gyro_pass(config: sim.SimulationConfig, p_true, dtheta, layout: _Layout, g_steps, axes,
-               G) -> _GyroPass:
+def _gyro_pass(
+    config: sim.SimulationConfig, p_true, dtheta, layout: _Layout, g_steps, axes, G
+) -> _GyroPass:
     """Each interval from the true attitude at its start, through the simulation's gyros
     (PulseCounter, a negligible pulse weight) and Level 1 (propagate_interval): the nominal
     (error-free) row gives the filter's Phi and the path, the +/- rows of each gyro
@@ -555,39 +642,62 @@ def _gyro_pass(config: sim.SimulationConfig, p_true, dtheta, layout: _Layout, g_
         shape = (nu, M, n_gr)
         t0 = us * n_per * dt
         errors = gyro_model.GyroErrors(
-            bias_rad_per_s=(t0[:, None, None, None] * ramp[None, None]
-                            * np.ones((1, M, 1, 1))).reshape(-1, n_g),
+            bias_rad_per_s=(
+                t0[:, None, None, None] * ramp[None, None] * np.ones((1, M, 1, 1))
+            ).reshape(-1, n_g),
             ramp_rad_per_s2=np.broadcast_to(ramp, shape + (n_g,)).reshape(-1, n_g),
             scale_factor=np.broadcast_to(sf, shape + (n_g,)).reshape(-1, n_g),
             true_axes=np.broadcast_to(true_axes, shape + (n_g, 3)).reshape(-1, n_g, 3),
-            arw_rad_per_sqrt_s=0.0)
-        dth = np.broadcast_to(dth_all[:, us].transpose(1, 0, 2, 3)[:, :, None],
-                              shape + (n_per, 3)).reshape(-1, n_per, 3)
+            arw_rad_per_sqrt_s=0.0,
+        )
+        dth = np.broadcast_to(
+            dth_all[:, us].transpose(1, 0, 2, 3)[:, :, None], shape + (n_per, 3)
+        ).reshape(-1, n_per, 3)
         counter = gyro_model.PulseCounter(errors, LINEARISATION_PULSE_WEIGHT_RAD)
         pulses = counter.pulses(dth, tau, dt, np.zeros(dth.shape[:2] + (n_g,)))
-        p0 = np.broadcast_to(p_true[:, us * n_per].transpose(1, 0, 2)[:, :, None],
-                             shape + (4,)).reshape(-1, 4)
+        p0 = np.broadcast_to(
+            p_true[:, us * n_per].transpose(1, 0, 2)[:, :, None], shape + (4,)
+        ).reshape(-1, 4)
         interval = gyro_reference.propagate_interval(
-            p0, np.zeros((len(p0), 3)), pulses, G, LINEARISATION_PULSE_WEIGHT_RAD, dt)
-        p_end = np.broadcast_to(p_true[:, (us + 1) * n_per].transpose(1, 0, 2)[:, :, None],
-                                shape + (4,)).reshape(-1, 4)
+            p0, np.zeros((len(p0), 3)), pulses, G, LINEARISATION_PULSE_WEIGHT_RAD, dt
+        )
+        p_end = np.broadcast_to(
+            p_true[:, (us + 1) * n_per].transpose(1, 0, 2)[:, :, None], shape + (4,)
+        ).reshape(-1, 4)
         e_end = sim._rotation_error(p_end, interval.p[:, -1]).reshape(shape + (3,))
-        psi = ((e_end[..., 1::2, :] - e_end[..., 2::2, :]) / (2 * g_steps[:, None])
-               ).swapaxes(-1, -2)                                   # (nu, M, 3, m_g)
+        psi = ((e_end[..., 1::2, :] - e_end[..., 2::2, :]) / (2 * g_steps[:, None])).swapaxes(
+            -1, -2
+        )  # (nu, M, 3, m_g)
         nominal = gyro_reference.Interval(
-            interval.p[::n_gr], interval.omega_rad_per_s[::n_gr], interval.phi_tt[::n_gr],
-            interval.phi_tb[::n_gr])
+            interval.p[::n_gr],
+            interval.omega_rad_per_s[::n_gr],
+            interval.phi_tt[::n_gr],
+            interval.phi_tb[::n_gr],
+        )
         sums = _step_sums(nominal, G, dt)
-        parts.append((nominal.phi_tt, nominal.phi_tb, psi.reshape(nu * M, 3, psi.shape[-1]),
-                      nominal.p[:, j_sel], sums))
+        parts.append(
+            (
+                nominal.phi_tt,
+                nominal.phi_tb,
+                psi.reshape(nu * M, 3, psi.shape[-1]),
+                nominal.p[:, j_sel],
+                sums,
+            )
+        )
 
-    def cat(arrays):      # (u, m) rows -> (M, n_updates, ...)
+    def cat(arrays):  # (u, m) rows -> (M, n_updates, ...)
         a = np.concatenate(arrays)
         return a.reshape((n_upd, M) + a.shape[1:]).swapaxes(0, 1)
-    return _GyroPass(cat([x[0] for x in parts]), cat([x[1] for x in parts]),
-                     cat([x[2] for x in parts]), cat([x[3] for x in parts]),
-                     _StepSums(*(cat([getattr(x[4], f) for x in parts])
-                                 for f in _StepSums.__dataclass_fields__)))
+
+    return _GyroPass(
+        cat([x[0] for x in parts]),
+        cat([x[1] for x in parts]),
+        cat([x[2] for x in parts]),
+        cat([x[3] for x in parts]),
+        _StepSums(
+            *(cat([getattr(x[4], f) for x in parts]) for f in _StepSums.__dataclass_fields__)
+        ),
+    )
 
 
 def _schedule(config: sim.SimulationConfig, env: sim.Environment, p_select, p_end, C):
@@ -602,8 +712,9 @@ def _schedule(config: sim.SimulationConfig, env: sim.Environment, p_select, p_en
     a = np.zeros((M, n_upd, 3))
     prev_star, prev_eps = np.full(M, -1), np.zeros((M, 2))
     for u in range(n_upd):
-        star = sim._select_star(p_select[:, u], env, u, C, t, prev_star, prev_eps,
-                                lead_s=(n_per - j_sel) * dt)
+        star = sim._select_star(
+            p_select[:, u], env, u, C, t, prev_star, prev_eps, lead_s=(n_per - j_sel) * dt
+        )
         a[:, u] = sim._aberrate(env.star_eci[np.maximum(star, 0)], env.velocity_m_per_s[u])
         u_true = np.einsum("ij,mjk,mk->mi", C, dcm_from_esp(p_end[:, u]), a[:, u])
         eps_o, eps_i = tracker_reference.gimbal_angles(u_true)
@@ -624,10 +735,15 @@ def _measurement_pass(p_end, a, C, layout: _Layout, t_steps, noise_steps):
     errors, mis, normals = fs.tracker_rows(layout.tracker, t_steps, noise_steps)
     n_tr = len(mis)
     n = M * n_upd
-    y = fs.observed(np.repeat(p_end.reshape(n, 4), n_tr, axis=0),
-                  np.repeat(a.reshape(n, 3), n_tr, axis=0), C, np.tile(mis, (n, 1)),
-                  fs.tile_errors(errors, n), np.tile(normals, (n, 1))).reshape(M, n_upd, n_tr, 2)
-    d = (y[:, :, 0::2] - y[:, :, 1::2]).swapaxes(-1, -2)          # (M, n_upd, 2, m_t + 6)
+    y = fs.observed(
+        np.repeat(p_end.reshape(n, 4), n_tr, axis=0),
+        np.repeat(a.reshape(n, 3), n_tr, axis=0),
+        C,
+        np.tile(mis, (n, 1)),
+        fs.tile_errors(errors, n),
+        np.tile(normals, (n, 1)),
+    ).reshape(M, n_upd, n_tr, 2)
+    d = (y[:, :, 0::2] - y[:, :, 1::2]).swapaxes(-1, -2)  # (M, n_upd, 2, m_t + 6)
     m_t = len(layout.tracker)
     Hc = d[..., :m_t] / (2 * t_steps) if m_t else np.zeros((M, n_upd, 2, 0))
     L = d[..., m_t:] / (2 * noise_steps)
@@ -638,15 +754,19 @@ def _measurement_pass(p_end, a, C, layout: _Layout, t_steps, noise_steps):
 # --------------------------------------------------------------------------- the analysis
 
 
-def analyse(config: sim.SimulationConfig, env: sim.Environment, *,
-            limit_cycle_phases: int = 4) -> CovarianceAnalysis:
+def analyse(
+    config: sim.SimulationConfig, env: sim.Environment, *, limit_cycle_phases: int = 4
+) -> CovarianceAnalysis:
     """Linear covariance analysis of the simulation ``config`` in ``env`` (see the module
     docstring): the true error covariance, the filter's own, and each source's share, at
     every update.  A filter covariance that stops being positive definite, or a true one
     that stops being finite and positive semi-definite, ends the analysis there: the rest is
     NaN and ``failed_at_s``/``failure`` say when and why."""
-    if isinstance(limit_cycle_phases, bool) or int(limit_cycle_phases) != limit_cycle_phases \
-            or limit_cycle_phases < 1:
+    if (
+        isinstance(limit_cycle_phases, bool)
+        or int(limit_cycle_phases) != limit_cycle_phases
+        or limit_cycle_phases < 1
+    ):
         raise ValueError("limit_cycle_phases: expected a whole number >= 1")
     g, t, f = config.gyro, config.tracker, config.filter
     n_per, n_upd = config.steps_per_update, config.n_updates
@@ -660,16 +780,25 @@ def analyse(config: sim.SimulationConfig, env: sim.Environment, *,
     # ---- the nominal trajectories (limit-cycle phases) and everything linearised about them
     phase = _phases(config, limit_cycle_phases)
     M = len(phase)
-    p_true, dtheta = vehicle.truth(*env.attitude(0, n_upd * n_per),
-                                   config.limit_cycle_rate_rad_per_s,
-                                   config.limit_cycle_amplitude_rad, phase)
+    p_true, dtheta = vehicle.truth(
+        *env.attitude(0, n_upd * n_per),
+        config.limit_cycle_rate_rad_per_s,
+        config.limit_cycle_amplitude_rad,
+        phase,
+    )
     gp = _gyro_pass(config, p_true, dtheta, layout, g_steps, axes, G)
-    p_end = p_true[:, config.update_steps]                          # (M, n_upd, 4)
+    p_end = p_true[:, config.update_steps]  # (M, n_upd, 4)
     stars, a = _schedule(config, env, gp.p_select, p_end, C)
-    nea = np.array([star_sensor.nea_rad(m) for m in env.star_magnitude]) \
-        if t.sensor_noise_model == "photon" else None
-    noise_steps = np.array([t.track_error_rad] * 2 + [
-        t.sensor_noise_rad if nea is None else float(nea.min())] * 2 + [t.readout_noise_rad] * 2)
+    nea = (
+        np.array([star_sensor.nea_rad(m) for m in env.star_magnitude])
+        if t.sensor_noise_model == "photon"
+        else None
+    )
+    noise_steps = np.array(
+        [t.track_error_rad] * 2
+        + [t.sensor_noise_rad if nea is None else float(nea.min())] * 2
+        + [t.readout_noise_rad] * 2
+    )
     noise_steps = np.where(noise_steps > 0, noise_steps, 1e-6)
     Hc, L, H, u_hat = _measurement_pass(p_end, a, C, layout, t_steps, noise_steps)
     Tb = _effective_bias_maps(config, layout, g_steps, axes, G, dtheta)
@@ -679,7 +808,8 @@ def analyse(config: sim.SimulationConfig, env: sim.Environment, *,
     Q_f = np.diag([f.q_attitude_rad2 * scale] * 3 + [f.q_bias_rad2_per_s2 * scale] * 3)
     if f.r_geometric:
         R_f = tracker_reference.sensor_noise_covariance(
-            f.r_rad, *tracker_reference.gimbal_angles(u_hat))        # (M, n_upd, 2, 2)
+            f.r_rad, *tracker_reference.gimbal_angles(u_hat)
+        )  # (M, n_upd, 2, 2)
     else:
         R_f = np.broadcast_to(np.eye(2) * f.r_rad**2, (M, n_upd, 2, 2))
     Pf = np.tile(np.diag([f.p0_attitude_rad**2] * 3 + [f.p0_bias_rad_per_s**2] * 3), (M, 1, 1))
@@ -706,17 +836,24 @@ def analyse(config: sim.SimulationConfig, env: sim.Environment, *,
     P = np.zeros((M, S + 1, ny, ny))
     P[:, :S] = P0
     P[:, S] = P0.sum(axis=0)
-    sl_g, sl_t, sl_w, sl_q = (slice(layout.g0, layout.t0), slice(layout.t0, layout.w0),
-                              slice(layout.w0, layout.q0), slice(layout.q0, layout.n))
+    sl_g, sl_t, sl_w, sl_q = (
+        slice(layout.g0, layout.t0),
+        slice(layout.t0, layout.w0),
+        slice(layout.w0, layout.q0),
+        slice(layout.q0, layout.n),
+    )
     sums = gp.sums
     Rs = np.zeros((M, n_upd, S + 1, 2, 2))
     lsb = 2 * np.pi / 2**t.encoder_bits if t.encoder_bits else 0.0
-    sensor_var = t.sensor_noise_rad**2 if nea is None \
-        else nea[np.maximum(stars, 0)][..., None, None] ** 2
-    for name, cols, var in (("track_error", [0, 1], t.track_error_rad**2),
-                            ("sensor_noise", [2, 3], sensor_var),
-                            ("readout_noise", [4, 5], t.readout_noise_rad**2),
-                            ("encoder_quantization", [4, 5], lsb**2 / 12)):
+    sensor_var = (
+        t.sensor_noise_rad**2 if nea is None else nea[np.maximum(stars, 0)][..., None, None] ** 2
+    )
+    for name, cols, var in (
+        ("track_error", [0, 1], t.track_error_rad**2),
+        ("sensor_noise", [2, 3], sensor_var),
+        ("readout_noise", [4, 5], t.readout_noise_rad**2),
+        ("encoder_quantization", [4, 5], lsb**2 / 12),
+    ):
         if name in index:
             Lc = L[..., cols]
             Rs[:, :, index[name]] = var * (Lc @ np.swapaxes(Lc, -1, -2))
@@ -730,18 +867,19 @@ def analyse(config: sim.SimulationConfig, env: sim.Environment, *,
         A[:, 3:6, 3:6] = np.eye(3)
         A[:, :3, sl_g] = gp.psi[:, u]
         idx = np.arange(layout.g0, layout.q0)
-        A[:, idx, idx] = 1.0                              # constants and the walk
+        A[:, idx, idx] = 1.0  # constants and the walk
         if layout.walk:
-            A[:, :3, sl_w] = gp.phi_tb[:, u] @ G          # = dT sum_k M_k
-        A[:, :3, sl_q] = sums.M_first[:, u]               # the remainder released
+            A[:, :3, sl_w] = gp.phi_tb[:, u] @ G  # = dT sum_k M_k
+        A[:, :3, sl_q] = sums.M_first[:, u]  # the remainder released
         return A
 
     def process_noise(u):
         """Each source's and the total's Q_true over interval u (M, S + 1, ny, ny)."""
         Q = np.zeros((M, S + 1, ny, ny))
         if "gyro_arw" in index:
-            Q[:, index["gyro_arw"], :3, :3] = \
+            Q[:, index["gyro_arw"], :3, :3] = (
                 g.arw_rad_per_sqrt_s**2 * config.level1_s * sums.gram[:, u]
+            )
         if "gyro_rrw" in index:
             q = g.rrw_rad_per_s_per_sqrt_s**2 * config.level1_s
             Qw = Q[:, index["gyro_rrw"]]
@@ -751,21 +889,32 @@ def analyse(config: sim.SimulationConfig, env: sim.Environment, *,
             Qw[:, sl_w, sl_w] = q * n_per * np.eye(n_g)
         if "pulse_quantization" in index:
             v = np.zeros((M, ny, n_g))
-            v[:, :3] = -sums.M_last[:, u]                 # the new remainder withheld
+            v[:, :3] = -sums.M_last[:, u]  # the new remainder withheld
             v[:, sl_q] = np.eye(n_g)
-            Q[:, index["pulse_quantization"]] = g.pulse_weight_rad**2 / 12 * (
-                v @ np.swapaxes(v, -1, -2))
+            Q[:, index["pulse_quantization"]] = (
+                g.pulse_weight_rad**2 / 12 * (v @ np.swapaxes(v, -1, -2))
+            )
         Q[:, S] = Q[:, :S].sum(axis=1)
         return Q
 
     measured = stars >= 0
     eye2 = np.tile(np.eye(2), (M, 1))
 
-    out = {k: np.full(shape, np.nan) for k, shape in (
-        ("pre", (n_upd, 3, 3)), ("post", (n_upd, 3, 3)), ("bias", (n_upd, 3, 3)),
-        ("f_pre", (n_upd, nf, nf)), ("f_post", (n_upd, nf, nf)), ("c_pre", (S, n_upd, 3)),
-        ("c_post", (S, n_upd, 3)), ("nees", (n_upd,)), ("c_nees", (S, n_upd)),
-        ("nis", (n_upd,)))}
+    out = {
+        k: np.full(shape, np.nan)
+        for k, shape in (
+            ("pre", (n_upd, 3, 3)),
+            ("post", (n_upd, 3, 3)),
+            ("bias", (n_upd, 3, 3)),
+            ("f_pre", (n_upd, nf, nf)),
+            ("f_post", (n_upd, nf, nf)),
+            ("c_pre", (S, n_upd, 3)),
+            ("c_post", (S, n_upd, 3)),
+            ("nees", (n_upd,)),
+            ("c_nees", (S, n_upd)),
+            ("nis", (n_upd,)),
+        )
+    }
     failed_at = failure = None
     for u in range(n_upd):
         # ---- propagation: the truth's y and the filter's own P
@@ -783,10 +932,14 @@ def analyse(config: sim.SimulationConfig, env: sim.Environment, *,
             H_f[..., 6 + np.array(ti, dtype=int)] = Hc[:, u][..., t_cols]
         P_pre, Pf_pre = P, Pf
         # ---- the filter's gain: kalman.update of unit residuals gives K's columns
-        gain_args = (np.repeat(Pf, 2, axis=0), np.repeat(H_f, 2, axis=0),
-                     np.repeat(R_f[:, u], 2, axis=0), eye2, f.joseph)
-        upd = kalman.update(*gain_args) if xs is None else \
-            kalman.update(*gain_args, xs.n_update)
+        gain_args = (
+            np.repeat(Pf, 2, axis=0),
+            np.repeat(H_f, 2, axis=0),
+            np.repeat(R_f[:, u], 2, axis=0),
+            eye2,
+            f.joseph,
+        )
+        upd = kalman.update(*gain_args) if xs is None else kalman.update(*gain_args, xs.n_update)
         do = measured[:, u]
         # ---- expected NIS, trace(S_f^-1 S_true): S_true from the truth's P- and R
         H_y = np.zeros((M, 2, ny))
@@ -810,8 +963,9 @@ def analyse(config: sim.SimulationConfig, env: sim.Environment, *,
             # sensitivity to all of y (the attitude and bias errors and the tracker constants)
             U[:, idx_f, :] -= K @ H_y
             P = U[:, None] @ P @ np.swapaxes(U, -1, -2)[:, None]
-            P[..., idx_f[:, None], idx_f[None, :]] += \
+            P[..., idx_f[:, None], idx_f[None, :]] += (
                 K[:, None] @ Rs[:, u] @ np.swapaxes(K, -1, -2)[:, None]
+            )
         P = 0.5 * (P + np.swapaxes(P, -1, -2))
         # ---- record: the mean over the limit-cycle phases
         out["pre"][u] = P_pre[:, S, :3, :3].mean(axis=0)
@@ -831,19 +985,29 @@ def analyse(config: sim.SimulationConfig, env: sim.Environment, *,
                 else:
                     out[key][u:] = np.nan
             break
-        nees = np.trace(np.linalg.solve(Pf[:, None, :3, :3], P[:, :, :3, :3]),
-                        axis1=-2, axis2=-1).mean(axis=0)           # (S + 1,)
+        nees = np.trace(
+            np.linalg.solve(Pf[:, None, :3, :3], P[:, :, :3, :3]), axis1=-2, axis2=-1
+        ).mean(axis=0)  # (S + 1,)
         out["nees"][u], out["c_nees"][:, u] = nees[S], nees[:S]
     return CovarianceAnalysis(
         times_s=(np.arange(n_upd) + 1) * config.update_interval_s,
-        true_cov_pre_rad2=out["pre"], true_cov_post_rad2=out["post"],
-        true_bias_cov_post_rad2_per_s2=out["bias"], filter_cov_pre=out["f_pre"],
-        filter_cov_post=out["f_post"], sources=SOURCES,
+        true_cov_pre_rad2=out["pre"],
+        true_cov_post_rad2=out["post"],
+        true_bias_cov_post_rad2_per_s2=out["bias"],
+        filter_cov_pre=out["f_pre"],
+        filter_cov_post=out["f_post"],
+        sources=SOURCES,
         contributions_post_rad2=_full(out["c_post"], active),
-        contributions_pre_rad2=_full(out["c_pre"], active), expected_nees=out["nees"],
+        contributions_pre_rad2=_full(out["c_pre"], active),
+        expected_nees=out["nees"],
         expected_nees_contributions=_full(out["c_nees"][..., None], active)[..., 0],
-        star=stars[0], failed_at_s=failed_at, failure=failure, limit_cycle_phases=M,
-        filter_states=() if xs is None else xs.entries, expected_nis=out["nis"])
+        star=stars[0],
+        failed_at_s=failed_at,
+        failure=failure,
+        limit_cycle_phases=M,
+        filter_states=() if xs is None else xs.entries,
+        expected_nis=out["nis"],
+    )
 
 
 def _full(per_active: np.ndarray, active: list) -> np.ndarray:
@@ -856,8 +1020,9 @@ def _full(per_active: np.ndarray, active: list) -> np.ndarray:
     return full
 
 
-def _initial_moments(config: sim.SimulationConfig, layout: _Layout, moments: list,
-                     G: np.ndarray) -> tuple[list, np.ndarray]:
+def _initial_moments(
+    config: sim.SimulationConfig, layout: _Layout, moments: list, G: np.ndarray
+) -> tuple[list, np.ndarray]:
     """The active sources (those with a non-zero magnitude) and, for each, the initial second
     moment of y (n_active, ny, ny): the truth initial errors start e, the constants their
     own blocks; noise sources start at zero."""
@@ -884,14 +1049,17 @@ def _initial_moments(config: sim.SimulationConfig, layout: _Layout, moments: lis
     for name, moment in moments:
         P = np.zeros((ny, ny))
         s = starts[name]
-        P[s:s + len(moment), s:s + len(moment)] = moment
+        P[s : s + len(moment), s : s + len(moment)] = moment
         blocks[name] = P
-    noise_on = {"gyro_arw": g.arw_rad_per_sqrt_s > 0, "gyro_rrw": layout.walk,
-                "pulse_quantization": g.pulse_weight_rad > 0,
-                "sensor_noise": t.sensor_noise_rad > 0 or t.sensor_noise_model == "photon",
-                "readout_noise": t.readout_noise_rad > 0,
-                "encoder_quantization": t.encoder_bits > 0,
-                "track_error": t.track_error_rad > 0}
+    noise_on = {
+        "gyro_arw": g.arw_rad_per_sqrt_s > 0,
+        "gyro_rrw": layout.walk,
+        "pulse_quantization": g.pulse_weight_rad > 0,
+        "sensor_noise": t.sensor_noise_rad > 0 or t.sensor_noise_model == "photon",
+        "readout_noise": t.readout_noise_rad > 0,
+        "encoder_quantization": t.encoder_bits > 0,
+        "track_error": t.track_error_rad > 0,
+    }
     for name, on in noise_on.items():
         if on:
             blocks[name] = np.zeros((ny, ny))
@@ -912,7 +1080,7 @@ def _effective_bias_maps(config, layout: _Layout, g_steps, axes, G, dtheta) -> n
     Tb[..., 3:6] = np.eye(3)
     if not layout.gyro and not layout.walk:
         return Tb
-    omega = dtheta.reshape(M, n_upd, n_per, 3).sum(axis=2) / (n_per * dt)   # (M, n_upd, 3)
+    omega = dtheta.reshape(M, n_upd, n_per, 3).sum(axis=2) / (n_per * dt)  # (M, n_upd, 3)
     sf, true_axes, ramp = _gyro_rows(layout, g_steps, axes)
     n_rows = len(sf)
     walk_step = 1e-9
@@ -925,25 +1093,38 @@ def _effective_bias_maps(config, layout: _Layout, g_steps, axes, G, dtheta) -> n
         true_axes = np.concatenate([true_axes, np.broadcast_to(axes, (2 * n_g,) + axes.shape)])
     n_all = len(sf)
     n = M * n_upd * n_all
-    t_upd = np.broadcast_to((np.arange(n_upd) + 1.0)[None, :, None] * config.update_interval_s,
-                            (M, n_upd, n_all)).reshape(n, 1)
-    e = gyro_model.GyroErrors(np.zeros((n, n_g)), np.tile(ramp, (M * n_upd, 1)),
-                              np.tile(sf, (M * n_upd, 1)), np.tile(true_axes, (M * n_upd, 1, 1)),
-                              0.0)
+    t_upd = np.broadcast_to(
+        (np.arange(n_upd) + 1.0)[None, :, None] * config.update_interval_s, (M, n_upd, n_all)
+    ).reshape(n, 1)
+    e = gyro_model.GyroErrors(
+        np.zeros((n, n_g)),
+        np.tile(ramp, (M * n_upd, 1)),
+        np.tile(sf, (M * n_upd, 1)),
+        np.tile(true_axes, (M * n_upd, 1, 1)),
+        0.0,
+    )
     # _effective_bias takes one time; the ramp's t enters linearly, so pass it in the ramp
-    e = gyro_model.GyroErrors(e.bias_rad_per_s, e.ramp_rad_per_s2 * t_upd, e.scale_factor,
-                              e.true_axes, 0.0)
-    eff = sim._effective_bias(e, axes, np.tile(walk, (M * n_upd, 1)), 1.0,
-                              np.repeat(omega.reshape(-1, 3), n_all, axis=0), G
-                              ).reshape(M, n_upd, n_all, 3)
+    e = gyro_model.GyroErrors(
+        e.bias_rad_per_s, e.ramp_rad_per_s2 * t_upd, e.scale_factor, e.true_axes, 0.0
+    )
+    eff = sim._effective_bias(
+        e,
+        axes,
+        np.tile(walk, (M * n_upd, 1)),
+        1.0,
+        np.repeat(omega.reshape(-1, 3), n_all, axis=0),
+        G,
+    ).reshape(M, n_upd, n_all, 3)
     m = len(layout.gyro)
     if m:
-        Tb[..., layout.g0:layout.t0] = ((eff[:, :, 1:1 + 2 * m:2] - eff[:, :, 2:2 + 2 * m:2])
-                                        / (2 * g_steps[:, None])).swapaxes(-1, -2)
+        Tb[..., layout.g0 : layout.t0] = (
+            (eff[:, :, 1 : 1 + 2 * m : 2] - eff[:, :, 2 : 2 + 2 * m : 2]) / (2 * g_steps[:, None])
+        ).swapaxes(-1, -2)
     if layout.walk:
         w = eff[:, :, n_rows:]
-        Tb[..., layout.w0:layout.q0] = ((w[:, :, 0::2] - w[:, :, 1::2])
-                                        / (2 * walk_step)).swapaxes(-1, -2)
+        Tb[..., layout.w0 : layout.q0] = (
+            (w[:, :, 0::2] - w[:, :, 1::2]) / (2 * walk_step)
+        ).swapaxes(-1, -2)
     return Tb
 
 

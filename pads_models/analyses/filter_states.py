@@ -28,6 +28,7 @@ covariance analysis' ``H_c`` of the same columns, about the nominal); they do no
 between updates.  The gyro columns do not enter the measurement; the transition carries their
 Psi (``gyro_psi``: the per-step maps of the filter's Phi_tb along the estimate).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -40,15 +41,26 @@ from pads_models.hardware import star_tracker
 from pads_models.units import RAD_PER_ARCSEC
 
 # estimated state -> the covariance analysis' source it calibrates
-ESTIMATES = {"tracker_bias": "sensor_bias", "tracker_misalignment": "tracker_misalignment",
-             "gyro_scale_factor": "gyro_scale_factor", "gyro_misalignment": "gyro_misalignment"}
+ESTIMATES = {
+    "tracker_bias": "sensor_bias",
+    "tracker_misalignment": "tracker_misalignment",
+    "gyro_scale_factor": "gyro_scale_factor",
+    "gyro_misalignment": "gyro_misalignment",
+}
 GYRO_ESTIMATES = ("gyro_scale_factor", "gyro_misalignment")
 # the constant sources a filter may consider (order of covariance.SOURCES)
-TRACKER_CONSTANTS = ("sensor_bias", "perpendicularity", "runout", "inductosyn_1x",
-                     "inductosyn_256x", "inductosyn_512x", "tracker_misalignment")
+TRACKER_CONSTANTS = (
+    "sensor_bias",
+    "perpendicularity",
+    "runout",
+    "inductosyn_1x",
+    "inductosyn_256x",
+    "inductosyn_512x",
+    "tracker_misalignment",
+)
 CONSIDERABLE = ("gyro_scale_factor", "gyro_misalignment") + TRACKER_CONSTANTS
 HARMONICS = ("inductosyn_1x", "inductosyn_256x", "inductosyn_512x")
-DEFAULT_STEP_RAD = 1.0 * RAD_PER_ARCSEC     # central-difference step of a source that is off
+DEFAULT_STEP_RAD = 1.0 * RAD_PER_ARCSEC  # central-difference step of a source that is off
 
 
 def check_names(estimate, consider, p0: dict, q: dict) -> None:
@@ -57,15 +69,18 @@ def check_names(estimate, consider, p0: dict, q: dict) -> None:
     estimate, consider = tuple(estimate), tuple(consider)
     for name in estimate:
         if name not in ESTIMATES:
-            raise ValueError(f"estimate: unknown state {name!r} (expected one of "
-                             f"{', '.join(ESTIMATES)})")
+            raise ValueError(
+                f"estimate: unknown state {name!r} (expected one of {', '.join(ESTIMATES)})"
+            )
     for name in consider:
         if name not in CONSIDERABLE:
-            hint = (f"; to estimate it, use estimate: [{k}]" for k, v in ESTIMATES.items()
-                    if k == name)
-            raise ValueError(f"consider: {name!r} is not a constant source the "
-                             f"filter can consider (expected one of {', '.join(CONSIDERABLE)})"
-                             + next(hint, ""))
+            hint = (
+                f"; to estimate it, use estimate: [{k}]" for k, v in ESTIMATES.items() if k == name
+            )
+            raise ValueError(
+                f"consider: {name!r} is not a constant source the "
+                f"filter can consider (expected one of {', '.join(CONSIDERABLE)})" + next(hint, "")
+            )
     for label, names in (("estimate", estimate), ("consider", consider)):
         if len(set(names)) != len(names):
             raise ValueError(f"{label}: a state is named twice")
@@ -77,8 +92,10 @@ def check_names(estimate, consider, p0: dict, q: dict) -> None:
             raise ValueError(f"states.{name}: not in estimate or consider")
     for name in q:
         if name not in estimate:
-            raise ValueError(f"states.{name}.q: only estimated states take a q "
-                             "(considered sources are constants)")
+            raise ValueError(
+                f"states.{name}.q: only estimated states take a q "
+                "(considered sources are constants)"
+            )
     for name in estimate:
         if name not in p0:
             raise ValueError(f"states.{name}.p0: an estimated state needs its p0")
@@ -109,33 +126,43 @@ def perpendiculars(axes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return e1, np.cross(g, e1)
 
 
-def compensated_geometry(axes: np.ndarray, scale_factor: np.ndarray,
-                         misalignment: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def compensated_geometry(
+    axes: np.ndarray, scale_factor: np.ndarray, misalignment: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """The flight software's calibrated gyro geometry per run: input axes tilted by the
     estimated misalignment components (n_runs, n_gyros, 2) and the estimated scale factors
     (n_runs, n_gyros); returns the axes (n_runs, n_gyros, 3) and G = (D^T D)^-1 D^T with
     D = diag(1 + k) axes (n_runs, 3, n_gyros), gyro_reference.geometry_matrix per run."""
     from pads_models.hardware.gyro import misaligned_axes
+
     m = np.asarray(misalignment, dtype=float)
-    axes_hat = misaligned_axes(axes, np.hypot(m[..., 0], m[..., 1]),
-                               np.arctan2(m[..., 1], m[..., 0]))
+    axes_hat = misaligned_axes(
+        axes, np.hypot(m[..., 0], m[..., 1]), np.arctan2(m[..., 1], m[..., 0])
+    )
     D = (1.0 + np.asarray(scale_factor, dtype=float))[..., None] * axes_hat
     Dt = np.swapaxes(D, -1, -2)
     return axes_hat, np.linalg.solve(Dt @ D, Dt)
 
 
-def gyro_psi(p: np.ndarray, omega: np.ndarray, G: np.ndarray, sensed_rad: np.ndarray,
-             axes: np.ndarray, dt: float, entries: list) -> np.ndarray:
+def gyro_psi(
+    p: np.ndarray,
+    omega: np.ndarray,
+    G: np.ndarray,
+    sensed_rad: np.ndarray,
+    axes: np.ndarray,
+    dt: float,
+    entries: list,
+) -> np.ndarray:
     """Psi (n_runs, 3, m_g): the attitude error at the end of an interval per unit error of
     each gyro calibration column, summed over the steps with the per-step maps of the filter's
     Phi_tb, M_k = -A_n A_{k+1}^T (I - dT/2 [w_k x]) G (covariance.py): a scale-factor error
     a_i adds a_i x the gyro's sensed angle of the step, a misalignment component a_ij adds
     a_ij e_j . w dT.  p (n_runs, n + 1, 4) and omega (n_runs, n, 3) are the interval's
     estimated attitude and rate, sensed_rad (n_runs, n, n_gyros) the pulse angles."""
-    A = dcm_from_esp(p[:, 1:])                                   # (r, n, 3, 3)
+    A = dcm_from_esp(p[:, 1:])  # (r, n, 3, 3)
     h = 0.5 * dt
-    W = np.eye(3) - h * skew(omega)                              # (r, n, 3, 3)
-    B = np.swapaxes(A, -1, -2) @ W @ (G if G.ndim == 2 else G[:, None])   # (r, n, 3, g)
+    W = np.eye(3) - h * skew(omega)  # (r, n, 3, 3)
+    B = np.swapaxes(A, -1, -2) @ W @ (G if G.ndim == 2 else G[:, None])  # (r, n, 3, g)
     e1, e2 = perpendiculars(axes)
     cols = []
     for _, kind, i, k in entries:
@@ -144,7 +171,7 @@ def gyro_psi(p: np.ndarray, omega: np.ndarray, G: np.ndarray, sensed_rad: np.nda
         else:
             weight = (omega @ (e1 if k == 0 else e2)[i]) * dt
         cols.append(np.einsum("rka,rk->ra", B[..., i], weight))
-    S = np.stack(cols, -1)                                       # (r, 3, m_g)
+    S = np.stack(cols, -1)  # (r, 3, m_g)
     return -dcm_from_esp(p[:, -1]) @ S
 
 
@@ -164,29 +191,52 @@ def tracker_source(name: str, tracker, signs: str, magnitude: float | None = Non
         signs = "random"
     if name == "sensor_bias":
         a = t.sensor_bias_rad if magnitude is None else magnitude
-        return ([(name, "sb", i) for i in range(2)], [a] * 2,
-                second_moment([a] * 2, signs)) if a > 0 else ([], [], None)
+        return (
+            ([(name, "sb", i) for i in range(2)], [a] * 2, second_moment([a] * 2, signs))
+            if a > 0
+            else ([], [], None)
+        )
     if name == "perpendicularity":
         a = t.perpendicularity_rad if magnitude is None else magnitude
         return ([(name, "perp", 0)], [a], np.eye(1) * a**2) if a > 0 else ([], [], None)
     if name == "runout":
         # a sin(eps + phi) = (a cos phi) sin(eps) + (a sin phi) cos(eps), per gimbal
         a = t.runout_rad if magnitude is None else magnitude
-        return ([(name, "ro", (gimbal, k)) for gimbal in range(2) for k in range(2)], [a] * 4,
-                np.eye(4) * a**2 / 2) if a > 0 else ([], [], None)
+        return (
+            (
+                [(name, "ro", (gimbal, k)) for gimbal in range(2) for k in range(2)],
+                [a] * 4,
+                np.eye(4) * a**2 / 2,
+            )
+            if a > 0
+            else ([], [], None)
+        )
     if name in HARMONICS:
         j = HARMONICS.index(name)
         a = t.harmonics_rad[j] if magnitude is None else magnitude
-        return ([(name, "h", (gimbal, j, k)) for gimbal in range(2) for k in range(2)],
-                [a] * 4, np.eye(4) * a**2 / 2) if a > 0 else ([], [], None)
+        return (
+            (
+                [(name, "h", (gimbal, j, k)) for gimbal in range(2) for k in range(2)],
+                [a] * 4,
+                np.eye(4) * a**2 / 2,
+            )
+            if a > 0
+            else ([], [], None)
+        )
     if name == "tracker_misalignment":
         if magnitude is not None:
-            return ([(name, "mis", i) for i in range(3)], [magnitude] * 3,
-                    np.eye(3) * magnitude**2) if magnitude > 0 else ([], [], None)
+            return (
+                ([(name, "mis", i) for i in range(3)], [magnitude] * 3, np.eye(3) * magnitude**2)
+                if magnitude > 0
+                else ([], [], None)
+            )
         mis = np.asarray(t.misalignment_rad, dtype=float)
         if np.any(mis != 0):
-            return ([(name, "mis", i) for i in range(3)], [float(np.linalg.norm(mis))] * 3,
-                    np.outer(mis, mis))
+            return (
+                [(name, "mis", i) for i in range(3)],
+                [float(np.linalg.norm(mis))] * 3,
+                np.outer(mis, mis),
+            )
         return [], [], None
     raise ValueError(f"{name!r} is not a tracker constant source")
 
@@ -212,7 +262,7 @@ def tracker_rows(entries: list, steps: np.ndarray, noise_steps: np.ndarray):
             elif kind == "perp":
                 perp[row] = sign * h
             elif kind == "ro":
-                gimbal, k = index       # k = 0: coefficient of sin(eps), 1: of cos(eps)
+                gimbal, k = index  # k = 0: coefficient of sin(eps), 1: of cos(eps)
                 ro[row, gimbal] = h
                 ro_phase[row, gimbal] = k * np.pi / 2 + flip
             elif kind == "h":
@@ -227,21 +277,38 @@ def tracker_rows(entries: list, steps: np.ndarray, noise_steps: np.ndarray):
         normals[2 * m + 2 * j, j] = h
         normals[2 * m + 2 * j + 1, j] = -h
     errors = star_tracker.TrackerErrors(
-        sensor_bias_rad=sb, sensor_noise_rad=1.0, perpendicularity_rad=perp, runout_rad=ro,
-        runout_phase_rad=ro_phase, harmonic_rad=h_amp, harmonic_phase_rad=h_phase,
-        readout_noise_rad=1.0, encoder_lsb_rad=0.0, track_error_rad=1.0)
+        sensor_bias_rad=sb,
+        sensor_noise_rad=1.0,
+        perpendicularity_rad=perp,
+        runout_rad=ro,
+        runout_phase_rad=ro_phase,
+        harmonic_rad=h_amp,
+        harmonic_phase_rad=h_phase,
+        readout_noise_rad=1.0,
+        encoder_lsb_rad=0.0,
+        track_error_rad=1.0,
+    )
     return errors, mis, normals
 
 
 def tile_errors(errors: star_tracker.TrackerErrors, n: int) -> star_tracker.TrackerErrors:
     """The rows repeated for n nominal trajectories (phase-major)."""
+
     def tile(a):
         return np.tile(a, (n,) + (1,) * (a.ndim - 1))
+
     return star_tracker.TrackerErrors(
-        tile(errors.sensor_bias_rad), errors.sensor_noise_rad, tile(errors.perpendicularity_rad),
-        tile(errors.runout_rad), tile(errors.runout_phase_rad), tile(errors.harmonic_rad),
-        tile(errors.harmonic_phase_rad), errors.readout_noise_rad, errors.encoder_lsb_rad,
-        errors.track_error_rad)
+        tile(errors.sensor_bias_rad),
+        errors.sensor_noise_rad,
+        tile(errors.perpendicularity_rad),
+        tile(errors.runout_rad),
+        tile(errors.runout_phase_rad),
+        tile(errors.harmonic_rad),
+        tile(errors.harmonic_phase_rad),
+        errors.readout_noise_rad,
+        errors.encoder_lsb_rad,
+        errors.track_error_rad,
+    )
 
 
 def observed(p_true, star_dir, C_tracker_from_pads, mis, errors, normals):
@@ -251,12 +318,18 @@ def observed(p_true, star_dir, C_tracker_from_pads, mis, errors, normals):
     C_true = (np.eye(3) - skew(mis)) @ C_tracker_from_pads
     u_true = np.einsum("rij,rjk,rk->ri", C_true, dcm_from_esp(p_true), star_dir)
     obs = star_tracker.observe(u_true, errors, normals)
-    return tracker_reference.measurement(tracker_reference.observed_direction(
-        obs.eps_o_read_rad, obs.eps_i_read_rad, obs.d1, obs.d3))
+    return tracker_reference.measurement(
+        tracker_reference.observed_direction(obs.eps_o_read_rad, obs.eps_i_read_rad, obs.d1, obs.d3)
+    )
 
 
-def partials(p: np.ndarray, star_dir: np.ndarray, C_tracker_from_pads: np.ndarray,
-             entries: list, steps: np.ndarray) -> np.ndarray:
+def partials(
+    p: np.ndarray,
+    star_dir: np.ndarray,
+    C_tracker_from_pads: np.ndarray,
+    entries: list,
+    steps: np.ndarray,
+) -> np.ndarray:
     """d y / d (each column) (n, 2, m) at attitudes p (n, 4) and aberrated star directions
     (n, 3), by central differences of ``observed`` (no other error)."""
     n, m = len(p), len(entries)
@@ -265,14 +338,20 @@ def partials(p: np.ndarray, star_dir: np.ndarray, C_tracker_from_pads: np.ndarra
     errors, mis, normals = tracker_rows(entries, np.asarray(steps, float), np.zeros(0))
     rows = 2 * m
     C = np.asarray(C_tracker_from_pads, dtype=float)
-    if C.ndim == 3:                       # one mount per attitude
+    if C.ndim == 3:  # one mount per attitude
         C = np.repeat(C, rows, axis=0)
     C_tracker_from_pads = C
-    y = observed(np.repeat(p, rows, axis=0), np.repeat(star_dir, rows, axis=0),
-                 C_tracker_from_pads, np.tile(mis, (n, 1)), tile_errors(errors, n),
-                 np.tile(normals, (n, 1))).reshape(n, rows, 2)
-    return ((y[:, 0::2] - y[:, 1::2]) / (2 * np.asarray(steps, float)[None, :, None])
-            ).swapaxes(-1, -2)
+    y = observed(
+        np.repeat(p, rows, axis=0),
+        np.repeat(star_dir, rows, axis=0),
+        C_tracker_from_pads,
+        np.tile(mis, (n, 1)),
+        tile_errors(errors, n),
+        np.tile(normals, (n, 1)),
+    ).reshape(n, rows, 2)
+    return ((y[:, 0::2] - y[:, 1::2]) / (2 * np.asarray(steps, float)[None, :, None])).swapaxes(
+        -1, -2
+    )
 
 
 @dataclass(frozen=True)
@@ -280,13 +359,13 @@ class FilterStates:
     """The extra states of a filter configuration: their columns (``entries``, estimated
     first), steps, and the filter's P0 and Q (per second) of them."""
 
-    estimate: tuple          # estimated state names, in ESTIMATES order
-    consider: tuple          # considered source names, in CONSIDERABLE order
-    entries: tuple           # (source, field, index) per extra column
-    steps: np.ndarray        # (m,)
-    p0: np.ndarray           # (m, m)
-    q_per_s: np.ndarray      # (m,) random-walk variance rate (0 for considered)
-    n_est: int               # columns of estimated states (first)
+    estimate: tuple  # estimated state names, in ESTIMATES order
+    consider: tuple  # considered source names, in CONSIDERABLE order
+    entries: tuple  # (source, field, index) per extra column
+    steps: np.ndarray  # (m,)
+    p0: np.ndarray  # (m, m)
+    q_per_s: np.ndarray  # (m,) random-walk variance rate (0 for considered)
+    n_est: int  # columns of estimated states (first)
 
     @property
     def m(self) -> int:
@@ -386,22 +465,29 @@ def filter_states(config) -> FilterStates | None:
             truth = g.scale_factor if name == "gyro_scale_factor" else g.misalignment_rad
             a = truth if given is None else given
             if not a > 0:
-                raise ValueError(f"filter.consider: {name} is off in the truth (magnitude 0); "
-                                 f"give its magnitude as filter.states.{name}.p0")
+                raise ValueError(
+                    f"filter.consider: {name} is off in the truth (magnitude 0); "
+                    f"give its magnitude as filter.states.{name}.p0"
+                )
             entries += e
             steps += [a] * len(e)
             # a scale factor per gyro; a misalignment of a in a uniform direction, a^2/2 each
             blocks.append(np.eye(len(e)) * (a**2 if name == "gyro_scale_factor" else a**2 / 2))
             q_rate += [0.0] * len(e)
             continue
-        if given is None and name == "tracker_misalignment" and np.any(
-                np.asarray(t.misalignment_rad) != 0):
+        if (
+            given is None
+            and name == "tracker_misalignment"
+            and np.any(np.asarray(t.misalignment_rad) != 0)
+        ):
             # the truth's one value, read as that size in an unknown direction
             given = float(np.linalg.norm(t.misalignment_rad)) / np.sqrt(3.0)
         e, s, moment = tracker_source(name, t, "random", given)
         if not e:
-            raise ValueError(f"filter.consider: {name} is off in the truth (magnitude 0); give "
-                             f"its magnitude as filter.states.{name}.p0")
+            raise ValueError(
+                f"filter.consider: {name} is off in the truth (magnitude 0); give "
+                f"its magnitude as filter.states.{name}.p0"
+            )
         entries += e
         steps += s
         blocks.append(moment)
@@ -410,7 +496,14 @@ def filter_states(config) -> FilterStates | None:
     P0 = np.zeros((m, m))
     i = 0
     for b in blocks:
-        P0[i:i + len(b), i:i + len(b)] = b
+        P0[i : i + len(b), i : i + len(b)] = b
         i += len(b)
-    return FilterStates(estimate, consider, tuple(entries), np.asarray(steps, float), P0,
-                        np.asarray(q_rate, float), n_est)
+    return FilterStates(
+        estimate,
+        consider,
+        tuple(entries),
+        np.asarray(steps, float),
+        P0,
+        np.asarray(q_rate, float),
+        n_est,
+    )

@@ -62,9 +62,9 @@ from dataclasses import dataclass, field, fields
 
 from pads_models import checks
 
-MULTIPLY_ADDS = 8          # Table 5-1 footnote: M = 8A
-DIVIDE_ADDS = 16           # D = 16A
-CALL_ADDS = 10             # Sec. 5.1.3: "10 A/Subroutine call included above"
+MULTIPLY_ADDS = 8  # Table 5-1 footnote: M = 8A
+DIVIDE_ADDS = 16  # D = 16A
+CALL_ADDS = 10  # Sec. 5.1.3: "10 A/Subroutine call included above"
 REPORT_TOTAL_ADDS_PER_S = 53_871
 
 
@@ -76,19 +76,18 @@ class Operations:
     """Operations per iteration.  pads' counts are integers; a count converted to another
     processor's instructions may be fractional."""
 
-    adds: float = 0               # add, subtract, negate
+    adds: float = 0  # add, subtract, negate
     multiplies: float = 0
     divides: float = 0
     square_roots: float = 0
-    sin_cos: float = 0            # calls giving the sine and cosine of one angle
+    sin_cos: float = 0  # calls giving the sine and cosine of one angle
     arctangents: float = 0
-    comparisons: float = 0        # tests: compare, abs, max/min, arg-min
+    comparisons: float = 0  # tests: compare, abs, max/min, arg-min
 
     def __add__(self, other: Operations) -> Operations:
         if not isinstance(other, Operations):
             return NotImplemented
-        return Operations(*(getattr(self, f.name) + getattr(other, f.name)
-                            for f in fields(self)))
+        return Operations(*(getattr(self, f.name) + getattr(other, f.name) for f in fields(self)))
 
     def __mul__(self, k: float) -> Operations:
         return Operations(*(getattr(self, f.name) * k for f in fields(self)))
@@ -103,22 +102,33 @@ class Operations:
         """The same work in adds, multiplies and divides only: each square root, sin/cos and
         arctangent replaced by its routine plus the call (10 A), each comparison by an add."""
         s = subroutines or SubroutineCosts()
-        base = Operations(self.adds + self.comparisons * s.comparison_adds
-                          + self.subroutine_calls * s.call_adds, self.multiplies, self.divides)
-        return (base + s.square_root * self.square_roots + s.sin_cos * self.sin_cos
-                + s.arctangent * self.arctangents)
+        base = Operations(
+            self.adds + self.comparisons * s.comparison_adds + self.subroutine_calls * s.call_adds,
+            self.multiplies,
+            self.divides,
+        )
+        return (
+            base
+            + s.square_root * self.square_roots
+            + s.sin_cos * self.sin_cos
+            + s.arctangent * self.arctangents
+        )
 
-    def equivalent_adds(self, multiply_adds: float = MULTIPLY_ADDS,
-                        divide_adds: float = DIVIDE_ADDS) -> float:
+    def equivalent_adds(
+        self, multiply_adds: float = MULTIPLY_ADDS, divide_adds: float = DIVIDE_ADDS
+    ) -> float:
         """A + multiply_adds M + divide_adds D of the adds, multiplies and divides (expand
         the subroutines first)."""
-        return equivalent_adds(self.adds, self.multiplies, self.divides, multiply_adds,
-                               divide_adds)
+        return equivalent_adds(self.adds, self.multiplies, self.divides, multiply_adds, divide_adds)
 
 
-def equivalent_adds(adds: float, multiplies: float, divides: float,
-                    multiply_adds: float = MULTIPLY_ADDS,
-                    divide_adds: float = DIVIDE_ADDS) -> float:
+def equivalent_adds(
+    adds: float,
+    multiplies: float,
+    divides: float,
+    multiply_adds: float = MULTIPLY_ADDS,
+    divide_adds: float = DIVIDE_ADDS,
+) -> float:
     """Table 5-1's measure: A + 8 M + 16 D (the footnote "Assume M = 8A, D = 16A")."""
     return adds + multiply_adds * multiplies + divide_adds * divides
 
@@ -150,8 +160,9 @@ class SubroutineCosts:
         for name in ("square_root", "sin_cos", "arctangent"):
             ops = getattr(self, name)
             if not isinstance(ops, Operations) or ops.subroutine_calls or ops.comparisons:
-                raise ValueError(f"{name}: expected Operations of adds, multiplies and "
-                                 "divides only")
+                raise ValueError(
+                    f"{name}: expected Operations of adds, multiplies and divides only"
+                )
             for f in ("adds", "multiplies", "divides"):
                 checks.non_negative(f"{name}.{f}", getattr(ops, f))
         checks.fields(self, checks.non_negative, "call_adds", "comparison_adds")
@@ -229,8 +240,9 @@ def attitude_algorithm(small_angle_series: bool = False) -> Operations:
     1 / sqrt(|p|^2) (4 M, 3 A, 1 square root, 1 D) and p / |p| (4 M).  ``small_angle_series``
     is the branch the kernel takes when |w| dT < 1e-3 rad (the geosynchronous limit cycle);
     the closed form, the report's "1 sin/cos, 2 square root", is the worst case."""
-    common = Operations(adds=2 + 14 + 3, multiplies=3 + 3 + 3 + 16 + 4 + 4, divides=1,
-                        square_roots=1, comparisons=1)
+    common = Operations(
+        adds=2 + 14 + 3, multiplies=3 + 3 + 3 + 16 + 4 + 4, divides=1, square_roots=1, comparisons=1
+    )
     if small_angle_series:
         return common + Operations(adds=4, multiplies=2, divides=4)
     return common + Operations(multiplies=2, divides=1, square_roots=1, sin_cos=1)
@@ -266,8 +278,11 @@ def star_selection(n_stars: int = 50) -> Operations:
     sighting, the index clamp, finiteness: 3 comparisons).  Stars' unit vectors are stored
     (no sin/cos of right ascension and declination); the Sun/Earth/Moon rules are the
     environment's, precomputed on the ground."""
-    per_star = (_u_from_eci() + _gimbal_angles()
-                + Operations(adds=2 + 1 + 2, multiplies=3, divides=1, comparisons=5 + 3 + 1))
+    per_star = (
+        _u_from_eci()
+        + _gimbal_angles()
+        + Operations(adds=2 + 1 + 2, multiplies=3, divides=1, comparisons=5 + 3 + 1)
+    )
     return dcm() + per_star * n_stars + Operations(comparisons=(n_stars - 1) + 3)
 
 
@@ -291,8 +306,14 @@ def star_measurement() -> Operations:
     comparisons)."""
     aberration = Operations(adds=3, divides=6) + _norm(3)
     observed = Operations(adds=6 + 2 + 6, multiplies=4 + 2 + 9, square_roots=1, sin_cos=2)
-    return (dcm() + aberration + _u_from_eci() + observed + _measurement() * 2
-            + Operations(adds=2, comparisons=4))
+    return (
+        dcm()
+        + aberration
+        + _u_from_eci()
+        + observed
+        + _measurement() * 2
+        + Operations(adds=2, comparisons=4)
+    )
 
 
 def covariance_propagation(n_states: int = 6) -> Operations:
@@ -318,8 +339,12 @@ def gain(n_states: int = 6) -> Operations:
     innovation covariance for n right-hand sides (``lu_solve(2, n)``): (2 n^2 + 4 n + 5) A +
     (2 n^2 + 6 n + 5) M + (2 n + 1) D + 3 comparisons."""
     n = n_states
-    return (matrix_product(n, n, 2) + matrix_product(2, n, 2) + Operations(adds=8, multiplies=4)
-            + lu_solve(2, n))
+    return (
+        matrix_product(n, n, 2)
+        + matrix_product(2, n, 2)
+        + Operations(adds=8, multiplies=4)
+        + lu_solve(2, n)
+    )
 
 
 def covariance_update(n_states: int = 6, joseph: bool = True) -> Operations:
@@ -331,8 +356,12 @@ def covariance_update(n_states: int = 6, joseph: bool = True) -> Operations:
     n = n_states
     ikh = matrix_product(n, 2, n) + Operations(adds=n * n)
     if joseph:
-        form = (matrix_product(n, n, n) * 2 + matrix_product(n, 2, 2) + matrix_product(n, 2, n)
-                + Operations(adds=n * n))
+        form = (
+            matrix_product(n, n, n) * 2
+            + matrix_product(n, 2, 2)
+            + matrix_product(n, 2, n)
+            + Operations(adds=n * n)
+        )
     else:
         form = matrix_product(n, n, n)
     return ikh + form + Operations(adds=n * n, multiplies=n * n)
@@ -346,11 +375,16 @@ def state_update(n_states: int = 6) -> Operations:
     2 negations), the normalisation (4 M, 3 A, 1 square root, 4 D) and the additive states
     b + db (n - 3 A): (2 n + 17) A + (2 n + 28) M + 6 D + 2 square roots + 1 sin/cos."""
     n = n_states
-    rotation = _norm(3) + Operations(adds=1, multiplies=1 + 1 + 3, divides=2, sin_cos=1,
-                                     comparisons=1)
-    return (Operations(adds=n, multiplies=2 * n) + rotation + Operations(adds=14, multiplies=16)
-            + Operations(adds=3, multiplies=4, divides=4, square_roots=1)
-            + Operations(adds=n - 3))
+    rotation = _norm(3) + Operations(
+        adds=1, multiplies=1 + 1 + 3, divides=2, sin_cos=1, comparisons=1
+    )
+    return (
+        Operations(adds=n, multiplies=2 * n)
+        + rotation
+        + Operations(adds=14, multiplies=16)
+        + Operations(adds=3, multiplies=4, divides=4, square_roots=1)
+        + Operations(adds=n - 3)
+    )
 
 
 def innovation_test() -> Operations:
@@ -369,15 +403,15 @@ class ReportRow:
     subroutines"), with the function's storage (words, Sec. 5.1.3, 5.2.3, 5.3.3) and its
     subroutine usage as printed."""
 
-    function: str                  # identifier, shared with pads' rows
-    title: str                     # as printed
+    function: str  # identifier, shared with pads' rows
+    title: str  # as printed
     module: str
-    level: int                     # execution level of the text (Sec. 2.3.6)
-    adds: int                      # A
-    multiplies: int                # M
-    divides: int                   # D
+    level: int  # execution level of the text (Sec. 2.3.6)
+    adds: int  # A
+    multiplies: int  # M
+    divides: int  # D
     rate_hz: float
-    printed_adds_per_s: int        # "Equivalent Speed (Adds/sec)"
+    printed_adds_per_s: int  # "Equivalent Speed (Adds/sec)"
     program_words: int
     scratch_words: int
     subroutines: tuple[str, ...] = ()
@@ -400,47 +434,183 @@ class ReportRow:
 
 _L1, _L2, _L3 = 5.0, 1.0, 1.0 / 30.0
 REPORT_ROWS: tuple[ReportRow, ...] = (
-    ReportRow("gyro_processing", "Gyro Processing", "Gyro Reference Module", 1,
-              535, 36, 0, _L1, 4_115, 47, 24,
-              ("1 matrix-vector mult. [3 x NG][NG x 1]",),
-              "Table 5-1's OCR prints '535+36M'; Sec. 5.1.3 prints 535A + 36M, and "
-              "(535 + 8 x 36) x 5 = 4,115"),
-    ReportRow("attitude_algorithm", "Attitude Algorithm", "Gyro Reference Module", 1,
-              1334, 117, 11, _L1, 12_230, 201, 82,
-              ("1 sin/cos", "2 square root", "1 matrix-vector mult. [4 x 4][4 x 1]")),
-    ReportRow("direction_cosine_matrix", "Direction Cosine Matrix", "Gyro Reference Module", 1,
-              232, 30, 0, _L1, 2_360, 262, 40),
-    ReportRow("star_selection", "Star Select/Processing", "Star Tracker Module", 2,
-              1950, 175, 35, _L2, 3_910, 291, 164,
-              ("2 sin/cos", "1 square root", "1 arctangent"),
-              "printed '(max)': the whole catalogue (< 50 stars, Sec. 2.3.6.1)"),
-    ReportRow("tracker_control", "Tracker Control", "Star Tracker Module", 2,
-              462, 64, 7, _L1, 5_430, 201, 20,
-              ("1 sin/cos", "2 arctangent"),
-              "the text puts it at Level 2, the table sizes it at 5/s; OCR '5,43.0'"),
-    ReportRow("star_measurement", "Star Measurement", "Star Tracker Module", 3,
-              305, 25, 9, _L3, 22, 169, 38,
-              ("1 matrix-vector mult. [3 x 3][3 x 1]", "1 square root", "2 sin/cos"),
-              "the OCR's grouping of the tracker module's subroutine lines is ambiguous: the "
-              "matrix-vector product may belong to tracker control"),
-    ReportRow("transition_matrix", "State Transition Matrix", "Filter/Update Module", 1,
-              3294, 192, 3, _L1, 24_390, 107, 118,
-              ("1 matrix mult. [4 x 4][4 x 4]",)),
-    ReportRow("covariance_propagation", "Covariance Propagation", "Filter/Update Module", 3,
-              16163, 999, 0, _L3, 805, 351, 144,
-              ("12 matrix mult. [3 x 3][3 x 3]",)),
-    ReportRow("measurement_matrix", "Measurement Matrix", "Filter/Update Module", 3,
-              881, 97, 2, _L3, 56, 788, 60,
-              ("1 matrix mult. [2 x 4][4 x 3]",)),
-    ReportRow("gain", "Gain Matrix", "Filter/Update Module", 3,
-              3583, 216, 0, _L3, 177, 99, 32,
-              ("2 matrix mult. [3 x 3][3 x 2]", "1 matrix mult. [2 x 3][3 x 3]",
-               "1 matrix mult. [2 x 3][3 x 2]", "2 matrix mult. [3 x 2][2 x 2]")),
-    ReportRow("covariance_update", "Covariance Update", "Filter/Update Module", 3,
-              7068, 432, 0, _L3, 351, 106, 72,
-              ("4 matrix mult. [3 x 3][3 x 3]", "2 matrix mult. [3 x 2][2 x 3]")),
-    ReportRow("state_update", "State Vector Update", "Filter/Update Module", 3,
-              457, 36, 0, _L3, 25, 197, 20),
+    ReportRow(
+        "gyro_processing",
+        "Gyro Processing",
+        "Gyro Reference Module",
+        1,
+        535,
+        36,
+        0,
+        _L1,
+        4_115,
+        47,
+        24,
+        ("1 matrix-vector mult. [3 x NG][NG x 1]",),
+        "Table 5-1's OCR prints '535+36M'; Sec. 5.1.3 prints 535A + 36M, and "
+        "(535 + 8 x 36) x 5 = 4,115",
+    ),
+    ReportRow(
+        "attitude_algorithm",
+        "Attitude Algorithm",
+        "Gyro Reference Module",
+        1,
+        1334,
+        117,
+        11,
+        _L1,
+        12_230,
+        201,
+        82,
+        ("1 sin/cos", "2 square root", "1 matrix-vector mult. [4 x 4][4 x 1]"),
+    ),
+    ReportRow(
+        "direction_cosine_matrix",
+        "Direction Cosine Matrix",
+        "Gyro Reference Module",
+        1,
+        232,
+        30,
+        0,
+        _L1,
+        2_360,
+        262,
+        40,
+    ),
+    ReportRow(
+        "star_selection",
+        "Star Select/Processing",
+        "Star Tracker Module",
+        2,
+        1950,
+        175,
+        35,
+        _L2,
+        3_910,
+        291,
+        164,
+        ("2 sin/cos", "1 square root", "1 arctangent"),
+        "printed '(max)': the whole catalogue (< 50 stars, Sec. 2.3.6.1)",
+    ),
+    ReportRow(
+        "tracker_control",
+        "Tracker Control",
+        "Star Tracker Module",
+        2,
+        462,
+        64,
+        7,
+        _L1,
+        5_430,
+        201,
+        20,
+        ("1 sin/cos", "2 arctangent"),
+        "the text puts it at Level 2, the table sizes it at 5/s; OCR '5,43.0'",
+    ),
+    ReportRow(
+        "star_measurement",
+        "Star Measurement",
+        "Star Tracker Module",
+        3,
+        305,
+        25,
+        9,
+        _L3,
+        22,
+        169,
+        38,
+        ("1 matrix-vector mult. [3 x 3][3 x 1]", "1 square root", "2 sin/cos"),
+        "the OCR's grouping of the tracker module's subroutine lines is ambiguous: the "
+        "matrix-vector product may belong to tracker control",
+    ),
+    ReportRow(
+        "transition_matrix",
+        "State Transition Matrix",
+        "Filter/Update Module",
+        1,
+        3294,
+        192,
+        3,
+        _L1,
+        24_390,
+        107,
+        118,
+        ("1 matrix mult. [4 x 4][4 x 4]",),
+    ),
+    ReportRow(
+        "covariance_propagation",
+        "Covariance Propagation",
+        "Filter/Update Module",
+        3,
+        16163,
+        999,
+        0,
+        _L3,
+        805,
+        351,
+        144,
+        ("12 matrix mult. [3 x 3][3 x 3]",),
+    ),
+    ReportRow(
+        "measurement_matrix",
+        "Measurement Matrix",
+        "Filter/Update Module",
+        3,
+        881,
+        97,
+        2,
+        _L3,
+        56,
+        788,
+        60,
+        ("1 matrix mult. [2 x 4][4 x 3]",),
+    ),
+    ReportRow(
+        "gain",
+        "Gain Matrix",
+        "Filter/Update Module",
+        3,
+        3583,
+        216,
+        0,
+        _L3,
+        177,
+        99,
+        32,
+        (
+            "2 matrix mult. [3 x 3][3 x 2]",
+            "1 matrix mult. [2 x 3][3 x 3]",
+            "1 matrix mult. [2 x 3][3 x 2]",
+            "2 matrix mult. [3 x 2][2 x 2]",
+        ),
+    ),
+    ReportRow(
+        "covariance_update",
+        "Covariance Update",
+        "Filter/Update Module",
+        3,
+        7068,
+        432,
+        0,
+        _L3,
+        351,
+        106,
+        72,
+        ("4 matrix mult. [3 x 3][3 x 3]", "2 matrix mult. [3 x 2][2 x 3]"),
+    ),
+    ReportRow(
+        "state_update",
+        "State Vector Update",
+        "Filter/Update Module",
+        3,
+        457,
+        36,
+        0,
+        _L3,
+        25,
+        197,
+        20,
+    ),
 )
 
 
@@ -455,9 +625,13 @@ class ModuleStorage:
 
 
 REPORT_STORAGE: tuple[ModuleStorage, ...] = (
-    ModuleStorage("Gyro Reference Module", 510, 146,
-                  "Sec. 5.1.3 prints the program total as 501; Table 5-1 and the sum of "
-                  "47 + 201 + 262 give 510"),
+    ModuleStorage(
+        "Gyro Reference Module",
+        510,
+        146,
+        "Sec. 5.1.3 prints the program total as 501; Table 5-1 and the sum of "
+        "47 + 201 + 262 give 510",
+    ),
     ModuleStorage("Star Tracker Module", 661, 222),
     ModuleStorage("Filter/Update Module", 1648, 446),
     ModuleStorage("Subroutines", 650, 0, "no scratch printed ('-')"),
@@ -469,7 +643,7 @@ REPORT_TOTAL_SCRATCH_WORDS = 814
 @dataclass(frozen=True)
 class ReportCheck:
     function: str
-    computed_adds_per_s: float     # (A + 8 M + 16 D) x rate, unrounded
+    computed_adds_per_s: float  # (A + 8 M + 16 D) x rate, unrounded
     printed_adds_per_s: int
 
 
@@ -481,18 +655,20 @@ class ReportArithmetic:
     rows."""
 
     rows: tuple[ReportCheck, ...]
-    total_adds_per_s: float                 # unrounded sum
-    printed_total_adds_per_s: int           # 53,871
-    program_words: int                      # storage totals, summed
+    total_adds_per_s: float  # unrounded sum
+    printed_total_adds_per_s: int  # 53,871
+    program_words: int  # storage totals, summed
     scratch_words: int
 
 
 def report_arithmetic() -> ReportArithmetic:
     return ReportArithmetic(
         tuple(ReportCheck(r.function, r.adds_per_s, r.printed_adds_per_s) for r in REPORT_ROWS),
-        math.fsum(r.adds_per_s for r in REPORT_ROWS), REPORT_TOTAL_ADDS_PER_S,
+        math.fsum(r.adds_per_s for r in REPORT_ROWS),
+        REPORT_TOTAL_ADDS_PER_S,
         sum(m.program_words for m in REPORT_STORAGE),
-        sum(m.scratch_words for m in REPORT_STORAGE))
+        sum(m.scratch_words for m in REPORT_STORAGE),
+    )
 
 
 # --------------------------------------------------------------------------- configuration
@@ -508,13 +684,13 @@ class SizingConfig:
     2 square root").  ``from_simulation`` gives a simulation study's own schedule."""
 
     n_gyros: int = 3
-    n_states: int = 6                  # 3 attitude + 3 bias, more with calibration states
+    n_states: int = 6  # 3 attitude + 3 bias, more with calibration states
     level1_s: float = 0.2
     level2_s: float = 1.0
-    level3_s: float = 30.0             # the update interval
+    level3_s: float = 30.0  # the update interval
     n_catalog_stars: int = 50
     joseph: bool = False
-    small_angle_series: bool = False   # the Level-1 step's series branch (|w| dT < 1e-3 rad)
+    small_angle_series: bool = False  # the Level-1 step's series branch (|w| dT < 1e-3 rad)
 
     def __post_init__(self):
         checks.whole("n_gyros", self.n_gyros, 3, 16)
@@ -523,8 +699,10 @@ class SizingConfig:
         for name in ("level1_s", "level2_s", "level3_s"):
             checks.number(name, getattr(self, name))
             if not getattr(self, name) > 0:
-                raise ValueError(f"{name}: expected a positive period (a rate above 0 per s), "
-                                 f"got {getattr(self, name)!r}")
+                raise ValueError(
+                    f"{name}: expected a positive period (a rate above 0 per s), "
+                    f"got {getattr(self, name)!r}"
+                )
         for name in ("joseph", "small_angle_series"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name}: expected true or false, got {getattr(self, name)!r}")
@@ -534,9 +712,14 @@ class SizingConfig:
         """From a ``simulation.SimulationConfig``: its gyros, Level-1 period, update interval
         and covariance form; pads selects a star once per update, so Level 2 runs at the
         update interval too."""
-        return cls(n_gyros=len(config.gyro.axes), level1_s=config.level1_s,
-                   level2_s=config.update_interval_s, level3_s=config.update_interval_s,
-                   n_catalog_stars=n_catalog_stars, joseph=config.filter.joseph)
+        return cls(
+            n_gyros=len(config.gyro.axes),
+            level1_s=config.level1_s,
+            level2_s=config.update_interval_s,
+            level3_s=config.update_interval_s,
+            n_catalog_stars=n_catalog_stars,
+            joseph=config.filter.joseph,
+        )
 
 
 @dataclass(frozen=True)
@@ -592,8 +775,9 @@ def function_operations(config: SizingConfig | None = None) -> tuple[FunctionOpe
         "innovation_test": innovation_test(),
     }
     rate = {1: 1.0 / c.level1_s, 2: 1.0 / c.level2_s, 3: 1.0 / c.level3_s}
-    return tuple(FunctionOperations(f, title, level, rate[level], ops[f])
-                 for f, title, level in _FUNCTIONS)
+    return tuple(
+        FunctionOperations(f, title, level, rate[level], ops[f]) for f, title, level in _FUNCTIONS
+    )
 
 
 # --------------------------------------------------------------------------- processors
@@ -626,17 +810,21 @@ class Processor:
     def __post_init__(self):
         label = f"processor {self.name!r}"
         if self.instruction_time_s is None and self.mips is None:
-            raise ValueError(f"{label}: expected its instruction time (instruction_time_s) "
-                             "or its speed (mips)")
+            raise ValueError(
+                f"{label}: expected its instruction time (instruction_time_s) or its speed (mips)"
+            )
         if self.instruction_time_s is not None:
             checks.positive("instruction_time_s", self.instruction_time_s)
         if self.mips is not None:
             checks.positive("mips", self.mips)
             t = 1e-6 / self.mips
-            if self.instruction_time_s is not None and \
-                    not math.isclose(t, self.instruction_time_s, rel_tol=1e-9):
-                raise ValueError(f"{label}: instruction_time_s {self.instruction_time_s:g} s "
-                                 f"and mips {self.mips:g} disagree; give one of them")
+            if self.instruction_time_s is not None and not math.isclose(
+                t, self.instruction_time_s, rel_tol=1e-9
+            ):
+                raise ValueError(
+                    f"{label}: instruction_time_s {self.instruction_time_s:g} s "
+                    f"and mips {self.mips:g} disagree; give one of them"
+                )
             object.__setattr__(self, "instruction_time_s", t)
         checks.whole("word_bits", self.word_bits, 8, 64)
         checks.whole("arithmetic_bits", self.arithmetic_bits, 8, 64)
@@ -668,8 +856,9 @@ class Processor:
     def equivalent_adds(self, ops: Operations) -> float:
         """Short-instruction times of operations at ``arithmetic_bits``."""
         i = self.instructions(ops)
-        return equivalent_adds(i.adds, i.multiplies, i.divides, self.multiply_adds,
-                               self.divide_adds)
+        return equivalent_adds(
+            i.adds, i.multiplies, i.divides, self.multiply_adds, self.divide_adds
+        )
 
     def from_report_instructions(self, ops: Operations) -> Operations:
         """Table 5-1's counts (the report's DPA instructions: A, 16-bit M, D) as operations at
@@ -679,8 +868,15 @@ class Processor:
 
 
 REPORT_PROCESSOR = Processor(
-    name="PADS DPA (Sec. 2.3.5, 5.0)", instruction_time_s=10e-6, word_bits=16, float_unit=False,
-    multiply_adds=MULTIPLY_ADDS, divide_adds=DIVIDE_ADDS, arithmetic_bits=32, memory_words=8192)
+    name="PADS DPA (Sec. 2.3.5, 5.0)",
+    instruction_time_s=10e-6,
+    word_bits=16,
+    float_unit=False,
+    multiply_adds=MULTIPLY_ADDS,
+    divide_adds=DIVIDE_ADDS,
+    arithmetic_bits=32,
+    memory_words=8192,
+)
 
 
 @dataclass(frozen=True)
@@ -707,52 +903,54 @@ def load(adds_per_s: float, processor: Processor = REPORT_PROCESSOR) -> Load:
 
 _REASONS = {
     "gyro_processing": "same arithmetic: G w~ - b^ with the pulse scaling is 12 products "
-                       "for three gyros, the report's 36 M / 3",
+    "for three gyros, the report's 36 M / 3",
     "attitude_algorithm": "the same closed-form step of Figure 5-3 (1 sin/cos, 2 square "
-                          "roots, R p as a quaternion product, renormalised every cycle)",
+    "roots, R p as a quaternion product, renormalised every cycle)",
     "direction_cosine_matrix": "the same nine elements; pads forms each from its own products "
-                               "(30 multiplies) where the report shares the 10 products of p "
-                               "(30 M = 3 x 10)",
+    "(30 multiplies) where the report shares the 10 products of p "
+    "(30 M = 3 x 10)",
     "star_selection": "pads computes the gimbal angles of every catalogue star (2 arctangents "
-                      "and 1 sin/cos each, u = C A a as a three-operand einsum) and scores by "
-                      "a dot product; the report's sort used 1 arctangent in all; pads stores "
-                      "unit vectors (no sin/cos of right ascension and declination) and "
-                      "applies the aberration at the measurement",
+    "and 1 sin/cos each, u = C A a as a three-operand einsum) and scores by "
+    "a dot product; the report's sort used 1 arctangent in all; pads stores "
+    "unit vectors (no sin/cos of right ascension and declination) and "
+    "applies the aberration at the measurement",
     "tracker_control": "pads has no gimbal-command loop: counted is the Figure 5-8 "
-                       "computation (the same 1 sin/cos and 2 arctangents) and the stop test; "
-                       "commands and mode logic are not modelled",
+    "computation (the same 1 sin/cos and 2 arctangents) and the stop test; "
+    "commands and mode logic are not modelled",
     "star_measurement": "includes the aberration (the report's is in star selection) and "
-                        "A(p^) recomputed at the update; the observed direction in full "
-                        "(4 square roots against the report's 1)",
+    "A(p^) recomputed at the update; the observed direction in full "
+    "(4 square roots against the report's 1)",
     "transition_matrix": "the rotation-vector transition: pads accumulates a sum per step "
-                         "(27 multiplies) where the report multiplies [4 x 4][4 x 4] "
-                         "(64 products = 192 M / 3), and closes Phi = A_n A_0^T at the update "
-                         "(the closure row)",
+    "(27 multiplies) where the report multiplies [4 x 4][4 x 4] "
+    "(64 products = 192 M / 3), and closes Phi = A_n A_0^T at the update "
+    "(the closure row)",
     "transition_closure": "pads only: the telescoped Phi_tt = A_n A_0^T and Phi_tb formed "
-                          "once per update",
+    "once per update",
     "covariance_propagation": "full n x n products and a symmetrising step; the report's 12 "
-                              "[3 x 3][3 x 3] products use Phi's block structure "
-                              "(Phi_21 = 0, Phi_22 = I)",
+    "[3 x 3][3 x 3] products use Phi's block structure "
+    "(Phi_21 = 0, Phi_22 = I)",
     "measurement_matrix": "rotation-vector states: H_theta = J_y [u x] C (two "
-                          "[2 x 3][3 x 3]) against the report's [2 x 4][4 x 3] for "
-                          "Euler-parameter states",
+    "[2 x 3][3 x 3]) against the report's [2 x 4][4 x 3] for "
+    "Euler-parameter states",
     "gain": "full P H^T and an LU solve of the 2 x 2 innovation covariance for n right-hand "
-            "sides; the report used blocks and an explicit 2 x 2 inverse ([3 x 2][2 x 2])",
+    "sides; the report used blocks and an explicit 2 x 2 inverse ([3 x 2][2 x 2])",
     "covariance_update_joseph": "the Joseph form (I - K H) P (I - K H)^T + K R K^T, full "
-                                "n x n, against the report's (I - K H) P in blocks "
-                                "(144 products = 432 M / 3)",
+    "n x n, against the report's (I - K H) P in blocks "
+    "(144 products = 432 M / 3)",
     "covariance_update": "the report's simple form (I - K H) P, but full n x n (the report: "
-                         "144 products in blocks = 432 M / 3)",
+    "144 products in blocks = 432 M / 3)",
     "state_update": "the multiplicative correction (rotation vector to Euler parameters, "
-                    "product, normalisation: 2 square roots, 1 sin/cos, 6 divides) against "
-                    "the report's additive Euler-parameter correction (no divides)",
+    "product, normalisation: 2 square roots, 1 sin/cos, 6 divides) against "
+    "the report's additive Euler-parameter correction (no divides)",
     "innovation_test": "pads only: the NIS residual test (a second solve of the innovation "
-                       "covariance)",
+    "covariance)",
 }
-_COMMON_REASON = ("Table 5-1's A counts every short instruction of the 1974 coding (loads, "
-                  "stores, indexing, loop control, 10 A per subroutine call); pads' count is "
-                  "the arithmetic alone")
-COMMON_REASON = _COMMON_REASON    # the part of every Table 5-1 row's reason they share
+_COMMON_REASON = (
+    "Table 5-1's A counts every short instruction of the 1974 coding (loads, "
+    "stores, indexing, loop control, 10 A per subroutine call); pads' count is "
+    "the arithmetic alone"
+)
+COMMON_REASON = _COMMON_REASON  # the part of every Table 5-1 row's reason they share
 
 
 @dataclass(frozen=True)
@@ -789,7 +987,7 @@ class SizingResult:
     config: SizingConfig
     rows: tuple[SizingRow, ...]
     total_adds_per_s: float
-    report_total_adds_per_s: float              # 53,871, printed
+    report_total_adds_per_s: float  # 53,871, printed
     resized_report_total_adds_per_s: float
     report_load: Load
     load: Load
@@ -804,13 +1002,17 @@ class SizingResult:
         return REPORT_TOTAL_PROGRAM_WORDS + REPORT_TOTAL_SCRATCH_WORDS
 
 
-def _adds_per_s(ops: Operations, rate_hz: float, processor: Processor,
-                subroutines: SubroutineCosts) -> float:
+def _adds_per_s(
+    ops: Operations, rate_hz: float, processor: Processor, subroutines: SubroutineCosts
+) -> float:
     return processor.equivalent_adds(ops.expanded(subroutines)) * rate_hz
 
 
-def size(config: SizingConfig | None = None, processor: Processor | None = None,
-         subroutines: SubroutineCosts | None = None) -> SizingResult:
+def size(
+    config: SizingConfig | None = None,
+    processor: Processor | None = None,
+    subroutines: SubroutineCosts | None = None,
+) -> SizingResult:
     """Table 5-1 for ``config`` (default: the table's own conditions), pads' count beside the
     report's per function, the totals and the loads on the report's processor and on
     ``processor`` if given."""
@@ -832,28 +1034,59 @@ def size(config: SizingConfig | None = None, processor: Processor | None = None,
             ref = reference[f.function]
             ref_adds = _adds_per_s(ref.operations, ref.rate_hz, REPORT_PROCESSOR, subroutines)
             resized = r.adds_per_s * adds / ref_adds
-        key = f.function + ("_joseph" if f.function == "covariance_update" and config.joseph
-                            else "")
+        key = f.function + (
+            "_joseph" if f.function == "covariance_update" and config.joseph else ""
+        )
         reason = _REASONS[key] + ("; " + _COMMON_REASON if r is not None else "")
-        rows.append(SizingRow(f.function, f.title, f.level, f.rate_hz, f.operations, table_ops,
-                              adds, r, r.adds_per_s if r else None, resized, reason))
+        rows.append(
+            SizingRow(
+                f.function,
+                f.title,
+                f.level,
+                f.rate_hz,
+                f.operations,
+                table_ops,
+                adds,
+                r,
+                r.adds_per_s if r else None,
+                resized,
+                reason,
+            )
+        )
     total = math.fsum(r.adds_per_s for r in rows)
-    resized_total = math.fsum(r.resized_report_adds_per_s for r in rows
-                              if r.resized_report_adds_per_s is not None)
-    out = dict(config=config, rows=tuple(rows), total_adds_per_s=total,
-               report_total_adds_per_s=float(REPORT_TOTAL_ADDS_PER_S),
-               resized_report_total_adds_per_s=resized_total,
-               report_load=load(REPORT_TOTAL_ADDS_PER_S), load=load(total),
-               resized_report_load=load(resized_total), subroutines=subroutines)
+    resized_total = math.fsum(
+        r.resized_report_adds_per_s for r in rows if r.resized_report_adds_per_s is not None
+    )
+    out = dict(
+        config=config,
+        rows=tuple(rows),
+        total_adds_per_s=total,
+        report_total_adds_per_s=float(REPORT_TOTAL_ADDS_PER_S),
+        resized_report_total_adds_per_s=resized_total,
+        report_load=load(REPORT_TOTAL_ADDS_PER_S),
+        load=load(total),
+        resized_report_load=load(resized_total),
+        subroutines=subroutines,
+    )
     if processor is not None:
-        pads_adds = math.fsum(_adds_per_s(f.operations, f.rate_hz, processor, subroutines)
-                              for f in function_operations(config))
+        pads_adds = math.fsum(
+            _adds_per_s(f.operations, f.rate_hz, processor, subroutines)
+            for f in function_operations(config)
+        )
         # the 1974 coding's instructions, as 32-bit operations, on this processor
         resized_adds = math.fsum(
-            processor.equivalent_adds(processor.from_report_instructions(
-                report[r.function].operations)) * report[r.function].rate_hz
-            * r.resized_report_adds_per_s / report[r.function].adds_per_s
-            for r in rows if r.report is not None)
-        out.update(processor=processor, processor_load=load(pads_adds, processor),
-                   processor_resized_report_load=load(resized_adds, processor))
+            processor.equivalent_adds(
+                processor.from_report_instructions(report[r.function].operations)
+            )
+            * report[r.function].rate_hz
+            * r.resized_report_adds_per_s
+            / report[r.function].adds_per_s
+            for r in rows
+            if r.report is not None
+        )
+        out.update(
+            processor=processor,
+            processor_load=load(pads_adds, processor),
+            processor_resized_report_load=load(resized_adds, processor),
+        )
     return SizingResult(**out)

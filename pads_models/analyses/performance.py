@@ -34,7 +34,7 @@ class MetricsConfig:
     cumulative_power: float = 1.0
     cumulative_start_s: float = 0.0
     cumulative_form: str = "mean"
-    convergence_updates: int = 6        # NEES/NIS averaged after this many updates
+    convergence_updates: int = 6  # NEES/NIS averaged after this many updates
 
     def __post_init__(self):
         checks.fields(self, checks.positive, "threshold_rad", "steady_state_window_s")
@@ -43,19 +43,24 @@ class MetricsConfig:
         checks.whole("convergence_updates", self.convergence_updates, 0)
 
 
-def cumulative_measure(t_s: np.ndarray, e: np.ndarray, power: float = 1.0, start_s: float = 0.0,
-                       form: str = "mean") -> np.ndarray:
+def cumulative_measure(
+    t_s: np.ndarray, e: np.ndarray, power: float = 1.0, start_s: float = 0.0, form: str = "mean"
+) -> np.ndarray:
     """J_n(t) (trapezoidal) for errors e (n_runs, n_t) at times t_s (n_t,); NaN before the
     start, and e itself at the start (the limit of J as t -> t_s)."""
     w = np.where(t_s >= start_s, np.maximum(t_s, 0.0) ** power, 0.0)
     x = e if form == "mean" else e**2
     dt = np.diff(t_s)
-    num = np.concatenate([np.zeros(x.shape[:-1] + (1,)),
-                          np.cumsum(0.5 * (w[1:] * x[..., 1:] + w[:-1] * x[..., :-1]) * dt, -1)],
-                         -1)
+    num = np.concatenate(
+        [
+            np.zeros(x.shape[:-1] + (1,)),
+            np.cumsum(0.5 * (w[1:] * x[..., 1:] + w[:-1] * x[..., :-1]) * dt, -1),
+        ],
+        -1,
+    )
     den = np.concatenate([[0.0], np.cumsum(0.5 * (w[1:] + w[:-1]) * dt)])
     safe = np.where(den > 0, den, 1.0)
-    j = np.where(den > 0, num / safe, np.where(t_s >= start_s, x, np.nan))   # J(t_s) = e(t_s)
+    j = np.where(den > 0, num / safe, np.where(t_s >= start_s, x, np.nan))  # J(t_s) = e(t_s)
     return j if form == "mean" else np.sqrt(j)
 
 
@@ -66,7 +71,7 @@ class CumulativeMeasure:
 
     def __init__(self, power: float = 1.0, start_s: float = 0.0, form: str = "mean"):
         self.power, self.start_s, self.form = power, start_s, form
-        self.last = None            # the previous segment's last (t, w, x, num, den)
+        self.last = None  # the previous segment's last (t, w, x, num, den)
 
     def add(self, t_s: np.ndarray, e: np.ndarray) -> np.ndarray:
         w = np.where(t_s >= self.start_s, np.maximum(t_s, 0.0) ** self.power, 0.0)
@@ -79,10 +84,12 @@ class CumulativeMeasure:
             tt, ww = np.concatenate([t0, t_s]), np.concatenate([w0, w])
             xx = np.concatenate([x0, x], -1)
         dt = np.diff(tt)
-        num = np.cumsum(np.concatenate(
-            [num0, 0.5 * (ww[1:] * xx[..., 1:] + ww[:-1] * xx[..., :-1]) * dt], -1), -1)
+        num = np.cumsum(
+            np.concatenate([num0, 0.5 * (ww[1:] * xx[..., 1:] + ww[:-1] * xx[..., :-1]) * dt], -1),
+            -1,
+        )
         den = np.cumsum(np.concatenate([den0, 0.5 * (ww[1:] + ww[:-1]) * dt]))
-        if self.last is not None:              # the carried sums are not this segment's
+        if self.last is not None:  # the carried sums are not this segment's
             num, den = num[..., 1:], den[1:]
         self.last = (t_s[-1:], w[-1:], x[..., -1:], num[..., -1:], den[-1:])
         safe = np.where(den > 0, den, 1.0)
@@ -95,11 +102,14 @@ def chi2_bounds(dof: int, n_samples: int, probability: float = 0.95) -> tuple[fl
     Wilson-Hilferty cube-root approximation (relative error below 1e-3 from 30 degrees of
     freedom; the mean of n samples has dof x n)."""
     from statistics import NormalDist
+
     k = dof * n_samples
     z = NormalDist().inv_cdf(0.5 + probability / 2)
     c = 2.0 / (9.0 * k)
-    return (k * (1 - c - z * math.sqrt(c)) ** 3 / n_samples,
-            k * (1 - c + z * math.sqrt(c)) ** 3 / n_samples)
+    return (
+        k * (1 - c - z * math.sqrt(c)) ** 3 / n_samples,
+        k * (1 - c + z * math.sqrt(c)) ** 3 / n_samples,
+    )
 
 
 def run_metrics(updates: dict, steps: dict, config: MetricsConfig = MetricsConfig()) -> dict:
@@ -120,8 +130,9 @@ class StepMetrics:
 
     def __init__(self, t_last_s: float, config: MetricsConfig):
         self.window_start_s = t_last_s - config.steady_state_window_s
-        self.cumulative = CumulativeMeasure(config.cumulative_power, config.cumulative_start_s,
-                                            config.cumulative_form)
+        self.cumulative = CumulativeMeasure(
+            config.cumulative_power, config.cumulative_start_s, config.cumulative_form
+        )
         self.in_window, self.j_last = [], None
 
     def add(self, t_s: np.ndarray, e_rad: np.ndarray) -> None:
@@ -131,11 +142,13 @@ class StepMetrics:
 
     def metrics(self) -> dict:
         with np.errstate(invalid="ignore"), warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)    # a run NaN over the window
+            warnings.simplefilter("ignore", RuntimeWarning)  # a run NaN over the window
             # column-major, as e[:, window] of the whole run is: the mean adds in its order
             window = np.asfortranarray(np.concatenate(self.in_window, 1))
-            return {"steady_state_rss_rad": window.mean(axis=1),
-                    "cumulative_measure_rad": self.j_last}
+            return {
+                "steady_state_rss_rad": window.mean(axis=1),
+                "cumulative_measure_rad": self.j_last,
+            }
 
 
 def update_metrics(updates: dict, config: MetricsConfig, step_metrics: dict) -> dict:
@@ -148,7 +161,7 @@ def update_metrics(updates: dict, config: MetricsConfig, step_metrics: dict) -> 
     bias = updates["bias_error_rad_per_s"][:, -1]
     late = slice(config.convergence_updates, None)
     with np.errstate(invalid="ignore"), warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)        # runs with no late update
+        warnings.simplefilter("ignore", RuntimeWarning)  # runs with no late update
         return {
             "time_to_threshold_s": t_reach,
             "steady_state_rss_rad": step_metrics["steady_state_rss_rad"],
@@ -165,8 +178,12 @@ def update_metrics(updates: dict, config: MetricsConfig, step_metrics: dict) -> 
         }
 
 
-def summary(update_times_s: np.ndarray, per_run: dict, ok: np.ndarray,
-            config: MetricsConfig = MetricsConfig()) -> dict:
+def summary(
+    update_times_s: np.ndarray,
+    per_run: dict,
+    ok: np.ndarray,
+    config: MetricsConfig = MetricsConfig(),
+) -> dict:
     """Batch metrics (means over the runs that did not fail) in the report's units, from the
     per-run metrics of ``run_metrics`` (concatenated over the chunks of a batch); the time
     to the threshold is the mean over the runs that reach it, with their count."""
@@ -185,15 +202,17 @@ def summary(update_times_s: np.ndarray, per_run: dict, ok: np.ndarray,
         "update_times_s": np.asarray(update_times_s).tolist(),
         "rss_after_update_arcsec": (rss.mean(axis=0).tolist() if n_ok else []),
         "rss_after_update_p90_arcsec": (np.percentile(rss, 90, axis=0).tolist() if n_ok else []),
-        "steady_state_rss_arcsec": _scaled(mean(per_run["steady_state_rss_rad"]),
-                                           RAD_PER_ARCSEC),
+        "steady_state_rss_arcsec": _scaled(mean(per_run["steady_state_rss_rad"]), RAD_PER_ARCSEC),
         "threshold_arcsec": config.threshold_rad / RAD_PER_ARCSEC,
         "time_to_threshold_s": mean(per_run["time_to_threshold_s"]),
         "runs_reaching_threshold": int(np.isfinite(per_run["time_to_threshold_s"][good]).sum()),
-        "final_bias_error_deg_per_hr": _scaled(mean(per_run["final_bias_error_rad_per_s"]),
-                                               RAD_PER_S_PER_DEG_PER_HR),
+        "final_bias_error_deg_per_hr": _scaled(
+            mean(per_run["final_bias_error_rad_per_s"]), RAD_PER_S_PER_DEG_PER_HR
+        ),
         "cumulative_power": config.cumulative_power,
-        "cumulative_measure_arcsec": _scaled(mean(per_run["cumulative_measure_rad"]), RAD_PER_ARCSEC),
+        "cumulative_measure_arcsec": _scaled(
+            mean(per_run["cumulative_measure_rad"]), RAD_PER_ARCSEC
+        ),
         "nees_mean": mean(per_run["nees_mean"]),
         "nees_bounds_95": chi2_bounds(3, n_nees) if n_nees else None,
         "nis_mean": mean(per_run["nis_mean"]),

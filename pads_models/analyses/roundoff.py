@@ -31,12 +31,12 @@ from pads_models import checks
 from pads_models.units import RAD_PER_ARCSEC, RAD_PER_DEG
 
 if TYPE_CHECKING:  # numpy and the compiled kernels are imported when a case runs, so that
-    import numpy as np      # loading a study (the schema imports Motion) stays light
+    import numpy as np  # loading a study (the schema imports Motion) stays light
 
     from pads_models.flight.arithmetic import Arithmetic
 
-GEO_RATE_RAD_PER_S = 7.2921159e-5              # Earth's sidereal rate: the GEO orbit rate
-PHASES = (0.0, 1.0 / 3.0, 2.0 / 3.0)           # limit-cycle phase per axis (cycles)
+GEO_RATE_RAD_PER_S = 7.2921159e-5  # Earth's sidereal rate: the GEO orbit rate
+PHASES = (0.0, 1.0 / 3.0, 2.0 / 3.0)  # limit-cycle phase per axis (cycles)
 
 
 @dataclass(frozen=True)
@@ -50,8 +50,9 @@ class Motion:
     limit_cycle_amplitude_rad: float = 0.1 * RAD_PER_DEG
 
     def __post_init__(self):
-        checks.fields(self, checks.non_negative, "limit_cycle_rate_rad_per_s",
-                      "limit_cycle_amplitude_rad")
+        checks.fields(
+            self, checks.non_negative, "limit_cycle_rate_rad_per_s", "limit_cycle_amplitude_rad"
+        )
 
 
 @dataclass(frozen=True)
@@ -67,12 +68,20 @@ class RoundoffConfig:
     motion: Motion = Motion()
 
     def __post_init__(self):
-        checks.fields(self, checks.positive, "duration_s", "level1_s", "update_interval_s",
-                      "history_interval_s")
+        checks.fields(
+            self,
+            checks.positive,
+            "duration_s",
+            "level1_s",
+            "update_interval_s",
+            "history_interval_s",
+        )
         if not self.level1_s <= self.update_interval_s <= self.duration_s:
-            raise ValueError(f"update_interval_s: expected from one Level-1 period "
-                             f"({self.level1_s:g} s) to the duration ({self.duration_s:g} s), "
-                             f"got {self.update_interval_s:g} s (no full update interval)")
+            raise ValueError(
+                f"update_interval_s: expected from one Level-1 period "
+                f"({self.level1_s:g} s) to the duration ({self.duration_s:g} s), "
+                f"got {self.update_interval_s:g} s (no full update interval)"
+            )
 
     @property
     def n_steps(self) -> int:
@@ -93,8 +102,8 @@ class Inputs:
 @dataclass(frozen=True)
 class CaseResult:
     arithmetic: Arithmetic
-    error_rad: np.ndarray            # (n + 1,) against float64
-    norm_error: np.ndarray           # (n + 1,) |p| - 1 before renormalisation
+    error_rad: np.ndarray  # (n + 1,) against float64
+    norm_error: np.ndarray  # (n + 1,) |p| - 1 before renormalisation
     error_rss_arcsec: float
     error_max_arcsec: float
     error_final_arcsec: float
@@ -116,14 +125,17 @@ def inputs(config: RoundoffConfig) -> Inputs:
     from pads_models.flight.gyro_reference import rate_estimate
     from pads_models.ground.rotations import esp_from_rotation_vector
     from pads_models.hardware import gyro, vehicle
+
     m, dt, n = config.motion, config.level1_s, config.n_steps
     t = np.arange(n + 1) * dt
     body_rate = np.array([0.0, -m.orbit_rate_rad_per_s, 0.0])
-    p_lvlh = esp_from_rotation_vector(t[:, None] * body_rate)      # A = exp(-[w t x])
-    p_true, dtheta = vehicle.truth(t, p_lvlh, m.limit_cycle_rate_rad_per_s,
-                                   m.limit_cycle_amplitude_rad, np.array([PHASES]))
-    errors = gyro.GyroErrors(np.zeros((1, 3)), np.zeros((1, 3)), np.zeros((1, 3)),
-                             np.eye(3)[None], 0.0)
+    p_lvlh = esp_from_rotation_vector(t[:, None] * body_rate)  # A = exp(-[w t x])
+    p_true, dtheta = vehicle.truth(
+        t, p_lvlh, m.limit_cycle_rate_rad_per_s, m.limit_cycle_amplitude_rad, np.array([PHASES])
+    )
+    errors = gyro.GyroErrors(
+        np.zeros((1, 3)), np.zeros((1, 3)), np.zeros((1, 3)), np.eye(3)[None], 0.0
+    )
     counter = gyro.PulseCounter(errors)
     pulses = counter.pulses(dtheta, t[:-1], dt, np.zeros((1, n, 3)))
     omega = rate_estimate(pulses, np.eye(3), np.zeros((1, 3)), counter.q, dt)
@@ -139,6 +151,7 @@ def per_update_arcsec(p: np.ndarray, p_ref: np.ndarray, steps: int) -> float:
 
     from pads_models.flight.arithmetic import rotation_error_rad
     from pads_models.ground.rotations import esp_conjugate, esp_multiply
+
     if steps <= 0 or steps >= len(p):
         return float("nan")
     k = np.arange(0, len(p), steps)
@@ -147,8 +160,9 @@ def per_update_arcsec(p: np.ndarray, p_ref: np.ndarray, steps: int) -> float:
         norm = np.linalg.norm(q[k], axis=-1, keepdims=True)
         unit = q[k] / np.where(norm > 0, norm, 1.0)
         return esp_multiply(esp_conjugate(unit[:-1]), unit[1:])
+
     added = rotation_error_rad(relative(p), relative(p_ref))
-    return float(np.sqrt(np.mean(added ** 2)) / RAD_PER_ARCSEC)
+    return float(np.sqrt(np.mean(added**2)) / RAD_PER_ARCSEC)
 
 
 def analyse(config: RoundoffConfig) -> RoundoffResult:
@@ -156,6 +170,7 @@ def analyse(config: RoundoffConfig) -> RoundoffResult:
     import numpy as np
 
     from pads_models.flight.arithmetic import Arithmetic, propagate, rotation_error_rad
+
     shared = inputs(config)
     p0 = shared.p_true[0]
     dt = config.level1_s
@@ -165,15 +180,24 @@ def analyse(config: RoundoffConfig) -> RoundoffResult:
     for case in config.cases:
         every = case.renormalize_every
         if every not in references:
-            references[every] = propagate(p0, shared.omega_rad_per_s, dt,
-                                          Arithmetic("float64", 64, "round", every)).p
+            references[every] = propagate(
+                p0, shared.omega_rad_per_s, dt, Arithmetic("float64", 64, "round", every)
+            ).p
         ref = references[every]
         run = propagate(p0, shared.omega_rad_per_s, dt, case)
         err = rotation_error_rad(run.p, ref)
         arcsec = err / RAD_PER_ARCSEC
         norm_error = np.sqrt(run.norm2) - 1.0
-        out.append(CaseResult(case, err, norm_error, float(np.sqrt(np.mean(arcsec ** 2))),
-                              float(arcsec.max()), float(arcsec[-1]),
-                              per_update_arcsec(run.p, ref, steps),
-                              float(np.abs(norm_error).max())))
+        out.append(
+            CaseResult(
+                case,
+                err,
+                norm_error,
+                float(np.sqrt(np.mean(arcsec**2))),
+                float(arcsec.max()),
+                float(arcsec[-1]),
+                per_update_arcsec(run.p, ref, steps),
+                float(np.abs(norm_error).max()),
+            )
+        )
     return RoundoffResult(config, shared, tuple(out))

@@ -66,7 +66,7 @@ from pads_models.hardware.star_search import SearchConfig
 from pads_models.units import RAD_PER_ARCSEC, RAD_PER_DEG, RAD_PER_S_PER_DEG_PER_HR
 
 SPEED_OF_LIGHT_M_PER_S = 299_792_458.0
-ITERATIONS = 3            # of an iterated update (1 deg -> 60 -> 1 -> 0.02 arcsec)
+ITERATIONS = 3  # of an iterated update (1 deg -> 60 -> 1 -> 0.02 arcsec)
 
 
 @dataclass(frozen=True)
@@ -78,24 +78,36 @@ class GyroConfig:
     axes: tuple = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
     pulse_weight_rad: float = gyro_model.PULSE_WEIGHT_RAD
     arw_rad_per_sqrt_s: float = gyro_model.arw_from_smoothed_noise(
-        0.02 * RAD_PER_S_PER_DEG_PER_HR, 1.0)
-    bias_rad_per_s: float = 0.05 * RAD_PER_S_PER_DEG_PER_HR   # truth bias (the filter starts at 0)
-    ramp_rad_per_s2: float = 0.0                        # drift-rate ramp
-    rrw_rad_per_s_per_sqrt_s: float = 0.0               # rate random walk (bias instability)
-    scale_factor: float = 0.0                           # uncompensated, constant (Table 3-7)
-    misalignment_rad: float = 0.0                       # uncompensated, constant (Table 3-7)
+        0.02 * RAD_PER_S_PER_DEG_PER_HR, 1.0
+    )
+    bias_rad_per_s: float = 0.05 * RAD_PER_S_PER_DEG_PER_HR  # truth bias (the filter starts at 0)
+    ramp_rad_per_s2: float = 0.0  # drift-rate ramp
+    rrw_rad_per_s_per_sqrt_s: float = 0.0  # rate random walk (bias instability)
+    scale_factor: float = 0.0  # uncompensated, constant (Table 3-7)
+    misalignment_rad: float = 0.0  # uncompensated, constant (Table 3-7)
 
     def __post_init__(self):
         axes = np.asarray(self.axes, dtype=float)
-        if axes.ndim != 2 or axes.shape[1] != 3 or not 3 <= len(axes) <= 16 \
-                or not np.all(np.isfinite(axes)):
+        if (
+            axes.ndim != 2
+            or axes.shape[1] != 3
+            or not 3 <= len(axes) <= 16
+            or not np.all(np.isfinite(axes))
+        ):
             raise ValueError("axes: expected 3 to 16 input axes of 3 numbers each")
         if np.linalg.matrix_rank(axes, tol=1e-6) < 3:
             raise ValueError("axes: the gyro input axes must span three dimensions")
         checks.positive("pulse_weight_rad", self.pulse_weight_rad)
-        checks.fields(self, checks.non_negative, "arw_rad_per_sqrt_s", "bias_rad_per_s",
-                      "ramp_rad_per_s2", "rrw_rad_per_s_per_sqrt_s", "scale_factor",
-                      "misalignment_rad")
+        checks.fields(
+            self,
+            checks.non_negative,
+            "arw_rad_per_sqrt_s",
+            "bias_rad_per_s",
+            "ramp_rad_per_s2",
+            "rrw_rad_per_s_per_sqrt_s",
+            "scale_factor",
+            "misalignment_rad",
+        )
 
 
 @dataclass(frozen=True)
@@ -106,20 +118,20 @@ class TrackerConfig:
     outer_limit_rad: float = tracker_reference.OUTER_LIMIT_RAD
     inner_limit_rad: float = tracker_reference.INNER_LIMIT_RAD
     slew_rate_rad_per_s: float = 4.0 * RAD_PER_DEG
-    search: SearchConfig = field(default_factory=SearchConfig)   # search mode, acquisition
+    search: SearchConfig = field(default_factory=SearchConfig)  # search mode, acquisition
     selection_lead_s: float = 30.0
     selection_margin_rad: float = 0.25 * RAD_PER_DEG
     sensor_bias_rad: float = 1.4 * RAD_PER_ARCSEC
     sensor_noise_rad: float = 1.3 * RAD_PER_ARCSEC
-    sensor_noise_model: str = "fixed"                   # or "photon" (Sec. 4.1.1 NEA(m))
+    sensor_noise_model: str = "fixed"  # or "photon" (Sec. 4.1.1 NEA(m))
     perpendicularity_rad: float = 0.5 * RAD_PER_ARCSEC
     runout_rad: float = 0.35 * RAD_PER_ARCSEC
     harmonics_rad: tuple = (0.7 * RAD_PER_ARCSEC, 0.64 * RAD_PER_ARCSEC, 0.48 * RAD_PER_ARCSEC)
     readout_noise_rad: float = 0.15 * RAD_PER_ARCSEC
     encoder_bits: int = 22
-    track_error_rad: float = 2.0 * RAD_PER_ARCSEC       # servo tracking error ([L])
-    linear_range_rad: float = 0.25 * RAD_PER_DEG        # SSU linear region (Sec. 2.3.1.2)
-    misalignment_rad: tuple = (0.0, 0.0, 0.0)           # truth tracker misalignment (uncalibrated)
+    track_error_rad: float = 2.0 * RAD_PER_ARCSEC  # servo tracking error ([L])
+    linear_range_rad: float = 0.25 * RAD_PER_DEG  # SSU linear region (Sec. 2.3.1.2)
+    misalignment_rad: tuple = (0.0, 0.0, 0.0)  # truth tracker misalignment (uncalibrated)
 
     def __post_init__(self):
         C = np.asarray(self.C_tracker_from_pads, dtype=float)
@@ -127,13 +139,22 @@ class TrackerConfig:
             raise ValueError("C_tracker_from_pads: expected a 3 x 3 rotation matrix")
         for name in ("outer_limit_rad", "inner_limit_rad"):
             checks.between(name, getattr(self, name), 1e-9, np.pi / 2)
-        checks.fields(self, checks.positive, "slew_rate_rad_per_s", "selection_lead_s",
-                      "linear_range_rad")
+        checks.fields(
+            self, checks.positive, "slew_rate_rad_per_s", "selection_lead_s", "linear_range_rad"
+        )
         if not isinstance(self.search, SearchConfig):
             raise ValueError("search: expected a star_search.SearchConfig")
-        checks.fields(self, checks.non_negative, "selection_margin_rad",
-                      "sensor_bias_rad", "sensor_noise_rad", "perpendicularity_rad",
-                      "runout_rad", "readout_noise_rad", "track_error_rad")
+        checks.fields(
+            self,
+            checks.non_negative,
+            "selection_margin_rad",
+            "sensor_bias_rad",
+            "sensor_noise_rad",
+            "perpendicularity_rad",
+            "runout_rad",
+            "readout_noise_rad",
+            "track_error_rad",
+        )
         if self.selection_margin_rad >= self.inner_limit_rad:
             raise ValueError("selection_margin_rad: expected it smaller than inner_limit_rad")
         checks.choice("sensor_noise_model", self.sensor_noise_model, ("fixed", "photon"))
@@ -147,21 +168,21 @@ class TrackerConfig:
 class FilterConfig:
     """Kalman filter tuning (Table 3-6, with the unit readings of report-reading.md Sec. 4.5)."""
 
-    q_attitude_rad2: float = 4 * 1.5e-12                # 1.5e-12 in half-angle units, per 300 s
-    q_bias_rad2_per_s2: float = 1e-16                   # per 300 s ([L])
+    q_attitude_rad2: float = 4 * 1.5e-12  # 1.5e-12 in half-angle units, per 300 s
+    q_bias_rad2_per_s2: float = 1e-16  # per 300 s ([L])
     q_reference_interval_s: float = 300.0
     q_scale_with_interval: bool = True
     r_rad: float = 1.0 * RAD_PER_ARCSEC
-    r_geometric: bool = False            # tracker_reference.sensor_noise_covariance
+    r_geometric: bool = False  # tracker_reference.sensor_noise_covariance
     p0_attitude_rad: float = 0.114 * RAD_PER_DEG
     p0_bias_rad_per_s: float = 0.05 * RAD_PER_S_PER_DEG_PER_HR
     joseph: bool = True
-    nis_limit: float = 1e4                              # an innovation this far out = diverged
-    residual_gate: float | None = 1e-6                  # [L] P(false alarm) of the residual
-                                                        # test; None: every measurement used
-    iterate_above_rad: float = 0.1 * RAD_PER_DEG        # [L] iterated update beyond this
-    reset_after: int = 3                                # [L] P back to P0 after this many
-                                                        # rejections in a row (0: never)
+    nis_limit: float = 1e4  # an innovation this far out = diverged
+    residual_gate: float | None = 1e-6  # [L] P(false alarm) of the residual
+    # test; None: every measurement used
+    iterate_above_rad: float = 0.1 * RAD_PER_DEG  # [L] iterated update beyond this
+    reset_after: int = 3  # [L] P back to P0 after this many
+    # rejections in a row (0: never)
     # extra states (analyses.filter_states): estimated calibration states and considered
     # sources, with (name, sigma) P0s and (name, random-walk density per sqrt(s)) Qs
     estimate: tuple = ()
@@ -171,15 +192,28 @@ class FilterConfig:
 
     def __post_init__(self):
         checks.fields(self, checks.non_negative, "q_attitude_rad2", "q_bias_rad2_per_s2")
-        checks.fields(self, checks.positive, "q_reference_interval_s", "r_rad",
-                      "p0_attitude_rad", "p0_bias_rad_per_s", "nis_limit", "iterate_above_rad")
-        filter_states.check_names(self.estimate, self.consider, dict(self.state_p0),
-                                  dict(self.state_q))
+        checks.fields(
+            self,
+            checks.positive,
+            "q_reference_interval_s",
+            "r_rad",
+            "p0_attitude_rad",
+            "p0_bias_rad_per_s",
+            "nis_limit",
+            "iterate_above_rad",
+        )
+        filter_states.check_names(
+            self.estimate, self.consider, dict(self.state_p0), dict(self.state_q)
+        )
         checks.whole("reset_after", self.reset_after, 0, 1000)
-        if self.residual_gate is not None and not 0 < checks.number(
-                "residual_gate", self.residual_gate) < 1:
-            raise ValueError(f"residual_gate: expected a probability between 0 and 1 (or "
-                             f"None), got {self.residual_gate!r}")
+        if (
+            self.residual_gate is not None
+            and not 0 < checks.number("residual_gate", self.residual_gate) < 1
+        ):
+            raise ValueError(
+                f"residual_gate: expected a probability between 0 and 1 (or "
+                f"None), got {self.residual_gate!r}"
+            )
 
     @property
     def residual_gate_nis(self) -> float | None:
@@ -191,19 +225,28 @@ class FilterConfig:
 def check_schedule(duration_s: float, level1_s: float, update_interval_s: float) -> None:
     """Raise ValueError unless the update interval is a whole number of Level-1 cycles and
     the duration holds at least one update (Sec. 2.3.6: 200 ms Level 1, 5 min Level 3)."""
-    for name, value in (("duration_s", duration_s), ("level1_s", level1_s),
-                        ("update_interval_s", update_interval_s)):
+    for name, value in (
+        ("duration_s", duration_s),
+        ("level1_s", level1_s),
+        ("update_interval_s", update_interval_s),
+    ):
         checks.positive(name, value)
     ratio = update_interval_s / level1_s
     if update_interval_s < level1_s:
-        raise ValueError(f"update_interval ({update_interval_s:g} s) is shorter than the "
-                         f"Level-1 cycle ({level1_s:g} s)")
+        raise ValueError(
+            f"update_interval ({update_interval_s:g} s) is shorter than the "
+            f"Level-1 cycle ({level1_s:g} s)"
+        )
     if abs(ratio - round(ratio)) > 1e-6:
-        raise ValueError(f"update_interval ({update_interval_s:g} s) must be a whole number "
-                         f"of Level-1 cycles ({level1_s:g} s)")
+        raise ValueError(
+            f"update_interval ({update_interval_s:g} s) must be a whole number "
+            f"of Level-1 cycles ({level1_s:g} s)"
+        )
     if duration_s < update_interval_s:
-        raise ValueError(f"duration ({duration_s:g} s) is shorter than one update interval "
-                         f"({update_interval_s:g} s)")
+        raise ValueError(
+            f"duration ({duration_s:g} s) is shorter than one update interval "
+            f"({update_interval_s:g} s)"
+        )
 
 
 @dataclass(frozen=True)
@@ -223,11 +266,16 @@ class FlightComputerConfig:
             value = getattr(self, name)
             if value is not None and not isinstance(value, Arithmetic):
                 raise ValueError(f"flight.{name}: expected an Arithmetic or None")
-        if self.filter is not None and self.filter.kind == "fixed" and \
-                self.filter.word_bits > MAX_FILTER_WORD_BITS:
-            raise ValueError(f"flight.filter.word_bits: the filter's fixed-point words are "
-                             f"emulated exactly up to {MAX_FILTER_WORD_BITS} bits, got "
-                             f"{self.filter.word_bits}")
+        if (
+            self.filter is not None
+            and self.filter.kind == "fixed"
+            and self.filter.word_bits > MAX_FILTER_WORD_BITS
+        ):
+            raise ValueError(
+                f"flight.filter.word_bits: the filter's fixed-point words are "
+                f"emulated exactly up to {MAX_FILTER_WORD_BITS} bits, got "
+                f"{self.filter.word_bits}"
+            )
 
 
 @dataclass(frozen=True)
@@ -235,9 +283,12 @@ class SimulationConfig:
     duration_s: float = 7200.0
     level1_s: float = gyro_model.LEVEL1_CYCLE_S
     update_interval_s: float = 300.0
-    initial_attitude_error_rad: tuple = (0.057 * RAD_PER_DEG, 0.059 * RAD_PER_DEG,
-                                         0.062 * RAD_PER_DEG)
-    signs: str = "random"                               # or "positive" (report-reading.md Sec. 6.4)
+    initial_attitude_error_rad: tuple = (
+        0.057 * RAD_PER_DEG,
+        0.059 * RAD_PER_DEG,
+        0.062 * RAD_PER_DEG,
+    )
+    signs: str = "random"  # or "positive" (report-reading.md Sec. 6.4)
     limit_cycle_rate_rad_per_s: float = 0.005 * RAD_PER_DEG
     limit_cycle_amplitude_rad: float = 0.1 * RAD_PER_DEG
     decimation_s: float = 10.0
@@ -249,17 +300,23 @@ class SimulationConfig:
     def __post_init__(self):
         check_schedule(self.duration_s, self.level1_s, self.update_interval_s)
         checks.positive("decimation_s", self.decimation_s)
-        for i, e in enumerate(checks.vector("initial_attitude_error_rad",
-                                            self.initial_attitude_error_rad)):
+        for i, e in enumerate(
+            checks.vector("initial_attitude_error_rad", self.initial_attitude_error_rad)
+        ):
             checks.non_negative(f"initial_attitude_error_rad[{i}]", e)
         checks.choice("signs", self.signs, ("random", "positive"))
-        checks.fields(self, checks.non_negative, "limit_cycle_rate_rad_per_s",
-                      "limit_cycle_amplitude_rad")
-        for name, kind in (("gyro", GyroConfig), ("tracker", TrackerConfig),
-                           ("filter", FilterConfig), ("flight", FlightComputerConfig)):
+        checks.fields(
+            self, checks.non_negative, "limit_cycle_rate_rad_per_s", "limit_cycle_amplitude_rad"
+        )
+        for name, kind in (
+            ("gyro", GyroConfig),
+            ("tracker", TrackerConfig),
+            ("filter", FilterConfig),
+            ("flight", FlightComputerConfig),
+        ):
             if not isinstance(getattr(self, name), kind):
                 raise ValueError(f"{name}: expected a {kind.__name__}")
-        filter_states.filter_states(self)          # a considered source needs a magnitude
+        filter_states.filter_states(self)  # a considered source needs a magnitude
 
     @property
     def steps_per_update(self) -> int:
@@ -315,30 +372,53 @@ class Environment:
         """The times and earth-pointing attitude of Level-1 steps k0 to k1 (both included):
         from ``t_s`` and ``p_lvlh``, or computed from the orbit (the same bits)."""
         if self.t_s is not None:
-            return self.t_s[k0:k1 + 1], self.p_lvlh[k0:k1 + 1]
+            return self.t_s[k0 : k1 + 1], self.p_lvlh[k0 : k1 + 1]
         return lvlh_attitude(self.orbit, np.arange(k0, k1 + 1) * self.level1_s)
 
     @property
     def neighbour_index(self) -> np.ndarray:
         """``neighbours``, or (n_stars, 0) without a sky."""
-        return self.neighbours if self.neighbours is not None else \
-            np.zeros((len(self.star_eci), 0), dtype=int)
+        return (
+            self.neighbours
+            if self.neighbours is not None
+            else np.zeros((len(self.star_eci), 0), dtype=int)
+        )
 
 
-def with_sky(env: Environment, sky_eci: np.ndarray, sky_magnitude: np.ndarray,
-             search: SearchConfig, sky_self: np.ndarray | None = None, sky_ids: tuple = (),
-             label: str = "") -> Environment:
+def with_sky(
+    env: Environment,
+    sky_eci: np.ndarray,
+    sky_magnitude: np.ndarray,
+    search: SearchConfig,
+    sky_self: np.ndarray | None = None,
+    sky_ids: tuple = (),
+    label: str = "",
+) -> Environment:
     """The environment with a truth sky, and each catalogue star's neighbours: the sky stars
     within the field's half-diagonal plus its half-width (the pointing error the vectorised
     acquisition allows), less its own entry and the stars within one raster step of it
     (they share its dwell)."""
     sky_eci = np.asarray(sky_eci, dtype=float).reshape(-1, 3)
-    nb = None if not len(sky_eci) else star_search.sky_neighbours(
-        env.star_eci, sky_eci, search.field_half_diagonal_rad + search.field_half_width_rad,
-        search.raster_step_rad, sky_self)
-    return replace(env, sky_eci=sky_eci, sky_magnitude=np.asarray(sky_magnitude, dtype=float),
-                   sky_ids=tuple(sky_ids), sky_self=None if sky_self is None else
-                   np.asarray(sky_self, dtype=int), neighbours=nb, sky_label=label or "none")
+    nb = (
+        None
+        if not len(sky_eci)
+        else star_search.sky_neighbours(
+            env.star_eci,
+            sky_eci,
+            search.field_half_diagonal_rad + search.field_half_width_rad,
+            search.raster_step_rad,
+            sky_self,
+        )
+    )
+    return replace(
+        env,
+        sky_eci=sky_eci,
+        sky_magnitude=np.asarray(sky_magnitude, dtype=float),
+        sky_ids=tuple(sky_ids),
+        sky_self=None if sky_self is None else np.asarray(sky_self, dtype=int),
+        neighbours=nb,
+        sky_label=label or "none",
+    )
 
 
 # --------------------------------------------------------------------------- dispersions
@@ -352,23 +432,25 @@ def _signs(rng: np.random.Generator, n: int, mode: str) -> np.ndarray:
 class Dispersions:
     """Everything drawn once per run (recorded with the run)."""
 
-    initial_attitude_error_rad: np.ndarray    # (n_runs, 3)
+    initial_attitude_error_rad: np.ndarray  # (n_runs, 3)
     gyro: gyro_model.GyroErrors
     tracker: star_tracker.TrackerErrors
-    limit_cycle_phase: np.ndarray             # (n_runs, 3)
+    limit_cycle_phase: np.ndarray  # (n_runs, 3)
 
     def table(self) -> dict[str, np.ndarray]:
         """Every draw, one column each (a run can be re-created from its row)."""
         g, t = self.gyro, self.tracker
         out = {}
         for i, axis in enumerate("xyz"):
-            out[f"initial_attitude_error_{axis}_arcsec"] = \
+            out[f"initial_attitude_error_{axis}_arcsec"] = (
                 self.initial_attitude_error_rad[:, i] / RAD_PER_ARCSEC
+            )
             out[f"limit_cycle_phase_{axis}_cycles"] = self.limit_cycle_phase[:, i]
         for i in range(g.bias_rad_per_s.shape[1]):
             out[f"gyro{i + 1}_bias_deg_per_hr"] = g.bias_rad_per_s[:, i] / RAD_PER_S_PER_DEG_PER_HR
-            out[f"gyro{i + 1}_ramp_deg_per_hr2"] = \
+            out[f"gyro{i + 1}_ramp_deg_per_hr2"] = (
                 g.ramp_rad_per_s2[:, i] / RAD_PER_S_PER_DEG_PER_HR * 3600
+            )
             out[f"gyro{i + 1}_scale_factor_ppm"] = g.scale_factor[:, i] * 1e6
             for j, axis in enumerate("xyz"):
                 out[f"gyro{i + 1}_true_axis_{axis}"] = g.true_axes[:, i, j]
@@ -378,8 +460,9 @@ class Dispersions:
         for i, gimbal in enumerate(("outer", "inner")):
             out[f"runout_phase_{gimbal}_deg"] = np.degrees(t.runout_phase_rad[:, i])
             for j, speed in enumerate(star_tracker.HARMONIC_SPEEDS):
-                out[f"harmonic_{speed}x_phase_{gimbal}_deg"] = \
-                    np.degrees(t.harmonic_phase_rad[:, i, j])
+                out[f"harmonic_{speed}x_phase_{gimbal}_deg"] = np.degrees(
+                    t.harmonic_phase_rad[:, i, j]
+                )
         return out
 
 
@@ -390,48 +473,88 @@ def draw_dispersions(config: SimulationConfig, rngs: list[np.random.Generator]) 
     axes = np.asarray(g.axes, dtype=float)
     n_g = len(axes)
     rows = []
-    for rng in rngs:                          # fixed draw order per run
-        rows.append(dict(
-            att=_signs(rng, 3, config.signs) * np.asarray(config.initial_attitude_error_rad),
-            bias=_signs(rng, 3, config.signs) * g.bias_rad_per_s,       # per PADS axis
-            ramp=_signs(rng, n_g, config.signs) * g.ramp_rad_per_s2,
-            sf=_signs(rng, n_g, config.signs) * g.scale_factor,
-            mis_dir=rng.uniform(0, 2 * np.pi, n_g),
-            sb=_signs(rng, 2, config.signs) * t.sensor_bias_rad,
-            perp=_signs(rng, 1, config.signs)[0] * t.perpendicularity_rad,
-            ro_phase=rng.uniform(0, 2 * np.pi, 2),
-            h_phase=rng.uniform(0, 2 * np.pi, (2, 3)),
-            lc=rng.uniform(0, 1, 3)))
+    for rng in rngs:  # fixed draw order per run
+        rows.append(
+            dict(
+                att=_signs(rng, 3, config.signs) * np.asarray(config.initial_attitude_error_rad),
+                bias=_signs(rng, 3, config.signs) * g.bias_rad_per_s,  # per PADS axis
+                ramp=_signs(rng, n_g, config.signs) * g.ramp_rad_per_s2,
+                sf=_signs(rng, n_g, config.signs) * g.scale_factor,
+                mis_dir=rng.uniform(0, 2 * np.pi, n_g),
+                sb=_signs(rng, 2, config.signs) * t.sensor_bias_rad,
+                perp=_signs(rng, 1, config.signs)[0] * t.perpendicularity_rad,
+                ro_phase=rng.uniform(0, 2 * np.pi, 2),
+                h_phase=rng.uniform(0, 2 * np.pi, (2, 3)),
+                lc=rng.uniform(0, 1, 3),
+            )
+        )
     stack = {k: np.array([r[k] for r in rows]) for k in rows[0]}
     n = len(rngs)
     G = gyro_reference.geometry_matrix(axes)
     gyro_errors = gyro_model.GyroErrors(
         bias_rad_per_s=np.einsum("ij,rj->ri", np.linalg.pinv(G), stack["bias"]),
-        ramp_rad_per_s2=stack["ramp"], scale_factor=stack["sf"],
-        true_axes=gyro_model.misaligned_axes(axes, np.full((n, n_g), g.misalignment_rad),
-                                             stack["mis_dir"]),
+        ramp_rad_per_s2=stack["ramp"],
+        scale_factor=stack["sf"],
+        true_axes=gyro_model.misaligned_axes(
+            axes, np.full((n, n_g), g.misalignment_rad), stack["mis_dir"]
+        ),
         arw_rad_per_sqrt_s=g.arw_rad_per_sqrt_s,
-        rrw_rad_per_s_per_sqrt_s=g.rrw_rad_per_s_per_sqrt_s)
+        rrw_rad_per_s_per_sqrt_s=g.rrw_rad_per_s_per_sqrt_s,
+    )
     tracker_errors = star_tracker.TrackerErrors(
-        sensor_bias_rad=stack["sb"], sensor_noise_rad=t.sensor_noise_rad,
-        perpendicularity_rad=stack["perp"], runout_rad=np.full((n, 2), t.runout_rad),
-        runout_phase_rad=stack["ro_phase"], harmonic_rad=np.asarray(t.harmonics_rad),
-        harmonic_phase_rad=stack["h_phase"], readout_noise_rad=t.readout_noise_rad,
+        sensor_bias_rad=stack["sb"],
+        sensor_noise_rad=t.sensor_noise_rad,
+        perpendicularity_rad=stack["perp"],
+        runout_rad=np.full((n, 2), t.runout_rad),
+        runout_phase_rad=stack["ro_phase"],
+        harmonic_rad=np.asarray(t.harmonics_rad),
+        harmonic_phase_rad=stack["h_phase"],
+        readout_noise_rad=t.readout_noise_rad,
         encoder_lsb_rad=2 * np.pi / 2**t.encoder_bits if t.encoder_bits else 0.0,
-        track_error_rad=t.track_error_rad)
+        track_error_rad=t.track_error_rad,
+    )
     return Dispersions(stack["att"], gyro_errors, tracker_errors, stack["lc"])
 
 
 # --------------------------------------------------------------------------- results
 
 
-UPDATE_FIELDS = ("t_s", "error_pre_rad", "error_post_rad", "sigma_rad", "bias_error_rad_per_s",
-                 "bias_hat_rad_per_s", "bias_sigma_rad_per_s", "residual_rad", "nis", "nees", "star",
-                 "eps_o_rad", "eps_i_rad", "measured", "selected_star", "acquisition",
-                 "acquisition_time_s", "fields_searched", "rasters", "gimbal_search",
-                 "locked_sky_star", "gated", "rejected_nis", "filter_reset")
-STEP_FIELDS = ("t_s", "error_rad", "p_true", "p_hat", "omega_true_rad_per_s",
-               "omega_hat_rad_per_s", "eps_o_rad", "eps_i_rad")
+UPDATE_FIELDS = (
+    "t_s",
+    "error_pre_rad",
+    "error_post_rad",
+    "sigma_rad",
+    "bias_error_rad_per_s",
+    "bias_hat_rad_per_s",
+    "bias_sigma_rad_per_s",
+    "residual_rad",
+    "nis",
+    "nees",
+    "star",
+    "eps_o_rad",
+    "eps_i_rad",
+    "measured",
+    "selected_star",
+    "acquisition",
+    "acquisition_time_s",
+    "fields_searched",
+    "rasters",
+    "gimbal_search",
+    "locked_sky_star",
+    "gated",
+    "rejected_nis",
+    "filter_reset",
+)
+STEP_FIELDS = (
+    "t_s",
+    "error_rad",
+    "p_true",
+    "p_hat",
+    "omega_true_rad_per_s",
+    "omega_hat_rad_per_s",
+    "eps_o_rad",
+    "eps_i_rad",
+)
 
 
 @dataclass
@@ -444,7 +567,7 @@ class BatchResult:
     failed_at_s: np.ndarray
     failure: list[str]
     dispersions: Dispersions
-    calibration: dict = field(default_factory=dict)   # extra filter states (n_runs, n_upd, m)
+    calibration: dict = field(default_factory=dict)  # extra filter states (n_runs, n_upd, m)
 
 
 def _rotation_error(p_true: np.ndarray, p_hat: np.ndarray) -> np.ndarray:
@@ -458,8 +581,9 @@ def _aberrate(star_eci: np.ndarray, velocity_m_per_s: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v, axis=-1, keepdims=True)
 
 
-def simulate_batch(config: SimulationConfig, env: Environment,
-                   seeds: list[np.random.SeedSequence], progress=None) -> BatchResult:
+def simulate_batch(
+    config: SimulationConfig, env: Environment, seeds: list[np.random.SeedSequence], progress=None
+) -> BatchResult:
     """Run a batch of Monte Carlo runs through the whole duration."""
     return joined(list(simulate_segments(config, env, seeds, progress=progress)))
 
@@ -470,13 +594,23 @@ def joined(segments: list[BatchResult]) -> BatchResult:
 
     def join(parts, axis):
         return {k: np.concatenate([p[k] for p in parts], axis=axis) for k in parts[0]}
-    calibration = {} if not last.calibration else {
-        "names": last.calibration["names"],
-        **join([{k: v for k, v in s.calibration.items() if k != "names"} for s in segments],
-               1)}
-    return BatchResult(join([s.updates for s in segments], 1),
-                       join([s.steps for s in segments], 1), last.failed_at_s, last.failure,
-                       last.dispersions, calibration)
+
+    calibration = (
+        {}
+        if not last.calibration
+        else {
+            "names": last.calibration["names"],
+            **join([{k: v for k, v in s.calibration.items() if k != "names"} for s in segments], 1),
+        }
+    )
+    return BatchResult(
+        join([s.updates for s in segments], 1),
+        join([s.steps for s in segments], 1),
+        last.failed_at_s,
+        last.failure,
+        last.dispersions,
+        calibration,
+    )
 
 
 def segment_updates(config: SimulationConfig, segment_s: float | None) -> int:
@@ -487,9 +621,13 @@ def segment_updates(config: SimulationConfig, segment_s: float | None) -> int:
     return max(1, min(config.n_updates, int(segment_s / config.update_interval_s + 1e-9)))
 
 
-def simulate_segments(config: SimulationConfig, env: Environment,
-                      seeds: list[np.random.SeedSequence], segment_s: float | None = None,
-                      progress=None) -> Iterator[BatchResult]:
+def simulate_segments(
+    config: SimulationConfig,
+    env: Environment,
+    seeds: list[np.random.SeedSequence],
+    segment_s: float | None = None,
+    progress=None,
+) -> Iterator[BatchResult]:
     """Run a batch of Monte Carlo runs through the whole duration, ``segment_s`` of
     simulated time at a time (whole update intervals; None: all at once), the state carried
     from one segment to the next: yields each segment's BatchResult (its updates, decimated
@@ -505,15 +643,19 @@ def simulate_segments(config: SimulationConfig, env: Environment,
     dec = config.decimation_steps
     n_g = len(g.axes)
     C_tracker_from_pads = np.asarray(t.C_tracker_from_pads, dtype=float)
-    C_tracker_from_pads_true = (np.eye(3) - skew(np.asarray(t.misalignment_rad, dtype=float))) \
-        @ C_tracker_from_pads
+    C_tracker_from_pads_true = (
+        np.eye(3) - skew(np.asarray(t.misalignment_rad, dtype=float))
+    ) @ C_tracker_from_pads
     axes_nominal = np.asarray(g.axes, dtype=float)
     G = gyro_reference.geometry_matrix(axes_nominal)
     scale = config.update_interval_s / f.q_reference_interval_s if f.q_scale_with_interval else 1
     Q = np.diag([f.q_attitude_rad2 * scale] * 3 + [f.q_bias_rad2_per_s2 * scale] * 3)
     R = np.eye(2) * f.r_rad**2
-    nea = np.array([star_sensor.nea_rad(m) for m in env.star_magnitude]) \
-        if t.sensor_noise_model == "photon" else None
+    nea = (
+        np.array([star_sensor.nea_rad(m) for m in env.star_magnitude])
+        if t.sensor_noise_model == "photon"
+        else None
+    )
 
     # initial state
     phase = disp.limit_cycle_phase
@@ -539,26 +681,30 @@ def simulate_segments(config: SimulationConfig, env: Environment,
         if "gyro_misalignment" in xs.estimate:
             e1, e2 = filter_states.perpendiculars(axes_nominal)
             cal_truth[:, xs.extra_columns("gyro_misalignment")] = np.stack(
-                [np.einsum("rgj,gj->rg", disp.gyro.true_axes, e) for e in (e1, e2)],
-                -1).reshape(n_runs, -1)
+                [np.einsum("rgj,gj->rg", disp.gyro.true_axes, e) for e in (e1, e2)], -1
+            ).reshape(n_runs, -1)
         gyro_cal = bool(set(xs.estimate) & set(filter_states.GYRO_ESTIMATES))
-        gyro_cols = [xs.entries[i] for i in xs.gyro_index]     # estimated or considered
+        gyro_cols = [xs.entries[i] for i in xs.gyro_index]  # estimated or considered
     # the filter's arithmetic: its fixed-point scales from P0 and R (flight.filter_arithmetic)
-    fa = None if config.flight.filter is None else FilterArithmetic.of(
-        config.flight.filter, np.sqrt(np.diagonal(P[0])), f.r_rad)
+    fa = (
+        None
+        if config.flight.filter is None
+        else FilterArithmetic.of(config.flight.filter, np.sqrt(np.diagonal(P[0])), f.r_rad)
+    )
     lost_in = ""
     if fa is not None:
         P = fa.covariance(P)
         p_hat = fa.attitude(p_hat)
         fl = config.flight.filter
-        lost_in = f" in the filter's {fl.word_bits}-bit " + \
-            ("fixed-point words" if fl.kind == "fixed" else "floats")
+        lost_in = f" in the filter's {fl.word_bits}-bit " + (
+            "fixed-point words" if fl.kind == "fixed" else "floats"
+        )
     P_initial = P[0].copy()
     counter = gyro_model.PulseCounter(disp.gyro, g.pulse_weight_rad)
     prev_star = np.full(n_runs, -1)
     prev_eps = np.zeros((n_runs, 2))
-    failed_star = np.full(n_runs, -1)      # the star of the last update, if it gave nothing
-    rejections = np.zeros(n_runs, int)     # consecutive measurements the residual test rejected
+    failed_star = np.full(n_runs, -1)  # the star of the last update, if it gave nothing
+    rejections = np.zeros(n_runs, int)  # consecutive measurements the residual test rejected
     alive = np.ones(n_runs, bool)
     failed_at = np.full(n_runs, np.nan)
     failure = [""] * n_runs
@@ -566,7 +712,7 @@ def simulate_segments(config: SimulationConfig, env: Environment,
     lead_steps = int(round(t.selection_lead_s / dt))
     per_segment = segment_updates(config, segment_s)
     for u in range(n_upd):
-        if u % per_segment == 0:          # a segment starts: its Level-1 times and attitude
+        if u % per_segment == 0:  # a segment starts: its Level-1 times and attitude
             U = {k: [] for k in UPDATE_FIELDS}
             S = {k: [] for k in STEP_FIELDS}
             if xs is not None:
@@ -574,42 +720,64 @@ def simulate_segments(config: SimulationConfig, env: Environment,
             k_seg = u * n_per
             t_seg, p_lvlh_seg = env.attitude(k_seg, min(u + per_segment, n_upd) * n_per)
         k0 = u * n_per - k_seg
-        times = t_seg[k0:k0 + n_per + 1]
+        times = t_seg[k0 : k0 + n_per + 1]
         # ---- truth over the interval
-        p_true, dtheta = vehicle.truth(times, p_lvlh_seg[k0:k0 + n_per + 1], *lc)
+        p_true, dtheta = vehicle.truth(times, p_lvlh_seg[k0 : k0 + n_per + 1], *lc)
         # ---- gyros (Level 1 input)
         normals = np.stack([rng.standard_normal((n_per, n_g)) for rng in rngs])
-        walk = (np.stack([rng.standard_normal((n_per, n_g)) for rng in rngs])
-                if g.rrw_rad_per_s_per_sqrt_s > 0 else None)
+        walk = (
+            np.stack([rng.standard_normal((n_per, n_g)) for rng in rngs])
+            if g.rrw_rad_per_s_per_sqrt_s > 0
+            else None
+        )
         pulses = counter.pulses(dtheta, times[:-1], dt, normals, walk)
         # ---- Level 1 flight software
         G_run = G
         if xs is not None and gyro_cal:
             axes_hat, G_run = _calibrated_gyros(xs, cal_hat, axes_nominal)
-        interval = gyro_reference.propagate_interval(p_hat, b_hat, pulses, G_run,
-                                                     g.pulse_weight_rad, dt)
+        interval = gyro_reference.propagate_interval(
+            p_hat, b_hat, pulses, G_run, g.pulse_weight_rad, dt
+        )
         if config.flight.gyro_reference is not None:
             interval = gyro_reference.in_arithmetic(interval, config.flight.gyro_reference, dt)
         # ---- Level 2: star selection before the update, with the attitude estimate
         j_sel = max(0, n_per - lead_steps)
         lead_s = (n_per - j_sel) * dt
-        star = _select_star(interval.p[:, j_sel], env, u, C_tracker_from_pads, t, prev_star,
-                            prev_eps, lead_s=lead_s)
-        for r in np.flatnonzero((star >= 0) & (star == failed_star)):   # select again
+        star = _select_star(
+            interval.p[:, j_sel], env, u, C_tracker_from_pads, t, prev_star, prev_eps, lead_s=lead_s
+        )
+        for r in np.flatnonzero((star >= 0) & (star == failed_star)):  # select again
             usable = env.usable.copy()
             usable[u, failed_star[r]] = False
-            star[r] = _select_star(interval.p[r:r + 1, j_sel], replace(env, usable=usable), u,
-                                   C_tracker_from_pads, t, prev_star[r:r + 1],
-                                   prev_eps[r:r + 1], lead_s=lead_s)[0]
+            star[r] = _select_star(
+                interval.p[r : r + 1, j_sel],
+                replace(env, usable=usable),
+                u,
+                C_tracker_from_pads,
+                t,
+                prev_star[r : r + 1],
+                prev_eps[r : r + 1],
+                lead_s=lead_s,
+            )[0]
         meas_normals = np.stack([rng.standard_normal(6) for rng in rngs])
         # ---- Level 3: measurement and update at the end of the interval
         p_minus = interval.p[:, -1]
         err_pre = _rotation_error(p_true[:, -1], p_minus)
         phi = kalman.transition(interval.phi_tt, interval.phi_tb)
         if xs is not None:
-            psi = None if not gyro_cols else filter_states.gyro_psi(
-                interval.p, interval.omega_rad_per_s, G_run, pulses * g.pulse_weight_rad,
-                axes_nominal, dt, gyro_cols)
+            psi = (
+                None
+                if not gyro_cols
+                else filter_states.gyro_psi(
+                    interval.p,
+                    interval.omega_rad_per_s,
+                    G_run,
+                    pulses * g.pulse_weight_rad,
+                    axes_nominal,
+                    dt,
+                    gyro_cols,
+                )
+            )
             phi = xs.transition(phi, psi)
         P = kalman.propagate_covariance(P, phi, Q, fa)
         v = env.velocity_m_per_s[u]
@@ -617,14 +785,30 @@ def simulate_segments(config: SimulationConfig, env: Environment,
         # ---- acquisition (Level 2's slew and search): what the tracker locks on
         sky = _aberrate(env.sky_eci, v)
         acq, eps_commanded = _acquisition(
-            env, t, np.where(alive, star, -1), interval.p, p_true, j_sel, lead_s, prev_eps,
-            dt, a, sky, C_tracker_from_pads, C_tracker_from_pads_true, P[:, :3, :3], acq_rngs)
+            env,
+            t,
+            np.where(alive, star, -1),
+            interval.p,
+            p_true,
+            j_sel,
+            lead_s,
+            prev_eps,
+            dt,
+            a,
+            sky,
+            C_tracker_from_pads,
+            C_tracker_from_pads_true,
+            P[:, :3, :3],
+            acq_rngs,
+        )
         measured = (acq.outcome == acquisition.TARGET) | (acq.outcome == acquisition.WRONG_STAR)
         wrong = acq.outcome == acquisition.WRONG_STAR
-        a_tracked = np.where(wrong[:, None], sky[np.maximum(acq.locked_sky, 0)], a) \
-            if wrong.any() else a
-        u_true = np.einsum("ij,rjk,rk->ri", C_tracker_from_pads_true, dcm_from_esp(p_true[:, -1]),
-                           a_tracked)
+        a_tracked = (
+            np.where(wrong[:, None], sky[np.maximum(acq.locked_sky, 0)], a) if wrong.any() else a
+        )
+        u_true = np.einsum(
+            "ij,rjk,rk->ri", C_tracker_from_pads_true, dcm_from_esp(p_true[:, -1]), a_tracked
+        )
         errors = disp.tracker
         if t.sensor_noise_model == "photon":
             noise = nea[np.maximum(star, 0)]
@@ -633,11 +817,13 @@ def simulate_segments(config: SimulationConfig, env: Environment,
             errors = _with_noise(errors, noise)
         obs = star_tracker.observe(u_true, errors, meas_normals)
         tracked = (np.abs(obs.d1) <= t.linear_range_rad) & (np.abs(obs.d3) <= t.linear_range_rad)
-        residual, H, u_hat = _measurement(xs, None if xs is None else cal_hat, obs, p_minus, a,
-                                          C_tracker_from_pads)
+        residual, H, u_hat = _measurement(
+            xs, None if xs is None else cal_hat, obs, p_minus, a, C_tracker_from_pads
+        )
         if f.r_geometric:
             R_run = tracker_reference.sensor_noise_covariance(
-                f.r_rad, *tracker_reference.gimbal_angles(u_hat))
+                f.r_rad, *tracker_reference.gimbal_angles(u_hat)
+            )
         else:
             R_run = np.broadcast_to(R, (n_runs, 2, 2))
         P_safe = np.where(alive[:, None, None], P, np.eye(n_x))
@@ -647,12 +833,28 @@ def simulate_segments(config: SimulationConfig, env: Environment,
         applied = measured & tracked & alive
         far = applied & (np.abs(residual).max(-1) > f.iterate_above_rad)
         if far.any():
-            upd = _iterated_update(upd, far, xs, None if xs is None else cal_hat, obs, p_minus,
-                                   b_hat, a, C_tracker_from_pads, P_safe, R_run, f.joseph,
-                                   n_update, fa)
+            upd = _iterated_update(
+                upd,
+                far,
+                xs,
+                None if xs is None else cal_hat,
+                obs,
+                p_minus,
+                b_hat,
+                a,
+                C_tracker_from_pads,
+                P_safe,
+                R_run,
+                f.joseph,
+                n_update,
+                fa,
+            )
         # the residual test: a measurement whose NIS passes the gate is rejected, unused
-        gated = applied & (upd.nis > f.residual_gate_nis) if f.residual_gate is not None \
+        gated = (
+            applied & (upd.nis > f.residual_gate_nis)
+            if f.residual_gate is not None
             else np.zeros(n_runs, bool)
+        )
         do = applied & ~gated
         P = np.where(do[:, None, None], upd.P, P)
         # after reset_after rejections in a row the estimate, not the stars, is suspect
@@ -665,52 +867,86 @@ def simulate_segments(config: SimulationConfig, env: Environment,
             p_hat, b_hat = kalman.correct(p_minus, b_hat, dx, fa)
         else:
             p_hat, b_hat = kalman.correct(p_minus, b_hat, dx[:, :6], fa)
-            cal_hat = cal_hat + dx[:, 6:xs.n_update]
+            cal_hat = cal_hat + dx[:, 6 : xs.n_update]
             dead = ~alive[:, None]
             C_hist["error"].append(np.where(dead, np.nan, cal_truth - cal_hat))
-            C_hist["sigma"].append(np.where(dead, np.nan, np.sqrt(np.abs(np.diagonal(
-                P, 0, -2, -1)[:, 6:xs.n_update]))))
+            C_hist["sigma"].append(
+                np.where(
+                    dead, np.nan, np.sqrt(np.abs(np.diagonal(P, 0, -2, -1)[:, 6 : xs.n_update]))
+                )
+            )
         err_post = _rotation_error(p_true[:, -1], p_hat)
-        if xs is not None and gyro_cal:      # against the calibration in use at this update
+        if xs is not None and gyro_cal:  # against the calibration in use at this update
             k_hat, _ = _gyro_estimates(xs, cal_hat, n_g)
             axes_hat, G_run = _calibrated_gyros(xs, cal_hat, axes_nominal)
-            bias_err = _effective_bias(disp.gyro, (1.0 + k_hat)[..., None] * axes_hat,
-                                       counter.walk_rad_per_s, times[-1],
-                                       dtheta.sum(axis=1) / (n_per * dt), G_run) - b_hat
+            bias_err = (
+                _effective_bias(
+                    disp.gyro,
+                    (1.0 + k_hat)[..., None] * axes_hat,
+                    counter.walk_rad_per_s,
+                    times[-1],
+                    dtheta.sum(axis=1) / (n_per * dt),
+                    G_run,
+                )
+                - b_hat
+            )
         else:
-            bias_err = _effective_bias(disp.gyro, axes_nominal, counter.walk_rad_per_s,
-                                       times[-1], dtheta.sum(axis=1) / (n_per * dt), G) - b_hat
+            bias_err = (
+                _effective_bias(
+                    disp.gyro,
+                    axes_nominal,
+                    counter.walk_rad_per_s,
+                    times[-1],
+                    dtheta.sum(axis=1) / (n_per * dt),
+                    G,
+                )
+                - b_hat
+            )
         nees = kalman.nees(err_post, np.where(alive[:, None, None], P, np.eye(n_x))[:, :3, :3])
         # ---- divergence
         alive_before = alive.copy()
-        bad = alive & ~(kalman.positive_definite(P) & np.all(np.isfinite(p_hat), -1)
-                        & (~do | (upd.nis < f.nis_limit)))
+        bad = alive & ~(
+            kalman.positive_definite(P)
+            & np.all(np.isfinite(p_hat), -1)
+            & (~do | (upd.nis < f.nis_limit))
+        )
         for r in np.flatnonzero(bad):
             failed_at[r] = times[-1]
             failure[r] = (
                 "covariance not positive definite" + lost_in
-                if not kalman.positive_definite(P[r:r + 1])[0] else
-                f"innovation far outside its covariance (NIS {upd.nis[r]:.3g})"
-                if do[r] and upd.nis[r] >= f.nis_limit else "NaN state")
+                if not kalman.positive_definite(P[r : r + 1])[0]
+                else f"innovation far outside its covariance (NIS {upd.nis[r]:.3g})"
+                if do[r] and upd.nis[r] >= f.nis_limit
+                else "NaN state"
+            )
         alive &= ~bad
         nan = ~alive
-        for key, value in (("t_s", np.full(n_runs, times[-1])), ("error_pre_rad", err_pre),
-                           ("error_post_rad", err_post),
-                           ("sigma_rad", np.sqrt(np.abs(np.diagonal(P, 0, -2, -1)[:, :3]))),
-                           ("bias_error_rad_per_s", bias_err), ("bias_hat_rad_per_s", b_hat),
-                           ("bias_sigma_rad_per_s",
-                            np.sqrt(np.abs(np.diagonal(P, 0, -2, -1)[:, 3:6]))),
-                           ("residual_rad", np.where(do[:, None], residual, np.nan)),
-                           ("nis", np.where(do, upd.nis, np.nan)), ("nees", nees),
-                           ("star", np.where(do, star, -1)),
-                           ("eps_o_rad", obs.eps_o_rad), ("eps_i_rad", obs.eps_i_rad),
-                           ("measured", do), ("selected_star", np.where(alive_before, star, -1)),
-                           ("acquisition", acq.outcome), ("acquisition_time_s", acq.time_s),
-                           ("fields_searched", acq.fields), ("rasters", acq.rasters),
-                           ("gimbal_search", acq.gimbal_search),
-                           ("locked_sky_star", acq.locked_sky), ("gated", gated),
-                           ("rejected_nis", np.where(gated, upd.nis, np.nan)),
-                           ("filter_reset", reset)):
+        for key, value in (
+            ("t_s", np.full(n_runs, times[-1])),
+            ("error_pre_rad", err_pre),
+            ("error_post_rad", err_post),
+            ("sigma_rad", np.sqrt(np.abs(np.diagonal(P, 0, -2, -1)[:, :3]))),
+            ("bias_error_rad_per_s", bias_err),
+            ("bias_hat_rad_per_s", b_hat),
+            ("bias_sigma_rad_per_s", np.sqrt(np.abs(np.diagonal(P, 0, -2, -1)[:, 3:6]))),
+            ("residual_rad", np.where(do[:, None], residual, np.nan)),
+            ("nis", np.where(do, upd.nis, np.nan)),
+            ("nees", nees),
+            ("star", np.where(do, star, -1)),
+            ("eps_o_rad", obs.eps_o_rad),
+            ("eps_i_rad", obs.eps_i_rad),
+            ("measured", do),
+            ("selected_star", np.where(alive_before, star, -1)),
+            ("acquisition", acq.outcome),
+            ("acquisition_time_s", acq.time_s),
+            ("fields_searched", acq.fields),
+            ("rasters", acq.rasters),
+            ("gimbal_search", acq.gimbal_search),
+            ("locked_sky_star", acq.locked_sky),
+            ("gated", gated),
+            ("rejected_nis", np.where(gated, upd.nis, np.nan)),
+            ("filter_reset", reset),
+        ):
             if value.dtype.kind == "f" and key != "t_s":
                 value = np.where(nan.reshape((-1,) + (1,) * (value.ndim - 1)), np.nan, value)
             U[key].append(value)
@@ -718,9 +954,11 @@ def simulate_segments(config: SimulationConfig, env: Environment,
         prev_star = np.where(do, star, prev_star)
         failed_star = np.where((acq.outcome != acquisition.NONE) & ~do, star, -1)
         # the gimbals stay on the star locked, or where the search was commanded
-        prev_eps = np.where(measured[:, None], np.stack([obs.eps_o_rad, obs.eps_i_rad], -1),
-                            np.where((acq.outcome == acquisition.MISSED)[:, None], eps_commanded,
-                                     prev_eps))
+        prev_eps = np.where(
+            measured[:, None],
+            np.stack([obs.eps_o_rad, obs.eps_i_rad], -1),
+            np.where((acq.outcome == acquisition.MISSED)[:, None], eps_commanded, prev_eps),
+        )
         # ---- decimated time series of the interval (the propagated states, before the update)
         sel = np.arange(0, n_per, dec)
         p_hat_steps = interval.p[:, sel]
@@ -731,9 +969,12 @@ def simulate_segments(config: SimulationConfig, env: Environment,
         S["omega_true_rad_per_s"].append(dtheta[:, sel] / dt)
         S["omega_hat_rad_per_s"].append(interval.omega_rad_per_s[:, sel])
         tracked = np.where(sel[None, :] < j_sel, prev_before[:, None], star[:, None])
-        u_tracked = np.einsum("ij,rtjk,rtk->rti", C_tracker_from_pads_true,
-                              dcm_from_esp(p_true[:, sel]),
-                              env.star_eci[np.maximum(tracked, 0)])
+        u_tracked = np.einsum(
+            "ij,rtjk,rtk->rti",
+            C_tracker_from_pads_true,
+            dcm_from_esp(p_true[:, sel]),
+            env.star_eci[np.maximum(tracked, 0)],
+        )
         eps_o_t, eps_i_t = tracker_reference.gimbal_angles(u_tracked)
         S["eps_o_rad"].append(np.where(tracked >= 0, eps_o_t, np.nan))
         S["eps_i_rad"].append(np.where(tracked >= 0, eps_i_t, np.nan))
@@ -745,24 +986,40 @@ def simulate_segments(config: SimulationConfig, env: Environment,
             cal_hat = np.where(alive[:, None], cal_hat, 0.0)
         if progress is not None:
             progress(1)
-        if (u + 1) % per_segment == 0 or u + 1 == n_upd:        # the segment ends
-            calibration = {} if xs is None else {
-                "names": xs.entries[:xs.n_est],
-                **{f"{k}": np.stack(v, axis=1) for k, v in C_hist.items()}}
+        if (u + 1) % per_segment == 0 or u + 1 == n_upd:  # the segment ends
+            calibration = (
+                {}
+                if xs is None
+                else {
+                    "names": xs.entries[: xs.n_est],
+                    **{f"{k}": np.stack(v, axis=1) for k, v in C_hist.items()},
+                }
+            )
             # each list dropped as it is joined: the segment's history is held about once
-            yield BatchResult({k: np.stack(U.pop(k), axis=1) for k in UPDATE_FIELDS},
-                              {k: np.concatenate(S.pop(k), axis=1) for k in STEP_FIELDS},
-                              failed_at.copy(), list(failure), disp, calibration)
+            yield BatchResult(
+                {k: np.stack(U.pop(k), axis=1) for k in UPDATE_FIELDS},
+                {k: np.concatenate(S.pop(k), axis=1) for k in STEP_FIELDS},
+                failed_at.copy(),
+                list(failure),
+                disp,
+                calibration,
+            )
 
 
 def _gyro_estimates(xs, cal_hat, n_g):
     """The estimated scale factors (n_runs, n_g) and misalignment components (n_runs, n_g, 2)
     (zeros for what is not estimated)."""
     n = len(cal_hat)
-    k_hat = cal_hat[:, xs.extra_columns("gyro_scale_factor")] \
-        if "gyro_scale_factor" in xs.estimate else np.zeros((n, n_g))
-    m_hat = cal_hat[:, xs.extra_columns("gyro_misalignment")].reshape(n, n_g, 2) \
-        if "gyro_misalignment" in xs.estimate else np.zeros((n, n_g, 2))
+    k_hat = (
+        cal_hat[:, xs.extra_columns("gyro_scale_factor")]
+        if "gyro_scale_factor" in xs.estimate
+        else np.zeros((n, n_g))
+    )
+    m_hat = (
+        cal_hat[:, xs.extra_columns("gyro_misalignment")].reshape(n, n_g, 2)
+        if "gyro_misalignment" in xs.estimate
+        else np.zeros((n, n_g, 2))
+    )
     return k_hat, m_hat
 
 
@@ -778,8 +1035,9 @@ def _measurement(xs, cal_hat, obs, p, star_dir, C_tracker_from_pads):
     if xs is not None:
         return _augmented_measurement(xs, cal_hat, obs, p, star_dir, C_tracker_from_pads)
     u_hat = np.einsum("ij,rjk,rk->ri", C_tracker_from_pads, dcm_from_esp(p), star_dir)
-    y_obs = tracker_reference.measurement(tracker_reference.observed_direction(
-        obs.eps_o_read_rad, obs.eps_i_read_rad, obs.d1, obs.d3))
+    y_obs = tracker_reference.measurement(
+        tracker_reference.observed_direction(obs.eps_o_read_rad, obs.eps_i_read_rad, obs.d1, obs.d3)
+    )
     residual = y_obs - tracker_reference.measurement(u_hat)
     return residual, kalman.measurement_matrix(u_hat, C_tracker_from_pads), u_hat
 
@@ -794,8 +1052,22 @@ def _update(P, H, R, residual, joseph, n_update, fa=None) -> kalman.Update:
     return kalman.update(P, H, R, residual, joseph, n_update)
 
 
-def _iterated_update(upd, rows, xs, cal_hat, obs, p_minus, b_hat, star_dir,
-                     C_tracker_from_pads, P, R, joseph, n_update, fa=None) -> kalman.Update:
+def _iterated_update(
+    upd,
+    rows,
+    xs,
+    cal_hat,
+    obs,
+    p_minus,
+    b_hat,
+    star_dir,
+    C_tracker_from_pads,
+    P,
+    R,
+    joseph,
+    n_update,
+    fa=None,
+) -> kalman.Update:
     """The update of the runs ``rows`` iterated (Gauss-Newton, the iterated extended Kalman
     filter): H and the residual taken again at the corrected state x_i, dx_{i+1} =
     K_i (r(x_i) + H_i dx_i), ``ITERATIONS`` times.  Linearised about the prediction, a
@@ -804,13 +1076,16 @@ def _iterated_update(upd, rows, xs, cal_hat, obs, p_minus, b_hat, star_dir,
     prediction's (the residual test's)."""
     for _ in range(ITERATIONS):
         p_i = kalman.correct(p_minus, b_hat, upd.dx[:, :6], fa)[0]
-        cal_i = None if xs is None else cal_hat + upd.dx[:, 6:xs.n_update]
+        cal_i = None if xs is None else cal_hat + upd.dx[:, 6 : xs.n_update]
         r_i, H_i, _ = _measurement(xs, cal_i, obs, p_i, star_dir, C_tracker_from_pads)
         nu = np.where(rows[:, None], r_i + np.einsum("rij,rj->ri", H_i, upd.dx), 0.0)
         again = _update(P, H_i, R, nu, joseph, n_update, fa)
-        upd = kalman.Update(np.where(rows[:, None, None], again.P, upd.P),
-                            np.where(rows[:, None], again.dx, upd.dx), upd.innovation_cov,
-                            upd.nis)
+        upd = kalman.Update(
+            np.where(rows[:, None, None], again.P, upd.P),
+            np.where(rows[:, None], again.dx, upd.dx),
+            upd.innovation_cov,
+            upd.nis,
+        )
     return upd
 
 
@@ -826,27 +1101,38 @@ def _augmented_measurement(xs, cal_hat, obs, p_minus, star_dir, C_tracker_from_p
     if "tracker_misalignment" in xs.estimate:
         C = (np.eye(3) - skew(cal_hat[:, xs.extra_columns("tracker_misalignment")])) @ C
     u_hat = np.einsum("rij,rjk,rk->ri", C, dcm_from_esp(p_minus), star_dir)
-    y_obs = tracker_reference.measurement(tracker_reference.observed_direction(
-        obs.eps_o_read_rad, obs.eps_i_read_rad, d1, d3))
+    y_obs = tracker_reference.measurement(
+        tracker_reference.observed_direction(obs.eps_o_read_rad, obs.eps_i_read_rad, d1, d3)
+    )
     residual = y_obs - tracker_reference.measurement(u_hat)
     H = np.zeros((len(p_minus), 2, xs.n))
     H[..., :6] = kalman.measurement_matrix(u_hat, C)
     ti = xs.tracker_index
     if ti:
         H[..., 6 + np.array(ti)] = filter_states.partials(
-            p_minus, star_dir, C, [xs.entries[i] for i in ti], xs.steps[ti])
+            p_minus, star_dir, C, [xs.entries[i] for i in ti], xs.steps[ti]
+        )
     return residual, H, u_hat
 
 
-def _effective_bias(e: gyro_model.GyroErrors, axes_nominal: np.ndarray, walk: np.ndarray,
-                    t_s: float, omega_rad_per_s: np.ndarray, G: np.ndarray) -> np.ndarray:
+def _effective_bias(
+    e: gyro_model.GyroErrors,
+    axes_nominal: np.ndarray,
+    walk: np.ndarray,
+    t_s: float,
+    omega_rad_per_s: np.ndarray,
+    G: np.ndarray,
+) -> np.ndarray:
     """The rate error (PADS axes) the filter's bias state should hold at t_s: each gyro's
     drift (constant, ramp and random walk) plus its uncompensated scale-factor and
     input-axis errors at the mean body rate ``omega`` (n_runs, 3) of the last interval."""
-    sensed = np.einsum("rgj,rj->rg", (1.0 + e.scale_factor)[..., None] * e.true_axes
-                       - axes_nominal, omega_rad_per_s)
+    sensed = np.einsum(
+        "rgj,rj->rg",
+        (1.0 + e.scale_factor)[..., None] * e.true_axes - axes_nominal,
+        omega_rad_per_s,
+    )
     drift = e.bias_rad_per_s + e.ramp_rad_per_s2 * t_s + walk
-    if G.ndim == 3:                      # per run (calibrated gyros)
+    if G.ndim == 3:  # per run (calibrated gyros)
         return np.einsum("rij,rj->ri", G, drift + sensed)
     return np.einsum("ij,rj->ri", G, drift + sensed)
 
@@ -859,13 +1145,28 @@ def _with_noise(errors: star_tracker.TrackerErrors, noise_rad: np.ndarray):
 def acquisition_seed(seed: np.random.SeedSequence) -> np.random.SeedSequence:
     """The seed of a run's acquisition draws (Poisson counts): the child (0,) of the run's
     seed, so the sky model never shifts the run's other draws."""
-    return np.random.SeedSequence(seed.entropy, spawn_key=(*seed.spawn_key, 0),
-                                  pool_size=seed.pool_size)
+    return np.random.SeedSequence(
+        seed.entropy, spawn_key=(*seed.spawn_key, 0), pool_size=seed.pool_size
+    )
 
 
-def _acquisition(env: Environment, t: TrackerConfig, star, p_hat, p_true, j_sel: int,
-                 lead_s: float, prev_eps, dt: float, a, sky, C_tracker_from_pads,
-                 C_tracker_from_pads_true, P_attitude, rngs):
+def _acquisition(
+    env: Environment,
+    t: TrackerConfig,
+    star,
+    p_hat,
+    p_true,
+    j_sel: int,
+    lead_s: float,
+    prev_eps,
+    dt: float,
+    a,
+    sky,
+    C_tracker_from_pads,
+    C_tracker_from_pads_true,
+    P_attitude,
+    rngs,
+):
     """The slew from the previous gimbal angles to the selected star's predicted direction
     a (aberrated, (n, 3)) at the slew rate, then the search (``acquisition.acquire``) with
     the estimated and true attitudes of the step the slew ends on; also the commanded gimbal
@@ -877,17 +1178,30 @@ def _acquisition(env: Environment, t: TrackerConfig, star, p_hat, p_true, j_sel:
     j = np.minimum(j_sel + np.ceil(slew_s / dt).astype(int), p_hat.shape[1] - 1)
     boresight = np.einsum("ij,rjk,rk->ri", C_tracker_from_pads, dcm_from_esp(p_hat[rows, j]), a)
     truth = C_tracker_from_pads_true @ dcm_from_esp(p_true[rows, j])
-    scene = acquisition.Scene(star, boresight, np.einsum("rij,rj->ri", truth, a), truth, sky,
-                              acquisition.field_sigma_rad(boresight, C_tracker_from_pads,
-                                                          P_attitude), lead_s - slew_s)
-    return acquisition.acquire(scene, env, t.search, t.slew_rate_rad_per_s, rngs,
-                               (t.outer_limit_rad, t.inner_limit_rad)), \
-        np.stack(tracker_reference.gimbal_angles(boresight), -1)
+    scene = acquisition.Scene(
+        star,
+        boresight,
+        np.einsum("rij,rj->ri", truth, a),
+        truth,
+        sky,
+        acquisition.field_sigma_rad(boresight, C_tracker_from_pads, P_attitude),
+        lead_s - slew_s,
+    )
+    return acquisition.acquire(
+        scene, env, t.search, t.slew_rate_rad_per_s, rngs, (t.outer_limit_rad, t.inner_limit_rad)
+    ), np.stack(tracker_reference.gimbal_angles(boresight), -1)
 
 
-def _select_star(p_hat: np.ndarray, env: Environment, u: int, C_tracker_from_pads: np.ndarray,
-                 t: TrackerConfig, prev_star: np.ndarray, prev_eps: np.ndarray,
-                 lead_s: float) -> np.ndarray:
+def _select_star(
+    p_hat: np.ndarray,
+    env: Environment,
+    u: int,
+    C_tracker_from_pads: np.ndarray,
+    t: TrackerConfig,
+    prev_star: np.ndarray,
+    prev_eps: np.ndarray,
+    lead_s: float,
+) -> np.ndarray:
     """Level-2 selection (Sec. 5.2.1): among the stars inside the gimbal limits (less a margin
     for the field's drift until the update), passing the exclusion rules and reachable by a
     slew plus acquisition within ``lead_s``, the one farthest from the previous star.
@@ -895,10 +1209,16 @@ def _select_star(p_hat: np.ndarray, env: Environment, u: int, C_tracker_from_pad
     u_all = np.einsum("ij,rjk,sk->rsi", C_tracker_from_pads, dcm_from_esp(p_hat), env.star_eci)
     eps_o, eps_i = tracker_reference.gimbal_angles(u_all)
     margin = t.selection_margin_rad
-    ok = (u_all[..., 1] > 0) & (np.abs(eps_o) <= t.outer_limit_rad - margin) & \
-        (np.abs(eps_i) <= t.inner_limit_rad - margin) & env.usable[u][None, :]
-    slew_s = np.maximum(np.abs(eps_o - prev_eps[:, :1]), np.abs(eps_i - prev_eps[:, 1:])) \
+    ok = (
+        (u_all[..., 1] > 0)
+        & (np.abs(eps_o) <= t.outer_limit_rad - margin)
+        & (np.abs(eps_i) <= t.inner_limit_rad - margin)
+        & env.usable[u][None, :]
+    )
+    slew_s = (
+        np.maximum(np.abs(eps_o - prev_eps[:, :1]), np.abs(eps_i - prev_eps[:, 1:]))
         / t.slew_rate_rad_per_s
+    )
     ok &= slew_s + t.search.acquisition_s <= lead_s
     first = prev_star < 0
     prev_dir = env.star_eci[np.maximum(prev_star, 0)]
@@ -928,7 +1248,7 @@ def orbit_state(orbit, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return orbit.state_eci(t_s)
 
 
-ATTITUDE_BLOCK = 2**16      # Level-1 steps whose attitude is computed at once
+ATTITUDE_BLOCK = 2**16  # Level-1 steps whose attitude is computed at once
 
 
 def lvlh_attitude(orbit, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -937,17 +1257,25 @@ def lvlh_attitude(orbit, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     each time's attitude is the same bits whatever other times are computed with it."""
     from pads_models.ground import astro
     from pads_models.ground.rotations import esp_from_dcm
+
     p = np.empty((len(t_s), 4))
     for i in range(0, len(t_s), ATTITUDE_BLOCK):
-        block = t_s[i:i + ATTITUDE_BLOCK]
-        p[i:i + len(block)] = esp_from_dcm(astro.lvlh_from_eci(*orbit_state(orbit, block)))
+        block = t_s[i : i + ATTITUDE_BLOCK]
+        p[i : i + len(block)] = esp_from_dcm(astro.lvlh_from_eci(*orbit_state(orbit, block)))
     return t_s, p
 
 
-def build_environment(orbit, stars_eci: np.ndarray, magnitudes: np.ndarray, mag_limit: float,
-                      rules, config: SimulationConfig, aberration: str = "earth_and_orbit",
-                      star_ids: tuple = (), sky: dict | None = None
-                      ) -> tuple[Environment, object]:
+def build_environment(
+    orbit,
+    stars_eci: np.ndarray,
+    magnitudes: np.ndarray,
+    mag_limit: float,
+    rules,
+    config: SimulationConfig,
+    aberration: str = "earth_and_orbit",
+    star_ids: tuple = (),
+    sky: dict | None = None,
+) -> tuple[Environment, object]:
     """The shared environment of a study: the orbit (each segment's earth-pointing attitude
     at its Level-1 steps is computed from it, ``Environment.attitude``), the observer's
     velocity at each update (Earth about the barycentre, from pyerfa, plus the orbital
@@ -960,7 +1288,7 @@ def build_environment(orbit, stars_eci: np.ndarray, magnitudes: np.ndarray, mag_
     from pads_models.ground import astro
 
     t_updates = config.update_steps * config.level1_s
-    orbital = orbit_state(orbit, t_updates)[1]       # the span checked at every update
+    orbital = orbit_state(orbit, t_updates)[1]  # the span checked at every update
     velocity = np.zeros((config.n_updates, 3))
     if aberration in ("earth_and_orbit", "orbit"):
         velocity += orbital
@@ -968,14 +1296,23 @@ def build_environment(orbit, stars_eci: np.ndarray, magnitudes: np.ndarray, mag_
         velocity += astro.earth_velocity_bary_m_per_s(orbit.epoch.jd_tt_at(t_updates))
     t_sel = selection_times_s(config)
     C_tracker_from_pads = np.asarray(config.tracker.C_tracker_from_pads, dtype=float)
-    result = analyse(orbit, C_tracker_from_pads, stars_eci, magnitudes, mag_limit, rules, t_sel,
-                     keep_pairs=True)
+    result = analyse(
+        orbit, C_tracker_from_pads, stars_eci, magnitudes, mag_limit, rules, t_sel, keep_pairs=True
+    )
     usable = np.zeros((config.n_updates, len(stars_eci)), bool)
     epoch_index, kept_index = result.pairs
     usable[epoch_index, result.kept[kept_index]] = True
-    env = Environment(None, None, velocity, np.asarray(stars_eci, dtype=float),
-                      np.asarray(magnitudes, dtype=float), usable, tuple(star_ids),
-                      orbit=orbit, level1_s=config.level1_s)
+    env = Environment(
+        None,
+        None,
+        velocity,
+        np.asarray(stars_eci, dtype=float),
+        np.asarray(magnitudes, dtype=float),
+        usable,
+        tuple(star_ids),
+        orbit=orbit,
+        level1_s=config.level1_s,
+    )
     if sky is not None:
         env = with_sky(env, search=config.tracker.search, **sky)
     return env, result

@@ -24,16 +24,20 @@ def compare_documents(docs: list[dict], show_all: bool = False, first: tuple = (
     element by element when the lengths agree.  Run ids, formats, titles, overrides and what
     a run read from the cache are not results, and are left out."""
     flat = [flatten(d) for d in docs]
-    keys = list(dict.fromkeys([k for k in first if any(k in f for f in flat)]
-                              + [k for f in flat for k in f]))
+    keys = list(
+        dict.fromkeys(
+            [k for k in first if any(k in f for f in flat)] + [k for f in flat for k in f]
+        )
+    )
     rows, seen = [], set()
     for key in keys:
-        if key in ("run_id", "format", "overrides", "read_from_cache") \
-                or key.startswith(("overrides.", "title", "read_from_cache.")):
+        if key in ("run_id", "format", "overrides", "read_from_cache") or key.startswith(
+            ("overrides.", "title", "read_from_cache.")
+        ):
             continue
         values = [f.get(key) for f in flat]
         leaf = (key.rsplit(".", 1)[-1], repr(values))
-        if leaf in seen:                 # the same result under a summary and a full path
+        if leaf in seen:  # the same result under a summary and a full path
             continue
         seen.add(leaf)
         same = all(v == values[0] for v in values)
@@ -46,8 +50,9 @@ def compare_documents(docs: list[dict], show_all: bool = False, first: tuple = (
                 diff.append(v - base)
                 rel.append((v - base) / abs(base) if base else None)
             elif _numbers(v) and _numbers(base) and len(v) == len(base):
-                d = [None if a is None or b is None else b - a for a, b in zip(base, v,
-                                                                                strict=True)]
+                d = [
+                    None if a is None or b is None else b - a for a, b in zip(base, v, strict=True)
+                ]
                 diff.append(d)
                 rel.append(None)
             else:
@@ -80,9 +85,11 @@ def parameter_differences(studies: list[dict]) -> list[dict]:
     sections = [s.get("parameters") if isinstance(s, dict) else None for s in studies]
     if not sections or not all(isinstance(p, dict) for p in sections):
         return []
-    return [{"name": name, "values": [p[name] for p in sections]} for name in sections[0]
-            if all(name in p for p in sections)
-            and len({_as_quantity(p[name]) for p in sections}) > 1]
+    return [
+        {"name": name, "values": [p[name] for p in sections]}
+        for name in sections[0]
+        if all(name in p for p in sections) and len({_as_quantity(p[name]) for p in sections}) > 1
+    ]
 
 
 def brief(value) -> str:
@@ -98,8 +105,10 @@ def brief(value) -> str:
             return "[" + ", ".join("-" if x is None else f"{x:.4g}" for x in value) + "]"
         if not nums:
             return f"[{len(value)} empty values]"
-        return (f"[{len(value)} values: min {min(nums):.4g}, mean {sum(nums) / len(nums):.4g}, "
-                f"max {max(nums):.4g}]")
+        return (
+            f"[{len(value)} values: min {min(nums):.4g}, mean {sum(nums) / len(nums):.4g}, "
+            f"max {max(nums):.4g}]"
+        )
     return str(value)
 
 
@@ -112,32 +121,47 @@ def budget_against_covariance(budget: dict, covariance: dict) -> dict:
     below it (not modelled).  Sources mapping to no element of the tree are listed apart."""
     by_id: dict[str, float] = {}
     for c in covariance["contributions"]:
-        by_id[c["budget_id"] or ""] = by_id.get(c["budget_id"] or "", 0.0) \
-            + c["steady_state_rss_arcsec"] ** 2 / 3.0
+        by_id[c["budget_id"] or ""] = (
+            by_id.get(c["budget_id"] or "", 0.0) + c["steady_state_rss_arcsec"] ** 2 / 3.0
+        )
     rows, matched = [], set()
 
     def walk(node: dict, depth: int) -> float:
-        row = {"id": node["id"], "name": node["name"], "depth": depth,
-               "allocation_arcsec": node.get("allocation_arcsec"),
-               "budget_sigma_arcsec": node["sigma_arcsec"]}
-        rows.append(row)                             # in the tree's order, parents first
+        row = {
+            "id": node["id"],
+            "name": node["name"],
+            "depth": depth,
+            "allocation_arcsec": node.get("allocation_arcsec"),
+            "budget_sigma_arcsec": node["sigma_arcsec"],
+        }
+        rows.append(row)  # in the tree's order, parents first
         first = len(matched)
         if node["id"] in by_id:
             matched.add(node["id"])
-        var = by_id.get(node["id"], 0.0) + sum(walk(c, depth + 1)
-                                                for c in node.get("children") or [])
-        modelled = len(matched) > first            # some source maps here or below
+        var = by_id.get(node["id"], 0.0) + sum(
+            walk(c, depth + 1) for c in node.get("children") or []
+        )
+        modelled = len(matched) > first  # some source maps here or below
         row["through_filter_arcsec"] = math.sqrt(var) if modelled else None
         return var
 
     total = sum(walk(element, 0) for element in budget["elements"])
-    unmatched = sorted({c["source"] for c in covariance["contributions"]
-                        if (c["budget_id"] or "") not in matched})
-    rest = sum(c["steady_state_rss_arcsec"] ** 2 / 3.0 for c in covariance["contributions"]
-               if c["source"] in unmatched)
-    return {"rows": rows, "unmatched_sources": unmatched,
-            "unmatched_arcsec": math.sqrt(rest),
-            "total": {"allocation_arcsec": budget["total"].get("allocation_arcsec"),
-                      "budget_sigma_arcsec": budget["total"]["sigma_arcsec"],
-                      "through_filter_arcsec": math.sqrt(total + rest),
-                      "covariance_true_rss_arcsec": covariance["steady_state"]["true_rss_arcsec"]}}
+    unmatched = sorted(
+        {c["source"] for c in covariance["contributions"] if (c["budget_id"] or "") not in matched}
+    )
+    rest = sum(
+        c["steady_state_rss_arcsec"] ** 2 / 3.0
+        for c in covariance["contributions"]
+        if c["source"] in unmatched
+    )
+    return {
+        "rows": rows,
+        "unmatched_sources": unmatched,
+        "unmatched_arcsec": math.sqrt(rest),
+        "total": {
+            "allocation_arcsec": budget["total"].get("allocation_arcsec"),
+            "budget_sigma_arcsec": budget["total"]["sigma_arcsec"],
+            "through_filter_arcsec": math.sqrt(total + rest),
+            "covariance_true_rss_arcsec": covariance["steady_state"]["true_rss_arcsec"],
+        },
+    }

@@ -29,12 +29,12 @@ class StoredRun:
         return self.manifest["kind"]
 
     def table_names(self) -> list[str]:
-        return [f["name"][:-8] for f in self.manifest["files"]
-                if f["name"].endswith(".parquet")]
+        return [f["name"][:-8] for f in self.manifest["files"] if f["name"].endswith(".parquet")]
 
     def table(self, name: str):
         """One of the run's Parquet tables as a pandas DataFrame."""
         import pyarrow.parquet as pq
+
         return pq.read_table(self.entry.file(f"{name}.parquet")).to_pandas()
 
     def tables(self) -> dict:
@@ -48,20 +48,24 @@ class StoredRun:
     def study(self):
         """The study the run recorded (resolved, with its overrides), validated again."""
         from pads_models.study.loader import study_from_document
+
         m = self.manifest
-        return study_from_document(self.entry.study_document(), m["study_file"],
-                                   tuple(m.get("overrides", [])))
+        return study_from_document(
+            self.entry.study_document(), m["study_file"], tuple(m.get("overrides", []))
+        )
 
     def attitude(self, run: int = 0, which: str = "truth"):
         """A simulation run's stored attitude of Monte Carlo run ``run`` (one of the first
         ``run.timeseries_runs``), the truth or the estimate: an ``AttitudeSeries`` (UTC
         times in Unix ns, simulated times, ESP scalar last, ECI (GCRS) -> PADS)."""
         from pads_models.db.export import entry_attitude
+
         return entry_attitude(self.entry, run, which)
 
     def recompute(self):
         """The run computed again from its recorded study and options (in memory)."""
         from pads_models import runner
+
         return runner.run_study(self.study(), **(self.manifest.get("options") or {}))
 
 
@@ -73,6 +77,7 @@ class Database:
         """Every run, newest first, one row each: id, kind, study, status, times, overrides,
         sweep, why it is unusable (``problem``) and each summary value as a column."""
         import pandas as pd
+
         rows = []
         for entry in list_runs(self.path, verify):
             row = entry.row()
@@ -95,10 +100,16 @@ class Database:
         parquet; options which, run, frame, version, table, force); returns what it
         wrote, in one line."""
         from pads_models.db.export import export
+
         return export(self.path, run_id, output, fmt, **options)
 
-    def query(self, sql: str, timeout_s: float | None = None, max_rows: int = 1_000_000,
-              memory_limit: str | None = None):
+    def query(
+        self,
+        sql: str,
+        timeout_s: float | None = None,
+        max_rows: int = 1_000_000,
+        memory_limit: str | None = None,
+    ):
         """A read-only SQL query (DuckDB; see ``pads query --help`` for the tables) as a
         pandas DataFrame; an answer of more than ``max_rows`` rows is an error (never a
         part of it), and the engine gets ``memory_limit`` (1GiB unless given)."""
@@ -106,9 +117,17 @@ class Database:
 
         from pads_models.db.query import DEFAULT_MEMORY_LIMIT, DEFAULT_TIMEOUT_S, run_query
         from pads_models.errors import PadsError
-        answer = run_query(self.path, sql, DEFAULT_TIMEOUT_S if timeout_s is None else timeout_s,
-                           max_rows=max_rows, memory_limit=memory_limit or DEFAULT_MEMORY_LIMIT)
+
+        answer = run_query(
+            self.path,
+            sql,
+            DEFAULT_TIMEOUT_S if timeout_s is None else timeout_s,
+            max_rows=max_rows,
+            memory_limit=memory_limit or DEFAULT_MEMORY_LIMIT,
+        )
         if answer.truncated:
-            raise PadsError(f"query: more than {max_rows} rows (max_rows); aggregate them in "
-                            "SQL, or raise max_rows")
+            raise PadsError(
+                f"query: more than {max_rows} rows (max_rows); aggregate them in "
+                "SQL, or raise max_rows"
+            )
         return pd.DataFrame([list(r) for r in answer.rows], columns=answer.columns)

@@ -32,9 +32,9 @@ from datetime import datetime, timedelta, timezone
 from pathlib import Path
 
 from pads_models import __version__
-from pads_models.outputs import check_output, write_output
 from pads_models.db.store import RunEntry, find_run, utc_now
 from pads_models.errors import EnvironmentRefused, PadsError
+from pads_models.outputs import check_output, write_output
 
 FORMATS = ("aem", "aem-xml", "csv", "parquet")
 WHICH = ("truth", "estimate")
@@ -61,7 +61,7 @@ class AttitudeSeries:
     p: list[list[float]]
     study: str
     title: str
-    note: str = ""          # why the series stops early (a failed run's estimate)
+    note: str = ""  # why the series stops early (a failed run's estimate)
 
 
 def stored_runs(entry: RunEntry) -> list[int]:
@@ -70,12 +70,14 @@ def stored_runs(entry: RunEntry) -> list[int]:
     if not any(f["name"] == "timeseries.mcap" for f in entry.manifest["files"]):
         return []
     from pads_models.db.timeseries import stored_attitude_runs
+
     return _series(entry, stored_attitude_runs)
 
 
 def _series(entry: RunEntry, read, *args):
     """``read(path, *args)`` of the run's time series, its failures as one line."""
     from pads_models.db.timeseries import Damaged
+
     path = entry.file("timeseries.mcap")
     try:
         return read(path, *args)
@@ -89,8 +91,10 @@ def _simulation(entry: RunEntry) -> RunEntry:
     entry = entry.require_usable()
     kind = entry.manifest["kind"]
     if kind != "simulation":
-        raise PadsError(f"{entry.run_id}: a {kind} run holds no attitude; an AEM is "
-                        "exported from a simulation run (pads simulate)")
+        raise PadsError(
+            f"{entry.run_id}: a {kind} run holds no attitude; an AEM is "
+            "exported from a simulation run (pads simulate)"
+        )
     return entry
 
 
@@ -115,58 +119,72 @@ def entry_attitude(entry: RunEntry, run: int = 0, which: str = "truth") -> Attit
     entry = _simulation(entry)
     held = stored_runs(entry)
     if run not in held:
-        why = "it holds no time series (run.timeseries_runs = 0)" if not held else \
-            f"its time series holds runs {_span(held)} only (the first run.timeseries_runs)"
+        why = (
+            "it holds no time series (run.timeseries_runs = 0)"
+            if not held
+            else f"its time series holds runs {_span(held)} only (the first run.timeseries_runs)"
+        )
         raise PadsError(f"{entry.run_id}: Monte Carlo run {run} was not stored: {why}")
     from pads_models.db.timeseries import read_topic
+
     stored = _series(entry, read_topic, f"/run_{run:04d}/attitude")
     try:
         times = [t for t, _ in stored]
         t_s = [float(body["t_s"]) for _, body in stored]
         p = [body[_FIELD[which]] for _, body in stored]
-    except (KeyError, TypeError, ValueError) as exc:   # a JSON message of other fields
-        raise PadsError(f"{entry.run_id}: timeseries.mcap cannot be read (an attitude "
-                        f"message without a field or a number: {exc})") from None
+    except (KeyError, TypeError, ValueError) as exc:  # a JSON message of other fields
+        raise PadsError(
+            f"{entry.run_id}: timeseries.mcap cannot be read (an attitude "
+            f"message without a field or a number: {exc})"
+        ) from None
     note = ""
     failed = _failure(entry, run)
     if failed:
         at_s, reason = failed
-        if which == "estimate":         # after the failure the filter is reset, not estimating
+        if which == "estimate":  # after the failure the filter is reset, not estimating
             keep = [k for k, t in enumerate(t_s) if t <= at_s and _finite(p[k])]
             times, t_s, p = ([x[k] for k in keep] for x in (times, t_s, p))
-            note = (f"run {run} failed at t = {at_s:g} s ({reason}): its estimate is "
-                    "given up to then")
+            note = (
+                f"run {run} failed at t = {at_s:g} s ({reason}): its estimate is given up to then"
+            )
         else:
             note = f"run {run} failed at t = {at_s:g} s ({reason}); the truth goes on"
     _check_attitude(entry.run_id, run, which, times, t_s, p)
     p = [[float(v) for v in q] for q in p]
     m = entry.manifest
-    return AttitudeSeries(entry.run_id, run, which, times, t_s, p, m.get("study", ""),
-                          m.get("title", ""), note)
+    return AttitudeSeries(
+        entry.run_id, run, which, times, t_s, p, m.get("study", ""), m.get("title", ""), note
+    )
 
 
-def _check_attitude(run_id: str, run: int, which: str, times: list, t_s: list,
-                    p: list) -> None:
+def _check_attitude(run_id: str, run: int, which: str, times: list, t_s: list, p: list) -> None:
     """What was read back is an attitude history: four finite numbers of norm 1 (within
     ``UNIT_TOLERANCE``) at increasing times."""
     import math
+
     for k, (t, q) in enumerate(zip(t_s, p, strict=True)):
         where = f"{run_id}: run {run} has no {which} attitude at t = {t:g} s"
         if not _finite(q):
             raise PadsError(f"{where} (not a number in its time series)")
         norm = math.sqrt(sum(v * v for v in q))
         if abs(norm - 1) > UNIT_TOLERANCE[which]:
-            raise PadsError(f"{where}: its quaternion's norm is {norm:.9g}, not 1 (a damaged "
-                            "time series)")
+            raise PadsError(
+                f"{where}: its quaternion's norm is {norm:.9g}, not 1 (a damaged time series)"
+            )
         if k and times[k] <= times[k - 1]:
-            raise PadsError(f"{where}: its time does not follow the one before (a damaged "
-                            "time series)")
+            raise PadsError(
+                f"{where}: its time does not follow the one before (a damaged time series)"
+            )
 
 
 def _finite(q) -> bool:
     import math
-    return isinstance(q, list) and len(q) == 4 and all(
-        isinstance(v, (int, float)) and math.isfinite(v) for v in q)
+
+    return (
+        isinstance(q, list)
+        and len(q) == 4
+        and all(isinstance(v, (int, float)) and math.isfinite(v) for v in q)
+    )
 
 
 def _failure(entry: RunEntry, run: int) -> tuple[float, str] | None:
@@ -176,17 +194,24 @@ def _failure(entry: RunEntry, run: int) -> tuple[float, str] | None:
     import pyarrow as pa
     import pyarrow.compute as pc
     import pyarrow.parquet as pq
+
     if not any(f["name"] == "runs.parquet" for f in entry.manifest["files"]):
         return None
     try:
-        table = pq.read_table(entry.file("runs.parquet"),
-                              columns=["run", "status", "failure", "failed_at_s"])
+        table = pq.read_table(
+            entry.file("runs.parquet"), columns=["run", "status", "failure", "failed_at_s"]
+        )
         rows = table.filter(pc.equal(table["run"], run)).to_pylist()
-    except (pa.ArrowException, KeyError) as exc:      # a manifest rewritten to agree
-        raise PadsError(f"{entry.run_id}: runs.parquet cannot be read "
-                        f"({' '.join(str(exc).split())[:200]})") from None
-    if not rows or rows[0]["status"] == "ok" or rows[0]["failed_at_s"] is None or \
-            not math.isfinite(rows[0]["failed_at_s"]):
+    except (pa.ArrowException, KeyError) as exc:  # a manifest rewritten to agree
+        raise PadsError(
+            f"{entry.run_id}: runs.parquet cannot be read ({' '.join(str(exc).split())[:200]})"
+        ) from None
+    if (
+        not rows
+        or rows[0]["status"] == "ok"
+        or rows[0]["failed_at_s"] is None
+        or not math.isfinite(rows[0]["failed_at_s"])
+    ):
         return None
     return float(rows[0]["failed_at_s"]), rows[0]["failure"] or rows[0]["status"]
 
@@ -196,6 +221,7 @@ def frame_bias_esp():
     import erfa
 
     from pads_models.ground.rotations import esp_from_dcm
+
     rb, _, _ = erfa.bp06(2451545.0, 0.0)
     return esp_from_dcm(rb)
 
@@ -206,6 +232,7 @@ def quaternions(series: AttitudeSeries, frame: str = "EME2000"):
     import numpy as np
 
     from pads_models.ground.rotations import esp_conjugate, esp_multiply
+
     if frame not in FRAMES:
         raise PadsError(f"frame {frame!r}: expected one of {', '.join(FRAMES)}")
     p = np.asarray(series.p, dtype=float).reshape(-1, 4)
@@ -218,7 +245,8 @@ def utc_text(unix_ns: int) -> str:
     """ISO UTC time to the microsecond (CCSDS 'YYYY-MM-DDThh:mm:ss.dddddd', no zone)."""
     seconds, ns = divmod(int(unix_ns), 1_000_000_000)
     stamp = datetime(1970, 1, 1, tzinfo=timezone.utc) + timedelta(
-        seconds=seconds, microseconds=round(ns / 1000))
+        seconds=seconds, microseconds=round(ns / 1000)
+    )
     return stamp.strftime("%Y-%m-%dT%H:%M:%S.%f")
 
 
@@ -231,9 +259,11 @@ def _line(value, what: str, limit: int | None = None) -> str:
     above all, would start a keyword of its own), of up to ``limit`` if given."""
     text = str(value).strip()
     if not text or not text.isprintable() or (limit is not None and len(text) > limit):
-        raise PadsError(f"{what} {value!r}: expected "
-                        + (f"up to {limit} " if limit is not None else "")
-                        + "printable characters on one line")
+        raise PadsError(
+            f"{what} {value!r}: expected "
+            + (f"up to {limit} " if limit is not None else "")
+            + "printable characters on one line"
+        )
     return text
 
 
@@ -242,41 +272,72 @@ def _name(value: str, option: str) -> str:
     return _line(value, option, 100)
 
 
-def aem_fields(series: AttitudeSeries, frame: str = "EME2000", created: str | None = None,
-               version: str = "1.0", *, object_name: str | None = None,
-               object_id: str = "UNKNOWN", originator: str = "PADS") -> tuple[list, list, list]:
+def aem_fields(
+    series: AttitudeSeries,
+    frame: str = "EME2000",
+    created: str | None = None,
+    version: str = "1.0",
+    *,
+    object_name: str | None = None,
+    object_id: str = "UNKNOWN",
+    originator: str = "PADS",
+) -> tuple[list, list, list]:
     """The AEM's header and metadata (KEY, value) pairs, in the standard's order, and its
     data rows (epoch text, Q1, Q2, Q3, QC).  ``object_name`` is the study's name unless
     given; ``object_id`` the international designator (YYYY-NNNP) if known."""
     note = _line(series.note, f"{series.run_id}: failure note") if series.note else ""
     if not series.time_unix_ns:
-        raise PadsError(f"{series.run_id}: run {series.run} has no attitude samples"
-                        + (f" ({note})" if note else ""))
+        raise PadsError(
+            f"{series.run_id}: run {series.run} has no attitude samples"
+            + (f" ({note})" if note else "")
+        )
     q = quaternions(series, frame)
     epochs = [utc_text(t) for t in series.time_unix_ns]
     if version not in AEM_VERSIONS:
         raise PadsError(f"AEM version {version!r}: expected one of {', '.join(AEM_VERSIONS)}")
-    header = [("CCSDS_AEM_VERS", version),
-              ("COMMENT", _line(f"pads {__version__}: {series.which} attitude of Monte Carlo "
-                                f"run {series.run} of {series.run_id}", "run id")),
-              *([("COMMENT", _line(series.title or series.study,
-                                   f"{series.run_id}: study title"))]
-                if series.title or series.study else []),
-              *([("COMMENT", note)] if note else []),
-              ("CREATION_DATE", _line(_creation(created), "creation date")),
-              ("ORIGINATOR", _name(originator, "originator"))]
-    frame_note = ("GCRS axes rotated by the IAU 2006 frame bias" if frame == "EME2000"
-                  else "GCRS axes, as simulated")
-    meta = [("COMMENT", f"REF_FRAME_A {frame}: {frame_note}; REF_FRAME_B {BODY_FRAME}: the "
-                        "PADS reference axes"),
-            ("COMMENT", "Q = (xi, eta, zeta, chi) of the report: X_B = M_BA(Q) X_A"),
-            ("OBJECT_NAME", _name(object_name or series.study or "PADS", "object name")),
-            ("OBJECT_ID", _name(object_id, "object id")),
-            ("CENTER_NAME", "EARTH"), ("REF_FRAME_A", frame), ("REF_FRAME_B", BODY_FRAME),
-            ("ATTITUDE_DIR", "A2B"), ("TIME_SYSTEM", "UTC"), ("START_TIME", epochs[0]),
-            ("STOP_TIME", epochs[-1]), ("ATTITUDE_TYPE", "QUATERNION"),
-            ("QUATERNION_TYPE", "LAST")]
-    if version != "1.0":          # 504.0-B-2 annex J, changes 5 and 7
+    header = [
+        ("CCSDS_AEM_VERS", version),
+        (
+            "COMMENT",
+            _line(
+                f"pads {__version__}: {series.which} attitude of Monte Carlo "
+                f"run {series.run} of {series.run_id}",
+                "run id",
+            ),
+        ),
+        *(
+            [("COMMENT", _line(series.title or series.study, f"{series.run_id}: study title"))]
+            if series.title or series.study
+            else []
+        ),
+        *([("COMMENT", note)] if note else []),
+        ("CREATION_DATE", _line(_creation(created), "creation date")),
+        ("ORIGINATOR", _name(originator, "originator")),
+    ]
+    frame_note = (
+        "GCRS axes rotated by the IAU 2006 frame bias"
+        if frame == "EME2000"
+        else "GCRS axes, as simulated"
+    )
+    meta = [
+        (
+            "COMMENT",
+            f"REF_FRAME_A {frame}: {frame_note}; REF_FRAME_B {BODY_FRAME}: the PADS reference axes",
+        ),
+        ("COMMENT", "Q = (xi, eta, zeta, chi) of the report: X_B = M_BA(Q) X_A"),
+        ("OBJECT_NAME", _name(object_name or series.study or "PADS", "object name")),
+        ("OBJECT_ID", _name(object_id, "object id")),
+        ("CENTER_NAME", "EARTH"),
+        ("REF_FRAME_A", frame),
+        ("REF_FRAME_B", BODY_FRAME),
+        ("ATTITUDE_DIR", "A2B"),
+        ("TIME_SYSTEM", "UTC"),
+        ("START_TIME", epochs[0]),
+        ("STOP_TIME", epochs[-1]),
+        ("ATTITUDE_TYPE", "QUATERNION"),
+        ("QUATERNION_TYPE", "LAST"),
+    ]
+    if version != "1.0":  # 504.0-B-2 annex J, changes 5 and 7
         meta = [(k, v) for k, v in meta if k not in ("ATTITUDE_DIR", "QUATERNION_TYPE")]
     rows = [(e, *map(float, qi)) for e, qi in zip(epochs, q, strict=True)]
     return header, meta, rows
@@ -286,39 +347,70 @@ def _number(v: float) -> str:
     return f"{v:18.15f}"
 
 
-def aem_kvn(series: AttitudeSeries, frame: str = "EME2000", created: str | None = None,
-            version: str = "1.0", **names) -> str:
+def aem_kvn(
+    series: AttitudeSeries,
+    frame: str = "EME2000",
+    created: str | None = None,
+    version: str = "1.0",
+    **names,
+) -> str:
     """The AEM in Keyword = Value Notation (``names``: as ``aem_fields``)."""
     header, meta, rows = aem_fields(series, frame, created, version, **names)
     kv = [f"{k} {v}" if k == "COMMENT" else f"{k} = {v}" for k, v in header]
-    lines = [*kv, "", "META_START",
-             *[f"{k} {v}" if k == "COMMENT" else f"{k} = {v}" for k, v in meta],
-             "META_STOP", "", "DATA_START",
-             *[f"{e} " + " ".join(_number(v) for v in qs) for e, *qs in rows], "DATA_STOP"]
+    lines = [
+        *kv,
+        "",
+        "META_START",
+        *[f"{k} {v}" if k == "COMMENT" else f"{k} = {v}" for k, v in meta],
+        "META_STOP",
+        "",
+        "DATA_START",
+        *[f"{e} " + " ".join(_number(v) for v in qs) for e, *qs in rows],
+        "DATA_STOP",
+    ]
     return "\n".join(lines) + "\n"
 
 
-def aem_xml(series: AttitudeSeries, frame: str = "EME2000", created: str | None = None,
-            version: str = "1.0", **names) -> str:
+def aem_xml(
+    series: AttitudeSeries,
+    frame: str = "EME2000",
+    created: str | None = None,
+    version: str = "1.0",
+    **names,
+) -> str:
     """The AEM in its XML form (NDM/XML, the ``aem`` element)."""
     from xml.sax.saxutils import escape
+
     header, meta, rows = aem_fields(series, frame, created, version, **names)
     state = "quaternionState" if version == "1.0" else "quaternionEphemeris"
 
     def element(k, v, indent):
         return f"{' ' * indent}<{k}>{escape(str(v))}</{k}>"
-    out = ['<?xml version="1.0" encoding="UTF-8"?>',
-           f'<aem id="CCSDS_AEM_VERS" version="{version}">', "  <header>",
-           *[element(k, v, 4) for k, v in header if k != "CCSDS_AEM_VERS"],
-           "  </header>", "  <body>", "    <segment>", "      <metadata>",
-           *[element(k, v, 8) for k, v in meta], "      </metadata>", "      <data>"]
+
+    out = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        f'<aem id="CCSDS_AEM_VERS" version="{version}">',
+        "  <header>",
+        *[element(k, v, 4) for k, v in header if k != "CCSDS_AEM_VERS"],
+        "  </header>",
+        "  <body>",
+        "    <segment>",
+        "      <metadata>",
+        *[element(k, v, 8) for k, v in meta],
+        "      </metadata>",
+        "      <data>",
+    ]
     for e, *qs in rows:
-        out += ["        <attitudeState>", f"          <{state}>",
-                element("EPOCH", e, 12), "            <quaternion>",
-                *[element(k, repr(v), 14)
-                  for k, v in zip(("Q1", "Q2", "Q3", "QC"), qs, strict=True)],
-                "            </quaternion>", f"          </{state}>",
-                "        </attitudeState>"]
+        out += [
+            "        <attitudeState>",
+            f"          <{state}>",
+            element("EPOCH", e, 12),
+            "            <quaternion>",
+            *[element(k, repr(v), 14) for k, v in zip(("Q1", "Q2", "Q3", "QC"), qs, strict=True)],
+            "            </quaternion>",
+            f"          </{state}>",
+            "        </attitudeState>",
+        ]
     out += ["      </data>", "    </segment>", "  </body>", "</aem>"]
     return "\n".join(out) + "\n"
 
@@ -328,9 +420,11 @@ def table_bytes(db: Path, run_id: str, table: str, fmt: str) -> tuple[bytes, str
     entry = find_run(Path(db), run_id).require_usable()
     names = [f["name"][:-8] for f in entry.manifest["files"] if f["name"].endswith(".parquet")]
     if table not in names:
-        raise PadsError(f"{entry.run_id}: no table {table!r}; this "
-                        f"{entry.manifest['kind']} run holds "
-                        f"{', '.join(names) if names else 'no tables'}")
+        raise PadsError(
+            f"{entry.run_id}: no table {table!r}; this "
+            f"{entry.manifest['kind']} run holds "
+            f"{', '.join(names) if names else 'no tables'}"
+        )
     path = entry.file(f"{table}.parquet")
     if fmt == "parquet":
         return path.read_bytes(), entry.run_id
@@ -338,16 +432,29 @@ def table_bytes(db: Path, run_id: str, table: str, fmt: str) -> tuple[bytes, str
 
     import pyarrow.csv as pacsv
     import pyarrow.parquet as pq
+
     buffer = io.BytesIO()
     pacsv.write_csv(pq.read_table(path), buffer)
     return buffer.getvalue(), entry.run_id
 
 
-def export(db: Path, run_id: str, output: str | Path, fmt: str = "aem", *,
-           which: str = "truth", run: int = 0, table: str | None = None,
-           frame: str = "EME2000", version: str = "1.0", force: bool = False,
-           created: str | None = None, object_name: str | None = None,
-           object_id: str = "UNKNOWN", originator: str = "PADS") -> str:
+def export(
+    db: Path,
+    run_id: str,
+    output: str | Path,
+    fmt: str = "aem",
+    *,
+    which: str = "truth",
+    run: int = 0,
+    table: str | None = None,
+    frame: str = "EME2000",
+    version: str = "1.0",
+    force: bool = False,
+    created: str | None = None,
+    object_name: str | None = None,
+    object_id: str = "UNKNOWN",
+    originator: str = "PADS",
+) -> str:
     """Write a stored run in ``fmt`` to ``output``: ``aem`` (KVN) or ``aem-xml``, the
     attitude of Monte Carlo run ``run`` (``which``: truth or estimate) of a simulation run;
     ``csv`` or ``parquet``, its table ``table``.  Returns one line saying what was written."""
@@ -366,11 +473,19 @@ def export(db: Path, run_id: str, output: str | Path, fmt: str = "aem", *,
     if version not in AEM_VERSIONS:
         raise PadsError(f"AEM version {version!r}: expected one of {', '.join(AEM_VERSIONS)}")
     text = (aem_kvn if fmt == "aem" else aem_xml)(
-        series, frame, created, version, object_name=object_name, object_id=object_id,
-        originator=originator)
+        series,
+        frame,
+        created,
+        version,
+        object_name=object_name,
+        object_id=object_id,
+        originator=originator,
+    )
     write_output(path, text, force=force, db=db)
     kind = "KVN" if fmt == "aem" else "XML"
-    return (f"wrote {path}: AEM {version} ({kind}), {series.which} attitude of run {run} of "
-            f"{series.run_id}, {len(series.p)} quaternions {frame} -> {BODY_FRAME}, "
-            f"{utc_text(series.time_unix_ns[0])} to {utc_text(series.time_unix_ns[-1])} UTC"
-            + (f" ({series.note})" if series.note else ""))
+    return (
+        f"wrote {path}: AEM {version} ({kind}), {series.which} attitude of run {run} of "
+        f"{series.run_id}, {len(series.p)} quaternions {frame} -> {BODY_FRAME}, "
+        f"{utc_text(series.time_unix_ns[0])} to {utc_text(series.time_unix_ns[-1])} UTC"
+        + (f" ({series.note})" if series.note else "")
+    )

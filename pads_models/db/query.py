@@ -39,15 +39,36 @@ from typing import Callable
 from pads_models.db.store import list_runs
 from pads_models.errors import PadsError
 
-BASE_COLUMNS = ("run_id", "kind", "study", "title", "status", "started", "finished",
-                "study_sha256", "seed", "package_version", "overrides", "sweep_id", "sweep_case")
+BASE_COLUMNS = (
+    "run_id",
+    "kind",
+    "study",
+    "title",
+    "status",
+    "started",
+    "finished",
+    "study_sha256",
+    "seed",
+    "package_version",
+    "overrides",
+    "sweep_id",
+    "sweep_case",
+)
 DEFAULT_TIMEOUT_S = 60.0
 DEFAULT_MAX_ROWS = 10_000
 DEFAULT_MEMORY_LIMIT = "1GiB"
 MIN_MEMORY_BYTES = 64 << 20
 SIZE = re.compile(r"(\d+(?:\.\d+)?)\s*([KMGT]i?B)", re.IGNORECASE)
-SIZE_UNITS = {"k": 10**3, "m": 10**6, "g": 10**9, "t": 10**12,
-              "ki": 1 << 10, "mi": 1 << 20, "gi": 1 << 30, "ti": 1 << 40}
+SIZE_UNITS = {
+    "k": 10**3,
+    "m": 10**6,
+    "g": 10**9,
+    "t": 10**12,
+    "ki": 1 << 10,
+    "mi": 1 << 20,
+    "gi": 1 << 30,
+    "ti": 1 << 40,
+}
 
 
 @dataclass(frozen=True)
@@ -88,10 +109,10 @@ def checked_memory_limit(value, name: str = "memory_limit") -> str:
     """DuckDB's memory limit as a size with its unit (``512MiB``, ``2GiB``, ``4GB``), at
     least 64 MiB (the engine cannot start below a few)."""
     found = SIZE.fullmatch(str(value).strip())
-    if found is None or \
-            float(found[1]) * SIZE_UNITS[found[2][:-1].lower()] < MIN_MEMORY_BYTES:
-        raise PadsError(f"{name} {value}: expected a size such as 512MiB, 2GiB or 4GB, at "
-                        f"least 64MiB")
+    if found is None or float(found[1]) * SIZE_UNITS[found[2][:-1].lower()] < MIN_MEMORY_BYTES:
+        raise PadsError(
+            f"{name} {value}: expected a size such as 512MiB, 2GiB or 4GB, at least 64MiB"
+        )
     return f"{found[1]}{found[2]}"
 
 
@@ -100,12 +121,21 @@ def runs_rows(entries) -> list[dict]:
     for e in entries:
         m = e.manifest
         sweep = m.get("sweep") or {}
-        row = {"run_id": e.run_id, "kind": m.get("kind"), "study": m.get("study"),
-               "title": m.get("title"), "status": e.status, "started": m.get("started"),
-               "finished": m.get("finished"), "study_sha256": m.get("study_sha256"),
-               "seed": m.get("seed"), "package_version": m.get("package_version"),
-               "overrides": " ".join(m.get("overrides", [])), "sweep_id": sweep.get("id"),
-               "sweep_case": sweep.get("case")}
+        row = {
+            "run_id": e.run_id,
+            "kind": m.get("kind"),
+            "study": m.get("study"),
+            "title": m.get("title"),
+            "status": e.status,
+            "started": m.get("started"),
+            "finished": m.get("finished"),
+            "study_sha256": m.get("study_sha256"),
+            "seed": m.get("seed"),
+            "package_version": m.get("package_version"),
+            "overrides": " ".join(m.get("overrides", [])),
+            "sweep_id": sweep.get("id"),
+            "sweep_case": sweep.get("case"),
+        }
         for key, value in (m.get("summary") or {}).items():
             if isinstance(value, (bool, int, float, str)) or value is None:
                 row[key if key not in BASE_COLUMNS else f"summary_{key}"] = value
@@ -122,6 +152,7 @@ def connect(db: Path, memory_limit: str = DEFAULT_MEMORY_LIMIT):
     import pyarrow as pa
 
     from pads_models.kinds import KINDS
+
     entries = list_runs(db)
     usable, skipped = [], []
     for e in entries:
@@ -129,15 +160,21 @@ def connect(db: Path, memory_limit: str = DEFAULT_MEMORY_LIMIT):
             usable.append(e)
         else:
             skipped.append((e.run_id, e.problem or f"{e.status} run"))
-    con = duckdb.connect(":memory:", config={
-        "autoinstall_known_extensions": False, "autoload_known_extensions": False,
-        "temp_directory": "", "max_temp_directory_size": "0 bytes",
-        "memory_limit": checked_memory_limit(memory_limit)})
+    con = duckdb.connect(
+        ":memory:",
+        config={
+            "autoinstall_known_extensions": False,
+            "autoload_known_extensions": False,
+            "temp_directory": "",
+            "max_temp_directory_size": "0 bytes",
+            "memory_limit": checked_memory_limit(memory_limit),
+        },
+    )
     rows = runs_rows(usable)
     columns = list(dict.fromkeys(k for r in rows for k in r)) or list(BASE_COLUMNS)
     table = pa.table({c: _column([r.get(c) for r in rows]) for c in columns})
     con.from_arrow(table).create_view("runs")
-    files = defaultdict(list)                 # view name (from the registry) -> paths
+    files = defaultdict(list)  # view name (from the registry) -> paths
     for e in usable:
         kind = KINDS[e.manifest["kind"]]
         listed = {f["name"] for f in e.manifest["files"]}
@@ -149,15 +186,18 @@ def connect(db: Path, memory_limit: str = DEFAULT_MEMORY_LIMIT):
         for i, (name, paths) in enumerate(sorted(files.items())):
             # the paths reach the engine as a parameter; the name is one of the registry's
             con.execute(f"SET VARIABLE pads_files_{i} = $1", [paths])
-            con.execute(f'CREATE VIEW "{name}" AS SELECT regexp_extract(filename, '
-                        f"'([^/]+)/[^/]+\\.parquet$', 1) AS run_id, * EXCLUDE (filename) FROM "
-                        f"read_parquet(getvariable('pads_files_{i}'), filename = true, "
-                        f"union_by_name = true)")
+            con.execute(
+                f'CREATE VIEW "{name}" AS SELECT regexp_extract(filename, '
+                f"'([^/]+)/[^/]+\\.parquet$', 1) AS run_id, * EXCLUDE (filename) FROM "
+                f"read_parquet(getvariable('pads_files_{i}'), filename = true, "
+                f"union_by_name = true)"
+            )
     except duckdb.Error as exc:
         gone = [e.run_id for e in usable if not e.path.is_dir()]
         if gone:
-            raise PadsError(f"query: {_removed(gone)} while the query started (pads runs "
-                            "rm?); run it again") from None
+            raise PadsError(
+                f"query: {_removed(gone)} while the query started (pads runs rm?); run it again"
+            ) from None
         raise PadsError(f"{db}: cannot open the tables: {str(exc).splitlines()[0]}") from None
     runs_folder = str((Path(db) / "runs").resolve()) + "/"
     con.execute("SET allowed_directories = $1", [[runs_folder]])
@@ -174,26 +214,44 @@ def _column(values: list):
     import json
 
     import pyarrow as pa
+
     present = [v for v in values if v is not None]
-    kinds = {bool if isinstance(v, bool) else int if isinstance(v, int) else
-             float if isinstance(v, float) else str if isinstance(v, str) else object
-             for v in present}
-    arrow = {frozenset({bool}): pa.bool_(), frozenset({int}): pa.int64(),
-             frozenset({float}): pa.float64(), frozenset({int, float}): pa.float64(),
-             frozenset({str}): pa.string(), frozenset(): pa.string()}.get(frozenset(kinds))
+    kinds = {
+        bool
+        if isinstance(v, bool)
+        else int
+        if isinstance(v, int)
+        else float
+        if isinstance(v, float)
+        else str
+        if isinstance(v, str)
+        else object
+        for v in present
+    }
+    arrow = {
+        frozenset({bool}): pa.bool_(),
+        frozenset({int}): pa.int64(),
+        frozenset({float}): pa.float64(),
+        frozenset({int, float}): pa.float64(),
+        frozenset({str}): pa.string(),
+        frozenset(): pa.string(),
+    }.get(frozenset(kinds))
     if arrow is not None:
         try:
             return pa.array(values, type=arrow)
         except (pa.ArrowInvalid, pa.ArrowTypeError, OverflowError):
-            pass                                   # e.g. an integer beyond 64 bits
-    return pa.array([None if v is None else v if isinstance(v, str) else json.dumps(v)
-                     for v in values], type=pa.string())
+            pass  # e.g. an integer beyond 64 bits
+    return pa.array(
+        [None if v is None else v if isinstance(v, str) else json.dumps(v) for v in values],
+        type=pa.string(),
+    )
 
 
 def check_statement(con, sql: str):
     """The one SELECT statement of ``sql`` (the engine's parser decides), or a one-line
     refusal."""
     import duckdb
+
     try:
         statements = con.extract_statements(sql)
     except duckdb.Error as exc:
@@ -204,14 +262,22 @@ def check_statement(con, sql: str):
         raise PadsError(f"query: one statement at a time, got {len(statements)}")
     kind = str(statements[0].type).rsplit(".", 1)[-1]
     if kind != "SELECT":
-        raise PadsError(f"query: pads query is read-only; only a SELECT statement runs "
-                        f"(got {kind})")
+        raise PadsError(
+            f"query: pads query is read-only; only a SELECT statement runs (got {kind})"
+        )
     return statements[0]
 
 
-def run_query(db: Path, sql: str, timeout_s: float = DEFAULT_TIMEOUT_S, connection=None, *,
-              max_rows: int = DEFAULT_MAX_ROWS, memory_limit: str = DEFAULT_MEMORY_LIMIT,
-              render: Callable[[QueryResult], object] | None = None) -> QueryResult:
+def run_query(
+    db: Path,
+    sql: str,
+    timeout_s: float = DEFAULT_TIMEOUT_S,
+    connection=None,
+    *,
+    max_rows: int = DEFAULT_MAX_ROWS,
+    memory_limit: str = DEFAULT_MEMORY_LIMIT,
+    render: Callable[[QueryResult], object] | None = None,
+) -> QueryResult:
     """The answer of a read-only query: at most ``max_rows`` rows, fetched lazily (the engine
     stops producing the rest), and ``render(answer)`` (the caller's formatting, in
     ``rendered``), all within ``timeout_s``; Ctrl-C interrupts it too.  ``connection`` is
@@ -221,11 +287,12 @@ def run_query(db: Path, sql: str, timeout_s: float = DEFAULT_TIMEOUT_S, connecti
     import time
 
     import duckdb
+
     timeout_s, max_rows = checked_timeout(timeout_s), checked_max_rows(max_rows)
     con = connection if connection is not None else connect(db, memory_limit)[0]
     statement = check_statement(con, sql)
     outcome: dict = {}
-    in_python = threading.Event()              # the engine is done: fetched or failed
+    in_python = threading.Event()  # the engine is done: fetched or failed
 
     def work():
         try:
@@ -240,12 +307,14 @@ def run_query(db: Path, sql: str, timeout_s: float = DEFAULT_TIMEOUT_S, connecti
         answer = QueryResult(columns, rows[:max_rows], len(rows) > max_rows)
         try:
             outcome["answer"] = replace(answer, rendered=render(answer)) if render else answer
-        except Exception as exc:               # a defect of the caller's render: raised below
+        except Exception as exc:  # a defect of the caller's render: raised below
             outcome["failure"] = exc
+
     stop: list[str] = []
 
-    def on_interrupt(signum, frame):           # Ctrl-C: stop the engine, not this thread
+    def on_interrupt(signum, frame):  # Ctrl-C: stop the engine, not this thread
         stop.append("interrupted")
+
     previous = None
     if threading.current_thread() is threading.main_thread():
         previous = signal.signal(signal.SIGINT, on_interrupt)
@@ -259,7 +328,7 @@ def run_query(db: Path, sql: str, timeout_s: float = DEFAULT_TIMEOUT_S, connecti
                 stop.append(f"timed out after {timeout_s:g} s (--timeout)")
             if stop and worker.is_alive():
                 if in_python.is_set():
-                    break                      # formatting: the thread is left to finish
+                    break  # formatting: the thread is left to finish
                 # again at every turn until the engine stops: DuckDB forgets an interrupt
                 # that comes before its query starts
                 con.interrupt()
@@ -279,20 +348,27 @@ def _query_error(con, db: Path, exc) -> PadsError:
     """The engine's error in one line: a run removed while the query read it, the memory
     limit reached, or the engine's own first line."""
     import duckdb
+
     first = str(exc).splitlines()[0]
     if isinstance(exc, duckdb.IOException):
         ids = [r for (r,) in con.execute("SELECT run_id FROM runs").fetchall()]
         gone = [r for r in ids if not (Path(db) / "runs" / r).is_dir()]
         if gone:
-            return PadsError(f"query: {_removed(gone)} while the query ran (pads runs rm?); "
-                             "run it again")
+            return PadsError(
+                f"query: {_removed(gone)} while the query ran (pads runs rm?); run it again"
+            )
     if isinstance(exc, duckdb.OutOfMemoryException):
         limit = con.execute("SELECT current_setting('memory_limit')").fetchone()[0]
-        return PadsError(f"query: needs more than the memory limit of {limit} ({first}); "
-                         "--memory-limit raises it")
+        return PadsError(
+            f"query: needs more than the memory limit of {limit} ({first}); "
+            "--memory-limit raises it"
+        )
     return PadsError(f"query: {first}")
 
 
 def _removed(run_ids: list[str]) -> str:
-    return (f"run {run_ids[0]} was removed" if len(run_ids) == 1 else
-            f"{len(run_ids)} runs ({run_ids[0]}, ...) were removed")
+    return (
+        f"run {run_ids[0]} was removed"
+        if len(run_ids) == 1
+        else f"{len(run_ids)} runs ({run_ids[0]}, ...) were removed"
+    )

@@ -34,7 +34,7 @@ from pads_models.errors import EnvironmentRefused, PadsError
 
 try:
     import fcntl
-except ImportError:                    # Windows: no flock, sweep cases are not locked
+except ImportError:  # Windows: no flock, sweep cases are not locked
     fcntl = None
 
 DB_FORMAT = "pads-db/1"
@@ -93,6 +93,7 @@ def arrow_column(values, string: bool = False):
     from buffers: ``pa.array`` imports pandas on first use, 0.2 s of a 0.5 s `pads budget`.
     With ``string`` a list of text and None is text even if every value is None."""
     import numpy as np
+
     if isinstance(values, np.ndarray) and not string:
         if values.ndim != 1 or values.dtype.kind not in "biuf":
             raise TypeError(f"cannot store a {values.ndim}-D {values.dtype} array as a column")
@@ -104,8 +105,9 @@ def arrow_column(values, string: bool = False):
         return _strings(items, mask)
     if present and all(isinstance(v, (bool, np.bool_)) for v in present):
         dtype, fill = bool, False
-    elif present and all(isinstance(v, (int, np.integer)) and not isinstance(v, bool)
-                         for v in present):
+    elif present and all(
+        isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in present
+    ):
         dtype, fill = np.int64, 0
     elif all(isinstance(v, (int, float, np.number)) for v in present):
         dtype, fill = np.float64, np.nan
@@ -118,6 +120,7 @@ def arrow_column(values, string: bool = False):
 def _validity(mask):
     import numpy as np
     import pyarrow as pa
+
     if mask is None or mask.all():
         return None, 0
     return pa.py_buffer(np.packbits(mask, bitorder="little")), int((~mask).sum())
@@ -126,6 +129,7 @@ def _validity(mask):
 def _from_numpy(data, mask):
     import numpy as np
     import pyarrow as pa
+
     valid, nulls = _validity(mask)
     if data.dtype.kind == "b":
         arrow_type, buffer = pa.bool_(), pa.py_buffer(np.packbits(data, bitorder="little"))
@@ -138,22 +142,32 @@ def _from_numpy(data, mask):
 def _strings(items, mask):
     import numpy as np
     import pyarrow as pa
+
     encoded = [(v or "").encode() for v in items]
     offsets = np.cumsum([0] + [len(b) for b in encoded], dtype=np.int64)
     valid, nulls = _validity(mask)
-    return pa.Array.from_buffers(pa.large_string(), len(items),
-                                 [valid, pa.py_buffer(offsets), pa.py_buffer(b"".join(encoded))],
-                                 null_count=nulls)
+    return pa.Array.from_buffers(
+        pa.large_string(),
+        len(items),
+        [valid, pa.py_buffer(offsets), pa.py_buffer(b"".join(encoded))],
+        null_count=nulls,
+    )
 
 
 def arrow_table(columns: dict, metadata: dict, kind: str, strings: tuple[str, ...] = ()):
     """A pyarrow table of equal-length columns, with the pads schema metadata; the columns
     named in ``strings`` are text even where every value is None."""
     import pyarrow as pa
-    table = pa.Table.from_arrays([arrow_column(v, string=k in strings)
-                                  for k, v in columns.items()], names=list(columns))
-    meta = {"pads_format": TABLE_FORMAT, "pads_version": __version__, "kind": kind,
-            **(metadata or {})}
+
+    table = pa.Table.from_arrays(
+        [arrow_column(v, string=k in strings) for k, v in columns.items()], names=list(columns)
+    )
+    meta = {
+        "pads_format": TABLE_FORMAT,
+        "pads_version": __version__,
+        "kind": kind,
+        **(metadata or {}),
+    }
     return table.replace_schema_metadata({k: json.dumps(v) for k, v in meta.items()})
 
 
@@ -161,13 +175,13 @@ class TableAppender:
     """A Parquet table written a batch (row group) at a time, so that a long Monte Carlo
     never holds all its rows; every batch must have the first one's columns."""
 
-    def __init__(self, path: Path, kind: str, metadata: dict | None,
-                 strings: tuple[str, ...] = ()):
+    def __init__(self, path: Path, kind: str, metadata: dict | None, strings: tuple[str, ...] = ()):
         self.path, self.kind, self.metadata, self.strings = path, kind, metadata, strings
         self.writer = None
 
     def append(self, columns: dict) -> None:
         import pyarrow.parquet as pq
+
         table = arrow_table(columns, self.metadata, self.kind, self.strings)
         if self.writer is None:
             self.writer = pq.ParquetWriter(self.path, table.schema)
@@ -185,7 +199,7 @@ class RunFiles:
     """The files of a run being assembled in a folder (Parquet tables, JSON, anything
     written through ``path``): the sink a kind writes a saved run into."""
 
-    stores_files = True             # figures and time series are written too
+    stores_files = True  # figures and time series are written too
 
     def __init__(self, folder: Path, kind: str):
         self.tmp, self.kind = folder, kind
@@ -201,15 +215,23 @@ class RunFiles:
         self.files.append(name)
         return self.tmp / name
 
-    def write_table(self, name: str, columns: dict[str, list], metadata: dict | None = None,
-                    strings: tuple[str, ...] = ()):
+    def write_table(
+        self,
+        name: str,
+        columns: dict[str, list],
+        metadata: dict | None = None,
+        strings: tuple[str, ...] = (),
+    ):
         """Write a Parquet table from equal-length columns (lists or numpy arrays)."""
         import pyarrow.parquet as pq
-        pq.write_table(arrow_table(columns, metadata, self.kind, strings),
-                       self.path(f"{name}.parquet"))
 
-    def table_writer(self, name: str, metadata: dict | None = None,
-                     strings: tuple[str, ...] = ()) -> TableAppender:
+        pq.write_table(
+            arrow_table(columns, metadata, self.kind, strings), self.path(f"{name}.parquet")
+        )
+
+    def table_writer(
+        self, name: str, metadata: dict | None = None, strings: tuple[str, ...] = ()
+    ) -> TableAppender:
         """A Parquet table to append batches to (closed by ``close_tables``)."""
         appender = TableAppender(self.path(f"{name}.parquet"), self.kind, metadata, strings)
         self.appenders.append(appender)
@@ -239,13 +261,13 @@ class MemorySink:
         self.batches: dict[str, list[dict]] = {}
         self.metadata: dict[str, dict] = {}
 
-    def write_table(self, name: str, columns: dict, metadata: dict | None = None,
-                    strings: tuple[str, ...] = ()) -> None:
+    def write_table(
+        self, name: str, columns: dict, metadata: dict | None = None, strings: tuple[str, ...] = ()
+    ) -> None:
         self.batches[name] = [dict(columns)]
         self.metadata[name] = dict(metadata or {})
 
-    def table_writer(self, name: str, metadata: dict | None = None,
-                     strings: tuple[str, ...] = ()):
+    def table_writer(self, name: str, metadata: dict | None = None, strings: tuple[str, ...] = ()):
         self.batches[name] = []
         self.metadata[name] = dict(metadata or {})
         sink = self
@@ -256,6 +278,7 @@ class MemorySink:
 
             def close(self) -> None:
                 pass
+
         return _Appender()
 
     def path(self, name: str):
@@ -265,13 +288,17 @@ class MemorySink:
         """{name: pandas.DataFrame} of the tables written."""
         import numpy as np
         import pandas as pd
+
         out = {}
         for name, batches in self.batches.items():
             columns = {}
-            for key in (batches[0] if batches else {}):
+            for key in batches[0] if batches else {}:
                 parts = [b[key] for b in batches]
-                columns[key] = np.concatenate(parts) if all(
-                    isinstance(p, np.ndarray) for p in parts) else [v for p in parts for v in p]
+                columns[key] = (
+                    np.concatenate(parts)
+                    if all(isinstance(p, np.ndarray) for p in parts)
+                    else [v for p in parts for v in p]
+                )
             out[name] = pd.DataFrame(columns)
         return out
 
@@ -301,8 +328,9 @@ class RunWriter(RunFiles):
             self.tmp.mkdir(parents=True)
             mark_db(self.db)
         except OSError as exc:
-            raise EnvironmentRefused(f"{self.db}: cannot write the study database: "
-                                     f"{exc.strerror or exc}") from None
+            raise EnvironmentRefused(
+                f"{self.db}: cannot write the study database: {exc.strerror or exc}"
+            ) from None
         self.made = True
 
     def path(self, name: str) -> Path:
@@ -318,16 +346,33 @@ class RunWriter(RunFiles):
         resolved study itself is ``study.json``, listed among the files)."""
         study = self.study
         return {
-            "format": MANIFEST_FORMAT, "db_format": DB_FORMAT, "run_id": self.run_id,
-            "kind": self.kind, "study": study.name, "title": getattr(study.model, "title", ""),
-            "study_file": study.location, "schema": study.schema,
-            "study_sha256": study.sha256, "overrides": list(study.overrides),
-            "seed": self.seed, "package_version": __version__,
-            "python": sys.version.split()[0], "command": self.command,
-            "started": self.started, "finished": utc_now(), "status": status,
-            "summary": self.summary, **self.extra,
-            "files": [{"name": f, "bytes": (self.tmp / f).stat().st_size,
-                       "sha256": _sha256_file(self.tmp / f)} for f in self.files],
+            "format": MANIFEST_FORMAT,
+            "db_format": DB_FORMAT,
+            "run_id": self.run_id,
+            "kind": self.kind,
+            "study": study.name,
+            "title": getattr(study.model, "title", ""),
+            "study_file": study.location,
+            "schema": study.schema,
+            "study_sha256": study.sha256,
+            "overrides": list(study.overrides),
+            "seed": self.seed,
+            "package_version": __version__,
+            "python": sys.version.split()[0],
+            "command": self.command,
+            "started": self.started,
+            "finished": utc_now(),
+            "status": status,
+            "summary": self.summary,
+            **self.extra,
+            "files": [
+                {
+                    "name": f,
+                    "bytes": (self.tmp / f).stat().st_size,
+                    "sha256": _sha256_file(self.tmp / f),
+                }
+                for f in self.files
+            ],
         }
 
     def commit(self, status: str = "complete") -> Path:
@@ -350,7 +395,7 @@ class RunWriter(RunFiles):
             except OSError:
                 if not final.exists():
                     raise
-                self.run_id = self._new_id()      # a concurrent run took this id
+                self.run_id = self._new_id()  # a concurrent run took this id
                 manifest_path.write_bytes(self._manifest_bytes(status))
         _fsync_dir(runs)
         return final
@@ -360,16 +405,18 @@ class RunWriter(RunFiles):
         run is then thrown away, not saved damaged)."""
         data = (json.dumps(self.manifest(status), indent=2, default=str) + "\n").encode()
         if len(data) > MAX_MANIFEST_BYTES:
-            raise PadsError(f"the run's manifest would be {len(data) / 2**20:.0f} MiB, more "
-                            f"than the {MAX_MANIFEST_BYTES >> 20} MiB pads reads (a title, "
-                            "overrides or command line too long): nothing saved")
+            raise PadsError(
+                f"the run's manifest would be {len(data) / 2**20:.0f} MiB, more "
+                f"than the {MAX_MANIFEST_BYTES >> 20} MiB pads reads (a title, "
+                "overrides or command line too long): nothing saved"
+            )
         return data
 
     def abort(self) -> None:
         for appender in self.appenders:
             try:
                 appender.close()
-            except Exception:          # the run is being thrown away
+            except Exception:  # the run is being thrown away
                 pass
         shutil.rmtree(self.tmp, ignore_errors=True)
 
@@ -412,11 +459,19 @@ class RunEntry:
 
     def row(self) -> dict:
         m = self.manifest or {}
-        return {"run_id": self.run_id, "kind": m.get("kind"), "study": m.get("study"),
-                "status": self.status, "started": m.get("started"),
-                "finished": m.get("finished"), "overrides": m.get("overrides", []),
-                "sweep": m.get("sweep"), "summary": m.get("summary", {}),
-                "problem": self.problem, "path": str(self.path)}
+        return {
+            "run_id": self.run_id,
+            "kind": m.get("kind"),
+            "study": m.get("study"),
+            "status": self.status,
+            "started": m.get("started"),
+            "finished": m.get("finished"),
+            "overrides": m.get("overrides", []),
+            "sweep": m.get("sweep"),
+            "summary": m.get("summary", {}),
+            "problem": self.problem,
+            "path": str(self.path),
+        }
 
     def file(self, name: str) -> Path:
         """The path of one of the run's files, checked against its sha256 in the manifest: a
@@ -427,8 +482,9 @@ class RunEntry:
         else:
             problem = "" if os.path.isfile(self.path / name) else f"{name} is missing"
         if problem:
-            raise PadsError(f"{self.run_id}: damaged run ({problem}); see "
-                            f"pads runs show {self.run_id}")
+            raise PadsError(
+                f"{self.run_id}: damaged run ({problem}); see pads runs show {self.run_id}"
+            )
         return self.path / name
 
     def read_json(self, name: str):
@@ -436,18 +492,24 @@ class RunEntry:
         try:
             doc = json.loads(self.file(name).read_bytes())
         except (OSError, ValueError, RecursionError) as exc:
-            why = "nested too deep" if isinstance(exc, RecursionError) else \
-                str(exc).splitlines()[0][:200]
-            raise PadsError(f"{self.run_id}: damaged run ({name}: {why}); see "
-                            f"pads runs show {self.run_id}") from None
+            why = (
+                "nested too deep"
+                if isinstance(exc, RecursionError)
+                else str(exc).splitlines()[0][:200]
+            )
+            raise PadsError(
+                f"{self.run_id}: damaged run ({name}: {why}); see pads runs show {self.run_id}"
+            ) from None
         if not isinstance(doc, dict):
-            raise PadsError(f"{self.run_id}: damaged run ({name} is not a JSON object); see "
-                            f"pads runs show {self.run_id}")
+            raise PadsError(
+                f"{self.run_id}: damaged run ({name} is not a JSON object); see "
+                f"pads runs show {self.run_id}"
+            )
         return doc
 
     def study_document(self) -> dict:
         """The resolved study the run recorded."""
-        if self.manifest and "resolved_study" in self.manifest:       # format 0
+        if self.manifest and "resolved_study" in self.manifest:  # format 0
             return self.manifest["resolved_study"]
         return self.read_json("study.json")
 
@@ -474,10 +536,25 @@ PARQUET_MAGIC = b"PAR1"
 
 
 # The manifest keys pads reads and their JSON types: a manifest that breaks them is damaged.
-MANIFEST_TYPES = {"kind": str, "study": str, "title": str, "study_file": str, "schema": str,
-                  "study_sha256": str, "package_version": str, "status": str, "started": str,
-                  "finished": str, "overrides": list, "command": list, "summary": dict,
-                  "options": dict, "sweep": dict, "resolved_study": dict, "files": list}
+MANIFEST_TYPES = {
+    "kind": str,
+    "study": str,
+    "title": str,
+    "study_file": str,
+    "schema": str,
+    "study_sha256": str,
+    "package_version": str,
+    "status": str,
+    "started": str,
+    "finished": str,
+    "overrides": list,
+    "command": list,
+    "summary": dict,
+    "options": dict,
+    "sweep": dict,
+    "resolved_study": dict,
+    "files": list,
+}
 REQUIRED_KEYS = ("kind", "study", "study_file", "study_sha256", "overrides", "files")
 FILE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
 JSON_TYPES = {str: "a string", list: "a list", dict: "an object"}
@@ -485,6 +562,7 @@ JSON_TYPES = {str: "a string", list: "a list", dict: "an object"}
 
 def _kinds() -> dict:
     from pads_models.kinds import KINDS
+
     return KINDS
 
 
@@ -504,9 +582,13 @@ def manifest_problem(manifest: dict, required: bool = True) -> str:
     if "kind" in manifest and manifest["kind"] not in _kinds():
         return f"kind {manifest['kind'][:40]!r} is not one of {', '.join(_kinds())}"
     for f in manifest.get("files") or ():
-        if not (isinstance(f, dict) and isinstance(f.get("name"), str)
-                and FILE_NAME.fullmatch(f["name"]) and type(f.get("bytes")) is int
-                and isinstance(f.get("sha256"), str)):
+        if not (
+            isinstance(f, dict)
+            and isinstance(f.get("name"), str)
+            and FILE_NAME.fullmatch(f["name"])
+            and type(f.get("bytes")) is int
+            and isinstance(f.get("sha256"), str)
+        ):
             return f"file entry {json.dumps(f)[:60]} is not a file name, bytes and sha256"
     return ""
 
@@ -535,8 +617,11 @@ def _file_problem(run_dir: str, entry: dict, verify: bool = False) -> str:
         if verify and _sha256_file(path) != entry["sha256"]:
             return f"{name} does not match its sha256"
     except OSError as exc:
-        return f"{name} is missing" if isinstance(exc, FileNotFoundError) else \
-            f"{name} cannot be read ({exc.strerror})"
+        return (
+            f"{name} is missing"
+            if isinstance(exc, FileNotFoundError)
+            else f"{name} cannot be read ({exc.strerror})"
+        )
     return ""
 
 
@@ -555,15 +640,21 @@ def read_manifest(run_dir: Path, verify: bool = False) -> RunEntry:
     except RecursionError:
         return RunEntry(run_dir.name, run_dir, None, "unreadable manifest: nested too deep")
     except (OSError, ValueError) as exc:
-        return RunEntry(run_dir.name, run_dir, None,
-                        f"unreadable manifest: {str(exc).splitlines()[0][:200]}")
+        return RunEntry(
+            run_dir.name, run_dir, None, f"unreadable manifest: {str(exc).splitlines()[0][:200]}"
+        )
     problem = manifest_problem(manifest, required=version <= MANIFEST_VERSION)
     if problem:
         return RunEntry(run_dir.name, run_dir, None, f"malformed manifest: {problem}")
     if version > MANIFEST_VERSION:
-        return RunEntry(run_dir.name, run_dir, manifest,
-                        f"written by a newer pads ({manifest['format']}); this pads "
-                        f"{__version__} reads {MANIFEST_FORMAT} and older", "unsupported")
+        return RunEntry(
+            run_dir.name,
+            run_dir,
+            manifest,
+            f"written by a newer pads ({manifest['format']}); this pads "
+            f"{__version__} reads {MANIFEST_FORMAT} and older",
+            "unsupported",
+        )
     while version < MANIFEST_VERSION:
         manifest = MIGRATIONS[version](manifest)
         version += 1
@@ -583,11 +674,14 @@ def check_writable(db: Path) -> None:
     if not folder.is_dir():
         raise PadsError(f"{db}: not a folder, so it cannot be a study database")
     if os.statvfs(folder).f_flag & os.ST_RDONLY:
-        raise EnvironmentRefused(f"{db}: cannot write the study database: {folder} is on a "
-                                 "read-only file system")
+        raise EnvironmentRefused(
+            f"{db}: cannot write the study database: {folder} is on a read-only file system"
+        )
     if not os.access(folder, os.W_OK | os.X_OK):
-        raise EnvironmentRefused(f"{db}: cannot write the study database: permission denied "
-                                 f"({folder} is read-only to this user)")
+        raise EnvironmentRefused(
+            f"{db}: cannot write the study database: permission denied "
+            f"({folder} is read-only to this user)"
+        )
 
 
 def check_db_format(db: Path) -> None:
@@ -604,8 +698,10 @@ def check_db_format(db: Path) -> None:
     except ValueError as exc:
         raise PadsError(f"{marker}: {exc}") from None
     if newer:
-        raise PadsError(f"{db}: the study database was written by a newer pads ({found}); this "
-                        f"pads {__version__} reads {DB_FORMAT}: upgrade pads to use it")
+        raise PadsError(
+            f"{db}: the study database was written by a newer pads ({found}); this "
+            f"pads {__version__} reads {DB_FORMAT}: upgrade pads to use it"
+        )
 
 
 def mark_db(db: Path) -> None:
@@ -623,8 +719,9 @@ def list_runs(db: Path, verify: bool = False) -> list[RunEntry]:
         return []
     with os.scandir(runs) as it:
         entries = [read_manifest(Path(d.path), verify) for d in it if d.is_dir()]
-    return sorted(entries, key=lambda e: ((e.manifest or {}).get("started", ""), e.run_id),
-                  reverse=True)
+    return sorted(
+        entries, key=lambda e: ((e.manifest or {}).get("started", ""), e.run_id), reverse=True
+    )
 
 
 RUN_ID_PREFIX = re.compile(r"^[0-9A-Za-z][0-9A-Za-z_-]*$")
@@ -635,14 +732,19 @@ def find_run(db: Path, run_id: str, verify: bool = False) -> RunEntry:
     path, so nothing outside ``runs/`` can be named)."""
     check_db_format(db)
     if not RUN_ID_PREFIX.match(run_id):
-        raise PadsError(f"{run_id!r} is not a run id (such as 20261214T030150-budget-1a2b3c4d)"
-                        " or a prefix of one")
+        raise PadsError(
+            f"{run_id!r} is not a run id (such as 20261214T030150-budget-1a2b3c4d)"
+            " or a prefix of one"
+        )
     runs = db / "runs"
     exact = runs / run_id
     if exact.is_dir():
         return read_manifest(exact, verify)
-    matches = sorted(p for p in runs.iterdir() if p.is_dir() and p.name.startswith(run_id)) \
-        if runs.is_dir() else []
+    matches = (
+        sorted(p for p in runs.iterdir() if p.is_dir() and p.name.startswith(run_id))
+        if runs.is_dir()
+        else []
+    )
     if len(matches) == 1:
         return read_manifest(matches[0], verify)
     if not matches:
@@ -652,8 +754,10 @@ def find_run(db: Path, run_id: str, verify: bool = False) -> RunEntry:
 
 # --------------------------------------------------------------------------- removing
 
-TMP_RUN = re.compile(r"^(?P<run_id>\d{8}T\d{6}-[a-z]+(?:-[a-z]+)*-[0-9a-f]{8})\.(?P<pid>\d+)"
-                     r"(?:\.(?P<start>\d+))?$")
+TMP_RUN = re.compile(
+    r"^(?P<run_id>\d{8}T\d{6}-[a-z]+(?:-[a-z]+)*-[0-9a-f]{8})\.(?P<pid>\d+)"
+    r"(?:\.(?P<start>\d+))?$"
+)
 CASE_LOCK = re.compile(r"^case-[0-9a-f]{64}\.lock$")
 TMP_TRASH = re.compile(r"^rm-\d{8}T\d{6}-[a-z]+(?:-[a-z]+)*-[0-9a-f]{8}-\d+$")
 
@@ -662,24 +766,29 @@ def require_database(db: Path) -> Path:
     """``db`` if it is a pads study database (a real folder holding ``pads-db.json``), or a
     one-line refusal: a command that deletes never works on anything else."""
     import stat
+
     db = Path(db)
     try:
         folder = os.lstat(db)
         marker = os.lstat(db / "pads-db.json")
     except FileNotFoundError:
-        raise PadsError(f"{db}: not a pads study database (no pads-db.json); nothing "
-                        "removed") from None
+        raise PadsError(
+            f"{db}: not a pads study database (no pads-db.json); nothing removed"
+        ) from None
     except OSError as exc:
         raise EnvironmentRefused(f"{db}: cannot read: {exc.strerror or exc}") from None
     if not stat.S_ISDIR(folder.st_mode) or not stat.S_ISREG(marker.st_mode):
-        raise PadsError(f"{db}: not a pads study database (a symbolic link, or its "
-                        "pads-db.json is not a file); nothing removed")
+        raise PadsError(
+            f"{db}: not a pads study database (a symbolic link, or its "
+            "pads-db.json is not a file); nothing removed"
+        )
     check_db_format(db)
     return db
 
 
 def _real_folder(path: Path) -> bool:
     import stat
+
     try:
         return stat.S_ISDIR(os.lstat(path).st_mode)
     except OSError:
@@ -699,8 +808,9 @@ def process_start(pid: int) -> str | None:
             return None
     try:
         import psutil
+
         return str(round(psutil.Process(pid).create_time() * 1e6))
-    except Exception:                  # no psutil, or no such process
+    except Exception:  # no psutil, or no such process
         return None
 
 
@@ -744,17 +854,19 @@ class CaseLock:
             try:
                 fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
             except OSError as exc:
-                raise EnvironmentRefused(f"{self.path}: cannot lock the sweep case: "
-                                         f"{exc.strerror or exc}") from None
+                raise EnvironmentRefused(
+                    f"{self.path}: cannot lock the sweep case: {exc.strerror or exc}"
+                ) from None
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
             except BlockingIOError:
                 os.close(fd)
                 return False
-            except OSError as exc:              # a filesystem without locks
+            except OSError as exc:  # a filesystem without locks
                 os.close(fd)
-                raise EnvironmentRefused(f"{self.path}: cannot lock the sweep case: "
-                                         f"{exc.strerror or exc}") from None
+                raise EnvironmentRefused(
+                    f"{self.path}: cannot lock the sweep case: {exc.strerror or exc}"
+                ) from None
             try:
                 current = os.stat(self.path, follow_symlinks=False)
                 held = os.fstat(fd)
@@ -765,7 +877,7 @@ class CaseLock:
                     return True
             except FileNotFoundError:
                 pass
-            os.close(fd)                        # its holder removed it: lock the new one
+            os.close(fd)  # its holder removed it: lock the new one
 
     def holder(self) -> str:
         """The pid the holder wrote, or '' (not written yet, or released)."""
@@ -792,8 +904,9 @@ def _make_tmp(db: Path) -> None:
         tmp.mkdir(parents=True, exist_ok=True)
         mark_db(db)
     except OSError as exc:
-        raise EnvironmentRefused(f"{db}: cannot write the study database: "
-                                 f"{exc.strerror or exc}") from None
+        raise EnvironmentRefused(
+            f"{db}: cannot write the study database: {exc.strerror or exc}"
+        ) from None
 
 
 def remove_run(db: Path, entry: RunEntry) -> None:
@@ -803,8 +916,9 @@ def remove_run(db: Path, entry: RunEntry) -> None:
     check_writable(db)
     path = db / "runs" / entry.run_id
     if not _real_folder(path) or path.parent.resolve() != (db / "runs").resolve():
-        raise PadsError(f"{entry.run_id}: not a run folder of {db} (a symbolic link?); "
-                        "nothing removed")
+        raise PadsError(
+            f"{entry.run_id}: not a run folder of {db} (a symbolic link?); nothing removed"
+        )
     trash = db / ".tmp"
     try:
         if not _real_folder(trash):
@@ -851,7 +965,7 @@ def collect_garbage(db: Path, older_than_s: float = 3600.0) -> int:
                 continue
             shutil.rmtree(path)
             removed += 1
-        except FileNotFoundError:         # another gc took it
+        except FileNotFoundError:  # another gc took it
             continue
         except OSError as exc:
             raise EnvironmentRefused(f"{path}: cannot remove: {exc.strerror or exc}") from None
@@ -862,13 +976,14 @@ def _remove_free_lock(path: Path, before: float) -> int:
     """1 if the lock file ``path`` (a regular file last changed before ``before``) was
     held by no process and is removed, else 0."""
     import stat
+
     try:
         info = os.lstat(path)
     except FileNotFoundError:
         return 0
     if not stat.S_ISREG(info.st_mode) or info.st_mtime >= before:
         return 0
-    lock = CaseLock(path.parent.parent, path.name[len("case-"):-len(".lock")])
+    lock = CaseLock(path.parent.parent, path.name[len("case-") : -len(".lock")])
     if not lock.acquire(wait=False):
         return 0
     lock.release()

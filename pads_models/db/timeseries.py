@@ -67,13 +67,13 @@ from pads_models.units import ARCSEC_PER_RAD
 
 DEG_PER_RAD = 180.0 / math.pi
 DEG_PER_HR_PER_RAD_PER_S = DEG_PER_RAD * 3600.0
-CHUNK_SIZE_BYTES = 4 * 2**20          # uncompressed MCAP chunk
-GROUP_BYTES = 4 * CHUNK_SIZE_BYTES    # runs' records held before they are spooled
-SPOOL_ZSTD_LEVEL = -20                # the spool's: 1.8 GB/s for 54 % (RESULTS-mcap.md)
-SERIES_PER_RUN_BYTES = 4096           # a run's channels and their counts, held until the
-                                      # summary (RESULTS-mcap.md)
-STEP_BYTES, UPDATE_BYTES = 800, 330   # a step's records (761 measured, a star tracked) and an
-                                      # update's (325)
+CHUNK_SIZE_BYTES = 4 * 2**20  # uncompressed MCAP chunk
+GROUP_BYTES = 4 * CHUNK_SIZE_BYTES  # runs' records held before they are spooled
+SPOOL_ZSTD_LEVEL = -20  # the spool's: 1.8 GB/s for 54 % (RESULTS-mcap.md)
+SERIES_PER_RUN_BYTES = 4096  # a run's channels and their counts, held until the
+# summary (RESULTS-mcap.md)
+STEP_BYTES, UPDATE_BYTES = 800, 330  # a step's records (761 measured, a star tracked) and an
+# update's (325)
 FOXGLOVE_SCHEMAS = Path(__file__).with_name("foxglove_schemas")
 # the orientation that turns a pose's +x onto +y (the boresight of the inner gimbal frame)
 _X_TO_Y = np.array([0.0, 0.0, math.sqrt(0.5), math.sqrt(0.5)])
@@ -88,20 +88,39 @@ def _per_axis(prefix: str, unit: str) -> list:
 # residuals are sin eps_I and sin eps_O in arcsec, the bias error is truth - estimate, the
 # bounds are +/-3 times the filter's 1-sigma after the update.
 PADS_MESSAGES = {
-    "attitude": [("t_s", "double"), ("p_true", "repeated double"),
-                 ("p_hat", "repeated double"), *_per_axis("error", "arcsec"),
-                 ("error_rss_arcsec", "double")],
-    "rates": [("t_s", "double"), *_per_axis("omega_true", "deg_per_hr"),
-              *_per_axis("omega_hat", "deg_per_hr")],
+    "attitude": [
+        ("t_s", "double"),
+        ("p_true", "repeated double"),
+        ("p_hat", "repeated double"),
+        *_per_axis("error", "arcsec"),
+        ("error_rss_arcsec", "double"),
+    ],
+    "rates": [
+        ("t_s", "double"),
+        *_per_axis("omega_true", "deg_per_hr"),
+        *_per_axis("omega_hat", "deg_per_hr"),
+    ],
     "gimbals": [("t_s", "double"), ("outer_deg", "double"), ("inner_deg", "double")],
-    "updates": [("star", "sfixed32"), ("measured", "bool"), ("t_s", "double"),
-                ("error_pre_rss_arcsec", "double"), *_per_axis("error", "arcsec"),
-                ("error_rss_arcsec", "double"), *_per_axis("sigma", "arcsec"),
-                *_per_axis("plus_3sigma", "arcsec"), *_per_axis("minus_3sigma", "arcsec"),
-                ("residual_1_arcsec", "double"), ("residual_2_arcsec", "double"),
-                ("nis", "double"), ("nees", "double"), *_per_axis("bias_hat", "deg_per_hr"),
-                *_per_axis("bias_error", "deg_per_hr"), *_per_axis("bias_sigma", "deg_per_hr"),
-                ("outer_deg", "double"), ("inner_deg", "double")],
+    "updates": [
+        ("star", "sfixed32"),
+        ("measured", "bool"),
+        ("t_s", "double"),
+        ("error_pre_rss_arcsec", "double"),
+        *_per_axis("error", "arcsec"),
+        ("error_rss_arcsec", "double"),
+        *_per_axis("sigma", "arcsec"),
+        *_per_axis("plus_3sigma", "arcsec"),
+        *_per_axis("minus_3sigma", "arcsec"),
+        ("residual_1_arcsec", "double"),
+        ("residual_2_arcsec", "double"),
+        ("nis", "double"),
+        ("nees", "double"),
+        *_per_axis("bias_hat", "deg_per_hr"),
+        *_per_axis("bias_error", "deg_per_hr"),
+        *_per_axis("bias_sigma", "deg_per_hr"),
+        ("outer_deg", "double"),
+        ("inner_deg", "double"),
+    ],
 }
 STEP_CHANNELS = ("tf", "line_of_sight", "attitude", "rates", "gimbals")
 FOXGLOVE = {"tf": "foxglove.FrameTransforms", "line_of_sight": "foxglove.PoseInFrame"}
@@ -114,8 +133,9 @@ def frame_quaternions(p_true, p_hat, eps_o_rad, eps_i_rad, C_tracker_from_pads) 
     ``pads_estimated`` in ``eci``, ``outer_gimbal`` in ``pads_true``, ``inner_gimbal`` in
     ``outer_gimbal``, and ``line_of_sight`` (the pose whose +x is the boresight) in
     ``pads_true``.  Each is the ESP of C_child_from_parent."""
-    return _frame_quaternions(p_true, p_hat, eps_o_rad, eps_i_rad,
-                              _gimbal_basis(C_tracker_from_pads))
+    return _frame_quaternions(
+        p_true, p_hat, eps_o_rad, eps_i_rad, _gimbal_basis(C_tracker_from_pads)
+    )
 
 
 def _gimbal_basis(C_tracker_from_pads) -> tuple[np.ndarray, np.ndarray]:
@@ -126,8 +146,10 @@ def _gimbal_basis(C_tracker_from_pads) -> tuple[np.ndarray, np.ndarray]:
     mount = esp_from_dcm(np.asarray(C_tracker_from_pads, dtype=float))
     x_axis, z_axis = np.array([1.0, 0.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0, 0.0])
     K = np.stack([esp_multiply(x_axis, mount), mount])
-    L = np.stack([esp_multiply(_X_TO_Y, esp_multiply(z_axis, k)) for k in K]
-                 + [esp_multiply(_X_TO_Y, k) for k in K])
+    L = np.stack(
+        [esp_multiply(_X_TO_Y, esp_multiply(z_axis, k)) for k in K]
+        + [esp_multiply(_X_TO_Y, k) for k in K]
+    )
     return K, L
 
 
@@ -137,11 +159,13 @@ def _frame_quaternions(p_true, p_hat, eps_o_rad, eps_i_rad, basis) -> dict:
     eo, ei = np.asarray(eps_o_rad, dtype=float) / 2, np.asarray(eps_i_rad, dtype=float) / 2
     s, c, s_i, c_i = np.sin(eo), np.cos(eo), np.sin(ei), np.cos(ei)
     z = np.zeros_like(ei)
-    return {"pads_true": np.asarray(p_true, dtype=float),
-            "pads_estimated": np.asarray(p_hat, dtype=float),
-            "outer_gimbal": np.stack([s, c], -1) @ K,
-            "inner_gimbal": np.stack([z, z, s_i, c_i], -1),                  # R3(eps_I)^T
-            "line_of_sight": np.stack([s_i * s, s_i * c, c_i * s, c_i * c], -1) @ L}
+    return {
+        "pads_true": np.asarray(p_true, dtype=float),
+        "pads_estimated": np.asarray(p_hat, dtype=float),
+        "outer_gimbal": np.stack([s, c], -1) @ K,
+        "inner_gimbal": np.stack([z, z, s_i, c_i], -1),  # R3(eps_I)^T
+        "line_of_sight": np.stack([s_i * s, s_i * c, c_i * s, c_i * c], -1) @ L,
+    }
 
 
 # --------------------------------------------------------------------------- protobuf
@@ -179,11 +203,19 @@ def _descriptor_set() -> bytes:
         fields = []
         for number, (field, kind) in enumerate(spec, 1):
             label, type_ = types[kind]
-            fields += _nested(2, [*_string(1, field), _tag(3, 0) + _varint(number),
-                                  _tag(4, 0) + _varint(label), _tag(5, 0) + _varint(type_)])
+            fields += _nested(
+                2,
+                [
+                    *_string(1, field),
+                    _tag(3, 0) + _varint(number),
+                    _tag(4, 0) + _varint(label),
+                    _tag(5, 0) + _varint(type_),
+                ],
+            )
         messages += _nested(4, [*_string(1, name), *fields])
-    file = _nested(1, [*_string(1, PADS_PROTO), *_string(2, "pads"), *messages,
-                       *_string(12, "proto3")])
+    file = _nested(
+        1, [*_string(1, PADS_PROTO), *_string(2, "pads"), *messages, *_string(12, "proto3")]
+    )
     return b"".join(file)
 
 
@@ -207,13 +239,15 @@ class _Mark(NamedTuple):
 
 _F8, _I4, _U1, _U2 = (np.dtype(t) for t in ("<f8", "<i4", "u1", "<u2"))
 _F8X4 = np.dtype(("<f8", (4,)))
-_TIMES = np.dtype(("<u8", (2,)))                  # log and publish times
+_TIMES = np.dtype(("<u8", (2,)))  # log and publish times
 _VARINT_BYTES = [np.dtype(("u1", (n,))) for n in range(11)]
 
 
 def _size(items) -> int:
-    return sum(len(i) if isinstance(i, bytes) else 0 if isinstance(i, _Mark)
-               else i.dtype.itemsize for i in items)
+    return sum(
+        len(i) if isinstance(i, bytes) else 0 if isinstance(i, _Mark) else i.dtype.itemsize
+        for i in items
+    )
 
 
 class _Layout:
@@ -235,11 +269,13 @@ class _Layout:
                 template += item.initial or bytes(item.dtype.itemsize)
         self.size = len(template)
         self.template = np.frombuffer(bytes(template), np.uint8)
-        self.dtype = np.dtype({"names": names, "formats": formats, "offsets": offsets,
-                               "itemsize": self.size})
+        self.dtype = np.dtype(
+            {"names": names, "formats": formats, "offsets": offsets, "itemsize": self.size}
+        )
         self.names = names
-        self.arrays = {s.key if isinstance(s.key, str) else s.key[0]
-                       for s in self.slots if not s.run}
+        self.arrays = {
+            s.key if isinstance(s.key, str) else s.key[0] for s in self.slots if not s.run
+        }
 
     def fill(self, n: int, values: dict, run: dict) -> np.ndarray:
         """The records of ``n`` rows, (n, size) bytes."""
@@ -253,8 +289,11 @@ class _Layout:
         rows = out.view(self.dtype)[:, 0]
         for name, slot in zip(self.names, self.slots, strict=True):
             if not slot.run:
-                value = values[slot.key] if isinstance(slot.key, str) else \
-                    values[slot.key[0]][:, slot.key[1]]
+                value = (
+                    values[slot.key]
+                    if isinstance(slot.key, str)
+                    else values[slot.key[0]][:, slot.key[1]]
+                )
                 if slot.field is None:
                     rows[name] = value
                 else:
@@ -265,9 +304,14 @@ class _Layout:
 def _message(channel: str, payload: list) -> list:
     """An MCAP message record (``mcap_chunks.message_record_start``; sequence 0; publish time
     = log time = ``values["log"]``) of ``payload``."""
-    return [_Mark(channel), message_record_start(_size(payload)),
-            _Slot(f"channel.{channel}", _U2, run=True), bytes(4),
-            _Slot(("log", None), _TIMES), *payload]
+    return [
+        _Mark(channel),
+        message_record_start(_size(payload)),
+        _Slot(f"channel.{channel}", _U2, run=True),
+        bytes(4),
+        _Slot(("log", None), _TIMES),
+        *payload,
+    ]
 
 
 def _doubles(key, numbers: list[int]) -> list:
@@ -281,16 +325,21 @@ def _doubles(key, numbers: list[int]) -> list:
             stop += 1
         pair = np.dtype([("tag", _VARINT_BYTES[len(tags[start])]), ("v", _F8)])
         name, cols = key if isinstance(key, tuple) else (key, slice(0, len(numbers)))
-        items.append(_Slot((name, slice(cols.start + start, cols.start + stop)),
-                           np.dtype((pair, (stop - start,))), field="v",
-                           initial=b"".join(t + bytes(8) for t in tags[start:stop])))
+        items.append(
+            _Slot(
+                (name, slice(cols.start + start, cols.start + stop)),
+                np.dtype((pair, (stop - start,))),
+                field="v",
+                initial=b"".join(t + bytes(8) for t in tags[start:stop]),
+            )
+        )
         start = stop
     return items
 
 
 def _pads_payload(kind: str) -> list:
     """A pads message whose numbers are the columns of ``values[kind]``, in field order."""
-    items, col, run = [], 0, []            # run: consecutive double fields
+    items, col, run = [], 0, []  # run: consecutive double fields
     for number, (field, type_) in enumerate([*PADS_MESSAGES[kind], ("", "end")], 1):
         if type_ != "double" and run:
             items += _doubles((kind, slice(col - len(run), col)), run)
@@ -312,7 +361,8 @@ def _timestamp(sec_len: int, nsec_len: int) -> list:
     """google.protobuf.Timestamp {seconds 1, nanos 2} from the varint bytes of the row (nanos
     left out when zero)."""
     return [_tag(1, 0), _Slot("sec", _VARINT_BYTES[sec_len])] + (
-        [_tag(2, 0), _Slot("nsec", _VARINT_BYTES[nsec_len])] if nsec_len else [])
+        [_tag(2, 0), _Slot("nsec", _VARINT_BYTES[nsec_len])] if nsec_len else []
+    )
 
 
 def _frame_id(number: int, frame: str, prefix_len: int) -> list:
@@ -320,32 +370,44 @@ def _frame_id(number: int, frame: str, prefix_len: int) -> list:
     ``prefix_len`` bytes of prefix)."""
     if frame == "eci":
         return _string(number, frame)
-    return _nested(number, [_Slot(f"frame.{frame}",
-                                  np.dtype(f"S{prefix_len + 1 + len(frame)}"), run=True)])
+    return _nested(
+        number, [_Slot(f"frame.{frame}", np.dtype(f"S{prefix_len + 1 + len(frame)}"), run=True)]
+    )
 
 
-_FRAMES = [("eci", "pads_true"), ("eci", "pads_estimated"), ("pads_true", "outer_gimbal"),
-           ("outer_gimbal", "inner_gimbal")]
+_FRAMES = [
+    ("eci", "pads_true"),
+    ("eci", "pads_estimated"),
+    ("pads_true", "outer_gimbal"),
+    ("outer_gimbal", "inner_gimbal"),
+]
 
 
 @functools.lru_cache(maxsize=64)
-def _step_layout(prefix_len: int, att: bool, gim: bool, sec_len: int,
-                 nsec_len: int) -> _Layout:
+def _step_layout(prefix_len: int, att: bool, gim: bool, sec_len: int, nsec_len: int) -> _Layout:
     """The records of a step: tf (if ``att``; with the gimbal frames if ``gim``),
     line_of_sight (if ``gim``), attitude, rates, gimbals."""
     stamp = _nested(1, _timestamp(sec_len, nsec_len))
     items = []
     if att:
         transforms = []
-        for parent, child in _FRAMES[:4 if gim else 2]:
-            transforms += _nested(1, [*stamp, *_frame_id(2, parent, prefix_len),
-                                      *_frame_id(3, child, prefix_len), *_nested(4, []),
-                                      *_nested(5, _doubles(child, [1, 2, 3, 4]))])
+        for parent, child in _FRAMES[: 4 if gim else 2]:
+            transforms += _nested(
+                1,
+                [
+                    *stamp,
+                    *_frame_id(2, parent, prefix_len),
+                    *_frame_id(3, child, prefix_len),
+                    *_nested(4, []),
+                    *_nested(5, _doubles(child, [1, 2, 3, 4])),
+                ],
+            )
         items += _message("tf", transforms)
     if gim:
         pose = [*_nested(1, []), *_nested(2, _doubles("line_of_sight", [1, 2, 3, 4]))]
-        items += _message("line_of_sight", [*stamp, *_frame_id(2, "pads_true", prefix_len),
-                                            *_nested(3, pose)])
+        items += _message(
+            "line_of_sight", [*stamp, *_frame_id(2, "pads_true", prefix_len), *_nested(3, pose)]
+        )
     for kind in ("attitude", "rates", "gimbals"):
         items += _message(kind, _pads_payload(kind))
     return _Layout(items)
@@ -356,7 +418,7 @@ def _updates_layout() -> _Layout:
     return _Layout(_message("updates", _pads_payload("updates")))
 
 
-_VARINT_LIMITS = np.array([2**(7 * k) for k in range(1, 10)], dtype=np.uint64)
+_VARINT_LIMITS = np.array([2 ** (7 * k) for k in range(1, 10)], dtype=np.uint64)
 _SHIFTS = np.arange(0, 70, 7, dtype=np.uint64)
 
 
@@ -390,8 +452,12 @@ def writer_memory_bytes(runs: int, steps: int, updates: int) -> int:
     run_bytes = steps * STEP_BYTES + updates * UPDATE_BYTES
     chunks = runs * run_bytes // CHUNK_SIZE_BYTES + 1
     held = min(runs * run_bytes, GROUP_BYTES + run_bytes) * 6 // 5
-    return held + 3 * CHUNK_SIZE_BYTES + 2 * run_bytes + runs * (
-        SERIES_PER_RUN_BYTES + chunks * len(CHANNELS) * 10)
+    return (
+        held
+        + 3 * CHUNK_SIZE_BYTES
+        + 2 * run_bytes
+        + runs * (SERIES_PER_RUN_BYTES + chunks * len(CHANNELS) * 10)
+    )
 
 
 class _Messages(NamedTuple):
@@ -399,14 +465,19 @@ class _Messages(NamedTuple):
     start in ``data``, its length and its channel id."""
 
     data: bytes
-    times: np.ndarray                 # uint64
-    starts: np.ndarray                # int64
-    lengths: np.ndarray               # int64
-    channels: np.ndarray              # uint16
+    times: np.ndarray  # uint64
+    starts: np.ndarray  # int64
+    lengths: np.ndarray  # int64
+    channels: np.ndarray  # uint16
 
     def rows(self, lo: int, hi: int) -> _Messages:
-        return _Messages(self.data, self.times[lo:hi], self.starts[lo:hi],
-                         self.lengths[lo:hi], self.channels[lo:hi])
+        return _Messages(
+            self.data,
+            self.times[lo:hi],
+            self.starts[lo:hi],
+            self.lengths[lo:hi],
+            self.channels[lo:hi],
+        )
 
     @classmethod
     def unpack(cls, blob: bytes) -> _Messages:
@@ -416,15 +487,21 @@ class _Messages(NamedTuple):
         times = np.frombuffer(blob, "<u8", n, at)
         lengths = np.frombuffer(blob, "<u4", n, at + 8 * n).astype(np.int64)
         channels = np.frombuffer(blob, "<u2", n, at + 12 * n)
-        return cls(memoryview(blob)[16:at], times, np.cumsum(lengths) - lengths, lengths,
-                   channels)
+        return cls(memoryview(blob)[16:at], times, np.cumsum(lengths) - lengths, lengths, channels)
 
 
 def _pack(segments: list, times, lengths, channels) -> bytes:
     """Merged records (``_merge``) as one piece of the spool: sizes, records, arrays."""
     size = int(lengths.sum())
-    return b"".join([struct.pack("<QQ", len(times), size), *segments, times.tobytes(),
-                     lengths.astype("<u4").tobytes(), channels.astype("<u2").tobytes()])
+    return b"".join(
+        [
+            struct.pack("<QQ", len(times), size),
+            *segments,
+            times.tobytes(),
+            lengths.astype("<u4").tobytes(),
+            channels.astype("<u2").tobytes(),
+        ]
+    )
 
 
 def _merge(parts: list[_Messages]) -> tuple[list, np.ndarray, np.ndarray, np.ndarray]:
@@ -439,13 +516,18 @@ def _merge(parts: list[_Messages]) -> tuple[list, np.ndarray, np.ndarray, np.nda
     lengths = np.concatenate([m.lengths for m in parts])[order]
     channels = np.concatenate([m.channels for m in parts])[order]
     # consecutive messages of one part that follow each other in its data: one slice
-    cut = np.flatnonzero((part[1:] != part[:-1])
-                         | (starts[1:] != starts[:-1] + lengths[:-1])) + 1
+    cut = np.flatnonzero((part[1:] != part[:-1]) | (starts[1:] != starts[:-1] + lengths[:-1])) + 1
     first, last = np.concatenate([[0], cut]), np.concatenate([cut, [len(times)]]) - 1
     views = [memoryview(m.data) for m in parts]
-    segments = [views[k][a:b] for k, a, b in zip(
-        part[first].tolist(), starts[first].tolist(),
-        (starts[last] + lengths[last]).tolist(), strict=True)]
+    segments = [
+        views[k][a:b]
+        for k, a, b in zip(
+            part[first].tolist(),
+            starts[first].tolist(),
+            (starts[last] + lengths[last]).tolist(),
+            strict=True,
+        )
+    ]
     return segments, times, lengths, channels
 
 
@@ -464,46 +546,70 @@ class TimeseriesWriter:
     file; at ``close`` each window's pieces (one per group) are merged into its chunk.
     Memory is bounded by a group and a window, not by the runs."""
 
-    def __init__(self, path, epoch_unix_ns: int, runs: int, title: str,
-                 C_tracker_from_pads=None, compression: str = "zstd"):
+    def __init__(
+        self,
+        path,
+        epoch_unix_ns: int,
+        runs: int,
+        title: str,
+        C_tracker_from_pads=None,
+        compression: str = "zstd",
+    ):
         from pads_models.db.mcap_chunks import ChunkedWriter
+
         if epoch_unix_ns < 0:
             raise ValueError("MCAP times are unsigned: an epoch before 1970 cannot be written")
         self.stream = open(path, "wb")
         self.writer = ChunkedWriter(self.stream, CHUNK_SIZE_BYTES, compression)
         self.writer.start(profile="", library="pads")
         pads = _descriptor_set()
-        self.schema_ids = {name: self.writer.register_schema(
-            name=f"pads.{name}", encoding="protobuf", data=pads) for name in PADS_MESSAGES}
+        self.schema_ids = {
+            name: self.writer.register_schema(name=f"pads.{name}", encoding="protobuf", data=pads)
+            for name in PADS_MESSAGES
+        }
         for name, schema in FOXGLOVE.items():
             self.schema_ids[name] = self.writer.register_schema(
-                name=schema, encoding="protobuf",
-                data=(FOXGLOVE_SCHEMAS / f"{schema.split('.')[1]}.bin").read_bytes())
-        self.writer.add_metadata("pads", {"title": title, "runs": str(runs),
-                                          "frames": "eci -> run_NNNN/pads_true, "
-                                          "run_NNNN/pads_estimated; run_NNNN/pads_true -> "
-                                          "run_NNNN/outer_gimbal -> run_NNNN/inner_gimbal"})
+                name=schema,
+                encoding="protobuf",
+                data=(FOXGLOVE_SCHEMAS / f"{schema.split('.')[1]}.bin").read_bytes(),
+            )
+        self.writer.add_metadata(
+            "pads",
+            {
+                "title": title,
+                "runs": str(runs),
+                "frames": "eci -> run_NNNN/pads_true, "
+                "run_NNNN/pads_estimated; run_NNNN/pads_true -> "
+                "run_NNNN/outer_gimbal -> run_NNNN/inner_gimbal",
+            },
+        )
         self.epoch_unix_ns = epoch_unix_ns
-        self.channels = {}                 # each run's channel ids
-        self.gimbal_basis = _gimbal_basis(np.eye(3) if C_tracker_from_pads is None
-                                          else C_tracker_from_pads)
+        self.channels = {}  # each run's channel ids
+        self.gimbal_basis = _gimbal_basis(
+            np.eye(3) if C_tracker_from_pads is None else C_tracker_from_pads
+        )
         self.folder, self.runs = Path(path).parent, max(runs, 1)
         self.window_ns: int | None = None
-        self.group: list[_Messages] = []            # runs held, in the order added
+        self.group: list[_Messages] = []  # runs held, in the order added
         self.group_bytes = 0
-        self.spool = None                           # groups spooled: window -> pieces
+        self.spool = None  # groups spooled: window -> pieces
         self.pieces: dict[int, list[tuple[int, int]]] = {}
 
     def _stamps(self, t_s) -> np.ndarray:
-        return (self.epoch_unix_ns + np.round(np.asarray(t_s, dtype=float) * 1e9)
-                .astype(np.int64)).astype(np.uint64)
+        return (
+            self.epoch_unix_ns + np.round(np.asarray(t_s, dtype=float) * 1e9).astype(np.int64)
+        ).astype(np.uint64)
 
     def add_run(self, run: int, steps: dict, updates: dict) -> None:
         """A run's steps and updates, or the next of its time segments (in time order)."""
         prefix = f"run_{run:04d}"
         if run not in self.channels:
-            self.channels[run] = {f"channel.{name}": self.writer.register_channel(
-                f"/{prefix}/{name}", "protobuf", self.schema_ids[name]) for name in CHANNELS}
+            self.channels[run] = {
+                f"channel.{name}": self.writer.register_channel(
+                    f"/{prefix}/{name}", "protobuf", self.schema_ids[name]
+                )
+                for name in CHANNELS
+            }
         constants = dict(self.channels[run])
         constants.update({f"frame.{f}": f"{prefix}/{f}".encode() for _, f in _FRAMES})
         t = np.asarray(steps["t_s"], dtype=float)
@@ -518,16 +624,17 @@ class TimeseriesWriter:
         if nsec.any():
             shape += np.where(nsec == 0, 0, _varint_lengths(nsec)) * 64
         codes, kind = np.unique(shape, return_inverse=True)
-        order = np.argsort(kind, kind="stable")    # the steps grouped by shape, in time order
+        order = np.argsort(kind, kind="stable")  # the steps grouped by shape, in time order
         first = np.searchsorted(kind[order], np.arange(len(codes)))
         if len(codes) > 1:
             values = {k: v[order] for k, v in values.items()}
             sec, nsec = sec[order], nsec[order]
         bounds = [*first.tolist(), len(t)]
-        sources = []                       # per shape: its layout, records and log times
+        sources = []  # per shape: its layout, records and log times
         for i, code in enumerate(codes.tolist()):
-            layout = _step_layout(len(prefix), bool(code & 1), bool(code & 2), code // 4 % 16,
-                                  code // 64)
+            layout = _step_layout(
+                len(prefix), bool(code & 1), bool(code & 2), code // 4 % 16, code // 64
+            )
             rows = slice(bounds[i], bounds[i + 1])
             sub = {k: v[rows] for k, v in values.items()}
             sub["sec"] = _varints(sec[rows], code // 4 % 16)
@@ -536,8 +643,13 @@ class TimeseriesWriter:
         u_stamps = self._stamps(updates["t_s"])
         if len(u_stamps):
             layout = _updates_layout()
-            sources.append((layout, layout.fill(len(u_stamps), self._update_values(
-                updates, u_stamps), constants), u_stamps))
+            sources.append(
+                (
+                    layout,
+                    layout.fill(len(u_stamps), self._update_values(updates, u_stamps), constants),
+                    u_stamps,
+                )
+            )
         self._add(sources, kind, order, first, stamps, u_stamps, constants)
 
     def _add(self, sources, kind, order, first, stamps, u_stamps, constants) -> None:
@@ -555,8 +667,9 @@ class TimeseriesWriter:
         row[order] = np.arange(n_t) - first[kind[order]]
         src[n_t:] = len(sources) - 1
         row[n_t:] = np.arange(len(u_stamps))
-        key = np.concatenate([2 * np.arange(n_t) + 1,
-                              2 * np.searchsorted(stamps, u_stamps, side="right")])
+        key = np.concatenate(
+            [2 * np.arange(n_t) + 1, 2 * np.searchsorted(stamps, u_stamps, side="right")]
+        )
         order = np.argsort(key, kind="stable")
         src, row = src[order], row[order]
         times = np.concatenate([stamps, u_stamps])[order]
@@ -571,33 +684,45 @@ class TimeseriesWriter:
         segments = []
         for a, b in zip(begins, ends, strict=True):
             size = sources[src_l[a]][0].size
-            segments.append(data[src_l[a]][row_l[a] * size:(row_l[b - 1] + 1) * size])
+            segments.append(data[src_l[a]][row_l[a] * size : (row_l[b - 1] + 1) * size])
         # per channel, where its message sits in each source's record (-1: not there)
         offset = np.full((len(sources), len(CHANNELS)), -1, np.int64)
         for s, (layout, _, _) in enumerate(sources):
             for channel, at in layout.marks:
                 offset[s, CHANNELS.index(channel)] = at
-        parts = []                        # (log time, start, channel id) of every message
+        parts = []  # (log time, start, channel id) of every message
         for c, channel in enumerate(CHANNELS):
             at = offset[src, c]
             held = at >= 0
             if held.any():
-                parts.append((times[held], (start + at)[held],
-                              np.full(int(held.sum()), constants[f"channel.{channel}"],
-                                      np.uint16)))
+                parts.append(
+                    (
+                        times[held],
+                        (start + at)[held],
+                        np.full(int(held.sum()), constants[f"channel.{channel}"], np.uint16),
+                    )
+                )
         msg_times, msg_starts, channels = (np.concatenate(x) for x in zip(*parts, strict=True))
         in_file = np.argsort(msg_starts, kind="stable")
         data = b"".join(segments)
         msg_starts = msg_starts[in_file]
-        self._hold(_Messages(data, msg_times[in_file].astype(np.uint64), msg_starts,
-                             np.diff(msg_starts, append=len(data)), channels[in_file]))
+        self._hold(
+            _Messages(
+                data,
+                msg_times[in_file].astype(np.uint64),
+                msg_starts,
+                np.diff(msg_starts, append=len(data)),
+                channels[in_file],
+            )
+        )
 
     def _windows(self, m: _Messages) -> np.ndarray:
         """The window of each message of ``m``, the first run's setting it."""
         if self.window_ns is None:
             span = int(m.times[-1]) - int(m.times[0])
-            self.window_ns = max(1, int(CHUNK_SIZE_BYTES * span / (len(m.data) * self.runs))) \
-                if span else 2**62
+            self.window_ns = (
+                max(1, int(CHUNK_SIZE_BYTES * span / (len(m.data) * self.runs))) if span else 2**62
+            )
         return (m.times.astype(np.int64) - self.epoch_unix_ns) // self.window_ns
 
     def _hold(self, m: _Messages) -> None:
@@ -617,14 +742,21 @@ class TimeseriesWriter:
         every = np.unique(np.concatenate(windows))
         bounds = [np.searchsorted(w, np.append(every, every[-1] + 1)).tolist() for w in windows]
         for k, w in enumerate(every.tolist()):
-            yield w, [m.rows(b[k], b[k + 1]) for m, b in zip(group, bounds, strict=True)
-                      if b[k + 1] > b[k]]
+            yield (
+                w,
+                [
+                    m.rows(b[k], b[k + 1])
+                    for m, b in zip(group, bounds, strict=True)
+                    if b[k + 1] > b[k]
+                ],
+            )
 
     def _spool_group(self) -> None:
         """The group's windows, each merged, appended to the spool."""
         import tempfile
 
         import zstandard
+
         if self.spool is None:
             self.spool = tempfile.TemporaryFile(dir=self.folder, prefix=".timeseries-")
         compress = zstandard.ZstdCompressor(level=SPOOL_ZSTD_LEVEL).compress
@@ -636,6 +768,7 @@ class TimeseriesWriter:
     def _spooled_windows(self):
         """(window, its pieces read back from the spool) in window order."""
         import zstandard
+
         decompress = zstandard.ZstdDecompressor().decompress
         pieces, self.pieces = self.pieces, {}
         for w in sorted(pieces):
@@ -658,37 +791,75 @@ class TimeseriesWriter:
             self.writer.finish_chunk()
 
     def _step_values(self, steps: dict, t: np.ndarray, stamps: np.ndarray) -> dict:
-        q = _frame_quaternions(steps["p_true"], steps["p_hat"], steps["eps_o_rad"],
-                               steps["eps_i_rad"], self.gimbal_basis)
+        q = _frame_quaternions(
+            steps["p_true"],
+            steps["p_hat"],
+            steps["eps_o_rad"],
+            steps["eps_i_rad"],
+            self.gimbal_basis,
+        )
         err = steps["error_rad"] * ARCSEC_PER_RAD
-        return {**q, "log": stamps,
-                "attitude": np.concatenate([t[:, None], q["pads_true"], q["pads_estimated"],
-                                            err, np.linalg.norm(err, axis=-1, keepdims=True)],
-                                           -1),
-                "rates": np.concatenate([
-                    t[:, None], steps["omega_true_rad_per_s"] * DEG_PER_HR_PER_RAD_PER_S,
-                    steps["omega_hat_rad_per_s"] * DEG_PER_HR_PER_RAD_PER_S], -1),
-                "gimbals": np.stack([t, steps["eps_o_rad"] * DEG_PER_RAD,
-                                     steps["eps_i_rad"] * DEG_PER_RAD], -1)}
+        return {
+            **q,
+            "log": stamps,
+            "attitude": np.concatenate(
+                [
+                    t[:, None],
+                    q["pads_true"],
+                    q["pads_estimated"],
+                    err,
+                    np.linalg.norm(err, axis=-1, keepdims=True),
+                ],
+                -1,
+            ),
+            "rates": np.concatenate(
+                [
+                    t[:, None],
+                    steps["omega_true_rad_per_s"] * DEG_PER_HR_PER_RAD_PER_S,
+                    steps["omega_hat_rad_per_s"] * DEG_PER_HR_PER_RAD_PER_S,
+                ],
+                -1,
+            ),
+            "gimbals": np.stack(
+                [t, steps["eps_o_rad"] * DEG_PER_RAD, steps["eps_i_rad"] * DEG_PER_RAD], -1
+            ),
+        }
 
     @staticmethod
     def _update_values(u: dict, stamps: np.ndarray) -> dict:
         n = len(stamps)
         sig = np.asarray(u["sigma_rad"], dtype=float) * ARCSEC_PER_RAD
         post = np.asarray(u["error_post_rad"], dtype=float) * ARCSEC_PER_RAD
-        bias = [np.asarray(u.get(k, np.full((n, 3), np.nan)), dtype=float)
-                * DEG_PER_HR_PER_RAD_PER_S
-                for k in ("bias_hat_rad_per_s", "bias_error_rad_per_s", "bias_sigma_rad_per_s")]
-        m = np.concatenate([
-            np.asarray(u["t_s"], dtype=float)[:, None],
-            np.linalg.norm(np.asarray(u["error_pre_rad"], dtype=float) * ARCSEC_PER_RAD,
-                           axis=-1, keepdims=True),
-            post, np.linalg.norm(post, axis=-1, keepdims=True), sig, 3 * sig, -3 * sig,
-            np.asarray(u["residual_rad"], dtype=float) * ARCSEC_PER_RAD,
-            np.stack([u["nis"], u["nees"]], -1), *bias,
-            np.stack([u["eps_o_rad"], u["eps_i_rad"]], -1) * DEG_PER_RAD], -1)
-        return {"log": stamps, "updates": m, "star": np.asarray(u["star"], dtype=np.int32),
-                "measured": np.asarray(u["measured"], dtype=bool).astype(np.uint8)}
+        bias = [
+            np.asarray(u.get(k, np.full((n, 3), np.nan)), dtype=float) * DEG_PER_HR_PER_RAD_PER_S
+            for k in ("bias_hat_rad_per_s", "bias_error_rad_per_s", "bias_sigma_rad_per_s")
+        ]
+        m = np.concatenate(
+            [
+                np.asarray(u["t_s"], dtype=float)[:, None],
+                np.linalg.norm(
+                    np.asarray(u["error_pre_rad"], dtype=float) * ARCSEC_PER_RAD,
+                    axis=-1,
+                    keepdims=True,
+                ),
+                post,
+                np.linalg.norm(post, axis=-1, keepdims=True),
+                sig,
+                3 * sig,
+                -3 * sig,
+                np.asarray(u["residual_rad"], dtype=float) * ARCSEC_PER_RAD,
+                np.stack([u["nis"], u["nees"]], -1),
+                *bias,
+                np.stack([u["eps_o_rad"], u["eps_i_rad"]], -1) * DEG_PER_RAD,
+            ],
+            -1,
+        )
+        return {
+            "log": stamps,
+            "updates": m,
+            "star": np.asarray(u["star"], dtype=np.int32),
+            "measured": np.asarray(u["measured"], dtype=bool).astype(np.uint8),
+        }
 
     def close(self) -> None:
         if self.stream is not None:
@@ -710,7 +881,7 @@ class Damaged(ValueError):
     chunk's CRC, an index pointing outside the file, or a message."""
 
 
-_FOOTER_BYTES = 1 + 8 + 8 + 8 + 4      # opcode, length, summary start, its offsets, CRC
+_FOOTER_BYTES = 1 + 8 + 8 + 8 + 4  # opcode, length, summary start, its offsets, CRC
 _MAX_CHUNK_BYTES = 64 * CHUNK_SIZE_BYTES
 _ATTITUDE_TOPIC = re.compile(r"/run_(\d{4,})/attitude")
 
@@ -720,15 +891,25 @@ def _damage_types() -> tuple:
     (a record length, a string or a compressed frame read from damaged bytes)."""
     import zstandard
     from mcap.exceptions import McapError
-    return (McapError, zstandard.ZstdError, RuntimeError, ValueError, KeyError, IndexError,
-            struct.error, OverflowError, EOFError)
+
+    return (
+        McapError,
+        zstandard.ZstdError,
+        RuntimeError,
+        ValueError,
+        KeyError,
+        IndexError,
+        struct.error,
+        OverflowError,
+        EOFError,
+    )
 
 
 def _why(exc: Exception) -> str:
     if isinstance(exc, KeyError):
         return f"a record names an unknown id {exc}"
     text = " ".join(str(exc).split())
-    return (text[:200] or type(exc).__name__)
+    return text[:200] or type(exc).__name__
 
 
 def read_summary(fh):
@@ -744,6 +925,7 @@ def read_summary(fh):
     from mcap.summary import Summary
 
     from pads_models.db.mcap_chunks import MAGIC
+
     size = os.fstat(fh.fileno()).st_size
     if size < 2 * len(MAGIC) + _FOOTER_BYTES:
         raise Damaged(f"{size} bytes, too short for an MCAP file")
@@ -759,12 +941,13 @@ def read_summary(fh):
         raise Damaged("its footer points outside the file (or to no summary)")
     fh.seek(start)
     body = fh.read(end - start)
-    if crc and zlib.crc32(tail[:_FOOTER_BYTES - 4], zlib.crc32(body)) != crc:
+    if crc and zlib.crc32(tail[: _FOOTER_BYTES - 4], zlib.crc32(body)) != crc:
         raise Damaged("its summary does not match the summary's CRC")
     summary = Summary()
     try:
-        for record in StreamReader(io.BytesIO(body + tail[:_FOOTER_BYTES]),
-                                   skip_magic=True).records:
+        for record in StreamReader(
+            io.BytesIO(body + tail[:_FOOTER_BYTES]), skip_magic=True
+        ).records:
             if isinstance(record, Footer):
                 break
             if isinstance(record, Statistics):
@@ -781,11 +964,17 @@ def read_summary(fh):
         if c.schema_id not in summary.schemas:
             raise Damaged(f"channel {c.topic!r} names schema {c.schema_id}, not in the file")
     for ci in summary.chunk_indexes:
-        if not len(MAGIC) <= ci.chunk_start_offset <= ci.chunk_start_offset + \
-                ci.chunk_length <= start or ci.uncompressed_size > _MAX_CHUNK_BYTES or \
-                not set(ci.message_index_offsets) <= set(summary.channels):
-            raise Damaged(f"the chunk index at {ci.chunk_start_offset} does not describe a "
-                          "chunk of this file")
+        if (
+            not len(MAGIC)
+            <= ci.chunk_start_offset
+            <= ci.chunk_start_offset + ci.chunk_length
+            <= start
+            or ci.uncompressed_size > _MAX_CHUNK_BYTES
+            or not set(ci.message_index_offsets) <= set(summary.channels)
+        ):
+            raise Damaged(
+                f"the chunk index at {ci.chunk_start_offset} does not describe a chunk of this file"
+            )
     return summary
 
 
@@ -803,12 +992,15 @@ def read_topic(path, topic: str) -> list[tuple[int, dict]]:
     fields), in log time order: the summary checked (``read_summary``), every chunk read
     checked against its CRC.  ``Damaged`` if anything fails."""
     from mcap.reader import make_reader
+
     with open(path, "rb") as fh:
         read_summary(fh)
         fh.seek(0)
         try:
-            return [(m.log_time, decode(s, c, m.data)) for s, c, m in
-                    make_reader(fh, validate_crcs=True).iter_messages(topics=[topic])]
+            return [
+                (m.log_time, decode(s, c, m.data))
+                for s, c, m in make_reader(fh, validate_crcs=True).iter_messages(topics=[topic])
+            ]
         except _damage_types() as exc:
             raise Damaged(_why(exc)) from None
 
@@ -828,8 +1020,14 @@ def decode(schema, channel, data: bytes) -> dict:
     out = {field: defaults[type_] for field, type_ in fields.values()}
     try:
         if channel.message_encoding == "json":
-            return {k: math.nan if v is None else [math.nan if x is None else x for x in v]
-                    if isinstance(v, list) else v for k, v in json.loads(data).items()}
+            return {
+                k: math.nan
+                if v is None
+                else [math.nan if x is None else x for x in v]
+                if isinstance(v, list)
+                else v
+                for k, v in json.loads(data).items()
+            }
         return _decode_protobuf(bytes(data), fields, out)
     except (IndexError, TypeError, AttributeError, ValueError, struct.error):
         raise ValueError(f"{channel.topic}: a truncated or damaged message") from None
@@ -843,10 +1041,10 @@ def _decode_protobuf(data: bytes, fields: dict, out: dict) -> dict:
         if wire == 0:
             value, i = _read_varint(data, i)
         elif wire == 1 or wire == 5:
-            value, i = data[i:i + (8 if wire == 1 else 4)], i + (8 if wire == 1 else 4)
+            value, i = data[i : i + (8 if wire == 1 else 4)], i + (8 if wire == 1 else 4)
         elif wire == 2:
             n, i = _read_varint(data, i)
-            value, i = data[i:i + n], i + n
+            value, i = data[i : i + n], i + n
         else:
             raise struct.error(f"wire type {wire}")
         if i > len(data):

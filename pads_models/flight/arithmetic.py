@@ -61,8 +61,8 @@ from pads_models.flight.word import (  # noqa: F401  (re-exported: the arithmeti
 )
 from pads_models.jit import njit
 
-THETA_FULL_SCALE_EXP = -7          # theta_i in [-2^-7, 2^-7) rad
-LARGEST_STEP_RAD = 2.0 ** THETA_FULL_SCALE_EXP
+THETA_FULL_SCALE_EXP = -7  # theta_i in [-2^-7, 2^-7) rad
+LARGEST_STEP_RAD = 2.0**THETA_FULL_SCALE_EXP
 NEWTON_STEPS = 3
 
 # series of s0 = sin(a/2)/a and c0 = cos(a/2) in a2 = a^2
@@ -189,7 +189,7 @@ def fixed_multiply(a, b, s, truncate, bits):
 @njit(inline="always")
 def _quantize(x, frac, truncate, bits):
     """A float64 as an N-bit word with ``frac`` fraction bits (x 2^frac is exact)."""
-    scaled = x * 2.0 ** frac
+    scaled = x * 2.0**frac
     v = np.floor(scaled) if truncate else np.floor(scaled + 0.5)
     return _wrap(np.int64(v), bits)
 
@@ -213,17 +213,21 @@ def _fixed_kernel(p0, omega, dt, bits, truncate, every, p_out, norm2_out):
     z = _quantize(p0[2], fp, False, bits)
     w = _quantize(p0[3], fp, False, bits)
     p_out[0, 0], p_out[0, 1], p_out[0, 2], p_out[0, 3] = x, y, z, w
-    norm2_out[0] = ((float(x) ** 2 + float(y) ** 2 + float(z) ** 2 + float(w) ** 2)
-                    * 2.0 ** (-2 * fp))
+    norm2_out[0] = (float(x) ** 2 + float(y) ** 2 + float(z) ** 2 + float(w) ** 2) * 2.0 ** (
+        -2 * fp
+    )
     n = omega.shape[0]
     for k in range(n):
         t1 = _quantize(omega[k, 0] * dt, ft, truncate, bits)
         t2 = _quantize(omega[k, 1] * dt, ft, truncate, bits)
         t3 = _quantize(omega[k, 2] * dt, ft, truncate, bits)
         # a2 = |theta|^2 (scale fa), a4 = a2^2, a6 = a2^3 (scale fa)
-        a2 = _wrap(fixed_multiply(t1, t1, 2 * ft - fa, truncate, bits)
-                   + fixed_multiply(t2, t2, 2 * ft - fa, truncate, bits)
-                   + fixed_multiply(t3, t3, 2 * ft - fa, truncate, bits), bits)
+        a2 = _wrap(
+            fixed_multiply(t1, t1, 2 * ft - fa, truncate, bits)
+            + fixed_multiply(t2, t2, 2 * ft - fa, truncate, bits)
+            + fixed_multiply(t3, t3, 2 * ft - fa, truncate, bits),
+            bits,
+        )
         a4 = fixed_multiply(a2, a2, fa, truncate, bits)
         a6 = fixed_multiply(a4, a2, fa, truncate, bits)
         s0 = s0c[0]
@@ -239,26 +243,42 @@ def _fixed_kernel(p0, omega, dt, bits, truncate, every, p_out, norm2_out):
         qy = fixed_multiply(s0, t2, fp + ft - fq, truncate, bits)
         qz = fixed_multiply(s0, t3, fp + ft - fq, truncate, bits)
         # p <- dq (x) p, each product into p's scale
-        nx = (fixed_multiply(c0, x, fp, truncate, bits) + fixed_multiply(qz, y, fq, truncate, bits)
-              - fixed_multiply(qy, z, fq, truncate, bits)
-              + fixed_multiply(qx, w, fq, truncate, bits))
-        ny = (-fixed_multiply(qz, x, fq, truncate, bits) + fixed_multiply(c0, y, fp, truncate, bits)
-              + fixed_multiply(qx, z, fq, truncate, bits)
-              + fixed_multiply(qy, w, fq, truncate, bits))
-        nz = (fixed_multiply(qy, x, fq, truncate, bits) - fixed_multiply(qx, y, fq, truncate, bits)
-              + fixed_multiply(c0, z, fp, truncate, bits)
-              + fixed_multiply(qz, w, fq, truncate, bits))
-        nw = (-fixed_multiply(qx, x, fq, truncate, bits) - fixed_multiply(qy, y, fq, truncate, bits)
-              - fixed_multiply(qz, z, fq, truncate, bits)
-              + fixed_multiply(c0, w, fp, truncate, bits))
+        nx = (
+            fixed_multiply(c0, x, fp, truncate, bits)
+            + fixed_multiply(qz, y, fq, truncate, bits)
+            - fixed_multiply(qy, z, fq, truncate, bits)
+            + fixed_multiply(qx, w, fq, truncate, bits)
+        )
+        ny = (
+            -fixed_multiply(qz, x, fq, truncate, bits)
+            + fixed_multiply(c0, y, fp, truncate, bits)
+            + fixed_multiply(qx, z, fq, truncate, bits)
+            + fixed_multiply(qy, w, fq, truncate, bits)
+        )
+        nz = (
+            fixed_multiply(qy, x, fq, truncate, bits)
+            - fixed_multiply(qx, y, fq, truncate, bits)
+            + fixed_multiply(c0, z, fp, truncate, bits)
+            + fixed_multiply(qz, w, fq, truncate, bits)
+        )
+        nw = (
+            -fixed_multiply(qx, x, fq, truncate, bits)
+            - fixed_multiply(qy, y, fq, truncate, bits)
+            - fixed_multiply(qz, z, fq, truncate, bits)
+            + fixed_multiply(c0, w, fp, truncate, bits)
+        )
         x, y, z, w = _wrap(nx, bits), _wrap(ny, bits), _wrap(nz, bits), _wrap(nw, bits)
-        norm2_out[k + 1] = ((float(x) ** 2 + float(y) ** 2 + float(z) ** 2 + float(w) ** 2)
-                            * 2.0 ** (-2 * fp))
+        norm2_out[k + 1] = (
+            float(x) ** 2 + float(y) ** 2 + float(z) ** 2 + float(w) ** 2
+        ) * 2.0 ** (-2 * fp)
         if every > 0 and (k + 1) % every == 0:
-            s = _wrap(fixed_multiply(x, x, fp, truncate, bits)
-                      + fixed_multiply(y, y, fp, truncate, bits)
-                      + fixed_multiply(z, z, fp, truncate, bits)
-                      + fixed_multiply(w, w, fp, truncate, bits), bits)
+            s = _wrap(
+                fixed_multiply(x, x, fp, truncate, bits)
+                + fixed_multiply(y, y, fp, truncate, bits)
+                + fixed_multiply(z, z, fp, truncate, bits)
+                + fixed_multiply(w, w, fp, truncate, bits),
+                bits,
+            )
             r = one
             for _ in range(NEWTON_STEPS):
                 yy = fixed_multiply(r, r, fp, truncate, bits)
@@ -351,12 +371,15 @@ class Propagation:
 def check_motion(omega_rad_per_s: np.ndarray, dt_s: float) -> None:
     largest = float(np.max(np.abs(omega_rad_per_s))) * dt_s if omega_rad_per_s.size else 0.0
     if largest >= LARGEST_STEP_RAD:
-        raise ValueError(f"motion: a Level-1 step of {largest:.3g} rad exceeds the "
-                         f"fixed-point scale of theta (2^-7 rad per axis)")
+        raise ValueError(
+            f"motion: a Level-1 step of {largest:.3g} rad exceeds the "
+            f"fixed-point scale of theta (2^-7 rad per axis)"
+        )
 
 
-def propagate(p0: np.ndarray, omega_rad_per_s: np.ndarray, dt_s: float,
-              arithmetic: Arithmetic) -> Propagation:
+def propagate(
+    p0: np.ndarray, omega_rad_per_s: np.ndarray, dt_s: float, arithmetic: Arithmetic
+) -> Propagation:
     """The Level-1 attitude recursion from p0 (4,) under the rates omega (n, 3) held
     over each step of dT = dt_s, in ``arithmetic``."""
     omega = np.ascontiguousarray(omega_rad_per_s, dtype=float)
@@ -367,8 +390,16 @@ def propagate(p0: np.ndarray, omega_rad_per_s: np.ndarray, dt_s: float,
     every = arithmetic.renormalize_every
     if arithmetic.kind == "fixed":
         words = np.empty((n + 1, 4), np.int64)
-        _fixed_kernel(p0, omega, float(dt_s), arithmetic.word_bits,
-                      arithmetic.rounding == "truncate", every, words, norm2)
+        _fixed_kernel(
+            p0,
+            omega,
+            float(dt_s),
+            arithmetic.word_bits,
+            arithmetic.rounding == "truncate",
+            every,
+            words,
+            norm2,
+        )
         p = words.astype(float) * 2.0 ** -FixedFormat(arithmetic.word_bits).p
         return Propagation(arithmetic, p, norm2, words)
     p = np.empty((n + 1, 4))
@@ -396,7 +427,7 @@ def reference_fixed(p0, omega_rad_per_s, dt_s: float, arithmetic: Arithmetic) ->
         return ((v + half) % size) - half
 
     def quant(x: float, frac: int, trunc: bool) -> int:
-        scaled = x * 2.0 ** frac
+        scaled = x * 2.0**frac
         return wrap(math.floor(scaled) if trunc else math.floor(scaled + 0.5))
 
     def mul(a: int, b: int, s: int) -> int:

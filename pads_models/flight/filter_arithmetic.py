@@ -47,25 +47,33 @@ class FilterArithmetic:
     the gyro reference's, unused here) and the per-state scales of the fixed-point words."""
 
     arithmetic: Arithmetic
-    state_scale: tuple[float, ...]        # s_i, powers of two
-    measurement_scale: float              # r, a power of two
+    state_scale: tuple[float, ...]  # s_i, powers of two
+    measurement_scale: float  # r, a power of two
 
     def __post_init__(self):
         a = self.arithmetic
         if a.kind == "fixed" and a.word_bits > MAX_FILTER_WORD_BITS:
-            raise ValueError(f"word_bits: the filter's fixed-point words are emulated exactly "
-                             f"up to {MAX_FILTER_WORD_BITS} bits, got {a.word_bits}")
+            raise ValueError(
+                f"word_bits: the filter's fixed-point words are emulated exactly "
+                f"up to {MAX_FILTER_WORD_BITS} bits, got {a.word_bits}"
+            )
 
     @classmethod
-    def of(cls, arithmetic: Arithmetic, p0_sigma: np.ndarray,
-           measurement_sigma: float) -> FilterArithmetic:
+    def of(
+        cls, arithmetic: Arithmetic, p0_sigma: np.ndarray, measurement_sigma: float
+    ) -> FilterArithmetic:
         """The scales from the initial 1-sigma of each state and the measurement noise."""
         sigma = np.asarray(p0_sigma, dtype=float)
         if not (np.all(np.isfinite(sigma)) and np.all(sigma > 0) and measurement_sigma > 0):
-            raise ValueError("the filter's fixed-point scales need a positive initial sigma "
-                             "for every state and a positive measurement noise")
-        return cls(arithmetic, tuple(_power_of_two(4.0 * s) for s in sigma),
-                   _power_of_two(4.0 * measurement_sigma))
+            raise ValueError(
+                "the filter's fixed-point scales need a positive initial sigma "
+                "for every state and a positive measurement noise"
+            )
+        return cls(
+            arithmetic,
+            tuple(_power_of_two(4.0 * s) for s in sigma),
+            _power_of_two(4.0 * measurement_sigma),
+        )
 
     @property
     def exact(self) -> bool:

@@ -15,9 +15,9 @@ from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
-from pads_models.jit import njit
 
 from pads_models.ground.rotations import dcm_from_esp
+from pads_models.jit import njit
 
 if TYPE_CHECKING:
     from pads_models.flight.word import Arithmetic
@@ -32,11 +32,16 @@ def geometry_matrix(axes: np.ndarray, scale_factor: np.ndarray | None = None) ->
     return np.linalg.solve(D.T @ D, D.T)
 
 
-def rate_estimate(pulses: np.ndarray, G: np.ndarray, bias_rad_per_s: np.ndarray,
-                  pulse_weight_rad: float, dt_s: float) -> np.ndarray:
+def rate_estimate(
+    pulses: np.ndarray,
+    G: np.ndarray,
+    bias_rad_per_s: np.ndarray,
+    pulse_weight_rad: float,
+    dt_s: float,
+) -> np.ndarray:
     """w^ = G (q dN / dT) - b^, shape (n_runs, n_steps, 3)."""
     measured = pulses * (pulse_weight_rad / dt_s)
-    if G.ndim == 3:                      # one (calibrated) geometry matrix per run
+    if G.ndim == 3:  # one (calibrated) geometry matrix per run
         return measured @ np.swapaxes(G, -1, -2) - bias_rad_per_s[:, None, :]
     return measured @ G.T - bias_rad_per_s[:, None, :]
 
@@ -66,7 +71,7 @@ def _propagate_kernel(p0, omega, dt, p_out, sums):
             w1, w2, w3 = omega[r, k, 0], omega[r, k, 1], omega[r, k, 2]
             t1, t2, t3 = w1 * dt, w2 * dt, w3 * dt
             a2 = t1 * t1 + t2 * t2 + t3 * t3
-            if a2 < 1e-6:          # series in |theta|^2, exact to rounding below 1e-3 rad
+            if a2 < 1e-6:  # series in |theta|^2, exact to rounding below 1e-3 rad
                 s0 = 0.5 - a2 / 48.0 + a2 * a2 / 3840.0
                 c0 = 1.0 - a2 / 8.0 + a2 * a2 / 384.0
             else:
@@ -93,8 +98,9 @@ def _propagate_kernel(p0, omega, dt, p_out, sums):
             _accumulate_row(sums, r, 2, a02, a12, a22, w1, w2, w3, h)
 
 
-def propagate(p0: np.ndarray, omega_rad_per_s: np.ndarray,
-              dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+def propagate(
+    p0: np.ndarray, omega_rad_per_s: np.ndarray, dt_s: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Every Level-1 step: the attitude p (n_runs, n + 1, 4), starting at p0, and the step
     sums sum_k A(p_{k+1})^T (I - dT/2 [w_k x]) (n_runs, 3, 3)."""
     omega = np.ascontiguousarray(omega_rad_per_s, dtype=float)
@@ -108,14 +114,20 @@ def propagate(p0: np.ndarray, omega_rad_per_s: np.ndarray,
 class Interval:
     """The Level-1 output of one update interval."""
 
-    p: np.ndarray                 # (n_runs, n + 1, 4) estimated attitude at every step
-    omega_rad_per_s: np.ndarray   # (n_runs, n, 3) rate estimate of every step
-    phi_tt: np.ndarray            # (n_runs, 3, 3) attitude block of the accumulated transition
-    phi_tb: np.ndarray            # (n_runs, 3, 3) attitude-from-bias block
+    p: np.ndarray  # (n_runs, n + 1, 4) estimated attitude at every step
+    omega_rad_per_s: np.ndarray  # (n_runs, n, 3) rate estimate of every step
+    phi_tt: np.ndarray  # (n_runs, 3, 3) attitude block of the accumulated transition
+    phi_tb: np.ndarray  # (n_runs, 3, 3) attitude-from-bias block
 
 
-def propagate_interval(p0: np.ndarray, bias_rad_per_s: np.ndarray, pulses: np.ndarray,
-                       G: np.ndarray, pulse_weight_rad: float, dt_s: float) -> Interval:
+def propagate_interval(
+    p0: np.ndarray,
+    bias_rad_per_s: np.ndarray,
+    pulses: np.ndarray,
+    G: np.ndarray,
+    pulse_weight_rad: float,
+    dt_s: float,
+) -> Interval:
     """All Level-1 steps of one update interval for a batch of runs.  The transition is the
     step-by-step recursion of Sec. 5.3.2 for the rotation-vector error state,
     Phi_tt <- Phi_tt,k Phi_tt and Phi_tb <- Phi_tt,k Phi_tb + Phi_tb,k with
@@ -134,6 +146,11 @@ def in_arithmetic(interval: Interval, arithmetic: Arithmetic, dt_s: float) -> In
     start and rate estimates, run by run; the transition matrix stays the float64 one (its
     round-off is second order in the filter)."""
     from pads_models.flight.arithmetic import propagate
-    p = np.stack([propagate(interval.p[r, 0], interval.omega_rad_per_s[r], dt_s, arithmetic).p
-                  for r in range(interval.p.shape[0])])
+
+    p = np.stack(
+        [
+            propagate(interval.p[r, 0], interval.omega_rad_per_s[r], dt_s, arithmetic).p
+            for r in range(interval.p.shape[0])
+        ]
+    )
     return replace(interval, p=p)

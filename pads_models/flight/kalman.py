@@ -40,8 +40,9 @@ def transition(phi_tt: np.ndarray, phi_tb: np.ndarray) -> np.ndarray:
     return phi
 
 
-def propagate_covariance(P: np.ndarray, phi: np.ndarray, Q: np.ndarray,
-                         arithmetic: FilterArithmetic | None = None) -> np.ndarray:
+def propagate_covariance(
+    P: np.ndarray, phi: np.ndarray, Q: np.ndarray, arithmetic: FilterArithmetic | None = None
+) -> np.ndarray:
     """P- = Phi P Phi^T + Q, symmetrised."""
     P = phi @ P @ np.swapaxes(phi, -1, -2) + Q
     P = 0.5 * (P + np.swapaxes(P, -1, -2))
@@ -59,15 +60,21 @@ def measurement_matrix(u_hat: np.ndarray, C_tracker_from_pads: np.ndarray) -> np
 class Update:
     """One measurement update for a batch of runs (NIS: normalised innovation squared)."""
 
-    P: np.ndarray            # (n_runs, 6, 6) updated covariance
-    dx: np.ndarray           # (n_runs, 6) state correction
-    innovation_cov: np.ndarray   # (n_runs, 2, 2)
-    nis: np.ndarray          # (n_runs,)
+    P: np.ndarray  # (n_runs, 6, 6) updated covariance
+    dx: np.ndarray  # (n_runs, 6) state correction
+    innovation_cov: np.ndarray  # (n_runs, 2, 2)
+    nis: np.ndarray  # (n_runs,)
 
 
-def update(P: np.ndarray, H: np.ndarray, R: np.ndarray, residual: np.ndarray,
-           joseph: bool = True, n_update: int | None = None,
-           arithmetic: FilterArithmetic | None = None) -> Update:
+def update(
+    P: np.ndarray,
+    H: np.ndarray,
+    R: np.ndarray,
+    residual: np.ndarray,
+    joseph: bool = True,
+    n_update: int | None = None,
+    arithmetic: FilterArithmetic | None = None,
+) -> Update:
     """Gain and covariance update; ``joseph=False`` is the report's simple (I - K H) P-.
     ``n_update`` < the state size: the states after the first ``n_update`` are considered
     (Schmidt-Kalman): their gain rows are zero, so P_cc stays and P_xc follows the gain;
@@ -76,7 +83,7 @@ def update(P: np.ndarray, H: np.ndarray, R: np.ndarray, residual: np.ndarray,
     S = H @ PHt + R
     S = 0.5 * (S + np.swapaxes(S, -1, -2))
     lost = None
-    if arithmetic is not None:       # a word too short can round S to a singular matrix: that
+    if arithmetic is not None:  # a word too short can round S to a singular matrix: that
         S = arithmetic.innovation(S)  # run's filter is lost (NaN covariance), the batch goes on
         lost = ~positive_definite(S)
         S = np.where(lost[:, None, None], np.eye(S.shape[-1]), S)
@@ -102,15 +109,20 @@ def update(P: np.ndarray, H: np.ndarray, R: np.ndarray, residual: np.ndarray,
     return Update(P_new, dx, S, nis)
 
 
-def correct(p: np.ndarray, bias_rad_per_s: np.ndarray, dx: np.ndarray,
-            arithmetic: FilterArithmetic | None = None):
+def correct(
+    p: np.ndarray,
+    bias_rad_per_s: np.ndarray,
+    dx: np.ndarray,
+    arithmetic: FilterArithmetic | None = None,
+):
     """Multiplicative attitude correction and additive bias correction."""
     p_new = esp_normalize(esp_multiply(esp_from_rotation_vector(dx[:, :3]), p))
     b_new = bias_rad_per_s + dx[:, 3:]
     if arithmetic is None:
         return p_new, b_new
     return arithmetic.attitude(p_new), arithmetic.correction(
-        np.concatenate([np.zeros_like(b_new), b_new], -1))[:, 3:]
+        np.concatenate([np.zeros_like(b_new), b_new], -1)
+    )[:, 3:]
 
 
 def positive_definite(P: np.ndarray) -> np.ndarray:

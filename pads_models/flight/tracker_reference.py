@@ -46,14 +46,16 @@ def sensor_axes(eps_o: np.ndarray, eps_i: np.ndarray) -> np.ndarray:
     return np.stack([x1, b, n], -2)
 
 
-def within_gimbal_limits(u: np.ndarray, outer_limit_rad: float = OUTER_LIMIT_RAD,
-                         inner_limit_rad: float = INNER_LIMIT_RAD) -> np.ndarray:
+def within_gimbal_limits(
+    u: np.ndarray,
+    outer_limit_rad: float = OUTER_LIMIT_RAD,
+    inner_limit_rad: float = INNER_LIMIT_RAD,
+) -> np.ndarray:
     """True where the direction is reachable: u2 > 0 and both gimbal angles within their
     stops (the availability test of Sec. 5.2.1)."""
     u = np.asarray(u, dtype=float)
     eps_o, eps_i = gimbal_angles(u)
-    return (u[..., 1] > 0) & (np.abs(eps_o) <= outer_limit_rad) & \
-        (np.abs(eps_i) <= inner_limit_rad)
+    return (u[..., 1] > 0) & (np.abs(eps_o) <= outer_limit_rad) & (np.abs(eps_i) <= inner_limit_rad)
 
 
 def measurement(u: np.ndarray) -> np.ndarray:
@@ -63,15 +65,19 @@ def measurement(u: np.ndarray) -> np.ndarray:
     return np.stack([-u[..., 0], u[..., 2] / r], -1)
 
 
-def observed_direction(eps_o: np.ndarray, eps_i: np.ndarray, d1: np.ndarray,
-                       d3: np.ndarray) -> np.ndarray:
+def observed_direction(
+    eps_o: np.ndarray, eps_i: np.ndarray, d1: np.ndarray, d3: np.ndarray
+) -> np.ndarray:
     """Line of sight from read gimbal angles and the SSU star offsets d1 (along x1') and d3
     (along n), taken as direction cosines (report-reading.md Sec. 3.6)."""
     axes = sensor_axes(eps_o, eps_i)
     d1, d3 = np.asarray(d1, dtype=float), np.asarray(d3, dtype=float)
     s2 = np.sqrt(1.0 - d1**2 - d3**2)
-    return d1[..., None] * axes[..., 0, :] + s2[..., None] * axes[..., 1, :] + \
-        d3[..., None] * axes[..., 2, :]
+    return (
+        d1[..., None] * axes[..., 0, :]
+        + s2[..., None] * axes[..., 1, :]
+        + d3[..., None] * axes[..., 2, :]
+    )
 
 
 def sensor_noise_covariance(sigma_rad: float, eps_o: np.ndarray, eps_i: np.ndarray) -> np.ndarray:
@@ -90,5 +96,7 @@ def measurement_jacobian(u: np.ndarray) -> np.ndarray:
     u = np.asarray(u, dtype=float)
     r = np.sqrt(1.0 - u[..., 0] ** 2)
     z = np.zeros(u.shape[:-1])
-    return np.stack([np.stack([-1.0 + z, z, z], -1),
-                     np.stack([u[..., 0] * u[..., 2] / r**3, z, 1.0 / r], -1)], -2)
+    return np.stack(
+        [np.stack([-1.0 + z, z, z], -1), np.stack([u[..., 0] * u[..., 2] / r**3, z, 1.0 / r], -1)],
+        -2,
+    )

@@ -25,26 +25,39 @@ class Arithmetic:
 
     def __post_init__(self):
         if self.kind not in ARITHMETICS:
-            raise ValueError(f"kind: unknown arithmetic {self.kind!r} (expected one of "
-                             f"{', '.join(ARITHMETICS)})")
+            raise ValueError(
+                f"kind: unknown arithmetic {self.kind!r} (expected one of {', '.join(ARITHMETICS)})"
+            )
         if self.rounding not in ROUNDINGS:
-            raise ValueError(f"rounding: unknown rounding {self.rounding!r} (expected one of "
-                             f"{', '.join(ROUNDINGS)})")
+            raise ValueError(
+                f"rounding: unknown rounding {self.rounding!r} (expected one of "
+                f"{', '.join(ROUNDINGS)})"
+            )
         if self.kind == "fixed" and not MIN_WORD_BITS <= self.word_bits <= MAX_WORD_BITS:
-            raise ValueError(f"word_bits: expected a word length in bits from {MIN_WORD_BITS} "
-                             f"to {MAX_WORD_BITS}, got {self.word_bits}")
+            raise ValueError(
+                f"word_bits: expected a word length in bits from {MIN_WORD_BITS} "
+                f"to {MAX_WORD_BITS}, got {self.word_bits}"
+            )
         if self.kind != "fixed":
             bits = 64 if self.kind == "float64" else 32
             if self.word_bits != bits or self.rounding != "round":
-                raise ValueError(f"word_bits: {self.kind} has {bits}-bit words and rounds to "
-                                 f"nearest")
+                raise ValueError(
+                    f"word_bits: {self.kind} has {bits}-bit words and rounds to nearest"
+                )
         if self.renormalize_every < 0:
-            raise ValueError(f"renormalize_every: expected 0 (never) or a number of cycles, "
-                             f"got {self.renormalize_every}")
+            raise ValueError(
+                f"renormalize_every: expected 0 (never) or a number of cycles, "
+                f"got {self.renormalize_every}"
+            )
 
     @classmethod
-    def of(cls, kind: str, word_bits: int | None = None, rounding: str = "round",
-           renormalize_every: int = 1) -> Arithmetic:
+    def of(
+        cls,
+        kind: str,
+        word_bits: int | None = None,
+        rounding: str = "round",
+        renormalize_every: int = 1,
+    ) -> Arithmetic:
         """The floats' word length implied (64, 32) when not given."""
         if word_bits is None:
             word_bits = {"float64": 64, "float32": 32}.get(kind, 32)
@@ -53,7 +66,8 @@ class Arithmetic:
     @property
     def label(self) -> str:
         renorm = {0: "no renorm", 1: "renorm every cycle"}.get(
-            self.renormalize_every, f"renorm every {self.renormalize_every}")
+            self.renormalize_every, f"renorm every {self.renormalize_every}"
+        )
         if self.kind == "fixed":
             return f"{self.word_bits}-bit fixed, {self.rounding}, {renorm}"
         return f"{self.kind}, {renorm}"

@@ -33,17 +33,17 @@ import numpy as np
 
 # --------------------------------------------------------------------------- constants
 
-GM_EARTH_M3_PER_S2 = 3.986004418e14        # IERS 2010 / WGS 84
-R_EARTH_M = 6378137.0                      # WGS 84 equatorial radius
-J2_EARTH = 1.08262668e-3                   # EGM2008 zonal coefficient (unnormalised)
+GM_EARTH_M3_PER_S2 = 3.986004418e14  # IERS 2010 / WGS 84
+R_EARTH_M = 6378137.0  # WGS 84 equatorial radius
+J2_EARTH = 1.08262668e-3  # EGM2008 zonal coefficient (unnormalised)
 EARTH_ROTATION_RAD_PER_S = 7.2921158553e-5  # sidereal rate (IERS), relative to the equinox
 SUN_MEAN_MOTION_RAD_PER_S = 2 * math.pi / (365.2421897 * 86400.0)  # tropical year
-AU_M = erfa.DAU                            # 149 597 870 700 m
+AU_M = erfa.DAU  # 149 597 870 700 m
 DAY_S = erfa.DAYSEC
 GEO_RADIUS_M = (GM_EARTH_M3_PER_S2 / EARTH_ROTATION_RAD_PER_S**2) ** (1 / 3)  # 42 164.17 km
-MIN_ALTITUDE_M = 100e3                     # below this an orbit decays within hours
-FIRST_YEAR, LAST_YEAR = 1900, 2100         # the dates read (ERFA's leap seconds, ephemerides)
-CATALOG_EPOCH_YEARS = (1800.0, 2200.0)     # a star catalogue's epoch or equinox
+MIN_ALTITUDE_M = 100e3  # below this an orbit decays within hours
+FIRST_YEAR, LAST_YEAR = 1900, 2100  # the dates read (ERFA's leap seconds, ephemerides)
+CATALOG_EPOCH_YEARS = (1800.0, 2200.0)  # a star catalogue's epoch or equinox
 
 
 # --------------------------------------------------------------------------- time
@@ -87,16 +87,20 @@ def parse_utc(text: str) -> Epoch:
     try:
         when = datetime.fromisoformat(text.strip())
     except ValueError:
-        raise ValueError(f"expected a UTC date such as 2026-03-20T00:00:00Z, got {text!r}") \
-            from None
+        raise ValueError(
+            f"expected a UTC date such as 2026-03-20T00:00:00Z, got {text!r}"
+        ) from None
     if when.tzinfo is not None:
         when = when.astimezone(timezone.utc).replace(tzinfo=None)
     if not FIRST_YEAR <= when.year <= LAST_YEAR:
-        raise ValueError(f"expected a date between {FIRST_YEAR} and {LAST_YEAR} (the "
-                         f"ephemerides' range), got {text!r}")
+        raise ValueError(
+            f"expected a date between {FIRST_YEAR} and {LAST_YEAR} (the "
+            f"ephemerides' range), got {text!r}"
+        )
     seconds = when.second + when.microsecond * 1e-6
-    u1, u2 = _quiet(erfa.dtf2d, "UTC", when.year, when.month, when.day, when.hour,
-                    when.minute, seconds)
+    u1, u2 = _quiet(
+        erfa.dtf2d, "UTC", when.year, when.month, when.day, when.hour, when.minute, seconds
+    )
     a1, a2 = _quiet(erfa.utctai, u1, u2)
     t1, t2 = erfa.taitt(a1, a2)
     return Epoch(when.isoformat() + "Z", float(u1 + u2), float(t1 + t2))
@@ -119,9 +123,11 @@ def check_span(epoch: Epoch, duration_s: float) -> None:
     2100, the last year of the dates and ephemerides (``parse_utc`` checks the start)."""
     end = epoch.jd_utc + duration_s / DAY_S
     if not end <= LAST_JD_UTC:
-        raise ValueError(f"the span ends on {date_text(end)} ({epoch.utc} + "
-                         f"{duration_s / (365.25 * DAY_S):.4g} yr), after {LAST_YEAR}: the "
-                         f"ephemerides cover {FIRST_YEAR} to {LAST_YEAR}")
+        raise ValueError(
+            f"the span ends on {date_text(end)} ({epoch.utc} + "
+            f"{duration_s / (365.25 * DAY_S):.4g} yr), after {LAST_YEAR}: the "
+            f"ephemerides cover {FIRST_YEAR} to {LAST_YEAR}"
+        )
 
 
 def julian_epoch_jd(year: float) -> float:
@@ -147,8 +153,10 @@ def epoch_jd(text: str) -> float:
         raise ValueError(f"expected an epoch such as J2000.0 or B1966.0, got {text!r}")
     year = float(match.group(2))
     if not low <= year <= high:
-        raise ValueError(f"expected an epoch such as J2000.0 or B1966.0 between {low:g} and "
-                         f"{high:g}, got {text!r}")
+        raise ValueError(
+            f"expected an epoch such as J2000.0 or B1966.0 between {low:g} and "
+            f"{high:g}, got {text!r}"
+        )
     return julian_epoch_jd(year) if match.group(1) == "J" else besselian_epoch_jd(year)
 
 
@@ -164,8 +172,9 @@ def rot_z(angle_rad: np.ndarray) -> np.ndarray:
     """Frame rotation about z (ERFA's R3): components in a frame turned by +angle."""
     a = np.asarray(angle_rad, dtype=float)
     c, s, z, o = np.cos(a), np.sin(a), np.zeros_like(a), np.ones_like(a)
-    return np.stack([np.stack([c, s, z], -1), np.stack([-s, c, z], -1),
-                     np.stack([z, z, o], -1)], -2)
+    return np.stack(
+        [np.stack([c, s, z], -1), np.stack([-s, c, z], -1), np.stack([z, z, o], -1)], -2
+    )
 
 
 def precession_matrix(jd_tt: np.ndarray) -> np.ndarray:
@@ -180,14 +189,12 @@ def precession_nutation_matrix(jd_tt: np.ndarray) -> np.ndarray:
 
 def gast_rad(jd_ut1: np.ndarray, jd_tt: np.ndarray) -> np.ndarray:
     """Greenwich apparent sidereal time (IAU 2006/2000A), radians."""
-    return erfa.gst06a(np.asarray(jd_ut1, dtype=float), 0.0, np.asarray(jd_tt, dtype=float),
-                       0.0)
+    return erfa.gst06a(np.asarray(jd_ut1, dtype=float), 0.0, np.asarray(jd_tt, dtype=float), 0.0)
 
 
 def gmst_rad(jd_ut1: np.ndarray, jd_tt: np.ndarray) -> np.ndarray:
     """Greenwich mean sidereal time (IAU 2006), radians."""
-    return erfa.gmst06(np.asarray(jd_ut1, dtype=float), 0.0, np.asarray(jd_tt, dtype=float),
-                       0.0)
+    return erfa.gmst06(np.asarray(jd_ut1, dtype=float), 0.0, np.asarray(jd_tt, dtype=float), 0.0)
 
 
 def teme_to_gcrs_matrix(epoch: Epoch) -> np.ndarray:
@@ -254,8 +261,7 @@ class GeostationaryOrbit:
     def __post_init__(self):
         gast = float(gast_rad(self.epoch.jd_ut1, self.epoch.jd_tt))
         object.__setattr__(self, "_phase0", gast + self.longitude_rad)
-        object.__setattr__(self, "_gcrs_from_tod",
-                           precession_nutation_matrix(self.epoch.jd_tt).T)
+        object.__setattr__(self, "_gcrs_from_tod", precession_nutation_matrix(self.epoch.jd_tt).T)
 
     @property
     def period_s(self) -> float:
@@ -264,7 +270,8 @@ class GeostationaryOrbit:
     def state_eci(self, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Position (m) and velocity (m/s) at ``t_s`` seconds from the epoch, (n, 3) each."""
         theta = self._phase0 + EARTH_ROTATION_RAD_PER_S * np.atleast_1d(
-            np.asarray(t_s, dtype=float))
+            np.asarray(t_s, dtype=float)
+        )
         c, s, z = np.cos(theta), np.sin(theta), np.zeros_like(theta)
         r = GEO_RADIUS_M * np.stack([c, s, z], -1)
         v = GEO_RADIUS_M * EARTH_ROTATION_RAD_PER_S * np.stack([-s, c, z], -1)
@@ -277,8 +284,11 @@ def j2_rates(a_m: float, e: float, i_rad: float) -> tuple[float, float, float]:
     n = math.sqrt(GM_EARTH_M3_PER_S2 / a_m**3)
     k = 1.5 * n * J2_EARTH * (R_EARTH_M / (a_m * (1 - e * e))) ** 2
     ci = math.cos(i_rad)
-    return (-k * ci, 0.5 * k * (5 * ci * ci - 1),
-            n + 0.5 * k * math.sqrt(1 - e * e) * (3 * ci * ci - 1))
+    return (
+        -k * ci,
+        0.5 * k * (5 * ci * ci - 1),
+        n + 0.5 * k * math.sqrt(1 - e * e) * (3 * ci * ci - 1),
+    )
 
 
 def solve_kepler(mean_anomaly_rad: np.ndarray, e: float) -> np.ndarray:
@@ -316,8 +326,10 @@ class KeplerOrbit:
         if not 0 <= self.e < 1:
             raise ValueError(f"expected an eccentricity in [0, 1), got {self.e:g}")
         if self.a_m * (1 - self.e) - R_EARTH_M < MIN_ALTITUDE_M:
-            raise ValueError(f"perigee altitude {(self.a_m * (1 - self.e) - R_EARTH_M) / 1e3:.1f}"
-                             f" km is below {MIN_ALTITUDE_M / 1e3:g} km")
+            raise ValueError(
+                f"perigee altitude {(self.a_m * (1 - self.e) - R_EARTH_M) / 1e3:.1f}"
+                f" km is below {MIN_ALTITUDE_M / 1e3:g} km"
+            )
 
     @property
     def rates_rad_per_s(self) -> tuple[float, float, float]:
@@ -356,8 +368,10 @@ class KeplerOrbit:
 
 def _check_altitude(altitude_m: float) -> None:
     if not altitude_m >= MIN_ALTITUDE_M:
-        raise ValueError(f"expected an altitude of at least {MIN_ALTITUDE_M / 1e3:g} km, "
-                         f"got {altitude_m / 1e3:g} km")
+        raise ValueError(
+            f"expected an altitude of at least {MIN_ALTITUDE_M / 1e3:g} km, "
+            f"got {altitude_m / 1e3:g} km"
+        )
 
 
 def sun_synchronous_inclination_rad(altitude_m: float, e: float = 0.0) -> float:
@@ -366,13 +380,25 @@ def sun_synchronous_inclination_rad(altitude_m: float, e: float = 0.0) -> float:
     above the highest sun-synchronous altitude (about 5 970 km, where i = 180 deg)."""
     _check_altitude(altitude_m)
     a = R_EARTH_M + altitude_m
-    cos_i = -(2.0 / 3.0) * SUN_MEAN_MOTION_RAD_PER_S * a**3.5 * (1 - e * e) ** 2 / (
-        J2_EARTH * R_EARTH_M**2 * math.sqrt(GM_EARTH_M3_PER_S2))
+    cos_i = (
+        -(2.0 / 3.0)
+        * SUN_MEAN_MOTION_RAD_PER_S
+        * a**3.5
+        * (1 - e * e) ** 2
+        / (J2_EARTH * R_EARTH_M**2 * math.sqrt(GM_EARTH_M3_PER_S2))
+    )
     if cos_i < -1:
-        top = (1.5 * J2_EARTH * R_EARTH_M**2 * math.sqrt(GM_EARTH_M3_PER_S2)
-               / SUN_MEAN_MOTION_RAD_PER_S) ** (2 / 7) - R_EARTH_M
-        raise ValueError(f"no sun-synchronous orbit at {altitude_m / 1e3:g} km "
-                         f"(the highest is {top / 1e3:.0f} km)")
+        top = (
+            1.5
+            * J2_EARTH
+            * R_EARTH_M**2
+            * math.sqrt(GM_EARTH_M3_PER_S2)
+            / SUN_MEAN_MOTION_RAD_PER_S
+        ) ** (2 / 7) - R_EARTH_M
+        raise ValueError(
+            f"no sun-synchronous orbit at {altitude_m / 1e3:g} km "
+            f"(the highest is {top / 1e3:.0f} km)"
+        )
     return math.acos(cos_i)
 
 
@@ -381,41 +407,84 @@ def geo(epoch: Epoch, longitude_rad: float = 0.0) -> GeostationaryOrbit:
     return GeostationaryOrbit(epoch, float(longitude_rad))
 
 
-def sun_synchronous(epoch: Epoch, altitude_m: float, ltan_hours: float,
-                    arg_latitude_rad: float = 0.0, j2: bool = True) -> KeplerOrbit:
+def sun_synchronous(
+    epoch: Epoch,
+    altitude_m: float,
+    ltan_hours: float,
+    arg_latitude_rad: float = 0.0,
+    j2: bool = True,
+) -> KeplerOrbit:
     """Circular sun-synchronous orbit: inclination from J2 for the altitude, ascending node
     at local mean solar time ``ltan_hours``, ``arg_latitude_rad`` past the node at the
     epoch.  The node's right ascension (true equator of the epoch) is
     GAST + 15 deg/h (LTAN - UT): the meridian whose mean solar time is the LTAN."""
     i = sun_synchronous_inclination_rad(altitude_m)
     raan = float(gast_rad(epoch.jd_ut1, epoch.jd_tt)) + (ltan_hours - epoch.ut_hours) * (
-        math.pi / 12)
-    return KeplerOrbit(epoch, R_EARTH_M + altitude_m, 0.0, i, raan % (2 * math.pi), 0.0,
-                       arg_latitude_rad, j2, precession_nutation_matrix(epoch.jd_tt),
-                       "leo-sso")
+        math.pi / 12
+    )
+    return KeplerOrbit(
+        epoch,
+        R_EARTH_M + altitude_m,
+        0.0,
+        i,
+        raan % (2 * math.pi),
+        0.0,
+        arg_latitude_rad,
+        j2,
+        precession_nutation_matrix(epoch.jd_tt),
+        "leo-sso",
+    )
 
 
-def equatorial(epoch: Epoch, altitude_m: float, arg_latitude_rad: float = 0.0,
-               j2: bool = True) -> KeplerOrbit:
+def equatorial(
+    epoch: Epoch, altitude_m: float, arg_latitude_rad: float = 0.0, j2: bool = True
+) -> KeplerOrbit:
     """Circular prograde orbit in the Earth's true equator of the epoch; at the epoch the
     satellite is ``arg_latitude_rad`` east of the equinox."""
     _check_altitude(altitude_m)
-    return KeplerOrbit(epoch, R_EARTH_M + altitude_m, 0.0, 0.0, 0.0, 0.0, arg_latitude_rad,
-                       j2, precession_nutation_matrix(epoch.jd_tt), "equatorial")
+    return KeplerOrbit(
+        epoch,
+        R_EARTH_M + altitude_m,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        arg_latitude_rad,
+        j2,
+        precession_nutation_matrix(epoch.jd_tt),
+        "equatorial",
+    )
 
 
-def kepler(epoch: Epoch, a_m: float, e: float, i_rad: float, raan_rad: float,
-           argp_rad: float, mean_anomaly_rad: float, elements_epoch: Epoch | None = None,
-           j2: bool = True) -> KeplerOrbit:
+def kepler(
+    epoch: Epoch,
+    a_m: float,
+    e: float,
+    i_rad: float,
+    raan_rad: float,
+    argp_rad: float,
+    mean_anomaly_rad: float,
+    elements_epoch: Epoch | None = None,
+    j2: bool = True,
+) -> KeplerOrbit:
     """An orbit from mean Keplerian elements in GCRS (J2000) axes, given at
     ``elements_epoch`` (default: the study epoch) and propagated with the J2 secular
     drift to the study epoch, from which ``state_eci`` counts time."""
-    orbit = KeplerOrbit(elements_epoch or epoch, a_m, e, i_rad, raan_rad, argp_rad,
-                        mean_anomaly_rad, j2)
+    orbit = KeplerOrbit(
+        elements_epoch or epoch, a_m, e, i_rad, raan_rad, argp_rad, mean_anomaly_rad, j2
+    )
     dt = (epoch.jd_tt - orbit.epoch.jd_tt) * DAY_S
     raan_dot, argp_dot, m_dot = orbit.rates_rad_per_s
-    return KeplerOrbit(epoch, a_m, e, i_rad, raan_rad + raan_dot * dt, argp_rad + argp_dot * dt,
-                       mean_anomaly_rad + m_dot * dt, j2)
+    return KeplerOrbit(
+        epoch,
+        a_m,
+        e,
+        i_rad,
+        raan_rad + raan_dot * dt,
+        argp_rad + argp_dot * dt,
+        mean_anomaly_rad + m_dot * dt,
+        j2,
+    )
 
 
 # --------------------------------------------------------------------------- TLE / SGP4
@@ -434,24 +503,31 @@ def parse_tle(text: str) -> tuple[str, str, str]:
 
     lines = [(n, ln.rstrip()) for n, ln in enumerate(text.splitlines(), 1) if ln.strip()]
     if len(lines) < 2:
-        raise ValueError("expected two TLE lines (an optional title line first), "
-                         f"found {len(lines)} non-empty line(s)")
+        raise ValueError(
+            "expected two TLE lines (an optional title line first), "
+            f"found {len(lines)} non-empty line(s)"
+        )
     name = ""
     if not lines[0][1].startswith("1 ") and len(lines) >= 3:
         name, lines = lines[0][1].strip(), lines[1:]
     (n1, line1), (n2, line2) = lines[0], lines[1]
     for n, line, first in ((n1, line1, "1 "), (n2, line2, "2 ")):
         if not line.startswith(first):
-            raise ValueError(f"line {n}: expected a TLE line starting with '{first}', "
-                             f"got {line[:20]!r}")
+            raise ValueError(
+                f"line {n}: expected a TLE line starting with '{first}', got {line[:20]!r}"
+            )
         if len(line) != 69:
             raise ValueError(f"line {n}: expected 69 characters, got {len(line)}")
         if not line[68].isdigit() or int(line[68]) != _tle_checksum(line):
-            raise ValueError(f"line {n}: checksum {line[68]!r} does not match the line "
-                             f"(expected {_tle_checksum(line)})")
+            raise ValueError(
+                f"line {n}: checksum {line[68]!r} does not match the line "
+                f"(expected {_tle_checksum(line)})"
+            )
     if line1[2:7] != line2[2:7]:
-        raise ValueError(f"lines {n1} and {n2} are of different satellites "
-                         f"({line1[2:7].strip()} and {line2[2:7].strip()})")
+        raise ValueError(
+            f"lines {n1} and {n2} are of different satellites "
+            f"({line1[2:7].strip()} and {line2[2:7].strip()})"
+        )
     try:
         twoline2rv(line1, line2, wgs72)
     except ValueError as exc:
@@ -478,10 +554,11 @@ class TleOrbit:
 
     def __post_init__(self):
         from sgp4.api import WGS72, Satrec
+
         object.__setattr__(self, "_sat", Satrec.twoline2rv(self.line1, self.line2, WGS72))
         object.__setattr__(self, "_gcrs_from_teme", teme_to_gcrs_matrix(self.epoch))
 
-    def __reduce__(self):            # sgp4's Satrec is not picklable: made again from the TLE
+    def __reduce__(self):  # sgp4's Satrec is not picklable: made again from the TLE
         return (TleOrbit, (self.epoch, self.line1, self.line2, self.title, self.name))
 
     @property
@@ -496,14 +573,17 @@ class TleOrbit:
         """Position (m) and velocity (m/s) at ``t_s`` seconds from the epoch, (n, 3) each.
         Raises ValueError where SGP4 fails (decay, eccentricity out of range)."""
         from sgp4.api import SGP4_ERRORS
+
         t = np.atleast_1d(np.asarray(t_s, dtype=float))
         jd = np.full(t.shape, math.floor(self.epoch.jd_utc - 0.5) + 0.5)
         fr = (self.epoch.jd_utc - jd) + t / DAY_S
         err, r_km, v_km_s = self._sat.sgp4_array(jd, fr)
         if np.any(err):
             k = int(np.flatnonzero(err)[0])
-            raise ValueError(f"SGP4 failed {t[k] / DAY_S:.3f} days after the study epoch: "
-                             f"{SGP4_ERRORS.get(int(err[k]), err[k])}")
+            raise ValueError(
+                f"SGP4 failed {t[k] / DAY_S:.3f} days after the study epoch: "
+                f"{SGP4_ERRORS.get(int(err[k]), err[k])}"
+            )
         return (r_km * 1e3) @ self._gcrs_from_teme.T, (v_km_s * 1e3) @ self._gcrs_from_teme.T
 
 
@@ -511,6 +591,7 @@ def tle_epoch_utc(text: str) -> str:
     """The epoch of a TLE's element set as UTC text (``2008-09-20T12:25:40.104Z``), to the
     millisecond."""
     from sgp4.api import WGS72, Satrec
+
     _, line1, line2 = parse_tle(text)
     sat = Satrec.twoline2rv(line1, line2, WGS72)
     y, m, d, frac = _quiet(erfa.jd2cal, sat.jdsatepoch, sat.jdsatepochF)
@@ -552,14 +633,15 @@ def tracker_mount(boresight_body: np.ndarray, outer_axis_body: np.ndarray) -> np
     both are unit-normalisable and perpendicular (to 1e-6)."""
     b = np.asarray(boresight_body, dtype=float)
     o = np.asarray(outer_axis_body, dtype=float)
-    if b.shape != (3,) or o.shape != (3,) or not (np.linalg.norm(b) > 0 and
-                                                  np.linalg.norm(o) > 0):
+    if b.shape != (3,) or o.shape != (3,) or not (np.linalg.norm(b) > 0 and np.linalg.norm(o) > 0):
         raise ValueError("expected two non-zero 3-vectors")
     b, o = b / np.linalg.norm(b), o / np.linalg.norm(o)
     if abs(b @ o) > 1e-6:
-        raise ValueError(f"the boresight and the outer gimbal axis must be perpendicular "
-                         f"(they are {math.degrees(math.acos(np.clip(b @ o, -1, 1))):.3f} deg "
-                         "apart)")
+        raise ValueError(
+            f"the boresight and the outer gimbal axis must be perpendicular "
+            f"(they are {math.degrees(math.acos(np.clip(b @ o, -1, 1))):.3f} deg "
+            "apart)"
+        )
     return np.stack([o, b, np.cross(o, b)])
 
 

@@ -44,24 +44,118 @@ from pads_models.ground.rotations import ra_dec
 from pads_models.units import RAD_PER_ARCSEC, RAD_PER_DEG
 
 CATALOG_DIR = data_folder("catalogs")
-BUILTIN = {"bright": CATALOG_DIR / "bright_stars.csv",
-           "table-3-5": CATALOG_DIR / "table_3_5_geo.csv"}
+BUILTIN = {
+    "bright": CATALOG_DIR / "bright_stars.csv",
+    "table-3-5": CATALOG_DIR / "table_3_5_geo.csv",
+}
 FORMAT = "pads-catalog/1"
 
-INSTRUMENT_COLOR_COEFFICIENT = 0.57    # d(m_inst)/d(B-V), fitted to Table 3-5 (0.1 mag rms)
+INSTRUMENT_COLOR_COEFFICIENT = 0.57  # d(m_inst)/d(B-V), fitted to Table 3-5 (0.1 mag rms)
 
 # Bessell (2000, PASP 112, 961), Table 2: for B-G main-sequence stars and K-M giants, the
 # Tycho colour BT-VT, the Johnson colour offset (B-V) - (BT-VT) and V - Hp, in mmag.
 _BESSELL_BT_VT = np.round(np.arange(-0.25, 2.0001, 0.05), 3)
-_BESSELL_DBV_MMAG = np.array([
-    31, 21, 11, 5, 2, -5, -10, -17, -20, -21, -23, -25, -25, -26, -30, -35, -45, -51, -60,
-    -68, -76, -85, -94, -104, -113, -122, -131, -142, -154, -166, -178, -189, -199, -210,
-    -222, -234, -245, -256, -266, -277, -288, -299, -309, -320, -331, -342])
-_BESSELL_V_HP_MMAG = np.array([
-    66, 51, 36, 21, 6, -11, -25, -38, -48, -58, -69, -79, -87, -94, -101, -108, -114, -120,
-    -127, -131, -134, -137, -142, -147, -151, -155, -158, -157, -160, -162, -164, -166, -166,
-    -165, -164, -161, -157, -153, -148, -143, -137, -131, -125, -119, -112, -106])
-BESSELL_BV = _BESSELL_BT_VT + _BESSELL_DBV_MMAG / 1000.0     # Johnson B-V of each row
+_BESSELL_DBV_MMAG = np.array(
+    [
+        31,
+        21,
+        11,
+        5,
+        2,
+        -5,
+        -10,
+        -17,
+        -20,
+        -21,
+        -23,
+        -25,
+        -25,
+        -26,
+        -30,
+        -35,
+        -45,
+        -51,
+        -60,
+        -68,
+        -76,
+        -85,
+        -94,
+        -104,
+        -113,
+        -122,
+        -131,
+        -142,
+        -154,
+        -166,
+        -178,
+        -189,
+        -199,
+        -210,
+        -222,
+        -234,
+        -245,
+        -256,
+        -266,
+        -277,
+        -288,
+        -299,
+        -309,
+        -320,
+        -331,
+        -342,
+    ]
+)
+_BESSELL_V_HP_MMAG = np.array(
+    [
+        66,
+        51,
+        36,
+        21,
+        6,
+        -11,
+        -25,
+        -38,
+        -48,
+        -58,
+        -69,
+        -79,
+        -87,
+        -94,
+        -101,
+        -108,
+        -114,
+        -120,
+        -127,
+        -131,
+        -134,
+        -137,
+        -142,
+        -147,
+        -151,
+        -155,
+        -158,
+        -157,
+        -160,
+        -162,
+        -164,
+        -166,
+        -166,
+        -165,
+        -164,
+        -161,
+        -157,
+        -153,
+        -148,
+        -143,
+        -137,
+        -131,
+        -125,
+        -119,
+        -112,
+        -106,
+    ]
+)
+BESSELL_BV = _BESSELL_BT_VT + _BESSELL_DBV_MMAG / 1000.0  # Johnson B-V of each row
 BESSELL_V_MINUS_HP = _BESSELL_V_HP_MMAG / 1000.0
 
 
@@ -73,12 +167,18 @@ def v_from_hp(hp_mag: np.ndarray, bv: np.ndarray) -> np.ndarray:
     return np.asarray(hp_mag, dtype=float) + np.interp(bv, BESSELL_BV, BESSELL_V_MINUS_HP)
 
 
-def instrument_magnitude(v_mag: np.ndarray, bv: np.ndarray,
-                         color_coefficient: float = INSTRUMENT_COLOR_COEFFICIENT,
-                         offset_mag: float = 0.0) -> np.ndarray:
+def instrument_magnitude(
+    v_mag: np.ndarray,
+    bv: np.ndarray,
+    color_coefficient: float = INSTRUMENT_COLOR_COEFFICIENT,
+    offset_mag: float = 0.0,
+) -> np.ndarray:
     """The tracker's S-20 instrument magnitude, A0-referenced: V + k (B-V) + offset."""
-    return np.asarray(v_mag, dtype=float) + color_coefficient * np.asarray(bv, dtype=float) \
+    return (
+        np.asarray(v_mag, dtype=float)
+        + color_coefficient * np.asarray(bv, dtype=float)
         + offset_mag
+    )
 
 
 class CatalogError(ValueError):
@@ -123,8 +223,12 @@ class StarCatalog:
         arrays = {name: getattr(self, name)[index] for name in _ARRAY_FIELDS}
         return replace(self, **arrays)
 
-    def magnitudes(self, system: str, color_coefficient: float = INSTRUMENT_COLOR_COEFFICIENT,
-                   offset_mag: float = 0.0) -> np.ndarray:
+    def magnitudes(
+        self,
+        system: str,
+        color_coefficient: float = INSTRUMENT_COLOR_COEFFICIENT,
+        offset_mag: float = 0.0,
+    ) -> np.ndarray:
         """Magnitude of each star in ``system``: "instrument" (the printed ``mag_inst`` where
         the catalogue has one, else V + k (B-V) + offset) or "V".  NaN where unknown."""
         if system == "V":
@@ -138,36 +242,57 @@ class StarCatalog:
         return int(np.flatnonzero(self.ids == star_id)[0])
 
 
-_ARRAY_FIELDS = ("ids", "names", "hip", "hr", "ra_rad", "dec_rad", "pm_ra_cosdec_rad_per_yr",
-                 "pm_dec_rad_per_yr", "parallax_rad", "mag_inst", "v_mag", "bv", "hp_mag")
+_ARRAY_FIELDS = (
+    "ids",
+    "names",
+    "hip",
+    "hr",
+    "ra_rad",
+    "dec_rad",
+    "pm_ra_cosdec_rad_per_yr",
+    "pm_dec_rad_per_yr",
+    "parallax_rad",
+    "mag_inst",
+    "v_mag",
+    "bv",
+    "hp_mag",
+)
 
 # column -> (kind, StarCatalog field, scale to SI); kind: "text", "count" or "number"
 _COLUMNS = {
-    "id": ("text", "ids", None), "name": ("text", "names", None),
-    "hip": ("count", "hip", None), "hr": ("count", "hr", None),
-    "ra_deg": ("number", "ra_rad", RAD_PER_DEG), "dec_deg": ("number", "dec_rad", RAD_PER_DEG),
+    "id": ("text", "ids", None),
+    "name": ("text", "names", None),
+    "hip": ("count", "hip", None),
+    "hr": ("count", "hr", None),
+    "ra_deg": ("number", "ra_rad", RAD_PER_DEG),
+    "dec_deg": ("number", "dec_rad", RAD_PER_DEG),
     "pm_ra_cosdec_mas_per_yr": ("number", "pm_ra_cosdec_rad_per_yr", RAD_PER_ARCSEC / 1000),
     "pm_dec_mas_per_yr": ("number", "pm_dec_rad_per_yr", RAD_PER_ARCSEC / 1000),
     "parallax_mas": ("number", "parallax_rad", RAD_PER_ARCSEC / 1000),
-    "mag_inst": ("number", "mag_inst", 1.0), "v_mag": ("number", "v_mag", 1.0),
-    "bv": ("number", "bv", 1.0), "hp_mag": ("number", "hp_mag", 1.0),
+    "mag_inst": ("number", "mag_inst", 1.0),
+    "v_mag": ("number", "v_mag", 1.0),
+    "bv": ("number", "bv", 1.0),
+    "hp_mag": ("number", "hp_mag", 1.0),
 }
 _HEADER_KEYS = ("title", "frame", "equinox", "epoch", "source")
-MAX_CATALOG_BYTES = 64 << 20          # some 500 000 stars
+MAX_CATALOG_BYTES = 64 << 20  # some 500 000 stars
 
 
 def load_catalog(path: str | Path) -> StarCatalog:
     """Read a ``pads-catalog/1`` CSV file.  Raises CatalogError (``file[:line]: what``)
     for a missing, unreadable or malformed file."""
     import stat
+
     file = str(path)
     try:
         info = os.stat(path)
         if not stat.S_ISREG(info.st_mode) and not stat.S_ISDIR(info.st_mode):
             raise CatalogError(f"{file}: not a regular file, expected a catalog file")
         if info.st_size > MAX_CATALOG_BYTES:
-            raise CatalogError(f"{file}: {info.st_size >> 20} MiB, more than a catalog file of "
-                               f"{MAX_CATALOG_BYTES >> 20} MiB can be")
+            raise CatalogError(
+                f"{file}: {info.st_size >> 20} MiB, more than a catalog file of "
+                f"{MAX_CATALOG_BYTES >> 20} MiB can be"
+            )
         text = Path(path).read_text(encoding="utf-8")
     except FileNotFoundError:
         raise CatalogError(f"{file}: no such catalog file") from None
@@ -199,25 +324,29 @@ def parse_catalog(text: str, file: str = "<catalog>") -> StarCatalog:
     columns = [c.strip() for c in rows[0]]
     unknown = [c for c in columns if c not in _COLUMNS]
     if unknown:
-        raise CatalogError(f"{file}:{body[0][0]}: unknown column '{unknown[0]}' (known: "
-                           f"{', '.join(_COLUMNS)})")
+        raise CatalogError(
+            f"{file}:{body[0][0]}: unknown column '{unknown[0]}' (known: {', '.join(_COLUMNS)})"
+        )
     for required in ("ra_deg", "dec_deg"):
         if required not in columns:
             raise CatalogError(f"{file}:{body[0][0]}: missing column '{required}'")
     if not {"mag_inst", "v_mag"} & set(columns):
-        raise CatalogError(f"{file}:{body[0][0]}: no magnitude: expected a 'mag_inst' or a "
-                           "'v_mag' column (the instrument magnitude also needs 'bv' with "
-                           "'v_mag')")
+        raise CatalogError(
+            f"{file}:{body[0][0]}: no magnitude: expected a 'mag_inst' or a "
+            "'v_mag' column (the instrument magnitude also needs 'bv' with "
+            "'v_mag')"
+        )
     n = len(rows) - 1
     if n == 0:
         raise CatalogError(f"{file}: no stars")
     for (line_no, _), row in zip(body[1:], rows[1:], strict=True):
         if len(row) != len(columns):
-            raise CatalogError(f"{file}:{line_no}: expected {len(columns)} fields, got "
-                               f"{len(row)}")
+            raise CatalogError(f"{file}:{line_no}: expected {len(columns)} fields, got {len(row)}")
     line_numbers = [line_no for line_no, _ in body[1:]]
-    values = {c: _column([row[j].strip() for row in rows[1:]], c, line_numbers, file)
-              for j, c in enumerate(columns)}
+    values = {
+        c: _column([row[j].strip() for row in rows[1:]], c, line_numbers, file)
+        for j, c in enumerate(columns)
+    }
     fields = _fields(values, n, file)
     frame = header.get("frame", "icrs")
     if frame == "icrs":
@@ -228,9 +357,15 @@ def parse_catalog(text: str, file: str = "<catalog>") -> StarCatalog:
     else:
         raise CatalogError(f"{file}: frame: expected 'icrs' or 'mean', got {frame!r}")
     epoch_text = header.get("epoch", equinox)
-    return StarCatalog(title=header.get("title", Path(file).stem), source=file, frame=frame,
-                       equinox=equinox, epoch_jd=_epoch(epoch_text, "epoch", file),
-                       gcrs_from_catalog=rotation, **fields)
+    return StarCatalog(
+        title=header.get("title", Path(file).stem),
+        source=file,
+        frame=frame,
+        equinox=equinox,
+        epoch_jd=_epoch(epoch_text, "epoch", file),
+        gcrs_from_catalog=rotation,
+        **fields,
+    )
 
 
 def _epoch(text: str, key: str, file: str) -> float:
@@ -271,9 +406,11 @@ def _fields(values: dict[str, np.ndarray], n: int, file: str) -> dict[str, np.nd
     for column, (kind, name, scale) in _COLUMNS.items():
         data = values.get(column)
         if data is None:
-            data = np.full(n, "" if kind == "text" else 0 if kind == "count" else np.nan,
-                           dtype=object if kind == "text" else np.int64 if kind == "count"
-                           else float)
+            data = np.full(
+                n,
+                "" if kind == "text" else 0 if kind == "count" else np.nan,
+                dtype=object if kind == "text" else np.int64 if kind == "count" else float,
+            )
         out[name] = data * scale if kind == "number" else data
     for column in ("ra_deg", "dec_deg"):
         missing = np.flatnonzero(np.isnan(values[column]))
@@ -283,11 +420,14 @@ def _fields(values: dict[str, np.ndarray], n: int, file: str) -> dict[str, np.nd
     bad = np.flatnonzero((ra_deg < 0) | (ra_deg >= 360) | (np.abs(dec_deg) > 90))
     if bad.size:
         i = bad[0]
-        raise CatalogError(f"{file}: star {i + 1}: expected 0 <= ra_deg < 360 and "
-                           f"|dec_deg| <= 90, got ({ra_deg[i]:g}, {dec_deg[i]:g})")
+        raise CatalogError(
+            f"{file}: star {i + 1}: expected 0 <= ra_deg < 360 and "
+            f"|dec_deg| <= 90, got ({ra_deg[i]:g}, {dec_deg[i]:g})"
+        )
     if "id" not in values:
-        out["ids"] = np.array([f"HIP{h}" if h else f"star{i + 1}"
-                               for i, h in enumerate(out["hip"])], dtype=object)
+        out["ids"] = np.array(
+            [f"HIP{h}" if h else f"star{i + 1}" for i, h in enumerate(out["hip"])], dtype=object
+        )
     unique, counts = np.unique(out["ids"].astype(str), return_counts=True)
     if (counts > 1).any():
         raise CatalogError(f"{file}: duplicate star id '{unique[counts > 1][0]}'")
@@ -310,13 +450,21 @@ def catalog_csv_text(cat: StarCatalog, title: str, note: str = "") -> str:
         out.write(f"# equinox: {cat.equinox}\n")
     out.write(f"# epoch: J{astro.julian_year(cat.epoch_jd):.9g}\n")
     mas = RAD_PER_ARCSEC / 1000
-    columns = [("id", cat.ids, None), ("name", cat.names, None), ("hip", cat.hip, None),
-               ("hr", cat.hr, None), ("ra_deg", cat.ra_rad / RAD_PER_DEG, 8),
-               ("dec_deg", cat.dec_rad / RAD_PER_DEG, 8),
-               ("pm_ra_cosdec_mas_per_yr", cat.pm_ra_cosdec_rad_per_yr / mas, 2),
-               ("pm_dec_mas_per_yr", cat.pm_dec_rad_per_yr / mas, 2),
-               ("parallax_mas", cat.parallax_rad / mas, 2), ("mag_inst", cat.mag_inst, 3),
-               ("v_mag", cat.v_mag, 3), ("bv", cat.bv, 3), ("hp_mag", cat.hp_mag, 4)]
+    columns = [
+        ("id", cat.ids, None),
+        ("name", cat.names, None),
+        ("hip", cat.hip, None),
+        ("hr", cat.hr, None),
+        ("ra_deg", cat.ra_rad / RAD_PER_DEG, 8),
+        ("dec_deg", cat.dec_rad / RAD_PER_DEG, 8),
+        ("pm_ra_cosdec_mas_per_yr", cat.pm_ra_cosdec_rad_per_yr / mas, 2),
+        ("pm_dec_mas_per_yr", cat.pm_dec_rad_per_yr / mas, 2),
+        ("parallax_mas", cat.parallax_rad / mas, 2),
+        ("mag_inst", cat.mag_inst, 3),
+        ("v_mag", cat.v_mag, 3),
+        ("bv", cat.bv, 3),
+        ("hp_mag", cat.hp_mag, 4),
+    ]
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow([c[0] for c in columns])
     for i in range(len(cat)):
@@ -333,8 +481,9 @@ def _format(value, digits):
 # --------------------------------------------------------------------------- positions
 
 
-def _space_motion_unit_vectors(cat: StarCatalog, jd_tt: float,
-                               observer_bary_au: np.ndarray | None) -> np.ndarray:
+def _space_motion_unit_vectors(
+    cat: StarCatalog, jd_tt: float, observer_bary_au: np.ndarray | None
+) -> np.ndarray:
     """Coordinate directions at ``jd_tt`` in the catalogue frame (erfa.pmpx: proper motion,
     parallax from ``observer_bary_au`` given in that frame, or barycentric)."""
     pm_ra = np.nan_to_num(cat.pm_ra_cosdec_rad_per_yr) / np.cos(cat.dec_rad)
@@ -345,8 +494,9 @@ def _space_motion_unit_vectors(cat: StarCatalog, jd_tt: float,
     return erfa.pmpx(cat.ra_rad, cat.dec_rad, pm_ra, pm_dec, parallax_arcsec, 0.0, years, pob)
 
 
-def directions_eci(cat: StarCatalog, jd_tt: float,
-                   observer_bary_au: np.ndarray | None = None) -> np.ndarray:
+def directions_eci(
+    cat: StarCatalog, jd_tt: float, observer_bary_au: np.ndarray | None = None
+) -> np.ndarray:
     """Unit vectors (n, 3) in GCRS axes of the stars at ``jd_tt``: catalogue position moved
     by its proper motion (and annual parallax when the observer's barycentric position,
     GCRS axes, au, is given).  No aberration: the "astrometric" place."""
@@ -377,9 +527,13 @@ def apparent_place(cat: StarCatalog, jd_tt: float) -> tuple[np.ndarray, np.ndarr
     return ra_dec(u @ astro.precession_nutation_matrix(jd_tt).T)
 
 
-
-def counterparts(hip: np.ndarray, directions: np.ndarray, other_hip: np.ndarray,
-                 other_directions: np.ndarray, radius_rad: float) -> np.ndarray:
+def counterparts(
+    hip: np.ndarray,
+    directions: np.ndarray,
+    other_hip: np.ndarray,
+    other_directions: np.ndarray,
+    radius_rad: float,
+) -> np.ndarray:
     """The entry of each star (n,) in another catalogue: the same HIP number where both know
     it, else the nearest star within ``radius_rad``; -1 where there is none.  Positions of
     one star in two catalogues can differ by minutes of arc (Table 3-5's B1966 places of

@@ -19,38 +19,85 @@ def skew(v: np.ndarray) -> np.ndarray:
     """[v x]: skew(v) @ w = v x w, shape (..., 3, 3)."""
     v = np.asarray(v, dtype=float)
     z = np.zeros(v.shape[:-1])
-    return np.stack([np.stack([z, -v[..., 2], v[..., 1]], -1),
-                     np.stack([v[..., 2], z, -v[..., 0]], -1),
-                     np.stack([-v[..., 1], v[..., 0], z], -1)], -2)
+    return np.stack(
+        [
+            np.stack([z, -v[..., 2], v[..., 1]], -1),
+            np.stack([v[..., 2], z, -v[..., 0]], -1),
+            np.stack([-v[..., 1], v[..., 0], z], -1),
+        ],
+        -2,
+    )
 
 
 def dcm_from_esp(p: np.ndarray) -> np.ndarray:
     """A(p), the ECI -> PADS direction cosine matrix of Figure 5-3, shape (..., 3, 3)."""
     p = np.asarray(p, dtype=float)
     x, y, z, w = p[..., 0], p[..., 1], p[..., 2], p[..., 3]
-    return np.stack([
-        np.stack([x*x - y*y - z*z + w*w, 2*(x*y + z*w), 2*(x*z - y*w)], -1),
-        np.stack([2*(x*y - z*w), -x*x + y*y - z*z + w*w, 2*(y*z + x*w)], -1),
-        np.stack([2*(x*z + y*w), 2*(y*z - x*w), -x*x - y*y + z*z + w*w], -1)], -2)
+    return np.stack(
+        [
+            np.stack([x * x - y * y - z * z + w * w, 2 * (x * y + z * w), 2 * (x * z - y * w)], -1),
+            np.stack(
+                [2 * (x * y - z * w), -x * x + y * y - z * z + w * w, 2 * (y * z + x * w)], -1
+            ),
+            np.stack(
+                [2 * (x * z + y * w), 2 * (y * z - x * w), -x * x - y * y + z * z + w * w], -1
+            ),
+        ],
+        -2,
+    )
 
 
 def esp_from_dcm(A: np.ndarray) -> np.ndarray:
     """Euler symmetric parameters of an ECI -> PADS matrix (chi >= 0), shape (..., 4)."""
     A = np.asarray(A, dtype=float)
     tr = np.trace(A, axis1=-2, axis2=-1)
-    cand = np.stack([1 + 2*A[..., 0, 0] - tr, 1 + 2*A[..., 1, 1] - tr,
-                     1 + 2*A[..., 2, 2] - tr, 1 + tr], -1)
+    cand = np.stack(
+        [1 + 2 * A[..., 0, 0] - tr, 1 + 2 * A[..., 1, 1] - tr, 1 + 2 * A[..., 2, 2] - tr, 1 + tr],
+        -1,
+    )
     k = np.argmax(cand, axis=-1)
     # the four ways of recovering p from A (each stable when its component is largest)
-    rows = np.stack([
-        np.stack([cand[..., 0], A[..., 0, 1] + A[..., 1, 0], A[..., 0, 2] + A[..., 2, 0],
-                  A[..., 1, 2] - A[..., 2, 1]], -1),
-        np.stack([A[..., 0, 1] + A[..., 1, 0], cand[..., 1], A[..., 1, 2] + A[..., 2, 1],
-                  A[..., 2, 0] - A[..., 0, 2]], -1),
-        np.stack([A[..., 0, 2] + A[..., 2, 0], A[..., 1, 2] + A[..., 2, 1], cand[..., 2],
-                  A[..., 0, 1] - A[..., 1, 0]], -1),
-        np.stack([A[..., 1, 2] - A[..., 2, 1], A[..., 2, 0] - A[..., 0, 2],
-                  A[..., 0, 1] - A[..., 1, 0], cand[..., 3]], -1)], -2)
+    rows = np.stack(
+        [
+            np.stack(
+                [
+                    cand[..., 0],
+                    A[..., 0, 1] + A[..., 1, 0],
+                    A[..., 0, 2] + A[..., 2, 0],
+                    A[..., 1, 2] - A[..., 2, 1],
+                ],
+                -1,
+            ),
+            np.stack(
+                [
+                    A[..., 0, 1] + A[..., 1, 0],
+                    cand[..., 1],
+                    A[..., 1, 2] + A[..., 2, 1],
+                    A[..., 2, 0] - A[..., 0, 2],
+                ],
+                -1,
+            ),
+            np.stack(
+                [
+                    A[..., 0, 2] + A[..., 2, 0],
+                    A[..., 1, 2] + A[..., 2, 1],
+                    cand[..., 2],
+                    A[..., 0, 1] - A[..., 1, 0],
+                ],
+                -1,
+            ),
+            np.stack(
+                [
+                    A[..., 1, 2] - A[..., 2, 1],
+                    A[..., 2, 0] - A[..., 0, 2],
+                    A[..., 0, 1] - A[..., 1, 0],
+                    cand[..., 3],
+                ],
+                -1,
+            ),
+        ],
+        -2,
+    )
     p = np.take_along_axis(rows, k[..., None, None], axis=-2)[..., 0, :]
     p = p / np.linalg.norm(p, axis=-1, keepdims=True)
     return np.where(p[..., 3:4] < 0, -p, p)
@@ -112,16 +159,30 @@ def omega_matrix(w: np.ndarray) -> np.ndarray:
     w = np.asarray(w, dtype=float)
     a, b, c = w[..., 0], w[..., 1], w[..., 2]
     z = np.zeros(w.shape[:-1])
-    return np.stack([np.stack([z, c, -b, a], -1), np.stack([-c, z, a, b], -1),
-                     np.stack([b, -a, z, c], -1), np.stack([-a, -b, -c, z], -1)], -2)
+    return np.stack(
+        [
+            np.stack([z, c, -b, a], -1),
+            np.stack([-c, z, a, b], -1),
+            np.stack([b, -a, z, c], -1),
+            np.stack([-a, -b, -c, z], -1),
+        ],
+        -2,
+    )
 
 
 def xi_matrix(p: np.ndarray) -> np.ndarray:
     """Xi(p) (4 x 3) with Omega(w) p = Xi(p) w, Xi^T Xi = I, Xi^T p = 0."""
     p = np.asarray(p, dtype=float)
     x, y, z, w = p[..., 0], p[..., 1], p[..., 2], p[..., 3]
-    return np.stack([np.stack([w, -z, y], -1), np.stack([z, w, -x], -1),
-                     np.stack([-y, x, w], -1), np.stack([-x, -y, -z], -1)], -2)
+    return np.stack(
+        [
+            np.stack([w, -z, y], -1),
+            np.stack([z, w, -x], -1),
+            np.stack([-y, x, w], -1),
+            np.stack([-x, -y, -z], -1),
+        ],
+        -2,
+    )
 
 
 def esp_transition(theta_rad: np.ndarray) -> np.ndarray:
@@ -146,8 +207,10 @@ def unit_vector(ra_rad: np.ndarray, dec_rad: np.ndarray) -> np.ndarray:
 def ra_dec(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Right ascension in [0, 2 pi) and declination of unit vectors."""
     u = np.asarray(u, dtype=float)
-    return (np.mod(np.arctan2(u[..., 1], u[..., 0]), 2 * np.pi),
-            np.arcsin(np.clip(u[..., 2], -1.0, 1.0)))
+    return (
+        np.mod(np.arctan2(u[..., 1], u[..., 0]), 2 * np.pi),
+        np.arcsin(np.clip(u[..., 2], -1.0, 1.0)),
+    )
 
 
 def angle_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:

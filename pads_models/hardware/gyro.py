@@ -20,12 +20,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pads_models.jit import njit
 
+from pads_models.jit import njit
 from pads_models.units import RAD_PER_ARCSEC
 
-PULSE_WEIGHT_RAD = 0.1 * RAD_PER_ARCSEC        # Sec. 2.3.3.2: 0.1 arcsec per pulse
-LEVEL1_CYCLE_S = 0.2                           # Sec. 2.3.6: pulses read every 200 ms
+PULSE_WEIGHT_RAD = 0.1 * RAD_PER_ARCSEC  # Sec. 2.3.3.2: 0.1 arcsec per pulse
+LEVEL1_CYCLE_S = 0.2  # Sec. 2.3.6: pulses read every 200 ms
 
 
 def arw_from_smoothed_noise(sigma_rad_per_s: float, smoothing_s: float) -> float:
@@ -43,11 +43,12 @@ class GyroErrors:
     scale_factor: np.ndarray
     true_axes: np.ndarray
     arw_rad_per_sqrt_s: float
-    rrw_rad_per_s_per_sqrt_s: float = 0.0       # rate random walk of the bias
+    rrw_rad_per_s_per_sqrt_s: float = 0.0  # rate random walk of the bias
 
 
-def misaligned_axes(nominal_axes: np.ndarray, angle_rad: np.ndarray,
-                    direction_rad: np.ndarray) -> np.ndarray:
+def misaligned_axes(
+    nominal_axes: np.ndarray, angle_rad: np.ndarray, direction_rad: np.ndarray
+) -> np.ndarray:
     """Tilt each nominal input axis by ``angle`` toward a perpendicular direction at
     ``direction`` (rad) around it.  nominal (n_gyros, 3); angle, direction (..., n_gyros)."""
     g = np.asarray(nominal_axes, dtype=float)
@@ -60,8 +61,23 @@ def misaligned_axes(nominal_axes: np.ndarray, angle_rad: np.ndarray,
 
 
 @njit
-def _pulse_kernel(dtheta, t_s, dt, q, axes, scale_factor, bias, ramp, noise_step, normals,
-                  walk_step, walk_normals, walk, residual, pulses):
+def _pulse_kernel(
+    dtheta,
+    t_s,
+    dt,
+    q,
+    axes,
+    scale_factor,
+    bias,
+    ramp,
+    noise_step,
+    normals,
+    walk_step,
+    walk_normals,
+    walk,
+    residual,
+    pulses,
+):
     """Sensed angle of every gyro and step; whole pulses out, the remainder carried.  The
     bias random walk ``walk`` advances by walk_step x walk_normals each step."""
     n_runs, n, n_g = normals.shape[0], normals.shape[1], normals.shape[2]
@@ -70,11 +86,16 @@ def _pulse_kernel(dtheta, t_s, dt, q, axes, scale_factor, bias, ramp, noise_step
             acc = residual[r, g]
             drift = walk[r, g]
             for k in range(n):
-                along = (axes[r, g, 0] * dtheta[r, k, 0] + axes[r, g, 1] * dtheta[r, k, 1]
-                         + axes[r, g, 2] * dtheta[r, k, 2])
-                acc += ((1.0 + scale_factor[r, g]) * along
-                        + (bias[r, g] + drift + ramp[r, g] * (t_s[k] + 0.5 * dt)) * dt
-                        + noise_step * normals[r, k, g])
+                along = (
+                    axes[r, g, 0] * dtheta[r, k, 0]
+                    + axes[r, g, 1] * dtheta[r, k, 1]
+                    + axes[r, g, 2] * dtheta[r, k, 2]
+                )
+                acc += (
+                    (1.0 + scale_factor[r, g]) * along
+                    + (bias[r, g] + drift + ramp[r, g] * (t_s[k] + 0.5 * dt)) * dt
+                    + noise_step * normals[r, k, g]
+                )
                 if walk_step > 0.0:
                     drift += walk_step * walk_normals[r, k, g]
                 count = np.floor(acc / q)
@@ -94,8 +115,14 @@ class PulseCounter:
         self.residual_rad = np.zeros(errors.bias_rad_per_s.shape)
         self.walk_rad_per_s = np.zeros(errors.bias_rad_per_s.shape)
 
-    def pulses(self, dtheta_true_rad: np.ndarray, t_s: np.ndarray, dt_s: float,
-               normals: np.ndarray, walk_normals: np.ndarray | None = None) -> np.ndarray:
+    def pulses(
+        self,
+        dtheta_true_rad: np.ndarray,
+        t_s: np.ndarray,
+        dt_s: float,
+        normals: np.ndarray,
+        walk_normals: np.ndarray | None = None,
+    ) -> np.ndarray:
         """Pulse counts (n_runs, n_steps, n_gyros) for the body rotation vectors of the steps
         dtheta_true_rad (n_runs, n_steps, 3) starting at t_s (n_steps,) from the run start;
         ``normals`` are the standard normal draws of the rate noise, ``walk_normals`` those of
@@ -105,13 +132,23 @@ class PulseCounter:
         if walk_step > 0 and walk_normals is None:
             raise ValueError("a rate random walk needs its normal draws")
         out = np.empty(normals.shape)
-        _pulse_kernel(np.ascontiguousarray(dtheta_true_rad, dtype=float),
-                      np.ascontiguousarray(t_s, dtype=float), dt_s, self.q,
-                      np.ascontiguousarray(e.true_axes), e.scale_factor, e.bias_rad_per_s,
-                      e.ramp_rad_per_s2, e.arw_rad_per_sqrt_s * np.sqrt(dt_s),
-                      np.ascontiguousarray(normals), walk_step,
-                      np.ascontiguousarray(normals if walk_normals is None else walk_normals),
-                      self.walk_rad_per_s, self.residual_rad, out)
+        _pulse_kernel(
+            np.ascontiguousarray(dtheta_true_rad, dtype=float),
+            np.ascontiguousarray(t_s, dtype=float),
+            dt_s,
+            self.q,
+            np.ascontiguousarray(e.true_axes),
+            e.scale_factor,
+            e.bias_rad_per_s,
+            e.ramp_rad_per_s2,
+            e.arw_rad_per_sqrt_s * np.sqrt(dt_s),
+            np.ascontiguousarray(normals),
+            walk_step,
+            np.ascontiguousarray(normals if walk_normals is None else walk_normals),
+            self.walk_rad_per_s,
+            self.residual_rad,
+            out,
+        )
         return out
 
 
@@ -123,6 +160,6 @@ def allan_deviation(rate: np.ndarray, dt_s: float, taus_s: np.ndarray) -> np.nda
     out = []
     for tau in taus_s:
         m = int(round(tau / dt_s))
-        d = angle[2 * m:] - 2 * angle[m:-m] + angle[:-2 * m]
+        d = angle[2 * m :] - 2 * angle[m:-m] + angle[: -2 * m]
         out.append(np.sqrt(np.mean(d**2) / (2 * (m * dt_s) ** 2)))
     return np.array(out)

@@ -39,10 +39,13 @@ def gain_imbalance_peak_rad(ratio: float, speed: int = 256) -> float:
     return peak_el / speed
 
 
-def preamp_gain_match(open_loop_gain: float = 3e4, feedback_gain: float = 100.0,
-                      open_loop_match: float = 5e-2, resistor_match: float = 2e-4) -> float:
+def preamp_gain_match(
+    open_loop_gain: float = 3e4,
+    feedback_gain: float = 100.0,
+    open_loop_match: float = 5e-2,
+    resistor_match: float = 2e-4,
+) -> float:
     """Relative gain mismatch of the closed-loop preamplifiers G = A K / (A + K), linear worst
     case: dG/G = K/(A+K) dA/A + A/(A+K) dK/K (Sec. 4.2.1; 3.65e-4 with the report's values)."""
     total = open_loop_gain + feedback_gain
-    return (feedback_gain / total * open_loop_match
-            + open_loop_gain / total * resistor_match)
+    return feedback_gain / total * open_loop_match + open_loop_gain / total * resistor_match

@@ -43,24 +43,24 @@ from pads_models.flight.tracker_reference import gimbal_angles, sensor_axes
 from pads_models.hardware import star_sensor
 from pads_models.units import RAD_PER_DEG
 
-PHOTOMETRY = star_sensor.Photometry()                    # the Sec. 4.1.1 constants
+PHOTOMETRY = star_sensor.Photometry()  # the Sec. 4.1.1 constants
 GIMBAL_SEARCH = ("auto", "always", "never")
-BLOCK = 256                       # targets per block of the neighbour search
+BLOCK = 256  # targets per block of the neighbour search
 
 
 @dataclass(frozen=True)
 class SearchConfig:
     """The SSU search mode and the gimbal search pattern (SI units)."""
 
-    field_half_width_rad: float = 0.25 * RAD_PER_DEG     # 0.5 x 0.5 deg optical FOV
-    raster_steps: int = 32                               # 32 x 32 step raster
-    dwell_s: float = 1.0 / 1200.0                        # [L] per raster step
-    settle_s: float = 0.5                                # [L] tracking-loop pull-in
-    threshold_magnitude: float = 4.5                     # [L] detection threshold
-    retries: int = 1                                     # [L] rasters again after a miss
-    pattern_overlap: float = 0.1                         # [L] overlap of gimbal-search fields
-    pattern_sigmas: float = 3.0                          # [L] gimbal search out to n sigma
-    gimbal_search: str = "auto"                          # [L] auto | always | never
+    field_half_width_rad: float = 0.25 * RAD_PER_DEG  # 0.5 x 0.5 deg optical FOV
+    raster_steps: int = 32  # 32 x 32 step raster
+    dwell_s: float = 1.0 / 1200.0  # [L] per raster step
+    settle_s: float = 0.5  # [L] tracking-loop pull-in
+    threshold_magnitude: float = 4.5  # [L] detection threshold
+    retries: int = 1  # [L] rasters again after a miss
+    pattern_overlap: float = 0.1  # [L] overlap of gimbal-search fields
+    pattern_sigmas: float = 3.0  # [L] gimbal search out to n sigma
+    gimbal_search: str = "auto"  # [L] auto | always | never
 
     def __post_init__(self):
         checks.between("field_half_width_rad", self.field_half_width_rad, 1e-6, 0.1)
@@ -95,29 +95,33 @@ class SearchConfig:
         return math.asin(min(1.0, math.sqrt(2.0) * math.sin(self.field_half_width_rad)))
 
 
-def mean_counts(magnitude, search: SearchConfig = SearchConfig(),
-                phot: star_sensor.Photometry = PHOTOMETRY) -> np.ndarray:
+def mean_counts(
+    magnitude, search: SearchConfig = SearchConfig(), phot: star_sensor.Photometry = PHOTOMETRY
+) -> np.ndarray:
     """Mean photoelectrons of a star of instrument ``magnitude`` in one dwell (Sec. 4.1.1)."""
     rate = star_sensor.nea_chain(phot.ref_magnitude, phot).electron_rate_per_s
     m = np.asarray(magnitude, dtype=float)
     return rate * search.dwell_s * 10.0 ** (-0.4 * (m - phot.ref_magnitude))
 
 
-def threshold_counts(search: SearchConfig = SearchConfig(),
-                     phot: star_sensor.Photometry = PHOTOMETRY) -> float:
+def threshold_counts(
+    search: SearchConfig = SearchConfig(), phot: star_sensor.Photometry = PHOTOMETRY
+) -> float:
     """The detection threshold: the mean count of a star of ``threshold_magnitude``."""
     return float(mean_counts(search.threshold_magnitude, search, phot))
 
 
-def detection_probability(magnitude, search: SearchConfig = SearchConfig(),
-                          phot: star_sensor.Photometry = PHOTOMETRY) -> np.ndarray:
+def detection_probability(
+    magnitude, search: SearchConfig = SearchConfig(), phot: star_sensor.Photometry = PHOTOMETRY
+) -> np.ndarray:
     """P(a dwell's Poisson count reaches the threshold) for a star of ``magnitude``."""
     from scipy.stats import poisson
+
     mu = mean_counts(magnitude, search, phot)
     return poisson.sf(math.ceil(threshold_counts(search, phot)) - 1, mu)
 
 
-_ERFC = np.frompyfunc(math.erfc, 1, 1)       # scipy.special would cost 0.25-0.5 s to import
+_ERFC = np.frompyfunc(math.erfc, 1, 1)  # scipy.special would cost 0.25-0.5 s to import
 
 
 def beats_probability(mu_other, mu_target) -> np.ndarray:
@@ -139,7 +143,7 @@ def field_offsets(boresight: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.
     """Direction cosines (d1, d3) of directions u (..., k, 3) on the SSU axes x1' and n at
     the gimbal angles that point the boresight at ``boresight`` (..., 3); all in tracker
     axes."""
-    axes = sensor_axes(*gimbal_angles(boresight))            # (..., 3, 3): rows x1', b, n
+    axes = sensor_axes(*gimbal_angles(boresight))  # (..., 3, 3): rows x1', b, n
     d = np.einsum("...ki,...ji->...kj", u, axes)
     return d[..., 0], d[..., 2]
 
@@ -159,8 +163,13 @@ def lock(counts: np.ndarray, present: np.ndarray, threshold: float) -> np.ndarra
     return np.where(found, best, -1)
 
 
-def sky_neighbours(targets_eci: np.ndarray, sky_eci: np.ndarray, radius_rad: float,
-                   same_star_rad: float = 1e-5, exclude: np.ndarray | None = None) -> np.ndarray:
+def sky_neighbours(
+    targets_eci: np.ndarray,
+    sky_eci: np.ndarray,
+    radius_rad: float,
+    same_star_rad: float = 1e-5,
+    exclude: np.ndarray | None = None,
+) -> np.ndarray:
     """For each target, the indices of the sky stars within ``radius_rad`` of it other than
     itself (a sky star within ``same_star_rad``, 2 arcsec, or its entry ``exclude[i]``, -1
     none), padded with -1: shape (n_targets, k_max), k_max >= 1.  By dot products in blocks
@@ -171,14 +180,14 @@ def sky_neighbours(targets_eci: np.ndarray, sky_eci: np.ndarray, radius_rad: flo
     near, same = math.cos(radius_rad), math.cos(same_star_rad)
     rows = []
     for start in range(0, len(targets), BLOCK):
-        dots = targets[start:start + BLOCK] @ sky.T
-        for d, self_index in zip(dots, own[start:start + BLOCK], strict=True):
+        dots = targets[start : start + BLOCK] @ sky.T
+        for d, self_index in zip(dots, own[start : start + BLOCK], strict=True):
             idx = np.flatnonzero((d >= near) & (d < same))
             rows.append(idx[idx != self_index])
     k = max([1] + [len(r) for r in rows])
     out = np.full((len(rows), k), -1, dtype=int)
     for i, r in enumerate(rows):
-        out[i, :len(r)] = r
+        out[i, : len(r)] = r
     return out
 
 
@@ -199,7 +208,11 @@ def spiral_offsets(radius_rad: float, search: SearchConfig = SearchConfig()) -> 
     rings = max(0, math.ceil((radius_rad - search.field_half_width_rad) / step))
     out = [(0, 0)]
     for r in range(1, rings + 1):
-        ring = [(i, -r) for i in range(-r, r + 1)] + [(r, j) for j in range(-r + 1, r + 1)] + \
-            [(i, r) for i in range(r - 1, -r - 1, -1)] + [(-r, j) for j in range(r - 1, -r, -1)]
+        ring = (
+            [(i, -r) for i in range(-r, r + 1)]
+            + [(r, j) for j in range(-r + 1, r + 1)]
+            + [(i, r) for i in range(r - 1, -r - 1, -1)]
+            + [(-r, j) for j in range(r - 1, -r, -1)]
+        )
         out.extend(ring)
     return np.asarray(out, dtype=float) * step

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pads_models import checks
 from pads_models.units import ARCSEC_PER_RAD
 
-ELECTRON_CHARGE_C = 1.6e-19           # the report's rounded value (Sec. 4.1.1)
+ELECTRON_CHARGE_C = 1.6e-19  # the report's rounded value (Sec. 4.1.1)
 
 
 @dataclass(frozen=True)
@@ -25,7 +25,7 @@ class Photometry:
 
     ifov_rad: float = 88.6 / ARCSEC_PER_RAD
     ref_magnitude: float = 3.5
-    ref_irradiance_W_per_m2: float = 6e-14 * 1e4    # 6e-14 W/cm^2, A0 star of +3.5 Mv
+    ref_irradiance_W_per_m2: float = 6e-14 * 1e4  # 6e-14 W/cm^2, A0 star of +3.5 Mv
     aperture_m2: float = 54e-4
     responsivity_A_per_W: float = 0.072
     transmission: float = 0.7
@@ -37,10 +37,20 @@ class Photometry:
     electron_charge_C: float = ELECTRON_CHARGE_C
 
     def __post_init__(self):
-        checks.fields(self, checks.positive, "ifov_rad", "ref_irradiance_W_per_m2",
-                      "aperture_m2", "responsivity_A_per_W", "transmission", "sample_time_s",
-                      "scan_frequency_hz", "bandwidth_hz", "excess_noise_factor",
-                      "electron_charge_C")
+        checks.fields(
+            self,
+            checks.positive,
+            "ifov_rad",
+            "ref_irradiance_W_per_m2",
+            "aperture_m2",
+            "responsivity_A_per_W",
+            "transmission",
+            "sample_time_s",
+            "scan_frequency_hz",
+            "bandwidth_hz",
+            "excess_noise_factor",
+            "electron_charge_C",
+        )
         checks.number("ref_magnitude", self.ref_magnitude)
         checks.non_negative("background_e_per_s", self.background_e_per_s)
 
@@ -65,12 +75,21 @@ def nea_chain(magnitude: float, phot: Photometry = Photometry()) -> NeaChain:
     current = irradiance * phot.aperture_m2 * phot.responsivity_A_per_W * phot.transmission
     rate = current / phot.electron_charge_C
     signal = rate * phot.sample_time_s
-    noise_count = math.sqrt(phot.excess_noise_factor * (signal + phot.background_e_per_s
-                                                        * phot.sample_time_s))
+    noise_count = math.sqrt(
+        phot.excess_noise_factor * (signal + phot.background_e_per_s * phot.sample_time_s)
+    )
     scan_error = phot.ifov_rad * noise_count / signal
     n_samples = phot.scan_frequency_hz / (2.0 * phot.bandwidth_hz)
-    return NeaChain(magnitude, irradiance, current, rate, signal, scan_error, n_samples,
-                    scan_error / math.sqrt(n_samples))
+    return NeaChain(
+        magnitude,
+        irradiance,
+        current,
+        rate,
+        signal,
+        scan_error,
+        n_samples,
+        scan_error / math.sqrt(n_samples),
+    )
 
 
 def nea_rad(magnitude: float, phot: Photometry = Photometry()) -> float:
@@ -78,9 +97,16 @@ def nea_rad(magnitude: float, phot: Photometry = Photometry()) -> float:
     return nea_chain(magnitude, phot).nea_rad
 
 
-def null_shift_output_V(dv_d1_V: float, dv_d2_V: float, dv_d3_V: float,
-                        k_ea: float = 3.7, r_c_V_per_mA: float = 0.2, k_i: float = 5e4,
-                        k_d_ifov_per_mA: float = 1.32, k_ed_V_per_ifov: float = 0.84) -> float:
+def null_shift_output_V(
+    dv_d1_V: float,
+    dv_d2_V: float,
+    dv_d3_V: float,
+    k_ea: float = 3.7,
+    r_c_V_per_mA: float = 0.2,
+    k_i: float = 5e4,
+    k_d_ifov_per_mA: float = 1.32,
+    k_ed_V_per_ifov: float = 0.84,
+) -> float:
     """RSS output offset of the three null-shift sources (Sec. 4.1.1, Figure 4-6):
     dV0 = K_EA dVd3 (+) K_EA R_C/(K_I K_D K_ED) dVd2 (+) K_EA R_C/(K_D K_ED) dVd1."""
     c1 = k_ea * r_c_V_per_mA / (k_d_ifov_per_mA * k_ed_V_per_ifov)
@@ -88,9 +114,12 @@ def null_shift_output_V(dv_d1_V: float, dv_d2_V: float, dv_d3_V: float,
     return math.hypot(k_ea * dv_d3_V, c2 * dv_d2_V, c1 * dv_d1_V)
 
 
-def scale_factor_V_per_rad(ifov_rad: float = 84.0 / ARCSEC_PER_RAD, k_ea: float = 3.7,
-                           r_c_V_per_mA: float = 0.2,
-                           k_d_ifov_per_mA: float = 1.32) -> float:
+def scale_factor_V_per_rad(
+    ifov_rad: float = 84.0 / ARCSEC_PER_RAD,
+    k_ea: float = 3.7,
+    r_c_V_per_mA: float = 0.2,
+    k_d_ifov_per_mA: float = 1.32,
+) -> float:
     """SSU output per angle off null, K_EA R_C / (K_D theta) (Sec. 2.3.1.2): 6.674 mV/arcsec
     (printed 6.66 and 6.67) with the 84 arcsec IFOV of Sec. 2, 1376.6 V/rad, which is the
     servo's sensor gain Ks = 1375 V/rad of Sec. 3.3.3 (report-reading.md D7: 6.33 mV/arcsec with the
@@ -98,7 +127,8 @@ def scale_factor_V_per_rad(ifov_rad: float = 84.0 / ARCSEC_PER_RAD, k_ea: float 
     return k_ea * r_c_V_per_mA / (k_d_ifov_per_mA * ifov_rad)
 
 
-def opamp_drift_V(offset_tc_V_per_K: float, bias_tc_A_per_K: float, source_ohm: float,
-                  delta_T_K: float) -> float:
+def opamp_drift_V(
+    offset_tc_V_per_K: float, bias_tc_A_per_K: float, source_ohm: float, delta_T_K: float
+) -> float:
     """Op-amp offset drift over a temperature excursion: (TCVos dT) (+) (TCIos R dT)."""
     return math.hypot(offset_tc_V_per_K * delta_T_K, bias_tc_A_per_K * source_ohm * delta_T_K)

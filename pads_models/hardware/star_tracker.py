@@ -31,23 +31,24 @@ HARMONIC_SPEEDS = (1, 256, 512)
 class TrackerErrors:
     """Realised tracker errors of a batch of runs (n_runs first)."""
 
-    sensor_bias_rad: np.ndarray          # (n_runs, 2): SSU bias on the x1' and n axes
-    sensor_noise_rad: float              # 1 sigma per axis per measurement
-    perpendicularity_rad: np.ndarray     # (n_runs,) inner-axis tilt from perpendicular
-    runout_rad: np.ndarray               # (n_runs, 2): once-per-turn amplitude (outer, inner)
-    runout_phase_rad: np.ndarray         # (n_runs, 2)
-    harmonic_rad: np.ndarray             # (3,) amplitudes of the 1-, 256-, 512-speed terms
-    harmonic_phase_rad: np.ndarray       # (n_runs, 2 gimbals, 3 harmonics)
+    sensor_bias_rad: np.ndarray  # (n_runs, 2): SSU bias on the x1' and n axes
+    sensor_noise_rad: float  # 1 sigma per axis per measurement
+    perpendicularity_rad: np.ndarray  # (n_runs,) inner-axis tilt from perpendicular
+    runout_rad: np.ndarray  # (n_runs, 2): once-per-turn amplitude (outer, inner)
+    runout_phase_rad: np.ndarray  # (n_runs, 2)
+    harmonic_rad: np.ndarray  # (3,) amplitudes of the 1-, 256-, 512-speed terms
+    harmonic_phase_rad: np.ndarray  # (n_runs, 2 gimbals, 3 harmonics)
     readout_noise_rad: float
     encoder_lsb_rad: float = inductosyn.word_lsb_rad(22)
-    track_error_rad: float = 0.0         # 1 sigma of the servo tracking error per axis
+    track_error_rad: float = 0.0  # 1 sigma of the servo tracking error per axis
 
 
 def _rot1(a):
     c, s = np.cos(a), np.sin(a)
     o, z = np.ones_like(a), np.zeros_like(a)
-    return np.stack([np.stack([o, z, z], -1), np.stack([z, c, -s], -1),
-                     np.stack([z, s, c], -1)], -2)
+    return np.stack(
+        [np.stack([o, z, z], -1), np.stack([z, c, -s], -1), np.stack([z, s, c], -1)], -2
+    )
 
 
 def _rot_axis(axis, a):
@@ -85,7 +86,7 @@ class Observation:
     eps_i_read_rad: np.ndarray
     d1: np.ndarray
     d3: np.ndarray
-    eps_o_rad: np.ndarray               # actual angles (truth, for the record)
+    eps_o_rad: np.ndarray  # actual angles (truth, for the record)
     eps_i_rad: np.ndarray
 
 

@@ -16,6 +16,7 @@ gyros sense the body rotation vector of each 200 ms step (coning terms within a 
 from __future__ import annotations
 
 import numpy as np
+
 from pads_models.jit import njit
 
 
@@ -32,7 +33,7 @@ def _truth_kernel(t_s, p_lvlh, rate, amplitude, phase, p_out, dtheta_out):
                     x -= np.floor(x)
                     th[i] = amplitude * (4.0 * abs(x - 0.5) - 1.0)
             a2 = th[0] * th[0] + th[1] * th[1] + th[2] * th[2]
-            s0 = 0.5 - a2 / 48.0 + a2 * a2 / 3840.0     # dq(theta), |theta| << 1e-2 rad
+            s0 = 0.5 - a2 / 48.0 + a2 * a2 / 3840.0  # dq(theta), |theta| << 1e-2 rad
             c0 = 1.0 - a2 / 8.0 + a2 * a2 / 384.0
             qx, qy, qz, qw = s0 * th[0], s0 * th[1], s0 * th[2], c0
             x1, y1, z1, w1 = p_lvlh[k, 0], p_lvlh[k, 1], p_lvlh[k, 2], p_lvlh[k, 3]
@@ -57,8 +58,13 @@ def _truth_kernel(t_s, p_lvlh, rate, amplitude, phase, p_out, dtheta_out):
                 dtheta_out[r, k - 1, 2] = sgn * iz * scale
 
 
-def truth(t_s: np.ndarray, p_lvlh: np.ndarray, rate_rad_per_s: float, amplitude_rad: float,
-          phase: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def truth(
+    t_s: np.ndarray,
+    p_lvlh: np.ndarray,
+    rate_rad_per_s: float,
+    amplitude_rad: float,
+    phase: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
     """True attitude p (n_runs, n_t, 4) at the times t_s (n_t,), from the LVLH attitude
     p_lvlh (n_t, 4) and the limit cycle: on each axis a +/-amplitude triangle wave of slope
     +/-rate, ``phase`` (n_runs, 3) the fraction of its period at t = 0.  Also the body rotation
@@ -69,6 +75,13 @@ def truth(t_s: np.ndarray, p_lvlh: np.ndarray, rate_rad_per_s: float, amplitude_
         raise ValueError("the limit-cycle model assumes amplitudes below 0.01 rad (0.57 deg)")
     p = np.empty((phase.shape[0], len(t_s), 4))
     dtheta = np.empty((phase.shape[0], max(len(t_s) - 1, 0), 3))
-    _truth_kernel(t_s, np.ascontiguousarray(p_lvlh, dtype=float), rate_rad_per_s,
-                  amplitude_rad, phase, p, dtheta)
+    _truth_kernel(
+        t_s,
+        np.ascontiguousarray(p_lvlh, dtype=float),
+        rate_rad_per_s,
+        amplitude_rad,
+        phase,
+        p,
+        dtheta,
+    )
     return p, dtheta

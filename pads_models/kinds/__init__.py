@@ -15,57 +15,92 @@ from .kind import Kind
 
 def _budget():
     from . import budget
+
     return budget
 
 
 def _availability():
     from . import availability
+
     return availability
 
 
 def _servo():
     from . import servo
+
     return servo
 
 
 def _simulation():
     from . import simulation
+
     return simulation
 
 
 def _covariance():
     from . import covariance
+
     return covariance
 
 
 def _flight_software():
     from . import flight_software
+
     return flight_software
 
 
-KINDS: dict[str, Kind] = {k.name: k for k in (
-    Kind("budget", "budget",
-         "Error-budget rollup of Sec. 3.1 (Tables 3-1 to 3-4), what-ifs and sweeps.",
-         _budget, options=("as_reported", "sweep_spec", "top"), tables=("tree", "sweep")),
-    Kind("availability", "availability",
-         "Star availability for any orbit (Sec. 3.2, Figure 3-1), catalog choice.",
-         _availability, options=("select",),
-         tables=("epochs", "stars", "histogram", "rules", "selection", "neighbours")),
-    Kind("servo", "servo-design",
-         "Gimbal servo of Sec. 3.3: Tables 3-8/3-9, anomalies, bending, synthesis.",
-         _servo, options=("analyses", "gimbal"),
-         tables=("tables", "transients", "leakage", "bending", "synthesis")),
-    Kind("simulation", "simulate",
-         "Closed-loop simulation with Monte Carlo (Sec. 3.2, Figure 3-2, Table 3-7).",
-         _simulation, tables=("updates", "runs")),
-    Kind("covariance", "covariance",
-         "Linear covariance analysis of a simulation study: true and filter sigma, each "
-         "source's share.",
-         _covariance, options=("check_mc",), tables=("updates", "contributions"),
-         reads=("simulation",)),
-    Kind("flight-software", "flight-software",
-         "Flight computer of Sec. 5: Table 5-1 sizing re-sized for any configuration and "
-         "processor; word length and round-off (Figure 5-4); commutation (Figure 5-5).",
-         _flight_software, options=("analysis",),
-         tables=("sizing", "roundoff", "roundoff_history", "commutation")),
-)}
+KINDS: dict[str, Kind] = {
+    k.name: k
+    for k in (
+        Kind(
+            "budget",
+            "budget",
+            "Error-budget rollup of Sec. 3.1 (Tables 3-1 to 3-4), what-ifs and sweeps.",
+            _budget,
+            options=("as_reported", "sweep_spec", "top"),
+            tables=("tree", "sweep"),
+        ),
+        Kind(
+            "availability",
+            "availability",
+            "Star availability for any orbit (Sec. 3.2, Figure 3-1), catalog choice.",
+            _availability,
+            options=("select",),
+            tables=("epochs", "stars", "histogram", "rules", "selection", "neighbours"),
+        ),
+        Kind(
+            "servo",
+            "servo-design",
+            "Gimbal servo of Sec. 3.3: Tables 3-8/3-9, anomalies, bending, synthesis.",
+            _servo,
+            options=("analyses", "gimbal"),
+            tables=("tables", "transients", "leakage", "bending", "synthesis"),
+        ),
+        Kind(
+            "simulation",
+            "simulate",
+            "Closed-loop simulation with Monte Carlo (Sec. 3.2, Figure 3-2, Table 3-7).",
+            _simulation,
+            tables=("updates", "runs"),
+        ),
+        Kind(
+            "covariance",
+            "covariance",
+            "Linear covariance analysis of a simulation study: true and filter sigma, each "
+            "source's share.",
+            _covariance,
+            options=("check_mc",),
+            tables=("updates", "contributions"),
+            reads=("simulation",),
+        ),
+        Kind(
+            "flight-software",
+            "flight-software",
+            "Flight computer of Sec. 5: Table 5-1 sizing re-sized for any configuration and "
+            "processor; word length and round-off (Figure 5-4); commutation (Figure 5-5).",
+            _flight_software,
+            options=("analysis",),
+            tables=("sizing", "roundoff", "roundoff_history", "commutation"),
+        ),
+    )
+}

@@ -55,11 +55,11 @@ class SkySummary:
     file: str
     title: str
     stars: int
-    mag_limit: float                # instrument magnitude
+    mag_limit: float  # instrument magnitude
     stars_kept: int
     field_half_width_deg: float
     field_half_diagonal_deg: float
-    competing_fraction: float       # a neighbour competes when it wins this often or more
+    competing_fraction: float  # a neighbour competes when it wins this often or more
     stars_with_neighbours: int
     stars_with_competitors: int
     mean_wrong_lock_fraction: float
@@ -69,7 +69,7 @@ class SkySummary:
 class TrackerSummary:
     outer_limit_deg: float
     inner_limit_deg: float
-    C_tracker_from_pads: list[list[float]]     # tracker base axes from PADS axes
+    C_tracker_from_pads: list[list[float]]  # tracker base axes from PADS axes
 
 
 @dataclass(frozen=True)
@@ -95,9 +95,9 @@ class Neighbour:
 
     id: str
     hip: int
-    magnitude: float                # instrument magnitude
+    magnitude: float  # instrument magnitude
     separation_deg: float
-    beats_fraction: float           # P(its pulse is the larger) when both are in the field
+    beats_fraction: float  # P(its pulse is the larger) when both are in the field
 
 
 @dataclass(frozen=True)
@@ -111,9 +111,9 @@ class StarAvailability:
     name: str
     hip: int
     magnitude: float
-    fraction: float                 # of the span available
+    fraction: float  # of the span available
     in_field_fraction: float
-    removed: dict[str, float]       # rule -> fraction of the span it excludes the star
+    removed: dict[str, float]  # rule -> fraction of the span it excludes the star
     neighbours: int | None
     competing_neighbours: int | None
     nearest_competitor: Neighbour | None
@@ -163,7 +163,7 @@ class CatalogSelection:
     histogram: dict[str, float]
     stars: list[SelectedStar]
     table_3_5_overlap: Table35Overlap
-    max_wrong_lock_fraction: float | None      # None without a sky
+    max_wrong_lock_fraction: float | None  # None without a sky
     excluded: list[ExcludedStar]
 
 
@@ -180,8 +180,11 @@ class AvailabilityRequirements:
 
     @property
     def met(self) -> bool | None:
-        verdicts = [v for v in (self.min_available_met, self.min_separated_fraction_met,
-                                self.max_gap_met) if v is not None]
+        verdicts = [
+            v
+            for v in (self.min_available_met, self.min_separated_fraction_met, self.max_gap_met)
+            if v is not None
+        ]
         return all(verdicts) if verdicts else None
 
 
@@ -201,7 +204,7 @@ class AvailabilityResult(Result):
     sky: SkySummary | None
     tracker: TrackerSummary
     separation_deg: float
-    histogram: dict[str, float]            # P(N), N as text
+    histogram: dict[str, float]  # P(N), N as text
     mean_available: float
     min_available: int
     max_available: int
@@ -212,27 +215,34 @@ class AvailabilityResult(Result):
     selection: CatalogSelection | None
     requirements: AvailabilityRequirements
     overrides: list[str]
-    analysis: object = internal()          # analyses.availability.Availability
-    selected: object = internal()          # analyses.availability.Selection
+    analysis: object = internal()  # analyses.availability.Availability
+    selected: object = internal()  # analyses.availability.Selection
     star_catalog: object = internal()
-    sky_used: object = internal()          # UsedSky, or None
+    sky_used: object = internal()  # UsedSky, or None
     magnitudes: object = internal()
     names: object = internal()
     selected_catalog_text: str | None = internal()
 
     def summary(self) -> dict:
-        return {"n_epochs": self.n_epochs, "mean_available": self.mean_available,
-                "min_available": self.min_available,
-                "fraction_ge3_separated": self.fraction_ge3_separated,
-                "longest_gap_s": self.longest_gap_s, "orbit": self.orbit.type,
-                "catalog": self.catalog.source, "requirements_met": self.requirements.met}
+        return {
+            "n_epochs": self.n_epochs,
+            "mean_available": self.mean_available,
+            "min_available": self.min_available,
+            "fraction_ge3_separated": self.fraction_ge3_separated,
+            "longest_gap_s": self.longest_gap_s,
+            "orbit": self.orbit.type,
+            "catalog": self.catalog.source,
+            "requirements_met": self.requirements.met,
+        }
 
     def table_columns(self) -> dict:
         from pads_models.render import availability as render
+
         return render.table_columns(self)
 
     def figures(self) -> dict:
         from pads_models.render import availability as render
+
         return {"availability.png": render.figure(self)}
 
     def write(self, sink) -> None:
@@ -242,14 +252,16 @@ class AvailabilityResult(Result):
 
     def text(self, fmt: str = "table", catalog_out: str | None = None) -> str:
         from pads_models.render import availability as render
+
         return render.text(self, catalog_out, self.run_id is not None)
 
 
 # --------------------------------------------------------------------------- running
 
 
-def run(study: Study, sink=None, *, execution=None, progress=None,
-        select: bool = False) -> AvailabilityResult:
+def run(
+    study: Study, sink=None, *, execution=None, progress=None, select: bool = False
+) -> AvailabilityResult:
     """Availability over the span of a validated study, with each star's wrong-star-lock test
     against the study's sky (and, with ``select``, an on-board catalogue chosen to keep three
     separated stars available, leaving out stars likely to give a wrong lock)."""
@@ -259,8 +271,16 @@ def run(study: Study, sink=None, *, execution=None, progress=None,
 
     model = study.model
     span = model.span
-    s = environment.sky(study, model.orbit, span.start, span.duration, model.catalog,
-                        model.tracker, model.exclusions, model.requirement.separation)
+    s = environment.sky(
+        study,
+        model.orbit,
+        span.start,
+        span.duration,
+        model.catalog,
+        model.tracker,
+        model.exclusions,
+        model.requirement.separation,
+    )
     try:
         t_s = av.span_times(span.duration, span.step)
     except ValueError as exc:
@@ -271,22 +291,40 @@ def run(study: Study, sink=None, *, execution=None, progress=None,
     C_tracker_from_pads = _mount(model)
     report = None
     if progress is not None and len(t_s) >= PROGRESS_MIN_EPOCHS:
+
         def report(n):
             report.done += n
             progress(report.done, len(t_s))
+
         report.done = 0
     try:
-        result = av.analyse(s.orbit, C_tracker_from_pads, stars_eci, s.magnitudes, s.mag_limit,
-                            s.rules, t_s, select, report, span.step,
-                            sky=sky.search if sky else None)
-    except ValueError as exc:          # SGP4 failing during the span
+        result = av.analyse(
+            s.orbit,
+            C_tracker_from_pads,
+            stars_eci,
+            s.magnitudes,
+            s.mag_limit,
+            s.rules,
+            t_s,
+            select,
+            report,
+            span.step,
+            sky=sky.search if sky else None,
+        )
+    except ValueError as exc:  # SGP4 failing during the span
         raise StudyError(study.file, str(exc), "orbit") from None
     selection = None
     if select:
         sel = model.selection
-        selection = av.select_catalog(result, stars_eci, s.magnitudes, s.rules.separation_rad,
-                                      sel.max_stars, sel.target_available,
-                                      _over_max_wrong_lock(result, sel.max_wrong_lock))
+        selection = av.select_catalog(
+            result,
+            stars_eci,
+            s.magnitudes,
+            s.rules.separation_rad,
+            sel.max_stars,
+            sel.target_available,
+            _over_max_wrong_lock(result, sel.max_wrong_lock),
+        )
     out = build_result(study, s, C_tracker_from_pads, result, selection, sky)
     if sink is not None:
         out.write(sink)
@@ -316,21 +354,36 @@ def search_sky(study: Study, s, jd_tt: float) -> UsedSky | None:
     from pads_models.ground import catalog
     from pads_models.study import environment
     from pads_models.study.builtin import shown
+
     spec, cspec = study.model.sky, study.model.catalog
     if spec.source == "none":
         return None
-    cat, label = (s.catalog, s.catalog_label) if spec.source == cspec.source else \
-        environment.load_catalog(study, spec, "sky.source")
+    cat, label = (
+        (s.catalog, s.catalog_label)
+        if spec.source == cspec.source
+        else environment.load_catalog(study, spec, "sky.source")
+    )
     mags = cat.magnitudes("instrument", cspec.color_coefficient, cspec.instrument_offset)
     if np.isnan(mags).all():
-        raise PadsError(f"{shown(Path(cat.source))}: no instrument magnitudes: the catalog has "
-                        f"no mag_inst, or v_mag and bv, values (sky.source = {spec.source!r})")
+        raise PadsError(
+            f"{shown(Path(cat.source))}: no instrument magnitudes: the catalog has "
+            f"no mag_inst, or v_mag and bv, values (sky.source = {spec.source!r})"
+        )
     keep = np.flatnonzero(mags <= spec.mag_limit)
     stars = cat.subset(keep)
     own = s.catalog.magnitudes("instrument", cspec.color_coefficient, cspec.instrument_offset)
-    return UsedSky(label, cat, stars, SearchSky(
-        catalog.directions_eci(stars, jd_tt), mags[keep], stars.hip,
-        np.where(np.isnan(own), s.magnitudes, own), s.catalog.hip))
+    return UsedSky(
+        label,
+        cat,
+        stars,
+        SearchSky(
+            catalog.directions_eci(stars, jd_tt),
+            mags[keep],
+            stars.hip,
+            np.where(np.isnan(own), s.magnitudes, own),
+            s.catalog.hip,
+        ),
+    )
 
 
 def _over_max_wrong_lock(result, max_wrong_lock: float):
@@ -340,12 +393,14 @@ def _over_max_wrong_lock(result, max_wrong_lock: float):
 
 def _mount(model):
     from pads_models.ground import astro
+
     return astro.tracker_mount(model.tracker.boresight, model.tracker.outer_axis)
 
 
 def star_names(cat):
     """Star names, completed from Table 3-5 by HIP number where the catalogue has none."""
     from pads_models.ground import catalog
+
     names = cat.names.copy()
     if cat.source != str(catalog.BUILTIN["table-3-5"]):
         table = catalog.builtin("table-3-5")
@@ -358,36 +413,45 @@ def star_names(cat):
 
 def _orbit_summary(orbit_obj, spec) -> OrbitSummary:
     from pads_models.ground import astro
+
     r, _ = orbit_obj.state_eci([0.0])
     extra = {}
     if spec.type == "geo":
         extra["longitude_deg"] = math.degrees(spec.longitude)
     if hasattr(orbit_obj, "i_rad"):
         a_m, e = orbit_obj.a_m, orbit_obj.e
-        extra.update(perigee_altitude_km=(a_m * (1 - e) - astro.R_EARTH_M) / 1e3,
-                     apogee_altitude_km=(a_m * (1 + e) - astro.R_EARTH_M) / 1e3,
-                     inclination_deg=math.degrees(orbit_obj.i_rad), eccentricity=e)
+        extra.update(
+            perigee_altitude_km=(a_m * (1 - e) - astro.R_EARTH_M) / 1e3,
+            apogee_altitude_km=(a_m * (1 + e) - astro.R_EARTH_M) / 1e3,
+            inclination_deg=math.degrees(orbit_obj.i_rad),
+            eccentricity=e,
+        )
     if spec.type == "leo-sso":
         extra["ltan_hours"] = spec.ltan / 3600.0
     if spec.type == "tle":
-        extra.update(file=spec.file, title=orbit_obj.title,
-                     tle_epoch_jd_utc=orbit_obj.tle_epoch_jd_utc)
-    return OrbitSummary(spec.type, orbit_obj.period_s / 60.0,
-                        float(math.hypot(*r[0])) / 1e3, **extra)
+        extra.update(
+            file=spec.file, title=orbit_obj.title, tle_epoch_jd_utc=orbit_obj.tle_epoch_jd_utc
+        )
+    return OrbitSummary(
+        spec.type, orbit_obj.period_s / 60.0, float(math.hypot(*r[0])) / 1e3, **extra
+    )
 
 
 def _fraction(count, n) -> float:
     return float(count) / n if n else 0.0
 
 
-def build_result(study: Study, s, C_tracker_from_pads, result, selection,
-                 sky: UsedSky | None = None) -> AvailabilityResult:
+def build_result(
+    study: Study, s, C_tracker_from_pads, result, selection, sky: UsedSky | None = None
+) -> AvailabilityResult:
     import numpy as np
+
     model, rules, n = study.model, s.rules, result.n_epochs
     cat, mags = s.catalog, s.magnitudes
 
     def deg(rad):
         return rad / RAD_PER_DEG
+
     names = star_names(cat)
     kept = result.kept
     lock = _lock_fields(result, sky)
@@ -396,61 +460,112 @@ def build_result(study: Study, s, C_tracker_from_pads, result, selection,
         if result.in_field[j] == 0:
             continue
         i = kept[j]
-        stars.append(StarAvailability(
-            str(cat.ids[i]), str(names[i]), int(cat.hip[i]), float(mags[i]),
-            _fraction(result.available[j], n), _fraction(result.in_field[j], n),
-            {r: _fraction(result.removed[r][j], n) for r in result.removed}, **lock(j)))
+        stars.append(
+            StarAvailability(
+                str(cat.ids[i]),
+                str(names[i]),
+                int(cat.hip[i]),
+                float(mags[i]),
+                _fraction(result.available[j], n),
+                _fraction(result.in_field[j], n),
+                {r: _fraction(result.removed[r][j], n) for r in result.removed},
+                **lock(j),
+            )
+        )
     in_field_total = int(result.in_field.sum())
     step_h = result.step_s / 3600.0
-    limits = {"sun": f"{deg(rules.sun_exclusion_rad):g} deg",
-              "earth": f"limb + {rules.earth_limb_height_m / 1e3:g} km",
-              "moon": f"{deg(rules.moon_exclusion_rad):g} deg",
-              "structure": f"{deg(rules.structure_margin_rad):g} deg clearance, "
-                           f"{len(rules.structure)} zone(s)"}
+    limits = {
+        "sun": f"{deg(rules.sun_exclusion_rad):g} deg",
+        "earth": f"limb + {rules.earth_limb_height_m / 1e3:g} km",
+        "moon": f"{deg(rules.moon_exclusion_rad):g} deg",
+        "structure": f"{deg(rules.structure_margin_rad):g} deg clearance, "
+        f"{len(rules.structure)} zone(s)",
+    }
     effects = [
-        RuleEffect("magnitude", f"{model.catalog.mag_limit:g} ({model.catalog.magnitude})",
-                   stars_removed=int(len(cat) - len(kept)), stars_kept=int(len(kept))),
-        RuleEffect("field_of_regard", f"outer +/-{deg(rules.outer_limit_rad):g} deg, "
-                                      f"inner +/-{deg(rules.inner_limit_rad):g} deg",
-                   stars_ever_inside=int((result.in_field > 0).sum()),
-                   mean_inside=in_field_total / n)]
+        RuleEffect(
+            "magnitude",
+            f"{model.catalog.mag_limit:g} ({model.catalog.magnitude})",
+            stars_removed=int(len(cat) - len(kept)),
+            stars_kept=int(len(kept)),
+        ),
+        RuleEffect(
+            "field_of_regard",
+            f"outer +/-{deg(rules.outer_limit_rad):g} deg, "
+            f"inner +/-{deg(rules.inner_limit_rad):g} deg",
+            stars_ever_inside=int((result.in_field > 0).sum()),
+            mean_inside=in_field_total / n,
+        ),
+    ]
     for rule in result.removed:
         removed = int(result.removed[rule].sum())
-        effects.append(RuleEffect(
-            rule, limits[rule], star_hours_removed=removed * step_h,
-            sole_star_hours=int(result.sole[rule].sum()) * step_h,
-            fraction_of_in_field=_fraction(removed, in_field_total),
-            epochs_affected_fraction=_fraction(result.epochs_affected[rule], n)))
+        effects.append(
+            RuleEffect(
+                rule,
+                limits[rule],
+                star_hours_removed=removed * step_h,
+                sole_star_hours=int(result.sole[rule].sum()) * step_h,
+                fraction_of_in_field=_fraction(removed, in_field_total),
+                epochs_affected_fraction=_fraction(result.epochs_affected[rule], n),
+            )
+        )
     chosen = _selection(cat, names, mags, result, selection, model, sky) if selection else None
     return AvailabilityResult(
-        format=FORMAT, title=model.title, study=study.name,
-        orbit=_orbit_summary(s.orbit, model.orbit), start_utc=s.epoch.utc,
-        duration_s=model.span.duration, step_s=model.span.step, n_epochs=n,
-        catalog=CatalogSummary(model.catalog.source, s.catalog_label, cat.title, len(cat),
-                               model.catalog.magnitude, model.catalog.mag_limit,
-                               int(len(kept))),
+        format=FORMAT,
+        title=model.title,
+        study=study.name,
+        orbit=_orbit_summary(s.orbit, model.orbit),
+        start_utc=s.epoch.utc,
+        duration_s=model.span.duration,
+        step_s=model.span.step,
+        n_epochs=n,
+        catalog=CatalogSummary(
+            model.catalog.source,
+            s.catalog_label,
+            cat.title,
+            len(cat),
+            model.catalog.magnitude,
+            model.catalog.mag_limit,
+            int(len(kept)),
+        ),
         sky=_sky_summary(model.sky, sky, result),
-        tracker=TrackerSummary(deg(rules.outer_limit_rad), deg(rules.inner_limit_rad),
-                               C_tracker_from_pads.tolist()),
+        tracker=TrackerSummary(
+            deg(rules.outer_limit_rad), deg(rules.inner_limit_rad), C_tracker_from_pads.tolist()
+        ),
         separation_deg=deg(rules.separation_rad),
         histogram={str(k): v for k, v in result.histogram().items()},
-        mean_available=result.mean_available, min_available=result.min_available,
-        max_available=result.max_available, fraction_ge3_separated=result.fraction_separated,
-        longest_gap_s=result.longest_gap_s, rules=effects, stars=stars, selection=chosen,
+        mean_available=result.mean_available,
+        min_available=result.min_available,
+        max_available=result.max_available,
+        fraction_ge3_separated=result.fraction_separated,
+        longest_gap_s=result.longest_gap_s,
+        rules=effects,
+        stars=stars,
+        selection=chosen,
         requirements=_requirements(model.requirement, result),
-        overrides=list(study.overrides), analysis=result, selected=selection,
-        star_catalog=cat, sky_used=sky, magnitudes=mags, names=names,
+        overrides=list(study.overrides),
+        analysis=result,
+        selected=selection,
+        star_catalog=cat,
+        sky_used=sky,
+        magnitudes=mags,
+        names=names,
         selected_catalog_text=_selected_catalog_text(study, s, result, selection, names)
-        if selection else None)
+        if selection
+        else None,
+    )
 
 
 def neighbour(sky: UsedSky, result, j: int, k: int) -> Neighbour:
     """The k-th sky neighbour of kept star j."""
     w = result.wrong_lock
     i = int(w.neighbours[j, k])
-    return Neighbour(str(sky.stars.ids[i]), int(sky.stars.hip[i]),
-                     float(sky.search.magnitudes[i]), float(w.separation_rad[j, k] / RAD_PER_DEG),
-                     float(w.beats[j, k]))
+    return Neighbour(
+        str(sky.stars.ids[i]),
+        int(sky.stars.hip[i]),
+        float(sky.search.magnitudes[i]),
+        float(w.separation_rad[j, k] / RAD_PER_DEG),
+        float(w.beats[j, k]),
+    )
 
 
 def _lock_fields(result, sky: UsedSky | None):
@@ -459,50 +574,74 @@ def _lock_fields(result, sky: UsedSky | None):
 
     def fields(j):
         if w is None:
-            return dict.fromkeys(("neighbours", "competing_neighbours", "nearest_competitor",
-                                  "neighbour_in_field_fraction", "mean_wrong_lock_fraction",
-                                  "max_wrong_lock_fraction"))
-        competing = w.competing[j].nonzero()[0]            # nearest first
+            return dict.fromkeys(
+                (
+                    "neighbours",
+                    "competing_neighbours",
+                    "nearest_competitor",
+                    "neighbour_in_field_fraction",
+                    "mean_wrong_lock_fraction",
+                    "max_wrong_lock_fraction",
+                )
+            )
+        competing = w.competing[j].nonzero()[0]  # nearest first
         available = int(result.available[j])
         return dict(
-            neighbours=int((w.neighbours[j] >= 0).sum()), competing_neighbours=len(competing),
-            nearest_competitor=neighbour(sky, result, j, competing[0]) if len(competing)
-            else None,
+            neighbours=int((w.neighbours[j] >= 0).sum()),
+            competing_neighbours=len(competing),
+            nearest_competitor=neighbour(sky, result, j, competing[0]) if len(competing) else None,
             neighbour_in_field_fraction=_fraction(w.epochs_in_field[j], available)
-            if available else None,
+            if available
+            else None,
             mean_wrong_lock_fraction=float(mean[j]) if available else None,
-            max_wrong_lock_fraction=float(w.chance_max[j]) if available else None)
+            max_wrong_lock_fraction=float(w.chance_max[j]) if available else None,
+        )
+
     return fields
 
 
 def _sky_summary(spec, sky: UsedSky | None, result) -> SkySummary | None:
     from pads_models.analyses.availability import COMPETING_PROBABILITY
+
     if sky is None:
         return None
     w, search = result.wrong_lock, sky.search.search
     ever = result.available > 0
     return SkySummary(
-        spec.source, sky.label, sky.catalog.title, len(sky.catalog), spec.mag_limit,
-        len(sky.stars), search.field_half_width_rad / RAD_PER_DEG,
-        search.field_half_diagonal_rad / RAD_PER_DEG, COMPETING_PROBABILITY,
-        int((ever & (w.neighbours[:, 0] >= 0)).sum()), int((ever & w.competing.any(1)).sum()),
-        _fraction(w.chance_sum.sum(), int(result.available.sum())))
+        spec.source,
+        sky.label,
+        sky.catalog.title,
+        len(sky.catalog),
+        spec.mag_limit,
+        len(sky.stars),
+        search.field_half_width_rad / RAD_PER_DEG,
+        search.field_half_diagonal_rad / RAD_PER_DEG,
+        COMPETING_PROBABILITY,
+        int((ever & (w.neighbours[:, 0] >= 0)).sum()),
+        int((ever & w.competing.any(1)).sum()),
+        _fraction(w.chance_sum.sum(), int(result.available.sum())),
+    )
 
 
 def _requirements(req, result) -> AvailabilityRequirements:
     def met(value, ok):
         return None if value is None else bool(ok(value))
+
     return AvailabilityRequirements(
-        req.min_available, met(req.min_available, lambda v: result.min_available >= v),
+        req.min_available,
+        met(req.min_available, lambda v: result.min_available >= v),
         req.min_separated_fraction,
         met(req.min_separated_fraction, lambda v: result.fraction_separated >= v - 1e-12),
-        req.max_gap, met(req.max_gap, lambda v: result.longest_gap_s <= v))
+        req.max_gap,
+        met(req.max_gap, lambda v: result.longest_gap_s <= v),
+    )
 
 
 def _selection(cat, names, mags, result, sel, model, sky) -> CatalogSelection:
     import numpy as np
 
     from pads_models.ground import catalog
+
     table = catalog.builtin("table-3-5")
     idx = result.kept[sel.stars]
     table_hips = set(table.hip.tolist())
@@ -510,25 +649,38 @@ def _selection(cat, names, mags, result, sel, model, sky) -> CatalogSelection:
     in_table = [int(h) in table_hips for h in cat.hip[idx]]
     counts = np.bincount(sel.n_available)
     return CatalogSelection(
-        max_stars=model.selection.max_stars, target_available=model.selection.target_available,
-        n_stars=int(len(idx)), coverage=sel.coverage,
-        full_catalog_coverage=result.fraction_separated, longest_gap_s=sel.longest_gap_s,
-        mean_available=float(sel.n_available.mean()), min_available=int(sel.n_available.min()),
+        max_stars=model.selection.max_stars,
+        target_available=model.selection.target_available,
+        n_stars=int(len(idx)),
+        coverage=sel.coverage,
+        full_catalog_coverage=result.fraction_separated,
+        longest_gap_s=sel.longest_gap_s,
+        mean_available=float(sel.n_available.mean()),
+        min_available=int(sel.n_available.min()),
         histogram={str(k): float(c) / len(sel.n_available) for k, c in enumerate(counts) if c},
-        stars=[SelectedStar(str(cat.ids[i]), str(names[i]), int(cat.hip[i]), float(mags[i]), t)
-               for i, t in zip(idx, in_table, strict=True)],
+        stars=[
+            SelectedStar(str(cat.ids[i]), str(names[i]), int(cat.hip[i]), float(mags[i]), t)
+            for i, t in zip(idx, in_table, strict=True)
+        ],
         table_3_5_overlap=Table35Overlap(
-            int(sum(in_table)), len(table),
-            [str(nm) for h, nm in zip(table.hip, table.names, strict=True)
-             if int(h) not in chosen_hip]),
+            int(sum(in_table)),
+            len(table),
+            [
+                str(nm)
+                for h, nm in zip(table.hip, table.names, strict=True)
+                if int(h) not in chosen_hip
+            ],
+        ),
         max_wrong_lock_fraction=model.selection.max_wrong_lock if sky else None,
-        excluded=_excluded(cat, names, mags, result, model.selection.max_wrong_lock, sky))
+        excluded=_excluded(cat, names, mags, result, model.selection.max_wrong_lock, sky),
+    )
 
 
 def _excluded(cat, names, mags, result, max_wrong_lock: float, sky) -> list[ExcludedStar]:
     """The stars over the maximum wrong-lock chance, worst first, each with the neighbour most
     likely to win."""
     import numpy as np
+
     mean = result.mean_wrong_lock
     if mean is None:
         return []
@@ -537,28 +689,39 @@ def _excluded(cat, names, mags, result, max_wrong_lock: float, sky) -> list[Excl
     for j in over[np.argsort(-mean[over], kind="stable")]:
         i = result.kept[j]
         nb = neighbour(sky, result, j, int(np.argmax(result.wrong_lock.beats[j])))
-        out.append(ExcludedStar(
-            str(cat.ids[i]), str(names[i]), int(cat.hip[i]), float(mags[i]), float(mean[j]),
-            f"mean wrong-lock chance {mean[j]:.3g} > {max_wrong_lock:g}: {nb.id} "
-            f"({nb.magnitude:.2f} mag, {nb.separation_deg:.3f} deg away) gives the larger "
-            f"pulse in {100 * nb.beats_fraction:.3g} % of searches with both in the field"))
+        out.append(
+            ExcludedStar(
+                str(cat.ids[i]),
+                str(names[i]),
+                int(cat.hip[i]),
+                float(mags[i]),
+                float(mean[j]),
+                f"mean wrong-lock chance {mean[j]:.3g} > {max_wrong_lock:g}: {nb.id} "
+                f"({nb.magnitude:.2f} mag, {nb.separation_deg:.3f} deg away) gives the larger "
+                f"pulse in {100 * nb.beats_fraction:.3g} % of searches with both in the field",
+            )
+        )
     return out
 
 
 def _selected_catalog_text(study, s, result, selection, names) -> str:
     from pads_models.ground import catalog
+
     cat = s.catalog
     index = result.kept[selection.stars]
     sub = replace(cat.subset(index), names=names[index])
-    note = (f"selected by `pads availability --select-catalog` from {cat.title}\n"
-            f"study {study.name}, span from {s.epoch.utc}; coverage "
-            f"{100 * selection.coverage:.2f} % (three stars mutually separated)")
+    note = (
+        f"selected by `pads availability --select-catalog` from {cat.title}\n"
+        f"study {study.name}, span from {s.epoch.utc}; coverage "
+        f"{100 * selection.coverage:.2f} % (three stars mutually separated)"
+    )
     return catalog.catalog_csv_text(sub, f"On-board catalogue, {len(sub)} stars", note)
 
 
 def schema():
     """The pydantic class of a ``pads-availability/1`` study file."""
     from pads_models.study.schemas.availability import AvailabilityStudy
+
     return AvailabilityStudy
 
 

@@ -46,7 +46,7 @@ class BudgetNodeResult:
     over_allocation: bool
     suballocation_exceeded: bool
     report_diffs: list[str]
-    known_difference: str | None    # the study's reason (known_differences), or None
+    known_difference: str | None  # the study's reason (known_differences), or None
     basis: str
     source: str
     note: str
@@ -58,8 +58,8 @@ class BudgetNodeResult:
 class BudgetTotal:
     sigma_arcsec: float
     computed_sigma_arcsec: float
-    allocation_arcsec: float | None          # the requirement, which the margins use
-    allocations_rss_arcsec: float | None     # RSS of the element allocations
+    allocation_arcsec: float | None  # the requirement, which the margins use
+    allocations_rss_arcsec: float | None  # RSS of the element allocations
     requirement_met: bool | None
     margin_arcsec: float | None
     headroom_arcsec: float | None
@@ -77,7 +77,7 @@ class ErrorTypeShare:
 class ReportDiff:
     id: str
     diffs: list[str]
-    known: str | None               # its reason in known_differences: shown, not a failure
+    known: str | None  # its reason in known_differences: shown, not a failure
 
 
 @dataclass(frozen=True)
@@ -104,15 +104,15 @@ class Contributor:
 
 @dataclass(frozen=True)
 class Elasticity:
-    value: str                     # the parameter as the study writes it ("5 min")
-    elasticity: float              # d ln(total sigma) / d ln(parameter)
+    value: str  # the parameter as the study writes it ("5 min")
+    elasticity: float  # d ln(total sigma) / d ln(parameter)
 
 
 @dataclass(frozen=True)
 class Crossing:
     id: str
-    limit: str                     # "allocation" or "requirement"
-    at: float                      # in the sweep's unit
+    limit: str  # "allocation" or "requirement"
+    at: float  # in the sweep's unit
     direction: str
 
 
@@ -139,7 +139,7 @@ class BudgetResult(Result):
     study: str
     unit: str
     sigma_level: int
-    mode: str                      # "computed" or "as-reported"
+    mode: str  # "computed" or "as-reported"
     combine: str
     requirement_arcsec: float | None
     total: BudgetTotal
@@ -152,19 +152,22 @@ class BudgetResult(Result):
     elasticities: dict[str, Elasticity]
     overrides: list[str]
     sweep: BudgetSweep | None = optional()
-    reported: bool = internal(True)      # whether the study carries printed values
+    reported: bool = internal(True)  # whether the study carries printed values
     rollup: Rollup = internal()
     swept: Sweep | None = internal()
 
     def summary(self) -> dict:
         check = self.report_check
-        return {"total_sigma_arcsec": self.total.sigma_arcsec,
-                "requirement_arcsec": self.requirement_arcsec,
-                "requirement_met": self.total.requirement_met,
-                "report_diffs": check.unknown,
-                "known_report_diffs": len(check.diffs) - check.unknown,
-                "mode": self.mode, "over_allocation": self.over_allocation,
-                "read_from_cache": self.read_from_cache}
+        return {
+            "total_sigma_arcsec": self.total.sigma_arcsec,
+            "requirement_arcsec": self.requirement_arcsec,
+            "requirement_met": self.total.requirement_met,
+            "report_diffs": check.unknown,
+            "known_report_diffs": len(check.diffs) - check.unknown,
+            "mode": self.mode,
+            "over_allocation": self.over_allocation,
+            "read_from_cache": self.read_from_cache,
+        }
 
     @property
     def read_from_cache(self) -> list[str]:
@@ -179,14 +182,18 @@ class BudgetResult(Result):
 
     def table_columns(self) -> dict:
         from pads_models.render import budget as render
+
         tables = {"tree": (render.tree_columns(self.rollup), {"mode": self.mode})}
         if self.swept:
-            tables["sweep"] = (render.sweep_columns(self.swept),
-                               {"parameter": self.swept.parameter, "unit": self.swept.unit})
+            tables["sweep"] = (
+                render.sweep_columns(self.swept),
+                {"parameter": self.swept.parameter, "unit": self.swept.unit},
+            )
         return tables
 
     def figures(self) -> dict:
         from pads_models.render import budget as render
+
         figures = {"budget_tree.png": render.tree_figure(self)}
         if self.swept:
             figures["sweep.png"] = render.sweep_figure(self.swept)
@@ -195,10 +202,12 @@ class BudgetResult(Result):
     def saved_figures(self) -> dict:
         """A saved run keeps the sweep plot (the tree is drawn on demand: `pads plot`)."""
         from pads_models.render import budget as render
+
         return {"sweep.png": render.sweep_figure(self.swept)} if self.swept else {}
 
     def text(self, fmt: str = "table") -> str:
         from pads_models.render import budget as render
+
         if fmt == "csv":
             return render.csv_text_of(self.rollup)
         return render.text(self, markdown=fmt == "markdown")
@@ -211,23 +220,38 @@ def library_budget(study: Study) -> Budget:
     """The library budget of a validated study; a leaf whose model fails is a one-line
     error naming the study."""
     from pads_models.study.schemas.budget import to_budget
+
     try:
         return to_budget(study.model, study.references)
     except ValueError as exc:
-        sets = f" (with {', '.join(o.origin for o in study.typed_overrides)})" \
-            if study.typed_overrides else ""
+        sets = (
+            f" (with {', '.join(o.origin for o in study.typed_overrides)})"
+            if study.typed_overrides
+            else ""
+        )
         raise StudyError(study.file, f"{exc}{sets}") from None
 
 
-def run(study: Study, sink=None, *, execution=None, progress=None, as_reported: bool = False,
-        sweep_spec: str | None = None, top: int = 6) -> BudgetResult:
+def run(
+    study: Study,
+    sink=None,
+    *,
+    execution=None,
+    progress=None,
+    as_reported: bool = False,
+    sweep_spec: str | None = None,
+    top: int = 6,
+) -> BudgetResult:
     """Roll up a budget study (and sweep a parameter: ``sweep_spec`` is
     ``NAME=START:STOP:N`` such as ``update_interval=1 min:20 min:20``).  ``as_reported``
     reproduces the printed numbers, so it takes no what-if (overrides or a sweep)."""
     from pads_models.analyses.budget import rollup
+
     if as_reported and (study.overrides or sweep_spec):
-        raise PadsError("--as-reported reproduces the report's printed numbers, which no "
-                        "--set or --sweep can move: run the what-if without it")
+        raise PadsError(
+            "--as-reported reproduces the report's printed numbers, which no "
+            "--set or --sweep can move: run the what-if without it"
+        )
     if isinstance(top, bool) or not isinstance(top, int) or top < 0:
         raise PadsError(f"top: expected a whole number of at least 0, got {top!r}")
     budget = library_budget(study)
@@ -257,8 +281,11 @@ def numeric_parameters(study: Study, budget: Budget) -> dict[str, tuple[float, s
 def parameter_elasticities(study: Study, budget: Budget) -> dict[str, Elasticity]:
     """d ln(total) / d ln(p) for each numeric parameter, at its current value."""
     from pads_models.analyses.budget import elasticity
-    return {name: Elasticity(text, elasticity(lambda v, n=name: budget.with_input(n, v), si))
-            for name, (si, text) in numeric_parameters(study, budget).items()}
+
+    return {
+        name: Elasticity(text, elasticity(lambda v, n=name: budget.with_input(n, v), si))
+        for name, (si, text) in numeric_parameters(study, budget).items()
+    }
 
 
 def parse_sweep(spec: str) -> tuple[str, str, list[float]]:
@@ -272,13 +299,16 @@ def parse_sweep(spec: str) -> tuple[str, str, list[float]]:
         (start, unit), (stop, stop_unit) = split_quantity(parts[0]), split_quantity(parts[1])
         n = int(parts[2])
     except (UnitError, ValueError):
-        raise PadsError(f"--sweep {name}: expected START:STOP:N such as '1 min:20 min:20', "
-                        f"got {rng!r}") from None
+        raise PadsError(
+            f"--sweep {name}: expected START:STOP:N such as '1 min:20 min:20', got {rng!r}"
+        ) from None
     if stop_unit != unit:
         kind = unit_kind(unit)
         if kind is None or stop_unit not in UNITS[kind]:
-            raise PadsError(f"--sweep {name}: START and STOP need units of one kind, got "
-                            f"'{unit}' and '{stop_unit}'")
+            raise PadsError(
+                f"--sweep {name}: START and STOP need units of one kind, got "
+                f"'{unit}' and '{stop_unit}'"
+            )
         stop = stop * UNITS[kind][stop_unit] / UNITS[kind][unit]
     if n < 2 or n > MAX_SWEEP_POINTS:
         raise PadsError(f"--sweep {name}: N must be between 2 and {MAX_SWEEP_POINTS}, got {n}")
@@ -291,6 +321,7 @@ def run_sweep(budget: Budget, spec: str, as_reported: bool) -> Sweep:
     """The budget over a swept parameter; the points are typed values set on the library
     budget (``Budget.with_input``), each checked by the model it feeds."""
     from pads_models.analyses.budget import sweep
+
     name, unit, values = parse_sweep(spec)
     try:
         kind = budget.input_kind(name)
@@ -299,13 +330,15 @@ def run_sweep(budget: Budget, spec: str, as_reported: bool) -> Sweep:
     if unit not in UNITS[kind]:
         other = unit_kind(unit)
         what = f" ('{unit}' is {kind_description(other).split(' (')[0]} unit)" if other else ""
-        raise PadsError(f"--sweep {name}: expected {kind_description(kind)}, got "
-                        f"'{values[0]:g} {unit}'{what}")
+        raise PadsError(
+            f"--sweep {name}: expected {kind_description(kind)}, got '{values[0]:g} {unit}'{what}"
+        )
     factor = UNITS[kind][unit]
 
     def make(value: float):
         return budget.with_input(name, value * factor)
-    for value in (values[0], values[-1]):          # the ends, before sweeping
+
+    for value in (values[0], values[-1]):  # the ends, before sweeping
         try:
             make(value)
         except ValueError as exc:
@@ -322,66 +355,102 @@ def run_sweep(budget: Budget, spec: str, as_reported: bool) -> Sweep:
 def _node(n: NodeResult, by_id: dict) -> BudgetNodeResult:
     a = _arcsec
     return BudgetNodeResult(
-        id=n.id, name=n.name, sigma_arcsec=a(n.sigma_rad),
-        computed_sigma_arcsec=a(n.computed_sigma_rad), variance_arcsec2=a(n.sigma_rad) ** 2,
-        allocation_arcsec=a(n.allocation_rad), margin_arcsec=a(n.margin_rad),
-        headroom_arcsec=a(n.headroom_rad), var_share_percent=100 * n.var_share,
-        over_allocation=n.over_allocation, suballocation_exceeded=n.suballocation_exceeded,
-        report_diffs=list(n.report_diffs), known_difference=n.known_difference,
-        basis=n.basis, source=n.source, note=n.note, error_type=n.error_type,
-        children=[_node(by_id[c], by_id) for c in n.children])
+        id=n.id,
+        name=n.name,
+        sigma_arcsec=a(n.sigma_rad),
+        computed_sigma_arcsec=a(n.computed_sigma_rad),
+        variance_arcsec2=a(n.sigma_rad) ** 2,
+        allocation_arcsec=a(n.allocation_rad),
+        margin_arcsec=a(n.margin_rad),
+        headroom_arcsec=a(n.headroom_rad),
+        var_share_percent=100 * n.var_share,
+        over_allocation=n.over_allocation,
+        suballocation_exceeded=n.suballocation_exceeded,
+        report_diffs=list(n.report_diffs),
+        known_difference=n.known_difference,
+        basis=n.basis,
+        source=n.source,
+        note=n.note,
+        error_type=n.error_type,
+        children=[_node(by_id[c], by_id) for c in n.children],
+    )
 
 
 def has_printed_values(budget: Budget) -> bool:
     """Whether the study carries any value printed in a source document."""
     return budget.reported_total_sigma is not None or any(
-        n.reported_sigma is not None or n.reported_var is not None for _, n in budget.walk())
+        n.reported_sigma is not None or n.reported_var is not None for _, n in budget.walk()
+    )
 
 
-def build_result(study: Study, r: Rollup, top: int, elasticities: dict,
-                 swept: Sweep | None) -> BudgetResult:
+def build_result(
+    study: Study, r: Rollup, top: int, elasticities: dict, swept: Sweep | None
+) -> BudgetResult:
     a = _arcsec
     by_id = {n.id: n for n in r.nodes}
     t = r.total
     check_on = not study.overrides
     checked = (t, *r.nodes) if check_on else ()
-    diffs = [ReportDiff(n.id, list(n.report_diffs), n.known_difference) for n in checked
-             if n.report_diffs]
+    diffs = [
+        ReportDiff(n.id, list(n.report_diffs), n.known_difference)
+        for n in checked
+        if n.report_diffs
+    ]
     stale = [n.id for n in checked if n.known_difference and not n.report_diffs]
     req = r.budget.requirement_rad
     sweep_doc = None
     if swept:
         sweep_doc = BudgetSweep(
-            parameter=swept.parameter, unit=swept.unit, values=list(swept.values),
-            sigma_arcsec={node_id: [a(ro.node(node_id).sigma_rad) for ro in swept.rollups]
-                          for node_id in ["total"] + [e.id for e in r.budget.elements]},
-            crossings=[Crossing(c.node_id, c.limit, c.at, c.direction)
-                       for c in swept.crossings])
+            parameter=swept.parameter,
+            unit=swept.unit,
+            values=list(swept.values),
+            sigma_arcsec={
+                node_id: [a(ro.node(node_id).sigma_rad) for ro in swept.rollups]
+                for node_id in ["total"] + [e.id for e in r.budget.elements]
+            },
+            crossings=[Crossing(c.node_id, c.limit, c.at, c.direction) for c in swept.crossings],
+        )
     return BudgetResult(
-        format=FORMAT, title=study.model.title, study=study.name, unit="arcsec",
-        sigma_level=1, mode="as-reported" if r.as_reported else "computed",
-        combine=r.budget.combine, requirement_arcsec=a(req),
+        format=FORMAT,
+        title=study.model.title,
+        study=study.name,
+        unit="arcsec",
+        sigma_level=1,
+        mode="as-reported" if r.as_reported else "computed",
+        combine=r.budget.combine,
+        requirement_arcsec=a(req),
         total=BudgetTotal(
-            sigma_arcsec=a(t.sigma_rad), computed_sigma_arcsec=a(t.computed_sigma_rad),
+            sigma_arcsec=a(t.sigma_rad),
+            computed_sigma_arcsec=a(t.computed_sigma_rad),
             allocation_arcsec=a(t.allocation_rad),
             allocations_rss_arcsec=a(t.children_allocation_rad),
-            requirement_met=r.requirement_met, margin_arcsec=a(t.margin_rad),
+            requirement_met=r.requirement_met,
+            margin_arcsec=a(t.margin_rad),
             headroom_arcsec=a(t.headroom_rad),
-            fraction_of_requirement=t.sigma_rad / req if req else None),
+            fraction_of_requirement=t.sigma_rad / req if req else None,
+        ),
         unallocated_reserve_arcsec=a(r.unallocated_reserve_rad),
-        by_error_type=[ErrorTypeShare(k, a(s), 100 * s**2 / t.sigma_rad**2 if t.sigma_rad
-                                      else 0.0) for k, s in r.by_error_type().items()],
+        by_error_type=[
+            ErrorTypeShare(k, a(s), 100 * s**2 / t.sigma_rad**2 if t.sigma_rad else 0.0)
+            for k, s in r.by_error_type().items()
+        ],
         bias_linear_total_arcsec=a(r.bias_linear_total_rad),
         elements=[_node(by_id[e.id], by_id) for e in r.budget.elements],
         report_check=ReportCheck(check_on, diffs, sum(d.known is None for d in diffs), stale),
-        top_contributors=[Contributor(n.id, n.name, a(n.sigma_rad), 100 * n.var_share,
-                                      a(without)) for n, without in r.top_contributors(top)],
-        elasticities=elasticities, overrides=list(study.overrides), sweep=sweep_doc,
-        reported=has_printed_values(r.budget), rollup=r, swept=swept)
+        top_contributors=[
+            Contributor(n.id, n.name, a(n.sigma_rad), 100 * n.var_share, a(without))
+            for n, without in r.top_contributors(top)
+        ],
+        elasticities=elasticities,
+        overrides=list(study.overrides),
+        sweep=sweep_doc,
+        reported=has_printed_values(r.budget),
+        rollup=r,
+        swept=swept,
+    )
 
 
-NODE_KEYS = {"id", "name", "allocation", "type", "source", "note", "reported", "model",
-             "divisor"}
+NODE_KEYS = {"id", "name", "allocation", "type", "source", "note", "reported", "model", "divisor"}
 
 
 def after_overrides(doc: dict, paths: set[tuple]) -> None:
@@ -389,6 +458,7 @@ def after_overrides(doc: dict, paths: set[tuple]) -> None:
     new one does not take (unless an override set them too): ``--set x.model=... --set
     x.arw=...`` then needs no ``x.rate=null``."""
     from pads_models.analyses.budget import SOURCE_MODELS
+
     for path in paths:
         if not path or path[-1] != "model":
             continue
@@ -397,15 +467,19 @@ def after_overrides(doc: dict, paths: set[tuple]) -> None:
             node = node[key]
         model = SOURCE_MODELS.get(node.get("model")) if isinstance(node, dict) else None
         if model is None:
-            continue                                  # the schema says what is wrong
-        for key in [k for k in node if k not in NODE_KEYS and k not in model.params
-                    and path[:-1] + (k,) not in paths]:
+            continue  # the schema says what is wrong
+        for key in [
+            k
+            for k in node
+            if k not in NODE_KEYS and k not in model.params and path[:-1] + (k,) not in paths
+        ]:
             del node[key]
 
 
 def schema():
     """The pydantic class of a ``pads-budget/1`` study file."""
     from pads_models.study.schemas.budget import BudgetStudy
+
     return BudgetStudy
 
 

@@ -22,10 +22,10 @@ if TYPE_CHECKING:
     from pads_models.study.loader import Study
 
 FORMAT = "pads-covariance-result/1"
-MAX_CHECK_MC = 100_000    # runs of --check-mc: 7 floats per run and update stay in memory
-COVARIANCE_STEP_BYTES = 360        # per Level-1 step, measured from 1 h to 10 days
-COVARIANCE_UPDATE_BYTES = 20_000   # and per update (benchmarks/RESULTS-memory.md)
-MC_UPDATE_BYTES = 56               # per --check-mc run and update: errors and NEES
+MAX_CHECK_MC = 100_000  # runs of --check-mc: 7 floats per run and update stay in memory
+COVARIANCE_STEP_BYTES = 360  # per Level-1 step, measured from 1 h to 10 days
+COVARIANCE_UPDATE_BYTES = 20_000  # and per update (benchmarks/RESULTS-memory.md)
+MC_UPDATE_BYTES = 56  # per --check-mc run and update: errors and NEES
 
 
 @dataclass(frozen=True)
@@ -36,7 +36,7 @@ class SteadyState:
     filter_rss_arcsec: float
     window_s: float
     expected_nees: float
-    expected_nis: float | None = None    # trace(S_f^-1 S_true), mean over the window
+    expected_nis: float | None = None  # trace(S_f^-1 S_true), mean over the window
 
 
 @dataclass(frozen=True)
@@ -46,8 +46,8 @@ class FilterState:
     at P0 is not observable with this trajectory and star schedule."""
 
     source: str
-    role: str                        # estimated | considered
-    component: str                   # e.g. sb[0], h[(0, 0, 1)]
+    role: str  # estimated | considered
+    component: str  # e.g. sb[0], h[(0, 0, 1)]
     p0_arcsec: float
     final_sigma_arcsec: float
 
@@ -57,8 +57,8 @@ class Contribution:
     """One error source's share of the true variance (contributions add in variance)."""
 
     source: str
-    kind: str                        # constant | process_noise | measurement_noise | initial
-    budget_id: str | None            # the pads budget element it maps to, if one
+    kind: str  # constant | process_noise | measurement_noise | initial
+    budget_id: str | None  # the pads budget element it maps to, if one
     steady_state_rss_arcsec: float
     share_of_variance: float
 
@@ -84,7 +84,7 @@ class MonteCarloCheck:
     expected_nees: float
     skip_updates: int
     sigmas: float
-    allowance: float                     # relative
+    allowance: float  # relative
     agrees: bool
     steady_state_mc_rss_arcsec: float
 
@@ -101,11 +101,11 @@ class CovarianceResult(Result):
     orbit: str
     catalog: str
     times_s: list[float]
-    true_rss_arcsec: list[float]             # RMS three-axis error just after each update
-    true_rss_pre_arcsec: list[float]         # just before it
-    filter_rss_arcsec: list[float]           # sqrt(trace P_att) of the filter, after it
-    bias_rss_deg_per_hr: list[float]         # RMS three-axis bias-estimate error, after it
-    expected_nees: list[float]               # trace(P_f^-1 P_true) of the attitude, after it
+    true_rss_arcsec: list[float]  # RMS three-axis error just after each update
+    true_rss_pre_arcsec: list[float]  # just before it
+    filter_rss_arcsec: list[float]  # sqrt(trace P_att) of the filter, after it
+    bias_rss_deg_per_hr: list[float]  # RMS three-axis bias-estimate error, after it
+    expected_nees: list[float]  # trace(P_f^-1 P_true) of the attitude, after it
     steady_state: SteadyState
     contributions: list[Contribution]
     overrides: list[str]
@@ -113,23 +113,27 @@ class CovarianceResult(Result):
     failed_at_s: float | None = optional()
     failure: str | None = optional()
     check_mc: MonteCarloCheck | None = optional()
-    analysis: object = internal()            # the library's CovarianceAnalysis (SI)
+    analysis: object = internal()  # the library's CovarianceAnalysis (SI)
 
     def summary(self) -> dict:
         s = self.steady_state
-        return {"steady_state_true_rss_arcsec": s.true_rss_arcsec,
-                "steady_state_filter_rss_arcsec": s.filter_rss_arcsec,
-                "expected_nees": s.expected_nees,
-                "largest_source": self.contributions[0].source if self.contributions else None,
-                "failed": int(self.failure is not None),       # as a simulation counts
-                "mc_agrees": None if self.check_mc is None else self.check_mc.agrees}
+        return {
+            "steady_state_true_rss_arcsec": s.true_rss_arcsec,
+            "steady_state_filter_rss_arcsec": s.filter_rss_arcsec,
+            "expected_nees": s.expected_nees,
+            "largest_source": self.contributions[0].source if self.contributions else None,
+            "failed": int(self.failure is not None),  # as a simulation counts
+            "mc_agrees": None if self.check_mc is None else self.check_mc.agrees,
+        }
 
     def table_columns(self) -> dict:
         from pads_models.render import covariance as render
+
         return render.table_columns(self)
 
     def figures(self) -> dict:
         from pads_models.render import covariance as render
+
         return {"covariance.png": render.figure(self)}
 
     def saved_figures(self) -> dict:
@@ -139,14 +143,16 @@ class CovarianceResult(Result):
 
     def text(self, fmt: str = "table") -> str:
         from pads_models.render import covariance as render
+
         return render.text(self)
 
 
 # --------------------------------------------------------------------------- running
 
 
-def run(study: Study, sink=None, *, execution=None, progress=None,
-        check_mc: int = 0) -> CovarianceResult:
+def run(
+    study: Study, sink=None, *, execution=None, progress=None, check_mc: int = 0
+) -> CovarianceResult:
     """The covariance analysis of a validated study; with ``check_mc`` = N, also an N-run
     Monte Carlo of the same study (in this process; its runs are not saved) compared update
     by update.  ``execution`` spreads the cases of a sweep only."""
@@ -155,13 +161,17 @@ def run(study: Study, sink=None, *, execution=None, progress=None,
     from pads_models.study.schemas.simulation import metrics_config
 
     if check_mc < 0 or check_mc == 1 or check_mc > MAX_CHECK_MC:
-        raise StudyError(study.file, f"check_mc: expected 0 (none) or 2 to {MAX_CHECK_MC:,} "
-                                     f"runs (their errors per update stay in memory), got "
-                                     f"{check_mc}")
+        raise StudyError(
+            study.file,
+            f"check_mc: expected 0 (none) or 2 to {MAX_CHECK_MC:,} "
+            f"runs (their errors per update stay in memory), got "
+            f"{check_mc}",
+        )
     check_memory(study, check_mc)
     plan = Plan(replace(study, kind="simulation"), memory_check=False)
     metrics = metrics_config(study.model.metrics)
     from pads_models import jit
+
     jit.announce("the covariance kernels", [cov._step_sums_kernel])
     analysis = cov.analyse(plan.config, plan.env)
     if progress:
@@ -180,6 +190,7 @@ def build_result(study, plan, a, metrics, mc) -> CovarianceResult:
 
     from pads_models.analyses import covariance as cov
     from pads_models.analyses import filter_states as fs
+
     window = metrics.steady_state_window_s
     true_rss, filter_rss = a.true_rss_rad, a.filter_rss_rad
     ss_true = cov.steady_state_rss_rad(true_rss, a.times_s, window)
@@ -193,34 +204,62 @@ def build_result(study, plan, a, metrics, mc) -> CovarianceResult:
         estimated = {fs.ESTIMATES[n] for n in plan.config.filter.estimate or ()}
         sd0 = np.sqrt(np.diagonal(a.filter_cov_pre[0])[6:])
         sd = np.sqrt(np.diagonal(a.filter_cov_post[-1])[6:])
-        states = [FilterState(e[0], "estimated" if e[0] in estimated else "considered",
-                              f"{e[1]}[{e[2]}]", float(sd0[i] * ARCSEC_PER_RAD),
-                              float(sd[i] * ARCSEC_PER_RAD))
-                  for i, e in enumerate(a.filter_states)]
-    per_source = a.contributions_post_rad2.sum(axis=-1)          # (n_sources, n_updates)
+        states = [
+            FilterState(
+                e[0],
+                "estimated" if e[0] in estimated else "considered",
+                f"{e[1]}[{e[2]}]",
+                float(sd0[i] * ARCSEC_PER_RAD),
+                float(sd[i] * ARCSEC_PER_RAD),
+            )
+            for i, e in enumerate(a.filter_states)
+        ]
+    per_source = a.contributions_post_rad2.sum(axis=-1)  # (n_sources, n_updates)
     ss_var = per_source[:, in_window].mean(axis=1)
     total = ss_var.sum()
     order = np.argsort(-ss_var, kind="stable")
-    contributions = [Contribution(a.sources[i].name, a.sources[i].kind, a.sources[i].budget_id,
-                                  float(np.sqrt(ss_var[i]) * ARCSEC_PER_RAD),
-                                  float(ss_var[i] / total) if total > 0 else 0.0)
-                     for i in order]
+    contributions = [
+        Contribution(
+            a.sources[i].name,
+            a.sources[i].kind,
+            a.sources[i].budget_id,
+            float(np.sqrt(ss_var[i]) * ARCSEC_PER_RAD),
+            float(ss_var[i] / total) if total > 0 else 0.0,
+        )
+        for i in order
+    ]
     m = study.model
     return CovarianceResult(
-        format=FORMAT, title=m.title, study=study.name, duration_s=plan.config.duration_s,
-        update_interval_s=plan.config.update_interval_s, orbit=m.environment.orbit.type,
-        catalog=plan.sky.catalog_label, times_s=[float(t) for t in a.times_s],
+        format=FORMAT,
+        title=m.title,
+        study=study.name,
+        duration_s=plan.config.duration_s,
+        update_interval_s=plan.config.update_interval_s,
+        orbit=m.environment.orbit.type,
+        catalog=plan.sky.catalog_label,
+        times_s=[float(t) for t in a.times_s],
         true_rss_arcsec=_arcsec(true_rss),
         true_rss_pre_arcsec=_arcsec(a.true_pre_rss_rad),
         filter_rss_arcsec=_arcsec(filter_rss),
-        bias_rss_deg_per_hr=[float(b / RAD_PER_S_PER_DEG_PER_HR)
-                             for b in a.true_bias_rss_rad_per_s],
+        bias_rss_deg_per_hr=[
+            float(b / RAD_PER_S_PER_DEG_PER_HR) for b in a.true_bias_rss_rad_per_s
+        ],
         expected_nees=[float(x) for x in a.expected_nees],
-        steady_state=SteadyState(float(ss_true * ARCSEC_PER_RAD),
-                                 float(ss_filter * ARCSEC_PER_RAD), window, ss_nees, ss_nis),
-        contributions=contributions, overrides=list(study.overrides),
-        failed_at_s=a.failed_at_s, failure=a.failure, check_mc=mc, analysis=a,
-        filter_states=states)
+        steady_state=SteadyState(
+            float(ss_true * ARCSEC_PER_RAD),
+            float(ss_filter * ARCSEC_PER_RAD),
+            window,
+            ss_nees,
+            ss_nis,
+        ),
+        contributions=contributions,
+        overrides=list(study.overrides),
+        failed_at_s=a.failed_at_s,
+        failure=a.failure,
+        check_mc=mc,
+        analysis=a,
+        filter_states=states,
+    )
 
 
 def _arcsec(values_rad) -> list[float]:
@@ -234,12 +273,15 @@ def memory_needed_bytes(config, run, check_mc: int = 0) -> int:
     update their errors and NEES, and a chunk being simulated (the simulation's estimate);
     measured (benchmarks/RESULTS-memory.md), with a safety margin."""
     from pads_models.kinds import simulation as sim_kind
+
     n_steps = config.n_updates * config.steps_per_update
     need = COVARIANCE_STEP_BYTES * n_steps + COVARIANCE_UPDATE_BYTES * config.n_updates
     if check_mc:
         mc = run.model_copy(update={"runs": check_mc, "timeseries_runs": 0})
-        need += check_mc * config.n_updates * MC_UPDATE_BYTES \
+        need += (
+            check_mc * config.n_updates * MC_UPDATE_BYTES
             + sim_kind.memory_parts(config, mc, 1)["chunks"]
+        )
     return int(sim_kind.BASE_BYTES + sim_kind.MEMORY_SAFETY * need)
 
 
@@ -248,17 +290,22 @@ def check_memory(study: Study, check_mc: int) -> None:
     memory (the limit of a simulation batch: MEMORY_FRACTION of what is available)."""
     from pads_models.kinds import simulation as sim_kind
     from pads_models.study.schemas.simulation import simulation_config
+
     m = study.model
     config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter, m.flight)
     need = memory_needed_bytes(config, m.run, check_mc)
     available = sim_kind.available_memory_bytes()
     if available is not None and need > sim_kind.MEMORY_FRACTION * available:
-        raise StudyError(study.file, f"the analysis of {sim_kind.span(config.duration_s)}"
-                         + (f" with --check-mc {check_mc}" if check_mc else "")
-                         + f" needs about {need / 2**30:.1f} GiB (estimate), more than "
-                         f"{sim_kind.MEMORY_FRACTION:.0%} of the {available / 2**30:.1f} GiB "
-                         "available now (a shorter run.duration"
-                         + (" or fewer --check-mc runs)" if check_mc else ")"), "run.duration")
+        raise StudyError(
+            study.file,
+            f"the analysis of {sim_kind.span(config.duration_s)}"
+            + (f" with --check-mc {check_mc}" if check_mc else "")
+            + f" needs about {need / 2**30:.1f} GiB (estimate), more than "
+            f"{sim_kind.MEMORY_FRACTION:.0%} of the {available / 2**30:.1f} GiB "
+            "available now (a shorter run.duration"
+            + (" or fewer --check-mc runs)" if check_mc else ")"),
+            "run.duration",
+        )
 
 
 def _check_mc(plan, a, metrics, runs: int) -> MonteCarloCheck:
@@ -268,30 +315,42 @@ def _check_mc(plan, a, metrics, runs: int) -> MonteCarloCheck:
     from pads_models.analyses import covariance as cov
     from pads_models.analyses import simulation as sim
     from pads_models.kinds.simulation import run_seeds
+
     run = plan.study.model.run
     keys = ("error_post_rad", "error_pre_rad", "nees")
-    parts = []                 # per chunk, its runs' errors and NEES after each update
+    parts = []  # per chunk, its runs' errors and NEES after each update
     for i in range(0, runs, run.chunk_runs):
         seeds = run_seeds(plan.seed, i, min(run.chunk_runs, runs - i))
-        segments = [{k: s.updates[k] for k in keys} for s in
-                    sim.simulate_segments(plan.config, plan.env, seeds, run.segment)]
+        segments = [
+            {k: s.updates[k] for k in keys}
+            for s in sim.simulate_segments(plan.config, plan.env, seeds, run.segment)
+        ]
         parts.append({k: np.concatenate([s[k] for s in segments], 1) for k in keys})
     updates = {k: np.concatenate([u[k] for u in parts]) for k in keys}
     c = cov.check_monte_carlo(a, updates)
     ss = cov.steady_state_rss_rad(c.rms_post_rad, a.times_s, metrics.steady_state_window_s)
     return MonteCarloCheck(
-        runs=c.runs, seed=plan.seed, mc_true_rss_arcsec=_arcsec(c.rms_post_rad),
+        runs=c.runs,
+        seed=plan.seed,
+        mc_true_rss_arcsec=_arcsec(c.rms_post_rad),
         mc_true_rss_pre_arcsec=_arcsec(c.rms_pre_rad),
         relative_standard_error=[float(x) for x in c.rel_se_post],
         relative_difference=[float(x) for x in c.deviation_post],
-        nees_mean=c.nees_mean, nees_standard_error=c.nees_se, expected_nees=c.expected_nees,
-        skip_updates=c.skip, sigmas=c.sigmas, allowance=c.allowance, agrees=c.passed,
-        steady_state_mc_rss_arcsec=float(ss * ARCSEC_PER_RAD))
+        nees_mean=c.nees_mean,
+        nees_standard_error=c.nees_se,
+        expected_nees=c.expected_nees,
+        skip_updates=c.skip,
+        sigmas=c.sigmas,
+        allowance=c.allowance,
+        agrees=c.passed,
+        steady_state_mc_rss_arcsec=float(ss * ARCSEC_PER_RAD),
+    )
 
 
 def schema():
     """The pydantic class of a covariance study: the simulation study's."""
     from pads_models.study.schemas.simulation import SimulationStudy
+
     return SimulationStudy
 
 

@@ -36,7 +36,7 @@ if TYPE_CHECKING:
 
 FORMAT = "pads-flight-software-result/1"
 ANALYSES = ("sizing", "roundoff", "commutation")
-COMPUTATION_BUDGET_ARCSEC = 0.5             # Table 3-1's Computation row (allocation 1.0)
+COMPUTATION_BUDGET_ARCSEC = 0.5  # Table 3-1's Computation row (allocation 1.0)
 DEFAULT_ANALYSIS = "sizing"
 
 
@@ -91,8 +91,8 @@ class ReportFigures:
     level: int
     operations: TableOperations
     rate_hz: float
-    adds_per_s: float                 # (A + 8 M + 16 D) x rate, unrounded
-    printed_adds_per_s: int           # the table's "Equivalent Speed (Adds/sec)"
+    adds_per_s: float  # (A + 8 M + 16 D) x rate, unrounded
+    printed_adds_per_s: int  # the table's "Equivalent Speed (Adds/sec)"
     program_words: int
     scratch_words: int
     subroutines: list[str]
@@ -113,11 +113,11 @@ class SizingRow:
     counts: Counts
     rate_hz: float
     adds_per_s: float
-    report: ReportFigures | None       # None: a function pads adds
+    report: ReportFigures | None  # None: a function pads adds
     resized_report_adds_per_s: float | None
-    pads_over_report: float | None     # adds_per_s / report.adds_per_s
+    pads_over_report: float | None  # adds_per_s / report.adds_per_s
     processor_adds_per_s: float | None
-    reason: str                        # why pads' count differs from the 1974 coding
+    reason: str  # why pads' count differs from the 1974 coding
 
 
 @dataclass(frozen=True)
@@ -139,7 +139,7 @@ class ProcessorLoad:
     adds_per_s: float
     load_fraction: float
     margin_fraction: float
-    fits: bool                         # load_fraction <= 1
+    fits: bool  # load_fraction <= 1
     resized_report_adds_per_s: float
     resized_report_load_fraction: float
 
@@ -156,7 +156,7 @@ class Configuration:
     n_catalog_stars: int
     joseph: bool
     small_angle_series: bool
-    table_5_1_conditions: bool         # the report's own (SizingConfig())
+    table_5_1_conditions: bool  # the report's own (SizingConfig())
 
 
 @dataclass(frozen=True)
@@ -194,26 +194,31 @@ class FlightSizingResult(FlightSoftwareResult):
     processor: ProcessorLoad | None
     processor_load_fraction: float | None
     largest_function: str
-    largest_share: float               # of pads' total
+    largest_share: float  # of pads' total
     storage: Storage
     common_reason: str
     subroutines: dict
-    sizing: object = internal()        # the library's SizingResult
+    sizing: object = internal()  # the library's SizingResult
 
     def summary(self) -> dict:
-        return {"analysis": self.analysis, "total_adds_per_s": self.total_adds_per_s,
-                "report_total_adds_per_s": self.report_total_adds_per_s,
-                "load_fraction": self.load_fraction,
-                "processor": None if self.processor is None else self.processor.name,
-                "processor_load_fraction": self.processor_load_fraction,
-                "largest_function": self.largest_function}
+        return {
+            "analysis": self.analysis,
+            "total_adds_per_s": self.total_adds_per_s,
+            "report_total_adds_per_s": self.report_total_adds_per_s,
+            "load_fraction": self.load_fraction,
+            "processor": None if self.processor is None else self.processor.name,
+            "processor_load_fraction": self.processor_load_fraction,
+            "largest_function": self.largest_function,
+        }
 
     def table_columns(self) -> dict:
         from pads_models.render import flight_software as render
+
         return render.table_columns(self)
 
     def figures(self) -> dict:
         from pads_models.render import flight_software as render
+
         return {"sizing.png": render.figure(self)}
 
     def saved_figures(self) -> dict:
@@ -223,6 +228,7 @@ class FlightSizingResult(FlightSoftwareResult):
 
     def text(self, fmt: str = "table") -> str:
         from pads_models.render import flight_software as render
+
         return render.text(self)
 
 
@@ -268,24 +274,31 @@ class FlightRoundoffResult(FlightSoftwareResult):
     motion: RoundoffMotion
     cases: list[RoundoffCase]
     computation_budget_arcsec: float
-    roundoff: object = internal()        # the library's RoundoffResult
+    roundoff: object = internal()  # the library's RoundoffResult
 
     def summary(self) -> dict:
         worst = max(self.cases, key=lambda c: c.error_max_arcsec)
-        return {"analysis": self.analysis, "duration_s": self.duration_s,
-                "n_cases": len(self.cases), "worst_case": worst.label,
-                "worst_error_max_arcsec": worst.error_max_arcsec}
+        return {
+            "analysis": self.analysis,
+            "duration_s": self.duration_s,
+            "n_cases": len(self.cases),
+            "worst_case": worst.label,
+            "worst_error_max_arcsec": worst.error_max_arcsec,
+        }
 
     def table_columns(self) -> dict:
         from pads_models.render import flight_software as render
+
         return render.roundoff_table_columns(self)
 
     def figures(self) -> dict:
         from pads_models.render import flight_software as render
+
         return {"roundoff.png": render.roundoff_figure(self)}
 
     def text(self, fmt: str = "table") -> str:
         from pads_models.render import flight_software as render
+
         return render.roundoff_text(self)
 
 
@@ -319,25 +332,32 @@ class FlightCommutationResult(FlightSoftwareResult):
     coning: ConingMotion
     cases: list[CommutationCase]
     computation_budget_arcsec: float
-    commutation: object = internal()     # the library's CommutationResult
+    commutation: object = internal()  # the library's CommutationResult
 
     def summary(self) -> dict:
         worst = max(self.cases, key=lambda c: c.drift_arcsec_per_hr)
-        return {"analysis": self.analysis, "duration_s": self.duration_s,
-                "n_cases": len(self.cases), "worst_motion": worst.motion,
-                "worst_level1_period_s": worst.level1_period_s,
-                "worst_drift_arcsec_per_hr": worst.drift_arcsec_per_hr}
+        return {
+            "analysis": self.analysis,
+            "duration_s": self.duration_s,
+            "n_cases": len(self.cases),
+            "worst_motion": worst.motion,
+            "worst_level1_period_s": worst.level1_period_s,
+            "worst_drift_arcsec_per_hr": worst.drift_arcsec_per_hr,
+        }
 
     def table_columns(self) -> dict:
         from pads_models.render import flight_software as render
+
         return render.commutation_table_columns(self)
 
     def figures(self) -> dict:
         from pads_models.render import flight_software as render
+
         return {"commutation.png": render.commutation_figure(self)}
 
     def text(self, fmt: str = "table") -> str:
         from pads_models.render import flight_software as render
+
         return render.commutation_text(self)
 
 
@@ -346,17 +366,20 @@ class FlightCommutationResult(FlightSoftwareResult):
 
 def check_analysis(analysis) -> str:
     if analysis not in ANALYSES:
-        raise PadsError(f"--analysis: unknown analysis {analysis!r} (analyses: "
-                        f"{', '.join(ANALYSES)})")
+        raise PadsError(
+            f"--analysis: unknown analysis {analysis!r} (analyses: {', '.join(ANALYSES)})"
+        )
     return analysis
 
 
-def run(study: Study, sink=None, *, execution=None, progress=None,
-        analysis: str = DEFAULT_ANALYSIS) -> FlightSoftwareResult:
+def run(
+    study: Study, sink=None, *, execution=None, progress=None, analysis: str = DEFAULT_ANALYSIS
+) -> FlightSoftwareResult:
     """One analysis of a validated flight-software study (``ANALYSES``)."""
     check_analysis(analysis)
-    result = {"sizing": run_sizing, "roundoff": run_roundoff,
-              "commutation": run_commutation}[analysis](study)
+    result = {"sizing": run_sizing, "roundoff": run_roundoff, "commutation": run_commutation}[
+        analysis
+    ](study)
     if progress:
         progress(1, 1)
     if sink is not None:
@@ -372,16 +395,17 @@ def _library(study: Study, section: str, build):
     except ValueError as exc:
         field, sep, rest = str(exc).partition(": ")
         path = f"{section}.{field}" if sep and field.isidentifier() else section
-        raise StudyError(study.file, rest if sep and field.isidentifier() else str(exc),
-                         path) from None
+        raise StudyError(
+            study.file, rest if sep and field.isidentifier() else str(exc), path
+        ) from None
 
 
 def run_sizing(study: Study) -> FlightSizingResult:
     from pads_models.analyses import flight_sizing as fs
+
     m = study.model
     config = _library(study, "sizing", m.sizing.config)
-    processor = None if m.processor is None else _library(study, "processor",
-                                                            m.processor.processor)
+    processor = None if m.processor is None else _library(study, "processor", m.processor.processor)
     subroutines = _library(study, "subroutines", m.subroutines.costs)
     sized = _library(study, "sizing", lambda: fs.size(config, processor, subroutines))
     return build_sizing(study, sized)
@@ -391,11 +415,16 @@ def run_roundoff(study: Study) -> FlightRoundoffResult:
     from pads_models import jit
     from pads_models.analyses import roundoff as ro
     from pads_models.flight import arithmetic
+
     m = study.model
     if m.roundoff.update_interval < m.sizing.level1_period:
-        raise StudyError(study.file, f"{m.roundoff.update_interval:g} s is shorter than one "
-                         f"Level-1 period (sizing.level1_period = {m.sizing.level1_period:g} s): "
-                         "no full update interval to measure", "roundoff.update_interval")
+        raise StudyError(
+            study.file,
+            f"{m.roundoff.update_interval:g} s is shorter than one "
+            f"Level-1 period (sizing.level1_period = {m.sizing.level1_period:g} s): "
+            "no full update interval to measure",
+            "roundoff.update_interval",
+        )
     config = _library(study, "roundoff", lambda: m.roundoff.config(m.sizing.level1_period))
     jit.announce("the fixed-point Level-1 kernels", arithmetic.kernels())
     result = _library(study, "roundoff", lambda: ro.analyse(config))
@@ -405,55 +434,109 @@ def run_roundoff(study: Study) -> FlightRoundoffResult:
 def build_roundoff(study: Study, r) -> FlightRoundoffResult:
     """The typed result of a library ``RoundoffResult``."""
     from pads_models.analyses import roundoff as ro
+
     c, mo = r.config, r.config.motion
-    cases = [RoundoffCase(x.arithmetic.kind, x.arithmetic.word_bits, x.arithmetic.rounding,
-                          x.arithmetic.renormalize_every, x.arithmetic.label,
-                          x.error_rss_arcsec, x.error_max_arcsec, x.error_final_arcsec,
-                          x.error_per_update_arcsec, x.norm_error_max) for x in r.cases]
+    cases = [
+        RoundoffCase(
+            x.arithmetic.kind,
+            x.arithmetic.word_bits,
+            x.arithmetic.rounding,
+            x.arithmetic.renormalize_every,
+            x.arithmetic.label,
+            x.error_rss_arcsec,
+            x.error_max_arcsec,
+            x.error_final_arcsec,
+            x.error_per_update_arcsec,
+            x.norm_error_max,
+        )
+        for x in r.cases
+    ]
     m = study.model
     return FlightRoundoffResult(
-        format=FORMAT, analysis="roundoff", title=m.title, study=study.name,
-        overrides=list(study.overrides), duration_s=c.duration_s, level1_period_s=c.level1_s,
-        update_interval_s=c.update_interval_s, n_steps=c.n_steps,
-        motion=RoundoffMotion(mo.orbit_rate_rad_per_s, mo.limit_cycle_rate_rad_per_s,
-                              mo.limit_cycle_amplitude_rad, list(ro.PHASES)),
-        cases=cases, computation_budget_arcsec=COMPUTATION_BUDGET_ARCSEC, roundoff=r)
+        format=FORMAT,
+        analysis="roundoff",
+        title=m.title,
+        study=study.name,
+        overrides=list(study.overrides),
+        duration_s=c.duration_s,
+        level1_period_s=c.level1_s,
+        update_interval_s=c.update_interval_s,
+        n_steps=c.n_steps,
+        motion=RoundoffMotion(
+            mo.orbit_rate_rad_per_s,
+            mo.limit_cycle_rate_rad_per_s,
+            mo.limit_cycle_amplitude_rad,
+            list(ro.PHASES),
+        ),
+        cases=cases,
+        computation_budget_arcsec=COMPUTATION_BUDGET_ARCSEC,
+        roundoff=r,
+    )
 
 
 def run_commutation(study: Study) -> FlightCommutationResult:
     from pads_models.analyses import commutation as cm
     from pads_models.analyses import roundoff as ro
+
     m = study.model
     config = _library(study, "commutation", m.commutation.config)
     r = _library(study, "commutation", lambda: cm.analyse(config))
     lc = config.limit_cycle
-    cases = [CommutationCase(c.motion, c.level1_period_s, c.error_max_arcsec,
-                             c.error_final_arcsec, c.drift_arcsec_per_hr,
-                             c.closed_form_drift_arcsec_per_hr) for c in r.cases]
+    cases = [
+        CommutationCase(
+            c.motion,
+            c.level1_period_s,
+            c.error_max_arcsec,
+            c.error_final_arcsec,
+            c.drift_arcsec_per_hr,
+            c.closed_form_drift_arcsec_per_hr,
+        )
+        for c in r.cases
+    ]
     return FlightCommutationResult(
-        format=FORMAT, analysis="commutation", title=m.title, study=study.name,
-        overrides=list(study.overrides), duration_s=config.duration_s,
+        format=FORMAT,
+        analysis="commutation",
+        title=m.title,
+        study=study.name,
+        overrides=list(study.overrides),
+        duration_s=config.duration_s,
         substeps=config.substeps,
-        limit_cycle=RoundoffMotion(lc.orbit_rate_rad_per_s, lc.limit_cycle_rate_rad_per_s,
-                                   lc.limit_cycle_amplitude_rad, list(ro.PHASES)),
+        limit_cycle=RoundoffMotion(
+            lc.orbit_rate_rad_per_s,
+            lc.limit_cycle_rate_rad_per_s,
+            lc.limit_cycle_amplitude_rad,
+            list(ro.PHASES),
+        ),
         coning=ConingMotion(config.coning.amplitude_rad, config.coning.frequency_hz),
-        cases=cases, computation_budget_arcsec=COMPUTATION_BUDGET_ARCSEC, commutation=r)
+        cases=cases,
+        computation_budget_arcsec=COMPUTATION_BUDGET_ARCSEC,
+        commutation=r,
+    )
 
 
 def _processor_load(p, adds_per_s: float, resized_adds_per_s: float) -> ProcessorLoad:
     from pads_models.analyses import flight_sizing as fs
+
     load = fs.load(adds_per_s, p)
     resized = fs.load(resized_adds_per_s, p)
     return ProcessorLoad(
-        name=p.name, instruction_time_s=p.instruction_time_s,
-        mips=1e-6 / p.instruction_time_s, word_bits=p.word_bits,
-        arithmetic_bits=p.arithmetic_bits, float_unit=p.float_unit,
-        words_per_value=p.words_per_value, multiply_adds=float(p.multiply_adds),
-        divide_adds=float(p.divide_adds), memory_words=p.memory_words,
-        adds_per_s=load.adds_per_s, load_fraction=load.load_fraction,
-        margin_fraction=load.margin_fraction, fits=load.load_fraction <= 1.0,
+        name=p.name,
+        instruction_time_s=p.instruction_time_s,
+        mips=1e-6 / p.instruction_time_s,
+        word_bits=p.word_bits,
+        arithmetic_bits=p.arithmetic_bits,
+        float_unit=p.float_unit,
+        words_per_value=p.words_per_value,
+        multiply_adds=float(p.multiply_adds),
+        divide_adds=float(p.divide_adds),
+        memory_words=p.memory_words,
+        adds_per_s=load.adds_per_s,
+        load_fraction=load.load_fraction,
+        margin_fraction=load.margin_fraction,
+        fits=load.load_fraction <= 1.0,
         resized_report_adds_per_s=resized.adds_per_s,
-        resized_report_load_fraction=resized.load_fraction)
+        resized_report_load_fraction=resized.load_fraction,
+    )
 
 
 def _number(x):
@@ -470,53 +553,107 @@ def build_sizing(study: Study, s) -> FlightSizingResult:
     from dataclasses import asdict
 
     from pads_models.analyses import flight_sizing as fs
+
     c, p = s.config, s.processor
     rows = []
     for r in s.rows:
         rep = r.report
-        report = None if rep is None else ReportFigures(
-            rep.title, rep.module, rep.level, _table_ops(rep.operations), rep.rate_hz,
-            rep.adds_per_s, rep.printed_adds_per_s, rep.program_words, rep.scratch_words,
-            list(rep.subroutines), rep.note)
-        on_processor = None if p is None else \
-            p.equivalent_adds(r.operations.expanded(s.subroutines)) * r.rate_hz
+        report = (
+            None
+            if rep is None
+            else ReportFigures(
+                rep.title,
+                rep.module,
+                rep.level,
+                _table_ops(rep.operations),
+                rep.rate_hz,
+                rep.adds_per_s,
+                rep.printed_adds_per_s,
+                rep.program_words,
+                rep.scratch_words,
+                list(rep.subroutines),
+                rep.note,
+            )
+        )
+        on_processor = (
+            None
+            if p is None
+            else p.equivalent_adds(r.operations.expanded(s.subroutines)) * r.rate_hz
+        )
         reason = r.reason.removesuffix("; " + fs.COMMON_REASON)
-        rows.append(SizingRow(
-            r.function, r.title, r.level, _table_ops(r.table_operations),
-            Counts(**{k: _number(v) for k, v in asdict(r.operations).items()}), r.rate_hz,
-            r.adds_per_s, report, r.resized_report_adds_per_s,
-            None if rep is None else r.adds_per_s / rep.adds_per_s, on_processor, reason))
+        rows.append(
+            SizingRow(
+                r.function,
+                r.title,
+                r.level,
+                _table_ops(r.table_operations),
+                Counts(**{k: _number(v) for k, v in asdict(r.operations).items()}),
+                r.rate_hz,
+                r.adds_per_s,
+                report,
+                r.resized_report_adds_per_s,
+                None if rep is None else r.adds_per_s / rep.adds_per_s,
+                on_processor,
+                reason,
+            )
+        )
     largest = max(rows, key=lambda row: row.adds_per_s)
-    report_processor = _processor_load(fs.REPORT_PROCESSOR, s.load.adds_per_s,
-                                       s.resized_report_load.adds_per_s)
-    processor = None if p is None else _processor_load(
-        p, s.processor_load.adds_per_s, s.processor_resized_report_load.adds_per_s)
+    report_processor = _processor_load(
+        fs.REPORT_PROCESSOR, s.load.adds_per_s, s.resized_report_load.adds_per_s
+    )
+    processor = (
+        None
+        if p is None
+        else _processor_load(
+            p, s.processor_load.adds_per_s, s.processor_resized_report_load.adds_per_s
+        )
+    )
     arithmetic = fs.report_arithmetic()
     total_words = fs.REPORT_TOTAL_PROGRAM_WORDS + fs.REPORT_TOTAL_SCRATCH_WORDS
     memory = fs.REPORT_PROCESSOR.memory_words
     m = study.model
     return FlightSizingResult(
-        format=FORMAT, analysis="sizing", title=m.title, study=study.name,
+        format=FORMAT,
+        analysis="sizing",
+        title=m.title,
+        study=study.name,
         overrides=list(study.overrides),
-        configuration=Configuration(c.n_gyros, c.n_states, c.level1_s, c.level2_s, c.level3_s,
-                                    c.n_catalog_stars, c.joseph, c.small_angle_series,
-                                    c == fs.SizingConfig()),
-        rows=rows, total_adds_per_s=s.total_adds_per_s,
+        configuration=Configuration(
+            c.n_gyros,
+            c.n_states,
+            c.level1_s,
+            c.level2_s,
+            c.level3_s,
+            c.n_catalog_stars,
+            c.joseph,
+            c.small_angle_series,
+            c == fs.SizingConfig(),
+        ),
+        rows=rows,
+        total_adds_per_s=s.total_adds_per_s,
         report_total_adds_per_s=s.report_total_adds_per_s,
         report_arithmetic_total_adds_per_s=arithmetic.total_adds_per_s,
         resized_report_total_adds_per_s=s.resized_report_total_adds_per_s,
-        load_fraction=s.load.load_fraction, margin_fraction=s.load.margin_fraction,
+        load_fraction=s.load.load_fraction,
+        margin_fraction=s.load.margin_fraction,
         report_load_fraction=s.report_load.load_fraction,
         resized_report_load_fraction=s.resized_report_load.load_fraction,
-        report_processor=report_processor, processor=processor,
+        report_processor=report_processor,
+        processor=processor,
         processor_load_fraction=None if processor is None else processor.load_fraction,
         largest_function=largest.function,
-        largest_share=largest.adds_per_s / s.total_adds_per_s if s.total_adds_per_s else
-        math.nan,
-        storage=Storage(fs.REPORT_TOTAL_PROGRAM_WORDS, fs.REPORT_TOTAL_SCRATCH_WORDS,
-                        total_words, memory, total_words / memory),
+        largest_share=largest.adds_per_s / s.total_adds_per_s if s.total_adds_per_s else math.nan,
+        storage=Storage(
+            fs.REPORT_TOTAL_PROGRAM_WORDS,
+            fs.REPORT_TOTAL_SCRATCH_WORDS,
+            total_words,
+            memory,
+            total_words / memory,
+        ),
         common_reason=fs.COMMON_REASON,
-        subroutines=_subroutines(s.subroutines), sizing=s)
+        subroutines=_subroutines(s.subroutines),
+        sizing=s,
+    )
 
 
 def _subroutines(costs) -> dict:
@@ -537,17 +674,24 @@ def after_overrides(doc: dict, paths: set[tuple]) -> None:
     if not isinstance(processor, dict):
         return
     for given, other in (("mips", "instruction_time"), ("instruction_time", "mips")):
-        if ("processor", given) in paths and ("processor", other) not in paths \
-                and processor.get(given) is not None:
+        if (
+            ("processor", given) in paths
+            and ("processor", other) not in paths
+            and processor.get(given) is not None
+        ):
             processor.pop(other, None)
 
 
 def schema():
     """The pydantic class of a ``pads-flight-software/1`` study file."""
     from pads_models.study.schemas.flight_software import FlightSoftwareStudy
+
     return FlightSoftwareStudy
 
 
 RESULT = FlightSoftwareResult
-RESULTS = {"sizing": FlightSizingResult,     # the result class of each analysis
-           "roundoff": FlightRoundoffResult, "commutation": FlightCommutationResult}
+RESULTS = {
+    "sizing": FlightSizingResult,  # the result class of each analysis
+    "roundoff": FlightRoundoffResult,
+    "commutation": FlightCommutationResult,
+}

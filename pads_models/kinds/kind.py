@@ -14,16 +14,16 @@ class Kind:
     ``run(study, sink, *, execution, progress, **options)`` and its typed result class
     ``RESULT``."""
 
-    name: str                       # "simulation": the schema's pads-<name>/<version>, the
+    name: str  # "simulation": the schema's pads-<name>/<version>, the
     #                                 run ids' and manifests' kind; lower-case words joined
     #                                 by '-' ("flight-software")
-    command: str                    # "simulate": the pads subcommand that runs it
-    help: str                       # one line, for `pads --help`
+    command: str  # "simulate": the pads subcommand that runs it
+    help: str  # one line, for `pads --help`
     module: Callable[[], ModuleType]
-    options: tuple[str, ...] = ()   # run options (recorded with a run)
-    tables: tuple[str, ...] = ()    # the Parquet tables its runs may hold (query views)
+    options: tuple[str, ...] = ()  # run options (recorded with a run)
+    tables: tuple[str, ...] = ()  # the Parquet tables its runs may hold (query views)
     versions: tuple[int, ...] = (1,)
-    reads: tuple[str, ...] = ()     # other kinds whose study files it runs as they are
+    reads: tuple[str, ...] = ()  # other kinds whose study files it runs as they are
 
     @property
     def identifier(self) -> str:
@@ -46,4 +46,5 @@ class Kind:
     def overlay(self, runs: list, path: str) -> None:
         """One PNG overlaying stored runs of this kind (``pads compare``)."""
         from pads_models.render import overlay
+
         overlay.overlay(self.name, runs, path)

@@ -54,8 +54,8 @@ class TableRow:
     transient_formula_arcsec: float
     transient_refined_arcsec: float
     transient_sim_arcsec: float | None
-    limit_cycle: str                        # none, limit_cycle or unstable
-    limit_cycle_arcsec: float | None        # amplitude of a limit cycle
+    limit_cycle: str  # none, limit_cycle or unstable
+    limit_cycle_arcsec: float | None  # amplitude of a limit cycle
     limit_cycle_period_s: float | None
     reported_transient_arcsec: float | None
     reported_limit_cycle: float | str | None
@@ -186,7 +186,7 @@ class GimbalDesign:
 @dataclass(frozen=True)
 class RequirementCheck:
     gimbal: str
-    requirement: str              # phase_margin_min, transient_max or no_limit_cycle
+    requirement: str  # phase_margin_min, transient_max or no_limit_cycle
     value: float | str | None
     limit: float | str
     met: bool
@@ -209,7 +209,7 @@ class ServoResult(Result):
     objective: str | None = optional()
     gimbals: dict[str, GimbalDesign] | None = optional()
     requirements: list[RequirementCheck] | None = optional()
-    raw: dict = internal()                 # the analyses' own objects (SI), for plots
+    raw: dict = internal()  # the analyses' own objects (SI), for plots
 
     @property
     def requirements_met(self) -> bool | None:
@@ -220,7 +220,8 @@ class ServoResult(Result):
         for table in self.friction_tables or ():
             out[f"table_{table.id}_limit_cycle"] = [
                 row.limit_cycle_arcsec if row.limit_cycle == "limit_cycle" else row.limit_cycle
-                for row in table.rows]
+                for row in table.rows
+            ]
         for g, design in (self.gimbals or {}).items():
             out[f"{g}_transient_arcsec"] = design.transient_error_arcsec
             out[f"{g}_residuals_max"] = design.residuals_max
@@ -229,46 +230,63 @@ class ServoResult(Result):
 
     def table_columns(self) -> dict:
         from pads_models.render import servo as render
+
         return render.table_columns(self)
 
     def figures(self) -> dict:
         from pads_models.render import servo as render
+
         return render.figures(self)
 
     def text(self, fmt: str = "table") -> str:
         from pads_models.render import servo as render
+
         return render.text(self)
 
 
 # --------------------------------------------------------------------------- running
 
 
-def run(study: Study, sink=None, *, execution=None, progress=None,
-        analyses: list[str] | tuple[str, ...] = (), gimbal: str = "both") -> ServoResult:
+def run(
+    study: Study,
+    sink=None,
+    *,
+    execution=None,
+    progress=None,
+    analyses: list[str] | tuple[str, ...] = (),
+    gimbal: str = "both",
+) -> ServoResult:
     """Run the chosen analyses (all by default) of a validated servo study; ``gimbal`` is
     the gimbal(s) to synthesise (inner, outer or both)."""
     from pads_models.analyses.servo.friction import RunTooLong
+
     unknown = [a for a in analyses if a not in ANALYSES]
     if unknown:
-        raise PadsError(f"analyses: unknown analysis {unknown[0]!r} (expected "
-                        f"{', '.join(ANALYSES)})")
+        raise PadsError(
+            f"analyses: unknown analysis {unknown[0]!r} (expected {', '.join(ANALYSES)})"
+        )
     if gimbal not in GIMBALS:
         raise PadsError(f"gimbal: expected inner, outer or both, got {gimbal!r}")
     chosen = [a for a in ANALYSES if not analyses or a in analyses]
     gimbals = [g for g in GIMBALS[gimbal] if g in study.model.synthesis.gimbals]
     if "synthesis" in chosen and not gimbals:
-        raise StudyError(study.file, f"no {' or '.join(GIMBALS[gimbal])} gimbal in the study "
-                                     f"(gimbals: {', '.join(study.model.synthesis.gimbals)})",
-                         "synthesis.gimbals")
+        raise StudyError(
+            study.file,
+            f"no {' or '.join(GIMBALS[gimbal])} gimbal in the study "
+            f"(gimbals: {', '.join(study.model.synthesis.gimbals)})",
+            "synthesis.gimbals",
+        )
     from pads_models import jit
     from pads_models.analyses.servo import friction
+
     if {"tables", "anomalies", "synthesis"} & set(chosen):
         jit.announce("the gimbal friction loop", [friction._integrate, friction._clip])
     try:
         raw = run_analyses(study, chosen, gimbals, progress)
     except RunTooLong as exc:
-        raise StudyError(study.file, f"{exc}: raise it, or check for a very slow loop",
-                         "simulation.max_duration") from None
+        raise StudyError(
+            study.file, f"{exc}: raise it, or check for a very slow loop", "simulation.max_duration"
+        ) from None
     out = build_result(study, chosen, raw)
     if sink is not None:
         out.write(sink)
@@ -284,41 +302,72 @@ def run_analyses(study: Study, chosen: list[str], gimbals: list[str], progress=N
     sim = m.simulation.settings()
     loop = m.loop.model()
     out: dict = {}
-    steps = [f"synthesis {g}" if a == "synthesis" else a for a in chosen
-             for g in (gimbals if a == "synthesis" else [None])]
+    steps = [
+        f"synthesis {g}" if a == "synthesis" else a
+        for a in chosen
+        for g in (gimbals if a == "synthesis" else [None])
+    ]
     for done, step in enumerate(steps):
         if step == "tables":
             t = m.tables
             out["tables"] = servo.friction_tables(
-                t.inertia, [(c.rate_gain, c.lead_time_constant) for c in t.cases],
-                t.natural_frequencies, t.coulomb_friction, t.limit_cycle_rate, loop, sim,
-                t.damping_ratio)
+                t.inertia,
+                [(c.rate_gain, c.lead_time_constant) for c in t.cases],
+                t.natural_frequencies,
+                t.coulomb_friction,
+                t.limit_cycle_rate,
+                loop,
+                sim,
+                t.damping_ratio,
+            )
             out["base_rate_rad_per_s"] = t.limit_cycle_rate
             out["comparison"] = servo.compare_designs(
-                t.inertia, t.cases[0].rate_gain, t.natural_frequencies, t.coulomb_friction,
-                t.limit_cycle_rate, loop, t.damping_ratio)
+                t.inertia,
+                t.cases[0].rate_gain,
+                t.natural_frequencies,
+                t.coulomb_friction,
+                t.limit_cycle_rate,
+                loop,
+                t.damping_ratio,
+            )
         elif step == "anomalies":
             a, t = m.anomalies, m.tables
-            gains = servo.gains_with_rate_feedback(t.inertia, a.leakage.rate_gain,
-                                                   a.leakage.natural_frequency, t.damping_ratio)
+            gains = servo.gains_with_rate_feedback(
+                t.inertia, a.leakage.rate_gain, a.leakage.natural_frequency, t.damping_ratio
+            )
             out["leakage"] = servo_anomalies.leakage_study(
-                gains, t.inertia, t.coulomb_friction, t.limit_cycle_rate, a.leakage.leakages,
-                a.leakage.duration, loop, sim)
+                gains,
+                t.inertia,
+                t.coulomb_friction,
+                t.limit_cycle_rate,
+                a.leakage.leakages,
+                a.leakage.duration,
+                loop,
+                sim,
+            )
             r = a.ripple
-            out["ripple"] = servo_anomalies.carrier_ripple(r.quadrant, r.frequency, r.loop_gain,
-                                                           r.filter, r.filter_order)
+            out["ripple"] = servo_anomalies.carrier_ripple(
+                r.quadrant, r.frequency, r.loop_gain, r.filter, r.filter_order
+            )
             p = a.spikes
             out["spikes"] = servo_anomalies.quadrant_spikes(
-                p.slew_rate, p.steady_rate, p.rate_gain, p.inertia, p.net_torque, p.filter,
-                p.filter_poles)
+                p.slew_rate,
+                p.steady_rate,
+                p.rate_gain,
+                p.inertia,
+                p.net_torque,
+                p.filter,
+                p.filter_poles,
+            )
         elif step == "bending":
             model = m.bending.model()
             out["bending_model"] = model
-            out["bending"] = [servo_bending.analyse(model, c.case(), m.bending.marginal_db)
-                              for c in m.bending.cases]
+            out["bending"] = [
+                servo_bending.analyse(model, c.case(), m.bending.marginal_db)
+                for c in m.bending.cases
+            ]
         else:
-            out.setdefault("synthesis", {})[step.split()[1]] = \
-                synthesize(study, step.split()[1])
+            out.setdefault("synthesis", {})[step.split()[1]] = synthesize(study, step.split()[1])
         if progress:
             progress(done + 1, len(steps))
     return out
@@ -327,26 +376,45 @@ def run_analyses(study: Study, chosen: list[str], gimbals: list[str], progress=N
 def synthesize(study: Study, gimbal: str) -> dict:
     from pads_models.analyses.servo import synthesis as syn
     from pads_models.analyses.servo.loop import margins
+
     s = study.model.synthesis
     loop = study.model.loop.model(s.lead_ratio)
     limits = s.limits.limits()
     try:
         design = syn.synthesize(s.constants(gimbal), limits, s.objective, loop, s.filters())
     except syn.InfeasibleDesign as exc:
-        names = ", ".join(f"{c.name} (synthesis.limits.{_limit_key(c.limit)})"
-                          for c in exc.conflicts)
-        raise StudyError(study.file, f"infeasible design for the {gimbal} gimbal: these "
-                                     f"limits cannot all hold with equations (1)-(8): {names}",
-                         "synthesis.limits") from None
+        names = ", ".join(
+            f"{c.name} (synthesis.limits.{_limit_key(c.limit)})" for c in exc.conflicts
+        )
+        raise StudyError(
+            study.file,
+            f"infeasible design for the {gimbal} gimbal: these "
+            f"limits cannot all hold with equations (1)-(8): {names}",
+            "synthesis.limits",
+        ) from None
     except syn.NotConverged as exc:
-        raise StudyError(study.file, f"IPOPT did not converge for the {gimbal} gimbal "
-                                     f"({exc}); try other limits or another objective",
-                         "synthesis") from None
-    linear = margins(syn.loop_transfer(design.natural_frequency_rad_per_s,
-                                       design.rate_loop_bandwidth_rad_per_s, loop, s.filters()))
-    check = syn.verify(design, loop, s.filters(), limits,
-                       syn.Scenarios(s.verification.slew_angle, s.verification.track_step),
-                       study.model.simulation.settings())
+        raise StudyError(
+            study.file,
+            f"IPOPT did not converge for the {gimbal} gimbal "
+            f"({exc}); try other limits or another objective",
+            "synthesis",
+        ) from None
+    linear = margins(
+        syn.loop_transfer(
+            design.natural_frequency_rad_per_s,
+            design.rate_loop_bandwidth_rad_per_s,
+            loop,
+            s.filters(),
+        )
+    )
+    check = syn.verify(
+        design,
+        loop,
+        s.filters(),
+        limits,
+        syn.Scenarios(s.verification.slew_angle, s.verification.track_step),
+        study.model.simulation.settings(),
+    )
     return {"design": design, "margins": linear, "verification": check}
 
 
@@ -368,43 +436,91 @@ def _ideal(ratio: float) -> float | str:
 def build_result(study: Study, chosen: list[str], r: dict) -> ServoResult:
     m = study.model
     out = ServoResult(
-        format=FORMAT, study=study.name, title=m.title, analyses=chosen,
+        format=FORMAT,
+        study=study.name,
+        title=m.title,
+        analyses=chosen,
         overrides=list(study.overrides),
-        assumptions=Assumptions(_ideal(m.loop.lead_ratio), m.loop.sensor_lags,
-                                m.loop.sensor_bandwidth, m.loop.rate_filter,
-                                m.loop.breakaway_ratio, _ideal(m.synthesis.lead_ratio)),
-        raw=r)
+        assumptions=Assumptions(
+            _ideal(m.loop.lead_ratio),
+            m.loop.sensor_lags,
+            m.loop.sensor_bandwidth,
+            m.loop.rate_filter,
+            m.loop.breakaway_ratio,
+            _ideal(m.synthesis.lead_ratio),
+        ),
+        raw=r,
+    )
     if "tables" in r:
-        out.friction_tables = [_table(case, table, m.loop.lead_ratio)
-                      for case, table in zip(m.tables.cases, r["tables"], strict=True)]
-        out.design_comparison = [DesignComparison(
-            c.natural_frequency_rad_per_s, _ft_lb(c.without.torque_gain_N_m_per_rad_per_s),
-            c.without.lead_time_constant_s, _a(c.without_transient_rad),
-            c.without_linear.closed_loop_stable,
-            _ft_lb(c.with_rate_feedback.torque_gain_N_m_per_rad_per_s), _a(c.with_transient_rad))
-            for c in r["comparison"]]
+        out.friction_tables = [
+            _table(case, table, m.loop.lead_ratio)
+            for case, table in zip(m.tables.cases, r["tables"], strict=True)
+        ]
+        out.design_comparison = [
+            DesignComparison(
+                c.natural_frequency_rad_per_s,
+                _ft_lb(c.without.torque_gain_N_m_per_rad_per_s),
+                c.without.lead_time_constant_s,
+                _a(c.without_transient_rad),
+                c.without_linear.closed_loop_stable,
+                _ft_lb(c.with_rate_feedback.torque_gain_N_m_per_rad_per_s),
+                _a(c.with_transient_rad),
+            )
+            for c in r["comparison"]
+        ]
     if "leakage" in r:
         lk, rp, sp = r["leakage"], r["ripple"], r["spikes"]
         out.anomalies = Anomalies(
-            leakage=[LeakageCase(_ft_lb(kl), corner, _a(peak), _a(diff))
-                     for kl, corner, peak, diff in zip(lk.leakages_N_m_per_rad, lk.corner_rad_per_s,
-                                                       lk.peak_error_rad, lk.max_difference_rad,
-                                                       strict=True)],
+            leakage=[
+                LeakageCase(_ft_lb(kl), corner, _a(peak), _a(diff))
+                for kl, corner, peak, diff in zip(
+                    lk.leakages_N_m_per_rad,
+                    lk.corner_rad_per_s,
+                    lk.peak_error_rad,
+                    lk.max_difference_rad,
+                    strict=True,
+                )
+            ],
             leakage_reference_peak_arcsec=_a(float(lk.run.peak_error_rad[0])),
-            ripple=Ripple(_a(rp.fundamental_rad), rp.attenuation_db, _a(rp.jitter_rad),
-                          m.anomalies.ripple.reported),
-            spikes=Spikes(sp.velocity_kick_ratio, _a(sp.displacement_rad),
-                          sp.max_velocity_kick_rad_per_s, _a(sp.max_displacement_rad),
-                          _a(sp.steady_displacement_rad), m.anomalies.spikes.reported))
+            ripple=Ripple(
+                _a(rp.fundamental_rad),
+                rp.attenuation_db,
+                _a(rp.jitter_rad),
+                m.anomalies.ripple.reported,
+            ),
+            spikes=Spikes(
+                sp.velocity_kick_ratio,
+                _a(sp.displacement_rad),
+                sp.max_velocity_kick_rad_per_s,
+                _a(sp.max_displacement_rad),
+                _a(sp.steady_displacement_rad),
+                m.anomalies.spikes.reported,
+            ),
+        )
     if "bending" in r:
         bm = r["bending_model"]
         out.bending = BendingResult(
-            bm.inner_pole_rad_per_s, bm.outer_pole_rad_per_s, bm.zero_rad_per_s, bm.damping_ratio,
+            bm.inner_pole_rad_per_s,
+            bm.outer_pole_rad_per_s,
+            bm.zero_rad_per_s,
+            bm.damping_ratio,
             m.bending.reported,
-            [BendingCaseResult(b.case.id, b.case.gimbal, b.case.bandwidth_rad_per_s,
-                               b.gain_at_pole_db, b.gain_margin_db, b.gain_margin_rad_per_s,
-                               b.phase_margin_deg, b.phase_margin_rad_per_s, b.closed_loop_stable,
-                               b.verdict) for b in r["bending"]])
+            [
+                BendingCaseResult(
+                    b.case.id,
+                    b.case.gimbal,
+                    b.case.bandwidth_rad_per_s,
+                    b.gain_at_pole_db,
+                    b.gain_margin_db,
+                    b.gain_margin_rad_per_s,
+                    b.phase_margin_deg,
+                    b.phase_margin_rad_per_s,
+                    b.closed_loop_stable,
+                    b.verdict,
+                )
+                for b in r["bending"]
+            ],
+        )
     if "synthesis" in r:
         out.objective = m.synthesis.objective
         out.gimbals = {g: _gimbal(s) for g, s in r["synthesis"].items()}
@@ -418,15 +534,15 @@ def _requirements(req, gimbals: dict) -> list[RequirementCheck]:
         if req.phase_margin_min is not None:
             limit = math.degrees(req.phase_margin_min)
             pm = d.phase_margin_deg
-            checks.append(RequirementCheck(g, "phase_margin_min", pm, limit,
-                                           pm is not None and pm >= limit))
+            checks.append(
+                RequirementCheck(g, "phase_margin_min", pm, limit, pm is not None and pm >= limit)
+            )
         if req.transient_max is not None:
             limit, peak = _a(req.transient_max), d.verification.reversal_peak_arcsec
             checks.append(RequirementCheck(g, "transient_max", peak, limit, peak <= limit))
         if req.no_limit_cycle:
             steady = d.verification.reversal_steady
-            checks.append(RequirementCheck(g, "no_limit_cycle", steady, "none",
-                                           steady == "none"))
+            checks.append(RequirementCheck(g, "no_limit_cycle", steady, "none", steady == "none"))
     return checks
 
 
@@ -435,32 +551,46 @@ def _table(case, table, lead_ratio: float) -> FrictionTable:
     rep = case.reported
     for i, row in enumerate(table.rows):
         g, lc = row.gains, row.limit_cycle
-        rows.append(TableRow(
-            wn_rad_per_s=row.natural_frequency_rad_per_s, KI_per_s=g.integral_gain_per_s,
-            K_ft_lb_per_rad=_ft_lb(g.position_gain_N_m_per_rad),
-            K_KI_ft_lb_per_rad_per_s=_ft_lb(g.torque_gain_N_m_per_rad_per_s),
-            transient_formula_arcsec=_a(row.transient_formula_rad),
-            transient_refined_arcsec=_a(row.transient_refined_rad),
-            transient_sim_arcsec=_a(row.transient_sim_rad),
-            limit_cycle=lc.kind,
-            limit_cycle_arcsec=_a(lc.amplitude_rad) if lc.kind == "limit_cycle" else None,
-            limit_cycle_period_s=lc.period_s,
-            reported_transient_arcsec=rep.transient_arcsec[i]
-            if i < len(rep.transient_arcsec) else None,
-            reported_limit_cycle=rep.limit_cycle[i] if i < len(rep.limit_cycle) else None,
-            linear_phase_margin_deg=row.linear.phase_margin_deg,
-            linear_max_pole_real_per_s=row.linear.max_pole_real_per_s))
-    return FrictionTable(case.id, _ft_lb(table.rate_gain_N_m_s), table.lead_time_constant_s,
-                         f"limit-cycle amplitudes depend on the assumed lead ratio "
-                         f"({_ideal(lead_ratio)}); test the pattern, not the amplitude", rows)
+        rows.append(
+            TableRow(
+                wn_rad_per_s=row.natural_frequency_rad_per_s,
+                KI_per_s=g.integral_gain_per_s,
+                K_ft_lb_per_rad=_ft_lb(g.position_gain_N_m_per_rad),
+                K_KI_ft_lb_per_rad_per_s=_ft_lb(g.torque_gain_N_m_per_rad_per_s),
+                transient_formula_arcsec=_a(row.transient_formula_rad),
+                transient_refined_arcsec=_a(row.transient_refined_rad),
+                transient_sim_arcsec=_a(row.transient_sim_rad),
+                limit_cycle=lc.kind,
+                limit_cycle_arcsec=_a(lc.amplitude_rad) if lc.kind == "limit_cycle" else None,
+                limit_cycle_period_s=lc.period_s,
+                reported_transient_arcsec=rep.transient_arcsec[i]
+                if i < len(rep.transient_arcsec)
+                else None,
+                reported_limit_cycle=rep.limit_cycle[i] if i < len(rep.limit_cycle) else None,
+                linear_phase_margin_deg=row.linear.phase_margin_deg,
+                linear_max_pole_real_per_s=row.linear.max_pole_real_per_s,
+            )
+        )
+    return FrictionTable(
+        case.id,
+        _ft_lb(table.rate_gain_N_m_s),
+        table.lead_time_constant_s,
+        f"limit-cycle amplitudes depend on the assumed lead ratio "
+        f"({_ideal(lead_ratio)}); test the pattern, not the amplitude",
+        rows,
+    )
 
 
 def _gimbal(s: dict) -> GimbalDesign:
     from pads_models.analyses.servo.synthesis import EQUATIONS, VARIABLE_UNITS
+
     d, lin, v = s["design"], s["margins"], s["verification"]
     return GimbalDesign(
-        inertia_ft_lb_s2=_ft_lb(d.constants.inertia_kg_m2), status=d.status,
-        iterations=d.iterations, gains=dict(d.values), units=dict(VARIABLE_UNITS),
+        inertia_ft_lb_s2=_ft_lb(d.constants.inertia_kg_m2),
+        status=d.status,
+        iterations=d.iterations,
+        gains=dict(d.values),
+        units=dict(VARIABLE_UNITS),
         natural_frequency_rad_per_s=d.natural_frequency_rad_per_s,
         rate_loop_bandwidth_rad_per_s=d.rate_loop_bandwidth_rad_per_s,
         rate_gain_ft_lb_s_per_rad=_ft_lb(d.rate_gain_N_m_s),
@@ -468,19 +598,29 @@ def _gimbal(s: dict) -> GimbalDesign:
         residuals={str(k): r for k, r in d.residuals.items()},
         residuals_max=max(abs(r) for r in d.residuals.values()),
         equations={str(k): {"form": f, "confidence": c} for k, (f, c) in EQUATIONS.items()},
-        active_inequalities=list(d.active), phase_margin_deg=lin.phase_margin_deg,
-        gain_margin_db=lin.gain_margin_db, crossover_rad_per_s=lin.gain_crossover_rad_per_s,
+        active_inequalities=list(d.active),
+        phase_margin_deg=lin.phase_margin_deg,
+        gain_margin_db=lin.gain_margin_db,
+        crossover_rad_per_s=lin.gain_crossover_rad_per_s,
         transient_error_arcsec=_a(d.transient_rad),
         verification=Verification(
-            _a(v.reversal_peak_rad), _a(v.reversal_predicted_rad), v.reversal_steady,
-            v.slew_peak_rate_rad_per_s / RAD_PER_DEG, _a(v.slew_final_error_rad),
-            _a(v.slew_dead_band_rad), v.track_peak_rate_rad_per_s / RAD_PER_DEG,
-            v.track_predicted_rate_rad_per_s / RAD_PER_DEG, _a(v.track_final_error_rad)))
+            _a(v.reversal_peak_rad),
+            _a(v.reversal_predicted_rad),
+            v.reversal_steady,
+            v.slew_peak_rate_rad_per_s / RAD_PER_DEG,
+            _a(v.slew_final_error_rad),
+            _a(v.slew_dead_band_rad),
+            v.track_peak_rate_rad_per_s / RAD_PER_DEG,
+            v.track_predicted_rate_rad_per_s / RAD_PER_DEG,
+            _a(v.track_final_error_rad),
+        ),
+    )
 
 
 def schema():
     """The pydantic class of a ``pads-servo/1`` study file."""
     from pads_models.study.schemas.servo import ServoStudy
+
     return ServoStudy
 
 

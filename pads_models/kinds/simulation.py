@@ -30,9 +30,9 @@ if TYPE_CHECKING:
     from pads_models.study.loader import Study
 
 FORMAT = "pads-simulation-result/2"
-PLOT_RUNS = 2000          # Figure 3-2's percentile bands use at most this many runs
-PLOT_POINTS = 1441        # and at most this many times (every 10 s of 4 h)
-MEMORY_FRACTION = 0.8     # of the available memory a batch may need
+PLOT_RUNS = 2000  # Figure 3-2's percentile bands use at most this many runs
+PLOT_POINTS = 1441  # and at most this many times (every 10 s of 4 h)
+MEMORY_FRACTION = 0.8  # of the available memory a batch may need
 
 
 @dataclass(frozen=True)
@@ -48,9 +48,9 @@ class Metrics:
 
     runs_ok: int
     update_times_s: list[float]
-    rss_after_update_arcsec: list[float]          # mean RSS error just after each update
+    rss_after_update_arcsec: list[float]  # mean RSS error just after each update
     rss_after_update_p90_arcsec: list[float]
-    steady_state_rss_arcsec: float | None         # mean over the steady-state window
+    steady_state_rss_arcsec: float | None  # mean over the steady-state window
     threshold_arcsec: float
     time_to_threshold_s: float | None
     runs_reaching_threshold: int
@@ -69,18 +69,18 @@ class Acquisitions:
     over every run up to its failure: what the tracker locked on, what the residual test
     rejected, the updates without a measurement and the time the searches took."""
 
-    sky: str                                  # the truth sky searched ("none": no sky)
-    residual_gate_nis: float | None           # NIS above which a measurement is rejected
-    acquisitions: int                         # searches made (a star selected)
+    sky: str  # the truth sky searched ("none": no sky)
+    residual_gate_nis: float | None  # NIS above which a measurement is rejected
+    acquisitions: int  # searches made (a star selected)
     target_locks: int
     wrong_star_locks: int
-    wrong_star_rejected: int                  # by the residual test
-    wrong_star_accepted: int                  # used by the filter
-    target_rejected: int                      # the test's false alarms
-    missed: int                               # nothing above the threshold in time
-    skipped_updates: int                      # updates a run went without a measurement
-    gimbal_searches: int                      # searches with the pattern in force (Sec. 2.1)
-    filter_resets: int                        # P back to P0 after rejections in a row
+    wrong_star_rejected: int  # by the residual test
+    wrong_star_accepted: int  # used by the filter
+    target_rejected: int  # the test's false alarms
+    missed: int  # nothing above the threshold in time
+    skipped_updates: int  # updates a run went without a measurement
+    gimbal_searches: int  # searches with the pattern in force (Sec. 2.1)
+    filter_resets: int  # P back to P0 after rejections in a row
     fields_searched_max: int
     acquisition_time_mean_s: float | None
     acquisition_time_max_s: float | None
@@ -155,18 +155,23 @@ class SimulationResult(Result):
 
     def summary(self) -> dict:
         m = self.metrics
-        return {"steady_state_rss_arcsec": m.steady_state_rss_arcsec,
-                "time_to_threshold_s": m.time_to_threshold_s,
-                "final_bias_error_deg_per_hr": m.final_bias_error_deg_per_hr,
-                "runs": self.runs, "failed": self.failed,
-                "requirements_met": self.requirements.met}
+        return {
+            "steady_state_rss_arcsec": m.steady_state_rss_arcsec,
+            "time_to_threshold_s": m.time_to_threshold_s,
+            "final_bias_error_deg_per_hr": m.final_bias_error_deg_per_hr,
+            "runs": self.runs,
+            "failed": self.failed,
+            "requirements_met": self.requirements.met,
+        }
 
     def figures(self) -> dict:
         from pads_models.render import simulation as render
+
         return {"figure_3_2.png": render.figure_3_2(self)}
 
     def text(self, fmt: str = "table") -> str:
         from pads_models.render import simulation as render
+
         return render.text(self)
 
 
@@ -177,8 +182,13 @@ class Plan:
     """Everything a validated study needs before running: the library configuration, the
     environment every run shares, the seeds and the chunks of runs."""
 
-    def __init__(self, study: Study, workers: int = 1, tables_in_memory: bool = False,
-                 memory_check: bool = True):
+    def __init__(
+        self,
+        study: Study,
+        workers: int = 1,
+        tables_in_memory: bool = False,
+        memory_check: bool = True,
+    ):
 
         from pads_models.analyses import simulation as sim
         from pads_models.ground import catalog
@@ -187,33 +197,58 @@ class Plan:
 
         m = study.model
         self.study = study
-        self.config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter,
-                                        m.flight)
+        self.config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter, m.flight)
         self.metrics = metrics_config(m.metrics)
         e = m.environment
-        self.sky = environment.sky(study, e.orbit, e.start, self.config.duration_s, e.catalog,
-                                   m.tracker, e.exclusions, where="environment.orbit")
+        self.sky = environment.sky(
+            study,
+            e.orbit,
+            e.start,
+            self.config.duration_s,
+            e.catalog,
+            m.tracker,
+            e.exclusions,
+            where="environment.orbit",
+        )
         s = self.sky
         self.epoch = s.epoch
         stars = catalog.directions_eci(s.catalog, s.epoch.jd_tt)
-        if memory_check:                 # a covariance analysis checks its own needs
+        if memory_check:  # a covariance analysis checks its own needs
             check_memory(self.config, m.run, workers, tables_in_memory)
-        sky = environment.truth_sky(study, e.sky, s.epoch, s.catalog, stars,
-                                    self.config.tracker.search.raster_step_rad)
+        sky = environment.truth_sky(
+            study, e.sky, s.epoch, s.catalog, stars, self.config.tracker.search.raster_step_rad
+        )
         try:
             self.env, self.availability = sim.build_environment(
-                s.orbit, stars, s.magnitudes, s.mag_limit, s.rules, self.config, e.aberration,
-                tuple(s.catalog.ids), sky)
-        except ValueError as exc:          # SGP4 failing during the span
+                s.orbit,
+                stars,
+                s.magnitudes,
+                s.mag_limit,
+                s.rules,
+                self.config,
+                e.aberration,
+                tuple(s.catalog.ids),
+                sky,
+            )
+        except ValueError as exc:  # SGP4 failing during the span
             raise StudyError(study.file, str(exc), "environment.orbit") from None
         self._no_star_check(stars)
         run = m.run
         self.seed, self.runs = run.seed, run.runs
-        self.series_runs = series_runs(run)          # the first runs go to the MCAP file
-        self.chunks = [(self.config, self.metrics, self.env, run.seed, i,
-                        min(run.chunk_runs, run.runs - i), run.segment,
-                        list(range(max(0, min(run.chunk_runs, self.series_runs - i)))))
-                       for i in range(0, run.runs, run.chunk_runs)]
+        self.series_runs = series_runs(run)  # the first runs go to the MCAP file
+        self.chunks = [
+            (
+                self.config,
+                self.metrics,
+                self.env,
+                run.seed,
+                i,
+                min(run.chunk_runs, run.runs - i),
+                run.segment,
+                list(range(max(0, min(run.chunk_runs, self.series_runs - i)))),
+            )
+            for i in range(0, run.runs, run.chunk_runs)
+        ]
 
     @property
     def seeds(self) -> list:
@@ -226,25 +261,35 @@ class Plan:
         import numpy as np
 
         from pads_models.analyses import availability as av
+
         usable = self.env.usable.any(axis=1)
         if usable.all():
             return
         s = self.sky
         u = int(np.argmin(usable))
         t = float(self.availability.t_s[u])
-        at = av.analyse(s.orbit, np.asarray(self.config.tracker.C_tracker_from_pads), stars,
-                        s.magnitudes, s.mag_limit, s.rules, np.array([t]))
+        at = av.analyse(
+            s.orbit,
+            np.asarray(self.config.tracker.C_tracker_from_pads),
+            stars,
+            s.magnitudes,
+            s.mag_limit,
+            s.rules,
+            np.array([t]),
+        )
         why = ", ".join(f"{rule} removes {int(v.sum())}" for rule, v in at.removed.items())
         raise PadsError(
             f"{s.catalog_label}: no star is available to select at t = {t / 60:.1f} min "
             f"({_utc_plus(self.epoch, t)}, for the update at "
             f"{(u + 1) * self.config.update_interval_s / 60:g} min): of {len(at.kept)} stars "
             f"brighter than {s.mag_limit:g}, {int(at.in_field.sum())} are inside the gimbal "
-            f"field of regard; {why} (check the catalog, tracker limits and exclusions)")
+            f"field of regard; {why} (check the catalog, tracker limits and exclusions)"
+        )
 
 
 def _utc_plus(epoch, t_s: float) -> str:
     import erfa
+
     y, mo, d, frac = erfa.jd2cal(epoch.jd_utc + t_s / 86400.0, 0.0)
     h = frac * 24
     return f"{y:04d}-{mo:02d}-{d:02d}T{int(h):02d}:{int(h * 60) % 60:02d}Z"
@@ -262,29 +307,31 @@ def true_tracker_mount(tracker):
     import numpy as np
 
     from pads_models.ground.rotations import skew
-    return (np.eye(3) - skew(np.asarray(tracker.misalignment_rad, dtype=float))) \
-        @ np.asarray(tracker.C_tracker_from_pads, dtype=float)
+
+    return (np.eye(3) - skew(np.asarray(tracker.misalignment_rad, dtype=float))) @ np.asarray(
+        tracker.C_tracker_from_pads, dtype=float
+    )
 
 
 # What a batch needs (bytes), fitted to peaks measured from 1 h to 30 days and 1 to 10^4 runs
 # (benchmarks/memory.py, benchmarks/RESULTS-memory.md); the time, to chunk timings
-BASE_BYTES = 270 * 2**20         # the process with its imports (a 1-run batch peaks at 254 MiB)
-WORKER_BYTES = 40 * 2**20        # a forked pool worker's own pages
-RUN_BYTES = 5 * 2**10            # per run kept: a dozen numbers, the writers' share
-UPDATE_BYTES = 16                # per run and update kept: RSS error and sqrt(trace) after it
-STEP_BYTES = 200                 # per run and Level-1 step of the interval being simulated
-SEGMENT_UPDATE_BYTES = 1000      # per run and update of a segment held: arrays, table rows
-DECIMATED_BYTES = 200            # per run and decimated step of a segment held
-ENVIRONMENT_STEP_BYTES = 48      # per Level-1 step of a segment: its times and attitude
-KEPT_UPDATE_BYTES = 320          # per run and update of a chunk kept for its metrics
-REPEAT = 1.75                    # a later segment or chunk: the earlier's pages stay mapped
-UPDATE_ROW_BYTES = 550           # a row of the updates table held in memory (no database)
-RUN_ROW_BYTES = 2 * 2**10        # a row of the runs table held in memory
-MEMORY_SAFETY = 1.25             # the estimate: the fitted needs times this, plus the process
-SECONDS_PER_RUN_HOUR = 0.0045    # a core to itself, per run-hour of a chunk
-SECONDS_PER_CHUNK_HOUR = 0.03    # and per chunk-hour: what its runs share
-SECONDS_START = 3.0              # the environment, the figure, the files
-SECONDS_ANNOUNCED = 120.0        # a batch expected to take longer says so before it starts
+BASE_BYTES = 270 * 2**20  # the process with its imports (a 1-run batch peaks at 254 MiB)
+WORKER_BYTES = 40 * 2**20  # a forked pool worker's own pages
+RUN_BYTES = 5 * 2**10  # per run kept: a dozen numbers, the writers' share
+UPDATE_BYTES = 16  # per run and update kept: RSS error and sqrt(trace) after it
+STEP_BYTES = 200  # per run and Level-1 step of the interval being simulated
+SEGMENT_UPDATE_BYTES = 1000  # per run and update of a segment held: arrays, table rows
+DECIMATED_BYTES = 200  # per run and decimated step of a segment held
+ENVIRONMENT_STEP_BYTES = 48  # per Level-1 step of a segment: its times and attitude
+KEPT_UPDATE_BYTES = 320  # per run and update of a chunk kept for its metrics
+REPEAT = 1.75  # a later segment or chunk: the earlier's pages stay mapped
+UPDATE_ROW_BYTES = 550  # a row of the updates table held in memory (no database)
+RUN_ROW_BYTES = 2 * 2**10  # a row of the runs table held in memory
+MEMORY_SAFETY = 1.25  # the estimate: the fitted needs times this, plus the process
+SECONDS_PER_RUN_HOUR = 0.0045  # a core to itself, per run-hour of a chunk
+SECONDS_PER_CHUNK_HOUR = 0.03  # and per chunk-hour: what its runs share
+SECONDS_START = 3.0  # the environment, the figure, the files
+SECONDS_ANNOUNCED = 120.0  # a batch expected to take longer says so before it starts
 
 
 @dataclass(frozen=True)
@@ -301,11 +348,14 @@ def estimate(study: Study, workers: int = 1, tables_in_memory: bool = False) -> 
     """The Estimate of a validated simulation study (``tables_in_memory``: no database, the
     tables kept in memory) on ``workers`` local workers."""
     from pads_models.study.schemas.simulation import simulation_config
+
     m = study.model
     config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter, m.flight)
-    return Estimate(memory_needed_bytes(config, m.run, workers, tables_in_memory),
-                    seconds_needed(config, m.run, workers),
-                    m.run.runs * config.duration_s / 3600.0)
+    return Estimate(
+        memory_needed_bytes(config, m.run, workers, tables_in_memory),
+        seconds_needed(config, m.run, workers),
+        m.run.runs * config.duration_s / 3600.0,
+    )
 
 
 def memory_parts(config, run, workers: int, tables_in_memory: bool = False) -> dict:
@@ -318,6 +368,7 @@ def memory_parts(config, run, workers: int, tables_in_memory: bool = False) -> d
     (``timeseries.writer_memory_bytes``)."""
     from pads_models.analyses.simulation import segment_updates
     from pads_models.db.timeseries import writer_memory_bytes
+
     n_upd, n_per = config.n_updates, config.steps_per_update
     n_dec = n_upd * -(-n_per // config.decimation_steps)
     seg = segment_updates(config, run.segment)
@@ -325,17 +376,29 @@ def memory_parts(config, run, workers: int, tables_in_memory: bool = False) -> d
     n_chunks = -(-run.runs // run.chunk_runs)
     pooled = workers > 1 and n_chunks > 1
     repeat = REPEAT if n_upd > seg or n_chunks > (workers if pooled else 1) else 1.0
-    working = repeat * (chunk * (n_per * STEP_BYTES + seg * SEGMENT_UPDATE_BYTES
-                                 + seg * n_dec // n_upd * DECIMATED_BYTES)
-                        + seg * n_per * ENVIRONMENT_STEP_BYTES) + chunk * n_upd * KEPT_UPDATE_BYTES
+    working = (
+        repeat
+        * (
+            chunk
+            * (
+                n_per * STEP_BYTES
+                + seg * SEGMENT_UPDATE_BYTES
+                + seg * n_dec // n_upd * DECIMATED_BYTES
+            )
+            + seg * n_per * ENVIRONMENT_STEP_BYTES
+        )
+        + chunk * n_upd * KEPT_UPDATE_BYTES
+    )
     result = chunk * n_upd * UPDATE_ROW_BYTES if pooled else 0
     return {
         "runs": run.runs * (RUN_BYTES + n_upd * UPDATE_BYTES),
-        "tables": run.runs * (RUN_ROW_BYTES + n_upd * UPDATE_ROW_BYTES) if tables_in_memory
-        else 0,
+        "tables": run.runs * (RUN_ROW_BYTES + n_upd * UPDATE_ROW_BYTES) if tables_in_memory else 0,
         "figure": min(PLOT_RUNS, run.runs) * min(n_dec, PLOT_POINTS) * 8,
-        "chunks": int(workers * (WORKER_BYTES + working + result) + 2 * workers * result
-                      if pooled else working),
+        "chunks": int(
+            workers * (WORKER_BYTES + working + result) + 2 * workers * result
+            if pooled
+            else working
+        ),
         "series": writer_memory_bytes(series_runs(run), n_dec, n_upd),
     }
 
@@ -343,8 +406,10 @@ def memory_parts(config, run, workers: int, tables_in_memory: bool = False) -> d
 def memory_needed_bytes(config, run, workers: int, tables_in_memory: bool = False) -> int:
     """The estimate of a batch's peak memory, the process and its workers: the process and
     ``memory_parts`` with a safety margin."""
-    return int(BASE_BYTES + MEMORY_SAFETY * sum(
-        memory_parts(config, run, workers, tables_in_memory).values()))
+    return int(
+        BASE_BYTES
+        + MEMORY_SAFETY * sum(memory_parts(config, run, workers, tables_in_memory).values())
+    )
 
 
 def seconds_needed(config, run, workers: int) -> float:
@@ -354,10 +419,12 @@ def seconds_needed(config, run, workers: int) -> float:
     the start."""
     hours = config.duration_s / 3600.0
     n_chunks = -(-run.runs // run.chunk_runs)
-    busy = max(1.0, os.getloadavg()[0] / (os.cpu_count() or 1)) if hasattr(os, "getloadavg") \
-        else 1.0
-    return SECONDS_START + busy * (run.runs * hours * SECONDS_PER_RUN_HOUR + n_chunks * hours
-                                   * SECONDS_PER_CHUNK_HOUR) / min(max(workers, 1), n_chunks)
+    busy = (
+        max(1.0, os.getloadavg()[0] / (os.cpu_count() or 1)) if hasattr(os, "getloadavg") else 1.0
+    )
+    return SECONDS_START + busy * (
+        run.runs * hours * SECONDS_PER_RUN_HOUR + n_chunks * hours * SECONDS_PER_CHUNK_HOUR
+    ) / min(max(workers, 1), n_chunks)
 
 
 def check_memory(config, run, workers: int, tables_in_memory: bool = False) -> None:
@@ -370,18 +437,22 @@ def check_memory(config, run, workers: int, tables_in_memory: bool = False) -> N
             f"needs about {need / 2**30:.1f} GiB (estimate), more than "
             f"{MEMORY_FRACTION:.0%} of the {available / 2**30:.1f} GiB available now (fewer "
             "runs or a shorter run.duration; a shorter run.segment, smaller run.chunk_runs, "
-            "fewer --workers" + (" or a --db to keep the tables on disk)"
-                                 if tables_in_memory else ")"))
+            "fewer --workers"
+            + (" or a --db to keep the tables on disk)" if tables_in_memory else ")")
+        )
 
 
 def announce_time(config, run, workers: int) -> None:
     """Say, before it starts, how long a batch expected to take over SECONDS_ANNOUNCED will."""
     from pads_models import notices
+
     seconds = seconds_needed(config, run, workers)
     if seconds > SECONDS_ANNOUNCED:
-        notices.notify(f"simulating {run.runs} run{'s' * (run.runs != 1)} of "
-                       f"{span(config.duration_s)} on {workers} worker"
-                       f"{'s' * (workers != 1)}: about {span(seconds)} (estimate)")
+        notices.notify(
+            f"simulating {run.runs} run{'s' * (run.runs != 1)} of "
+            f"{span(config.duration_s)} on {workers} worker"
+            f"{'s' * (workers != 1)}: about {span(seconds)} (estimate)"
+        )
 
 
 def span(seconds: float) -> str:
@@ -409,9 +480,20 @@ def available_memory_bytes() -> int | None:
 # --------------------------------------------------------------------------- one chunk
 
 
-METRIC_FIELDS = ("t_s", "error_post_rad", "sigma_rad", "nees", "nis", "measured",
-                 "acquisition", "gated", "acquisition_time_s", "gimbal_search", "filter_reset",
-                 "fields_searched")   # of the updates: what the per-run metrics read
+METRIC_FIELDS = (
+    "t_s",
+    "error_post_rad",
+    "sigma_rad",
+    "nees",
+    "nis",
+    "measured",
+    "acquisition",
+    "gated",
+    "acquisition_time_s",
+    "gimbal_search",
+    "filter_reset",
+    "fields_searched",
+)  # of the updates: what the per-run metrics read
 
 
 def run_chunk(task) -> list[dict]:
@@ -431,13 +513,15 @@ def chunk_parts(task) -> Iterator[dict]:
 
     from pads_models.analyses import acquisition, performance
     from pads_models.analyses import simulation as sim
+
     config, metrics, env, seed, first, count, segment_s, keep = task
     seeds = run_seeds(seed, first, count)
     t_all = decimated_times(config)
     stride = plot_stride(len(t_all))
     per_step = performance.StepMetrics(float(t_all[-1]), metrics)
-    curve = performance.CumulativeMeasure(metrics.cumulative_power, metrics.cumulative_start_s,
-                                          metrics.cumulative_form)
+    curve = performance.CumulativeMeasure(
+        metrics.cumulative_power, metrics.cumulative_start_s, metrics.cumulative_form
+    )
     kept, e_shown, j_shown = [], [], []
     u0 = d0 = 0
     for res in sim.simulate_segments(config, env, seeds, segment_s):
@@ -451,35 +535,56 @@ def chunk_parts(task) -> Iterator[dict]:
         j_shown.append(measure[:, shown].astype(np.float32))
         kept.append({k: res.updates[k] for k in METRIC_FIELDS})
         bias = res.updates["bias_error_rad_per_s"]
-        part = {"updates_table": updates_columns(res.updates, first, env.star_ids, env.sky_ids,
-                                                 u0),
-                "series": [(first + j, {k: np.array(v[j]) for k, v in res.steps.items()},
-                            {k: np.array(v[j]) for k, v in res.updates.items()}) for j in keep]}
+        part = {
+            "updates_table": updates_columns(res.updates, first, env.star_ids, env.sky_ids, u0),
+            "series": [
+                (
+                    first + j,
+                    {k: np.array(v[j]) for k, v in res.steps.items()},
+                    {k: np.array(v[j]) for k, v in res.updates.items()},
+                )
+                for j in keep
+            ],
+        }
         u0 += res.updates["t_s"].shape[1]
         d0 += len(t)
-        res.steps = res.updates = None            # not held while the next segment runs
+        res.steps = res.updates = None  # not held while the next segment runs
         yield part
     updates = {k: np.concatenate([u[k] for u in kept], 1) for k in METRIC_FIELDS}
-    updates["bias_error_rad_per_s"] = bias                       # of the last segment
+    updates["bias_error_rad_per_s"] = bias  # of the last segment
     per_run = performance.update_metrics(updates, metrics, per_step.metrics())
     per_run.update(acquisition.run_counts(updates))
-    yield {"updates_table": None, "series": [], "t_s": t_all[::stride],
-           "update_t_s": updates["t_s"][0],
-           "per_run": per_run, "failure": res.failure, "failed_at_s": res.failed_at_s,
-           "e_arcsec": np.concatenate(e_shown, 1), "cumulative_arcsec": np.concatenate(j_shown, 1),
-           "runs_table": runs_columns(res, per_run, first, config, seeds),
-           "calibration": None if not res.calibration or not res.calibration["names"] else {
-               "names": res.calibration["names"], "error": res.calibration["error"][:, -1],
-               "sigma": res.calibration["sigma"][:, -1]}}
+    yield {
+        "updates_table": None,
+        "series": [],
+        "t_s": t_all[::stride],
+        "update_t_s": updates["t_s"][0],
+        "per_run": per_run,
+        "failure": res.failure,
+        "failed_at_s": res.failed_at_s,
+        "e_arcsec": np.concatenate(e_shown, 1),
+        "cumulative_arcsec": np.concatenate(j_shown, 1),
+        "runs_table": runs_columns(res, per_run, first, config, seeds),
+        "calibration": None
+        if not res.calibration or not res.calibration["names"]
+        else {
+            "names": res.calibration["names"],
+            "error": res.calibration["error"][:, -1],
+            "sigma": res.calibration["sigma"][:, -1],
+        },
+    }
 
 
 def decimated_times(config) -> np.ndarray:
     """The times of the decimated steps of a run (every ``run.decimation`` within each update
     interval, from its start): the bits of the simulation's own."""
     import numpy as np
+
     n_per = config.steps_per_update
-    k = (np.arange(config.n_updates)[:, None] * n_per
-         + np.arange(0, n_per, config.decimation_steps)[None, :]).ravel()
+    k = (
+        np.arange(config.n_updates)[:, None] * n_per
+        + np.arange(0, n_per, config.decimation_steps)[None, :]
+    ).ravel()
     return k * config.level1_s
 
 
@@ -493,11 +598,13 @@ def run_seeds(seed: int, first: int, count: int) -> list:
     that ``spawn`` would give them, made where the chunk runs (no list of every run's seed
     is kept or sent)."""
     import numpy as np
+
     return [np.random.SeedSequence(seed, spawn_key=(first + j,)) for j in range(count)]
 
 
-def updates_columns(u: dict, first: int, star_ids: tuple, sky_ids: tuple = (),
-                    first_update: int = 0) -> dict:
+def updates_columns(
+    u: dict, first: int, star_ids: tuple, sky_ids: tuple = (), first_update: int = 0
+) -> dict:
     """The ``updates`` table rows of a chunk (of its updates from ``first_update`` on): one
     per run and update (arcsec, deg/hr), with the acquisition: the star selected, the
     outcome, its time, fields and rasters, the sky star of a wrong-star lock, and the
@@ -505,19 +612,23 @@ def updates_columns(u: dict, first: int, star_ids: tuple, sky_ids: tuple = (),
     import numpy as np
 
     from pads_models.analyses.acquisition import OUTCOMES
+
     n_runs, n_upd = u["t_s"].shape
 
     def flat(a):
         return a.reshape(n_runs * n_upd, *a.shape[2:])
+
     err, pre = flat(u["error_post_rad"]) * ARCSEC_PER_RAD, flat(u["error_pre_rad"]) * ARCSEC_PER_RAD
     sig = flat(u["sigma_rad"]) * ARCSEC_PER_RAD
     bias = flat(u["bias_error_rad_per_s"]) / RAD_PER_S_PER_DEG_PER_HR
     res = flat(u["residual_rad"]) * ARCSEC_PER_RAD
     star = flat(u["star"])
     ids = np.asarray(star_ids, dtype=object) if star_ids else None
-    columns = {"run": first + np.repeat(np.arange(n_runs), n_upd),
-               "update": np.tile(first_update + np.arange(n_upd), n_runs),
-               "t_s": flat(u["t_s"])}
+    columns = {
+        "run": first + np.repeat(np.arange(n_runs), n_upd),
+        "update": np.tile(first_update + np.arange(n_upd), n_runs),
+        "t_s": flat(u["t_s"]),
+    }
     for i, axis in enumerate("xyz"):
         columns[f"error_{axis}_arcsec"] = err[:, i]
     columns["error_rss_arcsec"] = np.linalg.norm(err, axis=-1)
@@ -535,15 +646,16 @@ def updates_columns(u: dict, first: int, star_ids: tuple, sky_ids: tuple = (),
     columns["outer_deg"] = np.degrees(flat(u["eps_o_rad"]))
     columns["inner_deg"] = np.degrees(flat(u["eps_i_rad"]))
     selected = flat(u["selected_star"])
-    columns["selected_star_id"] = [None if s < 0 or ids is None else str(ids[s])
-                                   for s in selected]
+    columns["selected_star_id"] = [None if s < 0 or ids is None else str(ids[s]) for s in selected]
     columns["acquisition"] = [OUTCOMES[o] for o in flat(u["acquisition"])]
     columns["acquisition_time_s"] = flat(u["acquisition_time_s"])
     columns["fields_searched"] = flat(u["fields_searched"]).astype(np.int64)
     columns["rasters"] = flat(u["rasters"]).astype(np.int64)
     columns["gimbal_search"] = flat(u["gimbal_search"])
-    columns["locked_star_id"] = [None if k < 0 else str(sky_ids[k]) if sky_ids else str(k)
-                                 for k in flat(u["locked_sky_star"])]
+    columns["locked_star_id"] = [
+        None if k < 0 else str(sky_ids[k]) if sky_ids else str(k)
+        for k in flat(u["locked_sky_star"])
+    ]
     columns["gated"] = flat(u["gated"])
     columns["rejected_nis"] = flat(u["rejected_nis"])
     columns["filter_reset"] = flat(u["filter_reset"])
@@ -553,43 +665,66 @@ def updates_columns(u: dict, first: int, star_ids: tuple, sky_ids: tuple = (),
 def runs_columns(res, per_run: dict, first: int, config, seeds) -> dict:
     """The ``runs`` table rows of a chunk: status, per-run metrics and every draw."""
     import numpy as np
+
     n = len(res.failure)
-    return {"run": first + np.arange(n),
-            "seed": [int(s.entropy) for s in seeds],
-            "spawn_key": [int(s.spawn_key[-1]) for s in seeds],
-            "status": ["failed" if f else "ok" for f in res.failure],
-            "failure": list(res.failure), "failed_at_s": res.failed_at_s,
-            "steady_state_rss_arcsec": per_run["steady_state_rss_rad"] * ARCSEC_PER_RAD,
-            "time_to_threshold_s": per_run["time_to_threshold_s"],
-            "final_rss_arcsec": per_run["final_rss_rad"] * ARCSEC_PER_RAD,
-            "final_bias_error_deg_per_hr": per_run["final_bias_error_rad_per_s"]
-            / RAD_PER_S_PER_DEG_PER_HR,
-            "cumulative_measure_arcsec": per_run["cumulative_measure_rad"] * ARCSEC_PER_RAD,
-            "nees_mean": per_run["nees_mean"], "nis_mean": per_run["nis_mean"],
-            "n_measurements": per_run["n_measurements"],
-            "wrong_star_locks": per_run["n_wrong_star_locks"],
-            "wrong_star_rejected": per_run["n_wrong_star_rejected"],
-            "missed_acquisitions": per_run["n_missed"],
-            "rejected_measurements": per_run["n_target_rejected"]
-            + per_run["n_wrong_star_rejected"],
-            "skipped_updates": per_run["n_skipped"],
-            "gimbal_searches": per_run["n_gimbal_searches"],
-            "filter_resets": per_run["n_filter_resets"],
-            "acquisition_time_max_s": per_run["acquisition_time_max_s"],
-            **res.dispersions.table()}
+    return {
+        "run": first + np.arange(n),
+        "seed": [int(s.entropy) for s in seeds],
+        "spawn_key": [int(s.spawn_key[-1]) for s in seeds],
+        "status": ["failed" if f else "ok" for f in res.failure],
+        "failure": list(res.failure),
+        "failed_at_s": res.failed_at_s,
+        "steady_state_rss_arcsec": per_run["steady_state_rss_rad"] * ARCSEC_PER_RAD,
+        "time_to_threshold_s": per_run["time_to_threshold_s"],
+        "final_rss_arcsec": per_run["final_rss_rad"] * ARCSEC_PER_RAD,
+        "final_bias_error_deg_per_hr": per_run["final_bias_error_rad_per_s"]
+        / RAD_PER_S_PER_DEG_PER_HR,
+        "cumulative_measure_arcsec": per_run["cumulative_measure_rad"] * ARCSEC_PER_RAD,
+        "nees_mean": per_run["nees_mean"],
+        "nis_mean": per_run["nis_mean"],
+        "n_measurements": per_run["n_measurements"],
+        "wrong_star_locks": per_run["n_wrong_star_locks"],
+        "wrong_star_rejected": per_run["n_wrong_star_rejected"],
+        "missed_acquisitions": per_run["n_missed"],
+        "rejected_measurements": per_run["n_target_rejected"] + per_run["n_wrong_star_rejected"],
+        "skipped_updates": per_run["n_skipped"],
+        "gimbal_searches": per_run["n_gimbal_searches"],
+        "filter_resets": per_run["n_filter_resets"],
+        "acquisition_time_max_s": per_run["acquisition_time_max_s"],
+        **res.dispersions.table(),
+    }
 
 
 # --------------------------------------------------------------------------- the batch
 
 
-SUMMARY_KEYS = ("time_to_threshold_s", "steady_state_rss_rad", "final_rss_rad",
-                "final_bias_error_rad_per_s", "cumulative_measure_rad", "nees_mean",
-                "nis_mean", "n_measurements", "rss_after_update_rad", "sqrt_trace_rad",
-                "n_nees_late", "n_nis_late", "n_acquisitions", "n_target_locks",
-                "n_wrong_star_locks", "n_wrong_star_rejected", "n_wrong_star_accepted",
-                "n_target_rejected", "n_missed", "n_skipped", "n_gimbal_searches",
-                "n_filter_resets",
-                "fields_searched_max", "acquisition_time_sum_s", "acquisition_time_max_s")
+SUMMARY_KEYS = (
+    "time_to_threshold_s",
+    "steady_state_rss_rad",
+    "final_rss_rad",
+    "final_bias_error_rad_per_s",
+    "cumulative_measure_rad",
+    "nees_mean",
+    "nis_mean",
+    "n_measurements",
+    "rss_after_update_rad",
+    "sqrt_trace_rad",
+    "n_nees_late",
+    "n_nis_late",
+    "n_acquisitions",
+    "n_target_locks",
+    "n_wrong_star_locks",
+    "n_wrong_star_rejected",
+    "n_wrong_star_accepted",
+    "n_target_rejected",
+    "n_missed",
+    "n_skipped",
+    "n_gimbal_searches",
+    "n_filter_resets",
+    "fields_searched_max",
+    "acquisition_time_sum_s",
+    "acquisition_time_max_s",
+)
 
 
 def run(study: Study, sink=None, *, execution=None, progress=None) -> SimulationResult:
@@ -597,6 +732,7 @@ def run(study: Study, sink=None, *, execution=None, progress=None) -> Simulation
     import numpy as np
 
     from pads_models.execution import IN_PROCESS
+
     execution = execution or IN_PROCESS
     in_memory = sink is not None and not getattr(sink, "stores_files", False)
     plan = Plan(study, execution.workers, tables_in_memory=in_memory)
@@ -605,8 +741,11 @@ def run(study: Study, sink=None, *, execution=None, progress=None) -> Simulation
     from pads_models import jit
     from pads_models.flight import gyro_reference
     from pads_models.hardware import gyro, vehicle
-    jit.announce("the simulation kernels", [gyro._pulse_kernel, vehicle._truth_kernel,
-                                            gyro_reference._propagate_kernel])
+
+    jit.announce(
+        "the simulation kernels",
+        [gyro._pulse_kernel, vehicle._truth_kernel, gyro_reference._propagate_kernel],
+    )
 
     m = study.model
     updates = runs_table = mcap = None
@@ -617,21 +756,28 @@ def run(study: Study, sink=None, *, execution=None, progress=None) -> Simulation
     t_s = update_t_s = None
     try:
         for part in _parts(plan, execution):
-            if updates is None and sink is not None:      # the first part came: write from here
-                updates = sink.table_writer("updates", strings=(
-                    "star_id", "selected_star_id", "acquisition", "locked_star_id"))
+            if updates is None and sink is not None:  # the first part came: write from here
+                updates = sink.table_writer(
+                    "updates",
+                    strings=("star_id", "selected_star_id", "acquisition", "locked_star_id"),
+                )
                 runs_table = sink.table_writer("runs", strings=("status", "failure"))
                 if plan.series_runs and getattr(sink, "stores_files", False):
                     from pads_models.db.timeseries import TimeseriesWriter
-                    mcap = TimeseriesWriter(sink.path("timeseries.mcap"), _unix_ns(plan.epoch),
-                                            plan.series_runs, m.title,
-                                            true_tracker_mount(plan.config.tracker))
+
+                    mcap = TimeseriesWriter(
+                        sink.path("timeseries.mcap"),
+                        _unix_ns(plan.epoch),
+                        plan.series_runs,
+                        m.title,
+                        true_tracker_mount(plan.config.tracker),
+                    )
             if updates is not None and part["updates_table"] is not None:
                 updates.append(part["updates_table"])
             if mcap is not None:
                 for j, steps_run, updates_run in part["series"]:
                     mcap.add_run(j, steps_run, updates_run)
-            if "per_run" not in part:                     # a segment: the chunk goes on
+            if "per_run" not in part:  # a segment: the chunk goes on
                 continue
             for k in SUMMARY_KEYS:
                 per_run[k].append(part["per_run"][k])
@@ -642,7 +788,7 @@ def run(study: Study, sink=None, *, execution=None, progress=None) -> Simulation
             t_s, update_t_s = part["t_s"], part["update_t_s"]
             ok = np.array([not f for f in part["failure"]], bool)
             if shown < PLOT_RUNS and ok.any():
-                take = np.flatnonzero(ok)[:PLOT_RUNS - shown]
+                take = np.flatnonzero(ok)[: PLOT_RUNS - shown]
                 e_sample.append(part["e_arcsec"][take])
                 j_sample.append(part["cumulative_arcsec"][take])
                 shown += len(take)
@@ -655,10 +801,21 @@ def run(study: Study, sink=None, *, execution=None, progress=None) -> Simulation
         if mcap is not None:
             mcap.close()
     arrays = {k: np.concatenate(v) for k, v in per_run.items()}
-    result = build_result(study, plan, arrays, failure, np.concatenate(failed_at), t_s,
-                          update_t_s, e_sample, j_sample, calibration)
+    result = build_result(
+        study,
+        plan,
+        arrays,
+        failure,
+        np.concatenate(failed_at),
+        t_s,
+        update_t_s,
+        e_sample,
+        j_sample,
+        calibration,
+    )
     if sink is not None and getattr(sink, "stores_files", False):
         from pads_models.results import save_figures
+
         save_figures(result.figures(), sink)
     return result
 
@@ -667,6 +824,7 @@ def _parts(plan: Plan, execution) -> Iterator[dict]:
     """The parts of every chunk (``chunk_parts``), in order: streamed a segment at a time
     in this process, a chunk's parts at a time from other processes."""
     from pads_models.execution import imap_chunks, in_process
+
     if in_process(execution, len(plan.chunks)):
         for chunk in plan.chunks:
             yield from chunk_parts(chunk)
@@ -679,40 +837,75 @@ def _unix_ns(epoch) -> int:
     return int(round((epoch.jd_utc - 2440587.5) * 86400.0 * 1e9))
 
 
-def build_result(study: Study, plan: Plan, per_run: dict, failure: list[str], failed_at,
-                 t_s, update_t_s, e_sample, j_sample, calibration=None) -> SimulationResult:
+def build_result(
+    study: Study,
+    plan: Plan,
+    per_run: dict,
+    failure: list[str],
+    failed_at,
+    t_s,
+    update_t_s,
+    e_sample,
+    j_sample,
+    calibration=None,
+) -> SimulationResult:
     import numpy as np
 
     from pads_models.analyses import performance
+
     ok = np.array([not f for f in failure], bool)
     s = performance.summary(update_t_s, per_run, ok, plan.metrics)
-    metrics = Metrics(**{**s, "nees_bounds_95": _pair(s["nees_bounds_95"]),
-                         "nis_bounds_95": _pair(s["nis_bounds_95"])})
+    metrics = Metrics(
+        **{
+            **s,
+            "nees_bounds_95": _pair(s["nees_bounds_95"]),
+            "nis_bounds_95": _pair(s["nis_bounds_95"]),
+        }
+    )
     m = study.model
     per_axis = m.metrics.attitude_requirement * ARCSEC_PER_RAD
-    rss_limit = per_axis * 3 ** 0.5
+    rss_limit = per_axis * 3**0.5
     bias_limit = m.metrics.bias_requirement / RAD_PER_S_PER_DEG_PER_HR
 
     def met(value, limit):
         return None if value is None else value <= limit
+
     empty = np.zeros((0, len(t_s)), np.float32)
-    curve = Curve(t_s, np.concatenate(e_sample) if e_sample else empty,
-                  np.concatenate(j_sample) if j_sample else empty, update_t_s,
-                  per_run["sqrt_trace_rad"][ok] * ARCSEC_PER_RAD,
-                  sum(len(x) for x in e_sample), int(ok.sum()))
+    curve = Curve(
+        t_s,
+        np.concatenate(e_sample) if e_sample else empty,
+        np.concatenate(j_sample) if j_sample else empty,
+        update_t_s,
+        per_run["sqrt_trace_rad"][ok] * ARCSEC_PER_RAD,
+        sum(len(x) for x in e_sample),
+        int(ok.sum()),
+    )
     return SimulationResult(
-        format=FORMAT, title=m.title, study=study.name, runs=m.run.runs, seed=m.run.seed,
+        format=FORMAT,
+        title=m.title,
+        study=study.name,
+        runs=m.run.runs,
+        seed=m.run.seed,
         failed=int((~ok).sum()),
         failures=[Failure(i, f, float(failed_at[i])) for i, f in enumerate(failure) if f],
-        duration_s=plan.config.duration_s, update_interval_s=plan.config.update_interval_s,
+        duration_s=plan.config.duration_s,
+        update_interval_s=plan.config.update_interval_s,
         steady_state_window_s=plan.metrics.steady_state_window_s,
-        orbit=m.environment.orbit.type, catalog=plan.sky.catalog_label, metrics=metrics,
+        orbit=m.environment.orbit.type,
+        catalog=plan.sky.catalog_label,
+        metrics=metrics,
         requirements=Requirements(
-            per_axis, rss_limit, bias_limit, met(metrics.steady_state_rss_arcsec, rss_limit),
-            met(metrics.final_bias_error_deg_per_hr, bias_limit)),
+            per_axis,
+            rss_limit,
+            bias_limit,
+            met(metrics.steady_state_rss_arcsec, rss_limit),
+            met(metrics.final_bias_error_deg_per_hr, bias_limit),
+        ),
         acquisition=_acquisitions(per_run, plan),
-        overrides=list(study.overrides), curve=curve,
-        calibration=_calibration(calibration, ok) if calibration else None)
+        overrides=list(study.overrides),
+        curve=curve,
+        calibration=_calibration(calibration, ok) if calibration else None,
+    )
 
 
 def _acquisitions(per_run: dict, plan: Plan) -> Acquisitions:
@@ -721,25 +914,32 @@ def _acquisitions(per_run: dict, plan: Plan) -> Acquisitions:
 
     def total(key):
         return int(np.sum(per_run[key]))
+
     n = total("n_acquisitions")
     worst = float(np.nanmax(per_run["acquisition_time_max_s"], initial=-np.inf))
     return Acquisitions(
-        sky=plan.env.sky_label, residual_gate_nis=plan.config.filter.residual_gate_nis,
-        acquisitions=n, target_locks=total("n_target_locks"),
+        sky=plan.env.sky_label,
+        residual_gate_nis=plan.config.filter.residual_gate_nis,
+        acquisitions=n,
+        target_locks=total("n_target_locks"),
         wrong_star_locks=total("n_wrong_star_locks"),
         wrong_star_rejected=total("n_wrong_star_rejected"),
         wrong_star_accepted=total("n_wrong_star_accepted"),
-        target_rejected=total("n_target_rejected"), missed=total("n_missed"),
-        skipped_updates=total("n_skipped"), gimbal_searches=total("n_gimbal_searches"),
+        target_rejected=total("n_target_rejected"),
+        missed=total("n_missed"),
+        skipped_updates=total("n_skipped"),
+        gimbal_searches=total("n_gimbal_searches"),
         filter_resets=total("n_filter_resets"),
         fields_searched_max=int(np.max(per_run["fields_searched_max"], initial=0)),
-        acquisition_time_mean_s=float(np.sum(per_run["acquisition_time_sum_s"]) / n) if n
-        else None, acquisition_time_max_s=worst if np.isfinite(worst) else None)
+        acquisition_time_mean_s=float(np.sum(per_run["acquisition_time_sum_s"]) / n) if n else None,
+        acquisition_time_max_s=worst if np.isfinite(worst) else None,
+    )
 
 
 def _calibration(parts: list, ok) -> list:
     """The estimated calibration states after the last update (CalibrationState)."""
     import numpy as np
+
     error = np.concatenate([p["error"] for p in parts])[ok]
     sigma = np.concatenate([p["sigma"] for p in parts])[ok]
     out = []
@@ -750,11 +950,15 @@ def _calibration(parts: list, ok) -> list:
             component = f"gyro {index[0] + 1}" + ("" if ppm else f" e{index[1] + 1}")
         else:
             component = f"{field}[{index[0]}]"
-        out.append(CalibrationState(
-            source, component, "ppm" if ppm
-            else "arcsec", float(np.sqrt(np.mean(error[:, i] ** 2)) * scale) if len(error)
-            else float("nan"), float(np.mean(sigma[:, i]) * scale) if len(sigma)
-            else float("nan")))
+        out.append(
+            CalibrationState(
+                source,
+                component,
+                "ppm" if ppm else "arcsec",
+                float(np.sqrt(np.mean(error[:, i] ** 2)) * scale) if len(error) else float("nan"),
+                float(np.mean(sigma[:, i]) * scale) if len(sigma) else float("nan"),
+            )
+        )
     return out
 
 
@@ -765,6 +969,7 @@ def _pair(bounds):
 def schema():
     """The pydantic class of a ``pads-simulation/1`` study file."""
     from pads_models.study.schemas.simulation import SimulationStudy
+
     return SimulationStudy
 
 

@@ -18,8 +18,10 @@ def tree_columns(r) -> dict[str, list]:
     a = ARCSEC_PER_RAD
     nodes = [r.total, *r.nodes]
     return {
-        "node_id": [n.id for n in nodes], "parent_id": [n.parent for n in nodes],
-        "depth": [n.depth for n in nodes], "name": [n.name for n in nodes],
+        "node_id": [n.id for n in nodes],
+        "parent_id": [n.parent for n in nodes],
+        "depth": [n.depth for n in nodes],
+        "name": [n.name for n in nodes],
         "is_leaf": [n.is_leaf for n in nodes],
         "sigma_arcsec": [n.sigma_rad * a for n in nodes],
         "computed_sigma_arcsec": [n.computed_sigma_rad * a for n in nodes],
@@ -37,10 +39,16 @@ def tree_columns(r) -> dict[str, list]:
 
 def sweep_columns(s) -> dict[str, list]:
     ids = ["total"] + [e.id for e in s.rollups[0].budget.elements]
-    rows = [(v, i, ro.node(i).sigma_rad * ARCSEC_PER_RAD)
-            for v, ro in zip(s.values, s.rollups, strict=True) for i in ids]
-    return {"value": [r[0] for r in rows], "node_id": [r[1] for r in rows],
-            "sigma_arcsec": [r[2] for r in rows]}
+    rows = [
+        (v, i, ro.node(i).sigma_rad * ARCSEC_PER_RAD)
+        for v, ro in zip(s.values, s.rollups, strict=True)
+        for i in ids
+    ]
+    return {
+        "value": [r[0] for r in rows],
+        "node_id": [r[1] for r in rows],
+        "sigma_arcsec": [r[2] for r in rows],
+    }
 
 
 # --------------------------------------------------------------------------- text
@@ -61,18 +69,38 @@ def _rows(r, check_on: bool) -> list[list[str]]:
     rows = []
     for n in (*r.nodes, r.total):
         name = "Total " + r.budget.combine.upper() if n.id == "total" else "  " * n.depth + n.name
-        status = "" if n.allocation_rad is None else (
-            f"OVER by {(n.sigma_rad - n.allocation_rad) / u:.2f}" if n.over_allocation else "ok")
+        status = (
+            ""
+            if n.allocation_rad is None
+            else (
+                f"OVER by {(n.sigma_rad - n.allocation_rad) / u:.2f}" if n.over_allocation else "ok"
+            )
+        )
         if n.suballocation_exceeded:
             status += " (sub-allocations exceed)"
-        report = (("known " if n.known_difference else "DIFF ") + "; ".join(n.report_diffs)
-                  if n.report_diffs else "ok") if check_on and n.has_report else ""
+        report = (
+            (
+                ("known " if n.known_difference else "DIFF ") + "; ".join(n.report_diffs)
+                if n.report_diffs
+                else "ok"
+            )
+            if check_on and n.has_report
+            else ""
+        )
         alloc = None if n.allocation_rad is None else n.allocation_rad / u
-        rows.append([name, _fmt(alloc), _sig(n.sigma_rad / u),
-                     f"{(n.sigma_rad / u) ** 2:.3f}", f"{100 * n.var_share:.1f}",
-                     _fmt(None if n.margin_rad is None else n.margin_rad / u, sign=True),
-                     _fmt(None if n.headroom_rad is None else n.headroom_rad / u),
-                     status, report])
+        rows.append(
+            [
+                name,
+                _fmt(alloc),
+                _sig(n.sigma_rad / u),
+                f"{(n.sigma_rad / u) ** 2:.3f}",
+                f"{100 * n.var_share:.1f}",
+                _fmt(None if n.margin_rad is None else n.margin_rad / u, sign=True),
+                _fmt(None if n.headroom_rad is None else n.headroom_rad / u),
+                status,
+                report,
+            ]
+        )
     return rows
 
 
@@ -94,25 +122,36 @@ def text(result, markdown: bool = False) -> str:
         rows = [row[:-1] for row in rows]
     table = (markdown_table if markdown else text_table)(headers, rows, align)
     mode = "as reported" if r.as_reported else "computed"
-    lines = [f"{'## ' if markdown else ''}{result.title or result.study}",
-             f"[{mode}; 1 sigma per axis; {unit}; {r.budget.combine.upper()}]"
-             + (f"  with {' '.join(result.overrides)}" if result.overrides else ""),
-             "", table, ""]
+    lines = [
+        f"{'## ' if markdown else ''}{result.title or result.study}",
+        f"[{mode}; 1 sigma per axis; {unit}; {r.budget.combine.upper()}]"
+        + (f"  with {' '.join(result.overrides)}" if result.overrides else ""),
+        "",
+        table,
+        "",
+    ]
     t = r.total
     req = r.budget.requirement_rad
     if req is not None:
         verdict = "met" if r.requirement_met else "NOT MET"
-        lines.append(f"Requirement {req / u:.2f} {unit} ({req / UNITS['angle']['deg']:g} deg):"
-                     f" {verdict}; capability {t.sigma_rad / u:.2f} = "
-                     f"{100 * t.sigma_rad / req:.0f}% of it; margin {t.margin_rad / u:.2f} "
-                     f"linear, {t.headroom_rad / u:.2f} quadrature.")
+        lines.append(
+            f"Requirement {req / u:.2f} {unit} ({req / UNITS['angle']['deg']:g} deg):"
+            f" {verdict}; capability {t.sigma_rad / u:.2f} = "
+            f"{100 * t.sigma_rad / req:.0f}% of it; margin {t.margin_rad / u:.2f} "
+            f"linear, {t.headroom_rad / u:.2f} quadrature."
+        )
         if r.unallocated_reserve_rad is not None:
-            lines.append(f"Allocations RSS {t.children_allocation_rad / u:.3f} {unit} -> "
-                         f"unallocated reserve {r.unallocated_reserve_rad / u:.2f} (quadrature).")
+            lines.append(
+                f"Allocations RSS {t.children_allocation_rad / u:.3f} {unit} -> "
+                f"unallocated reserve {r.unallocated_reserve_rad / u:.2f} (quadrature)."
+            )
     over = [n for n in r.nodes if n.over_allocation]
     if over:
-        lines.append("Over allocation: " + ", ".join(
-            f"{n.name} by {(n.sigma_rad - n.allocation_rad) / u:.2f}" for n in over) + f" {unit}.")
+        lines.append(
+            "Over allocation: "
+            + ", ".join(f"{n.name} by {(n.sigma_rad - n.allocation_rad) / u:.2f}" for n in over)
+            + f" {unit}."
+        )
     if result.reported:
         lines += report_check_lines(result)
     if result.read_from_cache:
@@ -121,18 +160,24 @@ def text(result, markdown: bool = False) -> str:
     if result.top_contributors:
         lines += ["", "Top contributors (share of total variance):"]
         for n, without in r.top_contributors(len(result.top_contributors)):
-            lines.append(f"  {n.name:<34} {_sig(n.sigma_rad / u):>6} {100 * n.var_share:5.1f}%"
-                         f"   total without it: {without / u:.2f}")
+            lines.append(
+                f"  {n.name:<34} {_sig(n.sigma_rad / u):>6} {100 * n.var_share:5.1f}%"
+                f"   total without it: {without / u:.2f}"
+            )
     if result.by_error_type:
         parts = ", ".join(f"{k} {s / u:.2f}" for k, s in r.by_error_type().items())
         lines += ["", f"By error type (RSS of the leaves, {unit}): {parts}."]
         if r.bias_linear_total_rad is not None:
             mixed = r.bias_linear_total_rad
-            verdict = "" if req is None else (" (within the requirement)" if mixed <= req
-                                              else " (OVER the requirement)")
-            lines.append(f"Biases added linearly to the RSS of the rest: {mixed / u:.2f} "
-                         f"{unit}{verdict}" + ("; the report RSSes every term." if
-                                               result.reported else "."))
+            verdict = (
+                ""
+                if req is None
+                else (" (within the requirement)" if mixed <= req else " (OVER the requirement)")
+            )
+            lines.append(
+                f"Biases added linearly to the RSS of the rest: {mixed / u:.2f} "
+                f"{unit}{verdict}" + ("; the report RSSes every term." if result.reported else ".")
+            )
     if result.elasticities:
         lines += ["", "Parameters (elasticity of the total, d ln sigma / d ln p):"]
         for name, e in result.elasticities.items():
@@ -150,22 +195,31 @@ def report_check_lines(result) -> list[str]:
     check = result.report_check
     if not check.enabled:
         return ["Report check off: --set overrides are active."]
-    names = {n.id: "Total" if n.id == "total" else n.name
-             for n in (result.rollup.total, *result.rollup.nodes)}
+    names = {
+        n.id: "Total" if n.id == "total" else n.name
+        for n in (result.rollup.total, *result.rollup.nodes)
+    }
     known = [d for d in check.diffs if d.known]
     if not check.diffs:
         lines = ["Report check: every computed value agrees with the printed one."]
     elif not check.unknown:
-        lines = [f"Report check: {len(check.diffs)} node(s) differ from the printed values, "
-                 "all known (the study's known_differences):"]
+        lines = [
+            f"Report check: {len(check.diffs)} node(s) differ from the printed values, "
+            "all known (the study's known_differences):"
+        ]
     else:
-        lines = [f"Report check: {len(check.diffs)} node(s) differ from the printed values, "
-                 f"{check.unknown} of them not known (DIFF in the report check column; "
-                 "--check fails on them)" + (", and known:" if known else ".")]
+        lines = [
+            f"Report check: {len(check.diffs)} node(s) differ from the printed values, "
+            f"{check.unknown} of them not known (DIFF in the report check column; "
+            "--check fails on them)" + (", and known:" if known else ".")
+        ]
     lines += [f"  {names[d.id]}: {d.known}" for d in known]
     if check.stale_known:
-        lines.append("In known_differences but not differing (the mark can go): "
-                     + ", ".join(names[i] for i in check.stale_known) + ".")
+        lines.append(
+            "In known_differences but not differing (the mark can go): "
+            + ", ".join(names[i] for i in check.stale_known)
+            + "."
+        )
     return lines
 
 
@@ -173,18 +227,25 @@ def sweep_text(s, markdown: bool = False) -> str:
     u = s.rollups[0].budget.unit_rad
     elements = s.rollups[0].budget.elements
     headers = [f"{s.parameter} ({s.unit})", "total"] + [e.id for e in elements]
-    rows = [[f"{v:.6g}", f"{ro.total.sigma_rad / u:.3f}"]
-            + [f"{ro.node(e.id).sigma_rad / u:.3f}" for e in elements]
-            for v, ro in zip(s.values, s.rollups, strict=True)]
-    out = [f"Sweep of {s.parameter}:", (markdown_table if markdown else text_table)(
-        headers, rows, "r" * len(headers))]
+    rows = [
+        [f"{v:.6g}", f"{ro.total.sigma_rad / u:.3f}"]
+        + [f"{ro.node(e.id).sigma_rad / u:.3f}" for e in elements]
+        for v, ro in zip(s.values, s.rollups, strict=True)
+    ]
+    out = [
+        f"Sweep of {s.parameter}:",
+        (markdown_table if markdown else text_table)(headers, rows, "r" * len(headers)),
+    ]
     if s.crossings:
         for c in s.crossings:
             node = s.rollups[0].node(c.node_id)
-            limit = s.rollups[0].budget.requirement_rad if c.node_id == "total" \
-                else node.allocation_rad
-            out.append(f"  {node.name if c.node_id != 'total' else 'Total'} {c.direction} its "
-                       f"{c.limit} ({limit / u:.2f}) at {s.parameter} = {c.at:.4g} {s.unit}")
+            limit = (
+                s.rollups[0].budget.requirement_rad if c.node_id == "total" else node.allocation_rad
+            )
+            out.append(
+                f"  {node.name if c.node_id != 'total' else 'Total'} {c.direction} its "
+                f"{c.limit} ({limit / u:.2f}) at {s.parameter} = {c.at:.4g} {s.unit}"
+            )
     else:
         out.append("  No allocation or requirement is crossed over this range.")
     return "\n".join(out)
@@ -196,14 +257,42 @@ def csv_text_of(r) -> str:
 
     def g(v):
         return "" if v is None else f"{v / u:.6g}"
-    headers = ["id", "parent", "depth", "name", f"allocation_{unit}", f"sigma_{unit}",
-               f"variance_{unit}2", "var_share_percent", f"margin_{unit}", f"headroom_{unit}",
-               "over_allocation", "report_diffs", "known_difference", "basis"]
-    rows = [[n.id, n.parent or "", n.depth, n.name, g(n.allocation_rad), g(n.sigma_rad),
-             f"{(n.sigma_rad / u) ** 2:.6g}", f"{100 * n.var_share:.4g}", g(n.margin_rad),
-             g(n.headroom_rad), n.over_allocation, "; ".join(n.report_diffs),
-             n.known_difference or "", n.basis]
-            for n in (r.total, *r.nodes)]
+
+    headers = [
+        "id",
+        "parent",
+        "depth",
+        "name",
+        f"allocation_{unit}",
+        f"sigma_{unit}",
+        f"variance_{unit}2",
+        "var_share_percent",
+        f"margin_{unit}",
+        f"headroom_{unit}",
+        "over_allocation",
+        "report_diffs",
+        "known_difference",
+        "basis",
+    ]
+    rows = [
+        [
+            n.id,
+            n.parent or "",
+            n.depth,
+            n.name,
+            g(n.allocation_rad),
+            g(n.sigma_rad),
+            f"{(n.sigma_rad / u) ** 2:.6g}",
+            f"{100 * n.var_share:.4g}",
+            g(n.margin_rad),
+            g(n.headroom_rad),
+            n.over_allocation,
+            "; ".join(n.report_diffs),
+            n.known_difference or "",
+            n.basis,
+        ]
+        for n in (r.total, *r.nodes)
+    ]
     return csv_text(headers, rows)
 
 
@@ -223,18 +312,31 @@ def sweep_figure(s):
     ids = ["total"] + [e.id for e in s.rollups[0].budget.elements]
     every = max(1, len(s.values) // 12)
     for i, node_id in enumerate(ids):
-        line, = ax.plot(s.values, [ro.node(node_id).sigma_rad / u for ro in s.rollups],
-                        lw=2.5 if node_id == "total" else 1.5, ls=STYLES[i % len(STYLES)],
-                        marker=MARKERS[i % len(MARKERS)], markevery=(i % every, every), ms=5,
-                        label=s.rollups[0].node(node_id).name)
+        (line,) = ax.plot(
+            s.values,
+            [ro.node(node_id).sigma_rad / u for ro in s.rollups],
+            lw=2.5 if node_id == "total" else 1.5,
+            ls=STYLES[i % len(STYLES)],
+            marker=MARKERS[i % len(MARKERS)],
+            markevery=(i % every, every),
+            ms=5,
+            label=s.rollups[0].node(node_id).name,
+        )
         limit = s.rollups[0].node(node_id).allocation_rad
         if limit is not None:
             ax.axhline(limit / u, ls="--", lw=0.8, color=line.get_color())
-    for c in s.crossings:                   # where a line meets its allocation, labelled
+    for c in s.crossings:  # where a line meets its allocation, labelled
         ax.axvline(c.at, ls=":", color="grey", lw=0.8)
-        ax.annotate(f"{s.rollups[0].node(c.node_id).name} {c.limit}\nat {c.at:.3g} {s.unit}",
-                    (c.at, 1.0), xycoords=("data", "axes fraction"), xytext=(3, -3),
-                    textcoords="offset points", va="top", fontsize=7, color="dimgrey")
+        ax.annotate(
+            f"{s.rollups[0].node(c.node_id).name} {c.limit}\nat {c.at:.3g} {s.unit}",
+            (c.at, 1.0),
+            xycoords=("data", "axes fraction"),
+            xytext=(3, -3),
+            textcoords="offset points",
+            va="top",
+            fontsize=7,
+            color="dimgrey",
+        )
     ax.set_xlabel(f"{s.parameter} ({s.unit})")
     ax.set_ylabel(f"1-sigma per axis ({unit})")
     ax.set_title(f"{s.rollups[0].budget.title}\nsweep of {s.parameter} (dashed: allocations)")
@@ -245,9 +347,11 @@ def sweep_figure(s):
     return fig
 
 
-TREE_COLOURS = {"group": ("tab:blue", "group (its children combined)"),
-                "source": ("tab:cyan", "source (a leaf)"),
-                "over": ("tab:red", "over its allocation")}
+TREE_COLOURS = {
+    "group": ("tab:blue", "group (its children combined)"),
+    "source": ("tab:cyan", "source (a leaf)"),
+    "over": ("tab:red", "over its allocation"),
+}
 
 
 def tree_figure(result):
@@ -256,6 +360,7 @@ def tree_figure(result):
     total against the requirement; a legend says which is which."""
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
+
     plt = pyplot()
     r = result.rollup
     u = r.budget.unit_rad
@@ -263,19 +368,34 @@ def tree_figure(result):
     fig, ax = plt.subplots(figsize=(9, 0.28 * len(nodes) + 1.6), dpi=110)
     y = list(range(len(nodes)))[::-1]
     shown = ["over" if n.over_allocation else "source" if n.is_leaf else "group" for n in nodes]
-    ax.barh(y, [n.sigma_rad / u for n in nodes], color=[TREE_COLOURS[s][0] for s in shown],
-            height=0.7)
+    ax.barh(
+        y, [n.sigma_rad / u for n in nodes], color=[TREE_COLOURS[s][0] for s in shown], height=0.7
+    )
     for yi, n in zip(y, nodes, strict=True):
         if n.allocation_rad is not None:
             ax.plot([n.allocation_rad / u] * 2, [yi - 0.4, yi + 0.4], color="black", lw=2)
-    handles = [Patch(color=colour, label=label) for key, (colour, label) in TREE_COLOURS.items()
-               if key in shown]
-    handles.append(Line2D([], [], color="black", lw=2, marker="|", ls="none", ms=12,
-                          label="allocation (the requirement for the total)"))
+    handles = [
+        Patch(color=colour, label=label)
+        for key, (colour, label) in TREE_COLOURS.items()
+        if key in shown
+    ]
+    handles.append(
+        Line2D(
+            [],
+            [],
+            color="black",
+            lw=2,
+            marker="|",
+            ls="none",
+            ms=12,
+            label="allocation (the requirement for the total)",
+        )
+    )
     ax.legend(handles=handles, loc="best", fontsize=8, framealpha=0.9)
-    deepest = max(n.depth for n in nodes)          # labels are right-aligned: indent by
-    labels = ["Total" if n.id == "total" else n.name + "      " * (deepest - n.depth)
-              for n in nodes]                      # trailing space, top level in bold
+    deepest = max(n.depth for n in nodes)  # labels are right-aligned: indent by
+    labels = [
+        "Total" if n.id == "total" else n.name + "      " * (deepest - n.depth) for n in nodes
+    ]  # trailing space, top level in bold
     ax.set_yticks(y, labels, fontsize=7)
     for label, n in zip(ax.get_yticklabels(), nodes, strict=True):
         label.set_fontweight("bold" if n.depth == 0 or n.id == "total" else "normal")

@@ -40,12 +40,12 @@ from pads_models.study.builtin import shown
 
 from .tables import printable
 
-MAX_ROWS = 60             # rows of a table shown; longer ones are cut (pads query has them)
-OPEN_ROWS = 40            # longer tables are folded (a <details> element)
-MAX_VALUES = 400          # result values listed under "All results"
+MAX_ROWS = 60  # rows of a table shown; longer ones are cut (pads query has them)
+OPEN_ROWS = 40  # longer tables are folded (a <details> element)
+MAX_VALUES = 400  # result values listed under "All results"
 MAX_COMPARE_ROWS = 60
-RESULT_TABLES = ("contributions",)   # result lists shown as tables (covariance)
-LONG_CELL = 60            # characters: a wider, smaller cell (notes, reasons)
+RESULT_TABLES = ("contributions",)  # result lists shown as tables (covariance)
+LONG_CELL = 60  # characters: a wider, smaller cell (notes, reasons)
 # kinds whose figures a saved run does not keep and which compute again in a fraction of a
 # second: their figures are recomputed (covariance is not: seconds per run)
 RECOMPUTED = ("budget", "flight-software")
@@ -73,19 +73,19 @@ details{margin:1em 0}summary{cursor:pointer;font-weight:600}
 # is described from its own texts (``describe``)
 SAVED_FIGURES = {
     "figure_3_2.png": "Figure 3-2: the RSS attitude error of the Monte Carlo runs (median "
-                      "and 10 to 90 % band), sqrt(trace P) after each update and the "
-                      "cumulative measure against time, log scale",
+    "and 10 to 90 % band), sqrt(trace P) after each update and the "
+    "cumulative measure against time, log scale",
     "availability.png": "Figure 3-1: P(N), the probability that N stars are available, and "
-                        "the number of available stars against time",
+    "the number of available stars against time",
     "figure_3_9.png": "Figure 3-9: the error after a friction reversal against time, a curve "
-                      "per natural frequency, both scaled by the formula",
+    "per natural frequency, both scaled by the formula",
     "figure_3_11.png": "Figure 3-11: the tracking error with gimbal position leakage in the "
-                       "rate loop against time, and its change from no leakage",
+    "rate loop against time, and its change from no leakage",
     "figure_3_13.png": "Figure 3-13: gain against phase of the gimbal rate loop with bending, "
-                       "a curve per filter option",
+    "a curve per filter option",
 }
-LISTED = 8                # names of lines, bars or categories a description lists
-NO_METADATA = dict.fromkeys(("Creator", "Date", "Format", "Type"))   # SVG: no <metadata>
+LISTED = 8  # names of lines, bars or categories a description lists
+NO_METADATA = dict.fromkeys(("Creator", "Date", "Format", "Type"))  # SVG: no <metadata>
 
 
 def escape(text: str) -> str:
@@ -125,15 +125,20 @@ def _table(headers: list[str], rows: list[list], label: str, note: str = "") -> 
     region named ``label`` (unique on the page) for screen readers."""
     head = "".join(f"<th>{escape(str(h))}</th>" for h in headers)
     body = "".join("<tr>" + "".join(_cell(v) for v in r) + "</tr>" for r in rows)
-    out = (f'<section class="scroll" tabindex="0" aria-label="{escape(label)}">'
-           f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table></section>")
+    out = (
+        f'<section class="scroll" tabindex="0" aria-label="{escape(label)}">'
+        f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table></section>"
+    )
     return out + (f'<p class="note">{escape(note)}</p>' if note else "")
 
 
 def _kv(rows: list[tuple[str, str]]) -> str:
     """A two-column table of (label, HTML already escaped)."""
-    return '<table class="kv"><tbody>' + "".join(f"<tr><th>{escape(k)}</th><td>{v}</td></tr>"
-                                                 for k, v in rows) + "</tbody></table>"
+    return (
+        '<table class="kv"><tbody>'
+        + "".join(f"<tr><th>{escape(k)}</th><td>{v}</td></tr>" for k, v in rows)
+        + "</tbody></table>"
+    )
 
 
 # --------------------------------------------------------------------------- figures
@@ -146,17 +151,21 @@ def svg(fig, prefix: str) -> str:
     an image for screen readers."""
     import matplotlib
     import matplotlib.pyplot as plt
+
     buf = io.StringIO()
     with matplotlib.rc_context({"svg.fonttype": "none"}):
         fig.savefig(buf, format="svg", metadata=NO_METADATA)
     label = describe(fig)
     plt.close(fig)
     text = buf.getvalue()
-    text = text[text.index("<svg"):]
+    text = text[text.index("<svg") :]
     # in tags alone (not comments): matplotlib escapes '<' and '>' in texts and values
-    text = re.sub(r"<(?!!--)[^>]*>", lambda tag: re.sub(
-        r'(\sid="|url\(#|href="#)', rf"\g<1>{prefix}", tag.group(0)), text)
-    return f'<svg role="img" aria-label="{escape(label)}"' + text[len("<svg"):]
+    text = re.sub(
+        r"<(?!!--)[^>]*>",
+        lambda tag: re.sub(r'(\sid="|url\(#|href="#)', rf"\g<1>{prefix}", tag.group(0)),
+        text,
+    )
+    return f'<svg role="img" aria-label="{escape(label)}"' + text[len("<svg") :]
 
 
 def describe(fig) -> str:
@@ -171,28 +180,36 @@ def describe(fig) -> str:
         return "; ".join(names[:LISTED]) + more
 
     def axis_text(axis) -> str:
-        return axis.get_label().get_text() + (" (log scale)" if axis.get_scale() == "log"
-                                              else "")
+        return axis.get_label().get_text() + (" (log scale)" if axis.get_scale() == "log" else "")
 
     def categories(axis) -> str:
         if isinstance(axis.get_major_formatter(), (ScalarFormatter, LogFormatter)):
             return ""
         return listed([t.get_text() for t in axis.get_ticklabels()])
+
     parts = [fig.get_suptitle()]
     for ax in fig.axes:
         x, y = categories(ax.xaxis), categories(ax.yaxis)
-        if y:                                            # horizontal bars
+        if y:  # horizontal bars
             what = f"{axis_text(ax.xaxis) or 'values'} for {y}"
         else:
             what = axis_text(ax.yaxis) or "values"
-            what += f" for {x}" if x else (f" against {axis_text(ax.xaxis)}"
-                                           if ax.xaxis.get_label().get_text() else "")
+            what += (
+                f" for {x}"
+                if x
+                else (f" against {axis_text(ax.xaxis)}" if ax.xaxis.get_label().get_text() else "")
+            )
         legend = ax.get_legend()
         if legend is not None:
             what += f"; showing {listed([t.get_text() for t in legend.get_texts()])}"
         parts.append(f"{ax.get_title()}: {what}" if ax.get_title() else what)
-    return "Figure. " + ". ".join("; ".join(" ".join(line.split()) for line in p.splitlines())
-                                  for p in parts if p.strip()) + "."
+    return (
+        "Figure. "
+        + ". ".join(
+            "; ".join(" ".join(line.split()) for line in p.splitlines()) for p in parts if p.strip()
+        )
+        + "."
+    )
 
 
 def _figure(body: str, caption: str) -> str:
@@ -204,8 +221,10 @@ def _saved_figure(run, name: str) -> str:
     data = base64.b64encode(run.entry.file(name).read_bytes()).decode()
     title = run.manifest.get("title") or run.manifest.get("study") or run.run_id
     alt = f"{SAVED_FIGURES.get(name, name)}; run {title}"
-    return _figure(f'<img alt="{escape(alt)}" src="data:image/png;base64,{data}">',
-                   f"{name} (saved with the run)")
+    return _figure(
+        f'<img alt="{escape(alt)}" src="data:image/png;base64,{data}">',
+        f"{name} (saved with the run)",
+    )
 
 
 def _figures(index: int, run, recompute: bool) -> list[str]:
@@ -216,9 +235,10 @@ def _figures(index: int, run, recompute: bool) -> list[str]:
     simulation, availability or servo run).  ``index``: the run's number on the page."""
     import json
 
+    from pads_models.errors import PadsError
     from pads_models.kinds import KINDS
     from pads_models.render.overlay import overlay_figure
-    from pads_models.errors import PadsError
+
     out = []
     result = None
     if recompute:
@@ -226,37 +246,61 @@ def _figures(index: int, run, recompute: bool) -> list[str]:
     elif run.kind in RECOMPUTED:
         try:
             result = run.recompute()
-        except PadsError as exc:         # asked for nothing: fall back to the stored tables
-            out.append(f'<p class="note">not computed again ({escape(str(exc)[:300])}): '
-                       "the figure is drawn from the stored tables.</p>")
+        except PadsError as exc:  # asked for nothing: fall back to the stored tables
+            out.append(
+                f'<p class="note">not computed again ({escape(str(exc)[:300])}): '
+                "the figure is drawn from the stored tables.</p>"
+            )
     if result is not None:
         if run.result() != json.loads(json.dumps(result.to_dict(), default=str)):
-            out.append('<p class="note">The recomputed results differ from the stored run '
-                       f"(written by pads {escape(str(run.manifest.get('package_version')))}"
-                       f", this is {escape(__version__)}): the figures show the recomputed "
-                       "results.</p>")
+            out.append(
+                '<p class="note">The recomputed results differ from the stored run '
+                f"(written by pads {escape(str(run.manifest.get('package_version')))}"
+                f", this is {escape(__version__)}): the figures show the recomputed "
+                "results.</p>"
+            )
         for k, (name, fig) in enumerate(result.figures().items()):
-            out.append(_figure(svg(fig, f"r{index}f{k}-"),
-                               f"{name.rsplit('.', 1)[0]} (computed again from the recorded "
-                               "study)"))
+            out.append(
+                _figure(
+                    svg(fig, f"r{index}f{k}-"),
+                    f"{name.rsplit('.', 1)[0]} (computed again from the recorded study)",
+                )
+            )
         return out
     if run.kind in KINDS:
         try:
-            out.append(_figure(svg(overlay_figure(run.kind, [run.entry]), f"r{index}-"),
-                               "drawn from the run's stored tables"))
-        except Exception as exc:        # a figure that cannot be drawn is said, not fatal
+            out.append(
+                _figure(
+                    svg(overlay_figure(run.kind, [run.entry]), f"r{index}-"),
+                    "drawn from the run's stored tables",
+                )
+            )
+        except Exception as exc:  # a figure that cannot be drawn is said, not fatal
             out.append(f'<p class="note">figure not drawn: {escape(str(exc)[:200])}</p>')
-    out += [_saved_figure(run, f["name"]) for f in run.manifest.get("files", [])
-            if f["name"].endswith(".png")]
+    out += [
+        _saved_figure(run, f["name"])
+        for f in run.manifest.get("files", [])
+        if f["name"].endswith(".png")
+    ]
     return out
 
 
 # --------------------------------------------------------------------------- tables
 
 
-NUMPY_TYPES = {"double": "float64", "float": "float32", "halffloat": "float16",
-               "int64": "int64", "int32": "int32", "int16": "int16", "int8": "int8",
-               "uint64": "uint64", "uint32": "uint32", "uint16": "uint16", "uint8": "uint8"}
+NUMPY_TYPES = {
+    "double": "float64",
+    "float": "float32",
+    "halffloat": "float16",
+    "int64": "int64",
+    "int32": "int32",
+    "int16": "int16",
+    "int8": "int8",
+    "uint64": "uint64",
+    "uint32": "uint32",
+    "uint16": "uint16",
+    "uint8": "uint8",
+}
 
 
 def _read(run, name: str) -> dict:
@@ -264,22 +308,29 @@ def _read(run, name: str) -> dict:
     column}: pyarrow alone, and from its buffers, since ``to_numpy`` would import
     pyarrow.compute (0.3 s) and ``to_pandas`` pandas (0.3 s)."""
     import pyarrow.parquet as pq
+
     table = pq.ParquetFile(run.entry.file(f"{name}.parquet")).read()
-    return {col: _numbers(values) if str(values.type) in NUMPY_TYPES else values
-            for col, values in zip(table.column_names, table.columns, strict=True)}
+    return {
+        col: _numbers(values) if str(values.type) in NUMPY_TYPES else values
+        for col, values in zip(table.column_names, table.columns, strict=True)
+    }
 
 
 def _numbers(column):
     import numpy as np
+
     dtype = NUMPY_TYPES[str(column.type)]
     parts = []
     for chunk in column.chunks:
         validity, data = chunk.buffers()[:2]
-        x = np.frombuffer(data, dtype)[chunk.offset:chunk.offset + len(chunk)] \
-            if data is not None else np.zeros(len(chunk), dtype)
+        x = (
+            np.frombuffer(data, dtype)[chunk.offset : chunk.offset + len(chunk)]
+            if data is not None
+            else np.zeros(len(chunk), dtype)
+        )
         if chunk.null_count:
             bits = np.unpackbits(np.frombuffer(validity, np.uint8), bitorder="little")
-            x = np.where(bits[chunk.offset:chunk.offset + len(chunk)].astype(bool), x, np.nan)
+            x = np.where(bits[chunk.offset : chunk.offset + len(chunk)].astype(bool), x, np.nan)
         parts.append(x)
     return np.concatenate(parts) if parts else np.zeros(0, dtype)
 
@@ -294,6 +345,7 @@ def _numeric(values) -> bool:
 
 def _floats(values):
     import numpy as np
+
     return np.asarray(values, float)
 
 
@@ -302,6 +354,7 @@ def _per_update(table: dict) -> dict:
     over the runs: the mean of every number (NaN left out), and the 90th percentile of the
     RSS error."""
     import numpy as np
+
     updates, index = np.unique(np.asarray(table["update"]), return_inverse=True)
     counts = np.bincount(index, minlength=len(updates))
     out = {"update": updates.tolist(), "runs": counts.tolist()}
@@ -313,12 +366,12 @@ def _per_update(table: dict) -> dict:
         n = np.bincount(index, weights=ok, minlength=len(updates))
         total = np.bincount(index, weights=np.where(ok, x, 0.0), minlength=len(updates))
         with np.errstate(invalid="ignore", divide="ignore"):
-            out[col] = [None if k == 0 else float(v) for v, k in zip(total / n, n,
-                                                                     strict=True)]
+            out[col] = [None if k == 0 else float(v) for v, k in zip(total / n, n, strict=True)]
         if col == "error_rss_arcsec":
             out["error_rss_p90_arcsec"] = [
                 float(np.percentile(x[(index == i) & ok], 90)) if n[i] else None
-                for i in range(len(updates))]
+                for i in range(len(updates))
+            ]
     return out
 
 
@@ -328,6 +381,7 @@ def _per_column(table: dict) -> dict:
     from collections import Counter
 
     import numpy as np
+
     out = {k: [] for k in ("column", "count", "mean", "min", "max", "values")}
     for col, values in table.items():
         if col == "run":
@@ -343,8 +397,9 @@ def _per_column(table: dict) -> dict:
             present = [v for v in _pylist(values) if v is not None]
             out["count"].append(len(present))
             stats = (None,) * 3
-            common = ", ".join(f"{k} ({v})" for k, v in
-                               Counter(str(v) for v in present).most_common(3))
+            common = ", ".join(
+                f"{k} ({v})" for k, v in Counter(str(v) for v in present).most_common(3)
+            )
         for key, v in zip(("mean", "min", "max"), stats, strict=True):
             out[key].append(v)
         out["values"].append(common)
@@ -362,15 +417,19 @@ def _result_tables(result: dict, where: str = "") -> list[str]:
     out = []
     for key in RESULT_TABLES:
         records = result.get(key)
-        if not (isinstance(records, list) and records and
-                all(isinstance(r, dict) for r in records)):
+        if not (
+            isinstance(records, list) and records and all(isinstance(r, dict) for r in records)
+        ):
             continue
-        cols = list(dict.fromkeys(k for r in records for k in r
-                                  if not isinstance(r[k], (dict, list))))
+        cols = list(
+            dict.fromkeys(k for r in records for k in r if not isinstance(r[k], (dict, list)))
+        )
         rows = [[r.get(c) for c in cols] for r in records[:MAX_ROWS]]
         note = f"first {MAX_ROWS} of {len(records)}" if len(records) > MAX_ROWS else ""
-        out.append(f"<h4>{escape(key)} (steady state)</h4>" +
-                   _table(cols, rows, f"{where}{key} (steady state)", note))
+        out.append(
+            f"<h4>{escape(key)} (steady state)</h4>"
+            + _table(cols, rows, f"{where}{key} (steady state)", note)
+        )
     return out
 
 
@@ -387,20 +446,20 @@ def _tables(run, where: str) -> list[str]:
     for name in run.table_names():
         table = _read(run, name)
         title, n = name, _length(table)
-        if {"run", "update"} <= set(table) and _length(table) and \
-                _floats(table["run"]).min() < _floats(table["run"]).max():
-            table, title = _per_update(table), f"{name}: per-update statistics (mean over " \
-                                               "the runs)"
+        if (
+            {"run", "update"} <= set(table)
+            and _length(table)
+            and _floats(table["run"]).min() < _floats(table["run"]).max()
+        ):
+            table, title = _per_update(table), f"{name}: per-update statistics (mean over the runs)"
         elif n > MAX_ROWS and "run" in table:
             table, title = _per_column(table), f"{name}: statistics of its {n} rows"
         n = _length(table)
         rows = [[_plain(v[i]) for v in table.values()] for i in range(min(n, MAX_ROWS))]
-        note = f"first {MAX_ROWS} of {n} rows (all of them: pads query)" \
-            if n > MAX_ROWS else ""
+        note = f"first {MAX_ROWS} of {n} rows (all of them: pads query)" if n > MAX_ROWS else ""
         body = _table(list(table), rows, where + title, note)
-        if n > OPEN_ROWS:                # a long table folded, so the page stays readable
-            out.append(f"<details><summary>{escape(title)} ({n} rows)</summary>{body}"
-                       "</details>")
+        if n > OPEN_ROWS:  # a long table folded, so the page stays readable
+            out.append(f"<details><summary>{escape(title)} ({n} rows)</summary>{body}</details>")
         else:
             out.append(f"<h4>{escape(title)}</h4>{body}")
     return out
@@ -414,38 +473,66 @@ def _requirements(kind: str, result: dict) -> list[list]:
     rows = []
     if kind == "budget":
         total = result.get("total") or {}
-        rows.append(["total 1-sigma per axis (arcsec)", total.get("sigma_arcsec"),
-                     result.get("requirement_arcsec"), total.get("requirement_met")])
+        rows.append(
+            [
+                "total 1-sigma per axis (arcsec)",
+                total.get("sigma_arcsec"),
+                result.get("requirement_arcsec"),
+                total.get("requirement_met"),
+            ]
+        )
     req = result.get("requirements")
     metrics = result.get("metrics") or {}
     if kind == "simulation" and isinstance(req, dict):
-        rows.append(["steady-state RSS error (arcsec)", metrics.get("steady_state_rss_arcsec"),
-                     req.get("attitude_rss_arcsec"), req.get("attitude_met")])
-        rows.append(["final bias-estimate error (deg/hr)",
-                     metrics.get("final_bias_error_deg_per_hr"), req.get("bias_deg_per_hr"),
-                     req.get("bias_met")])
+        rows.append(
+            [
+                "steady-state RSS error (arcsec)",
+                metrics.get("steady_state_rss_arcsec"),
+                req.get("attitude_rss_arcsec"),
+                req.get("attitude_met"),
+            ]
+        )
+        rows.append(
+            [
+                "final bias-estimate error (deg/hr)",
+                metrics.get("final_bias_error_deg_per_hr"),
+                req.get("bias_deg_per_hr"),
+                req.get("bias_met"),
+            ]
+        )
     elif kind == "availability" and isinstance(req, dict):
-        for key, value, name in (("min_available", "min_available", "minimum stars available"),
-                                 ("min_separated_fraction", "fraction_ge3_separated",
-                                  "fraction with 3 separated stars"),
-                                 ("max_gap", "longest_gap_s", "longest gap (s)")):
+        for key, value, name in (
+            ("min_available", "min_available", "minimum stars available"),
+            ("min_separated_fraction", "fraction_ge3_separated", "fraction with 3 separated stars"),
+            ("max_gap", "longest_gap_s", "longest gap (s)"),
+        ):
             limit = req.get(key if key != "max_gap" else "max_gap_s")
             rows.append([name, result.get(value), limit, req.get(f"{key}_met")])
     elif isinstance(req, list):
         for r in req:
             if isinstance(r, dict):
-                rows.append([" ".join(str(r.get(k, "")) for k in ("gimbal", "requirement")),
-                             r.get("value"), r.get("limit"), r.get("met")])
+                rows.append(
+                    [
+                        " ".join(str(r.get(k, "")) for k in ("gimbal", "requirement")),
+                        r.get("value"),
+                        r.get("limit"),
+                        r.get("met"),
+                    ]
+                )
     return rows
 
 
 def _requirements_html(rows: list[list]) -> str:
     if not rows:
         return '<p class="note">The study states no requirement.</p>'
-    body = "".join(f"<tr><td>{escape(str(r[0]))}</td>{_cell(r[1])}{_cell(r[2])}"
-                   f"{_verdict(r[3])}</tr>" for r in rows)
-    return ("<table><thead><tr><th>requirement</th><th>value</th><th>limit</th><th>verdict"
-            f"</th></tr></thead><tbody>{body}</tbody></table>")
+    body = "".join(
+        f"<tr><td>{escape(str(r[0]))}</td>{_cell(r[1])}{_cell(r[2])}{_verdict(r[3])}</tr>"
+        for r in rows
+    )
+    return (
+        "<table><thead><tr><th>requirement</th><th>value</th><th>limit</th><th>verdict"
+        f"</th></tr></thead><tbody>{body}</tbody></table>"
+    )
 
 
 def _headline(summary: dict) -> str:
@@ -461,10 +548,15 @@ def _headline(summary: dict) -> str:
 def _all_values(result: dict, where: str) -> str:
     flat = [(k, v) for k, v in flatten(result).items() if k not in ("format",)]
     rows = [[k, v] for k, v in flat[:MAX_VALUES]]
-    note = f"first {MAX_VALUES} of {len(flat)} values (all: result.json of the run)" \
-        if len(flat) > MAX_VALUES else ""
-    return (f"<details><summary>All results ({len(flat)} values)</summary>"
-            f"{_table(['result', 'value'], rows, f'{where}all results', note)}</details>")
+    note = (
+        f"first {MAX_VALUES} of {len(flat)} values (all: result.json of the run)"
+        if len(flat) > MAX_VALUES
+        else ""
+    )
+    return (
+        f"<details><summary>All results ({len(flat)} values)</summary>"
+        f"{_table(['result', 'value'], rows, f'{where}all results', note)}</details>"
+    )
 
 
 def _run_section(index: int, run, recompute: bool) -> str:
@@ -473,33 +565,44 @@ def _run_section(index: int, run, recompute: bool) -> str:
     title = m.get("title") or result.get("title") or m.get("study") or run.run_id
     overrides = m.get("overrides") or []
     sweep = m.get("sweep")
-    info = [("run id", f"<code>{escape(run.run_id)}</code>"),
-            ("kind", escape(run.kind)),
-            ("study", escape(str(m.get("study"))) + f' <span class="note">'
-             f'{escape(shown(str(m.get("study_file") or "")))}</span>'),
-            ("overrides", "<br>".join(f"<code>{escape(str(o))}</code>" for o in overrides)
-             if overrides else '<span class="note">none</span>'),
-            ("study sha256", f'<span class="mono">{escape(str(m.get("study_sha256")))}'
-                             "</span>"),
-            ("seed", escape(str(m.get("seed")))) if m.get("seed") is not None else None,
-            ("sweep case", escape(f"{sweep.get('id')} {sweep.get('case')}"))
-            if isinstance(sweep, dict) else None,
-            ("status", escape(str(m.get("status")))),
-            ("computed", escape(f"{m.get('started')} to {m.get('finished')}")),
-            ("pads version", escape(str(m.get("package_version")))),
-            ("command", "<code>" + escape(" ".join(map(str, m.get("command") or []))) +
-             "</code>")]
-    parts = [f'<section id="run-{index}"><h2>{index}. {escape(str(title))}</h2>',
-             _kv([r for r in info if r is not None]),
-             "<h3>Headline results</h3>", _headline(m.get("summary") or {}),
-             "<h3>Requirements</h3>", _requirements_html(_requirements(run.kind, result))]
+    info = [
+        ("run id", f"<code>{escape(run.run_id)}</code>"),
+        ("kind", escape(run.kind)),
+        (
+            "study",
+            escape(str(m.get("study"))) + f' <span class="note">'
+            f"{escape(shown(str(m.get('study_file') or '')))}</span>",
+        ),
+        (
+            "overrides",
+            "<br>".join(f"<code>{escape(str(o))}</code>" for o in overrides)
+            if overrides
+            else '<span class="note">none</span>',
+        ),
+        ("study sha256", f'<span class="mono">{escape(str(m.get("study_sha256")))}</span>'),
+        ("seed", escape(str(m.get("seed")))) if m.get("seed") is not None else None,
+        ("sweep case", escape(f"{sweep.get('id')} {sweep.get('case')}"))
+        if isinstance(sweep, dict)
+        else None,
+        ("status", escape(str(m.get("status")))),
+        ("computed", escape(f"{m.get('started')} to {m.get('finished')}")),
+        ("pads version", escape(str(m.get("package_version")))),
+        ("command", "<code>" + escape(" ".join(map(str, m.get("command") or []))) + "</code>"),
+    ]
+    parts = [
+        f'<section id="run-{index}"><h2>{index}. {escape(str(title))}</h2>',
+        _kv([r for r in info if r is not None]),
+        "<h3>Headline results</h3>",
+        _headline(m.get("summary") or {}),
+        "<h3>Requirements</h3>",
+        _requirements_html(_requirements(run.kind, result)),
+    ]
     where = f"run {index}: "
     tables = _result_tables(result, where) + _tables(run, where)
     if tables:
         parts += ["<h3>Tables</h3>", *tables]
     figures = _figures(index, run, recompute)
-    parts += ["<h3>Figures</h3>", *(figures or ['<p class="note">This run has no figures.'
-                                                "</p>"])]
+    parts += ["<h3>Figures</h3>", *(figures or ['<p class="note">This run has no figures.</p>'])]
     parts += [_all_values(result, where), "</section>"]
     return "\n".join(parts)
 
@@ -508,32 +611,49 @@ def _comparison(kind: str, runs: list, numbers: list[int]) -> str:
     """Runs of one kind side by side (``pads compare``): the results that differ, what the
     studies change, and the overlay."""
     from pads_models.render.overlay import overlay_figure
+
     short = [f"run {n}" for n in numbers]
     headline = tuple(k for r in runs for k in flatten(r.manifest.get("summary") or {}))
-    metrics = compare_documents([{**(r.manifest.get("summary") or {}), **r.result()}
-                                 for r in runs], False, headline)
+    metrics = compare_documents(
+        [{**(r.manifest.get("summary") or {}), **r.result()} for r in runs], False, headline
+    )
     studies = compare_documents([r.entry.study_document() for r in runs])
-    parts = [f'<section id="compare-{escape(kind)}"><h2>{escape(kind)}: '
-             f"{', '.join(short)} compared</h2>"]
+    parts = [
+        f'<section id="compare-{escape(kind)}"><h2>{escape(kind)}: {", ".join(short)} compared</h2>'
+    ]
     if studies:
-        parts += ["<h3>Study differences</h3>",
-                  _table(["key"] + short, [[r["key"]] + r["values"] for r in studies],
-                         f"{kind}: study differences")]
+        parts += [
+            "<h3>Study differences</h3>",
+            _table(
+                ["key"] + short,
+                [[r["key"]] + r["values"] for r in studies],
+                f"{kind}: study differences",
+            ),
+        ]
     else:
         parts.append('<p class="note">The resolved studies are the same.</p>')
     if metrics:
         head = ["result"] + short + [f"{s} - {short[0]}" for s in short[1:]]
         rows = [[r["key"]] + r["values"] + r["diff"] for r in metrics[:MAX_COMPARE_ROWS]]
-        note = f"first {MAX_COMPARE_ROWS} of {len(metrics)} differing values (pads compare " \
-               "--all)" if len(metrics) > MAX_COMPARE_ROWS else ""
-        parts += ["<h3>Results that differ</h3>",
-                  _table(head, rows, f"{kind}: results that differ", note)]
+        note = (
+            f"first {MAX_COMPARE_ROWS} of {len(metrics)} differing values (pads compare --all)"
+            if len(metrics) > MAX_COMPARE_ROWS
+            else ""
+        )
+        parts += [
+            "<h3>Results that differ</h3>",
+            _table(head, rows, f"{kind}: results that differ", note),
+        ]
     else:
         parts.append('<p class="note">The results are identical.</p>')
     try:
-        parts += ["<h3>Overlay</h3>",
-                  _figure(svg(overlay_figure(kind, [r.entry for r in runs]), f"c-{kind}-"),
-                          f"{kind}: " + ", ".join(short))]
+        parts += [
+            "<h3>Overlay</h3>",
+            _figure(
+                svg(overlay_figure(kind, [r.entry for r in runs]), f"c-{kind}-"),
+                f"{kind}: " + ", ".join(short),
+            ),
+        ]
     except Exception as exc:
         parts.append(f'<p class="note">overlay not drawn: {escape(str(exc)[:200])}</p>')
     return "\n".join(parts + ["</section>"])
@@ -543,49 +663,65 @@ def report_html(runs: list, recompute: bool = False, generated: str | None = Non
     """The HTML page of stored runs (``pads_models.db.database.StoredRun``)."""
     from pads_models.db.store import utc_now
     from pads_models.render.tables import pyplot
-    pyplot()                                     # the Agg backend before any figure
+
+    pyplot()  # the Agg backend before any figure
     by_kind: dict[str, list[int]] = {}
     for i, r in enumerate(runs):
         by_kind.setdefault(r.kind, []).append(i)
     sections = [_run_section(i + 1, r, recompute) for i, r in enumerate(runs)]
     compared = [(k, idx) for k, idx in by_kind.items() if len(idx) > 1]
-    sections += [_comparison(k, [runs[i] for i in idx], [i + 1 for i in idx])
-                 for k, idx in compared]
+    sections += [
+        _comparison(k, [runs[i] for i in idx], [i + 1 for i in idx]) for k, idx in compared
+    ]
     titles = [escape(str(r.manifest.get("title") or r.manifest.get("study"))) for r in runs]
-    toc = "".join(f'<li><a href="#run-{i + 1}">{i + 1}. {t}</a> '
-                  f'<span class="note">{escape(r.kind)} {escape(r.run_id)}</span></li>'
-                  for i, (t, r) in enumerate(zip(titles, runs, strict=True)))
-    toc += "".join(f'<li><a href="#compare-{escape(k)}">{escape(k)}: runs '
-                   f"{', '.join(str(i + 1) for i in idx)} compared</a></li>"
-                   for k, idx in compared)
+    toc = "".join(
+        f'<li><a href="#run-{i + 1}">{i + 1}. {t}</a> '
+        f'<span class="note">{escape(r.kind)} {escape(r.run_id)}</span></li>'
+        for i, (t, r) in enumerate(zip(titles, runs, strict=True))
+    )
+    toc += "".join(
+        f'<li><a href="#compare-{escape(k)}">{escape(k)}: runs '
+        f"{', '.join(str(i + 1) for i in idx)} compared</a></li>"
+        for k, idx in compared
+    )
     mixed = len(by_kind) > 1
-    note = (" Runs of different kinds are overlaid only with runs of their own kind."
-            if mixed else "")
-    head = (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
-            f'<meta http-equiv="Content-Security-Policy" content="{CSP}">'
-            '<meta name="viewport" content="width=device-width, initial-scale=1">'
-            f"<title>pads report: {titles[0] if len(runs) == 1 else f'{len(runs)} runs'}"
-            f"</title><style>{STYLE}</style></head><body>")
-    how = "recomputed from the recorded studies" if recompute else \
-        "drawn from the stored tables (budget and flight-software runs: recomputed)"
-    intro = (f"<header><h1>pads study report</h1><p class=\"note\">{len(runs)} run"
-             f"{'s' if len(runs) != 1 else ''}; generated {escape(generated or utc_now())} "
-             f"by pads {escape(__version__)}; figures "
-             f"{how}.{note}</p><nav><ul>{toc}</ul></nav></header>")
+    note = (
+        " Runs of different kinds are overlaid only with runs of their own kind." if mixed else ""
+    )
+    head = (
+        f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+        f'<meta http-equiv="Content-Security-Policy" content="{CSP}">'
+        '<meta name="viewport" content="width=device-width, initial-scale=1">'
+        f"<title>pads report: {titles[0] if len(runs) == 1 else f'{len(runs)} runs'}"
+        f"</title><style>{STYLE}</style></head><body>"
+    )
+    how = (
+        "recomputed from the recorded studies"
+        if recompute
+        else "drawn from the stored tables (budget and flight-software runs: recomputed)"
+    )
+    intro = (
+        f'<header><h1>pads study report</h1><p class="note">{len(runs)} run'
+        f"{'s' if len(runs) != 1 else ''}; generated {escape(generated or utc_now())} "
+        f"by pads {escape(__version__)}; figures "
+        f"{how}.{note}</p><nav><ul>{toc}</ul></nav></header>"
+    )
     return head + intro + "<main>\n" + "\n".join(sections) + "</main></body></html>\n"
 
 
-def write_report(run_ids: list[str], path, db=None, *, force: bool = False,
-                 recompute: bool = False) -> list:
+def write_report(
+    run_ids: list[str], path, db=None, *, force: bool = False, recompute: bool = False
+) -> list:
     """Write the report of the runs ``run_ids`` (ids or unique prefixes) of the database
     ``db`` to ``path``, completely or not at all; returns the runs.  Bad input (an unknown
     run, a path ``pads_models.outputs.check_output`` refuses: a missing folder, a place
     inside the database, a link or a device, an existing file without ``force``) is a
     one-line PadsError raised before anything is read or written."""
     from pads_models.db.database import StoredRun
-    from pads_models.outputs import check_output, write_output
     from pads_models.db.store import find_run, resolve_db
     from pads_models.errors import PadsError
+    from pads_models.outputs import check_output, write_output
+
     if not run_ids:
         raise PadsError("report needs at least one run id")
     database = resolve_db(db)

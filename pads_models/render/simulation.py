@@ -17,16 +17,23 @@ def _verdict(ok) -> str:
 
 def text(r) -> str:
     m, req = r.metrics, r.requirements
-    lines = [f"{r.title or r.study}" + (f"  [with {' '.join(r.overrides)}]"
-                                        if r.overrides else ""),
-             f"[{r.runs} runs, seed {r.seed}; {r.duration_s / 3600:g} h; "
-             f"update every {r.update_interval_s / 60:g} min; orbit {r.orbit}; "
-             f"catalog {r.catalog}]", ""]
-    rows = [[f"{t / 60:.0f}", f"{mean:.2f}", f"{p90:.2f}"] for t, mean, p90 in
-            zip(m.update_times_s, m.rss_after_update_arcsec, m.rss_after_update_p90_arcsec,
-                strict=False)]
-    lines += [text_table(["update (min)", "RSS error, mean (arcsec)", "90th percentile"], rows,
-                         "rrr"), ""]
+    lines = [
+        f"{r.title or r.study}" + (f"  [with {' '.join(r.overrides)}]" if r.overrides else ""),
+        f"[{r.runs} runs, seed {r.seed}; {r.duration_s / 3600:g} h; "
+        f"update every {r.update_interval_s / 60:g} min; orbit {r.orbit}; "
+        f"catalog {r.catalog}]",
+        "",
+    ]
+    rows = [
+        [f"{t / 60:.0f}", f"{mean:.2f}", f"{p90:.2f}"]
+        for t, mean, p90 in zip(
+            m.update_times_s, m.rss_after_update_arcsec, m.rss_after_update_p90_arcsec, strict=False
+        )
+    ]
+    lines += [
+        text_table(["update (min)", "RSS error, mean (arcsec)", "90th percentile"], rows, "rrr"),
+        "",
+    ]
     lo, hi = m.nees_bounds_95 or (None, None)
     nlo, nhi = m.nis_bounds_95 or (None, None)
     lines += [
@@ -35,9 +42,12 @@ def text(r) -> str:
         f"{req.attitude_per_axis_arcsec / 3600:g} deg per axis = "
         f"{req.attitude_rss_arcsec:.2f} arcsec RSS{_verdict(req.attitude_met)})",
         f"{'Time to reach ' + format(m.threshold_arcsec, 'g') + ' arcsec:':37s}"
-        + (f"not reached by any of the {m.runs_ok} runs" if m.time_to_threshold_s is None else
-           f"{m.time_to_threshold_s:.0f} s  (mean over the {m.runs_reaching_threshold} of "
-           f"{m.runs_ok} runs that reach it)"),
+        + (
+            f"not reached by any of the {m.runs_ok} runs"
+            if m.time_to_threshold_s is None
+            else f"{m.time_to_threshold_s:.0f} s  (mean over the {m.runs_reaching_threshold} of "
+            f"{m.runs_ok} runs that reach it)"
+        ),
         f"Final bias-estimate error:           {_f(m.final_bias_error_deg_per_hr, '.4f')} "
         f"deg/hr (requirement {req.bias_deg_per_hr:g}{_verdict(req.bias_met)})",
         f"{'Cumulative measure J_' + format(m.cumulative_power, 'g') + ' (final):':37s}"
@@ -60,10 +70,13 @@ def text(r) -> str:
         f"Acquisition time:                    {_f(a.acquisition_time_mean_s, '.2f')} s mean, "
         f"{_f(a.acquisition_time_max_s, '.2f')} s max; {a.gimbal_searches} with the gimbal "
         f"search in force (the longest {a.fields_searched_max} "
-        f"field{'' if a.fields_searched_max == 1 else 's'})"]
+        f"field{'' if a.fields_searched_max == 1 else 's'})",
+    ]
     if r.failed:
-        lines.append(f"{r.failed} run(s) failed: " + "; ".join(
-            f"run {x.run} at {x.t_s / 60:.0f} min: {x.reason}" for x in r.failures[:5]))
+        lines.append(
+            f"{r.failed} run(s) failed: "
+            + "; ".join(f"run {x.run} at {x.t_s / 60:.0f} min: {x.reason}" for x in r.failures[:5])
+        )
     return "\n".join(lines)
 
 
@@ -71,24 +84,42 @@ def figure_3_2(r):
     """Figure 3-2 style: RSS error, sqrt(trace) of the attitude covariance and the
     cumulative measure against time, with the Monte Carlo spread."""
     import numpy as np
+
     plt = pyplot()
     c = r.curve
     t_min = np.asarray(c.t_s) / 60.0
     fig, ax = plt.subplots(figsize=(9, 5), dpi=110)
     if c.runs_shown:
         e = c.rss_arcsec
-        band = "RSS error, 10-90 %" + (f" (first {c.runs_shown} of {c.runs_ok} runs)"
-                                         if c.runs_shown < c.runs_ok else "")
-        ax.fill_between(t_min, np.percentile(e, 10, 0), np.percentile(e, 90, 0), alpha=0.25,
-                        label=band)
+        band = "RSS error, 10-90 %" + (
+            f" (first {c.runs_shown} of {c.runs_ok} runs)" if c.runs_shown < c.runs_ok else ""
+        )
+        ax.fill_between(
+            t_min, np.percentile(e, 10, 0), np.percentile(e, 90, 0), alpha=0.25, label=band
+        )
         ax.plot(t_min, np.median(e, 0), lw=1.5, label="RSS error, median")
-        ax.step(np.asarray(c.update_t_s) / 60.0, np.median(c.sqrt_trace_arcsec, 0),
-                where="post", lw=1.5, label="sqrt(trace P_att) after update, median")
-        ax.plot(t_min, np.nanmedian(c.cumulative_arcsec, 0), lw=1.5, ls="--",
-                label=f"cumulative measure J_{r.metrics.cumulative_power:g}, median")
+        ax.step(
+            np.asarray(c.update_t_s) / 60.0,
+            np.median(c.sqrt_trace_arcsec, 0),
+            where="post",
+            lw=1.5,
+            label="sqrt(trace P_att) after update, median",
+        )
+        ax.plot(
+            t_min,
+            np.nanmedian(c.cumulative_arcsec, 0),
+            lw=1.5,
+            ls="--",
+            label=f"cumulative measure J_{r.metrics.cumulative_power:g}, median",
+        )
     req = r.requirements
-    ax.axhline(req.attitude_rss_arcsec, color="grey", lw=0.8, ls=":",
-               label=f"{req.attitude_per_axis_arcsec / 3600:g} deg per axis (RSS of 3 axes)")
+    ax.axhline(
+        req.attitude_rss_arcsec,
+        color="grey",
+        lw=0.8,
+        ls=":",
+        label=f"{req.attitude_per_axis_arcsec / 3600:g} deg per axis (RSS of 3 axes)",
+    )
     ax.set_yscale("log")
     ax.set_xlabel("time (min)")
     ax.set_ylabel("arcsec")

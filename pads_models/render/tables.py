@@ -13,10 +13,11 @@ def printable(text: str, newlines: bool = True) -> str:
     U+009B: no escape sequence such as OSC 0 or a colour gets through), the format
     characters (bidi overrides, zero-width) and the separators other than the space
     (``\\x1b``, ``\\u202e``); newlines pass unless ``newlines`` is False."""
-    if (text.replace("\n", "") if newlines else text).isprintable():     # the common case
+    if (text.replace("\n", "") if newlines else text).isprintable():  # the common case
         return text
-    return "".join(c if c.isprintable() or (newlines and c == "\n") else repr(c)[1:-1]
-                   for c in text)
+    return "".join(
+        c if c.isprintable() or (newlines and c == "\n") else repr(c)[1:-1] for c in text
+    )
 
 
 def _cell(value: str) -> str:
@@ -31,8 +32,10 @@ def text_table(headers: list[str], rows: list[list[str]], align: str) -> str:
     widths = [max([len(h)] + [len(r[i]) for r in rows]) for i, h in enumerate(headers)]
 
     def line(cells):
-        out = [c.ljust(w) if a == "l" else c.rjust(w)
-               for c, w, a in zip(cells, widths, align, strict=True)]
+        out = [
+            c.ljust(w) if a == "l" else c.rjust(w)
+            for c, w, a in zip(cells, widths, align, strict=True)
+        ]
         return "  ".join(out).rstrip()
 
     return "\n".join([line(headers)] + [line(r) for r in rows])
@@ -46,6 +49,7 @@ def markdown_table(headers: list[str], rows: list[list[str]], align: str) -> str
     def cell(c: str) -> str:
         stripped = _cell(c).lstrip(" ")
         return "&nbsp;" * (len(c) - len(stripped)) + stripped.replace("|", "\\|")
+
     lines = [headers, rule] + rows
     return "\n".join("| " + " | ".join(cell(c) for c in r) + " |" for r in lines)
 
@@ -62,8 +66,10 @@ def csv_text(headers: list[str], rows: list[list]) -> str:
 def pyplot():
     """matplotlib's pyplot on the Agg backend (no display needed)."""
     import matplotlib
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     return plt
 
 
@@ -77,16 +83,18 @@ def literal_texts(fig):
     returns ``fig``."""
     from matplotlib.text import Text
     from matplotlib.ticker import FuncFormatter, LogFormatter, ScalarFormatter
+
     numbers = set()
     for ax in fig.axes:
         for axis in (ax.xaxis, ax.yaxis):
             numbers.add(axis.offsetText)
             for ticks, formatter, use in (
-                    (axis.get_major_ticks, axis.get_major_formatter(), axis.set_major_formatter),
-                    (axis.get_minor_ticks, axis.get_minor_formatter(), axis.set_minor_formatter)):
-                if isinstance(formatter, (ScalarFormatter, LogFormatter)):   # every tick now
+                (axis.get_major_ticks, axis.get_major_formatter(), axis.set_major_formatter),
+                (axis.get_minor_ticks, axis.get_minor_formatter(), axis.set_minor_formatter),
+            ):
+                if isinstance(formatter, (ScalarFormatter, LogFormatter)):  # every tick now
                     numbers.update(t for tick in ticks() for t in (tick.label1, tick.label2))
-                else:                                   # labels given as text
+                else:  # labels given as text
                     use(FuncFormatter(lambda x, pos, f=formatter: printable(f(x, pos))))
     for text in fig.findobj(Text):
         if text not in numbers:

@@ -19,10 +19,10 @@ from pads_models.data import PACKAGE, data_folder
 from pads_models.errors import PadsError
 
 STUDIES = data_folder("studies")
-PACKAGED = STUDIES.is_relative_to(PACKAGE)      # an installed pads' data, not a checkout's files
+PACKAGED = STUDIES.is_relative_to(PACKAGE)  # an installed pads' data, not a checkout's files
 BUILTIN_PREFIX = "builtin:"
 _SCHEMA = re.compile(r"^pads-([a-z]+(?:-[a-z]+)*)/\d+$")
-_ABSOLUTE = re.compile(r"(?<![\w.~-])/[^\s'\",{}\[\]]+")        # a POSIX path inside a text
+_ABSOLUTE = re.compile(r"(?<![\w.~-])/[^\s'\",{}\[\]]+")  # a POSIX path inside a text
 _SafeLoader = yaml.CSafeLoader if yaml.__with_libyaml__ else yaml.SafeLoader
 
 
@@ -57,15 +57,17 @@ def builtin_file(name: str) -> Path:
         return builtin_study(relative)
     path = _shipped(relative)
     if path is None:
-        raise PadsError(f"{BUILTIN_PREFIX}{relative}: no such file among the built-in studies "
-                        "(pads studies list shows them)")
+        raise PadsError(
+            f"{BUILTIN_PREFIX}{relative}: no such file among the built-in studies "
+            "(pads studies list shows them)"
+        )
     return path
 
 
 def _closest(relative: str) -> str:
     names = builtin_names()
     close = difflib.get_close_matches(relative, names, n=3, cutoff=0.8)
-    if not close:                            # the right file name in another folder
+    if not close:  # the right file name in another folder
         last = relative.rsplit("/", 1)[-1]
         close = [n for n in names if n.rsplit("/", 1)[-1] == last]
     if close:
@@ -75,9 +77,11 @@ def _closest(relative: str) -> str:
 
 def builtin_names() -> list[str]:
     """Every built-in study, as ``kind-folder/name``."""
-    return sorted(p.relative_to(STUDIES).with_suffix("").as_posix()
-                  for p in STUDIES.rglob("*.yaml")
-                  if "baselines" not in p.relative_to(STUDIES).parts)
+    return sorted(
+        p.relative_to(STUDIES).with_suffix("").as_posix()
+        for p in STUDIES.rglob("*.yaml")
+        if "baselines" not in p.relative_to(STUDIES).parts
+    )
 
 
 def builtin_name(path: Path | str) -> str | None:
@@ -97,7 +101,7 @@ def missing_hint(path: Path | str) -> str:
     parts = Path(path).parts
     if "studies" not in parts:
         return ""
-    rest = parts[len(parts) - parts[::-1].index("studies"):]
+    rest = parts[len(parts) - parts[::-1].index("studies") :]
     if not rest or ".." in rest:
         return ""
     target = STUDIES.joinpath(*rest)
@@ -154,7 +158,7 @@ def builtin_studies() -> list[BuiltinStudy]:
 def describe(name: str) -> BuiltinStudy:
     """One built-in study's name, kind and title."""
     path, kind, title = builtin_study(name), "", ""
-    for _ in range(8):                                  # the shipped base chains are short
+    for _ in range(8):  # the shipped base chains are short
         doc = yaml.load(path.read_text(encoding="utf-8"), Loader=_SafeLoader) or {}
         match = _SCHEMA.match(str(doc.get("schema", "")))
         kind = kind or (match.group(1) if match else "")
@@ -188,10 +192,12 @@ def builtin_text(name: str) -> str:
 def _study_references(node) -> list:
     """The scalar nodes of a composed study that name another study file: ``base`` and
     ``expectations.metrics[*].ratio_to``."""
+
     def get(mapping, key):
         if isinstance(mapping, yaml.MappingNode):
             return next((v for k, v in mapping.value if k.value == key), None)
         return None
+
     found = [get(node, "base")]
     metrics = get(get(node, "expectations"), "metrics")
     if isinstance(metrics, yaml.SequenceNode):
@@ -223,8 +229,9 @@ def companions(name: str) -> list[str]:
     return sorted(set(found))
 
 
-def copy_builtin(name: str, dest: Path | str | None = None, *, force: bool = False,
-                 db=None) -> Path:
+def copy_builtin(
+    name: str, dest: Path | str | None = None, *, force: bool = False, db=None
+) -> Path:
     """Write a built-in study (``builtin_text``) or a shipped data file to ``dest`` (a file,
     or a folder to write it in; default: its own name in the working folder) and return the
     path written, as every writer of pads writes a file a user names (``pads_models.outputs``): an
@@ -236,5 +243,6 @@ def copy_builtin(name: str, dest: Path | str | None = None, *, force: bool = Fal
     if target.is_dir() and not target.is_symlink():
         target = target / source.name
     from pads_models.outputs import write_output
+
     write_output(target, builtin_text(name), force=force, db=db)
     return target

@@ -22,6 +22,7 @@ def resolve(study: Study, path_text: str) -> Path:
     shipped with the built-in studies (``builtin:availability/iss_2008.tle``)."""
     if path_text.startswith("builtin:"):
         from pads_models.study.builtin import builtin_file
+
         return builtin_file(path_text)
     path = Path(path_text)
     return path if path.is_absolute() else study.folder / path
@@ -32,12 +33,13 @@ def load_catalog(study: Study, spec, key: str = "catalog.source"):
     its label: the built-in name, or the path as the study writes it (the same from any
     working folder, so that results recorded in runs compare equal); errors name ``key``."""
     from pads_models.ground import catalog
+
     source = spec.source
     path = catalog.BUILTIN[source] if source in catalog.BUILTIN else resolve(study, source)
     try:
         try:
             info = path.stat()
-        except OSError:                  # load_catalog says what is wrong with the path
+        except OSError:  # load_catalog says what is wrong with the path
             return catalog.load_catalog(path), source
         return _read_catalog(str(path), info.st_mtime_ns, info.st_size), source
     except catalog.CatalogError as exc:
@@ -49,6 +51,7 @@ def _read_catalog(path: str, mtime_ns: int, size: int):
     """A catalogue file read once per process while unchanged (a simulation reads the
     bright-star catalogue as its sky, 0.15 s, in every case of a sweep)."""
     from pads_models.ground import catalog
+
     return catalog.load_catalog(path)
 
 
@@ -56,12 +59,15 @@ def magnitudes(cat, spec):
     """The magnitudes a ``CatalogSpec`` selects on (instrument or V), refusing a catalogue
     that has none of that kind."""
     import numpy as np
+
     mags = cat.magnitudes(spec.magnitude, spec.color_coefficient, spec.instrument_offset)
     if np.isnan(mags).all():
         need = "v_mag" if spec.magnitude == "V" else "mag_inst, or v_mag and bv,"
-        raise PadsError(f"{shown(Path(cat.source))}: no {spec.magnitude} magnitudes: the "
-                        f"catalog has no "
-                        f"{need} values (catalog.magnitude = {spec.magnitude!r})")
+        raise PadsError(
+            f"{shown(Path(cat.source))}: no {spec.magnitude} magnitudes: the "
+            f"catalog has no "
+            f"{need} values (catalog.magnitude = {spec.magnitude!r})"
+        )
     return mags
 
 
@@ -73,13 +79,16 @@ def check_tle_age(spec, orbit_obj, epoch, duration_s: float) -> None:
     """An element set describes its orbit near its epoch only (SGP4's errors grow by a few
     km a day): the span must lie within ``orbit.max_age`` of it."""
     import erfa
+
     start_days = epoch.jd_utc - orbit_obj.tle_epoch_jd_utc
     worst = max(abs(start_days), abs(start_days + duration_s / 86400.0))
     if worst * 86400.0 > spec.max_age:
         y, m, d, _ = erfa.jd2cal(orbit_obj.tle_epoch_jd_utc, 0.0)
-        raise PadsError(f"{spec.file}: the span reaches {worst:.1f} days from the element "
-                        f"set's epoch ({y:04d}-{m:02d}-{d:02d}); orbit.max_age is "
-                        f"{spec.max_age / 86400.0:g} days (use --start near the epoch)")
+        raise PadsError(
+            f"{spec.file}: the span reaches {worst:.1f} days from the element "
+            f"set's epoch ({y:04d}-{m:02d}-{d:02d}); orbit.max_age is "
+            f"{spec.max_age / 86400.0:g} days (use --start near the epoch)"
+        )
 
 
 @dataclass(frozen=True)
@@ -87,24 +96,34 @@ class Sky:
     """What an availability study and a simulation share: the epoch, the orbit, the star
     catalogue with the magnitudes it selects on, and the availability rules."""
 
-    epoch: object                 # astro.Epoch
+    epoch: object  # astro.Epoch
     orbit: object
-    catalog: object               # catalog.StarCatalog
-    catalog_label: str            # the built-in name or the path as the study writes it
-    magnitudes: object            # numpy array
+    catalog: object  # catalog.StarCatalog
+    catalog_label: str  # the built-in name or the path as the study writes it
+    magnitudes: object  # numpy array
     mag_limit: float
-    rules: object                 # availability.Rules
+    rules: object  # availability.Rules
 
 
-def sky(study: Study, orbit_spec, start: str | None, duration_s: float, catalog_spec, tracker,
-        exclusions, separation_rad: float | None = None, where: str = "orbit") -> Sky:
+def sky(
+    study: Study,
+    orbit_spec,
+    start: str | None,
+    duration_s: float,
+    catalog_spec,
+    tracker,
+    exclusions,
+    separation_rad: float | None = None,
+    where: str = "orbit",
+) -> Sky:
     """The orbit (a TLE file read relative to the study, its age checked against the span),
     the catalogue and the rules of a study's sections; one-line errors naming ``where``.
     ``start`` None is the default start, or, for a TLE, the element set's epoch."""
     from pads_models.ground import astro
     from pads_models.study.schemas.availability import DEFAULT_START, make_orbit, make_rules
+
     tle_text = read_tle(study, orbit_spec) if orbit_spec.type == "tle" else None
-    if tle_text is not None and start is None:          # the element set's own epoch
+    if tle_text is not None and start is None:  # the element set's own epoch
         try:
             start = astro.tle_epoch_utc(tle_text)
         except ValueError as exc:
@@ -116,7 +135,7 @@ def sky(study: Study, orbit_spec, start: str | None, duration_s: float, catalog_
         raise StudyError(study.file, str(exc), where) from None
     try:
         orbit = make_orbit(orbit_spec, epoch, tle_text)
-    except ValueError as exc:              # a TLE's own error names its file
+    except ValueError as exc:  # a TLE's own error names its file
         if orbit_spec.type == "tle":
             raise PadsError(f"{orbit_spec.file}: {exc}") from None
         raise StudyError(study.file, str(exc), where) from None
@@ -124,16 +143,21 @@ def sky(study: Study, orbit_spec, start: str | None, duration_s: float, catalog_
         check_tle_age(orbit_spec, orbit, epoch, duration_s)
     cat, label = load_catalog(study, catalog_spec)
     mags = magnitudes(cat, catalog_spec)
-    rules = make_rules(tracker, exclusions) if separation_rad is None else \
-        make_rules(tracker, exclusions, separation_rad)
+    rules = (
+        make_rules(tracker, exclusions)
+        if separation_rad is None
+        else make_rules(tracker, exclusions, separation_rad)
+    )
     return Sky(epoch, orbit, cat, label, mags, catalog_spec.mag_limit, rules)
 
 
 def tle_file_epoch(path: str | Path) -> str:
     """The UTC epoch of a TLE file's element set (one-line errors for a bad file)."""
     from pads_models.ground.astro import tle_epoch_utc
+
     if str(path).startswith("builtin:"):
         from pads_models.study.builtin import builtin_file
+
         path = builtin_file(str(path))
     try:
         return tle_epoch_utc(read_text_file(Path(path), "TLE file"))
@@ -149,6 +173,7 @@ def truth_sky(study: Study, spec, epoch, catalog, stars_eci, raster_step_rad: fl
     import numpy as np
 
     from pads_models.ground import catalog as catalogs
+
     if spec.source == "none":
         return None
     cat, label = load_catalog(study, spec, "environment.sky.source")
@@ -157,5 +182,10 @@ def truth_sky(study: Study, spec, epoch, catalog, stars_eci, raster_step_rad: fl
     cat = cat.subset(keep)
     sky_eci = catalogs.directions_eci(cat, epoch.jd_tt)
     own = catalogs.counterparts(catalog.hip, stars_eci, cat.hip, sky_eci, raster_step_rad)
-    return {"sky_eci": sky_eci, "sky_magnitude": mags[keep], "sky_self": own,
-            "sky_ids": tuple(cat.ids), "label": f"{label} to {spec.mag_limit:g} mag"}
+    return {
+        "sky_eci": sky_eci,
+        "sky_magnitude": mags[keep],
+        "sky_self": own,
+        "sky_ids": tuple(cat.ids),
+        "label": f"{label} to {spec.mag_limit:g} mag",
+    }

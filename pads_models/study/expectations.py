@@ -54,15 +54,21 @@ class MetricSpec(StrictModel):
 
     @model_validator(mode="after")
     def _reference(self):
-        forms = [self.value is not None, self.baseline,
-                 self.at_most is not None or self.at_least is not None]
+        forms = [
+            self.value is not None,
+            self.baseline,
+            self.at_most is not None or self.at_least is not None,
+        ]
         if sum(forms) != 1:
-            raise ValueError("a metric needs exactly one reference: 'value', 'baseline: true', "
-                             "or 'at_most' / 'at_least'")
+            raise ValueError(
+                "a metric needs exactly one reference: 'value', 'baseline: true', "
+                "or 'at_most' / 'at_least'"
+            )
         numeric = self.baseline or isinstance(self.value, (int, float))
         if numeric and (self.tolerance is None) == (self.rel_tolerance is None):
-            raise ValueError("a numeric reference needs exactly one of 'tolerance' or "
-                             "'rel_tolerance'")
+            raise ValueError(
+                "a numeric reference needs exactly one of 'tolerance' or 'rel_tolerance'"
+            )
         if not numeric and (self.tolerance is not None or self.rel_tolerance is not None):
             raise ValueError("bounds and labels take no tolerance")
         if self.baseline and self.ratio_to:
@@ -82,11 +88,11 @@ class _File(StrictModel):
 
 def parse_expectations(file: str, lines: dict, raw) -> ExpectationSpec:
     from pads_models.study.loader import validation_study_error
+
     try:
         return _File.model_validate({"expectations": raw}).expectations
     except ValidationError as exc:
-        raise validation_study_error(exc, {"expectations": raw}, file, lines, _File, {}) \
-            from None
+        raise validation_study_error(exc, {"expectations": raw}, file, lines, _File, {}) from None
 
 
 @dataclass
@@ -106,10 +112,15 @@ class Check:
         status = "PASS" if self.passed else "FAIL"
         source = f"; {self.source}" if self.source else ""
         note = f": {self.message}" if self.message else ""
-        ref = _g(self.reference) if self.tolerance is None else \
-            f"{_g(self.reference)} +/- {_g(self.tolerance)}"
-        return f"{status}  {self.study}  {self.path} = {_g(self.value)}  " \
-               f"(expected {ref}{source}){note}"
+        ref = (
+            _g(self.reference)
+            if self.tolerance is None
+            else f"{_g(self.reference)} +/- {_g(self.tolerance)}"
+        )
+        return (
+            f"{status}  {self.study}  {self.path} = {_g(self.value)}  "
+            f"(expected {ref}{source}){note}"
+        )
 
 
 def _g(x) -> str:
@@ -121,35 +132,76 @@ def baseline_file(study_path: Path, studies_root: Path) -> Path:
     return studies_root / BASELINES / name
 
 
-def check_metric(study_label: str, spec: MetricSpec, doc: dict, baseline: dict | None,
-                 other_doc: dict | None) -> Check:
+def check_metric(
+    study_label: str, spec: MetricSpec, doc: dict, baseline: dict | None, other_doc: dict | None
+) -> Check:
     label = spec.path + (f" / same in {spec.ratio_to}" if spec.ratio_to else "")
     value = lookup(doc, spec.path)
-    if isinstance(spec.value, str):                         # a label: equal or not
-        return Check(study_label, label, value, spec.value, None, spec.source,
-                     value == spec.value, "" if value == spec.value else "label differs")
+    if isinstance(spec.value, str):  # a label: equal or not
+        return Check(
+            study_label,
+            label,
+            value,
+            spec.value,
+            None,
+            spec.source,
+            value == spec.value,
+            "" if value == spec.value else "label differs",
+        )
     if not isinstance(value, (int, float)) or isinstance(value, bool):
-        return Check(study_label, label, value, spec.value, None, spec.source, False,
-                     "no such numeric result" if value is None else f"not a number: {value!r}")
+        return Check(
+            study_label,
+            label,
+            value,
+            spec.value,
+            None,
+            spec.source,
+            False,
+            "no such numeric result" if value is None else f"not a number: {value!r}",
+        )
     value = float(value)
     if spec.ratio_to:
         other = lookup(other_doc or {}, spec.path)
         if not isinstance(other, (int, float)) or not other:
-            return Check(study_label, label, value, spec.value, None, spec.source, False,
-                         f"no {spec.path} in {spec.ratio_to} to divide by")
+            return Check(
+                study_label,
+                label,
+                value,
+                spec.value,
+                None,
+                spec.source,
+                False,
+                f"no {spec.path} in {spec.ratio_to} to divide by",
+            )
         value = value / float(other)
     if spec.at_most is not None or spec.at_least is not None:
-        ok = math.isfinite(value) and (spec.at_most is None or value <= spec.at_most) and \
-            (spec.at_least is None or value >= spec.at_least)
-        bound = " and ".join(b for b in (f">= {spec.at_least:g}" if spec.at_least is not None
-                                         else "", f"<= {spec.at_most:g}"
-                                         if spec.at_most is not None else "") if b)
+        ok = (
+            math.isfinite(value)
+            and (spec.at_most is None or value <= spec.at_most)
+            and (spec.at_least is None or value >= spec.at_least)
+        )
+        bound = " and ".join(
+            b
+            for b in (
+                f">= {spec.at_least:g}" if spec.at_least is not None else "",
+                f"<= {spec.at_most:g}" if spec.at_most is not None else "",
+            )
+            if b
+        )
         return Check(study_label, label, value, bound, None, spec.source, ok, "")
     if spec.baseline:
         reference = (baseline or {}).get("values", {}).get(spec.path)
         if reference is None:
-            return Check(study_label, label, value, None, None, spec.source, False,
-                         "no accepted baseline (review, then pads regress --update-baselines)")
+            return Check(
+                study_label,
+                label,
+                value,
+                None,
+                None,
+                spec.source,
+                False,
+                "no accepted baseline (review, then pads regress --update-baselines)",
+            )
     else:
         reference = float(spec.value)
     tol = spec.tolerance if spec.tolerance is not None else spec.rel_tolerance * abs(reference)
@@ -160,17 +212,19 @@ def check_metric(study_label: str, spec: MetricSpec, doc: dict, baseline: dict |
 def junit_xml(checks: list[Check], elapsed_s: float) -> str:
     """A JUnit XML report: one test suite per study, one test case per metric."""
     from xml.sax.saxutils import quoteattr
+
     by_study: dict[str, list[Check]] = {}
     for c in checks:
         by_study.setdefault(c.study, []).append(c)
     failures = sum(not c.passed for c in checks)
-    out = ['<?xml version="1.0" encoding="UTF-8"?>',
-           f'<testsuites name="pads regress" tests="{len(checks)}" failures="{failures}" '
-           f'time="{elapsed_s:.3f}">']
+    out = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        f'<testsuites name="pads regress" tests="{len(checks)}" failures="{failures}" '
+        f'time="{elapsed_s:.3f}">',
+    ]
     for study, items in by_study.items():
         fails = sum(not c.passed for c in items)
-        out.append(f"  <testsuite name={quoteattr(study)} tests=\"{len(items)}\" "
-                   f"failures=\"{fails}\">")
+        out.append(f'  <testsuite name={quoteattr(study)} tests="{len(items)}" failures="{fails}">')
         for c in items:
             out.append(f"    <testcase classname={quoteattr(study)} name={quoteattr(c.path)}>")
             if not c.passed:
@@ -181,13 +235,27 @@ def junit_xml(checks: list[Check], elapsed_s: float) -> str:
     return "\n".join(out) + "\n"
 
 
-def write_baseline(path: Path, study_label: str, values: dict, sha256: str, version: str,
-                   when: str) -> None:
+def write_baseline(
+    path: Path, study_label: str, values: dict, sha256: str, version: str, when: str
+) -> None:
     from pads_models.db.store import atomic_write_text
+
     path.parent.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(path, json.dumps({"study": study_label, "study_sha256": sha256,
-                                        "pads_version": version, "accepted": when,
-                                        "values": values}, indent=2, sort_keys=True) + "\n")
+    atomic_write_text(
+        path,
+        json.dumps(
+            {
+                "study": study_label,
+                "study_sha256": sha256,
+                "pads_version": version,
+                "accepted": when,
+                "values": values,
+            },
+            indent=2,
+            sort_keys=True,
+        )
+        + "\n",
+    )
 
 
 def read_baseline(path: Path) -> dict | None:

@@ -8,7 +8,7 @@ from pathlib import Path
 from pads_models.errors import StudyError
 from pads_models.study.builtin import missing_hint, shown
 
-MAX_FILE_BYTES = 4 << 20             # a study file is text a person wrote
+MAX_FILE_BYTES = 4 << 20  # a study file is text a person wrote
 
 
 def read_text_file(path: Path, what: str = "study file", label: str | None = None) -> str:
@@ -20,8 +20,11 @@ def read_text_file(path: Path, what: str = "study file", label: str | None = Non
         if path.exists() and not path.is_dir() and not path.is_file():
             raise StudyError(file, f"not a regular file, expected a {what}")
         if path.is_file() and path.stat().st_size > MAX_FILE_BYTES:
-            raise StudyError(file, f"{path.stat().st_size >> 20} MiB, more than a {what} of "
-                                   f"{MAX_FILE_BYTES >> 20} MiB can be")
+            raise StudyError(
+                file,
+                f"{path.stat().st_size >> 20} MiB, more than a {what} of "
+                f"{MAX_FILE_BYTES >> 20} MiB can be",
+            )
         data = path.read_bytes()
     except FileNotFoundError:
         raise StudyError(file, f"no such {what}{missing_hint(path)}") from None
@@ -36,8 +39,9 @@ def read_text_file(path: Path, what: str = "study file", label: str | None = Non
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise StudyError(file, f"not UTF-8 text (byte {exc.start}), expected a YAML {what}") \
-            from None
+        raise StudyError(
+            file, f"not UTF-8 text (byte {exc.start}), expected a YAML {what}"
+        ) from None
     if not text.strip():
         raise StudyError(file, f"empty {what}")
     return text

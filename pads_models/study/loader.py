@@ -30,17 +30,17 @@ from pads_models.study.files import read_text_file
 from pads_models.study.schemas.common import SourceFloat
 from pads_models.units import clip
 
-_SCHEMA = re.compile(r"^pads-([a-z]+(?:-[a-z]+)*)/(\d+)$")   # pads-flight-software/1
+_SCHEMA = re.compile(r"^pads-([a-z]+(?:-[a-z]+)*)/(\d+)$")  # pads-flight-software/1
 _REF = re.compile(r"^\$([A-Za-z_][A-Za-z0-9_]*)$")
 MAX_BASE_DEPTH = 8
-MAX_DEPTH = 64                       # nesting levels of a YAML document
-MAX_VALUES = 200_000                 # values of a document with its aliases expanded
+MAX_DEPTH = 64  # nesting levels of a YAML document
+MAX_VALUES = 200_000  # values of a document with its aliases expanded
 # what a run's manifest records of a study stays small (the reader refuses more than 16 MiB)
 MAX_TITLE_CHARS = 200
 MAX_DESCRIPTION_CHARS = 10_000
-MAX_OVERRIDE_CHARS = 10_000          # one NAME=VALUE text
+MAX_OVERRIDE_CHARS = 10_000  # one NAME=VALUE text
 MAX_OVERRIDES = 1_000
-MAX_OVERRIDES_CHARS = 100_000        # all of them
+MAX_OVERRIDES_CHARS = 100_000  # all of them
 
 
 class _Loader(yaml.CSafeLoader if yaml.__with_libyaml__ else yaml.SafeLoader):
@@ -51,25 +51,30 @@ class _Loader(yaml.CSafeLoader if yaml.__with_libyaml__ else yaml.SafeLoader):
         for key_node, _ in node.value:
             key = self.construct_object(key_node, deep=True)
             if not isinstance(key, str):
-                hint = " (YAML reads yes/no/on/off as true/false: quote it)" \
-                    if isinstance(key, bool) else ""
+                hint = (
+                    " (YAML reads yes/no/on/off as true/false: quote it)"
+                    if isinstance(key, bool)
+                    else ""
+                )
                 raise yaml.constructor.ConstructorError(
-                    None, None, f"a key must be text, got {key!r}{hint}", key_node.start_mark)
+                    None, None, f"a key must be text, got {key!r}{hint}", key_node.start_mark
+                )
             if key in seen:
                 raise yaml.constructor.ConstructorError(
-                    None, None, f"duplicate key '{key}'", key_node.start_mark)
+                    None, None, f"duplicate key '{key}'", key_node.start_mark
+                )
             seen.add(key)
         return super().construct_mapping(node, deep=deep)
 
     def construct_yaml_float(self, node):
         text = self.construct_scalar(node)
-        if ":" in text:                 # YAML 1.1 base 60 ('190:20:30'): keep the text
+        if ":" in text:  # YAML 1.1 base 60 ('190:20:30'): keep the text
             return text
         return SourceFloat(super().construct_yaml_float(node), text)
 
     def construct_yaml_int(self, node):
         text = self.construct_scalar(node)
-        if ":" in text:                 # '10:30' is a clock time, not 630 (YAML 1.1 base 60)
+        if ":" in text:  # '10:30' is a clock time, not 630 (YAML 1.1 base 60)
             return text
         return super().construct_yaml_int(node)
 
@@ -77,8 +82,9 @@ class _Loader(yaml.CSafeLoader if yaml.__with_libyaml__ else yaml.SafeLoader):
 _Loader.add_constructor("tag:yaml.org,2002:float", _Loader.construct_yaml_float)
 _Loader.add_constructor("tag:yaml.org,2002:int", _Loader.construct_yaml_int)
 # dates stay text for the schema to read (an impossible date is then a located StudyError)
-_Loader.add_constructor("tag:yaml.org,2002:timestamp",
-                        yaml.constructor.SafeConstructor.construct_scalar)
+_Loader.add_constructor(
+    "tag:yaml.org,2002:timestamp", yaml.constructor.SafeConstructor.construct_scalar
+)
 
 
 def _line_map(node, path=(), out=None) -> dict[tuple, int]:
@@ -106,19 +112,31 @@ def _check_size(node, file: str) -> None:
         if id(n) in sizes:
             return sizes[id(n)]
         if id(n) in open_nodes:
-            raise StudyError(file, "an alias is used inside its own anchor (a recursive "
-                                   "document)", line=n.start_mark.line + 1)
+            raise StudyError(
+                file,
+                "an alias is used inside its own anchor (a recursive document)",
+                line=n.start_mark.line + 1,
+            )
         if depth > MAX_DEPTH:
-            raise StudyError(file, f"nested more than {MAX_DEPTH} levels deep",
-                             line=n.start_mark.line + 1)
+            raise StudyError(
+                file, f"nested more than {MAX_DEPTH} levels deep", line=n.start_mark.line + 1
+            )
         open_nodes.add(id(n))
-        children = [c for pair in n.value for c in pair] if isinstance(n, yaml.MappingNode) \
-            else n.value if isinstance(n, yaml.SequenceNode) else []
+        children = (
+            [c for pair in n.value for c in pair]
+            if isinstance(n, yaml.MappingNode)
+            else n.value
+            if isinstance(n, yaml.SequenceNode)
+            else []
+        )
         total = 1 + sum(size(c, depth + 1) for c in children)
         open_nodes.discard(id(n))
         if total > MAX_VALUES:
-            raise StudyError(file, f"expands to more than {MAX_VALUES} values (aliases "
-                                   "count every time they are used)")
+            raise StudyError(
+                file,
+                f"expands to more than {MAX_VALUES} values (aliases "
+                "count every time they are used)",
+            )
         sizes[id(n)] = total
         return total
 
@@ -157,8 +175,11 @@ def check_data(data, file: str, where: str = "") -> None:
                 _check_unicode(key, file, where or clip(path_text(path), 100))
             total += size(item, depth + 1, path + (key,)) + isinstance(value, dict)
             if total > MAX_VALUES:
-                raise refuse(f"expands to more than {MAX_VALUES} values (a mapping or list "
-                             "counts every time it is used)", ())
+                raise refuse(
+                    f"expands to more than {MAX_VALUES} values (a mapping or list "
+                    "counts every time it is used)",
+                    (),
+                )
         open_ids.discard(id(value))
         sizes[id(value)] = total
         return total
@@ -172,8 +193,11 @@ def _check_unicode(text: str, file: str, where: str = "") -> None:
     try:
         text.encode("utf-8")
     except UnicodeEncodeError as exc:
-        raise StudyError(file, f"not UTF-8 text (character {exc.start + 1} is the byte "
-                               f"{text[exc.start]!r})", where) from None
+        raise StudyError(
+            file,
+            f"not UTF-8 text (character {exc.start + 1} is the byte {text[exc.start]!r})",
+            where,
+        ) from None
 
 
 def parse_yaml_text(text: str, file: str) -> tuple[object, dict[tuple, int]]:
@@ -184,9 +208,12 @@ def parse_yaml_text(text: str, file: str) -> tuple[object, dict[tuple, int]]:
     try:
         loader = _Loader(text)
     except yaml.reader.ReaderError as exc:
-        raise StudyError(file, f"malformed YAML: unacceptable character #x{exc.character:04x} "
-                               "(control characters are not allowed)",
-                         line=text[:exc.position].count("\n") + 1) from None
+        raise StudyError(
+            file,
+            f"malformed YAML: unacceptable character #x{exc.character:04x} "
+            "(control characters are not allowed)",
+            line=text[: exc.position].count("\n") + 1,
+        ) from None
     try:
         node = loader.get_single_node()
         if node is None:
@@ -196,18 +223,24 @@ def parse_yaml_text(text: str, file: str) -> tuple[object, dict[tuple, int]]:
     except RecursionError:
         raise StudyError(file, f"nested more than {MAX_DEPTH} levels deep") from None
     except yaml.reader.ReaderError as exc:
-        raise StudyError(file, f"malformed YAML: unacceptable character #x{exc.character:04x} "
-                               "(control characters are not allowed)") from None
+        raise StudyError(
+            file,
+            f"malformed YAML: unacceptable character #x{exc.character:04x} "
+            "(control characters are not allowed)",
+        ) from None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         problem = exc.problem or exc.context or "malformed YAML"
         if exc.context and exc.context_mark and exc.problem:
             problem += f" ({exc.context} at line {exc.context_mark.line + 1})"
-        raise StudyError(file, f"malformed YAML: {' '.join(problem.split())}",
-                         line=mark.line + 1 if mark else None) from None
+        raise StudyError(
+            file,
+            f"malformed YAML: {' '.join(problem.split())}",
+            line=mark.line + 1 if mark else None,
+        ) from None
     except yaml.YAMLError as exc:
         raise StudyError(file, f"malformed YAML: {' '.join(str(exc).split())}") from None
-    except ValueError as exc:                  # an integer of thousands of digits
+    except ValueError as exc:  # an integer of thousands of digits
         text = str(exc)
         if "integer string conversion" in text:
             text = f"an integer of more than {sys.get_int_max_str_digits()} digits"
@@ -226,8 +259,7 @@ def path_text(path: tuple) -> str:
 
 
 def canonical_json(doc: object) -> str:
-    return json.dumps(doc, sort_keys=True, separators=(",", ":"), ensure_ascii=False,
-                      default=str)
+    return json.dumps(doc, sort_keys=True, separators=(",", ":"), ensure_ascii=False, default=str)
 
 
 def sha256_of(doc: object) -> str:
@@ -235,6 +267,7 @@ def sha256_of(doc: object) -> str:
 
 
 # --------------------------------------------------------------------------- the study
+
 
 class Override(typing.NamedTuple):
     """One override: a key path or parameter ``name``, its ``value``, the ``NAME=VALUE``
@@ -274,8 +307,12 @@ def overrides_of(overrides, file: str, origin: str = "overrides") -> tuple[Overr
     elif isinstance(overrides, (list, tuple)):
         items = [(f"{origin}[{i}]", item) for i, item in enumerate(overrides)]
     else:
-        raise StudyError(file, "expected a mapping of name: value, NAME=VALUE texts or (name, "
-                               f"value) pairs, got {clip(repr(overrides))}", origin)
+        raise StudyError(
+            file,
+            "expected a mapping of name: value, NAME=VALUE texts or (name, "
+            f"value) pairs, got {clip(repr(overrides))}",
+            origin,
+        )
     if len(items) > MAX_OVERRIDES:
         raise StudyError(file, f"{len(items):,} overrides; at most {MAX_OVERRIDES:,}", origin)
     out = []
@@ -293,25 +330,38 @@ def overrides_of(overrides, file: str, origin: str = "overrides") -> tuple[Overr
             try:
                 text = override_text(name, value)
             except (TypeError, ValueError):
-                raise StudyError(file, "expected text, a number, true/false, null, a list or a "
-                                       f"mapping, got {clip(repr(value))}", where) from None
+                raise StudyError(
+                    file,
+                    "expected text, a number, true/false, null, a list or a "
+                    f"mapping, got {clip(repr(value))}",
+                    where,
+                ) from None
             _check_override_text(text, file, origin, where)
         else:
-            raise StudyError(file, "expected NAME=VALUE text or a (name, value) pair, got "
-                                   f"{clip(repr(item))}", where)
+            raise StudyError(
+                file,
+                f"expected NAME=VALUE text or a (name, value) pair, got {clip(repr(item))}",
+                where,
+            )
         out.append(Override(name, value, text, f"--set {text}" if origin == "--set" else where))
     total = sum(len(o.text) for o in out)
     if total > MAX_OVERRIDES_CHARS:
-        raise StudyError(file, f"{total:,} characters of overrides; at most "
-                               f"{MAX_OVERRIDES_CHARS:,} in all", origin)
+        raise StudyError(
+            file,
+            f"{total:,} characters of overrides; at most {MAX_OVERRIDES_CHARS:,} in all",
+            origin,
+        )
     return tuple(out)
 
 
 def _check_override_text(text: str, file: str, origin: str, where: str) -> None:
     if len(text) > MAX_OVERRIDE_CHARS:
         at = f"--set {text.partition('=')[0].strip()}" if origin == "--set" else where
-        raise StudyError(file, f"{len(text):,} characters; an override is at most "
-                               f"{MAX_OVERRIDE_CHARS:,}", clip(at, 100))
+        raise StudyError(
+            file,
+            f"{len(text):,} characters; an override is at most {MAX_OVERRIDE_CHARS:,}",
+            clip(at, 100),
+        )
 
 
 @dataclass(frozen=True)
@@ -371,8 +421,14 @@ class Study:
         sections stay as written; ``pads_models.load_study`` and ``pads_models.override``
         parse them again."""
         more = overrides_of(overrides, self.file, origin)
-        study = _resolve(self.file, self.kind, self.version, self.merged, self.lines,
-                         tuple(self.typed_overrides) + more)
+        study = _resolve(
+            self.file,
+            self.kind,
+            self.version,
+            self.merged,
+            self.lines,
+            tuple(self.typed_overrides) + more,
+        )
         return replace(study, sections=self.sections)
 
 
@@ -383,31 +439,37 @@ def _read_document(path: Path, file: str, depth: int = 0) -> tuple[dict, dict]:
     if doc is None:
         raise StudyError(file, "empty study file")
     if not isinstance(doc, dict):
-        raise StudyError(file, f"expected a mapping of keys at the top level, got a "
-                               f"{type(doc).__name__}", line=1)
+        raise StudyError(
+            file, f"expected a mapping of keys at the top level, got a {type(doc).__name__}", line=1
+        )
     if "base" not in doc:
         return doc, lines
     base_name = doc.pop("base")
     where = lines.get(("base",))
     if not isinstance(base_name, str) or not base_name.strip():
-        raise StudyError(file, f"expected the path of a study file, got {base_name!r}", "base",
-                         where)
+        raise StudyError(
+            file, f"expected the path of a study file, got {base_name!r}", "base", where
+        )
     if depth >= MAX_BASE_DEPTH:
-        raise StudyError(file, f"more than {MAX_BASE_DEPTH} nested bases (a cycle?)", "base",
-                         where)
+        raise StudyError(file, f"more than {MAX_BASE_DEPTH} nested bases (a cycle?)", "base", where)
     base_path, base_file = _base_of(path, file, base_name.strip(), where)
     base, base_lines = _read_document(base_path, base_file, depth + 1)
-    for own in ("sweep", "expectations"):     # a base's sweep and expectations are its own
+    for own in ("sweep", "expectations"):  # a base's sweep and expectations are its own
         base.pop(own, None)
-    if base.get("schema") != doc.get("schema") and not _reads(doc.get("schema"),
-                                                              base.get("schema")):
+    if base.get("schema") != doc.get("schema") and not _reads(
+        doc.get("schema"), base.get("schema")
+    ):
+
         def kind(d):
             return f"a {d['schema']} study" if "schema" in d else "a file with no 'schema:' line"
-        raise StudyError(file, f"base '{base_name}' is {kind(base)}, this file is {kind(doc)}",
-                         "base", where)
+
+        raise StudyError(
+            file, f"base '{base_name}' is {kind(base)}, this file is {kind(doc)}", "base", where
+        )
     merged = copy.deepcopy(base)
-    merged_lines = {p: ln if isinstance(ln, tuple) else (base_file, ln)
-                    for p, ln in base_lines.items()}
+    merged_lines = {
+        p: ln if isinstance(ln, tuple) else (base_file, ln) for p, ln in base_lines.items()
+    }
     replacements = doc.pop("replace", [])
     for key, value in doc.items():
         if isinstance(value, dict) and isinstance(merged.get(key), dict):
@@ -417,23 +479,30 @@ def _read_document(path: Path, file: str, depth: int = 0) -> tuple[dict, dict]:
         else:
             _forget(merged_lines, (key,))
             merged[key] = value
-    merged_lines.update({p: ln for p, ln in lines.items() if p[:1] not in (("base",),
-                                                                           ("replace",))})
+    merged_lines.update(
+        {p: ln for p, ln in lines.items() if p[:1] not in (("base",), ("replace",))}
+    )
     if not isinstance(replacements, list):
-        raise StudyError(file, "expected a list of nodes with ids", "replace",
-                         lines.get(("replace",)))
+        raise StudyError(
+            file, "expected a list of nodes with ids", "replace", lines.get(("replace",))
+        )
     for i, node in enumerate(replacements):
         node_id = node.get("id") if isinstance(node, dict) else None
         found = _find_by_id(merged, node_id) if node_id else []
         if len(found) != 1:
-            raise StudyError(file, f"no single node with id '{node_id}' in base '{base_name}'",
-                             f"replace[{i}].id", lines.get(("replace", i)))
+            raise StudyError(
+                file,
+                f"no single node with id '{node_id}' in base '{base_name}'",
+                f"replace[{i}].id",
+                lines.get(("replace", i)),
+            )
         container, key = found[0]
         target = _path_to(merged, container) + (key,)
         container[key] = node
         _forget(merged_lines, target)
-        merged_lines.update({target + p[2:]: ln for p, ln in lines.items()
-                             if p[:2] == ("replace", i)})
+        merged_lines.update(
+            {target + p[2:]: ln for p, ln in lines.items() if p[:2] == ("replace", i)}
+        )
     return merged, merged_lines
 
 
@@ -448,8 +517,9 @@ def _base_of(path: Path, file: str, base_name: str, where) -> tuple[Path, str]:
         return base_path, BUILTIN_PREFIX + builtin_name(base_path)
     base_path = path.parent / base_name
     if not base_path.exists():
-        raise StudyError(file, f"no such study file '{base_path}'{missing_hint(base_path)}",
-                         "base", where)
+        raise StudyError(
+            file, f"no such study file '{base_path}'{missing_hint(base_path)}", "base", where
+        )
     if not base_path.is_file():
         raise StudyError(file, f"'{base_path}' is not a regular file", "base", where)
     name = builtin_name(base_path) if file.startswith(BUILTIN_PREFIX) else None
@@ -458,15 +528,16 @@ def _base_of(path: Path, file: str, base_name: str, where) -> tuple[Path, str]:
 
 def _forget(lines: dict, prefix: tuple) -> None:
     """Drop the line entries at and under ``prefix`` (a value the child file replaced)."""
-    for p in [p for p in lines if p[:len(prefix)] == prefix]:
+    for p in [p for p in lines if p[: len(prefix)] == prefix]:
         del lines[p]
 
 
 def _find_by_id(obj, node_id, out=None) -> list[tuple[object, object]]:
     """Every (container, key) whose value is a mapping with ``id == node_id``."""
     out = [] if out is None else out
-    items = obj.items() if isinstance(obj, dict) else enumerate(obj) if isinstance(obj, list) \
-        else ()
+    items = (
+        obj.items() if isinstance(obj, dict) else enumerate(obj) if isinstance(obj, list) else ()
+    )
     for key, value in items:
         if isinstance(value, dict) and value.get("id") == node_id:
             out.append((obj, key))
@@ -474,11 +545,12 @@ def _find_by_id(obj, node_id, out=None) -> list[tuple[object, object]]:
     return out
 
 
-SECTIONS = ("sweep", "expectations")      # parsed above the loader, not part of the study
+SECTIONS = ("sweep", "expectations")  # parsed above the loader, not part of the study
 
 
-def load_study(source, kind: str | None = None, overrides=(), folder=None,
-               origin: str = "overrides") -> Study:
+def load_study(
+    source, kind: str | None = None, overrides=(), folder=None, origin: str = "overrides"
+) -> Study:
     """Load, merge, override, resolve and validate a study.  ``source`` is a path, a built-in
     name (``builtin:simulate/geo_baseline``), a mapping or YAML text; ``kind``, if given,
     is the kind the caller expects.  The ``sweep:`` and ``expectations:`` sections are kept as
@@ -486,6 +558,7 @@ def load_study(source, kind: str | None = None, overrides=(), folder=None,
     YAML text resolve (default: the working folder); ``origin`` names the overrides in
     messages (``overrides_of``)."""
     from pads_models.kinds import KINDS
+
     if kind is not None and kind not in KINDS:
         raise PadsError(f"kind: unknown kind {clip(repr(kind))} (kinds: {', '.join(KINDS)})")
     file, doc, lines = _read_source(source, folder)
@@ -495,35 +568,52 @@ def load_study(source, kind: str | None = None, overrides=(), folder=None,
         raise StudyError(file, f"missing 'schema:' line (expected '{expected}')")
     match = _SCHEMA.match(schema) if isinstance(schema, str) else None
     if not match:
-        raise StudyError(file, f"expected 'pads-<kind>/<version>' such as "
-                               f"'{'pads-budget/1' if kind is None else expected}', got "
-                               f"{schema!r}", "schema", lines.get(("schema",)))
+        raise StudyError(
+            file,
+            f"expected 'pads-<kind>/<version>' such as "
+            f"'{'pads-budget/1' if kind is None else expected}', got "
+            f"{schema!r}",
+            "schema",
+            lines.get(("schema",)),
+        )
     found_kind, version = match.group(1), int(match.group(2))
     if found_kind not in KINDS:
-        raise StudyError(file, f"unknown kind '{found_kind}' (kinds: {', '.join(KINDS)})",
-                         "schema", lines.get(("schema",)))
+        raise StudyError(
+            file,
+            f"unknown kind '{found_kind}' (kinds: {', '.join(KINDS)})",
+            "schema",
+            lines.get(("schema",)),
+        )
     if kind is not None and found_kind in KINDS[kind].reads and version == 1:
-        doc["schema"] = schema = f"pads-{kind}/1"     # e.g. a simulation study analysed as a
-        found_kind = kind                              # covariance: its expectations are
-        doc.pop("expectations", None)                  # the simulation's, left out
+        doc["schema"] = schema = f"pads-{kind}/1"  # e.g. a simulation study analysed as a
+        found_kind = kind  # covariance: its expectations are
+        doc.pop("expectations", None)  # the simulation's, left out
     if kind is not None and found_kind != kind:
-        raise StudyError(file, f"this is a pads-{found_kind}/{version} study; "
-                               f"`pads {KINDS[kind].command}` takes pads-{kind}/1 (run it with "
-                               f"`pads {KINDS[found_kind].command}`)",
-                         "schema", lines.get(("schema",)))
+        raise StudyError(
+            file,
+            f"this is a pads-{found_kind}/{version} study; "
+            f"`pads {KINDS[kind].command}` takes pads-{kind}/1 (run it with "
+            f"`pads {KINDS[found_kind].command}`)",
+            "schema",
+            lines.get(("schema",)),
+        )
     if version not in KINDS[found_kind].versions:
         known = ", ".join(f"pads-{found_kind}/{v}" for v in KINDS[found_kind].versions)
-        raise StudyError(file, f"unsupported version {schema!r} (this pads reads {known})",
-                         "schema", lines.get(("schema",)))
+        raise StudyError(
+            file,
+            f"unsupported version {schema!r} (this pads reads {known})",
+            "schema",
+            lines.get(("schema",)),
+        )
     sections = {}
     for section in SECTIONS:
         if section in doc and doc[section] is None:
-            raise StudyError(file, "empty section (remove it, or give its keys)", section,
-                             lines.get((section,)))
+            raise StudyError(
+                file, "empty section (remove it, or give its keys)", section, lines.get((section,))
+            )
         if section in doc:
             sections[section] = doc.pop(section)
-    study = _resolve(file, found_kind, version, doc, lines,
-                     overrides_of(overrides, file, origin))
+    study = _resolve(file, found_kind, version, doc, lines, overrides_of(overrides, file, origin))
     return replace(study, sections=sections)
 
 
@@ -531,9 +621,11 @@ def _reads(schema, base_schema) -> bool:
     """Whether a study of ``schema`` may take a base of ``base_schema``: its kind runs
     studies of the base's kind (a covariance study on a simulation study, ``Kind.reads``)."""
     from pads_models.kinds import KINDS
+
     match, base = (_SCHEMA.match(str(x)) for x in (schema, base_schema))
-    return bool(match and base and match.group(1) in KINDS
-                and base.group(1) in KINDS[match.group(1)].reads)
+    return bool(
+        match and base and match.group(1) in KINDS and base.group(1) in KINDS[match.group(1)].reads
+    )
 
 
 def _read_source(source, folder) -> tuple[str, dict, dict]:
@@ -541,7 +633,7 @@ def _read_source(source, folder) -> tuple[str, dict, dict]:
     ``builtin:NAME``, a file by its path as given."""
     if folder is not None and not isinstance(folder, (str, os.PathLike)):
         raise PadsError(f"folder: expected the path of a folder, got {clip(repr(folder))}")
-    if isinstance(source, os.PathLike):              # a file, whatever its name holds
+    if isinstance(source, os.PathLike):  # a file, whatever its name holds
         file = os.fspath(source)
         return (file, *_read_document(Path(file), file))
     if isinstance(source, Mapping):
@@ -549,8 +641,10 @@ def _read_source(source, folder) -> tuple[str, dict, dict]:
         check_data(source, label)
         return label, copy.deepcopy(dict(source)), {}
     if not isinstance(source, str):
-        raise PadsError("study: expected the path of a study file, builtin:NAME, a mapping "
-                        f"or YAML text, got {clip(repr(source))}")
+        raise PadsError(
+            "study: expected the path of a study file, builtin:NAME, a mapping "
+            f"or YAML text, got {clip(repr(source))}"
+        )
     if source.startswith(BUILTIN_PREFIX):
         path = builtin_study(source)
         label = BUILTIN_PREFIX + builtin_name(path)
@@ -566,11 +660,16 @@ def _mapping(doc, file: str) -> dict:
     if doc is None:
         raise StudyError(file, "empty study")
     if not isinstance(doc, dict):
-        raise StudyError(file, f"expected a mapping of keys at the top level, got a "
-                               f"{type(doc).__name__}", line=1)
+        raise StudyError(
+            file, f"expected a mapping of keys at the top level, got a {type(doc).__name__}", line=1
+        )
     if "base" in doc:
-        raise StudyError(file, "a study given as text or a mapping cannot have a base: "
-                               "(write it to a file beside its base)", "base")
+        raise StudyError(
+            file,
+            "a study given as text or a mapping cannot have a base: "
+            "(write it to a file beside its base)",
+            "base",
+        )
     return doc
 
 
@@ -579,17 +678,20 @@ def study_from_document(document: dict, file: str, overrides=()) -> Study:
     is where it was read from (relative paths resolve against its folder).  The recorded
     overrides are already in the document; applying them again changes nothing."""
     from pads_models.kinds import KINDS
+
     match = _SCHEMA.match(str(document.get("schema", "")))
     if not match or match.group(1) not in KINDS:
         raise StudyError(file, f"recorded study has no known schema ({document.get('schema')!r})")
-    return _resolve(file, match.group(1), int(match.group(2)), document, {},
-                    overrides_of(overrides, file))
+    return _resolve(
+        file, match.group(1), int(match.group(2)), document, {}, overrides_of(overrides, file)
+    )
 
 
 def _resolve(file, kind, version, merged, lines, overrides: tuple[Override, ...]) -> Study:
     from pads_models.kinds import KINDS
+
     doc = copy.deepcopy(merged)
-    set_paths = {}                      # key path -> the origin of what set it
+    set_paths = {}  # key path -> the origin of what set it
     for o in overrides:
         set_paths[apply_override(doc, o.name, o.value, file, o.where)] = o.origin
     adjust = getattr(KINDS[kind].module(), "after_overrides", None)
@@ -602,15 +704,30 @@ def _resolve(file, kind, version, merged, lines, overrides: tuple[Override, ...]
     for key, most in (("title", MAX_TITLE_CHARS), ("description", MAX_DESCRIPTION_CHARS)):
         value = resolved.get(key)
         if isinstance(value, str) and len(value) > most:
-            raise StudyError(file, f"{len(value):,} characters; a {key} has at most {most:,}"
-                             + _origins((key,), set_paths), key, lines.get((key,)))
+            raise StudyError(
+                file,
+                f"{len(value):,} characters; a {key} has at most {most:,}"
+                + _origins((key,), set_paths),
+                key,
+                lines.get((key,)),
+            )
     cls = KINDS[kind].schema()
     try:
         model = cls.model_validate(resolved, context={"file": file})
     except ValidationError as exc:
         raise validation_study_error(exc, resolved, file, lines, cls, set_paths) from None
-    return Study(file, kind, version, doc, model, tuple(o.text for o in overrides), lines,
-                 merged, tuple(overrides), refs)
+    return Study(
+        file,
+        kind,
+        version,
+        doc,
+        model,
+        tuple(o.text for o in overrides),
+        lines,
+        merged,
+        tuple(overrides),
+        refs,
+    )
 
 
 # --------------------------------------------------------------------------- overrides
@@ -643,8 +760,12 @@ def apply_override(doc: dict, name: str, value, file: str, where: str | None = N
     if not isinstance(name, str) or not name.strip():
         raise StudyError(file, f"expected a key or parameter name, got {name!r}", where)
     if name.split(".")[0] in ("schema", "base", "replace", "sweep", "expectations"):
-        raise StudyError(file, f"'{name.split('.')[0]}' is part of the file's structure, not a "
-                               "parameter: edit the file instead", where)
+        raise StudyError(
+            file,
+            f"'{name.split('.')[0]}' is part of the file's structure, not a "
+            "parameter: edit the file instead",
+            where,
+        )
     params = doc.get("parameters")
     if isinstance(params, dict) and name in params:
         params[name] = value
@@ -657,7 +778,7 @@ def apply_override(doc: dict, name: str, value, file: str, where: str | None = N
             parent, key = found[0]
             container, path = parent[key], _path_to(doc, parent[key])
             segments = segments[1:]
-        elif not found:                  # a section the study leaves at its defaults
+        elif not found:  # a section the study leaves at its defaults
             doc[segments[0]] = {}
     for i, seg in enumerate(segments):
         last = i == len(segments) - 1
@@ -674,8 +795,7 @@ def apply_override(doc: dict, name: str, value, file: str, where: str | None = N
         elif isinstance(container, list):
             index = _list_index(container, seg)
             if index is None:
-                raise StudyError(file, f"no item '{seg}' in the list at '{path_text(path)}'",
-                                 where)
+                raise StudyError(file, f"no item '{seg}' in the list at '{path_text(path)}'", where)
             if last:
                 container[index] = value
                 return path + (index,)
@@ -688,8 +808,9 @@ def apply_override(doc: dict, name: str, value, file: str, where: str | None = N
 def _path_to(doc, target, path=()) -> tuple:
     if doc is target:
         return path
-    items = doc.items() if isinstance(doc, dict) else enumerate(doc) if isinstance(doc, list) \
-        else ()
+    items = (
+        doc.items() if isinstance(doc, dict) else enumerate(doc) if isinstance(doc, list) else ()
+    )
     for key, value in items:
         found = _path_to(value, target, path + (key,))
         if found is not None:
@@ -717,27 +838,33 @@ def _unknown_segment(file, where, seg, path, container, params) -> StudyError:
 # --------------------------------------------------------------------------- references
 
 
-def resolve_references(doc: dict, file: str, lines: dict,
-                       used: dict | None = None) -> dict:
+def resolve_references(doc: dict, file: str, lines: dict, used: dict | None = None) -> dict:
     """Replace every ``"$name"`` value outside ``parameters:`` by that parameter's value;
     ``used`` collects {key path: parameter name} of the substitutions."""
     params = doc.get("parameters") or {}
     used = {} if used is None else used
     if not isinstance(params, dict):
-        raise StudyError(file, "expected a mapping of name: quantity", "parameters",
-                         lines.get(("parameters",)))
+        raise StudyError(
+            file, "expected a mapping of name: quantity", "parameters", lines.get(("parameters",))
+        )
 
     def visit(obj, path):
         if isinstance(obj, dict):
-            return {k: (v if path == () and k == "parameters" else visit(v, path + (k,)))
-                    for k, v in obj.items()}
+            return {
+                k: (v if path == () and k == "parameters" else visit(v, path + (k,)))
+                for k, v in obj.items()
+            }
         if isinstance(obj, list):
             return [visit(v, path + (i,)) for i, v in enumerate(obj)]
         if isinstance(obj, str) and (m := _REF.match(obj)):
             if m.group(1) not in params:
                 known = ", ".join(params) or "none defined"
-                raise StudyError(file, f"unknown parameter '${m.group(1)}' (parameters: {known})",
-                                 path_text(path), lines.get(path))
+                raise StudyError(
+                    file,
+                    f"unknown parameter '${m.group(1)}' (parameters: {known})",
+                    path_text(path),
+                    lines.get(path),
+                )
             used[path] = m.group(1)
             return copy.deepcopy(params[m.group(1)])
         return obj
@@ -786,10 +913,10 @@ def _origins(path: tuple, set_paths: dict) -> str:
     """' (from --set ...)' (or ``overrides['key']``, or ``$name``) for an error inside what
     an override or a $reference set (the innermost), or, above them, every override that
     changed something below (the references only if no override did)."""
-    inside = [(p, o) for p, o in set_paths.items() if path[:len(p)] == p]
+    inside = [(p, o) for p, o in set_paths.items() if path[: len(p)] == p]
     if inside:
         return f" (from {clip(max(inside, key=lambda item: len(item[0]))[1], 200)})"
-    below = [o for p, o in set_paths.items() if p[:len(path)] == path]
+    below = [o for p, o in set_paths.items() if p[: len(path)] == path]
     chosen = [o for o in below if not o.startswith("$")] or below
     return f" (from {', '.join(clip(o, 200) for o in dict.fromkeys(chosen))})" if chosen else ""
 
@@ -801,15 +928,21 @@ def validation_study_error(exc: ValidationError, data, file, lines, cls, set_pat
     path = _data_path(tuple(err["loc"]), data)
     kind, msg, got = err["type"], err["msg"], err.get("input")
     if kind == "missing":
-        keys = [str(p[-1]) for p in (_data_path(tuple(e["loc"]), data) for e in errors
-                                     if e["type"] == "missing") if p[:-1] == path[:-1]]
+        keys = [
+            str(p[-1])
+            for p in (_data_path(tuple(e["loc"]), data) for e in errors if e["type"] == "missing")
+            if p[:-1] == path[:-1]
+        ]
         keys = list(dict.fromkeys(keys))
-        message = f"missing required key '{keys[0]}'" if len(keys) == 1 else \
-            "missing required keys " + ", ".join(f"'{k}'" for k in keys)
+        message = (
+            f"missing required key '{keys[0]}'"
+            if len(keys) == 1
+            else "missing required keys " + ", ".join(f"'{k}'" for k in keys)
+        )
     elif kind == "extra_forbidden":
         names = _field_names(cls)
         if len(path) == 1 and isinstance(data.get("parameters"), dict):
-            names |= set(data["parameters"])          # a misspelt --set of a parameter
+            names |= set(data["parameters"])  # a misspelt --set of a parameter
         close = difflib.get_close_matches(str(path[-1]), sorted(names - {str(path[-1])}), n=1)
         message = f"unknown key '{path[-1]}'" + (f" (did you mean '{close[0]}'?)" if close else "")
     else:

@@ -79,23 +79,30 @@ def parse_sweep(study: Study, raw) -> Sweep:
     try:
         spec = _SweepFile.model_validate({"sweep": raw}).sweep
     except ValidationError as exc:
-        raise validation_study_error(exc, {"sweep": raw}, study.file, study.lines, _SweepFile,
-                                     {}) from None
+        raise validation_study_error(
+            exc, {"sweep": raw}, study.file, study.lines, _SweepFile, {}
+        ) from None
     if spec.grid is not None:
         keys = list(spec.grid)
         n_cases = math.prod(len(v) for v in spec.grid.values())
         if n_cases > MAX_CASES:
             raise StudyError(study.file, f"{n_cases} cases; at most {MAX_CASES}", "sweep.grid")
-        named = [(",".join(f"{k}={_short(v)}" for k, v in zip(keys, c, strict=True)),
-                  dict(zip(keys, c, strict=True)))
-                 for c in itertools.product(*spec.grid.values())]
+        named = [
+            (
+                ",".join(f"{k}={_short(v)}" for k, v in zip(keys, c, strict=True)),
+                dict(zip(keys, c, strict=True)),
+            )
+            for c in itertools.product(*spec.grid.values())
+        ]
     else:
         named = [(c.name, c.set) for c in spec.cases]
     if len({n for n, _ in named}) != len(named):
         seen = [n for i, (n, _) in enumerate(named) if n in {m for m, _ in named[:i]}]
-        raise StudyError(study.file, f"case names must be unique ('{seen[0]}' twice: a value "
-                                     "repeated in the grid?)",
-                         "sweep.cases" if spec.cases is not None else "sweep.grid")
+        raise StudyError(
+            study.file,
+            f"case names must be unique ('{seen[0]}' twice: a value repeated in the grid?)",
+            "sweep.cases" if spec.cases is not None else "sweep.grid",
+        )
     cases = []
     plain = replace(study, sweep=None, expectations=None, sections={})
     for i, (name, sets) in enumerate(named):

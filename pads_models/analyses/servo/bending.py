@@ -43,8 +43,13 @@ class BendingModel:
     damping_ratio: float = 0.003
 
     def __post_init__(self):
-        checks.fields(self, checks.positive, "housing_inertia_kg_m2", "telescope_inertia_kg_m2",
-                      "stiffness_N_m_per_rad")
+        checks.fields(
+            self,
+            checks.positive,
+            "housing_inertia_kg_m2",
+            "telescope_inertia_kg_m2",
+            "stiffness_N_m_per_rad",
+        )
         checks.between("damping_ratio", self.damping_ratio, 1e-6, 0.999)
 
     @property
@@ -53,8 +58,10 @@ class BendingModel:
 
     @property
     def zero_rad_per_s(self) -> float:
-        return math.sqrt(self.stiffness_N_m_per_rad
-                         / (self.housing_inertia_kg_m2 + 2.0 * self.telescope_inertia_kg_m2))
+        return math.sqrt(
+            self.stiffness_N_m_per_rad
+            / (self.housing_inertia_kg_m2 + 2.0 * self.telescope_inertia_kg_m2)
+        )
 
     @property
     def outer_pole_rad_per_s(self) -> float:
@@ -108,8 +115,8 @@ class BendingCase:
     """One rate-loop configuration of the Section 3.3.2 discussion."""
 
     id: str
-    gimbal: str                                   # "inner" | "outer"
-    bandwidth_rad_per_s: float                        # wR = KT/I
+    gimbal: str  # "inner" | "outer"
+    bandwidth_rad_per_s: float  # wR = KT/I
     filters: tuple[FilterSection, ...] = ()
 
     def __post_init__(self):
@@ -125,8 +132,9 @@ def bending_factor(model: BendingModel, gimbal: str) -> TransferFunction:
 
 def rate_loop(model: BendingModel, case: BendingCase) -> TransferFunction:
     """Open gimbal rate loop wR N(s) F(s)/s."""
-    loop = TransferFunction((case.bandwidth_rad_per_s,), (1.0, 0.0)) \
-        * bending_factor(model, case.gimbal)
+    loop = TransferFunction((case.bandwidth_rad_per_s,), (1.0, 0.0)) * bending_factor(
+        model, case.gimbal
+    )
     for f in case.filters:
         loop = loop * f.transfer()
     return loop
@@ -136,13 +144,13 @@ def rate_loop(model: BendingModel, case: BendingCase) -> TransferFunction:
 class BendingResult:
     case: BendingCase
     pole_rad_per_s: float
-    gain_at_pole_db: float                 # loop gain at the bending pole
-    gain_margin_db: float                  # the phase crossover closest to neutral (signed)
+    gain_at_pole_db: float  # loop gain at the bending pole
+    gain_margin_db: float  # the phase crossover closest to neutral (signed)
     gain_margin_rad_per_s: float
-    phase_margin_deg: float                # the gain crossover closest to -180 deg (signed)
+    phase_margin_deg: float  # the gain crossover closest to -180 deg (signed)
     phase_margin_rad_per_s: float
     closed_loop_stable: bool
-    verdict: str                           # gain-stabilised | phase-stabilised | marginal |
+    verdict: str  # gain-stabilised | phase-stabilised | marginal |
     #                                        unstable
 
 
@@ -169,10 +177,17 @@ def analyse(model: BendingModel, case: BendingCase, marginal_db: float = 3.0) ->
         verdict = "marginal" if stable else "marginal (unstable)"
     else:
         verdict = "phase-stabilised" if stable else "unstable"
-    return BendingResult(case, wp, gain_at_pole, gm_best,
-                         float(wpc[gi]) if gi is not None else math.nan,
-                         float(pm[pi]) if pi is not None else math.inf,
-                         float(wgc[pi]) if pi is not None else math.nan, stable, verdict)
+    return BendingResult(
+        case,
+        wp,
+        gain_at_pole,
+        gm_best,
+        float(wpc[gi]) if gi is not None else math.nan,
+        float(pm[pi]) if pi is not None else math.inf,
+        float(wgc[pi]) if pi is not None else math.nan,
+        stable,
+        verdict,
+    )
 
 
 def gain_phase(loop, omega_rad_per_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

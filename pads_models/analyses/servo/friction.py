@@ -37,21 +37,21 @@ class FrictionCase:
 
     inertia_kg_m2: float
     coulomb_N_m: float
-    position_gain_N_m_per_rad: float               # K
-    integral_gain_per_s: float                     # KI (0: no integrator)
-    rate_gain_N_m_s: float                         # KT (0: no gimbal rate feedback)
+    position_gain_N_m_per_rad: float  # K
+    integral_gain_per_s: float  # KI (0: no integrator)
+    rate_gain_N_m_s: float  # KT (0: no gimbal rate feedback)
     error_filter: tuple[Poly, Poly] = ((1.0,), (1.0,))
     rate_filter: tuple[Poly, Poly] = ((1.0,), (1.0,))
-    breakaway_N_m: float | None = None             # Ts; None: equal to the Coulomb level
-    leakage_N_m_per_rad: float = 0.0               # KL (differentiator leakage, Sec. 3.3.2)
+    breakaway_N_m: float | None = None  # Ts; None: equal to the Coulomb level
+    leakage_N_m_per_rad: float = 0.0  # KL (differentiator leakage, Sec. 3.3.2)
     proportional_limit_N_m: float = math.inf
     integrator_limit_N_m: float = math.inf
-    pi_limit_N_m: float = math.inf                 # on the PI output (P + I)
+    pi_limit_N_m: float = math.inf  # on the PI output (P + I)
     torque_limit_N_m: float = math.inf
-    base_rate_before_rad_per_s: float = 0.0            # spacecraft rate before t = 0
-    base_rate_rad_per_s: float = 0.0                   # ... and after (the reversal)
-    initial_error_rad: float = 0.0                 # star error step at t = 0 (track mode)
-    relative_command_rad: float | None = None      # Inductosyn mode: drive phi to this angle
+    base_rate_before_rad_per_s: float = 0.0  # spacecraft rate before t = 0
+    base_rate_rad_per_s: float = 0.0  # ... and after (the reversal)
+    initial_error_rad: float = 0.0  # star error step at t = 0 (track mode)
+    relative_command_rad: float | None = None  # Inductosyn mode: drive phi to this angle
     duration_s: float = 5.0
 
 
@@ -61,12 +61,12 @@ class FrictionRun:
     a case ends or diverges."""
 
     time_s: np.ndarray
-    error_rad: np.ndarray                  # theta (track) or phi - phi_cmd (Inductosyn mode)
-    relative_rate_rad_per_s: np.ndarray        # phi'
+    error_rad: np.ndarray  # theta (track) or phi - phi_cmd (Inductosyn mode)
+    relative_rate_rad_per_s: np.ndarray  # phi'
     motor_torque_N_m: np.ndarray
-    stuck: np.ndarray                      # gimbal locked to the spacecraft
-    peak_error_rad: np.ndarray             # max |error| over the run (up to divergence)
-    diverged: np.ndarray                   # |error| passed the divergence limit
+    stuck: np.ndarray  # gimbal locked to the spacecraft
+    peak_error_rad: np.ndarray  # max |error| over the run (up to divergence)
+    diverged: np.ndarray  # |error| passed the divergence limit
 
 
 def _discrete(num: Poly, den: Poly, dt: float, order: int):
@@ -74,7 +74,7 @@ def _discrete(num: Poly, den: Poly, dt: float, order: int):
     from scipy.linalg import expm
 
     a, b, c, d = tf2ss(num, den)
-    n = len(b)                             # a static gain has no state
+    n = len(b)  # a static gain has no state
     ad, bd = np.zeros((order, order)), np.zeros(order)
     cd = np.zeros(order)
     if n:
@@ -98,9 +98,13 @@ class RunTooLong(ValueError):
     """A case would run longer than the allowed duration."""
 
 
-def simulate(cases: list[FrictionCase], time_step_s: float = 1e-5, sample_s: float = 1e-3,
-             divergence_rad: float = 5000.0 * RAD_PER_ARCSEC,
-             max_duration_s: float = math.inf) -> FrictionRun:
+def simulate(
+    cases: list[FrictionCase],
+    time_step_s: float = 1e-5,
+    sample_s: float = 1e-3,
+    divergence_rad: float = 5000.0 * RAD_PER_ARCSEC,
+    max_duration_s: float = math.inf,
+) -> FrictionRun:
     """Integrate every case from its steady state before t = 0 (a case diverges when its
     error passes ``divergence_rad`` beyond its initial step).
 
@@ -112,8 +116,10 @@ def simulate(cases: list[FrictionCase], time_step_s: float = 1e-5, sample_s: flo
     ``max_duration_s``."""
     longest = max(c.duration_s for c in cases)
     if longest > max_duration_s:
-        raise RunTooLong(f"a friction run needs {longest:.0f} s of simulated time, more than "
-                         f"the {max_duration_s:g} s allowed")
+        raise RunTooLong(
+            f"a friction run needs {longest:.0f} s of simulated time, more than "
+            f"the {max_duration_s:g} s allowed"
+        )
     n = len(cases)
     every = max(1, round(sample_s / time_step_s))
     steps = np.array([round(c.duration_s / time_step_s) for c in cases], dtype=np.int64)
@@ -125,7 +131,7 @@ def simulate(cases: list[FrictionCase], time_step_s: float = 1e-5, sample_s: flo
     ed, rd = np.zeros(n), np.zeros(n)
     xr0 = np.zeros((n, mr))
     par = np.zeros((n, 14))
-    state0 = np.zeros((n, 4))                        # theta, theta', phi, integrator torque
+    state0 = np.zeros((n, 4))  # theta, theta', phi, integrator torque
     relative = np.zeros(n, dtype=np.bool_)
     for i, c in enumerate(cases):
         ea[i], eb[i], ec[i], ed[i] = _discrete(*c.error_filter, time_step_s, me)
@@ -133,30 +139,68 @@ def simulate(cases: list[FrictionCase], time_step_s: float = 1e-5, sample_s: flo
         relative[i] = c.relative_command_rad is not None
         kt = c.rate_gain_N_m_s
         ts = c.coulomb_N_m if c.breakaway_N_m is None else c.breakaway_N_m
-        par[i] = [c.inertia_kg_m2, c.coulomb_N_m, ts, c.position_gain_N_m_per_rad,
-                  c.integral_gain_per_s, kt, c.leakage_N_m_per_rad / kt if kt else 0.0,
-                  c.proportional_limit_N_m, c.integrator_limit_N_m, c.pi_limit_N_m,
-                  c.torque_limit_N_m,
-                  c.base_rate_rad_per_s, c.relative_command_rad or 0.0,
-                  divergence_rad + abs(c.initial_error_rad) + abs(c.relative_command_rad or 0.0)]
+        par[i] = [
+            c.inertia_kg_m2,
+            c.coulomb_N_m,
+            ts,
+            c.position_gain_N_m_per_rad,
+            c.integral_gain_per_s,
+            kt,
+            c.leakage_N_m_per_rad / kt if kt else 0.0,
+            c.proportional_limit_N_m,
+            c.integrator_limit_N_m,
+            c.pi_limit_N_m,
+            c.torque_limit_N_m,
+            c.base_rate_rad_per_s,
+            c.relative_command_rad or 0.0,
+            divergence_rad + abs(c.initial_error_rad) + abs(c.relative_command_rad or 0.0),
+        ]
         if relative[i]:
-            omega0 = c.base_rate_before_rad_per_s            # at rest on the spacecraft
+            omega0 = c.base_rate_before_rad_per_s  # at rest on the spacecraft
             hold = 0.0
         else:
-            omega0 = 0.0                                 # inertially fixed: tracking
+            omega0 = 0.0  # inertially fixed: tracking
             rel0 = -c.base_rate_before_rad_per_s
             hold = (c.coulomb_N_m * np.sign(rel0) + kt * rel0) if rel0 else 0.0
             xr0[i] = _steady_state(ra[i], rb[i], rel0)
-        state0[i] = [c.initial_error_rad, omega0, 0.0,
-                     np.clip(hold, -c.integrator_limit_N_m, c.integrator_limit_N_m)]
+        state0[i] = [
+            c.initial_error_rad,
+            omega0,
+            0.0,
+            np.clip(hold, -c.integrator_limit_N_m, c.integrator_limit_N_m),
+        ]
     rec = np.full((4, n, n_rec), np.nan)
     peak = np.zeros(n)
     diverged = np.zeros(n, dtype=np.bool_)
-    _integrate(time_step_s, steps, every, par, relative, state0,
-               ea, eb, ec, ed, ra, rb, rc, rd, xr0, rec, peak, diverged)
-    return FrictionRun(time_s=np.arange(n_rec) * every * time_step_s, error_rad=rec[0],
-                       relative_rate_rad_per_s=rec[1], motor_torque_N_m=rec[2],
-                       stuck=rec[3] == 1.0, peak_error_rad=peak, diverged=diverged)
+    _integrate(
+        time_step_s,
+        steps,
+        every,
+        par,
+        relative,
+        state0,
+        ea,
+        eb,
+        ec,
+        ed,
+        ra,
+        rb,
+        rc,
+        rd,
+        xr0,
+        rec,
+        peak,
+        diverged,
+    )
+    return FrictionRun(
+        time_s=np.arange(n_rec) * every * time_step_s,
+        error_rad=rec[0],
+        relative_rate_rad_per_s=rec[1],
+        motor_torque_N_m=rec[2],
+        stuck=rec[3] == 1.0,
+        peak_error_rad=peak,
+        diverged=diverged,
+    )
 
 
 @njit
@@ -165,15 +209,34 @@ def _clip(x, limit):
 
 
 @njit
-def _integrate(dt, steps, every, par, relative, state0, ea, eb, ec, ed,
-               ra, rb, rc, rd, xr0, rec, peak, diverged):
+def _integrate(
+    dt,
+    steps,
+    every,
+    par,
+    relative,
+    state0,
+    ea,
+    eb,
+    ec,
+    ed,
+    ra,
+    rb,
+    rc,
+    rd,
+    xr0,
+    rec,
+    peak,
+    diverged,
+):
     n, me = eb.shape
     mr = rb.shape[1]
     xe_new = np.zeros(me)
     xr_new = np.zeros(mr)
     for i in range(n):
-        (inertia, tc, ts, k, ki, kt, kl_kt, p_lim, i_lim, pi_lim, t_lim, base, cmd,
-         divergence) = par[i]
+        (inertia, tc, ts, k, ki, kt, kl_kt, p_lim, i_lim, pi_lim, t_lim, base, cmd, divergence) = (
+            par[i]
+        )
         theta, omega, phi, z = state0[i]
         xe = np.zeros(me)
         xr = xr0[i].copy()
@@ -211,14 +274,14 @@ def _integrate(dt, steps, every, par, relative, state0, ea, eb, ec, ed,
                 rec[0, i, j], rec[1, i, j], rec[2, i, j] = e, rel, tm
                 rec[3, i, j] = 1.0 if stuck else 0.0
             if stuck:
-                if abs(tm) > ts:                       # breakaway
+                if abs(tm) > ts:  # breakaway
                     stuck = False
                     omega += dt * (tm - tc * math.copysign(1.0, tm)) / inertia
             else:
                 direction = math.copysign(1.0, rel) if rel != 0.0 else math.copysign(1.0, tm)
                 new = omega + dt * (tm - tc * direction) / inertia
                 if (new - base) * direction <= 0.0 and abs(tm) <= ts:
-                    stuck = True                       # relative rate reaches zero: lock
+                    stuck = True  # relative rate reaches zero: lock
                     omega = base
                 else:
                     omega = new

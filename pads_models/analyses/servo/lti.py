@@ -16,10 +16,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-Poly = tuple[float, ...]                  # polynomial coefficients, highest power first
+Poly = tuple[float, ...]  # polynomial coefficients, highest power first
 
-IMAG_TOL = 1e-6          # a root x with |Im x| <= IMAG_TOL |x| is real (a split double root)
-NEWTON_STEPS = 3         # polishing steps on each real root
+IMAG_TOL = 1e-6  # a root x with |Im x| <= IMAG_TOL |x| is real (a split double root)
+NEWTON_STEPS = 3  # polishing steps on each real root
 
 
 def _poly(coeffs) -> Poly:
@@ -61,9 +61,10 @@ class TransferFunction:
 
     def __add__(self, other) -> TransferFunction:
         o = _tf(other)
-        return TransferFunction(np.polyadd(np.polymul(self.num, o.den),
-                                           np.polymul(o.num, self.den)),
-                                np.polymul(self.den, o.den))
+        return TransferFunction(
+            np.polyadd(np.polymul(self.num, o.den), np.polymul(o.num, self.den)),
+            np.polymul(self.den, o.den),
+        )
 
     def __radd__(self, other) -> TransferFunction:
         return self + other
@@ -120,7 +121,7 @@ class TransferFunction:
         return TransferFunction(gain * np.real(np.poly(kept)), np.real(np.poly(poles)))
 
 
-S = TransferFunction((1.0, 0.0))          # the Laplace variable s
+S = TransferFunction((1.0, 0.0))  # the Laplace variable s
 
 
 def _tf(x) -> TransferFunction:
@@ -131,8 +132,9 @@ def feedback(forward, backward=1.0) -> TransferFunction:
     """Negative-feedback closed loop forward/(1 + forward backward), as control.feedback:
     num = n1 d2, den = d1 d2 + n1 n2."""
     f, b = _tf(forward), _tf(backward)
-    return TransferFunction(np.polymul(f.num, b.den),
-                            np.polyadd(np.polymul(b.den, f.den), np.polymul(b.num, f.num)))
+    return TransferFunction(
+        np.polymul(f.num, b.den), np.polyadd(np.polymul(b.den, f.den), np.polymul(b.num, f.num))
+    )
 
 
 # --------------------------------------------------------------------------- margins
@@ -143,25 +145,25 @@ class Crossings:
     """Every crossing of a loop's Nyquist plot, by increasing frequency (the
     ``returnall=True`` output of control.stability_margins)."""
 
-    phase_crossover_rad_per_s: np.ndarray   # Im L = 0 with Re L <= 0 (w = 0 if L(0) <= 0)
-    gain_margin: np.ndarray                 # 1/|L| there (inf where L = 0)
-    gain_crossover_rad_per_s: np.ndarray    # |L| = 1, w > 0
-    phase_margin_deg: np.ndarray            # 180 deg + arg L there, in [-180, 180)
+    phase_crossover_rad_per_s: np.ndarray  # Im L = 0 with Re L <= 0 (w = 0 if L(0) <= 0)
+    gain_margin: np.ndarray  # 1/|L| there (inf where L = 0)
+    gain_crossover_rad_per_s: np.ndarray  # |L| = 1, w > 0
+    phase_margin_deg: np.ndarray  # 180 deg + arg L there, in [-180, 180)
 
 
 @dataclass(frozen=True)
 class StabilityMargins:
     """The crossings closest to neutral stability (control.stability_margins)."""
 
-    gain_margin: float                      # inf when no phase crossover has L != 0
-    phase_margin_deg: float                 # inf when the gain never crosses 1
-    phase_crossover_rad_per_s: float        # nan then
+    gain_margin: float  # inf when no phase crossover has L != 0
+    phase_margin_deg: float  # inf when the gain never crosses 1
+    phase_crossover_rad_per_s: float  # nan then
     gain_crossover_rad_per_s: float
 
 
 def _even_odd(p: Poly) -> tuple[np.ndarray, np.ndarray]:
     """(E, O) with p(jw) = E(w^2) + j w O(w^2), both highest power first."""
-    up = np.asarray(p[::-1])                           # ascending powers of s
+    up = np.asarray(p[::-1])  # ascending powers of s
     even = up[0::2] * (-1.0) ** np.arange(len(up[0::2]))
     odd = up[1::2] * (-1.0) ** np.arange(len(up[1::2]))
     return even[::-1], (odd[::-1] if odd.size else np.zeros(1))
@@ -172,7 +174,7 @@ def _positive_real_roots(p: np.ndarray) -> np.ndarray:
     x = np.roots(p)
     x = x.real[(np.abs(x.imag) <= IMAG_TOL * np.abs(x)) & (x.real > 0.0)]
     dp = np.polyder(p)
-    with np.errstate(all="ignore"):            # no step where p is flat (a double root)
+    with np.errstate(all="ignore"):  # no step where p is flat (a double root)
         for _ in range(NEWTON_STEPS):
             trial = x - np.polyval(p, x) / np.polyval(dp, x)
             better = np.abs(np.polyval(p, trial)) < np.abs(np.polyval(p, x))
@@ -189,10 +191,12 @@ def crossings(loop: TransferFunction) -> Crossings:
     (arg L mod 360 deg) - 180 deg."""
     nr, ni = _even_odd(loop.num)
     dr, di = _even_odd(loop.den)
-    x = np.array([1.0, 0.0])                           # the polynomial x
+    x = np.array([1.0, 0.0])  # the polynomial x
     phase = np.polysub(np.polymul(ni, dr), np.polymul(nr, di))
-    gain = np.polysub(np.polyadd(np.polymul(nr, nr), np.polymul(x, np.polymul(ni, ni))),
-                      np.polyadd(np.polymul(dr, dr), np.polymul(x, np.polymul(di, di))))
+    gain = np.polysub(
+        np.polyadd(np.polymul(nr, nr), np.polymul(x, np.polymul(ni, ni))),
+        np.polyadd(np.polymul(dr, dr), np.polymul(x, np.polymul(di, di))),
+    )
     w_pc = np.sqrt(_positive_real_roots(phase))
     if loop.den[-1] != 0.0:
         w_pc = np.r_[0.0, w_pc]

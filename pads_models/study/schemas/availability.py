@@ -25,23 +25,25 @@ from .common import Quantity, StrictModel, StudyHeader
 
 DEFAULT_RULES = Rules()
 ORBIT_TYPES = ("geo", "leo-sso", "equatorial", "kepler", "tle")
-DEFAULT_START = "2000-01-01T12:00:00Z"      # J2000.0; the report gives no date
-DEFAULT_ALTITUDE_M = 800e3                  # [L] a low orbit's altitude when none is given
+DEFAULT_START = "2000-01-01T12:00:00Z"  # J2000.0; the report gives no date
+DEFAULT_ALTITUDE_M = 800e3  # [L] a low orbit's altitude when none is given
 
 
 def _utc(value):
     """A UTC date, normalised to ISO text with a Z."""
     if not isinstance(value, str):
         raise ValueError(f"expected a UTC date such as 2026-03-20T00:00:00Z, got {value!r}")
-    return astro.parse_utc(value).utc       # its ValueError is the message
+    return astro.parse_utc(value).utc  # its ValueError is the message
 
 
 UtcDate = Annotated[str, BeforeValidator(_utc)]
 
 
-def _ranged(kind: str, low: float, high: float, what: str, unit: str, factor: float,
-            high_open: bool = False):
+def _ranged(
+    kind: str, low: float, high: float, what: str, unit: str, factor: float, high_open: bool = False
+):
     """A quantity of ``kind`` in [low, high] (or [low, high)), with a message in ``unit``."""
+
     def parse(value):
         try:
             si = parse_quantity(value, kind)
@@ -49,9 +51,12 @@ def _ranged(kind: str, low: float, high: float, what: str, unit: str, factor: fl
             raise ValueError(str(exc)) from None
         if si < low or si > high or (high_open and si >= high):
             bracket = ")" if high_open else "]"
-            raise ValueError(f"expected {what} in [{low / factor:g}, {high / factor:g}"
-                             f"{bracket} {unit}, got {value!r}")
+            raise ValueError(
+                f"expected {what} in [{low / factor:g}, {high / factor:g}"
+                f"{bracket} {unit}, got {value!r}"
+            )
         return si
+
     return Annotated[float, BeforeValidator(parse)]
 
 
@@ -62,9 +67,9 @@ def _at_least(kind: str, low: float, what: str, unit: str, factor: float):
         except UnitError as exc:
             raise ValueError(str(exc)) from None
         if not si >= low:
-            raise ValueError(f"expected {what} of at least {low / factor:g} {unit}, "
-                             f"got {value!r}")
+            raise ValueError(f"expected {what} of at least {low / factor:g} {unit}, got {value!r}")
         return si
+
     return Annotated[float, BeforeValidator(parse)]
 
 
@@ -86,8 +91,10 @@ def _clock(value):
     return f"{h * 3600 + m * 60 + s} s"
 
 
-LocalTime = Annotated[_ranged("time", 0.0, 86400.0, "a local time", "hr", 3600.0,
-                              high_open=True), BeforeValidator(_clock)]
+LocalTime = Annotated[
+    _ranged("time", 0.0, 86400.0, "a local time", "hr", 3600.0, high_open=True),
+    BeforeValidator(_clock),
+]
 
 
 def _eccentricity(value):
@@ -115,13 +122,13 @@ class SunSynchronousOrbit(StrictModel):
 
     type: Literal["leo-sso"]
     altitude: Altitude = DEFAULT_ALTITUDE_M
-    ltan: LocalTime = 10.5 * 3600.0      # local time of the ascending node
-    arg_latitude: Angle = 0.0            # position past the node at the start
+    ltan: LocalTime = 10.5 * 3600.0  # local time of the ascending node
+    arg_latitude: Angle = 0.0  # position past the node at the start
     j2: bool = True
 
     @model_validator(mode="after")
     def _reachable(self):
-        astro.sun_synchronous_inclination_rad(self.altitude)    # its ValueError is the message
+        astro.sun_synchronous_inclination_rad(self.altitude)  # its ValueError is the message
         return self
 
 
@@ -144,15 +151,17 @@ class KeplerOrbitSpec(StrictModel):
     raan: Angle = 0.0
     argp: Angle = 0.0
     mean_anomaly: Angle = 0.0
-    epoch: UtcDate | None = None        # of the elements; default: the span start
+    epoch: UtcDate | None = None  # of the elements; default: the span start
     j2: bool = True
 
     @model_validator(mode="after")
     def _perigee(self):
         perigee_m = self.a * (1 - self.e) - astro.R_EARTH_M
         if perigee_m < astro.MIN_ALTITUDE_M:
-            raise ValueError(f"perigee altitude a (1 - e) - R_E = {perigee_m / 1e3:.1f} km is "
-                             f"below {astro.MIN_ALTITUDE_M / 1e3:g} km")
+            raise ValueError(
+                f"perigee altitude a (1 - e) - R_E = {perigee_m / 1e3:.1f} km is "
+                f"below {astro.MIN_ALTITUDE_M / 1e3:g} km"
+            )
         return self
 
 
@@ -160,8 +169,8 @@ class TleOrbitSpec(StrictModel):
     """A two-line element set propagated with SGP4."""
 
     type: Literal["tle"]
-    file: str                           # relative to the study file
-    max_age: Quantity("time", positive=True) = 30 * 86400.0   # span within this of the TLE epoch
+    file: str  # relative to the study file
+    max_age: Quantity("time", positive=True) = 30 * 86400.0  # span within this of the TLE epoch
 
 
 def _orbit_tag(value):
@@ -170,32 +179,40 @@ def _orbit_tag(value):
 
 def _check_orbit(value):
     if not isinstance(value, dict) or "type" not in value:
-        raise PydanticCustomError("orbit", "expected a mapping with 'type: "
-                                           + " | ".join(ORBIT_TYPES) + "'")
+        raise PydanticCustomError(
+            "orbit", "expected a mapping with 'type: " + " | ".join(ORBIT_TYPES) + "'"
+        )
     if value["type"] not in ORBIT_TYPES:
-        raise PydanticCustomError("orbit", f"unknown orbit type {value['type']!r} (expected "
-                                           f"{', '.join(ORBIT_TYPES)})")
+        raise PydanticCustomError(
+            "orbit", f"unknown orbit type {value['type']!r} (expected {', '.join(ORBIT_TYPES)})"
+        )
     return value
 
 
 Orbit = Annotated[
-    Union[Annotated[GeoOrbit, Tag("geo")], Annotated[SunSynchronousOrbit, Tag("leo-sso")],
-          Annotated[EquatorialOrbit, Tag("equatorial")], Annotated[KeplerOrbitSpec, Tag("kepler")],
-          Annotated[TleOrbitSpec, Tag("tle")]],
-    Discriminator(_orbit_tag), BeforeValidator(_check_orbit)]
+    Union[
+        Annotated[GeoOrbit, Tag("geo")],
+        Annotated[SunSynchronousOrbit, Tag("leo-sso")],
+        Annotated[EquatorialOrbit, Tag("equatorial")],
+        Annotated[KeplerOrbitSpec, Tag("kepler")],
+        Annotated[TleOrbitSpec, Tag("tle")],
+    ],
+    Discriminator(_orbit_tag),
+    BeforeValidator(_check_orbit),
+]
 
 
 # --------------------------------------------------------------------------- the rest
 
 
 class Span(StrictModel):
-    start: UtcDate | None = None        # default: DEFAULT_START, or a TLE's own epoch
+    start: UtcDate | None = None  # default: DEFAULT_START, or a TLE's own epoch
     duration: Quantity("time", positive=True) = 86400.0
     step: Quantity("time", positive=True) = 60.0
 
 
 class CatalogSpec(StrictModel):
-    source: str = "bright"              # bright | table-3-5 | a catalog file
+    source: str = "bright"  # bright | table-3-5 | a catalog file
     magnitude: Literal["instrument", "V"] = "instrument"
     mag_limit: Quantity("magnitude") = 3.5
     color_coefficient: float = INSTRUMENT_COLOR_COEFFICIENT
@@ -214,18 +231,18 @@ class SkySpec(StrictModel):
 class TrackerSpec(StrictModel):
     outer_limit: GimbalLimit = DEFAULT_RULES.outer_limit_rad
     inner_limit: GimbalLimit = DEFAULT_RULES.inner_limit_rad
-    boresight: Vector3 = (0.0, -1.0, 0.0)     # PADS axes, at zero gimbal angles
-    outer_axis: Vector3 = (1.0, 0.0, 0.0)     # PADS axes
+    boresight: Vector3 = (0.0, -1.0, 0.0)  # PADS axes, at zero gimbal angles
+    outer_axis: Vector3 = (1.0, 0.0, 0.0)  # PADS axes
 
     @model_validator(mode="after")
     def _mount(self):
-        astro.tracker_mount(self.boresight, self.outer_axis)   # its ValueError is the message
+        astro.tracker_mount(self.boresight, self.outer_axis)  # its ValueError is the message
         return self
 
 
 class StructureZoneSpec(StrictModel):
     name: str
-    direction: Vector3                        # tracker-base axes
+    direction: Vector3  # tracker-base axes
     radius: ConeAngle
 
     @model_validator(mode="after")
@@ -235,9 +252,11 @@ class StructureZoneSpec(StrictModel):
         return self
 
 
-_DEFAULT_ZONE = StructureZoneSpec.model_construct(name=MOUNTING_HALF_SPACE.name,
-                                                 direction=MOUNTING_HALF_SPACE.direction_tracker,
-                                                 radius=MOUNTING_HALF_SPACE.radius_rad)
+_DEFAULT_ZONE = StructureZoneSpec.model_construct(
+    name=MOUNTING_HALF_SPACE.name,
+    direction=MOUNTING_HALF_SPACE.direction_tracker,
+    radius=MOUNTING_HALF_SPACE.radius_rad,
+)
 
 
 class Exclusions(StrictModel):
@@ -286,16 +305,22 @@ class AvailabilityStudy(StudyHeader):
 # --------------------------------------------------------------------------- conversion
 
 
-def make_rules(tracker: TrackerSpec, exclusions: Exclusions,
-               separation_rad: float = DEFAULT_RULES.separation_rad) -> Rules:
+def make_rules(
+    tracker: TrackerSpec,
+    exclusions: Exclusions,
+    separation_rad: float = DEFAULT_RULES.separation_rad,
+) -> Rules:
     """The library rules of a study's tracker field and exclusions."""
-    return Rules(outer_limit_rad=tracker.outer_limit, inner_limit_rad=tracker.inner_limit,
-                 sun_exclusion_rad=exclusions.sun, moon_exclusion_rad=exclusions.moon,
-                 earth_limb_height_m=exclusions.earth_limb_height,
-                 structure_margin_rad=exclusions.structure_margin,
-                 structure=tuple(StructureZone(z.name, z.direction, z.radius)
-                                 for z in exclusions.structure),
-                 separation_rad=separation_rad)
+    return Rules(
+        outer_limit_rad=tracker.outer_limit,
+        inner_limit_rad=tracker.inner_limit,
+        sun_exclusion_rad=exclusions.sun,
+        moon_exclusion_rad=exclusions.moon,
+        earth_limb_height_m=exclusions.earth_limb_height,
+        structure_margin_rad=exclusions.structure_margin,
+        structure=tuple(StructureZone(z.name, z.direction, z.radius) for z in exclusions.structure),
+        separation_rad=separation_rad,
+    )
 
 
 def make_orbit(spec, epoch: astro.Epoch, tle_text: str | None = None):
@@ -303,12 +328,21 @@ def make_orbit(spec, epoch: astro.Epoch, tle_text: str | None = None):
     if isinstance(spec, GeoOrbit):
         return astro.geo(epoch, spec.longitude)
     if isinstance(spec, SunSynchronousOrbit):
-        return astro.sun_synchronous(epoch, spec.altitude, spec.ltan / 3600.0,
-                                     spec.arg_latitude, spec.j2)
+        return astro.sun_synchronous(
+            epoch, spec.altitude, spec.ltan / 3600.0, spec.arg_latitude, spec.j2
+        )
     if isinstance(spec, EquatorialOrbit):
         return astro.equatorial(epoch, spec.altitude, spec.arg_latitude, spec.j2)
     if isinstance(spec, KeplerOrbitSpec):
-        return astro.kepler(epoch, spec.a, spec.e, spec.i, spec.raan, spec.argp,
-                            spec.mean_anomaly,
-                            astro.parse_utc(spec.epoch) if spec.epoch else None, spec.j2)
+        return astro.kepler(
+            epoch,
+            spec.a,
+            spec.e,
+            spec.i,
+            spec.raan,
+            spec.argp,
+            spec.mean_anomaly,
+            astro.parse_utc(spec.epoch) if spec.epoch else None,
+            spec.j2,
+        )
     return astro.tle(epoch, tle_text)

@@ -47,15 +47,19 @@ def _sigma(value, info: ValidationInfo):
     if isinstance(value, bool):
         raise ValueError(f"expected a 1-sigma angle, got {value!r}")
     try:
-        value = float(value)          # a bare number YAML 1.1 left as text ('1e-1')
+        value = float(value)  # a bare number YAML 1.1 left as text ('1e-1')
     except (TypeError, ValueError):
         pass
     try:
-        rad = parse_quantity(value, "angle") if isinstance(value, str) else \
-            float(value) * UNITS["angle"][unit]
+        rad = (
+            parse_quantity(value, "angle")
+            if isinstance(value, str)
+            else float(value) * UNITS["angle"][unit]
+        )
     except (UnitError, TypeError, ValueError):
-        raise ValueError(f"expected a 1-sigma angle (a number in {unit}, or e.g. '0.5 arcsec'),"
-                         f" got {value!r}") from None
+        raise ValueError(
+            f"expected a 1-sigma angle (a number in {unit}, or e.g. '0.5 arcsec'), got {value!r}"
+        ) from None
     if not math.isfinite(rad) or rad < 0:
         raise ValueError(f"expected a finite, non-negative sigma, got {value!r}")
     if rad > MAX_SIGMA_RAD:
@@ -92,8 +96,9 @@ def _divisor(value):
 Divisor = Annotated[float, BeforeValidator(_divisor)]
 
 
-KnownDifference = Annotated[str, StringConstraints(strip_whitespace=True, min_length=1,
-                                                  max_length=1000)]
+KnownDifference = Annotated[
+    str, StringConstraints(strip_whitespace=True, min_length=1, max_length=1000)
+]
 
 
 class Reported(StrictModel):
@@ -133,8 +138,11 @@ class OffsetTerm(StrictModel):
 
 
 _PARAM_TYPES = {
-    "number": NonNegative, "count": Annotated[int, Field(ge=1)], "flag": bool,
-    "word_bits": Annotated[int, Field(ge=8, le=64)], "cycles": Annotated[int, Field(ge=0)],
+    "number": NonNegative,
+    "count": Annotated[int, Field(ge=1)],
+    "flag": bool,
+    "word_bits": Annotated[int, Field(ge=8, le=64)],
+    "cycles": Annotated[int, Field(ge=0)],
     "offset_terms": Annotated[list[OffsetTerm], Field(min_length=1)],
 }
 
@@ -164,9 +172,13 @@ def _leaf_class(spec):
                 raise ValueError(f"model '{spec.name}' needs exactly one of {options}")
         return self
 
-    return create_model(f"Leaf_{spec.name}", __base__=NodeBase, __doc__=spec.doc,
-                        __validators__={"alternatives": model_validator(mode="after")(
-                            check_alternatives)}, **fields)
+    return create_model(
+        f"Leaf_{spec.name}",
+        __base__=NodeBase,
+        __doc__=spec.doc,
+        __validators__={"alternatives": model_validator(mode="after")(check_alternatives)},
+        **fields,
+    )
 
 
 LEAF_CLASSES = {name: _leaf_class(spec) for name, spec in SOURCE_MODELS.items()}
@@ -176,29 +188,47 @@ def _node_tag(value):
     if not isinstance(value, dict):
         return "direct"
     present = [k for k in ("children", "sigma", "model") if k in value]
-    return "group" if present == ["children"] else "direct" if present == ["sigma"] \
-        else value["model"] if present == ["model"] else None
+    return (
+        "group"
+        if present == ["children"]
+        else "direct"
+        if present == ["sigma"]
+        else value["model"]
+        if present == ["model"]
+        else None
+    )
 
 
 def _check_node_form(value):
     if not isinstance(value, dict):
-        raise PydanticCustomError("node", "expected a mapping with id, name and one of "
-                                          "'children', 'sigma' or 'model'")
+        raise PydanticCustomError(
+            "node", "expected a mapping with id, name and one of 'children', 'sigma' or 'model'"
+        )
     present = [k for k in ("children", "sigma", "model") if k in value]
     if len(present) != 1:
         raise PydanticCustomError(
-            "node", "a node needs exactly one of 'children', 'sigma' or 'model' (found "
-            + (", ".join(f"'{k}'" for k in present) or "none") + ")")
+            "node",
+            "a node needs exactly one of 'children', 'sigma' or 'model' (found "
+            + (", ".join(f"'{k}'" for k in present) or "none")
+            + ")",
+        )
     if present == ["model"] and value["model"] not in SOURCE_MODELS:
         raise PydanticCustomError(
-            "node", f"unknown model {value['model']!r} (models: {', '.join(SOURCE_MODELS)})")
+            "node", f"unknown model {value['model']!r} (models: {', '.join(SOURCE_MODELS)})"
+        )
     return value
 
 
 Node = Annotated[
-    Union[tuple(Annotated[cls, Tag(tag)] for tag, cls in
-                [("group", Group), ("direct", DirectLeaf), *LEAF_CLASSES.items()])],
-    Discriminator(_node_tag), BeforeValidator(_check_node_form)]
+    Union[
+        tuple(
+            Annotated[cls, Tag(tag)]
+            for tag, cls in [("group", Group), ("direct", DirectLeaf), *LEAF_CLASSES.items()]
+        )
+    ],
+    Discriminator(_node_tag),
+    BeforeValidator(_check_node_form),
+]
 Group.model_rebuild()
 
 
@@ -228,8 +258,11 @@ class BudgetStudy(StudyHeader):
 
         def visit(node):
             if node.id in seen or node.id == "total":
-                raise ValueError(f"duplicate node id '{node.id}'" if node.id in seen
-                                 else "'total' is reserved for the budget total")
+                raise ValueError(
+                    f"duplicate node id '{node.id}'"
+                    if node.id in seen
+                    else "'total' is reserved for the budget total"
+                )
             seen.add(node.id)
             for child in getattr(node, "children", ()):
                 visit(child)
@@ -249,6 +282,7 @@ class BudgetStudy(StudyHeader):
             ids.add(node.id)
             for child in getattr(node, "children", ()):
                 visit(child)
+
         for node in info.data.get("elements") or ():
             visit(node)
         unknown = sorted(set(known) - ids)
@@ -264,20 +298,37 @@ def to_budget(study: BudgetStudy, references: dict | None = None) -> Budget:
     references = references or {}
 
     def refs_at(path: tuple) -> dict[str, str]:
-        return {p[-1]: name for p, name in references.items()
-                if len(p) == len(path) + 1 and p[:-1] == path}
+        return {
+            p[-1]: name
+            for p, name in references.items()
+            if len(p) == len(path) + 1 and p[:-1] == path
+        }
 
     def convert_node(node, inherited: str, path: tuple) -> BudgetNode:
         rep = node.reported or Reported()
-        common = dict(id=node.id, name=node.name, allocation_rad=node.allocation,
-                      reported_sigma=rep.sigma, reported_var=rep.var,
-                      known_difference=study.known_differences.get(node.id), source=node.source,
-                      note=node.note, error_type=node.type, references=refs_at(path))
+        common = dict(
+            id=node.id,
+            name=node.name,
+            allocation_rad=node.allocation,
+            reported_sigma=rep.sigma,
+            reported_var=rep.var,
+            known_difference=study.known_differences.get(node.id),
+            source=node.source,
+            note=node.note,
+            error_type=node.type,
+            references=refs_at(path),
+        )
         if isinstance(node, Group):
             rule = node.combine or inherited
-            return BudgetNode(children=tuple(convert_node(c, rule, path + ("children", i))
-                                             for i, c in enumerate(node.children)),
-                              combine=rule, basis=rule.upper(), **common)
+            return BudgetNode(
+                children=tuple(
+                    convert_node(c, rule, path + ("children", i))
+                    for i, c in enumerate(node.children)
+                ),
+                combine=rule,
+                basis=rule.upper(),
+                **common,
+            )
         if isinstance(node, DirectLeaf):
             return BudgetNode(sigma_rad=node.sigma, basis="given", **common)
         spec = SOURCE_MODELS[node.model]
@@ -287,10 +338,15 @@ def to_budget(study: BudgetStudy, references: dict | None = None) -> Budget:
         return BudgetNode(model=node.model, params=params, divisor=node.divisor, **common)
 
     total = study.reported_total or ReportedTotal()
-    return Budget(title=study.title,
-                  elements=tuple(convert_node(e, study.combine, ("elements", i))
-                                 for i, e in enumerate(study.elements)),
-                  requirement_rad=study.requirement, combine=study.combine,
-                  unit=study.output_unit, reported_total_sigma=total.sigma,
-                  reported_total_allocation=total.allocation,
-                  reported_total_known=study.known_differences.get("total"))
+    return Budget(
+        title=study.title,
+        elements=tuple(
+            convert_node(e, study.combine, ("elements", i)) for i, e in enumerate(study.elements)
+        ),
+        requirement_rad=study.requirement,
+        combine=study.combine,
+        unit=study.output_unit,
+        reported_total_sigma=total.sigma,
+        reported_total_allocation=total.allocation,
+        reported_total_known=study.known_differences.get("total"),
+    )

@@ -32,7 +32,7 @@ class SourceFloat(float):
     def __deepcopy__(self, memo):
         return self
 
-    def __reduce__(self):                       # picklable, for worker processes
+    def __reduce__(self):  # picklable, for worker processes
         return SourceFloat, (float(self), self.text)
 
 
@@ -67,15 +67,23 @@ class StrictModel(BaseModel):
     """Unknown keys, non-finite numbers and booleans where numbers go are refused; validated
     objects are immutable."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True,
-                              arbitrary_types_allowed=True, allow_inf_nan=False)
+    model_config = ConfigDict(
+        extra="forbid",
+        frozen=True,
+        populate_by_name=True,
+        arbitrary_types_allowed=True,
+        allow_inf_nan=False,
+    )
 
     @field_validator("*", mode="before")
     @classmethod
     def _no_booleans_for_numbers(cls, value, info: ValidationInfo):
         if _has_bool(value) and not _admits_bool(cls.model_fields[info.field_name].annotation):
-            raise ValueError(f"expected a number, not {str(value).lower()}"
-                             if isinstance(value, bool) else "expected numbers, not true/false")
+            raise ValueError(
+                f"expected a number, not {str(value).lower()}"
+                if isinstance(value, bool)
+                else "expected numbers, not true/false"
+            )
         return value
 
 
@@ -94,6 +102,7 @@ def _quantity_parser(kind: str):
             return parse_quantity(value, kind)
         except UnitError as exc:
             raise ValueError(str(exc)) from None
+
     return parse
 
 
@@ -102,19 +111,27 @@ def _bounds(minimum: float | None, positive: bool, maximum: float | None, text: 
         if positive and not value > 0:
             raise ValueError(f"expected a positive {text}")
         if minimum is not None and value < minimum:
-            raise ValueError(f"expected a non-negative {text}" if minimum == 0
-                             else f"expected a {text} of at least {minimum:g}")
+            raise ValueError(
+                f"expected a non-negative {text}"
+                if minimum == 0
+                else f"expected a {text} of at least {minimum:g}"
+            )
         if maximum is not None and value > maximum:
             raise ValueError(f"expected a {text} of at most {maximum:g} (SI)")
         return value
+
     return check
 
 
-def Quantity(kind: str, *, minimum: float | None = None, positive: bool = False,
-             maximum: float | None = None):
+def Quantity(
+    kind: str, *, minimum: float | None = None, positive: bool = False, maximum: float | None = None
+):
     """A float field written as a quantity of ``kind`` (``"5 min"``), stored in SI."""
-    return Annotated[float, BeforeValidator(_quantity_parser(kind)),
-                     AfterValidator(_bounds(minimum, positive, maximum, kind.replace("_", " ")))]
+    return Annotated[
+        float,
+        BeforeValidator(_quantity_parser(kind)),
+        AfterValidator(_bounds(minimum, positive, maximum, kind.replace("_", " "))),
+    ]
 
 
 NonNegative = Annotated[float, Field(ge=0)]
@@ -131,9 +148,12 @@ def Between(low: float, high: float, what: str, why: str = ""):
 
     def check(value: float) -> float:
         if not low <= value <= high:
-            raise ValueError(f"expected {article(what)} {what} between {low:g} and {high:g}"
-                             f"{note}, got {value:.3g}")
+            raise ValueError(
+                f"expected {article(what)} {what} between {low:g} and {high:g}"
+                f"{note}, got {value:.3g}"
+            )
         return value
+
     return Annotated[float, AfterValidator(check)]
 
 
@@ -143,7 +163,9 @@ def IntBetween(low: int, high: int, what: str, why: str = ""):
 
     def check(value: int) -> int:
         if not low <= value <= high:
-            raise ValueError(f"expected {article(what)} {what} from {low} to {high}{note}, "
-                             f"got {value}")
+            raise ValueError(
+                f"expected {article(what)} {what} from {low} to {high}{note}, got {value}"
+            )
         return value
+
     return Annotated[int, AfterValidator(check)]

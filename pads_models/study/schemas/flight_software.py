@@ -21,8 +21,7 @@ from typing import Annotated, Literal
 from pydantic import AfterValidator, BeforeValidator, Field, model_validator
 
 from pads_models.analyses import roundoff as ro
-from pads_models.analyses.flight_sizing import Operations, Processor, SizingConfig, \
-    SubroutineCosts
+from pads_models.analyses.flight_sizing import Operations, Processor, SizingConfig, SubroutineCosts
 from pads_models.units import UNITS, convert
 
 from .common import Between, IntBetween, Quantity, StrictModel, StudyHeader
@@ -31,11 +30,11 @@ DEFAULTS = SizingConfig()
 SUBROUTINES = SubroutineCosts()
 
 # Generous ranges: what lies outside is a typing slip or an absurd machine.
-PERIOD = (1e-3, 86400.0)                     # s: a level runs between 1000/s and once a day
-INSTRUCTION_TIME = (1e-11, 1e-3)             # s: 0.01 ns to 1 ms per short instruction
-MIPS = (1e-3, 1e5)                           # the same, as million instructions per second
-WEIGHT = (1e-3, 1e4)                         # a multiply or divide, in short instructions
-MOST_OPERATIONS = 1e6                        # operations of one subroutine
+PERIOD = (1e-3, 86400.0)  # s: a level runs between 1000/s and once a day
+INSTRUCTION_TIME = (1e-11, 1e-3)  # s: 0.01 ns to 1 ms per short instruction
+MIPS = (1e-3, 1e5)  # the same, as million instructions per second
+WEIGHT = (1e-3, 1e4)  # a multiply or divide, in short instructions
+MOST_OPERATIONS = 1e6  # operations of one subroutine
 
 
 def TimeBetween(low_s: float, high_s: float, unit: str, why: str = ""):
@@ -44,10 +43,13 @@ def TimeBetween(low_s: float, high_s: float, unit: str, why: str = ""):
 
     def check(value: float) -> float:
         if not low_s * (1 - 1e-12) <= value <= high_s * (1 + 1e-12):
-            raise ValueError(f"expected a time between {convert(low_s, 'time', unit):g} and "
-                             f"{convert(high_s, 'time', unit):g} {unit}{note}, got "
-                             f"{convert(value, 'time', unit):.3g} {unit}")
+            raise ValueError(
+                f"expected a time between {convert(low_s, 'time', unit):g} and "
+                f"{convert(high_s, 'time', unit):g} {unit}{note}, got "
+                f"{convert(value, 'time', unit):.3g} {unit}"
+            )
         return value
+
     assert unit in UNITS["time"]
     return Annotated[Quantity("time", positive=True), AfterValidator(check)]
 
@@ -63,21 +65,27 @@ class Sizing(StrictModel):
     conditions."""
 
     n_gyros: IntBetween(3, 16, "number of gyros") = DEFAULTS.n_gyros
-    n_states: IntBetween(6, 64, "filter state size",
-                         "attitude and gyro bias, and any calibration states") = \
-        DEFAULTS.n_states
+    n_states: IntBetween(
+        6, 64, "filter state size", "attitude and gyro bias, and any calibration states"
+    ) = DEFAULTS.n_states
     level1_period: Period = DEFAULTS.level1_s
     level2_period: Period = DEFAULTS.level2_s
     level3_period: Period = DEFAULTS.level3_s
-    n_catalog_stars: IntBetween(1, 100_000, "number of catalogue stars") = \
-        DEFAULTS.n_catalog_stars
+    n_catalog_stars: IntBetween(1, 100_000, "number of catalogue stars") = DEFAULTS.n_catalog_stars
     joseph: bool = DEFAULTS.joseph
     small_angle_series: bool = DEFAULTS.small_angle_series
 
     def config(self) -> SizingConfig:
-        return SizingConfig(self.n_gyros, self.n_states, self.level1_period, self.level2_period,
-                            self.level3_period, self.n_catalog_stars, self.joseph,
-                            self.small_angle_series)
+        return SizingConfig(
+            self.n_gyros,
+            self.n_states,
+            self.level1_period,
+            self.level2_period,
+            self.level3_period,
+            self.n_catalog_stars,
+            self.joseph,
+            self.small_angle_series,
+        )
 
 
 class ProcessorSpec(StrictModel):
@@ -88,8 +96,9 @@ class ProcessorSpec(StrictModel):
     instruction_time: TimeBetween(*INSTRUCTION_TIME, "us") | None = None
     mips: Between(*MIPS, "speed in MIPS") | None = None
     word_bits: WordBits = 16
-    arithmetic_bits: IntBetween(8, 64, "arithmetic precision in bits",
-                                "the precision the software needs: the report's 32") = 32
+    arithmetic_bits: IntBetween(
+        8, 64, "arithmetic precision in bits", "the precision the software needs: the report's 32"
+    ) = 32
     float_unit: bool = False
     multiply_adds: Weight | None = None
     divide_adds: Weight | None = None
@@ -98,16 +107,26 @@ class ProcessorSpec(StrictModel):
     @model_validator(mode="after")
     def _speed(self):
         if self.instruction_time is None and self.mips is None:
-            raise ValueError("expected the processor's instruction time (instruction_time, "
-                             "e.g. 10 us) or its speed (mips)")
+            raise ValueError(
+                "expected the processor's instruction time (instruction_time, "
+                "e.g. 10 us) or its speed (mips)"
+            )
         if self.instruction_time is not None and self.mips is not None:
             raise ValueError("expected instruction_time or mips, not both (give one of them)")
         return self
 
     def processor(self) -> Processor:
-        return Processor(self.name, self.instruction_time, self.mips, self.word_bits,
-                         self.float_unit, self.multiply_adds, self.divide_adds,
-                         self.arithmetic_bits, self.memory_words)
+        return Processor(
+            self.name,
+            self.instruction_time,
+            self.mips,
+            self.word_bits,
+            self.float_unit,
+            self.multiply_adds,
+            self.divide_adds,
+            self.arithmetic_bits,
+            self.memory_words,
+        )
 
 
 class Routine(StrictModel):
@@ -136,9 +155,13 @@ class Subroutines(StrictModel):
     comparison_adds: Count = SUBROUTINES.comparison_adds
 
     def costs(self) -> SubroutineCosts:
-        return SubroutineCosts(self.square_root.operations(), self.sin_cos.operations(),
-                               self.arctangent.operations(), self.call_adds,
-                               self.comparison_adds)
+        return SubroutineCosts(
+            self.square_root.operations(),
+            self.sin_cos.operations(),
+            self.arctangent.operations(),
+            self.call_adds,
+            self.comparison_adds,
+        )
 
 
 def _listed(value):
@@ -160,17 +183,16 @@ class RoundoffMotion(StrictModel):
     axis, with a triangle-wave limit cycle on each axis."""
 
     orbit_rate: Quantity("rate", minimum=0, maximum=0.01) = MOTION.orbit_rate_rad_per_s
-    limit_cycle_rate: Quantity("rate", minimum=0, maximum=0.01) = \
-        MOTION.limit_cycle_rate_rad_per_s
-    limit_cycle_amplitude: Quantity("angle", minimum=0, maximum=0.01) = \
+    limit_cycle_rate: Quantity("rate", minimum=0, maximum=0.01) = MOTION.limit_cycle_rate_rad_per_s
+    limit_cycle_amplitude: Quantity("angle", minimum=0, maximum=0.01) = (
         MOTION.limit_cycle_amplitude_rad
+    )
 
     def motion(self) -> ro.Motion:
         return ro.Motion(self.orbit_rate, self.limit_cycle_rate, self.limit_cycle_amplitude)
 
 
-RenormalizeEvery = IntBetween(0, 1_000_000, "renormalisation period in Level-1 cycles",
-                              "0: never")
+RenormalizeEvery = IntBetween(0, 1_000_000, "renormalisation period in Level-1 cycles", "0: never")
 
 
 class Roundoff(StrictModel):
@@ -190,28 +212,42 @@ class Roundoff(StrictModel):
     @model_validator(mode="after")
     def _a_full_interval(self):
         if self.update_interval > self.duration:
-            raise ValueError(f"update_interval ({self.update_interval:g} s) is longer than "
-                             f"duration ({self.duration:g} s): no full update interval to "
-                             "measure what the arithmetic adds within one (expected an "
-                             "interval of at most the duration)")
+            raise ValueError(
+                f"update_interval ({self.update_interval:g} s) is longer than "
+                f"duration ({self.duration:g} s): no full update interval to "
+                "measure what the arithmetic adds within one (expected an "
+                "interval of at most the duration)"
+            )
         return self
 
     def cases(self) -> tuple:
         """The ``Arithmetic`` of every case, in the order of the lists, each once."""
         from pads_models.flight.arithmetic import Arithmetic
+
         out = []
         for kind in self.arithmetic:
             if kind == "fixed":
-                out += [Arithmetic(kind, bits, rounding, every) for bits in self.word_bits
-                        for rounding in self.rounding for every in self.renormalize_every]
+                out += [
+                    Arithmetic(kind, bits, rounding, every)
+                    for bits in self.word_bits
+                    for rounding in self.rounding
+                    for every in self.renormalize_every
+                ]
             else:
-                out += [Arithmetic.of(kind, renormalize_every=every)
-                        for every in self.renormalize_every]
+                out += [
+                    Arithmetic.of(kind, renormalize_every=every) for every in self.renormalize_every
+                ]
         return tuple(dict.fromkeys(out))
 
     def config(self, level1_s: float) -> ro.RoundoffConfig:
-        return ro.RoundoffConfig(self.cases(), self.duration, level1_s, self.update_interval,
-                                 self.history_interval, self.motion.motion())
+        return ro.RoundoffConfig(
+            self.cases(),
+            self.duration,
+            level1_s,
+            self.update_interval,
+            self.history_interval,
+            self.motion.motion(),
+        )
 
 
 class ConingSpec(StrictModel):
@@ -226,8 +262,14 @@ class Commutation(StrictModel):
     true rotation, per motion and Level-1 period."""
 
     duration: TimeBetween(1.0, 86400.0, "min", "1 s to a day") = 600.0
-    level1_periods: ListOf(TimeBetween(1e-3, 60.0, "s", "a Level-1 period: 1 ms to 1 min")) \
-        = [0.05, 0.1, 0.2, 0.5, 1.0, 2.0]
+    level1_periods: ListOf(TimeBetween(1e-3, 60.0, "s", "a Level-1 period: 1 ms to 1 min")) = [
+        0.05,
+        0.1,
+        0.2,
+        0.5,
+        1.0,
+        2.0,
+    ]
     substeps: IntBetween(4, 4096, "number of sub-steps of the true attitude") = 64
     motions: ListOf(Literal["limit_cycle", "coning"]) = ["limit_cycle", "coning"]
     limit_cycle: RoundoffMotion = RoundoffMotion()
@@ -235,10 +277,15 @@ class Commutation(StrictModel):
 
     def config(self):
         from pads_models.analyses import commutation as cm
-        return cm.CommutationConfig(tuple(dict.fromkeys(self.motions)),
-                                    tuple(self.level1_periods), self.duration, self.substeps,
-                                    self.limit_cycle.motion(),
-                                    cm.Coning(self.coning.amplitude, self.coning.frequency))
+
+        return cm.CommutationConfig(
+            tuple(dict.fromkeys(self.motions)),
+            tuple(self.level1_periods),
+            self.duration,
+            self.substeps,
+            self.limit_cycle.motion(),
+            cm.Coning(self.coning.amplitude, self.coning.frequency),
+        )
 
 
 class FlightSoftwareStudy(StudyHeader):

@@ -29,7 +29,7 @@ from pads_models.analyses.servo.loop import LoopModel, Simulation
 from pads_models.analyses.servo.synthesis import OBJECTIVES, Constants, Limits, Scenarios
 from pads_models.units import KIND_NAMES, UNITS, convert
 
-from .common import Between, IntBetween, Identifier, Quantity, StrictModel, StudyHeader, article
+from .common import Between, Identifier, IntBetween, Quantity, StrictModel, StudyHeader, article
 
 PositiveInt = Annotated[int, Field(ge=1)]
 
@@ -39,16 +39,16 @@ PositiveInt = Annotated[int, Field(ge=1)]
 # report's values): what lies outside is a typing slip or an absurd machine, and would only
 # crash or hang the numerics (singular filters, overflowing polynomials, endless runs).
 
-FREQUENCY = (1e-3, 1e7, "rad/s")          # every loop, filter and resonance frequency
+FREQUENCY = (1e-3, 1e7, "rad/s")  # every loop, filter and resonance frequency
 FREQUENCY_WHY = "the loops, filters and resonances of a gimbal servo"
-MAX_FILTER_ORDER = 8                      # per filter section (a Butterworth, a ripple roll-off)
-MAX_FILTER_POLES = 16                     # in all, over one list of rate-loop filters
-MAX_DURATION_S = 3600.0                   # simulated time of one friction run
-MAX_NATURAL_FREQUENCIES = 20              # one simulated case per table and frequency
+MAX_FILTER_ORDER = 8  # per filter section (a Butterworth, a ripple roll-off)
+MAX_FILTER_POLES = 16  # in all, over one list of rate-loop filters
+MAX_DURATION_S = 3600.0  # simulated time of one friction run
+MAX_NATURAL_FREQUENCIES = 20  # one simulated case per table and frequency
 MAX_TABLE_CASES = 10
 MAX_LEAKAGES = 10
 MAX_BENDING_CASES = 20
-MIN_WINDOW_SAMPLES = 10                   # a limit-cycle window holds at least this many
+MIN_WINDOW_SAMPLES = 10  # a limit-cycle window holds at least this many
 
 
 def Ranged(kind: str, low: float, high: float, unit: str, why: str = ""):
@@ -61,18 +61,28 @@ def Ranged(kind: str, low: float, high: float, unit: str, why: str = ""):
 
     def check(value: float) -> float:
         if not low * factor * (1 - 1e-12) <= value <= high * factor * (1 + 1e-12):
-            raise ValueError(f"expected {article(name)} {name} between {low:g} and {high:g} "
-                             f"{unit}{note}, got {convert(value, kind, unit):.3g} {unit}")
+            raise ValueError(
+                f"expected {article(name)} {name} between {low:g} and {high:g} "
+                f"{unit}{note}, got {convert(value, kind, unit):.3g} {unit}"
+            )
         return value
+
     return Annotated[Quantity(kind, positive=True), AfterValidator(check)]
 
 
 def located_error(title: str, loc: tuple, message: str, value=None) -> ValidationError:
     """A validation error at ``loc`` (relative to the model being validated), for checks
     that involve several keys but belong to one of them."""
-    return ValidationError.from_exception_data(title, [InitErrorDetails(
-        type=PydanticCustomError("value_error", "{message}", {"message": message}),
-        loc=loc, input=value)])
+    return ValidationError.from_exception_data(
+        title,
+        [
+            InitErrorDetails(
+                type=PydanticCustomError("value_error", "{message}", {"message": message}),
+                loc=loc,
+                input=value,
+            )
+        ],
+    )
 
 
 Frequency = Ranged("angular_frequency", *FREQUENCY, why=FREQUENCY_WHY)
@@ -89,12 +99,17 @@ def _lead_ratio(value):
     """'ideal' (an ideal lead, ratio infinite) or a number above 1, at most 1000."""
     if value == "ideal":
         return math.inf
-    if isinstance(value, bool) or not isinstance(value, (int, float)) \
-            or not (value > 1 and math.isfinite(value)):
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, (int, float))
+        or not (value > 1 and math.isfinite(value))
+    ):
         raise ValueError(f"expected 'ideal' or a lead ratio above 1, got {value!r}")
     if value > 1000:
-        raise ValueError(f"expected 'ideal' or a lead ratio of at most 1000 (a lead network "
-                         f"of ratio 1000 is already ideal over the loop's band), got {value!r}")
+        raise ValueError(
+            f"expected 'ideal' or a lead ratio of at most 1000 (a lead network "
+            f"of ratio 1000 is already ideal over the loop's band), got {value!r}"
+        )
     return float(value)
 
 
@@ -104,13 +119,16 @@ LeadRatio = Annotated[float, PlainValidator(_lead_ratio)]
 
 def NonEmpty(item, what: str, most: int | None = None, why: str = ""):
     """A list of ``item`` with at least one entry (and at most ``most``)."""
+
     def check(items):
         if not items:
             raise ValueError(f"expected at least one {what}, got an empty list")
         if most is not None and len(items) > most:
-            raise ValueError(f"expected at most {most} entries{f' ({why})' if why else ''}, "
-                             f"got {len(items)}")
+            raise ValueError(
+                f"expected at most {most} entries{f' ({why})' if why else ''}, got {len(items)}"
+            )
         return items
+
     return Annotated[list[item], AfterValidator(check)]
 
 
@@ -119,13 +137,18 @@ class Loop(StrictModel):
     sensor_lags: Annotated[int, Field(ge=0, le=4)] = 2
     lead_ratio: LeadRatio = 1.5
     rate_filter: Frequency = 3000.0
-    breakaway_ratio: Between(1.0, 10.0, "breakaway ratio Ts/Tc",
-                             "static friction up to ten times the Coulomb level") = 1.0
+    breakaway_ratio: Between(
+        1.0, 10.0, "breakaway ratio Ts/Tc", "static friction up to ten times the Coulomb level"
+    ) = 1.0
 
     def model(self, lead_ratio: float | None = None) -> LoopModel:
-        return LoopModel(self.sensor_bandwidth, self.sensor_lags,
-                         self.lead_ratio if lead_ratio is None else lead_ratio,
-                         self.rate_filter, self.breakaway_ratio)
+        return LoopModel(
+            self.sensor_bandwidth,
+            self.sensor_lags,
+            self.lead_ratio if lead_ratio is None else lead_ratio,
+            self.rate_filter,
+            self.breakaway_ratio,
+        )
 
 
 class SimulationSettings(StrictModel):
@@ -133,16 +156,26 @@ class SimulationSettings(StrictModel):
     sample: Ranged("time", 1e-6, 1.0, "s", "the recorded histories") = 1e-3
     min_duration: Ranged("time", 1e-3, MAX_DURATION_S, "s") = 8.0
     window: Quantity("time", positive=True) = 3.0
-    limit_cycle_threshold: Ranged("angle", 1e-6, 3600.0, "arcsec") = \
+    limit_cycle_threshold: Ranged("angle", 1e-6, 3600.0, "arcsec") = (
         Simulation.limit_cycle_threshold_rad
-    divergence: Ranged("angle", 1e-3, 180.0 * 3600.0, "arcsec", "up to 180 deg") = \
+    )
+    divergence: Ranged("angle", 1e-3, 180.0 * 3600.0, "arcsec", "up to 180 deg") = (
         Simulation.divergence_rad
-    max_duration: Ranged("time", 1e-3, MAX_DURATION_S, "s",
-                         "the loops settle in seconds") = Simulation.max_duration_s
+    )
+    max_duration: Ranged("time", 1e-3, MAX_DURATION_S, "s", "the loops settle in seconds") = (
+        Simulation.max_duration_s
+    )
 
     def settings(self) -> Simulation:
-        return Simulation(self.time_step, self.sample, self.min_duration, self.window,
-                          self.limit_cycle_threshold, self.divergence, self.max_duration)
+        return Simulation(
+            self.time_step,
+            self.sample,
+            self.min_duration,
+            self.window,
+            self.limit_cycle_threshold,
+            self.divergence,
+            self.max_duration,
+        )
 
     @field_validator("window")
     @classmethod
@@ -152,22 +185,30 @@ class SimulationSettings(StrictModel):
             raise ValueError("expected a window shorter than min_duration")
         sample = info.data.get("sample")
         if sample is not None and window < MIN_WINDOW_SAMPLES * sample:
-            raise ValueError(f"expected a window of at least {MIN_WINDOW_SAMPLES} samples "
-                             f"({MIN_WINDOW_SAMPLES} x simulation.sample = "
-                             f"{MIN_WINDOW_SAMPLES * sample:g} s), got {window:g} s")
+            raise ValueError(
+                f"expected a window of at least {MIN_WINDOW_SAMPLES} samples "
+                f"({MIN_WINDOW_SAMPLES} x simulation.sample = "
+                f"{MIN_WINDOW_SAMPLES * sample:g} s), got {window:g} s"
+            )
         return window
 
     @model_validator(mode="after")
     def _ordered(self):
         if self.min_duration > self.max_duration:
-            raise located_error("simulation", ("min_duration",),
-                                f"expected at most simulation.max_duration "
-                                f"({self.max_duration:g} s), got {self.min_duration:g} s",
-                                self.min_duration)
+            raise located_error(
+                "simulation",
+                ("min_duration",),
+                f"expected at most simulation.max_duration "
+                f"({self.max_duration:g} s), got {self.min_duration:g} s",
+                self.min_duration,
+            )
         if self.limit_cycle_threshold >= self.divergence:
-            raise located_error("simulation", ("limit_cycle_threshold",),
-                                "expected a threshold below simulation.divergence",
-                                self.limit_cycle_threshold)
+            raise located_error(
+                "simulation",
+                ("limit_cycle_threshold",),
+                "expected a threshold below simulation.divergence",
+                self.limit_cycle_threshold,
+            )
         return self
 
 
@@ -184,8 +225,9 @@ class Reported(StrictModel):
 class TableCase(StrictModel):
     id: str
     rate_gain: RateGain
-    lead_time_constant: Ranged("time", 1e-7, 1e3, "s",
-                               "a lead zero between 1e-3 and 1e7 rad/s") | None = None
+    lead_time_constant: (
+        Ranged("time", 1e-7, 1e3, "s", "a lead zero between 1e-3 and 1e7 rad/s") | None
+    ) = None
     #                                                             None: KR = I/KT
     reported: Reported = Reported()
 
@@ -195,8 +237,12 @@ class Tables(StrictModel):
     coulomb_friction: Torque
     limit_cycle_rate: Rate
     damping_ratio: Annotated[DampingRatio, Field(lt=2)] = 0.5
-    natural_frequencies: NonEmpty(Frequency, "natural frequency", MAX_NATURAL_FREQUENCIES,
-                                  "each is a simulated case of every table")
+    natural_frequencies: NonEmpty(
+        Frequency,
+        "natural frequency",
+        MAX_NATURAL_FREQUENCIES,
+        "each is a simulated case of every table",
+    )
     cases: NonEmpty(TableCase, "table case", MAX_TABLE_CASES)
 
     @field_validator("cases")
@@ -211,8 +257,11 @@ class Tables(StrictModel):
 class Leakage(StrictModel):
     rate_gain: RateGain
     natural_frequency: Frequency
-    leakages: NonEmpty(Ranged("torque_per_angle", 1e-6, 1e6, "ft-lb/rad",
-                              "the report's: 0.01 to 1"), "leakage gain", MAX_LEAKAGES)
+    leakages: NonEmpty(
+        Ranged("torque_per_angle", 1e-6, 1e6, "ft-lb/rad", "the report's: 0.01 to 1"),
+        "leakage gain",
+        MAX_LEAKAGES,
+    )
     duration: Ranged("time", 1e-3, MAX_DURATION_S, "s") = 4.0
 
 
@@ -222,7 +271,7 @@ class RippleSettings(StrictModel):
     loop_gain: Frequency = 50.0
     filter: Frequency = 3000.0
     filter_order: FilterOrder = 3
-    reported: str = ""            # what the report prints, shown beside the result
+    reported: str = ""  # what the report prints, shown beside the result
 
 
 class SpikeSettings(StrictModel):
@@ -261,9 +310,11 @@ class Filter(StrictModel):
 def _few_poles(filters):
     poles = sum(f.poles for f in filters)
     if poles > MAX_FILTER_POLES:
-        raise ValueError(f"expected at most {MAX_FILTER_POLES} filter poles in all (order x "
-                         f"count summed over the list; the report's sharpest set has 8), "
-                         f"got {poles}")
+        raise ValueError(
+            f"expected at most {MAX_FILTER_POLES} filter poles in all (order x "
+            f"count summed over the list; the report's sharpest set has 8), "
+            f"got {poles}"
+        )
     return filters
 
 
@@ -279,8 +330,9 @@ class BendingOption(StrictModel):
     note: str = ""
 
     def case(self) -> BendingCase:
-        return BendingCase(self.id, self.gimbal, self.bandwidth,
-                           tuple(f.section() for f in self.filters))
+        return BendingCase(
+            self.id, self.gimbal, self.bandwidth, tuple(f.section() for f in self.filters)
+        )
 
 
 class Bending(StrictModel):
@@ -293,21 +345,28 @@ class Bending(StrictModel):
     reported: str = ""
 
     def model(self) -> BendingModel:
-        return BendingModel(self.housing_inertia, self.telescope_inertia, self.stiffness,
-                            self.damping_ratio)
+        return BendingModel(
+            self.housing_inertia, self.telescope_inertia, self.stiffness, self.damping_ratio
+        )
 
     @model_validator(mode="after")
     def _resonances_in_range(self):
         model = self.model()
         low, high, unit = FREQUENCY
-        for name, w in (("zero", model.zero_rad_per_s), ("inner pole", model.inner_pole_rad_per_s),
-                        ("outer pole", model.outer_pole_rad_per_s)):
+        for name, w in (
+            ("zero", model.zero_rad_per_s),
+            ("inner pole", model.inner_pole_rad_per_s),
+            ("outer pole", model.outer_pole_rad_per_s),
+        ):
             if not low <= w <= high:
-                raise located_error("bending", ("stiffness",),
-                                    f"the bending {name} sqrt(stiffness/inertia) is {w:.3g} "
-                                    f"{unit}, expected between {low:g} and {high:g} {unit} "
-                                    f"(with bending.housing_inertia and telescope_inertia)",
-                                    self.stiffness)
+                raise located_error(
+                    "bending",
+                    ("stiffness",),
+                    f"the bending {name} sqrt(stiffness/inertia) is {w:.3g} "
+                    f"{unit}, expected between {low:g} and {high:g} {unit} "
+                    f"(with bending.housing_inertia and telescope_inertia)",
+                    self.stiffness,
+                )
         return self
 
 
@@ -329,24 +388,37 @@ class SynthesisLimits(StrictModel):
     bandwidth_max: Frequency = Limits.bandwidth_max_rad_per_s
     natural_frequency_min: Frequency = Limits.natural_frequency_min_rad_per_s
     natural_frequency_max: Frequency = Limits.natural_frequency_max_rad_per_s
-    phase_margin_min: Quantity("angle", positive=True, maximum=math.pi / 2) = \
-        math.radians(Limits.phase_margin_min_deg)
-    transient_max: Ranged("angle", 1e-3, 180.0 * 3600.0, "arcsec", "up to 180 deg") = \
+    phase_margin_min: Quantity("angle", positive=True, maximum=math.pi / 2) = math.radians(
+        Limits.phase_margin_min_deg
+    )
+    transient_max: Ranged("angle", 1e-3, 180.0 * 3600.0, "arcsec", "up to 180 deg") = (
         Limits.transient_max_rad
+    )
 
     def limits(self) -> Limits:
-        return Limits(self.limiter_min, self.limiter_max, self.tach_max, self.tach_min,
-                      self.amplifier_input_max, self.gain_min, self.gain_max,
-                      self.bandwidth_max, self.natural_frequency_min,
-                      self.natural_frequency_max, math.degrees(self.phase_margin_min),
-                      self.transient_max)
+        return Limits(
+            self.limiter_min,
+            self.limiter_max,
+            self.tach_max,
+            self.tach_min,
+            self.amplifier_input_max,
+            self.gain_min,
+            self.gain_max,
+            self.bandwidth_max,
+            self.natural_frequency_min,
+            self.natural_frequency_max,
+            math.degrees(self.phase_margin_min),
+            self.transient_max,
+        )
 
 
 class Verification(StrictModel):
-    slew_angle: Ranged("angle", 1e-3, 180.0 * 3600.0, "arcsec", "up to 180 deg") = \
+    slew_angle: Ranged("angle", 1e-3, 180.0 * 3600.0, "arcsec", "up to 180 deg") = (
         Scenarios.slew_angle_rad
-    track_step: Ranged("angle", 1e-3, 90.0 * 3600.0, "arcsec", "up to 90 deg") = \
+    )
+    track_step: Ranged("angle", 1e-3, 90.0 * 3600.0, "arcsec", "up to 90 deg") = (
         Scenarios.track_step_rad
+    )
 
 
 class Synthesis(StrictModel):
@@ -368,11 +440,19 @@ class Synthesis(StrictModel):
     verification: Verification = Verification()
 
     def constants(self, gimbal: str) -> Constants:
-        return Constants(self.gimbals[gimbal].inertia, self.amplifier_gain,
-                         self.motor_constant, self.rate_loop_bandwidth, self.track_rate_limit,
-                         self.slew_rate_limit, self.sensor_scale, self.natural_frequency,
-                         self.coulomb_friction, self.limit_cycle_rate,
-                         self.rate_limit_reading)
+        return Constants(
+            self.gimbals[gimbal].inertia,
+            self.amplifier_gain,
+            self.motor_constant,
+            self.rate_loop_bandwidth,
+            self.track_rate_limit,
+            self.slew_rate_limit,
+            self.sensor_scale,
+            self.natural_frequency,
+            self.coulomb_friction,
+            self.limit_cycle_rate,
+            self.rate_limit_reading,
+        )
 
     def filters(self) -> tuple[FilterSection, ...]:
         return tuple(f.section() for f in self.rate_filters)
@@ -402,17 +482,23 @@ class ServoStudy(StudyHeader):
 
     @model_validator(mode="after")
     def _lead_is_proper(self):
-        if self.loop.sensor_lags == 0 and (math.isinf(self.loop.lead_ratio)
-                                           or math.isinf(self.synthesis.lead_ratio)):
-            raise ValueError("an ideal lead needs at least one sensor lag (loop.sensor_lags) "
-                             "to be realisable; give a lead ratio")
+        if self.loop.sensor_lags == 0 and (
+            math.isinf(self.loop.lead_ratio) or math.isinf(self.synthesis.lead_ratio)
+        ):
+            raise ValueError(
+                "an ideal lead needs at least one sensor lag (loop.sensor_lags) "
+                "to be realisable; give a lead ratio"
+            )
         return self
 
     @model_validator(mode="after")
     def _leakage_run_fits(self):
         duration, most = self.anomalies.leakage.duration, self.simulation.max_duration
         if duration > most:
-            raise located_error("servo", ("anomalies", "leakage", "duration"),
-                                f"expected at most simulation.max_duration ({most:g} s), "
-                                f"got {duration:g} s", duration)
+            raise located_error(
+                "servo",
+                ("anomalies", "leakage", "duration"),
+                f"expected at most simulation.max_duration ({most:g} s), got {duration:g} s",
+                duration,
+            )
         return self

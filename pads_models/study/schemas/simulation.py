@@ -21,8 +21,9 @@ from . import availability
 from .common import Between, IntBetween, Quantity, StrictModel, StudyHeader
 
 
-def AtMost(kind: str, maximum: str, *, positive: bool = False, signed: bool = False,
-           what: str = ""):
+def AtMost(
+    kind: str, maximum: str, *, positive: bool = False, signed: bool = False, what: str = ""
+):
     """A quantity of ``kind`` (non-negative, positive, or ``signed``) up to ``maximum``
     ("1 deg"; either way when signed): the physically meaningful range, so that no value
     squares past a float (filter.r = 1e300 arcsec) or turns a run into NaN."""
@@ -30,9 +31,12 @@ def AtMost(kind: str, maximum: str, *, positive: bool = False, signed: bool = Fa
 
     def check(value: float) -> float:
         if abs(value) > top * (1 + 1e-12):
-            raise ValueError(f"expected at most {maximum}{' either way' if signed else ''}"
-                             f"{what}, got {convert(value, kind, unit):.3g} {unit}")
+            raise ValueError(
+                f"expected at most {maximum}{' either way' if signed else ''}"
+                f"{what}, got {convert(value, kind, unit):.3g} {unit}"
+            )
         return value
+
     low = None if signed or positive else 0
     return Annotated[Quantity(kind, minimum=low, positive=positive), AfterValidator(check)]
 
@@ -40,7 +44,7 @@ def AtMost(kind: str, maximum: str, *, positive: bool = False, signed: bool = Fa
 Angle = Quantity("angle", minimum=0)
 ErrorAngle = AtMost("angle", "1 deg", what=" (an error angle)")
 ErrorRate = AtMost("rate", "1 deg/s", what=" (a gyro error rate)")
-MAX_RUNS = 10_000_000          # a Monte Carlo batch (the memory check judges the machine)
+MAX_RUNS = 10_000_000  # a Monte Carlo batch (the memory check judges the machine)
 Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 
 
@@ -49,13 +53,13 @@ class RunSpec(StrictModel):
 
     duration: Quantity("time", positive=True) = 7200.0
     runs: Annotated[int, Field(ge=1, le=MAX_RUNS)] = 20
-    seed: Annotated[int, Field(ge=0, lt=2**63)] = 1          # stored as a 64-bit integer
+    seed: Annotated[int, Field(ge=0, lt=2**63)] = 1  # stored as a 64-bit integer
     chunk_runs: Annotated[int, Field(ge=1, le=10000)] = 50
-    segment: Quantity("time", positive=True) = 86400.0   # simulated time a chunk holds at once
+    segment: Quantity("time", positive=True) = 86400.0  # simulated time a chunk holds at once
     level1_period: Quantity("time", positive=True) = 0.2
     update_interval: Quantity("time", positive=True) = 300.0
     decimation: Quantity("time", positive=True) = 10.0
-    timeseries_runs: int | Literal["all"] = 5     # the first runs in timeseries.mcap
+    timeseries_runs: int | Literal["all"] = 5  # the first runs in timeseries.mcap
     signs: Literal["random", "positive"] = "random"
 
     @field_validator("timeseries_runs", mode="before")
@@ -76,20 +80,23 @@ class RunSpec(StrictModel):
 class VehicleSpec(StrictModel):
     """Earth-pointing vehicle with a limit cycle (Table 3-4 note; Sec. 2.2 envelope)."""
 
-    limit_cycle_rate: Quantity("rate", minimum=0, maximum=math.radians(0.03)) = \
-        math.radians(0.005)
-    limit_cycle_amplitude: Quantity("angle", minimum=0, maximum=math.radians(0.5)) = \
-        math.radians(0.1)
-    initial_attitude_error: Annotated[list[AtMost("angle", "180 deg")],
-                                      Field(min_length=3, max_length=3)] = \
-        [math.radians(0.057), math.radians(0.059), math.radians(0.062)]
+    limit_cycle_rate: Quantity("rate", minimum=0, maximum=math.radians(0.03)) = math.radians(0.005)
+    limit_cycle_amplitude: Quantity("angle", minimum=0, maximum=math.radians(0.5)) = math.radians(
+        0.1
+    )
+    initial_attitude_error: Annotated[
+        list[AtMost("angle", "180 deg")], Field(min_length=3, max_length=3)
+    ] = [math.radians(0.057), math.radians(0.059), math.radians(0.062)]
 
 
 class GyroSpec(StrictModel):
     """Gyro Reference Assembly truth in datasheet terms (Sec. 2.3.3, Table 3-6)."""
 
-    axes: Annotated[list[Vector3], Field(min_length=3, max_length=16)] = \
-        [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    axes: Annotated[list[Vector3], Field(min_length=3, max_length=16)] = [
+        [1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 1.0],
+    ]
     pulse_weight: AtMost("angle", "1 deg", positive=True) = 0.1 / ARCSEC_PER_RAD
     noise: ErrorRate = math.radians(0.02) / 3600
     smoothing: Quantity("time", positive=True) = 1.0
@@ -103,20 +110,26 @@ class GyroSpec(StrictModel):
     @model_validator(mode="after")
     def _noise(self):
         if self.arw is not None and {"noise", "smoothing"} & self.model_fields_set:
-            raise ValueError("give the gyro white noise as arw, or as noise with smoothing, "
-                             "not both")
+            raise ValueError(
+                "give the gyro white noise as arw, or as noise with smoothing, not both"
+            )
         return self
 
     @property
     def arw_rad_per_sqrt_s(self) -> float:
         from pads_models.hardware.gyro import arw_from_smoothed_noise
-        return self.arw if self.arw is not None else arw_from_smoothed_noise(self.noise,
-                                                                             self.smoothing)
+
+        return (
+            self.arw
+            if self.arw is not None
+            else arw_from_smoothed_noise(self.noise, self.smoothing)
+        )
 
     @field_validator("axes")
     @classmethod
     def _axes(cls, axes):
         import numpy as np
+
         a = np.asarray(axes, dtype=float)
         if np.any(np.linalg.norm(a, axis=1) == 0):
             raise ValueError("every gyro input axis needs a non-zero direction")
@@ -161,18 +174,25 @@ class SearchSpec(StrictModel):
     @classmethod
     def _half_width(cls, v):
         if v > math.radians(5.0):
-            raise ValueError(f"expected a half-width of at most 5 deg, got "
-                             f"{math.degrees(v):.3g} deg")
+            raise ValueError(
+                f"expected a half-width of at most 5 deg, got {math.degrees(v):.3g} deg"
+            )
         return v
 
     def config(self):
         from pads_models.hardware.star_search import SearchConfig
+
         return SearchConfig(
-            field_half_width_rad=self.field_half_width, raster_steps=self.raster_steps,
-            dwell_s=self.dwell, settle_s=self.settle,
-            threshold_magnitude=self.threshold_magnitude, retries=self.retries,
-            pattern_overlap=self.pattern_overlap, pattern_sigmas=self.pattern_sigmas,
-            gimbal_search=self.gimbal_search)
+            field_half_width_rad=self.field_half_width,
+            raster_steps=self.raster_steps,
+            dwell_s=self.dwell,
+            settle_s=self.settle,
+            threshold_magnitude=self.threshold_magnitude,
+            retries=self.retries,
+            pattern_overlap=self.pattern_overlap,
+            pattern_sigmas=self.pattern_sigmas,
+            gimbal_search=self.gimbal_search,
+        )
 
 
 class TrackerSpec(availability.TrackerSpec):
@@ -188,20 +208,22 @@ class TrackerSpec(availability.TrackerSpec):
     noise_model: Literal["fixed", "photon"] = "fixed"
     perpendicularity: ErrorAngle = 0.5 / ARCSEC_PER_RAD
     runout: ErrorAngle = 0.35 / ARCSEC_PER_RAD
-    track_error: ErrorAngle = 2.0 / ARCSEC_PER_RAD   # servo tracking error, 1 sigma per axis
-    linear_range: Quantity("angle", positive=True) = math.radians(0.25)   # SSU +/-0.25 deg
-    misalignment: Annotated[list[AtMost("angle", "1 deg", signed=True)],
-                            Field(min_length=3, max_length=3)] = \
-        [0.0, 0.0, 0.0]
+    track_error: ErrorAngle = 2.0 / ARCSEC_PER_RAD  # servo tracking error, 1 sigma per axis
+    linear_range: Quantity("angle", positive=True) = math.radians(0.25)  # SSU +/-0.25 deg
+    misalignment: Annotated[
+        list[AtMost("angle", "1 deg", signed=True)], Field(min_length=3, max_length=3)
+    ] = [0.0, 0.0, 0.0]
     inductosyn: InductosynSpec = InductosynSpec()
 
     @model_validator(mode="before")
     @classmethod
     def _replaced(cls, data):
         if isinstance(data, dict) and "acquisition_time" in data:
-            raise ValueError("acquisition_time is no longer a key: the acquisition time follows "
-                             "from tracker.search (raster_steps^2 x dwell + settle; "
-                             "docs/simulation.md)")
+            raise ValueError(
+                "acquisition_time is no longer a key: the acquisition time follows "
+                "from tracker.search (raster_steps^2 x dwell + settle; "
+                "docs/simulation.md)"
+            )
         return data
 
     @model_validator(mode="after")
@@ -224,8 +246,12 @@ class StateSpec(StrictModel):
 
 def _state_value(name: str, key: str, value):
     from pads_models.units import UnitError
-    kind = ("ratio" if name == "gyro_scale_factor" else "angle") if key == "p0" else \
-        ("ratio" if name == "gyro_scale_factor" else "arw")
+
+    kind = (
+        ("ratio" if name == "gyro_scale_factor" else "angle")
+        if key == "p0"
+        else ("ratio" if name == "gyro_scale_factor" else "arw")
+    )
     try:
         x = parse_quantity(value, kind)
     except UnitError as exc:
@@ -238,21 +264,25 @@ def _state_value(name: str, key: str, value):
 class FilterSpec(StrictModel):
     """Kalman filter tuning (Table 3-6 and the unit readings of report-reading.md Sec. 4.5)."""
 
-    q_attitude: Annotated[float, Field(ge=0, le=1.0)] = 1.5e-12     # at most 1 rad^2
+    q_attitude: Annotated[float, Field(ge=0, le=1.0)] = 1.5e-12  # at most 1 rad^2
     q_attitude_units: Literal["half_angle", "rad2"] = "half_angle"
     q_bias: Annotated[float, Field(ge=0, le=1.0)] = 1e-16
     q_reference_interval: Quantity("time", positive=True) = 300.0
     q_scale_with_interval: bool = True
-    r: AtMost("angle", "1 deg", positive=True,
-              what=" (a measurement noise: the SSU's field is 0.5 deg across)") = \
-        1.0 / ARCSEC_PER_RAD
+    r: AtMost(
+        "angle",
+        "1 deg",
+        positive=True,
+        what=" (a measurement noise: the SSU's field is 0.5 deg across)",
+    ) = 1.0 / ARCSEC_PER_RAD
     r_geometric: bool = False
     p0_attitude: AtMost("angle", "180 deg", positive=True) = math.radians(0.114)
-    p0_bias: AtMost("rate", "1 deg/s", positive=True, what=" (a gyro bias)") = \
+    p0_bias: AtMost("rate", "1 deg/s", positive=True, what=" (a gyro bias)") = (
         math.radians(0.05) / 3600
+    )
     joseph: bool = True
     nis_limit: Annotated[float, Field(gt=0)] = 1e4
-    residual_gate: float | Literal["none"] = 1e-6     # P(false alarm) of the NIS gate
+    residual_gate: float | Literal["none"] = 1e-6  # P(false alarm) of the NIS gate
     iterate_above: Quantity("angle", positive=True) = math.radians(0.1)
     reset_after: IntBetween(0, 1000, "number of rejections") = 3
 
@@ -263,26 +293,27 @@ class FilterSpec(StrictModel):
             try:
                 v = float(v)
             except ValueError:
-                raise ValueError(f"expected a false-alarm probability or none, got {v!r}") \
-                    from None
+                raise ValueError(f"expected a false-alarm probability or none, got {v!r}") from None
         if not isinstance(v, str) and not (isinstance(v, (int, float)) and 0 < v < 1):
-            raise ValueError(f"expected a false-alarm probability between 0 and 1 (or none), "
-                             f"got {v!r}")
+            raise ValueError(
+                f"expected a false-alarm probability between 0 and 1 (or none), got {v!r}"
+            )
         return v
-    estimate: list[str] = []          # filter_states.ESTIMATES: augmented calibration states
-    consider: list[str] = []          # covariance.SOURCE_NAMES of constants (filter_states)
+
+    estimate: list[str] = []  # filter_states.ESTIMATES: augmented calibration states
+    consider: list[str] = []  # covariance.SOURCE_NAMES of constants (filter_states)
     states: dict[str, StateSpec] = {}
 
     @model_validator(mode="after")
     def _states(self):
         from pads_models.analyses import filter_states
+
         filter_states.check_names(self.estimate, self.consider, self.state_p0, self.state_q)
         return self
 
     @property
     def state_p0(self) -> dict:
-        return {k: _state_value(k, "p0", v.p0) for k, v in self.states.items()
-                if v.p0 is not None}
+        return {k: _state_value(k, "p0", v.p0) for k, v in self.states.items() if v.p0 is not None}
 
     @property
     def state_q(self) -> dict:
@@ -296,8 +327,9 @@ class GyroReferenceArithmeticSpec(StrictModel):
     arithmetic: Literal["float64", "float32", "fixed"] = "float64"
     word_bits: IntBetween(8, 64, "word length in bits") | None = None
     rounding: Literal["round", "truncate"] = "round"
-    renormalize_every: IntBetween(0, 1_000_000, "renormalisation period in Level-1 cycles",
-                                  "0: never") = 1
+    renormalize_every: IntBetween(
+        0, 1_000_000, "renormalisation period in Level-1 cycles", "0: never"
+    ) = 1
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -306,11 +338,15 @@ class GyroReferenceArithmeticSpec(StrictModel):
 
     def value(self):
         from pads_models.flight.word import Arithmetic
-        if self.arithmetic == "float64" and self.renormalize_every == 1 and \
-                self.word_bits in (None, 64) and self.rounding == "round":
+
+        if (
+            self.arithmetic == "float64"
+            and self.renormalize_every == 1
+            and self.word_bits in (None, 64)
+            and self.rounding == "round"
+        ):
             return None
-        return Arithmetic.of(self.arithmetic, self.word_bits, self.rounding,
-                             self.renormalize_every)
+        return Arithmetic.of(self.arithmetic, self.word_bits, self.rounding, self.renormalize_every)
 
 
 class FilterArithmeticSpec(StrictModel):
@@ -318,8 +354,15 @@ class FilterArithmeticSpec(StrictModel):
     rounded into float32 or fixed-point words of up to 53 bits."""
 
     arithmetic: Literal["float64", "float32", "fixed"] = "float64"
-    word_bits: IntBetween(8, 53, "word length in bits", "the filter's words are emulated in "
-                          "float64, exact to 53 bits") | None = None
+    word_bits: (
+        IntBetween(
+            8,
+            53,
+            "word length in bits",
+            "the filter's words are emulated in float64, exact to 53 bits",
+        )
+        | None
+    ) = None
     rounding: Literal["round", "truncate"] = "round"
 
     @model_validator(mode="after")
@@ -329,8 +372,12 @@ class FilterArithmeticSpec(StrictModel):
 
     def value(self):
         from pads_models.flight.word import Arithmetic
-        if self.arithmetic == "float64" and self.word_bits in (None, 64) and \
-                self.rounding == "round":
+
+        if (
+            self.arithmetic == "float64"
+            and self.word_bits in (None, 64)
+            and self.rounding == "round"
+        ):
             return None
         return Arithmetic.of(self.arithmetic, self.word_bits, self.rounding)
 
@@ -364,58 +411,92 @@ class MetricsSpec(StrictModel):
     cumulative: CumulativeSpec = CumulativeSpec()
 
 
-def simulation_config(run: RunSpec, vehicle: VehicleSpec, gyro: GyroSpec, tracker: TrackerSpec,
-                      filt: FilterSpec, flight: FlightSpec | None = None) -> sim.SimulationConfig:
+def simulation_config(
+    run: RunSpec,
+    vehicle: VehicleSpec,
+    gyro: GyroSpec,
+    tracker: TrackerSpec,
+    filt: FilterSpec,
+    flight: FlightSpec | None = None,
+) -> sim.SimulationConfig:
     """The library configuration of the validated sections."""
     from pads_models.ground.astro import tracker_mount
+
     ind = tracker.inductosyn
     q_att = filt.q_attitude * (4.0 if filt.q_attitude_units == "half_angle" else 1.0)
     return sim.SimulationConfig(
-        duration_s=run.duration, level1_s=run.level1_period,
-        update_interval_s=run.update_interval, decimation_s=run.decimation, signs=run.signs,
+        duration_s=run.duration,
+        level1_s=run.level1_period,
+        update_interval_s=run.update_interval,
+        decimation_s=run.decimation,
+        signs=run.signs,
         initial_attitude_error_rad=tuple(vehicle.initial_attitude_error),
         limit_cycle_rate_rad_per_s=vehicle.limit_cycle_rate,
         limit_cycle_amplitude_rad=vehicle.limit_cycle_amplitude,
-        gyro=sim.GyroConfig(axes=tuple(map(tuple, gyro.axes)),
-                            pulse_weight_rad=gyro.pulse_weight,
-                            arw_rad_per_sqrt_s=gyro.arw_rad_per_sqrt_s,
-                            bias_rad_per_s=gyro.bias, ramp_rad_per_s2=gyro.ramp,
-                            rrw_rad_per_s_per_sqrt_s=gyro.rate_random_walk,
-                            scale_factor=gyro.scale_factor,
-                            misalignment_rad=gyro.misalignment),
+        gyro=sim.GyroConfig(
+            axes=tuple(map(tuple, gyro.axes)),
+            pulse_weight_rad=gyro.pulse_weight,
+            arw_rad_per_sqrt_s=gyro.arw_rad_per_sqrt_s,
+            bias_rad_per_s=gyro.bias,
+            ramp_rad_per_s2=gyro.ramp,
+            rrw_rad_per_s_per_sqrt_s=gyro.rate_random_walk,
+            scale_factor=gyro.scale_factor,
+            misalignment_rad=gyro.misalignment,
+        ),
         tracker=sim.TrackerConfig(
-            C_tracker_from_pads=tuple(map(tuple, tracker_mount(tracker.boresight,
-                                                               tracker.outer_axis))),
-            outer_limit_rad=tracker.outer_limit, inner_limit_rad=tracker.inner_limit,
-            slew_rate_rad_per_s=tracker.slew_rate, search=tracker.search.config(),
+            C_tracker_from_pads=tuple(
+                map(tuple, tracker_mount(tracker.boresight, tracker.outer_axis))
+            ),
+            outer_limit_rad=tracker.outer_limit,
+            inner_limit_rad=tracker.inner_limit,
+            slew_rate_rad_per_s=tracker.slew_rate,
+            search=tracker.search.config(),
             selection_lead_s=tracker.selection_lead,
             selection_margin_rad=tracker.selection_margin,
-            sensor_bias_rad=tracker.sensor_bias, sensor_noise_rad=tracker.sensor_noise,
+            sensor_bias_rad=tracker.sensor_bias,
+            sensor_noise_rad=tracker.sensor_noise,
             sensor_noise_model=tracker.noise_model,
-            perpendicularity_rad=tracker.perpendicularity, runout_rad=tracker.runout,
+            perpendicularity_rad=tracker.perpendicularity,
+            runout_rad=tracker.runout,
             harmonics_rad=ind.amplitudes_rad(),
-            readout_noise_rad=ind.noise, encoder_bits=ind.encoder_bits,
-            track_error_rad=tracker.track_error, linear_range_rad=tracker.linear_range,
-            misalignment_rad=tuple(tracker.misalignment)),
+            readout_noise_rad=ind.noise,
+            encoder_bits=ind.encoder_bits,
+            track_error_rad=tracker.track_error,
+            linear_range_rad=tracker.linear_range,
+            misalignment_rad=tuple(tracker.misalignment),
+        ),
         filter=sim.FilterConfig(
-            q_attitude_rad2=q_att, q_bias_rad2_per_s2=filt.q_bias,
+            q_attitude_rad2=q_att,
+            q_bias_rad2_per_s2=filt.q_bias,
             q_reference_interval_s=filt.q_reference_interval,
-            q_scale_with_interval=filt.q_scale_with_interval, r_rad=filt.r,
-            r_geometric=filt.r_geometric, p0_attitude_rad=filt.p0_attitude,
-            p0_bias_rad_per_s=filt.p0_bias, joseph=filt.joseph, nis_limit=filt.nis_limit,
+            q_scale_with_interval=filt.q_scale_with_interval,
+            r_rad=filt.r,
+            r_geometric=filt.r_geometric,
+            p0_attitude_rad=filt.p0_attitude,
+            p0_bias_rad_per_s=filt.p0_bias,
+            joseph=filt.joseph,
+            nis_limit=filt.nis_limit,
             residual_gate=None if filt.residual_gate == "none" else float(filt.residual_gate),
-            iterate_above_rad=filt.iterate_above, reset_after=filt.reset_after,
-            estimate=tuple(filt.estimate), consider=tuple(filt.consider),
-            state_p0=tuple(filt.state_p0.items()), state_q=tuple(filt.state_q.items())),
-        flight=(flight or FlightSpec()).config())
+            iterate_above_rad=filt.iterate_above,
+            reset_after=filt.reset_after,
+            estimate=tuple(filt.estimate),
+            consider=tuple(filt.consider),
+            state_p0=tuple(filt.state_p0.items()),
+            state_q=tuple(filt.state_q.items()),
+        ),
+        flight=(flight or FlightSpec()).config(),
+    )
 
 
 def metrics_config(m: MetricsSpec) -> MetricsConfig:
-    return MetricsConfig(threshold_rad=m.threshold, steady_state_window_s=m.steady_state_window,
-                         cumulative_power=m.cumulative.power,
-                         cumulative_start_s=m.cumulative.start,
-                         cumulative_form=m.cumulative.form,
-                         convergence_updates=m.convergence_updates)
+    return MetricsConfig(
+        threshold_rad=m.threshold,
+        steady_state_window_s=m.steady_state_window,
+        cumulative_power=m.cumulative.power,
+        cumulative_start_s=m.cumulative.start,
+        cumulative_form=m.cumulative.form,
+        convergence_updates=m.convergence_updates,
+    )
 
 
 class SkySpec(availability.CatalogSpec):
@@ -433,7 +514,7 @@ class EnvironmentSpec(StrictModel):
     on-board catalogue."""
 
     orbit: availability.Orbit = availability.GeoOrbit(type="geo")
-    start: availability.UtcDate | None = None     # default: J2000.0, or a TLE's own epoch
+    start: availability.UtcDate | None = None  # default: J2000.0, or a TLE's own epoch
     catalog: availability.CatalogSpec = availability.CatalogSpec(source="table-3-5")
     sky: SkySpec = SkySpec()
     exclusions: availability.Exclusions = availability.Exclusions()
@@ -443,8 +524,9 @@ class EnvironmentSpec(StrictModel):
     @classmethod
     def _no_sky(cls, v):
         if isinstance(v, str) and v != "none":
-            raise ValueError(f"expected a mapping ({{source: bright, mag_limit: 6.0}}) or none, "
-                             f"got {v!r}")
+            raise ValueError(
+                f"expected a mapping ({{source: bright, mag_limit: 6.0}}) or none, got {v!r}"
+            )
         return {"source": "none"} if v == "none" else v
 
 
@@ -463,14 +545,21 @@ class SimulationStudy(StudyHeader):
     @model_validator(mode="after")
     def _considered_sources_are_on(self):
         t, ind = self.tracker, self.tracker.inductosyn
-        truth = {"sensor_bias": t.sensor_bias, "perpendicularity": t.perpendicularity,
-                 "runout": t.runout, "inductosyn_1x": ind.one_speed,
-                 "inductosyn_256x": ind.speed_256, "inductosyn_512x": ind.speed_512,
-                 "tracker_misalignment": max(abs(m) for m in t.misalignment),
-                 "gyro_scale_factor": self.gyro.scale_factor,
-                 "gyro_misalignment": self.gyro.misalignment}
+        truth = {
+            "sensor_bias": t.sensor_bias,
+            "perpendicularity": t.perpendicularity,
+            "runout": t.runout,
+            "inductosyn_1x": ind.one_speed,
+            "inductosyn_256x": ind.speed_256,
+            "inductosyn_512x": ind.speed_512,
+            "tracker_misalignment": max(abs(m) for m in t.misalignment),
+            "gyro_scale_factor": self.gyro.scale_factor,
+            "gyro_misalignment": self.gyro.misalignment,
+        }
         for name in self.filter.consider:
             if truth.get(name) == 0 and name not in self.filter.state_p0:
-                raise ValueError(f"filter.consider: {name} is off in the truth (magnitude 0); "
-                                 f"give its magnitude as filter.states.{name}.p0")
+                raise ValueError(
+                    f"filter.consider: {name} is off in the truth (magnitude 0); "
+                    f"give its magnitude as filter.states.{name}.p0"
+                )
         return self
