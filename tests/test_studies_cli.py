@@ -325,6 +325,11 @@ def test_regress_report_and_runs_list_show_no_installation_path(installed, tmp_p
     row = re.search(r"<th>study</th><td>(.*?)</td>", page).group(1)
     assert row == 'baseline <span class="note">builtin:availability/baseline</span>'
     assert str(installed) not in row
+    overrides = re.search(r"<th>overrides</th><td>(.*?)</td>", page).group(1)
+    assert "iss_2008.tle" in overrides and str(tmp_path) not in overrides
+    shown_run = cli("runs", "show", run_id).stdout
+    assert "study_file       builtin:availability/baseline" in shown_run
+    assert 'file: "iss_2008.tle"' in shown_run and str(tmp_path) not in shown_run
     stored = pads.open_database(cli.db).run(run_id)
     assert stored.study().folder == (installed / "availability").resolve()
 

@@ -18,7 +18,7 @@ from pads_models.db.store import (
 from pads_models.errors import PadsError
 from pads_models.kinds import KINDS
 from pads_models.render.tables import text_table
-from pads_models.study.builtin import shown_in
+from pads_models.study.builtin import shown, shown_in
 
 from .. import completion
 from ..options import db_option
@@ -153,8 +153,9 @@ def show_command(run_id, db, fmt):
         "package_version",
         "seed",
     ):
-        echo(f"{key:16} {m.get(key)}")
-    echo(f"{'overrides':16} {' '.join(m.get('overrides', [])) or '-'}")
+        value = m.get(key)
+        echo(f"{key:16} {shown(value) if key == 'study_file' and value else value}")
+    echo(f"{'overrides':16} {' '.join(shown_in(o) for o in m.get('overrides', [])) or '-'}")
     if m.get("sweep"):
         echo(f"{'sweep':16} {m['sweep'].get('id')} case {m['sweep'].get('case')}")
     echo(f"{'command':16} {' '.join(m.get('command', []))}")

@@ -36,7 +36,7 @@ import re
 from pads_models import __version__
 from pads_models.db.compare import brief, compare_documents
 from pads_models.results import flatten
-from pads_models.study.builtin import shown
+from pads_models.study.builtin import shown, shown_in
 
 from .tables import printable
 
@@ -575,7 +575,7 @@ def _run_section(index: int, run, recompute: bool) -> str:
         ),
         (
             "overrides",
-            "<br>".join(f"<code>{escape(str(o))}</code>" for o in overrides)
+            "<br>".join(f"<code>{escape(shown_in(str(o)))}</code>" for o in overrides)
             if overrides
             else '<span class="note">none</span>',
         ),
