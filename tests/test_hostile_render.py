@@ -23,15 +23,14 @@ RAW = re.compile(r"[\x00-\x09\x0b-\x1f\x7f-\x9f\u202a-\u202e\u2066-\u2069]")
 
 @pytest.fixture(scope="module")
 def hostile(tmp_path_factory):
-    """A database with a budget whose title and first element name hold invalid mathtext
-    and escape sequences, and a plain budget: (Pads, hostile run id, plain run id)."""
+    """A database with a budget whose title holds invalid mathtext and whose first element
+    name holds it and escape sequences (a title must be printable: the loader refuses
+    escapes there), and a plain budget: (Pads, hostile run id, plain run id)."""
     from .conftest import Pads
 
     pads = Pads(tmp_path_factory.mktemp("hostile") / "db")
     assert pads("budget").exit_code == 0
-    result = pads(
-        "budget", "--set", f"title=T {MATH} {ESCAPES}", "--set", f"sta.name=Star {MATH} {ESCAPES}"
-    )
+    result = pads("budget", "--set", f"title=T {MATH}", "--set", f"sta.name=Star {MATH} {ESCAPES}")
     assert result.exit_code == 0, result.output
     plain, bad = sorted(
         (p.name for p in pads.runs()),  # the same second: by overrides
@@ -83,23 +82,19 @@ def test_study_output_escaped_in_every_text_form(fmt):
         "--format",
         fmt,
         "--set",
-        f"title=T {ESCAPES}",
-        "--set",
         f"sta.name=Star {ESCAPES}",
     )
     assert proc.returncode == 0, proc.stderr
     _shown_escaped(proc.stdout)
-    if fmt != "csv":  # the CSV is the tree: names, no title
-        assert f"T {SHOWN}" in proc.stdout
     assert f"Star {SHOWN}" in proc.stdout
 
 
 def test_json_escapes_them_and_keeps_the_text(hostile):
     pads, _, _ = hostile
-    result = pads("budget", "--no-save", "--format", "json", "--set", f"title={ESCAPES}")
+    result = pads("budget", "--no-save", "--format", "json", "--set", f"sta.name={ESCAPES}")
     assert result.exit_code == 0 and not RAW.search(result.stdout)
     assert "\\u001b]0;pwned\\u0007" in result.stdout
-    assert json.loads(result.stdout)["title"] == ESCAPES
+    assert json.loads(result.stdout)["elements"][0]["name"] == ESCAPES
 
 
 def test_runs_list_show_and_compare_escaped(hostile):
@@ -114,7 +109,7 @@ def test_regress_lines_escaped(tmp_path):
     study = tmp_path / "hostile.yaml"
     study.write_text(
         f"schema: pads-budget/1\nbase: {ROOT / 'studies/budget/pads_baseline.yaml'}\n"
-        'title: "T \\e]0;pwned\\a"\nexpectations:\n  metrics:\n'
+        "expectations:\n  metrics:\n"
         "    - {path: requirement_arcsec, value: 3.6, tolerance: 1.0e-9, "
         'source: "a \\e]0;pwned\\a source"}\n'
     )
@@ -145,7 +140,7 @@ def test_report_of_the_hostile_run(hostile, tmp_path):
     assert result.exit_code == 0, result.output
     text = page.read_text()
     assert not RAW.search(text.replace("\n", ""))
-    assert "T $\\undefinedmacro$ \\x1b]0;pwned\\x07" in text  # title, as text
+    assert "T $\\undefinedmacro$" in text  # title, as text
     assert "Star $\\undefinedmacro$ \\x1b]0;pwned\\x07" in text  # in the SVG too
 
 
@@ -184,12 +179,12 @@ def test_every_figure_of_a_hostile_result_draws():
 
     study = pads.override(
         pads.load_study(ROOT / "studies/budget/pads_baseline.yaml"),
-        [f"title={MATH} {ESCAPES}", f"sta.name={MATH}"],
+        [f"title={MATH}", f"sta.name={MATH} {ESCAPES}"],
     )
     for name, fig in pads.run(study).figures().items():
         fig.canvas.draw()  # raised before
         title = fig.axes[0].get_title()
-        assert title.startswith(f"{MATH} {SHOWN}"), (name, title)
+        assert title.startswith(MATH), (name, title)
         plt.close(fig)
 
 

@@ -3,6 +3,7 @@ on stderr, and bytes that are not UTF-8 typed on the command line or given from 
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -104,3 +105,24 @@ def test_in_process_errors_are_escaped_too(tmp_path):
     result = Pads(tmp_path / "db")("budget", "no\x1b[2Jfile.yaml")
     assert result.exit_code == 2 and "\x1b" not in result.stderr
     assert "no\\x1b[2Jfile.yaml" in result.stderr
+
+
+@pytest.mark.parametrize("title", ["A\nOBJECT_NAME = EVIL", "a\x1b]0;x\x07", "bidi \u202e"])
+def test_a_title_is_one_line_of_printable_text(tmp_path, title):
+    """A title lands in headers, file formats (an AEM's COMMENT) and terminals: a newline,
+    an escape or a bidi override is refused at load, located, with nothing saved."""
+    study = tmp_path / "t.yaml"
+    study.write_text(
+        "schema: pads-budget/1\nbase: builtin:budget/pads_baseline\ntitle: "
+        + json.dumps(title)
+        + "\n"
+    )
+    pads = Pads(tmp_path / "db")
+    result = pads("budget", str(study))
+    err = result.stderr.strip()
+    assert result.exit_code == 2 and len(err.splitlines()) == 1, err
+    assert "t.yaml:3: title: expected one line of printable text" in err
+    assert not pads.db.exists()
+    if "\n" not in title:  # a --set value is YAML: a plain newline folds into a space
+        result = pads("budget", "--set", f"title={title}")
+        assert result.exit_code == 2 and "(from --set title=" in result.stderr

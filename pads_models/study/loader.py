@@ -711,6 +711,16 @@ def _resolve(file, kind, version, merged, lines, overrides: tuple[Override, ...]
                 key,
                 lines.get((key,)),
             )
+    title = resolved.get("title")
+    if isinstance(title, str) and not title.isprintable():      # a newline, ESC, a bidi mark
+        where = next(i for i, c in enumerate(title) if not c.isprintable())
+        raise StudyError(
+            file,
+            f"expected one line of printable text, got {title[where]!r} at character "
+            f"{where + 1}" + _origins(("title",), set_paths),
+            "title",
+            lines.get(("title",)),
+        )
     cls = KINDS[kind].schema()
     try:
         model = cls.model_validate(resolved, context={"file": file})
