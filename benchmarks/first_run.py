@@ -6,7 +6,8 @@ MPLCONFIGDIR, so matplotlib rebuilds its font cache), as on the first run after 
 warm: the median of REPEAT runs after that.  Every run saves to a scratch database unless
 the case says --no-save.  With --setup, also the two Quick start commands on a fresh clone
 (pip's download cache is whatever this machine has: say so when quoting the figure).
-Usage: .venv/bin/python benchmarks/first_run.py [--repeat N] [--setup]
+With --setup-only, the Quick start commands alone.
+Usage: .venv/bin/python benchmarks/first_run.py [--repeat N] [--setup | --setup-only]
 """
 
 from __future__ import annotations
@@ -51,10 +52,11 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--setup", action="store_true")
+    parser.add_argument("--setup-only", action="store_true")
     args = parser.parse_args()
     print(f"load average before: {os.getloadavg()[0]:.2f}")
     print(f"{'command':50s} {'cold':>8s} {'warm median':>12s} {'warm min':>9s}")
-    for name, argv in CASES.items():
+    for name, argv in {} if args.setup_only else CASES.items():
         with tempfile.TemporaryDirectory() as tmp:
             tmp = Path(tmp)
             env = {
@@ -68,7 +70,7 @@ def main() -> None:
             cold = timed(argv, tmp, env)
             warm = [timed(argv, tmp, env) for _ in range(args.repeat)]
         print(f"{name:50s} {cold:7.2f}s {statistics.median(warm):11.2f}s {min(warm):8.2f}s")
-    if args.setup:
+    if args.setup or args.setup_only:
         with tempfile.TemporaryDirectory() as tmp:
             clone = Path(tmp) / "pads"
             subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True)

@@ -712,7 +712,7 @@ def _resolve(file, kind, version, merged, lines, overrides: tuple[Override, ...]
                 lines.get((key,)),
             )
     title = resolved.get("title")
-    if isinstance(title, str) and not title.isprintable():      # a newline, ESC, a bidi mark
+    if isinstance(title, str) and not title.isprintable():  # a newline, ESC, a bidi mark
         where = next(i for i, c in enumerate(title) if not c.isprintable())
         raise StudyError(
             file,
