@@ -80,15 +80,16 @@ def test_regress_time_machine_and_load():
 
 def test_quick_start_times():
     said = readme(
-        r"on the project's 2-core (.+?) sandbox at load average ([\d.]+) to ([\d.]+), "
-        r"with pip's download cache warm, about (\d+) minutes for the first and "
-        r"(\d+) for the second"
+        r"on the project's 2-core (.+?) sandbox at load average ([\d.]+) to ([\d.]+) "
+        r"\(other work on the same two cores\), with pip's download cache warm, about "
+        r"(\d+) seconds for the first and (\d+) minutes for the second"
     )
     run = recorded("first-run", r"`python3 scripts/dev\.py run` [^|]*\| (\d+) s \|")
     test = recorded("first-run", r"`python3 scripts/dev\.py test` [^|]*\| (\d+) s \|")
-    machine = recorded("first-run", r"2-core sandbox \((.+?), Python")
-    load = recorded("first-run", r"load average ([\d.]+) before and ([\d.]+) after")
-    assert int(said.group(4)) == round(int(run.group(1)) / 60)
+    fresh = r"Fresh clone \(`benchmarks/first_run\.py --setup-only`, .*?"
+    machine = recorded("first-run", fresh + r"2-core sandbox \((.+?), Python")
+    load = recorded("first-run", fresh + r"load average ([\d.]+) before and ([\d.]+) after")
+    assert int(said.group(4)) == int(run.group(1))
     assert int(said.group(5)) == round(int(test.group(1)) / 60)
     assert said.group(1) == machine.group(1)
     assert (said.group(2), said.group(3)) == load.groups()
