@@ -329,6 +329,7 @@ def test_an_old_servo_run_is_overlaid(pads, tmp_path, monkeypatch):
     the overlay reads it (it once read the new name twice and drew nothing)."""
     from types import SimpleNamespace
 
+    from pads_models.kinds import KINDS
     from pads_models.render import overlay
 
     old = {
@@ -336,10 +337,10 @@ def test_an_old_servo_run_is_overlaid(pads, tmp_path, monkeypatch):
         "wn_rad_s": [2.0, 4.0, 2.0],
         "transient_sim_arcsec": [30.0, 10.0, 50.0],
     }
-    monkeypatch.setattr(overlay, "_table", lambda entry, name, columns=None: old)
+    monkeypatch.setattr(overlay, "table", lambda entry, name, columns=None: old)
     entry = SimpleNamespace(
         run_id="20261201T000000-servo-00000000", manifest={"study": "old", "overrides": []}
     )
-    fig = overlay.overlay_figure("servo", [entry])
+    fig = KINDS["servo"].overlay_figure([entry])
     lines = fig.axes[0].get_lines()
     assert [list(line.get_xdata()) for line in lines] == [[2.0, 4.0], [2.0]]

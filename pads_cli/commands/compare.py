@@ -63,13 +63,14 @@ def command(run_ids, show_all, plot_path, no_plot, db, fmt):
     database = resolve_db(db)
     entries = [find_run(database, r).require_usable() for r in run_ids]
     kinds = sorted({e.manifest["kind"] for e in entries})
-    if kinds == ["budget", "covariance"] and len(entries) == 2:
-        _budget_against_covariance(entries, fmt)
+    pair = _beside(entries)
+    if pair:
+        _against(*pair, fmt)
         return
     if len(kinds) > 1:
+        pairs = " or ".join(f"a {k.name} and a {o}" for k in KINDS.values() for o in k.beside)
         raise PadsError(
-            f"compare takes runs of one kind (or a budget and a covariance "
-            f"run); these are {' and '.join(kinds)} runs"
+            f"compare takes runs of one kind (or {pairs} run); these are {' and '.join(kinds)} runs"
         )
     plot_file = None
     if not no_plot and kinds[0] in KINDS:
@@ -169,21 +170,36 @@ def _check_plot(path: str, database) -> None:
         )
 
 
-def _budget_against_covariance(entries, fmt: str) -> None:
-    """A budget run beside a covariance run: Table 3-1's allocations and hand-summed sigmas
-    against each element's sources through the filter (per axis, steady state), with a
-    warning when a parameter both studies set differs (two set-ups, not one)."""
-    from pads_models.db.compare import budget_against_covariance, parameter_differences
+def _beside(entries):
+    """(run, other run) when two runs are of kinds ``pads compare`` sets beside each other
+    (``Kind.beside``: a budget and a covariance run), else None."""
+    from pads_models.kinds import KINDS
 
-    budget, cov = sorted(entries, key=lambda e: e.manifest["kind"])
-    doc = budget_against_covariance(budget.read_json("result.json"), cov.read_json("result.json"))
-    differences = parameter_differences([budget.study_document(), cov.study_document()])
+    if len(entries) == 2:
+        for run, other in (entries, entries[::-1]):
+            kind = KINDS.get(run.manifest["kind"])
+            if kind is not None and other.manifest["kind"] in kind.beside:
+                return run, other
+    return None
+
+
+def _against(run, other, fmt: str) -> None:
+    """A run beside a run of another kind (``Kind.against``; a budget's Table 3-1
+    allocations and hand-summed sigmas against each element's sources through the filter),
+    with a warning when a parameter both studies set differs (two set-ups, not one)."""
+    from pads_models.db.compare import parameter_differences
+    from pads_models.kinds import KINDS
+
+    kinds = [run.manifest["kind"], other.manifest["kind"]]
+    kind = KINDS[kinds[0]]
+    doc = kind.against(kinds[1], run.read_json("result.json"), other.read_json("result.json"))
+    differences = parameter_differences([run.study_document(), other.study_document()])
     for d in differences:
         click.echo(
             printable(
                 f"pads: warning: the runs differ in {d['name']}: "
-                f"{brief(d['values'][0])} (budget) against "
-                f"{brief(d['values'][1])} (covariance), so this compares two "
+                f"{brief(d['values'][0])} ({kinds[0]}) against "
+                f"{brief(d['values'][1])} ({kinds[1]}), so this compares two "
                 "set-ups"
             ),
             err=True,
@@ -191,53 +207,19 @@ def _budget_against_covariance(entries, fmt: str) -> None:
     if fmt == "json":
         emit_json(
             {
-                "runs": [budget.run_id, cov.run_id],
-                "kinds": ["budget", "covariance"],
+                "runs": [run.run_id, other.run_id],
+                "kinds": kinds,
                 "overrides": [
-                    budget.manifest.get("overrides") or [],
-                    cov.manifest.get("overrides") or [],
+                    run.manifest.get("overrides") or [],
+                    other.manifest.get("overrides") or [],
                 ],
                 "parameter_differences": differences,
-                "budget_against_covariance": doc,
+                f"{kind.identifier}_against_{KINDS[kinds[1]].identifier}": doc,
             }
         )
         return
-    echo(f"budget:     {_run_line(budget)}")
-    echo(f"covariance: {_run_line(cov)}")
-    click.echo(
-        "\nEach budget element beside what its sources do through the filter (steady "
-        "state, 1 sigma per axis = RSS of 3 axes / sqrt 3; arcsec):"
-    )
-
-    def cell(v):
-        return "" if v is None else f"{v:.2f}"
-
-    rows = [
-        [
-            "  " * r["depth"] + r["name"],
-            cell(r["allocation_arcsec"]),
-            cell(r["budget_sigma_arcsec"]),
-            "not modelled"
-            if r["through_filter_arcsec"] is None
-            else cell(r["through_filter_arcsec"]),
-        ]
-        for r in doc["rows"]
-    ]
-    t = doc["total"]
-    rows.append(
-        [
-            "not in the budget: " + ", ".join(doc["unmatched_sources"]),
-            "",
-            "",
-            cell(doc["unmatched_arcsec"]),
-        ]
-    )
-    rows.append(
-        [
-            "Total",
-            cell(t["allocation_arcsec"]),
-            cell(t["budget_sigma_arcsec"]),
-            cell(t["through_filter_arcsec"]),
-        ]
-    )
-    click.echo(text_table(["element", "alloc", "budget sigma", "through the filter"], rows, "lrrr"))
+    width = max(map(len, kinds)) + 2
+    for k, e in zip(kinds, (run, other), strict=True):
+        echo(f"{k + ':':<{width}}{_run_line(e)}")
+    click.echo("")
+    click.echo(kind.against_text(kinds[1], doc))

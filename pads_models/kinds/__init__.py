@@ -1,5 +1,6 @@
 """The registry of study kinds: for each, its command, its run options and the module that
-holds its schema, runner and typed result.  Nothing else maps a kind to code.
+holds its schema, runner and typed result, and what is drawn of its stored runs (overlays,
+requirements).  Nothing else maps a kind to code.
 
 A kind's ``run(study, sink, execution=..., progress=..., **options)`` turns a validated
 study into its typed result, writing the run's tables into ``sink`` as it goes (a study-
@@ -59,6 +60,8 @@ KINDS: dict[str, Kind] = {
             _budget,
             options=("as_reported", "sweep_spec", "top"),
             tables=("tree", "sweep"),
+            recompute_figures=True,
+            beside=("covariance",),
         ),
         Kind(
             "availability",
@@ -101,6 +104,7 @@ KINDS: dict[str, Kind] = {
             _flight_software,
             options=("analysis",),
             tables=("sizing", "roundoff", "roundoff_history", "commutation"),
+            recompute_figures=True,
         ),
     )
 }

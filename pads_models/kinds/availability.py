@@ -718,6 +718,42 @@ def _selected_catalog_text(study, s, result, selection, names) -> str:
     return catalog.catalog_csv_text(sub, f"On-board catalogue, {len(sub)} stars", note)
 
 
+# --------------------------------------------------------------------------- stored runs
+
+
+def overlay(ax, entries: list) -> str:
+    """Stored runs overlaid (``Kind.overlay_figure``): P(N), bars side by side."""
+    import numpy as np
+
+    from pads_models.render.overlay import axes, label, offset, table
+
+    for i, e in enumerate(entries):
+        h = table(e, "histogram")
+        dx, width = offset(i, len(entries))
+        ax.bar(np.asarray(h["n"]) + dx, h["fraction"], width, color=f"C{i % 10}", label=label(e))
+    return axes(ax, "number of available stars N", "P(N)", "Figure 3-1", "linear")
+
+
+def requirement_rows(result: dict) -> list[list]:
+    """[requirement, value, limit, verdict] rows of a stored result (``pads report``)."""
+    req = result.get("requirements")
+    if not isinstance(req, dict):
+        return []
+    return [
+        [name, result.get(value), req.get(limit), req.get(f"{key}_met")]
+        for key, value, limit, name in (
+            ("min_available", "min_available", "min_available", "minimum stars available"),
+            (
+                "min_separated_fraction",
+                "fraction_ge3_separated",
+                "min_separated_fraction",
+                "fraction with 3 separated stars",
+            ),
+            ("max_gap", "longest_gap_s", "max_gap_s", "longest gap (s)"),
+        )
+    ]
+
+
 def schema():
     """The pydantic class of a ``pads-availability/1`` study file."""
     from pads_models.study.schemas.availability import AvailabilityStudy

@@ -4,6 +4,7 @@ result.  Angles in arcsec, 1 sigma per axis, whatever the study's display unit."
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -474,6 +475,107 @@ def after_overrides(doc: dict, paths: set[tuple]) -> None:
             if k not in NODE_KEYS and k not in model.params and path[:-1] + (k,) not in paths
         ]:
             del node[key]
+
+
+# --------------------------------------------------------------------------- stored runs
+
+
+def overlay(ax, entries: list) -> str:
+    """Stored runs overlaid (``Kind.overlay_figure``): the element sigmas side by side."""
+    import numpy as np
+
+    from pads_models.render.overlay import axes, label, offset, table
+
+    for i, e in enumerate(entries):
+        tree = table(e, "tree")
+        top = [j for j, d in enumerate(tree["depth"]) if d == 0]
+        dx, width = offset(i, len(entries))
+        ax.bar(
+            np.arange(len(top)) + dx,
+            [tree["sigma_arcsec"][j] for j in top],
+            width,
+            color=f"C{i % 10}",
+            label=label(e),
+        )
+        ax.set_xticks(np.arange(len(top)), [tree["name"][j] for j in top], rotation=15, fontsize=8)
+    return axes(ax, "", "1-sigma per axis (arcsec)", "error budget elements", "linear")
+
+
+def requirement_rows(result: dict) -> list[list]:
+    """[requirement, value, limit, verdict] rows of a stored result (``pads report``)."""
+    total = result.get("total") or {}
+    return [
+        [
+            "total 1-sigma per axis (arcsec)",
+            total.get("sigma_arcsec"),
+            result.get("requirement_arcsec"),
+            total.get("requirement_met"),
+        ]
+    ]
+
+
+def against(other: str, budget: dict, covariance: dict) -> dict:
+    """A stored budget result beside a stored result of ``other``, the covariance kind
+    (``Kind.beside``; ``pads compare BUDGET COVARIANCE``): the budget's tree (Table 3-1:
+    allocations and hand-summed sigmas) beside the covariance run's steady-state
+    contributions through the filter, node by node (issue 12): each source counts at the
+    budget element it maps to (``budget_id``) and in every ancestor; the covariance is an
+    RSS of three axes, shown per axis as RSS / sqrt(3) to compare with the budget's 1 sigma
+    per axis; None where no source of the simulation maps to the element or below it (not
+    modelled).  Sources mapping to no element of the tree are listed apart."""
+    by_id: dict[str, float] = {}
+    for c in covariance["contributions"]:
+        by_id[c["budget_id"] or ""] = (
+            by_id.get(c["budget_id"] or "", 0.0) + c["steady_state_rss_arcsec"] ** 2 / 3.0
+        )
+    rows, matched = [], set()
+
+    def walk(node: dict, depth: int) -> float:
+        row = {
+            "id": node["id"],
+            "name": node["name"],
+            "depth": depth,
+            "allocation_arcsec": node.get("allocation_arcsec"),
+            "budget_sigma_arcsec": node["sigma_arcsec"],
+        }
+        rows.append(row)  # in the tree's order, parents first
+        first = len(matched)
+        if node["id"] in by_id:
+            matched.add(node["id"])
+        var = by_id.get(node["id"], 0.0) + sum(
+            walk(c, depth + 1) for c in node.get("children") or []
+        )
+        modelled = len(matched) > first  # some source maps here or below
+        row["through_filter_arcsec"] = math.sqrt(var) if modelled else None
+        return var
+
+    total = sum(walk(element, 0) for element in budget["elements"])
+    unmatched = sorted(
+        {c["source"] for c in covariance["contributions"] if (c["budget_id"] or "") not in matched}
+    )
+    rest = sum(
+        c["steady_state_rss_arcsec"] ** 2 / 3.0
+        for c in covariance["contributions"]
+        if c["source"] in unmatched
+    )
+    return {
+        "rows": rows,
+        "unmatched_sources": unmatched,
+        "unmatched_arcsec": math.sqrt(rest),
+        "total": {
+            "allocation_arcsec": budget["total"].get("allocation_arcsec"),
+            "budget_sigma_arcsec": budget["total"]["sigma_arcsec"],
+            "through_filter_arcsec": math.sqrt(total + rest),
+            "covariance_true_rss_arcsec": covariance["steady_state"]["true_rss_arcsec"],
+        },
+    }
+
+
+def against_text(other: str, doc: dict) -> str:
+    """``against``'s document as a table."""
+    from pads_models.render.budget import against_covariance_text
+
+    return against_covariance_text(doc)
 
 
 def schema():

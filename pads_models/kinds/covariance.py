@@ -347,6 +347,24 @@ def _check_mc(plan, a, metrics, runs: int) -> MonteCarloCheck:
     )
 
 
+# --------------------------------------------------------------------------- stored runs
+
+
+def overlay(ax, entries: list) -> str:
+    """Stored runs overlaid (``Kind.overlay_figure``): the true and the filter's sigma."""
+    import numpy as np
+
+    from pads_models.render.overlay import axes, label, table
+
+    for i, e in enumerate(entries):
+        u = table(e, "updates")
+        t = np.asarray(u["t_s"], float) / 60
+        color = f"C{i % 10}"
+        ax.plot(t, u["true_rss_arcsec"], color=color, marker=".", label=f"{label(e)}: true sigma")
+        ax.plot(t, u["filter_rss_arcsec"], color=color, ls="--", label="filter sigma")
+    return axes(ax, "time (min)", "1-sigma, RSS of 3 axes (arcsec)", "covariance analyses", "log")
+
+
 def schema():
     """The pydantic class of a covariance study: the simulation study's."""
     from pads_models.study.schemas.simulation import SimulationStudy

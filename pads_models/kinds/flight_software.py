@@ -15,8 +15,9 @@
   (Figure 5-5, ``pads_models.analyses.commutation``) under the limit-cycle motion and
   under coning, per Level-1 period, with the classical coning drift beside it.
 
-Each analysis is an entry of ``ANALYSES`` with its own typed result (a subclass of
-``FlightSoftwareResult``, whose JSON starts with ``"analysis": NAME``) and its own tables.
+Each analysis is an entry of ``ANALYSES`` (an ``Analysis``: its runner, its typed result, a
+subclass of ``FlightSoftwareResult`` whose JSON starts with ``"analysis": NAME``, and the
+overlay of its stored runs) with its own tables.
 Result keys carry their units (``rate_hz``, ``adds_per_s``, ``instruction_time_s``,
 ``error_max_arcsec``); operations per iteration are Table 5-1's ``A``, ``M`` (16-bit
 multiplies) and ``D`` (format ``pads-flight-software-result/1``).
@@ -26,7 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, ClassVar
+from typing import TYPE_CHECKING, Callable, ClassVar
 
 from pads_models.errors import PadsError, StudyError
 from pads_models.results import Result, internal
@@ -35,7 +36,6 @@ if TYPE_CHECKING:
     from pads_models.study.loader import Study
 
 FORMAT = "pads-flight-software-result/1"
-ANALYSES = ("sizing", "roundoff", "commutation")
 COMPUTATION_BUDGET_ARCSEC = 0.5  # Table 3-1's Computation row (allocation 1.0)
 DEFAULT_ANALYSIS = "sizing"
 
@@ -376,10 +376,7 @@ def run(
     study: Study, sink=None, *, execution=None, progress=None, analysis: str = DEFAULT_ANALYSIS
 ) -> FlightSoftwareResult:
     """One analysis of a validated flight-software study (``ANALYSES``)."""
-    check_analysis(analysis)
-    result = {"sizing": run_sizing, "roundoff": run_roundoff, "commutation": run_commutation}[
-        analysis
-    ](study)
+    result = ANALYSES[check_analysis(analysis)].run(study)
     if progress:
         progress(1, 1)
     if sink is not None:
@@ -682,6 +679,108 @@ def after_overrides(doc: dict, paths: set[tuple]) -> None:
             processor.pop(other, None)
 
 
+# --------------------------------------------------------------------------- stored runs
+
+
+def analysis_of(entry) -> str:
+    """A stored run's analysis (sizing before the option existed)."""
+    return (entry.manifest.get("options") or {}).get("analysis", DEFAULT_ANALYSIS)
+
+
+def overlay(ax, entries: list) -> str:
+    """Stored runs overlaid (``Kind.overlay_figure``) as the first run's analysis draws
+    them; runs of another analysis are left out (the others keep their colours)."""
+    return ANALYSES[analysis_of(entries[0])].overlay(ax, entries)
+
+
+def _overlay_sizing(ax, entries: list) -> str:
+    """pads' adds/s per function (Table 5-1 sizing), bars side by side."""
+    import numpy as np
+
+    from pads_models.render.overlay import axes, label, offset, table
+
+    for i, e in enumerate(entries):
+        if analysis_of(e) != "sizing":
+            continue
+        s = table(e, "sizing")
+        dy, height = offset(i, len(entries))
+        ax.barh(
+            np.arange(len(s["function"])) + dy,
+            s["adds_per_s"],
+            height,
+            color=f"C{i % 10}",
+            label=f"{label(e)}: {sum(s['adds_per_s']):,.0f} adds/s",
+        )
+        ax.set_yticks(np.arange(len(s["function"])), s["title"], fontsize=7)
+    title = axes(
+        ax, "pads' equivalent adds/s per function", "", "Table 5-1 sizing", "linear", "log"
+    )
+    ax.invert_yaxis()
+    return title
+
+
+def _overlay_roundoff(ax, entries: list) -> str:
+    """Each round-off case's largest error (Figure 5-4)."""
+    from pads_models.render.overlay import axes, label, table
+
+    for i, e in enumerate(entries):
+        if analysis_of(e) != "roundoff":
+            continue
+        t = table(e, "roundoff")
+        ax.plot(
+            range(len(t["label"])), t["error_max_arcsec"], "o", color=f"C{i % 10}", label=label(e)
+        )
+        ax.set_xticks(range(len(t["label"])), t["label"], rotation=70, fontsize=5)
+    return axes(
+        ax, "case", "largest attitude error vs float64 (arcsec)", "round-off (Figure 5-4)", "log"
+    )
+
+
+def _overlay_commutation(ax, entries: list) -> str:
+    """The commutation drift against the Level-1 period, per motion (Figure 5-5)."""
+    from pads_models.render.overlay import axes, label, table
+
+    for i, e in enumerate(entries):
+        if analysis_of(e) != "commutation":
+            continue
+        t = table(e, "commutation")
+        for motion, style in (("limit_cycle", ":"), ("coning", "-")):
+            rows = [j for j, m in enumerate(t["motion"]) if m == motion]
+            if rows:
+                ax.plot(
+                    [t["level1_period_s"][j] for j in rows],
+                    [t["drift_arcsec_per_hr"][j] for j in rows],
+                    style,
+                    marker="o",
+                    color=f"C{i % 10}",
+                    label=f"{label(e)}: {motion.replace('_', ' ')}",
+                )
+    return axes(
+        ax,
+        "Level-1 period (s)",
+        "drift of the attitude error (arcsec/hr)",
+        "commutation (Figure 5-5)",
+        "log",
+        xscale="log",
+    )
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """One analysis of the kind: ``pads flight-software --analysis NAME``."""
+
+    run: Callable[[Study], FlightSoftwareResult]
+    result: type  # its FlightSoftwareResult subclass
+    overlay: Callable  # (ax, stored runs of it) -> title
+
+
+ANALYSES = {
+    "sizing": Analysis(run_sizing, FlightSizingResult, _overlay_sizing),
+    "roundoff": Analysis(run_roundoff, FlightRoundoffResult, _overlay_roundoff),
+    "commutation": Analysis(run_commutation, FlightCommutationResult, _overlay_commutation),
+}
+
+
 def schema():
     """The pydantic class of a ``pads-flight-software/1`` study file."""
     from pads_models.study.schemas.flight_software import FlightSoftwareStudy
@@ -690,8 +789,3 @@ def schema():
 
 
 RESULT = FlightSoftwareResult
-RESULTS = {
-    "sizing": FlightSizingResult,  # the result class of each analysis
-    "roundoff": FlightRoundoffResult,
-    "commutation": FlightCommutationResult,
-}

@@ -11,8 +11,12 @@ from typing import Callable
 class Kind:
     """A kind of study.  Its module (``module()``, imported on first use, so that listing
     the kinds costs nothing) holds ``schema()`` (the pydantic class of the study file),
-    ``run(study, sink, *, execution, progress, **options)`` and its typed result class
-    ``RESULT``."""
+    ``run(study, sink, *, execution, progress, **options)``, its typed result class
+    ``RESULT`` and, for stored runs, ``overlay(ax, entries)`` (draws them on one matplotlib
+    Axes, returns the title); optionally ``requirement_rows(result)`` (the requirements a
+    stored result states), ``after_overrides(doc, paths)`` (the loader's adjustment of a
+    study after ``--set``) and, for each kind of ``beside``, ``against(other, result,
+    other_result)`` and ``against_text(other, doc)``."""
 
     name: str  # "simulation": the schema's pads-<name>/<version>, the
     #                                 run ids' and manifests' kind; lower-case words joined
@@ -24,6 +28,10 @@ class Kind:
     tables: tuple[str, ...] = ()  # the Parquet tables its runs may hold (query views)
     versions: tuple[int, ...] = (1,)
     reads: tuple[str, ...] = ()  # other kinds whose study files it runs as they are
+    # its runs keep no figures and compute again in a fraction of a second: `pads report`
+    # computes them again to show every figure of their result
+    recompute_figures: bool = False
+    beside: tuple[str, ...] = ()  # kinds `pads compare` sets a run of beside one of this
 
     @property
     def identifier(self) -> str:
@@ -43,8 +51,31 @@ class Kind:
     def result(self) -> type:
         return self.module().RESULT
 
+    def overlay_figure(self, runs: list):
+        """One matplotlib Figure overlaying stored runs of this kind (one run: its figure
+        from the stored tables, for ``pads report``)."""
+        from pads_models.render.overlay import figure
+
+        return figure(self.module().overlay, runs)
+
     def overlay(self, runs: list, path: str) -> None:
         """One PNG overlaying stored runs of this kind (``pads compare``)."""
-        from pads_models.render import overlay
+        import matplotlib.pyplot as plt
 
-        overlay.overlay(self.name, runs, path)
+        fig = self.overlay_figure(runs)
+        fig.savefig(path)
+        plt.close(fig)
+
+    def requirements(self, result: dict) -> list[list]:
+        """[requirement, value, limit, verdict] rows of the requirements a stored result
+        (its result.json) states."""
+        rows = getattr(self.module(), "requirement_rows", None)
+        return [] if rows is None else rows(result)
+
+    def against(self, other: str, result: dict, other_result: dict) -> dict:
+        """A stored result of this kind beside one of kind ``other`` (in ``beside``)."""
+        return self.module().against(other, result, other_result)
+
+    def against_text(self, other: str, doc: dict) -> str:
+        """``against``'s document as a table."""
+        return self.module().against_text(other, doc)

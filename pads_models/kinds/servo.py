@@ -617,6 +617,53 @@ def _gimbal(s: dict) -> GimbalDesign:
     )
 
 
+# --------------------------------------------------------------------------- stored runs
+
+
+def overlay(ax, entries: list) -> str:
+    """Stored runs overlaid (``Kind.overlay_figure``): the Table 3-8/3-9 simulated
+    transients against the natural frequency, a line per friction case."""
+    from pads_models.render.overlay import axes, label, table
+
+    for i, e in enumerate(entries):
+        tab = table(e, "tables")
+        wn = tab.get("wn_rad_per_s") or tab.get("wn_rad_s")  # before result format 2
+        kts = tab["KT_ft_lb_s_per_rad"]
+        for kt in sorted(set(kts)):
+            rows = [j for j, k in enumerate(kts) if k == kt]
+            ax.plot(
+                [wn[j] for j in rows],
+                [tab["transient_sim_arcsec"][j] for j in rows],
+                color=f"C{i % 10}",
+                marker="o",
+                ls="-" if kt == min(kts) else "--",
+                label=f"{label(e)}: KT = {kt:g}",
+            )
+    return axes(
+        ax,
+        "natural frequency wn (rad/s)",
+        "simulated transient (arcsec)",
+        "Tables 3-8 / 3-9",
+        "log",
+        xscale="log",
+    )
+
+
+def requirement_rows(result: dict) -> list[list]:
+    """[requirement, value, limit, verdict] rows of a stored result (``pads report``)."""
+    req = result.get("requirements")
+    return [
+        [
+            " ".join(str(r.get(k, "")) for k in ("gimbal", "requirement")),
+            r.get("value"),
+            r.get("limit"),
+            r.get("met"),
+        ]
+        for r in (req if isinstance(req, list) else [])
+        if isinstance(r, dict)
+    ]
+
+
 def schema():
     """The pydantic class of a ``pads-servo/1`` study file."""
     from pads_models.study.schemas.servo import ServoStudy

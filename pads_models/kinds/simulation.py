@@ -966,6 +966,59 @@ def _pair(bounds):
     return None if bounds is None else list(bounds)
 
 
+# --------------------------------------------------------------------------- stored runs
+
+
+def overlay(ax, entries: list) -> str:
+    """Stored runs overlaid (``Kind.overlay_figure``): the Figure 3-2 curves, the mean RSS
+    error and sqrt(trace) after each update."""
+    import numpy as np
+
+    from pads_models.render.overlay import axes, label, table
+
+    for i, e in enumerate(entries):
+        names = ["t_s", "error_rss_arcsec", "sqrt_trace_arcsec"]
+        u = table(e, "updates", names)
+        t, err, sig = (np.asarray(u[k], float) for k in names)
+        times = np.unique(t)
+        ax.plot(
+            times / 60,
+            [np.nanmean(err[t == x]) for x in times],
+            color=f"C{i % 10}",
+            marker=".",
+            label=f"{label(e)}: RSS error",
+        )
+        ax.plot(
+            times / 60,
+            [np.nanmean(sig[t == x]) for x in times],
+            color=f"C{i % 10}",
+            ls="--",
+            label="sqrt(trace P_att)",
+        )
+    return axes(ax, "time (min)", "arcsec", "Figure 3-2 curves", "log")
+
+
+def requirement_rows(result: dict) -> list[list]:
+    """[requirement, value, limit, verdict] rows of a stored result (``pads report``)."""
+    req, metrics = result.get("requirements"), result.get("metrics") or {}
+    if not isinstance(req, dict):
+        return []
+    return [
+        [
+            "steady-state RSS error (arcsec)",
+            metrics.get("steady_state_rss_arcsec"),
+            req.get("attitude_rss_arcsec"),
+            req.get("attitude_met"),
+        ],
+        [
+            "final bias-estimate error (deg/hr)",
+            metrics.get("final_bias_error_deg_per_hr"),
+            req.get("bias_deg_per_hr"),
+            req.get("bias_met"),
+        ],
+    ]
+
+
 def schema():
     """The pydantic class of a ``pads-simulation/1`` study file."""
     from pads_models.study.schemas.simulation import SimulationStudy

@@ -405,3 +405,45 @@ def tree_figure(result):
     literal_texts(fig)
     fig.tight_layout()
     return fig
+
+
+def against_covariance_text(doc: dict) -> str:
+    """A budget beside a covariance run (``kinds.budget.against``): per element its
+    allocation, its sigma and what its sources do through the filter."""
+
+    def cell(v):
+        return "" if v is None else f"{v:.2f}"
+
+    rows = [
+        [
+            "  " * r["depth"] + r["name"],
+            cell(r["allocation_arcsec"]),
+            cell(r["budget_sigma_arcsec"]),
+            "not modelled"
+            if r["through_filter_arcsec"] is None
+            else cell(r["through_filter_arcsec"]),
+        ]
+        for r in doc["rows"]
+    ]
+    t = doc["total"]
+    rows.append(
+        [
+            "not in the budget: " + ", ".join(doc["unmatched_sources"]),
+            "",
+            "",
+            cell(doc["unmatched_arcsec"]),
+        ]
+    )
+    rows.append(
+        [
+            "Total",
+            cell(t["allocation_arcsec"]),
+            cell(t["budget_sigma_arcsec"]),
+            cell(t["through_filter_arcsec"]),
+        ]
+    )
+    return (
+        "Each budget element beside what its sources do through the filter (steady state, "
+        "1 sigma per axis = RSS of 3 axes / sqrt 3; arcsec):\n"
+        + text_table(["element", "alloc", "budget sigma", "through the filter"], rows, "lrrr")
+    )

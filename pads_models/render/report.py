@@ -46,9 +46,6 @@ MAX_VALUES = 400  # result values listed under "All results"
 MAX_COMPARE_ROWS = 60
 RESULT_TABLES = ("contributions",)  # result lists shown as tables (covariance)
 LONG_CELL = 60  # characters: a wider, smaller cell (notes, reasons)
-# kinds whose figures a saved run does not keep and which compute again in a fraction of a
-# second: their figures are recomputed (covariance is not: seconds per run)
-RECOMPUTED = ("budget", "flight-software")
 
 CSP = "default-src 'none'; style-src 'unsafe-inline'; img-src data:"
 STYLE = """
@@ -228,7 +225,7 @@ def _saved_figure(run, name: str) -> str:
 
 
 def _figures(index: int, run, recompute: bool) -> list[str]:
-    """The run's figures.  Recomputed (``recompute``, or a kind in RECOMPUTED: its figures
+    """The run's figures.  Recomputed (``recompute``, or ``Kind.recompute_figures``: its figures
     are drawn on demand, not saved, and computing it again is cheap): every figure of its
     result as SVG, and a note if the results no longer match the stored ones.  Otherwise the
     figure drawn from its stored tables and the PNGs saved with the run (every figure of a
@@ -237,13 +234,13 @@ def _figures(index: int, run, recompute: bool) -> list[str]:
 
     from pads_models.errors import PadsError
     from pads_models.kinds import KINDS
-    from pads_models.render.overlay import overlay_figure
 
+    kind = KINDS.get(run.kind)
     out = []
     result = None
     if recompute:
         result = run.recompute()
-    elif run.kind in RECOMPUTED:
+    elif kind is not None and kind.recompute_figures:
         try:
             result = run.recompute()
         except PadsError as exc:  # asked for nothing: fall back to the stored tables
@@ -267,11 +264,11 @@ def _figures(index: int, run, recompute: bool) -> list[str]:
                 )
             )
         return out
-    if run.kind in KINDS:
+    if kind is not None:
         try:
             out.append(
                 _figure(
-                    svg(overlay_figure(run.kind, [run.entry]), f"r{index}-"),
+                    svg(kind.overlay_figure([run.entry]), f"r{index}-"),
                     "drawn from the run's stored tables",
                 )
             )
@@ -468,61 +465,11 @@ def _tables(run, where: str) -> list[str]:
 # --------------------------------------------------------------------------- results
 
 
-def _requirements(kind: str, result: dict) -> list[list]:
-    """[requirement, value, limit, verdict] rows of the requirements a result states."""
-    rows = []
-    if kind == "budget":
-        total = result.get("total") or {}
-        rows.append(
-            [
-                "total 1-sigma per axis (arcsec)",
-                total.get("sigma_arcsec"),
-                result.get("requirement_arcsec"),
-                total.get("requirement_met"),
-            ]
-        )
-    req = result.get("requirements")
-    metrics = result.get("metrics") or {}
-    if kind == "simulation" and isinstance(req, dict):
-        rows.append(
-            [
-                "steady-state RSS error (arcsec)",
-                metrics.get("steady_state_rss_arcsec"),
-                req.get("attitude_rss_arcsec"),
-                req.get("attitude_met"),
-            ]
-        )
-        rows.append(
-            [
-                "final bias-estimate error (deg/hr)",
-                metrics.get("final_bias_error_deg_per_hr"),
-                req.get("bias_deg_per_hr"),
-                req.get("bias_met"),
-            ]
-        )
-    elif kind == "availability" and isinstance(req, dict):
-        for key, value, name in (
-            ("min_available", "min_available", "minimum stars available"),
-            ("min_separated_fraction", "fraction_ge3_separated", "fraction with 3 separated stars"),
-            ("max_gap", "longest_gap_s", "longest gap (s)"),
-        ):
-            limit = req.get(key if key != "max_gap" else "max_gap_s")
-            rows.append([name, result.get(value), limit, req.get(f"{key}_met")])
-    elif isinstance(req, list):
-        for r in req:
-            if isinstance(r, dict):
-                rows.append(
-                    [
-                        " ".join(str(r.get(k, "")) for k in ("gimbal", "requirement")),
-                        r.get("value"),
-                        r.get("limit"),
-                        r.get("met"),
-                    ]
-                )
-    return rows
+def _requirements_html(kind: str, result: dict) -> str:
+    """The requirements a result states (``Kind.requirements``) with their verdicts."""
+    from pads_models.kinds import KINDS
 
-
-def _requirements_html(rows: list[list]) -> str:
+    rows = KINDS[kind].requirements(result) if kind in KINDS else []
     if not rows:
         return '<p class="note">The study states no requirement.</p>'
     body = "".join(
@@ -595,7 +542,7 @@ def _run_section(index: int, run, recompute: bool) -> str:
         "<h3>Headline results</h3>",
         _headline(m.get("summary") or {}),
         "<h3>Requirements</h3>",
-        _requirements_html(_requirements(run.kind, result)),
+        _requirements_html(run.kind, result),
     ]
     where = f"run {index}: "
     tables = _result_tables(result, where) + _tables(run, where)
@@ -610,7 +557,7 @@ def _run_section(index: int, run, recompute: bool) -> str:
 def _comparison(kind: str, runs: list, numbers: list[int]) -> str:
     """Runs of one kind side by side (``pads compare``): the results that differ, what the
     studies change, and the overlay."""
-    from pads_models.render.overlay import overlay_figure
+    from pads_models.kinds import KINDS
 
     short = [f"run {n}" for n in numbers]
     headline = tuple(k for r in runs for k in flatten(r.manifest.get("summary") or {}))
@@ -650,7 +597,7 @@ def _comparison(kind: str, runs: list, numbers: list[int]) -> str:
         parts += [
             "<h3>Overlay</h3>",
             _figure(
-                svg(overlay_figure(kind, [r.entry for r in runs]), f"c-{kind}-"),
+                svg(KINDS[kind].overlay_figure([r.entry for r in runs]), f"c-{kind}-"),
                 f"{kind}: " + ", ".join(short),
             ),
         ]
@@ -662,6 +609,7 @@ def _comparison(kind: str, runs: list, numbers: list[int]) -> str:
 def report_html(runs: list, recompute: bool = False, generated: str | None = None) -> str:
     """The HTML page of stored runs (``pads_models.db.database.StoredRun``)."""
     from pads_models.db.store import utc_now
+    from pads_models.kinds import KINDS
     from pads_models.render.tables import pyplot
 
     pyplot()  # the Agg backend before any figure
@@ -695,10 +643,11 @@ def report_html(runs: list, recompute: bool = False, generated: str | None = Non
         f"<title>pads report: {titles[0] if len(runs) == 1 else f'{len(runs)} runs'}"
         f"</title><style>{STYLE}</style></head><body>"
     )
+    cheap = " and ".join(k.name for k in KINDS.values() if k.recompute_figures)
     how = (
         "recomputed from the recorded studies"
         if recompute
-        else "drawn from the stored tables (budget and flight-software runs: recomputed)"
+        else f"drawn from the stored tables ({cheap} runs: recomputed)"
     )
     intro = (
         f'<header><h1>pads study report</h1><p class="note">{len(runs)} run'
