@@ -31,12 +31,14 @@ def offset(i: int, n: int) -> tuple[float, float]:
 
 
 def axes(ax, xlabel: str, ylabel: str, title: str, yscale: str, xscale: str = "linear") -> str:
-    """The labels and scales of an overlay's axes; the title, for ``figure``."""
+    """The labels and scales of an overlay's axes; the title, for ``figure``.  A scale is
+    set only if it is not linear (setting one resets the axis' tick labels: the sizing's
+    function names were lost so)."""
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
-    ax.set_yscale(yscale)
-    if xscale != "linear":
-        ax.set_xscale(xscale)
+    for scale, set_scale in ((yscale, ax.set_yscale), (xscale, ax.set_xscale)):
+        if scale != "linear":
+            set_scale(scale)
     return title
 
 
