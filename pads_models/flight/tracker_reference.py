@@ -1,4 +1,7 @@
-"""Two-axis gimballed tracker geometry (report Sec. 5.2, Figures 5-7 and 5-8).
+"""Two-axis gimballed tracker geometry in the flight software (report Sec. 5.2, Figures 5-7
+and 5-8): its gimbal limits, measurement and measurement noise.  The geometry itself
+(``gimbal_angles``, ``boresight``, ``sensor_axes``), which the hardware truth models share, is
+``pads_models.ground.tracker_geometry``'s, imported here for the flight software's callers.
 
 Tracker base axes T: x2 = boresight at zero gimbal angles, x1 = outer gimbal axis (fixed in the
 base), x3 completes the right-handed set.  The outer gimbal (+/-45 deg) turns about x1; the
@@ -16,34 +19,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from pads_models.ground.tracker_geometry import boresight as boresight  # re-exported
+from pads_models.ground.tracker_geometry import gimbal_angles, sensor_axes
+
 OUTER_LIMIT_RAD = np.radians(45.0)
 INNER_LIMIT_RAD = np.radians(15.0)
-
-
-def gimbal_angles(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(eps_O, eps_I) that put the tracker-axis direction u on the boresight."""
-    u = np.asarray(u, dtype=float)
-    eps_o = np.arctan2(u[..., 2], u[..., 1])
-    eps_i = np.arctan2(-u[..., 0], u[..., 1] * np.cos(eps_o) + u[..., 2] * np.sin(eps_o))
-    return eps_o, eps_i
-
-
-def boresight(eps_o: np.ndarray, eps_i: np.ndarray) -> np.ndarray:
-    """Boresight b in tracker axes at the given gimbal angles."""
-    eps_o, eps_i = np.asarray(eps_o, dtype=float), np.asarray(eps_i, dtype=float)
-    ci = np.cos(eps_i)
-    return np.stack([-np.sin(eps_i), ci * np.cos(eps_o), ci * np.sin(eps_o)], -1)
-
-
-def sensor_axes(eps_o: np.ndarray, eps_i: np.ndarray) -> np.ndarray:
-    """SSU axes (x1', b, n) as rows, in tracker axes, shape (..., 3, 3)."""
-    eps_o, eps_i = np.asarray(eps_o, dtype=float), np.asarray(eps_i, dtype=float)
-    so, co, si, ci = np.sin(eps_o), np.cos(eps_o), np.sin(eps_i), np.cos(eps_i)
-    z = np.zeros(np.broadcast(eps_o, eps_i).shape)
-    x1 = np.stack([ci + z, si * co, si * so], -1)
-    b = np.stack([-si + z, ci * co, ci * so], -1)
-    n = np.stack([z, -so + z, co + z], -1)
-    return np.stack([x1, b, n], -2)
 
 
 def within_gimbal_limits(

@@ -21,7 +21,7 @@ falls wholly inside at least one dwell: no partial-IFOV loss is modelled.
 The field: a direction u (tracker axes) is in the field of a search pointed at the boresight
 c when its direction cosines on the SSU axes at c's gimbal angles, d1 (along x1') and d3
 (along n), are both within ``field_half_width_rad`` (a square field that turns with the
-gimbals, ``tracker_reference.sensor_axes``).  Neighbours beyond the field's half-diagonal
+gimbals, ``tracker_geometry.sensor_axes``).  Neighbours beyond the field's half-diagonal
 (0.354 deg) can never be in it.
 
 Wrong-star lock: when a star other than the target has the larger pulse.  With counts
@@ -39,7 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pads_models import checks
-from pads_models.flight.tracker_reference import gimbal_angles, sensor_axes
+from pads_models.ground.tracker_geometry import gimbal_angles, sensor_axes
 from pads_models.hardware import star_sensor
 from pads_models.units import RAD_PER_DEG
 

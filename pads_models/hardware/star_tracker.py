@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pads_models.flight.tracker_reference import gimbal_angles
+from pads_models.ground.tracker_geometry import gimbal_angles
 from pads_models.hardware import inductosyn
 
 HARMONIC_SPEEDS = (1, 256, 512)
