@@ -273,7 +273,8 @@ def installed(tmp_path, monkeypatch):
     site = tmp_path / "project" / ".venv" / "lib" / "site-packages" / "pads_models" / "_data"
     shutil.copytree(ROOT / "studies", site / "studies")
     monkeypatch.setattr(builtin, "STUDIES", site / "studies")
-    monkeypatch.setattr(builtin, "PACKAGED", True)
+    monkeypatch.setattr("pads_models.data.STUDIES", site / "studies")  # shown's
+    monkeypatch.setattr("pads_models.data.PACKAGED", True)
     monkeypatch.setattr("pads_models.regression.STUDIES", site / "studies")
     monkeypatch.chdir(tmp_path / "project")
     return site / "studies"

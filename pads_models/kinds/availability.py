@@ -351,9 +351,9 @@ def search_sky(study: Study, s, jd_tt: float) -> UsedSky | None:
     import numpy as np
 
     from pads_models.analyses.availability import SearchSky
+    from pads_models.data import shown
     from pads_models.ground import catalog
     from pads_models.study import environment
-    from pads_models.study.builtin import shown
 
     spec, cspec = study.model.sky, study.model.catalog
     if spec.source == "none":

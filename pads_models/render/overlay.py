@@ -17,7 +17,7 @@ def table(entry, name: str, columns=None) -> dict:
 
 def label(entry) -> str:
     """A run in a legend: the end of its id, its study, its overrides (paths as ``shown``)."""
-    from pads_models.study.builtin import shown_in
+    from pads_models.data import shown_in
 
     m = entry.manifest
     sets = " ".join(shown_in(o) for o in m["overrides"])

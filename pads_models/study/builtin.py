@@ -2,27 +2,24 @@
 ``builtin:budget/pads_baseline`` is ``studies/budget/pads_baseline.yaml`` of the checkout (or
 of the installed package's data, ``pads_models.data``).  ``builtin_studies()`` lists them
 (``pads studies list``), ``copy_builtin`` writes one where it can be edited, and ``shown``
-turns a study's path into what a user reads: ``builtin:NAME``, or a path relative to the
-working folder."""
+(``pads_models.data``'s, below every layer that shows a path) turns a study's path into what
+a user reads: ``builtin:NAME``, or a path relative to the working folder."""
 
 from __future__ import annotations
 
 import difflib
-import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
 
-from pads_models.data import PACKAGE, data_folder
+from pads_models.data import BUILTIN_PREFIX, STUDIES, builtin_name
+from pads_models.data import shown as shown  # re-exported, as shown_in
+from pads_models.data import shown_in as shown_in
 from pads_models.errors import PadsError
 
-STUDIES = data_folder("studies")
-PACKAGED = STUDIES.is_relative_to(PACKAGE)  # an installed pads' data, not a checkout's files
-BUILTIN_PREFIX = "builtin:"
 _SCHEMA = re.compile(r"^pads-([a-z]+(?:-[a-z]+)*)/\d+$")
-_ABSOLUTE = re.compile(r"(?<![\w.~-])/[^\s'\",{}\[\]]+")  # a POSIX path inside a text
 _SafeLoader = yaml.CSafeLoader if yaml.__with_libyaml__ else yaml.SafeLoader
 
 
@@ -84,16 +81,6 @@ def builtin_names() -> list[str]:
     )
 
 
-def builtin_name(path: Path | str) -> str | None:
-    """The built-in name of a shipped file (a study without ``.yaml``), or None."""
-    try:
-        relative = Path(path).resolve().relative_to(STUDIES.resolve())
-    except (ValueError, OSError, RuntimeError):
-        return None
-    name = relative.as_posix()
-    return name.removesuffix(".yaml") if name != "." else None
-
-
 def missing_hint(path: Path | str) -> str:
     """For a missing path under a ``studies/`` folder (an example run outside a clone), what
     pads ships under that name: ``" (the built-in of that name: builtin:NAME)"`` (a study or a
@@ -111,30 +98,6 @@ def missing_hint(path: Path | str) -> str:
     if target.is_file():
         return f" (the built-in file of that name: {BUILTIN_PREFIX}{relative})"
     return ""
-
-
-def shown(path: Path | str) -> str:
-    """A study's path as a user would like to read it: ``builtin:NAME`` for a built-in study
-    (in a checkout, a path inside the working folder stays a path), relative to the working
-    folder if inside it, else as it is."""
-    text = str(path)
-    if text.startswith(BUILTIN_PREFIX):
-        return text
-    try:
-        resolved, cwd = Path(path).resolve(), Path.cwd()
-        inside = cwd in resolved.parents
-        name = builtin_name(resolved)
-        if name is not None and (PACKAGED or not inside):
-            return BUILTIN_PREFIX + name
-        return os.path.relpath(resolved) if inside else text
-    except (OSError, ValueError, RuntimeError):
-        return text
-
-
-def shown_in(text: str) -> str:
-    """``text`` (an override such as ``orbit={type: tle, file: '/abs/x.tle'}``) with every
-    absolute path in it ``shown``."""
-    return _ABSOLUTE.sub(lambda m: shown(m.group()), text)
 
 
 # --------------------------------------------------------------------------- listing, copying
