@@ -1,4 +1,4 @@
-"""``pads report``: the HTML page of stored runs (pads_models/render/report.py), its bad
+"""``pads report``: the HTML page of stored runs (pads_models/report.py), its bad
 input, escaping of what comes from a run, ``pads plot --format``, and the page loaded in a
 real browser (headless Chromium, skipped with the reason when none is installed)."""
 
@@ -317,7 +317,7 @@ def test_page_in_a_browser(db, tmp_path):
 
 
 def _csp() -> str:
-    from pads_models.render.report import CSP
+    from pads_models.report import CSP
 
     return CSP
 
@@ -328,7 +328,7 @@ def test_monte_carlo_tables_summarised():
     import numpy as np
     import pyarrow as pa
 
-    from pads_models.render.report import _per_column, _per_update
+    from pads_models.report import _per_column, _per_update
 
     err = np.array([1.0, 3.0, np.nan, 10.0, 20.0, 30.0])
     stats = _per_update(
@@ -392,7 +392,7 @@ def test_a_budget_that_no_longer_computes_falls_back_to_its_tables(db, tmp_path,
 
 
 def test_covariance_contributions_shown_as_a_table():
-    from pads_models.render.report import _result_tables
+    from pads_models.report import _result_tables
 
     html = _result_tables(
         {

@@ -1,11 +1,11 @@
 """``pads report``: one self-contained HTML page of stored runs (the library's
-``pads_models.render.report``)."""
+``pads_models.report``)."""
 
 from __future__ import annotations
 
 import click
 
-from pads_models.render.report import write_report
+from pads_models.report import write_report
 
 from .. import completion
 from ..options import db_option

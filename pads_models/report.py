@@ -1,4 +1,5 @@
-"""A study report (``pads report``): one self-contained HTML page of stored runs.
+"""A study report (``pads report``): one self-contained HTML page of stored runs.  Above the
+study database and the kinds it reads (render, below the kinds, draws one result).
 
 Per run: the study's title, its overrides and sha256, the headline results (the manifest's
 summary) with the requirements and their verdicts, every table the run stores (budget
@@ -34,11 +35,10 @@ import math
 import re
 
 from pads_models import __version__
+from pads_models.data import shown, shown_in
 from pads_models.db.compare import brief, compare_documents
+from pads_models.render.tables import printable
 from pads_models.results import flatten
-from pads_models.study.builtin import shown, shown_in
-
-from .tables import printable
 
 MAX_ROWS = 60  # rows of a table shown; longer ones are cut (pads query has them)
 OPEN_ROWS = 40  # longer tables are folded (a <details> element)
