@@ -1,5 +1,6 @@
-"""The registry of study kinds: for each, its command, its run options and the module that
-holds its schema, runner and typed result, and what is drawn of its stored runs (overlays,
+"""The registry of study kinds: for each, its command, its run options, the pydantic class of
+its study files (by name: the study loader imports it) and the module that holds its runner
+and typed result, and what is drawn of its stored runs (overlays,
 requirements).  Nothing else maps a kind to code.
 
 A kind's ``run(study, sink, execution=..., progress=..., **options)`` turns a validated
@@ -58,6 +59,7 @@ KINDS: dict[str, Kind] = {
             "budget",
             "Error-budget rollup of Sec. 3.1 (Tables 3-1 to 3-4), what-ifs and sweeps.",
             _budget,
+            "pads_models.study.schemas.budget:BudgetStudy",
             options=("as_reported", "sweep_spec", "top"),
             tables=("tree", "sweep"),
             recompute_figures=True,
@@ -68,6 +70,7 @@ KINDS: dict[str, Kind] = {
             "availability",
             "Star availability for any orbit (Sec. 3.2, Figure 3-1), catalog choice.",
             _availability,
+            "pads_models.study.schemas.availability:AvailabilityStudy",
             options=("select",),
             tables=("epochs", "stars", "histogram", "rules", "selection", "neighbours"),
         ),
@@ -76,6 +79,7 @@ KINDS: dict[str, Kind] = {
             "servo-design",
             "Gimbal servo of Sec. 3.3: Tables 3-8/3-9, anomalies, bending, synthesis.",
             _servo,
+            "pads_models.study.schemas.servo:ServoStudy",
             options=("analyses", "gimbal"),
             tables=("tables", "transients", "leakage", "bending", "synthesis"),
         ),
@@ -84,6 +88,7 @@ KINDS: dict[str, Kind] = {
             "simulate",
             "Closed-loop simulation with Monte Carlo (Sec. 3.2, Figure 3-2, Table 3-7).",
             _simulation,
+            "pads_models.study.schemas.simulation:SimulationStudy",
             tables=("updates", "runs"),
         ),
         Kind(
@@ -92,6 +97,7 @@ KINDS: dict[str, Kind] = {
             "Linear covariance analysis of a simulation study: true and filter sigma, each "
             "source's share.",
             _covariance,
+            "pads_models.study.schemas.simulation:SimulationStudy",
             options=("check_mc",),
             tables=("updates", "contributions"),
             reads=("simulation",),
@@ -102,6 +108,7 @@ KINDS: dict[str, Kind] = {
             "Flight computer of Sec. 5: Table 5-1 sizing re-sized for any configuration and "
             "processor; word length and round-off (Figure 5-4); commutation (Figure 5-5).",
             _flight_software,
+            "pads_models.study.schemas.flight_software:FlightSoftwareStudy",
             options=("analysis",),
             tables=("sizing", "roundoff", "roundoff_history", "commutation"),
             recompute_figures=True,

@@ -754,11 +754,4 @@ def requirement_rows(result: dict) -> list[list]:
     ]
 
 
-def schema():
-    """The pydantic class of a ``pads-availability/1`` study file."""
-    from pads_models.study.schemas.availability import AvailabilityStudy
-
-    return AvailabilityStudy
-
-
 RESULT = AvailabilityResult

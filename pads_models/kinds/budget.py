@@ -578,11 +578,4 @@ def against_text(other: str, doc: dict) -> str:
     return against_covariance_text(doc)
 
 
-def schema():
-    """The pydantic class of a ``pads-budget/1`` study file."""
-    from pads_models.study.schemas.budget import BudgetStudy
-
-    return BudgetStudy
-
-
 RESULT = BudgetResult

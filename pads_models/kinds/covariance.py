@@ -365,11 +365,4 @@ def overlay(ax, entries: list) -> str:
     return axes(ax, "time (min)", "1-sigma, RSS of 3 axes (arcsec)", "covariance analyses", "log")
 
 
-def schema():
-    """The pydantic class of a covariance study: the simulation study's."""
-    from pads_models.study.schemas.simulation import SimulationStudy
-
-    return SimulationStudy
-
-
 RESULT = CovarianceResult

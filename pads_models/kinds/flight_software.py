@@ -781,11 +781,4 @@ ANALYSES = {
 }
 
 
-def schema():
-    """The pydantic class of a ``pads-flight-software/1`` study file."""
-    from pads_models.study.schemas.flight_software import FlightSoftwareStudy
-
-    return FlightSoftwareStudy
-
-
 RESULT = FlightSoftwareResult

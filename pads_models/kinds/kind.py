@@ -10,8 +10,8 @@ from typing import Callable
 @dataclass(frozen=True)
 class Kind:
     """A kind of study.  Its module (``module()``, imported on first use, so that listing
-    the kinds costs nothing) holds ``schema()`` (the pydantic class of the study file),
-    ``run(study, sink, *, execution, progress, **options)``, its typed result class
+    the kinds costs nothing) holds ``run(study, sink, *, execution, progress, **options)``,
+    its typed result class
     ``RESULT`` and, for stored runs, ``overlay(ax, entries)`` (draws them on one matplotlib
     Axes, returns the title); optionally ``requirement_rows(result)`` (the requirements a
     stored result states), ``after_overrides(doc, paths)`` (the loader's adjustment of a
@@ -24,6 +24,9 @@ class Kind:
     command: str  # "simulate": the pads subcommand that runs it
     help: str  # one line, for `pads --help`
     module: Callable[[], ModuleType]
+    # "package.module:Class", the pydantic class of its study files: named, not imported,
+    # since the study loader (above the kinds) validates them and the kinds read no study
+    schema: str
     options: tuple[str, ...] = ()  # run options (recorded with a run)
     tables: tuple[str, ...] = ()  # the Parquet tables its runs may hold (query views)
     versions: tuple[int, ...] = (1,)
@@ -39,9 +42,6 @@ class Kind:
         (``pads_models.kinds.<identifier>``, ``pads_cli.commands.<identifier>``) and the
         prefix of its query views (``flight_software_sizing``)."""
         return self.name.replace("-", "_")
-
-    def schema(self) -> type:
-        return self.module().schema()
 
     @property
     def run(self) -> Callable:

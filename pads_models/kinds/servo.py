@@ -664,11 +664,4 @@ def requirement_rows(result: dict) -> list[list]:
     ]
 
 
-def schema():
-    """The pydantic class of a ``pads-servo/1`` study file."""
-    from pads_models.study.schemas.servo import ServoStudy
-
-    return ServoStudy
-
-
 RESULT = ServoResult

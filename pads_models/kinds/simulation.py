@@ -1019,11 +1019,4 @@ def requirement_rows(result: dict) -> list[list]:
     ]
 
 
-def schema():
-    """The pydantic class of a ``pads-simulation/1`` study file."""
-    from pads_models.study.schemas.simulation import SimulationStudy
-
-    return SimulationStudy
-
-
 RESULT = SimulationResult

@@ -12,6 +12,7 @@ from __future__ import annotations
 import copy
 import difflib
 import hashlib
+import importlib
 import json
 import os
 import re
@@ -721,7 +722,8 @@ def _resolve(file, kind, version, merged, lines, overrides: tuple[Override, ...]
             "title",
             lines.get(("title",)),
         )
-    cls = KINDS[kind].schema()
+    module, _, name = KINDS[kind].schema.partition(":")  # the kind's schema, by name
+    cls = getattr(importlib.import_module(module), name)
     try:
         model = cls.model_validate(resolved, context={"file": file})
     except ValidationError as exc:
