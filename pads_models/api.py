@@ -22,7 +22,7 @@ from pads_models.study.loader import Study
 from pads_models.units import clip
 
 if TYPE_CHECKING:
-    from pads_models.db.database import Database
+    from pads_models.database import Database
 
 
 def load_study(source, overrides=None, *, kind: str | None = None, folder=None) -> Study:
@@ -105,7 +105,7 @@ def run(
 def open_database(path: str | Path | None = None) -> Database:
     """The study database at ``path`` (default: ``$PADS_DB`` or ``./pads-results``), for
     reading: ``runs()`` as a DataFrame, ``run(run_id)`` with its tables, ``query(sql)``."""
-    from pads_models.db.database import Database
+    from pads_models.database import Database
 
     if path is not None and not isinstance(path, (str, os.PathLike)):
         raise PadsError(f"path: expected the folder of a study database, got {clip(repr(path))}")
@@ -116,7 +116,7 @@ def _database_path(db) -> str | Path | None:
     """``run``'s ``db``: a folder, or an open ``Database``."""
     if db is None or isinstance(db, (str, os.PathLike)):
         return db
-    from pads_models.db.database import Database
+    from pads_models.database import Database
 
     if isinstance(db, Database):
         return db.path

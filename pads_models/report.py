@@ -607,7 +607,7 @@ def _comparison(kind: str, runs: list, numbers: list[int]) -> str:
 
 
 def report_html(runs: list, recompute: bool = False, generated: str | None = None) -> str:
-    """The HTML page of stored runs (``pads_models.db.database.StoredRun``)."""
+    """The HTML page of stored runs (``pads_models.database.StoredRun``)."""
     from pads_models.db.store import utc_now
     from pads_models.kinds import KINDS
     from pads_models.render.tables import pyplot
@@ -666,7 +666,7 @@ def write_report(
     run, a path ``pads_models.outputs.check_output`` refuses: a missing folder, a place
     inside the database, a link or a device, an existing file without ``force``) is a
     one-line PadsError raised before anything is read or written."""
-    from pads_models.db.database import StoredRun
+    from pads_models.database import StoredRun
     from pads_models.db.store import find_run, resolve_db
     from pads_models.errors import PadsError
     from pads_models.outputs import check_output, write_output

@@ -55,7 +55,7 @@ def test_query_limits_that_are_no_limits_are_refused(world, args, fragment):
 
 @pytest.mark.parametrize("value", [float("nan"), float("inf"), 0, -1.0, True])
 def test_the_library_refuses_them_too(world, value):
-    from pads_models.db.database import Database
+    from pads_models.database import Database
 
     with pytest.raises(PadsError, match=f"timeout_s {value}: {NOT_SECONDS}"):
         Database(world.db).query("SELECT 1", timeout_s=value)
@@ -85,7 +85,7 @@ def test_a_billion_rows_are_cut_at_the_limit_and_the_rest_never_made(world):
 
 
 def test_the_library_says_an_answer_is_larger_than_it_takes(world):
-    from pads_models.db.database import Database
+    from pads_models.database import Database
 
     db = Database(world.db)
     assert len(db.query("SELECT * FROM range(10)", max_rows=10)) == 10

@@ -374,7 +374,7 @@ def test_figures_recomputed_where_cheap_or_asked(db, tmp_path):
 
 
 def test_a_budget_that_no_longer_computes_falls_back_to_its_tables(db, tmp_path, monkeypatch):
-    from pads_models.db.database import StoredRun
+    from pads_models.database import StoredRun
     from pads_models.errors import PadsError
 
     def fails(self):

@@ -7,7 +7,7 @@ import json
 import click
 
 from pads_models import __version__
-from pads_models.db.database import StoredRun
+from pads_models.database import StoredRun
 from pads_models.db.store import find_run, resolve_db
 from pads_models.outputs import check_output_folder, write_figures
 

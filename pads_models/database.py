@@ -1,6 +1,8 @@
 """Reading the study database from Python (``pads_models.open_database``): the runs as a
 DataFrame, one run's tables, result and study, and read-only SQL.  Every file read is
-checked against its manifest first (a damaged run is a one-line error, never wrong data)."""
+checked against its manifest first (a damaged run is a one-line error, never wrong data).
+Above the study loader and the runner (a stored run's study validated again, the run computed
+again), so outside the ``db`` package they use."""
 
 from __future__ import annotations
 
