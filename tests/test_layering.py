@@ -1,6 +1,11 @@
-"""The house rules of the code (docs/design.md): the library never imports the command line
-or click, and no module imports itself back through others, counting the imports inside
-functions too (those only for type checking excepted)."""
+"""The house rules of the code (docs/design.md), counting the imports inside functions too
+(those only for type checking excepted): the library never imports the command line or
+click; no module imports itself back through others; the arrows point one way between the
+layers: the study files above the kinds, the database, the results and the runner (none of
+them imports ``pads_models.study``), the hardware truth models beside the flight software
+(neither imports the other; what both need is in ``ground``), and no cycle between the
+subpackages and top-level modules of ``pads_models``.  The imports still against the
+arrows are listed in ``PENDING``, each with what it waits for; the list is held exact."""
 
 from __future__ import annotations
 
@@ -9,6 +14,21 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("pads_models", "pads_cli")
+BELOW_THE_STUDY = ("kinds", "db", "results", "runner")  # import nothing of pads_models.study
+# imports against the arrows, waiting for a change in the study layer's own files: the
+# kinds call its converters from a validated study to the library's inputs (to be methods of
+# the validated study, or inputs the study layer hands them), and the runner rebuilds a sweep
+# case's study in the worker; the simulation kind writes its MCAP series with the database's
+# writer (db/timeseries.py, to move beside the kinds or behind the sink)
+PENDING = {
+    ("pads_models.kinds.availability", "pads_models.study.environment"),  # sky, load_catalog
+    ("pads_models.kinds.budget", "pads_models.study.schemas.budget"),  # to_budget
+    ("pads_models.kinds.covariance", "pads_models.study.schemas.simulation"),  # *_config
+    ("pads_models.kinds.simulation", "pads_models.study.schemas.simulation"),  # *_config
+    ("pads_models.kinds.simulation", "pads_models.study.environment"),  # sky, truth_sky
+    ("pads_models.runner", "pads_models.study.loader"),  # study_from_document (sweep cases)
+    ("pads_models.kinds.simulation", "pads_models.db.timeseries"),  # TimeseriesWriter
+}
 
 
 def module_name(path: Path) -> str:
@@ -133,3 +153,116 @@ def test_study_commands_only_parse_call_and_print():
             for t in targets
         )
         assert len(path.read_text().splitlines()) < 300, path
+
+
+def layer(module: str) -> str | None:
+    """A module's node in the graph of layers: its subpackage of ``pads_models``
+    (``pads_models.db``), or the top-level module itself (``pads_models.runner``);
+    ``pads_cli`` is one node.  The package itself is none: every import of a submodule runs
+    its ``__init__`` (the public names, ``__version__``) first, so importing it is no arrow."""
+    parts = module.split(".")
+    if parts[0] == "pads_cli":
+        return "pads_cli"
+    return ".".join(parts[:2]) if parts[0] == "pads_models" and len(parts) > 1 else None
+
+
+def layer_graph(g: dict[str, set[str]], skip=frozenset()) -> dict[str, set[str]]:
+    out: dict[str, set[str]] = {}
+    for m, targets in g.items():
+        a = layer(m)
+        if a is None:
+            continue
+        out.setdefault(a, set())
+        out[a] |= {layer(t) for t in targets if (m, t) not in skip and layer(t) not in (None, a)}
+    return out
+
+
+def violations(g: dict[str, set[str]]) -> set[tuple[str, str]]:
+    """The imports against the arrows: of the study package from below it, of the flight
+    software from the hardware truth models."""
+    below = tuple(f"pads_models.{name}" for name in BELOW_THE_STUDY)
+    return {
+        (m, t)
+        for m, targets in g.items()
+        for t in targets
+        if (
+            any(m == b or m.startswith(f"{b}.") for b in below)
+            and (t == "pads_models.study" or t.startswith("pads_models.study."))
+        )
+        or (m.startswith("pads_models.hardware.") and t.startswith("pads_models.flight"))
+    }
+
+
+def test_the_arrows_point_one_way():
+    g = graph()
+    assert violations(g) - PENDING == set()
+
+
+def test_the_pending_imports_are_still_there():
+    """An import fixed leaves the list (so the list is what still waits)."""
+    g = graph()
+    assert {(m, t) for m, t in PENDING if t not in g.get(m, set())} == set()
+
+
+def test_the_layers_have_no_cycle():
+    assert cycles(layer_graph(graph(), skip=frozenset(PENDING))) == []
+
+
+def test_the_rules_see_what_they_forbid():
+    g = {
+        "pads_models.kinds.x": {"pads_models.study.loader"},
+        "pads_models.runner": {"pads_models.study"},
+        "pads_models.hardware.gyro": {"pads_models.flight.kalman"},
+        "pads_models.study.loader": {"pads_models.kinds", "pads_models.db.store"},
+        "pads_models.db.store": {"pads_models.study.builtin"},
+        "pads_models.analyses.a": {"pads_models.ground.b"},
+    }
+    assert violations(g) == {
+        ("pads_models.kinds.x", "pads_models.study.loader"),
+        ("pads_models.runner", "pads_models.study"),
+        ("pads_models.hardware.gyro", "pads_models.flight.kalman"),
+        ("pads_models.db.store", "pads_models.study.builtin"),
+    }
+    assert cycles(layer_graph(g)) == [["pads_models.db", "pads_models.kinds", "pads_models.study"]]
+    assert layer("pads_models") is None and layer("pads_models.kinds.kind") == "pads_models.kinds"
+
+
+def _house() -> dict[str, str]:
+    """{entry: its text} of the house list of docs/design.md (the block under ``pads_models``
+    in "The house"): the modules and folders that start a line (``units.py, checks.py,``),
+    each with that line and those under it."""
+    import re
+
+    text = (ROOT / "docs" / "design.md").read_text()
+    block = text.split("## The house", 1)[1].split("```", 2)[1]
+    entries: dict[str, str] = {}
+    heads: list[str] = []
+    for line in re.split(r"\npads_models\b.*\n", block, maxsplit=1)[1].splitlines():
+        if re.match(r"  [a-z_]", line):
+            heads = []
+            for token in line.split():
+                if not re.fullmatch(r"[a-z_]+(\.py|/),?", token):
+                    break
+                heads.append(token.rstrip(","))
+            entries.update({h: "" for h in heads})
+        for h in heads:
+            entries[h] += line + "\n"
+    return entries
+
+
+def test_the_house_list_names_every_module():
+    """Every subpackage and module of pads_models is in docs/design.md's house list (a
+    subpackage's modules in its entry), and every entry is one."""
+    import re
+
+    house = _house()
+    package = ROOT / "pads_models"
+    top = {p.name for p in package.glob("*.py") if p.name != "__init__.py"}
+    subpackages = {p.parent.name + "/" for p in package.glob("*/__init__.py")}
+    assert set(house) == top | subpackages
+    for sub in subpackages:
+        words = set(re.findall(r"[a-z_]+", house[sub]))
+        folder = package / sub
+        modules = {p.stem for p in folder.glob("*.py") if p.name != "__init__.py"}
+        modules |= {p.parent.name for p in folder.glob("*/__init__.py")}
+        assert modules <= words, (sub, sorted(modules - words))
