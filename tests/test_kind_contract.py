@@ -223,3 +223,13 @@ def test_the_sizing_overlay_names_each_function(runs):
 def test_every_kind_is_checked():
     assert {name for name, _ in CASES} == set(KINDS)
     assert ("flight-software", "commutation") in CASES
+
+
+@pytest.mark.parametrize("name", list(KINDS))
+def test_the_named_schema_is_a_study_schema(name):
+    """``Kind.schema`` names a pydantic class (the loader imports it by that name)."""
+    from pydantic import BaseModel
+
+    module, _, cls = KINDS[name].schema.partition(":")
+    schema = getattr(importlib.import_module(module), cls)
+    assert issubclass(schema, BaseModel) and schema.model_fields["schema_"].alias == "schema"
