@@ -35,7 +35,7 @@ import pytest
 from pads_models.analyses import flight_sizing as fs
 from pads_models.analyses import simulation
 from pads_models.flight import gyro_reference, kalman, tracker_reference
-from pads_models.ground import rotations
+from pads_models.ground import rotations, tracker_geometry
 from pads_models.ground.rotations import esp_normalize
 
 RNG = np.random.default_rng(13)
@@ -338,7 +338,14 @@ class _Numpy:
 
 @pytest.fixture
 def instrumented(monkeypatch):
-    for module in (gyro_reference, kalman, tracker_reference, rotations, simulation):
+    for module in (
+        gyro_reference,
+        kalman,
+        tracker_reference,
+        tracker_geometry,
+        rotations,
+        simulation,
+    ):
         monkeypatch.setattr(module, "np", _Numpy())
     # esp_multiply fills a plain np.empty: keep its (counted) result counted downstream
     monkeypatch.setattr(kalman, "esp_multiply", lambda a, b: _wrap(rotations.esp_multiply(a, b)))
