@@ -11,12 +11,11 @@ from typing import Callable
 class Kind:
     """A kind of study.  Its module (``module()``, imported on first use, so that listing
     the kinds costs nothing) holds ``run(study, sink, *, execution, progress, **options)``,
-    its typed result class
-    ``RESULT`` and, for stored runs, ``overlay(ax, entries)`` (draws them on one matplotlib
-    Axes, returns the title); optionally ``requirement_rows(result)`` (the requirements a
-    stored result states), ``after_overrides(doc, paths)`` (the loader's adjustment of a
-    study after ``--set``) and, for each kind of ``beside``, ``against(other, result,
-    other_result)`` and ``against_text(other, doc)``."""
+    its typed result class ``RESULT`` and, for stored runs, ``overlay(ax, entries)`` (draws
+    them on one matplotlib Axes, returns the title); optionally ``requirement_rows(result)``
+    (the requirements a stored result states), ``after_overrides(doc, paths)`` (the loader's
+    adjustment of a study after ``--set``) and, for the kinds of ``beside``,
+    ``against(other, result, other_result)`` and ``against_text(other, doc)``."""
 
     name: str  # "simulation": the schema's pads-<name>/<version>, the
     #                                 run ids' and manifests' kind; lower-case words joined
@@ -60,11 +59,11 @@ class Kind:
 
     def overlay(self, runs: list, path: str) -> None:
         """One PNG overlaying stored runs of this kind (``pads compare``)."""
-        import matplotlib.pyplot as plt
+        from pads_models.render.tables import pyplot
 
         fig = self.overlay_figure(runs)
         fig.savefig(path)
-        plt.close(fig)
+        pyplot().close(fig)
 
     def requirements(self, result: dict) -> list[list]:
         """[requirement, value, limit, verdict] rows of the requirements a stored result
