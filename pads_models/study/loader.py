@@ -387,6 +387,17 @@ class Study:
     sections: dict = field(default_factory=dict, repr=False, compare=False)
     sweep: object = field(default=None, repr=False, compare=False)
     expectations: object = field(default=None, repr=False, compare=False)
+    system_source: str | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def system(self):
+        """The study's system (``pads_models.study.system.System``), or None."""
+        from pads_models.study.system import validated
+
+        doc = self.document.get("system")
+        if not isinstance(doc, dict):
+            return None
+        return replace(validated(doc, self.file), source=self.system_source or "(recorded)")
 
     @property
     def name(self) -> str:
@@ -429,12 +440,17 @@ class Study:
             self.lines,
             tuple(self.typed_overrides) + more,
         )
-        return replace(study, sections=self.sections)
+        return replace(study, sections=self.sections, system_source=self.system_source)
 
 
-def _read_document(path: Path, file: str, depth: int = 0) -> tuple[dict, dict]:
+def _read_document(
+    path: Path, file: str, depth: int = 0, found: dict | None = None
+) -> tuple[dict, dict]:
     """Read a study document, merging its ``base:`` chain; returns (document, line map).
-    ``file`` is the study's name in messages (its path, or ``builtin:NAME``)."""
+    ``file`` is the study's name in messages (its path, or ``builtin:NAME``).  A ``system:``
+    name is read (beside the file that writes it) and replaced by the resolved system;
+    ``found["system"]`` is then where it was read."""
+    found = {} if found is None else found
     doc, lines = parse_yaml_text(read_text_file(path, label=file), file)
     if doc is None:
         raise StudyError(file, "empty study file")
@@ -442,7 +458,9 @@ def _read_document(path: Path, file: str, depth: int = 0) -> tuple[dict, dict]:
         raise StudyError(
             file, f"expected a mapping of keys at the top level, got a {type(doc).__name__}", line=1
         )
+    own = _own_system(doc, lines, file, path.parent)
     if "base" not in doc:
+        found.update(own)
         return doc, lines
     base_name = doc.pop("base")
     where = lines.get(("base",))
@@ -453,7 +471,8 @@ def _read_document(path: Path, file: str, depth: int = 0) -> tuple[dict, dict]:
     if depth >= MAX_BASE_DEPTH:
         raise StudyError(file, f"more than {MAX_BASE_DEPTH} nested bases (a cycle?)", "base", where)
     base_path, base_file = _base_of(path, file, base_name.strip(), where)
-    base, base_lines = _read_document(base_path, base_file, depth + 1)
+    base, base_lines = _read_document(base_path, base_file, depth + 1, found)
+    found.update(own)
     for own in ("sweep", "expectations"):  # a base's sweep and expectations are its own
         base.pop(own, None)
     if base.get("schema") != doc.get("schema") and not _reads(
@@ -472,7 +491,7 @@ def _read_document(path: Path, file: str, depth: int = 0) -> tuple[dict, dict]:
     }
     replacements = doc.pop("replace", [])
     for key, value in doc.items():
-        if isinstance(value, dict) and isinstance(merged.get(key), dict):
+        if isinstance(value, dict) and isinstance(merged.get(key), dict) and key != "system":
             for sub_key in value:
                 _forget(merged_lines, (key, sub_key))
             merged[key] = {**merged[key], **value}
@@ -504,6 +523,20 @@ def _read_document(path: Path, file: str, depth: int = 0) -> tuple[dict, dict]:
             {target + p[2:]: ln for p, ln in lines.items() if p[:2] == ("replace", i)}
         )
     return merged, merged_lines
+
+
+def _own_system(doc: dict, lines: dict, file: str, folder) -> dict:
+    """A study's own ``system:`` name, read and replaced by the resolved system document;
+    returns {"system": where it was read}, or {} (no name: none, or a recorded system)."""
+    if "system" not in doc or isinstance(doc["system"], dict):
+        return {}
+    if doc["system"] is None:  # none (a base's system left out)
+        return {"system": None}
+    from pads_models.study.system import read_system
+
+    system = read_system(doc["system"], file, folder, "system", lines.get(("system",)))
+    doc["system"] = system.document
+    return {"system": system.source}
 
 
 def _base_of(path: Path, file: str, base_name: str, where) -> tuple[Path, str]:
@@ -549,20 +582,44 @@ SECTIONS = ("sweep", "expectations")  # parsed above the loader, not part of the
 
 
 def load_study(
-    source, kind: str | None = None, overrides=(), folder=None, origin: str = "overrides"
+    source,
+    kind: str | None = None,
+    overrides=(),
+    folder=None,
+    origin: str = "overrides",
+    system=None,
+    system_origin: str = "system",
 ) -> Study:
     """Load, merge, override, resolve and validate a study.  ``source`` is a path, a built-in
     name (``builtin:simulate/geo_baseline``), a mapping or YAML text; ``kind``, if given,
     is the kind the caller expects.  The ``sweep:`` and ``expectations:`` sections are kept as
     written in ``Study.sections``.  ``folder`` is where the relative paths of a mapping or
     YAML text resolve (default: the working folder); ``origin`` names the overrides in
-    messages (``overrides_of``)."""
+    messages (``overrides_of``).  ``system`` (a system file, relative to the working folder,
+    or ``builtin:NAME``) replaces the study's ``system:``; ``system_origin`` names it in
+    messages (``--system`` from the command line)."""
     from pads_models.kinds import KINDS
+    from pads_models.study.system import SCHEMA as SYSTEM_SCHEMA
+    from pads_models.study.system import read_system
 
     if kind is not None and kind not in KINDS:
         raise PadsError(f"kind: unknown kind {clip(repr(kind))} (kinds: {', '.join(KINDS)})")
-    file, doc, lines = _read_source(source, folder)
+    given = None
+    if system is not None:  # read first: a bad --system is named before the study is read
+        given = read_system(system, system_origin, None, "")
+    file, doc, lines, system_source = _read_source(source, folder)
     schema = doc.get("schema")
+    if schema == SYSTEM_SCHEMA:
+        raise StudyError(
+            file,
+            f"this is a {SYSTEM_SCHEMA} file (a design's hardware), not a study: give it "
+            "as a study's system: or with --system",
+            "schema",
+            lines.get(("schema",)),
+        )
+    if given is not None:
+        doc["system"], system_source = given.document, given.source
+        _forget(lines, ("system",))
     expected = f"pads-{kind}/1" if kind else "pads-<kind>/1"
     if schema is None:
         raise StudyError(file, f"missing 'schema:' line (expected '{expected}')")
@@ -614,7 +671,7 @@ def load_study(
         if section in doc:
             sections[section] = doc.pop(section)
     study = _resolve(file, found_kind, version, doc, lines, overrides_of(overrides, file, origin))
-    return replace(study, sections=sections)
+    return replace(study, sections=sections, system_source=system_source)
 
 
 def _reads(schema, base_schema) -> bool:
@@ -628,18 +685,21 @@ def _reads(schema, base_schema) -> bool:
     )
 
 
-def _read_source(source, folder) -> tuple[str, dict, dict]:
-    """(file label, document, line map) of any study source: a built-in is labelled
-    ``builtin:NAME``, a file by its path as given."""
+def _read_source(source, folder) -> tuple[str, dict, dict, str | None]:
+    """(file label, document, line map, where its system was read) of any study source: a
+    built-in is labelled ``builtin:NAME``, a file by its path as given."""
     if folder is not None and not isinstance(folder, (str, os.PathLike)):
         raise PadsError(f"folder: expected the path of a folder, got {clip(repr(folder))}")
+    found: dict = {}
     if isinstance(source, os.PathLike):  # a file, whatever its name holds
         file = os.fspath(source)
-        return (file, *_read_document(Path(file), file))
+        return (file, *_read_document(Path(file), file, found=found), found.get("system"))
     if isinstance(source, Mapping):
         label = str(Path(folder or ".") / "<study>")
         check_data(source, label)
-        return label, copy.deepcopy(dict(source)), {}
+        doc = copy.deepcopy(dict(source))
+        own = _own_system(doc, {}, label, folder) if isinstance(doc, dict) else {}
+        return label, doc, {}, own.get("system")
     if not isinstance(source, str):
         raise PadsError(
             "study: expected the path of a study file, builtin:NAME, a mapping "
@@ -648,12 +708,14 @@ def _read_source(source, folder) -> tuple[str, dict, dict]:
     if source.startswith(BUILTIN_PREFIX):
         path = builtin_study(source)
         label = BUILTIN_PREFIX + builtin_name(path)
-        return (label, *_read_document(path, label))
+        return (label, *_read_document(path, label, found=found), found.get("system"))
     if "\n" in source or source.lstrip().startswith(("schema:", "{", "#", "base:")):
         label = str(Path(folder or ".") / "<study>")
         doc, lines = parse_yaml_text(source, label)
-        return label, _mapping(doc, label), lines
-    return (source, *_read_document(Path(source), source))
+        doc = _mapping(doc, label)
+        own = _own_system(doc, lines, label, folder)
+        return label, doc, lines, own.get("system")
+    return (source, *_read_document(Path(source), source, found=found), found.get("system"))
 
 
 def _mapping(doc, file: str) -> dict:
@@ -691,14 +753,26 @@ def _resolve(file, kind, version, merged, lines, overrides: tuple[Override, ...]
     from pads_models.kinds import KINDS
 
     doc = copy.deepcopy(merged)
+    cls = KINDS[kind].schema()
     set_paths = {}  # key path -> the origin of what set it
-    for o in overrides:
+    # the system's own overrides, then its sections beneath the study's, then the others
+    for o in [o for o in overrides if o.name.startswith("system.")]:
+        if not isinstance(doc.get("system"), dict):
+            raise StudyError(
+                file, "the study has no system (system: FILE|builtin:NAME, or --system)", o.where
+            )
+        set_paths[apply_override(doc, o.name, o.value, file, o.where)] = o.origin
+    system = _study_system(doc, file, lines, set_paths)
+    taken = _take_sections(doc, cls, system) if system is not None else ()
+    for o in [o for o in overrides if not o.name.startswith("system.")]:
         set_paths[apply_override(doc, o.name, o.value, file, o.where)] = o.origin
     adjust = getattr(KINDS[kind].module(), "after_overrides", None)
     if adjust is not None and set_paths:
         adjust(doc, set(set_paths))
     refs: dict[tuple, str] = {}
-    resolved = resolve_references(doc, file, lines, refs)
+    resolved = resolve_references(doc, file, lines, refs, system)
+    for name in taken:  # a null where the system gives a value: the schema's default
+        resolved[name] = _without_nulls(resolved[name])
     for path, param in refs.items():
         set_paths.setdefault(path, set_paths.get(("parameters", param), f"${param}"))
     for key, most in (("title", MAX_TITLE_CHARS), ("description", MAX_DESCRIPTION_CHARS)):
@@ -721,7 +795,6 @@ def _resolve(file, kind, version, merged, lines, overrides: tuple[Override, ...]
             "title",
             lines.get(("title",)),
         )
-    cls = KINDS[kind].schema()
     try:
         model = cls.model_validate(resolved, context={"file": file})
     except ValidationError as exc:
@@ -738,6 +811,46 @@ def _resolve(file, kind, version, merged, lines, overrides: tuple[Override, ...]
         tuple(overrides),
         refs,
     )
+
+
+def _study_system(doc: dict, file: str, lines: dict, set_paths: dict):
+    """The study's system (validated, as overrides left it), or None."""
+    from pads_models.study.system import System, validated
+
+    if not isinstance(doc.get("system"), dict):
+        return None
+    try:
+        return validated(doc["system"], file)
+    except StudyError:  # located again, as a key of the study
+        from pads_models.study.schemas.system import StudySystem
+
+        try:
+            StudySystem.model_validate({"system": doc["system"]})
+        except ValidationError as exc:
+            raise validation_study_error(
+                exc, {"system": doc["system"]}, file, lines, StudySystem, set_paths
+            ) from None
+        return System(file, doc["system"], None)  # pragma: no cover (validated above)
+
+
+def _take_sections(doc: dict, cls: type, system) -> tuple[str, ...]:
+    """The system's sections beneath the study's own (``system.sections_for``; a null of
+    the study stays, so the document records it); returns the sections taken."""
+    from pads_models.study.system import merge, sections_for
+
+    taken = []
+    for name, section in sections_for(cls, system).items():
+        own = doc.get(name, {})
+        if isinstance(own, dict):
+            doc[name] = merge(section, own, drop_nulls=False)
+            taken.append(name)
+    return tuple(taken)
+
+
+def _without_nulls(value):
+    if isinstance(value, dict):
+        return {k: _without_nulls(v) for k, v in value.items() if v is not None}
+    return value
 
 
 # --------------------------------------------------------------------------- overrides
@@ -769,6 +882,10 @@ def apply_override(doc: dict, name: str, value, file: str, where: str | None = N
     where = clip(where or f"--set {name}", 100)
     if not isinstance(name, str) or not name.strip():
         raise StudyError(file, f"expected a key or parameter name, got {name!r}", where)
+    if name == "system":
+        raise StudyError(
+            file, "the study's system is given with --system (or system: in the file)", where
+        )
     if name.split(".")[0] in ("schema", "base", "replace", "sweep", "expectations"):
         raise StudyError(
             file,
@@ -848,15 +965,30 @@ def _unknown_segment(file, where, seg, path, container, params) -> StudyError:
 # --------------------------------------------------------------------------- references
 
 
-def resolve_references(doc: dict, file: str, lines: dict, used: dict | None = None) -> dict:
-    """Replace every ``"$name"`` value outside ``parameters:`` by that parameter's value;
-    ``used`` collects {key path: parameter name} of the substitutions."""
+def resolve_references(
+    doc: dict, file: str, lines: dict, used: dict | None = None, system=None
+) -> dict:
+    """Replace every ``"$name"`` value outside ``parameters:`` by that parameter's value, and
+    every ``"$system.PATH"`` (a parameter's value too) by that value of the study's
+    ``system`` (``pads_models.study.system``; in ``parameters:`` of ``doc`` itself); ``used`` collects {key path: parameter name,
+    or ``system.PATH``} of the substitutions."""
+    from pads_models.study.system import SYSTEM_REF, system_value
+
     params = doc.get("parameters") or {}
     used = {} if used is None else used
     if not isinstance(params, dict):
         raise StudyError(
             file, "expected a mapping of name: quantity", "parameters", lines.get(("parameters",))
         )
+
+    def of_system(value, path):
+        if isinstance(value, str) and (m := SYSTEM_REF.match(value)):
+            used[path] = f"system.{m.group(1)}"
+            return system_value(system, m.group(1), file, path_text(path), lines.get(path))
+        return value
+
+    if params:  # a parameter's system value is recorded as its value (the budget's what-ifs)
+        params = doc["parameters"] = {k: of_system(v, ("parameters", k)) for k, v in params.items()}
 
     def visit(obj, path):
         if isinstance(obj, dict):
@@ -866,6 +998,8 @@ def resolve_references(doc: dict, file: str, lines: dict, used: dict | None = No
             }
         if isinstance(obj, list):
             return [visit(v, path + (i,)) for i, v in enumerate(obj)]
+        if isinstance(obj, str) and SYSTEM_REF.match(obj):
+            return of_system(obj, path)
         if isinstance(obj, str) and (m := _REF.match(obj)):
             if m.group(1) not in params:
                 known = ", ".join(params) or "none defined"

@@ -94,6 +94,7 @@ class StudyHeader(StrictModel):
     title: str = ""
     description: str = ""
     parameters: dict[str, object] = Field(default_factory=dict)
+    system: dict[str, object] | None = None  # the resolved system (study.system validates it)
 
 
 def _quantity_parser(kind: str):
