@@ -969,9 +969,9 @@ def resolve_references(
     doc: dict, file: str, lines: dict, used: dict | None = None, system=None
 ) -> dict:
     """Replace every ``"$name"`` value outside ``parameters:`` by that parameter's value, and
-    every ``"$system.PATH"`` (a parameter's value too) by that value of the study's
-    ``system`` (``pads_models.study.system``; in ``parameters:`` of ``doc`` itself); ``used`` collects {key path: parameter name,
-    or ``system.PATH``} of the substitutions."""
+    every ``"$system.PATH"`` by that value of the study's ``system``
+    (``pads_models.study.system``; in ``parameters:``, in ``doc`` itself); ``used`` collects
+    {key path: parameter name, or ``system.PATH``} of the substitutions."""
     from pads_models.study.system import SYSTEM_REF, system_value
 
     params = doc.get("parameters") or {}
