@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import copy
 import re
+import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -53,25 +54,14 @@ class System:
         return sha256_of(self.document)
 
     def value(self, path: str):
-        """The value at the dotted ``path`` of the document (``gyro.scale_factor``), as written,
-        or the schema's default where the document leaves it out; KeyError if no such key."""
+        """The value at the dotted ``path`` (``gyro.scale_factor``) as the system file (or its
+        base) writes it, with its unit; KeyError if it writes none there."""
         node = self.document
         for key in path.split("."):
-            if not isinstance(node, dict) or key not in node:
-                return _default(self.model, path)
+            if not isinstance(node, dict) or key not in node or key in HEADER:
+                raise KeyError(path)
             node = node[key]
         return copy.deepcopy(node)
-
-
-def _default(model: BaseModel, path: str):
-    node = model
-    for key in path.split("."):
-        if not isinstance(node, BaseModel) or key not in type(node).model_fields:
-            raise KeyError(path)
-        node = getattr(node, key)
-    if isinstance(node, BaseModel):
-        return node.model_dump(by_alias=True)
-    return node
 
 
 def merge(base: dict, over: dict, drop_nulls: bool = True) -> dict:
@@ -178,14 +168,19 @@ def sections_for(schema_cls: type[BaseModel], system: System) -> dict:
         section = system.document[name]
         if name in HEADER or info is None or not isinstance(section, dict):
             continue
-        fields = getattr(info.annotation, "model_fields", None)
-        if fields is None:
+        models = [t for t in (info.annotation, *typing.get_args(info.annotation)) if _is_model(t)]
+        if not models:
             continue
+        fields = models[0].model_fields
         keys = {f.alias or k for k, f in fields.items()}
         taken = {k: v for k, v in section.items() if k in keys}
         if taken:
             out[name] = copy.deepcopy(taken)
     return out
+
+
+def _is_model(tp) -> bool:
+    return isinstance(tp, type) and issubclass(tp, BaseModel)
 
 
 def system_value(system: System | None, path: str, file: str, where: str, line=None):
@@ -203,7 +198,8 @@ def system_value(system: System | None, path: str, file: str, where: str, line=N
     except KeyError:
         raise StudyError(
             file,
-            f"no value '{path}' in the system {system.source} (docs/systems.md lists them)",
+            f"the system {system.source} writes no '{path}' (write it there, or base the "
+            "system on builtin:systems/pads_1977, which writes every value)",
             where,
             line,
         ) from None

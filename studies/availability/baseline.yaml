@@ -1,11 +1,12 @@
 # Star availability, the built-in baseline of `pads availability` (report Sec. 3.2).
 #
 # Every key is written out with its default: the report's value where the report gives one
-# (gimbal stops, magnitude limit, sun shade, structure clearance, separation) and a marked
-# assumption [L] where it does not.  Run `pads availability` for this study; the options
+# (magnitude limit, sun shade, structure clearance, separation) and a marked assumption [L]
+# where it does not; the tracker (gimbal stops, mount) is the system's.  Run `pads availability` for this study; the options
 # --orbit, --catalog, --start, --duration, --step, ... override it.
 schema: pads-availability/1
 title: Star availability, earth-pointing vehicle
+system: builtin:systems/pads_1977   # the tracker's gimbal stops and mount (its tracker section)
 description: >
   Geosynchronous equatorial orbit, earth-pointing (local vertical / local horizontal)
   vehicle, tracker boresight along the orbit normal (north) at zero gimbal angles,
@@ -32,12 +33,6 @@ sky:                         # stars that can share the search field: wrong-star
   source: bright             # bright | table-3-5 | a pads-catalog/1 CSV file | none (no test)
   mag_limit: 6.0 mag         # [L] instrument magnitude (catalog.color_coefficient); one 0.3 mag
                              #   fainter than a +3.5 target wins < 1 search in 10^7
-
-tracker:
-  outer_limit: 45 deg        # Sec. 2.2 / 3.2: +/-45 deg about the orthogonal axis
-  inner_limit: 15 deg        # +/-15 deg in the local horizontal plane
-  boresight: [0, -1, 0]      # PADS axes: -y = the orbit normal (north in GEO), Sec. 3.2
-  outer_axis: [1, 0, 0]      # PADS axes: x = along the velocity (east in GEO)
 
 exclusions:
   sun: 45 deg                # Sec. 2.1: the sun shade permits tracking to 45 deg of the Sun

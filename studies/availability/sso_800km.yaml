@@ -6,6 +6,7 @@
 # gimbal's +/-45 deg.
 schema: pads-availability/1
 title: Star availability in an 800 km sun-synchronous orbit (10:30 ascending node)
+system: builtin:systems/pads_1977   # the tracker's gimbal stops and mount
 
 orbit:
   type: leo-sso

@@ -4,6 +4,7 @@
 # written here has its baseline.yaml default.
 schema: pads-availability/1
 title: Star availability on the ISS orbit (TLE of 2008-09-20, SGP4)
+system: builtin:systems/pads_1977   # the tracker's gimbal stops and mount
 
 orbit:
   type: tle

@@ -8,8 +8,12 @@
 # and its Level-1 algorithm add per update, 0.048 arcsec against the report's 0.5 allowance),
 # so the total is 2.27 where Table 3-1 adds 2.32; table_3_1.yaml keeps the report's 0.5.
 # `reported:` holds the printed values, checked against the computed ones (see known_differences).
+# The hardware values are the system's (`$system.SECTION.KEY`, studies/systems/
+# pads_1977_specification.yaml: Table 3-1's specifications), so a system of yours
+# (`--system FILE`) moves the budget as it moves `pads simulate` and `pads covariance`.
 schema: pads-budget/1
 title: PADS error summary (inertial attitude determination)
+system: builtin:systems/pads_1977_specification   # the hardware values: $system.SECTION.KEY
 description: >
   Error budget of the Precision Attitude Determination System at geosynchronous altitude,
   1 sigma per axis, five-minute update, 0.005 deg/s limit cycle (Tables 3-1 to 3-4).
@@ -20,7 +24,7 @@ requirement: 0.001 deg       # Table 3-1 note: 3.6 arcsec = 0.001 degree (1 sigm
 
 parameters:                  # referenced as $name; override with --set name=value
   update_interval: 5 min          # Table 3-4 note (1): five-minute update
-  limit_cycle_rate: 0.005 deg/s   # Table 3-4 note (1): limit-cycle rate
+  limit_cycle_rate: $system.vehicle.limit_cycle_rate   # Table 3-4 note (1): 0.005 deg/s
 
 elements:
   - id: sta
@@ -34,40 +38,45 @@ elements:
         children:
           - id: ssu_electronic_bias
             name: Electronic Bias
-            sigma: 0.14
+            sigma: $system.tracker.electronic_bias    # 0.14
             type: bias
             reported: {sigma: 0.14, var: 0.02}
             note: Sec. 4.1.1 null-shift analysis gives 0.072 arcsec; the budget carries about 2x
           - id: ssu_thermomech
             name: Thermo-mechanical stability
-            sigma: 0.46
+            sigma: $system.tracker.thermomechanical_bias    # 0.46
             type: bias
             reported: {sigma: 0.46, var: 0.21}
       - id: ssu_nea
         name: SSU Noise Equivalent Angle
-        sigma: 1.2
+        sigma: $system.tracker.sensor_noise     # 1.2
         type: random
         reported: {sigma: 1.2, var: 1.44}
         note: specification value; the Sec. 4.1.1 photon-noise chain gives 1.24 (pads_photon_nea.yaml)
       - id: sgu_alignment
         name: SGU Alignment Uncertainty
         children:
-          - {id: sgu_runout, name: Runout, sigma: 0.5, type: bias, reported: {sigma: 0.5, var: 0.25}}
-          - {id: sgu_perpendicularity, name: Perpendicularity, sigma: 0.5, type: bias,
+          - {id: sgu_runout, name: Runout, sigma: $system.tracker.runout, type: bias, reported: {sigma: 0.5, var: 0.25}}
+          - {id: sgu_perpendicularity, name: Perpendicularity,
+             sigma: $system.tracker.perpendicularity, type: bias,
              reported: {sigma: 0.5, var: 0.25}}
       - id: sgu_thermomech
         name: SGU Thermo-mechanical Stability
         children:
-          - {id: sgu_stress_relaxation, name: Stress Relaxation, sigma: 0.2, type: drift,
+          - {id: sgu_stress_relaxation, name: Stress Relaxation,
+             sigma: $system.tracker.stress_relaxation, type: drift,
              reported: {sigma: 0.2, var: 0.04}}
-          - {id: sgu_thermal_shifts, name: Thermal Shifts, sigma: 0.2, type: drift,
+          - {id: sgu_thermal_shifts, name: Thermal Shifts,
+             sigma: $system.tracker.thermal_shifts, type: drift,
              reported: {sigma: 0.2, var: 0.04}}
       - id: inductosyn_mech
         name: Inductosyn (Mechanical)
         children:
-          - {id: inductosyn_1x, name: theta (1-speed), sigma: 0.7, type: periodic,
+          - {id: inductosyn_1x, name: theta (1-speed),
+             sigma: $system.tracker.inductosyn.one_speed, type: periodic,
              reported: {sigma: 0.7, var: 0.49}}
-          - {id: inductosyn_256x, name: 256 theta, sigma: 0.5, type: periodic,
+          - {id: inductosyn_256x, name: 256 theta,
+             sigma: $system.tracker.inductosyn.speed_256, type: periodic,
              reported: {sigma: 0.5, var: 0.25}}
 
   - id: sea
@@ -79,29 +88,35 @@ elements:
       - id: sea_bias_drift
         name: Bias Drift
         children:
-          - {id: sea_zero_crossing, name: Zero-crossing offset, sigma: 0.13, type: bias,
+          - {id: sea_zero_crossing, name: Zero-crossing offset,
+             sigma: $system.sensor_electronics.zero_crossing, type: bias,
              reported: {sigma: 0.13, var: 0.017}}
-          - {id: sea_logic_phase, name: Logic Phase Stability, sigma: 0.4, type: bias,
+          - {id: sea_logic_phase, name: Logic Phase Stability,
+             sigma: $system.sensor_electronics.logic_phase, type: bias,
              reported: {sigma: 0.4, var: 0.16}}
       - id: sea_harmonic_256
         name: Harmonic (256 theta)
         children:
-          - {id: sea_excitation_harmonics, name: Excitation Harmonics, sigma: 0.27,
+          - {id: sea_excitation_harmonics, name: Excitation Harmonics,
+             sigma: $system.sensor_electronics.excitation_harmonics,
              type: periodic, reported: {sigma: 0.27, var: 0.073}}
       - id: sea_harmonic_512
         name: Second Harmonic (512 theta)
         children:
-          - {id: sea_cross_coupling, name: Cross-coupling, sigma: 0.27, type: periodic,
+          - {id: sea_cross_coupling, name: Cross-coupling,
+             sigma: $system.sensor_electronics.cross_coupling, type: periodic,
              reported: {sigma: 0.27, var: 0.073}}
-          - {id: sea_gain_unbalance, name: Gain Unbalance, sigma: 0.13, type: periodic,
+          - {id: sea_gain_unbalance, name: Gain Unbalance,
+             sigma: $system.sensor_electronics.gain_unbalance, type: periodic,
              reported: {sigma: 0.13, var: 0.017},
              note: "gain_imbalance(3.65e-4, 256) gives 0.147 peak, 0.104 rms"}
-          - {id: sea_a_phi, name: A-phi Converter, sigma: 0.13, type: periodic,
+          - {id: sea_a_phi, name: A-phi Converter,
+             sigma: $system.sensor_electronics.a_phi, type: periodic,
              reported: {sigma: 0.13, var: 0.017},
              note: "phase_error(0.03 deg el, 256) / 3 gives 0.141"}
       - id: sea_resolution
         name: Resolution (0.3 arcsec LSB)
-        sigma: 0.08
+        sigma: $system.sensor_electronics.resolution    # 0.08
         type: random
         reported: {sigma: 0.08, var: 0.006}
         note: the report's value; quantization_uniform(lsb 0.3 arcsec) gives 0.087
@@ -122,7 +137,7 @@ elements:
       - id: gra_random_drift
         name: Random Drift
         model: bias_over_interval           # the report integrates it linearly (0.003 x 300 s)
-        rate: 0.003 deg/hr
+        rate: $system.gyro.random_drift     # 0.003 deg/hr
         interval: $update_interval
         type: random
         reported: {sigma: 0.9, var: 0.81}
@@ -130,7 +145,7 @@ elements:
       - id: gra_scale_factor
         name: Scale Factor Stability
         model: scale_factor
-        ratio: 100 ppm
+        ratio: $system.gyro.scale_factor    # 100 ppm
         rate: $limit_cycle_rate             # swept angle = rate x interval = 1.5 deg
         interval: $update_interval
         type: bias
@@ -138,7 +153,7 @@ elements:
       - id: gra_ia_alignment
         name: IA Alignment Stability
         model: misalignment
-        angle: 10 arcsec
+        angle: $system.gyro.misalignment    # 10 arcsec
         rate: $limit_cycle_rate
         interval: $update_interval
         type: bias
@@ -147,7 +162,7 @@ elements:
       - id: gra_pulse_weight
         name: Gyro Pulse Weight
         model: quantization_lsb             # the report takes one whole pulse, not lsb/sqrt(12)
-        lsb: 0.1 arcsec
+        lsb: $system.gyro.pulse_weight      # 0.1 arcsec
         type: random
         reported: {sigma: 0.1, var: 0.01}
 
@@ -155,7 +170,7 @@ elements:
     name: Reference Block
     source: Table 3-1; Sec. 2.3.4 stability 0.5 arcsec after warm-up
     allocation: 1.0
-    sigma: 0.5
+    sigma: $system.reference_block.stability     # 0.5
     type: bias
     reported: {sigma: 0.5, var: 0.25}
 
@@ -167,13 +182,13 @@ elements:
     model: computation                # round-off (+) commutation per update (analyses.computation)
     interval: $update_interval
     arithmetic: fixed                 # the DPA: 16-bit words in double precision (Sec. 2.3.5, 5.0)
-    word_bits: 32
+    word_bits: $system.processor.arithmetic_bits   # 32
     rounding: round                   # assumption: the report does not say round or truncate
     renormalize_every: 1              # assumption: Euler parameters renormalised every cycle
     level1_period: 0.2 s              # Sec. 2.3.6
     duration: 2 hr                    # RMS over 24 updates
-    limit_cycle_rate: 0.005 deg/s     # Table 3-4 note (1), written out (one run's round-off is not smooth in $limit_cycle_rate)
-    limit_cycle_amplitude: 0.1 deg    # assumption: the dead band, as the simulation's
+    limit_cycle_rate: $system.vehicle.limit_cycle_rate   # 0.005 deg/s (not $limit_cycle_rate: one run's round-off is not smooth in it)
+    limit_cycle_amplitude: $system.vehicle.limit_cycle_amplitude   # assumption: the dead band, 0.1 deg
     coning_amplitude: 0 arcsec        # assumption: no coning (the vehicle's motion is the limit cycle)
     type: random
     reported: {sigma: 0.5, var: 0.25}

@@ -15,8 +15,8 @@ commutation:
   motions: [limit_cycle, coning]
   limit_cycle:                    # as the round-off analysis: GEO earth-pointing, Table 3-4's limit cycle
     orbit_rate: 7.2921159e-5 rad/s
-    limit_cycle_rate: 0.005 deg/s
-    limit_cycle_amplitude: 0.1 deg
+    limit_cycle_rate: $system.vehicle.limit_cycle_rate         # 0.005 deg/s
+    limit_cycle_amplitude: $system.vehicle.limit_cycle_amplitude   # 0.1 deg
   coning:                         # an assumed vibration [L]: rate a w (cos wt, sin wt, 0)
     amplitude: 10 arcsec
     frequency: 1 Hz

@@ -1,10 +1,12 @@
 # PADS flight software at Table 5-1's conditions (report Sec. 5.0, Table 5-1; the execution
 # levels of Sec. 2.3.6; the processor of Sec. 2.3.5): `pads flight-software --analysis sizing`
 # prints the table as printed beside pads' own operation counts, and the load on the report's
-# processor.  Every value below is the library default, written out so the file documents the
-# conditions (docs/report-reading.md Sec. 5; docs/flight_software.md).
+# processor (the system's processor section, studies/systems/pads_1977.yaml).  Every value
+# below is the library default, written out so the file documents the conditions
+# (docs/report-reading.md Sec. 5; docs/flight_software.md).
 schema: pads-flight-software/1
 title: PADS flight software at Table 5-1's conditions
+system: builtin:systems/pads_1977 # the processor: the report's DPA (the system's processor section)
 
 sizing:
   n_gyros: 3                      # the GRA's three gyros (Sec. 2.3.3)
@@ -15,16 +17,6 @@ sizing:
   n_catalog_stars: 50             # star selection "(max)": the whole catalogue, < 50 stars (Sec. 2.3.6.1)
   joseph: false                   # the report's simple covariance update (I - KH)P
   small_angle_series: false       # the closed-form attitude step (1 sin/cos, 2 square roots)
-
-processor:                        # the report's DPA (Sec. 2.3.5, 5.0)
-  name: PADS DPA (Sec. 2.3.5, 5.0)
-  instruction_time: 10 us         # "average short instruction" (Sec. 5.0)
-  word_bits: 16
-  arithmetic_bits: 32             # double precision where needed
-  float_unit: false
-  multiply_adds: 8                # Table 5-1 footnote: M = 8A
-  divide_adds: 16                 # D = 16A
-  memory_words: 8192              # 8K words
 
 expectations:
   metrics:

@@ -19,8 +19,8 @@ roundoff:
   renormalize_every: [1, 100, 0]  # every cycle, every 20 s, never
   motion:                         # earth-pointing in GEO with Table 3-4's limit cycle
     orbit_rate: 7.2921159e-5 rad/s  # Earth's sidereal rate (15.04 deg/hr), about pitch
-    limit_cycle_rate: 0.005 deg/s
-    limit_cycle_amplitude: 0.1 deg
+    limit_cycle_rate: $system.vehicle.limit_cycle_rate         # 0.005 deg/s
+    limit_cycle_amplitude: $system.vehicle.limit_cycle_amplitude   # 0.1 deg
 
 expectations:
   options: {analysis: roundoff}

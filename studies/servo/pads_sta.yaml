@@ -7,14 +7,15 @@
 # choice of docs/report-reading.md Sec. 10 as default).
 schema: pads-servo/1
 title: PADS star tracker gimbal servo (Section 3.3)
+system: builtin:systems/pads_1977 # the gimbal hardware: $system.gimbal.KEY
 description: >
   Friction-reversal transients and limit cycles of the gimbal rate-feedback design, the
   rate-derivation anomalies and bending, and the Section 3.3.3 constraint equations solved
   as a CasADi/IPOPT design problem for the inner and outer gimbals.
 
 parameters:                       # referenced as $name; override with --set name=value
-  coulomb_friction: 0.2 ft-lb     # Tc, maximum Coulomb friction [H] (Tables 3-8/3-9 notes)
-  limit_cycle_rate: 0.04 deg/s    # wD, spacecraft limit-cycle rate [H]
+  coulomb_friction: $system.gimbal.coulomb_friction   # Tc, 0.2 ft-lb [H] (Tables 3-8/3-9 notes)
+  limit_cycle_rate: $system.gimbal.limit_cycle_rate   # wD, spacecraft limit-cycle rate, 0.04 deg/s [H]
   lead_ratio: 1.5                 # [L] finite lead ratio of (KR s+1)/(KR s/a+1): sets the
                                   # limit-cycle amplitude (28.6 arcsec here, the report's 29;
                                   # 1.47 gives 32.3, 1.8 gives 6.6; the pattern is unchanged)
@@ -22,7 +23,7 @@ parameters:                       # referenced as $name; override with --set nam
                                   # phase_margin)
 
 loop:                             # Sec. 3.3.1 loop elements the report's figures held
-  sensor_bandwidth: 25 Hz         # SSU tracking bandwidth, 157 rad/s [H]
+  sensor_bandwidth: $system.gimbal.sensor_bandwidth   # SSU tracking bandwidth, 25 Hz = 157 rad/s [H]
   sensor_lags: 2                  # [L-M] the 157 rad/s pole plus an equal noise filter
   lead_ratio: $lead_ratio
   rate_filter: 3000 rad/s         # derived-rate series filter, first order [M]
@@ -37,7 +38,7 @@ simulation:
   divergence: 5000 arcsec         # "unstable": the error passes this
 
 tables:                           # Tables 3-8 and 3-9: with gimbal rate feedback
-  inertia: 0.16 ft-lb-s^2         # [H] I = KR KT (10/61, 50/312) and "4(50)/(3000(.16))"
+  inertia: $system.gimbal.inertia # 0.16 ft-lb-s^2 [H]: I = KR KT (10/61, 50/312) and "4(50)/(3000(.16))"
   coulomb_friction: $coulomb_friction
   limit_cycle_rate: $limit_cycle_rate
   damping_ratio: 0.5              # KI = wn, K = wn KT
@@ -71,17 +72,17 @@ anomalies:                        # Sec. 3.3.2
     slew_rate: 1 deg/s
     steady_rate: $limit_cycle_rate
     rate_gain: 50 ft-lb/(rad/s)
-    inertia: 0.16 ft-lb-s^2
+    inertia: $system.gimbal.inertia
     net_torque: 0.2 ft-lb         # [L] torque available ("friction and torque saturation")
     filter: 3000 rad/s
     filter_poles: 2               # two 1/3000 s time constants: pulse area 4 rate/wf
     reported: "4.8 arcsec at the slew rate, 1.1 torque-limited, 0.19 at the limit-cycle rate"
 
 bending:                          # Figure 3-12 two-inertia model, Figure 3-13
-  housing_inertia: 0.065 ft-lb-s^2
-  telescope_inertia: 0.1 ft-lb-s^2
-  stiffness: 45000 ft-lb/rad
-  damping_ratio: 0.003
+  housing_inertia: $system.gimbal.housing_inertia       # 0.065 ft-lb-s^2
+  telescope_inertia: $system.gimbal.telescope_inertia   # 0.1 ft-lb-s^2
+  stiffness: $system.gimbal.stiffness                   # 45000 ft-lb/rad
+  damping_ratio: $system.gimbal.damping_ratio           # 0.003
   marginal_db: 3                  # "marginal": the closest gain margin within 3 dB of neutral
   reported: "poles 835 and 1500 rad/s, zero 410 rad/s"
   cases:                          # [L] filter sets: the 5-pole set of report-reading.md Sec. 10.8 reproduces both claims
@@ -124,12 +125,12 @@ synthesis:                        # Sec. 3.3.3: the eight constraint equations a
   rate_limit_reading: proportional_path   # [L-M] equation (4): L2 limits the proportional
                                   # path (KpA1 L2/KT = RL1); pi_output: L2 limits the PI sum,
                                   # (L2 KpA1 - RL1 KT) KpA2 KA Km = Tc
-  amplifier_gain: 4 V/V           # KA
-  motor_constant: 0.0312 ft-lb/V  # Km
+  amplifier_gain: $system.gimbal.amplifier_gain   # KA, 4 V/V
+  motor_constant: $system.gimbal.motor_constant   # Km, 0.0312 ft-lb/V
   rate_loop_bandwidth: 60 rad/s   # BWT
   track_rate_limit: 1 deg/s       # RL1 (at maximum friction)
   slew_rate_limit: 4 deg/s        # RL2
-  sensor_scale: 1375 V/rad        # Ks
+  sensor_scale: $system.gimbal.sensor_scale       # Ks, 1375 V/rad
   natural_frequency: 20 rad/s     # wn
   coulomb_friction: $coulomb_friction
   limit_cycle_rate: $limit_cycle_rate
@@ -137,8 +138,8 @@ synthesis:                        # Sec. 3.3.3: the eight constraint equations a
     - {kind: second_order, frequency: 400 rad/s, damping: 0.5, count: 3}
     - {kind: second_order, frequency: 8000 rad/s, damping: 0.5}
   gimbals:
-    inner: {inertia: 0.039 ft-lb-s^2}
-    outer: {inertia: 0.098 ft-lb-s^2}
+    inner: {inertia: $system.gimbal.inner_inertia}   # 0.039 ft-lb-s^2
+    outer: {inertia: $system.gimbal.outer_inertia}   # 0.098 ft-lb-s^2
   limits:                         # [L] assumed op-amp practice, not report data
     limiter_min: 1 V
     limiter_max: 10 V

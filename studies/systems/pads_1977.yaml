@@ -85,7 +85,12 @@ processor:                        # the flight computer, the report's DPA (Sec. 
   memory_words: 8192              # 8K words
 
 gimbal:                           # the star tracker's gimbal servo (Sec. 3.3), in the report's units
-  inertia: 0.16 ft-lb-s^2         # [H] I = KR KT (10/61, 50/312) and "4(50)/(3000(.16))"
+  inertia: 0.16 ft-lb-s^2         # Tables 3-8/3-9 [H]: I = KR KT (10/61, 50/312) and "4(50)/(3000(.16))"
+  inner_inertia: 0.039 ft-lb-s^2  # Sec. 3.3.3 inner gimbal
+  outer_inertia: 0.098 ft-lb-s^2  # Sec. 3.3.3 outer gimbal
+  amplifier_gain: 4 V/V           # KA (Sec. 3.3.3)
+  motor_constant: 0.0312 ft-lb/V  # Km (Sec. 3.3.3)
+  sensor_scale: 1375 V/rad        # Ks, SSU scale (Sec. 3.3.3)
   coulomb_friction: 0.2 ft-lb     # Tc, maximum Coulomb friction [H] (Tables 3-8/3-9 notes)
   limit_cycle_rate: 0.04 deg/s    # wD, the spacecraft limit-cycle rate the servo reverses at [H]
   sensor_bandwidth: 25 Hz         # SSU tracking bandwidth, 157 rad/s [H]

@@ -64,7 +64,14 @@ class ReferenceBlockSpec(StrictModel):
 class GimbalSpec(StrictModel):
     """The star tracker's gimbal servo hardware (Sec. 3.3; Tables 3-8/3-9, Figure 3-12)."""
 
-    inertia: servo.Inertia = parse_quantity("0.16 ft-lb-s^2", "inertia")
+    inertia: servo.Inertia = parse_quantity("0.16 ft-lb-s^2", "inertia")  # Tables 3-8/3-9
+    inner_inertia: servo.Inertia = parse_quantity("0.039 ft-lb-s^2", "inertia")  # Sec. 3.3.3
+    outer_inertia: servo.Inertia = parse_quantity("0.098 ft-lb-s^2", "inertia")  # Sec. 3.3.3
+    amplifier_gain: servo.Ranged("voltage_gain", 1e-6, 1e6, "V/V") = 4.0  # KA
+    motor_constant: servo.Ranged("torque_per_voltage", 1e-6, 1e4, "ft-lb/V") = parse_quantity(
+        "0.0312 ft-lb/V", "torque_per_voltage"
+    )  # Km
+    sensor_scale: servo.Ranged("voltage_per_angle", 1e-3, 1e9, "V/rad") = 1375.0  # Ks
     coulomb_friction: servo.Torque = parse_quantity("0.2 ft-lb", "torque")
     limit_cycle_rate: servo.Rate = math.radians(0.04)  # the rate the gimbal reverses at
     sensor_bandwidth: servo.Frequency = parse_quantity("25 Hz", "angular_frequency")
