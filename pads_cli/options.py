@@ -1,4 +1,5 @@
-"""Options shared by the study commands: ``--set``, ``--format``, ``--db``, ``--no-save``,
+"""Options shared by the study commands: ``--set``, ``--system``, ``--format``, ``--db``,
+``--no-save``,
 and, where work can be spread, ``--executor``, ``--workers``, ``--scheduler``, ``--rerun``."""
 
 from __future__ import annotations
@@ -23,14 +24,17 @@ def db_option(help_text: str = DB_HELP):
     return click.option("--db", metavar="PATH", envvar="PADS_DB", show_envvar=True, help=help_text)
 
 
-def load(study_file: str | None, default: str, kind: str, pairs=(), overrides=()) -> Study:
-    """The study a command runs (``default``, a built-in study, without a file), with the
-    command-line options as overrides (``pairs``: (option as typed, NAME=VALUE)) and then
-    the --set overrides, recorded with the run; an error in a value that came from an
-    option names the option."""
+def load(
+    study_file: str | None, default: str, kind: str, pairs=(), overrides=(), system=None
+) -> Study:
+    """The study a command runs (``default``, a built-in study, without a file), on the
+    --system ``system`` if given, with the command-line options as overrides (``pairs``:
+    (option as typed, NAME=VALUE)) and then the --set overrides, recorded with the run; an
+    error in a value that came from an option names the option."""
     from pathlib import Path
 
-    import pads_models as pads
+    from pads_models.api import with_sections
+    from pads_models.study.loader import load_study
 
     source = (
         default
@@ -39,7 +43,8 @@ def load(study_file: str | None, default: str, kind: str, pairs=(), overrides=()
         if study_file.startswith("builtin:")
         else Path(study_file)
     )  # a path as typed, never YAML text
-    return apply(pads.load_study(source, kind=kind), pairs, overrides)
+    study = load_study(source, kind, system=system, system_origin="--system")
+    return apply(with_sections(study), pairs, overrides)
 
 
 def apply(study: Study, pairs=(), overrides=()) -> Study:
@@ -66,7 +71,7 @@ def apply(study: Study, pairs=(), overrides=()) -> Study:
 
 
 def study_options(formats: tuple[str, ...]):
-    """--set, --format, --db and --no-save, in that order in --help."""
+    """--set, --system, --format, --db and --no-save, in that order in --help."""
 
     def decorate(f):
         f = click.option(
@@ -80,6 +85,12 @@ def study_options(formats: tuple[str, ...]):
             default=formats[0],
             show_default=True,
             help="Output format (json: one object on stdout).",
+        )(f)
+        f = click.option(
+            "--system",
+            metavar="FILE|builtin:NAME",
+            help="The hardware: a pads-system/1 file (docs/systems.md) in place of the "
+            "study's system:; recorded with the run.",
         )(f)
         f = click.option(
             "--set",

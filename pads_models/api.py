@@ -25,7 +25,9 @@ if TYPE_CHECKING:
     from pads_models.db.database import Database
 
 
-def load_study(source, overrides=None, *, kind: str | None = None, folder=None) -> Study:
+def load_study(
+    source, overrides=None, *, kind: str | None = None, folder=None, system=None
+) -> Study:
     """A validated study.  ``source`` is a path to a study file, a built-in study
     (``"builtin:budget/pads_baseline"``; ``builtin_studies()`` lists them), a mapping, or
     YAML text.  ``overrides`` sets keys or parameters by name: ``{"run.runs": 50,
@@ -34,10 +36,11 @@ def load_study(source, overrides=None, *, kind: str | None = None, folder=None) 
     kind.  Relative paths inside a study (a catalogue, a TLE file) resolve against the study
     file's folder (``folder`` for a mapping or text).  The ``sweep:`` and ``expectations:``
     sections are parsed and checked too.  A mapping is held to the limits of a study file
-    (depth, size, no cycles)."""
+    (depth, size, no cycles).  ``system`` (a ``pads-system/1`` file or ``builtin:NAME``)
+    replaces the study's ``system:`` (docs/systems.md)."""
     from pads_models.study.loader import load_study as load
 
-    return with_sections(load(source, kind, overrides, folder))
+    return with_sections(load(source, kind, overrides, folder, system=system))
 
 
 def override(study: Study, overrides) -> Study:

@@ -40,6 +40,27 @@ def recorded_options(options: dict) -> dict:
     return json.loads(json.dumps(to_jsonable(options)))
 
 
+def recorded_system(study: Study) -> dict:
+    """The study's system as the manifest records it: ``{"system": {"source", "title",
+    "sha256", "values"}}`` (``values`` the resolved system document, as written), or {}."""
+    system = study.system
+    if system is None:
+        return {}
+    title = system.document.get("title", "")
+    values = {k: v for k, v in system.document.items() if k not in ("schema", "title")}
+    source = system.source
+    if not source.startswith("builtin:") and source != "(recorded)":
+        source = str(Path(source).resolve())  # as the manifest records the study's file
+    return {
+        "system": {
+            "source": source,
+            "title": title,
+            "sha256": system.sha256,
+            "values": json.loads(json.dumps(values, default=str)),
+        }
+    }
+
+
 def run_study(
     study: Study,
     *,
@@ -68,7 +89,11 @@ def run_study(
         result = kind.run(study, writer, execution=execution, progress=progress, **options)
         writer.seed = getattr(result, "seed", None)
         writer.summary = result.summary()
-        writer.extra = {"options": recorded_options(options), **(extra or {})}
+        writer.extra = {
+            "options": recorded_options(options),
+            **recorded_system(study),
+            **(extra or {}),
+        }
         writer.write_json("result.json", result.to_dict())
         final = writer.commit()
     result.run_id = writer.run_id
@@ -346,6 +371,7 @@ class _SweepWork:
                     writer.summary = dict(r["summary"])
                     writer.extra = {
                         "options": recorded_options(self.options),
+                        **recorded_system(case.study),
                         "sweep": {
                             "id": sweep.id,
                             "case": case.name,

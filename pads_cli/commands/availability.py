@@ -115,6 +115,7 @@ def command(
     execution,
     rerun,
     overrides,
+    system,
     fmt,
     db,
     no_save,
@@ -132,7 +133,7 @@ def command(
     field), which --select-catalog keeps under selection.max_wrong_lock.  STUDY.yaml is a
     pads-availability/1 file; without it, studies/availability/baseline.yaml.
     """
-    study = load(study_file, DEFAULT, "availability")
+    study = load(study_file, DEFAULT, "availability", system=system)
     study = _apply_options(
         study,
         orbit,

@@ -75,6 +75,7 @@ def command(
     execution,
     rerun,
     overrides,
+    system,
     fmt,
     db,
     no_save,
@@ -87,7 +88,7 @@ def command(
     variance and an over-allocation flag; values printed in the report are checked (the
     check is off while --set overrides are active).  Units: arcsec, 1 sigma per axis.
     """
-    study = load(study_file, DEFAULT, "budget", overrides=overrides)
+    study = load(study_file, DEFAULT, "budget", overrides=overrides, system=system)
     if study.sweep is not None and fmt in ("csv", "markdown"):
         raise PadsError(f"a sweep prints its summary as a table or JSON, not {fmt}")
     result = present.run(

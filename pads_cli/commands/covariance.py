@@ -39,7 +39,7 @@ Examples:
 @cache_option
 @execution_options(sweeps_only=True)
 @study_options(("table", "json"))
-def command(study_file, duration, check_mc, execution, rerun, overrides, fmt, db, no_save):
+def command(study_file, duration, check_mc, execution, rerun, overrides, system, fmt, db, no_save):
     """Linear covariance (consider) analysis of a pads-simulation/1 study (Sec. 3.2): along
     the nominal trajectory and star schedule of `pads simulate`, with the flight filter's own
     gains, the covariance of the true attitude error after each update, the filter's own, the
@@ -54,7 +54,7 @@ def command(study_file, duration, check_mc, execution, rerun, overrides, fmt, db
     with the run).
     """
     pairs = [(f"--duration {duration}", f"run.duration={duration}")] if duration else []
-    study = load(study_file, DEFAULT, "covariance", pairs, overrides)
+    study = load(study_file, DEFAULT, "covariance", pairs, overrides, system)
     result = present.run(
         study,
         db=db,

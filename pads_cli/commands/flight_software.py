@@ -53,7 +53,7 @@ Examples:
 @cache_option
 @execution_options(sweeps_only=True)
 @study_options(("table", "json"))
-def command(study_file, analysis, execution, rerun, overrides, fmt, db, no_save):
+def command(study_file, analysis, execution, rerun, overrides, system, fmt, db, no_save):
     """Flight computer analysis (Sec. 5).
 
     STUDY.yaml is a pads-flight-software/1 file; without it
@@ -74,7 +74,11 @@ def command(study_file, analysis, execution, rerun, overrides, fmt, db, no_save)
     classical coning drift beside it.
     """
     study = load(
-        study_file, DEFAULTS.get(analysis, DEFAULT), "flight-software", overrides=overrides
+        study_file,
+        DEFAULTS.get(analysis, DEFAULT),
+        "flight-software",
+        overrides=overrides,
+        system=system,
     )
     result = present.run(
         study,

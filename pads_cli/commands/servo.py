@@ -52,7 +52,9 @@ Examples:
 @cache_option
 @execution_options(sweeps_only=True)
 @study_options(("table", "json"))
-def command(study_file, analyses, gimbal, strict, execution, rerun, overrides, fmt, db, no_save):
+def command(
+    study_file, analyses, gimbal, strict, execution, rerun, overrides, system, fmt, db, no_save
+):
     """Gimbal servo analysis and synthesis (Sec. 3.3).
 
     STUDY.yaml is a pads-servo/1 file; without it studies/servo/pads_sta.yaml reproduces
@@ -60,7 +62,7 @@ def command(study_file, analyses, gimbal, strict, execution, rerun, overrides, f
     Sec. 3.3.3 design for the inner and outer gimbals.  Transients are in arcsec; the
     printed gains are in the report's units (ft-lb, V).
     """
-    study = load(study_file, DEFAULT, "servo", overrides=overrides)
+    study = load(study_file, DEFAULT, "servo", overrides=overrides, system=system)
     result = present.run(
         study,
         db=db,

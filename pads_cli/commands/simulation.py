@@ -35,7 +35,7 @@ Examples:
 @execution_options
 @study_options(("table", "json"))
 def command(
-    study_file, runs, seed, duration, strict, execution, rerun, overrides, fmt, db, no_save
+    study_file, runs, seed, duration, strict, execution, rerun, overrides, system, fmt, db, no_save
 ):
     """Closed-loop simulation of PADS (Sec. 3.2): truth (orbit, earth-pointing vehicle with
     a limit cycle, gyros, star tracker) and the flight software of Sec. 5 (gyro reference,
@@ -59,6 +59,7 @@ def command(
         "simulation",
         [(f"{opt} {value}", f"{key}={value}") for opt, key, value in options if value is not None],
         overrides,
+        system,
     )
     result = present.run(
         study, db=db, no_save=no_save, execution=execution, rerun=rerun, label="simulating"
