@@ -21,6 +21,7 @@ Examples:
   pads compare 20261214T0401 20261214T0402
   pads compare RUN_A RUN_B RUN_C --plot table_3_7.png
   pads compare RUN_A RUN_B --all --format json
+  pads compare builtin:systems/pads_1977 builtin:systems/pads_1977_specification
 """
 MAX_ROWS = 40  # rows of differing results shown without --all
 
@@ -53,11 +54,17 @@ def _rel(x) -> str:
 )
 def command(run_ids, show_all, plot_path, no_plot, db, fmt):
     """Compare runs of one kind: their results side by side with differences and relative
-    changes (against the first run), which parameters their resolved studies change, and
-    an overlay plot (simulations: the Figure 3-2 curves; budgets: the trees side by side;
-    availability: P(N); servo: the table transients; flight software: adds/s per function)."""
+    changes (against the first run), which hardware values their systems and which
+    parameters their resolved studies change, and an overlay plot (simulations: the Figure
+    3-2 curves; budgets: the trees side by side; availability: P(N); servo: the table
+    transients; flight software: adds/s per function).  Given system files (FILE.yaml or
+    builtin:NAME) instead of runs, the hardware values that differ between them."""
     from pads_models.kinds import KINDS
+    from pads_models.study import system_diff
 
+    if system_diff.looks_like_systems(run_ids):
+        _systems(system_diff.compare_systems(list(run_ids)), fmt)
+        return
     if len(run_ids) < 2:
         raise PadsError("compare needs at least two runs")
     database = resolve_db(db)
@@ -83,6 +90,9 @@ def command(run_ids, show_all, plot_path, no_plot, db, fmt):
         headline,
     )
     study_rows = compare_documents([e.study_document() for e in entries])
+    hardware = system_diff.recorded_differences([e.manifest for e in entries])
+    if hardware is not None:  # the system's values are the hardware differences
+        study_rows = [r for r in study_rows if not r["key"].startswith("system.")]
     if plot_file:
         with replacing(plot_file, force=True, db=database) as tmp:
             KINDS[kinds[0]].overlay(entries, str(tmp))
@@ -92,6 +102,7 @@ def command(run_ids, show_all, plot_path, no_plot, db, fmt):
         "studies": [e.manifest["study"] for e in entries],
         "metrics": metrics,
         "study_differences": [{"key": r["key"], "values": r["values"]} for r in study_rows],
+        "system_differences": hardware,
         "plot": plot_file,
     }
     if fmt == "json":
@@ -101,6 +112,9 @@ def command(run_ids, show_all, plot_path, no_plot, db, fmt):
     for i, e in enumerate(entries):
         echo(f"run {i + 1}: {_run_line(e)}")
     click.echo("")
+    if hardware:
+        click.echo("Hardware (system) differences:")
+        click.echo(_hardware_table(hardware, short) + "\n")
     if study_rows:
         click.echo("Study differences:")
         click.echo(
@@ -138,6 +152,29 @@ def command(run_ids, show_all, plot_path, no_plot, db, fmt):
         click.echo("The results are identical.")
     if plot_file:
         click.echo(f"overlay plot: {plot_file}", err=True)
+
+
+def _hardware_table(rows: list[dict], short: list[str]) -> str:
+    return text_table(
+        ["key"] + short,
+        [[r["key"]] + [brief(v) for v in r["values"]] for r in rows],
+        "l" * (1 + len(short)),
+    )
+
+
+def _systems(doc: dict, fmt: str) -> None:
+    """``pads compare`` of system files: the hardware values that differ."""
+    if fmt == "json":
+        emit_json(doc)
+        return
+    short = [f"system {i + 1}" for i in range(len(doc["systems"]))]
+    for name, source, title in zip(short, doc["systems"], doc["titles"], strict=True):
+        echo(f"{name}: {source}" + (f" ({title})" if title else ""))
+    click.echo("")
+    if doc["differences"]:
+        click.echo(_hardware_table(doc["differences"], short))
+    else:
+        click.echo("The systems' hardware values are the same.")
 
 
 def _run_line(entry) -> str:

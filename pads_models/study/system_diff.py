@@ -1,0 +1,90 @@
+"""Which hardware values differ between systems: two or more ``pads-system/1`` files, or the
+systems that runs recorded (``pads compare``).
+
+Values are compared as validated (SI), so ``0.1 arcsec`` and ``0.10 arcsec`` are the same
+value, and shown as the files write them (a value a file leaves at its default is shown
+as the default, in SI, marked ``(default)``).
+"""
+
+from __future__ import annotations
+
+from pads_models.errors import PadsError
+from pads_models.study.system import SCHEMA, System, read_system, validated
+
+
+def _leaves(value, path: str = "") -> dict:
+    """{dotted path: value} of every value of a nested mapping (lists are values)."""
+    if isinstance(value, dict):
+        out = {}
+        for key, item in value.items():
+            out.update(_leaves(item, f"{path}.{key}" if path else str(key)))
+        return out
+    return {path: value}
+
+
+def _written(system: System, path: str):
+    node = system.document
+    for key in path.split("."):
+        if not isinstance(node, dict) or key not in node:
+            return None
+        node = node[key]
+    return node
+
+
+def differences(systems: list[System]) -> list[dict]:
+    """[{"key": "gyro.scale_factor", "values": [...]}] of every value that differs, in the
+    order of the schema; each value as its file writes it."""
+    si = [
+        _leaves(s.model.model_dump(by_alias=True, exclude={"schema_", "title", "description"}))
+        for s in systems
+    ]
+    keys = list(dict.fromkeys(k for leaves in si for k in leaves))
+    rows = []
+    for key in keys:
+        values = [leaves.get(key) for leaves in si]
+        if any(v != values[0] for v in values[1:]):
+            shown = [
+                _written(s, key) if _written(s, key) is not None else f"{v!r} (default)"
+                for s, v in zip(systems, values, strict=True)
+            ]
+            rows.append({"key": key, "values": shown})
+    return rows
+
+
+def compare_systems(names: list[str]) -> dict:
+    """The systems ``names`` (files, relative to the working folder, or ``builtin:NAME``)
+    and the values that differ between them."""
+    if len(names) < 2:
+        raise PadsError("compare needs at least two systems")
+    systems = [read_system(n, "compare", None, "") for n in names]
+    return {
+        "systems": [s.source for s in systems],
+        "titles": [s.document.get("title", "") for s in systems],
+        "sha256": [s.sha256 for s in systems],
+        "differences": differences(systems),
+    }
+
+
+def recorded_differences(manifests: list[dict]) -> list[dict] | None:
+    """The hardware differences of runs by the systems their manifests record; None if
+    no run recorded one; a run without a system shows its values as missing."""
+    recorded = [m.get("system") for m in manifests]
+    if not any(isinstance(r, dict) for r in recorded):
+        return None
+    systems = [
+        validated({"schema": SCHEMA, **r["values"]}, r.get("source", "run"))
+        if isinstance(r, dict)
+        else validated({"schema": SCHEMA, "vehicle": {}}, "(none)")
+        for r in recorded
+    ]
+    rows = differences(systems)
+    for i, r in enumerate(recorded):
+        if not isinstance(r, dict):
+            for row in rows:
+                row["values"][i] = "(no system)"
+    return rows
+
+
+def looks_like_systems(names) -> bool:
+    """Whether ``pads compare``'s arguments name system files rather than runs."""
+    return all(str(n).startswith("builtin:") or str(n).endswith((".yaml", ".yml")) for n in names)
