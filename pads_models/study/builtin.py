@@ -21,6 +21,7 @@ from pads_models.errors import PadsError
 STUDIES = data_folder("studies")
 PACKAGED = STUDIES.is_relative_to(PACKAGE)  # an installed pads' data, not a checkout's files
 BUILTIN_PREFIX = "builtin:"
+SYSTEMS = "systems"  # the folder of the built-in systems (pads-system/1 files)
 _SCHEMA = re.compile(r"^pads-([a-z]+(?:-[a-z]+)*)/\d+$")
 _ABSOLUTE = re.compile(r"(?<![\w.~-])/[^\s'\",{}\[\]]+")  # a POSIX path inside a text
 _SafeLoader = yaml.CSafeLoader if yaml.__with_libyaml__ else yaml.SafeLoader
@@ -76,12 +77,31 @@ def _closest(relative: str) -> str:
 
 
 def builtin_names() -> list[str]:
-    """Every built-in study, as ``kind-folder/name``."""
+    """Every built-in study, as ``kind-folder/name`` (not the systems they read)."""
     return sorted(
         p.relative_to(STUDIES).with_suffix("").as_posix()
         for p in STUDIES.rglob("*.yaml")
-        if "baselines" not in p.relative_to(STUDIES).parts
+        if p.relative_to(STUDIES).parts[0] not in ("baselines", SYSTEMS)
     )
+
+
+def builtin_system_names() -> list[str]:
+    """Every built-in system (``pads-system/1``), as ``systems/name``."""
+    return sorted(f"{SYSTEMS}/{p.stem}" for p in (STUDIES / SYSTEMS).glob("*.yaml"))
+
+
+def builtin_system(name: str) -> Path:
+    """The file of a built-in system by its name (``systems/pads_1977``, with or without
+    ``builtin:`` and ``.yaml``)."""
+    relative = _bare(name).removesuffix(".yaml")
+    path = _shipped(f"{relative}.yaml") if relative.startswith(f"{SYSTEMS}/") else None
+    if path is None:
+        names = builtin_system_names()
+        close = difflib.get_close_matches(relative, names, n=1, cutoff=0.6)
+        hint = f"did you mean {BUILTIN_PREFIX}{close[0]}?" if close else "built-in systems: "
+        hint += "" if close else ", ".join(BUILTIN_PREFIX + n for n in names)
+        raise PadsError(f"{BUILTIN_PREFIX}{relative}: no such built-in system ({hint})")
+    return path
 
 
 def builtin_name(path: Path | str) -> str | None:
@@ -190,15 +210,15 @@ def builtin_text(name: str) -> str:
 
 
 def _study_references(node) -> list:
-    """The scalar nodes of a composed study that name another study file: ``base`` and
-    ``expectations.metrics[*].ratio_to``."""
+    """The scalar nodes of a composed study that name another study file: ``base``,
+    ``system`` and ``expectations.metrics[*].ratio_to``."""
 
     def get(mapping, key):
         if isinstance(mapping, yaml.MappingNode):
             return next((v for k, v in mapping.value if k.value == key), None)
         return None
 
-    found = [get(node, "base")]
+    found = [get(node, "base"), get(node, "system")]
     metrics = get(get(node, "expectations"), "metrics")
     if isinstance(metrics, yaml.SequenceNode):
         found += [get(m, "ratio_to") for m in metrics.value]

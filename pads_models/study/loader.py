@@ -25,7 +25,13 @@ import yaml
 from pydantic import BaseModel, ValidationError
 
 from pads_models.errors import PadsError, StudyError
-from pads_models.study.builtin import BUILTIN_PREFIX, builtin_name, builtin_study, missing_hint
+from pads_models.study.builtin import (
+    BUILTIN_PREFIX,
+    builtin_name,
+    builtin_study,
+    builtin_system,
+    missing_hint,
+)
 from pads_models.study.files import read_text_file
 from pads_models.study.schemas.common import SourceFloat
 from pads_models.units import clip
@@ -392,8 +398,6 @@ class Study:
     @property
     def system(self):
         """The study's system (``pads_models.study.system.System``), or None."""
-        from pads_models.study.system import validated
-
         doc = self.document.get("system")
         if not isinstance(doc, dict):
             return None
@@ -532,8 +536,6 @@ def _own_system(doc: dict, lines: dict, file: str, folder) -> dict:
         return {}
     if doc["system"] is None:  # none (a base's system left out)
         return {"system": None}
-    from pads_models.study.system import read_system
-
     system = read_system(doc["system"], file, folder, "system", lines.get(("system",)))
     doc["system"] = system.document
     return {"system": system.source}
@@ -600,7 +602,6 @@ def load_study(
     messages (``--system`` from the command line)."""
     from pads_models.kinds import KINDS
     from pads_models.study.system import SCHEMA as SYSTEM_SCHEMA
-    from pads_models.study.system import read_system
 
     if kind is not None and kind not in KINDS:
         raise PadsError(f"kind: unknown kind {clip(repr(kind))} (kinds: {', '.join(KINDS)})")
@@ -814,23 +815,20 @@ def _resolve(file, kind, version, merged, lines, overrides: tuple[Override, ...]
 
 
 def _study_system(doc: dict, file: str, lines: dict, set_paths: dict):
-    """The study's system (validated, as overrides left it), or None."""
-    from pads_models.study.system import System, validated
+    """The study's system (``pads_models.study.system.System``) as overrides left it,
+    validated (a message names its key under ``system``), or None."""
+    from pads_models.study.schemas.system import StudySystem
+    from pads_models.study.system import System
 
     if not isinstance(doc.get("system"), dict):
         return None
     try:
-        return validated(doc["system"], file)
-    except StudyError:  # located again, as a key of the study
-        from pads_models.study.schemas.system import StudySystem
-
-        try:
-            StudySystem.model_validate({"system": doc["system"]})
-        except ValidationError as exc:
-            raise validation_study_error(
-                exc, {"system": doc["system"]}, file, lines, StudySystem, set_paths
-            ) from None
-        return System(file, doc["system"], None)  # pragma: no cover (validated above)
+        model = StudySystem.model_validate({"system": doc["system"]}).system
+    except ValidationError as exc:
+        raise validation_study_error(
+            exc, {"system": doc["system"]}, file, lines, StudySystem, set_paths
+        ) from None
+    return System(file, doc["system"], model, sha256_of(doc["system"]))
 
 
 def _take_sections(doc: dict, cls: type, system) -> tuple[str, ...]:
@@ -851,6 +849,89 @@ def _without_nulls(value):
     if isinstance(value, dict):
         return {k: _without_nulls(v) for k, v in value.items() if v is not None}
     return value
+
+
+# --------------------------------------------------------------------------- systems
+
+
+def read_system(name, file: str, folder=None, where: str = "system", line=None):
+    """The system (``pads_models.study.system.System``) ``name``: a ``pads-system/1`` file,
+    relative to ``folder``, or ``builtin:NAME``, with its ``base:`` chain merged (a key of a
+    file over its base's, mappings key by key), validated; named by ``file``'s ``where``
+    (``system`` of a study, or ``--system``) in messages."""
+    if not isinstance(name, str) or not name.strip():
+        raise StudyError(file, f"expected a system file or builtin:NAME, got {name!r}", where, line)
+    path, label = _system_file(name.strip(), file, folder, where, line)
+    doc, lines = _read_system(path, label, (path.resolve(),))
+    return validated(doc, label, lines)
+
+
+def validated(doc: dict, label: str, lines: dict | None = None):
+    """A resolved system document, validated (``label`` names it in messages)."""
+    from pads_models.study.schemas.system import SystemSpec
+    from pads_models.study.system import System
+
+    try:
+        model = SystemSpec.model_validate(doc)
+    except ValidationError as exc:
+        raise validation_study_error(exc, doc, label, lines or {}, SystemSpec, {}) from None
+    return System(label, doc, model, sha256_of(doc), lines or {})
+
+
+def _system_file(name: str, file: str, folder, where: str, line) -> tuple[Path, str]:
+    if name.startswith(BUILTIN_PREFIX):
+        try:
+            path = builtin_system(name)
+        except PadsError as exc:
+            raise StudyError(file, exc.message, where, line) from None
+        return path, BUILTIN_PREFIX + builtin_name(path)
+    path = Path(folder or ".") / name
+    if not path.exists():
+        raise StudyError(file, f"no such system file '{path}'{missing_hint(path)}", where, line)
+    if not path.is_file():
+        raise StudyError(file, f"'{path}' is not a regular file", where, line)
+    inside = builtin_name(path) if file.startswith(BUILTIN_PREFIX) else None
+    return path, BUILTIN_PREFIX + inside if inside else str(path)
+
+
+def _read_system(path: Path, label: str, chain: tuple) -> tuple[dict, dict]:
+    """A system document with its ``base:`` chain merged, and its line map."""
+    from pads_models.study.system import SCHEMA, merge
+
+    doc, lines = parse_yaml_text(read_text_file(path, "system file", label), label)
+    if not isinstance(doc, dict):
+        what = "empty file" if doc is None else f"a {type(doc).__name__}"
+        raise StudyError(label, f"expected a mapping of a {SCHEMA} file, got {what}", line=1)
+    schema = doc.get("schema")
+    if schema != SCHEMA:
+        got = f"a {schema} study" if isinstance(schema, str) else "no 'schema:' line"
+        raise StudyError(
+            label,
+            f"expected a system file ('schema: {SCHEMA}'), got {got}",
+            "schema" if "schema" in doc else "",
+            lines.get(("schema",)),
+        )
+    if "base" not in doc:
+        return doc, lines
+    base_name = doc.pop("base")
+    where = lines.get(("base",))
+    if not isinstance(base_name, str) or not base_name.strip():
+        raise StudyError(
+            label, f"expected a system file or builtin:NAME, got {base_name!r}", "base", where
+        )
+    base_path, base_label = _system_file(base_name.strip(), label, path.parent, "base", where)
+    if base_path.resolve() in chain:
+        raise StudyError(
+            label, f"base '{base_name.strip()}' is a base of itself (a cycle)", "base", where
+        )
+    if len(chain) > MAX_BASE_DEPTH:
+        raise StudyError(label, f"more than {MAX_BASE_DEPTH} nested bases", "base", where)
+    base, base_lines = _read_system(base_path, base_label, chain + (base_path.resolve(),))
+    merged_lines = {
+        p: ln if isinstance(ln, tuple) else (base_label, ln) for p, ln in base_lines.items()
+    }
+    merged_lines.update({p: ln for p, ln in lines.items() if p[:1] != ("base",)})
+    return merge(base, doc), merged_lines
 
 
 # --------------------------------------------------------------------------- overrides

@@ -9,7 +9,8 @@ as the default, in SI, marked ``(default)``).
 from __future__ import annotations
 
 from pads_models.errors import PadsError
-from pads_models.study.system import SCHEMA, System, read_system, validated
+from pads_models.study.loader import read_system, validated
+from pads_models.study.system import SCHEMA, System
 
 
 def _leaves(value, path: str = "") -> dict:

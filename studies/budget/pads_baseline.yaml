@@ -1,16 +1,12 @@
-# PADS error budget: reproduces NASA/TRW PADS report Tables 3-1 to 3-4 (Section 3.1).
-#
+# PADS error budget: NASA/TRW PADS report Tables 3-1 to 3-4 (Section 3.1), on the hardware of
+# studies/systems/pads_1977_specification.yaml ($system.SECTION.KEY; --system FILE moves it).
 # Direct sigmas where the report gives no derivation (most STA and SEA rows) or where its
-# printed value is the specification rather than the physics (NEA 1.2: Sec. 4.1.1 derives 1.24;
-# SEA resolution 0.08: 0.3/sqrt(12) = 0.087).  Every GRA row is computed from the hardware
-# figures, so `--set update_interval="10 min"` and `--set limit_cycle_rate=...` move it.
-# The Computation row is derived too (model: computation: what the DPA's 32-bit arithmetic
-# and its Level-1 algorithm add per update, 0.048 arcsec against the report's 0.5 allowance),
-# so the total is 2.27 where Table 3-1 adds 2.32; table_3_1.yaml keeps the report's 0.5.
-# `reported:` holds the printed values, checked against the computed ones (see known_differences).
-# The hardware values are the system's (`$system.SECTION.KEY`, studies/systems/
-# pads_1977_specification.yaml: Table 3-1's specifications), so a system of yours
-# (`--system FILE`) moves the budget as it moves `pads simulate` and `pads covariance`.
+# printed value is the specification (NEA 1.2: Sec. 4.1.1 derives 1.24; SEA resolution 0.08:
+# 0.3/sqrt(12) = 0.087).  Every GRA row is computed from the hardware figures, so
+# `--set update_interval="10 min"` and `--set limit_cycle_rate=...` move it; so is the
+# Computation row (what the DPA's arithmetic and Level-1 algorithm add: 0.048 arcsec, total
+# 2.27; table_3_1.yaml keeps the report's 0.5 allowance, 2.32).  `reported:` holds the printed
+# values, checked against the computed ones (see known_differences).
 schema: pads-budget/1
 title: PADS error summary (inertial attitude determination)
 system: builtin:systems/pads_1977_specification   # the hardware values: $system.SECTION.KEY
@@ -57,26 +53,21 @@ elements:
         name: SGU Alignment Uncertainty
         children:
           - {id: sgu_runout, name: Runout, sigma: $system.tracker.runout, type: bias, reported: {sigma: 0.5, var: 0.25}}
-          - {id: sgu_perpendicularity, name: Perpendicularity,
-             sigma: $system.tracker.perpendicularity, type: bias,
+          - {id: sgu_perpendicularity, name: Perpendicularity, sigma: $system.tracker.perpendicularity, type: bias,
              reported: {sigma: 0.5, var: 0.25}}
       - id: sgu_thermomech
         name: SGU Thermo-mechanical Stability
         children:
-          - {id: sgu_stress_relaxation, name: Stress Relaxation,
-             sigma: $system.tracker.stress_relaxation, type: drift,
+          - {id: sgu_stress_relaxation, name: Stress Relaxation, sigma: $system.tracker.stress_relaxation, type: drift,
              reported: {sigma: 0.2, var: 0.04}}
-          - {id: sgu_thermal_shifts, name: Thermal Shifts,
-             sigma: $system.tracker.thermal_shifts, type: drift,
+          - {id: sgu_thermal_shifts, name: Thermal Shifts, sigma: $system.tracker.thermal_shifts, type: drift,
              reported: {sigma: 0.2, var: 0.04}}
       - id: inductosyn_mech
         name: Inductosyn (Mechanical)
         children:
-          - {id: inductosyn_1x, name: theta (1-speed),
-             sigma: $system.tracker.inductosyn.one_speed, type: periodic,
+          - {id: inductosyn_1x, name: theta (1-speed), sigma: $system.tracker.inductosyn.one_speed, type: periodic,
              reported: {sigma: 0.7, var: 0.49}}
-          - {id: inductosyn_256x, name: 256 theta,
-             sigma: $system.tracker.inductosyn.speed_256, type: periodic,
+          - {id: inductosyn_256x, name: 256 theta, sigma: $system.tracker.inductosyn.speed_256, type: periodic,
              reported: {sigma: 0.5, var: 0.25}}
 
   - id: sea
@@ -88,30 +79,24 @@ elements:
       - id: sea_bias_drift
         name: Bias Drift
         children:
-          - {id: sea_zero_crossing, name: Zero-crossing offset,
-             sigma: $system.sensor_electronics.zero_crossing, type: bias,
+          - {id: sea_zero_crossing, name: Zero-crossing offset, sigma: $system.sensor_electronics.zero_crossing, type: bias,
              reported: {sigma: 0.13, var: 0.017}}
-          - {id: sea_logic_phase, name: Logic Phase Stability,
-             sigma: $system.sensor_electronics.logic_phase, type: bias,
+          - {id: sea_logic_phase, name: Logic Phase Stability, sigma: $system.sensor_electronics.logic_phase, type: bias,
              reported: {sigma: 0.4, var: 0.16}}
       - id: sea_harmonic_256
         name: Harmonic (256 theta)
         children:
           - {id: sea_excitation_harmonics, name: Excitation Harmonics,
-             sigma: $system.sensor_electronics.excitation_harmonics,
-             type: periodic, reported: {sigma: 0.27, var: 0.073}}
+             sigma: $system.sensor_electronics.excitation_harmonics, type: periodic, reported: {sigma: 0.27, var: 0.073}}
       - id: sea_harmonic_512
         name: Second Harmonic (512 theta)
         children:
-          - {id: sea_cross_coupling, name: Cross-coupling,
-             sigma: $system.sensor_electronics.cross_coupling, type: periodic,
+          - {id: sea_cross_coupling, name: Cross-coupling, sigma: $system.sensor_electronics.cross_coupling, type: periodic,
              reported: {sigma: 0.27, var: 0.073}}
-          - {id: sea_gain_unbalance, name: Gain Unbalance,
-             sigma: $system.sensor_electronics.gain_unbalance, type: periodic,
+          - {id: sea_gain_unbalance, name: Gain Unbalance, sigma: $system.sensor_electronics.gain_unbalance, type: periodic,
              reported: {sigma: 0.13, var: 0.017},
              note: "gain_imbalance(3.65e-4, 256) gives 0.147 peak, 0.104 rms"}
-          - {id: sea_a_phi, name: A-phi Converter,
-             sigma: $system.sensor_electronics.a_phi, type: periodic,
+          - {id: sea_a_phi, name: A-phi Converter, sigma: $system.sensor_electronics.a_phi, type: periodic,
              reported: {sigma: 0.13, var: 0.017},
              note: "phase_error(0.03 deg el, 256) / 3 gives 0.141"}
       - id: sea_resolution

@@ -1,6 +1,5 @@
 # PADS star-tracker gimbal servo: report Section 3.3 (Tables 3-8/3-9, Figures 3-9, 3-11, 3-13)
-# and the Section 3.3.3 design synthesis.  The report works in ft-lb, ft-lb-s^2 and V, and so
-# does this file; everything is converted to SI once, at load time.
+# and the Section 3.3.3 design synthesis, in the report's ft-lb, ft-lb-s^2 and V (SI at load).
 #
 # Confidence (docs/report-reading.md Sec. 0.2, 10): [H] forced by the report's numbers or text,
 # [M] physically forced but partly guessed, [L] an assumption (a parameter here, with the
