@@ -859,8 +859,11 @@ def read_system(name, file: str, folder=None, where: str = "system", line=None):
     relative to ``folder``, or ``builtin:NAME``, with its ``base:`` chain merged (a key of a
     file over its base's, mappings key by key), validated; named by ``file``'s ``where``
     (``system`` of a study, or ``--system``) in messages."""
+    name = os.fspath(name) if isinstance(name, os.PathLike) else name
     if not isinstance(name, str) or not name.strip():
-        raise StudyError(file, f"expected a system file or builtin:NAME, got {name!r}", where, line)
+        raise StudyError(
+            file, f"expected a system file or builtin:NAME, got {clip(repr(name))}", where, line
+        )
     path, label = _system_file(name.strip(), file, folder, where, line)
     doc, lines = _read_system(path, label, (path.resolve(),))
     return validated(doc, label, lines)

@@ -1,0 +1,297 @@
+"""System files (``pads-system/1``, docs/systems.md): the hardware declared once, read by
+every kind's study (``system:``, ``--system``), recorded with the run, compared; the
+built-in systems reproduce the studies as they were; bad input is one line, exit 2."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+import pads_models as pads
+import pads_models as pads_api
+from pads_models.study.builtin import builtin_names, builtin_system_names, describe
+from pads_models.study.schemas.simulation import GyroSpec, TrackerSpec, VehicleSpec
+
+from .conftest import one_line_error, tree_digest
+
+ARCSEC = math.pi / 180 / 3600
+MY_GYRO = (
+    "schema: pads-system/1\nbase: builtin:systems/pads_1977\n"
+    "title: PADS with a 300 ppm gyro scale-factor error\ngyro:\n  scale_factor: 300 ppm\n"
+)
+
+
+@pytest.fixture
+def my_gyro(tmp_path):
+    path = tmp_path / "my_gyro.yaml"
+    path.write_text(MY_GYRO)
+    return path
+
+
+def test_the_built_in_systems():
+    assert builtin_system_names() == ["systems/pads_1977", "systems/pads_1977_specification"]
+    assert not any(n.startswith("systems/") for n in builtin_names())  # not studies
+
+
+def test_pads_1977_is_the_simulation_of_table_3_6():
+    """The simulation's hardware sections, read from pads_1977, are the schema's Table 3-6
+    defaults."""
+    model = pads.load_study("builtin:simulate/geo_baseline").model
+    for section, spec in (("vehicle", VehicleSpec), ("gyro", GyroSpec), ("tracker", TrackerSpec)):
+        assert getattr(model, section).model_dump() == spec().model_dump(), section
+
+
+def test_the_specification_system_is_table_3_1_where_it_differs():
+    system = pads.load_study("builtin:budget/pads_baseline").system
+    assert system.source == "builtin:systems/pads_1977_specification"
+    assert system.model.gyro.scale_factor == pytest.approx(100e-6)
+    assert system.model.gyro.misalignment == pytest.approx(10 * ARCSEC)
+    assert system.model.tracker.sensor_bias == pytest.approx(0.48 * ARCSEC)
+
+
+@pytest.mark.parametrize("name", builtin_names())
+def test_every_built_in_study_reads_a_built_in_system(name):
+    study = pads.load_study(f"builtin:{name}")
+    assert study.system is not None, name
+    assert study.system.source.startswith("builtin:systems/"), name
+    assert describe(name).kind != "system"
+
+
+def test_a_gyro_value_moves_budget_covariance_and_simulation(my_gyro):
+    """300 ppm of scale factor: the budget's row is ratio x limit-cycle rate x interval
+    (1.62 arcsec); the covariance analysis and the simulation feel it through the limit
+    cycle's amplitude (the filter takes the orbit rate's part as a bias): about
+    300 ppm x 0.1 deg = 0.11 arcsec."""
+    base = "builtin:systems/pads_1977"
+    budget = {
+        s: pads.run(pads.load_study("builtin:budget/pads_baseline", system=s)).to_dict()
+        for s in (base, my_gyro)
+    }
+    row = {s: _node(budget[s], "gra_scale_factor")["sigma_arcsec"] for s in budget}
+    assert row[base] == 0
+    assert row[my_gyro] == pytest.approx(300e-6 * 0.005 * 300 * 3600, rel=1e-9)
+    totals = {s: budget[s]["total"]["sigma_arcsec"] for s in budget}
+    assert totals[my_gyro] ** 2 - totals[base] ** 2 == pytest.approx(row[my_gyro] ** 2)
+
+    def covariance(system):
+        study = pads.load_study("builtin:covariance/geo_baseline", system=system)
+        doc = pads.run(study).to_dict()
+        share = [c for c in doc["contributions"] if c["source"] == "gyro_scale_factor"]
+        return doc["steady_state"]["true_rss_arcsec"], share[0]["steady_state_rss_arcsec"]
+
+    (before, none), (after, sf) = covariance(base), covariance(my_gyro)
+    assert none == 0 and 0.05 < sf < 300e-6 * 0.1 * 3600 * 1.2
+    assert after > before and after**2 - before**2 == pytest.approx(sf**2, rel=1e-6)
+
+    def simulation(system):
+        study = pads.load_study(
+            "builtin:simulate/geo_baseline",
+            {"run.runs": 2, "run.duration": "1 hr"},
+            system=system,
+        )
+        assert study.model.gyro.scale_factor == pytest.approx(
+            0 if system == base else 300e-6, abs=1e-15
+        )
+        return pads.run(study).to_dict()["metrics"]["steady_state_rss_arcsec"]
+
+    assert simulation(my_gyro) != simulation(base)
+
+
+def _node(doc: dict, node_id: str) -> dict:
+    found = []
+
+    def visit(nodes):
+        for n in nodes:
+            if n.get("id") == node_id:
+                found.append(n)
+            visit(n.get("children") or [])
+
+    visit(doc["elements"])
+    return found[0]
+
+
+def test_what_a_study_writes_overrides_its_system(my_gyro):
+    study = pads.load_study("builtin:simulate/table_3_7/scale_factor_100", system=str(my_gyro))
+    assert study.model.gyro.scale_factor == pytest.approx(100e-6)
+    assert study.system.model.gyro.scale_factor == pytest.approx(300e-6)
+
+
+def test_a_study_names_its_system_beside_it(tmp_path, my_gyro):
+    (tmp_path / "mine.yaml").write_text(
+        "schema: pads-simulation/1\nbase: builtin:simulate/geo_baseline\nsystem: my_gyro.yaml\n"
+    )
+    study = pads.load_study(tmp_path / "mine.yaml")
+    assert study.system_source == str(my_gyro)
+    assert study.model.gyro.scale_factor == pytest.approx(300e-6)
+    assert study.model.tracker.sensor_bias == pytest.approx(1.4 * ARCSEC)  # the base's
+
+
+def test_a_null_in_the_study_gives_the_schema_default(tmp_path):
+    (tmp_path / "arw.yaml").write_text(
+        "schema: pads-simulation/1\nbase: builtin:simulate/geo_baseline\n"
+        "gyro: {noise: null, smoothing: null, arw: 0.001 deg/sqrt(hr)}\n"
+    )
+    study = pads.load_study(tmp_path / "arw.yaml")
+    assert study.model.gyro.arw == pytest.approx(math.radians(0.001) / 60)
+    again = pads.load_study(study.document)  # the recorded document reads back the same
+    assert again.model == study.model
+
+
+def test_set_reaches_the_system_and_the_study(pads):
+    doc = pads.json("budget", "--no-save", "--set", "system.gyro.scale_factor=200 ppm")
+    assert _node(doc, "gra_scale_factor")["sigma_arcsec"] == pytest.approx(1.08, rel=1e-9)
+    doc = pads.json("budget", "--no-save", "--set", "system.vehicle.limit_cycle_rate=0.01 deg/s")
+    assert _node(doc, "gra_scale_factor")["sigma_arcsec"] == pytest.approx(1.08, rel=1e-9)
+
+
+def test_the_run_records_its_system(pads, my_gyro):
+    result = pads("budget", "--system", str(my_gyro))
+    assert result.exit_code == 0, result.stderr
+    (run,) = pads.runs()
+    manifest = json.loads((run / "manifest.json").read_text())
+    system = manifest["system"]
+    assert system["source"] == str(my_gyro.resolve())
+    assert system["title"] == "PADS with a 300 ppm gyro scale-factor error"
+    assert system["values"]["gyro"]["scale_factor"] == "300 ppm"
+    recorded = json.loads((run / "study.json").read_text())["system"]
+    assert system["sha256"] == pads_sha256(recorded)
+    again = pads_api.open_database(pads.db).run(run.name).study()
+    assert again.system.model.gyro.scale_factor == pytest.approx(300e-6)
+
+
+def pads_sha256(doc) -> str:
+    from pads_models.study.loader import sha256_of
+
+    return sha256_of(doc)
+
+
+def test_every_study_command_takes_system(pads, my_gyro):
+    for command in ("budget", "availability", "servo-design", "simulate", "covariance"):
+        result = pads(command, "--help")
+        assert "--system FILE|builtin:NAME" in result.stdout, command
+    result = pads("flight-software", "--help")
+    assert "--system FILE|builtin:NAME" in result.stdout
+
+
+def test_compare_two_systems(pads, my_gyro):
+    doc = pads.json("compare", "builtin:systems/pads_1977", str(my_gyro))
+    assert doc["differences"] == [{"key": "gyro.scale_factor", "values": ["0 ppm", "300 ppm"]}]
+    text = pads("compare", "builtin:systems/pads_1977", "builtin:systems/pads_1977_specification")
+    assert text.exit_code == 0
+    for key in ("gyro.scale_factor", "gyro.misalignment", "tracker.sensor_bias"):
+        assert key in text.stdout
+
+
+def test_compare_two_runs_on_different_systems(pads, my_gyro):
+    runs = []
+    for system in ("builtin:systems/pads_1977", str(my_gyro)):
+        result = pads("budget", "--system", system)
+        assert result.exit_code == 0
+        runs.append(result.stderr.split("saved run ")[1].split()[0])
+    doc = pads.json("compare", *runs, "--no-plot")
+    assert doc["system_differences"] == [
+        {"key": "gyro.scale_factor", "values": ["0 ppm", "300 ppm"]}
+    ]
+    assert not any(r["key"].startswith("system.") for r in doc["study_differences"])
+    text = pads("compare", *runs, "--no-plot").stdout
+    assert "Hardware (system) differences:" in text and "300 ppm" in text
+
+
+# --------------------------------------------------------------------------- bad input
+
+
+def _bad(tmp_path, text: str, name: str = "bad.yaml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize(
+    "system, fragments",
+    [
+        ("gyro:\n  scale_fator: 1 ppm\n", ("bad.yaml:5: gyro.scale_fator: unknown key",)),
+        ("gyro:\n  scale_factor: 5 deg\n", ("bad.yaml:5: gyro.scale_factor: expected a ratio",)),
+        (
+            "processor: {mips: 5}\n",
+            ("bad.yaml:4: processor: expected instruction_time or mips, not both",),
+        ),
+    ],
+)
+def test_a_bad_system_file(pads, tmp_path, system, fragments):
+    path = _bad(tmp_path, "schema: pads-system/1\nbase: builtin:systems/pads_1977\n\n" + system)
+    before = tree_digest(tmp_path)
+    one_line_error(pads("budget", "--system", str(path)), 2, *fragments)
+    assert tree_digest(tmp_path) == before and not pads.runs()
+
+
+def test_bad_system_names(pads, tmp_path):
+    cases = [
+        (["--system", str(tmp_path / "none.yaml")], "--system: no such system file"),
+        (["--system", "builtin:systems/nope"], "no such built-in system"),
+        (["--system", "builtin:budget/pads_baseline"], "no such built-in system"),
+        (
+            ["--system", str(pads_file(tmp_path))],
+            "expected a system file ('schema: pads-system/1'), got a pads-budget/1 study",
+        ),
+        ([str(_bad(tmp_path, MY_GYRO, "sys.yaml"))], "this is a pads-system/1 file"),
+    ]
+    before = tree_digest(tmp_path)
+    for args, fragment in cases:
+        one_line_error(pads("budget", *args), 2, fragment)
+    assert tree_digest(tmp_path) == before and not pads.runs()
+
+
+def pads_file(tmp_path):
+    return _bad(tmp_path, "schema: pads-budget/1\nelements: []\n", "study.yaml")
+
+
+def test_a_base_cycle(pads, tmp_path):
+    _bad(tmp_path, "schema: pads-system/1\nbase: b.yaml\n", "a.yaml")
+    _bad(tmp_path, "schema: pads-system/1\nbase: a.yaml\n", "b.yaml")
+    one_line_error(
+        pads("simulate", "--system", str(tmp_path / "a.yaml")),
+        2,
+        "b.yaml:2: base: base 'a.yaml' is a base of itself (a cycle)",
+    )
+    assert not pads.runs()
+
+
+def test_a_missing_system_named_by_a_study(pads, tmp_path):
+    path = _bad(tmp_path, "schema: pads-servo/1\nsystem: gone.yaml\n", "servo.yaml")
+    one_line_error(pads("servo-design", str(path)), 2, "servo.yaml:2: system: no such system file")
+
+
+def test_system_references_need_a_written_value(pads, tmp_path):
+    no_system = _bad(
+        tmp_path,
+        "schema: pads-budget/1\nelements:\n"
+        "  - {id: a, name: A, sigma: $system.gyro.pulse_weight}\n",
+        "a.yaml",
+    )
+    one_line_error(pads("budget", str(no_system)), 2, "elements[0].sigma: '$system.gyro.")
+    bare = _bad(tmp_path, "schema: pads-system/1\n", "bare.yaml")
+    one_line_error(
+        pads("budget", str(no_system), "--system", str(bare)),
+        2,
+        "writes no 'gyro.pulse_weight'",
+    )
+    plain = _bad(tmp_path, "schema: pads-budget/1\nelements:\n  - {id: a, name: A, sigma: 1}\n")
+    with pytest.raises(pads_api.StudyError, match="the study has no system"):
+        pads_api.load_study(plain, {"system.gyro.pulse_weight": "1 arcsec"})
+    assert not pads.runs()
+
+
+def test_a_bad_override_of_the_system_is_located_under_system(pads):
+    err = one_line_error(
+        pads("simulate", "--no-save", "--set", "system.gyro.scale_factor=5 deg"),
+        2,
+        "system.gyro.scale_factor: expected a ratio",
+        "(from --set system.gyro.scale_factor=5 deg)",
+    )
+    assert "geo_baseline" in err
+    one_line_error(
+        pads("budget", "--set", "system=builtin:systems/pads_1977"), 2, "given with --system"
+    )
+    assert not pads.runs()
