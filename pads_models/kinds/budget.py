@@ -247,15 +247,15 @@ def run(
     reproduces the printed numbers, so it takes no what-if (overrides or a sweep)."""
     from pads_models.analyses.budget import rollup
 
-    if as_reported and (study.overrides or sweep_spec):
+    if as_reported and (study.what_if or sweep_spec):
         raise PadsError(
             "--as-reported reproduces the report's printed numbers, which no "
-            "--set or --sweep can move: run the what-if without it"
+            "--set, --system or --sweep can move: run the what-if without it"
         )
     if isinstance(top, bool) or not isinstance(top, int) or top < 0:
         raise PadsError(f"top: expected a whole number of at least 0, got {top!r}")
     budget = library_budget(study)
-    result = rollup(budget, as_reported, check_report=not study.overrides)
+    result = rollup(budget, as_reported, check_report=not study.what_if)
     swept = run_sweep(budget, sweep_spec, as_reported) if sweep_spec else None
     out = build_result(study, result, top, parameter_elasticities(study, budget), swept)
     if sink is not None:
@@ -389,7 +389,7 @@ def build_result(
     a = _arcsec
     by_id = {n.id: n for n in r.nodes}
     t = r.total
-    check_on = not study.overrides
+    check_on = not study.what_if
     checked = (t, *r.nodes) if check_on else ()
     diffs = [
         ReportDiff(n.id, list(n.report_diffs), n.known_difference)

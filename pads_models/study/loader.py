@@ -394,6 +394,13 @@ class Study:
     sweep: object = field(default=None, repr=False, compare=False)
     expectations: object = field(default=None, repr=False, compare=False)
     system_source: str | None = field(default=None, repr=False, compare=False)
+    system_replaced: bool = field(default=False, repr=False, compare=False)
+
+    @property
+    def what_if(self) -> bool:
+        """Whether the study runs changed from its file: overrides, or its system replaced
+        (``--system``); the budget's report check is then off."""
+        return bool(self.overrides) or self.system_replaced
 
     @property
     def system(self):
@@ -444,7 +451,12 @@ class Study:
             self.lines,
             tuple(self.typed_overrides) + more,
         )
-        return replace(study, sections=self.sections, system_source=self.system_source)
+        return replace(
+            study,
+            sections=self.sections,
+            system_source=self.system_source,
+            system_replaced=self.system_replaced,
+        )
 
 
 def _read_document(
@@ -672,7 +684,9 @@ def load_study(
         if section in doc:
             sections[section] = doc.pop(section)
     study = _resolve(file, found_kind, version, doc, lines, overrides_of(overrides, file, origin))
-    return replace(study, sections=sections, system_source=system_source)
+    return replace(
+        study, sections=sections, system_source=system_source, system_replaced=given is not None
+    )
 
 
 def _reads(schema, base_schema) -> bool:
