@@ -189,9 +189,8 @@ def test_baseline_writes_every_default():
     """studies/availability/baseline.yaml states each default of the schema."""
     written = load_study(STUDIES / "baseline.yaml", "availability").model
     defaults = AvailabilityStudy.model_validate({"schema": "pads-availability/1"})
-    assert written.model_dump(exclude={"title", "description"}) == defaults.model_dump(
-        exclude={"title", "description"}
-    )
+    header = {"title", "description", "system"}  # the tracker is the system's (docs/systems.md)
+    assert written.model_dump(exclude=header) == defaults.model_dump(exclude=header)
 
 
 def test_help():

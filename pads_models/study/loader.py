@@ -474,9 +474,9 @@ def _read_document(
         raise StudyError(
             file, f"expected a mapping of keys at the top level, got a {type(doc).__name__}", line=1
         )
-    own = _own_system(doc, lines, file, path.parent)
+    own_system = _own_system(doc, lines, file, path.parent)
     if "base" not in doc:
-        found.update(own)
+        found.update(own_system)
         return doc, lines
     base_name = doc.pop("base")
     where = lines.get(("base",))
@@ -488,7 +488,7 @@ def _read_document(
         raise StudyError(file, f"more than {MAX_BASE_DEPTH} nested bases (a cycle?)", "base", where)
     base_path, base_file = _base_of(path, file, base_name.strip(), where)
     base, base_lines = _read_document(base_path, base_file, depth + 1, found)
-    found.update(own)
+    found.update(own_system)
     for own in ("sweep", "expectations"):  # a base's sweep and expectations are its own
         base.pop(own, None)
     if base.get("schema") != doc.get("schema") and not _reads(
