@@ -2,6 +2,7 @@
 --analysis, --gimbal, --set, and every bad-input path (one line, exit 2, nothing written)."""
 
 import json
+import re
 import subprocess
 import sys
 import textwrap
@@ -260,7 +261,10 @@ def test_infeasible_as_a_real_process_has_no_traceback(tmp_path):
 @pytest.mark.parametrize(
     "edit, fragments",
     [
-        (("  inertia: 0.16 ft-lb-s^2", "  inertia: 0 ft-lb-s^2"), ["tables.inertia", "positive"]),
+        (
+            ("  inertia: $system.gimbal.inertia", "  inertia: 0 ft-lb-s^2"),
+            ["tables.inertia", "positive"],
+        ),
         (("  objective: $objective", "  objective: widest"), ["synthesis.objective", "'widest'"]),
         (("tables:", "tables:\n  colour: red"), ["tables.colour", "unknown key"]),
         (("schema: pads-servo/1", "schema: pads-servo/2"), ["unsupported version"]),
@@ -282,7 +286,8 @@ def test_budget_study_is_refused(pads):
 
 def test_missing_gimbal(pads, tmp_path):
     path = tmp_path / "one.yaml"
-    path.write_text(STUDY.read_text().replace("    outer: {inertia: 0.098 ft-lb-s^2}\n", ""))
+    text = STUDY.read_text()
+    path.write_text(re.sub(r"    outer: \{inertia: .*\n", "", text))
     assert_user_error(
         pads,
         pads("servo-design", str(path), "--analysis", "synthesis", "--gimbal", "outer"),
