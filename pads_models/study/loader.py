@@ -892,7 +892,7 @@ def validated(doc: dict, label: str, lines: dict | None = None):
         model = SystemSpec.model_validate(doc)
     except ValidationError as exc:
         raise validation_study_error(exc, doc, label, lines or {}, SystemSpec, {}) from None
-    return System(label, doc, model, sha256_of(doc), lines or {})
+    return System(label, doc, model, sha256_of(doc))
 
 
 def _system_file(name: str, file: str, folder, where: str, line) -> tuple[Path, str]:

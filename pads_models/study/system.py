@@ -21,7 +21,7 @@ from __future__ import annotations
 import copy
 import re
 import typing
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from pydantic import BaseModel
 
@@ -42,7 +42,6 @@ class System:
     document: dict
     model: BaseModel
     sha256: str
-    lines: dict = field(default_factory=dict, repr=False, compare=False)
 
     def value(self, path: str):
         """The value at the dotted ``path`` (``gyro.scale_factor``) as the system file (or its
@@ -111,8 +110,8 @@ def system_value(system: System | None, path: str, file: str, where: str, line=N
     except KeyError:
         raise StudyError(
             file,
-            f"the system {system.source} writes no '{path}' (write it there, or base the "
-            "system on builtin:systems/pads_1977, which writes every value)",
+            f"its system writes no '{path}' (write it there, or base the system on "
+            "builtin:systems/pads_1977, which writes every value)",
             where,
             line,
         ) from None

@@ -105,9 +105,6 @@ class SystemSpec(StrictModel):
     gimbal: GimbalSpec = GimbalSpec()
 
 
-SECTIONS = tuple(k for k in SystemSpec.model_fields if k not in ("schema_", "title", "description"))
-
-
 class StudySystem(StrictModel):
     """A study's ``system:`` key, validated (its messages located under ``system``)."""
 
