@@ -159,6 +159,8 @@ def test_the_run_records_its_system(pads, my_gyro):
     assert system["sha256"] == pads_sha256(recorded)
     again = pads_api.open_database(pads.db).run(run.name).study()
     assert again.system.model.gyro.scale_factor == pytest.approx(300e-6)
+    shown = pads("runs", "show", run.name).stdout
+    assert f"my_gyro.yaml (sha256 {system['sha256'][:16]})" in shown
 
 
 def pads_sha256(doc) -> str:

@@ -156,6 +156,9 @@ def show_command(run_id, db, fmt):
         value = m.get(key)
         echo(f"{key:16} {shown(value) if key == 'study_file' and value else value}")
     echo(f"{'overrides':16} {' '.join(shown_in(o) for o in m.get('overrides', [])) or '-'}")
+    if isinstance(m.get("system"), dict):  # the hardware it ran on (docs/systems.md)
+        source, sha = (str(m["system"].get(k, "")) for k in ("source", "sha256"))
+        echo(f"{'system':16} {shown(source) if source else '-'} (sha256 {sha[:16]})")
     if m.get("sweep"):
         echo(f"{'sweep':16} {m['sweep'].get('id')} case {m['sweep'].get('case')}")
     echo(f"{'command':16} {' '.join(m.get('command', []))}")
