@@ -59,6 +59,14 @@ def test_every_built_in_study_reads_a_built_in_system(name):
     assert describe(name).kind != "system"
 
 
+def test_a_copied_built_in_system_runs_from_any_folder(pads, tmp_path):
+    copy = tmp_path / "spec.yaml"
+    assert pads("studies", "copy", "systems/pads_1977_specification", str(copy)).exit_code == 0
+    assert "base: builtin:systems/pads_1977\n" in copy.read_text()
+    study = pads_api.load_study("builtin:budget/pads_baseline", system=copy)
+    assert study.system.model == pads_api.load_study("builtin:budget/pads_baseline").system.model
+
+
 def test_a_gyro_value_moves_budget_covariance_and_simulation(my_gyro):
     """300 ppm of scale factor: the budget's row is ratio x limit-cycle rate x interval
     (1.62 arcsec); the covariance analysis and the simulation feel it through the limit
