@@ -61,7 +61,8 @@ def test_every_built_in_study_reads_a_built_in_system(name):
 
 def test_a_copied_built_in_system_runs_from_any_folder(pads, tmp_path):
     copy = tmp_path / "spec.yaml"
-    assert pads("studies", "copy", "systems/pads_1977_specification", str(copy)).exit_code == 0
+    result = pads("studies", "copy", "systems/pads_1977_specification", str(copy), db=False)
+    assert result.exit_code == 0, result.stderr
     assert "base: builtin:systems/pads_1977\n" in copy.read_text()
     study = pads_api.load_study("builtin:budget/pads_baseline", system=copy)
     assert study.system.model == pads_api.load_study("builtin:budget/pads_baseline").system.model
