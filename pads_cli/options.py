@@ -1,6 +1,6 @@
 """Options shared by the study commands: ``--set``, ``--system``, ``--format``, ``--db``,
-``--no-save``,
-and, where work can be spread, ``--executor``, ``--workers``, ``--scheduler``, ``--rerun``."""
+``--no-save``, and, where work can be spread, ``--executor``, ``--workers``,
+``--scheduler``, ``--rerun``."""
 
 from __future__ import annotations
 

@@ -23,6 +23,7 @@ Examples:
   pads budget --set gra_random_drift.model=random_walk_over_interval \\
               --set gra_random_drift.arw="8.66e-4 deg/sqrt(hr)"
   pads budget --sweep update_interval="1 min:20 min:39"   # where allocations are crossed
+  pads budget --system builtin:systems/pads_1977  # on the simulated hardware (docs/systems.md)
   pads budget studies/budget/pads_photon_nea.yaml --format markdown
   pads budget --format json | jq .total
 """
@@ -86,7 +87,7 @@ def command(
     studies/budget/pads_baseline.yaml reproduces Tables 3-1 to 3-4.  Each node shows its
     capability sigma, allocation, linear margin and RSS headroom, share of the total
     variance and an over-allocation flag; values printed in the report are checked (the
-    check is off while --set overrides are active).  Units: arcsec, 1 sigma per axis.
+    check is off while --set overrides or --system are active).  Units: arcsec, 1 sigma per axis.
     """
     study = load(study_file, DEFAULT, "budget", overrides=overrides, system=system)
     if study.sweep is not None and fmt in ("csv", "markdown"):
