@@ -70,17 +70,20 @@ def recorded_differences(manifests: list[dict]) -> list[dict] | None:
     """The hardware differences of runs by the systems their manifests record; None if
     no run recorded one; a run without a system shows its values as missing."""
     recorded = [m.get("system") for m in manifests]
-    if not any(isinstance(r, dict) for r in recorded):
+    recorded = [
+        r if isinstance(r, dict) and isinstance(r.get("values"), dict) else None for r in recorded
+    ]
+    if not any(recorded):
         return None
     systems = [
-        validated({"schema": SCHEMA, **r["values"]}, r.get("source", "run"))
-        if isinstance(r, dict)
-        else validated({"schema": SCHEMA, "vehicle": {}}, "(none)")
+        validated({"schema": SCHEMA, **r["values"]}, str(r.get("source", "run")))
+        if r
+        else validated({"schema": SCHEMA}, "(none)")
         for r in recorded
     ]
     rows = differences(systems)
     for i, r in enumerate(recorded):
-        if not isinstance(r, dict):
+        if not r:
             for row in rows:
                 row["values"][i] = "(no system)"
     return rows
