@@ -210,6 +210,18 @@ def test_compare_two_runs_on_different_systems(pads, my_gyro):
     assert "Hardware (system) differences:" in text and "300 ppm" in text
 
 
+def test_compare_a_run_without_a_recorded_system(pads, my_gyro):
+    """A run saved before systems (no system in its manifest) shows as without one."""
+    for system in ("builtin:systems/pads_1977", str(my_gyro)):
+        assert pads("budget", "--system", system).exit_code == 0
+    older = pads.runs()[0] / "manifest.json"
+    manifest = json.loads(older.read_text())
+    del manifest["system"]
+    older.write_text(json.dumps(manifest))
+    doc = pads.json("compare", *[r.name for r in pads.runs()], "--no-plot")
+    assert "(no system)" in doc["system_differences"][0]["values"]
+
+
 # --------------------------------------------------------------------------- bad input
 
 
