@@ -26,7 +26,13 @@ import yaml
 from pydantic import BaseModel, ValidationError
 
 from pads_models.errors import PadsError, StudyError
-from pads_models.study.builtin import BUILTIN_PREFIX, builtin_name, builtin_study, missing_hint
+from pads_models.study.builtin import (
+    BUILTIN_PREFIX,
+    builtin_name,
+    builtin_study,
+    builtin_system,
+    missing_hint,
+)
 from pads_models.study.files import read_text_file
 from pads_models.study.schemas.common import SourceFloat
 from pads_models.units import clip
@@ -388,6 +394,22 @@ class Study:
     sections: dict = field(default_factory=dict, repr=False, compare=False)
     sweep: object = field(default=None, repr=False, compare=False)
     expectations: object = field(default=None, repr=False, compare=False)
+    system_source: str | None = field(default=None, repr=False, compare=False)
+    system_replaced: bool = field(default=False, repr=False, compare=False)
+
+    @property
+    def what_if(self) -> bool:
+        """Whether the study runs changed from its file: overrides, or its system replaced
+        (``--system``); the budget's report check is then off."""
+        return bool(self.overrides) or self.system_replaced
+
+    @property
+    def system(self):
+        """The study's system (``pads_models.study.system.System``), or None."""
+        doc = self.document.get("system")
+        if not isinstance(doc, dict):
+            return None
+        return replace(validated(doc, self.file), source=self.system_source or "(recorded)")
 
     @property
     def name(self) -> str:
@@ -430,12 +452,22 @@ class Study:
             self.lines,
             tuple(self.typed_overrides) + more,
         )
-        return replace(study, sections=self.sections)
+        return replace(
+            study,
+            sections=self.sections,
+            system_source=self.system_source,
+            system_replaced=self.system_replaced,
+        )
 
 
-def _read_document(path: Path, file: str, depth: int = 0) -> tuple[dict, dict]:
+def _read_document(
+    path: Path, file: str, depth: int = 0, found: dict | None = None
+) -> tuple[dict, dict]:
     """Read a study document, merging its ``base:`` chain; returns (document, line map).
-    ``file`` is the study's name in messages (its path, or ``builtin:NAME``)."""
+    ``file`` is the study's name in messages (its path, or ``builtin:NAME``).  A ``system:``
+    name is read (beside the file that writes it) and replaced by the resolved system;
+    ``found["system"]`` is then where it was read."""
+    found = {} if found is None else found
     doc, lines = parse_yaml_text(read_text_file(path, label=file), file)
     if doc is None:
         raise StudyError(file, "empty study file")
@@ -443,7 +475,9 @@ def _read_document(path: Path, file: str, depth: int = 0) -> tuple[dict, dict]:
         raise StudyError(
             file, f"expected a mapping of keys at the top level, got a {type(doc).__name__}", line=1
         )
+    own_system = _own_system(doc, lines, file, path.parent)
     if "base" not in doc:
+        found.update(own_system)
         return doc, lines
     base_name = doc.pop("base")
     where = lines.get(("base",))
@@ -454,7 +488,8 @@ def _read_document(path: Path, file: str, depth: int = 0) -> tuple[dict, dict]:
     if depth >= MAX_BASE_DEPTH:
         raise StudyError(file, f"more than {MAX_BASE_DEPTH} nested bases (a cycle?)", "base", where)
     base_path, base_file = _base_of(path, file, base_name.strip(), where)
-    base, base_lines = _read_document(base_path, base_file, depth + 1)
+    base, base_lines = _read_document(base_path, base_file, depth + 1, found)
+    found.update(own_system)
     for own in ("sweep", "expectations"):  # a base's sweep and expectations are its own
         base.pop(own, None)
     if base.get("schema") != doc.get("schema") and not _reads(
@@ -473,7 +508,7 @@ def _read_document(path: Path, file: str, depth: int = 0) -> tuple[dict, dict]:
     }
     replacements = doc.pop("replace", [])
     for key, value in doc.items():
-        if isinstance(value, dict) and isinstance(merged.get(key), dict):
+        if isinstance(value, dict) and isinstance(merged.get(key), dict) and key != "system":
             for sub_key in value:
                 _forget(merged_lines, (key, sub_key))
             merged[key] = {**merged[key], **value}
@@ -505,6 +540,18 @@ def _read_document(path: Path, file: str, depth: int = 0) -> tuple[dict, dict]:
             {target + p[2:]: ln for p, ln in lines.items() if p[:2] == ("replace", i)}
         )
     return merged, merged_lines
+
+
+def _own_system(doc: dict, lines: dict, file: str, folder) -> dict:
+    """A study's own ``system:`` name, read and replaced by the resolved system document;
+    returns {"system": where it was read}, or {} (no name: none, or a recorded system)."""
+    if "system" not in doc or isinstance(doc["system"], dict):
+        return {}
+    if doc["system"] is None:  # none (a base's system left out)
+        return {"system": None}
+    system = read_system(doc["system"], file, folder, "system", lines.get(("system",)))
+    doc["system"] = system.document
+    return {"system": system.source}
 
 
 def _base_of(path: Path, file: str, base_name: str, where) -> tuple[Path, str]:
@@ -550,20 +597,43 @@ SECTIONS = ("sweep", "expectations")  # parsed above the loader, not part of the
 
 
 def load_study(
-    source, kind: str | None = None, overrides=(), folder=None, origin: str = "overrides"
+    source,
+    kind: str | None = None,
+    overrides=(),
+    folder=None,
+    origin: str = "overrides",
+    system=None,
+    system_origin: str = "system",
 ) -> Study:
     """Load, merge, override, resolve and validate a study.  ``source`` is a path, a built-in
     name (``builtin:simulate/geo_baseline``), a mapping or YAML text; ``kind``, if given,
     is the kind the caller expects.  The ``sweep:`` and ``expectations:`` sections are kept as
     written in ``Study.sections``.  ``folder`` is where the relative paths of a mapping or
     YAML text resolve (default: the working folder); ``origin`` names the overrides in
-    messages (``overrides_of``)."""
+    messages (``overrides_of``).  ``system`` (a system file, relative to the working folder,
+    or ``builtin:NAME``) replaces the study's ``system:``; ``system_origin`` names it in
+    messages (``--system`` from the command line)."""
     from pads_models.kinds import KINDS
+    from pads_models.study.system import SCHEMA as SYSTEM_SCHEMA
 
     if kind is not None and kind not in KINDS:
         raise PadsError(f"kind: unknown kind {clip(repr(kind))} (kinds: {', '.join(KINDS)})")
-    file, doc, lines = _read_source(source, folder)
+    given = None
+    if system is not None:  # read first: a bad --system is named before the study is read
+        given = read_system(system, system_origin, None, "")
+    file, doc, lines, system_source = _read_source(source, folder)
     schema = doc.get("schema")
+    if schema == SYSTEM_SCHEMA:
+        raise StudyError(
+            file,
+            f"this is a {SYSTEM_SCHEMA} file (a design's hardware), not a study: give it "
+            "as a study's system: or with --system",
+            "schema",
+            lines.get(("schema",)),
+        )
+    if given is not None:
+        doc["system"], system_source = given.document, given.source
+        _forget(lines, ("system",))
     expected = f"pads-{kind}/1" if kind else "pads-<kind>/1"
     if schema is None:
         raise StudyError(file, f"missing 'schema:' line (expected '{expected}')")
@@ -615,7 +685,9 @@ def load_study(
         if section in doc:
             sections[section] = doc.pop(section)
     study = _resolve(file, found_kind, version, doc, lines, overrides_of(overrides, file, origin))
-    return replace(study, sections=sections)
+    return replace(
+        study, sections=sections, system_source=system_source, system_replaced=given is not None
+    )
 
 
 def _reads(schema, base_schema) -> bool:
@@ -629,18 +701,21 @@ def _reads(schema, base_schema) -> bool:
     )
 
 
-def _read_source(source, folder) -> tuple[str, dict, dict]:
-    """(file label, document, line map) of any study source: a built-in is labelled
-    ``builtin:NAME``, a file by its path as given."""
+def _read_source(source, folder) -> tuple[str, dict, dict, str | None]:
+    """(file label, document, line map, where its system was read) of any study source: a
+    built-in is labelled ``builtin:NAME``, a file by its path as given."""
     if folder is not None and not isinstance(folder, (str, os.PathLike)):
         raise PadsError(f"folder: expected the path of a folder, got {clip(repr(folder))}")
+    found: dict = {}
     if isinstance(source, os.PathLike):  # a file, whatever its name holds
         file = os.fspath(source)
-        return (file, *_read_document(Path(file), file))
+        return (file, *_read_document(Path(file), file, found=found), found.get("system"))
     if isinstance(source, Mapping):
         label = str(Path(folder or ".") / "<study>")
         check_data(source, label)
-        return label, copy.deepcopy(dict(source)), {}
+        doc = copy.deepcopy(dict(source))
+        own = _own_system(doc, {}, label, folder) if isinstance(doc, dict) else {}
+        return label, doc, {}, own.get("system")
     if not isinstance(source, str):
         raise PadsError(
             "study: expected the path of a study file, builtin:NAME, a mapping "
@@ -649,12 +724,14 @@ def _read_source(source, folder) -> tuple[str, dict, dict]:
     if source.startswith(BUILTIN_PREFIX):
         path = builtin_study(source)
         label = BUILTIN_PREFIX + builtin_name(path)
-        return (label, *_read_document(path, label))
+        return (label, *_read_document(path, label, found=found), found.get("system"))
     if "\n" in source or source.lstrip().startswith(("schema:", "{", "#", "base:")):
         label = str(Path(folder or ".") / "<study>")
         doc, lines = parse_yaml_text(source, label)
-        return label, _mapping(doc, label), lines
-    return (source, *_read_document(Path(source), source))
+        doc = _mapping(doc, label)
+        own = _own_system(doc, lines, label, folder)
+        return label, doc, lines, own.get("system")
+    return (source, *_read_document(Path(source), source, found=found), found.get("system"))
 
 
 def _mapping(doc, file: str) -> dict:
@@ -692,14 +769,27 @@ def _resolve(file, kind, version, merged, lines, overrides: tuple[Override, ...]
     from pads_models.kinds import KINDS
 
     doc = copy.deepcopy(merged)
+    module, _, name = KINDS[kind].schema.partition(":")  # the kind's schema, by name
+    cls = getattr(importlib.import_module(module), name)
     set_paths = {}  # key path -> the origin of what set it
-    for o in overrides:
+    # the system's own overrides, then its sections beneath the study's, then the others
+    for o in [o for o in overrides if o.name.startswith("system.")]:
+        if not isinstance(doc.get("system"), dict):
+            raise StudyError(
+                file, "the study has no system (system: FILE|builtin:NAME, or --system)", o.where
+            )
+        set_paths[apply_override(doc, o.name, o.value, file, o.where)] = o.origin
+    system = _study_system(doc, file, lines, set_paths)
+    taken = _take_sections(doc, cls, system) if system is not None else ()
+    for o in [o for o in overrides if not o.name.startswith("system.")]:
         set_paths[apply_override(doc, o.name, o.value, file, o.where)] = o.origin
     adjust = getattr(KINDS[kind].module(), "after_overrides", None)
     if adjust is not None and set_paths:
         adjust(doc, set(set_paths))
     refs: dict[tuple, str] = {}
-    resolved = resolve_references(doc, file, lines, refs)
+    resolved = resolve_references(doc, file, lines, refs, system)
+    for name in taken:  # a null where the system gives a value: the schema's default
+        resolved[name] = _without_nulls(resolved[name])
     for path, param in refs.items():
         set_paths.setdefault(path, set_paths.get(("parameters", param), f"${param}"))
     for key, most in (("title", MAX_TITLE_CHARS), ("description", MAX_DESCRIPTION_CHARS)):
@@ -722,8 +812,6 @@ def _resolve(file, kind, version, merged, lines, overrides: tuple[Override, ...]
             "title",
             lines.get(("title",)),
         )
-    module, _, name = KINDS[kind].schema.partition(":")  # the kind's schema, by name
-    cls = getattr(importlib.import_module(module), name)
     try:
         model = cls.model_validate(resolved, context={"file": file})
     except ValidationError as exc:
@@ -740,6 +828,129 @@ def _resolve(file, kind, version, merged, lines, overrides: tuple[Override, ...]
         tuple(overrides),
         refs,
     )
+
+
+def _study_system(doc: dict, file: str, lines: dict, set_paths: dict):
+    """The study's system (``pads_models.study.system.System``) as overrides left it,
+    validated (a message names its key under ``system``), or None."""
+    from pads_models.study.schemas.system import StudySystem
+    from pads_models.study.system import System
+
+    if not isinstance(doc.get("system"), dict):
+        return None
+    try:
+        model = StudySystem.model_validate({"system": doc["system"]}).system
+    except ValidationError as exc:
+        raise validation_study_error(
+            exc, {"system": doc["system"]}, file, lines, StudySystem, set_paths
+        ) from None
+    return System(file, doc["system"], model, sha256_of(doc["system"]))
+
+
+def _take_sections(doc: dict, cls: type, system) -> tuple[str, ...]:
+    """The system's sections beneath the study's own (``system.sections_for``; a null of
+    the study stays, so the document records it); returns the sections taken."""
+    from pads_models.study.system import merge, sections_for
+
+    taken = []
+    for name, section in sections_for(cls, system).items():
+        own = doc.get(name, {})
+        if isinstance(own, dict):
+            doc[name] = merge(section, own, drop_nulls=False)
+            taken.append(name)
+    return tuple(taken)
+
+
+def _without_nulls(value):
+    if isinstance(value, dict):
+        return {k: _without_nulls(v) for k, v in value.items() if v is not None}
+    return value
+
+
+# --------------------------------------------------------------------------- systems
+
+
+def read_system(name, file: str, folder=None, where: str = "system", line=None):
+    """The system (``pads_models.study.system.System``) ``name``: a ``pads-system/1`` file,
+    relative to ``folder``, or ``builtin:NAME``, with its ``base:`` chain merged (a key of a
+    file over its base's, mappings key by key), validated; named by ``file``'s ``where``
+    (``system`` of a study, or ``--system``) in messages."""
+    name = os.fspath(name) if isinstance(name, os.PathLike) else name
+    if not isinstance(name, str) or not name.strip():
+        raise StudyError(
+            file, f"expected a system file or builtin:NAME, got {clip(repr(name))}", where, line
+        )
+    path, label = _system_file(name.strip(), file, folder, where, line)
+    doc, lines = _read_system(path, label, (path.resolve(),))
+    return validated(doc, label, lines)
+
+
+def validated(doc: dict, label: str, lines: dict | None = None):
+    """A resolved system document, validated (``label`` names it in messages)."""
+    from pads_models.study.schemas.system import SystemSpec
+    from pads_models.study.system import System
+
+    try:
+        model = SystemSpec.model_validate(doc)
+    except ValidationError as exc:
+        raise validation_study_error(exc, doc, label, lines or {}, SystemSpec, {}) from None
+    return System(label, doc, model, sha256_of(doc))
+
+
+def _system_file(name: str, file: str, folder, where: str, line) -> tuple[Path, str]:
+    if name.startswith(BUILTIN_PREFIX):
+        try:
+            path = builtin_system(name)
+        except PadsError as exc:
+            raise StudyError(file, exc.message, where, line) from None
+        return path, BUILTIN_PREFIX + builtin_name(path)
+    path = Path(folder or ".") / name
+    if not path.exists():
+        raise StudyError(file, f"no such system file '{path}'{missing_hint(path)}", where, line)
+    if not path.is_file():
+        raise StudyError(file, f"'{path}' is not a regular file", where, line)
+    inside = builtin_name(path) if file.startswith(BUILTIN_PREFIX) else None
+    return path, BUILTIN_PREFIX + inside if inside else str(path)
+
+
+def _read_system(path: Path, label: str, chain: tuple) -> tuple[dict, dict]:
+    """A system document with its ``base:`` chain merged, and its line map."""
+    from pads_models.study.system import SCHEMA, merge
+
+    doc, lines = parse_yaml_text(read_text_file(path, "system file", label), label)
+    if not isinstance(doc, dict):
+        what = "empty file" if doc is None else f"a {type(doc).__name__}"
+        raise StudyError(label, f"expected a mapping of a {SCHEMA} file, got {what}", line=1)
+    schema = doc.get("schema")
+    if schema != SCHEMA:
+        got = f"a {schema} study" if isinstance(schema, str) else "no 'schema:' line"
+        raise StudyError(
+            label,
+            f"expected a system file ('schema: {SCHEMA}'), got {got}",
+            "schema" if "schema" in doc else "",
+            lines.get(("schema",)),
+        )
+    if "base" not in doc:
+        return doc, lines
+    base_name = doc.pop("base")
+    where = lines.get(("base",))
+    if not isinstance(base_name, str) or not base_name.strip():
+        raise StudyError(
+            label, f"expected a system file or builtin:NAME, got {base_name!r}", "base", where
+        )
+    base_path, base_label = _system_file(base_name.strip(), label, path.parent, "base", where)
+    if base_path.resolve() in chain:
+        raise StudyError(
+            label, f"base '{base_name.strip()}' is a base of itself (a cycle)", "base", where
+        )
+    if len(chain) > MAX_BASE_DEPTH:
+        raise StudyError(label, f"more than {MAX_BASE_DEPTH} nested bases", "base", where)
+    base, base_lines = _read_system(base_path, base_label, chain + (base_path.resolve(),))
+    merged_lines = {
+        p: ln if isinstance(ln, tuple) else (base_label, ln) for p, ln in base_lines.items()
+    }
+    merged_lines.update({p: ln for p, ln in lines.items() if p[:1] != ("base",)})
+    return merge(base, doc), merged_lines
 
 
 # --------------------------------------------------------------------------- overrides
@@ -771,6 +982,10 @@ def apply_override(doc: dict, name: str, value, file: str, where: str | None = N
     where = clip(where or f"--set {name}", 100)
     if not isinstance(name, str) or not name.strip():
         raise StudyError(file, f"expected a key or parameter name, got {name!r}", where)
+    if name == "system":
+        raise StudyError(
+            file, "the study's system is given with --system (or system: in the file)", where
+        )
     if name.split(".")[0] in ("schema", "base", "replace", "sweep", "expectations"):
         raise StudyError(
             file,
@@ -850,15 +1065,30 @@ def _unknown_segment(file, where, seg, path, container, params) -> StudyError:
 # --------------------------------------------------------------------------- references
 
 
-def resolve_references(doc: dict, file: str, lines: dict, used: dict | None = None) -> dict:
-    """Replace every ``"$name"`` value outside ``parameters:`` by that parameter's value;
-    ``used`` collects {key path: parameter name} of the substitutions."""
+def resolve_references(
+    doc: dict, file: str, lines: dict, used: dict | None = None, system=None
+) -> dict:
+    """Replace every ``"$name"`` value outside ``parameters:`` by that parameter's value, and
+    every ``"$system.PATH"`` by that value of the study's ``system``
+    (``pads_models.study.system``; in ``parameters:``, in ``doc`` itself); ``used`` collects
+    {key path: parameter name, or ``system.PATH``} of the substitutions."""
+    from pads_models.study.system import SYSTEM_REF, system_value
+
     params = doc.get("parameters") or {}
     used = {} if used is None else used
     if not isinstance(params, dict):
         raise StudyError(
             file, "expected a mapping of name: quantity", "parameters", lines.get(("parameters",))
         )
+
+    def of_system(value, path):
+        if isinstance(value, str) and (m := SYSTEM_REF.match(value)):
+            used[path] = f"system.{m.group(1)}"
+            return system_value(system, m.group(1), file, path_text(path), lines.get(path))
+        return value
+
+    if params:  # a parameter's system value is recorded as its value (the budget's what-ifs)
+        params = doc["parameters"] = {k: of_system(v, ("parameters", k)) for k, v in params.items()}
 
     def visit(obj, path):
         if isinstance(obj, dict):
@@ -868,6 +1098,8 @@ def resolve_references(doc: dict, file: str, lines: dict, used: dict | None = No
             }
         if isinstance(obj, list):
             return [visit(v, path + (i,)) for i, v in enumerate(obj)]
+        if isinstance(obj, str) and SYSTEM_REF.match(obj):
+            return of_system(obj, path)
         if isinstance(obj, str) and (m := _REF.match(obj)):
             if m.group(1) not in params:
                 known = ", ".join(params) or "none defined"
