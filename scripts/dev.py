@@ -47,6 +47,8 @@ WHEEL_COMMANDS = [
     ["simulate", "--runs", "2"],
     ["simulate", "on_builtin.yaml"],
 ]
+# what it must run too, saving nothing: a study on a built-in system named by --system
+UNSAVED_WHEEL_COMMANDS = [["budget", "--system", "builtin:systems/pads_1977", "--no-save"]]
 # a study of the user's own, built on a shipped one by its name
 ON_BUILTIN = (
     "schema: pads-simulation/1\nbase: builtin:simulate/geo_baseline\n"
@@ -117,9 +119,14 @@ def wheel_check() -> int:
         failed = _verdict(
             ["studies", "list"],
             listed,
-            listed.returncode == 0 and "simulate/geo_baseline" in listed.stdout,
+            listed.returncode == 0
+            and "simulate/geo_baseline" in listed.stdout
+            and "systems/pads_1977 " in listed.stdout,
         )
         for args in WHEEL_COMMANDS:
+            proc = pads(*args)
+            failed |= _verdict(args, proc, proc.returncode == 0)
+        for args in UNSAVED_WHEEL_COMMANDS:
             proc = pads(*args)
             failed |= _verdict(args, proc, proc.returncode == 0)
         runs = list((empty / "pads-results" / "runs").iterdir())

@@ -66,6 +66,48 @@ def test_list_names_every_built_in_with_its_kind_and_title(here):
     assert not here.db.exists()
 
 
+def test_list_shows_the_built_in_systems_after_the_studies(here):
+    """The systems (kind system) follow the studies in the table, and are the JSON object's
+    ``systems``; --kind system lists only them, any other kind none of them."""
+    doc = studies_json(here, "list")
+    assert [s["name"] for s in doc["systems"]] == builtin.builtin_system_names()
+    assert doc["systems"][0] == {
+        "name": "systems/pads_1977",
+        "builtin": "builtin:systems/pads_1977",
+        "kind": "system",
+        "title": "PADS as simulated (Table 3-6)",
+    }
+    rows = [line.split()[:2] for line in studies(here, "list").stdout.splitlines()[1:]]
+    names = builtin.builtin_names() + builtin.builtin_system_names()
+    assert [name for name, _ in rows] == names
+    assert [kind for _, kind in rows[-2:]] == ["system", "system"]
+    only = studies_json(here, "list", "--kind", "system")
+    assert only == {"studies": [], "systems": doc["systems"]}
+    assert studies_json(here, "list", "--kind", "budget")["systems"] == []
+    table = studies(here, "list", "--kind", "system").stdout.splitlines()
+    assert [line.split()[1] for line in table[1:]] == ["system", "system"]
+    assert not here.db.exists()
+
+
+def test_a_copied_system_runs_from_an_empty_folder(here):
+    """show prints a built-in system; its copy names its base builtin:NAME, so --system
+    takes it from a folder with nothing else in it."""
+    shown = studies_json(here, "show", "systems/pads_1977_specification")
+    assert shown["kind"] == "system"
+    result = studies(here, "copy", "systems/pads_1977_specification", "my.yaml")
+    assert result.exit_code == 0, result.stderr
+    assert result.stdout.strip() == "my.yaml"
+    text = (here.folder / "my.yaml").read_text()
+    assert text == shown["yaml"] and "base: builtin:systems/pads_1977\n" in text
+    assert sorted(os.listdir(here.folder)) == ["my.yaml"]
+    for name in ("systems/pads_1977", "systems/pads_1977_specification"):
+        assert studies(here, "copy", name, "my.yaml", "--force").exit_code == 0
+        result = here("budget", "--system", "my.yaml", "--no-save", "--format", "json")
+        assert result.exit_code == 0, result.stderr
+        assert json.loads(result.stdout)["total"]
+    assert sorted(os.listdir(here.folder)) == ["my.yaml"]
+
+
 def test_show_prints_the_yaml_a_copy_gets(here):
     shown = studies(here, "show", "simulate/table_3_7/update_10min")
     assert shown.exit_code == 0
@@ -411,3 +453,33 @@ def test_a_copy_is_never_written_into_the_study_database(here, monkeypatch):
             "inside the study database",
         )
     assert tree_digest(here.db) == before
+
+
+def test_an_installed_pads_lists_and_runs_its_systems(installed, tmp_path, monkeypatch):
+    """What the wheel check (scripts/dev.py) runs on a built-in system, here on the studies as
+    an installed pads has them: the wheel's package data holds every system file, the list
+    shows them, and each command runs from an empty folder, writing nothing."""
+    import fnmatch
+    import importlib.util
+
+    setuptools = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    patterns = setuptools["package-data"]["pads_models._data.studies"]
+    for path in (ROOT / "studies" / "systems").glob("*.yaml"):
+        relative = path.relative_to(ROOT / "studies").as_posix()
+        assert any(fnmatch.fnmatch(relative, p) for p in patterns), relative
+    spec = importlib.util.spec_from_file_location("pads_dev", ROOT / "scripts" / "dev.py")
+    dev = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(dev)
+    empty = tmp_path / "project" / "empty"
+    empty.mkdir()
+    monkeypatch.chdir(empty)
+    cli = Pads(empty / "db")
+    listed = cli("studies", "list", db=False)
+    assert listed.exit_code == 0 and "systems/pads_1977 " in listed.stdout
+    assert dev.UNSAVED_WHEEL_COMMANDS
+    for args in dev.UNSAVED_WHEEL_COMMANDS:
+        assert "--system" in args and "--no-save" in args
+        result = cli(*args, db=False)
+        assert result.exit_code == 0, result.stderr
+        assert "Traceback" not in result.stderr
+    assert os.listdir(empty) == []

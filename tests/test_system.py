@@ -286,6 +286,35 @@ def test_a_missing_system_named_by_a_study(pads, tmp_path):
     one_line_error(pads("servo-design", str(path)), 2, "servo.yaml:2: system: no such system file")
 
 
+def test_system_option_replaces_a_missing_system_of_the_study(pads, tmp_path, my_gyro):
+    """--system replaces the study's system: key, so a system: naming a missing file (in
+    the study or in its base) is not read."""
+    base = _bad(
+        tmp_path,
+        "schema: pads-budget/1\nbase: builtin:budget/pads_baseline\nsystem: gone.yaml\n",
+        "base.yaml",
+    )
+    own = _bad(tmp_path, "schema: pads-budget/1\nbase: base.yaml\n", "own.yaml")
+    for study in (base, own):
+        one_line_error(pads("budget", str(study)), 2, "base.yaml:3: system: no such system file")
+        result = pads("budget", str(study), "--system", str(my_gyro))
+        assert result.exit_code == 0, result.stderr
+    runs = pads.runs()
+    assert len(runs) == 2
+    for run in runs:
+        system = json.loads((run / "manifest.json").read_text())["system"]
+        assert system["source"] == str(my_gyro.resolve())
+    text = (
+        "schema: pads-budget/1\nsystem: gone.yaml\n"
+        "elements:\n  - {id: a, name: A, sigma: $system.gyro.pulse_weight}\n"
+    )
+    mapping = pads_api.load_study(text, system=my_gyro).document
+    mapping["system"] = "gone.yaml"
+    for source in (base, str(base), text, mapping):
+        study = pads_api.load_study(source, system=my_gyro, folder=tmp_path)
+        assert study.system.model.gyro.scale_factor == pytest.approx(300e-6)
+
+
 def test_system_references_need_a_written_value(pads, tmp_path):
     no_system = _bad(
         tmp_path,

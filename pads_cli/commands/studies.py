@@ -38,31 +38,34 @@ def studies():
 @studies.command(
     "list",
     epilog="\b\nExamples:\n  pads studies list\n"
-    "  pads studies list --kind simulation --format json",
+    "  pads studies list --kind simulation --format json\n"
+    "  pads studies list --kind system",
 )
-@click.option("--kind", type=click.Choice(tuple(KINDS)), help="Only studies of this kind.")
+@click.option(
+    "--kind",
+    type=click.Choice((*KINDS, "system")),
+    help="Only studies of this kind (system: only the built-in systems).",
+)
 @FORMAT
 def list_command(kind, fmt):
-    """List the built-in studies: name (run it as builtin:NAME), kind and title."""
+    """List the built-in studies and, after them, the built-in systems they read (kind
+    system; give one as --system builtin:NAME): name (builtin:NAME), kind and title."""
     found = [s for s in builtin.builtin_studies() if kind in (None, s.kind)]
+    systems = [] if kind not in (None, "system") else builtin.builtin_systems()
     if fmt == "json":
-        emit_json(
-            {
-                "studies": [
-                    {
-                        "name": s.name,
-                        "builtin": builtin.BUILTIN_PREFIX + s.name,
-                        "kind": s.kind,
-                        "title": s.title,
-                    }
-                    for s in found
-                ]
-            }
-        )
+        emit_json({"studies": [_entry(s) for s in found], "systems": [_entry(s) for s in systems]})
         return
-    click.echo(
-        text_table(["name", "kind", "title"], [[s.name, s.kind, s.title] for s in found], "lll")
-    )
+    rows = [[s.name, s.kind, s.title] for s in (*found, *systems)]
+    click.echo(text_table(["name", "kind", "title"], rows, "lll"))
+
+
+def _entry(study: builtin.BuiltinStudy) -> dict:
+    return {
+        "name": study.name,
+        "builtin": builtin.BUILTIN_PREFIX + study.name,
+        "kind": study.kind,
+        "title": study.title,
+    }
 
 
 @studies.command(

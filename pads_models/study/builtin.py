@@ -138,8 +138,13 @@ def builtin_studies() -> list[BuiltinStudy]:
     return [describe(name) for name in builtin_names()]
 
 
+def builtin_systems() -> list[BuiltinStudy]:
+    """Every built-in system (``pads-system/1``; kind ``system``) with its title."""
+    return [describe(name) for name in builtin_system_names()]
+
+
 def describe(name: str) -> BuiltinStudy:
-    """One built-in study's name, kind and title."""
+    """One built-in study's (or system's) name, kind and title."""
     path, kind, title = builtin_study(name), "", ""
     for _ in range(8):  # the shipped base chains are short
         doc = yaml.load(path.read_text(encoding="utf-8"), Loader=_SafeLoader) or {}

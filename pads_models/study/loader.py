@@ -461,12 +461,13 @@ class Study:
 
 
 def _read_document(
-    path: Path, file: str, depth: int = 0, found: dict | None = None
+    path: Path, file: str, depth: int = 0, found: dict | None = None, replaced: bool = False
 ) -> tuple[dict, dict]:
     """Read a study document, merging its ``base:`` chain; returns (document, line map).
     ``file`` is the study's name in messages (its path, or ``builtin:NAME``).  A ``system:``
     name is read (beside the file that writes it) and replaced by the resolved system;
-    ``found["system"]`` is then where it was read."""
+    ``found["system"]`` is then where it was read.  With ``replaced`` (``--system``) no
+    ``system:`` name is read: the caller replaces it."""
     found = {} if found is None else found
     doc, lines = parse_yaml_text(read_text_file(path, label=file), file)
     if doc is None:
@@ -475,7 +476,7 @@ def _read_document(
         raise StudyError(
             file, f"expected a mapping of keys at the top level, got a {type(doc).__name__}", line=1
         )
-    own_system = _own_system(doc, lines, file, path.parent)
+    own_system = {} if replaced else _own_system(doc, lines, file, path.parent)
     if "base" not in doc:
         found.update(own_system)
         return doc, lines
@@ -488,7 +489,7 @@ def _read_document(
     if depth >= MAX_BASE_DEPTH:
         raise StudyError(file, f"more than {MAX_BASE_DEPTH} nested bases (a cycle?)", "base", where)
     base_path, base_file = _base_of(path, file, base_name.strip(), where)
-    base, base_lines = _read_document(base_path, base_file, depth + 1, found)
+    base, base_lines = _read_document(base_path, base_file, depth + 1, found, replaced)
     found.update(own_system)
     for own in ("sweep", "expectations"):  # a base's sweep and expectations are its own
         base.pop(own, None)
@@ -621,7 +622,7 @@ def load_study(
     given = None
     if system is not None:  # read first: a bad --system is named before the study is read
         given = read_system(system, system_origin, None, "")
-    file, doc, lines, system_source = _read_source(source, folder)
+    file, doc, lines, system_source = _read_source(source, folder, replaced=given is not None)
     schema = doc.get("schema")
     if schema == SYSTEM_SCHEMA:
         raise StudyError(
@@ -701,20 +702,21 @@ def _reads(schema, base_schema) -> bool:
     )
 
 
-def _read_source(source, folder) -> tuple[str, dict, dict, str | None]:
+def _read_source(source, folder, replaced: bool = False) -> tuple[str, dict, dict, str | None]:
     """(file label, document, line map, where its system was read) of any study source: a
-    built-in is labelled ``builtin:NAME``, a file by its path as given."""
+    built-in is labelled ``builtin:NAME``, a file by its path as given.  With ``replaced``
+    (``--system``) the study's own ``system:`` names are not read (``_read_document``)."""
     if folder is not None and not isinstance(folder, (str, os.PathLike)):
         raise PadsError(f"folder: expected the path of a folder, got {clip(repr(folder))}")
     found: dict = {}
     if isinstance(source, os.PathLike):  # a file, whatever its name holds
         file = os.fspath(source)
-        return (file, *_read_document(Path(file), file, found=found), found.get("system"))
+        return (file, *_read_document(Path(file), file, 0, found, replaced), found.get("system"))
     if isinstance(source, Mapping):
         label = str(Path(folder or ".") / "<study>")
         check_data(source, label)
         doc = copy.deepcopy(dict(source))
-        own = _own_system(doc, {}, label, folder) if isinstance(doc, dict) else {}
+        own = {} if replaced else _own_system(doc, {}, label, folder)
         return label, doc, {}, own.get("system")
     if not isinstance(source, str):
         raise PadsError(
@@ -724,14 +726,15 @@ def _read_source(source, folder) -> tuple[str, dict, dict, str | None]:
     if source.startswith(BUILTIN_PREFIX):
         path = builtin_study(source)
         label = BUILTIN_PREFIX + builtin_name(path)
-        return (label, *_read_document(path, label, found=found), found.get("system"))
+        return (label, *_read_document(path, label, 0, found, replaced), found.get("system"))
     if "\n" in source or source.lstrip().startswith(("schema:", "{", "#", "base:")):
         label = str(Path(folder or ".") / "<study>")
         doc, lines = parse_yaml_text(source, label)
         doc = _mapping(doc, label)
-        own = _own_system(doc, lines, label, folder)
+        own = {} if replaced else _own_system(doc, lines, label, folder)
         return label, doc, lines, own.get("system")
-    return (source, *_read_document(Path(source), source, found=found), found.get("system"))
+    path = Path(source)
+    return (source, *_read_document(path, source, 0, found, replaced), found.get("system"))
 
 
 def _mapping(doc, file: str) -> dict:
