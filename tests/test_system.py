@@ -179,11 +179,27 @@ def pads_sha256(doc) -> str:
 
 
 def test_every_study_command_takes_system(pads, my_gyro):
-    for command in ("budget", "availability", "servo-design", "simulate", "covariance"):
-        result = pads(command, "--help")
-        assert "--system FILE|builtin:NAME" in result.stdout, command
-    result = pads("flight-software", "--help")
-    assert "--system FILE|builtin:NAME" in result.stdout
+    """Each study command's --help has the option and an example of it (every example is run
+    by tests/test_docs_commands.py)."""
+    import click
+
+    from pads_cli.main import cli, commands
+
+    ctx = click.Context(cli)
+    study_commands = [
+        n for n in commands() if any(p.name == "system" for p in cli.get_command(ctx, n).params)
+    ]
+    assert sorted(study_commands) == sorted(
+        ("budget", "availability", "servo-design", "simulate", "covariance", "flight-software")
+    )
+    for command in study_commands:
+        text = pads(command, "--help").stdout
+        assert "--system FILE|builtin:NAME" in text, command
+        examples = text.split("Examples:", 1)[1].splitlines()
+        assert any(
+            line.strip().startswith(f"pads {command} ") and " --system builtin:systems/" in line
+            for line in examples
+        ), command
 
 
 def test_compare_two_systems(pads, my_gyro):

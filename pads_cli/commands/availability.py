@@ -31,6 +31,7 @@ Examples:
   pads availability --orbit geo --duration "365.25 day" --step "60 s"
   pads availability --orbit geo --select-catalog 24 --catalog-out my_catalog.csv
   pads availability --catalog table-3-5 --sky none   # no wrong-star-lock test
+  pads availability --orbit geo --system builtin:systems/pads_1977   # a system's gimbal stops
   pads availability --set exclusions.sun="60 deg" --format json | jq .fraction_ge3_separated
 """
 

@@ -19,6 +19,7 @@ Examples:
   pads covariance --check-mc 200                   # beside a 200-run Monte Carlo
   pads covariance --set tracker.sensor_bias="0 arcsec" --format json
   pads covariance --duration 6h
+  pads covariance --system builtin:systems/pads_1977_specification   # Table 3-1's hardware
 """
 
 

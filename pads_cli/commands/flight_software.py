@@ -36,6 +36,7 @@ Examples:
       --set roundoff.arithmetic=fixed --set roundoff.rounding=round
   pads flight-software --analysis commutation         # Figure 5-5: limit cycle and coning
   pads flight-software --analysis commutation --set "commutation.coning.frequency=0.2 Hz"
+  pads flight-software --analysis sizing --system builtin:systems/pads_1977   # a system's DPA
 """
 
 

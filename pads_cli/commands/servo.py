@@ -25,6 +25,7 @@ Examples:
   pads servo-design --set lead_ratio=1.47            # the limit-cycle amplitude moves
   pads servo-design --set objective=friction_transient --analysis synthesis
   pads servo-design --set synthesis.limits.tach_min="0.1 V"   # infeasible: names the conflict
+  pads servo-design --analysis tables --system builtin:systems/pads_1977   # a system's gimbals
 """
 
 

@@ -18,6 +18,7 @@ Examples:
   pads simulate --duration 4h --seed 7 --no-save
   pads simulate --runs 1000 --executor dask --scheduler tcp://10.0.0.5:8786
   pads simulate studies/simulate/table_3_7_sweep.yaml --workers 2    # a sweep, case per worker
+  pads simulate --system builtin:systems/pads_1977_specification   # at Table 3-1's specifications
 """
 
 
