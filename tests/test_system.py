@@ -363,3 +363,122 @@ def test_a_bad_override_of_the_system_is_located_under_system(pads):
         pads("budget", "--set", "system=builtin:systems/pads_1977"), 2, "given with --system"
     )
     assert not pads.runs()
+
+
+# --------------------------------------------------------------------------- who reads what
+
+READERS = ("budget", "simulation", "availability", "servo", "flight-software")
+COLUMNS = ("key", "budget leaf", "simulation, covariance", "availability", "servo")
+COLUMNS += ("flight software",)
+
+
+def _leaves(doc: dict, prefix: tuple = ()):
+    """Every dotted key of a nested mapping, in its order."""
+    for key, value in doc.items():
+        if isinstance(value, dict):
+            yield from _leaves(value, (*prefix, key))
+        else:
+            yield ".".join((*prefix, key))
+
+
+def _found(node, match, owner=None):
+    """(owner, match(value)) of every scalar of ``node`` ``match`` accepts; owner: the id
+    of the innermost mapping with one (a budget element), or None."""
+    if isinstance(node, dict):
+        owner = node["id"] if isinstance(node.get("id"), str) else owner
+        for value in node.values():
+            yield from _found(value, match, owner)
+    elif isinstance(node, list):
+        for value in node:
+            yield from _found(value, match, owner)
+    elif isinstance(node, str) and (found := match(node)):
+        yield owner, found
+
+
+def system_readers() -> dict[str, dict[str, set]]:
+    """{system key: {kind: readers}} from the code: the keys a kind's schema takes from its
+    system's sections ("x"), and the ``$system`` references of the built-in studies (the
+    budget's: the leaves that read them, directly or through a parameter; another kind's:
+    the built-in studies that write them)."""
+    import importlib
+
+    import yaml
+
+    from pads_models.kinds import KINDS
+    from pads_models.study.builtin import builtin_study
+    from pads_models.study.system import SYSTEM_REF, sections_for
+
+    system = pads.load_study("builtin:budget/pads_baseline", system="builtin:systems/pads_1977")
+    system = system.system
+    table = {k: {kind: set() for kind in READERS} for k in _leaves(system.document)}
+    for header in ("schema", "title", "description"):
+        table.pop(header, None)
+    for name in READERS:
+        module, _, cls = KINDS[name].schema.partition(":")
+        for key in _leaves(sections_for(getattr(importlib.import_module(module), cls), system)):
+            table[key][name].add("x")
+    for name in builtin_names():
+        kind = describe(name).kind
+        doc = yaml.safe_load(builtin_study(name).read_text(encoding="utf-8"))
+        for owner, key in _found(doc, lambda s: (m := SYSTEM_REF.match(s)) and m.group(1)):
+            if kind != "budget":
+                table[key][kind].add(name.split("/", 1)[1])
+            elif owner is not None:
+                table[key][kind].add(owner)
+            else:  # a parameter's value: the leaves that use the parameter
+                params = [p for p, v in doc["parameters"].items() if v == f"$system.{key}"]
+                for param in params:
+                    users = _found(doc["elements"], lambda s, p=param: s == f"${p}")
+                    table[key][kind].update(owner for owner, _ in users)
+    return table
+
+
+def readers_table() -> list[str]:
+    """The table of docs/systems.md's "Which analysis reads which value": one row per group
+    of keys of a section that the same analyses read."""
+    readers_of = system_readers()
+    groups: dict[tuple, list[str]] = {}
+    for key, readers in readers_of.items():
+        cells = tuple(", ".join(sorted(readers[kind])) for kind in READERS)
+        groups.setdefault((key.split(".")[0], cells), []).append(key)
+    rows = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
+    for (section, cells), keys in groups.items():
+        rows.append(f"| {_keys(section, keys, list(readers_of))} | " + " | ".join(cells) + " |")
+    return rows
+
+
+def _keys(section: str, keys: list[str], all_keys: list[str]) -> str:
+    """``tracker.slew_rate``, ``.search.*`` ...: a group's keys, a whole subsection as one."""
+    every = [k for k in all_keys if k.startswith(section + ".")]
+    if keys == every:
+        return f"`{section}.*`"
+    shown, done = [], set()
+    for key in keys:
+        parent = key.rsplit(".", 1)[0]
+        inside = [k for k in every if k.startswith(parent + ".")]
+        if parent != section and set(inside) <= set(keys):
+            if parent not in done:
+                shown.append(parent + ".*")
+                done.add(parent)
+        else:
+            shown.append(key)
+    rest = [f"`.{k.removeprefix(section + '.')}`" for k in shown[1:]]
+    return ", ".join([f"`{shown[0]}`", *rest])
+
+
+def test_the_docs_say_which_analysis_reads_which_value():
+    """docs/systems.md's table is the code's: what each kind's schema takes from the system
+    and every $system reference of the built-in studies (so the table cannot drift)."""
+    from .conftest import ROOT
+
+    text = (ROOT / "docs" / "systems.md").read_text()
+    section = text.split("\n## Which analysis reads which value\n", 1)[1].split("\n## ", 1)[0]
+    shown = [line for line in section.splitlines() if line.startswith("|")]
+    expected = readers_table()
+    assert shown == expected, "the table should read:\n" + "\n".join(expected)
+    readers = system_readers()
+    assert readers["tracker.outer_limit"]["availability"] == {"x"}
+    assert readers["gyro.scale_factor"]["budget"] == {"gra_scale_factor"}
+    assert readers["vehicle.limit_cycle_rate"]["budget"] >= {"gra_scale_factor", "computation"}
+    assert readers["gimbal.inertia"]["servo"] == {"pads_sta"}
+    assert readers["processor.arithmetic_bits"]["budget"] == {"computation"}
