@@ -123,10 +123,7 @@ def wheel_check() -> int:
             and "simulate/geo_baseline" in listed.stdout
             and "systems/pads_1977 " in listed.stdout,
         )
-        for args in WHEEL_COMMANDS:
-            proc = pads(*args)
-            failed |= _verdict(args, proc, proc.returncode == 0)
-        for args in UNSAVED_WHEEL_COMMANDS:
+        for args in WHEEL_COMMANDS + UNSAVED_WHEEL_COMMANDS:
             proc = pads(*args)
             failed |= _verdict(args, proc, proc.returncode == 0)
         runs = list((empty / "pads-results" / "runs").iterdir())
