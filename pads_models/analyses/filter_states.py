@@ -429,12 +429,10 @@ class FilterStates:
         return P
 
 
-def filter_states(config) -> FilterStates | None:
-    """The extra states of ``config.filter`` (a SimulationConfig), or None for the 6-state
-    filter."""
+def filter_states(config) -> FilterStates:
+    """The extra states of ``config.filter`` (a SimulationConfig); none (m = 0) for the
+    6-state filter."""
     f, t = config.filter, config.tracker
-    if not f.estimate and not f.consider:
-        return None
     p0, q = dict(f.state_p0), dict(f.state_q)
     entries, steps, blocks, q_rate = [], [], [], []
     estimate = tuple(n for n in ESTIMATES if n in f.estimate)
@@ -507,3 +505,25 @@ def filter_states(config) -> FilterStates | None:
         np.asarray(q_rate, float),
         n_est,
     )
+
+
+def calibration_truth(states: FilterStates, dispersions, tracker, axes: np.ndarray) -> np.ndarray:
+    """The truth (n_runs, n_est) of the estimated calibration states, from a batch's
+    ``simulation.Dispersions``: the drawn SSU bias and gyro scale factors, the tracker's mount
+    misalignment, and each gyro's true axis on e1 and e2 of its nominal one."""
+    n_runs = len(dispersions.initial_attitude_error_rad)
+    truth = np.zeros((n_runs, states.n_est))
+    if "tracker_bias" in states.estimate:
+        truth[:, states.extra_columns("tracker_bias")] = dispersions.tracker.sensor_bias_rad
+    if "tracker_misalignment" in states.estimate:
+        truth[:, states.extra_columns("tracker_misalignment")] = np.asarray(
+            tracker.misalignment_rad
+        )
+    if "gyro_scale_factor" in states.estimate:
+        truth[:, states.extra_columns("gyro_scale_factor")] = dispersions.gyro.scale_factor
+    if "gyro_misalignment" in states.estimate:
+        e1, e2 = perpendiculars(axes)
+        truth[:, states.extra_columns("gyro_misalignment")] = np.stack(
+            [np.einsum("rgj,gj->rg", dispersions.gyro.true_axes, e) for e in (e1, e2)], -1
+        ).reshape(n_runs, -1)
+    return truth

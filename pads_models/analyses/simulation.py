@@ -48,16 +48,14 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from pads_models import checks
-from pads_models.analyses import acquisition, filter_states
+from pads_models.analyses import acquisition, filter_states, steps
 from pads_models.flight import gyro_reference, kalman, tracker_reference
 from pads_models.flight.filter_arithmetic import MAX_FILTER_WORD_BITS, FilterArithmetic
 from pads_models.flight.word import Arithmetic
 from pads_models.ground.rotations import (
     dcm_from_esp,
-    esp_conjugate,
     esp_from_rotation_vector,
     esp_multiply,
-    rotation_vector_from_esp,
     skew,
 )
 from pads_models.hardware import gyro as gyro_model
@@ -65,7 +63,6 @@ from pads_models.hardware import star_search, star_sensor, star_tracker, vehicle
 from pads_models.hardware.star_search import SearchConfig
 from pads_models.units import RAD_PER_ARCSEC, RAD_PER_DEG, RAD_PER_S_PER_DEG_PER_HR
 
-SPEED_OF_LIGHT_M_PER_S = 299_792_458.0
 ITERATIONS = 3  # of an iterated update (1 deg -> 60 -> 1 -> 0.02 arcsec)
 
 
@@ -570,17 +567,6 @@ class BatchResult:
     calibration: dict = field(default_factory=dict)  # extra filter states (n_runs, n_upd, m)
 
 
-def _rotation_error(p_true: np.ndarray, p_hat: np.ndarray) -> np.ndarray:
-    """dtheta with A_true = (I - [dtheta x]) A_hat, in PADS axes (rad)."""
-    return rotation_vector_from_esp(esp_multiply(p_true, esp_conjugate(p_hat)))
-
-
-def _aberrate(star_eci: np.ndarray, velocity_m_per_s: np.ndarray) -> np.ndarray:
-    """a' = (a + beta) / |a + beta| (Sec. 5.2.2): toward the observer's velocity."""
-    v = star_eci + velocity_m_per_s / SPEED_OF_LIGHT_M_PER_S
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
-
-
 def simulate_batch(
     config: SimulationConfig, env: Environment, seeds: list[np.random.SeedSequence], progress=None
 ) -> BatchResult:
@@ -621,392 +607,394 @@ def segment_updates(config: SimulationConfig, segment_s: float | None) -> int:
     return max(1, min(config.n_updates, int(segment_s / config.update_interval_s + 1e-9)))
 
 
-def simulate_segments(
-    config: SimulationConfig,
-    env: Environment,
-    seeds: list[np.random.SeedSequence],
-    segment_s: float | None = None,
-    progress=None,
-) -> Iterator[BatchResult]:
-    """Run a batch of Monte Carlo runs through the whole duration, ``segment_s`` of
-    simulated time at a time (whole update intervals; None: all at once), the state carried
-    from one segment to the next: yields each segment's BatchResult (its updates, decimated
-    steps and calibration history; the failures as at its end), so that memory holds one
-    segment's Level-1 arrays and history, whatever the duration.  The segments joined
-    (``joined``) are the bits of the whole duration computed at once."""
-    rngs = [np.random.Generator(np.random.PCG64(s)) for s in seeds]
-    acq_rngs = [np.random.Generator(np.random.PCG64(acquisition_seed(s))) for s in seeds]
-    n_runs = len(rngs)
-    disp = draw_dispersions(config, rngs)
-    g, t, f = config.gyro, config.tracker, config.filter
-    dt, n_per, n_upd = config.level1_s, config.steps_per_update, config.n_updates
-    dec = config.decimation_steps
-    n_g = len(g.axes)
-    C_tracker_from_pads = np.asarray(t.C_tracker_from_pads, dtype=float)
-    C_tracker_from_pads_true = (
-        np.eye(3) - skew(np.asarray(t.misalignment_rad, dtype=float))
-    ) @ C_tracker_from_pads
-    axes_nominal = np.asarray(g.axes, dtype=float)
-    G = gyro_reference.geometry_matrix(axes_nominal)
-    scale = config.update_interval_s / f.q_reference_interval_s if f.q_scale_with_interval else 1
-    Q = np.diag([f.q_attitude_rad2 * scale] * 3 + [f.q_bias_rad2_per_s2 * scale] * 3)
-    R = np.eye(2) * f.r_rad**2
-    nea = (
-        np.array([star_sensor.nea_rad(m) for m in env.star_magnitude])
-        if t.sensor_noise_model == "photon"
-        else None
-    )
+# --------------------------------------------------------------------------- the steps
 
-    # initial state
-    phase = disp.limit_cycle_phase
-    lc = (config.limit_cycle_rate_rad_per_s, config.limit_cycle_amplitude_rad, phase)
-    p_true0 = vehicle.truth(*env.attitude(0, 0), *lc)[0][:, 0]
-    p_hat = esp_multiply(esp_from_rotation_vector(-disp.initial_attitude_error_rad), p_true0)
-    b_hat = np.zeros((n_runs, 3))
-    P = np.tile(np.diag([f.p0_attitude_rad**2] * 3 + [f.p0_bias_rad_per_s**2] * 3), (n_runs, 1, 1))
-    # extra filter states: estimated calibration (a = truth - estimate) and considered sources
+
+@dataclass(frozen=True)
+class Batch:
+    """What every update of a batch shares, fixed before the first: the configuration and
+    environment, the runs' dispersions, the filter's extra states, tuning and arithmetic, the
+    tracker mounts (the filter's and the truth's), the nominal gyro geometry, the truth of the
+    estimated calibration states (n_runs, n_est) and each catalogue star's photon NEA (or
+    None)."""
+
+    config: SimulationConfig
+    env: Environment
+    dispersions: Dispersions
+    states: filter_states.FilterStates
+    tuning: steps.Tuning
+    arithmetic: FilterArithmetic | None
+    selection: steps.SelectionTime
+    C_tracker_from_pads: np.ndarray
+    C_tracker_from_pads_true: np.ndarray
+    axes_nominal: np.ndarray
+    G: np.ndarray
+    calibration_truth: np.ndarray
+    nea_rad: np.ndarray | None
+
+    @property
+    def P0(self) -> np.ndarray:
+        """The filter's P0, in its words."""
+        P0 = self.tuning.P0
+        return P0 if self.arithmetic is None else self.arithmetic.covariance(P0[None])[0]
+
+    @property
+    def gyro_calibrated(self) -> bool:
+        """Whether the flight software's gyro geometry follows estimated states."""
+        return bool(set(self.states.estimate) & set(filter_states.GYRO_ESTIMATES))
+
+    @property
+    def lost_in(self) -> str:
+        """Where a lost covariance was held, for the failure message."""
+        fl = self.config.flight.filter
+        if fl is None:
+            return ""
+        return f" in the filter's {fl.word_bits}-bit " + (
+            "fixed-point words" if fl.kind == "fixed" else "floats"
+        )
+
+
+@dataclass(frozen=True)
+class FilterState:
+    """The flight filter after an update: attitude p_hat (n, 4), bias b_hat (n, 3), the
+    covariance P (n, 6 + m, 6 + m) and the estimated calibration states cal_hat (n, n_est)."""
+
+    p_hat: np.ndarray
+    b_hat: np.ndarray
+    P: np.ndarray
+    cal_hat: np.ndarray
+
+
+@dataclass(frozen=True)
+class Tracking:
+    """Level 2's memory between updates: the previous star (-1: none), where the gimbals are
+    (n, 2), the star of the last update if it gave nothing (not selected again), and the
+    residual test's rejections in a row."""
+
+    prev_star: np.ndarray
+    prev_eps: np.ndarray
+    failed_star: np.ndarray
+    rejections: np.ndarray
+
+
+@dataclass(frozen=True)
+class Health:
+    """Which runs go on; when and why the others failed."""
+
+    alive: np.ndarray
+    failed_at_s: np.ndarray
+    failure: tuple
+
+
+@dataclass(frozen=True)
+class Propagated:
+    """Level 1 over an interval: the flight software's interval (attitude, rates, transition),
+    the pulses, the gyro geometry in use (3, n_g) or per run, the prediction p_minus and the
+    propagated covariance P_minus."""
+
+    interval: gyro_reference.Interval
+    pulses: np.ndarray
+    G: np.ndarray
+    p_minus: np.ndarray
+    P_minus: np.ndarray
+
+
+@dataclass(frozen=True)
+class Measured:
+    """Level 3's measurement: the selected star (-1: none), its aberrated direction a (n, 3),
+    the acquisition and the commanded gimbal angles, the tracker's observation, whether it
+    was measured (target or wrong-star lock) and tracked (inside the SSU linear range), and
+    the residual, H and R of the filter."""
+
+    star: np.ndarray
+    a: np.ndarray
+    acquisition: acquisition.Acquisition
+    eps_commanded: np.ndarray
+    observation: star_tracker.Observation
+    measured: np.ndarray
+    tracked: np.ndarray
+    residual: np.ndarray
+    H: np.ndarray
+    R: np.ndarray
+
+
+@dataclass(frozen=True)
+class Updated:
+    """Level 3's update: the filter after it, the Kalman update computed (its NIS), which
+    runs applied it (``do``), which the residual test rejected (``gated``) and which had
+    their covariance reset to P0."""
+
+    state: FilterState
+    update: kalman.Update
+    do: np.ndarray
+    gated: np.ndarray
+    reset: np.ndarray
+    rejections: np.ndarray
+
+
+def prepare(config: SimulationConfig, env: Environment, disp: Dispersions) -> Batch:
+    """The batch's shared pieces from its configuration, environment and dispersions."""
+    g, t = config.gyro, config.tracker
+    C = np.asarray(t.C_tracker_from_pads, dtype=float)
+    axes = np.asarray(g.axes, dtype=float)
     xs = filter_states.filter_states(config)
-    n_x = 6 if xs is None else xs.n
-    if xs is not None:
-        P = np.tile(xs.initial_covariance(P[0]), (n_runs, 1, 1))
-        Q = xs.process_noise(Q, config.update_interval_s)
-        cal_hat = np.zeros((n_runs, xs.n_est))
-        cal_truth = np.zeros((n_runs, xs.n_est))
-        if "tracker_bias" in xs.estimate:
-            cal_truth[:, xs.extra_columns("tracker_bias")] = disp.tracker.sensor_bias_rad
-        if "tracker_misalignment" in xs.estimate:
-            cal_truth[:, xs.extra_columns("tracker_misalignment")] = np.asarray(t.misalignment_rad)
-        if "gyro_scale_factor" in xs.estimate:
-            cal_truth[:, xs.extra_columns("gyro_scale_factor")] = disp.gyro.scale_factor
-        if "gyro_misalignment" in xs.estimate:
-            e1, e2 = filter_states.perpendiculars(axes_nominal)
-            cal_truth[:, xs.extra_columns("gyro_misalignment")] = np.stack(
-                [np.einsum("rgj,gj->rg", disp.gyro.true_axes, e) for e in (e1, e2)], -1
-            ).reshape(n_runs, -1)
-        gyro_cal = bool(set(xs.estimate) & set(filter_states.GYRO_ESTIMATES))
-        gyro_cols = [xs.entries[i] for i in xs.gyro_index]  # estimated or considered
+    tuning = steps.tuning(config, xs)
     # the filter's arithmetic: its fixed-point scales from P0 and R (flight.filter_arithmetic)
     fa = (
         None
         if config.flight.filter is None
-        else FilterArithmetic.of(config.flight.filter, np.sqrt(np.diagonal(P[0])), f.r_rad)
+        else FilterArithmetic.of(
+            config.flight.filter, np.sqrt(np.diagonal(tuning.P0)), config.filter.r_rad
+        )
     )
-    lost_in = ""
-    if fa is not None:
-        P = fa.covariance(P)
-        p_hat = fa.attitude(p_hat)
-        fl = config.flight.filter
-        lost_in = f" in the filter's {fl.word_bits}-bit " + (
-            "fixed-point words" if fl.kind == "fixed" else "floats"
-        )
-    P_initial = P[0].copy()
-    counter = gyro_model.PulseCounter(disp.gyro, g.pulse_weight_rad)
-    prev_star = np.full(n_runs, -1)
-    prev_eps = np.zeros((n_runs, 2))
-    failed_star = np.full(n_runs, -1)  # the star of the last update, if it gave nothing
-    rejections = np.zeros(n_runs, int)  # consecutive measurements the residual test rejected
-    alive = np.ones(n_runs, bool)
-    failed_at = np.full(n_runs, np.nan)
-    failure = [""] * n_runs
+    return Batch(
+        config,
+        env,
+        disp,
+        xs,
+        tuning,
+        fa,
+        steps.selection_time(config),
+        C,
+        (np.eye(3) - skew(np.asarray(t.misalignment_rad, dtype=float))) @ C,
+        axes,
+        gyro_reference.geometry_matrix(axes),
+        filter_states.calibration_truth(xs, disp, t, axes),
+        np.array([star_sensor.nea_rad(m) for m in env.star_magnitude])
+        if t.sensor_noise_model == "photon"
+        else None,
+    )
 
-    lead_steps = int(round(t.selection_lead_s / dt))
-    per_segment = segment_updates(config, segment_s)
-    for u in range(n_upd):
-        if u % per_segment == 0:  # a segment starts: its Level-1 times and attitude
-            U = {k: [] for k in UPDATE_FIELDS}
-            S = {k: [] for k in STEP_FIELDS}
-            if xs is not None:
-                C_hist = {"error": [], "sigma": []}
-            k_seg = u * n_per
-            t_seg, p_lvlh_seg = env.attitude(k_seg, min(u + per_segment, n_upd) * n_per)
-        k0 = u * n_per - k_seg
-        times = t_seg[k0 : k0 + n_per + 1]
-        # ---- truth over the interval
-        p_true, dtheta = vehicle.truth(times, p_lvlh_seg[k0 : k0 + n_per + 1], *lc)
-        # ---- gyros (Level 1 input)
-        normals = np.stack([rng.standard_normal((n_per, n_g)) for rng in rngs])
-        walk = (
-            np.stack([rng.standard_normal((n_per, n_g)) for rng in rngs])
-            if g.rrw_rad_per_s_per_sqrt_s > 0
-            else None
-        )
-        pulses = counter.pulses(dtheta, times[:-1], dt, normals, walk)
-        # ---- Level 1 flight software
-        G_run = G
-        if xs is not None and gyro_cal:
-            axes_hat, G_run = _calibrated_gyros(xs, cal_hat, axes_nominal)
-        interval = gyro_reference.propagate_interval(
-            p_hat, b_hat, pulses, G_run, g.pulse_weight_rad, dt
-        )
-        if config.flight.gyro_reference is not None:
-            interval = gyro_reference.in_arithmetic(interval, config.flight.gyro_reference, dt)
-        # ---- Level 2: star selection before the update, with the attitude estimate
-        j_sel = max(0, n_per - lead_steps)
-        lead_s = (n_per - j_sel) * dt
-        star = _select_star(
-            interval.p[:, j_sel], env, u, C_tracker_from_pads, t, prev_star, prev_eps, lead_s=lead_s
-        )
-        for r in np.flatnonzero((star >= 0) & (star == failed_star)):  # select again
-            usable = env.usable.copy()
-            usable[u, failed_star[r]] = False
-            star[r] = _select_star(
-                interval.p[r : r + 1, j_sel],
-                replace(env, usable=usable),
-                u,
-                C_tracker_from_pads,
-                t,
-                prev_star[r : r + 1],
-                prev_eps[r : r + 1],
-                lead_s=lead_s,
-            )[0]
-        meas_normals = np.stack([rng.standard_normal(6) for rng in rngs])
-        # ---- Level 3: measurement and update at the end of the interval
-        p_minus = interval.p[:, -1]
-        err_pre = _rotation_error(p_true[:, -1], p_minus)
-        phi = kalman.transition(interval.phi_tt, interval.phi_tb)
-        if xs is not None:
-            psi = (
-                None
-                if not gyro_cols
-                else filter_states.gyro_psi(
-                    interval.p,
-                    interval.omega_rad_per_s,
-                    G_run,
-                    pulses * g.pulse_weight_rad,
-                    axes_nominal,
-                    dt,
-                    gyro_cols,
-                )
-            )
-            phi = xs.transition(phi, psi)
-        P = kalman.propagate_covariance(P, phi, Q, fa)
-        v = env.velocity_m_per_s[u]
-        a = _aberrate(env.star_eci[np.maximum(star, 0)], v)
-        # ---- acquisition (Level 2's slew and search): what the tracker locks on
-        sky = _aberrate(env.sky_eci, v)
-        acq, eps_commanded = _acquisition(
-            env,
-            t,
-            np.where(alive, star, -1),
+
+def initial_state(b: Batch, p_true0: np.ndarray) -> FilterState:
+    """The filter at t = 0: the truth less the drawn initial error, no bias, P0 (in the
+    filter's words)."""
+    n_runs = len(p_true0)
+    p_hat = esp_multiply(
+        esp_from_rotation_vector(-b.dispersions.initial_attitude_error_rad), p_true0
+    )
+    if b.arithmetic is not None:
+        p_hat = b.arithmetic.attitude(p_hat)
+    P = np.tile(b.P0, (n_runs, 1, 1))
+    return FilterState(p_hat, np.zeros((n_runs, 3)), P, np.zeros((n_runs, b.states.n_est)))
+
+
+def propagate(
+    b: Batch, x: FilterState, dtheta: np.ndarray, times: np.ndarray, counter, rngs
+) -> Propagated:
+    """Level 1 over one interval: the gyros' white and walk draws (in this order per run),
+    the pulses of the true rotation dtheta, the flight software's attitude and transition
+    (in its arithmetic) with the calibrated gyro geometry, and the filter's P-."""
+    config, g, xs = b.config, b.config.gyro, b.states
+    n_per, n_g, dt = config.steps_per_update, len(b.axes_nominal), config.level1_s
+    normals = np.stack([rng.standard_normal((n_per, n_g)) for rng in rngs])
+    walk = (
+        np.stack([rng.standard_normal((n_per, n_g)) for rng in rngs])
+        if g.rrw_rad_per_s_per_sqrt_s > 0
+        else None
+    )
+    pulses = counter.pulses(dtheta, times[:-1], dt, normals, walk)
+    G_run = b.G
+    if b.gyro_calibrated:
+        G_run = calibrated_gyros(xs, x.cal_hat, b.axes_nominal)[1]
+    interval = gyro_reference.propagate_interval(
+        x.p_hat, x.b_hat, pulses, G_run, g.pulse_weight_rad, dt
+    )
+    if config.flight.gyro_reference is not None:
+        interval = gyro_reference.in_arithmetic(interval, config.flight.gyro_reference, dt)
+    gyro_cols = [xs.entries[i] for i in xs.gyro_index]  # estimated or considered
+    psi = (
+        None
+        if not gyro_cols
+        else filter_states.gyro_psi(
             interval.p,
-            p_true,
-            j_sel,
-            lead_s,
-            prev_eps,
+            interval.omega_rad_per_s,
+            G_run,
+            pulses * g.pulse_weight_rad,
+            b.axes_nominal,
             dt,
-            a,
-            sky,
-            C_tracker_from_pads,
-            C_tracker_from_pads_true,
-            P[:, :3, :3],
-            acq_rngs,
+            gyro_cols,
         )
-        measured = (acq.outcome == acquisition.TARGET) | (acq.outcome == acquisition.WRONG_STAR)
-        wrong = acq.outcome == acquisition.WRONG_STAR
-        a_tracked = (
-            np.where(wrong[:, None], sky[np.maximum(acq.locked_sky, 0)], a) if wrong.any() else a
-        )
-        u_true = np.einsum(
-            "ij,rjk,rk->ri", C_tracker_from_pads_true, dcm_from_esp(p_true[:, -1]), a_tracked
-        )
-        errors = disp.tracker
-        if t.sensor_noise_model == "photon":
-            noise = nea[np.maximum(star, 0)]
-            for r in np.flatnonzero(wrong):
-                noise[r] = star_sensor.nea_rad(env.sky_magnitude[acq.locked_sky[r]])
-            errors = _with_noise(errors, noise)
-        obs = star_tracker.observe(u_true, errors, meas_normals)
-        tracked = (np.abs(obs.d1) <= t.linear_range_rad) & (np.abs(obs.d3) <= t.linear_range_rad)
-        residual, H, u_hat = _measurement(
-            xs, None if xs is None else cal_hat, obs, p_minus, a, C_tracker_from_pads
-        )
-        if f.r_geometric:
-            R_run = tracker_reference.sensor_noise_covariance(
-                f.r_rad, *tracker_reference.gimbal_angles(u_hat)
-            )
-        else:
-            R_run = np.broadcast_to(R, (n_runs, 2, 2))
-        P_safe = np.where(alive[:, None, None], P, np.eye(n_x))
-        r_alive = np.where(alive[:, None], residual, 0.0)
-        n_update = None if xs is None else xs.n_update
-        upd = _update(P_safe, H, R_run, r_alive, f.joseph, n_update, fa)
-        applied = measured & tracked & alive
-        far = applied & (np.abs(residual).max(-1) > f.iterate_above_rad)
-        if far.any():
-            upd = _iterated_update(
-                upd,
-                far,
-                xs,
-                None if xs is None else cal_hat,
-                obs,
-                p_minus,
-                b_hat,
-                a,
-                C_tracker_from_pads,
-                P_safe,
-                R_run,
-                f.joseph,
-                n_update,
-                fa,
-            )
-        # the residual test: a measurement whose NIS passes the gate is rejected, unused
-        gated = (
-            applied & (upd.nis > f.residual_gate_nis)
-            if f.residual_gate is not None
-            else np.zeros(n_runs, bool)
-        )
-        do = applied & ~gated
-        P = np.where(do[:, None, None], upd.P, P)
-        # after reset_after rejections in a row the estimate, not the stars, is suspect
-        rejections = np.where(gated, rejections + 1, np.where(do, 0, rejections))
-        reset = (rejections >= f.reset_after) if f.reset_after else np.zeros(n_runs, bool)
-        P = np.where(reset[:, None, None], P_initial, P)
-        rejections = np.where(reset, 0, rejections)
-        dx = np.where(do[:, None], upd.dx, 0.0)
-        if xs is None:
-            p_hat, b_hat = kalman.correct(p_minus, b_hat, dx, fa)
-        else:
-            p_hat, b_hat = kalman.correct(p_minus, b_hat, dx[:, :6], fa)
-            cal_hat = cal_hat + dx[:, 6 : xs.n_update]
-            dead = ~alive[:, None]
-            C_hist["error"].append(np.where(dead, np.nan, cal_truth - cal_hat))
-            C_hist["sigma"].append(
-                np.where(
-                    dead, np.nan, np.sqrt(np.abs(np.diagonal(P, 0, -2, -1)[:, 6 : xs.n_update]))
-                )
-            )
-        err_post = _rotation_error(p_true[:, -1], p_hat)
-        if xs is not None and gyro_cal:  # against the calibration in use at this update
-            k_hat, _ = _gyro_estimates(xs, cal_hat, n_g)
-            axes_hat, G_run = _calibrated_gyros(xs, cal_hat, axes_nominal)
-            bias_err = (
-                _effective_bias(
-                    disp.gyro,
-                    (1.0 + k_hat)[..., None] * axes_hat,
-                    counter.walk_rad_per_s,
-                    times[-1],
-                    dtheta.sum(axis=1) / (n_per * dt),
-                    G_run,
-                )
-                - b_hat
-            )
-        else:
-            bias_err = (
-                _effective_bias(
-                    disp.gyro,
-                    axes_nominal,
-                    counter.walk_rad_per_s,
-                    times[-1],
-                    dtheta.sum(axis=1) / (n_per * dt),
-                    G,
-                )
-                - b_hat
-            )
-        nees = kalman.nees(err_post, np.where(alive[:, None, None], P, np.eye(n_x))[:, :3, :3])
-        # ---- divergence
-        alive_before = alive.copy()
-        bad = alive & ~(
-            kalman.positive_definite(P)
-            & np.all(np.isfinite(p_hat), -1)
-            & (~do | (upd.nis < f.nis_limit))
-        )
-        for r in np.flatnonzero(bad):
-            failed_at[r] = times[-1]
-            failure[r] = (
-                "covariance not positive definite" + lost_in
-                if not kalman.positive_definite(P[r : r + 1])[0]
-                else f"innovation far outside its covariance (NIS {upd.nis[r]:.3g})"
-                if do[r] and upd.nis[r] >= f.nis_limit
-                else "NaN state"
-            )
-        alive &= ~bad
-        nan = ~alive
-        for key, value in (
-            ("t_s", np.full(n_runs, times[-1])),
-            ("error_pre_rad", err_pre),
-            ("error_post_rad", err_post),
-            ("sigma_rad", np.sqrt(np.abs(np.diagonal(P, 0, -2, -1)[:, :3]))),
-            ("bias_error_rad_per_s", bias_err),
-            ("bias_hat_rad_per_s", b_hat),
-            ("bias_sigma_rad_per_s", np.sqrt(np.abs(np.diagonal(P, 0, -2, -1)[:, 3:6]))),
-            ("residual_rad", np.where(do[:, None], residual, np.nan)),
-            ("nis", np.where(do, upd.nis, np.nan)),
-            ("nees", nees),
-            ("star", np.where(do, star, -1)),
-            ("eps_o_rad", obs.eps_o_rad),
-            ("eps_i_rad", obs.eps_i_rad),
-            ("measured", do),
-            ("selected_star", np.where(alive_before, star, -1)),
-            ("acquisition", acq.outcome),
-            ("acquisition_time_s", acq.time_s),
-            ("fields_searched", acq.fields),
-            ("rasters", acq.rasters),
-            ("gimbal_search", acq.gimbal_search),
-            ("locked_sky_star", acq.locked_sky),
-            ("gated", gated),
-            ("rejected_nis", np.where(gated, upd.nis, np.nan)),
-            ("filter_reset", reset),
-        ):
-            if value.dtype.kind == "f" and key != "t_s":
-                value = np.where(nan.reshape((-1,) + (1,) * (value.ndim - 1)), np.nan, value)
-            U[key].append(value)
-        prev_before = prev_star
-        prev_star = np.where(do, star, prev_star)
-        failed_star = np.where((acq.outcome != acquisition.NONE) & ~do, star, -1)
-        # the gimbals stay on the star locked, or where the search was commanded
-        prev_eps = np.where(
-            measured[:, None],
-            np.stack([obs.eps_o_rad, obs.eps_i_rad], -1),
-            np.where((acq.outcome == acquisition.MISSED)[:, None], eps_commanded, prev_eps),
-        )
-        # ---- decimated time series of the interval (the propagated states, before the update)
-        sel = np.arange(0, n_per, dec)
-        p_hat_steps = interval.p[:, sel]
-        S["t_s"].append(np.broadcast_to(times[sel], (n_runs, len(sel))))
-        S["error_rad"].append(_rotation_error(p_true[:, sel], p_hat_steps))
-        S["p_true"].append(p_true[:, sel])
-        S["p_hat"].append(p_hat_steps)
-        S["omega_true_rad_per_s"].append(dtheta[:, sel] / dt)
-        S["omega_hat_rad_per_s"].append(interval.omega_rad_per_s[:, sel])
-        tracked = np.where(sel[None, :] < j_sel, prev_before[:, None], star[:, None])
-        u_tracked = np.einsum(
-            "ij,rtjk,rtk->rti",
-            C_tracker_from_pads_true,
-            dcm_from_esp(p_true[:, sel]),
-            env.star_eci[np.maximum(tracked, 0)],
-        )
-        eps_o_t, eps_i_t = tracker_reference.gimbal_angles(u_tracked)
-        S["eps_o_rad"].append(np.where(tracked >= 0, eps_o_t, np.nan))
-        S["eps_i_rad"].append(np.where(tracked >= 0, eps_i_t, np.nan))
-        # reset dead runs to a harmless state so the batch stays finite
-        p_hat = np.where(alive[:, None], p_hat, p_true[:, -1])
-        b_hat = np.where(alive[:, None], b_hat, 0.0)
-        P = np.where(alive[:, None, None], P, np.eye(n_x))
-        if xs is not None:
-            cal_hat = np.where(alive[:, None], cal_hat, 0.0)
-        if progress is not None:
-            progress(1)
-        if (u + 1) % per_segment == 0 or u + 1 == n_upd:  # the segment ends
-            calibration = (
-                {}
-                if xs is None
-                else {
-                    "names": xs.entries[: xs.n_est],
-                    **{f"{k}": np.stack(v, axis=1) for k, v in C_hist.items()},
-                }
-            )
-            # each list dropped as it is joined: the segment's history is held about once
-            yield BatchResult(
-                {k: np.stack(U.pop(k), axis=1) for k in UPDATE_FIELDS},
-                {k: np.concatenate(S.pop(k), axis=1) for k in STEP_FIELDS},
-                failed_at.copy(),
-                list(failure),
-                disp,
-                calibration,
-            )
+    )
+    phi = xs.transition(kalman.transition(interval.phi_tt, interval.phi_tb), psi)
+    P = kalman.propagate_covariance(x.P, phi, b.tuning.Q, b.arithmetic)
+    return Propagated(interval, pulses, G_run, interval.p[:, -1], P)
 
 
-def _gyro_estimates(xs, cal_hat, n_g):
+def select(b: Batch, u: int, p_select: np.ndarray, tracking: Tracking) -> np.ndarray:
+    """Level 2 (``steps.select_star``) at the estimated attitudes p_select (n, 4) of the
+    selection step; a run whose choice is the star that gave nothing last time chooses
+    again without it."""
+    env, t, lead_s = b.env, b.config.tracker, b.selection.lead_s
+    C = b.C_tracker_from_pads
+    star = steps.select_star(
+        p_select, env, u, C, t, tracking.prev_star, tracking.prev_eps, lead_s=lead_s
+    )
+    failed_star = tracking.failed_star
+    for r in np.flatnonzero((star >= 0) & (star == failed_star)):  # select again
+        usable = env.usable.copy()
+        usable[u, failed_star[r]] = False
+        star[r] = steps.select_star(
+            p_select[r : r + 1],
+            replace(env, usable=usable),
+            u,
+            C,
+            t,
+            tracking.prev_star[r : r + 1],
+            tracking.prev_eps[r : r + 1],
+            lead_s=lead_s,
+        )[0]
+    return star
+
+
+def measure(
+    b: Batch,
+    u: int,
+    star: np.ndarray,
+    x: FilterState,
+    prop: Propagated,
+    p_true: np.ndarray,
+    health: Health,
+    tracking: Tracking,
+    rngs,
+    acq_rngs,
+) -> Measured:
+    """Level 3's measurement at the end of interval u: the tracker's noise draws, the
+    aberration, the slew and search (``acquire``), the true line of sight of what it locked
+    on through the true mount, the observation (with the photon NEA of the star tracked),
+    and the filter's residual, H and R at the prediction."""
+    env, t = b.env, b.config.tracker
+    meas_normals = np.stack([rng.standard_normal(6) for rng in rngs])
+    v = env.velocity_m_per_s[u]
+    a = steps.aberrate(env.star_eci[np.maximum(star, 0)], v)
+    sky = steps.aberrate(env.sky_eci, v)
+    acq, eps_commanded = acquire(
+        b,
+        np.where(health.alive, star, -1),
+        prop.interval.p,
+        p_true,
+        tracking.prev_eps,
+        a,
+        sky,
+        prop.P_minus[:, :3, :3],
+        acq_rngs,
+    )
+    measured = (acq.outcome == acquisition.TARGET) | (acq.outcome == acquisition.WRONG_STAR)
+    wrong = acq.outcome == acquisition.WRONG_STAR
+    a_tracked = (
+        np.where(wrong[:, None], sky[np.maximum(acq.locked_sky, 0)], a) if wrong.any() else a
+    )
+    u_true = np.einsum(
+        "ij,rjk,rk->ri", b.C_tracker_from_pads_true, dcm_from_esp(p_true[:, -1]), a_tracked
+    )
+    errors = b.dispersions.tracker
+    if b.nea_rad is not None:
+        noise = b.nea_rad[np.maximum(star, 0)]
+        for r in np.flatnonzero(wrong):
+            noise[r] = star_sensor.nea_rad(env.sky_magnitude[acq.locked_sky[r]])
+        errors = replace(errors, sensor_noise_rad=noise)
+    obs = star_tracker.observe(u_true, errors, meas_normals)
+    tracked = (np.abs(obs.d1) <= t.linear_range_rad) & (np.abs(obs.d3) <= t.linear_range_rad)
+    residual, H, u_hat = measurement(
+        b.states, x.cal_hat, obs, prop.p_minus, a, b.C_tracker_from_pads
+    )
+    R = steps.measurement_noise(b.config.filter, u_hat)
+    return Measured(star, a, acq, eps_commanded, obs, measured, tracked, residual, H, R)
+
+
+def update(b: Batch, x: FilterState, prop: Propagated, m: Measured, health: Health, tracking):
+    """Level 3's update: the Kalman update of the live runs (iterated where the residual is
+    large), the residual test, P0 again after ``reset_after`` rejections in a row, and the
+    state correction.  Returns an ``Updated``."""
+    f, xs, fa, alive = b.config.filter, b.states, b.arithmetic, health.alive
+    n_runs = len(alive)
+    P = prop.P_minus
+    P_safe = np.where(alive[:, None, None], P, np.eye(xs.n))
+    r_alive = np.where(alive[:, None], m.residual, 0.0)
+    upd = kalman.update(P_safe, m.H, m.R, r_alive, f.joseph, xs.n_update, arithmetic=fa)
+    applied = m.measured & m.tracked & alive
+    far = applied & (np.abs(m.residual).max(-1) > f.iterate_above_rad)
+    if far.any():
+        upd = iterated_update(b, upd, far, x, prop, m, P_safe)
+    # the residual test: a measurement whose NIS passes the gate is rejected, unused
+    gated = (
+        applied & (upd.nis > f.residual_gate_nis)
+        if f.residual_gate is not None
+        else np.zeros(n_runs, bool)
+    )
+    do = applied & ~gated
+    P = np.where(do[:, None, None], upd.P, P)
+    # after reset_after rejections in a row the estimate, not the stars, is suspect
+    rejections = np.where(gated, tracking.rejections + 1, np.where(do, 0, tracking.rejections))
+    reset = (rejections >= f.reset_after) if f.reset_after else np.zeros(n_runs, bool)
+    P = np.where(reset[:, None, None], b.P0, P)
+    rejections = np.where(reset, 0, rejections)
+    dx = np.where(do[:, None], upd.dx, 0.0)
+    p_hat, b_hat = kalman.correct(prop.p_minus, x.b_hat, dx[:, :6], fa)
+    cal_hat = x.cal_hat + dx[:, 6 : xs.n_update]
+    return Updated(FilterState(p_hat, b_hat, P, cal_hat), upd, do, gated, reset, rejections)
+
+
+def iterated_update(
+    b: Batch,
+    upd: kalman.Update,
+    rows: np.ndarray,
+    x: FilterState,
+    prop: Propagated,
+    m: Measured,
+    P: np.ndarray,
+) -> kalman.Update:
+    """The update of the runs ``rows`` iterated (Gauss-Newton, the iterated extended Kalman
+    filter): H and the residual taken again at the corrected state x_i, dx_{i+1} =
+    K_i (r(x_i) + H_i dx_i), ``ITERATIONS`` times.  Linearised about the prediction, a
+    residual r leaves an error of about |r|^2 (60 arcsec at 1 deg, the coarse start), which
+    the covariance does not hold; each pass squares the relative error.  The NIS stays the
+    prediction's (the residual test's)."""
+    xs, fa, f = b.states, b.arithmetic, b.config.filter
+    for _ in range(ITERATIONS):
+        p_i = kalman.correct(prop.p_minus, x.b_hat, upd.dx[:, :6], fa)[0]
+        cal_i = x.cal_hat + upd.dx[:, 6 : xs.n_update]
+        r_i, H_i, _ = measurement(xs, cal_i, m.observation, p_i, m.a, b.C_tracker_from_pads)
+        nu = np.where(rows[:, None], r_i + np.einsum("rij,rj->ri", H_i, upd.dx), 0.0)
+        again = kalman.update(P, H_i, m.R, nu, f.joseph, xs.n_update, arithmetic=fa)
+        upd = kalman.Update(
+            np.where(rows[:, None, None], again.P, upd.P),
+            np.where(rows[:, None], again.dx, upd.dx),
+            upd.innovation_cov,
+            upd.nis,
+        )
+    return upd
+
+
+def measurement(xs, cal_hat, obs, p, star_dir, C_tracker_from_pads):
+    """Residual (n_runs, 2), H (n_runs, 2, 6 + m) and the predicted direction u^ of the
+    measurement at the attitude p and the extra states' estimates cal_hat: the SSU offsets
+    less the estimated bias, the prediction through the estimated mount (I - [m^ x]) C, and
+    the partials of the extra states (filter_states.partials) at the prediction."""
+    d1, d3 = obs.d1, obs.d3
+    if "tracker_bias" in xs.estimate:
+        sb = cal_hat[:, xs.extra_columns("tracker_bias")]
+        d1, d3 = d1 - sb[:, 0], d3 - sb[:, 1]
+    C = C_tracker_from_pads
+    if "tracker_misalignment" in xs.estimate:
+        C = (np.eye(3) - skew(cal_hat[:, xs.extra_columns("tracker_misalignment")])) @ C
+    C = np.broadcast_to(C, (len(p), 3, 3))
+    u_hat = np.einsum("rij,rjk,rk->ri", C, dcm_from_esp(p), star_dir)
+    y_obs = tracker_reference.measurement(
+        tracker_reference.observed_direction(obs.eps_o_read_rad, obs.eps_i_read_rad, d1, d3)
+    )
+    residual = y_obs - tracker_reference.measurement(u_hat)
+    H = np.zeros((len(p), 2, xs.n))
+    H[..., :6] = kalman.measurement_matrix(u_hat, C)
+    ti = xs.tracker_index
+    if ti:
+        H[..., 6 + np.array(ti)] = filter_states.partials(
+            p, star_dir, C, [xs.entries[i] for i in ti], xs.steps[ti]
+        )
+    return residual, H, u_hat
+
+
+def gyro_estimates(xs, cal_hat, n_g):
     """The estimated scale factors (n_runs, n_g) and misalignment components (n_runs, n_g, 2)
     (zeros for what is not estimated)."""
     n = len(cal_hat)
@@ -1023,123 +1011,26 @@ def _gyro_estimates(xs, cal_hat, n_g):
     return k_hat, m_hat
 
 
-def _calibrated_gyros(xs, cal_hat, axes_nominal):
+def calibrated_gyros(xs, cal_hat, axes_nominal):
     """The flight software's gyro axes and geometry matrix from the current estimates."""
-    k_hat, m_hat = _gyro_estimates(xs, cal_hat, len(axes_nominal))
+    k_hat, m_hat = gyro_estimates(xs, cal_hat, len(axes_nominal))
     return filter_states.compensated_geometry(axes_nominal, k_hat, m_hat)
 
 
-def _measurement(xs, cal_hat, obs, p, star_dir, C_tracker_from_pads):
-    """Residual (n_runs, 2), H and the predicted direction u^ of the measurement at the
-    attitude p (and, with extra states, their estimates cal_hat)."""
-    if xs is not None:
-        return _augmented_measurement(xs, cal_hat, obs, p, star_dir, C_tracker_from_pads)
-    u_hat = np.einsum("ij,rjk,rk->ri", C_tracker_from_pads, dcm_from_esp(p), star_dir)
-    y_obs = tracker_reference.measurement(
-        tracker_reference.observed_direction(obs.eps_o_read_rad, obs.eps_i_read_rad, obs.d1, obs.d3)
-    )
-    residual = y_obs - tracker_reference.measurement(u_hat)
-    return residual, kalman.measurement_matrix(u_hat, C_tracker_from_pads), u_hat
-
-
-def _update(P, H, R, residual, joseph, n_update, fa=None) -> kalman.Update:
-    """``kalman.update``, the extra states after ``n_update`` considered (None: none), in
-    the filter's arithmetic ``fa`` (None: float64)."""
-    if fa is not None:
-        return kalman.update(P, H, R, residual, joseph, n_update, arithmetic=fa)
-    if n_update is None:
-        return kalman.update(P, H, R, residual, joseph)
-    return kalman.update(P, H, R, residual, joseph, n_update)
-
-
-def _iterated_update(
-    upd,
-    rows,
-    xs,
-    cal_hat,
-    obs,
-    p_minus,
-    b_hat,
-    star_dir,
-    C_tracker_from_pads,
-    P,
-    R,
-    joseph,
-    n_update,
-    fa=None,
-) -> kalman.Update:
-    """The update of the runs ``rows`` iterated (Gauss-Newton, the iterated extended Kalman
-    filter): H and the residual taken again at the corrected state x_i, dx_{i+1} =
-    K_i (r(x_i) + H_i dx_i), ``ITERATIONS`` times.  Linearised about the prediction, a
-    residual r leaves an error of about |r|^2 (60 arcsec at 1 deg, the coarse start), which
-    the covariance does not hold; each pass squares the relative error.  The NIS stays the
-    prediction's (the residual test's)."""
-    for _ in range(ITERATIONS):
-        p_i = kalman.correct(p_minus, b_hat, upd.dx[:, :6], fa)[0]
-        cal_i = None if xs is None else cal_hat + upd.dx[:, 6 : xs.n_update]
-        r_i, H_i, _ = _measurement(xs, cal_i, obs, p_i, star_dir, C_tracker_from_pads)
-        nu = np.where(rows[:, None], r_i + np.einsum("rij,rj->ri", H_i, upd.dx), 0.0)
-        again = _update(P, H_i, R, nu, joseph, n_update, fa)
-        upd = kalman.Update(
-            np.where(rows[:, None, None], again.P, upd.P),
-            np.where(rows[:, None], again.dx, upd.dx),
-            upd.innovation_cov,
-            upd.nis,
-        )
-    return upd
-
-
-def _augmented_measurement(xs, cal_hat, obs, p_minus, star_dir, C_tracker_from_pads):
-    """Residual and H (n_runs, 2, 6 + m) of a filter with extra states: the SSU offsets less
-    the estimated bias, the prediction through the estimated mount (I - [m^ x]) C, and the
-    partials of the extra states (filter_states.partials) at the prediction."""
-    d1, d3 = obs.d1, obs.d3
-    if "tracker_bias" in xs.estimate:
-        sb = cal_hat[:, xs.extra_columns("tracker_bias")]
-        d1, d3 = d1 - sb[:, 0], d3 - sb[:, 1]
-    C = np.broadcast_to(C_tracker_from_pads, (len(p_minus), 3, 3))
-    if "tracker_misalignment" in xs.estimate:
-        C = (np.eye(3) - skew(cal_hat[:, xs.extra_columns("tracker_misalignment")])) @ C
-    u_hat = np.einsum("rij,rjk,rk->ri", C, dcm_from_esp(p_minus), star_dir)
-    y_obs = tracker_reference.measurement(
-        tracker_reference.observed_direction(obs.eps_o_read_rad, obs.eps_i_read_rad, d1, d3)
-    )
-    residual = y_obs - tracker_reference.measurement(u_hat)
-    H = np.zeros((len(p_minus), 2, xs.n))
-    H[..., :6] = kalman.measurement_matrix(u_hat, C)
-    ti = xs.tracker_index
-    if ti:
-        H[..., 6 + np.array(ti)] = filter_states.partials(
-            p_minus, star_dir, C, [xs.entries[i] for i in ti], xs.steps[ti]
-        )
-    return residual, H, u_hat
-
-
-def _effective_bias(
-    e: gyro_model.GyroErrors,
-    axes_nominal: np.ndarray,
-    walk: np.ndarray,
-    t_s: float,
-    omega_rad_per_s: np.ndarray,
-    G: np.ndarray,
+def bias_error(
+    b: Batch, x: FilterState, counter, t_s: float, omega_rad_per_s: np.ndarray
 ) -> np.ndarray:
-    """The rate error (PADS axes) the filter's bias state should hold at t_s: each gyro's
-    drift (constant, ramp and random walk) plus its uncompensated scale-factor and
-    input-axis errors at the mean body rate ``omega`` (n_runs, 3) of the last interval."""
-    sensed = np.einsum(
-        "rgj,rj->rg",
-        (1.0 + e.scale_factor)[..., None] * e.true_axes - axes_nominal,
-        omega_rad_per_s,
+    """The effective bias error after an update (``steps.effective_bias`` less the estimate),
+    against the gyro calibration in use at this update."""
+    axes, G = b.axes_nominal, b.G
+    if b.gyro_calibrated:
+        k_hat, _ = gyro_estimates(b.states, x.cal_hat, len(axes))
+        axes_hat, G = calibrated_gyros(b.states, x.cal_hat, axes)
+        axes = (1.0 + k_hat)[..., None] * axes_hat
+    gyro = b.dispersions.gyro
+    return steps.effective_bias(gyro, axes, counter.walk_rad_per_s, t_s, omega_rad_per_s, G) - (
+        x.b_hat
     )
-    drift = e.bias_rad_per_s + e.ramp_rad_per_s2 * t_s + walk
-    if G.ndim == 3:  # per run (calibrated gyros)
-        return np.einsum("rij,rj->ri", G, drift + sensed)
-    return np.einsum("ij,rj->ri", G, drift + sensed)
-
-
-def _with_noise(errors: star_tracker.TrackerErrors, noise_rad: np.ndarray):
-    """The tracker errors with a per-run sensor noise (photon NEA of the tracked star)."""
-    return replace(errors, sensor_noise_rad=noise_rad)
 
 
 def acquisition_seed(seed: np.random.SeedSequence) -> np.random.SeedSequence:
@@ -1150,83 +1041,256 @@ def acquisition_seed(seed: np.random.SeedSequence) -> np.random.SeedSequence:
     )
 
 
-def _acquisition(
-    env: Environment,
-    t: TrackerConfig,
-    star,
-    p_hat,
-    p_true,
-    j_sel: int,
-    lead_s: float,
-    prev_eps,
-    dt: float,
-    a,
-    sky,
-    C_tracker_from_pads,
-    C_tracker_from_pads_true,
-    P_attitude,
-    rngs,
-):
+def acquire(b: Batch, star, p_hat, p_true, prev_eps, a, sky, P_attitude, rngs):
     """The slew from the previous gimbal angles to the selected star's predicted direction
     a (aberrated, (n, 3)) at the slew rate, then the search (``acquisition.acquire``) with
     the estimated and true attitudes of the step the slew ends on; also the commanded gimbal
     angles (n, 2)."""
+    t, dt, C = b.config.tracker, b.config.level1_s, b.C_tracker_from_pads
+    j_sel, lead_s = b.selection.step, b.selection.lead_s
     rows = np.arange(len(star))
-    c_sel = np.einsum("ij,rjk,rk->ri", C_tracker_from_pads, dcm_from_esp(p_hat[:, j_sel]), a)
+    c_sel = np.einsum("ij,rjk,rk->ri", C, dcm_from_esp(p_hat[:, j_sel]), a)
     eps = np.stack(tracker_reference.gimbal_angles(c_sel), -1)
     slew_s = np.abs(eps - prev_eps).max(-1) / t.slew_rate_rad_per_s
     j = np.minimum(j_sel + np.ceil(slew_s / dt).astype(int), p_hat.shape[1] - 1)
-    boresight = np.einsum("ij,rjk,rk->ri", C_tracker_from_pads, dcm_from_esp(p_hat[rows, j]), a)
-    truth = C_tracker_from_pads_true @ dcm_from_esp(p_true[rows, j])
+    boresight = np.einsum("ij,rjk,rk->ri", C, dcm_from_esp(p_hat[rows, j]), a)
+    truth = b.C_tracker_from_pads_true @ dcm_from_esp(p_true[rows, j])
     scene = acquisition.Scene(
         star,
         boresight,
         np.einsum("rij,rj->ri", truth, a),
         truth,
         sky,
-        acquisition.field_sigma_rad(boresight, C_tracker_from_pads, P_attitude),
+        acquisition.field_sigma_rad(boresight, C, P_attitude),
         lead_s - slew_s,
     )
     return acquisition.acquire(
-        scene, env, t.search, t.slew_rate_rad_per_s, rngs, (t.outer_limit_rad, t.inner_limit_rad)
+        scene, b.env, t.search, t.slew_rate_rad_per_s, rngs, (t.outer_limit_rad, t.inner_limit_rad)
     ), np.stack(tracker_reference.gimbal_angles(boresight), -1)
 
 
-def _select_star(
-    p_hat: np.ndarray,
+def check_health(b: Batch, health: Health, up: Updated, t_s: float) -> Health:
+    """The runs whose filter diverged at this update (covariance not positive definite, a NaN
+    state, or an applied innovation beyond ``nis_limit``) marked failed, with the reason."""
+    f, P, nis, do = b.config.filter, up.state.P, up.update.nis, up.do
+    alive = health.alive
+    bad = alive & ~(
+        kalman.positive_definite(P)
+        & np.all(np.isfinite(up.state.p_hat), -1)
+        & (~do | (nis < f.nis_limit))
+    )
+    if not bad.any():
+        return health
+    failed_at, failure = health.failed_at_s.copy(), list(health.failure)
+    for r in np.flatnonzero(bad):
+        failed_at[r] = t_s
+        failure[r] = (
+            "covariance not positive definite" + b.lost_in
+            if not kalman.positive_definite(P[r : r + 1])[0]
+            else f"innovation far outside its covariance (NIS {nis[r]:.3g})"
+            if do[r] and nis[r] >= f.nis_limit
+            else "NaN state"
+        )
+    return Health(alive & ~bad, failed_at, tuple(failure))
+
+
+def update_row(
+    b: Batch,
+    t_s: float,
+    m: Measured,
+    up: Updated,
+    errors: Errors,
+    before: Health,
+    after: Health,
+) -> dict:
+    """One update's values of every UPDATE_FIELDS array (NaN for the runs that failed)."""
+    n_runs, acq, obs = len(up.do), m.acquisition, m.observation
+    P, nis, do, gated = up.state.P, up.update.nis, up.do, up.gated
+    sigma = np.sqrt(np.abs(np.diagonal(P, 0, -2, -1)))
+    row = {
+        "t_s": np.full(n_runs, t_s),
+        "error_pre_rad": errors.pre_rad,
+        "error_post_rad": errors.post_rad,
+        "sigma_rad": sigma[:, :3],
+        "bias_error_rad_per_s": errors.bias_rad_per_s,
+        "bias_hat_rad_per_s": up.state.b_hat,
+        "bias_sigma_rad_per_s": sigma[:, 3:6],
+        "residual_rad": np.where(do[:, None], m.residual, np.nan),
+        "nis": np.where(do, nis, np.nan),
+        "nees": errors.nees,
+        "star": np.where(do, m.star, -1),
+        "eps_o_rad": obs.eps_o_rad,
+        "eps_i_rad": obs.eps_i_rad,
+        "measured": do,
+        "selected_star": np.where(before.alive, m.star, -1),
+        "acquisition": acq.outcome,
+        "acquisition_time_s": acq.time_s,
+        "fields_searched": acq.fields,
+        "rasters": acq.rasters,
+        "gimbal_search": acq.gimbal_search,
+        "locked_sky_star": acq.locked_sky,
+        "gated": gated,
+        "rejected_nis": np.where(gated, nis, np.nan),
+        "filter_reset": up.reset,
+    }
+    nan = ~after.alive
+    for key, value in row.items():
+        if value.dtype.kind == "f" and key != "t_s":
+            row[key] = np.where(nan.reshape((-1,) + (1,) * (value.ndim - 1)), np.nan, value)
+    return row
+
+
+def step_rows(b: Batch, times, p_true, dtheta, prop: Propagated, star, prev_star) -> dict:
+    """The decimated Level-1 values of an interval (the propagated states, before the
+    update): the gimbals on the previous star until the selection step, then on the new."""
+    env, dt, n_runs = b.env, b.config.level1_s, len(star)
+    sel = np.arange(0, b.config.steps_per_update, b.config.decimation_steps)
+    p_hat_steps = prop.interval.p[:, sel]
+    tracked = np.where(sel[None, :] < b.selection.step, prev_star[:, None], star[:, None])
+    u_tracked = np.einsum(
+        "ij,rtjk,rtk->rti",
+        b.C_tracker_from_pads_true,
+        dcm_from_esp(p_true[:, sel]),
+        env.star_eci[np.maximum(tracked, 0)],
+    )
+    eps_o_t, eps_i_t = tracker_reference.gimbal_angles(u_tracked)
+    return {
+        "t_s": np.broadcast_to(times[sel], (n_runs, len(sel))),
+        "error_rad": steps.rotation_error(p_true[:, sel], p_hat_steps),
+        "p_true": p_true[:, sel],
+        "p_hat": p_hat_steps,
+        "omega_true_rad_per_s": dtheta[:, sel] / dt,
+        "omega_hat_rad_per_s": prop.interval.omega_rad_per_s[:, sel],
+        "eps_o_rad": np.where(tracked >= 0, eps_o_t, np.nan),
+        "eps_i_rad": np.where(tracked >= 0, eps_i_t, np.nan),
+    }
+
+
+@dataclass(frozen=True)
+class Errors:
+    """The truth's view of an update: the attitude error before and after (n, 3), the
+    effective bias error (n, 3) and the NEES."""
+
+    pre_rad: np.ndarray
+    post_rad: np.ndarray
+    bias_rad_per_s: np.ndarray
+    nees: np.ndarray
+
+
+def next_tracking(m: Measured, up: Updated, tracking: Tracking) -> Tracking:
+    """Level 2's memory after an update: a measurement used becomes the previous star; the
+    star of an acquisition that gave nothing usable is not selected next; the gimbals stay on
+    the star locked, or where the search was commanded."""
+    do, outcome, obs = up.do, m.acquisition.outcome, m.observation
+    return Tracking(
+        np.where(do, m.star, tracking.prev_star),
+        np.where(
+            m.measured[:, None],
+            np.stack([obs.eps_o_rad, obs.eps_i_rad], -1),
+            np.where((outcome == acquisition.MISSED)[:, None], m.eps_commanded, tracking.prev_eps),
+        ),
+        np.where((outcome != acquisition.NONE) & ~do, m.star, -1),
+        up.rejections,
+    )
+
+
+def simulate_segments(
+    config: SimulationConfig,
     env: Environment,
-    u: int,
-    C_tracker_from_pads: np.ndarray,
-    t: TrackerConfig,
-    prev_star: np.ndarray,
-    prev_eps: np.ndarray,
-    lead_s: float,
-) -> np.ndarray:
-    """Level-2 selection (Sec. 5.2.1): among the stars inside the gimbal limits (less a margin
-    for the field's drift until the update), passing the exclusion rules and reachable by a
-    slew plus acquisition within ``lead_s``, the one farthest from the previous star.
-    Returns the star index per run (-1: none)."""
-    u_all = np.einsum("ij,rjk,sk->rsi", C_tracker_from_pads, dcm_from_esp(p_hat), env.star_eci)
-    eps_o, eps_i = tracker_reference.gimbal_angles(u_all)
-    margin = t.selection_margin_rad
-    ok = (
-        (u_all[..., 1] > 0)
-        & (np.abs(eps_o) <= t.outer_limit_rad - margin)
-        & (np.abs(eps_i) <= t.inner_limit_rad - margin)
-        & env.usable[u][None, :]
+    seeds: list[np.random.SeedSequence],
+    segment_s: float | None = None,
+    progress=None,
+) -> Iterator[BatchResult]:
+    """Run a batch of Monte Carlo runs through the whole duration, ``segment_s`` of
+    simulated time at a time (whole update intervals; None: all at once), the state carried
+    from one segment to the next: yields each segment's BatchResult (its updates, decimated
+    steps and calibration history; the failures as at its end), so that memory holds one
+    segment's Level-1 arrays and history, whatever the duration.  The segments joined
+    (``joined``) are the bits of the whole duration computed at once.  Each update is the
+    steps truth, ``propagate`` (Level 1), ``select`` (Level 2), ``measure`` and ``update``
+    (Level 3)."""
+    rngs = [np.random.Generator(np.random.PCG64(s)) for s in seeds]
+    acq_rngs = [np.random.Generator(np.random.PCG64(acquisition_seed(s))) for s in seeds]
+    n_runs = len(rngs)
+    disp = draw_dispersions(config, rngs)
+    b = prepare(config, env, disp)
+    xs = b.states
+    n_per, n_upd = config.steps_per_update, config.n_updates
+    lc = (
+        config.limit_cycle_rate_rad_per_s,
+        config.limit_cycle_amplitude_rad,
+        disp.limit_cycle_phase,
     )
-    slew_s = (
-        np.maximum(np.abs(eps_o - prev_eps[:, :1]), np.abs(eps_i - prev_eps[:, 1:]))
-        / t.slew_rate_rad_per_s
+    x = initial_state(b, vehicle.truth(*env.attitude(0, 0), *lc)[0][:, 0])
+    counter = gyro_model.PulseCounter(disp.gyro, config.gyro.pulse_weight_rad)
+    tracking = Tracking(
+        np.full(n_runs, -1), np.zeros((n_runs, 2)), np.full(n_runs, -1), np.zeros(n_runs, int)
     )
-    ok &= slew_s + t.search.acquisition_s <= lead_s
-    first = prev_star < 0
-    prev_dir = env.star_eci[np.maximum(prev_star, 0)]
-    closeness = np.einsum("rk,sk->rs", prev_dir, env.star_eci)
-    score = np.where(first[:, None], env.star_magnitude[None, :], closeness)
-    score = np.where(ok, score, np.inf)
-    star = np.argmin(score, axis=1)
-    return np.where(np.isfinite(score[np.arange(len(star)), star]), star, -1)
+    health = Health(np.ones(n_runs, bool), np.full(n_runs, np.nan), ("",) * n_runs)
+    per_segment = segment_updates(config, segment_s)
+    for u in range(n_upd):
+        if u % per_segment == 0:  # a segment starts: its Level-1 times and attitude
+            U = {k: [] for k in UPDATE_FIELDS}
+            S = {k: [] for k in STEP_FIELDS}
+            C_hist = {"error": [], "sigma": []}
+            k_seg = u * n_per
+            t_seg, p_lvlh_seg = env.attitude(k_seg, min(u + per_segment, n_upd) * n_per)
+        k0 = u * n_per - k_seg
+        times = t_seg[k0 : k0 + n_per + 1]
+        p_true, dtheta = vehicle.truth(times, p_lvlh_seg[k0 : k0 + n_per + 1], *lc)
+        prop = propagate(b, x, dtheta, times, counter, rngs)
+        star = select(b, u, prop.interval.p[:, b.selection.step], tracking)
+        m = measure(b, u, star, x, prop, p_true, health, tracking, rngs, acq_rngs)
+        up = update(b, x, prop, m, health, tracking)
+        x, alive = up.state, health.alive
+        dead = ~alive[:, None]
+        C_hist["error"].append(np.where(dead, np.nan, b.calibration_truth - x.cal_hat))
+        C_hist["sigma"].append(
+            np.where(dead, np.nan, np.sqrt(np.abs(np.diagonal(x.P, 0, -2, -1)[:, 6 : xs.n_update])))
+        )
+        err_post = steps.rotation_error(p_true[:, -1], x.p_hat)
+        errors = Errors(
+            steps.rotation_error(p_true[:, -1], prop.p_minus),
+            err_post,
+            bias_error(b, x, counter, times[-1], dtheta.sum(axis=1) / (n_per * config.level1_s)),
+            kalman.nees(err_post, np.where(alive[:, None, None], x.P, np.eye(xs.n))[:, :3, :3]),
+        )
+        after = check_health(b, health, up, times[-1])
+        for key, value in update_row(b, times[-1], m, up, errors, health, after).items():
+            U[key].append(value)
+        steps_row = step_rows(b, times, p_true, dtheta, prop, star, tracking.prev_star)
+        for key, value in steps_row.items():
+            S[key].append(value)
+        tracking = next_tracking(m, up, tracking)
+        health = after
+        # reset dead runs to a harmless state so the batch stays finite
+        alive = health.alive
+        x = FilterState(
+            np.where(alive[:, None], x.p_hat, p_true[:, -1]),
+            np.where(alive[:, None], x.b_hat, 0.0),
+            np.where(alive[:, None, None], x.P, np.eye(xs.n)),
+            np.where(alive[:, None], x.cal_hat, 0.0),
+        )
+        if progress is not None:
+            progress(1)
+        if (u + 1) % per_segment == 0 or u + 1 == n_upd:  # the segment ends
+            calibration = (
+                {}
+                if not xs.m
+                else {
+                    "names": xs.entries[: xs.n_est],
+                    **{f"{k}": np.stack(v, axis=1) for k, v in C_hist.items()},
+                }
+            )
+            # each list dropped as it is joined: the segment's history is held about once
+            yield BatchResult(
+                {k: np.stack(U.pop(k), axis=1) for k in UPDATE_FIELDS},
+                {k: np.concatenate(S.pop(k), axis=1) for k in STEP_FIELDS},
+                health.failed_at_s.copy(),
+                list(health.failure),
+                disp,
+                calibration,
+            )
 
 
 # --------------------------------------------------------------------------- environment
