@@ -11,7 +11,9 @@ from scipy.linalg import solve_discrete_are
 
 import pads_models as pads
 from pads_models.analyses import covariance as cov
+from pads_models.analyses import filter_states as fs
 from pads_models.analyses import simulation as sim
+from pads_models.analyses import steps as core_steps
 from pads_models.flight import gyro_reference, kalman
 from pads_models.ground.rotations import dcm_from_esp, esp_from_rotation_vector, esp_multiply
 from pads_models.hardware import gyro as gyro_model
@@ -179,7 +181,7 @@ def test_the_filter_matrix_and_step_maps_are_the_simulation_derivatives():
         np.array([[0.2, 0.5, 0.7]]),
     )
     p = p_true[0, config.steps_per_update]
-    a = sim._aberrate(env.star_eci[4], env.velocity_m_per_s[0])
+    a = core_steps.aberrate(env.star_eci[4], env.velocity_m_per_s[0])
     zero = star_tracker.TrackerErrors(
         np.zeros((6, 2)),
         0.0,
@@ -193,7 +195,7 @@ def test_the_filter_matrix_and_step_maps_are_the_simulation_derivatives():
     )
     h = 1e-6
     dq = esp_from_rotation_vector(np.concatenate([np.eye(3), -np.eye(3)]) * h)
-    y = cov._observed(
+    y = fs.observed(
         esp_multiply(dq, p), np.tile(a, (6, 1)), C, np.zeros((6, 3)), zero, np.zeros((6, 6))
     )
     numeric = ((y[:3] - y[3:]) / (2 * h)).T
@@ -218,7 +220,7 @@ def test_the_filter_matrix_and_step_maps_are_the_simulation_derivatives():
         q,
         config.level1_s,
     )
-    e = sim._rotation_error(np.repeat(p_true[:, n], len(pulses), axis=0), iv.p[:, -1])
+    e = core_steps.rotation_error(np.repeat(p_true[:, n], len(pulses), axis=0), iv.p[:, -1])
     numeric = ((e[1::2] - e[2::2]) / (2 * h)).reshape(len(steps), 3, 3).transpose(0, 2, 1)
     nominal_iv = gyro_reference.Interval(
         iv.p[:1], iv.omega_rad_per_s[:1], iv.phi_tt[:1], iv.phi_tb[:1]
@@ -234,7 +236,7 @@ def test_the_filter_matrix_and_step_maps_are_the_simulation_derivatives():
     iv = gyro_reference.propagate_interval(
         np.repeat(p_true[:, 0], 7, axis=0), np.zeros((7, 3)), rate, G, q, config.level1_s
     )
-    e = sim._rotation_error(np.repeat(p_true[:, n], 7, axis=0), iv.p[:, -1])
+    e = core_steps.rotation_error(np.repeat(p_true[:, n], 7, axis=0), iv.p[:, -1])
     np.testing.assert_allclose(
         ((e[1::2] - e[2::2]) / 2e-9).T,
         iv.phi_tb[0] @ G,

@@ -23,7 +23,7 @@ def with_filter(config, **kw):
 
 
 def test_the_default_filter_has_no_extra_states():
-    assert fs.filter_states(sim.SimulationConfig()) is None
+    assert fs.filter_states(sim.SimulationConfig()).m == 0
     from pads_models.analyses import covariance as cov
 
     constants = {s.name for s in cov.SOURCES if s.kind == "constant"}

@@ -33,7 +33,7 @@ import numpy as np
 import pytest
 
 from pads_models.analyses import flight_sizing as fs
-from pads_models.analyses import simulation
+from pads_models.analyses import simulation, steps
 from pads_models.flight import gyro_reference, kalman, tracker_reference
 from pads_models.ground import rotations
 from pads_models.ground.rotations import esp_normalize
@@ -525,7 +525,7 @@ def test_star_selection_counts(instrumented, n_stars):
         usable=np.ones((1, n_stars), bool),
     )
     with Tally() as t:
-        simulation._select_star(
+        steps.select_star(
             p_hat,
             env,
             0,
@@ -552,7 +552,7 @@ def test_star_measurement_counts(instrumented):
     lr = simulation.TrackerConfig().linear_range_rad
     with Tally() as t:
         u_hat = np.einsum(
-            "ij,rjk,rk->ri", C_TB, rotations.dcm_from_esp(p_minus), simulation._aberrate(a, v)
+            "ij,rjk,rk->ri", C_TB, rotations.dcm_from_esp(p_minus), steps.aberrate(a, v)
         )
         y_obs = tracker_reference.measurement(
             tracker_reference.observed_direction(eps_o, eps_i, d1, d3)

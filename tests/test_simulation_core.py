@@ -7,6 +7,7 @@ import pytest
 from scipy import stats
 
 from pads_models.analyses import simulation as sim
+from pads_models.analyses import steps
 from pads_models.units import RAD_PER_ARCSEC, RAD_PER_S_PER_DEG_PER_HR
 
 from .sim_env import geo_environment
@@ -165,7 +166,7 @@ def test_effective_bias_adds_scale_factor_and_misalignment_at_the_body_rate():
     e = gyro_model.GyroErrors(
         np.zeros((1, 3)), np.zeros((1, 3)), np.full((1, 3), 1e-3), tilted, 0.0
     )
-    got = sim._effective_bias(e, axes, np.zeros((1, 3)), 0.0, omega, geometry_matrix(axes))
+    got = steps.effective_bias(e, axes, np.zeros((1, 3)), 0.0, omega, geometry_matrix(axes))
     assert got[0, 0] == pytest.approx((1 + 1e-3) * np.sin(theta) * 7.29e-5, rel=1e-12)
     assert got[0, 1] == pytest.approx(1e-3 * omega[0, 1], rel=1e-12)
     assert got[0, 2] == 0.0
@@ -212,8 +213,8 @@ def test_aberration_against_erfa():
     stars = rng.standard_normal((200, 3))
     stars /= np.linalg.norm(stars, axis=1, keepdims=True)
     v = np.array([29.8e3, 3.07e3, -1.2e3])  # Earth + a GEO orbit, m/s
-    beta = v / sim.SPEED_OF_LIGHT_M_PER_S
-    ours = sim._aberrate(stars, v)
+    beta = v / steps.SPEED_OF_LIGHT_M_PER_S
+    ours = steps.aberrate(stars, v)
     ref = erfa.ab(stars, beta, 1.0, np.sqrt(1 - beta @ beta))
     angle = np.arccos(np.clip(np.sum(ours * ref, axis=1), -1, 1)) / RAD_PER_ARCSEC
     assert angle.max() < 0.005

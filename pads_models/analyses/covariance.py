@@ -34,7 +34,7 @@ filter's P0) start the e block.  Sources are independent, so the recursion is li
 second moments: each source is run alone (a batch axis of sources, the gains from the full
 filter, which does not depend on the truth) and the shares add up exactly to the total; so
 do their shares of the expected NEES, trace(Pf_att^-1 P_true_att).  The bias error reported is
-the simulation's (``_effective_bias``: drift, ramp, walk, scale factor and misalignment at the
+the simulation's (``steps.effective_bias``: drift, ramp, walk, scale factor and misalignment at the
 interval's mean body rate, minus the estimate), linearised the same way.
 
 Approximated (first order unless stated):
@@ -42,7 +42,7 @@ Approximated (first order unless stated):
 * One nominal trajectory: the Monte Carlo runs linearise about their own estimates (the
   0.1 deg initial error makes the first update or two nonlinear by a few per cent), and may
   select a different star when their estimate is far off; the star schedule here is the
-  simulation's Level-2 rule (``_select_star``) with the true attitude.
+  simulation's Level-2 rule (``steps.select_star``) with the true attitude.
 * The vehicle limit-cycle phase is random per run: the analysis averages the covariance over
   ``limit_cycle_phases`` (4) stratified phase triples (the second moment of a mixture is the
   mean of the second moments), each with its own Phi, gyro Psi, gimbal angles and gains.
@@ -73,14 +73,12 @@ import numpy as np
 
 from pads_models.analyses import filter_states as fs
 from pads_models.analyses import simulation as sim
+from pads_models.analyses import steps
 from pads_models.flight import gyro_reference, kalman, tracker_reference
 from pads_models.ground.rotations import dcm_from_esp
 from pads_models.hardware import gyro as gyro_model
 from pads_models.hardware import star_sensor, vehicle
 from pads_models.jit import njit
-
-# the measurement chain and second moments, shared with the flight filter's extra states
-_observed, _second_moment, _tile_errors = fs.observed, fs.second_moment, fs.tile_errors
 
 LINEARISATION_PULSE_WEIGHT_RAD = 1e-15  # the pulse counter's quantum in the linearisation
 
@@ -630,8 +628,7 @@ def _gyro_pass(
     M, n_g = p_true.shape[0], len(axes)
     sf, true_axes, ramp = _gyro_rows(layout, g_steps, axes)
     n_gr = len(sf)
-    lead_steps = int(round(config.tracker.selection_lead_s / dt))
-    j_sel = max(0, n_per - lead_steps)
+    j_sel = steps.selection_time(config).step
     per_chunk = max(1, STEP_ROWS_PER_CHUNK // (n_per * M * n_gr))
     dth_all = dtheta.reshape(M, n_upd, n_per, 3)
     tau = np.arange(n_per) * dt
@@ -664,7 +661,7 @@ def _gyro_pass(
         p_end = np.broadcast_to(
             p_true[:, (us + 1) * n_per].transpose(1, 0, 2)[:, :, None], shape + (4,)
         ).reshape(-1, 4)
-        e_end = sim._rotation_error(p_end, interval.p[:, -1]).reshape(shape + (3,))
+        e_end = steps.rotation_error(p_end, interval.p[:, -1]).reshape(shape + (3,))
         psi = ((e_end[..., 1::2, :] - e_end[..., 2::2, :]) / (2 * g_steps[:, None])).swapaxes(
             -1, -2
         )  # (nu, M, 3, m_g)
@@ -701,21 +698,17 @@ def _gyro_pass(
 
 
 def _schedule(config: sim.SimulationConfig, env: sim.Environment, p_select, p_end, C):
-    """The simulation's Level-2 selection (simulation._select_star) along the nominal
+    """The simulation's Level-2 selection (steps.select_star) along the nominal
     attitudes, update by update: the star (M, n_updates) and its aberrated direction
     (M, n_updates, 3)."""
-    t = config.tracker
-    n_per, dt = config.steps_per_update, config.level1_s
-    j_sel = max(0, n_per - int(round(t.selection_lead_s / dt)))
+    t, lead_s = config.tracker, steps.selection_time(config).lead_s
     M, n_upd = p_end.shape[:2]
     stars = np.full((M, n_upd), -1)
     a = np.zeros((M, n_upd, 3))
     prev_star, prev_eps = np.full(M, -1), np.zeros((M, 2))
     for u in range(n_upd):
-        star = sim._select_star(
-            p_select[:, u], env, u, C, t, prev_star, prev_eps, lead_s=(n_per - j_sel) * dt
-        )
-        a[:, u] = sim._aberrate(env.star_eci[np.maximum(star, 0)], env.velocity_m_per_s[u])
+        star = steps.select_star(p_select[:, u], env, u, C, t, prev_star, prev_eps, lead_s)
+        a[:, u] = steps.aberrate(env.star_eci[np.maximum(star, 0)], env.velocity_m_per_s[u])
         u_true = np.einsum("ij,mjk,mk->mi", C, dcm_from_esp(p_end[:, u]), a[:, u])
         eps_o, eps_i = tracker_reference.gimbal_angles(u_true)
         measured = star >= 0
@@ -754,37 +747,45 @@ def _measurement_pass(p_end, a, C, layout: _Layout, t_steps, noise_steps):
 # --------------------------------------------------------------------------- the analysis
 
 
-def analyse(
-    config: sim.SimulationConfig, env: sim.Environment, *, limit_cycle_phases: int = 4
-) -> CovarianceAnalysis:
-    """Linear covariance analysis of the simulation ``config`` in ``env`` (see the module
-    docstring): the true error covariance, the filter's own, and each source's share, at
-    every update.  A filter covariance that stops being positive definite, or a true one
-    that stops being finite and positive semi-definite, ends the analysis there: the rest is
-    NaN and ``failed_at_s``/``failure`` say when and why."""
-    if (
-        isinstance(limit_cycle_phases, bool)
-        or int(limit_cycle_phases) != limit_cycle_phases
-        or limit_cycle_phases < 1
-    ):
-        raise ValueError("limit_cycle_phases: expected a whole number >= 1")
-    g, t, f = config.gyro, config.tracker, config.filter
+@dataclass(frozen=True)
+class Linearisation:
+    """The nominal trajectories (limit-cycle phases) and everything linearised about them,
+    arrays (M, n_updates, ...): the state layout, the gyro pass (the filter's Phi and the
+    gyro Psi), the star schedule, the filter's H, the tracker constants' H_c, the noises'
+    maps L (per unit sigma), the predicted directions u^, the effective bias maps Tb, the
+    nominal geometry matrix G and each catalogue star's photon NEA (or None)."""
+
+    layout: _Layout
+    gyro: _GyroPass
+    stars: np.ndarray  # (M, n_updates) catalogue index, -1: none
+    H: np.ndarray  # (..., 2, 6)
+    Hc: np.ndarray  # (..., 2, m_t)
+    L: np.ndarray  # (..., 2, 6)
+    u_hat: np.ndarray  # (..., 3)
+    Tb: np.ndarray  # (..., 3, ny)
+    G: np.ndarray
+    nea_rad: np.ndarray | None
+
+    @property
+    def phases(self) -> int:
+        return self.stars.shape[0]
+
+
+def linearise(config: sim.SimulationConfig, env: sim.Environment, phases: int) -> Linearisation:
+    """Propagate the nominal trajectories of ``phases`` stratified limit-cycle phases and
+    linearise the simulation about them: the gyro pass, the Level-2 schedule along them and
+    the measurement pass at each update."""
+    g, t = config.gyro, config.tracker
     n_per, n_upd = config.steps_per_update, config.n_updates
     axes = np.asarray(g.axes, dtype=float)
-    n_g = len(axes)
     G = gyro_reference.geometry_matrix(axes)
     C = np.asarray(t.C_tracker_from_pads, dtype=float)
-    layout, g_steps, t_steps, moments = _layout(config)
-    ny = layout.n
-
-    # ---- the nominal trajectories (limit-cycle phases) and everything linearised about them
-    phase = _phases(config, limit_cycle_phases)
-    M = len(phase)
+    layout, g_steps, t_steps, _ = _layout(config)
     p_true, dtheta = vehicle.truth(
         *env.attitude(0, n_upd * n_per),
         config.limit_cycle_rate_rad_per_s,
         config.limit_cycle_amplitude_rad,
-        phase,
+        _phases(config, phases),
     )
     gp = _gyro_pass(config, p_true, dtheta, layout, g_steps, axes, G)
     p_end = p_true[:, config.update_steps]  # (M, n_upd, 4)
@@ -802,51 +803,72 @@ def analyse(
     noise_steps = np.where(noise_steps > 0, noise_steps, 1e-6)
     Hc, L, H, u_hat = _measurement_pass(p_end, a, C, layout, t_steps, noise_steps)
     Tb = _effective_bias_maps(config, layout, g_steps, axes, G, dtheta)
+    return Linearisation(layout, gp, stars, H, Hc, L, u_hat, Tb, G, nea)
 
-    # ---- the filter's tuning
-    scale = config.update_interval_s / f.q_reference_interval_s if f.q_scale_with_interval else 1
-    Q_f = np.diag([f.q_attitude_rad2 * scale] * 3 + [f.q_bias_rad2_per_s2 * scale] * 3)
-    if f.r_geometric:
-        R_f = tracker_reference.sensor_noise_covariance(
-            f.r_rad, *tracker_reference.gimbal_angles(u_hat)
-        )  # (M, n_upd, 2, 2)
-    else:
-        R_f = np.broadcast_to(np.eye(2) * f.r_rad**2, (M, n_upd, 2, 2))
-    Pf = np.tile(np.diag([f.p0_attitude_rad**2] * 3 + [f.p0_bias_rad_per_s**2] * 3), (M, 1, 1))
-    # ---- the filter's extra states: estimated (their columns of y are the error c - c^,
-    # updated by the gain) and considered (the columns of c, never updated)
-    xs = fs.filter_states(config)
-    nf = 6 if xs is None else xs.n
-    if xs is not None:
-        # where each extra column sits in y, and in H_c (tracker) or Psi (gyro)
-        ti, gi = xs.tracker_index, xs.gyro_index
-        t_cols = [layout.tracker.index(xs.entries[i]) for i in ti]
-        g_cols = [layout.gyro.index(xs.entries[i]) for i in gi]
-        idx_f = np.zeros(nf, dtype=int)
-        idx_f[:6] = np.arange(6)
-        idx_f[6 + np.array(ti, dtype=int)] = layout.t0 + np.array(t_cols, dtype=int)
-        idx_f[6 + np.array(gi, dtype=int)] = layout.g0 + np.array(g_cols, dtype=int)
-        Pf = np.tile(xs.initial_covariance(Pf[0]), (M, 1, 1))
-        Q_f = xs.process_noise(Q_f, config.update_interval_s)
 
-    # ---- the sources that are on: initial second moments, process and measurement noise
-    active, P0 = _initial_moments(config, layout, moments, G)
-    S = len(active)
+@dataclass(frozen=True)
+class FilterModel:
+    """The flight filter as the analysis runs it: its extra states, Q (nf, nf), R per update
+    (M, n_updates, 2, 2) and P0 (M, nf, nf) (``steps.tuning``), and where its states sit in
+    y (``index``, nf), in H_c (``tracker_columns``) and in Psi (``gyro_columns``)."""
+
+    states: fs.FilterStates
+    Q: np.ndarray
+    R: np.ndarray
+    P0: np.ndarray
+    index: np.ndarray
+    tracker_columns: list
+    gyro_columns: list
+
+
+def filter_model(config: sim.SimulationConfig, lin: Linearisation) -> FilterModel:
+    """The filter's tuning and its extra states: estimated (their columns of y are the error
+    c - c^, updated by the gain) and considered (the columns of c, never updated)."""
+    xs, layout, M = fs.filter_states(config), lin.layout, lin.phases
+    tuning = steps.tuning(config, xs)
+    t_cols = [layout.tracker.index(xs.entries[i]) for i in xs.tracker_index]
+    g_cols = [layout.gyro.index(xs.entries[i]) for i in xs.gyro_index]
+    index = np.zeros(xs.n, dtype=int)
+    index[:6] = np.arange(6)
+    index[6 + np.array(xs.tracker_index, dtype=int)] = layout.t0 + np.array(t_cols, dtype=int)
+    index[6 + np.array(xs.gyro_index, dtype=int)] = layout.g0 + np.array(g_cols, dtype=int)
+    R = steps.measurement_noise(config.filter, lin.u_hat)  # (M, n_upd, 2, 2)
+    return FilterModel(xs, tuning.Q, R, np.tile(tuning.P0, (M, 1, 1)), index, t_cols, g_cols)
+
+
+@dataclass(frozen=True)
+class TrueModel:
+    """The truth's sources that are on (``active``, S of them) and, for each and for their
+    total (the last), the initial second moment of y (M, S + 1, ny, ny) and the measurement
+    noise at each update (M, n_updates, S + 1, 2, 2)."""
+
+    active: list
+    P0: np.ndarray
+    R: np.ndarray
+
+    @property
+    def S(self) -> int:
+        return len(self.active)
+
+
+def true_model(config: sim.SimulationConfig, lin: Linearisation) -> TrueModel:
+    """The sources that are on, their initial second moments and their measurement noise
+    through the maps L of the measurement pass."""
+    t, layout, M = config.tracker, lin.layout, lin.phases
+    _, _, _, moments = _layout(config)
+    active, P0 = _initial_moments(config, layout, moments, lin.G)
+    S, ny = len(active), layout.n
     index = {name: i for i, name in enumerate(active)}
     P = np.zeros((M, S + 1, ny, ny))
     P[:, :S] = P0
     P[:, S] = P0.sum(axis=0)
-    sl_g, sl_t, sl_w, sl_q = (
-        slice(layout.g0, layout.t0),
-        slice(layout.t0, layout.w0),
-        slice(layout.w0, layout.q0),
-        slice(layout.q0, layout.n),
-    )
-    sums = gp.sums
-    Rs = np.zeros((M, n_upd, S + 1, 2, 2))
+    Rs = np.zeros((M, config.n_updates, S + 1, 2, 2))
     lsb = 2 * np.pi / 2**t.encoder_bits if t.encoder_bits else 0.0
+    nea = lin.nea_rad
     sensor_var = (
-        t.sensor_noise_rad**2 if nea is None else nea[np.maximum(stars, 0)][..., None, None] ** 2
+        t.sensor_noise_rad**2
+        if nea is None
+        else nea[np.maximum(lin.stars, 0)][..., None, None] ** 2
     )
     for name, cols, var in (
         ("track_error", [0, 1], t.track_error_rad**2),
@@ -855,51 +877,149 @@ def analyse(
         ("encoder_quantization", [4, 5], lsb**2 / 12),
     ):
         if name in index:
-            Lc = L[..., cols]
+            Lc = lin.L[..., cols]
             Rs[:, :, index[name]] = var * (Lc @ np.swapaxes(Lc, -1, -2))
     Rs[:, :, S] = Rs[:, :, :S].sum(axis=2)
+    return TrueModel(active, P, Rs)
 
-    def transition(u):
-        """A of y over interval u (M, ny, ny)."""
-        A = np.zeros((M, ny, ny))
-        A[:, :3, :3] = gp.phi_tt[:, u]
-        A[:, :3, 3:6] = gp.phi_tb[:, u]
-        A[:, 3:6, 3:6] = np.eye(3)
-        A[:, :3, sl_g] = gp.psi[:, u]
-        idx = np.arange(layout.g0, layout.q0)
-        A[:, idx, idx] = 1.0  # constants and the walk
-        if layout.walk:
-            A[:, :3, sl_w] = gp.phi_tb[:, u] @ G  # = dT sum_k M_k
-        A[:, :3, sl_q] = sums.M_first[:, u]  # the remainder released
-        return A
 
-    def process_noise(u):
-        """Each source's and the total's Q_true over interval u (M, S + 1, ny, ny)."""
-        Q = np.zeros((M, S + 1, ny, ny))
-        if "gyro_arw" in index:
-            Q[:, index["gyro_arw"], :3, :3] = (
-                g.arw_rad_per_sqrt_s**2 * config.level1_s * sums.gram[:, u]
-            )
-        if "gyro_rrw" in index:
-            q = g.rrw_rad_per_s_per_sqrt_s**2 * config.level1_s
-            Qw = Q[:, index["gyro_rrw"]]
-            Qw[:, :3, :3] = q * sums.tail_gram[:, u]
-            Qw[:, :3, sl_w] = q * sums.tail_sum[:, u]
-            Qw[:, sl_w, :3] = np.swapaxes(Qw[:, :3, sl_w], -1, -2)
-            Qw[:, sl_w, sl_w] = q * n_per * np.eye(n_g)
-        if "pulse_quantization" in index:
-            v = np.zeros((M, ny, n_g))
-            v[:, :3] = -sums.M_last[:, u]  # the new remainder withheld
-            v[:, sl_q] = np.eye(n_g)
-            Q[:, index["pulse_quantization"]] = (
-                g.pulse_weight_rad**2 / 12 * (v @ np.swapaxes(v, -1, -2))
-            )
-        Q[:, S] = Q[:, :S].sum(axis=1)
-        return Q
+def transition(lin: Linearisation, u: int) -> np.ndarray:
+    """A of y over interval u (M, ny, ny)."""
+    layout, gp, M, ny = lin.layout, lin.gyro, lin.phases, lin.layout.n
+    A = np.zeros((M, ny, ny))
+    A[:, :3, :3] = gp.phi_tt[:, u]
+    A[:, :3, 3:6] = gp.phi_tb[:, u]
+    A[:, 3:6, 3:6] = np.eye(3)
+    A[:, :3, layout.g0 : layout.t0] = gp.psi[:, u]
+    idx = np.arange(layout.g0, layout.q0)
+    A[:, idx, idx] = 1.0  # constants and the walk
+    if layout.walk:
+        A[:, :3, layout.w0 : layout.q0] = gp.phi_tb[:, u] @ lin.G  # = dT sum_k M_k
+    A[:, :3, layout.q0 : layout.n] = gp.sums.M_first[:, u]  # the remainder released
+    return A
 
-    measured = stars >= 0
-    eye2 = np.tile(np.eye(2), (M, 1))
 
+def process_noise(config: sim.SimulationConfig, lin: Linearisation, truth: TrueModel, u: int):
+    """Each source's and the total's Q_true over interval u (M, S + 1, ny, ny)."""
+    g, layout, sums = config.gyro, lin.layout, lin.gyro.sums
+    M, S, ny, n_g = lin.phases, truth.S, layout.n, layout.n_gyros
+    sl_w, sl_q = slice(layout.w0, layout.q0), slice(layout.q0, layout.n)
+    index = {name: i for i, name in enumerate(truth.active)}
+    Q = np.zeros((M, S + 1, ny, ny))
+    if "gyro_arw" in index:
+        Q[:, index["gyro_arw"], :3, :3] = (
+            g.arw_rad_per_sqrt_s**2 * config.level1_s * sums.gram[:, u]
+        )
+    if "gyro_rrw" in index:
+        q = g.rrw_rad_per_s_per_sqrt_s**2 * config.level1_s
+        Qw = Q[:, index["gyro_rrw"]]
+        Qw[:, :3, :3] = q * sums.tail_gram[:, u]
+        Qw[:, :3, sl_w] = q * sums.tail_sum[:, u]
+        Qw[:, sl_w, :3] = np.swapaxes(Qw[:, :3, sl_w], -1, -2)
+        Qw[:, sl_w, sl_w] = q * config.steps_per_update * np.eye(n_g)
+    if "pulse_quantization" in index:
+        v = np.zeros((M, ny, n_g))
+        v[:, :3] = -sums.M_last[:, u]  # the new remainder withheld
+        v[:, sl_q] = np.eye(n_g)
+        Q[:, index["pulse_quantization"]] = (
+            g.pulse_weight_rad**2 / 12 * (v @ np.swapaxes(v, -1, -2))
+        )
+    Q[:, S] = Q[:, :S].sum(axis=1)
+    return Q
+
+
+@dataclass(frozen=True)
+class Covariances:
+    """The truth's y covariance per source and in total (M, S + 1, ny, ny) and the filter's
+    own (M, nf, nf), at one point of the recursion."""
+
+    P: np.ndarray
+    Pf: np.ndarray
+
+
+@dataclass(frozen=True)
+class Gain:
+    """The filter's gain at an update (M, nf, 2; zero where no star is measured), its
+    updated covariance, H_y (the residual's sensitivity to all of y, (M, 2, ny)) and the
+    expected NIS trace(S_f^-1 S_true) (M,)."""
+
+    K: np.ndarray
+    Pf: np.ndarray
+    H_y: np.ndarray
+    nis: np.ndarray
+
+
+def propagate(
+    config, lin: Linearisation, fm: FilterModel, truth: TrueModel, c: Covariances, u: int
+) -> Covariances:
+    """Propagation over interval u: the truth's y and the filter's own P."""
+    A = transition(lin, u)
+    P = A[:, None] @ c.P @ np.swapaxes(A, -1, -2)[:, None] + process_noise(config, lin, truth, u)
+    P = 0.5 * (P + np.swapaxes(P, -1, -2))
+    psi_f = lin.gyro.psi[:, u][..., fm.gyro_columns] if fm.gyro_columns else None
+    Pf = kalman.propagate_covariance(c.Pf, fm.states.transition(A[:, :6, :6], psi_f), fm.Q)
+    return Covariances(P, Pf)
+
+
+def gain(config, lin: Linearisation, fm: FilterModel, truth: TrueModel, c: Covariances, u):
+    """The filter's gain at update u (``kalman.update`` of unit residuals gives K's columns)
+    and the expected NIS: S_true from the truth's P- and R."""
+    xs, layout, M, S = fm.states, lin.layout, lin.phases, truth.S
+    H_f = np.zeros((M, 2, xs.n))
+    H_f[..., :6] = lin.H[:, u]
+    H_f[..., 6 + np.array(xs.tracker_index, dtype=int)] = lin.Hc[:, u][..., fm.tracker_columns]
+    upd = kalman.update(
+        np.repeat(c.Pf, 2, axis=0),
+        np.repeat(H_f, 2, axis=0),
+        np.repeat(fm.R[:, u], 2, axis=0),
+        np.tile(np.eye(2), (M, 1)),
+        config.filter.joseph,
+        xs.n_update,
+    )
+    H_y = np.zeros((M, 2, layout.n))
+    H_y[..., :6] = lin.H[:, u]
+    H_y[..., layout.t0 : layout.w0] = lin.Hc[:, u]
+    S_true = H_y @ c.P[:, S] @ np.swapaxes(H_y, -1, -2) + truth.R[:, u, S]
+    nis = np.trace(np.linalg.solve(upd.innovation_cov[::2], S_true), axis1=-2, axis2=-1)
+    do = lin.stars[:, u] >= 0
+    K = np.where(do[:, None, None], upd.dx.reshape(M, 2, xs.n).swapaxes(1, 2), 0.0)
+    return Gain(K, np.where(do[:, None, None], upd.P[::2], c.Pf), H_y, nis)
+
+
+def update(lin: Linearisation, fm: FilterModel, truth: TrueModel, c: Covariances, k: Gain, u):
+    """The true error's update with the filter's gain: U = I - E K H_y (E puts the filter's
+    rows at their columns of y), P_y+ = U P_y- U^T + K R_true K^T."""
+    M, ny, idx = lin.phases, lin.layout.n, fm.index
+    U = np.tile(np.eye(ny), (M, 1, 1))
+    U[:, idx, :] -= k.K @ k.H_y
+    P = U[:, None] @ c.P @ np.swapaxes(U, -1, -2)[:, None]
+    P[..., idx[:, None], idx[None, :]] += (
+        k.K[:, None] @ truth.R[:, u] @ np.swapaxes(k.K, -1, -2)[:, None]
+    )
+    P = 0.5 * (P + np.swapaxes(P, -1, -2))
+    return Covariances(P, k.Pf)
+
+
+def analyse(
+    config: sim.SimulationConfig, env: sim.Environment, *, limit_cycle_phases: int = 4
+) -> CovarianceAnalysis:
+    """Linear covariance analysis of the simulation ``config`` in ``env`` (see the module
+    docstring): the true error covariance, the filter's own, and each source's share, at
+    every update.  A filter covariance that stops being positive definite, or a true one
+    that stops being finite and positive semi-definite, ends the analysis there: the rest is
+    NaN and ``failed_at_s``/``failure`` say when and why.  The steps: ``linearise``,
+    ``filter_model``, ``true_model``, then per update ``propagate``, ``gain``, ``update``."""
+    if (
+        isinstance(limit_cycle_phases, bool)
+        or int(limit_cycle_phases) != limit_cycle_phases
+        or limit_cycle_phases < 1
+    ):
+        raise ValueError("limit_cycle_phases: expected a whole number >= 1")
+    n_upd = config.n_updates
+    lin = linearise(config, env, limit_cycle_phases)
+    fm = filter_model(config, lin)
+    truth = true_model(config, lin)
+    S, nf = truth.S, fm.states.n
     out = {
         k: np.full(shape, np.nan)
         for k, shape in (
@@ -916,65 +1036,23 @@ def analyse(
         )
     }
     failed_at = failure = None
+    c = Covariances(truth.P0, fm.P0)
     for u in range(n_upd):
-        # ---- propagation: the truth's y and the filter's own P
-        A = transition(u)
-        P = A[:, None] @ P @ np.swapaxes(A, -1, -2)[:, None] + process_noise(u)
-        P = 0.5 * (P + np.swapaxes(P, -1, -2))
-        if xs is None:
-            Pf = kalman.propagate_covariance(Pf, A[:, :6, :6], Q_f)
-            H_f = H[:, u]
-        else:
-            psi_f = gp.psi[:, u][..., g_cols] if gi else None
-            Pf = kalman.propagate_covariance(Pf, xs.transition(A[:, :6, :6], psi_f), Q_f)
-            H_f = np.zeros((M, 2, nf))
-            H_f[..., :6] = H[:, u]
-            H_f[..., 6 + np.array(ti, dtype=int)] = Hc[:, u][..., t_cols]
-        P_pre, Pf_pre = P, Pf
-        # ---- the filter's gain: kalman.update of unit residuals gives K's columns
-        gain_args = (
-            np.repeat(Pf, 2, axis=0),
-            np.repeat(H_f, 2, axis=0),
-            np.repeat(R_f[:, u], 2, axis=0),
-            eye2,
-            f.joseph,
-        )
-        upd = kalman.update(*gain_args) if xs is None else kalman.update(*gain_args, xs.n_update)
-        do = measured[:, u]
-        # ---- expected NIS, trace(S_f^-1 S_true): S_true from the truth's P- and R
-        H_y = np.zeros((M, 2, ny))
-        H_y[..., :6] = H[:, u]
-        H_y[..., sl_t] = Hc[:, u]
-        S_true = H_y @ P_pre[:, S] @ np.swapaxes(H_y, -1, -2) + Rs[:, u, S]
-        nis = np.trace(np.linalg.solve(upd.innovation_cov[::2], S_true), axis1=-2, axis2=-1)
+        pre = propagate(config, lin, fm, truth, c, u)
+        k = gain(config, lin, fm, truth, pre, u)
+        do = lin.stars[:, u] >= 0
         if do.any():
-            out["nis"][u] = nis[do].mean()
-        K = np.where(do[:, None, None], upd.dx.reshape(M, 2, nf).swapaxes(1, 2), 0.0)
-        Pf = np.where(do[:, None, None], upd.P[::2], Pf)
-        # ---- the true error's update
-        U = np.tile(np.eye(ny), (M, 1, 1))
-        if xs is None:
-            U[:, :6, :6] -= K @ H[:, u]
-            U[:, :6, sl_t] = -K @ Hc[:, u]
-            P = U[:, None] @ P @ np.swapaxes(U, -1, -2)[:, None]
-            P[..., :6, :6] += K[:, None] @ Rs[:, u] @ np.swapaxes(K, -1, -2)[:, None]
-        else:
-            # U = I - E K H_y: E puts the filter's rows at idx_f, H_y is the residual's
-            # sensitivity to all of y (the attitude and bias errors and the tracker constants)
-            U[:, idx_f, :] -= K @ H_y
-            P = U[:, None] @ P @ np.swapaxes(U, -1, -2)[:, None]
-            P[..., idx_f[:, None], idx_f[None, :]] += (
-                K[:, None] @ Rs[:, u] @ np.swapaxes(K, -1, -2)[:, None]
-            )
-        P = 0.5 * (P + np.swapaxes(P, -1, -2))
+            out["nis"][u] = k.nis[do].mean()
+        c = update(lin, fm, truth, pre, k, u)
+        P, Pf = c.P, c.Pf
         # ---- record: the mean over the limit-cycle phases
-        out["pre"][u] = P_pre[:, S, :3, :3].mean(axis=0)
+        out["pre"][u] = pre.P[:, S, :3, :3].mean(axis=0)
         out["post"][u] = P[:, S, :3, :3].mean(axis=0)
-        out["c_pre"][:, u] = np.diagonal(P_pre[:, :S, :3, :3], 0, -2, -1).mean(axis=0)
+        out["c_pre"][:, u] = np.diagonal(pre.P[:, :S, :3, :3], 0, -2, -1).mean(axis=0)
         out["c_post"][:, u] = np.diagonal(P[:, :S, :3, :3], 0, -2, -1).mean(axis=0)
-        out["f_pre"][u] = Pf_pre.mean(axis=0)
+        out["f_pre"][u] = pre.Pf.mean(axis=0)
         out["f_post"][u] = Pf.mean(axis=0)
-        out["bias"][u] = (Tb[:, u] @ P[:, S] @ np.swapaxes(Tb[:, u], -1, -2)).mean(axis=0)
+        out["bias"][u] = (lin.Tb[:, u] @ P[:, S] @ np.swapaxes(lin.Tb[:, u], -1, -2)).mean(axis=0)
         # ---- divergence
         failure = _failure(Pf, P[:, S, :6, :6])
         if failure is not None:
@@ -989,6 +1067,7 @@ def analyse(
             np.linalg.solve(Pf[:, None, :3, :3], P[:, :, :3, :3]), axis1=-2, axis2=-1
         ).mean(axis=0)  # (S + 1,)
         out["nees"][u], out["c_nees"][:, u] = nees[S], nees[:S]
+    active = truth.active
     return CovarianceAnalysis(
         times_s=(np.arange(n_upd) + 1) * config.update_interval_s,
         true_cov_pre_rad2=out["pre"],
@@ -1001,11 +1080,11 @@ def analyse(
         contributions_pre_rad2=_full(out["c_pre"], active),
         expected_nees=out["nees"],
         expected_nees_contributions=_full(out["c_nees"][..., None], active)[..., 0],
-        star=stars[0],
+        star=lin.stars[0],
         failed_at_s=failed_at,
         failure=failure,
-        limit_cycle_phases=M,
-        filter_states=() if xs is None else xs.entries,
+        limit_cycle_phases=lin.phases,
+        filter_states=fm.states.entries,
         expected_nis=out["nis"],
     )
 
@@ -1071,8 +1150,8 @@ def _initial_moments(
 
 def _effective_bias_maps(config, layout: _Layout, g_steps, axes, G, dtheta) -> np.ndarray:
     """Tb (M, n_updates, 3, ny): the effective bias error after each update
-    (simulation._effective_bias, the rate error the bias state should hold, minus the
-    estimate) as a linear map of y, by central differences of _effective_bias over the gyro
+    (steps.effective_bias, the rate error the bias state should hold, minus the
+    estimate) as a linear map of y, by central differences of effective_bias over the gyro
     constants and the walk at the mean body rate of the interval."""
     n_per, n_upd, dt = config.steps_per_update, config.n_updates, config.level1_s
     M, n_g = dtheta.shape[0], layout.n_gyros
@@ -1103,11 +1182,11 @@ def _effective_bias_maps(config, layout: _Layout, g_steps, axes, G, dtheta) -> n
         np.tile(true_axes, (M * n_upd, 1, 1)),
         0.0,
     )
-    # _effective_bias takes one time; the ramp's t enters linearly, so pass it in the ramp
+    # effective_bias takes one time; the ramp's t enters linearly, so pass it in the ramp
     e = gyro_model.GyroErrors(
         e.bias_rad_per_s, e.ramp_rad_per_s2 * t_upd, e.scale_factor, e.true_axes, 0.0
     )
-    eff = sim._effective_bias(
+    eff = steps.effective_bias(
         e,
         axes,
         np.tile(walk, (M * n_upd, 1)),

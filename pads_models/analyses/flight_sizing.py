@@ -269,7 +269,7 @@ def transition_closure() -> Operations:
 
 
 def star_selection(n_stars: int = 50) -> Operations:
-    """``simulation._select_star`` per selection, for N catalogue stars: A(p^) (``dcm``); per
+    """``steps.select_star`` per selection, for N catalogue stars: A(p^) (``dcm``); per
     star u = C A a (``_u_from_eci``: 54 M, 24 A), its gimbal angles (2 arctangents, 1 sin/cos,
     2 M, 2 A), the availability tests u2 > 0, |eps_O|, |eps_I| within the stops less the margin
     (5 comparisons), the slew time max(|d eps_O|, |d eps_I|) / rate (2 A, 3 comparisons, 1 D)

@@ -3,7 +3,7 @@
 From a batch's arrays: the RSS attitude error after each update, the time to reach a threshold
 (10 arcsec), the steady-state RSS error (mean over a final window, the last hour by default),
 the final bias-estimate error (against the effective gyro bias: drift plus the scale-factor and
-input-axis errors at the body rate, simulation._effective_bias), attitude NEES and NIS with
+input-axis errors at the body rate, steps.effective_bias), attitude NEES and NIS with
 their chi-square bounds, and the report's "weighted cumulative performance measure".  The
 report never defines that measure (report-reading.md Sec. 6.7, [L]); the default here is the
 time-weighted running mean
