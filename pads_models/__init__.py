@@ -6,6 +6,7 @@ and its public API.
     result = pads.run(study)          # any kind; a typed result
     result.to_dict(), result.tables(), result.figure(), print(result.text())
     db = pads.open_database("pads-results"); db.runs(); db.run(run_id).tables()
+    env = pads.environment(config); pads.simulation(config, env, runs=10)   # no study file
 
 Models and analyses are functions of arrays and typed parameters, SI units inside
 (``ground``, ``hardware``, ``flight``, ``analyses``); ``kinds`` turns a study into a result;
@@ -27,6 +28,19 @@ _OTHER = {
     "builtin_studies": "pads_models.study.builtin",
     "builtin_text": "pads_models.study.builtin",
     "copy_builtin": "pads_models.study.builtin",
+    "environment": "pads_models.model",
+    "simulation": "pads_models.model",
+    "covariance": "pads_models.model",
+    "simulation_setup": "pads_models.model",
+    "SimulationSetup": "pads_models.model",
+    "SimulationConfig": "pads_models.analyses.simulation",
+    "GyroConfig": "pads_models.analyses.simulation",
+    "TrackerConfig": "pads_models.analyses.simulation",
+    "FilterConfig": "pads_models.analyses.simulation",
+    "FlightComputerConfig": "pads_models.analyses.simulation",
+    "Environment": "pads_models.analyses.simulation",
+    "BatchResult": "pads_models.analyses.simulation",
+    "CovarianceAnalysis": "pads_models.analyses.covariance",
 }
 
 

@@ -224,7 +224,6 @@ def test_segments_joined_are_the_batch_at_once():
     the calibration states' history included, on an environment computed segment by segment
     from the orbit."""
     from pads_models.analyses import simulation as sim
-    from pads_models.kinds.simulation import Plan
 
     study = pads.load_study(
         "builtin:simulate/geo_baseline",
@@ -235,10 +234,12 @@ def test_segments_joined_are_the_batch_at_once():
             "filter.states={tracker_bias: {p0: 3 arcsec}}",
         ],
     )
-    plan = Plan(study)
-    assert plan.env.t_s is None and plan.env.orbit is not None
-    whole = sim.simulate_batch(plan.config, plan.env, plan.seeds)
-    parts = list(sim.simulate_segments(plan.config, plan.env, plan.seeds, 300.0))
+    setup = pads.simulation_setup(study)
+    env = setup.environment
+    assert env.t_s is None and env.orbit is not None
+    whole = pads.simulation(setup.config, env, runs=setup.runs, seed=setup.seed)
+    seeds = np.random.SeedSequence(setup.seed).spawn(setup.runs)
+    parts = list(sim.simulate_segments(setup.config, env, seeds, 300.0))
     assert len(parts) == 4
     joined = sim.joined(parts)
     for name in ("updates", "steps"):

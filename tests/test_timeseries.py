@@ -97,10 +97,8 @@ def written(tmp_path_factory):
     same runs recomputed in memory from the study's seeds (the same bits)."""
     from click.testing import CliRunner
 
+    import pads_models as pads
     from pads_cli.main import cli
-    from pads_models.analyses import simulation as sim
-    from pads_models.kinds.simulation import Plan
-    from pads_models.study.loader import load_study
 
     db = tmp_path_factory.mktemp("db")
     overrides = [f"run.runs={RUNS}", "run.duration=30 min", "run.timeseries_runs=all"]
@@ -110,8 +108,8 @@ def written(tmp_path_factory):
     out = CliRunner().invoke(cli, args)
     assert out.exit_code == 0, out.stderr
     run_id = json.loads(out.stdout)["run_id"]
-    plan = Plan(load_study(BASELINE, "simulation", overrides))
-    res = sim.simulate_batch(plan.config, plan.env, plan.seeds)
+    setup = pads.simulation_setup(pads.load_study(BASELINE, overrides=overrides))
+    res = pads.simulation(setup.config, setup.environment, runs=setup.runs, seed=setup.seed)
     return db / "runs" / run_id, res
 
 
@@ -349,11 +347,10 @@ def test_frame_transforms_are_the_run_attitude(written):
 
 
 def _stars_eci():
-    from pads_models.kinds.simulation import Plan
-    from pads_models.study.loader import load_study
+    import pads_models as pads
 
-    plan = Plan(load_study(BASELINE, "simulation", ["run.runs=1", "run.duration=30 min"]))
-    return plan.env.star_eci
+    study = pads.load_study(BASELINE, overrides=["run.runs=1", "run.duration=30 min"])
+    return pads.simulation_setup(study).environment.star_eci
 
 
 def test_numeric_channels_match_the_run_and_its_parquet(written):

@@ -20,7 +20,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from pads_models.errors import PadsError, StudyError
+from pads_models.errors import PadsError
 from pads_models.results import Result, internal, optional
 from pads_models.units import ARCSEC_PER_RAD, RAD_PER_S_PER_DEG_PER_HR
 
@@ -190,49 +190,20 @@ class Plan:
         memory_check: bool = True,
     ):
 
-        from pads_models.analyses import simulation as sim
-        from pads_models.ground import catalog
-        from pads_models.study import environment
+        from pads_models.model import study_environment
         from pads_models.study.schemas.simulation import metrics_config, simulation_config
 
         m = study.model
         self.study = study
         self.config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter, m.flight)
         self.metrics = metrics_config(m.metrics)
-        e = m.environment
-        self.sky = environment.sky(
-            study,
-            e.orbit,
-            e.start,
-            self.config.duration_s,
-            e.catalog,
-            m.tracker,
-            e.exclusions,
-            where="environment.orbit",
-        )
-        s = self.sky
-        self.epoch = s.epoch
-        stars = catalog.directions_eci(s.catalog, s.epoch.jd_tt)
-        if memory_check:  # a covariance analysis checks its own needs
+
+        def memory():  # a covariance analysis checks its own needs
             check_memory(self.config, m.run, workers, tables_in_memory)
-        sky = environment.truth_sky(
-            study, e.sky, s.epoch, s.catalog, stars, self.config.tracker.search.raster_step_rad
-        )
-        try:
-            self.env, self.availability = sim.build_environment(
-                s.orbit,
-                stars,
-                s.magnitudes,
-                s.mag_limit,
-                s.rules,
-                self.config,
-                e.aberration,
-                tuple(s.catalog.ids),
-                sky,
-            )
-        except ValueError as exc:  # SGP4 failing during the span
-            raise StudyError(study.file, str(exc), "environment.orbit") from None
-        self._no_star_check(stars)
+
+        setting = study_environment(study, self.config, memory if memory_check else None)
+        self.sky, self.env, self.availability = setting.sky, setting.env, setting.availability
+        self.epoch = self.sky.epoch
         run = m.run
         self.seed, self.runs = run.seed, run.runs
         self.series_runs = series_runs(run)  # the first runs go to the MCAP file
@@ -254,45 +225,6 @@ class Plan:
     def seeds(self) -> list:
         """Every run's seed: ``SeedSequence(seed).spawn(runs)``."""
         return run_seeds(self.seed, 0, self.runs)
-
-    def _no_star_check(self, stars) -> None:
-        """Refuse a set-up in which some update finds no star (nominal attitude), saying
-        when and which rules removed the stars."""
-        import numpy as np
-
-        from pads_models.analyses import availability as av
-
-        usable = self.env.usable.any(axis=1)
-        if usable.all():
-            return
-        s = self.sky
-        u = int(np.argmin(usable))
-        t = float(self.availability.t_s[u])
-        at = av.analyse(
-            s.orbit,
-            np.asarray(self.config.tracker.C_tracker_from_pads),
-            stars,
-            s.magnitudes,
-            s.mag_limit,
-            s.rules,
-            np.array([t]),
-        )
-        why = ", ".join(f"{rule} removes {int(v.sum())}" for rule, v in at.removed.items())
-        raise PadsError(
-            f"{s.catalog_label}: no star is available to select at t = {t / 60:.1f} min "
-            f"({_utc_plus(self.epoch, t)}, for the update at "
-            f"{(u + 1) * self.config.update_interval_s / 60:g} min): of {len(at.kept)} stars "
-            f"brighter than {s.mag_limit:g}, {int(at.in_field.sum())} are inside the gimbal "
-            f"field of regard; {why} (check the catalog, tracker limits and exclusions)"
-        )
-
-
-def _utc_plus(epoch, t_s: float) -> str:
-    import erfa
-
-    y, mo, d, frac = erfa.jd2cal(epoch.jd_utc + t_s / 86400.0, 0.0)
-    h = frac * 24
-    return f"{y:04d}-{mo:02d}-{d:02d}T{int(h):02d}:{int(h * 60) % 60:02d}Z"
 
 
 def series_runs(run) -> int:
