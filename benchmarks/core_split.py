@@ -6,7 +6,7 @@ Each repetition times, in each of two source trees A and B in turn:
 
 * in-process: ``simulate_batch`` of ``--runs`` baseline runs of ``--duration-s`` (the
   environment built once, the first call for the numba cache, then the median of 3 calls),
-  and ``covariance.analyse`` of the same study;
+  and ``covariance.analyse`` of the same study (likewise);
 * whole process: ``python -m pads_cli simulate --runs 200 --duration 1h --no-save``.
 
 Usage: .venv/bin/python benchmarks/core_split.py --a OLD_TREE --b NEW_TREE [--repeat 5]
@@ -36,14 +36,15 @@ study = load_study(
 plan = Plan(study)
 sim.simulate_batch(plan.config, plan.env, plan.seeds[:1])
 cov.analyse(plan.config, plan.env)
-times = []
+times, cov_times = [], []
 for _ in range(3):
     t0 = time.perf_counter()
     sim.simulate_batch(plan.config, plan.env, plan.seeds)
     times.append(time.perf_counter() - t0)
-t0 = time.perf_counter()
-cov.analyse(plan.config, plan.env)
-print(statistics.median(times), time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    cov.analyse(plan.config, plan.env)
+    cov_times.append(time.perf_counter() - t0)
+print(statistics.median(times), statistics.median(cov_times))
 """
 PROCESS = ["-m", "pads_cli", "simulate", "--runs", "200", "--duration", "1h", "--no-save"]
 
