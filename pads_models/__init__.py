@@ -32,6 +32,7 @@ _OTHER = {
     "simulation": "pads_models.model",
     "covariance": "pads_models.model",
     "simulation_setup": "pads_models.model",
+    "error_sources": "pads_models.sources",
     "SimulationSetup": "pads_models.model",
     "SimulationConfig": "pads_models.analyses.simulation",
     "GyroConfig": "pads_models.analyses.simulation",

@@ -117,17 +117,32 @@ def sky_environment(config):
 
 SEEDS = np.random.SeedSequence(2026).spawn(4)
 
-# the hashes of the code before the core loops were split (issue 19 item 6)
+# The hashes of the code before the core loops were split (issue 19 item 6), which the split
+# left unchanged; changed once since, deliberately, by the registry of error sources (item 3):
+# each source draws from its own stream of the run's seed (every simulation hash), and the
+# SSU A/D quantization (ssu_adc_quantization, on by default) adds its measurement noise to
+# the truth and its row to the covariance contributions (with tracker.adc_bits = 0 and its
+# row left out, every covariance bit is the split's: SPLIT_COVARIANCE_HASHES).
 SIMULATION_HASHES = {
-    "baseline": "6774f1a4f01c3ecd",
-    "states": "cf3f2a5dea793ac9",
-    "fixed_point": "1f266251f34ea70a",
-    "photon": "290c755213c13474",
-    "positive": "8ac943a044c65836",
-    "sky": "411a73801d9e2bec",
-    "segments": "104f83fa15ba7240",
+    "baseline": "c06009ba89cda53b",
+    "states": "776673f4e0b37e31",
+    "fixed_point": "083d193336097714",
+    "photon": "2e79f77853f56601",
+    "positive": "9d3ddd53995a1d87",
+    "sky": "cbbc700d8ebef5c6",
+    "segments": "c9af7615f422aa60",
 }
 COVARIANCE_HASHES = {
+    "baseline": "d322a5fb9e890ee3",
+    "states": "1094b4b08f7c0863",
+    "fixed_point": "d322a5fb9e890ee3",
+    "photon": "0f0a8f9f1e81c0c1",
+    "positive": "d3b256b68e624fe8",
+}
+
+
+# the covariance analyses' hashes after the split, before the registry of error sources
+SPLIT_COVARIANCE_HASHES = {
     "baseline": "188c2de48cf762e2",
     "states": "264bc9c5022da41b",
     "fixed_point": "188c2de48cf762e2",
@@ -157,3 +172,21 @@ def test_covariance_bits(name):
     config = CONFIGS[name]
     a = cov.analyse(config, geo_environment(config), limit_cycle_phases=2)
     assert analysis_digest(a) == COVARIANCE_HASHES[name]
+
+
+@pytest.mark.parametrize("name", sorted(SPLIT_COVARIANCE_HASHES))
+def test_the_registry_moved_the_covariance_only_by_the_adc(name):
+    """Without the A/D (tracker.adc_bits = 0) and with its row left out, every covariance
+    bit is the split's."""
+    config = CONFIGS[name]
+    config = replace(config, tracker=replace(config.tracker, adc_bits=0))
+    a = cov.analyse(config, geo_environment(config), limit_cycle_phases=2)
+    assert a.sources[-1].name == "ssu_adc_quantization"
+    a = replace(
+        a,
+        sources=a.sources[:-1],
+        contributions_post_rad2=a.contributions_post_rad2[:-1],
+        contributions_pre_rad2=a.contributions_pre_rad2[:-1],
+        expected_nees_contributions=a.expected_nees_contributions[:-1],
+    )
+    assert analysis_digest(a) == SPLIT_COVARIANCE_HASHES[name]

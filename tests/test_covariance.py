@@ -50,6 +50,7 @@ def matched(config: sim.SimulationConfig) -> sim.SimulationConfig:
         harmonics_rad=(0.0, 0.0, 0.0),
         readout_noise_rad=0.0,
         encoder_bits=0,
+        adc_bits=0,
         track_error_rad=0.0,
     )
     q_att = f.q_attitude_rad2 * config.update_interval_s / f.q_reference_interval_s

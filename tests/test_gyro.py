@@ -161,7 +161,7 @@ def test_the_simulated_gyro_meets_its_datasheet(tmp_path):
     )
     m = study.model
     config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter)
-    errors = simulation.draw_dispersions(config, [np.random.default_rng(1)]).gyro
+    errors = simulation.draw_dispersions(config, [np.random.SeedSequence(1)]).gyro
     arw = 9.70e-8  # 0.02 deg/hr x sqrt(1 s)
     ramp = 0.03 * RAD_PER_S_PER_DEG_PER_HR / 3600
     assert errors.arw_rad_per_sqrt_s == pytest.approx(arw, rel=1e-3)

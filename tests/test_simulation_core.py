@@ -26,6 +26,7 @@ def matched(config: sim.SimulationConfig) -> sim.SimulationConfig:
         harmonics_rad=(0.0, 0.0, 0.0),
         readout_noise_rad=0.0,
         encoder_bits=0,
+        adc_bits=0,
         track_error_rad=0.0,
     )
     g = replace(config.gyro, arw_rad_per_sqrt_s=np.sqrt(6e-12 / 300))
@@ -54,7 +55,7 @@ def test_filter_is_consistent_when_the_models_match():
 def baseline():
     config = sim.SimulationConfig()
     return config, sim.simulate_batch(
-        config, geo_environment(config), np.random.SeedSequence(11).spawn(24)
+        config, geo_environment(config), np.random.SeedSequence(11).spawn(96)
     )
 
 
@@ -64,15 +65,21 @@ def test_baseline_reproduces_the_section_3_2_behaviour(baseline):
     t = res.updates["t_s"][0]
     assert t[0] == 300 and t[1] == 600  # sightings at 5 and 10 minutes
     # C1: to the ~10 arcsec region with the first two sightings (ensemble median; the
-    # band of report-reading.md Sec. 6.6 is 5-20 arcsec)
-    assert 5 < np.median(rss[:, 1]) < 20
+    # band of report-reading.md Sec. 6.6 is 5-20 arcsec), over 200 runs of 20 minutes: the
+    # early errors are bimodal (the first star), and 20-40 % of 24-run medians pass 20
+    early_config = replace(config, duration_s=1200.0)
+    early = sim.simulate_batch(
+        early_config, geo_environment(early_config), np.random.SeedSequence(11).spawn(200)
+    )
+    rss_early = np.linalg.norm(early.updates["error_post_rad"], axis=-1) / RAD_PER_ARCSEC
+    assert 5 < np.median(rss_early[:, 1]) < 20
     # C3: the error grows again over 10-20 min while the bias estimate converges
-    pre = np.linalg.norm(res.updates["error_pre_rad"], axis=-1) / RAD_PER_ARCSEC
-    assert np.median(pre[:, 2]) > 1.3 * np.median(rss[:, 1])
+    pre = np.linalg.norm(early.updates["error_pre_rad"], axis=-1) / RAD_PER_ARCSEC
+    assert np.median(pre[:, 2]) > 1.3 * np.median(rss_early[:, 1])
     # C13 and the accuracy goal: below 0.001 deg per axis within 30-60 min
     late = rss[:, t >= 3600]
     assert np.median(late) < np.sqrt(3) * 3.6
-    # bias estimated to the 0.002 deg/hr goal per axis (1 sigma; 10 % for 24 runs' sampling)
+    # bias estimated to the 0.002 deg/hr goal per axis (1 sigma; 10 % for 96 runs' sampling)
     bias = res.updates["bias_error_rad_per_s"][:, -1] / RAD_PER_S_PER_DEG_PER_HR
     assert np.sqrt(np.mean(bias**2)) < 1.1 * 0.002
     assert not any(res.failure)
@@ -183,7 +190,7 @@ def test_the_dispersion_table_records_every_draw():
             misalignment_rad=5 * RAD_PER_ARCSEC,
         ),
     )
-    d = sim.draw_dispersions(config, [np.random.default_rng(i) for i in range(40)])
+    d = sim.draw_dispersions(config, np.random.SeedSequence(0).spawn(40))
     t = d.table()
     ramp = np.stack([t[f"gyro{i}_ramp_deg_per_hr2"] for i in (1, 2, 3)])
     np.testing.assert_allclose(np.abs(ramp), 0.01)

@@ -71,6 +71,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from pads_models import sources
 from pads_models.analyses import filter_states as fs
 from pads_models.analyses import simulation as sim
 from pads_models.analyses import steps
@@ -83,98 +84,9 @@ from pads_models.jit import njit
 LINEARISATION_PULSE_WEIGHT_RAD = 1e-15  # the pulse counter's quantum in the linearisation
 
 
-@dataclass(frozen=True)
-class Source:
-    """One error source of the simulation: ``kind`` is "constant", "process_noise",
-    "measurement_noise" or "initial"; ``budget_id`` the ``pads budget`` element it maps to
-    (studies/budget/pads_baseline.yaml), or None."""
-
-    name: str
-    kind: str
-    budget_id: str | None
-    description: str
-
-
-SOURCES = (
-    Source(
-        "initial_attitude_error",
-        "initial",
-        None,
-        "truth initial attitude error (Table 3-6 roll/pitch/yaw, signs as drawn)",
-    ),
-    Source(
-        "gyro_bias",
-        "initial",
-        "gra_bias",
-        "truth gyro drift bias, the filter's initial bias error (Table 3-6 0.05 deg/hr)",
-    ),
-    Source(
-        "gyro_arw",
-        "process_noise",
-        "gra_random_drift",
-        "gyro white rate noise (angle random walk; Table 3-6 0.02 deg/hr, 1 s smoothing)",
-    ),
-    Source("gyro_rrw", "process_noise", "gra_bias", "gyro rate random walk (bias instability)"),
-    Source("gyro_ramp", "constant", "gra_bias", "gyro drift-rate ramp"),
-    Source(
-        "gyro_scale_factor",
-        "constant",
-        "gra_scale_factor",
-        "uncompensated gyro scale-factor error (Table 3-7)",
-    ),
-    Source(
-        "gyro_misalignment",
-        "constant",
-        "gra_ia_alignment",
-        "uncompensated gyro input-axis misalignment, uniform direction (Table 3-7)",
-    ),
-    Source(
-        "pulse_quantization",
-        "process_noise",
-        "gra_pulse_weight",
-        "gyro pulse quantization (remainder carried, non-accumulating)",
-    ),
-    Source("sensor_bias", "constant", "ssu_bias", "star sensor (SSU) bias, each axis"),
-    Source(
-        "sensor_noise",
-        "measurement_noise",
-        "ssu_nea",
-        "star sensor noise per measurement (fixed, or the photon NEA of the star)",
-    ),
-    Source(
-        "perpendicularity", "constant", "sgu_perpendicularity", "gimbal axis perpendicularity error"
-    ),
-    Source("runout", "constant", "sgu_runout", "gimbal runout, once per revolution, each gimbal"),
-    Source("inductosyn_1x", "constant", "inductosyn_1x", "Inductosyn 1-speed harmonic"),
-    Source(
-        "inductosyn_256x",
-        "constant",
-        "inductosyn_256x",
-        "Inductosyn 256-speed harmonic (mechanical and logic phase stability)",
-    ),
-    Source(
-        "inductosyn_512x", "constant", "sea_harmonic_512", "Inductosyn 512-speed (second) harmonic"
-    ),
-    Source(
-        "readout_noise", "measurement_noise", "sea_zero_crossing", "Inductosyn readout white noise"
-    ),
-    Source(
-        "encoder_quantization",
-        "measurement_noise",
-        "sea_resolution",
-        "encoder word quantization, lsb^2/12 per read angle",
-    ),
-    Source(
-        "track_error", "measurement_noise", None, "servo tracking error (cancels to first order)"
-    ),
-    Source(
-        "tracker_misalignment",
-        "constant",
-        "rba",
-        "truth tracker misalignment from the PADS axes (uncalibrated)",
-    ),
-)
-SOURCE_NAMES = tuple(s.name for s in SOURCES)
+# the error sources analysed: the registry (pads_models.sources), in its order
+SOURCES = sources.SOURCES
+SOURCE_NAMES = sources.NAMES
 
 
 @dataclass(frozen=True)
@@ -188,7 +100,7 @@ class CovarianceAnalysis:
     true_bias_cov_post_rad2_per_s2: np.ndarray  # (n_updates, 3, 3) effective bias error
     filter_cov_pre: np.ndarray  # (n_updates, 6 + m, 6 + m) the filter's P-
     filter_cov_post: np.ndarray  # (n_updates, 6 + m, 6 + m), m extra states
-    sources: tuple[Source, ...]
+    sources: tuple[sources.ErrorSource, ...]
     contributions_post_rad2: np.ndarray  # (n_sources, n_updates, 3) per-axis variance
     contributions_pre_rad2: np.ndarray  # (n_sources, n_updates, 3)
     expected_nees: np.ndarray  # (n_updates,) trace(Pf_att^-1 P_true_att)
@@ -422,83 +334,56 @@ class _Layout:
 
 
 def _layout(config: sim.SimulationConfig):
-    """The constants with a non-zero magnitude (columns of c), the central-difference step
-    of each (the source's own magnitude) and each source's second moment block."""
-    g, t = config.gyro, config.tracker
-    n_g = len(g.axes)
+    """The constants with a non-zero magnitude (columns of c; ``ErrorSource.columns``), the
+    central-difference step of each (the source's own magnitude) and each source's second
+    moment block; a constant that is off in the truth but a state of the filter keeps the
+    filter's columns and steps (zero moment).  The gyro's calibration columns (those a filter
+    can estimate) come before its ramp."""
     states = fs.filter_states(config)
-    gyro, g_steps, g_moments = [], [], []
-
-    def forced(name):
-        """Columns of a gyro constant that is off in the truth but a state of the filter
-        (zero moment), with the filter's steps."""
-        if states is None or name not in states.sources:
-            return [], []
-        i = states.sources.index(name)
-        entries = [e for e in states.entries if e[0] == name]
-        return entries, list(states.steps[i : i + len(entries)])
-
-    if g.scale_factor > 0:
-        gyro += [("gyro_scale_factor", "sf", i, 0) for i in range(n_g)]
-        g_steps += [g.scale_factor] * n_g
-        g_moments.append(
-            ("gyro_scale_factor", fs.second_moment([g.scale_factor] * n_g, config.signs))
-        )
-    else:
-        entries, steps = forced("gyro_scale_factor")
-        gyro += entries
-        g_steps += steps
-    if g.misalignment_rad > 0:
-        gyro += [("gyro_misalignment", "mis", i, k) for i in range(n_g) for k in range(2)]
-        g_steps += [g.misalignment_rad] * (2 * n_g)
-        g_moments.append(("gyro_misalignment", np.eye(2 * n_g) * g.misalignment_rad**2 / 2))
-    else:
-        entries, steps = forced("gyro_misalignment")
-        gyro += entries
-        g_steps += steps
-    if g.ramp_rad_per_s2 > 0:
-        gyro += [("gyro_ramp", "ramp", i, 0) for i in range(n_g)]
-        g_steps += [g.ramp_rad_per_s2] * n_g
-        g_moments.append(("gyro_ramp", fs.second_moment([g.ramp_rad_per_s2] * n_g, config.signs)))
-    tracker, t_steps, t_moments = [], [], []
-    for name in fs.TRACKER_CONSTANTS:
-        entries, steps, moment = fs.tracker_source(name, t, config.signs)
+    cols = {"gyro": ([], []), "tracker": ([], [])}
+    moments = []
+    gyro_constants = sorted(sources.of("constant", "gyro"), key=lambda s: s.state is None)
+    for source in gyro_constants + list(sources.of("constant", "tracker")):
+        entries, steps, moment = source.columns(config, config.signs)
         if entries:
-            t_moments.append((name, moment))
-        elif states is not None and name in states.sources:
-            # off in the truth, but a state of the filter: its columns (zero moment)
-            i = states.sources.index(name)
-            entries = [e for e in states.entries if e[0] == name]
+            moments.append((source.name, moment))
+        elif source.name in states.sources:
+            i = states.sources.index(source.name)
+            entries = [e for e in states.entries if e[0] == source.name]
             steps = list(states.steps[i : i + len(entries)])
-        tracker += entries
-        t_steps += steps
-    layout = _Layout(gyro, tracker, n_g, g.rrw_rad_per_s_per_sqrt_s > 0)
-    return layout, np.array(g_steps), np.array(t_steps), g_moments + t_moments
+        cols[source.assembly][0].extend(entries)
+        cols[source.assembly][1].extend(steps)
+    (gyro, g_steps), (tracker, t_steps) = cols["gyro"], cols["tracker"]
+    layout = _Layout(gyro, tracker, len(config.gyro.axes), config.gyro.rrw_rad_per_s_per_sqrt_s > 0)
+    return layout, np.array(g_steps), np.array(t_steps), moments
 
 
 # --------------------------------------------------------------------------- linearisation
 
 
+@dataclass
+class _GyroRows:
+    """Rows of gyro errors a central difference perturbs: scale factor, ramp, and the
+    misalignment's angle and direction (n_rows, n_gyros)."""
+
+    sf: np.ndarray
+    ramp: np.ndarray
+    angle: np.ndarray
+    direction: np.ndarray
+
+
 def _gyro_rows(layout: _Layout, steps: np.ndarray, axes: np.ndarray):
-    """Gyro error rows: the nominal (no error) first, then + and - each constant's step.
-    Returns scale factor, true axes and ramp arrays (n_rows, n_gyros[, 3])."""
+    """Gyro error rows: the nominal (no error) first, then + and - each constant's step (the
+    source's ``perturb``).  Returns scale factor, true axes and ramp arrays
+    (n_rows, n_gyros[, 3])."""
     n_g, m = layout.n_gyros, len(layout.gyro)
-    n_rows = 1 + 2 * m
-    sf = np.zeros((n_rows, n_g))
-    ramp = np.zeros((n_rows, n_g))
-    angle = np.zeros((n_rows, n_g))
-    direction = np.zeros((n_rows, n_g))
-    for j, ((_, kind, i, k), h) in enumerate(zip(layout.gyro, steps, strict=True)):
+    rows = _GyroRows(*(np.zeros((1 + 2 * m, n_g)) for _ in range(4)))
+    for j, (entry, h) in enumerate(zip(layout.gyro, steps, strict=True)):
+        perturb = sources.by_name(entry[0]).perturb
         for sign, row in ((1.0, 1 + 2 * j), (-1.0, 2 + 2 * j)):
-            if kind == "sf":
-                sf[row, i] = sign * h
-            elif kind == "ramp":
-                ramp[row, i] = sign * h
-            else:  # misalignment component k: toward e1 (k = 0) or e2 (k = 1)
-                angle[row, i] = h
-                direction[row, i] = k * np.pi / 2 + (0.0 if sign > 0 else np.pi)
-    true_axes = gyro_model.misaligned_axes(axes, angle, direction)
-    return sf, true_axes, ramp
+            perturb(rows, row, entry, h, sign)
+    true_axes = gyro_model.misaligned_axes(axes, rows.angle, rows.direction)
+    return rows.sf, true_axes, rows.ramp
 
 
 def _phases(config: sim.SimulationConfig, n: int) -> np.ndarray:
@@ -854,31 +739,19 @@ class TrueModel:
 def true_model(config: sim.SimulationConfig, lin: Linearisation) -> TrueModel:
     """The sources that are on, their initial second moments and their measurement noise
     through the maps L of the measurement pass."""
-    t, layout, M = config.tracker, lin.layout, lin.phases
+    layout, M = lin.layout, lin.phases
     _, _, _, moments = _layout(config)
     active, P0 = _initial_moments(config, layout, moments, lin.G)
     S, ny = len(active), layout.n
-    index = {name: i for i, name in enumerate(active)}
     P = np.zeros((M, S + 1, ny, ny))
     P[:, :S] = P0
     P[:, S] = P0.sum(axis=0)
     Rs = np.zeros((M, config.n_updates, S + 1, 2, 2))
-    lsb = 2 * np.pi / 2**t.encoder_bits if t.encoder_bits else 0.0
-    nea = lin.nea_rad
-    sensor_var = (
-        t.sensor_noise_rad**2
-        if nea is None
-        else nea[np.maximum(lin.stars, 0)][..., None, None] ** 2
-    )
-    for name, cols, var in (
-        ("track_error", [0, 1], t.track_error_rad**2),
-        ("sensor_noise", [2, 3], sensor_var),
-        ("readout_noise", [4, 5], t.readout_noise_rad**2),
-        ("encoder_quantization", [4, 5], lsb**2 / 12),
-    ):
-        if name in index:
-            Lc = lin.L[..., cols]
-            Rs[:, :, index[name]] = var * (Lc @ np.swapaxes(Lc, -1, -2))
+    for i, name in enumerate(active):
+        source = sources.by_name(name)
+        if source.noise_columns is not None:  # through the maps L, per unit sigma
+            Lc = lin.L[..., list(source.noise_columns)]
+            Rs[:, :, i] = source.noise_variance(config, lin) * (Lc @ np.swapaxes(Lc, -1, -2))
     Rs[:, :, S] = Rs[:, :, :S].sum(axis=2)
     return TrueModel(active, P, Rs)
 
@@ -900,30 +773,14 @@ def transition(lin: Linearisation, u: int) -> np.ndarray:
 
 
 def process_noise(config: sim.SimulationConfig, lin: Linearisation, truth: TrueModel, u: int):
-    """Each source's and the total's Q_true over interval u (M, S + 1, ny, ny)."""
-    g, layout, sums = config.gyro, lin.layout, lin.gyro.sums
-    M, S, ny, n_g = lin.phases, truth.S, layout.n, layout.n_gyros
-    sl_w, sl_q = slice(layout.w0, layout.q0), slice(layout.q0, layout.n)
-    index = {name: i for i, name in enumerate(truth.active)}
+    """Each source's and the total's Q_true over interval u (M, S + 1, ny, ny)
+    (``ErrorSource.process_noise``)."""
+    M, S, ny = lin.phases, truth.S, lin.layout.n
     Q = np.zeros((M, S + 1, ny, ny))
-    if "gyro_arw" in index:
-        Q[:, index["gyro_arw"], :3, :3] = (
-            g.arw_rad_per_sqrt_s**2 * config.level1_s * sums.gram[:, u]
-        )
-    if "gyro_rrw" in index:
-        q = g.rrw_rad_per_s_per_sqrt_s**2 * config.level1_s
-        Qw = Q[:, index["gyro_rrw"]]
-        Qw[:, :3, :3] = q * sums.tail_gram[:, u]
-        Qw[:, :3, sl_w] = q * sums.tail_sum[:, u]
-        Qw[:, sl_w, :3] = np.swapaxes(Qw[:, :3, sl_w], -1, -2)
-        Qw[:, sl_w, sl_w] = q * config.steps_per_update * np.eye(n_g)
-    if "pulse_quantization" in index:
-        v = np.zeros((M, ny, n_g))
-        v[:, :3] = -sums.M_last[:, u]  # the new remainder withheld
-        v[:, sl_q] = np.eye(n_g)
-        Q[:, index["pulse_quantization"]] = (
-            g.pulse_weight_rad**2 / 12 * (v @ np.swapaxes(v, -1, -2))
-        )
+    for i, name in enumerate(truth.active):
+        source = sources.by_name(name)
+        if source.process_noise is not None:
+            Q[:, i] = source.process_noise(config, lin.gyro.sums, lin.layout, u, M)
     Q[:, S] = Q[:, :S].sum(axis=1)
     return Q
 
@@ -1103,49 +960,36 @@ def _initial_moments(
     config: sim.SimulationConfig, layout: _Layout, moments: list, G: np.ndarray
 ) -> tuple[list, np.ndarray]:
     """The active sources (those with a non-zero magnitude) and, for each, the initial second
-    moment of y (n_active, ny, ny): the truth initial errors start e, the constants their
-    own blocks; noise sources start at zero."""
-    g, t = config.gyro, config.tracker
+    moment of y (n_active, ny, ny): the truth initial errors start e
+    (``ErrorSource.initial_moment``), the constants their own blocks; noise sources start at
+    zero."""
     ny = layout.n
-    blocks = {}
-    att = np.asarray(config.initial_attitude_error_rad, dtype=float)
-    if np.any(att > 0):
-        P = np.zeros((ny, ny))
-        P[:3, :3] = fs.second_moment(att, config.signs)
-        blocks["initial_attitude_error"] = P
-    if g.bias_rad_per_s > 0:
-        # draw_dispersions: PADS-axis bias b, per gyro pinv(G) b, so G beta = G pinv(G) b
-        GP = G @ np.linalg.pinv(G)
-        P = np.zeros((ny, ny))
-        P[3:6, 3:6] = GP @ fs.second_moment([g.bias_rad_per_s] * 3, config.signs) @ GP.T
-        blocks["gyro_bias"] = P
     # the constants' blocks, in the order of the layout
     starts = {}
     offset = layout.g0
     for name, _, *_ in layout.gyro + layout.tracker:
         starts.setdefault(name, offset)
         offset += 1
-    for name, moment in moments:
-        P = np.zeros((ny, ny))
-        s = starts[name]
-        P[s : s + len(moment), s : s + len(moment)] = moment
-        blocks[name] = P
-    noise_on = {
-        "gyro_arw": g.arw_rad_per_sqrt_s > 0,
-        "gyro_rrw": layout.walk,
-        "pulse_quantization": g.pulse_weight_rad > 0,
-        "sensor_noise": t.sensor_noise_rad > 0 or t.sensor_noise_model == "photon",
-        "readout_noise": t.readout_noise_rad > 0,
-        "encoder_quantization": t.encoder_bits > 0,
-        "track_error": t.track_error_rad > 0,
-    }
-    for name, on in noise_on.items():
-        if on:
-            blocks[name] = np.zeros((ny, ny))
-    active = [s.name for s in SOURCES if s.name in blocks]
+    constants = dict(moments)
+    active, blocks = [], []
+    for source in SOURCES:
+        if source.kind == "constant":
+            if source.name not in constants:
+                continue
+            moment, i = constants[source.name], starts[source.name]
+            P = np.zeros((ny, ny))
+            P[i : i + len(moment), i : i + len(moment)] = moment
+        elif not source.on(config):
+            continue
+        elif source.kind == "initial":
+            P = source.initial_moment(config, layout, G)
+        else:
+            P = np.zeros((ny, ny))
+        active.append(source.name)
+        blocks.append(P)
     if not active:
         return [], np.zeros((0, ny, ny))
-    return active, np.stack([blocks[name] for name in active])
+    return active, np.stack(blocks)
 
 
 def _effective_bias_maps(config, layout: _Layout, g_steps, axes, G, dtheta) -> np.ndarray:

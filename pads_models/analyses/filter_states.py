@@ -31,35 +31,27 @@ Psi (``gyro_psi``: the per-step maps of the filter's Phi_tb along the estimate).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
+from pads_models import sources
 from pads_models.flight import tracker_reference
 from pads_models.ground.rotations import dcm_from_esp, skew
 from pads_models.hardware import star_tracker
 from pads_models.units import RAD_PER_ARCSEC
 
-# estimated state -> the covariance analysis' source it calibrates
+# from the registry of error sources (pads_models.sources): each estimated state and the
+# source it calibrates (the tracker's first), the constants a filter may consider
 ESTIMATES = {
-    "tracker_bias": "sensor_bias",
-    "tracker_misalignment": "tracker_misalignment",
-    "gyro_scale_factor": "gyro_scale_factor",
-    "gyro_misalignment": "gyro_misalignment",
+    src.state: src.name
+    for assembly in ("tracker", "gyro")
+    for src in sources.of("constant", assembly)
+    if src.state
 }
-GYRO_ESTIMATES = ("gyro_scale_factor", "gyro_misalignment")
-# the constant sources a filter may consider (order of covariance.SOURCES)
-TRACKER_CONSTANTS = (
-    "sensor_bias",
-    "perpendicularity",
-    "runout",
-    "inductosyn_1x",
-    "inductosyn_256x",
-    "inductosyn_512x",
-    "tracker_misalignment",
-)
-CONSIDERABLE = ("gyro_scale_factor", "gyro_misalignment") + TRACKER_CONSTANTS
-HARMONICS = ("inductosyn_1x", "inductosyn_256x", "inductosyn_512x")
+GYRO_ESTIMATES = tuple(n for n, src in ESTIMATES.items() if sources.by_name(src).assembly == "gyro")
+TRACKER_CONSTANTS = tuple(src.name for src in sources.of("constant", "tracker"))
+CONSIDERABLE = tuple(src.name for src in sources.SOURCES if src.considerable)
 DEFAULT_STEP_RAD = 1.0 * RAD_PER_ARCSEC  # central-difference step of a source that is off
 
 
@@ -105,15 +97,6 @@ def check_names(estimate, consider, p0: dict, q: dict) -> None:
     for name in estimate:
         if not p0[name] > 0:
             raise ValueError(f"states.{name}.p0: expected a positive value")
-
-
-def gyro_source(name: str, n_gyros: int) -> list:
-    """The columns ``(source, field, gyro, component)`` of a gyro calibration state, as the
-    covariance analysis lays out the gyro constants: one scale factor per gyro; two
-    misalignment components per gyro (toward e1 and e2 of ``gyro.misaligned_axes``)."""
-    if name == "gyro_scale_factor":
-        return [(name, "sf", i, 0) for i in range(n_gyros)]
-    return [(name, "mis", i, k) for i in range(n_gyros) for k in range(2)]
 
 
 def perpendiculars(axes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -165,130 +148,71 @@ def gyro_psi(
     B = np.swapaxes(A, -1, -2) @ W @ (G if G.ndim == 2 else G[:, None])  # (r, n, 3, g)
     e1, e2 = perpendiculars(axes)
     cols = []
-    for _, kind, i, k in entries:
-        if kind == "sf":
-            weight = sensed_rad[..., i]
-        else:
-            weight = (omega @ (e1 if k == 0 else e2)[i]) * dt
-        cols.append(np.einsum("rka,rk->ra", B[..., i], weight))
+    for entry in entries:
+        weight = sources.by_name(entry[0]).psi_weight(entry, sensed_rad, omega, e1, e2, dt)
+        cols.append(np.einsum("rka,rk->ra", B[..., entry[2]], weight))
     S = np.stack(cols, -1)  # (r, 3, m_g)
     return -dcm_from_esp(p[:, -1]) @ S
 
 
-def second_moment(x, signs: str) -> np.ndarray:
-    """Random signs: diag(x^2); "positive": the (rank-one) x x^T of the fixed draw."""
-    x = np.asarray(x, dtype=float)
-    return np.outer(x, x) if signs == "positive" else np.diag(x**2)
+second_moment = sources.second_moment
 
 
-def tracker_source(name: str, tracker, signs: str, magnitude: float | None = None):
-    """The columns ``(source, field, index)``, central-difference steps and truth second
-    moment of one tracker constant source (the covariance analysis' reading of what
-    ``draw_dispersions`` draws); ``magnitude`` replaces the truth's (random signs then).
-    Returns ([], [], None) for a source that is off."""
-    t = tracker
-    if magnitude is not None:
-        signs = "random"
-    if name == "sensor_bias":
-        a = t.sensor_bias_rad if magnitude is None else magnitude
-        return (
-            ([(name, "sb", i) for i in range(2)], [a] * 2, second_moment([a] * 2, signs))
-            if a > 0
-            else ([], [], None)
+@dataclass
+class TrackerRows:
+    """Rows of tracker errors (n_rows first) a central difference perturbs: SSU bias, the
+    perpendicularity, runout amplitude and phase per gimbal, the harmonic amplitudes and
+    phases per gimbal, the mount misalignment."""
+
+    sb: np.ndarray
+    perp: np.ndarray
+    ro: np.ndarray
+    ro_phase: np.ndarray
+    h_amp: np.ndarray
+    h_phase: np.ndarray
+    mis: np.ndarray
+
+    @classmethod
+    def zeros(cls, n_rows: int) -> TrackerRows:
+        return cls(
+            np.zeros((n_rows, 2)),
+            np.zeros(n_rows),
+            np.zeros((n_rows, 2)),
+            np.zeros((n_rows, 2)),
+            np.zeros((n_rows, 3)),
+            np.zeros((n_rows, 2, 3)),
+            np.zeros((n_rows, 3)),
         )
-    if name == "perpendicularity":
-        a = t.perpendicularity_rad if magnitude is None else magnitude
-        return ([(name, "perp", 0)], [a], np.eye(1) * a**2) if a > 0 else ([], [], None)
-    if name == "runout":
-        # a sin(eps + phi) = (a cos phi) sin(eps) + (a sin phi) cos(eps), per gimbal
-        a = t.runout_rad if magnitude is None else magnitude
-        return (
-            (
-                [(name, "ro", (gimbal, k)) for gimbal in range(2) for k in range(2)],
-                [a] * 4,
-                np.eye(4) * a**2 / 2,
-            )
-            if a > 0
-            else ([], [], None)
-        )
-    if name in HARMONICS:
-        j = HARMONICS.index(name)
-        a = t.harmonics_rad[j] if magnitude is None else magnitude
-        return (
-            (
-                [(name, "h", (gimbal, j, k)) for gimbal in range(2) for k in range(2)],
-                [a] * 4,
-                np.eye(4) * a**2 / 2,
-            )
-            if a > 0
-            else ([], [], None)
-        )
-    if name == "tracker_misalignment":
-        if magnitude is not None:
-            return (
-                ([(name, "mis", i) for i in range(3)], [magnitude] * 3, np.eye(3) * magnitude**2)
-                if magnitude > 0
-                else ([], [], None)
-            )
-        mis = np.asarray(t.misalignment_rad, dtype=float)
-        if np.any(mis != 0):
-            return (
-                [(name, "mis", i) for i in range(3)],
-                [float(np.linalg.norm(mis))] * 3,
-                np.outer(mis, mis),
-            )
-        return [], [], None
-    raise ValueError(f"{name!r} is not a tracker constant source")
 
 
 def tracker_rows(entries: list, steps: np.ndarray, noise_steps: np.ndarray):
-    """Tracker error rows: + and - each constant's step, then + and - each of the six
-    measurement noises (tracking 2, sensor 2, readout 2; unit sigmas, normals = step)."""
+    """Tracker error rows: + and - each constant's step (the source's ``perturb``), then + and
+    - each of the six measurement noises (tracking 2, sensor 2, readout 2; unit sigmas,
+    normals = step)."""
     m = len(entries)
     n_rows = 2 * m + 2 * len(noise_steps)
-    sb = np.zeros((n_rows, 2))
-    perp = np.zeros(n_rows)
-    ro = np.zeros((n_rows, 2))
-    ro_phase = np.zeros((n_rows, 2))
-    h_amp = np.zeros((n_rows, 3))
-    h_phase = np.zeros((n_rows, 2, 3))
-    mis = np.zeros((n_rows, 3))
+    rows = TrackerRows.zeros(n_rows)
     normals = np.zeros((n_rows, 6))
-    for j, ((_, kind, index), h) in enumerate(zip(entries, steps, strict=True)):
+    for j, (entry, h) in enumerate(zip(entries, steps, strict=True)):
+        perturb = sources.by_name(entry[0]).perturb
         for sign, row in ((1.0, 2 * j), (-1.0, 2 * j + 1)):
-            flip = 0.0 if sign > 0 else np.pi
-            if kind == "sb":
-                sb[row, index] = sign * h
-            elif kind == "perp":
-                perp[row] = sign * h
-            elif kind == "ro":
-                gimbal, k = index  # k = 0: coefficient of sin(eps), 1: of cos(eps)
-                ro[row, gimbal] = h
-                ro_phase[row, gimbal] = k * np.pi / 2 + flip
-            elif kind == "h":
-                # the amplitude is shared by the two gimbals: the other gimbal's phase is the
-                # same in the + and - rows, so its (first-order) effect cancels in the difference
-                gimbal, harmonic, k = index
-                h_amp[row, harmonic] = h
-                h_phase[row, gimbal, harmonic] = k * np.pi / 2 + flip
-            else:
-                mis[row, index] = sign * h
+            perturb(rows, row, entry, h, sign)
     for j, h in enumerate(noise_steps):
         normals[2 * m + 2 * j, j] = h
         normals[2 * m + 2 * j + 1, j] = -h
     errors = star_tracker.TrackerErrors(
-        sensor_bias_rad=sb,
+        sensor_bias_rad=rows.sb,
         sensor_noise_rad=1.0,
-        perpendicularity_rad=perp,
-        runout_rad=ro,
-        runout_phase_rad=ro_phase,
-        harmonic_rad=h_amp,
-        harmonic_phase_rad=h_phase,
+        perpendicularity_rad=rows.perp,
+        runout_rad=rows.ro,
+        runout_phase_rad=rows.ro_phase,
+        harmonic_rad=rows.h_amp,
+        harmonic_phase_rad=rows.h_phase,
         readout_noise_rad=1.0,
         encoder_lsb_rad=0.0,
         track_error_rad=1.0,
     )
-    return errors, mis, normals
+    return errors, rows.mis, normals
 
 
 def tile_errors(errors: star_tracker.TrackerErrors, n: int) -> star_tracker.TrackerErrors:
@@ -297,17 +221,14 @@ def tile_errors(errors: star_tracker.TrackerErrors, n: int) -> star_tracker.Trac
     def tile(a):
         return np.tile(a, (n,) + (1,) * (a.ndim - 1))
 
-    return star_tracker.TrackerErrors(
-        tile(errors.sensor_bias_rad),
-        errors.sensor_noise_rad,
-        tile(errors.perpendicularity_rad),
-        tile(errors.runout_rad),
-        tile(errors.runout_phase_rad),
-        tile(errors.harmonic_rad),
-        tile(errors.harmonic_phase_rad),
-        errors.readout_noise_rad,
-        errors.encoder_lsb_rad,
-        errors.track_error_rad,
+    return replace(
+        errors,
+        sensor_bias_rad=tile(errors.sensor_bias_rad),
+        perpendicularity_rad=tile(errors.perpendicularity_rad),
+        runout_rad=tile(errors.runout_rad),
+        runout_phase_rad=tile(errors.runout_phase_rad),
+        harmonic_rad=tile(errors.harmonic_rad),
+        harmonic_phase_rad=tile(errors.harmonic_phase_rad),
     )
 
 
@@ -431,48 +352,24 @@ class FilterStates:
 
 def filter_states(config) -> FilterStates:
     """The extra states of ``config.filter`` (a SimulationConfig); none (m = 0) for the
-    6-state filter."""
+    6-state filter.  Each state's columns are its source's (``ErrorSource.columns``)."""
     f, t = config.filter, config.tracker
     p0, q = dict(f.state_p0), dict(f.state_q)
     entries, steps, blocks, q_rate = [], [], [], []
     estimate = tuple(n for n in ESTIMATES if n in f.estimate)
     consider = tuple(n for n in CONSIDERABLE if n in f.consider)
-    g = config.gyro
-    n_g = len(g.axes)
     for name in estimate:
-        source = ESTIMATES[name]
-        if name in GYRO_ESTIMATES:
-            e = gyro_source(name, n_g)
-            truth = g.scale_factor if name == "gyro_scale_factor" else g.misalignment_rad
-            steps += [truth if truth > 0 else p0[name]] * len(e)
-            entries += e
-            blocks.append(np.eye(len(e)) * p0[name] ** 2)
-            q_rate += [q.get(name, 0.0) ** 2] * len(e)
-            continue
-        e, s, _ = tracker_source(source, t, "random", p0[name])
-        truth = tracker_source(source, t, config.signs)[1]
+        source = sources.by_name(ESTIMATES[name])
+        truth = source.columns(config, config.signs)[1]
+        e, s, _ = source.columns(config, "random", p0[name])
         steps += [truth[0] if truth else s[0]] * len(e)
         entries += e
         blocks.append(np.eye(len(e)) * p0[name] ** 2)
         q_rate += [q.get(name, 0.0) ** 2] * len(e)
     n_est = len(entries)
     for name in consider:
+        source = sources.by_name(name)
         given = p0.get(name)
-        if name in GYRO_ESTIMATES:
-            e = gyro_source(name, n_g)
-            truth = g.scale_factor if name == "gyro_scale_factor" else g.misalignment_rad
-            a = truth if given is None else given
-            if not a > 0:
-                raise ValueError(
-                    f"filter.consider: {name} is off in the truth (magnitude 0); "
-                    f"give its magnitude as filter.states.{name}.p0"
-                )
-            entries += e
-            steps += [a] * len(e)
-            # a scale factor per gyro; a misalignment of a in a uniform direction, a^2/2 each
-            blocks.append(np.eye(len(e)) * (a**2 if name == "gyro_scale_factor" else a**2 / 2))
-            q_rate += [0.0] * len(e)
-            continue
         if (
             given is None
             and name == "tracker_misalignment"
@@ -480,7 +377,9 @@ def filter_states(config) -> FilterStates:
         ):
             # the truth's one value, read as that size in an unknown direction
             given = float(np.linalg.norm(t.misalignment_rad)) / np.sqrt(3.0)
-        e, s, moment = tracker_source(name, t, "random", given)
+        if given is None and source.assembly == "gyro":
+            given = source.magnitude(config)
+        e, s, moment = source.columns(config, "random", given)
         if not e:
             raise ValueError(
                 f"filter.consider: {name} is off in the truth (magnitude 0); give "
@@ -507,23 +406,12 @@ def filter_states(config) -> FilterStates:
     )
 
 
-def calibration_truth(states: FilterStates, dispersions, tracker, axes: np.ndarray) -> np.ndarray:
+def calibration_truth(states: FilterStates, dispersions, config) -> np.ndarray:
     """The truth (n_runs, n_est) of the estimated calibration states, from a batch's
-    ``simulation.Dispersions``: the drawn SSU bias and gyro scale factors, the tracker's mount
-    misalignment, and each gyro's true axis on e1 and e2 of its nominal one."""
+    ``simulation.Dispersions`` (each source's ``calibration_truth``)."""
     n_runs = len(dispersions.initial_attitude_error_rad)
     truth = np.zeros((n_runs, states.n_est))
-    if "tracker_bias" in states.estimate:
-        truth[:, states.extra_columns("tracker_bias")] = dispersions.tracker.sensor_bias_rad
-    if "tracker_misalignment" in states.estimate:
-        truth[:, states.extra_columns("tracker_misalignment")] = np.asarray(
-            tracker.misalignment_rad
-        )
-    if "gyro_scale_factor" in states.estimate:
-        truth[:, states.extra_columns("gyro_scale_factor")] = dispersions.gyro.scale_factor
-    if "gyro_misalignment" in states.estimate:
-        e1, e2 = perpendiculars(axes)
-        truth[:, states.extra_columns("gyro_misalignment")] = np.stack(
-            [np.einsum("rgj,gj->rg", dispersions.gyro.true_axes, e) for e in (e1, e2)], -1
-        ).reshape(n_runs, -1)
+    for name in states.estimate:
+        source = sources.by_name(ESTIMATES[name])
+        truth[:, states.extra_columns(name)] = source.calibration_truth(dispersions, config)
     return truth

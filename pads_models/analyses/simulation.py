@@ -47,7 +47,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from pads_models import checks
+from pads_models import checks, sources
 from pads_models.analyses import acquisition, filter_states, steps
 from pads_models.flight import gyro_reference, kalman, tracker_reference
 from pads_models.flight.filter_arithmetic import MAX_FILTER_WORD_BITS, FilterArithmetic
@@ -61,6 +61,7 @@ from pads_models.ground.rotations import (
 from pads_models.hardware import gyro as gyro_model
 from pads_models.hardware import star_search, star_sensor, star_tracker, vehicle
 from pads_models.hardware.star_search import SearchConfig
+from pads_models.sources.tracker import encoder_lsb_rad
 from pads_models.units import RAD_PER_ARCSEC, RAD_PER_DEG, RAD_PER_S_PER_DEG_PER_HR
 
 ITERATIONS = 3  # of an iterated update (1 deg -> 60 -> 1 -> 0.02 arcsec)
@@ -129,6 +130,7 @@ class TrackerConfig:
     track_error_rad: float = 2.0 * RAD_PER_ARCSEC  # servo tracking error ([L])
     linear_range_rad: float = 0.25 * RAD_PER_DEG  # SSU linear region (Sec. 2.3.1.2)
     misalignment_rad: tuple = (0.0, 0.0, 0.0)  # truth tracker misalignment (uncalibrated)
+    adc_bits: int = 12  # A/D of the SSU error signals over the linear range (0: none)
 
     def __post_init__(self):
         C = np.asarray(self.C_tracker_from_pads, dtype=float)
@@ -158,6 +160,7 @@ class TrackerConfig:
         for i, h in enumerate(checks.vector("harmonics_rad", self.harmonics_rad)):
             checks.non_negative(f"harmonics_rad[{i}]", h)
         checks.whole("encoder_bits", self.encoder_bits, 0, 40)
+        checks.whole("adc_bits", self.adc_bits, 0, 24)
         checks.vector("misalignment_rad", self.misalignment_rad)
 
 
@@ -421,10 +424,6 @@ def with_sky(
 # --------------------------------------------------------------------------- dispersions
 
 
-def _signs(rng: np.random.Generator, n: int, mode: str) -> np.ndarray:
-    return np.ones(n) if mode == "positive" else rng.choice([-1.0, 1.0], size=n)
-
-
 @dataclass(frozen=True)
 class Dispersions:
     """Everything drawn once per run (recorded with the run)."""
@@ -463,54 +462,64 @@ class Dispersions:
         return out
 
 
-def draw_dispersions(config: SimulationConfig, rngs: list[np.random.Generator]) -> Dispersions:
-    """Per-run constant errors: the magnitudes of Table 3-6 with random signs and phases
-    (``signs="positive"`` is the single run of report-reading.md Sec. 6.4)."""
+def draw_dispersions(config: SimulationConfig, seeds: list[np.random.SeedSequence]) -> Dispersions:
+    """Per-run constant errors: each error source's draw (``sources.ErrorSource.draw``: the
+    magnitudes of Table 3-6 with random signs and phases; ``signs="positive"`` is the single
+    run of report-reading.md Sec. 6.4) from its own stream of each run's seed, zeros for a
+    source that is off; the limit-cycle phases from a stream of their own."""
     g, t = config.gyro, config.tracker
     axes = np.asarray(g.axes, dtype=float)
-    n_g = len(axes)
-    rows = []
-    for rng in rngs:  # fixed draw order per run
-        rows.append(
-            dict(
-                att=_signs(rng, 3, config.signs) * np.asarray(config.initial_attitude_error_rad),
-                bias=_signs(rng, 3, config.signs) * g.bias_rad_per_s,  # per PADS axis
-                ramp=_signs(rng, n_g, config.signs) * g.ramp_rad_per_s2,
-                sf=_signs(rng, n_g, config.signs) * g.scale_factor,
-                mis_dir=rng.uniform(0, 2 * np.pi, n_g),
-                sb=_signs(rng, 2, config.signs) * t.sensor_bias_rad,
-                perp=_signs(rng, 1, config.signs)[0] * t.perpendicularity_rad,
-                ro_phase=rng.uniform(0, 2 * np.pi, 2),
-                h_phase=rng.uniform(0, 2 * np.pi, (2, 3)),
-                lc=rng.uniform(0, 1, 3),
-            )
-        )
-    stack = {k: np.array([r[k] for r in rows]) for k in rows[0]}
-    n = len(rngs)
-    G = gyro_reference.geometry_matrix(axes)
+    n = len(seeds)
+    drawn = source_draws(config, seeds)
+    phase = sources.stream_generators("limit_cycle_phase", seeds)
+    harmonics = sorted((s for s in sources.SOURCES if s.harmonic is not None), key=_harmonic)
     gyro_errors = gyro_model.GyroErrors(
-        bias_rad_per_s=np.einsum("ij,rj->ri", np.linalg.pinv(G), stack["bias"]),
-        ramp_rad_per_s2=stack["ramp"],
-        scale_factor=stack["sf"],
+        bias_rad_per_s=np.einsum(
+            "ij,rj->ri", np.linalg.pinv(gyro_reference.geometry_matrix(axes)), drawn["gyro_bias"]
+        ),
+        ramp_rad_per_s2=drawn["gyro_ramp"],
+        scale_factor=drawn["gyro_scale_factor"],
         true_axes=gyro_model.misaligned_axes(
-            axes, np.full((n, n_g), g.misalignment_rad), stack["mis_dir"]
+            axes, np.full((n, len(axes)), g.misalignment_rad), drawn["gyro_misalignment"]
         ),
         arw_rad_per_sqrt_s=g.arw_rad_per_sqrt_s,
         rrw_rad_per_s_per_sqrt_s=g.rrw_rad_per_s_per_sqrt_s,
     )
     tracker_errors = star_tracker.TrackerErrors(
-        sensor_bias_rad=stack["sb"],
+        sensor_bias_rad=drawn["sensor_bias"],
         sensor_noise_rad=t.sensor_noise_rad,
-        perpendicularity_rad=stack["perp"],
+        perpendicularity_rad=drawn["perpendicularity"],
         runout_rad=np.full((n, 2), t.runout_rad),
-        runout_phase_rad=stack["ro_phase"],
+        runout_phase_rad=drawn["runout"],
         harmonic_rad=np.asarray(t.harmonics_rad),
-        harmonic_phase_rad=stack["h_phase"],
+        harmonic_phase_rad=np.stack([drawn[s.name] for s in harmonics], -1),
         readout_noise_rad=t.readout_noise_rad,
-        encoder_lsb_rad=2 * np.pi / 2**t.encoder_bits if t.encoder_bits else 0.0,
+        encoder_lsb_rad=encoder_lsb_rad(t),
         track_error_rad=t.track_error_rad,
     )
-    return Dispersions(stack["att"], gyro_errors, tracker_errors, stack["lc"])
+    return Dispersions(
+        drawn["initial_attitude_error"],
+        gyro_errors,
+        tracker_errors,
+        np.array([rng.uniform(0, 1, 3) for rng in phase]).reshape(n, 3),
+    )
+
+
+def source_draws(config: SimulationConfig, seeds: list[np.random.SeedSequence]) -> dict:
+    """Each error source's per-run draw (n_runs, ...), from its own streams (zeros for a
+    source that is off)."""
+    n = len(seeds)
+    return {
+        s.name: np.array([s.draw(config, rng) for rng in s.generators(seeds)])
+        if s.on(config)
+        else np.zeros((n,) + s.shape(config))
+        for s in sources.SOURCES
+        if s.draw is not None
+    }
+
+
+def _harmonic(source) -> int:
+    return source.harmonic
 
 
 # --------------------------------------------------------------------------- results
@@ -631,6 +640,20 @@ class Batch:
     G: np.ndarray
     calibration_truth: np.ndarray
     nea_rad: np.ndarray | None
+    noise: dict  # each noise source that is on: its per-run generators
+    signals: tuple  # the sources on the SSU error signals that are on
+
+    @property
+    def n_runs(self) -> int:
+        return len(self.calibration_truth)
+
+    def normals(self, name: str, shape: tuple) -> np.ndarray:
+        """Standard normals (n_runs, *shape) of noise source ``name`` from its own streams
+        (zeros when it is off)."""
+        rngs = self.noise.get(name)
+        if rngs is None:
+            return np.zeros((self.n_runs,) + shape)
+        return np.stack([rng.standard_normal(shape) for rng in rngs])
 
     @property
     def P0(self) -> np.ndarray:
@@ -732,8 +755,9 @@ class Updated:
     rejections: np.ndarray
 
 
-def prepare(config: SimulationConfig, env: Environment, disp: Dispersions) -> Batch:
-    """The batch's shared pieces from its configuration, environment and dispersions."""
+def prepare(config: SimulationConfig, env: Environment, disp: Dispersions, seeds: list) -> Batch:
+    """The batch's shared pieces from its configuration, environment, dispersions and the
+    runs' seeds (each noise source's streams)."""
     g, t = config.gyro, config.tracker
     C = np.asarray(t.C_tracker_from_pads, dtype=float)
     axes = np.asarray(g.axes, dtype=float)
@@ -759,10 +783,16 @@ def prepare(config: SimulationConfig, env: Environment, disp: Dispersions) -> Ba
         (np.eye(3) - skew(np.asarray(t.misalignment_rad, dtype=float))) @ C,
         axes,
         gyro_reference.geometry_matrix(axes),
-        filter_states.calibration_truth(xs, disp, t, axes),
+        filter_states.calibration_truth(xs, disp, config),
         np.array([star_sensor.nea_rad(m) for m in env.star_magnitude])
         if t.sensor_noise_model == "photon"
         else None,
+        {
+            s.name: s.generators(seeds)
+            for s in sources.SOURCES
+            if s.noise_shape is not None and s.on(config)
+        },
+        tuple(s for s in sources.SOURCES if s.signal is not None and s.on(config)),
     )
 
 
@@ -779,20 +809,14 @@ def initial_state(b: Batch, p_true0: np.ndarray) -> FilterState:
     return FilterState(p_hat, np.zeros((n_runs, 3)), P, np.zeros((n_runs, b.states.n_est)))
 
 
-def propagate(
-    b: Batch, x: FilterState, dtheta: np.ndarray, times: np.ndarray, counter, rngs
-) -> Propagated:
-    """Level 1 over one interval: the gyros' white and walk draws (in this order per run),
-    the pulses of the true rotation dtheta, the flight software's attitude and transition
+def propagate(b: Batch, x: FilterState, dtheta: np.ndarray, times: np.ndarray, counter):
+    """Level 1 over one interval: the gyros' white and walk draws (each from its source's
+    streams), the pulses of the true rotation dtheta, the flight software's attitude and transition
     (in its arithmetic) with the calibrated gyro geometry, and the filter's P-."""
     config, g, xs = b.config, b.config.gyro, b.states
     n_per, n_g, dt = config.steps_per_update, len(b.axes_nominal), config.level1_s
-    normals = np.stack([rng.standard_normal((n_per, n_g)) for rng in rngs])
-    walk = (
-        np.stack([rng.standard_normal((n_per, n_g)) for rng in rngs])
-        if g.rrw_rad_per_s_per_sqrt_s > 0
-        else None
-    )
+    normals = b.normals("gyro_arw", (n_per, n_g))
+    walk = b.normals("gyro_rrw", (n_per, n_g)) if g.rrw_rad_per_s_per_sqrt_s > 0 else None
     pulses = counter.pulses(dtheta, times[:-1], dt, normals, walk)
     G_run = b.G
     if b.gyro_calibrated:
@@ -856,15 +880,17 @@ def measure(
     p_true: np.ndarray,
     health: Health,
     tracking: Tracking,
-    rngs,
     acq_rngs,
 ) -> Measured:
-    """Level 3's measurement at the end of interval u: the tracker's noise draws, the
-    aberration, the slew and search (``acquire``), the true line of sight of what it locked
-    on through the true mount, the observation (with the photon NEA of the star tracked),
-    and the filter's residual, H and R at the prediction."""
+    """Level 3's measurement at the end of interval u: the tracker's noise draws (each
+    source's from its own streams), the aberration, the slew and search (``acquire``), the
+    true line of sight of what it locked on through the true mount, the observation (with the
+    photon NEA of the star tracked, the A/D of its SSU signals), and the filter's residual,
+    H and R at the prediction."""
     env, t = b.env, b.config.tracker
-    meas_normals = np.stack([rng.standard_normal(6) for rng in rngs])
+    meas_normals = np.concatenate(
+        [b.normals(name, (2,)) for name in ("track_error", "sensor_noise", "readout_noise")], -1
+    )
     v = env.velocity_m_per_s[u]
     a = steps.aberrate(env.star_eci[np.maximum(star, 0)], v)
     sky = steps.aberrate(env.sky_eci, v)
@@ -894,6 +920,9 @@ def measure(
             noise[r] = star_sensor.nea_rad(env.sky_magnitude[acq.locked_sky[r]])
         errors = replace(errors, sensor_noise_rad=noise)
     obs = star_tracker.observe(u_true, errors, meas_normals)
+    for source in b.signals:  # the SSU error signals' path (the A/D)
+        d1, d3 = source.signal(b.config, obs.d1, obs.d3)
+        obs = replace(obs, d1=d1, d3=d3)
     tracked = (np.abs(obs.d1) <= t.linear_range_rad) & (np.abs(obs.d3) <= t.linear_range_rad)
     residual, H, u_hat = measurement(
         b.states, x.cal_hat, obs, prop.p_minus, a, b.C_tracker_from_pads
@@ -1209,11 +1238,10 @@ def simulate_segments(
     (``joined``) are the bits of the whole duration computed at once.  Each update is the
     steps truth, ``propagate`` (Level 1), ``select`` (Level 2), ``measure`` and ``update``
     (Level 3)."""
-    rngs = [np.random.Generator(np.random.PCG64(s)) for s in seeds]
     acq_rngs = [np.random.Generator(np.random.PCG64(acquisition_seed(s))) for s in seeds]
-    n_runs = len(rngs)
-    disp = draw_dispersions(config, rngs)
-    b = prepare(config, env, disp)
+    n_runs = len(seeds)
+    disp = draw_dispersions(config, seeds)
+    b = prepare(config, env, disp, seeds)
     xs = b.states
     n_per, n_upd = config.steps_per_update, config.n_updates
     lc = (
@@ -1238,9 +1266,9 @@ def simulate_segments(
         k0 = u * n_per - k_seg
         times = t_seg[k0 : k0 + n_per + 1]
         p_true, dtheta = vehicle.truth(times, p_lvlh_seg[k0 : k0 + n_per + 1], *lc)
-        prop = propagate(b, x, dtheta, times, counter, rngs)
+        prop = propagate(b, x, dtheta, times, counter)
         star = select(b, u, prop.interval.p[:, b.selection.step], tracking)
-        m = measure(b, u, star, x, prop, p_true, health, tracking, rngs, acq_rngs)
+        m = measure(b, u, star, x, prop, p_true, health, tracking, acq_rngs)
         up = update(b, x, prop, m, health, tracking)
         x, alive = up.state, health.alive
         dead = ~alive[:, None]

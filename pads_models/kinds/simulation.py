@@ -872,11 +872,13 @@ def _calibration(parts: list, ok) -> list:
     """The estimated calibration states after the last update (CalibrationState)."""
     import numpy as np
 
+    from pads_models import sources
+
     error = np.concatenate([p["error"] for p in parts])[ok]
     sigma = np.concatenate([p["sigma"] for p in parts])[ok]
     out = []
     for i, (source, field, *index) in enumerate(parts[0]["names"]):
-        ppm = source == "gyro_scale_factor"
+        ppm = sources.by_name(source).state_unit == "ppm"
         scale = 1e6 if ppm else ARCSEC_PER_RAD
         if source.startswith("gyro_"):
             component = f"gyro {index[0] + 1}" + ("" if ppm else f" e{index[1] + 1}")

@@ -210,6 +210,7 @@ class TrackerSpec(availability.TrackerSpec):
     runout: ErrorAngle = 0.35 / ARCSEC_PER_RAD
     track_error: ErrorAngle = 2.0 / ARCSEC_PER_RAD  # servo tracking error, 1 sigma per axis
     linear_range: Quantity("angle", positive=True) = math.radians(0.25)  # SSU +/-0.25 deg
+    adc_bits: Annotated[int, Field(ge=0, le=24)] = 12  # Sec. 2.3.2: A/D of the SSU signals
     misalignment: Annotated[
         list[AtMost("angle", "1 deg", signed=True)], Field(min_length=3, max_length=3)
     ] = [0.0, 0.0, 0.0]
@@ -463,6 +464,7 @@ def simulation_config(
             encoder_bits=ind.encoder_bits,
             track_error_rad=tracker.track_error,
             linear_range_rad=tracker.linear_range,
+            adc_bits=tracker.adc_bits,
             misalignment_rad=tuple(tracker.misalignment),
         ),
         filter=sim.FilterConfig(
@@ -544,20 +546,11 @@ class SimulationStudy(StudyHeader):
 
     @model_validator(mode="after")
     def _considered_sources_are_on(self):
-        t, ind = self.tracker, self.tracker.inductosyn
-        truth = {
-            "sensor_bias": t.sensor_bias,
-            "perpendicularity": t.perpendicularity,
-            "runout": t.runout,
-            "inductosyn_1x": ind.one_speed,
-            "inductosyn_256x": ind.speed_256,
-            "inductosyn_512x": ind.speed_512,
-            "tracker_misalignment": max(abs(m) for m in t.misalignment),
-            "gyro_scale_factor": self.gyro.scale_factor,
-            "gyro_misalignment": self.gyro.misalignment,
-        }
+        from pads_models import sources
+
         for name in self.filter.consider:
-            if truth.get(name) == 0 and name not in self.filter.state_p0:
+            source = sources.BY_NAME.get(name)
+            if source and source.study_magnitude(self) == 0 and name not in self.filter.state_p0:
                 raise ValueError(
                     f"filter.consider: {name} is off in the truth (magnitude 0); "
                     f"give its magnitude as filter.states.{name}.p0"

@@ -1,0 +1,43 @@
+"""The Sensor Electronics' 12-bit successive-approximation A/D of the SSU error signals
+(Sec. 2.3.2, 4.2): over the +-0.25 deg linear range one LSB is 0.5 deg / 4096 = 0.44 arcsec.
+The truth rounds each SSU offset to the LSB; the covariance analysis carries the rounding as
+white noise of lsb^2 / 12 on each offset (0.127 arcsec 1 sigma: the offsets' noise, 1.3
+arcsec, spans many LSBs)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pads_models import sources as registry
+
+
+def lsb_rad(tracker) -> float:
+    """One LSB of the A/D over the SSU's linear range (0: no A/D)."""
+    return 2 * tracker.linear_range_rad / 2**tracker.adc_bits if tracker.adc_bits else 0.0
+
+
+def quantize(config, d1: np.ndarray, d3: np.ndarray):
+    """The SSU offsets as the A/D reads them: rounded to the LSB."""
+    lsb = lsb_rad(config.tracker)
+    return np.round(d1 / lsb) * lsb, np.round(d3 / lsb) * lsb
+
+
+SOURCE = registry.ErrorSource(
+    "ssu_adc_quantization",
+    "measurement_noise",
+    "tracker",
+    "ssu_nea",
+    "12-bit A/D of the SSU error signals, lsb^2/12 per offset (Sec. 2.3.2, 4.2)",
+    (
+        registry.Parameter(
+            "tracker.adc_bits", "bits", "Sec. 2.3.2, 4.2 (12-bit A/D)", "tracker.adc_bits"
+        ),
+        registry.Parameter(
+            "tracker.linear_range_rad", "rad", "Sec. 2.3.1.2", "tracker.linear_range"
+        ),
+    ),
+    magnitude=lambda c: lsb_rad(c.tracker),
+    noise_columns=(2, 3),
+    noise_variance=lambda c, lin: lsb_rad(c.tracker) ** 2 / 12,
+    signal=quantize,
+)
