@@ -88,7 +88,8 @@ class ErrorSource:
     step, sign)`` writing one central-difference row; an initial error's ``initial_moment``;
     a process noise's ``process_noise``; a measurement noise's ``noise_columns`` (of the six
     measurement noise maps) and ``noise_variance``.  ``signal(config, d1, d3)`` is a truth
-    model of the SSU error signals applied after the tracker's observation."""
+    model of the SSU error signals applied after the tracker's observation; ``needs`` the
+    sources its covariance model assumes on (a quantizer's dither)."""
 
     name: str
     kind: str
@@ -113,6 +114,7 @@ class ErrorSource:
     noise_variance: Callable | None = None
     signal: Callable | None = None
     harmonic: int | None = None
+    needs: tuple = ()
 
     def __post_init__(self):
         if self.kind not in KINDS or self.assembly not in ASSEMBLIES:

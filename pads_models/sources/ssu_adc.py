@@ -40,4 +40,5 @@ SOURCE = registry.ErrorSource(
     noise_columns=(2, 3),
     noise_variance=lambda c, lin: lsb_rad(c.tracker) ** 2 / 12,
     signal=quantize,
+    needs=("sensor_noise",),  # uniform and white only while the noise spans many LSBs
 )
