@@ -644,19 +644,18 @@ def test_a_failed_run(tmp_path):
         == 0
     )
     run_id = pads.json("runs", "list")["runs"][0]["run_id"]
-    estimate = pads("export", run_id, "--which", "estimate", "-o", str(tmp_path / "e.aem"))
-    assert estimate.exit_code == 0 and "run 0 failed at t = 900 s" in estimate.stderr
+    estimate = pads(
+        "export", run_id, "--run", "1", "--which", "estimate", "-o", str(tmp_path / "e.aem")
+    )
+    assert estimate.exit_code == 0 and "run 1 failed at t = 900 s" in estimate.stderr
     aem = read_aem((tmp_path / "e.aem").read_text())
     assert (aem["epochs"][-1] - aem["epochs"][0]).total_seconds() == 900.0
     assert any("failed at t = 900 s" in c and "up to then" in c for c in aem["comments"])
-    assert pads("export", run_id, "-o", str(tmp_path / "t.aem")).exit_code == 0
+    assert pads("export", run_id, "--run", "1", "-o", str(tmp_path / "t.aem")).exit_code == 0
     truth = read_aem((tmp_path / "t.aem").read_text())
     assert len(truth["epochs"]) == 120 and any("the truth goes on" in c for c in truth["comments"])
     assert (
-        pads(
-            "export", run_id, "--run", "1", "--which", "estimate", "-o", str(tmp_path / "ok.aem")
-        ).exit_code
-        == 0
+        pads("export", run_id, "--which", "estimate", "-o", str(tmp_path / "ok.aem")).exit_code == 0
     )
     assert not any("failed" in c for c in read_aem((tmp_path / "ok.aem").read_text())["comments"])
 

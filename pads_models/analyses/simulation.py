@@ -33,9 +33,10 @@ any s beyond sqrt(27.6 S) ~ 20 arcsec, so every neighbour the SSU resolves from 
 in the field is closer (half-diagonal 0.354 deg), so an early wrong lock passes the test and
 corrupts the estimate (tests/test_acquisition.py measures both).
 
-The acquisition's Poisson counts come from a second generator per run (``acquisition_seed``),
-so the sky model never shifts a run's other draws.  A run whose filter diverges (covariance
-not positive definite, NaN, or an applied innovation far outside its covariance,
+Every error source draws from its own child of the run's seed (``pads_models.sources``), and
+the acquisition's Poisson counts from the child (0,) (``acquisition_seed``), so neither the sky
+model nor adding or enabling a source shifts any other draw.  A run whose filter diverges
+(covariance not positive definite, NaN, or an applied innovation far outside its covariance,
 ``nis_limit``) is marked failed with its reason; the others go on.
 """
 
@@ -1065,9 +1066,7 @@ def bias_error(
 def acquisition_seed(seed: np.random.SeedSequence) -> np.random.SeedSequence:
     """The seed of a run's acquisition draws (Poisson counts): the child (0,) of the run's
     seed, so the sky model never shifts the run's other draws."""
-    return np.random.SeedSequence(
-        seed.entropy, spawn_key=(*seed.spawn_key, 0), pool_size=seed.pool_size
-    )
+    return sources.child_seed(seed, 0)
 
 
 def acquire(b: Batch, star, p_hat, p_true, prev_eps, a, sky, P_attitude, rngs):
