@@ -57,7 +57,7 @@ def test_a_perturbed_simulation_fails_against_its_baseline(pads, monkeypatch):
 
     real = kalman.update
     monkeypatch.setattr(
-        kalman, "update", lambda P, H, R, r, joseph=True: real(P, H, R * 1.5, r, joseph)
+        kalman, "update", lambda P, H, R, r, *args, **kw: real(P, H, R * 1.5, r, *args, **kw)
     )
     result = pads("regress", str(ROOT / "studies" / "simulate" / "geo_baseline.yaml"), db=False)
     assert result.exit_code == 1
