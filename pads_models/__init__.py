@@ -32,7 +32,7 @@ _OTHER = {
     "simulation": "pads_models.model",
     "covariance": "pads_models.model",
     "simulation_setup": "pads_models.model",
-    "error_sources": "pads_models.sources",
+    "error_sources": "pads_models.model",
     "SimulationSetup": "pads_models.model",
     "SimulationConfig": "pads_models.analyses.simulation",
     "GyroConfig": "pads_models.analyses.simulation",

@@ -172,6 +172,6 @@ def test_a_parameter_sets_its_config_field():
     config = sim.SimulationConfig()
     p = sources.by_name("inductosyn_512x").parameters[0]
     assert p.replace(config, 0.0).tracker.harmonics_rad == (*config.tracker.harmonics_rad[:2], 0.0)
-    assert p.default == config.tracker.harmonics_rad[2]
+    assert p.value(config) == config.tracker.harmonics_rad[2]
     q = sources.by_name("initial_attitude_error").parameters[0]
     assert q.replace(config, (0.0, 0.0, 0.0)).initial_attitude_error_rad == (0.0, 0.0, 0.0)

@@ -39,6 +39,7 @@ from pads_models import sources
 from pads_models.flight import tracker_reference
 from pads_models.ground.rotations import dcm_from_esp, skew
 from pads_models.hardware import star_tracker
+from pads_models.hardware.gyro import perpendiculars
 from pads_models.units import RAD_PER_ARCSEC
 
 # from the registry of error sources (pads_models.sources): each estimated state and the
@@ -97,16 +98,6 @@ def check_names(estimate, consider, p0: dict, q: dict) -> None:
     for name in estimate:
         if not p0[name] > 0:
             raise ValueError(f"states.{name}.p0: expected a positive value")
-
-
-def perpendiculars(axes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """e1, e2 (n_gyros, 3) of each nominal input axis (gyro.misaligned_axes' directions 0 and
-    pi/2)."""
-    g = np.asarray(axes, dtype=float)
-    helper = np.where(np.abs(g[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
-    e1 = np.cross(g, helper)
-    e1 /= np.linalg.norm(e1, axis=-1, keepdims=True)
-    return e1, np.cross(g, e1)
 
 
 def compensated_geometry(

@@ -46,16 +46,23 @@ class GyroErrors:
     rrw_rad_per_s_per_sqrt_s: float = 0.0  # rate random walk of the bias
 
 
+def perpendiculars(axes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """e1, e2 (n_gyros, 3) of each nominal input axis (``misaligned_axes``' directions 0 and
+    pi/2)."""
+    g = np.asarray(axes, dtype=float)
+    helper = np.where(np.abs(g[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    e1 = np.cross(g, helper)
+    e1 /= np.linalg.norm(e1, axis=-1, keepdims=True)
+    return e1, np.cross(g, e1)
+
+
 def misaligned_axes(
     nominal_axes: np.ndarray, angle_rad: np.ndarray, direction_rad: np.ndarray
 ) -> np.ndarray:
     """Tilt each nominal input axis by ``angle`` toward a perpendicular direction at
     ``direction`` (rad) around it.  nominal (n_gyros, 3); angle, direction (..., n_gyros)."""
     g = np.asarray(nominal_axes, dtype=float)
-    helper = np.where(np.abs(g[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
-    e1 = np.cross(g, helper)
-    e1 /= np.linalg.norm(e1, axis=-1, keepdims=True)
-    e2 = np.cross(g, e1)
+    e1, e2 = perpendiculars(g)
     perp = np.cos(direction_rad)[..., None] * e1 + np.sin(direction_rad)[..., None] * e2
     return np.cos(angle_rad)[..., None] * g + np.sin(angle_rad)[..., None] * perp
 

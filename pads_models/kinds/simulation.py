@@ -190,7 +190,7 @@ class Plan:
         memory_check: bool = True,
     ):
 
-        from pads_models.model import study_environment
+        from pads_models.environments import study_environment
         from pads_models.study.schemas.simulation import metrics_config, simulation_config
 
         m = study.model

@@ -6,7 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from pads_models import sources as registry
+from pads_models.hardware.gyro import perpendiculars
+from pads_models.sources import base as registry
 from pads_models.units import RAD_PER_ARCSEC, RAD_PER_S_PER_DEG_PER_HR
 
 P = registry.Parameter
@@ -91,8 +92,6 @@ def _misalignment_perturb(rows, row, entry, h, sign):
 
 def _misalignment_truth(dispersions, config) -> np.ndarray:
     """Each gyro's true axis on e1 and e2 of its nominal one."""
-    from pads_models.analyses.filter_states import perpendiculars
-
     true_axes = dispersions.gyro.true_axes
     e1, e2 = perpendiculars(np.asarray(config.gyro.axes, dtype=float))
     return np.stack([np.einsum("rgj,gj->rg", true_axes, e) for e in (e1, e2)], -1).reshape(

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pads_models import sources as registry
+from pads_models.sources import base as registry
 
 
 def lsb_rad(tracker) -> float:

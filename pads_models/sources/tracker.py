@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pads_models import sources as registry
+from pads_models.sources import base as registry
 from pads_models.units import RAD_PER_ARCSEC
 
 P = registry.Parameter

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pads_models import sources as registry
+from pads_models.sources import base as registry
 
 
 def _attitude(config) -> np.ndarray:
