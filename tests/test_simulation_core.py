@@ -7,6 +7,7 @@ import pytest
 from scipy import stats
 
 from pads_models.analyses import simulation as sim
+from pads_models.analyses import steps
 from pads_models.units import RAD_PER_ARCSEC, RAD_PER_S_PER_DEG_PER_HR
 
 from .sim_env import geo_environment
@@ -25,6 +26,7 @@ def matched(config: sim.SimulationConfig) -> sim.SimulationConfig:
         harmonics_rad=(0.0, 0.0, 0.0),
         readout_noise_rad=0.0,
         encoder_bits=0,
+        adc_bits=0,
         track_error_rad=0.0,
     )
     g = replace(config.gyro, arw_rad_per_sqrt_s=np.sqrt(6e-12 / 300))
@@ -53,7 +55,7 @@ def test_filter_is_consistent_when_the_models_match():
 def baseline():
     config = sim.SimulationConfig()
     return config, sim.simulate_batch(
-        config, geo_environment(config), np.random.SeedSequence(11).spawn(24)
+        config, geo_environment(config), np.random.SeedSequence(11).spawn(96)
     )
 
 
@@ -63,15 +65,21 @@ def test_baseline_reproduces_the_section_3_2_behaviour(baseline):
     t = res.updates["t_s"][0]
     assert t[0] == 300 and t[1] == 600  # sightings at 5 and 10 minutes
     # C1: to the ~10 arcsec region with the first two sightings (ensemble median; the
-    # band of report-reading.md Sec. 6.6 is 5-20 arcsec)
-    assert 5 < np.median(rss[:, 1]) < 20
+    # band of report-reading.md Sec. 6.6 is 5-20 arcsec), over 200 runs of 20 minutes: the
+    # early errors are bimodal (the first star), and 20-40 % of 24-run medians pass 20
+    early_config = replace(config, duration_s=1200.0)
+    early = sim.simulate_batch(
+        early_config, geo_environment(early_config), np.random.SeedSequence(11).spawn(200)
+    )
+    rss_early = np.linalg.norm(early.updates["error_post_rad"], axis=-1) / RAD_PER_ARCSEC
+    assert 5 < np.median(rss_early[:, 1]) < 20
     # C3: the error grows again over 10-20 min while the bias estimate converges
-    pre = np.linalg.norm(res.updates["error_pre_rad"], axis=-1) / RAD_PER_ARCSEC
-    assert np.median(pre[:, 2]) > 1.3 * np.median(rss[:, 1])
+    pre = np.linalg.norm(early.updates["error_pre_rad"], axis=-1) / RAD_PER_ARCSEC
+    assert np.median(pre[:, 2]) > 1.3 * np.median(rss_early[:, 1])
     # C13 and the accuracy goal: below 0.001 deg per axis within 30-60 min
     late = rss[:, t >= 3600]
     assert np.median(late) < np.sqrt(3) * 3.6
-    # bias estimated to the 0.002 deg/hr goal per axis (1 sigma; 10 % for 24 runs' sampling)
+    # bias estimated to the 0.002 deg/hr goal per axis (1 sigma; 10 % for 96 runs' sampling)
     bias = res.updates["bias_error_rad_per_s"][:, -1] / RAD_PER_S_PER_DEG_PER_HR
     assert np.sqrt(np.mean(bias**2)) < 1.1 * 0.002
     assert not any(res.failure)
@@ -165,7 +173,7 @@ def test_effective_bias_adds_scale_factor_and_misalignment_at_the_body_rate():
     e = gyro_model.GyroErrors(
         np.zeros((1, 3)), np.zeros((1, 3)), np.full((1, 3), 1e-3), tilted, 0.0
     )
-    got = sim._effective_bias(e, axes, np.zeros((1, 3)), 0.0, omega, geometry_matrix(axes))
+    got = steps.effective_bias(e, axes, np.zeros((1, 3)), 0.0, omega, geometry_matrix(axes))
     assert got[0, 0] == pytest.approx((1 + 1e-3) * np.sin(theta) * 7.29e-5, rel=1e-12)
     assert got[0, 1] == pytest.approx(1e-3 * omega[0, 1], rel=1e-12)
     assert got[0, 2] == 0.0
@@ -182,7 +190,7 @@ def test_the_dispersion_table_records_every_draw():
             misalignment_rad=5 * RAD_PER_ARCSEC,
         ),
     )
-    d = sim.draw_dispersions(config, [np.random.default_rng(i) for i in range(40)])
+    d = sim.draw_dispersions(config, np.random.SeedSequence(0).spawn(40))
     t = d.table()
     ramp = np.stack([t[f"gyro{i}_ramp_deg_per_hr2"] for i in (1, 2, 3)])
     np.testing.assert_allclose(np.abs(ramp), 0.01)
@@ -212,8 +220,8 @@ def test_aberration_against_erfa():
     stars = rng.standard_normal((200, 3))
     stars /= np.linalg.norm(stars, axis=1, keepdims=True)
     v = np.array([29.8e3, 3.07e3, -1.2e3])  # Earth + a GEO orbit, m/s
-    beta = v / sim.SPEED_OF_LIGHT_M_PER_S
-    ours = sim._aberrate(stars, v)
+    beta = v / steps.SPEED_OF_LIGHT_M_PER_S
+    ours = steps.aberrate(stars, v)
     ref = erfa.ab(stars, beta, 1.0, np.sqrt(1 - beta @ beta))
     angle = np.arccos(np.clip(np.sum(ours * ref, axis=1), -1, 1)) / RAD_PER_ARCSEC
     assert angle.max() < 0.005
