@@ -652,9 +652,10 @@ class Batch:
         """Standard normals (n_runs, *shape) of noise source ``name`` from its own streams
         (zeros when it is off)."""
         rngs = self.noise.get(name)
-        if rngs is None:
-            return np.zeros((self.n_runs,) + shape)
-        return np.stack([rng.standard_normal(shape) for rng in rngs])
+        out = np.zeros((self.n_runs,) + shape)
+        for rng, row in zip(rngs or (), out):
+            rng.standard_normal(out=row)  # in place: the same numbers, no copy
+        return out
 
     @property
     def P0(self) -> np.ndarray:

@@ -20,22 +20,28 @@ import numpy as np
 from pads_models.jit import njit
 
 
+@njit(inline="always")
+def _triangle(x, amplitude):
+    """The limit cycle's triangle wave at phase x (cycles): +/- amplitude."""
+    x -= np.floor(x)
+    return amplitude * (4.0 * abs(x - 0.5) - 1.0)
+
+
 @njit
 def _truth_kernel(t_s, p_lvlh, rate, amplitude, phase, p_out, dtheta_out):
     n_runs, n_t = phase.shape[0], t_s.shape[0]
     period = 4.0 * amplitude / rate if rate > 0.0 and amplitude > 0.0 else 0.0
     for r in range(n_runs):
         for k in range(n_t):
-            th = np.zeros(3)
+            th0, th1, th2 = 0.0, 0.0, 0.0  # scalars: no allocation per step
             if period > 0.0:
-                for i in range(3):
-                    x = t_s[k] / period + phase[r, i]
-                    x -= np.floor(x)
-                    th[i] = amplitude * (4.0 * abs(x - 0.5) - 1.0)
-            a2 = th[0] * th[0] + th[1] * th[1] + th[2] * th[2]
+                th0 = _triangle(t_s[k] / period + phase[r, 0], amplitude)
+                th1 = _triangle(t_s[k] / period + phase[r, 1], amplitude)
+                th2 = _triangle(t_s[k] / period + phase[r, 2], amplitude)
+            a2 = th0 * th0 + th1 * th1 + th2 * th2
             s0 = 0.5 - a2 / 48.0 + a2 * a2 / 3840.0  # dq(theta), |theta| << 1e-2 rad
             c0 = 1.0 - a2 / 8.0 + a2 * a2 / 384.0
-            qx, qy, qz, qw = s0 * th[0], s0 * th[1], s0 * th[2], c0
+            qx, qy, qz, qw = s0 * th0, s0 * th1, s0 * th2, c0
             x1, y1, z1, w1 = p_lvlh[k, 0], p_lvlh[k, 1], p_lvlh[k, 2], p_lvlh[k, 3]
             p_out[r, k, 0] = qw * x1 + qz * y1 - qy * z1 + qx * w1
             p_out[r, k, 1] = -qz * x1 + qw * y1 + qx * z1 + qy * w1
