@@ -653,8 +653,9 @@ class Batch:
         (zeros when it is off)."""
         rngs = self.noise.get(name)
         out = np.zeros((self.n_runs,) + shape)
-        for rng, row in zip(rngs or (), out):
-            rng.standard_normal(out=row)  # in place: the same numbers, no copy
+        if rngs is not None:
+            for rng, row in zip(rngs, out, strict=True):
+                rng.standard_normal(out=row)  # in place: the same numbers, no copy
         return out
 
     @property
