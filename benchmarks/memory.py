@@ -109,14 +109,13 @@ def covariance_case(case: str) -> tuple[list[str], float]:
     """The command of a cov:DURATION[:N] case and its memory estimate (bytes)."""
     from pads_models.kinds import covariance
     from pads_models.study.loader import load_study
-    from pads_models.study.schemas.simulation import simulation_config
 
     _, duration, *mc = case.split(":")
     check_mc = int(mc[0]) if mc else 0
     m = load_study(
         "builtin:simulate/geo_baseline", "simulation", [f"run.duration={duration}"]
     ).model
-    config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter, m.flight)
+    config = m.simulation_config()
     argv = ["covariance", "--duration", duration, "--no-save", "--check-mc", str(check_mc)]
     return argv, covariance.memory_needed_bytes(config, m.run, check_mc)
 

@@ -50,7 +50,6 @@ def simulation_setup(study) -> SimulationSetup:
     seed=setup.seed)`` gives the runs ``pads simulate`` makes of it."""
     from pads_models.api import load_study
     from pads_models.study.loader import Study
-    from pads_models.study.schemas.simulation import simulation_config
 
     if not isinstance(study, Study):
         study = load_study(study)
@@ -59,7 +58,7 @@ def simulation_setup(study) -> SimulationSetup:
             f"study: expected a simulation or covariance study, got a {study.kind} study"
         )
     m = study.model
-    config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter, m.flight)
+    config = m.simulation_config()
     setting = study_environment(study, config)
     return SimulationSetup(config, setting.env, m.run.runs, m.run.seed, setting.sky)
 

@@ -14,7 +14,6 @@ import pads_models as pads
 from pads_models.analyses.budget import rollup
 from pads_models.render.budget import TREE_COLOURS
 from pads_models.study.loader import load_study
-from pads_models.study.schemas.budget import to_budget
 from pads_models.units import ARCSEC_PER_RAD
 
 from .conftest import BASELINE, TABLE_3_1
@@ -24,7 +23,7 @@ GOLDEN = 5e-4  # report-reading.md Sec. 7.6: 4-decimal vectors
 
 
 def roll(study, as_reported=False):
-    return rollup(to_budget(study.model), as_reported)
+    return rollup(study.model.to_budget(), as_reported)
 
 
 def sig(r, node_id):

@@ -150,7 +150,6 @@ def test_the_simulated_gyro_meets_its_datasheet(tmp_path):
 
     from pads_models.analyses import simulation
     from pads_models.study.loader import load_study
-    from pads_models.study.schemas.simulation import simulation_config
 
     from .conftest import ROOT
 
@@ -159,8 +158,7 @@ def test_the_simulated_gyro_meets_its_datasheet(tmp_path):
         "simulation",
         ["gyro.ramp=0.03 deg/hr^2", "gyro.bias=0 deg/hr"],
     )
-    m = study.model
-    config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter)
+    config = study.model.simulation_config()
     errors = simulation.draw_dispersions(config, [np.random.SeedSequence(1)]).gyro
     arw = 9.70e-8  # 0.02 deg/hr x sqrt(1 s)
     ramp = 0.03 * RAD_PER_S_PER_DEG_PER_HR / 3600

@@ -315,10 +315,8 @@ def test_the_streamed_metrics_are_the_bits_of_the_whole_arrays():
 
 
 def _config_run(*overrides):
-    from pads_models.study.schemas.simulation import simulation_config
-
     m = pads.load_study("builtin:simulate/geo_baseline", overrides=list(overrides)).model
-    return simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter, m.flight), m.run
+    return m.simulation_config(), m.run
 
 
 def test_the_memory_estimate_arithmetic():

@@ -220,10 +220,8 @@ class BudgetResult(Result):
 def library_budget(study: Study) -> Budget:
     """The library budget of a validated study; a leaf whose model fails is a one-line
     error naming the study."""
-    from pads_models.study.schemas.budget import to_budget
-
     try:
-        return to_budget(study.model, study.references)
+        return study.model.to_budget(study.references)
     except ValueError as exc:
         sets = (
             f" (with {', '.join(o.origin for o in study.typed_overrides)})"

@@ -158,7 +158,6 @@ def run(
     by update.  ``execution`` spreads the cases of a sweep only."""
     from pads_models.analyses import covariance as cov
     from pads_models.kinds.simulation import Plan
-    from pads_models.study.schemas.simulation import metrics_config
 
     if check_mc < 0 or check_mc == 1 or check_mc > MAX_CHECK_MC:
         raise StudyError(
@@ -169,7 +168,7 @@ def run(
         )
     check_memory(study, check_mc)
     plan = Plan(replace(study, kind="simulation"), memory_check=False)
-    metrics = metrics_config(study.model.metrics)
+    metrics = study.model.metrics.config()
     from pads_models import jit
 
     jit.announce("the covariance kernels", [cov._step_sums_kernel])
@@ -289,10 +288,9 @@ def check_memory(study: Study, check_mc: int) -> None:
     """Refuse, before any work and with the estimate, an analysis that would not fit in
     memory (the limit of a simulation batch: MEMORY_FRACTION of what is available)."""
     from pads_models.kinds import simulation as sim_kind
-    from pads_models.study.schemas.simulation import simulation_config
 
     m = study.model
-    config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter, m.flight)
+    config = m.simulation_config()
     need = memory_needed_bytes(config, m.run, check_mc)
     available = sim_kind.available_memory_bytes()
     if available is not None and need > sim_kind.MEMORY_FRACTION * available:

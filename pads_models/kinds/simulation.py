@@ -191,12 +191,11 @@ class Plan:
     ):
 
         from pads_models.environments import study_environment
-        from pads_models.study.schemas.simulation import metrics_config, simulation_config
 
         m = study.model
         self.study = study
-        self.config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter, m.flight)
-        self.metrics = metrics_config(m.metrics)
+        self.config = m.simulation_config()
+        self.metrics = m.metrics.config()
 
         def memory():  # a covariance analysis checks its own needs
             check_memory(self.config, m.run, workers, tables_in_memory)
@@ -279,10 +278,8 @@ class Estimate:
 def estimate(study: Study, workers: int = 1, tables_in_memory: bool = False) -> Estimate:
     """The Estimate of a validated simulation study (``tables_in_memory``: no database, the
     tables kept in memory) on ``workers`` local workers."""
-    from pads_models.study.schemas.simulation import simulation_config
-
     m = study.model
-    config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter, m.flight)
+    config = m.simulation_config()
     return Estimate(
         memory_needed_bytes(config, m.run, workers, tables_in_memory),
         seconds_needed(config, m.run, workers),

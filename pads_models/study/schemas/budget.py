@@ -290,63 +290,62 @@ class BudgetStudy(StudyHeader):
             raise ValueError(f"'{unknown[0]}' is not a node of the budget (its ids, or 'total')")
         return {k: v for k, v in known.items() if v is not None}
 
+    def to_budget(self, references: dict | None = None) -> Budget:
+        """The library object of a validated study; ``references`` ({key path: parameter name},
+        ``Study.references``) records which inputs a study parameter sets, for what-ifs.  A leaf
+        whose model fails raises ValueError naming the node."""
+        references = references or {}
 
-def to_budget(study: BudgetStudy, references: dict | None = None) -> Budget:
-    """The library object of a validated study; ``references`` ({key path: parameter name},
-    ``Study.references``) records which inputs a study parameter sets, for what-ifs.  A leaf
-    whose model fails raises ValueError naming the node."""
-    references = references or {}
+        def refs_at(path: tuple) -> dict[str, str]:
+            return {
+                p[-1]: name
+                for p, name in references.items()
+                if len(p) == len(path) + 1 and p[:-1] == path
+            }
 
-    def refs_at(path: tuple) -> dict[str, str]:
-        return {
-            p[-1]: name
-            for p, name in references.items()
-            if len(p) == len(path) + 1 and p[:-1] == path
-        }
-
-    def convert_node(node, inherited: str, path: tuple) -> BudgetNode:
-        rep = node.reported or Reported()
-        common = dict(
-            id=node.id,
-            name=node.name,
-            allocation_rad=node.allocation,
-            reported_sigma=rep.sigma,
-            reported_var=rep.var,
-            known_difference=study.known_differences.get(node.id),
-            source=node.source,
-            note=node.note,
-            error_type=node.type,
-            references=refs_at(path),
-        )
-        if isinstance(node, Group):
-            rule = node.combine or inherited
-            return BudgetNode(
-                children=tuple(
-                    convert_node(c, rule, path + ("children", i))
-                    for i, c in enumerate(node.children)
-                ),
-                combine=rule,
-                basis=rule.upper(),
-                **common,
+        def convert_node(node, inherited: str, path: tuple) -> BudgetNode:
+            rep = node.reported or Reported()
+            common = dict(
+                id=node.id,
+                name=node.name,
+                allocation_rad=node.allocation,
+                reported_sigma=rep.sigma,
+                reported_var=rep.var,
+                known_difference=self.known_differences.get(node.id),
+                source=node.source,
+                note=node.note,
+                error_type=node.type,
+                references=refs_at(path),
             )
-        if isinstance(node, DirectLeaf):
-            return BudgetNode(sigma_rad=node.sigma, basis="given", **common)
-        spec = SOURCE_MODELS[node.model]
-        params = {k: getattr(node, k) for k in spec.params if getattr(node, k) is not None}
-        if "terms" in params:
-            params["terms"] = [{"gain": t.gain, "offset": t.offset} for t in params["terms"]]
-        return BudgetNode(model=node.model, params=params, divisor=node.divisor, **common)
+            if isinstance(node, Group):
+                rule = node.combine or inherited
+                return BudgetNode(
+                    children=tuple(
+                        convert_node(c, rule, path + ("children", i))
+                        for i, c in enumerate(node.children)
+                    ),
+                    combine=rule,
+                    basis=rule.upper(),
+                    **common,
+                )
+            if isinstance(node, DirectLeaf):
+                return BudgetNode(sigma_rad=node.sigma, basis="given", **common)
+            spec = SOURCE_MODELS[node.model]
+            params = {k: getattr(node, k) for k in spec.params if getattr(node, k) is not None}
+            if "terms" in params:
+                params["terms"] = [{"gain": t.gain, "offset": t.offset} for t in params["terms"]]
+            return BudgetNode(model=node.model, params=params, divisor=node.divisor, **common)
 
-    total = study.reported_total or ReportedTotal()
-    return Budget(
-        title=study.title,
-        elements=tuple(
-            convert_node(e, study.combine, ("elements", i)) for i, e in enumerate(study.elements)
-        ),
-        requirement_rad=study.requirement,
-        combine=study.combine,
-        unit=study.output_unit,
-        reported_total_sigma=total.sigma,
-        reported_total_allocation=total.allocation,
-        reported_total_known=study.known_differences.get("total"),
-    )
+        total = self.reported_total or ReportedTotal()
+        return Budget(
+            title=self.title,
+            elements=tuple(
+                convert_node(e, self.combine, ("elements", i)) for i, e in enumerate(self.elements)
+            ),
+            requirement_rad=self.requirement,
+            combine=self.combine,
+            unit=self.output_unit,
+            reported_total_sigma=total.sigma,
+            reported_total_allocation=total.allocation,
+            reported_total_known=self.known_differences.get("total"),
+        )

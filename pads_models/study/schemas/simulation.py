@@ -3,7 +3,8 @@
 Every value of Table 3-6 is a key with the report's value as default, and every reading the
 report leaves open [L] is a named key (signs of the constant errors, the limit-cycle profile, the
 selection lead and margin, the Q unit reading and its scaling with the update interval, the
-cumulative measure).  ``to_config`` builds the library's ``SimulationConfig``.
+cumulative measure).  ``SimulationStudy.simulation_config()`` builds the library's
+``SimulationConfig``.
 """
 
 from __future__ import annotations
@@ -411,94 +412,16 @@ class MetricsSpec(StrictModel):
     convergence_updates: Annotated[int, Field(ge=0, le=1_000_000)] = 6
     cumulative: CumulativeSpec = CumulativeSpec()
 
-
-def simulation_config(
-    run: RunSpec,
-    vehicle: VehicleSpec,
-    gyro: GyroSpec,
-    tracker: TrackerSpec,
-    filt: FilterSpec,
-    flight: FlightSpec | None = None,
-) -> sim.SimulationConfig:
-    """The library configuration of the validated sections."""
-    from pads_models.ground.astro import tracker_mount
-
-    ind = tracker.inductosyn
-    q_att = filt.q_attitude * (4.0 if filt.q_attitude_units == "half_angle" else 1.0)
-    return sim.SimulationConfig(
-        duration_s=run.duration,
-        level1_s=run.level1_period,
-        update_interval_s=run.update_interval,
-        decimation_s=run.decimation,
-        signs=run.signs,
-        initial_attitude_error_rad=tuple(vehicle.initial_attitude_error),
-        limit_cycle_rate_rad_per_s=vehicle.limit_cycle_rate,
-        limit_cycle_amplitude_rad=vehicle.limit_cycle_amplitude,
-        gyro=sim.GyroConfig(
-            axes=tuple(map(tuple, gyro.axes)),
-            pulse_weight_rad=gyro.pulse_weight,
-            arw_rad_per_sqrt_s=gyro.arw_rad_per_sqrt_s,
-            bias_rad_per_s=gyro.bias,
-            ramp_rad_per_s2=gyro.ramp,
-            rrw_rad_per_s_per_sqrt_s=gyro.rate_random_walk,
-            scale_factor=gyro.scale_factor,
-            misalignment_rad=gyro.misalignment,
-        ),
-        tracker=sim.TrackerConfig(
-            C_tracker_from_pads=tuple(
-                map(tuple, tracker_mount(tracker.boresight, tracker.outer_axis))
-            ),
-            outer_limit_rad=tracker.outer_limit,
-            inner_limit_rad=tracker.inner_limit,
-            slew_rate_rad_per_s=tracker.slew_rate,
-            search=tracker.search.config(),
-            selection_lead_s=tracker.selection_lead,
-            selection_margin_rad=tracker.selection_margin,
-            sensor_bias_rad=tracker.sensor_bias,
-            sensor_noise_rad=tracker.sensor_noise,
-            sensor_noise_model=tracker.noise_model,
-            perpendicularity_rad=tracker.perpendicularity,
-            runout_rad=tracker.runout,
-            harmonics_rad=ind.amplitudes_rad(),
-            readout_noise_rad=ind.noise,
-            encoder_bits=ind.encoder_bits,
-            track_error_rad=tracker.track_error,
-            linear_range_rad=tracker.linear_range,
-            adc_bits=tracker.adc_bits,
-            misalignment_rad=tuple(tracker.misalignment),
-        ),
-        filter=sim.FilterConfig(
-            q_attitude_rad2=q_att,
-            q_bias_rad2_per_s2=filt.q_bias,
-            q_reference_interval_s=filt.q_reference_interval,
-            q_scale_with_interval=filt.q_scale_with_interval,
-            r_rad=filt.r,
-            r_geometric=filt.r_geometric,
-            p0_attitude_rad=filt.p0_attitude,
-            p0_bias_rad_per_s=filt.p0_bias,
-            joseph=filt.joseph,
-            nis_limit=filt.nis_limit,
-            residual_gate=None if filt.residual_gate == "none" else float(filt.residual_gate),
-            iterate_above_rad=filt.iterate_above,
-            reset_after=filt.reset_after,
-            estimate=tuple(filt.estimate),
-            consider=tuple(filt.consider),
-            state_p0=tuple(filt.state_p0.items()),
-            state_q=tuple(filt.state_q.items()),
-        ),
-        flight=(flight or FlightSpec()).config(),
-    )
-
-
-def metrics_config(m: MetricsSpec) -> MetricsConfig:
-    return MetricsConfig(
-        threshold_rad=m.threshold,
-        steady_state_window_s=m.steady_state_window,
-        cumulative_power=m.cumulative.power,
-        cumulative_start_s=m.cumulative.start,
-        cumulative_form=m.cumulative.form,
-        convergence_updates=m.convergence_updates,
-    )
+    def config(self) -> MetricsConfig:
+        """The library's metrics configuration."""
+        return MetricsConfig(
+            threshold_rad=self.threshold,
+            steady_state_window_s=self.steady_state_window,
+            cumulative_power=self.cumulative.power,
+            cumulative_start_s=self.cumulative.start,
+            cumulative_form=self.cumulative.form,
+            convergence_updates=self.convergence_updates,
+        )
 
 
 class SkySpec(availability.CatalogSpec):
@@ -543,6 +466,78 @@ class SimulationStudy(StudyHeader):
     filter: FilterSpec = FilterSpec()
     flight: FlightSpec = FlightSpec()
     metrics: MetricsSpec = MetricsSpec()
+
+    def simulation_config(self) -> sim.SimulationConfig:
+        """The library configuration of the validated sections."""
+        from pads_models.ground.astro import tracker_mount
+
+        run, vehicle, gyro = self.run, self.vehicle, self.gyro
+        tracker, filt = self.tracker, self.filter
+        ind = tracker.inductosyn
+        q_att = filt.q_attitude * (4.0 if filt.q_attitude_units == "half_angle" else 1.0)
+        return sim.SimulationConfig(
+            duration_s=run.duration,
+            level1_s=run.level1_period,
+            update_interval_s=run.update_interval,
+            decimation_s=run.decimation,
+            signs=run.signs,
+            initial_attitude_error_rad=tuple(vehicle.initial_attitude_error),
+            limit_cycle_rate_rad_per_s=vehicle.limit_cycle_rate,
+            limit_cycle_amplitude_rad=vehicle.limit_cycle_amplitude,
+            gyro=sim.GyroConfig(
+                axes=tuple(map(tuple, gyro.axes)),
+                pulse_weight_rad=gyro.pulse_weight,
+                arw_rad_per_sqrt_s=gyro.arw_rad_per_sqrt_s,
+                bias_rad_per_s=gyro.bias,
+                ramp_rad_per_s2=gyro.ramp,
+                rrw_rad_per_s_per_sqrt_s=gyro.rate_random_walk,
+                scale_factor=gyro.scale_factor,
+                misalignment_rad=gyro.misalignment,
+            ),
+            tracker=sim.TrackerConfig(
+                C_tracker_from_pads=tuple(
+                    map(tuple, tracker_mount(tracker.boresight, tracker.outer_axis))
+                ),
+                outer_limit_rad=tracker.outer_limit,
+                inner_limit_rad=tracker.inner_limit,
+                slew_rate_rad_per_s=tracker.slew_rate,
+                search=tracker.search.config(),
+                selection_lead_s=tracker.selection_lead,
+                selection_margin_rad=tracker.selection_margin,
+                sensor_bias_rad=tracker.sensor_bias,
+                sensor_noise_rad=tracker.sensor_noise,
+                sensor_noise_model=tracker.noise_model,
+                perpendicularity_rad=tracker.perpendicularity,
+                runout_rad=tracker.runout,
+                harmonics_rad=ind.amplitudes_rad(),
+                readout_noise_rad=ind.noise,
+                encoder_bits=ind.encoder_bits,
+                track_error_rad=tracker.track_error,
+                linear_range_rad=tracker.linear_range,
+                adc_bits=tracker.adc_bits,
+                misalignment_rad=tuple(tracker.misalignment),
+            ),
+            filter=sim.FilterConfig(
+                q_attitude_rad2=q_att,
+                q_bias_rad2_per_s2=filt.q_bias,
+                q_reference_interval_s=filt.q_reference_interval,
+                q_scale_with_interval=filt.q_scale_with_interval,
+                r_rad=filt.r,
+                r_geometric=filt.r_geometric,
+                p0_attitude_rad=filt.p0_attitude,
+                p0_bias_rad_per_s=filt.p0_bias,
+                joseph=filt.joseph,
+                nis_limit=filt.nis_limit,
+                residual_gate=None if filt.residual_gate == "none" else float(filt.residual_gate),
+                iterate_above_rad=filt.iterate_above,
+                reset_after=filt.reset_after,
+                estimate=tuple(filt.estimate),
+                consider=tuple(filt.consider),
+                state_p0=tuple(filt.state_p0.items()),
+                state_q=tuple(filt.state_q.items()),
+            ),
+            flight=self.flight.config(),
+        )
 
     @model_validator(mode="after")
     def _considered_sources_are_on(self):
