@@ -10,8 +10,8 @@ configuration (``SimulationConfig``) and an environment, without a study file.
 
 The environment's sections are those of a simulation study's ``environment:`` (orbit, start,
 catalog, sky, exclusions, aberration), validated by the same schema with the same one-line
-errors; a study's own environment is ``environments.study_environment``.  The same
-configuration, seed and environment give the bits ``pads simulate`` gives.
+errors; a study's own environment is ``Study.simulation_setting``.  The same configuration,
+seed and environment give the bits ``pads simulate`` gives.
 """
 
 from __future__ import annotations
@@ -20,7 +20,6 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from pads_models.environments import study_environment
 from pads_models.errors import PadsError
 from pads_models.units import clip
 
@@ -59,7 +58,7 @@ def simulation_setup(study) -> SimulationSetup:
         )
     m = study.model
     config = m.simulation_config()
-    setting = study_environment(study, config)
+    setting = study.simulation_setting(config)
     return SimulationSetup(config, setting.env, m.run.runs, m.run.seed, setting.sky)
 
 
@@ -99,7 +98,7 @@ def environment(
     study = load_study(
         {"schema": ENVIRONMENT_SCHEMA, "environment": section}, kind="simulation", folder=folder
     )
-    return study_environment(study, config).env
+    return study.simulation_setting(config).env
 
 
 def simulation(

@@ -267,12 +267,10 @@ def run(
     separated stars available, leaving out stars likely to give a wrong lock)."""
     from pads_models.analyses import availability as av
     from pads_models.ground import catalog
-    from pads_models.study import environment
 
     model = study.model
     span = model.span
-    s = environment.sky(
-        study,
+    s = study.sky(
         model.orbit,
         span.start,
         span.duration,
@@ -353,7 +351,6 @@ def search_sky(study: Study, s, jd_tt: float) -> UsedSky | None:
     from pads_models.analyses.availability import SearchSky
     from pads_models.data import shown
     from pads_models.ground import catalog
-    from pads_models.study import environment
 
     spec, cspec = study.model.sky, study.model.catalog
     if spec.source == "none":
@@ -361,7 +358,7 @@ def search_sky(study: Study, s, jd_tt: float) -> UsedSky | None:
     cat, label = (
         (s.catalog, s.catalog_label)
         if spec.source == cspec.source
-        else environment.load_catalog(study, spec, "sky.source")
+        else study.load_catalog(spec, "sky.source")
     )
     mags = cat.magnitudes("instrument", cspec.color_coefficient, cspec.instrument_offset)
     if np.isnan(mags).all():

@@ -189,9 +189,6 @@ class Plan:
         tables_in_memory: bool = False,
         memory_check: bool = True,
     ):
-
-        from pads_models.environments import study_environment
-
         m = study.model
         self.study = study
         self.config = m.simulation_config()
@@ -200,7 +197,7 @@ class Plan:
         def memory():  # a covariance analysis checks its own needs
             check_memory(self.config, m.run, workers, tables_in_memory)
 
-        setting = study_environment(study, self.config, memory if memory_check else None)
+        setting = study.simulation_setting(self.config, memory if memory_check else None)
         self.sky, self.env, self.availability = setting.sky, setting.env, setting.availability
         self.epoch = self.sky.epoch
         run = m.run

@@ -1,11 +1,12 @@
 """A study's sky: the orbit, the star catalogue and the availability rules an availability
 study and a simulation share, with the files they refer to (catalogues, TLE files) resolved
-relative to the study file and read with one-line errors."""
+relative to the study file and read with one-line errors; and a simulation (or covariance)
+study's environment for a library configuration (``simulation_setting``)."""
 
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -14,6 +15,7 @@ from pads_models.study.builtin import shown
 from pads_models.study.files import read_text_file
 
 if TYPE_CHECKING:
+    from pads_models.analyses.simulation import Environment, SimulationConfig
     from pads_models.study.loader import Study
 
 
@@ -189,3 +191,100 @@ def truth_sky(study: Study, spec, epoch, catalog, stars_eci, raster_step_rad: fl
         "sky_ids": tuple(cat.ids),
         "label": f"{label} to {spec.mag_limit:g} mag",
     }
+
+
+@dataclass(frozen=True)
+class Setting:
+    """A simulation's environment with what it was built from: the orbit, catalogue and rules
+    (``Sky``), the availability of the stars at the selection times, and the catalogue's
+    directions at the epoch (n_stars, 3)."""
+
+    sky: Sky
+    env: Environment
+    availability: object
+    stars_eci: object
+
+
+def simulation_setting(study: Study, config: SimulationConfig, check=None) -> Setting:
+    """The environment of a simulation (or covariance) study's ``environment:`` section for
+    ``config``: the orbit, catalogue and rules (the gimbal limits are the config tracker's),
+    the truth sky and the availability at the selection times.  ``check()`` is called before
+    the truth sky is read (a memory check).  Refuses a set-up in which some update finds no
+    star."""
+    from pads_models.analyses import simulation as sim
+    from pads_models.ground import catalog
+
+    e = study.model.environment
+    s = sky(
+        study,
+        e.orbit,
+        e.start,
+        config.duration_s,
+        e.catalog,
+        study.model.tracker,
+        e.exclusions,
+        where="environment.orbit",
+    )
+    t = config.tracker
+    s = replace(
+        s,
+        rules=replace(
+            s.rules, outer_limit_rad=t.outer_limit_rad, inner_limit_rad=t.inner_limit_rad
+        ),
+    )
+    stars = catalog.directions_eci(s.catalog, s.epoch.jd_tt)
+    if check is not None:
+        check()
+    truth = truth_sky(study, e.sky, s.epoch, s.catalog, stars, t.search.raster_step_rad)
+    try:
+        env, availability = sim.build_environment(
+            s.orbit,
+            stars,
+            s.magnitudes,
+            s.mag_limit,
+            s.rules,
+            config,
+            e.aberration,
+            tuple(s.catalog.ids),
+            truth,
+        )
+    except ValueError as exc:  # SGP4 failing during the span
+        raise StudyError(study.file, str(exc), "environment.orbit") from None
+    setting = Setting(s, env, availability, stars)
+    check_stars(setting, config)
+    return setting
+
+
+def check_stars(setting: Setting, config: SimulationConfig) -> None:
+    """Refuse a set-up in which some update finds no star (nominal attitude), saying when
+    and which rules removed the stars."""
+    import erfa
+    import numpy as np
+
+    from pads_models.analyses import availability as av
+
+    usable = setting.env.usable.any(axis=1)
+    if usable.all():
+        return
+    s = setting.sky
+    u = int(np.argmin(usable))
+    t = float(setting.availability.t_s[u])
+    at = av.analyse(
+        s.orbit,
+        np.asarray(config.tracker.C_tracker_from_pads),
+        setting.stars_eci,
+        s.magnitudes,
+        s.mag_limit,
+        s.rules,
+        np.array([t]),
+    )
+    why = ", ".join(f"{rule} removes {int(v.sum())}" for rule, v in at.removed.items())
+    y, mo, d, frac = erfa.jd2cal(s.epoch.jd_utc + t / 86400.0, 0.0)
+    h = frac * 24
+    raise PadsError(
+        f"{s.catalog_label}: no star is available to select at t = {t / 60:.1f} min "
+        f"({y:04d}-{mo:02d}-{d:02d}T{int(h):02d}:{int(h * 60) % 60:02d}Z, for the update at "
+        f"{(u + 1) * config.update_interval_s / 60:g} min): of {len(at.kept)} stars "
+        f"brighter than {s.mag_limit:g}, {int(at.in_field.sum())} are inside the gimbal "
+        f"field of regard; {why} (check the catalog, tracker limits and exclusions)"
+    )

@@ -379,7 +379,9 @@ class Study:
     texts applied; ``references`` {key path: parameter name} of every ``$name`` use.
     ``sweep`` and ``expectations`` are the file's sections of those names, parsed
     (``pads_models.study.sweep``, ``pads_models.study.expectations``); ``sections`` holds them
-    as written."""
+    as written.  The kinds read the files a study names through its methods (``sky``,
+    ``load_catalog``, ``simulation_setting``), the pydantic ``model``'s methods convert it to
+    the library's inputs: nothing below the study layer imports it."""
 
     file: str
     kind: str
@@ -437,6 +439,39 @@ class Study:
     @property
     def sha256(self) -> str:
         return sha256_of(self.document)
+
+    def sky(
+        self,
+        orbit,
+        start: str | None,
+        duration_s: float,
+        catalog,
+        tracker,
+        exclusions,
+        separation_rad: float | None = None,
+        where: str = "orbit",
+    ):
+        """The epoch, orbit, catalogue and rules of these sections of the study, its files
+        read relative to it (``environment.sky``)."""
+        from pads_models.study import environment
+
+        return environment.sky(
+            self, orbit, start, duration_s, catalog, tracker, exclusions, separation_rad, where
+        )
+
+    def load_catalog(self, spec, key: str = "catalog.source"):
+        """The star catalogue of a catalogue section and its label, errors naming ``key``
+        (``environment.load_catalog``)."""
+        from pads_models.study import environment
+
+        return environment.load_catalog(self, spec, key)
+
+    def simulation_setting(self, config, check=None):
+        """A simulation or covariance study's environment for the library configuration
+        ``config`` (``environment.simulation_setting``)."""
+        from pads_models.study import environment
+
+        return environment.simulation_setting(self, config, check)
 
     def with_overrides(self, overrides, origin: str = "--set") -> Study:
         """The same study with more overrides (``{name: value}``, pairs or ``NAME=VALUE``
