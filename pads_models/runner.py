@@ -15,14 +15,16 @@ import tempfile
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 from pads_models import __version__, notices
 from pads_models.errors import EnvironmentRefused, PadsError
 from pads_models.execution import IN_PROCESS, Execution, imap_chunks
 from pads_models.kinds import KINDS
 from pads_models.results import Result, to_jsonable
-from pads_models.study.loader import Study, study_from_document
+
+if TYPE_CHECKING:
+    from pads_models.study.loader import Study
 
 
 def check_options(kind: str, options: dict) -> None:
@@ -198,19 +200,18 @@ class SweepResult(Result):
 
 
 def compute_case(task: tuple) -> dict:
-    """One sweep case, where an executor puts it: the study rebuilt from its resolved
-    document and computed; with ``save`` its files come back as bytes (the client writes
-    the run, so workers need no access to the study database), otherwise the result."""
+    """One sweep case, where an executor puts it: the case's validated study (it pickles)
+    computed; with ``save`` its files come back as bytes (the client writes the run, so
+    workers need no access to the study database), otherwise the result."""
     from pads_models.db.store import RunFiles
 
-    kind, document, file, overrides, options, save = task
-    study = study_from_document(document, file, overrides)
+    study, options, save = task
     if not save:
         result = run_study(study, **options)
         return {"result": result, "summary": result.summary()}
     with tempfile.TemporaryDirectory() as scratch:
-        files = RunFiles(Path(scratch), kind)
-        result = KINDS[kind].run(study, files, **options)
+        files = RunFiles(Path(scratch), study.kind)
+        result = KINDS[study.kind].run(study, files, **options)
         contents = files.contents()
     return {
         "doc": result.to_dict(),
@@ -352,10 +353,7 @@ class _SweepWork:
         from pads_models.db.store import RunWriter
 
         sweep, save = self.study.sweep, self.db is not None
-        tasks = [
-            (self.study.kind, c.study.document, c.study.file, c.overrides, self.options, save)
-            for _, c in cases
-        ]
+        tasks = [(c.study, self.options, save) for _, c in cases]
         for (index, case), r in zip(
             cases, imap_chunks(compute_case, tasks, self.execution), strict=True
         ):

@@ -21,7 +21,6 @@ BELOW_THE_STUDY = ("kinds", "db", "results", "runner")  # import nothing of pads
 # case's study in the worker; the simulation kind writes its MCAP series with the database's
 # writer (db/timeseries.py, to move beside the kinds or behind the sink)
 PENDING = {
-    ("pads_models.runner", "pads_models.study.loader"),  # study_from_document (sweep cases)
     ("pads_models.kinds.simulation", "pads_models.db.timeseries"),  # TimeseriesWriter
 }
 

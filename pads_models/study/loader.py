@@ -473,6 +473,20 @@ class Study:
 
         return environment.simulation_setting(self, config, check)
 
+    def __reduce__(self):
+        """A study pickles as what it was validated from (the merged document, its lines and
+        the overrides) and is validated again where it is unpickled: its pydantic model holds
+        classes made at import (the budget's leaf models), which pickle cannot name."""
+        rest = {
+            "sections": self.sections,
+            "sweep": self.sweep,
+            "expectations": self.expectations,
+            "system_source": self.system_source,
+            "system_replaced": self.system_replaced,
+        }
+        fields = (self.file, self.kind, self.version, self.merged, self.lines)
+        return _unpickled, (*fields, self.typed_overrides, rest)
+
     def with_overrides(self, overrides, origin: str = "--set") -> Study:
         """The same study with more overrides (``{name: value}``, pairs or ``NAME=VALUE``
         texts), re-validated; ``origin`` names them in messages (``overrides_of``).  The
@@ -493,6 +507,11 @@ class Study:
             system_source=self.system_source,
             system_replaced=self.system_replaced,
         )
+
+
+def _unpickled(file, kind, version, merged, lines, overrides, rest: dict) -> Study:
+    """A pickled study, validated again (``Study.__reduce__``)."""
+    return replace(_resolve(file, kind, version, merged, lines, overrides), **rest)
 
 
 def _read_document(
