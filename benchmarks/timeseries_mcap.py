@@ -40,7 +40,7 @@ def series(runs: int):
 
 def write(path: Path, runs_data, mount, compression: str) -> tuple[float, float]:
     """Seconds to write the file: wall clock and CPU time of the process."""
-    from pads_models.db import timeseries
+    from pads_models.kinds import timeseries
 
     t0, c0 = time.perf_counter(), time.process_time()
     w = timeseries.TimeseriesWriter(
@@ -111,7 +111,7 @@ def held_per_run(runs_data, mount) -> float:
     """Bytes the writer keeps per run until the summary once every record is written: its
     channels, their counts, its entries of the chunk index (one chunk here: 400 short
     runs)."""
-    from pads_models.db import timeseries
+    from pads_models.kinds import timeseries
 
     short = (
         {k: v[:20] for k, v in runs_data[0][0].items()},
@@ -190,7 +190,7 @@ def main() -> None:
             path = Path(d) / "layout.mcap"
             peak = peak_bytes(path, runs_data, mount)
             lay = layout(path)
-            from pads_models.db.timeseries import writer_memory_bytes
+            from pads_models.kinds.timeseries import writer_memory_bytes
 
             estimate = writer_memory_bytes(a.runs, n_t, len(runs_data[0][1]["t_s"]))
             print(

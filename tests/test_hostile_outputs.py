@@ -350,7 +350,7 @@ def test_no_bit_flip_is_a_traceback(world, tmp_path):
 def _crafted(world, p_true, t_s=None) -> None:
     """A time series that pads could have written, holding ``p_true`` as the truth of both
     runs (``t_s`` its times), the manifest rewritten to agree."""
-    from pads_models.db.timeseries import TimeseriesWriter
+    from pads_models.kinds.timeseries import TimeseriesWriter
 
     n = len(p_true)
     t = np.arange(n) * 10.0 if t_s is None else np.asarray(t_s, dtype=float)

@@ -4,8 +4,7 @@ click; no module imports itself back through others; the arrows point one way be
 layers: the study files above the kinds, the database, the results and the runner (none of
 them imports ``pads_models.study``), the hardware truth models beside the flight software
 (neither imports the other; what both need is in ``ground``), and no cycle between the
-subpackages and top-level modules of ``pads_models``.  The imports still against the
-arrows are listed in ``PENDING``, each with what it waits for; the list is held exact."""
+subpackages and top-level modules of ``pads_models``."""
 
 from __future__ import annotations
 
@@ -15,14 +14,6 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("pads_models", "pads_cli")
 BELOW_THE_STUDY = ("kinds", "db", "results", "runner")  # import nothing of pads_models.study
-# imports against the arrows, waiting for a change in the study layer's own files: the
-# kinds call its converters from a validated study to the library's inputs (to be methods of
-# the validated study, or inputs the study layer hands them), and the runner rebuilds a sweep
-# case's study in the worker; the simulation kind writes its MCAP series with the database's
-# writer (db/timeseries.py, to move beside the kinds or behind the sink)
-PENDING = {
-    ("pads_models.kinds.simulation", "pads_models.db.timeseries"),  # TimeseriesWriter
-}
 
 
 def module_name(path: Path) -> str:
@@ -160,14 +151,14 @@ def layer(module: str) -> str | None:
     return ".".join(parts[:2]) if parts[0] == "pads_models" and len(parts) > 1 else None
 
 
-def layer_graph(g: dict[str, set[str]], skip=frozenset()) -> dict[str, set[str]]:
+def layer_graph(g: dict[str, set[str]]) -> dict[str, set[str]]:
     out: dict[str, set[str]] = {}
     for m, targets in g.items():
         a = layer(m)
         if a is None:
             continue
         out.setdefault(a, set())
-        out[a] |= {layer(t) for t in targets if (m, t) not in skip and layer(t) not in (None, a)}
+        out[a] |= {layer(t) for t in targets if layer(t) not in (None, a)}
     return out
 
 
@@ -188,18 +179,11 @@ def violations(g: dict[str, set[str]]) -> set[tuple[str, str]]:
 
 
 def test_the_arrows_point_one_way():
-    g = graph()
-    assert violations(g) - PENDING == set()
-
-
-def test_the_pending_imports_are_still_there():
-    """An import fixed leaves the list (so the list is what still waits)."""
-    g = graph()
-    assert {(m, t) for m, t in PENDING if t not in g.get(m, set())} == set()
+    assert violations(graph()) == set()
 
 
 def test_the_layers_have_no_cycle():
-    assert cycles(layer_graph(graph(), skip=frozenset(PENDING))) == []
+    assert cycles(layer_graph(graph())) == []
 
 
 def test_the_rules_see_what_they_forbid():

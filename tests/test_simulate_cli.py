@@ -70,7 +70,7 @@ def test_json_contract_and_stored_results(pads):
 def test_mcap_is_readable_with_protobuf_schemas(pads):
     from mcap.reader import make_reader
 
-    from pads_models.db.timeseries import decode
+    from pads_models.kinds.timeseries import decode
 
     doc = pads.json(
         "simulate", "--runs", "3", "--duration", "30 min", "--set", "run.timeseries_runs=2"

@@ -1,4 +1,4 @@
-"""The MCAP time series (pads_models.db.timeseries): Foxglove's own protobuf schemas for the
+"""The MCAP time series (pads_models.kinds.timeseries): Foxglove's own protobuf schemas for the
 frames and the line of sight, the numeric channels, read back with the ``mcap`` reader and
 decoded independently of the writer (Foxglove's own classes, ``foxglove_schemas_protobuf``,
 and classes google.protobuf builds from the file's schema records), checked against the
@@ -11,9 +11,9 @@ import pyarrow.parquet as pq
 import pytest
 from scipy.spatial.transform import Rotation
 
-from pads_models.db import timeseries
 from pads_models.flight.tracker_reference import boresight
 from pads_models.ground.rotations import dcm_from_esp
+from pads_models.kinds import timeseries
 
 from .conftest import ROOT
 
@@ -514,7 +514,7 @@ def test_a_chunk_index_is_laid_out_as_mcap_writes_it():
     from mcap.data_stream import RecordBuilder
     from mcap.records import ChunkIndex
 
-    from pads_models.db.mcap_chunks import chunk_index_record
+    from pads_models.kinds.mcap_chunks import chunk_index_record
 
     ids, at = np.array([1, 5, 900], np.uint16), np.array([100, 2**40, 7], np.uint64)
     b = RecordBuilder()

@@ -69,14 +69,14 @@ def stored_runs(entry: RunEntry) -> list[int]:
     ``timeseries.mcap``); a file whose summary does not hold is a one-line error."""
     if not any(f["name"] == "timeseries.mcap" for f in entry.manifest["files"]):
         return []
-    from pads_models.db.timeseries import stored_attitude_runs
+    from pads_models.kinds.timeseries import stored_attitude_runs
 
     return _series(entry, stored_attitude_runs)
 
 
 def _series(entry: RunEntry, read, *args):
     """``read(path, *args)`` of the run's time series, its failures as one line."""
-    from pads_models.db.timeseries import Damaged
+    from pads_models.kinds.timeseries import Damaged
 
     path = entry.file("timeseries.mcap")
     try:
@@ -125,7 +125,7 @@ def entry_attitude(entry: RunEntry, run: int = 0, which: str = "truth") -> Attit
             else f"its time series holds runs {_span(held)} only (the first run.timeseries_runs)"
         )
         raise PadsError(f"{entry.run_id}: Monte Carlo run {run} was not stored: {why}")
-    from pads_models.db.timeseries import read_topic
+    from pads_models.kinds.timeseries import read_topic
 
     stored = _series(entry, read_topic, f"/run_{run:04d}/attitude")
     try:

@@ -7,7 +7,8 @@ A kind's ``run(study, sink, execution=..., progress=..., **options)`` turns a va
 study into its typed result, writing the run's tables into ``sink`` as it goes (a study-
 database run, or memory); ``options`` are the kind's run options (``Kind.options``), which
 a saved run records so that it can be computed again.  The modules are imported when a kind
-is used, so that `pads --help` and reading a database's manifests stay fast.
+is used, so that `pads --help` and reading a database's manifests stay fast.  Beside them,
+``timeseries`` (and ``mcap_chunks``) writes and reads the simulation's MCAP series.
 """
 
 from __future__ import annotations

@@ -293,7 +293,7 @@ def memory_parts(config, run, workers: int, tables_in_memory: bool = False) -> d
     with the workers' results (a chunk's parts) waiting in both; the MCAP writer
     (``timeseries.writer_memory_bytes``)."""
     from pads_models.analyses.simulation import segment_updates
-    from pads_models.db.timeseries import writer_memory_bytes
+    from pads_models.kinds.timeseries import writer_memory_bytes
 
     n_upd, n_per = config.n_updates, config.steps_per_update
     n_dec = n_upd * -(-n_per // config.decimation_steps)
@@ -689,7 +689,7 @@ def run(study: Study, sink=None, *, execution=None, progress=None) -> Simulation
                 )
                 runs_table = sink.table_writer("runs", strings=("status", "failure"))
                 if plan.series_runs and getattr(sink, "stores_files", False):
-                    from pads_models.db.timeseries import TimeseriesWriter
+                    from pads_models.kinds.timeseries import TimeseriesWriter
 
                     mcap = TimeseriesWriter(
                         sink.path("timeseries.mcap"),

@@ -61,8 +61,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from pads_models.db.mcap_chunks import message_record_start
 from pads_models.ground.rotations import esp_from_dcm, esp_multiply
+from pads_models.kinds.mcap_chunks import message_record_start
 from pads_models.units import ARCSEC_PER_RAD
 
 DEG_PER_RAD = 180.0 / math.pi
@@ -555,7 +555,7 @@ class TimeseriesWriter:
         C_tracker_from_pads=None,
         compression: str = "zstd",
     ):
-        from pads_models.db.mcap_chunks import ChunkedWriter
+        from pads_models.kinds.mcap_chunks import ChunkedWriter
 
         if epoch_unix_ns < 0:
             raise ValueError("MCAP times are unsigned: an epoch before 1970 cannot be written")
@@ -924,7 +924,7 @@ def read_summary(fh):
     from mcap.stream_reader import StreamReader
     from mcap.summary import Summary
 
-    from pads_models.db.mcap_chunks import MAGIC
+    from pads_models.kinds.mcap_chunks import MAGIC
 
     size = os.fstat(fh.fileno()).st_size
     if size < 2 * len(MAGIC) + _FOOTER_BYTES:

@@ -3,7 +3,7 @@
 The ``mcap`` package's ``Writer`` spends about 30 microseconds of Python per message
 (a record object, a record builder, per-field struct calls), which made the time series of
 ``run.timeseries_runs: all`` cost several times the simulation itself.  This writer takes
-message records already laid out (``pads_models.db.timeseries`` builds them with numpy, from
+message records already laid out (``pads_models.kinds.timeseries`` builds them with numpy, from
 ``message_record_start``) with their log times, offsets and channels as numpy arrays, and
 appends them to the open chunk.  The message indexes and chunk indexes, which name every
 series run's channels in every chunk, are laid out with numpy (``chunk_index_record`` as
