@@ -189,19 +189,15 @@ class Plan:
         tables_in_memory: bool = False,
         memory_check: bool = True,
     ):
-
-        from pads_models.environments import study_environment
-        from pads_models.study.schemas.simulation import metrics_config, simulation_config
-
         m = study.model
         self.study = study
-        self.config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter, m.flight)
-        self.metrics = metrics_config(m.metrics)
+        self.config = m.simulation_config()
+        self.metrics = m.metrics.config()
 
         def memory():  # a covariance analysis checks its own needs
             check_memory(self.config, m.run, workers, tables_in_memory)
 
-        setting = study_environment(study, self.config, memory if memory_check else None)
+        setting = study.simulation_setting(self.config, memory if memory_check else None)
         self.sky, self.env, self.availability = setting.sky, setting.env, setting.availability
         self.epoch = self.sky.epoch
         run = m.run
@@ -279,10 +275,8 @@ class Estimate:
 def estimate(study: Study, workers: int = 1, tables_in_memory: bool = False) -> Estimate:
     """The Estimate of a validated simulation study (``tables_in_memory``: no database, the
     tables kept in memory) on ``workers`` local workers."""
-    from pads_models.study.schemas.simulation import simulation_config
-
     m = study.model
-    config = simulation_config(m.run, m.vehicle, m.gyro, m.tracker, m.filter, m.flight)
+    config = m.simulation_config()
     return Estimate(
         memory_needed_bytes(config, m.run, workers, tables_in_memory),
         seconds_needed(config, m.run, workers),
@@ -299,7 +293,7 @@ def memory_parts(config, run, workers: int, tables_in_memory: bool = False) -> d
     with the workers' results (a chunk's parts) waiting in both; the MCAP writer
     (``timeseries.writer_memory_bytes``)."""
     from pads_models.analyses.simulation import segment_updates
-    from pads_models.db.timeseries import writer_memory_bytes
+    from pads_models.kinds.timeseries import writer_memory_bytes
 
     n_upd, n_per = config.n_updates, config.steps_per_update
     n_dec = n_upd * -(-n_per // config.decimation_steps)
@@ -695,7 +689,7 @@ def run(study: Study, sink=None, *, execution=None, progress=None) -> Simulation
                 )
                 runs_table = sink.table_writer("runs", strings=("status", "failure"))
                 if plan.series_runs and getattr(sink, "stores_files", False):
-                    from pads_models.db.timeseries import TimeseriesWriter
+                    from pads_models.kinds.timeseries import TimeseriesWriter
 
                     mcap = TimeseriesWriter(
                         sink.path("timeseries.mcap"),
