@@ -14,6 +14,7 @@ from dataclasses import dataclass, field, replace
 from typing import Callable, Iterator, Mapping
 
 from pads_models import cache as user_cache
+from pads_models import sources
 from pads_models.analyses import error_models
 from pads_models.analyses.roundoff import GEO_RATE_RAD_PER_S
 from pads_models.hardware import inductosyn, star_sensor
@@ -437,6 +438,39 @@ def evaluate_source(model: str, params: Mapping, divisor: float = 1.0) -> tuple[
             "small-angle budget means nothing"
         )
     return sigma, basis
+
+
+ERROR_SOURCE = "error_source"  # a leaf of a registry error source (pads_models.sources)
+
+
+def budget_sources() -> tuple[str, ...]:
+    """The registry's error sources that declare a budget formula (``ErrorSource.budget``)."""
+    return tuple(s.name for s in sources.SOURCES if s.budget is not None)
+
+
+def budget_source(name: str):
+    """Registry source ``name`` (``pads_models.sources``) of a ``model: error_source`` leaf;
+    ValueError for a source the registry does not have or one that declares no formula."""
+    formulas = ", ".join(budget_sources())
+    if name not in sources.BY_NAME:
+        raise ValueError(
+            f"unknown error source {name!r} (error sources with a budget formula: {formulas})"
+        )
+    source = sources.BY_NAME[name]
+    if source.budget is None:
+        raise ValueError(
+            f"error source {name!r} declares no budget formula (error sources with one: "
+            f"{formulas}); give the leaf a sigma or a model"
+        )
+    return source
+
+
+def error_source_sigma(name: str, values: tuple) -> tuple[float, str]:
+    """1-sigma per-axis contribution (rad) and basis text of a ``model: error_source`` leaf:
+    the budget formula registry source ``name`` declares, of its parameters' ``values`` (in
+    the order and units of ``ErrorSource.parameters``)."""
+    sigma, basis = budget_source(name).budget(*values)
+    return sigma, f"{ERROR_SOURCE} {name}: {basis}"
 
 
 # --------------------------------------------------------------------------- the tree
@@ -927,6 +961,7 @@ __all__ = [
     "Sweep",
     "combine_sigmas",
     "elasticity",
+    "error_source_sigma",
     "evaluate_source",
     "rollup",
     "sweep",

@@ -70,7 +70,11 @@ class ErrorSource:
     a process noise's ``process_noise``; a measurement noise's ``noise_columns`` (of the six
     measurement noise maps) and ``noise_variance``.  ``signal(config, d1, d3)`` is a truth
     model of the SSU error signals applied after the tracker's observation; ``needs`` the
-    sources its covariance model assumes on (a quantizer's dither)."""
+    sources its covariance model assumes on (a quantizer's dither).  ``budget(*values)`` is
+    its 1-sigma per-axis budget value: (sigma_rad, basis text) from its parameters' values
+    (in ``parameters``' order and units), which a ``model: error_source`` leaf of ``pads
+    budget`` reads from the study's system; a source with it names that leaf as
+    ``budget_id``."""
 
     name: str
     kind: str
@@ -96,6 +100,7 @@ class ErrorSource:
     signal: Callable | None = None
     harmonic: int | None = None
     needs: tuple = ()
+    budget: Callable | None = None
 
     def __post_init__(self):
         if self.kind not in KINDS or self.assembly not in ASSEMBLIES:

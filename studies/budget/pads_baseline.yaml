@@ -105,6 +105,13 @@ elements:
         type: random
         reported: {sigma: 0.08, var: 0.006}
         note: the report's value; quantization_uniform(lsb 0.3 arcsec) gives 0.087
+      - id: sea_ssu_adc
+        name: SSU A/D Quantization
+        model: error_source                 # the registry's source and its budget formula,
+        error_source: ssu_adc_quantization  # of the system's tracker.adc_bits and .linear_range
+        type: random
+        source: Sec. 2.3.2, 4.2 (12-bit A/D of the SSU error signals; not a row of Table 3-3)
+        note: 2 x 0.25 deg / 4096 = 0.439 arcsec LSB, / sqrt(12) = 0.127; adc_bits 0 removes it
 
   - id: gra
     name: Gyro Reference

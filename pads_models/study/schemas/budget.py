@@ -3,7 +3,9 @@ library's ``pads_models.analyses.budget.Budget``.
 
 Node kinds: a group (``children``), a direct leaf (``sigma``) or a parameterised leaf
 (``model`` plus that model's parameters; one class per entry of ``SOURCE_MODELS``, generated
-so the library's registry is the single statement of each model's parameters).  Bare numbers
+so the library's registry is the single statement of each model's parameters) or a leaf of a
+registry error source (``model: error_source``, ``error_source: NAME``: the budget formula the
+source declares, of its parameters as the study's system gives them).  Bare numbers
 for ``sigma`` and ``allocation`` are in the study's ``output_unit``.
 """
 
@@ -11,6 +13,7 @@ from __future__ import annotations
 
 import math
 import re
+from functools import reduce
 from typing import Annotated, Literal, Union
 
 from pydantic import (
@@ -27,12 +30,15 @@ from pydantic import (
 from pydantic_core import PydanticCustomError
 
 from pads_models.analyses.budget import (
+    ERROR_SOURCE,
     MAX_SIGMA_RAD,
     REQUIRED,
     SOURCE_MODELS,
     Budget,
     BudgetNode,
     Printed,
+    budget_source,
+    error_source_sigma,
 )
 from pads_models.units import UNITS, UnitError, parse_quantity
 
@@ -184,6 +190,25 @@ def _leaf_class(spec):
 LEAF_CLASSES = {name: _leaf_class(spec) for name, spec in SOURCE_MODELS.items()}
 
 
+class ErrorSourceLeaf(NodeBase):
+    """A leaf of a registry error source: the budget formula it declares, of its parameters
+    as the study's system gives them (``ssu_adc_quantization``: ``tracker.adc_bits``,
+    ``tracker.linear_range``)."""
+
+    model: Literal[ERROR_SOURCE]
+    error_source: str
+
+    @field_validator("error_source")
+    @classmethod
+    def _declared(cls, name):
+        budget_source(name)
+        return name
+
+
+LEAF_CLASSES[ERROR_SOURCE] = ErrorSourceLeaf
+MODELS = (*SOURCE_MODELS, ERROR_SOURCE)
+
+
 def _node_tag(value):
     if not isinstance(value, dict):
         return "direct"
@@ -212,9 +237,9 @@ def _check_node_form(value):
             + (", ".join(f"'{k}'" for k in present) or "none")
             + ")",
         )
-    if present == ["model"] and value["model"] not in SOURCE_MODELS:
+    if present == ["model"] and value["model"] not in MODELS:
         raise PydanticCustomError(
-            "node", f"unknown model {value['model']!r} (models: {', '.join(SOURCE_MODELS)})"
+            "node", f"unknown model {value['model']!r} (models: {', '.join(MODELS)})"
         )
     return value
 
@@ -291,9 +316,10 @@ class BudgetStudy(StudyHeader):
         return {k: v for k, v in known.items() if v is not None}
 
 
-def to_budget(study: BudgetStudy, references: dict | None = None) -> Budget:
+def to_budget(study: BudgetStudy, references: dict | None = None, system=None) -> Budget:
     """The library object of a validated study; ``references`` ({key path: parameter name},
-    ``Study.references``) records which inputs a study parameter sets, for what-ifs.  A leaf
+    ``Study.references``) records which inputs a study parameter sets, for what-ifs;
+    ``system`` (``Study.system``) gives the parameters of its ``error_source`` leaves.  A leaf
     whose model fails raises ValueError naming the node."""
     references = references or {}
 
@@ -331,6 +357,19 @@ def to_budget(study: BudgetStudy, references: dict | None = None) -> Budget:
             )
         if isinstance(node, DirectLeaf):
             return BudgetNode(sigma_rad=node.sigma, basis="given", **common)
+        if isinstance(node, ErrorSourceLeaf):
+            if system is None:
+                raise ValueError(
+                    f"node '{node.id}' ({ERROR_SOURCE}): {node.error_source} reads its "
+                    "parameters from the study's system (give the study system: "
+                    "FILE|builtin:NAME, or --system)"
+                )
+            values = tuple(
+                reduce(getattr, p.study_key.split("."), system.model)
+                for p in budget_source(node.error_source).parameters
+            )
+            sigma, basis = error_source_sigma(node.error_source, values)
+            return BudgetNode(sigma_rad=sigma, basis=basis, **common)
         spec = SOURCE_MODELS[node.model]
         params = {k: getattr(node, k) for k in spec.params if getattr(node, k) is not None}
         if "terms" in params:
