@@ -5,8 +5,10 @@
 # 0.3/sqrt(12) = 0.087).  Every GRA row is computed from the hardware figures, so
 # `--set update_interval="10 min"` and `--set limit_cycle_rate=...` move it; so is the
 # Computation row (what the DPA's arithmetic and Level-1 algorithm add: 0.048 arcsec, total
-# 2.27; table_3_1.yaml keeps the report's 0.5 allowance, 2.32).  `reported:` holds the printed
-# values, checked against the computed ones (see known_differences).
+# 2.27; table_3_1.yaml keeps the report's 0.5 allowance, 2.32).  The SSU A/D leaf, which the
+# report's tables do not have, is the registry's ssu_adc_quantization (pads_models.sources):
+# its budget formula of the system's tracker.adc_bits and tracker.linear_range.  `reported:`
+# holds the printed values, checked against the computed ones (see known_differences).
 schema: pads-budget/1
 title: PADS error summary (inertial attitude determination)
 system: builtin:systems/pads_1977_specification   # the hardware values: $system.SECTION.KEY
@@ -192,7 +194,8 @@ reported_total: {sigma: 2.33, allocation: 3.6}   # Table 3-1 "Total RSS" row
 # --check` fails only on a difference not listed here.  A study based on this one inherits
 # the list, adds to it, or unmarks a node with `NODE_ID: null`.
 known_differences:
-  total: the printed 2.33 adds the GRA rounded up to 1.25 and the 0.5 Computation allowance; the rows give 2.27 with the derived Computation row (2.32 with 0.5)
+  total: the printed 2.33 adds the GRA rounded up to 1.25 and the 0.5 Computation allowance; the rows give 2.27 with the derived Computation row and the SSU A/D (2.32 with 0.5 and without the A/D, table_3_1.yaml)
+  sea: Table 3-3 has no row for the 12-bit A/D of the SSU error signals (Sec. 2.3.2, 4.2); its 0.127 arcsec (0.439 arcsec LSB / sqrt(12)) takes the SEA from 0.602 (0.363) to 0.616 (0.379)
   gra: Table 3-1 rounds the GRA up to 1.25 (1.56); Table 3-4's own rows give 1.241 (1.54)
   gra_ia_alignment: 10 arcsec x 1.5 deg is 0.262; the report's 0.27 is what 10 arcsec read as 50 urad gives
   computation: the report's 0.5 is an allowance; this row is derived from the DPA's arithmetic and algorithm (table_3_1.yaml keeps the 0.5)
@@ -202,13 +205,13 @@ known_differences:
 expectations:
   metrics:
     - {path: sta.sigma_arcsec, value: 1.7295, tolerance: 5.0e-4, source: "Table 3-2 total 1.73"}
-    - {path: sea.sigma_arcsec, value: 0.6024, tolerance: 5.0e-4, source: "Table 3-3 total 0.6"}
+    - {path: sea.sigma_arcsec, value: 0.6156, tolerance: 5.0e-4, source: "Table 3-3 total 0.6 (0.6024) with the SSU A/D leaf, 0.127 arcsec, which Table 3-3 has no row for (ssu_adc_quantization, issue 19)"}
     - {path: gra.sigma_arcsec, value: 1.2410, tolerance: 5.0e-4, source: "Table 3-4 total 1.24"}
     - {path: rba.sigma_arcsec, value: 0.5, tolerance: 5.0e-4, source: "Table 3-1"}
     - {path: computation.sigma_arcsec, at_most: 0.5, source: "Sec. 2.3.6: software accuracy better than 0.5 arcsec (Table 3-1's row)"}
     - {path: computation.sigma_arcsec, value: 0.0478, tolerance: 5.0e-4, source: "analyses.computation: 32-bit fixed, rounded (docs/flight_software.md)"}
     - {path: total.sigma_arcsec, at_most: 2.33, source: "Table 3-1 Total RSS, with Computation at its 0.5 allowance"}
-    - {path: total.sigma_arcsec, value: 2.2686, tolerance: 5.0e-4, source: "Table 3-1's rows with the modelled Computation row (table_3_1.yaml: 2.3225 at 0.5)"}
+    - {path: total.sigma_arcsec, value: 2.2721, tolerance: 5.0e-4, source: "Table 3-1's rows with the modelled Computation row and the SSU A/D leaf (2.2686 without it; table_3_1.yaml: 2.3225 at 0.5, without it)"}
     - {path: total.allocations_rss_arcsec, value: 3.5721, tolerance: 5.0e-4, source: "Table 3-1 prints 3.6"}
     - {path: requirement_arcsec, value: 3.6, tolerance: 1.0e-9, source: "0.001 deg"}
     - {path: gra_bias.sigma_arcsec, value: 0.6, tolerance: 5.0e-3, source: "Table 3-4"}

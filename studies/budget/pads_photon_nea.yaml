@@ -28,10 +28,10 @@ replace:
 
 known_differences:             # the baseline's, and the Star Tracker the NEA moves
   sta: Table 3-2's 1.73 carries the NEA at its 1.2 specification; the Sec. 4.1.1 photon-noise NEA (1.24) gives 1.76
-  total: the printed 2.33 adds the GRA rounded up to 1.25 and the 0.5 Computation allowance; with the photon-noise NEA the rows give 2.29 (2.34 with 0.5)
+  total: the printed 2.33 adds the GRA rounded up to 1.25 and the 0.5 Computation allowance; with the photon-noise NEA (and the SSU A/D) the rows give 2.29 (2.34 with 0.5, without the A/D)
 
 expectations:
   metrics:
     - {path: ssu_nea.sigma_arcsec, value: 1.24, tolerance: 5.0e-3, source: "Sec. 4.1.1 NEA = 1.24"}
     - {path: sta.sigma_arcsec, value: 1.758, tolerance: 1.0e-3, source: "report-reading.md Sec. 7.6"}
-    - {path: total.sigma_arcsec, value: 2.2902, tolerance: 1.0e-3, source: "report-reading.md Sec. 7.6 gives 2.344 with Computation at 0.5; modelled here (0.048)"}
+    - {path: total.sigma_arcsec, value: 2.2937, tolerance: 1.0e-3, source: "report-reading.md Sec. 7.6 gives 2.344 with Computation at 0.5; modelled here (0.048), with the baseline's SSU A/D leaf (0.127; 2.2902 without it)"}
