@@ -205,8 +205,8 @@ class ErrorSourceLeaf(NodeBase):
         return name
 
 
-LEAF_CLASSES[ERROR_SOURCE] = ErrorSourceLeaf
 MODELS = (*SOURCE_MODELS, ERROR_SOURCE)
+REGISTRY_TAG = "registry source"  # its union tag: not a key of the node (errors drop tags)
 
 
 def _node_tag(value):
@@ -218,6 +218,8 @@ def _node_tag(value):
         if present == ["children"]
         else "direct"
         if present == ["sigma"]
+        else REGISTRY_TAG
+        if present == ["model"] and value["model"] == ERROR_SOURCE
         else value["model"]
         if present == ["model"]
         else None
@@ -248,7 +250,12 @@ Node = Annotated[
     Union[
         tuple(
             Annotated[cls, Tag(tag)]
-            for tag, cls in [("group", Group), ("direct", DirectLeaf), *LEAF_CLASSES.items()]
+            for tag, cls in [
+                ("group", Group),
+                ("direct", DirectLeaf),
+                (REGISTRY_TAG, ErrorSourceLeaf),
+                *LEAF_CLASSES.items(),
+            ]
         )
     ],
     Discriminator(_node_tag),
