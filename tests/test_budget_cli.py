@@ -10,11 +10,13 @@ import pytest
 
 from .conftest import BASELINE
 
+ADC_ARCSEC = 0.4395 / math.sqrt(12)  # the baseline's SSU A/D leaf; Table 3-1 has no such row
+
 
 def exchanged(total_at_half: float, computation_arcsec: float) -> float:
     """A Table 3-1 total (Computation at the report's 0.5) with that row exchanged for the
-    baseline's modelled one (model: computation)."""
-    return math.sqrt(total_at_half**2 - 0.5**2 + computation_arcsec**2)
+    baseline's modelled one (model: computation) and the SSU A/D leaf added."""
+    return math.sqrt(total_at_half**2 - 0.5**2 + computation_arcsec**2 + ADC_ARCSEC**2)
 
 
 def computation(doc) -> float:
@@ -63,6 +65,7 @@ def test_json_contract(pads):
     assert doc["run_id"] == pads.runs()[0].name
     assert [d["id"] for d in doc["report_check"]["diffs"]] == [
         "total",
+        "sea",
         "gra",
         "gra_ia_alignment",
         "computation",
@@ -103,7 +106,7 @@ def test_sweep_output_and_plot(pads):
     doc = pads.json("budget", "--sweep", "update_interval=1 min:20 min:20")
     sweep = doc["sweep"]
     assert sweep["values"][0] == 1 and sweep["values"][-1] == 20 and len(sweep["values"]) == 20
-    assert {c["id"]: round(c["at"], 2) for c in sweep["crossings"]} == {"gra": 8.07, "total": 12.35}
+    assert {c["id"]: round(c["at"], 2) for c in sweep["crossings"]} == {"gra": 8.07, "total": 12.34}
     run = pads.runs()[0]
     assert (run / "sweep.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert pq.read_table(run / "sweep.parquet").num_rows == 20 * 6
@@ -198,13 +201,15 @@ def slip(tmp_path, body: str) -> str:
 
 
 def test_check_passes_the_known_differences_and_shows_them(pads):
-    """The baseline's four DIFFs (three report slips and the derived Computation row) are
-    marked known: shown as known with the study's reasons, and --check exits 0."""
+    """The baseline's five DIFFs (three report slips, the derived Computation row and the
+    SEA with the SSU A/D) are marked known: shown as known with the study's reasons, and
+    --check exits 0."""
     result = pads("budget", "--check", "--no-save")
     assert result.exit_code == 0, result.stdout
     out = result.stdout
-    assert "Report check: 4 node(s) differ from the printed values, all known" in out
-    assert out.count(" known sigma ") == 4 and "DIFF" not in out
+    assert "Report check: 5 node(s) differ from the printed values, all known" in out
+    assert out.count(" known sigma ") == 4 and out.count(" known var ") == 1
+    assert "DIFF" not in out
     assert "  Gyro Reference: Table 3-1 rounds the GRA up to 1.25 (1.56)" in out
     doc = pads.json("budget", "--no-save")
     check = doc["report_check"]
@@ -233,10 +238,10 @@ def test_a_new_unmarked_difference_still_fails_check(pads, tmp_path):
     result = pads("budget", study, "--check")
     assert result.exit_code == 3
     assert "DIFF sigma 0.6 vs computed 0.5" in result.stdout
-    assert "5 node(s) differ from the printed values, 1 of them not known" in result.stdout
+    assert "6 node(s) differ from the printed values, 1 of them not known" in result.stdout
     [run] = pads.runs()
     summary = json.loads((run / "manifest.json").read_text())["summary"]
-    assert (summary["report_diffs"], summary["known_report_diffs"]) == (1, 4)
+    assert (summary["report_diffs"], summary["known_report_diffs"]) == (1, 5)
 
 
 def test_null_unmarks_an_inherited_known_difference(pads, tmp_path):

@@ -172,8 +172,9 @@ def test_photon_nea_variant_study():
     c = sig(r, "computation")
     assert 0.04 < c < 0.06
 
-    def with_row(total_at_half):
-        return math.sqrt(total_at_half**2 - 0.5**2 + c**2)
+    def with_row(total_at_half):  # the modelled Computation row and the SSU A/D leaf
+        adc = sig(r, "sea_ssu_adc")
+        return math.sqrt(total_at_half**2 - 0.5**2 + c**2 + adc**2)
 
     assert sig(r, "ssu_nea") == pytest.approx(1.240, abs=1e-3)
     assert sig(r, "sta") == pytest.approx(1.758, abs=1e-3)

@@ -84,9 +84,10 @@ def test_compare_budgets_and_identical_runs(filled, tmp_path):
     doc = filled.json("compare", a, b, "--plot", str(tmp_path / "b.png"))
     first = doc["metrics"][0]
     assert first["key"] == "total_sigma_arcsec"
-    # Table 3-1's 3.160 at 10 min and 2.3225 at 5 min, with the modelled Computation row
-    assert first["values"][0] == pytest.approx(3.1209, abs=1e-3)
-    assert first["rel"][0] == pytest.approx(2.2686 / 3.1209 - 1, abs=1e-3)
+    # Table 3-1's 3.160 at 10 min and 2.3225 at 5 min, with the modelled Computation row and
+    # the SSU A/D
+    assert first["values"][0] == pytest.approx(3.1234, abs=1e-3)
+    assert first["rel"][0] == pytest.approx(2.2721 / 3.1234 - 1, abs=1e-3)
     same = filled("compare", a, a, "--no-plot").stdout
     assert "identical" in same and "same" in same
 

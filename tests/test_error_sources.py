@@ -152,7 +152,7 @@ def test_pads_covariance_lists_the_adc(pads):
     ratio = (
         adc["steady_state_rss_arcsec"] / contributions["sensor_noise"]["steady_state_rss_arcsec"]
     )
-    assert adc["budget_id"] == "ssu_nea" and ratio == pytest.approx(0.127 / 1.3, rel=0.01)
+    assert adc["budget_id"] == "sea_ssu_adc" and ratio == pytest.approx(0.127 / 1.3, rel=0.01)
     off = pads(
         "covariance",
         "builtin:covariance/geo_baseline",

@@ -25,7 +25,7 @@ from pads_models.flight.word import Arithmetic
 from .conftest import ROOT, run_process, tree_digest
 
 DPA = Arithmetic("fixed", 32, "round", 1)
-BASELINE_TOTAL = 2.2686  # arcsec, with the derived Computation row
+BASELINE_TOTAL = 2.2721  # arcsec, with the derived Computation row and the SSU A/D
 ROOT_USER = os.geteuid() == 0
 
 

@@ -223,7 +223,7 @@ def library_budget(study: Study) -> Budget:
     from pads_models.study.schemas.budget import to_budget
 
     try:
-        return to_budget(study.model, study.references, study.system)
+        return to_budget(study.model, study.references)
     except ValueError as exc:
         sets = (
             f" (with {', '.join(o.origin for o in study.typed_overrides)})"

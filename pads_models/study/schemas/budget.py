@@ -323,12 +323,15 @@ class BudgetStudy(StudyHeader):
         return {k: v for k, v in known.items() if v is not None}
 
 
-def to_budget(study: BudgetStudy, references: dict | None = None, system=None) -> Budget:
+def to_budget(study: BudgetStudy, references: dict | None = None) -> Budget:
     """The library object of a validated study; ``references`` ({key path: parameter name},
-    ``Study.references``) records which inputs a study parameter sets, for what-ifs;
-    ``system`` (``Study.system``) gives the parameters of its ``error_source`` leaves.  A leaf
-    whose model fails raises ValueError naming the node."""
+    ``Study.references``) records which inputs a study parameter sets, for what-ifs; the
+    study's system gives the parameters of its ``error_source`` leaves.  A leaf whose model
+    fails raises ValueError naming the node."""
+    from .system import SystemSpec
+
     references = references or {}
+    system = None if study.system is None else SystemSpec.model_validate(study.system)
 
     def refs_at(path: tuple) -> dict[str, str]:
         return {
@@ -372,7 +375,7 @@ def to_budget(study: BudgetStudy, references: dict | None = None, system=None) -
                     "FILE|builtin:NAME, or --system)"
                 )
             values = tuple(
-                reduce(getattr, p.study_key.split("."), system.model)
+                reduce(getattr, p.study_key.split("."), system)
                 for p in budget_source(node.error_source).parameters
             )
             sigma, basis = error_source_sigma(node.error_source, values)
