@@ -4,13 +4,17 @@ built-in systems reproduce the studies as they were; bad input is one line, exit
 
 from __future__ import annotations
 
+import copy
 import json
 import math
+from dataclasses import replace
+from functools import reduce
 
 import pytest
 
 import pads_models as pads
 import pads_models as pads_api
+from pads_models import sources
 from pads_models.study.builtin import builtin_names, builtin_system_names, describe
 from pads_models.study.schemas.simulation import GyroSpec, TrackerSpec, VehicleSpec
 
@@ -409,7 +413,7 @@ def system_readers() -> dict[str, dict[str, set]]:
     from pads_models.study.system import SYSTEM_REF, sections_for
 
     system = pads.load_study("builtin:budget/pads_baseline", system="builtin:systems/pads_1977")
-    system = system.system
+    system = with_budget_keys(system.system)
     table = {k: {kind: set() for kind in READERS} for k in _leaves(system.document)}
     for header in ("schema", "title", "description"):
         table.pop(header, None)
@@ -430,7 +434,31 @@ def system_readers() -> dict[str, dict[str, set]]:
                 for param in params:
                     users = _found(doc["elements"], lambda s, p=param: s == f"${p}")
                     table[key][kind].update(owner for owner, _ in users)
+        for leaf in _error_source_leaves(doc.get("elements", [])):
+            for p in sources.by_name(leaf["error_source"]).parameters:
+                table[p.study_key][kind].add(leaf["id"])
     return table
+
+
+def _error_source_leaves(nodes: list):
+    """The ``model: error_source`` leaves of a budget's elements (they read the registry
+    source's parameters from the system)."""
+    for node in nodes:
+        if node.get("model") == "error_source":
+            yield node
+        yield from _error_source_leaves(node.get("children", []))
+
+
+def with_budget_keys(system):
+    """The system with the parameters of the registry's budget formulas written (at its
+    values) where the file leaves them to their defaults (``tracker.adc_bits``)."""
+    document = copy.deepcopy(system.document)
+    for source in sources.SOURCES:
+        for p in source.parameters if source.budget else ():
+            *path, key = p.study_key.split(".")
+            section = reduce(lambda d, k: d.setdefault(k, {}), path, document)
+            section.setdefault(key, reduce(getattr, p.study_key.split("."), system.model))
+    return replace(system, document=document)
 
 
 def readers_table() -> list[str]:
@@ -482,3 +510,4 @@ def test_the_docs_say_which_analysis_reads_which_value():
     assert readers["vehicle.limit_cycle_rate"]["budget"] >= {"gra_scale_factor", "computation"}
     assert readers["gimbal.inertia"]["servo"] == {"pads_sta"}
     assert readers["processor.arithmetic_bits"]["budget"] == {"computation"}
+    assert readers["tracker.adc_bits"]["budget"] == {"sea_ssu_adc"}  # through the registry
