@@ -33,9 +33,9 @@ def quantize(config, d1: np.ndarray, d3: np.ndarray):
 
 def budget(adc_bits: int, linear_range_rad: float) -> tuple[float, str]:
     """The budget's 1 sigma per axis: the LSB as a uniform error, lsb / sqrt(12)."""
-    lsb = lsb_of(adc_bits, linear_range_rad)
     if not adc_bits:
         return 0.0, "no A/D (adc_bits 0)"
+    lsb = lsb_of(adc_bits, linear_range_rad)
     return lsb / math.sqrt(12), (
         f"2 x {math.degrees(linear_range_rad):.6g} deg / 2^{adc_bits} = "
         f"{lsb * ARCSEC_PER_RAD:.4g} arcsec LSB / sqrt(12)"
