@@ -556,7 +556,9 @@ def test_a_top_beyond_the_leaves_lists_every_leaf(tmp_path):
         children = node.get("children") or []
         return sum(map(leaves, children)) if children else 1
 
-    assert len(every["top_contributors"]) == sum(map(leaves, every["elements"])) == 23
+    assert (
+        len(every["top_contributors"]) == sum(map(leaves, every["elements"])) == 24
+    )  # with the SSU A/D leaf
 
 
 # --------------------------------------------------------------------------- the disk
