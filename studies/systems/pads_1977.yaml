@@ -54,6 +54,7 @@ tracker:                          # Star Tracker Assembly (Sec. 2.3.1): gimbals,
                noise: 0.15 arcsec, encoder_bits: 22}
   track_error: 2 arcsec           # assumption: servo tracking error seen by the SSU, 1 sigma
   linear_range: 0.25 deg          # Sec. 2.3.1.2: SSU linear region (an offset beyond: no measurement)
+  adc_bits: 12                    # Sec. 2.3.2/4.2: the SSU error signals' A/D (1 LSB = 0.44 arcsec; 0: none)
   misalignment: [0 arcsec, 0 arcsec, 0 arcsec]
 
 sensor_electronics:               # Sensor Electronics Assembly (Sec. 2.3.2, Table 3-3), 1 sigma
