@@ -25,7 +25,8 @@ from pads_models.flight.word import Arithmetic
 from .conftest import ROOT, run_process, tree_digest
 
 DPA = Arithmetic("fixed", 32, "round", 1)
-BASELINE_TOTAL = 2.2686  # arcsec, with the derived Computation row
+UNSHIPPED = ("--set", "update_interval=10 min")  # a row not in computation_table: compiled
+UNSHIPPED_TOTAL = 3.1209  # arcsec, the budget at that interval
 ROOT_USER = os.geteuid() == 0
 
 
@@ -297,7 +298,7 @@ def test_a_bad_numba_index_is_dropped_and_compiled_again(probe, how):
 def warm(tmp_path_factory) -> Path:
     """A cache filled by one `pads budget` (its kernels and Computation rows)."""
     home = tmp_path_factory.mktemp("warm")
-    proc = run_process("budget", "--no-save", env=budget_env(home))
+    proc = run_process("budget", *UNSHIPPED, "--no-save", env=budget_env(home))
     assert proc.returncode == 0, proc.stderr
     return home / "xdg"
 
@@ -318,10 +319,10 @@ def test_the_budget_survives_a_truncated_numba_index(tmp_path, warm):
         index.write_bytes(b"")
     for entry in entries(tmp_path / "xdg" / "pads" / "computation"):
         entry.unlink()
-    proc = run_process("budget", "--no-save", "--format", "json", env=env)
+    proc = run_process("budget", *UNSHIPPED, "--no-save", "--format", "json", env=env)
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["total"]["sigma_arcsec"] == pytest.approx(
-        BASELINE_TOTAL, abs=5e-4
+        UNSHIPPED_TOTAL, abs=5e-4
     )
     err = proc.stderr.splitlines()
     assert len([line for line in err if "could not be read" in line]) == 1, err
@@ -396,10 +397,10 @@ def test_a_fifo_in_place_of_an_entry_does_not_block(tmp_path, warm):
     for entry in entries(folder):
         entry.unlink()
         os.mkfifo(entry)
-    proc = run_process("budget", "--no-save", "--format", "json", env=env)
+    proc = run_process("budget", *UNSHIPPED, "--no-save", "--format", "json", env=env)
     assert proc.returncode == 0, proc.stderr
     doc = json.loads(proc.stdout)
-    assert doc["total"]["sigma_arcsec"] == pytest.approx(BASELINE_TOTAL, abs=5e-4)
+    assert doc["total"]["sigma_arcsec"] == pytest.approx(UNSHIPPED_TOTAL, abs=5e-4)
     assert all(stat.S_ISREG(os.lstat(e).st_mode) for e in entries(folder))
 
 
@@ -413,7 +414,7 @@ def manifests(pads) -> dict:
 def test_a_row_read_from_the_cache_is_said_in_the_text_and_the_manifest(pads, xdg):
     """The result's JSON is the same bit for bit (`pads plot` compares it with the stored
     one); what was read from the cache is the run's record, and the text says it."""
-    first, second = pads("budget"), pads("budget")
+    first, second = pads("budget", *UNSHIPPED), pads("budget", *UNSHIPPED)
     cached = "Read from the cache, not computed: Computation (--no-cache computes it)."
     assert cached not in first.stdout and cached in second.stdout
     runs = manifests(pads)
@@ -424,7 +425,9 @@ def test_a_row_read_from_the_cache_is_said_in_the_text_and_the_manifest(pads, xd
     results = [(run / "result.json").read_text() for run in pads.runs()]
     assert results[0] == results[1]
     compare = pads("compare", old, new, "--no-plot").stdout
-    assert f"{new}  (pads_baseline; read from the cache: computation)" in compare
+    assert f"{new}  (pads_baseline; update_interval=10 min; read from the cache: computation)" in (
+        compare
+    )
     assert "The results are identical." in compare
 
 
@@ -432,16 +435,16 @@ def test_a_row_read_from_the_cache_is_said_in_the_text_and_the_manifest(pads, xd
 def test_no_cache_recomputes_and_touches_nothing(pads, xdg, monkeypatch, switch):
     """Edited entries are not read, nothing is written; the run records it as it records
     the executor, and the study (its sha256) is the same as without it."""
-    plain = pads.json("budget")
+    plain = pads.json("budget", *UNSHIPPED)
     for entry in entries(xdg / "pads" / "computation"):
         plant(entry, roundoff_rad=1e-5)
     before = tree_digest(xdg)
     if switch == "--no-cache":
-        doc = pads.json("budget", "--no-cache")
+        doc = pads.json("budget", *UNSHIPPED, "--no-cache")
     else:
         monkeypatch.setenv(cache.OFF, "1")
-        doc = pads.json("budget")
-    assert doc["total"]["sigma_arcsec"] == pytest.approx(BASELINE_TOTAL, abs=5e-4)
+        doc = pads.json("budget", *UNSHIPPED)
+    assert doc["total"]["sigma_arcsec"] == pytest.approx(UNSHIPPED_TOTAL, abs=5e-4)
     assert tree_digest(xdg) == before
     runs = manifests(pads)
     off, on = runs[doc["run_id"]], runs[plain["run_id"]]

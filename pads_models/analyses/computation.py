@@ -31,6 +31,11 @@ exactly the expected JSON object, echoes its key, carries the sha256 of its cont
 0 to pi; anything else is recomputed and rewritten (atomically: written beside, then
 renamed).  A row read from the cache is recorded (``cache.used``), so that the budget can say
 so.  ``cache=False`` (or the cache turned off: ``PADS_NO_CACHE=1``, ``--no-cache``) skips it.
+
+Before the user's cache, the row of the built-in arithmetics at the baseline's inputs is read
+from ``computation_table`` (shipped with the package, keyed by every input, recomputed with
+the kernels by the tests), so that the first ``pads budget`` after install compiles nothing;
+``cache=False`` and the cache turned off compute it too.
 """
 
 from __future__ import annotations
@@ -43,6 +48,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from pads_models import cache as user_cache
+from pads_models.analyses import computation_table
 from pads_models.analyses.commutation import CommutationConfig, Coning
 from pads_models.analyses.roundoff import Motion, RoundoffConfig
 from pads_models.flight.word import Arithmetic
@@ -140,7 +146,12 @@ def computation_error(
     """The Computation row's parts for an update interval (``motion`` None: the default
     GEO limit cycle; ``coning`` None: no coning)."""
     motion = Motion() if motion is None else motion
-    key = _key(arithmetic, level1_s, update_interval_s, duration_s, motion, coning)
+    inputs = _inputs(arithmetic, level1_s, update_interval_s, duration_s, motion, coning)
+    on = cache and user_cache.enabled()
+    shipped = computation_table.ROWS.get(json.dumps(inputs)) if on else None
+    if shipped is not None:
+        return ComputationError(*shipped)
+    key = _key(inputs)
     found = _read(key) if cache else None
     if found is not None:
         return found
@@ -199,9 +210,9 @@ def _code_digest() -> str:
     return h.hexdigest()
 
 
-def _key(arithmetic, level1_s, update_interval_s, duration_s, motion, coning) -> str:
-    inputs = [
-        CACHE_FORMAT,
+def _inputs(arithmetic, level1_s, update_interval_s, duration_s, motion, coning) -> list:
+    """Every input of the row, as JSON values (the shipped table's key)."""
+    return [
         list(astuple(arithmetic)),
         level1_s,
         update_interval_s,
@@ -209,7 +220,10 @@ def _key(arithmetic, level1_s, update_interval_s, duration_s, motion, coning) ->
         list(astuple(motion)),
         None if coning is None else list(astuple(coning)),
     ]
-    text = json.dumps(inputs, allow_nan=False) + _code_digest()
+
+
+def _key(inputs: list) -> str:
+    text = json.dumps([CACHE_FORMAT, *inputs], allow_nan=False) + _code_digest()
     return hashlib.sha256(text.encode()).hexdigest()
 
 

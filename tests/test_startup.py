@@ -1,0 +1,68 @@
+"""The start-up of ``pads budget`` (issue 22): the Computation row of the built-in arithmetics
+is shipped (``analyses.computation_table``), the same bits as the kernels give, so the first
+budget after install compiles nothing."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import pytest
+
+from pads_models.analyses import computation, computation_table
+from pads_models.analyses.commutation import Coning
+from pads_models.analyses.roundoff import Motion
+from pads_models.flight.word import Arithmetic
+
+from .conftest import run_process
+
+
+def _arguments(key: str) -> tuple:
+    arithmetic, level1_s, interval_s, duration_s, motion, coning = json.loads(key)
+    return (
+        Arithmetic(*arithmetic),
+        level1_s,
+        interval_s,
+        duration_s,
+        Motion(*motion),
+        None if coning is None else Coning(*coning),
+    )
+
+
+@pytest.mark.parametrize("key", sorted(computation_table.ROWS))
+def test_every_shipped_row_is_what_the_kernels_compute_bit_for_bit(key):
+    """A change of the kernels (or of anything the row depends on) that moves a row fails
+    here, with the entry to ship in its place."""
+    args = _arguments(key)
+    assert computation._inputs(*args) == json.loads(key)  # the key is every input, exactly
+    fresh = computation.computation_error(*args, cache=False)
+    assert computation_table.ROWS[key] == (
+        fresh.roundoff_rad,
+        fresh.commutation_limit_cycle_rad,
+        fresh.commutation_coning_rad,
+    ), f"ship {key!r}: {(fresh.roundoff_rad, fresh.commutation_limit_cycle_rad, 0.0)!r}"
+
+
+def test_the_baseline_row_is_shipped_and_a_new_input_is_computed(monkeypatch):
+    dpa = Arithmetic("fixed", 32, "round", 1)
+    calls = []
+    monkeypatch.setattr(computation, "_compute", lambda *a: calls.append(a) or "computed")
+    monkeypatch.setattr(computation, "_read", lambda key: None)
+    monkeypatch.setattr(computation, "_write", lambda key, row: None)
+    shipped = computation.computation_error(dpa, 0.2, 300.0, 7200.0)
+    assert (shipped.roundoff_rad, calls) == (2.3179367867226722e-07, [])
+    assert computation.computation_error(dpa, 0.2, 600.0, 7200.0) == "computed"
+    assert computation.computation_error(dpa, 0.2, 300.0, 7200.0, cache=False) == "computed"
+
+
+def test_the_first_budget_after_install_compiles_nothing(tmp_path):
+    """Empty user caches: no "compiling" notice, nothing cached, the baseline total."""
+    cache = tmp_path / "cache"
+    env = {**os.environ, "XDG_CACHE_HOME": str(cache), "MPLCONFIGDIR": str(tmp_path / "mpl")}
+    env.pop("NUMBA_CACHE_DIR", None)
+    env.pop("PADS_NO_CACHE", None)
+    proc = run_process("budget", "--no-save", "--format", "json", env=env)
+    assert proc.returncode == 0, proc.stderr
+    assert "compiling" not in proc.stderr
+    assert not list((cache / "pads" / "computation").glob("*"))
+    assert json.loads(proc.stdout)["total"]["sigma_arcsec"] == pytest.approx(2.2686, abs=5e-4)
