@@ -12,27 +12,28 @@ truncated or garbage index or data file, a FIFO in its place) is dropped and the
 compiled again, said once.  ``announce`` says, before a kernel is first compiled, that it
 will be (``pads_models.notices``, which the command line sends to stderr: "compiling ...
 (first run only)").
+
+numba itself (0.2-0.5 s) is imported only when a kernel is first called or looked into:
+``njit`` returns a ``Kernel`` standing for the dispatcher, and the first use of any kernel
+makes the dispatchers of all of them, putting each in place of its ``Kernel`` in the modules
+of the kernels (so that kernels calling kernels see dispatchers, as numba needs).  A command
+that defines kernels but runs none (``pads budget``) never imports numba.
 """
 
 from __future__ import annotations
 
-import inspect
 import os
-import stat
+import sys
 from pathlib import Path
-
-import numba
-from numba.core import config
-from numba.core.caching import FunctionCache, UserProvidedCacheLocator, _Cache
 
 from pads_models import cache, notices
 
-if config.CACHE_DIR:  # NUMBA_CACHE_DIR: the user's choice, checked as ours
-    TOP, BELOW = Path(config.CACHE_DIR), ()
-else:  # set before any kernel is compiled
+if os.environ.get("NUMBA_CACHE_DIR"):  # the user's choice, checked as ours
+    TOP, BELOW = Path(os.environ["NUMBA_CACHE_DIR"]), ()
+else:  # given to numba before any kernel is compiled
     TOP, BELOW = cache.root(), ("numba",)
-    config.CACHE_DIR = str(TOP / "numba")
-_dropped: list[str] = []  # kernels whose unreadable entries were dropped
+_kernels: list[Kernel] = []  # every kernel defined, in order
+_numba = None  # the numba module, once a kernel has been used
 
 
 def cache_folder() -> Path:
@@ -41,131 +42,66 @@ def cache_folder() -> Path:
 
 def njit(function=None, **options):
     """``numba.njit`` with the GIL released (the kernels touch no Python object) and its
-    cache through ``KernelCache``."""
+    cache through ``KernelCache``, made on first use (``Kernel``)."""
     if function is None:
         return lambda f: njit(f, **options)
-    kernel = numba.njit(nogil=True, **options)(function)
-    kernel._cache = KernelCache(function)  # in place of numba's FunctionCache
-    return kernel
+    kernel = Kernel(function, options)
+    _kernels.append(kernel)
+    return kernel.dispatcher() if _numba is not None else kernel
 
 
-class KernelCache(_Cache):
-    """numba's cache of one kernel, opened only in a trusted folder with the cache on, and
-    whatever numba raises on reading an entry (any exception: garbage unpickles to anything)
-    turned into a dropped entry and a compilation."""
+class Kernel:
+    """A kernel whose numba dispatcher is made on first use: calls and attributes go to it."""
 
-    def __init__(self, function):
-        self._function = function
-        self._inner: FunctionCache | None = None
+    def __init__(self, function, options):
+        self.__name__ = function.__name__
+        self.__qualname__ = function.__qualname__
+        self.__module__ = function.__module__
+        self.__doc__ = function.__doc__
+        self._function, self._options, self._dispatcher = function, options, None
 
-    def _open(self) -> FunctionCache | None:
-        """numba's cache of the kernel in its checked folder, or None (cache off, folder
-        refused, or numba would cache somewhere else)."""
-        if not cache.enabled():
-            return None
-        module = inspect.getfile(self._function)
-        folder = cache.trusted(
-            TOP, *BELOW, UserProvidedCacheLocator.get_suitable_cache_subpath(module)
-        )
-        if folder is None:
-            return None
-        if self._inner is None or Path(os.path.realpath(self._inner.cache_path)) != folder:
-            try:
-                inner = FunctionCache(self._function)
-            except Exception:  # noqa: BLE001 (no locator: numba's RuntimeError)
-                return None
-            if Path(os.path.realpath(inner.cache_path)) != folder:
-                return None  # never numba's fall-backs (__pycache__, ...)
-            self._inner = inner
-        if not _plain_files(self._inner):
-            return None
-        return self._inner
+    def dispatcher(self):
+        if self._dispatcher is None:
+            _build()
+        return self._dispatcher
 
-    def _drop(self, inner: FunctionCache, exc: Exception) -> None:
-        """Empty the kernel's index (numba's own flush: written beside, then renamed), so
-        that it is compiled and saved again."""
-        name = self._function.__qualname__
-        try:
-            inner.flush()
-            what = "dropped; compiling it again"
-        except OSError:
-            self._inner = None
-            what = "compiling it without the cache"
-        if not _dropped:  # one note, however many entries are bad
-            notices.notify(
-                f"numba's cache of {name} could not be read ({type(exc).__name__}): {what}"
-            )
-        _dropped.append(name)
+    def __call__(self, *args, **kwargs):
+        return self.dispatcher()(*args, **kwargs)
 
-    @property
-    def cache_path(self):
-        return None if self._inner is None else self._inner.cache_path
-
-    def load_overload(self, sig, target_context):
-        inner = self._open()
-        if inner is None:
-            return None
-        try:
-            return inner.load_overload(sig, target_context)
-        except Exception as exc:  # noqa: BLE001 (see the class)
-            self._drop(inner, exc)
-            return None
-
-    def save_overload(self, sig, data):
-        inner = self._open()
-        if inner is None:
-            return
-        try:
-            inner.save_overload(sig, data)
-        except Exception as exc:  # noqa: BLE001 (a cache not written is no error)
-            self._drop(inner, exc)
-
-    def cached(self) -> bool:
-        """Whether numba's index holds a compiled version (an unreadable one is dropped)."""
-        inner = self._open()
-        if inner is None:
-            return False
-        load = getattr(getattr(inner, "_cache_file", None), "_load_index", None)
-        if load is None:
-            return True  # an unknown numba: nothing announced wrongly
-        try:
-            return bool(load())
-        except Exception as exc:  # noqa: BLE001 (see the class)
-            self._drop(inner, exc)
-            return False
-
-    def enable(self):
-        pass
-
-    def disable(self):
-        pass
-
-    def flush(self):
-        inner = self._open()
-        if inner is not None:
-            inner.flush()
+    def __getattr__(self, name):
+        if name.startswith("__") or name in ("_function", "_options", "_dispatcher"):
+            raise AttributeError(name)
+        return getattr(self.dispatcher(), name)
 
 
-def _plain_files(inner: FunctionCache) -> bool:
-    """Remove the kernel's entries that are not regular files of this user (numba would
-    follow a link, or wait on a FIFO for ever); False if one cannot be removed."""
-    index = getattr(getattr(inner, "_cache_file", None), "_index_path", None)
-    if index is None:
-        return True  # an unknown numba: its own files
-    prefix = os.path.basename(index)[: -len("nbi")]
-    try:
-        entries = [e for e in os.scandir(os.path.dirname(index)) if e.name.startswith(prefix)]
-        for entry in entries:
-            st = entry.stat(follow_symlinks=False)
-            if not stat.S_ISREG(st.st_mode) or (cache.POSIX and st.st_uid != os.geteuid()):
-                os.unlink(entry.path)
-    except OSError:
-        return False
-    return True
+def _build() -> None:
+    """Import numba, make every kernel's dispatcher and put it in place of its ``Kernel``
+    in the kernels' modules."""
+    global _numba
+    import numba
+    from numba.core import config
+
+    from pads_models.jit_cache import KernelCache
+
+    config.CACHE_DIR = str(cache_folder())
+    _numba = numba
+    for kernel in _kernels:
+        if kernel._dispatcher is None:
+            d = numba.njit(nogil=True, **kernel._options)(kernel._function)
+            d._cache = KernelCache(kernel._function, (TOP, *BELOW))  # not numba's own
+            kernel._dispatcher = d
+    built = {id(k): k._dispatcher for k in _kernels}
+    for module in {k._function.__module__ for k in _kernels}:
+        names = vars(sys.modules[module]) if module in sys.modules else {}
+        for name, value in list(names.items()):
+            if isinstance(value, Kernel) and id(value) in built:
+                names[name] = built[id(value)]
 
 
 def uncached(kernels) -> list:
     """The kernels that have no compiled version in the cache yet (numba's own index)."""
+    from pads_models.jit_cache import KernelCache
+
     return [
         k
         for k in kernels
