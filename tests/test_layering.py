@@ -244,3 +244,19 @@ def test_the_house_list_names_every_module():
         modules = {p.stem for p in folder.glob("*.py") if p.name != "__init__.py"}
         modules |= {p.parent.name for p in folder.glob("*/__init__.py")}
         assert modules <= words, (sub, sorted(modules - words))
+
+
+def test_the_wheel_lists_every_package():
+    """pyproject.toml names each package of the tree (setuptools ships only those listed: a
+    new subpackage missing from the list installs a wheel that cannot import it)."""
+    import tomllib
+
+    listed = set(
+        tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"]
+    )
+    tree = {
+        ".".join(p.parent.relative_to(ROOT).parts)
+        for pkg in PACKAGES
+        for p in (ROOT / pkg).rglob("__init__.py")
+    }
+    assert tree <= listed, sorted(tree - listed)
