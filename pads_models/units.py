@@ -110,6 +110,17 @@ UNITS: dict[str, dict[str, float]] = {
     "torque_per_voltage": {"N*m/V": 1.0, "ft-lb/V": FT_LB_IN_N_M, "in-oz/V": 0.00706155},
     "voltage_per_rate": {"V/(rad/s)": 1.0, "V-s/rad": 1.0, "V/(deg/s)": 1 / _DEG},
     "voltage_gain": {"V/V": 1.0, "": 1.0},
+    # the hardware models' physical inputs (pads_models.hardware.derivation)
+    "temperature": {"degC": 1.0},  # a Celsius temperature (not SI kelvin: no offset)
+    "temperature_difference": {"K": 1.0, "degC": 1.0, "mK": 1e-3},
+    "expansion": {"1/K": 1.0, "ppm/K": 1e-6, "ppm/degC": 1e-6},
+    "voltage_drift": {"V/K": 1.0, "uV/K": 1e-6, "uV/degC": 1e-6, "mV/K": 1e-3},
+    "current": {"A": 1.0, "mA": 1e-3, "uA": 1e-6, "nA": 1e-9},
+    "current_drift": {"A/K": 1.0, "nA/K": 1e-9, "nA/degC": 1e-9, "pA/K": 1e-12},
+    "resistance": {"ohm": 1.0, "kohm": 1e3, "Mohm": 1e6},
+    "time_drift": {"s/K": 1.0, "ns/K": 1e-9, "ns/degC": 1e-9, "ps/K": 1e-12, "ps/degC": 1e-12},
+    "pressure": {"Pa": 1.0, "MPa": 1e6, "GPa": 1e9, "psi": 6894.757293168361},
+    "force": {"N": 1.0, "lbf": 4.4482216152605},
 }
 
 KIND_NAMES = {
@@ -125,6 +136,11 @@ KIND_NAMES = {
     "torque_per_voltage": "motor constant",
     "voltage_per_rate": "voltage per rate",
     "voltage_gain": "voltage gain",
+    "temperature_difference": "temperature difference",
+    "expansion": "thermal expansion coefficient",
+    "voltage_drift": "voltage drift",
+    "current_drift": "current drift",
+    "time_drift": "time drift",
 }
 
 _NUMBER = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"
