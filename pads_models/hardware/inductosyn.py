@@ -230,13 +230,15 @@ def gain_unbalance(
     """Table 3-3 "Gain Unbalance" (512 theta): the sine/cosine gain mismatch delta of the
     preamplifiers, atan((1 + delta) tan phi) - phi / n, as its rms over the gimbal angle."""
     delta = preamp.gain_match
+    total = preamp.open_loop_gain + preamp.feedback_gain
     sigma = gain_imbalance_rms_rad(delta, disc.speed)
     peak = gain_imbalance_peak_rad(delta, disc.speed)
     return Derivation(
         sigma,
         "delta = K/(A+K) dA/A + A/(A+K) dK/K; sigma = rms_phi[atan((1+delta) tan phi) - phi] / n",
-        f"delta = {preamp.feedback_gain / (preamp.open_loop_gain + preamp.feedback_gain):.3g} x "
-        f"{preamp.open_loop_match:.3g} + {2 * preamp.resistor_tolerance:.3g} = {delta:.3g}: "
+        f"delta = {preamp.feedback_gain / total:.3g} x {preamp.open_loop_match:.3g} + "
+        f"{preamp.open_loop_gain / total:.4g} x {2 * preamp.resistor_tolerance:.3g} = "
+        f"{delta:.3g}: "
         f"peak {_arcsec(peak)}, rms {_arcsec(sigma)} at {2 * disc.speed} theta",
     )
 
