@@ -68,7 +68,8 @@ class GimbalBearing:
     alignment_readings: int = physical(
         2,
         "count",
-        "assumption: non-orthogonality measured by reversal, the difference of two readings",
+        "assumption: the non-orthogonality read as the difference of two readings, one of "
+        "each axis against a common reference",
     )
 
     def __post_init__(self):
@@ -201,9 +202,9 @@ def perpendicularity(bearing: GimbalBearing) -> Derivation:
     """Perpendicularity: the non-orthogonality of the two axes left after the stationary
     retainers are turned to set it.  Turning an inclined retainer swings the axis on a cone of
     half-angle i, by at most i per radian turned (at the zero crossing, where a small error is
-    set), so a setting step d leaves a uniform residual of span i d; the measurement is a
-    reversal of ``alignment_readings`` autocollimator readings.  The angle enters the row
-    whole (one gimbal's axis off the other's normal, per axis)."""
+    set), so a setting step d leaves a uniform residual of span i d; the error is read as the
+    difference of ``alignment_readings`` autocollimator readings, whose noise adds.  The
+    angle enters the row whole (one gimbal's axis off the other's normal, per axis)."""
     setting = bearing.retainer_inclination_rad * bearing.retainer_setting_rad
     adjust = setting / bearing.setting_divisor
     measure = math.sqrt(bearing.alignment_readings) * bearing.autocollimator_sigma_rad
