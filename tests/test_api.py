@@ -103,8 +103,8 @@ def test_a_study_from_a_path_a_mapping_and_yaml_text_is_the_same_study():
     for r in results:
         r.pop("study")
     assert results[0] == results[1] == results[2]
-    assert pads.run(text).total.sigma_arcsec == pytest.approx(2.2721, abs=1e-4)  # modelled
-    # Computation row and the SSU A/D; Table 3-1's 2.3225 with the report's 0.5: table_3_1.yaml
+    assert pads.run(text).total.sigma_arcsec == pytest.approx(2.2100, abs=1e-4)  # derived
+    # from the hardware (docs/budget.md); Table 3-1's 2.3225 from its printed rows: table_3_1.yaml
 
 
 def test_built_in_studies_are_reachable_by_name_from_any_folder(tmp_path, monkeypatch):

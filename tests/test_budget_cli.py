@@ -3,24 +3,18 @@
 import csv
 import io
 import json
-import math
 
 import pyarrow.parquet as pq
 import pytest
+import yaml
 
 from .conftest import BASELINE
 
-ADC_ARCSEC = 0.4395 / math.sqrt(12)  # the baseline's SSU A/D leaf; Table 3-1 has no such row
-
-
-def exchanged(total_at_half: float, computation_arcsec: float) -> float:
-    """A Table 3-1 total (Computation at the report's 0.5) with that row exchanged for the
-    baseline's modelled one (model: computation) and the SSU A/D leaf added."""
-    return math.sqrt(total_at_half**2 - 0.5**2 + computation_arcsec**2 + ADC_ARCSEC**2)
-
-
-def computation(doc) -> float:
-    return next(e for e in doc["elements"] if e["id"] == "computation")["sigma_arcsec"]
+# the baseline's total: every Star Tracker, Sensor Electronics and Reference Block leaf derived
+# from the hardware, the Computation row from the DPA's arithmetic, and the SSU A/D leaf
+# (Table 3-1 adds 2.32 from the printed rows: table_3_1.yaml)
+TOTAL_ARCSEC = 2.2100
+KNOWN = yaml.safe_load(BASELINE.read_text())["known_differences"]
 
 
 def test_default_runs_the_baseline_and_saves_it(pads):
@@ -28,7 +22,7 @@ def test_default_runs_the_baseline_and_saves_it(pads):
     assert result.exit_code == 0, result.stderr
     out = result.stdout
     assert "PADS error summary" in out and "Total RSS" in out
-    assert "2.27" in out and "3.57" in out  # Table 3-1 adds 2.32 with Computation 0.5
+    assert "2.21" in out and "3.57" in out  # Table 3-1 adds 2.32 from the printed rows
     assert "Requirement 3.60 arcsec (0.001 deg): met" in out
     assert "saved run" in result.stderr
     [run] = pads.runs()
@@ -42,7 +36,8 @@ def test_default_runs_the_baseline_and_saves_it(pads):
     assert {r["node_id"] for r in tree} >= {"total", "sta", "sea", "gra", "rba", "computation"}
     total = next(r for r in tree if r["node_id"] == "total")
     row = next(r for r in tree if r["node_id"] == "computation")
-    assert total["sigma_arcsec"] == pytest.approx(exchanged(2.3225, row["sigma_arcsec"]), abs=5e-4)
+    assert row["sigma_arcsec"] == pytest.approx(0.0478, abs=5e-4)
+    assert total["sigma_arcsec"] == pytest.approx(TOTAL_ARCSEC, abs=5e-4)
     names = {f["name"] for f in manifest["files"]}
     assert names == {"tree.parquet", "result.json", "study.json"}
 
@@ -52,24 +47,16 @@ def test_json_contract(pads):
     assert {"title", "unit", "requirement_arcsec", "total", "elements"} <= set(doc)
     assert doc["unit"] == "arcsec"
     assert doc["requirement_arcsec"] == pytest.approx(3.6)
-    assert doc["total"]["sigma_arcsec"] == pytest.approx(
-        exchanged(2.3225, computation(doc)), abs=5e-4
-    )
+    assert doc["total"]["sigma_arcsec"] == pytest.approx(TOTAL_ARCSEC, abs=5e-4)
     assert doc["total"]["allocations_rss_arcsec"] == pytest.approx(3.5721, abs=5e-4)
     assert doc["total"]["allocation_arcsec"] == doc["requirement_arcsec"]  # margins use it
     assert [e["id"] for e in doc["elements"]] == ["sta", "sea", "gra", "rba", "computation"]
     sta = doc["elements"][0]
     assert {"id", "name", "sigma_arcsec", "allocation_arcsec", "children"} <= set(sta)
-    assert sta["sigma_arcsec"] == pytest.approx(1.73, abs=0.005)
+    assert sta["sigma_arcsec"] == pytest.approx(1.767, abs=0.005)  # Table 3-2 prints 1.73
     assert sta["children"][1]["id"] == "ssu_nea"
     assert doc["run_id"] == pads.runs()[0].name
-    assert [d["id"] for d in doc["report_check"]["diffs"]] == [
-        "total",
-        "sea",
-        "gra",
-        "gra_ia_alignment",
-        "computation",
-    ]
+    assert {d["id"] for d in doc["report_check"]["diffs"]} == set(KNOWN)
 
 
 def test_as_reported(pads):
@@ -86,9 +73,7 @@ def test_set_moves_the_gyro_rows_and_is_recorded(pads):
     gra = next(e for e in doc["elements"] if e["id"] == "gra")
     assert gra["sigma_arcsec"] == pytest.approx(2.476, abs=1e-3)
     assert gra["over_allocation"] is True
-    assert doc["total"]["sigma_arcsec"] == pytest.approx(
-        exchanged(3.160, computation(doc)), abs=1e-3
-    )
+    assert doc["total"]["sigma_arcsec"] == pytest.approx(3.0785, abs=1e-3)
     assert doc["report_check"] == {"enabled": False, "diffs": [], "unknown": 0, "stale_known": []}
     manifest = json.loads((pads.runs()[0] / "manifest.json").read_text())
     assert manifest["overrides"] == ["update_interval=10 min"]
@@ -106,7 +91,7 @@ def test_sweep_output_and_plot(pads):
     doc = pads.json("budget", "--sweep", "update_interval=1 min:20 min:20")
     sweep = doc["sweep"]
     assert sweep["values"][0] == 1 and sweep["values"][-1] == 20 and len(sweep["values"]) == 20
-    assert {c["id"]: round(c["at"], 2) for c in sweep["crossings"]} == {"gra": 8.07, "total": 12.34}
+    assert {c["id"]: round(c["at"], 2) for c in sweep["crossings"]} == {"gra": 8.07, "total": 12.53}
     run = pads.runs()[0]
     assert (run / "sweep.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert pq.read_table(run / "sweep.parquet").num_rows == 20 * 6
@@ -117,12 +102,10 @@ def test_sweep_output_and_plot(pads):
 def test_markdown_and_csv(pads):
     md = pads("budget", "--format", "markdown", "--no-save").stdout
     assert md.startswith("## PADS error summary")
-    assert "| Star Tracker | 2.40 | 1.73 |" in md
+    assert "| Star Tracker | 2.40 | 1.77 |" in md
     rows = list(csv.DictReader(io.StringIO(pads("budget", "--format", "csv", "--no-save").stdout)))
     by_id = {r["id"]: r for r in rows}
-    assert float(by_id["total"]["sigma_arcsec"]) == pytest.approx(
-        exchanged(2.3225, float(by_id["computation"]["sigma_arcsec"])), abs=5e-4
-    )
+    assert float(by_id["total"]["sigma_arcsec"]) == pytest.approx(TOTAL_ARCSEC, abs=5e-4)
     assert by_id["gra_bias"]["parent"] == "gra"
     assert pads.runs() == []
 
@@ -148,9 +131,7 @@ def test_check_and_strict_exit_codes(pads):
 def test_top_contributors(pads):
     doc = pads.json("budget", "--top", "2", "--no-save")
     assert [c["id"] for c in doc["top_contributors"]] == ["ssu_nea", "gra_random_drift"]
-    assert doc["top_contributors"][0]["total_without_arcsec"] == pytest.approx(
-        exchanged(1.99, computation(doc)), abs=0.005
-    )
+    assert doc["top_contributors"][0]["total_without_arcsec"] == pytest.approx(1.83, abs=0.005)
 
 
 def test_explicit_baseline_path_equals_default(pads):
@@ -201,16 +182,18 @@ def slip(tmp_path, body: str) -> str:
 
 
 def test_check_passes_the_known_differences_and_shows_them(pads):
-    """The baseline's five DIFFs (three report slips, the derived Computation row and the
-    SEA with the SSU A/D) are marked known: shown as known with the study's reasons, and
-    --check exits 0."""
+    """The baseline's DIFFs (three report slips, the rows derived from the hardware, the
+    derived Computation row and the SEA with the SSU A/D) are marked known: shown as known
+    with the study's reasons, and --check exits 0."""
     result = pads("budget", "--check", "--no-save")
     assert result.exit_code == 0, result.stdout
     out = result.stdout
-    assert "Report check: 5 node(s) differ from the printed values, all known" in out
-    assert out.count(" known sigma ") == 4 and out.count(" known var ") == 1
+    n = len(KNOWN)  # every marked node differs (Thermal Shifts derives 0.203: no mark)
+    assert f"Report check: {n} node(s) differ from the printed values, all known" in out
+    assert out.count(" known sigma ") + out.count(" known var ") == n
     assert "DIFF" not in out
     assert "  Gyro Reference: Table 3-1 rounds the GRA up to 1.25 (1.56)" in out
+    assert "  Electronic Bias: Sec. 4.1.1's null-shift analysis gives 0.072" in out
     doc = pads.json("budget", "--no-save")
     check = doc["report_check"]
     assert check["unknown"] == 0 and check["stale_known"] == []
@@ -232,16 +215,17 @@ def test_every_built_in_budget_passes_check(pads, study):
 def test_a_new_unmarked_difference_still_fails_check(pads, tmp_path):
     study = slip(
         tmp_path,
-        "replace:\n  - {id: rba, name: Reference Block, allocation: 1.0, "
-        "sigma: 0.5, reported: {sigma: 0.6}}\n",
+        "replace:\n  - {id: gra_pulse_weight, name: Gyro Pulse Weight, "
+        "sigma: 0.1, reported: {sigma: 0.2}}\n",
     )
     result = pads("budget", study, "--check")
     assert result.exit_code == 3
-    assert "DIFF sigma 0.6 vs computed 0.5" in result.stdout
-    assert "6 node(s) differ from the printed values, 1 of them not known" in result.stdout
+    assert "DIFF sigma 0.2 vs computed 0.1" in result.stdout
+    n = len(KNOWN)  # the baseline's known differences
+    assert f"{n + 1} node(s) differ from the printed values, 1 of them not known" in result.stdout
     [run] = pads.runs()
     summary = json.loads((run / "manifest.json").read_text())["summary"]
-    assert (summary["report_diffs"], summary["known_report_diffs"]) == (1, 5)
+    assert (summary["report_diffs"], summary["known_report_diffs"]) == (1, n)
 
 
 def test_null_unmarks_an_inherited_known_difference(pads, tmp_path):
@@ -252,11 +236,11 @@ def test_null_unmarks_an_inherited_known_difference(pads, tmp_path):
 
 
 def test_a_mark_with_nothing_to_explain_is_said(pads, tmp_path):
-    study = slip(tmp_path, "known_differences: {rba: the reference block was always fine}\n")
+    study = slip(tmp_path, "known_differences: {gra_pulse_weight: it was always fine}\n")
     result = pads("budget", study, "--check", "--no-save")
     assert result.exit_code == 0
     assert (
-        "In known_differences but not differing (the mark can go): Reference Block."
+        "In known_differences but not differing (the mark can go): Gyro Pulse Weight."
         in result.stdout
     )
 

@@ -36,11 +36,8 @@ def test_the_baseline_row_is_the_roundoff_analysis_per_update():
     assert row.sigma_arcsec == pytest.approx(arcsec(e.sigma_rad), rel=1e-12)
     assert 0.03 < row.sigma_arcsec < 0.5  # Sec. 2.3.6: better than 0.5 arcsec
     assert row.report_diffs  # and the report check says it differs
-    # the total is Table 3-1's 2.3225 with the 0.5 exchanged for the row, and the SSU A/D
-    adc = next(c for e in r.elements for c in e.children if c.id == "sea_ssu_adc")
-    assert r.total.sigma_arcsec == pytest.approx(
-        math.sqrt(2.3225**2 - 0.25 + row.sigma_arcsec**2 + adc.sigma_arcsec**2), abs=5e-4
-    )
+    # the total is the baseline's: every other leaf derived from the hardware (docs/budget.md)
+    assert r.total.sigma_arcsec == pytest.approx(2.2100, abs=5e-4)
 
 
 def test_commutation_part_under_coning_is_the_closed_form_drift_over_an_interval():

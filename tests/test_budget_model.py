@@ -163,26 +163,21 @@ def test_random_walk_convention(baseline):
 
 
 def test_photon_nea_variant_study():
-    """Sec. 4.1.1: NEA 1.240 at +3.5 Mv (STA 1.758, total 2.344 with Computation at the
-    report's 0.5: report-reading.md Sec. 7.6); 0.783 at +2.5 Mv.  The study derives the Computation
-    row (pads_baseline.yaml), so its totals are those with 0.5 exchanged for that row."""
+    """Sec. 4.1.1: NEA 1.240 at +3.5 Mv, 0.783 at +2.5 Mv.  The budget model of the NEA
+    (``nea_photon``, of the system's photometry) is the baseline's hardware leaf at the
+    SSU's sensitivity: the same row, STA and total."""
     study = load_study(BASELINE.parent / "pads_photon_nea.yaml", "budget")
     r = roll(study)
-    c = sig(r, "computation")
-    assert 0.04 < c < 0.06
-
-    def with_row(total_at_half):  # the modelled Computation row and the SSU A/D leaf
-        adc = sig(r, "sea_ssu_adc")
-        return math.sqrt(total_at_half**2 - 0.5**2 + c**2 + adc**2)
-
+    base = roll(load_study(BASELINE, "budget"))
     assert sig(r, "ssu_nea") == pytest.approx(1.240, abs=1e-3)
-    assert sig(r, "sta") == pytest.approx(1.758, abs=1e-3)
-    assert r.total.sigma_rad * ARCSEC_PER_RAD == pytest.approx(with_row(2.344), abs=1e-3)
+    assert sig(r, "ssu_nea") == pytest.approx(sig(base, "ssu_nea"), rel=1e-12)
+    assert sig(r, "sta") == pytest.approx(sig(base, "sta"), rel=1e-12)
+    assert r.total.sigma_rad == pytest.approx(base.total.sigma_rad, rel=1e-12)
     assert not r.node("ssu_nea").report_diffs  # agrees with the printed 1.24
     r25 = roll(study.with_overrides(["star_magnitude=2.5"]))
     assert sig(r25, "ssu_nea") == pytest.approx(0.783, abs=1e-3)
-    assert sig(r25, "sta") == pytest.approx(1.471, abs=1e-3)
-    assert r25.total.sigma_rad * ARCSEC_PER_RAD == pytest.approx(with_row(2.137), abs=1e-3)
+    moved = sig(r, "sta") ** 2 - sig(r, "ssu_nea") ** 2 + sig(r25, "ssu_nea") ** 2
+    assert sig(r25, "sta") == pytest.approx(math.sqrt(moved), rel=1e-9)  # only its own row
 
 
 @pytest.mark.parametrize(

@@ -16,18 +16,33 @@ import yaml
 import pads_models as pads_api
 from pads_models import sources
 from pads_models.analyses.simulation import SimulationConfig
+from pads_models.hardware import leaves
 from pads_models.units import ARCSEC_PER_RAD
 
 from .conftest import ROOT, one_line_error, tree_digest
-from .test_error_sources import TODAYS
 
 BASELINE = ROOT / "studies/budget/pads_baseline.yaml"
 BUDGETS = sorted((ROOT / "studies/budget").glob("*.yaml"))  # the built-in budget studies
-# The sources before the registry: the budget carries the report's Table 3-1 to 3-4 rows for
-# them (its printed specifications and models, not the simulation's parameters), so they
-# declare no formula.  Every later source that names a budget element must; this list only
-# shrinks.
-REPORT_ROWS = set(TODAYS)
+# The sources before the registry whose budget rows are the budget's own models of the same
+# system keys (the gyro's Table 3-4 rows) or that have no hardware model (the Inductosyn's
+# white readout noise, the tracker's misalignment from the reference block): they declare no
+# formula.  A star tracker source whose parameter a system may write as `derived` is fed by
+# the hardware models of its budget leaves (docs/budget.md); every later source that names a
+# budget element declares a formula.  This list only shrinks.
+REPORT_ROWS = {
+    "initial_attitude_error",
+    "gyro_bias",
+    "gyro_arw",
+    "gyro_rrw",
+    "gyro_ramp",
+    "gyro_scale_factor",
+    "gyro_misalignment",
+    "pulse_quantization",
+    "readout_noise",
+    "track_error",
+    "tracker_misalignment",
+}
+FED_BY_HARDWARE = {"tracker.inductosyn.encoder_bits", *leaves.SIMULATION}
 
 
 def _nodes(elements, parent=None):
@@ -52,6 +67,16 @@ def test_a_source_naming_a_budget_element_has_a_formula_and_a_leaf(source):
         assert source.budget is None, "a budget formula needs the leaf it is (budget_id)"
         return
     if source.name in REPORT_ROWS and source.budget is None:
+        return
+    key = source.parameters[0].study_key
+    if key in FED_BY_HARDWARE:  # the simulation's value derived by the leaves' models
+        names = leaves.SIMULATION[key][0] if key in leaves.SIMULATION else ("sea_resolution",)
+        tree = {n["id"]: n for _, n in _nodes(_budget_doc()["elements"])}
+        below = {source.budget_id} | {
+            n["id"] for _, n in _nodes(tree[source.budget_id].get("children", []))
+        }
+        assert set(names) & below, (source.name, names, source.budget_id)  # its element's
+        assert all(tree[n]["model"] == "hardware" and tree[n]["leaf"] == n for n in names)
         return
     assert source.budget is not None, (
         f"{source.name} names budget element {source.budget_id!r} but declares no budget "
@@ -87,13 +112,13 @@ def test_the_budget_total_moves_by_the_adc(pads):
     nodes = _json(pads("budget", "--no-save", "--format", "json"))
     adc = nodes["sea_ssu_adc"]["sigma_arcsec"]
     assert adc == pytest.approx(0.12686, abs=1e-5)
-    assert nodes["sea"]["sigma_arcsec"] == pytest.approx(0.6156, abs=5e-4)
-    assert nodes["total"]["sigma_arcsec"] == pytest.approx(2.2721, abs=5e-4)
+    assert nodes["sea"]["sigma_arcsec"] == pytest.approx(0.2953, abs=5e-4)
+    assert nodes["total"]["sigma_arcsec"] == pytest.approx(2.2100, abs=5e-4)
     off = _json(
         pads("budget", "--no-save", "--format", "json", "--set", "system.tracker.adc_bits=0")
     )
     assert off["sea_ssu_adc"]["sigma_arcsec"] == 0
-    assert off["total"]["sigma_arcsec"] == pytest.approx(2.2686, abs=5e-4)
+    assert off["total"]["sigma_arcsec"] == pytest.approx(2.2063, abs=5e-4)
     assert nodes["total"]["sigma_arcsec"] ** 2 - off["total"]["sigma_arcsec"] ** 2 == (
         pytest.approx(adc**2, rel=1e-9)
     )
@@ -178,5 +203,7 @@ def test_the_model_list_names_error_source(pads, tmp_path):
     study.write_text(
         "schema: pads-budget/1\nelements:\n  - {id: a, name: A, model: no_such_model}\n"
     )
-    one_line_error(pads("budget", str(study)), 2, "unknown model 'no_such_model'", "error_source)")
+    one_line_error(
+        pads("budget", str(study)), 2, "unknown model 'no_such_model'", "error_source, hardware)"
+    )
     assert not pads.runs()

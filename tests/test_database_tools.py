@@ -33,7 +33,7 @@ def test_query_runs_and_tables(filled):
     assert doc["columns"] == ["kind", "n"]
     assert dict(doc["rows"]) == {"availability": 1, "budget": 2, "servo": 1, "simulation": 2}
     doc = filled.json("query", "SELECT round(max(total_sigma_arcsec), 2) FROM runs")
-    assert doc["rows"] == [[3.12]]  # 10 min: Table 3-1 3.16 less 0.5 plus the modelled row
+    assert doc["rows"] == [[3.08]]  # the baseline at 10 min
     doc = filled.json("query", "SELECT count(DISTINCT run_id), count(*) FROM simulation_updates")
     assert doc["rows"] == [[2, 2 * 3 * 6]]
     doc = filled.json("query", "SELECT count(*) FROM budget_tree WHERE node_id = 'total'")
@@ -86,8 +86,8 @@ def test_compare_budgets_and_identical_runs(filled, tmp_path):
     assert first["key"] == "total_sigma_arcsec"
     # Table 3-1's 3.160 at 10 min and 2.3225 at 5 min, with the modelled Computation row and
     # the SSU A/D
-    assert first["values"][0] == pytest.approx(3.1234, abs=1e-3)
-    assert first["rel"][0] == pytest.approx(2.2721 / 3.1234 - 1, abs=1e-3)
+    assert first["values"][0] == pytest.approx(3.0785, abs=1e-3)
+    assert first["rel"][0] == pytest.approx(2.2100 / 3.0785 - 1, abs=1e-3)
     same = filled("compare", a, a, "--no-plot").stdout
     assert "identical" in same and "same" in same
 

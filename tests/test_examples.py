@@ -27,7 +27,7 @@ def test_the_python_in_the_docs_runs(doc, tmp_path, monkeypatch):
     for block in blocks:
         exec(compile(block, f"{doc.name} example", "exec"), namespace)
     if doc.name == "README.md":
-        assert namespace["budget"].total.sigma_arcsec == pytest.approx(3.123, abs=1e-3)
+        assert namespace["budget"].total.sigma_arcsec == pytest.approx(3.0785, abs=1e-3)
         assert 2.5 < namespace["sim"].metrics.steady_state_rss_arcsec < 5.0
 
 
@@ -41,7 +41,7 @@ def test_the_tour_runs_from_any_folder(tmp_path):
         timeout=600,
     )
     assert proc.returncode == 0, proc.stderr
-    assert "budget total 2.272 arcsec at 5 min, 3.123 at 10 min" in proc.stdout
+    assert "budget total 2.210 arcsec at 5 min, 3.079 at 10 min" in proc.stdout
     assert "gra rises above its allocation at 8.07 min" in proc.stdout
     assert "LEO availability: mean" in proc.stdout and "simulation: steady-state" in proc.stdout
     for name in ("budget_sweep.png", "availability_leo.png", "figure_3_2.png"):

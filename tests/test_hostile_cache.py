@@ -26,7 +26,7 @@ from .conftest import ROOT, run_process, tree_digest
 
 DPA = Arithmetic("fixed", 32, "round", 1)
 UNSHIPPED = ("--set", "update_interval=10 min")  # a row not in computation_table: compiled
-UNSHIPPED_TOTAL = 3.1234  # arcsec, the budget at that interval (with the SSU A/D)
+UNSHIPPED_TOTAL = 3.0785  # arcsec, the budget at that interval (with the SSU A/D)
 ROOT_USER = os.geteuid() == 0
 
 

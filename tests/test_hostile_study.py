@@ -318,7 +318,7 @@ def test_the_command_line_still_says_set(tmp_path):
     one_line_error(
         cli("budget", "--set", "update_interval=5 deg"),
         2,
-        "builtin:budget/pads_baseline:128: elements[2].children[0].interval:",
+        "builtin:budget/pads_baseline:113: elements[2].children[0].interval:",
         "(from --set update_interval=5 deg)",
     )
     one_line_error(

@@ -203,8 +203,8 @@ def test_what_ifs():
     assert arcsec(ind.gain_unbalance(disc=ppcs)) == pytest.approx(
         arcsec(ind.gain_unbalance()) * 256 / 360
     )
-    finer = ind.Encoder(word_bits=23)
-    assert arcsec(ind.resolution(finer)) == pytest.approx(arcsec(ind.resolution()) / 2)
+    assert arcsec(ind.resolution(word_bits=23)) == pytest.approx(arcsec(ind.resolution()) / 2)
+    assert ind.resolution(word_bits=0).sigma_rad == 0  # no word: the angle is not rounded
     exact = ind.Preamp(resistor_tolerance=0.0)
     assert arcsec(ind.gain_unbalance(exact)) == pytest.approx(0.104 * 1.65 / 3.65, rel=0.01)
     text = ind.PhaseConverter(phase_error_rad=0.025 * RAD_PER_DEG)  # Sec. 4.2.1.3's figure
@@ -238,7 +238,8 @@ def test_bad_input_is_refused_naming_the_field(design, field, value):
 @pytest.mark.parametrize("design", DESIGNS)
 def test_the_inputs_are_declared(design):
     fields = inputs_of(design())
-    assert len(fields) == len(dataclasses.fields(design))
+    # every field but the Encoder's word, which is the system's tracker.inductosyn.encoder_bits
+    assert len(fields) == len(dataclasses.fields(design)) - (design is ind.Encoder)
     for f in fields:
         yaml_key(f)
         assert f.metadata["doc"].startswith(("Sec. ", "assumption:"))

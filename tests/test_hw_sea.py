@@ -13,9 +13,10 @@ import pytest
 
 from pads_models.hardware import inductosyn_electronics as ie
 from pads_models.hardware.derivation import Thermal, inputs_of, yaml_key
+from pads_models.hardware.inductosyn import Encoder, InductosynDisc
 from pads_models.units import ARCSEC_PER_RAD
 
-T = ie.EncoderTiming()
+T = ie.EncoderTiming.of(Encoder(), InductosynDisc())  # the system's encoder and discs
 TH = Thermal()
 PHI = np.linspace(0.0, 2.0 * np.pi, 256, endpoint=False)
 
@@ -239,7 +240,6 @@ def test_cross_coupling_what_if():
 
 
 DESIGNS = (
-    ie.EncoderTiming,
     ie.ZeroCrossingDetectors,
     ie.LogicPaths,
     ie.Excitation,
@@ -257,9 +257,9 @@ def test_inputs_are_declared(design):
 @pytest.mark.parametrize(
     "design, field, value",
     [
-        (ie.EncoderTiming, "clock_hz", 0.0),
-        (ie.EncoderTiming, "speed", 0),
-        (ie.EncoderTiming, "channel_cycles", 14),
+        (Encoder, "clock_hz", 0.0),
+        (Encoder, "channel_cycles", 14),
+        (InductosynDisc, "speed", 0),
         (ie.ZeroCrossingDetectors, "signal_amplitude_V", -1.0),
         (ie.ZeroCrossingDetectors, "offset_drift_V_per_K", float("nan")),
         (ie.LogicPaths, "gates_a", 2.5),

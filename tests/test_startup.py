@@ -65,4 +65,4 @@ def test_the_first_budget_after_install_compiles_nothing(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "compiling" not in proc.stderr
     assert not list((cache / "pads" / "computation").glob("*"))
-    assert json.loads(proc.stdout)["total"]["sigma_arcsec"] == pytest.approx(2.2721, abs=5e-4)
+    assert json.loads(proc.stdout)["total"]["sigma_arcsec"] == pytest.approx(2.2100, abs=5e-4)

@@ -168,8 +168,8 @@ def test_a_mount_along_the_boresight_moves_the_worst_axis(pads, tmp_path):
             BASELINE,
             "builtin:systems/modern_smallsat",
             [
-                "pads_baseline.yaml:39: elements[0].children[0].children[0].sigma: "
-                "$system.tracker.electronic_bias is a gimballed tracker's value and the study's "
+                "pads_baseline.yaml:38: elements[0].children[0].children[0].leaf: "
+                "ssu_electronic_bias is a gimballed tracker's hardware leaf and the study's "
                 "system has a strapdown tracker",
                 "use a strapdown tracker's budget, e.g. builtin:budget/modern_smallsat",
             ],

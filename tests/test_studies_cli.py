@@ -250,7 +250,7 @@ def test_an_error_in_a_built_in_base_names_it_by_its_name(here):
     one_line_error(
         here("budget", "mine.yaml", "--set", "update_interval=5 deg"),
         2,
-        "builtin:budget/pads_baseline:128: elements[2].children[0].interval:",
+        "builtin:budget/pads_baseline:113: elements[2].children[0].interval:",
     )
 
 

@@ -26,7 +26,7 @@ def test_a_budget_grid_sweep_runs_each_case_and_skips_them_the_second_time(pads)
     # Table 3-1's arithmetic gives 1.970, 2.027, 2.323, 2.789, 3.160, 3.561 with Computation at
     # 0.5 (table_3_1.yaml); the baseline derives the row (0.03 to 0.08 arcsec) and adds the
     # SSU A/D (0.127 arcsec)
-    assert totals == pytest.approx([1.909, 1.969, 2.272, 2.748, 3.123, 3.528], abs=1e-3)
+    assert totals == pytest.approx([1.835, 1.897, 2.210, 2.697, 3.079, 3.489], abs=1e-3)
     runs = pads.json("runs", "list", "--sweep", doc["sweep_id"])["runs"]
     assert len(runs) == 6
     manifest = json.loads((pads.db / "runs" / runs[0]["run_id"] / "manifest.json").read_text())

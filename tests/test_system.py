@@ -15,6 +15,7 @@ import pytest
 import pads_models as pads
 import pads_models as pads_api
 from pads_models import sources
+from pads_models.hardware import leaves
 from pads_models.study.builtin import builtin_names, builtin_system_names, describe
 from pads_models.study.schemas.simulation import GyroSpec, TrackerSpec, VehicleSpec
 
@@ -56,7 +57,23 @@ def test_the_specification_system_is_table_3_1_where_it_differs():
     assert system.source == "builtin:systems/pads_1977_specification"
     assert system.model.gyro.scale_factor == pytest.approx(100e-6)
     assert system.model.gyro.misalignment == pytest.approx(10 * ARCSEC)
-    assert system.model.tracker.sensor_bias == pytest.approx(0.48 * ARCSEC)
+    # the star tracker's error sources are derived by the models of the budget's leaves
+    budget = pads.run(pads.load_study("builtin:budget/pads_baseline"))
+    leaf = {n.id: n.sigma_rad for n in budget.rollup.nodes}
+    assert system.model.tracker.sensor_bias == pytest.approx(
+        math.hypot(leaf["ssu_electronic_bias"], leaf["ssu_thermomech"]), rel=1e-12
+    )
+    assert system.model.tracker.sensor_noise == pytest.approx(leaf["ssu_nea"], rel=1e-12)
+    assert system.model.tracker.runout == pytest.approx(math.sqrt(2) * leaf["sgu_runout"])
+    assert set(system.derived) == {
+        "tracker.sensor_bias",
+        "tracker.sensor_noise",
+        "tracker.runout",
+        "tracker.perpendicularity",
+        "tracker.inductosyn.one_speed",
+        "tracker.inductosyn.speed_256",
+        "tracker.inductosyn.speed_512",
+    }
 
 
 @pytest.mark.parametrize("name", builtin_names())
@@ -445,19 +462,37 @@ def system_readers() -> dict[str, dict[str, set]]:
                 for param in params:
                     users = _found(doc["elements"], lambda s, p=param: s == f"${p}")
                     table[key][kind].update(owner for owner, _ in users)
-        for leaf in _error_source_leaves(doc.get("elements", [])):
+        for leaf in _model_leaves(doc.get("elements", []), "error_source"):
             for key in sources.by_name(leaf["error_source"]).budget_study_keys:
                 table[key][kind].add(leaf["id"])
+        for leaf in _model_leaves(doc.get("elements", []), "hardware"):
+            for key in hardware_keys(leaf["leaf"]):
+                table[key][kind].add(leaf["id"])
+    for key, (names, _) in leaves.SIMULATION.items():  # `derived` from the budget's leaves
+        for name in names:
+            for source in hardware_keys(name):
+                table[source]["simulation"].add(f"{key} (derived)")
     return table
 
 
-def _error_source_leaves(nodes: list):
-    """The ``model: error_source`` leaves of a budget's elements (they read the registry
-    source's parameters from the system)."""
+def hardware_keys(name: str) -> list[str]:
+    """The system keys a hardware leaf reads: its designs' physical inputs and its scalars."""
+    from pads_models.hardware.derivation import inputs_of, yaml_key
+
+    keys = []
+    for path in leaves.LEAVES[name].inputs:
+        if path in leaves.SCALARS:
+            keys.append(path)
+        else:
+            keys += [f"{path}.{yaml_key(f)}" for f in inputs_of(leaves.DESIGNS[path])]
+    return keys
+
+
+def _model_leaves(nodes: list, model: str):
     for node in nodes:
-        if node.get("model") == "error_source":
+        if node.get("model") == model:
             yield node
-        yield from _error_source_leaves(node.get("children", []))
+        yield from _model_leaves(node.get("children", []), model)
 
 
 def with_budget_keys(system):

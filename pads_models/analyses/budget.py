@@ -9,6 +9,7 @@ allocation and, optionally, with the value the report printed.  Angles are radia
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field, replace
 from typing import Callable, Iterator, Mapping
@@ -17,7 +18,8 @@ from pads_models import cache as user_cache
 from pads_models import sources
 from pads_models.analyses import error_models
 from pads_models.analyses.roundoff import GEO_RATE_RAD_PER_S
-from pads_models.hardware import inductosyn, star_sensor
+from pads_models.hardware import inductosyn, leaves, star_sensor
+from pads_models.hardware.derivation import inputs_of, shown, shown_field, yaml_key
 from pads_models.units import convert
 
 REQUIRED = object()
@@ -524,13 +526,26 @@ class BudgetNode:
     divisor: float = 1.0
     references: Mapping = field(default_factory=dict)
     from_cache: bool = False
+    leaf: str | None = None  # a hardware leaf (hardware.leaves.LEAVES) ...
+    designs: Mapping = field(default_factory=dict)  # ... and its inputs, {system path: design}
+    equation: str = ""  # a hardware leaf's, in symbols
 
     def __post_init__(self):
         if self.combine not in ("rss", "linear"):
             raise ValueError(
                 f"node '{self.id}': combine: expected rss or linear, got {self.combine!r}"
             )
-        if self.model is not None:
+        if self.leaf is not None:
+            if self.sigma_rad is None:
+                spec = leaves.LEAVES[self.leaf]
+                try:
+                    derived = leaves.derive(spec, self.designs)
+                except ValueError as exc:
+                    raise ValueError(f"node '{self.id}' ({spec.model}): {exc}") from None
+                object.__setattr__(self, "sigma_rad", derived.sigma_rad)
+                object.__setattr__(self, "basis", f"{spec.model}: {derived.basis}")
+                object.__setattr__(self, "equation", derived.equation)
+        elif self.model is not None:
             if self.model not in SOURCE_MODELS:
                 raise ValueError(
                     f"node '{self.id}': unknown model {self.model!r} (models: "
@@ -554,10 +569,63 @@ class BudgetNode:
     def is_leaf(self) -> bool:
         return not self.children
 
+    @property
+    def provenance(self) -> str:
+        """Where its sigma comes from: derived (a hardware model of the system's physical
+        inputs), model (a budget model of the study's inputs), given (a number the study
+        writes), or group."""
+        if self.children:
+            return "group"
+        if self.leaf is not None:
+            return "derived"
+        return "given" if self.model is None and self.basis == "given" else "model"
+
+    def physical_input(self, key: str) -> tuple[str, dataclasses.Field] | None:
+        """(design path, field) of a physical input ``system.PATH.KEY`` of a hardware leaf."""
+        if self.leaf is None or not key.startswith("system."):
+            return None
+        path, _, name = key.removeprefix("system.").rpartition(".")
+        if path in self.designs and path not in leaves.SCALARS:
+            found = leaves.input_field(path, name)
+            return None if found is None else (path, found)
+        if key.removeprefix("system.") in self.designs:
+            return key.removeprefix("system."), None
+        return None
+
+    def input_values(self) -> dict[str, str]:
+        """{``system.PATH.KEY``: value as a system file writes it} of a hardware leaf."""
+        out = {}
+        for key in self.physical_inputs():
+            path, f = self.physical_input(key)
+            if f is None:
+                out[key] = shown(self.designs[path], leaves.SCALARS[path])
+            else:
+                out[key] = shown_field(self.designs[path], f)
+        return out
+
+    def physical_inputs(self) -> list[str]:
+        """The ``system.PATH.KEY`` inputs of a hardware leaf."""
+        out = []
+        for path, design in self.designs.items():
+            if path in leaves.SCALARS:
+                out.append(f"system.{path}")
+            else:
+                out.extend(f"system.{path}.{yaml_key(f)}" for f in inputs_of(type(design)))
+        return out
+
     def input_kind(self, key: str) -> str:
         """The unit kind of an input (``sigma`` and ``allocation`` are angles)."""
         if key in ("sigma", "allocation"):
             return "angle"
+        found = self.physical_input(key)
+        if found is not None:
+            path, f = found
+            return leaves.SCALARS[path] if f is None else f.metadata["kind"]
+        if self.leaf is not None:
+            raise ValueError(
+                f"node '{self.id}' has no input '{key}' (its physical inputs: "
+                f"{', '.join(self.physical_inputs())}, and allocation)"
+            )
         if self.model is None or key not in SOURCE_MODELS[self.model].params:
             known = (
                 ["sigma", "allocation"]
@@ -572,8 +640,17 @@ class BudgetNode:
         self.input_kind(key)
         if key == "allocation":
             return replace(self, allocation_rad=value)
-        if key == "sigma" and self.model is None:
+        if key == "sigma" and self.model is None and self.leaf is None:
             return replace(self, sigma_rad=value)
+        found = self.physical_input(key)
+        if found is not None:
+            path, f = found
+            if (leaves.SCALARS.get(path) if f is None else f.metadata["kind"]) == "count":
+                if value != round(value):
+                    raise ValueError(f"{key}: expected a whole number, got {value:g}")
+                value = int(round(value))
+            design = value if f is None else replace(self.designs[path], **{f.name: value})
+            return replace(self, designs={**self.designs, path: design}, sigma_rad=None)
         return replace(self, params={**self.params, key: value}, sigma_rad=None, basis="")
 
 
@@ -610,9 +687,14 @@ class Budget:
             for _, n in self.walk()
             for key, name in n.references.items()
             if name == target
-        ]
+        ] + [(n.id, target) for _, n in self.walk() if n.physical_input(target) is not None]
         if found:
             return found
+        if target.startswith("system."):
+            raise ValueError(
+                f"'{target}' is not a physical input of the budget's hardware leaves"
+                " (pads budget --format json lists each leaf's inputs)"
+            )
         node_id, _, key = target.partition(".")
         node = next((n for _, n in self.walk() if n.id == node_id), None)
         if node is None or not key:
@@ -698,6 +780,7 @@ class NodeResult:
     error_type: str | None = None
     known_difference: str | None = None
     from_cache: bool = False
+    provenance: str = "group"  # BudgetNode.provenance
 
     @property
     def margin_rad(self) -> float | None:
@@ -831,6 +914,7 @@ def rollup(budget: Budget, as_reported: bool = False, check_report: bool = True)
             error_type=error_type,
             known_difference=node.known_difference,
             from_cache=node.from_cache,
+            provenance=node.provenance if node.id != "total" else "group",
         )
         return used, computed
 
@@ -948,6 +1032,54 @@ def elasticity(
     return (math.log(up) - math.log(down)) / (math.log1p(rel_step) - math.log1p(-rel_step))
 
 
+# a whole number has no derivative; a magnitude and a Celsius temperature have no ratio scale
+NO_ELASTICITY = ("count", "magnitude", "temperature")
+
+
+def physical_elasticities(budget: Budget, result: Rollup, rel_step: float = 1e-4) -> dict:
+    """{``system.PATH.KEY``: d ln(total) / d ln(input)} of every non-zero numeric physical
+    input of the hardware leaves, at its value: each leaf's own elasticity by central
+    difference of its model, weighted by the leaf's d ln(total) / d ln(leaf) (its variance
+    share through RSS groups; sigma_leaf / sigma_total through linear ones)."""
+    weight = {}
+    nodes = {n.id: n for n in result.nodes}
+    total = result.total.sigma_rad
+    for leaf in result.leaves():
+        w, node = 1.0, leaf
+        while node.parent not in (None, "total"):
+            parent = nodes[node.parent]
+            rule = budget.node(parent.id).combine
+            w *= (
+                node.sigma_rad / parent.sigma_rad
+                if rule == "linear"
+                else ((node.sigma_rad / parent.sigma_rad) ** 2)
+            )
+            node = parent
+        rule = budget.combine
+        w *= node.sigma_rad / total if rule == "linear" else (node.sigma_rad / total) ** 2
+        weight[leaf.id] = w if total > 0 else 0.0
+    out: dict[str, float] = {}
+    for _, node in budget.walk():
+        if node.leaf is None or not node.sigma_rad > 0 or weight.get(node.id, 0) == 0:
+            continue
+        for key in node.physical_inputs():
+            path, f = node.physical_input(key)
+            value = node.designs[path] if f is None else getattr(node.designs[path], f.name)
+            kind = leaves.SCALARS.get(path) if f is None else f.metadata["kind"]
+            if kind in NO_ELASTICITY or isinstance(value, bool) or not value:
+                continue
+            try:
+                up = node.with_input(key, value * (1 + rel_step)).sigma_rad
+                down = node.with_input(key, value * (1 - rel_step)).sigma_rad
+            except ValueError:
+                continue
+            if not (up > 0 and down > 0):
+                continue
+            e = (math.log(up) - math.log(down)) / (math.log1p(rel_step) - math.log1p(-rel_step))
+            out[key] = out.get(key, 0.0) + weight[node.id] * e
+    return out
+
+
 __all__ = [
     "Budget",
     "BudgetNode",
@@ -962,6 +1094,7 @@ __all__ = [
     "combine_sigmas",
     "elasticity",
     "error_source_sigma",
+    "physical_elasticities",
     "evaluate_source",
     "rollup",
     "sweep",

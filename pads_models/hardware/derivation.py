@@ -16,7 +16,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
-from pads_models.units import parse_quantity
+from pads_models.units import parse_quantity, split_quantity
 
 # the SI unit suffix a field of each kind carries in its name (none: a dimensionless number)
 SUFFIX = {
@@ -47,6 +47,43 @@ SUFFIX = {
 }
 
 
+# the unit a physical input is shown in (its kind's SI unit where none is listed)
+DISPLAY = {
+    "angle": "arcsec",
+    "length": "mm",
+    "area": "cm^2",
+    "voltage": "mV",
+    "voltage_drift": "uV/K",
+    "current": "nA",
+    "current_drift": "nA/K",
+    "resistance": "kohm",
+    "time": "s",
+    "time_drift": "ns/K",
+    "expansion": "ppm/K",
+    "pressure": "MPa",
+    "irradiance": "W/m^2",
+    "frequency": "Hz",
+    "temperature": "degC",
+    "temperature_difference": "K",
+}
+
+
+def shown(value, kind: str, unit: str | None = None) -> str:
+    """A physical input as a system file would write it ("5 K"), in ``unit`` (the unit its
+    default is written in) or its kind's ``DISPLAY`` unit."""
+    from pads_models.units import UNITS
+
+    unit = unit or DISPLAY.get(kind)
+    if not unit or isinstance(value, bool) or not isinstance(value, (int, float)):
+        return f"{value:.6g}" if isinstance(value, float) else str(value)
+    return f"{value / UNITS[kind][unit]:.6g} {unit}".rstrip()
+
+
+def shown_field(design, f: dataclasses.Field) -> str:
+    """A design's physical input ``f`` as a system file would write it."""
+    return shown(getattr(design, f.name), f.metadata["kind"], f.metadata.get("unit"))
+
+
 def physical(default, kind: str, doc: str):
     """A dataclass field of one physical input: ``default`` in SI (a number) or as a
     quantity with its unit ("0.07 in"); ``kind`` a units kind of ``SUFFIX`` (or "number",
@@ -55,7 +92,8 @@ def physical(default, kind: str, doc: str):
     if kind not in SUFFIX:
         raise ValueError(f"unknown kind {kind!r} of a physical input")
     value = parse_quantity(default, kind) if isinstance(default, str) else default
-    return dataclasses.field(default=value, metadata={"kind": kind, "doc": doc})
+    unit = split_quantity(default)[1] if isinstance(default, str) else DISPLAY.get(kind)
+    return dataclasses.field(default=value, metadata={"kind": kind, "doc": doc, "unit": unit})
 
 
 def yaml_key(field: dataclasses.Field) -> str:
@@ -95,6 +133,21 @@ class Thermal:
     steady_band_K: float = physical(
         5.0, "temperature_difference", "Sec. 2.4: steady state maintained within 5 degC"
     )
+
+    def __post_init__(self):
+        from pads_models import checks
+
+        checks.non_negative("steady_band_K", self.steady_band_K)
+        checks.number("operating_low_C", self.operating_low_C)
+        if not checks.number("operating_high_C", self.operating_high_C) > self.operating_low_C:
+            raise ValueError(
+                f"operating_high_C: expected above operating_low_C ({self.operating_low_C:g} "
+                f"degC), got {self.operating_high_C:g}"
+            )
+        if self.operating_low_C < -273.15:
+            raise ValueError(
+                f"operating_low_C: expected above absolute zero, got {self.operating_low_C:g}"
+            )
 
     @property
     def range_K(self) -> float:

@@ -21,7 +21,7 @@ accuracy; the eccentricity and the tilt give nothing at 256 theta to first order
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from pads_models import checks
 from pads_models.hardware.derivation import Derivation, physical
@@ -133,7 +133,13 @@ class Encoder:
     clock_hz: float = physical("2.82 MHz", "frequency", "Sec. 4.2.1.1: clock f_c = 2.82 MHz")
     quantization: int = physical(4096, "count", "Sec. 4.2.1.1: quantization number N = 4096")
     cycles: int = physical(15, "count", "Sec. 4.2.1.1: n = 15 excitation cycles per encoding")
-    word_bits: int = physical(22, "count", "Sec. 4.2.1.4: 8 coarse + 14 fine bits, 22 in all")
+    channel_cycles: int = physical(
+        16, "count", "Sec. 4.2.1.4: carrier cycles per channel (15 counting + 1 housekeeping)"
+    )
+    channels: int = physical(4, "count", "Sec. 4.2.1.4: 2 axes x coarse and fine, one encoder")
+    # Sec. 4.2.1.4: 8 coarse + 14 fine bits, 22 in all; a system's tracker.inductosyn.encoder_bits
+    # (the simulation's too: hardware.leaves), so not a physical input of this section
+    word_bits: int = 22
     quantization_divisor: float = physical(
         SQRT12, "number", "assumption: a rounding error uniform over one LSB, sigma = LSB/sqrt12"
     )
@@ -142,6 +148,8 @@ class Encoder:
         checks.positive("clock_hz", self.clock_hz)
         checks.whole("quantization", self.quantization, 2)
         checks.whole("cycles", self.cycles, 1)
+        checks.whole("channel_cycles", self.channel_cycles, self.cycles)
+        checks.whole("channels", self.channels, 1)
         checks.whole("word_bits", self.word_bits, 1, 64)
         checks.positive("quantization_divisor", self.quantization_divisor)
         if math.gcd(self.quantization, self.cycles) != 1:
@@ -167,8 +175,15 @@ class Encoder:
         return 2 * 2 * speed * self.quantization
 
 
-def resolution(encoder: Encoder = Encoder(), disc: InductosynDisc = InductosynDisc()) -> Derivation:
-    """Table 3-3 "Resolution": the output word's LSB as a uniform rounding error."""
+def resolution(
+    encoder: Encoder = Encoder(), disc: InductosynDisc = InductosynDisc(), word_bits=None
+) -> Derivation:
+    """Table 3-3 "Resolution": the output word's LSB as a uniform rounding error (of a word
+    of ``word_bits`` bits, else the encoder's; 0: no word, the angle read unrounded)."""
+    if word_bits == 0:
+        return Derivation(0.0, "no encoder word", "encoder_bits 0: the angle is not rounded")
+    if word_bits is not None:
+        encoder = replace(encoder, word_bits=word_bits)
     sigma = encoder.lsb_rad / encoder.quantization_divisor
     half_counts = encoder.counts_per_turn(disc.speed) // 2
     return Derivation(

@@ -30,16 +30,27 @@ UNIFORM_SPAN = math.sqrt(12.0)  # 1 sigma of a value spread uniformly over a spa
 
 @dataclass(frozen=True)
 class EncoderTiming:
-    """The clock, carrier and time-sharing of the encoder (Sec. 4.2.1, 4.2.1.1, 4.2.1.4)."""
+    """The clock, carrier and time-sharing of the encoder (Sec. 4.2.1, 4.2.1.1, 4.2.1.4): a
+    system's ``sensor_electronics.encoder`` and its Inductosyn's speed (``of``)."""
 
-    clock_hz: float = physical("2.82 MHz", "frequency", "Sec. 4.2.1.1: the main clock f_c")
-    quantization: int = physical(4096, "count", "Sec. 4.2.1.1: N, clock cycles per count")
-    counting_cycles: int = physical(15, "count", "Sec. 4.2.1.1: n_c, carrier cycles counted")
-    channel_cycles: int = physical(
-        16, "count", "Sec. 4.2.1.4: carrier cycles per channel (15 counting + 1 housekeeping)"
-    )
-    channels: int = physical(4, "count", "Sec. 4.2.1.4: 2 axes x coarse and fine, one encoder")
-    speed: int = physical(256, "count", "Sec. 4.2.1: n, the multi-speed winding's speed")
+    clock_hz: float = 2.82e6  # Sec. 4.2.1.1: the main clock f_c
+    quantization: int = 4096  # Sec. 4.2.1.1: N, clock cycles per count
+    counting_cycles: int = 15  # Sec. 4.2.1.1: n_c, carrier cycles counted
+    channel_cycles: int = 16  # Sec. 4.2.1.4: per channel (15 counting + 1 housekeeping)
+    channels: int = 4  # Sec. 4.2.1.4: 2 axes x coarse and fine, one encoder
+    speed: int = 256  # Sec. 4.2.1: n, the multi-speed winding's speed
+
+    @classmethod
+    def of(cls, encoder, disc) -> EncoderTiming:
+        """The timing of an ``inductosyn.Encoder`` reading an ``inductosyn.InductosynDisc``."""
+        return cls(
+            encoder.clock_hz,
+            encoder.quantization,
+            encoder.cycles,
+            encoder.channel_cycles,
+            encoder.channels,
+            disc.speed,
+        )
 
     def __post_init__(self):
         checks.positive("clock_hz", self.clock_hz)

@@ -171,6 +171,23 @@ def nea(photometry: Photometry, magnitude: float) -> Derivation:
 
 
 @dataclass(frozen=True)
+class Sensitivity:
+    """The faintest star the SSU tracks (Sec. 2.3.1.2): the budget's NEA is its star's."""
+
+    limit_magnitude: float = physical(
+        3.5, "magnitude", "Sec. 2.3.1.2: sensitivity +3.5 Mv A0 stars (and brighter)"
+    )
+
+    def __post_init__(self):
+        checks.number("limit_magnitude", self.limit_magnitude)
+
+
+def limiting_nea(photometry: Photometry, sensitivity: Sensitivity) -> Derivation:
+    """Table 3-2 "Noise Equivalent Angle": the NEA of the faintest star tracked (``nea``)."""
+    return nea(photometry, sensitivity.limit_magnitude)
+
+
+@dataclass(frozen=True)
 class NullShift:
     """The tracking loop's null-shift electronics of one axis (Sec. 4.1.1, Figure 4-6):
     the LM101A drifts at three points of the loop and the loop's gains."""

@@ -53,6 +53,20 @@ class BudgetNodeResult:
     note: str
     error_type: str | None
     children: list[BudgetNodeResult]
+    provenance: str  # derived, model, given or group
+    derivation: Derivation | None  # a hardware leaf's
+
+
+@dataclass(frozen=True)
+class Derivation:
+    """How a hardware model derives a leaf: the model, the report section of its physics,
+    its equation and its physical inputs as the system writes them (its numbers: the
+    node's ``basis``)."""
+
+    model: str
+    section: str
+    equation: str
+    inputs: dict[str, str]
 
 
 @dataclass(frozen=True)
@@ -110,6 +124,13 @@ class Elasticity:
 
 
 @dataclass(frozen=True)
+class PhysicalElasticity:
+    input: str  # system.PATH.KEY
+    value: str  # as a system file writes it
+    elasticity: float  # d ln(total sigma) / d ln(input)
+
+
+@dataclass(frozen=True)
 class Crossing:
     id: str
     limit: str  # "allocation" or "requirement"
@@ -151,6 +172,7 @@ class BudgetResult(Result):
     report_check: ReportCheck
     top_contributors: list[Contributor]
     elasticities: dict[str, Elasticity]
+    physical_elasticities: list[PhysicalElasticity]  # largest first
     overrides: list[str]
     sweep: BudgetSweep | None = optional()
     reported: bool = internal(True)  # whether the study carries printed values
@@ -287,6 +309,19 @@ def parameter_elasticities(study: Study, budget: Budget) -> dict[str, Elasticity
     }
 
 
+def physical_elasticities(r: Rollup) -> list[PhysicalElasticity]:
+    """The elasticity of the total to each physical input of the hardware leaves, largest
+    first (``analyses.budget.physical_elasticities``)."""
+    from pads_models.analyses.budget import physical_elasticities as of
+
+    values = {k: v for _, n in r.budget.walk() for k, v in n.input_values().items()}
+    found = of(r.budget, r)
+    return [
+        PhysicalElasticity(key, values[key], e)
+        for key, e in sorted(found.items(), key=lambda kv: (-abs(kv[1]), kv[0]))
+    ]
+
+
 def parse_sweep(spec: str) -> tuple[str, str, list[float]]:
     """'update_interval=1 min:20 min:20' -> ('update_interval', 'min', [1.0, ..., 20.0])."""
     name, sep, rng = spec.partition("=")
@@ -326,13 +361,13 @@ def run_sweep(budget: Budget, spec: str, as_reported: bool) -> Sweep:
         kind = budget.input_kind(name)
     except ValueError as exc:
         raise PadsError(f"--sweep {name}: {exc}") from None
-    if unit not in UNITS[kind]:
+    table = UNITS.get(kind, {"": 1.0})  # a count: a bare number
+    if unit not in table:
         other = unit_kind(unit)
         what = f" ('{unit}' is {kind_description(other).split(' (')[0]} unit)" if other else ""
-        raise PadsError(
-            f"--sweep {name}: expected {kind_description(kind)}, got '{values[0]:g} {unit}'{what}"
-        )
-    factor = UNITS[kind][unit]
+        expected = kind_description(kind) if kind in UNITS else "a bare whole number"
+        raise PadsError(f"--sweep {name}: expected {expected}, got '{values[0]:g} {unit}'{what}")
+    factor = table[unit]
 
     def make(value: float):
         return budget.with_input(name, value * factor)
@@ -351,7 +386,16 @@ def run_sweep(budget: Budget, spec: str, as_reported: bool) -> Sweep:
 # --------------------------------------------------------------------------- the result
 
 
-def _node(n: NodeResult, by_id: dict) -> BudgetNodeResult:
+def _derivation(node) -> Derivation | None:
+    from pads_models.hardware import leaves
+
+    if node.leaf is None:
+        return None
+    leaf = leaves.LEAVES[node.leaf]
+    return Derivation(leaf.model, leaf.section, node.equation, node.input_values())
+
+
+def _node(n: NodeResult, by_id: dict, budget: Budget) -> BudgetNodeResult:
     a = _arcsec
     return BudgetNodeResult(
         id=n.id,
@@ -371,7 +415,9 @@ def _node(n: NodeResult, by_id: dict) -> BudgetNodeResult:
         source=n.source,
         note=n.note,
         error_type=n.error_type,
-        children=[_node(by_id[c], by_id) for c in n.children],
+        children=[_node(by_id[c], by_id, budget) for c in n.children],
+        provenance=n.provenance,
+        derivation=_derivation(budget.node(n.id)),
     )
 
 
@@ -434,13 +480,14 @@ def build_result(
             for k, s in r.by_error_type().items()
         ],
         bias_linear_total_arcsec=a(r.bias_linear_total_rad),
-        elements=[_node(by_id[e.id], by_id) for e in r.budget.elements],
+        elements=[_node(by_id[e.id], by_id, r.budget) for e in r.budget.elements],
         report_check=ReportCheck(check_on, diffs, sum(d.known is None for d in diffs), stale),
         top_contributors=[
             Contributor(n.id, n.name, a(n.sigma_rad), 100 * n.var_share, a(without))
             for n, without in r.top_contributors(top)
         ],
         elasticities=elasticities,
+        physical_elasticities=physical_elasticities(r),
         overrides=list(study.overrides),
         sweep=sweep_doc,
         reported=has_printed_values(r.budget),

@@ -182,11 +182,59 @@ def text(result, markdown: bool = False) -> str:
         lines += ["", "Parameters (elasticity of the total, d ln sigma / d ln p):"]
         for name, e in result.elasticities.items():
             lines.append(f"  {name} = {e.value:<16} {e.elasticity:.3f}")
+    if result.physical_elasticities:
+        lines += ["", "Physical inputs (elasticity of the total, largest first):"]
+        shown = result.physical_elasticities[:PHYSICAL_SHOWN]
+        width = max(len(f"{e.input} = {e.value}") for e in shown)
+        for e in shown:
+            lines.append(f"  {f'{e.input} = {e.value}':<{width}}  {e.elasticity:+.3f}")
+        rest = len(result.physical_elasticities) - PHYSICAL_SHOWN
+        if rest > 0:
+            lines.append(f"  ... and {rest} more (--format json lists every one)")
+    lines += provenance_lines(result)
     if swept:
         lines += ["", sweep_text(swept, markdown)]
     if markdown:
         lines = [ln if ln.startswith(("|", "#")) or not ln else ln + "  " for ln in lines]
     return "\n".join(lines).rstrip()
+
+
+PHYSICAL_SHOWN = 8
+
+
+def provenance_lines(result) -> list[str]:
+    """Where each leaf comes from: the hardware model that derives it, the budget model
+    that computes it, or the number the study gives (with its note or source)."""
+    derived, modelled, given = [], [], []
+
+    def walk(node):
+        if node.children:
+            for child in node.children:
+                walk(child)
+        elif node.provenance == "derived":
+            d = node.derivation
+            derived.append(f"  {node.name:<32} {d.model} ({d.section})")
+        elif node.provenance == "model":
+            modelled.append(f"  {node.name:<32} {node.basis.split(':', 1)[0]}")
+        elif node.provenance == "given":
+            why = node.note or node.source
+            given.append(f"  {node.name:<32} {why}" if why else f"  {node.name}")
+
+    for element in result.elements:
+        walk(element)
+    lines = []
+    if derived:
+        lines += [
+            "",
+            f"Derived from the hardware ({len(derived)} leaves; --format json: each "
+            "one's equation, basis and inputs):",
+            *derived,
+        ]
+    if modelled and derived:
+        lines += [f"Computed by the budget's models ({len(modelled)}):", *modelled]
+    if given and derived:
+        lines += [f"Given by the study ({len(given)}):", *given]
+    return lines
 
 
 def report_check_lines(result) -> list[str]:

@@ -894,17 +894,22 @@ def _study_system(doc: dict, file: str, lines: dict, set_paths: dict):
     """The study's system (``pads_models.study.system.System``) as overrides left it,
     validated (a message names its key under ``system``), or None."""
     from pads_models.study.schemas.system import StudySystem
-    from pads_models.study.system import System
+    from pads_models.study.system import System, derive_simulation
 
     if not isinstance(doc.get("system"), dict):
         return None
-    try:
-        model = StudySystem.model_validate({"system": doc["system"]}).system
-    except ValidationError as exc:
-        raise validation_study_error(
-            exc, {"system": doc["system"]}, file, lines, StudySystem, set_paths
-        ) from None
-    return System(file, doc["system"], model, sha256_of(doc["system"]))
+
+    def check(system: dict):
+        try:
+            return StudySystem.model_validate({"system": system}).system
+        except ValidationError as exc:
+            raise validation_study_error(
+                exc, {"system": system}, file, lines, StudySystem, set_paths
+            ) from None
+
+    _refuse_stray_markers(doc["system"], file, lines, ("system",), set_paths)
+    doc["system"], derived = derive_simulation(doc["system"], check)
+    return System(file, doc["system"], check(doc["system"]), sha256_of(doc["system"]), derived)
 
 
 def _take_sections(doc: dict, cls: type, system) -> tuple[str, ...]:
@@ -948,13 +953,49 @@ def read_system(name, file: str, folder=None, where: str = "system", line=None):
 def validated(doc: dict, label: str, lines: dict | None = None):
     """A resolved system document, validated (``label`` names it in messages)."""
     from pads_models.study.schemas.system import SystemSpec
-    from pads_models.study.system import System
+    from pads_models.study.system import System, derive_simulation
 
-    try:
-        model = SystemSpec.model_validate(doc)
-    except ValidationError as exc:
-        raise validation_study_error(exc, doc, label, lines or {}, SystemSpec, {}) from None
-    return System(label, doc, model, sha256_of(doc))
+    def check(doc):
+        try:
+            return SystemSpec.model_validate(doc)
+        except ValidationError as exc:
+            raise validation_study_error(exc, doc, label, lines or {}, SystemSpec, {}) from None
+
+    _refuse_stray_markers(doc, label, lines or {})
+    doc, derived = derive_simulation(doc, check)
+    return System(label, doc, check(doc), sha256_of(doc), derived)
+
+
+def _refuse_stray_markers(
+    doc: dict, label: str, lines: dict, prefix: tuple = (), set_paths: dict | None = None
+) -> None:
+    """A one-line error where a system writes ``derived`` for a value no model derives."""
+    from pads_models.hardware import leaves
+
+    for path in _derived_markers(doc):
+        if path not in leaves.SIMULATION:
+            key = prefix + tuple(path.split("."))
+            origin = (set_paths or {}).get(key)
+            raise StudyError(
+                label,
+                "the hardware models derive only "
+                + ", ".join(leaves.SIMULATION)
+                + (f" (from {origin})" if origin else ""),
+                ".".join(key),
+                lines.get(key),
+            )
+
+
+def _derived_markers(doc, path: str = ""):
+    """The paths of a system document whose value is ``derived``."""
+    from pads_models.study.system import DERIVED
+
+    if isinstance(doc, dict):
+        for key, value in doc.items():
+            if isinstance(key, str):
+                yield from _derived_markers(value, f"{path}.{key}" if path else key)
+    elif doc == DERIVED:
+        yield path
 
 
 def _system_file(name: str, file: str, folder, where: str, line) -> tuple[Path, str]:
@@ -975,7 +1016,7 @@ def _system_file(name: str, file: str, folder, where: str, line) -> tuple[Path, 
 
 def _read_system(path: Path, label: str, chain: tuple) -> tuple[dict, dict]:
     """A system document with its ``base:`` chain merged, and its line map."""
-    from pads_models.study.system import SCHEMA, merge
+    from pads_models.study.system import DERIVED, SCHEMA, merge
 
     doc, lines = parse_yaml_text(read_text_file(path, "system file", label), label)
     if not isinstance(doc, dict):
@@ -989,6 +1030,14 @@ def _read_system(path: Path, label: str, chain: tuple) -> tuple[dict, dict]:
             f"expected a system file ('schema: {SCHEMA}'), got {got}",
             "schema" if "schema" in doc else "",
             lines.get(("schema",)),
+        )
+    if DERIVED in doc:
+        raise StudyError(
+            label,
+            "pads records here the values it derived in a resolved system: a system file "
+            "writes 'derived' as the value of a parameter (tracker.runout: derived)",
+            DERIVED,
+            lines.get((DERIVED,)),
         )
     if "base" not in doc:
         return doc, lines

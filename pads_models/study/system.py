@@ -21,7 +21,8 @@ from __future__ import annotations
 import copy
 import re
 import typing
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 
 from pydantic import BaseModel
 
@@ -29,19 +30,21 @@ from pads_models.errors import StudyError
 
 SCHEMA = "pads-system/1"
 SYSTEM_REF = re.compile(r"^\$system\.([A-Za-z0-9_.]+)$")
-HEADER = ("schema", "title", "description")
+HEADER = ("schema", "title", "description", "derived")
 
 
 @dataclass(frozen=True)
 class System:
     """A validated system: ``source`` as named (``builtin:NAME`` or the path given),
-    ``document`` the resolved system (base merged, values as written), ``model`` the typed
-    ``SystemSpec`` (SI units), ``sha256`` the document's."""
+    ``document`` the resolved system (base merged, values as written, a ``derived`` value
+    as its model derived it), ``model`` the typed ``SystemSpec`` (SI units), ``sha256`` the
+    document's, ``derived`` the basis of each value the system wrote as ``derived``."""
 
     source: str
     document: dict
     model: BaseModel
     sha256: str
+    derived: Mapping[str, str] = field(default_factory=dict)  # {path: basis} of `derived`
 
     def value(self, path: str):
         """The value at the dotted ``path`` (``gyro.scale_factor``) as the system file (or its
@@ -66,6 +69,62 @@ def merge(base: dict, over: dict, drop_nulls: bool = True) -> dict:
         else:
             out[key] = copy.deepcopy(value)
     return out
+
+
+DERIVED = "derived"  # a simulation parameter the hardware models derive
+
+
+def derive_simulation(doc: dict, validate: Callable) -> tuple[dict, dict[str, str]]:
+    """The system document with each simulation parameter it writes as ``derived``
+    (``hardware.leaves.SIMULATION``) replaced by the RSS of its leaves as the hardware
+    models derive them from the system's physical inputs (``validate`` checks a document),
+    and {path: basis} of them.  The document records them in its ``derived`` header, each
+    with the value written, so a resolved system read again derives them again from its
+    inputs as they are then (a what-if on a physical input moves them), unless the value was
+    changed since (an override of the parameter itself wins)."""
+    from pads_models.hardware import leaves
+    from pads_models.units import ARCSEC_PER_RAD
+
+    record = doc.get(DERIVED) or {}
+    paths = [
+        p
+        for p in leaves.SIMULATION
+        if _at(doc, p) == DERIVED or (p in record and _at(doc, p) == record[p]["value"])
+    ]
+    out = copy.deepcopy(doc)
+    out.pop(DERIVED, None)
+    if not paths:
+        return out, {}
+    for path in paths:
+        _set(out, path, None)
+    model = validate(out)
+    written, derived = {}, {}
+    for path in paths:
+        value, derived[path] = leaves.simulation_value(path, model)
+        written[path] = {"value": f"{value * ARCSEC_PER_RAD!r} arcsec", "basis": derived[path]}
+        _set(out, path, written[path]["value"])
+    out[DERIVED] = written
+    return out, derived
+
+
+def _at(doc: dict, path: str):
+    node = doc
+    for key in path.split("."):
+        if not isinstance(node, dict) or key not in node:
+            return None
+        node = node[key]
+    return node
+
+
+def _set(doc: dict, path: str, value) -> None:
+    *parents, last = path.split(".")
+    node = doc
+    for key in parents:
+        node = node[key]
+    if value is None:
+        node.pop(last, None)
+    else:
+        node[last] = value
 
 
 # --------------------------------------------------------------------------- a study's system

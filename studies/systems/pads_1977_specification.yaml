@@ -1,6 +1,9 @@
 # The PADS hardware at the specifications of the error budget (Tables 3-1 to 3-4) where they
 # differ from the simulated hardware of Table 3-6 (pads_1977.yaml, its base): the budget's
-# built-in studies read their hardware from here.
+# built-in studies read their hardware from here.  The star tracker's error sources are
+# `derived`: the simulation and the covariance analysis of this system take them from the
+# hardware models that derive the budget's leaves (docs/budget.md), so `pads compare` of a
+# budget and a covariance run of this system compares one hardware description.
 schema: pads-system/1
 base: pads_1977.yaml
 title: PADS at the budget's specifications (Tables 3-1 to 3-4)
@@ -10,9 +13,12 @@ gyro:
   misalignment: 10 arcsec         # Table 3-4 IA alignment stability (Table 3-6: 0)
 
 tracker:
-  sensor_bias: 0.48 arcsec        # Table 3-2 SSU bias stability, RSS of 0.14 and 0.46 (Table 3-6: 1.4)
-  sensor_noise: 1.2 arcsec        # Table 3-2 SSU noise equivalent angle (Table 3-6: 1.3)
-  runout: 0.5 arcsec              # Table 3-2 SGU runout (Table 3-6: 0.35 each axis)
+  sensor_bias: derived            # RSS of the SSU's electronic bias and thermo-mechanical rows (Table 3-6: 1.4)
+  sensor_noise: derived           # the SSU's NEA at +3.5 Mv (Table 3-2: 1.2; Table 3-6: 1.3)
+  runout: derived                 # the SGU's runout row, as each gimbal's amplitude (Table 3-6: 0.35)
+  perpendicularity: derived       # the SGU's perpendicularity row (Table 3-6: 0.5)
   inductosyn:
-    speed_256: 0.5 arcsec         # Table 3-2 256 theta (Table 3-6: 0.64)
-    harmonics_are: sigma          # Table 3-2 gives 1-sigma values
+    one_speed: derived            # the 1-speed row (Table 3-6: 0.7)
+    speed_256: derived            # RSS of the 256 theta rows (Table 3-6: 0.64)
+    speed_512: derived            # RSS of the 512 theta rows (Table 3-6: 0.48)
+    harmonics_are: sigma          # the budget's rows are 1-sigma values

@@ -40,6 +40,7 @@ from pads_models.analyses.budget import (
     budget_source,
     error_source_sigma,
 )
+from pads_models.hardware import leaves
 from pads_models.units import UNITS, UnitError, parse_quantity
 
 from .common import Identifier, NonNegative, Quantity, StrictModel, StudyHeader, decimals_of
@@ -205,8 +206,29 @@ class ErrorSourceLeaf(NodeBase):
         return name
 
 
-MODELS = (*SOURCE_MODELS, ERROR_SOURCE)
+HARDWARE = "hardware"  # a leaf a hardware model derives (pads_models.hardware.leaves)
+
+
+class HardwareLeaf(NodeBase):
+    """A leaf of Table 3-1 as the hardware model ``leaf`` derives it from the physical
+    inputs of the study's system (``pads_models.hardware.leaves``)."""
+
+    model: Literal[HARDWARE]
+    leaf: str
+
+    @field_validator("leaf")
+    @classmethod
+    def _known(cls, name):
+        if name not in leaves.LEAVES:
+            raise ValueError(
+                f"unknown hardware leaf {name!r} (hardware leaves: {', '.join(leaves.LEAVES)})"
+            )
+        return name
+
+
+MODELS = (*SOURCE_MODELS, ERROR_SOURCE, HARDWARE)
 REGISTRY_TAG = "registry source"  # its union tag: not a key of the node (errors drop tags)
+HARDWARE_TAG = "hardware leaf"
 
 
 def _node_tag(value):
@@ -220,6 +242,8 @@ def _node_tag(value):
         if present == ["sigma"]
         else REGISTRY_TAG
         if present == ["model"] and value["model"] == ERROR_SOURCE
+        else HARDWARE_TAG
+        if present == ["model"] and value["model"] == HARDWARE
         else value["model"]
         if present == ["model"]
         else None
@@ -254,6 +278,7 @@ Node = Annotated[
                 ("group", Group),
                 ("direct", DirectLeaf),
                 (REGISTRY_TAG, ErrorSourceLeaf),
+                (HARDWARE_TAG, HardwareLeaf),
                 *LEAF_CLASSES.items(),
             ]
         )
@@ -282,6 +307,8 @@ def _tree_tracker(path: tuple, value: str) -> str | None:
 
     if path[-1] == "error_source" and value in sources.BY_NAME:
         return sources.BY_NAME[value].tracker_type
+    if path[-1] == "leaf" and value in leaves.LEAVES:
+        return leaves.LEAVES[value].tracker_type
     key = (m := SYSTEM_REF.match(value)) and m.group(1) + "."
     if not key:
         return None
@@ -316,7 +343,7 @@ def tracker_mismatch(doc: dict, system) -> tuple[tuple, str] | None:
             other = _tree_tracker(path, value)
             if other in (None, tracker):
                 continue
-            what = "error source" if path[-1] == "error_source" else "value"
+            what = {"error_source": "error source", "leaf": "hardware leaf"}.get(path[-1], "value")
             return path, (
                 f"{value} is a {other} tracker's {what} and the study's system has a "
                 f"{tracker} tracker: this budget is a {other} tracker's tree (use a {tracker} "
@@ -384,7 +411,7 @@ class BudgetStudy(StudyHeader):
 
         for node in info.data.get("elements") or ():
             visit(node)
-        unknown = sorted(set(known) - ids)
+        unknown = sorted({k for k, v in known.items() if v is not None} - ids)  # null unmarks
         if unknown:
             raise ValueError(f"'{unknown[0]}' is not a node of the budget (its ids, or 'total')")
         return {k: v for k, v in known.items() if v is not None}
@@ -445,7 +472,16 @@ class BudgetStudy(StudyHeader):
                     for key in budget_source(node.error_source).budget_study_keys
                 )
                 sigma, basis = error_source_sigma(node.error_source, values)
-                return BudgetNode(sigma_rad=sigma, basis=basis, **common)
+                return BudgetNode(sigma_rad=sigma, basis=f"{node.error_source}: {basis}", **common)
+            if isinstance(node, HardwareLeaf):
+                if system is None:
+                    raise ValueError(
+                        f"node '{node.id}' ({HARDWARE}): {node.leaf} is derived from the "
+                        "physical inputs of the study's system (give the study system: "
+                        "FILE|builtin:NAME, or --system)"
+                    )
+                designs = leaves.designs_of(system, leaves.LEAVES[node.leaf])
+                return BudgetNode(leaf=node.leaf, designs=designs, **common)
             spec = SOURCE_MODELS[node.model]
             params = {k: getattr(node, k) for k in spec.params if getattr(node, k) is not None}
             if "terms" in params:

@@ -12,9 +12,12 @@ as default (docs/systems.md lists each with its reference).
 from __future__ import annotations
 
 import math
+from typing import Annotated, Literal
 
-from pydantic import Field
+from pydantic import AfterValidator, Field, create_model, model_validator
 
+from pads_models.hardware import leaves
+from pads_models.hardware.derivation import inputs_of, yaml_key
 from pads_models.units import ARCSEC_PER_RAD, parse_quantity
 
 from . import flight_software, servo, simulation
@@ -32,33 +35,69 @@ class SystemGyroSpec(simulation.GyroSpec):
 
 
 class SystemTrackerSpec(simulation.TrackerSpec):
-    """The Star Tracker Assembly (Sec. 2.3.1; Table 3-6 truth) with the components of Table
-    3-2 that only the budget reads: the SSU bias stability's two parts and the SGU's
-    thermo-mechanical stability."""
-
-    electronic_bias: ErrorAngle = 0.14 * ARCSEC  # Table 3-2 (SSU bias stability)
-    thermomechanical_bias: ErrorAngle = 0.46 * ARCSEC  # Table 3-2 (SSU bias stability)
-    stress_relaxation: ErrorAngle = 0.2 * ARCSEC  # Table 3-2 (SGU thermo-mechanical)
-    thermal_shifts: ErrorAngle = 0.2 * ARCSEC  # Table 3-2 (SGU thermo-mechanical)
+    """The Star Tracker Assembly (Sec. 2.3.1; Table 3-6 truth)."""
 
 
-class SensorElectronicsSpec(StrictModel):
-    """The Sensor Electronics Assembly (Sec. 2.3.2; Table 3-3), 1 sigma per axis."""
-
-    zero_crossing: ErrorAngle = 0.13 * ARCSEC
-    logic_phase: ErrorAngle = 0.4 * ARCSEC
-    excitation_harmonics: ErrorAngle = 0.27 * ARCSEC
-    cross_coupling: ErrorAngle = 0.27 * ARCSEC
-    gain_unbalance: ErrorAngle = 0.13 * ARCSEC
-    a_phi: ErrorAngle = 0.13 * ARCSEC
-    lsb: ErrorAngle = 0.3 * ARCSEC  # the resolution's least significant bit
-    resolution: ErrorAngle = 0.08 * ARCSEC  # Table 3-3's sigma of it (0.3/sqrt(12) = 0.087)
+def _finite_number(value: float) -> float:
+    if not math.isfinite(value):
+        raise ValueError(f"expected a finite number, got {value!r}")
+    return value
 
 
-class ReferenceBlockSpec(StrictModel):
-    """The reference block (Sec. 2.3.4): its stability after warm-up, 1 sigma per axis."""
+def _input_type(kind: str):
+    """The schema type of a physical input of ``kind`` (hardware.derivation.SUFFIX)."""
+    if kind == "count":
+        return Annotated[int, Field(ge=1)]
+    if kind == "number":
+        return Annotated[float, AfterValidator(_finite_number)]
+    return Quantity(kind)
 
-    stability: ErrorAngle = 0.5 * ARCSEC
+
+def _design_section(path: str, cls: type) -> type[StrictModel]:
+    """The schema of a design's section: one key per physical input (its name without the
+    unit suffix), the design's own checks run on the validated values."""
+    fields = {yaml_key(f): (_input_type(f.metadata["kind"]), f.default) for f in inputs_of(cls)}
+
+    def check(self):
+        try:
+            leaves.DESIGNS[path](**{f.name: getattr(self, yaml_key(f)) for f in inputs_of(cls)})
+        except ValueError as exc:
+            for f in inputs_of(cls):  # the message names the key, not the SI field
+                exc = ValueError(str(exc).replace(f.name, yaml_key(f)))
+            raise exc from None
+        return self
+
+    name = "".join(part.title() for part in path.replace(".", "_").split("_")) + "Spec"
+    return create_model(
+        name,
+        __base__=StrictModel,
+        __doc__=(cls.__doc__ or "").strip().splitlines()[0],
+        __validators__={"_design": model_validator(mode="after")(check)},
+        **fields,
+    )
+
+
+def _sections() -> dict[str, tuple[type, object]]:
+    """The system's physical-input sections, nested by path (``star_sensor.null_shift``)."""
+    tree: dict = {}
+    for path, cls in leaves.DESIGNS.items():
+        *parents, last = path.split(".")
+        node = tree
+        for part in parents:
+            node = node.setdefault(part, {})
+        node[last] = _design_section(path, cls)
+
+    def build(name: str, node) -> type:
+        if not isinstance(node, dict):
+            return node
+        children = {k: build(f"{name}_{k}", v) for k, v in node.items()}
+        return create_model(
+            "".join(p.title() for p in name.split("_")) + "Spec",
+            __base__=StrictModel,
+            **{k: (v, v()) for k, v in children.items()},
+        )
+
+    return {k: (model := build(k, v), model()) for k, v in tree.items()}
 
 
 class GimbalSpec(StrictModel):
@@ -89,20 +128,32 @@ def _dpa() -> flight_software.ProcessorSpec:
     )
 
 
-class SystemSpec(StrictModel):
+class DerivedValue(StrictModel):
+    """A value a resolved system derived (``study.system.derive_simulation``)."""
+
+    value: str
+    basis: str
+
+
+class _Sections(StrictModel):
     """A ``pads-system/1`` file (``base:`` merged)."""
 
     schema_: str = Field(alias="schema")
     title: str = ""
     description: str = ""
+    # written by pads in a resolved system: the values it derived, each with its basis
+    derived: dict[Literal[tuple(leaves.SIMULATION)], DerivedValue] = {}
     vehicle: simulation.VehicleSpec = simulation.VehicleSpec()
     gyro: SystemGyroSpec = SystemGyroSpec()
     tracker: SystemTrackerSpec = SystemTrackerSpec()
-    sensor_electronics: SensorElectronicsSpec = SensorElectronicsSpec()
-    reference_block: ReferenceBlockSpec = ReferenceBlockSpec()
     flight: simulation.FlightSpec = simulation.FlightSpec()
     processor: flight_software.ProcessorSpec = Field(default_factory=_dpa)
     gimbal: GimbalSpec = GimbalSpec()
+
+
+# the sections above and the physical inputs of the hardware models (hardware.leaves.DESIGNS)
+SystemSpec = create_model("SystemSpec", __base__=_Sections, **_sections())
+SystemSpec.__doc__ = _Sections.__doc__
 
 
 class StudySystem(StrictModel):
