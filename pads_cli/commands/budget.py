@@ -23,6 +23,8 @@ Examples:
   pads budget --set gra_random_drift.model=random_walk_over_interval \\
               --set gra_random_drift.arw="8.66e-4 deg/sqrt(hr)"
   pads budget --sweep update_interval="1 min:20 min:39"   # where allocations are crossed
+  pads budget --set system.thermal.steady_band="10 K"     # the thermal rows by their physics
+  pads budget --sweep "system.gimbal_unit.inductosyn.diameter=3 in:8 in:11"   # docs/budget.md
   pads budget --system builtin:systems/pads_1977  # on the simulated hardware (docs/systems.md)
   pads budget studies/budget/pads_photon_nea.yaml --format markdown
   pads budget --format json | jq .total

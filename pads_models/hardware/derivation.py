@@ -109,6 +109,13 @@ def inputs_of(design) -> list[dataclasses.Field]:
     return [f for f in dataclasses.fields(design) if "kind" in f.metadata]
 
 
+def arcsec(angle_rad: float) -> str:
+    """An angle for a derivation's basis: "0.072 arcsec"."""
+    from pads_models.units import ARCSEC_PER_RAD
+
+    return f"{angle_rad * ARCSEC_PER_RAD:.3g} arcsec"
+
+
 @dataclass(frozen=True)
 class Derivation:
     """One leaf as a hardware model gives it: ``sigma_rad`` its 1 sigma per axis,

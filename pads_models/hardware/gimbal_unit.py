@@ -16,8 +16,7 @@ import math
 from dataclasses import dataclass
 
 from pads_models import checks
-from pads_models.hardware.derivation import Derivation, Thermal, physical
-from pads_models.units import ARCSEC_PER_RAD
+from pads_models.hardware.derivation import Derivation, Thermal, arcsec, physical
 
 UIN = 1e-6 * 0.0254  # a micro-inch in metres
 
@@ -173,10 +172,6 @@ def end_amplitude_m(bearing: GimbalBearing) -> float:
     )
 
 
-def _arcsec(rad: float) -> str:
-    return f"{rad * ARCSEC_PER_RAD:.3g} arcsec"
-
-
 def runout(bearing: GimbalBearing, structure: GimbalStructure) -> Derivation:
     """Runout: the wobble of each gimbal axis as its ball centres move.
 
@@ -193,8 +188,8 @@ def runout(bearing: GimbalBearing, structure: GimbalStructure) -> Derivation:
         f"A = RSS({b.sphericity * 1e6:.3g} ppm x {b.ball_diameter_m / 0.0254:.3g} in / 4, "
         f"{b.cup_roundness_m / UIN:.3g} uin / 2, {b.centering_residual_m / UIN:.3g} uin) = "
         f"{amp / UIN:.3g} uin; / {structure.inner_bearing_span_m / 0.0254:.3g} in = "
-        f"{_arcsec(inner)}, / {structure.outer_bearing_span_m / 0.0254:.3g} in = "
-        f"{_arcsec(outer)}; quadratic mean {_arcsec(sigma)}",
+        f"{arcsec(inner)}, / {structure.outer_bearing_span_m / 0.0254:.3g} in = "
+        f"{arcsec(outer)}; quadratic mean {arcsec(sigma)}",
     )
 
 
@@ -213,10 +208,10 @@ def perpendicularity(bearing: GimbalBearing) -> Derivation:
         sigma,
         "sigma = RSS(i d / k, sqrt(n) sigma_ac)",
         f"RSS({bearing.retainer_inclination_rad / math.radians(1 / 60):.3g} arcmin x "
-        f"{bearing.retainer_setting_rad / math.radians(1 / 60):.3g} arcmin = {_arcsec(setting)}"
+        f"{bearing.retainer_setting_rad / math.radians(1 / 60):.3g} arcmin = {arcsec(setting)}"
         f" / {bearing.setting_divisor:.3g}, sqrt({bearing.alignment_readings}) x "
-        f"{_arcsec(bearing.autocollimator_sigma_rad)}) = RSS({_arcsec(adjust)}, "
-        f"{_arcsec(measure)}) = {_arcsec(sigma)}",
+        f"{arcsec(bearing.autocollimator_sigma_rad)}) = RSS({arcsec(adjust)}, "
+        f"{arcsec(measure)}) = {arcsec(sigma)}",
     )
 
 
@@ -232,8 +227,8 @@ def stress_relaxation(structure: GimbalStructure) -> Derivation:
         "sigma_g = sqrt(2) eps H / L_g; sigma = sqrt((sigma_i^2 + sigma_o^2)/2)",
         f"sqrt(2) x {eps * 1e6:.3g} ppm x {height / 0.0254:.3g} in / "
         f"({structure.inner_bearing_span_m / 0.0254:.3g}, "
-        f"{structure.outer_bearing_span_m / 0.0254:.3g}) in = ({_arcsec(inner)}, "
-        f"{_arcsec(outer)}); quadratic mean {_arcsec(sigma)}",
+        f"{structure.outer_bearing_span_m / 0.0254:.3g}) in = ({arcsec(inner)}, "
+        f"{arcsec(outer)}); quadratic mean {arcsec(sigma)}",
     )
 
 
@@ -252,6 +247,6 @@ def thermal_shifts(structure: GimbalStructure, thermal: Thermal) -> Derivation:
         f"{structure.band_divisor:.3g} = {delta_K:.3g} K; {structure.expansion_per_K * 1e6:.3g}"
         f" ppm/K x {delta_K:.3g} K x {structure.support_height_m / 0.0254:.3g} in / "
         f"({structure.inner_bearing_span_m / 0.0254:.3g}, "
-        f"{structure.outer_bearing_span_m / 0.0254:.3g}) in = ({_arcsec(inner)}, "
-        f"{_arcsec(outer)}); quadratic mean {_arcsec(sigma)}",
+        f"{structure.outer_bearing_span_m / 0.0254:.3g}) in = ({arcsec(inner)}, "
+        f"{arcsec(outer)}); quadratic mean {arcsec(sigma)}",
     )

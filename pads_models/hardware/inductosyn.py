@@ -24,16 +24,12 @@ import math
 from dataclasses import dataclass, replace
 
 from pads_models import checks
-from pads_models.hardware.derivation import Derivation, physical
-from pads_models.units import ARCSEC_PER_RAD, RAD_PER_DEG
+from pads_models.hardware.derivation import Derivation, arcsec, physical
+from pads_models.units import RAD_PER_DEG
 
 FULL_TURN_RAD = 2.0 * math.pi
 SQRT2 = math.sqrt(2.0)
 SQRT12 = math.sqrt(12.0)
-
-
-def _arcsec(angle_rad: float) -> str:
-    return f"{angle_rad * ARCSEC_PER_RAD:.3g} arcsec"
 
 
 @dataclass(frozen=True)
@@ -108,8 +104,8 @@ def theta_mechanical(disc: InductosynDisc = InductosynDisc()) -> Derivation:
         "sigma = (2 pi dg / lambda) / 2 x (e / R) / sqrt2, lambda = pi D / n",
         f"(2 pi x {disc.gap_variation_m * 1e6:.3g} um / {disc.cycle_pitch_m * 1e3:.4g} mm) / 2 x "
         f"({disc.eccentricity_m * 1e6:.3g} um / {disc.radius_m * 1e3:.4g} mm = "
-        f"{_arcsec(disc.single_head_error_rad)}) = {_arcsec(amplitude)} amplitude / "
-        f"{disc.sinusoid_divisor:.4g} = {_arcsec(sigma)}",
+        f"{arcsec(disc.single_head_error_rad)}) = {arcsec(amplitude)} amplitude / "
+        f"{disc.sinusoid_divisor:.4g} = {arcsec(sigma)}",
     )
 
 
@@ -121,8 +117,8 @@ def multispeed_mechanical(disc: InductosynDisc = InductosynDisc()) -> Derivation
     return Derivation(
         sigma,
         "sigma = pattern accuracy (peak, at n theta) / sqrt2",
-        f"+/-{_arcsec(disc.pattern_accuracy_rad)} pattern at {disc.speed} theta / "
-        f"{disc.sinusoid_divisor:.4g} = {_arcsec(sigma)}",
+        f"+/-{arcsec(disc.pattern_accuracy_rad)} pattern at {disc.speed} theta / "
+        f"{disc.sinusoid_divisor:.4g} = {arcsec(sigma)}",
     )
 
 
@@ -190,10 +186,10 @@ def resolution(
         sigma,
         "sigma = (360 deg / 2^bits) / sqrt12; counts per turn 2 (full wave) x 2 (double angle) "
         "x n x N",
-        f"360 deg / 2^{encoder.word_bits} = {_arcsec(encoder.lsb_rad)} (phase counting 2 x "
+        f"360 deg / 2^{encoder.word_bits} = {arcsec(encoder.lsb_rad)} (phase counting 2 x "
         f"{disc.speed} x {encoder.quantization} = {half_counts} per turn, "
-        f"{_arcsec(FULL_TURN_RAD / half_counts)}, x2 full wave) / "
-        f"{encoder.quantization_divisor:.4g} = {_arcsec(sigma)}",
+        f"{arcsec(FULL_TURN_RAD / half_counts)}, x2 full wave) / "
+        f"{encoder.quantization_divisor:.4g} = {arcsec(sigma)}",
     )
 
 
@@ -254,7 +250,7 @@ def gain_unbalance(
         f"delta = {preamp.feedback_gain / total:.3g} x {preamp.open_loop_match:.3g} + "
         f"{preamp.open_loop_gain / total:.4g} x {2 * preamp.resistor_tolerance:.3g} = "
         f"{delta:.3g}: "
-        f"peak {_arcsec(peak)}, rms {_arcsec(sigma)} at {2 * disc.speed} theta",
+        f"peak {arcsec(peak)}, rms {arcsec(sigma)} at {2 * disc.speed} theta",
     )
 
 
@@ -287,7 +283,7 @@ def a_phi_converter(
         sigma,
         "sigma = dphi_el / n / 3",
         f"{converter.phase_error_rad / RAD_PER_DEG:.3g} deg el / {disc.speed} = "
-        f"{_arcsec(mechanical)} / {converter.worst_case_divisor:.3g} = {_arcsec(sigma)}",
+        f"{arcsec(mechanical)} / {converter.worst_case_divisor:.3g} = {arcsec(sigma)}",
     )
 
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pads_models import checks
-from pads_models.hardware.derivation import Derivation, Thermal, physical
+from pads_models.hardware.derivation import Derivation, Thermal, arcsec, physical
 from pads_models.units import ARCSEC_PER_RAD
 
 UNIFORM_SPAN = math.sqrt(12.0)  # 1 sigma of a value spread uniformly over a span
@@ -78,10 +78,6 @@ class EncoderTiming:
     def frame_period_s(self) -> float:
         """The time between two reads of one channel, 4 channels (6.20 ms)."""
         return self.channels * self.channel_period_s
-
-
-def _arcsec(rad: float) -> str:
-    return f"{rad * ARCSEC_PER_RAD:.3g} arcsec"
 
 
 # --- 1. zero-crossing offset -----------------------------------------------------------------
@@ -151,7 +147,7 @@ def zero_crossing_offset(
             f" {zcd.delay_tempco_s_per_K * 1e9:g} ns/K, {zcd.offset_rejection:g} x"
             f" {zcd.offset_drift_V_per_K * 1e6:g} uV/K / {slope:.3g} V/s) = {span_s * 1e9:.3g} ns"
             f" x {timing.rad_per_s * 1e-9 * ARCSEC_PER_RAD:.4f} arcsec/ns"
-            f" / {zcd.span_divisor:.3g} = {_arcsec(sigma)}"
+            f" / {zcd.span_divisor:.3g} = {arcsec(sigma)}"
         ),
     )
 
@@ -211,7 +207,7 @@ def logic_phase_stability(
             f"{k * 1e9:g} ns/K x {band:g} K x sqrt({odd}^2 + {logic.gates_a + logic.gates_b}"
             f" x {logic.tempco_spread:g}^2) = {span_s * 1e9:.3g} ns"
             f" x {timing.rad_per_s * 1e-9 * ARCSEC_PER_RAD:.4f} arcsec/ns"
-            f" / {logic.span_divisor:.3g} = {_arcsec(sigma)}"
+            f" / {logic.span_divisor:.3g} = {arcsec(sigma)}"
         ),
     )
 
@@ -367,7 +363,7 @@ def excitation_harmonics(exc: Excitation, timing: EncoderTiming) -> Derivation:
             f"staircase {exc.steps} steps, filter Q {exc.filter_q:g} x {exc.filter_sections},"
             f" x h at the rotor: RSS(steps {math.sqrt(var_nom) * 1e6:.3g} urad el, largest at"
             f" {worst} phi; {exc.step_tolerance:.2g} levels {math.sqrt(var_tol) * 1e6:.3g}"
-            f" urad el) / {timing.speed} = {_arcsec(sigma)}"
+            f" urad el) / {timing.speed} = {arcsec(sigma)}"
         ),
     )
 
@@ -451,7 +447,7 @@ def cross_coupling(xc: CrossCoupling, timing: EncoderTiming) -> Derivation:
         equation="e(theta) = (c / n) cos(2 n theta), c = 10^(-I/20); sigma = c / (sqrt2 n)",
         basis=(
             f"c = 10^(-{xc.isolation_db:g}/20) = {c:.3g} rad el / (sqrt2 x {timing.speed})"
-            f" = {_arcsec(sigma)}"
+            f" = {arcsec(sigma)}"
         ),
     )
 

@@ -472,7 +472,7 @@ class BudgetStudy(StudyHeader):
                     for key in budget_source(node.error_source).budget_study_keys
                 )
                 sigma, basis = error_source_sigma(node.error_source, values)
-                return BudgetNode(sigma_rad=sigma, basis=f"{node.error_source}: {basis}", **common)
+                return BudgetNode(sigma_rad=sigma, basis=basis, **common)
             if isinstance(node, HardwareLeaf):
                 if system is None:
                     raise ValueError(
