@@ -369,3 +369,13 @@ def test_the_budget_and_the_covariance_of_one_hardware_description():
     assert round(doc["total"]["through_filter_arcsec"], 2) == 1.77
     for node in ("sgu_thermomech", "sea_harmonic_256"):
         assert rows[node]["through_filter_arcsec"] is None, node  # no source: not modelled
+
+
+def test_pads_compare_of_the_systems_says_which_values_are_derived(pads):
+    doc = pads.json(
+        "compare", "builtin:systems/pads_1977", "builtin:systems/pads_1977_specification"
+    )
+    rows = {r["key"]: r["values"] for r in doc["differences"]}
+    assert rows["tracker.sensor_bias"] == ["1.4 arcsec", "derived (0.5276 arcsec)"]
+    assert rows["tracker.runout"] == ["0.35 arcsec", "derived (0.3195 arcsec)"]
+    assert not any(key.startswith("derived.") for key in rows)  # pads' record, not hardware

@@ -35,10 +35,8 @@ def _written(system: System, path: str):
 def differences(systems: list[System]) -> list[dict]:
     """[{"key": "gyro.scale_factor", "values": [...]}] of every value that differs, in the
     order of the schema; each value as its file writes it."""
-    si = [
-        _leaves(s.model.model_dump(by_alias=True, exclude={"schema_", "title", "description"}))
-        for s in systems
-    ]
+    header = {"schema_", "title", "description", "derived"}  # a derived value: its key's row
+    si = [_leaves(s.model.model_dump(by_alias=True, exclude=header)) for s in systems]
     keys = list(dict.fromkeys(k for leaves in si for k in leaves))
     rows = []
     for key in keys:
@@ -46,11 +44,21 @@ def differences(systems: list[System]) -> list[dict]:
         if any(v != values[0] for v in values[1:]):
             written = [_written(s, key) for s in systems]
             shown = [
-                w if w is not None else f"{_in_unit_of(v, written)} (default)"
-                for w, v in zip(written, values, strict=True)
+                _shown(s, key, w) if w is not None else f"{_in_unit_of(v, written)} (default)"
+                for s, w, v in zip(systems, written, values, strict=True)
             ]
             rows.append({"key": key, "values": shown})
     return rows
+
+
+def _shown(system: System, key: str, written):
+    """A value as its file writes it; one the system derived, as "derived (0.5276 arcsec)"."""
+    from pads_models.units import split_quantity
+
+    if key not in system.derived:
+        return written
+    number, unit = split_quantity(written)
+    return f"derived ({number:.4g} {unit})"
 
 
 def _in_unit_of(value, written: list):
