@@ -373,13 +373,19 @@ def sweep_figure(s):
         limit = s.rollups[0].node(node_id).allocation_rad
         if limit is not None:
             ax.axhline(limit / u, ls="--", lw=0.8, color=line.get_color())
-    for c in s.crossings:  # where a line meets its allocation, labelled
+    # where a line meets its allocation, labelled; labels of crossings closer than a sixth of
+    # the range step down so they do not overlap
+    span = (max(s.values) - min(s.values)) or 1.0
+    shown: list[float] = []
+    for c in sorted(s.crossings, key=lambda c: c.at):
         ax.axvline(c.at, ls=":", color="grey", lw=0.8)
+        row = sum(1 for x in shown if abs(c.at - x) < span / 6)
+        shown.append(c.at)
         ax.annotate(
             f"{s.rollups[0].node(c.node_id).name} {c.limit}\nat {c.at:.3g} {s.unit}",
             (c.at, 1.0),
             xycoords=("data", "axes fraction"),
-            xytext=(3, -3),
+            xytext=(3, -3 - 20 * row),
             textcoords="offset points",
             va="top",
             fontsize=7,
