@@ -379,3 +379,17 @@ def test_pads_compare_of_the_systems_says_which_values_are_derived(pads):
     assert rows["tracker.sensor_bias"] == ["1.4 arcsec", "derived (0.5276 arcsec)"]
     assert rows["tracker.runout"] == ["0.35 arcsec", "derived (0.3195 arcsec)"]
     assert not any(key.startswith("derived.") for key in rows)  # pads' record, not hardware
+
+
+def test_a_derived_simulation_value_follows_a_what_if_and_yields_to_its_own_override():
+    spec = "builtin:systems/pads_1977_specification"
+
+    def sensor_bias_arcsec(*overrides):
+        study = pads_api.load_study("builtin:covariance/geo_baseline", list(overrides), system=spec)
+        return study.model.simulation_config().tracker.sensor_bias_rad * ARCSEC_PER_RAD
+
+    assert sensor_bias_arcsec() == pytest.approx(0.5276, abs=1e-4)
+    assert sensor_bias_arcsec("system.thermal.steady_band=10 K") == pytest.approx(
+        math.hypot(0.1342, 1.0453), abs=2e-4
+    )  # both SSU rows moved by the band, as the budget's
+    assert sensor_bias_arcsec("system.tracker.sensor_bias=3 arcsec") == pytest.approx(3.0)
