@@ -21,8 +21,9 @@ SMALL_SIMULATION = ("--set", "run.runs=3", "--set", "run.duration=20 min")
 
 @pytest.fixture(scope="module")
 def db(tmp_path_factory):
-    """A database of two budgets (one with an attacker's title), a flight-software sizing
-    and two small simulations: {kind: [run ids]}, the folder."""
+    """A database of two budgets (one with an attacker's title), a flight-software sizing,
+    two small simulations and an availability run (whose PNG is saved with it): {kind: [run
+    ids]}, the folder."""
     from tests.conftest import Pads
 
     folder = tmp_path_factory.mktemp("report")
@@ -33,6 +34,7 @@ def db(tmp_path_factory):
         ["flight-software"],
         ["simulate", *SMALL_SIMULATION],
         ["simulate", *SMALL_SIMULATION, "--seed", "2"],
+        ["availability"],
     ):
         assert pads(*args).exit_code == 0
     by_kind: dict[str, list[str]] = {}
@@ -102,7 +104,7 @@ def test_page_structure_for_other_tools(db, tmp_path):
     described (inline SVG role=img with a label, PNGs with more than their file name), no
     matplotlib metadata block, no id twice, no raw control character."""
     pads, runs, _ = db
-    ids = runs["budget"] + runs["flight-software"] + runs["simulation"]
+    ids = runs["budget"] + runs["flight-software"] + runs["simulation"] + runs["availability"]
     out = tmp_path / "report.html"
     assert _report(pads, *ids, "-o", str(out)).exit_code == 0
     page = out.read_text()
@@ -357,13 +359,15 @@ def test_monte_carlo_tables_summarised():
 
 def test_figures_recomputed_where_cheap_or_asked(db, tmp_path):
     """A budget's figures are drawn again (its run keeps none); a simulation's come from its
-    stored tables and its saved PNG, or, with --recompute, from its result computed again."""
+    stored tables (its run keeps no PNG), or, with --recompute, from its result computed
+    again."""
     pads, runs, _ = db
     out = tmp_path / "r.html"
     assert _report(pads, runs["budget"][0], runs["simulation"][0], "-o", str(out)).exit_code == 0
     page = out.read_text()
     assert "<figcaption>budget_tree (computed again from the recorded study)" in page
-    assert "<figcaption>figure_3_2.png (saved with the run)" in page
+    assert "<figcaption>drawn from the run&#x27;s stored tables" in page
+    assert "saved with the run" not in page  # a simulation keeps no PNG
     assert "differ from the stored run" not in page
     result = _report(pads, runs["simulation"][0], "-o", str(out), "--recompute", "--force")
     assert result.exit_code == 0, result.output

@@ -41,7 +41,6 @@ def test_json_contract_and_stored_results(pads):
         "updates.parquet",
         "runs.parquet",
         "timeseries.mcap",
-        "figure_3_2.png",
         "result.json",
         "study.json",
     }
@@ -64,7 +63,7 @@ def test_json_contract_and_stored_results(pads):
         "initial_attitude_error_x_arcsec",
     } <= set(runs.columns)
     assert np.allclose(np.abs(runs["gyro1_bias_deg_per_hr"]), 0.05)
-    assert (run / "figure_3_2.png").read_bytes()[:4] == b"\x89PNG"
+    assert not (run / "figure_3_2.png").exists()  # drawn on request: pads plot, pads report
 
 
 def test_mcap_is_readable_with_protobuf_schemas(pads):

@@ -239,6 +239,12 @@ class SimulationResult(Result):
 
         return {"figure_3_2.png": render.figure_3_2(self)}
 
+    def saved_figures(self) -> dict:
+        """A saved run keeps its tables; Figure 3-2 is drawn on demand (``pads plot``,
+        ``result.figure()``, and ``pads report`` from the stored tables): matplotlib and the
+        drawing were a third of a saved 200-run simulation (benchmarks/RESULTS-startup.md)."""
+        return {}
+
     def text(self, fmt: str = "table") -> str:
         from pads_models.render import simulation as render
 
@@ -865,7 +871,7 @@ def run(study: Study, sink=None, *, execution=None, progress=None) -> Simulation
     if sink is not None and getattr(sink, "stores_files", False):
         from pads_models.results import save_figures
 
-        save_figures(result.figures(), sink)
+        save_figures(result.saved_figures(), sink)
     write_selected_catalog(plan.catalog_selection, sink)
     return result
 
