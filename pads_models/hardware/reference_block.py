@@ -16,8 +16,7 @@ import math
 from dataclasses import dataclass
 
 from pads_models import checks
-from pads_models.hardware.derivation import Derivation, Thermal, physical
-from pads_models.units import ARCSEC_PER_RAD
+from pads_models.hardware.derivation import Derivation, Thermal, arcsec, physical
 
 INCH_M = 0.0254
 
@@ -96,5 +95,5 @@ def stability(block: ReferenceBlock, thermal: Thermal) -> Derivation:
         f"dT = {block.gradient_fraction:.3g} x {thermal.steady_band_K:.3g} K / "
         f"{block.band_divisor:.3g} = {delta_K:.3g} K; {block.expansion_per_K * 1e6:.3g} ppm/K"
         f" x {delta_K:.3g} K x {block.pad_span_m / INCH_M:.3g} in / "
-        f"{block.thickness_m / INCH_M:.3g} in = {sigma * ARCSEC_PER_RAD:.3g} arcsec",
+        f"{block.thickness_m / INCH_M:.3g} in = {arcsec(sigma)}",
     )

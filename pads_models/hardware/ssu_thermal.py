@@ -19,8 +19,7 @@ import math
 from dataclasses import dataclass
 
 from pads_models import checks
-from pads_models.hardware.derivation import Derivation, Thermal, physical
-from pads_models.units import ARCSEC_PER_RAD
+from pads_models.hardware.derivation import Derivation, Thermal, arcsec, physical
 
 INCH_M = 0.0254
 
@@ -146,6 +145,6 @@ def thermo_mechanical(structure: SsuStructure, thermal: Thermal) -> Derivation:
         f"{structure.structure_width_m / INCH_M:.3g} in; ({structure.magnification:.3g} - 1)"
         f" kappa {s / INCH_M:.3g} in ({s / 2 / INCH_M:.3g} + {r2 / INCH_M:.3g}) in + kappa"
         f" ({b / INCH_M:.3g} in)^2/2 = {shift * 1e6:.3g} um / "
-        f"{structure.focal_length_m / INCH_M:.4g} in = {peak * ARCSEC_PER_RAD:.3g} arcsec / "
-        f"{structure.sigma_divisor:.3g} = {sigma * ARCSEC_PER_RAD:.3g} arcsec",
+        f"{structure.focal_length_m / INCH_M:.4g} in = {arcsec(peak)} / "
+        f"{structure.sigma_divisor:.3g} = {arcsec(sigma)}",
     )

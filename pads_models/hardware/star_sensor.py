@@ -19,7 +19,7 @@ import math
 from dataclasses import dataclass
 
 from pads_models import checks
-from pads_models.hardware.derivation import Derivation, Thermal, physical
+from pads_models.hardware.derivation import Derivation, Thermal, arcsec, physical
 from pads_models.units import ARCSEC_PER_RAD
 
 ELECTRON_CHARGE_C = 1.6e-19  # the report's rounded value (Sec. 4.1.1)
@@ -165,7 +165,7 @@ def nea(photometry: Photometry, magnitude: float) -> Derivation:
         "NEA = theta sqrt(F (N + N_b)) / N / sqrt(f_s / 2B), N = H A S T t_s / q",
         f"{ifov_arcsec:.4g} arcsec x sqrt({photometry.excess_noise_factor:g}"
         f" x ({c.electrons_per_sample:.0f} + {background:.3g})) / {c.electrons_per_sample:.0f}"
-        f" e- / sqrt({c.samples_per_measurement:g}) = {c.nea_rad * ARCSEC_PER_RAD:.3g} arcsec"
+        f" e- / sqrt({c.samples_per_measurement:g}) = {arcsec(c.nea_rad)}"
         f" ({magnitude:g} Mv)",
     )
 
@@ -303,5 +303,5 @@ def electronic_bias(null: NullShift, thermal: Thermal) -> Derivation:
         f"RSS({null.error_amplifier_gain:g} x {d3 * 1e3:.3g} mV, {c2:.2g} x {d2 * 1e3:.3g} mV,"
         f" {c1:.3g} x {d1 * 1e3:.3g} mV) = {out * 1e3:.3g} mV / "
         f"{scale / ARCSEC_PER_RAD * 1e3:.3g} mV/arcsec / {null.sigma_divisor:.3g} = "
-        f"{sigma * ARCSEC_PER_RAD:.3g} arcsec (dT {thermal.steady_band_K:g} K)",
+        f"{arcsec(sigma)} (dT {thermal.steady_band_K:g} K)",
     )

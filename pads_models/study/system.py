@@ -89,7 +89,7 @@ def derive_simulation(doc: dict, validate: Callable) -> tuple[dict, dict[str, st
     paths = [
         p
         for p in leaves.SIMULATION
-        if _at(doc, p) == DERIVED or (p in record and _at(doc, p) == record[p]["value"])
+        if value_at(doc, p) == DERIVED or (p in record and value_at(doc, p) == record[p]["value"])
     ]
     out = copy.deepcopy(doc)
     out.pop(DERIVED, None)
@@ -107,7 +107,8 @@ def derive_simulation(doc: dict, validate: Callable) -> tuple[dict, dict[str, st
     return out, derived
 
 
-def _at(doc: dict, path: str):
+def value_at(doc: dict, path: str):
+    """The value at the dotted ``path`` of a system document, or None where it writes none."""
     node = doc
     for key in path.split("."):
         if not isinstance(node, dict) or key not in node:

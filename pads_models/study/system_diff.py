@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from pads_models.errors import PadsError
 from pads_models.study.loader import read_system, validated
-from pads_models.study.system import SCHEMA, System
+from pads_models.study.system import SCHEMA, System, value_at
 
 
 def _leaves(value, path: str = "") -> dict:
@@ -23,15 +23,6 @@ def _leaves(value, path: str = "") -> dict:
     return {path: value}
 
 
-def _written(system: System, path: str):
-    node = system.document
-    for key in path.split("."):
-        if not isinstance(node, dict) or key not in node:
-            return None
-        node = node[key]
-    return node
-
-
 def differences(systems: list[System]) -> list[dict]:
     """[{"key": "gyro.scale_factor", "values": [...]}] of every value that differs, in the
     order of the schema; each value as its file writes it."""
@@ -42,7 +33,7 @@ def differences(systems: list[System]) -> list[dict]:
     for key in keys:
         values = [leaves.get(key) for leaves in si]
         if any(v != values[0] for v in values[1:]):
-            written = [_written(s, key) for s in systems]
+            written = [value_at(s.document, key) for s in systems]
             shown = [
                 _shown(s, key, w) if w is not None else f"{_in_unit_of(v, written)} (default)"
                 for s, w, v in zip(systems, written, values, strict=True)
