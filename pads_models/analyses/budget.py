@@ -592,6 +592,14 @@ class BudgetNode:
             return key.removeprefix("system."), None
         return None
 
+    def physical_kind(self, key: str) -> str | None:
+        """The units kind of a physical input ``system.PATH.KEY`` (None: not one of its)."""
+        found = self.physical_input(key)
+        if found is None:
+            return None
+        path, f = found
+        return leaves.SCALARS[path] if f is None else f.metadata["kind"]
+
     def input_values(self) -> dict[str, str]:
         """{``system.PATH.KEY``: value as a system file writes it} of a hardware leaf."""
         out = {}
@@ -617,10 +625,9 @@ class BudgetNode:
         """The unit kind of an input (``sigma`` and ``allocation`` are angles)."""
         if key in ("sigma", "allocation"):
             return "angle"
-        found = self.physical_input(key)
-        if found is not None:
-            path, f = found
-            return leaves.SCALARS[path] if f is None else f.metadata["kind"]
+        kind = self.physical_kind(key)
+        if kind is not None:
+            return kind
         if self.leaf is not None:
             raise ValueError(
                 f"node '{self.id}' has no input '{key}' (its physical inputs: "
@@ -645,7 +652,7 @@ class BudgetNode:
         found = self.physical_input(key)
         if found is not None:
             path, f = found
-            if (leaves.SCALARS.get(path) if f is None else f.metadata["kind"]) == "count":
+            if self.physical_kind(key) == "count":
                 if value != round(value):
                     raise ValueError(f"{key}: expected a whole number, got {value:g}")
                 value = int(round(value))
@@ -1029,6 +1036,11 @@ def elasticity(
     total against the update interval; report-reading.md Sec. 7.6)."""
     up = rollup(make_budget(value * (1 + rel_step))).node(node_id).sigma_rad
     down = rollup(make_budget(value * (1 - rel_step))).node(node_id).sigma_rad
+    return _log_derivative(up, down, rel_step)
+
+
+def _log_derivative(up: float, down: float, rel_step: float) -> float:
+    """d ln(sigma) / d ln(p) from sigma at p (1 +- rel_step), a central difference."""
     return (math.log(up) - math.log(down)) / (math.log1p(rel_step) - math.log1p(-rel_step))
 
 
@@ -1041,23 +1053,17 @@ def physical_elasticities(budget: Budget, result: Rollup, rel_step: float = 1e-4
     input of the hardware leaves, at its value: each leaf's own elasticity by central
     difference of its model, weighted by the leaf's d ln(total) / d ln(leaf) (its variance
     share through RSS groups; sigma_leaf / sigma_total through linear ones)."""
+    nodes = {n.id: n for n in (*result.nodes, result.total)}
+    rules = {n.id: n.combine for _, n in budget.walk()} | {"total": budget.combine}
     weight = {}
-    nodes = {n.id: n for n in result.nodes}
-    total = result.total.sigma_rad
     for leaf in result.leaves():
         w, node = 1.0, leaf
-        while node.parent not in (None, "total"):
+        while node.id != "total":  # d ln(parent) / d ln(node), up to the total
             parent = nodes[node.parent]
-            rule = budget.node(parent.id).combine
-            w *= (
-                node.sigma_rad / parent.sigma_rad
-                if rule == "linear"
-                else ((node.sigma_rad / parent.sigma_rad) ** 2)
-            )
+            ratio = node.sigma_rad / parent.sigma_rad if parent.sigma_rad > 0 else 0.0
+            w *= ratio if rules[parent.id] == "linear" else ratio**2
             node = parent
-        rule = budget.combine
-        w *= node.sigma_rad / total if rule == "linear" else (node.sigma_rad / total) ** 2
-        weight[leaf.id] = w if total > 0 else 0.0
+        weight[leaf.id] = w
     out: dict[str, float] = {}
     for _, node in budget.walk():
         if node.leaf is None or not node.sigma_rad > 0 or weight.get(node.id, 0) == 0:
@@ -1065,18 +1071,16 @@ def physical_elasticities(budget: Budget, result: Rollup, rel_step: float = 1e-4
         for key in node.physical_inputs():
             path, f = node.physical_input(key)
             value = node.designs[path] if f is None else getattr(node.designs[path], f.name)
-            kind = leaves.SCALARS.get(path) if f is None else f.metadata["kind"]
-            if kind in NO_ELASTICITY or isinstance(value, bool) or not value:
+            if node.physical_kind(key) in NO_ELASTICITY or isinstance(value, bool) or not value:
                 continue
             try:
                 up = node.with_input(key, value * (1 + rel_step)).sigma_rad
                 down = node.with_input(key, value * (1 - rel_step)).sigma_rad
             except ValueError:
                 continue
-            if not (up > 0 and down > 0):
-                continue
-            e = (math.log(up) - math.log(down)) / (math.log1p(rel_step) - math.log1p(-rel_step))
-            out[key] = out.get(key, 0.0) + weight[node.id] * e
+            if up > 0 and down > 0:
+                e = _log_derivative(up, down, rel_step)
+                out[key] = out.get(key, 0.0) + weight[node.id] * e
     return out
 
 

@@ -53,6 +53,11 @@ def _input_type(kind: str):
     return Quantity(kind)
 
 
+def _class_name(path: str) -> str:
+    """``star_sensor.null_shift`` -> ``StarSensorNullShiftSpec``."""
+    return "".join(part.title() for part in path.replace(".", "_").split("_")) + "Spec"
+
+
 def _design_section(path: str, cls: type) -> type[StrictModel]:
     """The schema of a design's section: one key per physical input (its name without the
     unit suffix), the design's own checks run on the validated values."""
@@ -67,9 +72,8 @@ def _design_section(path: str, cls: type) -> type[StrictModel]:
             raise exc from None
         return self
 
-    name = "".join(part.title() for part in path.replace(".", "_").split("_")) + "Spec"
     return create_model(
-        name,
+        _class_name(path),
         __base__=StrictModel,
         __doc__=(cls.__doc__ or "").strip().splitlines()[0],
         __validators__={"_design": model_validator(mode="after")(check)},
@@ -90,9 +94,9 @@ def _sections() -> dict[str, tuple[type, object]]:
     def build(name: str, node) -> type:
         if not isinstance(node, dict):
             return node
-        children = {k: build(f"{name}_{k}", v) for k, v in node.items()}
+        children = {k: build(f"{name}.{k}", v) for k, v in node.items()}
         return create_model(
-            "".join(p.title() for p in name.split("_")) + "Spec",
+            _class_name(name),
             __base__=StrictModel,
             **{k: (v, v()) for k, v in children.items()},
         )
