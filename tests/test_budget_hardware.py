@@ -393,3 +393,30 @@ def test_a_derived_simulation_value_follows_a_what_if_and_yields_to_its_own_over
         math.hypot(0.1342, 1.0453), abs=2e-4
     )  # both SSU rows moved by the band, as the budget's
     assert sensor_bias_arcsec("system.tracker.sensor_bias=3 arcsec") == pytest.approx(3.0)
+
+
+@pytest.mark.parametrize(
+    "header, fragment",
+    [
+        ("[1, 2]", "system.derived: expected a valid dictionary"),
+        ("{tracker.runout: 5}", "system.derived.tracker.runout: expected a valid dictionary"),
+        (
+            "{tracker.track_error: {value: 1 arcsec, basis: x}}",
+            "system.derived.tracker.track_error.[key]: expected 'tracker.sensor_bias'",
+        ),
+    ],
+)
+def test_a_study_whose_system_records_a_malformed_derived_header_is_refused(
+    pads, tmp_path, header, fragment
+):
+    """A resolved system (a recorded study.json, or a study that writes its system inline)
+    may carry pads' record of the values it derived; anything else there is a one-line error."""
+    study = tmp_path / "s.yaml"
+    study.write_text(
+        "schema: pads-budget/1\ntitle: t\nsystem:\n  schema: pads-system/1\n"
+        f"  derived: {header}\nelements:\n  - {{id: a, name: A, sigma: 1}}\n"
+    )
+    before = tree_digest(tmp_path)
+    one_line_error(pads("budget", str(study)), 2, f"s.yaml:5: {fragment}")
+    assert not pads.runs()
+    assert tree_digest(tmp_path) == before

@@ -85,7 +85,14 @@ def derive_simulation(doc: dict, validate: Callable) -> tuple[dict, dict[str, st
     from pads_models.hardware import leaves
     from pads_models.units import ARCSEC_PER_RAD
 
-    record = doc.get(DERIVED) or {}
+    record = doc.get(DERIVED)
+    if record is not None and not (
+        isinstance(record, dict)
+        and set(record) <= set(leaves.SIMULATION)
+        and all(isinstance(v, dict) and isinstance(v.get("value"), str) for v in record.values())
+    ):
+        return doc, {}  # not pads' record: the schema refuses it, naming its key
+    record = record or {}
     paths = [
         p
         for p in leaves.SIMULATION
