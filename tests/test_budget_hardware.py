@@ -218,6 +218,19 @@ def test_a_sweep_over_a_physical_input(pads):
             ["tracker.track_error", "the hardware models derive only tracker.sensor_bias"],
         ),
         (
+            ["--set", "system.thermal.steady_band=1e300 K"],
+            ["system.tracker.sensor_bias: derived: the derived sigma", "from 0 to 180 deg"],
+        ),
+        (
+            [
+                "--system",
+                "builtin:systems/pads_1977",
+                "--set",
+                "system.thermal.steady_band=1e300 K",
+            ],
+            ["node 'ssu_electronic_bias'", "is not an angle from 0 to 180 deg"],
+        ),
+        (
             ["--sweep", "system.thermal.no_such=1 K:2 K:3"],
             ["is not a physical input of the budget's hardware leaves"],
         ),
@@ -418,5 +431,23 @@ def test_a_study_whose_system_records_a_malformed_derived_header_is_refused(
     )
     before = tree_digest(tmp_path)
     one_line_error(pads("budget", str(study)), 2, f"s.yaml:5: {fragment}")
+    assert not pads.runs()
+    assert tree_digest(tmp_path) == before
+
+
+def test_a_derived_simulation_value_out_of_range_is_one_line(pads, tmp_path):
+    """The covariance analysis of a system whose inputs take a derived parameter beyond any
+    angle: the system file named, nothing written."""
+    system = tmp_path / "hot.yaml"
+    system.write_text(
+        "schema: pads-system/1\nbase: builtin:systems/pads_1977_specification\n"
+        "thermal: {steady_band: 1e300 K}\n"
+    )
+    before = tree_digest(tmp_path)
+    one_line_error(
+        pads("covariance", "--system", str(system)),
+        2,
+        "hot.yaml: tracker.sensor_bias: derived: the derived sigma",
+    )
     assert not pads.runs()
     assert tree_digest(tmp_path) == before

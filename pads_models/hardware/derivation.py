@@ -127,8 +127,11 @@ class Derivation:
     basis: str
 
     def __post_init__(self):
-        if not (math.isfinite(self.sigma_rad) and self.sigma_rad >= 0):
-            raise ValueError(f"a derived sigma must be finite and non-negative: {self.sigma_rad}")
+        if not (math.isfinite(self.sigma_rad) and 0 <= self.sigma_rad <= math.pi):
+            raise ValueError(
+                f"the derived sigma, {self.sigma_rad:.6g} rad, is not an angle from 0 to 180 "
+                "deg, where a small-angle budget means something"
+            )
 
 
 @dataclass(frozen=True)

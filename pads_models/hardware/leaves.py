@@ -211,15 +211,22 @@ def designs_of(system, leaf: Leaf) -> dict[str, object]:
 
 
 def derive(leaf: Leaf, designs: Mapping[str, object]) -> Derivation:
-    """The leaf from its inputs ({path: design})."""
-    return leaf.derive(*(designs[p] for p in leaf.inputs))
+    """The leaf from its inputs ({path: design}); ValueError where the inputs take its
+    arithmetic out of range."""
+    try:
+        return leaf.derive(*(designs[p] for p in leaf.inputs))
+    except ArithmeticError as exc:
+        raise ValueError(f"its inputs take the model out of range ({exc})") from None
 
 
 def simulation_value(path: str, system) -> tuple[float, str]:
     """A ``derived`` simulation parameter: the RSS of its leaves times its factor (rad), and
-    its basis text."""
+    its basis text; ValueError naming the parameter where a leaf cannot be derived."""
     names, factor = SIMULATION[path]
-    parts = [(n, derive(LEAVES[n], designs_of(system, LEAVES[n]))) for n in names]
+    try:
+        parts = [(n, derive(LEAVES[n], designs_of(system, LEAVES[n]))) for n in names]
+    except ValueError as exc:
+        raise ValueError(f"{path}: derived: {exc}") from None
     k = factor(system)
     total = k * math.sqrt(math.fsum(d.sigma_rad**2 for _, d in parts))
     shown = ", ".join(f"{name} {d.sigma_rad * ARCSEC_PER_RAD:.4g}" for name, d in parts)

@@ -908,7 +908,11 @@ def _study_system(doc: dict, file: str, lines: dict, set_paths: dict):
             ) from None
 
     _refuse_stray_markers(doc["system"], file, lines, ("system",), set_paths)
-    doc["system"], derived = derive_simulation(doc["system"], check)
+    try:
+        doc["system"], derived = derive_simulation(doc["system"], check)
+    except ValueError as exc:
+        sets = f" (with {', '.join(set_paths.values())})" if set_paths else ""
+        raise StudyError(file, f"system.{exc}{sets}") from None
     return System(file, doc["system"], check(doc["system"]), sha256_of(doc["system"]), derived)
 
 
@@ -962,7 +966,10 @@ def validated(doc: dict, label: str, lines: dict | None = None):
             raise validation_study_error(exc, doc, label, lines or {}, SystemSpec, {}) from None
 
     _refuse_stray_markers(doc, label, lines or {})
-    doc, derived = derive_simulation(doc, check)
+    try:
+        doc, derived = derive_simulation(doc, check)
+    except ValueError as exc:
+        raise StudyError(label, str(exc)) from None
     return System(label, doc, check(doc), sha256_of(doc), derived)
 
 
