@@ -13,7 +13,8 @@
                                                  status 1 if any failed
     python3 scripts/dev.py test PYTEST ARGS...   create .venv, install, run pytest ARGS only
 
-The virtual environment is (re)installed only when pyproject.toml or constraints.txt change.
+The virtual environment is (re)installed only when pyproject.toml or constraints.txt change;
+the kernels are compiled ahead of time when missing or changed (python -m pads_models.jit_compile).
 """
 
 from __future__ import annotations
@@ -74,6 +75,12 @@ def ensure_venv() -> None:
     pip = [str(BIN / "python"), "-m", "pip", "install", "--disable-pip-version-check", "-q"]
     subprocess.run(pip + ["-c", str(ROOT / "constraints.txt"), "-e", f"{ROOT}[test]"], check=True)
     STAMP.write_text(_fingerprint())
+
+
+def ensure_kernels() -> None:
+    """Compile the kernels ahead of time (pads_models.jit_compile) when they are missing or a
+    kernel's module changed: a few seconds, said on stderr; nothing when current."""
+    subprocess.run([str(BIN / "python"), "-m", "pads_models.jit_compile"], cwd=ROOT, check=True)
 
 
 def wheel_check() -> int:
@@ -239,6 +246,7 @@ def main(argv: list[str]) -> int:
         print(__doc__, file=sys.stderr)
         return 2
     ensure_venv()
+    ensure_kernels()
     if argv[0] == "test":
         if argv[1:]:
             return subprocess.run(

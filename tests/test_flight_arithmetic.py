@@ -166,7 +166,7 @@ def test_a_two_hour_case_runs_in_compiled_code():
     Python loop (its time is a benchmark: benchmarks/RESULTS-flight-software.md)."""
     p0, omega = slow_inputs(36_000)
     p = ar.propagate(p0, omega, DT, Arithmetic("fixed", 32, "round", 1))
-    assert ar._fixed_kernel.signatures  # a numba dispatcher that compiled
+    assert ar._fixed_kernel.compiled() or ar._fixed_kernel.signatures  # ahead of time or JIT
     assert p.p.shape == (36_001, 4) and np.all(np.isfinite(p.p))
 
 

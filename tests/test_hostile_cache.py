@@ -1,7 +1,8 @@
 """The user's cache folder under attack (issue 18): numba's kernels are pickles, so a cache
 folder another user (or anyone) can write is not used; a Computation row edited, damaged, or
 a FIFO, link or device in its place, is never the result; a truncated or garbage numba index
-is dropped and the kernel compiled again; ``--no-cache`` and ``PADS_NO_CACHE=1`` use nothing
+is dropped and the kernel compiled again (numba's JIT: ``PADS_JIT=1``, as when the install has
+no compiled kernels); ``--no-cache`` and ``PADS_NO_CACHE=1`` use nothing
 there and write nothing.  The suite runs as root in CI: bad folders are made with chmod, or
 chown to another uid when root, rather than by another user."""
 
@@ -304,7 +305,9 @@ def warm(tmp_path_factory) -> Path:
 
 
 def budget_env(home: Path) -> dict:
-    env = {**os.environ, "XDG_CACHE_HOME": str(home / "xdg"), "HOME": str(home)}
+    """The environment of a budget whose kernels go through numba's JIT and its cache (not
+    the compiled kernels of the install, which no cache can touch)."""
+    env = {**os.environ, "XDG_CACHE_HOME": str(home / "xdg"), "HOME": str(home), "PADS_JIT": "1"}
     env.pop("NUMBA_CACHE_DIR", None)
     env.pop(cache.OFF, None)
     return env

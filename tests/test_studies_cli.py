@@ -411,8 +411,8 @@ def test_the_distribution_name_is_ours_and_every_install_hint_uses_it():
 
 def test_the_wheel_check_finds_the_wheel_of_the_distribution():
     """A wheel's file name carries the distribution name normalised (PEP 427/503:
-    pads_attitude-0.1.0-py3-none-any.whl); scripts/dev.py's wheel check, which builds and
-    installs it, globs for that."""
+    pads_attitude-0.1.0-cp311-cp311-linux_x86_64.whl); scripts/dev.py's wheel check, which
+    builds and installs it, globs for that."""
     normalised = re.sub(r"[-_.]+", "_", pads.DISTRIBUTION).lower()
     assert f'glob("{normalised}-*.whl")' in (ROOT / "scripts" / "dev.py").read_text()
 

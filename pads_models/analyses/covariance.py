@@ -409,7 +409,12 @@ def _phases(config: sim.SimulationConfig, n: int) -> np.ndarray:
     return ((j + (np.arange(3)[None, :] + 1) / 4.0) / n) % 1.0
 
 
-@njit
+@njit(
+    signature=(
+        "f8[:,:,:], f8[:,:,:], f8[:,:], f8, out f8[:,:,:], out f8[:,:,:], out f8[:,:,:], "
+        "out f8[:,:,:], out f8[:,:,:]"
+    )
+)
 def _step_sums_kernel(p, omega, G, dt, SBB, STT, ST, B0, BL):
     """For each trajectory, with B_k = A(p_{k+1})^T (I - dT/2 [w_k x]) G (so that the
     per-step map of the filter's Phi_tb is M_k = -A_n B_k): sum_k B_k B_k^T, and with the

@@ -194,7 +194,7 @@ def _quantize(x, frac, truncate, bits):
     return _wrap(np.int64(v), bits)
 
 
-@njit
+@njit(signature="f8[:], f8[:,:], f8, i8, b1, i8, out i8[:,:], out f8[:]")
 def _fixed_kernel(p0, omega, dt, bits, truncate, every, p_out, norm2_out):
     """The Level-1 steps in N-bit fixed point; p_out (n + 1, 4) int64 words (LSB
     2^-(N-2)), norm2_out (n + 1,) float64 |p|^2 before any renormalisation of the step."""
@@ -294,7 +294,7 @@ def _fixed_kernel(p0, omega, dt, bits, truncate, every, p_out, norm2_out):
 # --------------------------------------------------------------------------- floats
 
 
-@njit
+@njit(signature="f8[:], f8[:,:], f8, i8, out f8[:,:], out f8[:]")
 def _float64_kernel(p0, omega, dt, every, p_out, norm2_out):
     x, y, z, w = p0[0], p0[1], p0[2], p0[3]
     p_out[0, 0], p_out[0, 1], p_out[0, 2], p_out[0, 3] = x, y, z, w
@@ -319,7 +319,7 @@ def _float64_kernel(p0, omega, dt, every, p_out, norm2_out):
         p_out[k + 1, 0], p_out[k + 1, 1], p_out[k + 1, 2], p_out[k + 1, 3] = x, y, z, w
 
 
-@njit
+@njit(signature="f8[:], f8[:,:], f8, i8, out f8[:,:], out f8[:]")
 def _float32_kernel(p0, omega, dt, every, p_out, norm2_out):
     one = np.float32(1.0)
     s0c = np.array(S0_SERIES, dtype=np.float32)

@@ -54,7 +54,7 @@ def _accumulate_row(sums, r, i, c1, c2, c3, w1, w2, w3, h):
     sums[r, i, 2] += c3 - h * (c1 * w2 - c2 * w1)
 
 
-@njit
+@njit(signature="f8[:,:], f8[:,:,:], f8, out f8[:,:,:], out f8[:,:,:]")
 def _propagate_kernel(p0, omega, dt, p_out, sums):
     """For each run and step: theta = w dT; p_{k+1} = normalise(R(theta) p_k) with the closed
     form R = C0 I + S0 Omega(theta) written as dq (x) p, dq = (S0 theta, C0); and

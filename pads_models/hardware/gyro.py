@@ -67,7 +67,12 @@ def misaligned_axes(
     return np.cos(angle_rad)[..., None] * g + np.sin(angle_rad)[..., None] * perp
 
 
-@njit
+@njit(
+    signature=(
+        "f8[:,:,:], f8[:], f8, f8, f8[:,:,:], f8[:,:], f8[:,:], f8[:,:], f8, f8[:,:,:], f8, "
+        "f8[:,:,:], out f8[:,:], out f8[:,:], out f8[:,:,:]"
+    )
+)
 def _pulse_kernel(
     dtheta,
     t_s,
@@ -145,9 +150,9 @@ class PulseCounter:
             dt_s,
             self.q,
             np.ascontiguousarray(e.true_axes),
-            e.scale_factor,
-            e.bias_rad_per_s,
-            e.ramp_rad_per_s2,
+            np.ascontiguousarray(e.scale_factor, dtype=float),
+            np.ascontiguousarray(e.bias_rad_per_s, dtype=float),
+            np.ascontiguousarray(e.ramp_rad_per_s2, dtype=float),
             e.arw_rad_per_sqrt_s * np.sqrt(dt_s),
             np.ascontiguousarray(normals),
             walk_step,

@@ -27,7 +27,7 @@ def _triangle(x, amplitude):
     return amplitude * (4.0 * abs(x - 0.5) - 1.0)
 
 
-@njit
+@njit(signature="f8[:], f8[:,:], f8, f8, f8[:,:], out f8[:,:,:], out f8[:,:,:]")
 def _truth_kernel(t_s, p_lvlh, rate, amplitude, phase, p_out, dtheta_out):
     n_runs, n_t = phase.shape[0], t_s.shape[0]
     period = 4.0 * amplitude / rate if rate > 0.0 and amplitude > 0.0 else 0.0

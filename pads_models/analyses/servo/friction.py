@@ -208,7 +208,12 @@ def _clip(x, limit):
     return min(max(x, -limit), limit)
 
 
-@njit
+@njit(
+    signature=(
+        "f8, i8[:], i8, f8[:,:], b1[:], f8[:,:], f8[:,:,:], f8[:,:], f8[:,:], f8[:], "
+        "f8[:,:,:], f8[:,:], f8[:,:], f8[:], f8[:,:], out f8[:,:,:], out f8[:], out b1[:]"
+    )
+)
 def _integrate(
     dt,
     steps,
