@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -272,11 +273,19 @@ def step_levels(steps: int) -> np.ndarray:
 def staircase_harmonics(levels: np.ndarray, orders: np.ndarray) -> np.ndarray:
     """Complex amplitudes E_h (signal = sum Im(E_h exp(j h w t))) of a staircase of equal steps
     with these levels (a trailing axis: one staircase per column), for each order h."""
-    m = len(levels)
-    edges = 2.0 * np.pi * np.arange(m + 1) / m
-    turns = np.exp(-1j * np.outer(orders, edges))
-    basis = (turns[:, :-1] - turns[:, 1:]) / (np.pi * orders[:, None])
-    return basis @ levels
+    basis = _staircase_basis(len(levels), tuple(np.asarray(orders, dtype=float)))
+    return basis @ np.asarray(levels, dtype=complex)  # complex @ complex: BLAS, the same bits
+
+
+@lru_cache(maxsize=16)
+def _staircase_basis(m: int, orders: tuple[float, ...]) -> np.ndarray:
+    """E_h per unit level of each of m equal steps (the same for every what-if of a budget's
+    elasticities, which vary everything but the staircase)."""
+    h = np.array(orders)
+    turns = np.exp(-1j * np.outer(h, 2.0 * np.pi * np.arange(m + 1) / m))
+    basis = (turns[:, :-1] - turns[:, 1:]) / (np.pi * h[:, None])
+    basis.setflags(write=False)
+    return basis
 
 
 def chain_response(exc: Excitation, f_e_hz: float, orders: np.ndarray) -> np.ndarray:

@@ -18,45 +18,30 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import AfterValidator, BeforeValidator, Field, model_validator
+from pydantic import BeforeValidator, Field, model_validator
 
 from pads_models.analyses import roundoff as ro
-from pads_models.analyses.flight_sizing import Operations, Processor, SizingConfig, SubroutineCosts
-from pads_models.units import UNITS, convert
+from pads_models.analyses.flight_sizing import Operations, SizingConfig, SubroutineCosts
 
-from .common import Between, IntBetween, Quantity, StrictModel, StudyHeader
+from .common import IntBetween, Quantity, StrictModel, StudyHeader
+from .hardware import (  # noqa: F401  (ProcessorSpec: also the flight-software study's)
+    INSTRUCTION_TIME,
+    MIPS,
+    ProcessorSpec,
+    TimeBetween,
+    Weight,
+    WordBits,
+)
 
 DEFAULTS = SizingConfig()
 SUBROUTINES = SubroutineCosts()
 
 # Generous ranges: what lies outside is a typing slip or an absurd machine.
 PERIOD = (1e-3, 86400.0)  # s: a level runs between 1000/s and once a day
-INSTRUCTION_TIME = (1e-11, 1e-3)  # s: 0.01 ns to 1 ms per short instruction
-MIPS = (1e-3, 1e5)  # the same, as million instructions per second
-WEIGHT = (1e-3, 1e4)  # a multiply or divide, in short instructions
 MOST_OPERATIONS = 1e6  # operations of one subroutine
 
 
-def TimeBetween(low_s: float, high_s: float, unit: str, why: str = ""):
-    """A positive time from ``low_s`` to ``high_s`` (shown in ``unit``), stored in s."""
-    note = f" ({why})" if why else ""
-
-    def check(value: float) -> float:
-        if not low_s * (1 - 1e-12) <= value <= high_s * (1 + 1e-12):
-            raise ValueError(
-                f"expected a time between {convert(low_s, 'time', unit):g} and "
-                f"{convert(high_s, 'time', unit):g} {unit}{note}, got "
-                f"{convert(value, 'time', unit):.3g} {unit}"
-            )
-        return value
-
-    assert unit in UNITS["time"]
-    return Annotated[Quantity("time", positive=True), AfterValidator(check)]
-
-
 Period = TimeBetween(*PERIOD, "s", "a level's period: 1 ms to 1 day")
-WordBits = IntBetween(8, 64, "word length in bits")
-Weight = Between(*WEIGHT, "cost in short instructions")
 Count = Annotated[float, Field(ge=0, le=MOST_OPERATIONS)]
 
 
@@ -87,47 +72,6 @@ class Sizing(StrictModel):
             self.joseph,
             self.small_angle_series,
             self.tracker,
-        )
-
-
-class ProcessorSpec(StrictModel):
-    """A flight processor (``Processor``): its average short-instruction time
-    (``instruction_time``) or its speed (``mips``), one of the two."""
-
-    name: Annotated[str, Field(min_length=1, max_length=120)]
-    instruction_time: TimeBetween(*INSTRUCTION_TIME, "us") | None = None
-    mips: Between(*MIPS, "speed in MIPS") | None = None
-    word_bits: WordBits = 16
-    arithmetic_bits: IntBetween(
-        8, 64, "arithmetic precision in bits", "the precision the software needs: the report's 32"
-    ) = 32
-    float_unit: bool = False
-    multiply_adds: Weight | None = None
-    divide_adds: Weight | None = None
-    memory_words: IntBetween(1, 2**40, "memory size in words") | None = None
-
-    @model_validator(mode="after")
-    def _speed(self):
-        if self.instruction_time is None and self.mips is None:
-            raise ValueError(
-                "expected the processor's instruction time (instruction_time, "
-                "e.g. 10 us) or its speed (mips)"
-            )
-        if self.instruction_time is not None and self.mips is not None:
-            raise ValueError("expected instruction_time or mips, not both (give one of them)")
-        return self
-
-    def processor(self) -> Processor:
-        return Processor(
-            self.name,
-            self.instruction_time,
-            self.mips,
-            self.word_bits,
-            self.float_unit,
-            self.multiply_adds,
-            self.divide_adds,
-            self.arithmetic_bits,
-            self.memory_words,
         )
 
 

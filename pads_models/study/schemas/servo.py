@@ -27,9 +27,9 @@ from pydantic_core import InitErrorDetails, PydanticCustomError
 from pads_models.analyses.servo.bending import BendingCase, BendingModel, FilterSection
 from pads_models.analyses.servo.loop import LoopModel, Simulation
 from pads_models.analyses.servo.synthesis import OBJECTIVES, Constants, Limits, Scenarios
-from pads_models.units import KIND_NAMES, UNITS, convert
 
-from .common import Between, Identifier, IntBetween, Quantity, StrictModel, StudyHeader, article
+from .common import Between, Identifier, IntBetween, Quantity, StrictModel, StudyHeader
+from .hardware import FREQUENCY, Frequency, Inertia, Ranged, Rate, Torque
 
 PositiveInt = Annotated[int, Field(ge=1)]
 
@@ -39,8 +39,6 @@ PositiveInt = Annotated[int, Field(ge=1)]
 # report's values): what lies outside is a typing slip or an absurd machine, and would only
 # crash or hang the numerics (singular filters, overflowing polynomials, endless runs).
 
-FREQUENCY = (1e-3, 1e7, "rad/s")  # every loop, filter and resonance frequency
-FREQUENCY_WHY = "the loops, filters and resonances of a gimbal servo"
 MAX_FILTER_ORDER = 8  # per filter section (a Butterworth, a ripple roll-off)
 MAX_FILTER_POLES = 16  # in all, over one list of rate-loop filters
 MAX_DURATION_S = 3600.0  # simulated time of one friction run
@@ -49,25 +47,6 @@ MAX_TABLE_CASES = 10
 MAX_LEAKAGES = 10
 MAX_BENDING_CASES = 20
 MIN_WINDOW_SAMPLES = 10  # a limit-cycle window holds at least this many
-
-
-def Ranged(kind: str, low: float, high: float, unit: str, why: str = ""):
-    """A positive quantity of ``kind`` between ``low`` and ``high`` (in ``unit``, which is
-    what the message shows; stored in SI).  Zero and negative values keep the common
-    'expected a positive ...' message."""
-    factor = UNITS[kind][unit]
-    name = KIND_NAMES.get(kind, kind.replace("_", " "))
-    note = f" ({why})" if why else ""
-
-    def check(value: float) -> float:
-        if not low * factor * (1 - 1e-12) <= value <= high * factor * (1 + 1e-12):
-            raise ValueError(
-                f"expected {article(name)} {name} between {low:g} and {high:g} "
-                f"{unit}{note}, got {convert(value, kind, unit):.3g} {unit}"
-            )
-        return value
-
-    return Annotated[Quantity(kind, positive=True), AfterValidator(check)]
 
 
 def located_error(title: str, loc: tuple, message: str, value=None) -> ValidationError:
@@ -85,11 +64,7 @@ def located_error(title: str, loc: tuple, message: str, value=None) -> Validatio
     )
 
 
-Frequency = Ranged("angular_frequency", *FREQUENCY, why=FREQUENCY_WHY)
-Inertia = Ranged("inertia", 1e-6, 1e4, "ft-lb-s^2", "the report's gimbals: 0.039 to 0.16")
-Torque = Ranged("torque", 1e-6, 1e4, "ft-lb", "the report's friction: 0.2")
 RateGain = Ranged("torque_per_rate", 1e-4, 1e6, "ft-lb/(rad/s)", "the report's KT: 10 and 50")
-Rate = Ranged("rate", 1e-6, 1e3, "deg/s", "the report's rates: 0.04 to 4")
 Voltage = Ranged("voltage", 1e-6, 1e3, "V", "op-amp circuits: 10 mV to 10 V")
 DampingRatio = Between(0.01, 2.0, "damping ratio")
 FilterOrder = IntBetween(1, MAX_FILTER_ORDER, "filter order")

@@ -10,16 +10,18 @@ cumulative measure).  ``SimulationStudy.simulation_config()`` builds the library
 from __future__ import annotations
 
 import math
-from typing import Annotated, Literal, Union
+from typing import TYPE_CHECKING, Annotated, Literal, Union
 
 from pydantic import AfterValidator, Discriminator, Field, Tag, field_validator, model_validator
 
-from pads_models.analyses import simulation as sim
-from pads_models.analyses.performance import MetricsConfig
 from pads_models.units import ARCSEC_PER_RAD, convert, parse_quantity
 
 from . import availability
 from .common import Between, IntBetween, Quantity, StrictModel, StudyHeader
+
+if TYPE_CHECKING:  # imported where used: reading a system needs neither
+    from pads_models.analyses import simulation as sim
+    from pads_models.analyses.performance import MetricsConfig
 
 
 def AtMost(
@@ -74,6 +76,8 @@ class RunSpec(StrictModel):
 
     @model_validator(mode="after")
     def _schedule(self):
+        from pads_models.analyses import simulation as sim
+
         sim.check_schedule(self.duration, self.level1_period, self.update_interval)
         return self
 
@@ -420,6 +424,8 @@ class FlightSpec(StrictModel):
     filter: FilterArithmeticSpec = FilterArithmeticSpec()
 
     def config(self) -> sim.FlightComputerConfig:
+        from pads_models.analyses import simulation as sim
+
         return sim.FlightComputerConfig(self.gyro_reference.value(), self.filter.value())
 
 
@@ -442,6 +448,8 @@ class MetricsSpec(StrictModel):
 
     def config(self) -> MetricsConfig:
         """The library's metrics configuration."""
+        from pads_models.analyses.performance import MetricsConfig
+
         return MetricsConfig(
             threshold_rad=self.threshold,
             steady_state_window_s=self.steady_state_window,
@@ -540,7 +548,7 @@ class EnvironmentSpec(StrictModel):
 class SimulationStudy(StudyHeader):
     """A ``pads-simulation/1`` study file."""
 
-    run: RunSpec = RunSpec()
+    run: RunSpec = Field(default_factory=RunSpec)
     environment: EnvironmentSpec = EnvironmentSpec()
     vehicle: VehicleSpec = VehicleSpec()
     gyro: GyroSpec = GyroSpec()
@@ -569,6 +577,7 @@ class SimulationStudy(StudyHeader):
     def _report_config(self) -> sim.SimulationConfig:
         """The library configuration with the filter values as written (Table 3-6's where
         the study writes none)."""
+        from pads_models.analyses import simulation as sim
         from pads_models.ground.astro import tracker_mount
 
         run, vehicle, gyro = self.run, self.vehicle, self.gyro
@@ -642,6 +651,8 @@ class SimulationStudy(StudyHeader):
 
     @model_validator(mode="after")
     def _strapdown_frames(self):
+        from pads_models.analyses import simulation as sim
+
         if self.tracker.type == "strapdown":
             sd = self.tracker.strapdown
             try:

@@ -20,7 +20,7 @@ from pads_models.hardware import leaves
 from pads_models.hardware.derivation import inputs_of, yaml_key
 from pads_models.units import ARCSEC_PER_RAD, parse_quantity
 
-from . import flight_software, servo, simulation
+from . import hardware, simulation
 from .common import Between, Quantity, StrictModel
 
 ErrorAngle, ErrorRate = simulation.ErrorAngle, simulation.ErrorRate
@@ -107,27 +107,27 @@ def _sections() -> dict[str, tuple[type, object]]:
 class GimbalSpec(StrictModel):
     """The star tracker's gimbal servo hardware (Sec. 3.3; Tables 3-8/3-9, Figure 3-12)."""
 
-    inertia: servo.Inertia = parse_quantity("0.16 ft-lb-s^2", "inertia")  # Tables 3-8/3-9
-    inner_inertia: servo.Inertia = parse_quantity("0.039 ft-lb-s^2", "inertia")  # Sec. 3.3.3
-    outer_inertia: servo.Inertia = parse_quantity("0.098 ft-lb-s^2", "inertia")  # Sec. 3.3.3
-    amplifier_gain: servo.Ranged("voltage_gain", 1e-6, 1e6, "V/V") = 4.0  # KA
-    motor_constant: servo.Ranged("torque_per_voltage", 1e-6, 1e4, "ft-lb/V") = parse_quantity(
+    inertia: hardware.Inertia = parse_quantity("0.16 ft-lb-s^2", "inertia")  # Tables 3-8/3-9
+    inner_inertia: hardware.Inertia = parse_quantity("0.039 ft-lb-s^2", "inertia")  # Sec. 3.3.3
+    outer_inertia: hardware.Inertia = parse_quantity("0.098 ft-lb-s^2", "inertia")  # Sec. 3.3.3
+    amplifier_gain: hardware.Ranged("voltage_gain", 1e-6, 1e6, "V/V") = 4.0  # KA
+    motor_constant: hardware.Ranged("torque_per_voltage", 1e-6, 1e4, "ft-lb/V") = parse_quantity(
         "0.0312 ft-lb/V", "torque_per_voltage"
     )  # Km
-    sensor_scale: servo.Ranged("voltage_per_angle", 1e-3, 1e9, "V/rad") = 1375.0  # Ks
-    coulomb_friction: servo.Torque = parse_quantity("0.2 ft-lb", "torque")
-    limit_cycle_rate: servo.Rate = math.radians(0.04)  # the rate the gimbal reverses at
-    sensor_bandwidth: servo.Frequency = parse_quantity("25 Hz", "angular_frequency")
-    housing_inertia: servo.Inertia = parse_quantity("0.065 ft-lb-s^2", "inertia")
-    telescope_inertia: servo.Inertia = parse_quantity("0.1 ft-lb-s^2", "inertia")
+    sensor_scale: hardware.Ranged("voltage_per_angle", 1e-3, 1e9, "V/rad") = 1375.0  # Ks
+    coulomb_friction: hardware.Torque = parse_quantity("0.2 ft-lb", "torque")
+    limit_cycle_rate: hardware.Rate = math.radians(0.04)  # the rate the gimbal reverses at
+    sensor_bandwidth: hardware.Frequency = parse_quantity("25 Hz", "angular_frequency")
+    housing_inertia: hardware.Inertia = parse_quantity("0.065 ft-lb-s^2", "inertia")
+    telescope_inertia: hardware.Inertia = parse_quantity("0.1 ft-lb-s^2", "inertia")
     stiffness: Quantity("torque_per_angle", positive=True) = parse_quantity(
         "45000 ft-lb/rad", "torque_per_angle"
     )
     damping_ratio: Between(1e-5, 0.99, "damping ratio", "structural damping") = 0.003
 
 
-def _dpa() -> flight_software.ProcessorSpec:
-    return flight_software.ProcessorSpec(
+def _dpa() -> hardware.ProcessorSpec:
+    return hardware.ProcessorSpec(
         name="PADS DPA (Sec. 2.3.5, 5.0)", instruction_time="10 us", memory_words=8192
     )
 
@@ -151,7 +151,7 @@ class _Sections(StrictModel):
     gyro: SystemGyroSpec = SystemGyroSpec()
     tracker: SystemTrackerSpec = SystemTrackerSpec()
     flight: simulation.FlightSpec = simulation.FlightSpec()
-    processor: flight_software.ProcessorSpec = Field(default_factory=_dpa)
+    processor: hardware.ProcessorSpec = Field(default_factory=_dpa)
     gimbal: GimbalSpec = GimbalSpec()
 
 
