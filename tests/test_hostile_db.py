@@ -451,6 +451,7 @@ def test_dev_test_shows_what_pytest_skipped(monkeypatch):
     dev = _dev_script()
     commands = []
     monkeypatch.setattr(dev, "ensure_venv", lambda: None)
+    monkeypatch.setattr(dev, "ensure_kernels", lambda: None)
     monkeypatch.setattr(dev, "wheel_check", lambda: commands.append(["wheel check"]) or 0)
     monkeypatch.setattr(
         dev,
