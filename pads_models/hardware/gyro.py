@@ -91,30 +91,29 @@ def _pulse_kernel(
     pulses,
 ):
     """Sensed angle of every gyro and step; whole pulses out, the remainder carried.  The
-    bias random walk ``walk`` advances by walk_step x walk_normals each step."""
+    bias random walk ``walk`` advances by walk_step x walk_normals each step.  The gyros of a
+    run go step by step together: each one's carry is a chain of dependent operations (a
+    divide and a floor a step) that the others' overlap; each gyro's arithmetic is the same,
+    in the same order, as alone (benchmarks/RESULTS-kernel.md)."""
     n_runs, n, n_g = normals.shape[0], normals.shape[1], normals.shape[2]
     for r in range(n_runs):
-        for g in range(n_g):
-            acc = residual[r, g]
-            drift = walk[r, g]
-            for k in range(n):
+        for k in range(n):
+            for g in range(n_g):
                 along = (
                     axes[r, g, 0] * dtheta[r, k, 0]
                     + axes[r, g, 1] * dtheta[r, k, 1]
                     + axes[r, g, 2] * dtheta[r, k, 2]
                 )
-                acc += (
+                acc = residual[r, g] + (
                     (1.0 + scale_factor[r, g]) * along
-                    + (bias[r, g] + drift + ramp[r, g] * (t_s[k] + 0.5 * dt)) * dt
+                    + (bias[r, g] + walk[r, g] + ramp[r, g] * (t_s[k] + 0.5 * dt)) * dt
                     + noise_step * normals[r, k, g]
                 )
                 if walk_step > 0.0:
-                    drift += walk_step * walk_normals[r, k, g]
+                    walk[r, g] += walk_step * walk_normals[r, k, g]
                 count = np.floor(acc / q)
-                acc -= count * q
+                residual[r, g] = acc - count * q
                 pulses[r, k, g] = count
-            residual[r, g] = acc
-            walk[r, g] = drift
 
 
 class PulseCounter:
