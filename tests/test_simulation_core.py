@@ -230,3 +230,10 @@ def test_aberration_against_erfa():
     np.testing.assert_allclose(
         shift, np.linalg.norm(beta) / RAD_PER_ARCSEC * sin_theta, rtol=2e-4, atol=1e-3
     )  # 20.6 arcsec x sin(theta)
+
+
+@pytest.mark.parametrize("shape", [(50, 1500, 3), (1, 1500, 3), (7, 3001, 3), (3, 1, 3)])
+def test_the_step_sum_has_numpys_bits(shape):
+    """``_step_sum`` (einsum, faster) adds the steps in the order ``sum(axis=1)`` does."""
+    dtheta = np.random.default_rng(5).normal(size=shape) * 1e-5
+    assert np.array_equal(sim._step_sum(dtheta), dtheta.sum(axis=1))

@@ -1370,6 +1370,13 @@ def next_tracking(m: Measured, up: Updated, tracking: Tracking) -> Tracking:
     )
 
 
+def _step_sum(dtheta: np.ndarray) -> np.ndarray:
+    """The sum over the steps (axis 1) of (runs, steps, 3): ``dtheta.sum(axis=1)``'s bits (both
+    add the steps one after another), four times faster than numpy's reduction over a middle
+    axis (benchmarks/RESULTS-kernel.md)."""
+    return np.einsum("rkc->rc", dtheta)
+
+
 def simulate_segments(
     config: SimulationConfig,
     env: Environment,
@@ -1431,7 +1438,7 @@ def simulate_segments(
         errors = Errors(
             steps.rotation_error(p_true[:, -1], prop.p_minus),
             err_post,
-            bias_error(b, x, counter, times[-1], dtheta.sum(axis=1) / (n_per * config.level1_s)),
+            bias_error(b, x, counter, times[-1], _step_sum(dtheta) / (n_per * config.level1_s)),
             kalman.nees(err_post, np.where(alive[:, None, None], x.P, np.eye(xs.n))[:, :3, :3]),
         )
         after = check_health(b, health, up, times[-1])
