@@ -267,19 +267,21 @@ def best_of(f, reps: int = 20) -> float:
 
 
 def cpu_mhz() -> float:
+    """The clock /proc/cpuinfo states (the first core's)."""
     with open("/proc/cpuinfo") as f:
         return float(next(line for line in f if line.startswith("cpu MHz")).split(":")[1])
 
 
 def machine(load_before: str) -> str:
+    """The machine line: CPU, cores, clock, load, versions, which kernels ran."""
     import numba
+
+    from pads_models.hardware import vehicle
 
     lscpu = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
     model = next(
         (ln.split(":", 1)[1].strip() for ln in lscpu.splitlines() if "Model name" in ln), "?"
     )
-    from pads_models.hardware import vehicle
-
     kernels = "compiled ahead of time" if vehicle._truth_kernel.compiled() else "numba JIT"
     return (
         f"{model}, {os.cpu_count()} cores, {cpu_mhz():.0f} MHz (/proc/cpuinfo); load average "
