@@ -64,7 +64,8 @@ WORK = {
 }
 # The loop-carried critical path per run-step of the two recursions.
 CHAINS = {
-    # per gyro, the gyros one after another: acc += x; c = floor(acc / q); acc -= c q
+    # per gyro: acc += x; c = floor(acc / q); acc -= c q; the three gyros one after another,
+    # as the kernel ran them before it stepped them together (which overlaps their chains)
     "gyro pulses (_pulse_kernel)": {"add": 6, "mul": 3, "div": 3, "floor": 3},
     # p -> dq (x) p (mul, 3 adds) -> |n|^2 (mul, 3 adds) -> sqrt -> 1 / . -> n * norm
     "Level-1 attitude (_propagate_kernel)": {"add": 6, "mul": 3, "div": 1, "sqrt": 1},
@@ -81,7 +82,6 @@ OTHER = {  # the timed parts of the rest (analyses.simulation), exclusive of the
 }
 SPENT: dict[str, float] = defaultdict(float)  # component -> exclusive seconds
 _open: list[float] = []  # seconds spent in the timed calls inside each open timed call
-SHAPE: list[tuple] = []  # the (runs, steps, 3) shape of a pulse kernel call
 
 
 def timed(key, function):
@@ -107,8 +107,6 @@ def instrument() -> None:
     from pads_models.flight import gyro_reference
 
     def kernel(self, *args):
-        if self.__name__ == "_pulse_kernel":
-            SHAPE[:] = [args[0].shape]
         return self.__name__
 
     jit.Kernel.__call__ = timed(kernel, jit.Kernel.__call__)
@@ -360,15 +358,6 @@ def main() -> None:
     print(f"streaming bandwidth (np.copyto, 256 MB, read + write): {gbps:.1f} GB/s")
     print("measured latencies (ns): " + ", ".join(f"{op} {v:.2f}" for op, v in lat.items()))
     print("\n".join(notes))
-    if SHAPE:  # a cost in other the profile shows, timed apart on an array of the same shape
-        d = np.random.default_rng(3).standard_normal(SHAPE[0])
-        per_step = 1e9 / (SHAPE[0][0] * SHAPE[0][1])
-        t_sum = best_of(lambda: d.sum(axis=1)) * per_step
-        t_einsum = best_of(lambda: np.einsum("rkc->rc", d)) * per_step
-        print(
-            f"in other: simulate_segments' dtheta.sum(axis=1) on a {SHAPE[0]} array: "
-            f"{t_sum:.1f} ns/run-step (np.einsum('rkc->rc', dtheta): {t_einsum:.1f})"
-        )
     print(f"\nmachine: {machine(load_before)}")
 
 
