@@ -79,8 +79,14 @@ def ensure_venv() -> None:
 
 def ensure_kernels() -> None:
     """Compile the kernels ahead of time (pads_models.jit_compile) when they are missing or a
-    kernel's module changed: a few seconds, said on stderr; nothing when current."""
-    subprocess.run([str(BIN / "python"), "-m", "pads_models.jit_compile"], cwd=ROOT, check=True)
+    kernel's module changed: about 15 s, said on stderr; nothing when current.  Without a C
+    compiler it fails, said in one line, and the kernels compile on first use instead."""
+    command = [str(BIN / "python"), "-m", "pads_models.jit_compile"]
+    if subprocess.run(command, cwd=ROOT).returncode:
+        print(
+            "the kernels were not compiled ahead of time: numba compiles them on first use",
+            file=sys.stderr,
+        )
 
 
 def wheel_check() -> int:

@@ -5,7 +5,9 @@ changed since it was built, ``PADS_JIT=1``) goes through the JIT with the same r
 
 from __future__ import annotations
 
+import os
 import re
+import shutil
 import subprocess
 import sys
 
@@ -37,6 +39,14 @@ def test_every_module_with_kernels_is_compiled():
     assert {k.__module__ for k in jit_compile.entries()} == defining
 
 
+COMPILER = shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
+needs_compiled = pytest.mark.skipif(
+    not COMPILER and not jit_compile.target().exists(),
+    reason="no C compiler: the kernels were not compiled ahead of time (numba's JIT runs them)",
+)
+
+
+@needs_compiled
 def test_the_checkout_has_its_kernels_compiled_as_they_are():
     """scripts/dev.py compiles them; after a kernel's module changed, run
     ``python -m pads_models.jit_compile`` (the kernels run through numba's JIT meanwhile)."""
@@ -76,6 +86,7 @@ def test_every_entry_point_is_called_by_an_analysis(calls):
     assert set(calls) == {k.__qualname__ for k in jit_compile.entries()}
 
 
+@needs_compiled
 @pytest.mark.parametrize("name", [k.__qualname__ for k in jit_compile.entries()])
 def test_the_compiled_kernel_gives_the_bits_of_numbas_jit(calls, name):
     kernel, args = calls[name]
@@ -111,6 +122,7 @@ def test_arguments_of_other_types_are_refused_by_the_compiled_version(change):
     assert not vehicle._truth_kernel.conforms(args)
 
 
+@needs_compiled
 def test_a_call_the_compiled_version_cannot_take_goes_through_numba():
     """A Fortran-ordered attitude (the compiled version would read it as C-ordered) gives
     the result of the same values C-ordered."""
@@ -122,6 +134,7 @@ def test_a_call_the_compiled_version_cannot_take_goes_through_numba():
     assert np.array_equal(fortran[5], args[5]) and np.array_equal(fortran[6], args[6])
 
 
+@needs_compiled
 def test_a_kernel_whose_module_changed_is_not_run_compiled(monkeypatch):
     kernel = jit.Kernel(vehicle._truth_kernel._function, {}, vehicle._truth_kernel.signature)
     assert kernel.compiled() is not None
@@ -142,6 +155,7 @@ def test_the_numba_signature_is_c_contiguous_and_void():
     assert jit.numba_signature("f8[:], i8, out b1[:,:,:]") == "void(f8[::1], i8, b1[:, :, ::1])"
 
 
+@needs_compiled
 @pytest.mark.parametrize("command", ["simulate", "covariance"])
 def test_an_analysis_on_compiled_kernels_never_imports_numba(tmp_path, command):
     code = (
@@ -159,3 +173,18 @@ def test_an_analysis_on_compiled_kernels_never_imports_numba(tmp_path, command):
     )
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "[]"
+
+
+def test_a_failed_compilation_is_said_and_leaves_the_jit(monkeypatch, capsys):
+    """Without a C compiler (numba.pycc raises), the build says so in one line and exits 1;
+    scripts/dev.py goes on, and the kernels compile on first use."""
+
+    def fail(path):
+        raise OSError("cc: not found")
+
+    monkeypatch.setattr(jit_compile, "current", lambda: False)
+    monkeypatch.setattr(jit_compile, "compile_kernels", fail)
+    assert jit_compile.main([]) == 1
+    err = capsys.readouterr().err.splitlines()
+    assert err[-1] == "the kernels could not be compiled: OSError: cc: not found"
+    assert jit_compile.main(["--check"]) == 1
