@@ -48,7 +48,7 @@ else:  # given to numba before any kernel is compiled
     TOP, BELOW = cache.root(), ("numba",)
 _kernels: list[Kernel] = []  # every kernel defined, in order
 _numba = None  # the numba module, once a kernel has been used
-_fingerprints: dict[str, int] = {}  # module name -> fingerprint of its file
+_sources: dict[str, bytes] = {}  # module name -> its file, read on its kernels' first call
 DTYPES = {"f8": np.float64, "i8": np.int64, "b1": np.bool_}
 SCALARS = {  # the Python values a scalar argument takes in the compiled version
     "f8": (float, int, np.floating, np.integer),
@@ -103,9 +103,9 @@ def fingerprint(kernel: Kernel) -> int:
     """A signed 64-bit digest of the kernel's module file and signature: the compiled
     version is current when it was built with the same."""
     module = kernel.__module__
-    if module not in _fingerprints:
-        _fingerprints[module] = Path(sys.modules[module].__file__).read_bytes()
-    digest = hashlib.sha256(_fingerprints[module] + kernel.signature.encode()).digest()
+    if module not in _sources:
+        _sources[module] = Path(sys.modules[module].__file__).read_bytes()
+    digest = hashlib.sha256(_sources[module] + kernel.signature.encode()).digest()
     return int.from_bytes(digest[:8], "little", signed=True)
 
 
@@ -183,7 +183,10 @@ def _compiled_version(kernel: Kernel):
             _module = False
     name = export_name(kernel)
     built = getattr(_module, name + "__fingerprint", None) if _module else None
-    if built is None or built() != fingerprint(kernel):
+    try:
+        if built is None or built() != fingerprint(kernel):
+            return None
+    except OSError:  # the module's file cannot be read: nothing to check against
         return None
     return getattr(_module, name)
 

@@ -24,14 +24,7 @@ from pads_models.analyses import roundoff as ro
 from pads_models.analyses.flight_sizing import Operations, SizingConfig, SubroutineCosts
 
 from .common import IntBetween, Quantity, StrictModel, StudyHeader
-from .hardware import (  # noqa: F401  (ProcessorSpec: also the flight-software study's)
-    INSTRUCTION_TIME,
-    MIPS,
-    ProcessorSpec,
-    TimeBetween,
-    Weight,
-    WordBits,
-)
+from .hardware import ProcessorSpec, TimeBetween, WordBits
 
 DEFAULTS = SizingConfig()
 SUBROUTINES = SubroutineCosts()
