@@ -66,3 +66,51 @@ def test_the_first_budget_after_install_compiles_nothing(tmp_path):
     assert "compiling" not in proc.stderr
     assert not list((cache / "pads" / "computation").glob("*"))
     assert json.loads(proc.stdout)["total"]["sigma_arcsec"] == pytest.approx(2.2100, abs=5e-4)
+
+
+OTHER_KINDS = {  # what a command imports only for the kind that needs it (issue 22, item 1)
+    "budget": [
+        "study.schemas.servo",
+        "study.schemas.flight_software",
+        "analyses.servo",
+        "analyses.flight_sizing",
+        "analyses.simulation",
+        "analyses.covariance",
+    ],
+    "simulate": [
+        "study.schemas.servo",
+        "study.schemas.flight_software",
+        "study.schemas.budget",
+        "analyses.servo",
+        "analyses.budget",
+    ],
+}
+NEVER = ["numba", "scipy", "matplotlib", "pyarrow"]  # in a run that is not saved
+
+
+@pytest.mark.parametrize("command", sorted(OTHER_KINDS))
+def test_a_command_imports_no_other_kinds_schema_nor_what_it_does_not_use(tmp_path, command):
+    """Reading a system builds the sections it shares with the servo and flight-software
+    studies from ``study.schemas.hardware``, not from their schemas; an unsaved run imports no
+    numba (the kernels are compiled ahead of time), scipy, matplotlib or pyarrow."""
+    import subprocess
+    import sys
+
+    from .conftest import ROOT
+
+    argv = [command, "--db", str(tmp_path / "db"), "--no-save"]
+    if command == "simulate":
+        argv += ["--runs", "2", "--set", "run.duration=10 min"]
+    code = (
+        "import sys\nfrom click.testing import CliRunner\nfrom pads_cli.main import cli\n"
+        f"r = CliRunner().invoke(cli, {argv!r})\nassert r.exit_code == 0, r.output\n"
+        "print('\\n'.join(sorted(sys.modules)))\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert proc.returncode == 0, proc.stderr
+    modules = set(proc.stdout.split())
+    unwanted = [f"pads_models.{m}" for m in OTHER_KINDS[command]] + NEVER
+    if command == "simulate" and not any((ROOT / "pads_models").glob("_kernels.*")):
+        unwanted = [m for m in unwanted if m not in ("numba", "scipy")]  # no compiler: the JIT
+    assert "pads_models.study.schemas.system" in modules
+    assert not [m for m in unwanted if m in modules]
