@@ -246,6 +246,7 @@ def _integrate(
         xe = np.zeros(me)
         xr = xr0[i].copy()
         stuck = False
+        j = 0  # the next record; a counter, not step % every (an integer divide a step)
         for step in range(steps[i] + 1):
             e = phi - cmd if relative[i] else theta
             if abs(e) > divergence:
@@ -274,10 +275,10 @@ def _integrate(
             xr[:] = xr_new
             tm = _clip(_clip(_clip(-k * v, p_lim) + z, pi_lim) - kt * r, t_lim)
             z = _clip(z - k * ki * v * dt, i_lim)
-            if step % every == 0:
-                j = step // every
+            if step == j * every:
                 rec[0, i, j], rec[1, i, j], rec[2, i, j] = e, rel, tm
                 rec[3, i, j] = 1.0 if stuck else 0.0
+                j += 1
             if stuck:
                 if abs(tm) > ts:  # breakaway
                     stuck = False
