@@ -10,6 +10,8 @@ import re
 import shutil
 import subprocess
 import sys
+import sysconfig
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -39,10 +41,13 @@ def test_every_module_with_kernels_is_compiled():
     assert {k.__module__ for k in jit_compile.entries()} == defining
 
 
-COMPILER = shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
+CAN_COMPILE = bool(shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")) and (
+    Path(sysconfig.get_paths()["include"], "Python.h").exists()
+)  # what numba.pycc needs: a C compiler and Python's headers
 needs_compiled = pytest.mark.skipif(
-    not COMPILER and not jit_compile.target().exists(),
-    reason="no C compiler: the kernels were not compiled ahead of time (numba's JIT runs them)",
+    not CAN_COMPILE and not jit_compile.target().exists(),
+    reason="no C compiler or Python headers: the kernels were not compiled ahead of time "
+    "(numba's JIT runs them)",
 )
 
 
