@@ -64,10 +64,15 @@ def compile_kernels(path: Path) -> float:
         for kernel in kernels:
             name, value = jit.export_name(kernel), jit.fingerprint(kernel)
             cc.export(name, jit.numba_signature(kernel.signature))(kernel._function)
-            cc.export(name + "__fingerprint", "i8()")(eval(f"lambda: {value}"))  # noqa: S307
+            cc.export(name + "__fingerprint", "i8()")(_constant(value))
         cc.compile()
         os.replace(Path(tmp, path.name), path)
     return time.perf_counter() - start
+
+
+def _constant(value: int):
+    """A function of no argument returning ``value`` (numba freezes it into the code)."""
+    return lambda: value
 
 
 def main(argv: list[str] | None = None) -> int:
