@@ -1,15 +1,14 @@
 """The kernels compiled ahead of time (pads_models.jit_compile, issue 22): every kernel module
 is compiled, the checkout's compiled module is current, it gives numba's JIT's bits on the
 arguments the analyses pass, and a call it cannot take (arguments of other types, a module
-changed since it was built, ``PADS_JIT=1``) goes through the JIT with the same result."""
+changed since it was built, ``PADS_JIT=1``) goes through the JIT with the same result.  That
+an analysis on them imports no numba: tests/test_startup.py."""
 
 from __future__ import annotations
 
 import os
 import re
 import shutil
-import subprocess
-import sys
 import sysconfig
 from pathlib import Path
 
@@ -158,26 +157,6 @@ def test_a_signature_that_is_not_a_type_is_refused(bad):
 
 def test_the_numba_signature_is_c_contiguous_and_void():
     assert jit.numba_signature("f8[:], i8, out b1[:,:,:]") == "void(f8[::1], i8, b1[:, :, ::1])"
-
-
-@needs_compiled
-@pytest.mark.parametrize("command", ["simulate", "covariance"])
-def test_an_analysis_on_compiled_kernels_never_imports_numba(tmp_path, command):
-    code = (
-        "import sys\nfrom click.testing import CliRunner\nfrom pads_cli.main import cli\n"
-        f"r = CliRunner().invoke(cli, ['{command}', '--db', sys.argv[1], '--no-save',"
-        " '--set', 'run.duration=10 min'])\n"
-        "assert r.exit_code == 0, r.output\nprint(sorted({m.split('.')[0] for m in sys.modules}"
-        " & {'numba', 'scipy', 'matplotlib'}))\n"
-    )
-    proc = subprocess.run(
-        [sys.executable, "-c", code, str(tmp_path / "db")],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-    )
-    assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.strip() == "[]"
 
 
 def test_a_failed_compilation_is_said_and_leaves_the_jit(monkeypatch, capsys):

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import json
 import os
+import subprocess
+import sys
 
 import pytest
 
@@ -14,7 +16,7 @@ from pads_models.analyses.commutation import Coning
 from pads_models.analyses.roundoff import Motion
 from pads_models.flight.word import Arithmetic
 
-from .conftest import run_process
+from .conftest import ROOT, run_process
 
 
 def _arguments(key: str) -> tuple:
@@ -84,6 +86,13 @@ OTHER_KINDS = {  # what a command imports only for the kind that needs it (issue
         "analyses.servo",
         "analyses.budget",
     ],
+    "covariance": [
+        "study.schemas.servo",
+        "study.schemas.flight_software",
+        "study.schemas.budget",
+        "analyses.servo",
+        "analyses.budget",
+    ],
 }
 NEVER = ["numba", "scipy", "matplotlib", "pyarrow"]  # in a run that is not saved
 
@@ -93,14 +102,11 @@ def test_a_command_imports_no_other_kinds_schema_nor_what_it_does_not_use(tmp_pa
     """Reading a system builds the sections it shares with the servo and flight-software
     studies from ``study.schemas.hardware``, not from their schemas; an unsaved run imports no
     numba (the kernels are compiled ahead of time), scipy, matplotlib or pyarrow."""
-    import subprocess
-    import sys
-
-    from .conftest import ROOT
-
     argv = [command, "--db", str(tmp_path / "db"), "--no-save"]
-    if command == "simulate":
-        argv += ["--runs", "2", "--set", "run.duration=10 min"]
+    if command != "budget":
+        argv += ["--set", "run.duration=10 min"] + (
+            ["--runs", "2"] if command == "simulate" else []
+        )
     code = (
         "import sys\nfrom click.testing import CliRunner\nfrom pads_cli.main import cli\n"
         f"r = CliRunner().invoke(cli, {argv!r})\nassert r.exit_code == 0, r.output\n"
@@ -110,7 +116,7 @@ def test_a_command_imports_no_other_kinds_schema_nor_what_it_does_not_use(tmp_pa
     assert proc.returncode == 0, proc.stderr
     modules = set(proc.stdout.split())
     unwanted = [f"pads_models.{m}" for m in OTHER_KINDS[command]] + NEVER
-    if command == "simulate" and not any((ROOT / "pads_models").glob("_kernels.*")):
+    if command != "budget" and not any((ROOT / "pads_models").glob("_kernels.*")):
         unwanted = [m for m in unwanted if m not in ("numba", "scipy")]  # no compiler: the JIT
     assert "pads_models.study.schemas.system" in modules
     assert not [m for m in unwanted if m in modules]
