@@ -11,6 +11,7 @@ import click
 from pads_models import __version__
 from pads_models.errors import PadsError
 
+from . import startup
 from .errors import CommandError
 
 # the tools over the study database: name -> (module, one-line help); a study kind's command
@@ -61,6 +62,8 @@ class LazyGroup(click.Group):
 
     def get_command(self, ctx, name):
         found = commands().get(name)
+        if name in TOOLS:  # reads no study: its start-up is over here
+            startup.ready()
         return importlib.import_module(found[0]).command if found else None
 
     def invoke(self, ctx):
@@ -111,6 +114,7 @@ def _notice(message: str) -> None:
 def main():
     from pads_models import notices
 
+    startup.pause()  # until the study is read (pads_cli.startup)
     signal.signal(signal.SIGTERM, _terminate)
     notices.handler = _notice
     cli(prog_name="pads")

@@ -13,6 +13,8 @@ import click
 from pads_models.errors import PadsError, StudyError
 from pads_models.execution import EXECUTORS, Execution
 
+from . import startup
+
 if TYPE_CHECKING:
     from pads_models.study.loader import Study
 
@@ -43,8 +45,11 @@ def load(
         if study_file.startswith("builtin:")
         else Path(study_file)
     )  # a path as typed, never YAML text
-    study = load_study(source, kind, system=system, system_origin="--system")
-    return apply(with_sections(study), pairs, overrides)
+    try:
+        study = load_study(source, kind, system=system, system_origin="--system")
+        return apply(with_sections(study), pairs, overrides)
+    finally:
+        startup.ready()
 
 
 def apply(study: Study, pairs=(), overrides=()) -> Study:

@@ -120,3 +120,58 @@ def test_a_command_imports_no_other_kinds_schema_nor_what_it_does_not_use(tmp_pa
         unwanted = [m for m in unwanted if m not in ("numba", "scipy")]  # no compiler: the JIT
     assert "pads_models.study.schemas.system" in modules
     assert not [m for m in unwanted if m in modules]
+
+
+GC_PROBE = """
+import gc, json, sys
+import pads_models.runner as runner, pads_models.study.loader as loader
+from pads_cli.main import main
+seen = {}
+def probe(name, f):
+    def wrapped(*args, **kwargs):
+        seen.setdefault(name, [gc.isenabled(), gc.get_freeze_count() > 10_000])
+        return f(*args, **kwargs)
+    return wrapped
+loader.load_study = probe("reading the study", loader.load_study)
+runner.run_study = probe("the analysis", runner.run_study)
+sys.argv = ["pads", *sys.argv[1:]]
+try:
+    main()
+except SystemExit as exit:
+    assert not exit.code, exit.code
+print(json.dumps({"seen": seen, "enabled after": gc.isenabled()}))
+"""
+
+
+@pytest.mark.parametrize(
+    "argv, seen",
+    [
+        (
+            ["budget", "--no-save"],
+            {"reading the study": [False, False], "the analysis": [True, True]},
+        ),
+        (["runs", "list"], {}),  # a tool reads no study: collected from the start
+    ],
+)
+def test_the_collector_pauses_while_a_process_starts_and_collects_in_the_analysis(
+    tmp_path, argv, seen
+):
+    """``pads_cli.startup``: the process's entry point pauses cyclic collection until the
+    study is read, then freezes what start-up made (some 10^5 objects or more) and collects
+    again: [collecting, frozen] on entering each step."""
+    argv = [*argv, "--db", str(tmp_path / "db")]
+    proc = subprocess.run(
+        [sys.executable, "-c", GC_PROBE, *argv], capture_output=True, text=True, cwd=ROOT
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout.splitlines()[-1]) == {"seen": seen, "enabled after": True}
+
+
+def test_an_in_process_command_leaves_the_callers_collector_alone(pads):
+    """Tests and notebooks call ``cli``, not ``main``: their collector is never paused or
+    frozen."""
+    import gc
+
+    frozen = gc.get_freeze_count()
+    assert pads("budget", "--no-save", "--format", "json").exit_code == 0
+    assert gc.isenabled() and gc.get_freeze_count() == frozen
