@@ -287,6 +287,10 @@ def test_minimal_catalog_and_defaults(tmp_path):
         ("# frame: mean\n" + GOOD, "equinox: expected an epoch such as J2000.0"),
         ("# epoch: 1991.25\n" + GOOD, "epoch: expected an epoch"),
         ("id,hip,ra_deg,dec_deg,mag_inst\nA,12.5,10,20,1\n", "hip: expected a whole number"),
+        ("id,hip,ra_deg,dec_deg,mag_inst\nA,-3,10,20,1\n", "mini.csv:2: hip: expected a whole"),
+        ("id,hip,ra_deg,dec_deg,mag_inst\nA,1e30,10,20,1\n", "hip: expected a whole number"),
+        (f"id,hip,ra_deg,dec_deg,mag_inst\nA,{2**63},10,20,1\n", "hip: expected a whole number"),
+        ("id,ra_deg,dec_deg,mag_inst\nA,1e999,20,1\n", "ra_deg: expected a finite number"),
         ("a\x00b", "binary content"),
     ],
 )
