@@ -3,7 +3,10 @@
 and warm, as ratios to a unit measured in the same run, and what each command imports.
 
 u: the minimum wall time of ``python -c "import numpy, yaml"``, so that the figures survive a
-noisier machine.  Per command, the minimum of REPEAT whole-process runs of
+noisier machine, measured with each command: one run of it before each of the command's (a u
+taken once at the start of a run moved from 0.117 s to 0.201 s between runs of one day on
+this shared machine, more than the commands' own minima did).  Per command, the
+minimum of REPEAT whole-process runs of
 * cold: fresh user caches each run (XDG_CACHE_HOME, so numba compiles its kernels and the
   Computation row is not memoised; MPLCONFIGDIR, so matplotlib rebuilds its font cache), as
   on the first run after install;
@@ -82,13 +85,20 @@ def imports(stderr: str) -> tuple[dict[str, float], set[str]]:
     return top, every
 
 
-def first_run_budget(tmp: Path, repeat: int) -> tuple[float, float]:
-    """The first ``pads budget`` (saved) after install: fresh caches and database each run."""
-    runs = []
+def unit() -> float:
+    """One run of u's command (wall s)."""
+    return run(["-c", "import numpy, yaml"], os.environ)[0]
+
+
+def first_run_budget(tmp: Path, repeat: int) -> tuple[float, float, float]:
+    """The first ``pads budget`` (saved) after install: fresh caches and database each run;
+    (wall s, CPU s, u s)."""
+    runs, units = [], []
     for i in range(repeat):
         env = {**environment(tmp, f"first{i}"), "PADS_DB": str(tmp / f"first{i}" / "db")}
+        units.append(unit())
         runs.append(run([*PADS[1:], "budget"], env))
-    return min(r[0] for r in runs), min(r[1] for r in runs)
+    return min(r[0] for r in runs), min(r[1] for r in runs), min(units)
 
 
 def main() -> None:
@@ -100,31 +110,31 @@ def main() -> None:
     print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        unit = min(run(["-c", "import numpy, yaml"], os.environ)[0] for _ in range(args.repeat))
-        print(f"u = python -c 'import numpy, yaml': {unit:.3f} s\n")
         print(
             f"{'command':48s} {'cold wall':>14s} {'cold CPU':>9s}"
-            f" {'warm wall':>14s} {'warm CPU':>9s}"
+            f" {'warm wall':>14s} {'warm CPU':>9s} {'u':>7s}"
         )
         if not args.only or args.only in "pads budget (first after install)":
-            wall, cpu = first_run_budget(tmp, args.repeat)
+            wall, cpu, u = first_run_budget(tmp, args.repeat)
             name = "pads budget (first after install, saved)"
-            print(f"{name:48s} {wall:6.2f}s {wall / unit:5.1f}u {cpu:8.2f}s")
+            print(f"{name:48s} {wall:6.2f}s {wall / u:5.1f}u {cpu:8.2f}s {'':25s} {u:6.3f}s")
         tops = {}
         for name, argv in CASES.items():
             if args.only and args.only not in name:
                 continue
-            cold = [
-                run([*PADS[1:], *argv], environment(tmp, f"cold{i}")) for i in range(args.repeat)
-            ]
             warm_env = environment(tmp, "warm")
             run([*PADS[1:], *argv], warm_env)  # fill the caches
-            warm = [run([*PADS[1:], *argv], warm_env) for _ in range(args.repeat)]
+            units, cold, warm = [], [], []
+            for i in range(args.repeat):
+                units.append(unit())
+                cold.append(run([*PADS[1:], *argv], environment(tmp, f"cold{i}")))
+                warm.append(run([*PADS[1:], *argv], warm_env))
+            u = min(units)
             cw, cc = min(r[0] for r in cold), min(r[1] for r in cold)
             ww, wc = min(r[0] for r in warm), min(r[1] for r in warm)
             print(
-                f"{name:48s} {cw:6.2f}s {cw / unit:5.1f}u {cc:8.2f}s"
-                f" {ww:6.2f}s {ww / unit:5.1f}u {wc:8.2f}s"
+                f"{name:48s} {cw:6.2f}s {cw / u:5.1f}u {cc:8.2f}s"
+                f" {ww:6.2f}s {ww / u:5.1f}u {wc:8.2f}s {u:6.3f}s"
             )
             tops[name] = imports(run([*PADS[1:], *argv], warm_env, ("-X", "importtime"))[2])
         print(f"\nwarm imports (cumulative s, top {args.top}; then which of {', '.join(WATCHED)})")
