@@ -1,15 +1,15 @@
 """The user's cache folder of pads (``$XDG_CACHE_HOME/pads``, else ``~/.cache/pads``): the
-compiled kernels (``jit``) and the memoised Computation row (``analyses.computation``).
-Nothing there is a result of record: every entry is checked when read and recomputed when it
-does not pass.
+compiled kernels (``jit``), the memoised Computation row (``analyses.computation``) and the
+parsed star catalogues (``ground.catalog``).  Nothing there is a result of record: every
+entry is checked when read and recomputed when it does not pass.
 
 What it trusts (numba's kernels are pickles, so whoever can write them runs code in pads):
 a folder is used only if it and every folder below it down to the one read (``pads``,
-``pads/numba``, ``pads/numba/<module>``, ``pads/computation``) is a real folder (not a
-symbolic link), owned by the user running pads and not writable by group or others, and no
-folder above it is writable by others without the sticky bit (where they could swap it);
-ownership and modes are POSIX rules, elsewhere only the link and folder checks apply.
-Missing folders are made 0700.  A folder that fails is not used, said once through
+``pads/numba``, ``pads/numba/<module>``, ``pads/computation``, ``pads/catalog``) is a real
+folder (not a symbolic link), owned by the user running pads and not writable by group or
+others, and no folder above it is writable by others without the sticky bit (where they
+could swap it); ownership and modes are POSIX rules, elsewhere only the link and folder
+checks apply.  Missing folders are made 0700.  A folder that fails is not used, said once through
 ``notices``; pads then runs without it.  Entries are read only from regular files (never a
 symbolic link, FIFO or device), of a bounded size.
 

@@ -29,7 +29,10 @@ V + 0.57 (B - V) to about 0.1 mag (``instrument_magnitude``; report-reading.md S
 from __future__ import annotations
 
 import csv
+import functools
+import hashlib
 import io
+import json
 import math
 import os
 from dataclasses import dataclass, replace
@@ -38,6 +41,7 @@ from pathlib import Path
 import erfa
 import numpy as np
 
+from pads_models import cache as user_cache
 from pads_models.data import data_folder
 from pads_models.ground import astro
 from pads_models.ground.rotations import ra_dec
@@ -306,9 +310,41 @@ def load_catalog(path: str | Path) -> StarCatalog:
 
 
 def parse_catalog(text: str, file: str = "<catalog>") -> StarCatalog:
-    """A catalogue from the text of a ``pads-catalog/1`` file (see ``load_catalog``)."""
+    """A catalogue from the text of a ``pads-catalog/1`` file (see ``load_catalog``); its
+    header and columns read back from the user's cache when this text was read before
+    (``_cached``), else parsed (``_parse``) and stored there."""
     if "\x00" in text:
         raise CatalogError(f"{file}: binary content, expected a CSV catalog file")
+    key = hashlib.sha256(_code_digest() + text.encode("utf-8", "surrogatepass")).hexdigest()
+    found = _cached(key)
+    header, values = found if found is not None else _parse(text, file)
+    n = len(values["ra_deg"])
+    fields = _fields(values, n, file)
+    frame = header.get("frame", "icrs")
+    if frame == "icrs":
+        equinox, rotation = "J2000.0", np.eye(3)
+    elif frame == "mean":
+        equinox = header.get("equinox", "")
+        rotation = astro.precession_matrix(_epoch(equinox, "equinox", file)).T
+    else:
+        raise CatalogError(f"{file}: frame: expected 'icrs' or 'mean', got {frame!r}")
+    epoch_text = header.get("epoch", equinox)
+    catalog = StarCatalog(
+        title=header.get("title", Path(file).stem),
+        source=file,
+        frame=frame,
+        equinox=equinox,
+        epoch_jd=_epoch(epoch_text, "epoch", file),
+        gcrs_from_catalog=rotation,
+        **fields,
+    )
+    if found is None:
+        _store(key, header, values)
+    return catalog
+
+
+def _parse(text: str, file: str) -> tuple[dict[str, str], dict[str, np.ndarray]]:
+    """The header keys and the columns (name -> array) of a catalogue's text, checked."""
     header: dict[str, str] = {}
     body: list[tuple[int, str]] = []
     for n, line in enumerate(text.splitlines(), 1):
@@ -348,25 +384,78 @@ def parse_catalog(text: str, file: str = "<catalog>") -> StarCatalog:
         c: _column([cell.strip() for cell in column], c, line_numbers, file)
         for c, column in zip(columns, cells, strict=True)
     }
-    fields = _fields(values, n, file)
-    frame = header.get("frame", "icrs")
-    if frame == "icrs":
-        equinox, rotation = "J2000.0", np.eye(3)
-    elif frame == "mean":
-        equinox = header.get("equinox", "")
-        rotation = astro.precession_matrix(_epoch(equinox, "equinox", file)).T
-    else:
-        raise CatalogError(f"{file}: frame: expected 'icrs' or 'mean', got {frame!r}")
-    epoch_text = header.get("epoch", equinox)
-    return StarCatalog(
-        title=header.get("title", Path(file).stem),
-        source=file,
-        frame=frame,
-        equinox=equinox,
-        epoch_jd=_epoch(epoch_text, "epoch", file),
-        gcrs_from_catalog=rotation,
-        **fields,
-    )
+    return header, values
+
+
+# --------------------------------------------------------------------------- the user's cache
+# A catalogue's header and columns as ``_parse`` made them, in an uncompressed .npz (no
+# pickles: text columns are stored as unicode arrays), keyed by the sha256 of the file's text
+# and of this module's code: the bright-star catalogue parses in 60 ms and reads back in a few
+# (benchmarks/RESULTS-startup.md).  What is read back is checked as the parser checks a file
+# (names, types, lengths, counts >= 0, no infinity) and goes through the same ``_fields``; an
+# entry that does not pass is not used, and is written again.
+
+CACHE_MAX_BYTES = 16 * MAX_CATALOG_BYTES  # text columns take 4 bytes a character
+
+
+@functools.cache
+def _code_digest() -> bytes:
+    """The digest of this module's code: a change of the parser is a new key."""
+    return hashlib.sha256(Path(__file__).read_bytes()).digest()
+
+
+def _cache_path(key: str) -> Path | None:
+    folder = user_cache.folder("catalog")
+    return None if folder is None else folder / f"{key}.npz"
+
+
+def _cached(key: str) -> tuple[dict[str, str], dict[str, np.ndarray]] | None:
+    """The header and columns stored under ``key`` (the digest of the code and the text), or
+    None when absent, refused, or not what ``_parse`` makes."""
+    path = _cache_path(key)
+    data = None if path is None else user_cache.read_entry(path, CACHE_MAX_BYTES)
+    if data is None:
+        return None
+    try:
+        with np.load(io.BytesIO(data), allow_pickle=False) as entry:
+            arrays = {name: entry[name] for name in entry.files}
+        header = json.loads(str(arrays.pop("header")[()]))
+    except Exception:  # whatever is wrong with an entry (numpy raises many kinds): not used
+        return None
+    if not isinstance(header, dict) or not all(
+        k in _HEADER_KEYS and isinstance(v, str) for k, v in header.items()
+    ):
+        return None
+    if not set(arrays) <= set(_COLUMNS) or {"ra_deg", "dec_deg"} - set(arrays):
+        return None
+    if not {"mag_inst", "v_mag"} & set(arrays):
+        return None
+    lengths = {a.shape for a in arrays.values()}
+    if len(lengths) != 1 or len(next(iter(lengths))) != 1 or not next(iter(lengths))[0]:
+        return None
+    values = {}
+    for name, a in arrays.items():
+        kind = _COLUMNS[name][0]
+        if kind == "text" and a.dtype.kind == "U":
+            values[name] = a.astype(object)
+        elif kind == "count" and a.dtype == np.int64 and (a >= 0).all():
+            values[name] = a
+        elif kind == "number" and a.dtype == np.float64 and not np.isinf(a).any():
+            values[name] = a
+        else:
+            return None
+    return header, values
+
+
+def _store(key: str, header: dict[str, str], values: dict[str, np.ndarray]) -> None:
+    """Keep a parsed catalogue's header and columns (nothing when the cache is off)."""
+    path = _cache_path(key)
+    if path is None:
+        return
+    out = io.BytesIO()
+    arrays = {c: v.astype(str) if v.dtype == object else v for c, v in values.items()}
+    np.savez(out, header=np.array(json.dumps(header)), **arrays)
+    user_cache.write_entry(path, out.getvalue())
 
 
 def _epoch(text: str, key: str, file: str) -> float:
