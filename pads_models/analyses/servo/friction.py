@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pads_models.analyses.servo.lti import Poly, tf2ss
+from pads_models.analyses.servo.lti import Poly, expm, tf2ss
 from pads_models.jit import njit
 from pads_models.units import RAD_PER_ARCSEC
 
@@ -71,8 +71,6 @@ class FrictionRun:
 
 def _discrete(num: Poly, den: Poly, dt: float, order: int):
     """Zero-order-hold state space of num/den padded to ``order`` states: (A, B, C, D)."""
-    from scipy.linalg import expm
-
     a, b, c, d = tf2ss(num, den)
     n = len(b)  # a static gain has no state
     ad, bd = np.zeros((order, order)), np.zeros(order)

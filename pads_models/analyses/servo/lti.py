@@ -1,12 +1,13 @@
 """Linear time-invariant SISO systems for the servo analyses: rational transfer functions,
-stability margins, the controllable canonical state space and the analog Butterworth
-low-pass.
+stability margins, the controllable canonical state space, the analog Butterworth low-pass
+and the matrix exponential of the zero-order-hold discretisation.
 
-Why not python-control and scipy.signal: importing them costs ~1.4 s per process (scipy.signal
-rewrites its docstrings at import), more than every linear computation of the servo study;
-and the tests check these margins against python-control, which is an independent reference
-only while the product does not use it.  The conventions are python-control's and
-scipy.signal's (cited per function), and the arithmetic forms the same polynomials.
+Why not python-control, scipy.signal and scipy.linalg: importing them costs ~1.4 s per process
+(scipy.signal rewrites its docstrings at import; scipy.linalg alone ~0.12 s, for one expm),
+more than every linear computation of the servo study; and the tests check these results
+against python-control and scipy, which are independent references only while the product
+does not use them.  The conventions are python-control's and scipy's (cited per function),
+and the arithmetic forms the same polynomials.
 """
 
 from __future__ import annotations
@@ -252,3 +253,81 @@ def butterworth(order: int, cutoff_rad_per_s: float) -> TransferFunction:
     wc = float(cutoff_rad_per_s)
     poles = wc * -np.exp(1j * np.pi * np.arange(1 - order, order, 2) / (2 * order))
     return TransferFunction((wc**order,), np.real(np.poly(poles)))
+
+
+# --------------------------------------------------------------------------- matrix exponential
+
+# Al-Mohy & Higham (2009), Table 3.1: the [m/m] Pade approximant of exp reaches double
+# precision for eta <= THETA[m], eta bounding the spectral radius by norms of powers.
+EXPM_THETA = {
+    3: 1.495585217958292e-2,
+    5: 2.539398330063230e-1,
+    7: 9.504178996162932e-1,
+    9: 2.097847961257068,
+    13: 4.25,
+}
+
+
+def _norm1(x: np.ndarray) -> float:
+    return float(np.abs(x).sum(axis=0).max())
+
+
+def _pade(m: int) -> list[float]:
+    """Coefficients b_k = (2m-k)!/(k! (m-k)!) of p(x) = sum b_k x^k, exp x ~ p(x)/p(-x)."""
+    f = math.factorial
+    return [float(f(2 * m - k) // (f(k) * f(m - k))) for k in range(m + 1)]
+
+
+def _extra_squarings(a: np.ndarray, m: int) -> int:
+    """ell(a, m), eq. (5.1) of Al-Mohy & Higham (2009): the squarings that bring the [m/m]
+    approximant's backward error bound |c_2m+1| || |a|^(2m+1) || / ||a|| below 2^-53."""
+    f = math.factorial
+    power = _norm1(np.linalg.matrix_power(np.abs(a), 2 * m + 1))
+    if not power:
+        return 0
+    alpha = f(m) ** 2 / (f(2 * m) * f(2 * m + 1)) * power / _norm1(a)
+    return max(0, math.ceil(math.log2(alpha / 2.0**-53) / (2 * m)))
+
+
+def expm(a) -> np.ndarray:
+    """exp(a) of a square real matrix by scaling and squaring: Al-Mohy & Higham, "A new
+    scaling and squaring algorithm for the matrix exponential", SIAM J. Matrix Anal. Appl.
+    31 (2009) 970-989, Algorithm 5.1 with exact 1-norms of the powers, as scipy.linalg.expm
+    (which adds exact diagonals for triangular matrices).  The approximant
+    r = (V - U)^-1 (V + U) is formed as I + 2 (V - U)^-1 U.  numpy solves with partial row
+    pivoting of V - U; scipy's solve pivots its transpose, which on the badly scaled
+    companion matrices of ``servo.friction`` loses digits: 3.7e-10 of the 1-norm on an
+    8-state filter where this is exact to 2e-16 (tests/test_expm.py)."""
+    a = np.asarray(a, dtype=float)
+    eye = np.eye(len(a))
+    a2 = a @ a
+    a4 = a2 @ a2
+    a6 = a2 @ a4
+    powers = [eye, a2, a4, a6]
+    d6 = _norm1(a6) ** (1 / 6)
+    eta = max(_norm1(a4) ** (1 / 4), d6)
+    m = next((m for m in (3, 5) if eta <= EXPM_THETA[m] and not _extra_squarings(a, m)), None)
+    if m is None:
+        powers.append(a4 @ a4)
+        d8 = _norm1(powers[4]) ** (1 / 8)
+        eta = max(d6, d8)
+        m = next((m for m in (7, 9) if eta <= EXPM_THETA[m] and not _extra_squarings(a, m)), None)
+    s = 0
+    if m is not None:
+        b = _pade(m)
+        u = a @ sum(b[k] * powers[k // 2] for k in range(m, 0, -2))
+        v = sum(b[k] * powers[k // 2] for k in range(m - 1, -1, -2))
+    else:  # [13/13] of a / 2^s
+        eta = min(eta, max(d8, _norm1(a4 @ a6) ** (1 / 10)))
+        s = max(0, math.ceil(math.log2(eta / EXPM_THETA[13])))
+        s += _extra_squarings(a * 2.0**-s, 13)
+        a, a2, a4, a6 = (x * 2.0 ** (-k * s) for x, k in ((a, 1), (a2, 2), (a4, 4), (a6, 6)))
+        b = _pade(13)
+        u_low = b[7] * a6 + b[5] * a4 + b[3] * a2 + b[1] * eye
+        u = a @ (a6 @ (b[13] * a6 + b[11] * a4 + b[9] * a2) + u_low)
+        v_low = b[6] * a6 + b[4] * a4 + b[2] * a2 + b[0] * eye
+        v = a6 @ (b[12] * a6 + b[10] * a4 + b[8] * a2) + v_low
+    x = eye + 2.0 * np.linalg.solve(v - u, u)
+    for _ in range(s):
+        x = x @ x
+    return x
