@@ -48,7 +48,7 @@ from pads_models.analyses.servo.loop import (
     error_filter,
     first_peak_rad,
 )
-from pads_models.analyses.servo.lti import S, TransferFunction
+from pads_models.analyses.servo.lti import Poly, S, TransferFunction
 from pads_models.units import ARCSEC_PER_RAD, FT_LB_IN_N_M
 
 VARIABLES = ("Kp", "KIp", "KpA1", "KpA2", "KT", "KR", "L1", "L2", "L3", "Kp2")
@@ -268,6 +268,11 @@ def loop_at(w, wn, bwt, model: LoopModel, filters: tuple[FilterSection, ...]):
     """L(jw) = wn^2 BWT (jw/wn + 1) lead(jw) Gs(jw)^n / ((jw)^2 (jw + BWT Fr(jw))), the
     position loop of the synthesised design (KR = 1/BWT, KI = wn, K/KT = wn), as (re, im);
     w, wn and bwt may be CasADi expressions."""
+    return _loop_at(w, wn, bwt, model, filter_polynomials(filters))
+
+
+def _loop_at(w, wn, bwt, model: LoopModel, polynomials: tuple[Poly, Poly]):
+    """loop_at with the filters' product (num, den) given."""
     kr = 1.0 / bwt
     num = _cmul((wn * wn * bwt, 0.0), (1.0, w / wn))
     num = _cmul(num, (1.0, kr * w))
@@ -276,7 +281,7 @@ def loop_at(w, wn, bwt, model: LoopModel, filters: tuple[FilterSection, ...]):
         den = _cmul(den, (1.0, kr * w / model.lead_ratio))
     for _ in range(model.sensor_lags):
         den = _cmul(den, (1.0, w / model.sensor_bandwidth_rad_per_s))
-    fn, fd = filter_polynomials(filters)
+    fn, fd = polynomials
     fr = _cdiv(_poly_at_jw(fn, w), _poly_at_jw(fd, w))
     den = _cmul(den, (bwt * fr[0], w + bwt * fr[1]))
     return _cdiv(num, den)
@@ -309,9 +314,10 @@ def loop_transfer(
 def _crossover(wn, bwt, model, filters) -> float:
     """Gain crossover of the loop by bisection on a log scale (a starting point)."""
     lo, hi = 1e-3 * wn, 1e3 * wn
+    polynomials = filter_polynomials(filters)  # once: 0.3 ms a time, 30 times the loop's
     for _ in range(100):
         mid = math.sqrt(lo * hi)
-        re, im = loop_at(mid, wn, bwt, model, filters)
+        re, im = _loop_at(mid, wn, bwt, model, polynomials)
         lo, hi = (mid, hi) if re * re + im * im > 1.0 else (lo, mid)
     return math.sqrt(lo * hi)
 
@@ -495,8 +501,9 @@ class _Problem:
             "Kp2": 0.1 * bwt * kt,
             "wn": wn,
             "BWT": bwt,
-            "wc": _crossover(wn, bwt, self.model, self.filters),
         }
+        if "wc" in self.names:  # wn and BWT free
+            x["wc"] = _crossover(wn, bwt, self.model, self.filters)
         return np.log([x[n] for n in self.names])
 
     def solve(self):
