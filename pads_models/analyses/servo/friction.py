@@ -234,43 +234,48 @@ def _integrate(
 ):
     n, me = eb.shape
     mr = rb.shape[1]
-    xe_new = np.zeros(me)
-    xr_new = np.zeros(mr)
     for i in range(n):
         (inertia, tc, ts, k, ki, kt, kl_kt, p_lim, i_lim, pi_lim, t_lim, base, cmd, divergence) = (
             par[i]
         )
         theta, omega, phi, z = state0[i]
-        xe = np.zeros(me)
-        xr = xr0[i].copy()
+        # The case's filters copied and its peak kept in a local: nothing the loop reads can
+        # alias the records it writes, so it need not reload them each step (the default
+        # tables: 0.17 to 0.13 s; the same bits).
+        eai, ebi, eci, edi = ea[i].copy(), eb[i].copy(), ec[i].copy(), ed[i]
+        rai, rbi, rci, rdi = ra[i].copy(), rb[i].copy(), rc[i].copy(), rd[i]
+        inductosyn = relative[i]
+        xe, xe_new = np.zeros(me), np.zeros(me)
+        xr, xr_new = xr0[i].copy(), np.zeros(mr)
+        top = peak[i]
         stuck = False
         j = 0  # the next record; a counter, not step % every (an integer divide a step)
         for step in range(steps[i] + 1):
-            e = phi - cmd if relative[i] else theta
+            e = phi - cmd if inductosyn else theta
             if abs(e) > divergence:
                 diverged[i] = True
                 break
-            peak[i] = max(peak[i], abs(e))
-            v = ed[i] * e
+            top = max(top, abs(e))
+            v = edi * e
             for a in range(me):
-                v += ec[i, a] * xe[a]
+                v += eci[a] * xe[a]
             for a in range(me):
-                acc = eb[i, a] * e
+                acc = ebi[a] * e
                 for b in range(me):
-                    acc += ea[i, a, b] * xe[b]
+                    acc += eai[a, b] * xe[b]
                 xe_new[a] = acc
-            xe[:] = xe_new
+            xe, xe_new = xe_new, xe
             rel = omega - base
             u = rel + kl_kt * phi
-            r = rd[i] * u
+            r = rdi * u
             for a in range(mr):
-                r += rc[i, a] * xr[a]
+                r += rci[a] * xr[a]
             for a in range(mr):
-                acc = rb[i, a] * u
+                acc = rbi[a] * u
                 for b in range(mr):
-                    acc += ra[i, a, b] * xr[b]
+                    acc += rai[a, b] * xr[b]
                 xr_new[a] = acc
-            xr[:] = xr_new
+            xr, xr_new = xr_new, xr
             tm = _clip(_clip(_clip(-k * v, p_lim) + z, pi_lim) - kt * r, t_lim)
             z = _clip(z - k * ki * v * dt, i_lim)
             if step == j * every:
@@ -291,3 +296,4 @@ def _integrate(
                     omega = new
             theta += omega * dt
             phi += (omega - base) * dt
+        peak[i] = top
