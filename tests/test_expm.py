@@ -88,8 +88,9 @@ def test_expm_is_exact_on_the_servo_matrices(servo_matrices):
 
 def test_expm_as_scipy_on_the_servo_matrices_but_the_companion_block_scipy_loses(servo_matrices):
     """scipy.linalg.expm solves (V - U) X = U by an LU of the transposed array (column
-    pivoting): on the 8-state filter its 1-norm is off by 3.7e-10 (entries of 1e-25 of the
-    wrong sign); the smaller blocks agree to 1e-15 of the norm."""
+    pivoting): on the 8-state filter its 1-norm is off by 3.7e-10 (corner entries of 1e-25
+    where the exact ones are below 1e-31, some of the wrong sign); the smaller blocks agree to
+    1e-15 of the norm."""
     for a in servo_matrices:
         theirs = scipy.linalg.expm(a)
         tolerance = 1e-9 if len(a) == 9 else 1e-15

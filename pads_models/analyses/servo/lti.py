@@ -3,7 +3,7 @@ stability margins, the controllable canonical state space, the analog Butterwort
 and the matrix exponential of the zero-order-hold discretisation.
 
 Why not python-control, scipy.signal and scipy.linalg: importing them costs ~1.4 s per process
-(scipy.signal rewrites its docstrings at import; scipy.linalg alone ~0.12 s, for one expm),
+(scipy.signal rewrites its docstrings at import; scipy.linalg 0.1-0.3 s, for one expm),
 more than every linear computation of the servo study; and the tests check these results
 against python-control and scipy, which are independent references only while the product
 does not use them.  The conventions are python-control's and scipy's (cited per function),
