@@ -9,6 +9,7 @@ import pytest
 
 from pads_models.flight.tracker_reference import boresight
 from pads_models.ground import astro
+from pads_models.ground.tracker_geometry import tracker_mount
 
 ISS_TLE = """ISS (ZARYA)
 1 25544U 98067A   08264.51782528 -.00002182  00000-0 -11606-4 0  2927
@@ -306,11 +307,11 @@ def test_lvlh_in_geo_is_east_south_nadir():
 
 
 def test_tracker_mount():
-    assert astro.tracker_mount([0, -1, 0], [1, 0, 0]) == pytest.approx(astro.A_TB_GEO_NORTH)
-    a = astro.tracker_mount([0, 0, -1], [0, 2, 0])  # zenith boresight
+    assert tracker_mount([0, -1, 0], [1, 0, 0]) == pytest.approx(astro.A_TB_GEO_NORTH)
+    a = tracker_mount([0, 0, -1], [0, 2, 0])  # zenith boresight
     assert a @ a.T == pytest.approx(np.eye(3)) and np.linalg.det(a) == pytest.approx(1)
     with pytest.raises(ValueError, match="perpendicular"):
-        astro.tracker_mount([0, -1, 0], [1, 1, 0])
+        tracker_mount([0, -1, 0], [1, 1, 0])
 
 
 def test_earth_angular_radius():

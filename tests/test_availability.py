@@ -10,6 +10,7 @@ import pytest
 from pads_models.analyses import availability as av
 from pads_models.flight.tracker_reference import within_gimbal_limits
 from pads_models.ground import astro, catalog
+from pads_models.ground.tracker_geometry import tracker_mount
 
 DEG = math.pi / 180
 SIDEREAL_DAY_S = 86164.0905
@@ -131,7 +132,7 @@ def test_rules_against_direct_evaluation(case, monkeypatch):
         orbit, t = astro.sun_synchronous(epoch, 700e3, 18.0), np.arange(0, 6000, 40.0)
     elif case == "zenith-mount":  # the field sweeps the sky with the orbit
         orbit, t = astro.equatorial(epoch, 1500e3), np.arange(0, 7000, 50.0)
-        C_tracker_from_pads = astro.tracker_mount([0, 0, -1], [1, 0, 0])
+        C_tracker_from_pads = tracker_mount([0, 0, -1], [1, 0, 0])
         rules = av.Rules(structure=(av.StructureZone("boom", (0.0, 0.0, 1.0), 10 * DEG),))
     else:
         orbit, t = astro.geo(epoch), np.arange(0, 86400, 600.0)

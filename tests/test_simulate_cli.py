@@ -155,7 +155,7 @@ def test_requirements_are_study_keys(pads):
 
 
 def test_inductosyn_harmonics_read_as_sigma_are_sqrt2_larger():
-    from pads_models.study.schemas.simulation import InductosynSpec
+    from pads_models.study.schemas.hardware import InductosynSpec
 
     amp = InductosynSpec().amplitudes_rad()
     sig = InductosynSpec(harmonics_are="sigma").amplitudes_rad()

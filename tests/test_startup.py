@@ -70,14 +70,32 @@ def test_the_first_budget_after_install_compiles_nothing(tmp_path):
     assert json.loads(proc.stdout)["total"]["sigma_arcsec"] == pytest.approx(2.2100, abs=5e-4)
 
 
-OTHER_KINDS = {  # what a command imports only for the kind that needs it (issue 22, item 1)
+OTHER_KINDS = {  # what a command imports only for the kind that needs it (issue 22, item 1):
+    # modules of pads_models, and top-level packages (a name without a dot)
     "budget": [
         "study.schemas.servo",
         "study.schemas.flight_software",
+        "study.schemas.simulation",
+        "study.schemas.availability",
         "analyses.servo",
         "analyses.flight_sizing",
         "analyses.simulation",
         "analyses.covariance",
+        "analyses.availability",
+        "ground.astro",
+        "erfa",
+    ],
+    "servo-design": [
+        "study.schemas.budget",
+        "study.schemas.flight_software",
+        "study.schemas.simulation",
+        "study.schemas.availability",
+        "analyses.budget",
+        "analyses.flight_sizing",
+        "analyses.simulation",
+        "analyses.availability",
+        "ground.astro",
+        "erfa",
     ],
     "simulate": [
         "study.schemas.servo",
@@ -95,15 +113,17 @@ OTHER_KINDS = {  # what a command imports only for the kind that needs it (issue
     ],
 }
 NEVER = ["numba", "scipy", "matplotlib", "pyarrow"]  # in a run that is not saved
+DESIGNED_WITH = {"servo-design": ["scipy"]}  # the servo's synthesis is scipy's
 
 
 @pytest.mark.parametrize("command", sorted(OTHER_KINDS))
 def test_a_command_imports_no_other_kinds_schema_nor_what_it_does_not_use(tmp_path, command):
-    """Reading a system builds the sections it shares with the servo and flight-software
-    studies from ``study.schemas.hardware``, not from their schemas; an unsaved run imports no
-    numba (the kernels are compiled ahead of time), scipy, matplotlib or pyarrow."""
+    """Reading a system builds the sections it shares with the studies of the other kinds
+    (servo, flight software, simulation, availability) from ``study.schemas.hardware`` and
+    ``.tracker``, not from their schemas; an unsaved run imports no numba (the kernels are
+    compiled ahead of time), scipy (but for the servo's design), matplotlib or pyarrow."""
     argv = [command, "--db", str(tmp_path / "db"), "--no-save"]
-    if command != "budget":
+    if command in ("simulate", "covariance"):
         argv += ["--set", "run.duration=10 min"] + (
             ["--runs", "2"] if command == "simulate" else []
         )
@@ -115,7 +135,8 @@ def test_a_command_imports_no_other_kinds_schema_nor_what_it_does_not_use(tmp_pa
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr
     modules = set(proc.stdout.split())
-    unwanted = [f"pads_models.{m}" for m in OTHER_KINDS[command]] + NEVER
+    unwanted = [f"pads_models.{m}" if "." in m else m for m in OTHER_KINDS[command]]
+    unwanted += [m for m in NEVER if m not in DESIGNED_WITH.get(command, [])]
     if command != "budget" and not any((ROOT / "pads_models").glob("_kernels.*")):
         unwanted = [m for m in unwanted if m not in ("numba", "scipy")]  # no compiler: the JIT
     assert "pads_models.study.schemas.system" in modules

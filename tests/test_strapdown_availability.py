@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from pads_models.ground import astro, catalog
+from pads_models.ground.tracker_geometry import tracker_mount
 from pads_models.hardware import strapdown
 from pads_models.kinds import availability as kind
 from pads_models.study.loader import load_study
@@ -113,7 +114,7 @@ def test_the_sigma_is_the_solution_covariance_of_the_stars_used():
     assert np.all(np.diff(mags[used]) >= 0)  # the brightest first
     b = stars[used] @ tracker[0].T  # tracker axes
     config = study.model.tracker.strapdown.config(
-        astro.tracker_mount(study.model.tracker.boresight, study.model.tracker.outer_axis)
+        tracker_mount(study.model.tracker.boresight, study.model.tracker.outer_axis)
     )
     w = 1.0 / strapdown.star_nea_rad(mags[used], config) ** 2
     cross, about = strapdown.frame_sigmas_rad(strapdown.solution_covariance(b, w))

@@ -17,7 +17,7 @@ import pads_models as pads_api
 from pads_models import sources
 from pads_models.hardware import leaves
 from pads_models.study.builtin import builtin_names, builtin_system_names, describe
-from pads_models.study.schemas.simulation import GyroSpec, TrackerSpec, VehicleSpec
+from pads_models.study.schemas.hardware import GyroSpec, TrackerSpec, VehicleSpec
 
 from .conftest import one_line_error, tree_digest
 

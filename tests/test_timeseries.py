@@ -46,7 +46,7 @@ def test_frame_quaternions_follow_foxglove_convention_against_scipy():
     """A FrameTransform's rotation is the child frame's orientation in the parent
     (v_parent = R v_child).  A(p) maps ECI to PADS, so R of eci -> pads_true is A(p)^T;
     the gimbal frames are the mount's transpose, then R1(eps_O), then R3(eps_I)."""
-    from pads_models.ground.astro import tracker_mount
+    from pads_models.ground.tracker_geometry import tracker_mount
 
     rng = np.random.default_rng(3)
     p = Rotation.random(50, random_state=4).as_quat()

@@ -15,6 +15,7 @@ from scipy.spatial.transform import Rotation
 
 from pads_models.analyses import availability as av
 from pads_models.ground import astro
+from pads_models.ground.tracker_geometry import tracker_mount
 from pads_models.hardware import star_search as ss
 
 from .conftest import ROOT
@@ -194,7 +195,7 @@ def test_against_star_search_in_a_turning_field(monkeypatch):
         np.arange(1, len(stars) + 1),
     )
     orbit, t = astro.equatorial(EPOCH, 1500e3), np.arange(0, 7000, 50.0)
-    mount = astro.tracker_mount([0, 0, -1], [1, 0, 0])
+    mount = tracker_mount([0, 0, -1], [1, 0, 0])
     monkeypatch.setattr(av, "CHUNK_ELEMENTS", 4000)
     result = av.analyse(orbit, mount, stars, mags, 3.5, GEOMETRY_ONLY, t, keep_pairs=True, sky=sky)
     w = result.wrong_lock

@@ -627,24 +627,6 @@ A_TB_GEO_NORTH = np.diag([1.0, -1.0, -1.0])
 at zero gimbal angles) = -PADS y (the orbit normal: north in GEO), x3_T = -PADS z (zenith)."""
 
 
-def tracker_mount(boresight_body: np.ndarray, outer_axis_body: np.ndarray) -> np.ndarray:
-    """C_tracker_from_pads (PADS -> tracker base) from the zero-gimbal boresight x2_T and the
-    outer gimbal axis x1_T, both in PADS axes; x3_T = x1_T x x2_T.  Raises ValueError unless
-    both are unit-normalisable and perpendicular (to 1e-6)."""
-    b = np.asarray(boresight_body, dtype=float)
-    o = np.asarray(outer_axis_body, dtype=float)
-    if b.shape != (3,) or o.shape != (3,) or not (np.linalg.norm(b) > 0 and np.linalg.norm(o) > 0):
-        raise ValueError("expected two non-zero 3-vectors")
-    b, o = b / np.linalg.norm(b), o / np.linalg.norm(o)
-    if abs(b @ o) > 1e-6:
-        raise ValueError(
-            f"the boresight and the outer gimbal axis must be perpendicular "
-            f"(they are {math.degrees(math.acos(np.clip(b @ o, -1, 1))):.3f} deg "
-            "apart)"
-        )
-    return np.stack([o, b, np.cross(o, b)])
-
-
 def earth_angular_radius_rad(r_m: np.ndarray, height_m: float = 0.0) -> np.ndarray:
     """Angular radius, seen from ``r_m`` (..., 3), of a sphere of radius R_E + height_m
     (the Earth's limb raised by an atmosphere margin).  Spherical Earth, equatorial radius."""

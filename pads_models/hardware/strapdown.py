@@ -3,7 +3,7 @@ and outputs the attitude of its frame with a covariance (``tracker.type: strapdo
 
 Not the report's tracker (Sec. 2.3.1's is gimballed and measures one star at a time): the
 second tracker type of a current mission.  Its frame is the gimballed tracker's at zero
-gimbal angles (``astro.tracker_mount``): the boresight is its second axis, so an error
+gimbal angles (``tracker_geometry.tracker_mount``): the boresight is its second axis, so an error
 "about the boresight" is the second component of a tracker-axis vector.
 
 - The stars of a frame: the catalogue stars within ``half_field_rad`` of the boresight and

@@ -423,9 +423,9 @@ def _over_max_wrong_lock(result, max_wrong_lock: float):
 
 
 def _mount(model):
-    from pads_models.ground import astro
+    from pads_models.ground.tracker_geometry import tracker_mount
 
-    return astro.tracker_mount(model.tracker.boresight, model.tracker.outer_axis)
+    return tracker_mount(model.tracker.boresight, model.tracker.outer_axis)
 
 
 def star_names(cat):
@@ -903,7 +903,7 @@ def run_strapdown(study: Study, sink=None, *, progress=None, select: bool = Fals
 
     from pads_models.analyses import availability as av
     from pads_models.analyses import strapdown_availability as sa
-    from pads_models.ground import astro, catalog
+    from pads_models.ground import catalog
 
     if select:
         raise PadsError(SELECT_REFUSED)
@@ -917,7 +917,7 @@ def run_strapdown(study: Study, sink=None, *, progress=None, select: bool = Fals
     except ValueError as exc:
         raise StudyError(study.file, str(exc), "span") from None
     stars_eci = catalog.directions_eci(s.catalog, s.epoch.jd_tt_at(0.5 * span.duration))
-    C = astro.tracker_mount(model.tracker.boresight, model.tracker.outer_axis)
+    C = _mount(model)
     config = model.tracker.strapdown.config(C)
     mags = np.where(np.asarray(s.magnitudes) <= s.mag_limit, s.magnitudes, np.inf)
     report = progress_callback(progress, len(t_s))

@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-from pads_models.ground.astro import tracker_mount
+from pads_models.ground.tracker_geometry import tracker_mount
 from pads_models.sources import base as registry
 from pads_models.units import ARCSEC_PER_RAD, RAD_PER_ARCSEC
 

@@ -1,12 +1,12 @@
 """The ``pads-system/1`` schema: the hardware and vehicle of one design, declared once.
 
 A system's sections are the simulation study's hardware sections (``vehicle``, ``gyro``,
-``tracker``, ``flight``), validated by the same specs, with the few values only the error
-budget reads (Tables 3-2 to 3-4) added to them, and the sections the other analyses read:
-``sensor_electronics`` and ``reference_block`` (Table 3-3, Sec. 2.3.4), ``processor`` (the
-flight computer of Sec. 2.3.5, as ``pads-flight-software/1`` describes it) and ``gimbal``
-(the star tracker's gimbal servo hardware of Sec. 3.3).  Every value has the report's value
-as default (docs/systems.md lists each with its reference).
+``tracker``, ``flight``), validated by the same specs (``schemas.hardware``), with the few
+values only the error budget reads (Tables 3-2 to 3-4) added to them, and the sections the
+other analyses read: ``sensor_electronics`` and ``reference_block`` (Table 3-3, Sec. 2.3.4),
+``processor`` (the flight computer of Sec. 2.3.5, as ``pads-flight-software/1`` describes it)
+and ``gimbal`` (the star tracker's gimbal servo hardware of Sec. 3.3).  Every value has the
+report's value as default (docs/systems.md lists each with its reference).
 """
 
 from __future__ import annotations
@@ -20,21 +20,20 @@ from pads_models.hardware import leaves
 from pads_models.hardware.derivation import inputs_of, yaml_key
 from pads_models.units import ARCSEC_PER_RAD, parse_quantity
 
-from . import hardware, simulation
+from . import hardware
 from .common import Between, Quantity, StrictModel
 
-ErrorAngle, ErrorRate = simulation.ErrorAngle, simulation.ErrorRate
 ARCSEC = 1.0 / ARCSEC_PER_RAD
 
 
-class SystemGyroSpec(simulation.GyroSpec):
+class SystemGyroSpec(hardware.GyroSpec):
     """The Gyro Reference Assembly (Sec. 2.3.3; Table 3-6 truth), with Table 3-4's random
     drift, which only the budget reads."""
 
-    random_drift: ErrorRate = math.radians(0.003) / 3600.0  # Table 3-4
+    random_drift: hardware.ErrorRate = math.radians(0.003) / 3600.0  # Table 3-4
 
 
-class SystemTrackerSpec(simulation.TrackerSpec):
+class SystemTrackerSpec(hardware.TrackerSpec):
     """The Star Tracker Assembly (Sec. 2.3.1; Table 3-6 truth)."""
 
 
@@ -147,10 +146,10 @@ class _Sections(StrictModel):
     description: str = ""
     # written by pads in a resolved system: the values it derived, each with its basis
     derived: dict[Literal[tuple(leaves.SIMULATION)], DerivedValue] = {}
-    vehicle: simulation.VehicleSpec = simulation.VehicleSpec()
+    vehicle: hardware.VehicleSpec = hardware.VehicleSpec()
     gyro: SystemGyroSpec = SystemGyroSpec()
     tracker: SystemTrackerSpec = SystemTrackerSpec()
-    flight: simulation.FlightSpec = simulation.FlightSpec()
+    flight: hardware.FlightSpec = hardware.FlightSpec()
     processor: hardware.ProcessorSpec = Field(default_factory=_dpa)
     gimbal: GimbalSpec = GimbalSpec()
 
