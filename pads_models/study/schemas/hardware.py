@@ -1,10 +1,10 @@
 """The quantities and sections a system shares with the studies of other kinds, kept apart
-from those kinds' schemas so that reading a system imports none of them: the vehicle, the
-gyro, the star tracker and the flight arithmetic (a system's ``vehicle``, ``gyro``,
-``tracker`` and ``flight`` sections, a ``pads-simulation/1`` study's; the tracker on the
-field and mount of ``tracker``, a ``pads-availability/1`` study's), the gimbal servo's
-quantities (Sec. 3.3; a system's ``gimbal`` section, a ``pads-servo/1`` study) and the flight
-processor (Sec. 2.3.5; a system's ``processor``, a ``pads-flight-software/1`` study)."""
+from those kinds' schemas so that reading a system imports none of them: the gimbal servo's
+quantities (Sec. 3.3; a system's ``gimbal`` section, a ``pads-servo/1`` study), the flight
+processor (Sec. 2.3.5; a system's ``processor``, a ``pads-flight-software/1`` study) and the
+vehicle, gyro, star tracker and flight arithmetic (Table 3-6; a system's ``vehicle``,
+``gyro``, ``tracker`` and ``flight``, a ``pads-simulation/1`` study's), the tracker on the
+field and mount of ``schemas.tracker`` (a ``pads-availability/1`` study's tracker)."""
 
 from __future__ import annotations
 

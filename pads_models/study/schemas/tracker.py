@@ -108,7 +108,7 @@ class TrackerSpec(StrictModel):
 
     type: Literal["gimballed", "strapdown"] = "gimballed"
     strapdown: StrapdownSpec = StrapdownSpec()
-    outer_limit: GimbalLimit = float(OUTER_LIMIT_RAD)  # +/-45 deg, as availability's Rules
+    outer_limit: GimbalLimit = float(OUTER_LIMIT_RAD)  # the stops, +/-45 deg (as Rules')
     inner_limit: GimbalLimit = float(INNER_LIMIT_RAD)  # +/-15 deg
     boresight: Vector3 = (0.0, -1.0, 0.0)  # PADS axes, at zero gimbal angles
     outer_axis: Vector3 = (1.0, 0.0, 0.0)  # PADS axes
