@@ -1,13 +1,10 @@
 """servo.lti.expm, the zero-order hold's matrix exponential: exact on the matrices the servo
 study discretises (against a Taylor series summed in rationals), scipy.linalg.expm's results
-on random matrices of norms 1e-6 to 10, the closed forms, and a servo-design run that imports
-no scipy."""
+on random matrices of norms 1e-6 to 10 and the closed forms (that a servo-design run imports
+no scipy: tests/test_startup.py)."""
 
 import math
-import subprocess
-import sys
 from fractions import Fraction
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,8 +13,6 @@ import scipy.linalg
 import pads_models as pads
 from pads_models.analyses.servo import friction
 from pads_models.analyses.servo.lti import expm
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def exact_expm(a: np.ndarray) -> np.ndarray:
@@ -151,22 +146,3 @@ def test_expm_of_a_rotation_generator_is_the_rotation(w):
 
 def test_expm_of_zero_is_the_identity():
     np.testing.assert_array_equal(expm(np.zeros((3, 3))), np.eye(3))
-
-
-def test_servo_design_imports_no_scipy():
-    """The whole `pads servo-design --no-save` (every analysis, both gimbals) in a fresh
-    process: the discretisation is numpy's; without the compiled kernels numba's JIT would
-    import scipy itself."""
-    if not any((ROOT / "pads_models").glob("_kernels.*")):
-        pytest.skip("no compiled kernels: numba's JIT imports scipy")
-    code = (
-        "import sys\nfrom click.testing import CliRunner\nfrom pads_cli.main import cli\n"
-        "r = CliRunner().invoke(cli, ['servo-design', '--no-save'])\n"
-        "assert r.exit_code == 0, r.output\n"
-        "print('\\n'.join(sorted(sys.modules)))\n"
-    )
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
-    assert proc.returncode == 0, proc.stderr
-    modules = set(proc.stdout.split())
-    assert "pads_models.analyses.servo.friction" in modules
-    assert not [m for m in modules if m == "scipy" or m.startswith("scipy.")]

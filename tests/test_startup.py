@@ -113,7 +113,6 @@ OTHER_KINDS = {  # what a command imports only for the kind that needs it (issue
     ],
 }
 NEVER = ["numba", "scipy", "matplotlib", "pyarrow"]  # in a run that is not saved
-DESIGNED_WITH = {"servo-design": ["scipy"]}  # the servo's synthesis is scipy's
 
 
 @pytest.mark.parametrize("command", sorted(OTHER_KINDS))
@@ -121,7 +120,8 @@ def test_a_command_imports_no_other_kinds_schema_nor_what_it_does_not_use(tmp_pa
     """Reading a system builds the sections it shares with the studies of the other kinds
     (servo, flight software, simulation, availability) from ``study.schemas.hardware`` and
     ``.tracker``, not from their schemas; an unsaved run imports no numba (the kernels are
-    compiled ahead of time), scipy (but for the servo's design), matplotlib or pyarrow."""
+    compiled ahead of time), scipy (the servo's discretisation is ``servo.lti.expm``),
+    matplotlib or pyarrow."""
     argv = [command, "--db", str(tmp_path / "db"), "--no-save"]
     if command in ("simulate", "covariance"):
         argv += ["--set", "run.duration=10 min"] + (
@@ -136,7 +136,7 @@ def test_a_command_imports_no_other_kinds_schema_nor_what_it_does_not_use(tmp_pa
     assert proc.returncode == 0, proc.stderr
     modules = set(proc.stdout.split())
     unwanted = [f"pads_models.{m}" if "." in m else m for m in OTHER_KINDS[command]]
-    unwanted += [m for m in NEVER if m not in DESIGNED_WITH.get(command, [])]
+    unwanted += NEVER
     if command != "budget" and not any((ROOT / "pads_models").glob("_kernels.*")):
         unwanted = [m for m in unwanted if m not in ("numba", "scipy")]  # no compiler: the JIT
     assert "pads_models.study.schemas.system" in modules
