@@ -165,3 +165,18 @@ def test_report_time():
     load, wall, cpu = row.groups()
     assert same(said.group(1), float(cpu)) and same(said.group(2), float(wall))
     assert (said.group(3), said.group(4)) == (machine.group(1), load)
+
+
+def test_monte_carlo_start_up_times():
+    said = readme(
+        r"200 runs of 1 h, saved, take ([\d.]+) s \(the minimum of 7\) to ([\d.]+) s \(a "
+        r"median of 5\) on the AMD EPYC sandbox"
+    )
+    table = recorded(
+        "startup",
+        r"\| `pads simulate --runs 200 --duration 1h` \(saved\) \| ([\d.]+) s \| ([\d.]+) s \| "
+        r"[\d.]+ s \| [\d.]+ s \| < 12 u \|",
+    )
+    ab = recorded("startup", r"one worker, ([\d.]+) s median \([\d.]+ s min\) in the A/B above")
+    fastest = min(float(t) for t in table.groups())
+    assert same(said.group(1), fastest) and same(said.group(2), float(ab.group(1)))
