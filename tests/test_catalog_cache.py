@@ -213,3 +213,21 @@ def test_the_header_is_kept(xdg, tmp_path):
     assert header == {"title": "Mean frame", "frame": "mean", "equinox": "B1950.0"}
     again = catalog.load_catalog(path)
     assert same(first, again) and again.frame == "mean" and again.title == "Mean frame"
+
+
+def test_a_catalogue_whose_entry_would_be_too_large_is_not_kept(xdg, tmp_path, monkeypatch):
+    """A text column is stored as wide as its longest cell: one 2 000-character name among
+    200 stars would take 1.6 MB for a 14 kB file; beyond ``CACHE_MAX_BYTES`` the catalogue is
+    read and not kept (not an allocation of the product of the two, however large)."""
+    rows = [f"S{i},{i},{i % 90},1.0,{'x' * (2000 if i == 7 else 3)}" for i in range(200)]
+    path = tmp_path / "long.csv"
+    path.write_text("id,ra_deg,dec_deg,mag_inst,name\n" + "\n".join(rows) + "\n")
+    monkeypatch.setattr(catalog, "CACHE_MAX_BYTES", 1_000_000)
+    seen = parses(monkeypatch)
+    first = catalog.load_catalog(path)
+    assert len(first) == 200 and len(first.names[7]) == 2000
+    assert not list((xdg / "pads" / "catalog").glob("*"))
+    assert same(catalog.load_catalog(path), first) and len(seen) == 2
+    monkeypatch.setattr(catalog, "CACHE_MAX_BYTES", 2_000_000)
+    catalog.load_catalog(path)
+    assert same(catalog.load_catalog(path), first) and len(seen) == 3  # kept, then read back

@@ -395,7 +395,7 @@ def _parse(text: str, file: str) -> tuple[dict[str, str], dict[str, np.ndarray]]
 # (names, types, lengths, counts >= 0, no infinity) and goes through the same ``_fields``; an
 # entry that does not pass is not used, and is written again.
 
-CACHE_MAX_BYTES = 16 * MAX_CATALOG_BYTES  # text columns take 4 bytes a character
+CACHE_MAX_BYTES = 4 * MAX_CATALOG_BYTES  # an entry larger is not kept (text: 4 bytes a char)
 
 
 @functools.cache
@@ -450,7 +450,11 @@ def _cached(key: str) -> tuple[dict[str, str], dict[str, np.ndarray]] | None:
 def _store(key: str, header: dict[str, str], values: dict[str, np.ndarray]) -> None:
     """Keep a parsed catalogue's header and columns (nothing when the cache is off)."""
     path = _cache_path(key)
-    if path is None:
+    # a unicode column is as wide as its longest cell: one long name among many stars would
+    # make it far larger than the file
+    width = {c: max(map(len, v), default=0) for c, v in values.items() if v.dtype == object}
+    size = sum(4 * width[c] * len(v) if c in width else v.nbytes for c, v in values.items())
+    if path is None or size > CACHE_MAX_BYTES:
         return
     out = io.BytesIO()
     arrays = {c: v.astype(str) if v.dtype == object else v for c, v in values.items()}
