@@ -131,6 +131,9 @@ def edits(good: dict) -> dict[str, bytes]:
         "text as bytes": npz(**{**good, "name": good["name"].astype("S")}),
         "text as numbers": npz(**{**good, "id": good["ra_deg"]}),
     }
+    compressed = io.BytesIO()
+    np.savez_compressed(compressed, **good)
+    out["compressed (it could inflate without bound)"] = compressed.getvalue()
     pickled = io.BytesIO()
     np.savez(pickled, **{**good, "name": good["name"].astype(object)}, allow_pickle=True)
     out["names as pickled objects"] = pickled.getvalue()

@@ -35,6 +35,7 @@ import io
 import json
 import math
 import os
+import zipfile
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -417,6 +418,10 @@ def _cached(key: str) -> tuple[dict[str, str], dict[str, np.ndarray]] | None:
     if data is None:
         return None
     try:
+        with zipfile.ZipFile(io.BytesIO(data)) as archive:  # stored, as np.savez writes: a
+            members = archive.infolist()  # compressed member could inflate without bound
+        if any(m.compress_type != zipfile.ZIP_STORED for m in members):
+            return None
         with np.load(io.BytesIO(data), allow_pickle=False) as entry:
             arrays = {name: entry[name] for name in entry.files}
         header = json.loads(str(arrays.pop("header")[()]))
