@@ -88,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
     print("compiling the kernels (once per install)", file=sys.stderr)
     try:
         seconds = compile_kernels(target())
-    except Exception as exc:  # noqa: BLE001 (no C compiler, a numba without pycc: said, not raised)
+    except Exception as exc:  # no C compiler, a numba without pycc: said, not raised
         print(f"the kernels could not be compiled: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 1
     print(f"compiled the kernels into {target()} in {seconds:.0f} s", file=sys.stderr)

@@ -16,6 +16,7 @@ import pytest
 from click.testing import CliRunner
 
 from pads_cli.main import cli
+from pads_models import cache
 
 ROOT = Path(__file__).resolve().parents[1]
 BASELINE = ROOT / "studies" / "budget" / "pads_baseline.yaml"
@@ -53,6 +54,16 @@ class Pads:
 @pytest.fixture
 def pads(tmp_path) -> Pads:
     return Pads(tmp_path / "db")
+
+
+@pytest.fixture
+def xdg(tmp_path, monkeypatch) -> Path:
+    """An empty XDG_CACHE_HOME of the test (its folder is the test's private tmp_path), the
+    cache on."""
+    base = tmp_path / "xdg"
+    monkeypatch.setenv("XDG_CACHE_HOME", str(base))
+    monkeypatch.delenv(cache.OFF, raising=False)
+    return base
 
 
 def run_process(*args: str, cwd=None, env=None, timeout=120) -> subprocess.CompletedProcess:

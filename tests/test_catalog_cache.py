@@ -21,14 +21,6 @@ BRIGHT = catalog.BUILTIN["bright"]  # numbers and counts
 TABLE = catalog.BUILTIN["table-3-5"]  # with text columns (id, name)
 
 
-@pytest.fixture
-def xdg(tmp_path, monkeypatch) -> Path:
-    base = tmp_path / "xdg"
-    monkeypatch.setenv("XDG_CACHE_HOME", str(base))
-    monkeypatch.delenv(cache.OFF, raising=False)
-    return base
-
-
 def same(a: catalog.StarCatalog, b: catalog.StarCatalog) -> bool:
     for name, x in vars(a).items():
         y = getattr(b, name)

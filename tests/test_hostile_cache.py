@@ -41,15 +41,6 @@ def notes(monkeypatch) -> list[str]:
     return said
 
 
-@pytest.fixture
-def xdg(tmp_path, monkeypatch) -> Path:
-    """An empty XDG_CACHE_HOME of the test (its folder is the test's private tmp_path)."""
-    base = tmp_path / "xdg"
-    monkeypatch.setenv("XDG_CACHE_HOME", str(base))
-    monkeypatch.delenv(cache.OFF, raising=False)
-    return base
-
-
 def row() -> computation.ComputationError:
     return computation_error(DPA, 0.2, 600.0, 7200.0)
 

@@ -480,7 +480,7 @@ def _column(cells: list[str], column: str, line_numbers: list[int], file: str) -
     kind = _COLUMNS[column][0]
     if kind == "text":
         return np.array(cells, dtype=object)
-    try:  # Python's own parsers, cell by cell: a third of the time of numpy's from text
+    try:  # Python's own parsers, cell by cell: under half the time of numpy's from text
         if kind == "count":
             counts = np.array([int(c) if c else 0 for c in cells], dtype=np.int64)
             if (counts >= 0).all():
