@@ -9,7 +9,8 @@ same machine code as numba's JIT would, to the bit (tests/test_jit_compile.py). 
 compiled version is used when it was built from the kernel's module as it is now (a
 fingerprint of the module's file) and the call's arguments are of the declared types
 (C-contiguous arrays of the declared dtype and dimensions, the written ones writeable);
-otherwise, or with ``PADS_JIT=1``, the kernel goes through numba's JIT as below.
+otherwise, or with ``PADS_JIT=1``, the kernel goes through numba's JIT as below.  Both
+release the GIL while a kernel runs, so kernels run side by side in threads.
 
 numba's JIT compiles on first use and caches in the user's cache folder
 (``$XDG_CACHE_HOME/pads/numba``, else ``~/.cache/pads/numba``; ``NUMBA_CACHE_DIR``, when the
@@ -36,6 +37,7 @@ import hashlib
 import os
 import re
 import sys
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -49,6 +51,8 @@ else:  # given to numba before any kernel is compiled
 _kernels: list[Kernel] = []  # every kernel defined, in order
 _numba = None  # the numba module, once a kernel has been used
 _sources: dict[str, bytes] = {}  # module name -> its file, read on its kernels' first call
+# how the compiled versions are built (``jit_compile``): a new recipe makes them out of date
+RECIPE = b"pycc, the GIL released\n"
 DTYPES = {"f8": np.float64, "i8": np.int64, "b1": np.bool_}
 SCALARS = {  # the Python values a scalar argument takes in the compiled version
     "f8": (float, int, np.floating, np.integer),
@@ -105,7 +109,7 @@ def fingerprint(kernel: Kernel) -> int:
     module = kernel.__module__
     if module not in _sources:
         _sources[module] = Path(sys.modules[module].__file__).read_bytes()
-    digest = hashlib.sha256(_sources[module] + kernel.signature.encode()).digest()
+    digest = hashlib.sha256(RECIPE + _sources[module] + kernel.signature.encode()).digest()
     return int.from_bytes(digest[:8], "little", signed=True)
 
 
@@ -125,7 +129,9 @@ class Kernel:
 
     def dispatcher(self):
         if self._dispatcher is None:
-            _build()
+            with _building:  # kernels are called from threads (servo-design's analyses)
+                if self._dispatcher is None:
+                    _build()
         return self._dispatcher
 
     def compiled(self):
@@ -168,6 +174,7 @@ class Kernel:
 
 
 _module = None  # pads_models._kernels, False when it cannot be imported
+_building = threading.Lock()  # held while the dispatchers are made
 
 
 def _compiled_version(kernel: Kernel):

@@ -53,7 +53,7 @@ def current() -> bool:
 
 def compile_kernels(path: Path) -> float:
     """Compile every entry point into the extension module at ``path``; the seconds taken."""
-    from numba.pycc import CC
+    from numba.pycc import CC, compiler
 
     start = time.perf_counter()
     kernels = entries()
@@ -65,9 +65,25 @@ def compile_kernels(path: Path) -> float:
             name, value = jit.export_name(kernel), jit.fingerprint(kernel)
             cc.export(name, jit.numba_signature(kernel.signature))(kernel._function)
             cc.export(name + "__fingerprint", "i8()")(_constant(value))
-        cc.compile()
+        flags, compiler.Flags = compiler.Flags, _releasing_gil(compiler.Flags)
+        try:
+            cc.compile()
+        finally:
+            compiler.Flags = flags
         os.replace(Path(tmp, path.name), path)
     return time.perf_counter() - start
+
+
+def _releasing_gil(flags: type) -> type:
+    """pycc's compile flags with the GIL released while a kernel runs, as ``jit.njit`` asks
+    numba's JIT: pycc has no option for it, and builds its flags from this class."""
+
+    class Flags(flags):
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            self.release_gil = True
+
+    return Flags
 
 
 def _constant(value: int):

@@ -79,6 +79,21 @@ def calls(tmp_path_factory):
     return recorded
 
 
+@needs_compiled
+def test_the_compiled_kernels_release_the_gil():
+    """Each compiled entry point lets other threads run while it runs (numba's wrapper with
+    ``release_gil``, which ``jit_compile`` asks of pycc; servo-design runs its analyses in two
+    threads on it): the module calls PyEval_SaveThread, which only that wrapper does."""
+    assert b"PyEval_SaveThread" in jit_compile.target().read_bytes()
+
+
+def test_a_new_recipe_makes_the_compiled_kernels_out_of_date(monkeypatch):
+    kernel = vehicle._truth_kernel
+    before = jit.fingerprint(kernel)
+    monkeypatch.setattr(jit, "RECIPE", jit.RECIPE + b"another\n")
+    assert jit.fingerprint(kernel) != before
+
+
 def _after(function, args) -> list[bytes]:
     """Every argument's bytes after ``function`` ran on copies of them."""
     copies = [np.copy(a) for a in args]

@@ -349,3 +349,56 @@ def test_an_old_servo_run_is_overlaid(pads, tmp_path, monkeypatch):
     fig = KINDS["servo"].overlay_figure([entry])
     lines = fig.axes[0].get_lines()
     assert [list(line.get_xdata()) for line in lines] == [[2.0, 4.0], [2.0]]
+
+
+class _InOrder:
+    """A ThreadPoolExecutor that runs each call at once, in this thread."""
+
+    def __init__(self, *args):
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    def submit(self, fn, *args):
+        from concurrent.futures import Future
+
+        future = Future()
+        try:
+            future.set_result(fn(*args))
+        except Exception as exc:
+            future.set_exception(exc)
+        return future
+
+
+def test_the_analyses_in_two_threads_give_what_they_give_in_order(full, monkeypatch):
+    """servo-design runs its syntheses beside its other analyses (kinds.servo.run_analyses):
+    the output is the bytes of running every step in order in one thread."""
+    import concurrent.futures
+
+    from click.testing import CliRunner
+
+    from pads_cli.main import cli
+
+    monkeypatch.setattr(concurrent.futures, "ThreadPoolExecutor", _InOrder)
+    result = CliRunner().invoke(
+        cli, ["servo-design", "--no-save", "--format", "json"], catch_exceptions=False
+    )
+    assert result.exit_code == 0, result.stderr
+    in_order, (threaded, _) = json.loads(result.stdout), full
+    assert in_order.pop("run_id") is None  # not saved; the threaded run was
+    assert in_order == {k: v for k, v in threaded.items() if k != "run_id"}
+
+
+def test_of_two_failing_analyses_the_first_is_reported(pads):
+    """The friction tables (first) run too long and the synthesis (last, in the other thread)
+    is infeasible: the error is the tables', as when they ran one after the other."""
+    result = pads(
+        *("servo-design", "--set", "tables.natural_frequencies=[0.01 rad/s]"),
+        *("--set", "synthesis.limits.tach_min=0.1 V"),
+    )
+    assert_user_error(pads, result, "simulation.max_duration", "more than the 120 s allowed")
+    assert "infeasible" not in result.stderr

@@ -294,23 +294,55 @@ def run(
 
 
 def run_analyses(study: Study, chosen: list[str], gimbals: list[str], progress=None) -> dict:
-    from pads_models.analyses.servo import anomalies as servo_anomalies
-    from pads_models.analyses.servo import bending as servo_bending
-    from pads_models.analyses.servo import loop as servo
+    """The chosen analyses' raw outputs.  The syntheses run one after another in a second
+    thread (casadi and IPOPT solve one problem at a time) while the other analyses run in
+    this one: most of both is the compiled friction loop, which releases the GIL, so on two
+    processors they overlap.  The outputs, and the error raised, are those of running the
+    steps in order."""
+    from concurrent.futures import ThreadPoolExecutor, as_completed
 
-    m = study.model
-    sim = m.simulation.settings()
-    loop = m.loop.model()
-    out: dict = {}
     steps = [
         f"synthesis {g}" if a == "synthesis" else a
         for a in chosen
         for g in (gimbals if a == "synthesis" else [None])
     ]
-    for done, step in enumerate(steps):
-        if step == "tables":
-            t = m.tables
-            out["tables"] = servo.friction_tables(
+    with ThreadPoolExecutor(1) as syntheses, ThreadPoolExecutor(1) as others:
+        futures = [
+            (syntheses if step.startswith("synthesis") else others).submit(_analysis, study, step)
+            for step in steps
+        ]
+        try:
+            for done, _ in enumerate(as_completed(futures)):
+                if progress:
+                    progress(done + 1, len(steps))
+        except BaseException:  # an interrupt: the steps not started are not run
+            for future in futures:
+                future.cancel()
+            raise
+    out: dict = {}
+    for step, future in zip(steps, futures, strict=True):
+        if step.startswith("synthesis"):
+            out.setdefault("synthesis", {})[step.split()[1]] = future.result()
+        else:
+            out.update(future.result())
+    return out
+
+
+def _analysis(study: Study, step: str) -> dict:
+    """One step of ``run_analyses``: its outputs (a synthesis: ``synthesize``'s)."""
+    from pads_models.analyses.servo import anomalies as servo_anomalies
+    from pads_models.analyses.servo import bending as servo_bending
+    from pads_models.analyses.servo import loop as servo
+
+    m = study.model
+    if step.startswith("synthesis"):
+        return synthesize(study, step.split()[1])
+    sim = m.simulation.settings()
+    loop = m.loop.model()
+    if step == "tables":
+        t = m.tables
+        return {
+            "tables": servo.friction_tables(
                 t.inertia,
                 [(c.rate_gain, c.lead_time_constant) for c in t.cases],
                 t.natural_frequencies,
@@ -319,9 +351,9 @@ def run_analyses(study: Study, chosen: list[str], gimbals: list[str], progress=N
                 loop,
                 sim,
                 t.damping_ratio,
-            )
-            out["base_rate_rad_per_s"] = t.limit_cycle_rate
-            out["comparison"] = servo.compare_designs(
+            ),
+            "base_rate_rad_per_s": t.limit_cycle_rate,
+            "comparison": servo.compare_designs(
                 t.inertia,
                 t.cases[0].rate_gain,
                 t.natural_frequencies,
@@ -329,13 +361,16 @@ def run_analyses(study: Study, chosen: list[str], gimbals: list[str], progress=N
                 t.limit_cycle_rate,
                 loop,
                 t.damping_ratio,
-            )
-        elif step == "anomalies":
-            a, t = m.anomalies, m.tables
-            gains = servo.gains_with_rate_feedback(
-                t.inertia, a.leakage.rate_gain, a.leakage.natural_frequency, t.damping_ratio
-            )
-            out["leakage"] = servo_anomalies.leakage_study(
+            ),
+        }
+    if step == "anomalies":
+        a, t = m.anomalies, m.tables
+        gains = servo.gains_with_rate_feedback(
+            t.inertia, a.leakage.rate_gain, a.leakage.natural_frequency, t.damping_ratio
+        )
+        r, p = a.ripple, a.spikes
+        return {
+            "leakage": servo_anomalies.leakage_study(
                 gains,
                 t.inertia,
                 t.coulomb_friction,
@@ -344,13 +379,11 @@ def run_analyses(study: Study, chosen: list[str], gimbals: list[str], progress=N
                 a.leakage.duration,
                 loop,
                 sim,
-            )
-            r = a.ripple
-            out["ripple"] = servo_anomalies.carrier_ripple(
+            ),
+            "ripple": servo_anomalies.carrier_ripple(
                 r.quadrant, r.frequency, r.loop_gain, r.filter, r.filter_order
-            )
-            p = a.spikes
-            out["spikes"] = servo_anomalies.quadrant_spikes(
+            ),
+            "spikes": servo_anomalies.quadrant_spikes(
                 p.slew_rate,
                 p.steady_rate,
                 p.rate_gain,
@@ -358,19 +391,15 @@ def run_analyses(study: Study, chosen: list[str], gimbals: list[str], progress=N
                 p.net_torque,
                 p.filter,
                 p.filter_poles,
-            )
-        elif step == "bending":
-            model = m.bending.model()
-            out["bending_model"] = model
-            out["bending"] = [
-                servo_bending.analyse(model, c.case(), m.bending.marginal_db)
-                for c in m.bending.cases
-            ]
-        else:
-            out.setdefault("synthesis", {})[step.split()[1]] = synthesize(study, step.split()[1])
-        if progress:
-            progress(done + 1, len(steps))
-    return out
+            ),
+        }
+    model = m.bending.model()
+    return {
+        "bending_model": model,
+        "bending": [
+            servo_bending.analyse(model, c.case(), m.bending.marginal_db) for c in m.bending.cases
+        ],
+    }
 
 
 def synthesize(study: Study, gimbal: str) -> dict:
