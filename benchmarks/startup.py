@@ -10,7 +10,9 @@ minimum of REPEAT whole-process runs of
 * cold: fresh user caches each run (XDG_CACHE_HOME, so numba compiles its kernels and the
   Computation row is not memoised; MPLCONFIGDIR, so matplotlib rebuilds its font cache), as
   on the first run after install;
-* warm: after one run that fills the caches.
+* warm: after one run that fills the caches;
+and the floors under them: Python with numpy, yaml and click, and with pydantic and one model
+built as well (a command that validates its study with pydantic cannot start faster).
 CPU time is the children's user + system time (``resource.getrusage``).  One more warm run
 under ``-X importtime`` gives the TOP imported top-level modules by cumulative cost, and
 whether numba, scipy, pyarrow and matplotlib were imported at all.
@@ -41,6 +43,17 @@ CASES = {
     "pads simulate --runs 200 --duration 1h": ["simulate", "--runs", "200", "--duration", "1h"],
 }
 WATCHED = ("numba", "scipy", "pyarrow", "matplotlib", "pydantic")
+# What a command cannot go below while it uses these libraries: Python with numpy and yaml (u),
+# click, and pydantic with one model built (its first model imports the rest of pydantic).
+FLOORS = {
+    "floor: numpy, yaml, click": "import numpy, yaml, click",
+    "floor: numpy, yaml, click, pydantic + 1 model": (
+        "import numpy, yaml, click\n"
+        "from pydantic import BaseModel\n"
+        "class Model(BaseModel):\n    x: float = 1.0\n"
+        "Model(x=2.0)"
+    ),
+}
 
 
 def run(argv: list[str], env: dict, extra: tuple[str, ...] = ()) -> tuple[float, float, str]:
@@ -118,6 +131,15 @@ def main() -> None:
             wall, cpu, u = first_run_budget(tmp, args.repeat)
             name = "pads budget (first after install, saved)"
             print(f"{name:48s} {wall:6.2f}s {wall / u:5.1f}u {cpu:8.2f}s {'':25s} {u:6.3f}s")
+        for name, code in FLOORS.items():
+            if args.only and args.only not in name:
+                continue
+            units, walls = [], []
+            for _ in range(args.repeat):
+                units.append(unit())
+                walls.append(run(["-c", code], os.environ)[0])
+            u, wall = min(units), min(walls)
+            print(f"{name:48s} {'':25s} {wall:6.2f}s {wall / u:5.1f}u {'':9s} {u:6.3f}s")
         tops = {}
         for name, argv in CASES.items():
             if args.only and args.only not in name:
