@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """What validating a study costs a command's start, by validation library (issue 22): the
 library's import, building a schema shaped like a pads system (MODELS models of FIELDS
-bounded numbers each, nested under one root: ``study.schemas.system`` builds 63 models and
-about 490 fields) and validating one document of it, each in a fresh process after numpy and
-yaml are imported, against u (``python -c "import numpy, yaml"``) measured before each run.
+bounded numbers each, nested under one root: 63 models, as many as a warm ``pads budget``
+builds, with about 490 fields) and validating one document of it, each in a fresh process
+after numpy and yaml are imported, against u (``python -c "import numpy, yaml"``) measured
+before each run.
 
 pydantic is what pads uses; msgspec (not a pads dependency: ``pip install msgspec`` to run
 its row) is measured as the alternative whose import and class creation are a fraction of
