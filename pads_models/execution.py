@@ -223,7 +223,8 @@ def _checked_map(fn: Callable, chunks: list, map_: Callable) -> Iterator:
 def _die_with_parent(parent_pid: int) -> None:
     """In a pool worker: exit when the parent process dies (even by SIGKILL).  The worker
     takes SIGTERM's default action (a handler inherited from the parent would raise in the
-    task, which the pool reports and survives) and leaves Ctrl-C to the parent."""
+    task, which the pool reports and survives) and leaves Ctrl-C to the parent; its kernel
+    calls are not split across threads."""
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
@@ -235,6 +236,9 @@ def _die_with_parent(parent_pid: int) -> None:
         pass
     if os.getppid() != parent_pid:  # the parent died before prctl
         os._exit(1)
+    from pads_models import jit
+
+    jit.single_threaded()  # the pool has a worker for each processor: no kernel call is split
 
 
 def _imap_dask(fn: Callable, chunks: list, execution: Execution) -> Iterator:

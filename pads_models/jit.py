@@ -10,7 +10,8 @@ compiled version is used when it was built from the kernel's module as it is now
 fingerprint of the module's file) and the call's arguments are of the declared types
 (C-contiguous arrays of the declared dtype and dimensions, the written ones writeable);
 otherwise, or with ``PADS_JIT=1``, the kernel goes through numba's JIT as below.  Both
-release the GIL while a kernel runs, so kernels run side by side in threads.
+release the GIL while a kernel runs, so kernels run side by side in threads: ``across_runs``
+splits a call of a kernel over independent runs in two, on a machine with two processors.
 
 numba's JIT compiles on first use and caches in the user's cache folder
 (``$XDG_CACHE_HOME/pads/numba``, else ``~/.cache/pads/numba``; ``NUMBA_CACHE_DIR``, when the
@@ -221,6 +222,70 @@ def _build() -> None:
         for name, value in list(names.items()):
             if isinstance(value, Kernel) and id(value) in helpers:
                 names[name] = helpers[id(value)]
+
+
+# a call whose run arrays hold fewer values than this is not split (a hand-over to the helper
+# thread costs some 0.05 ms)
+SPLIT_MIN_VALUES = 20_000
+_helper = None  # the thread that runs the second half of a split call, made on first use
+_n_processors = None
+
+
+def across_runs(kernel, runs: tuple[int, ...], *args) -> None:
+    """``kernel(*args)`` for a kernel whose runs are independent (its loop over the runs
+    touches nothing of another run), with the runs split in two on a machine with two or more
+    processors: the arguments at positions ``runs`` have the runs on their first axis, and
+    the second half of them goes to a helper thread while this one does the first.  Each
+    run's arithmetic is the same, so are its bits (tests/test_across_runs.py)."""
+    global _helper
+    n_runs = args[runs[0]].shape[0]
+    if n_runs < 2 or max(args[i].size for i in runs) < SPLIT_MIN_VALUES or _processors() < 2:
+        kernel(*args)
+        return
+    half = n_runs // 2
+    first = [a[:half] if i in runs else a for i, a in enumerate(args)]
+    second = [a[half:] if i in runs else a for i, a in enumerate(args)]
+    if _helper is None:
+        from concurrent.futures import ThreadPoolExecutor
+
+        _helper = ThreadPoolExecutor(1, thread_name_prefix="pads-kernel")
+    other = _helper.submit(kernel, *second)
+    try:
+        kernel(*first)
+    finally:
+        other.result()
+
+
+def single_threaded() -> None:
+    """Run this process's kernel calls whole, in the calling thread (a pool worker: the pool
+    has a process for each processor already)."""
+    global _n_processors
+    _n_processors = 1
+
+
+def _forget_helper() -> None:
+    """In a forked child: the helper thread was not copied, so a new one is made on use, and
+    the child's processors are looked up again."""
+    global _helper, _n_processors
+    _helper = _n_processors = None
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_helper)
+
+
+def _processors() -> int:
+    """The processors this process's kernels may run on (looked up once): those it may run
+    on, at most ``NUMBA_NUM_THREADS`` when that is set (a Dask worker's is 1)."""
+    global _n_processors
+    if _n_processors is None:
+        try:
+            n = len(os.sched_getaffinity(0))
+        except (AttributeError, OSError):
+            n = os.cpu_count() or 1
+        limit = os.environ.get("NUMBA_NUM_THREADS", "")
+        _n_processors = min(n, int(limit)) if limit.isdigit() and int(limit) > 0 else n
+    return _n_processors
 
 
 def uncached(kernels) -> list:

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from pads_models.ground.rotations import dcm_from_esp
-from pads_models.jit import njit
+from pads_models.jit import across_runs, njit
 
 if TYPE_CHECKING:
     from pads_models.flight.word import Arithmetic
@@ -106,7 +106,9 @@ def propagate(
     omega = np.ascontiguousarray(omega_rad_per_s, dtype=float)
     p = np.empty((omega.shape[0], omega.shape[1] + 1, 4))
     sums = np.empty((omega.shape[0], 3, 3))
-    _propagate_kernel(np.ascontiguousarray(p0, dtype=float), omega, dt_s, p, sums)
+    across_runs(
+        _propagate_kernel, (0, 1, 3, 4), np.ascontiguousarray(p0, dtype=float), omega, dt_s, p, sums
+    )
     return p, sums
 
 

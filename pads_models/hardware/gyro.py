@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pads_models.jit import njit
+from pads_models.jit import across_runs, njit
 from pads_models.units import RAD_PER_ARCSEC
 
 PULSE_WEIGHT_RAD = 0.1 * RAD_PER_ARCSEC  # Sec. 2.3.3.2: 0.1 arcsec per pulse
@@ -143,7 +143,9 @@ class PulseCounter:
         if walk_step > 0 and walk_normals is None:
             raise ValueError("a rate random walk needs its normal draws")
         out = np.empty(normals.shape)
-        _pulse_kernel(
+        across_runs(
+            _pulse_kernel,
+            (0, 4, 5, 6, 7, 9, 11, 12, 13, 14),  # every argument but the times and scalars
             np.ascontiguousarray(dtheta_true_rad, dtype=float),
             np.ascontiguousarray(t_s, dtype=float),
             dt_s,

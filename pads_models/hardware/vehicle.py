@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pads_models.jit import njit
+from pads_models.jit import across_runs, njit
 
 
 @njit(inline="always")
@@ -81,7 +81,9 @@ def truth(
         raise ValueError("the limit-cycle model assumes amplitudes below 0.01 rad (0.57 deg)")
     p = np.empty((phase.shape[0], len(t_s), 4))
     dtheta = np.empty((phase.shape[0], max(len(t_s) - 1, 0), 3))
-    _truth_kernel(
+    across_runs(
+        _truth_kernel,
+        (4, 5, 6),  # phase, p, dtheta
         t_s,
         np.ascontiguousarray(p_lvlh, dtype=float),
         rate_rad_per_s,
