@@ -276,7 +276,7 @@ if hasattr(os, "register_at_fork"):
 
 def _processors() -> int:
     """The processors this process's kernels may run on (looked up once): those it may run
-    on, at most ``NUMBA_NUM_THREADS`` when that is set (a Dask worker's is 1)."""
+    on, at most ``NUMBA_NUM_THREADS`` when that is set (a ``dask-local`` worker's is 1)."""
     global _n_processors
     if _n_processors is None:
         try:

@@ -170,13 +170,13 @@ def test_report_time():
 def test_monte_carlo_start_up_times():
     said = readme(
         r"200 runs of 1 h, saved, take ([\d.]+) s \(the minimum of 7\) to ([\d.]+) s \(a "
-        r"median of 5\) on the AMD EPYC sandbox"
+        r"median of 7\) on the AMD EPYC sandbox"
     )
-    table = recorded(
+    table = recorded(  # the whole table of the newest section: the warm wall of two runs
         "startup",
-        r"\| `pads simulate --runs 200 --duration 1h` \(saved\) \| ([\d.]+) s \| ([\d.]+) s \| "
-        r"[\d.]+ s \| [\d.]+ s \| < 12 u \|",
+        r"\| `pads simulate --runs 200 --duration 1h` \(saved\) \| ([\d.]+) s \([\d.]+\) \| "
+        r"([\d.]+) s \([\d.]+\) \| < 12 u \|",
     )
-    ab = recorded("startup", r"one worker, ([\d.]+) s median \([\d.]+ s min\) in the A/B above")
+    ab = recorded("startup", r"([\d.]+) s median \([\d.]+ s min\) in the A/B, on a slower")
     fastest = min(float(t) for t in table.groups())
     assert same(said.group(1), fastest) and same(said.group(2), float(ab.group(1)))
