@@ -112,7 +112,7 @@ OTHER_KINDS = {  # what a command imports only for the kind that needs it (issue
         "analyses.budget",
     ],
 }
-NEVER = ["numba", "scipy", "matplotlib", "pyarrow"]  # in a run that is not saved
+NEVER = ["numba", "scipy", "matplotlib", "pyarrow", "mcap"]  # in a run that is not saved
 
 
 @pytest.mark.parametrize("command", sorted(OTHER_KINDS))
@@ -121,7 +121,7 @@ def test_a_command_imports_no_other_kinds_schema_nor_what_it_does_not_use(tmp_pa
     (servo, flight software, simulation, availability) from ``study.schemas.hardware`` and
     ``.tracker``, not from their schemas; an unsaved run imports no numba (the kernels are
     compiled ahead of time), scipy (the servo's discretisation is ``servo.lti.expm``),
-    matplotlib or pyarrow."""
+    matplotlib, pyarrow or mcap."""
     argv = [command, "--db", str(tmp_path / "db"), "--no-save"]
     if command in ("simulate", "covariance"):
         argv += ["--set", "run.duration=10 min"] + (

@@ -62,7 +62,6 @@ from typing import NamedTuple
 import numpy as np
 
 from pads_models.ground.rotations import esp_from_dcm, esp_multiply
-from pads_models.kinds.mcap_chunks import message_record_start
 from pads_models.units import ARCSEC_PER_RAD
 
 DEG_PER_RAD = 180.0 / math.pi
@@ -304,6 +303,8 @@ class _Layout:
 def _message(channel: str, payload: list) -> list:
     """An MCAP message record (``mcap_chunks.message_record_start``; sequence 0; publish time
     = log time = ``values["log"]``) of ``payload``."""
+    from pads_models.kinds.mcap_chunks import message_record_start  # mcap: only when written
+
     return [
         _Mark(channel),
         message_record_start(_size(payload)),
