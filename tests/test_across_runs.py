@@ -1,6 +1,7 @@
 """A kernel call split across the runs (``jit.across_runs``, issue 22): the Monte Carlo's
 three kernels give the same bits split in two halves, one in a helper thread, as in one call;
-a machine with one processor, or a small call, is not split."""
+a machine with one processor, a small call, a pool worker or ``NUMBA_NUM_THREADS=1`` is not
+split; a forked child splits with a helper of its own."""
 
 from __future__ import annotations
 
@@ -27,8 +28,7 @@ def calls(tmp_path_factory):
     def record(kernel, runs, *args):
         size = max(args[i].size for i in runs)
         if kernel.__qualname__ not in recorded or size > recorded[kernel.__qualname__][3]:
-            copies = [np.copy(a) if isinstance(a, np.ndarray) else a for a in args]
-            recorded[kernel.__qualname__] = (kernel, runs, copies, size)
+            recorded[kernel.__qualname__] = (kernel, runs, _copies(args), size)
         return jit.across_runs(kernel, runs, *args)
 
     with pytest.MonkeyPatch.context() as mp:
