@@ -153,7 +153,7 @@ def imap_chunks(fn: Callable, chunks: Iterable, execution: Execution = IN_PROCES
     with ProcessPoolExecutor(
         max_workers=min(workers, len(chunks)),
         mp_context=context,
-        initializer=_die_with_parent,
+        initializer=_start_worker,
         initargs=(os.getpid(),),
     ) as pool:
         pending = deque()
@@ -220,9 +220,9 @@ def _checked_map(fn: Callable, chunks: list, map_: Callable) -> Iterator:
         raise PadsError(f"map: returned {expected} results for {len(chunks)} chunks ({rule})")
 
 
-def _die_with_parent(parent_pid: int) -> None:
-    """In a pool worker: exit when the parent process dies (even by SIGKILL).  The worker
-    takes SIGTERM's default action (a handler inherited from the parent would raise in the
+def _start_worker(parent_pid: int) -> None:
+    """A pool worker's start: it exits when the parent process dies (even by SIGKILL), takes
+    SIGTERM's default action (a handler inherited from the parent would raise in the
     task, which the pool reports and survives) and leaves Ctrl-C to the parent; its kernel
     calls are not split across threads."""
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
