@@ -167,6 +167,84 @@ def imap_chunks(fn: Callable, chunks: Iterable, execution: Execution = IN_PROCES
             yield result
 
 
+# chunks computed at once in this process (``local`` with one worker) on two or more
+# processors: the kernels release the GIL, but Python's work between them runs one thread at
+# a time, so a third thread would add little (benchmarks/RESULTS-startup.md)
+CHUNK_THREADS = 2
+
+
+def chunk_threads(n_chunks: int) -> int:
+    """How many of ``n_chunks`` chunks ``stream_chunks`` computes at once in this process: two
+    on two or more processors (``jit.processors``: a pool worker or ``NUMBA_NUM_THREADS=1``
+    has one), one otherwise."""
+    from pads_models import jit
+
+    return max(1, min(CHUNK_THREADS, n_chunks, jit.processors()))
+
+
+def stream_chunks(parts_of: Callable, chunks: list, threads: int = 1) -> Iterator:
+    """The parts of every chunk (``parts_of(chunk)``, an iterator), in chunk order, computed
+    in this process, ``threads`` chunks at a time: each in a thread of its own whose kernel
+    calls are whole (``jit.whole_calls``), handing over one part at a time (a thread waits
+    while its finished part is not taken), the next chunk started when one has been taken
+    whole.  A chunk's exception is raised where its parts stop; closing the stream (an
+    error, Ctrl-C) stops the threads at their next part."""
+    if threads <= 1 or len(chunks) <= 1:
+        for chunk in chunks:
+            yield from parts_of(chunk)
+        return
+    import queue
+    import threading
+    from concurrent.futures import ThreadPoolExecutor
+
+    closed = threading.Event()
+
+    def hand_over(box, item) -> bool:
+        while not closed.is_set():
+            try:
+                box.put(item, timeout=0.05)
+                return True
+            except queue.Full:
+                pass
+        return False
+
+    def compute(chunk, box):
+        from pads_models import jit
+
+        jit.whole_calls()
+        try:
+            for part in parts_of(chunk):
+                if not hand_over(box, (False, part)):
+                    return
+            hand_over(box, (True, None))
+        except BaseException as exc:  # raised in the stream, in chunk order
+            hand_over(box, (True, exc))
+
+    with ThreadPoolExecutor(threads, thread_name_prefix="pads-chunk") as pool:
+
+        def start(chunk):
+            box = queue.Queue(maxsize=1)
+            pool.submit(compute, chunk, box)
+            return box
+
+        todo = iter(chunks)
+        boxes = deque(start(chunk) for chunk in itertools.islice(todo, threads))
+        try:
+            while boxes:
+                box = boxes.popleft()
+                while True:
+                    last, item = box.get()
+                    if not last:
+                        yield item
+                    elif item is None:
+                        break
+                    else:
+                        raise item
+                boxes.extend(start(chunk) for chunk in itertools.islice(todo, 1))
+        finally:
+            closed.set()
+
+
 def in_process(execution: Execution, n_chunks: int) -> bool:
     """Whether ``imap_chunks`` runs the chunks in this process (``local`` with one worker,
     or a single chunk; not a ``map``)."""

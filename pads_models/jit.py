@@ -229,6 +229,7 @@ def _build() -> None:
 SPLIT_MIN_VALUES = 20_000
 _helper = None  # the thread that runs the second half of a split call, made on first use
 _n_processors = None
+_thread = threading.local()  # .whole: this thread's calls are not split (whole_calls)
 
 
 def across_runs(kernel, runs: tuple[int, ...], *args) -> None:
@@ -239,7 +240,12 @@ def across_runs(kernel, runs: tuple[int, ...], *args) -> None:
     run's arithmetic is the same, so are its bits (tests/test_across_runs.py)."""
     global _helper
     n_runs = args[runs[0]].shape[0]
-    if n_runs < 2 or max(args[i].size for i in runs) < SPLIT_MIN_VALUES or _processors() < 2:
+    if (
+        n_runs < 2
+        or max(args[i].size for i in runs) < SPLIT_MIN_VALUES
+        or processors() < 2
+        or getattr(_thread, "whole", False)
+    ):
         kernel(*args)
         return
     half = n_runs // 2
@@ -263,6 +269,12 @@ def single_threaded() -> None:
     _n_processors = 1
 
 
+def whole_calls() -> None:
+    """Run the calling thread's kernel calls whole (a thread of ``execution.stream_chunks``:
+    the chunks computed beside it use the other processors)."""
+    _thread.whole = True
+
+
 def _forget_helper() -> None:
     """In a forked child: the helper thread was not copied, so a new one is made on use, and
     the child's processors are looked up again."""
@@ -274,7 +286,7 @@ if hasattr(os, "register_at_fork"):
     os.register_at_fork(after_in_child=_forget_helper)
 
 
-def _processors() -> int:
+def processors() -> int:
     """The processors this process's kernels may run on (looked up once): those it may run
     on, at most ``NUMBA_NUM_THREADS`` when that is set (a ``dask-local`` worker's is 1)."""
     global _n_processors

@@ -102,7 +102,7 @@ def test_a_forked_child_splits_with_a_helper_of_its_own(calls, monkeypatch):
 
 
 def _processors(_chunk) -> int:
-    return jit._processors()
+    return jit.processors()
 
 
 def test_a_pool_worker_does_not_split(monkeypatch):
@@ -121,4 +121,4 @@ def test_numba_num_threads_limits_the_split(monkeypatch, limit, expected):
         n = len(os.sched_getaffinity(0))
     except AttributeError:
         n = os.cpu_count() or 1
-    assert jit._processors() == (expected or n)
+    assert jit.processors() == (expected or n)

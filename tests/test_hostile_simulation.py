@@ -319,9 +319,11 @@ def _config_run(*overrides):
     return m.simulation_config(), m.run
 
 
-def test_the_memory_estimate_arithmetic():
+def test_the_memory_estimate_arithmetic(monkeypatch):
+    from pads_models import jit
     from pads_models.kinds import simulation as ks
 
+    monkeypatch.setattr(jit, "_n_processors", 1)  # one chunk at a time in this process
     config, run = _config_run("run.runs=1000", "run.duration=2 h")
     parts = ks.memory_parts(config, run, 1)
     assert ks.memory_needed_bytes(config, run, 1) == int(
@@ -346,6 +348,9 @@ def test_the_memory_estimate_arithmetic():
     pooled = ks.memory_parts(config, run, 2)["chunks"]
     result = 50 * 24 * ks.UPDATE_ROW_BYTES
     assert pooled == int(2 * (ks.WORKER_BYTES + working + result) + 4 * result)
+    # on two processors, two chunks at a time, the second's finished segments waiting
+    monkeypatch.setattr(jit, "_n_processors", 2)
+    assert ks.memory_parts(config, run, 1)["chunks"] == int(2 * working + 2 * result)
 
 
 def test_a_long_run_is_estimated_by_its_segment_not_its_history():
@@ -363,12 +368,16 @@ def test_a_long_run_is_estimated_by_its_segment_not_its_history():
 
 
 def test_the_time_estimate_is_run_hours_at_the_measured_cost(monkeypatch):
+    from pads_models import jit
     from pads_models.kinds import simulation as ks
 
     monkeypatch.setattr(ks.os, "getloadavg", lambda: (0.0, 0.0, 0.0))
+    monkeypatch.setattr(jit, "_n_processors", 1)
     config, run = _config_run("run.runs=1000", "run.duration=10 h")
     work = 1000 * 10 * ks.SECONDS_PER_RUN_HOUR + 20 * 10 * ks.SECONDS_PER_CHUNK_HOUR
     assert ks.seconds_needed(config, run, 1) == pytest.approx(ks.SECONDS_START + work)
+    monkeypatch.setattr(jit, "_n_processors", 2)  # two chunks at a time in this process
+    assert ks.seconds_needed(config, run, 1) == pytest.approx(ks.SECONDS_START + work / 2)
     assert ks.seconds_needed(config, run, 4) == pytest.approx(ks.SECONDS_START + work / 4)
     assert ks.seconds_needed(config, run, 40) == pytest.approx(ks.SECONDS_START + work / 20)
     monkeypatch.setattr(ks.os, "getloadavg", lambda: (3.0 * ks.os.cpu_count(), 0.0, 0.0))

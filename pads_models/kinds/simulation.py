@@ -416,11 +416,13 @@ def memory_parts(config, run, workers: int, tables_in_memory: bool = False) -> d
     """What a batch holds at its peak beyond the process itself, by part (bytes): per run,
     the batch statistics (a dozen numbers, and per update the RSS error and sqrt(trace) for
     the means and percentiles), or the tables too without a database; the Figure 3-2
-    sample; the chunk being simulated (an interval's Level-1 arrays, a segment's history
-    and attitude, the updates its metrics keep), in this process or in each pool worker,
-    with the workers' results (a chunk's parts) waiting in both; the MCAP writer
+    sample; the chunks being simulated (an interval's Level-1 arrays, a segment's history
+    and attitude, the updates its metrics keep), in this process (``chunk_threads`` at a
+    time, with the segments they finished waiting, two each) or in each pool worker, with
+    the workers' results (a chunk's parts) waiting in both; the MCAP writer
     (``timeseries.writer_memory_bytes``)."""
     from pads_models.analyses.simulation import segment_updates
+    from pads_models.execution import chunk_threads
     from pads_models.kinds.timeseries import writer_memory_bytes
 
     n_upd, n_per = config.n_updates, config.steps_per_update
@@ -429,7 +431,8 @@ def memory_parts(config, run, workers: int, tables_in_memory: bool = False) -> d
     chunk = min(run.chunk_runs, run.runs)
     n_chunks = -(-run.runs // run.chunk_runs)
     pooled = workers > 1 and n_chunks > 1
-    repeat = REPEAT if n_upd > seg or n_chunks > (workers if pooled else 1) else 1.0
+    threads = 1 if pooled else chunk_threads(n_chunks)
+    repeat = REPEAT if n_upd > seg or n_chunks > (workers if pooled else threads) else 1.0
     working = (
         repeat
         * (
@@ -451,7 +454,7 @@ def memory_parts(config, run, workers: int, tables_in_memory: bool = False) -> d
         "chunks": int(
             workers * (WORKER_BYTES + working + result) + 2 * workers * result
             if pooled
-            else working
+            else threads * working + (threads - 1) * 2 * chunk * seg * UPDATE_ROW_BYTES
         ),
         "series": writer_memory_bytes(series_runs(run), n_dec, n_upd),
     }
@@ -468,17 +471,20 @@ def memory_needed_bytes(config, run, workers: int, tables_in_memory: bool = Fals
 
 def seconds_needed(config, run, workers: int) -> float:
     """The expected wall time of a batch: its run-hours at the measured marginal cost and
-    per chunk its hours at what a chunk's runs share, over the workers that have chunks,
-    slowed by the machine's load (the 1-minute load average per core, when above 1), and
-    the start."""
+    per chunk its hours at what a chunk's runs share, over the workers that have chunks (in
+    this process, over the chunks it computes at once, ``chunk_threads``), slowed by the
+    machine's load (the 1-minute load average per core, when above 1), and the start."""
+    from pads_models.execution import chunk_threads
+
     hours = config.duration_s / 3600.0
     n_chunks = -(-run.runs // run.chunk_runs)
     busy = (
         max(1.0, os.getloadavg()[0] / (os.cpu_count() or 1)) if hasattr(os, "getloadavg") else 1.0
     )
+    lanes = min(workers, n_chunks) if workers > 1 else chunk_threads(n_chunks)
     return SECONDS_START + busy * (
         run.runs * hours * SECONDS_PER_RUN_HOUR + n_chunks * hours * SECONDS_PER_CHUNK_HOUR
-    ) / min(max(workers, 1), n_chunks)
+    ) / max(lanes, 1)
 
 
 def check_memory(config, run, workers: int, tables_in_memory: bool = False) -> None:
@@ -878,12 +884,12 @@ def run(study: Study, sink=None, *, execution=None, progress=None) -> Simulation
 
 def _parts(plan: Plan, execution) -> Iterator[dict]:
     """The parts of every chunk (``chunk_parts``), in order: streamed a segment at a time
-    in this process, a chunk's parts at a time from other processes."""
-    from pads_models.execution import imap_chunks, in_process
+    in this process (two chunks at a time on two processors), a chunk's parts at a time from
+    other processes."""
+    from pads_models.execution import chunk_threads, imap_chunks, in_process, stream_chunks
 
     if in_process(execution, len(plan.chunks)):
-        for chunk in plan.chunks:
-            yield from chunk_parts(chunk)
+        yield from stream_chunks(chunk_parts, plan.chunks, chunk_threads(len(plan.chunks)))
         return
     for parts in imap_chunks(run_chunk, plan.chunks, execution):
         yield from parts
