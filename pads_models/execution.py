@@ -187,15 +187,15 @@ def stream_chunks(parts_of: Callable, chunks: list, threads: int = 1) -> Iterato
     in this process, ``threads`` chunks at a time: each in a thread of its own whose kernel
     calls are whole (``jit.whole_calls``), handing over one part at a time (a thread waits
     while its finished part is not taken), the next chunk started when one has been taken
-    whole.  A chunk's exception is raised where its parts stop; closing the stream (an
-    error, Ctrl-C) stops the threads at their next part."""
+    whole.  A chunk's exception is raised where its parts stop.  Closing the stream (an
+    error, Ctrl-C) does not wait for the threads: they stop at their next part, and as
+    daemons they do not keep an interrupted command from exiting (they write nothing)."""
     if threads <= 1 or len(chunks) <= 1:
         for chunk in chunks:
             yield from parts_of(chunk)
         return
     import queue
     import threading
-    from concurrent.futures import ThreadPoolExecutor
 
     closed = threading.Event()
 
@@ -220,29 +220,30 @@ def stream_chunks(parts_of: Callable, chunks: list, threads: int = 1) -> Iterato
         except BaseException as exc:  # raised in the stream, in chunk order
             hand_over(box, (True, exc))
 
-    with ThreadPoolExecutor(threads, thread_name_prefix="pads-chunk") as pool:
+    def start(chunk):
+        box = queue.Queue(maxsize=1)
+        thread = threading.Thread(target=compute, args=(chunk, box), name="pads-chunk")
+        thread.daemon = True
+        thread.start()
+        return thread, box
 
-        def start(chunk):
-            box = queue.Queue(maxsize=1)
-            pool.submit(compute, chunk, box)
-            return box
-
-        todo = iter(chunks)
-        boxes = deque(start(chunk) for chunk in itertools.islice(todo, threads))
-        try:
-            while boxes:
-                box = boxes.popleft()
-                while True:
-                    last, item = box.get()
-                    if not last:
-                        yield item
-                    elif item is None:
-                        break
-                    else:
-                        raise item
-                boxes.extend(start(chunk) for chunk in itertools.islice(todo, 1))
-        finally:
-            closed.set()
+    todo = iter(chunks)
+    running = deque(start(chunk) for chunk in itertools.islice(todo, threads))
+    try:
+        while running:
+            thread, box = running.popleft()
+            while True:
+                last, item = box.get()
+                if not last:
+                    yield item
+                elif item is None:
+                    break
+                else:
+                    raise item
+            thread.join()  # it has handed over its last part
+            running.extend(start(chunk) for chunk in itertools.islice(todo, 1))
+    finally:
+        closed.set()
 
 
 def in_process(execution: Execution, n_chunks: int) -> bool:

@@ -17,8 +17,15 @@ from pads_models.execution import chunk_threads, stream_chunks
 WAIT_S = 30.0  # a bound on a hand-over that should be immediate: only a hang reaches it
 
 
-def _chunk_threads_alive() -> list[str]:
-    return [t.name for t in threading.enumerate() if t.name.startswith("pads-chunk")]
+def _chunk_threads() -> list[threading.Thread]:
+    return [t for t in threading.enumerate() if t.name.startswith("pads-chunk")]
+
+
+def _chunk_threads_ended() -> bool:
+    """Whether the stream's threads end (they stop at their next part after it closed)."""
+    for thread in _chunk_threads():
+        thread.join(WAIT_S)
+    return not _chunk_threads()
 
 
 def test_the_parts_come_in_chunk_order_while_the_next_chunk_runs_ahead():
@@ -38,7 +45,7 @@ def test_the_parts_come_in_chunk_order_while_the_next_chunk_runs_ahead():
         "0a", "0b", "1a", "1b", "2a", "2b", "3a", "3b"
     ]  # fmt: skip
     assert all(name.startswith("pads-chunk") for name in names.values())
-    assert not _chunk_threads_alive()
+    assert not _chunk_threads()  # each joined once its parts were taken
 
 
 def test_a_chunks_error_comes_after_the_earlier_chunks_parts_and_stops_the_rest():
@@ -56,8 +63,8 @@ def test_a_chunks_error_comes_after_the_earlier_chunks_parts_and_stops_the_rest(
         for part in stream:
             got.append(part)
     assert got == [0, 1]
+    assert _chunk_threads_ended()
     assert 5 not in started  # at most the two in flight after it were started
-    assert not _chunk_threads_alive()
 
 
 def test_closing_the_stream_stops_every_thread_at_its_next_part():
@@ -70,8 +77,9 @@ def test_closing_the_stream_stops_every_thread_at_its_next_part():
 
     stream = stream_chunks(parts_of, [0, 1], threads=2)
     assert next(stream) == (0, 0)
-    stream.close()  # an error or Ctrl-C in the consumer
-    assert not _chunk_threads_alive()
+    stream.close()  # an error or Ctrl-C in the consumer: it returns at once
+    assert all(t.daemon for t in _chunk_threads())  # an interrupted command does not wait
+    assert _chunk_threads_ended()
     assert made[0] < 10 and made[1] < 10  # a part handed over, one waiting, one being made
 
 
