@@ -2,7 +2,7 @@
 come in chunk order while a later chunk runs ahead; a chunk's error is raised after the
 earlier chunks' parts and stops the rest; closing the stream stops every thread; a thread's
 kernel calls are whole; one processor is one chunk at a time; a simulation's tables and
-time series are the same bytes either way."""
+time series are the same bytes either way, and so is a covariance analysis' --check-mc."""
 
 from __future__ import annotations
 
@@ -135,3 +135,16 @@ def test_a_simulation_is_the_same_bytes_one_chunk_or_two_at_a_time(pads, monkeyp
     for name in ("updates.parquet", "runs.parquet", "timeseries.mcap"):
         assert (one / name).read_bytes() == (two / name).read_bytes(), name
     assert docs[1]["metrics"] == docs[2]["metrics"]
+
+
+def test_a_covariance_check_mc_is_the_same_one_chunk_or_two_at_a_time(pads, monkeypatch):
+    """--check-mc: four chunks of three runs, each in three segments."""
+    monkeypatch.setattr(jit, "_n_processors", 2)
+    args = ["covariance", "--check-mc", "12", "--duration", "45 min", "--no-save"]
+    args += ["--set", "run.chunk_runs=3", "--set", "run.segment=15 min"]
+    checks = {}
+    for threads in (1, 2):
+        monkeypatch.setattr(execution, "CHUNK_THREADS", threads)
+        checks[threads] = pads.json(*args)["check_mc"]
+    assert checks[1] == checks[2]
+    assert checks[1]["runs"] == 12 and checks[1]["nees_mean"] > 0

@@ -133,6 +133,12 @@ def test_overrides_are_named_in_the_header():
     [
         (["--check-mc", "1"], "check_mc: expected 0 (none) or 2 to 100,000 runs"),
         (["--check-mc", "100000000"], "check_mc: expected 0 (none) or 2 to 100,000 runs"),
+        (  # its six updates end before the NEES is averaged
+            ["--check-mc", "12", "--duration", "30 min"],
+            "run.duration: check_mc: the check averages the NEES over the updates after the "
+            "first 6 (metrics.convergence_updates), and a run of 30 min has 6: expected a "
+            "run.duration longer than 30 min",
+        ),
         (["--set", "filter.nonsense=1"], "filter.nonsense"),
         (["--set", "tracker.sensor_bias=3 deg/hr"], "tracker.sensor_bias"),
         (["nothere.yaml"], "nothere.yaml"),

@@ -176,6 +176,8 @@ def run(
             f"runs (their errors per update stay in memory), got "
             f"{check_mc}",
         )
+    if check_mc:
+        _check_mc_has_late_updates(study)
     check_memory(study, check_mc)
     plan = Plan(replace(study, kind="simulation"), memory_check=False)
     warn(plan)
@@ -322,26 +324,49 @@ def check_memory(study: Study, check_mc: int) -> None:
         )
 
 
+def _check_mc_has_late_updates(study: Study) -> None:
+    """Refuse a --check-mc whose runs end before the updates its NEES is averaged over (those
+    after ``metrics.convergence_updates``): it could only fail."""
+    from pads_models.kinds.simulation import span
+
+    config = study.model.simulation_config()
+    late = study.model.metrics.convergence_updates
+    if config.n_updates <= late:
+        raise StudyError(
+            study.file,
+            f"check_mc: the check averages the NEES over the updates after the first {late} "
+            f"(metrics.convergence_updates), and a run of {span(config.duration_s)} has "
+            f"{config.n_updates}: expected a run.duration longer than "
+            f"{span(late * config.update_interval_s)}",
+            "run.duration",
+        )
+
+
 def _check_mc(plan, a, metrics, runs: int) -> MonteCarloCheck:
-    """An N-run Monte Carlo of the same study, in this process (nothing of it is saved)."""
+    """An N-run Monte Carlo of the same study, in this process (two chunks at a time on two
+    processors, as a simulation's; nothing of it is saved)."""
     import numpy as np
 
     from pads_models.analyses import covariance as cov
     from pads_models.analyses import simulation as sim
+    from pads_models.execution import chunk_threads, stream_chunks
     from pads_models.kinds.simulation import run_seeds
 
     run = plan.study.model.run
     keys = ("error_post_rad", "error_pre_rad", "nees")
-    parts = []  # per chunk, its runs' errors and NEES after each update
-    for i in range(0, runs, run.chunk_runs):
-        seeds = run_seeds(plan.seed, i, min(run.chunk_runs, runs - i))
-        segments = [
-            {k: s.updates[k] for k in keys}
-            for s in sim.simulate_segments(plan.config, plan.env, seeds, run.segment)
-        ]
-        parts.append({k: np.concatenate([s[k] for s in segments], 1) for k in keys})
+
+    def segments(first):  # a chunk's runs' errors and NEES after each update, by segment
+        seeds = run_seeds(plan.seed, first, min(run.chunk_runs, runs - first))
+        for s in sim.simulate_segments(plan.config, plan.env, seeds, run.segment):
+            yield first, {k: s.updates[k] for k in keys}
+
+    firsts = list(range(0, runs, run.chunk_runs))
+    chunks = {first: [] for first in firsts}
+    for first, segment in stream_chunks(segments, firsts, chunk_threads(len(firsts))):
+        chunks[first].append(segment)
+    parts = [{k: np.concatenate([s[k] for s in chunks[f]], 1) for k in keys} for f in firsts]
     updates = {k: np.concatenate([u[k] for u in parts]) for k in keys}
-    c = cov.check_monte_carlo(a, updates)
+    c = cov.check_monte_carlo(a, updates, convergence_updates=metrics.convergence_updates)
     ss = cov.steady_state_rss_rad(c.rms_post_rad, a.times_s, metrics.steady_state_window_s)
     return MonteCarloCheck(
         runs=c.runs,
