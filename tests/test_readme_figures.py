@@ -101,8 +101,11 @@ def test_simulation_times():
         r"`--workers 2` on the project's 2-core (.+?) sandbox at load average ([\d.]+) "
         r"\(([\d-]+), before the search mode; since it, (\d+) s either way on the "
         r"2-core (.+?) sandbox at load average ([\d.]+) to ([\d.]+): "
-        r"benchmarks/RESULTS-simulate\.md\)"
+        r"benchmarks/RESULTS-simulate\.md\), and ([\d.]+) s with one worker since a batch "
+        r"computes two chunks at a time \(a median, against ([\d.]+) s before: "
+        r"benchmarks/RESULTS-memory\.md\)"
     )
+    chunks = recorded("memory", r"1,000 x 2 h saved ([\d.]+) s to ([\d.]+) s median")
     two = recorded(
         "simulate",
         r"1000 runs x 2 h, `--workers 2` \(saved\) \| < 15 s \| [\d.]+ s "
@@ -128,6 +131,7 @@ def test_simulation_times():
     assert (said.group(3), said.group(5), said.group(4)) == first.groups()
     assert all(same(said.group(6), float(t)) for t in late.groups())
     assert (said.group(7), said.group(8), said.group(9)) == after.groups()
+    assert (said.group(11), said.group(10)) == chunks.groups()
 
 
 def test_covariance_time():
@@ -169,14 +173,10 @@ def test_report_time():
 
 def test_monte_carlo_start_up_times():
     said = readme(
-        r"200 runs of 1 h, saved, take ([\d.]+) s \(the minimum of 7\) to ([\d.]+) s \(a "
-        r"median of 7\) on the AMD EPYC sandbox"
+        r"200 runs of 1 h,\s+saved, take ([\d.]+) s \(a median of 7; the fastest ([\d.]+) s\) "
+        r"on the AMD EPYC sandbox"
     )
-    table = recorded(  # the whole table of the newest section: the warm wall of two runs
-        "startup",
-        r"\| `pads simulate --runs 200 --duration 1h` \(saved\) \| ([\d.]+) s \([\d.]+\) \| "
-        r"([\d.]+) s \([\d.]+\) \| < 12 u \|",
+    ab = recorded(  # the newest section's A/B of the tree against the one before it
+        "startup", r"([\d.]+) s median \(([\d.]+) s min\) in the A/B, against [\d.]+ s for"
     )
-    ab = recorded("startup", r"([\d.]+) s median \([\d.]+ s min\) in the A/B, on a slower")
-    fastest = min(float(t) for t in table.groups())
-    assert same(said.group(1), fastest) and same(said.group(2), float(ab.group(1)))
+    assert all(same(q, float(r)) for q, r in zip(said.groups(), ab.groups(), strict=True))
