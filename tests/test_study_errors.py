@@ -68,6 +68,14 @@ def test_the_good_study_runs(pads, tmp_path):
             ["elements[0].children[0].interval", "expected a time", "'deg' is an angle"],
         ),
         ("rate: 0.002 deg/hr", "rate: 0.002 deg/hr^2", ["children[0].rate", "expected a rate"]),
+        ("sigma: 0.9", "sigma: true", ["children[1].sigma: expected a number, not true"]),
+        ("allocation: 2.0", "allocation: no", ["elements[0].allocation: expected a number, not "]),
+        (
+            "{id: noise, name: Noise, sigma: 0.9}",
+            "{id: noise, name: Noise, model: voltage_offsets, terms: [{gain: 1, offset: 1 mV}, "
+            "{gain: off, offset: 1 mV}], scale_factor: 1 mV/arcsec}",
+            ["children[1].terms[1].gain: expected a number, not false"],
+        ),
         ("sigma: 0.9", "sigma: -0.9", ["elements[0].children[1].sigma", "non-negative sigma"]),
         ("rate: 0.002 deg/hr", "rate: -0.002 deg/hr", ["children[0].rate", "non-negative rate"]),
         (

@@ -371,7 +371,9 @@ def true_tracker_mount(tracker):
 
 # What a batch needs (bytes), fitted to peaks measured from 1 h to 30 days and 1 to 10^4 runs
 # (benchmarks/memory.py, benchmarks/RESULTS-memory.md); the time, to chunk timings
-BASE_BYTES = 270 * 2**20  # the process with its imports (a 1-run batch peaks at 254 MiB)
+# the process with its imports, on the safe side: a 1-run batch peaked at 254 MiB when it
+# imported numba and scipy, and at 111 MiB saved (71 MiB unsaved) since they are not
+BASE_BYTES = 270 * 2**20
 WORKER_BYTES = 40 * 2**20  # a forked pool worker's own pages
 RUN_BYTES = 5 * 2**10  # per run kept: a dozen numbers, the writers' share
 UPDATE_BYTES = 16  # per run and update kept: RSS error and sqrt(trace) after it

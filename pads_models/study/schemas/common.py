@@ -12,9 +12,10 @@ from pydantic import (
     BeforeValidator,
     ConfigDict,
     Field,
-    ValidationInfo,
-    field_validator,
+    ValidationError,
+    model_validator,
 )
+from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from pads_models.units import UnitError, parse_quantity
 
@@ -63,6 +64,38 @@ def _has_bool(value) -> bool:
     return False
 
 
+_KEYS_REFUSING_BOOLEANS: dict[type, frozenset[str]] = {}  # per model, found on first use
+
+
+def _keys_refusing_booleans(cls: type[BaseModel]) -> frozenset[str]:
+    """The keys (names and aliases) of the model's fields whose type cannot hold true/false."""
+    keys = _KEYS_REFUSING_BOOLEANS.get(cls)
+    if keys is None:
+        keys = _KEYS_REFUSING_BOOLEANS[cls] = frozenset(
+            key
+            for name, info in cls.model_fields.items()
+            if not _admits_bool(info.annotation)
+            for key in (name, info.alias)
+            if key is not None
+        )
+    return keys
+
+
+def located_error(title: str, loc: tuple, message: str, value=None) -> ValidationError:
+    """A validation error at ``loc`` (relative to the model being validated), for checks
+    that involve several keys but belong to one of them."""
+    return ValidationError.from_exception_data(
+        title,
+        [
+            InitErrorDetails(
+                type=PydanticCustomError("value_error", "{message}", {"message": message}),
+                loc=loc,
+                input=value,
+            )
+        ],
+    )
+
+
 class StrictModel(BaseModel):
     """Unknown keys, non-finite numbers and booleans where numbers go are refused; validated
     objects are immutable."""
@@ -75,16 +108,24 @@ class StrictModel(BaseModel):
         allow_inf_nan=False,
     )
 
-    @field_validator("*", mode="before")
+    @model_validator(mode="before")
     @classmethod
-    def _no_booleans_for_numbers(cls, value, info: ValidationInfo):
-        if _has_bool(value) and not _admits_bool(cls.model_fields[info.field_name].annotation):
-            raise ValueError(
-                f"expected a number, not {str(value).lower()}"
-                if isinstance(value, bool)
-                else "expected numbers, not true/false"
-            )
-        return value
+    def _no_booleans_for_numbers(cls, data):
+        """One check of the model's keys, not a validator per field: pydantic's per-field
+        validators cost every command 30-50 ms to build (benchmarks/RESULTS-startup.md)."""
+        if isinstance(data, dict):
+            refused = _keys_refusing_booleans(cls)
+            for key, value in data.items():
+                if key in refused and _has_bool(value):
+                    raise located_error(
+                        cls.__name__,
+                        (key,),
+                        f"expected a number, not {str(value).lower()}"
+                        if isinstance(value, bool)
+                        else "expected numbers, not true/false",
+                        value,
+                    )
+        return data
 
 
 class StudyHeader(StrictModel):

@@ -18,17 +18,23 @@ from pydantic import (
     AfterValidator,
     Field,
     PlainValidator,
-    ValidationError,
     field_validator,
     model_validator,
 )
-from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from pads_models.analyses.servo.bending import BendingCase, BendingModel, FilterSection
 from pads_models.analyses.servo.loop import LoopModel, Simulation
 from pads_models.analyses.servo.synthesis import OBJECTIVES, Constants, Limits, Scenarios
 
-from .common import Between, Identifier, IntBetween, Quantity, StrictModel, StudyHeader
+from .common import (
+    Between,
+    Identifier,
+    IntBetween,
+    Quantity,
+    StrictModel,
+    StudyHeader,
+    located_error,
+)
 from .hardware import FREQUENCY, Frequency, Inertia, Ranged, Rate, Torque
 
 PositiveInt = Annotated[int, Field(ge=1)]
@@ -47,21 +53,6 @@ MAX_TABLE_CASES = 10
 MAX_LEAKAGES = 10
 MAX_BENDING_CASES = 20
 MIN_WINDOW_SAMPLES = 10  # a limit-cycle window holds at least this many
-
-
-def located_error(title: str, loc: tuple, message: str, value=None) -> ValidationError:
-    """A validation error at ``loc`` (relative to the model being validated), for checks
-    that involve several keys but belong to one of them."""
-    return ValidationError.from_exception_data(
-        title,
-        [
-            InitErrorDetails(
-                type=PydanticCustomError("value_error", "{message}", {"message": message}),
-                loc=loc,
-                input=value,
-            )
-        ],
-    )
 
 
 RateGain = Ranged("torque_per_rate", 1e-4, 1e6, "ft-lb/(rad/s)", "the report's KT: 10 and 50")
