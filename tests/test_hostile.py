@@ -521,6 +521,7 @@ def test_a_fifo_as_the_study_file_does_not_hang(tmp_path):
         ("simulate", ["--seed", str(2**63)], "--seed 9223372036854775808: expected less than"),
         ("simulate", ["--set", "run.seed=-1"], "run.seed"),
         ("simulate", ["--set", "run.runs=true"], "run.runs: expected a number, not true"),
+        ("simulate", ["--set", "run=true"], "run: expected a mapping of keys, not true"),
         (
             "simulate",
             ["--set", "gyro.axes=[[1, 0, 0], [0, true, 0], [0, 0, 1]]"],

@@ -69,6 +69,7 @@ def test_the_good_study_runs(pads, tmp_path):
         ),
         ("rate: 0.002 deg/hr", "rate: 0.002 deg/hr^2", ["children[0].rate", "expected a rate"]),
         ("sigma: 0.9", "sigma: true", ["children[1].sigma: expected a number, not true"]),
+        ("title: small", "title: yes", ["title: expected text, not true (YAML reads yes/no"]),
         ("allocation: 2.0", "allocation: no", ["elements[0].allocation: expected a number, not "]),
         (
             "{id: noise, name: Noise, sigma: 0.9}",

@@ -64,21 +64,52 @@ def _has_bool(value) -> bool:
     return False
 
 
-_KEYS_REFUSING_BOOLEANS: dict[type, frozenset[str]] = {}  # per model, found on first use
+def _holds(annotation, kinds: tuple[type, ...]) -> bool:
+    """Whether a field's type holds values of one of ``kinds`` (not booleans), at any depth."""
+    if isinstance(annotation, type) and annotation is not bool and issubclass(annotation, kinds):
+        return True
+    return any(_holds(a, kinds) for a in get_args(annotation))
 
 
-def _keys_refusing_booleans(cls: type[BaseModel]) -> frozenset[str]:
-    """The keys (names and aliases) of the model's fields whose type cannot hold true/false."""
+def _what_it_holds(annotation) -> str:
+    """What a field's type holds: a number, text, a mapping (a model), or "" (text or a
+    mapping, or neither)."""
+    if _holds(annotation, (int, float)):
+        return "number"
+    text, mapping = _holds(annotation, (str,)), _holds(annotation, (BaseModel,))
+    return "text" if text and not mapping else "mapping" if mapping and not text else ""
+
+
+_KEYS_REFUSING_BOOLEANS: dict[type, dict[str, str]] = {}  # per model, found on first use
+
+
+def _keys_refusing_booleans(cls: type[BaseModel]) -> dict[str, str]:
+    """The keys (names and aliases) of the model's fields whose type cannot hold true/false,
+    each with what it holds instead (``_what_it_holds``)."""
     keys = _KEYS_REFUSING_BOOLEANS.get(cls)
     if keys is None:
-        keys = _KEYS_REFUSING_BOOLEANS[cls] = frozenset(
-            key
+        keys = _KEYS_REFUSING_BOOLEANS[cls] = {
+            key: _what_it_holds(info.annotation)
             for name, info in cls.model_fields.items()
             if not _admits_bool(info.annotation)
             for key in (name, info.alias)
             if key is not None
-        )
+        }
     return keys
+
+
+def _boolean_message(holds: str, value) -> str:
+    """What a key that cannot hold true/false says when given them."""
+    if holds == "number":
+        if isinstance(value, bool):
+            return f"expected a number, not {str(value).lower()}"
+        return "expected numbers, not true/false"
+    hint = "YAML reads yes/no/on/off as true/false: quote it"
+    if holds == "text" and isinstance(value, bool):
+        return f"expected text, not {str(value).lower()} ({hint})"
+    if holds == "mapping" and isinstance(value, bool):
+        return f"expected a mapping of keys, not {str(value).lower()}"
+    return f"true/false is not a value of this key ({hint} if it is text)"
 
 
 def located_error(title: str, loc: tuple, message: str, value=None) -> ValidationError:
@@ -112,18 +143,13 @@ class StrictModel(BaseModel):
     @classmethod
     def _no_booleans_for_numbers(cls, data):
         """One check of the model's keys, not a validator per field: pydantic's per-field
-        validators cost every command 30-50 ms to build (benchmarks/RESULTS-startup.md)."""
+        validators cost every command 20-40 ms to build (benchmarks/RESULTS-startup.md)."""
         if isinstance(data, dict):
             refused = _keys_refusing_booleans(cls)
             for key, value in data.items():
                 if key in refused and _has_bool(value):
                     raise located_error(
-                        cls.__name__,
-                        (key,),
-                        f"expected a number, not {str(value).lower()}"
-                        if isinstance(value, bool)
-                        else "expected numbers, not true/false",
-                        value,
+                        cls.__name__, (key,), _boolean_message(refused[key], value), value
                     )
         return data
 
