@@ -176,9 +176,10 @@ def run(
             f"runs (their errors per update stay in memory), got "
             f"{check_mc}",
         )
+    config = study.model.simulation_config()
     if check_mc:
-        _check_mc_has_late_updates(study)
-    check_memory(study, check_mc)
+        _check_mc_has_late_updates(study, config)
+    check_memory(study, check_mc, config)
     plan = Plan(replace(study, kind="simulation"), memory_check=False)
     warn(plan)
     metrics = study.model.metrics.config()
@@ -302,14 +303,13 @@ def memory_needed_bytes(config, run, check_mc: int = 0) -> int:
     return int(sim_kind.BASE_BYTES + sim_kind.MEMORY_SAFETY * need)
 
 
-def check_memory(study: Study, check_mc: int) -> None:
-    """Refuse, before any work and with the estimate, an analysis that would not fit in
-    memory (the limit of a simulation batch: MEMORY_FRACTION of what is available)."""
+def check_memory(study: Study, check_mc: int, config) -> None:
+    """Refuse, before any work and with the estimate, an analysis of ``config`` (the study's
+    ``simulation_config()``) that would not fit in memory (the limit of a simulation batch:
+    MEMORY_FRACTION of what is available)."""
     from pads_models.kinds import simulation as sim_kind
 
-    m = study.model
-    config = m.simulation_config()
-    need = memory_needed_bytes(config, m.run, check_mc)
+    need = memory_needed_bytes(config, study.model.run, check_mc)
     available = sim_kind.available_memory_bytes()
     if available is not None and need > sim_kind.MEMORY_FRACTION * available:
         raise StudyError(
@@ -324,12 +324,11 @@ def check_memory(study: Study, check_mc: int) -> None:
         )
 
 
-def _check_mc_has_late_updates(study: Study) -> None:
-    """Refuse a --check-mc whose runs end before the updates its NEES is averaged over (those
-    after ``metrics.convergence_updates``): it could only fail."""
+def _check_mc_has_late_updates(study: Study, config) -> None:
+    """Refuse a --check-mc whose runs (``config``) end before the updates its NEES is
+    averaged over (those after ``metrics.convergence_updates``): it could only fail."""
     from pads_models.kinds.simulation import span
 
-    config = study.model.simulation_config()
     late = study.model.metrics.convergence_updates
     if config.n_updates <= late:
         raise StudyError(
